@@ -1,0 +1,157 @@
+//! Numeric linear model: the matrices of `M q̈ + C q̇ + K q = E0 u + E1 u̇` evaluated at
+//! parameter values, and the state-space form that removes `u̇` exactly.
+//!
+//! With `x = [q ; q̇ − M⁻¹E1 u]` (n coordinates, m inputs, 2n states):
+//!
+//! ```text
+//! A = [ 0       I     ]     B = [ M⁻¹E1             ]
+//!     [ −M⁻¹K  −M⁻¹C  ]         [ M⁻¹(E0 − C M⁻¹E1) ]
+//! y = [q ; q̇] = C x + D u,   C = I₂ₙ,   D = [ 0 ; M⁻¹E1 ]
+//! ```
+//!
+//! Check: q̇ = x₂ + M⁻¹E1 u, and M ẋ₂ = M q̈ − E1 u̇ = E0 u − C q̇ − K q, so u̇ cancels.
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// Numeric matrices of a linearized model, rows in coordinate order, columns in
+/// coordinate or input order.
+#[derive(Clone, Debug)]
+pub struct LinearSystem {
+    pub coordinates: Vec<String>,
+    pub inputs: Vec<String>,
+    /// Mass matrix M (n×n), symmetric positive definite.
+    pub m: DMatrix<f64>,
+    /// Damping matrix C (n×n).
+    pub c: DMatrix<f64>,
+    /// Stiffness matrix K (n×n).
+    pub k: DMatrix<f64>,
+    /// Input stiffness E0 (n×m).
+    pub e0: DMatrix<f64>,
+    /// Input damping E1 (n×m), multiplies u̇.
+    pub e1: DMatrix<f64>,
+    /// Static generalized load G = ∂V/∂q at the operating point (n).
+    pub g: DVector<f64>,
+}
+
+/// `ẋ = A x + B u`, `y = C x + D u`.
+#[derive(Clone, Debug)]
+pub struct StateSpace {
+    /// Names of y (and x's physical meaning): the coordinates, then `dot(coordinate)`.
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+}
+
+/// Why a numeric linear system has no state-space form.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NumericError {
+    /// Cholesky of M failed at this pivot (coordinate index): M is not positive definite.
+    MassNotPositiveDefinite { coordinate: usize },
+    /// M differs from Mᵀ at (row, col).
+    MassNotSymmetric { row: usize, col: usize },
+}
+
+impl LinearSystem {
+    pub fn n_coordinates(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    pub fn n_inputs(&self) -> usize {
+        self.inputs.len()
+    }
+
+    /// Names of the 2n states: coordinates, then their rates as `dot(name)`.
+    pub fn state_names(&self) -> Vec<String> {
+        let mut names = self.coordinates.clone();
+        names.extend(self.coordinates.iter().map(|c| format!("dot({c})")));
+        names
+    }
+
+    /// Checks that M is symmetric positive definite; on failure names the first row that fails.
+    pub fn check_mass(&self) -> Result<(), NumericError> {
+        let n = self.n_coordinates();
+        for i in 0..n {
+            for j in 0..i {
+                let (a, b) = (self.m[(i, j)], self.m[(j, i)]);
+                if (a - b).abs() > 1e-12 * (a.abs() + b.abs()).max(f64::MIN_POSITIVE) {
+                    return Err(NumericError::MassNotSymmetric { row: i, col: j });
+                }
+            }
+        }
+        // Leading principal minors through an LDLᵀ sweep: the first non-positive pivot
+        // names the coordinate whose row fails.
+        let mut l = self.m.clone();
+        for k in 0..n {
+            let pivot = l[(k, k)];
+            if !(pivot > 0.0) || !pivot.is_finite() {
+                return Err(NumericError::MassNotPositiveDefinite { coordinate: k });
+            }
+            for i in k + 1..n {
+                let factor = l[(i, k)] / pivot;
+                for j in k + 1..n {
+                    l[(i, j)] -= factor * l[(k, j)];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The state-space form of the module docs.
+    pub fn state_space(&self) -> Result<StateSpace, NumericError> {
+        self.check_mass()?;
+        let (n, m) = (self.n_coordinates(), self.n_inputs());
+        let chol = self
+            .m
+            .clone()
+            .cholesky()
+            .ok_or(NumericError::MassNotPositiveDefinite { coordinate: 0 })?;
+        let minv_k = chol.solve(&self.k);
+        let minv_c = chol.solve(&self.c);
+        let minv_e1 = chol.solve(&self.e1);
+        let minv_e0_eff = chol.solve(&(&self.e0 - &self.c * &minv_e1));
+
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n)).fill_with_identity();
+        a.view_mut((n, 0), (n, n)).copy_from(&(-minv_k));
+        a.view_mut((n, n), (n, n)).copy_from(&(-minv_c));
+        let mut b = DMatrix::zeros(2 * n, m);
+        b.view_mut((0, 0), (n, m)).copy_from(&minv_e1);
+        b.view_mut((n, 0), (n, m)).copy_from(&minv_e0_eff);
+        let c = DMatrix::identity(2 * n, 2 * n);
+        let mut d = DMatrix::zeros(2 * n, m);
+        d.view_mut((n, 0), (n, m)).copy_from(&minv_e1);
+        Ok(StateSpace {
+            states: self.state_names(),
+            inputs: self.inputs.clone(),
+            a,
+            b,
+            c,
+            d,
+        })
+    }
+}
+
+impl StateSpace {
+    /// Eigenvalues of A, sorted by imaginary part descending within ascending real part
+    /// (rounded to 1e-9 so that conjugate pairs stay together), for deterministic output.
+    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        let mut eig: Vec<Complex<f64>> = self.a.complex_eigenvalues().iter().copied().collect();
+        sort_eigenvalues(&mut eig);
+        eig
+    }
+}
+
+/// Deterministic order: by |λ| (natural frequency), then real part, then imaginary part
+/// descending (so a conjugate pair lists +im first).
+pub fn sort_eigenvalues(eig: &mut [Complex<f64>]) {
+    let key = |x: f64| (x * 1e9).round() / 1e9;
+    eig.sort_by(|a, b| {
+        key(a.norm())
+            .total_cmp(&key(b.norm()))
+            .then(key(a.re).total_cmp(&key(b.re)))
+            .then(key(b.im).total_cmp(&key(a.im)))
+    });
+}

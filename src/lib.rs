@@ -1,0 +1,1 @@
+//! symdyn: the CLI's library — model loading and the analysis of linearized models.
