@@ -4,6 +4,8 @@
 //! → linearized matrices (`derive`) → numeric matrices and state space (`numeric`)
 //! → printers (`output`).
 
+pub mod expr;
 pub mod numeric;
 
+pub use expr::{Expr, Func, Num, Symbol};
 pub use numeric::{LinearSystem, NumericError, StateSpace};

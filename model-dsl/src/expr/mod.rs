@@ -1,0 +1,554 @@
+//! The expression language of the symbolic engine, declared in one place.
+//!
+//! An [`Expr`] is an immutable, reference-counted tree of [`Node`]s. Every `Expr` is built
+//! through the smart constructors ([`Expr::add`], [`Expr::mul`], [`Expr::pow`],
+//! [`Expr::func`]), which keep it in *canonical form*. The invariants:
+//!
+//! 1. `Add` has ≥ 2 terms, none of them an `Add`; at most one number, first, never 0;
+//!    like terms (equal up to a numeric coefficient) are merged; the other terms are
+//!    sorted by [`term_order`].
+//! 2. `Mul` has ≥ 2 factors, none of them a `Mul`; at most one number, first, never 0 or 1;
+//!    factors with equal bases are merged (`x^a * x^b = x^(a+b)`); factors are sorted by
+//!    base, then exponent.
+//! 3. `Pow` never has exponent 0 or 1; a numeric base with an integer exponent is folded;
+//!    `(x^a)^k` with integer `k` is `x^(a*k)`; `(x*y)^k` with integer `k` is `x^k * y^k`.
+//!    `sqrt(x)` is `x^(1/2)`.
+//! 4. `Fn` of a number is folded when the result is exact (`sin(0) = 0`, `exp(0) = 1`,
+//!    `ln(1) = 0`) or when the argument is a float.
+//!
+//! The constructors do not distribute products over sums: that is [`Expr::expand`], the
+//! normal form used for comparing derived entries. Two canonical expressions are equal
+//! iff their trees are equal, so equal expressions print identically. The rewrite rules
+//! that the constructors, `expand` and `factor` apply are listed in [`rules`].
+
+mod diff;
+mod eval;
+mod num;
+pub mod print;
+pub mod rules;
+mod simplify;
+
+pub use eval::EvalError;
+pub use num::Num;
+
+use std::cmp::Ordering;
+use std::fmt;
+use std::rc::Rc;
+
+/// A named quantity. `order` is the time-derivative order: `z1` has 0, `dot(z1)` has 1.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Symbol {
+    pub name: Rc<str>,
+    pub order: u8,
+}
+
+impl Symbol {
+    pub fn new(name: &str) -> Symbol {
+        Symbol {
+            name: name.into(),
+            order: 0,
+        }
+    }
+
+    /// The time derivative of this symbol: `dot(x)`.
+    pub fn dot(&self) -> Symbol {
+        Symbol {
+            name: self.name.clone(),
+            order: self.order + 1,
+        }
+    }
+
+    /// Case-insensitive name order (so `A` sits beside `a`), then exact name, then order.
+    pub fn order_cmp(&self, other: &Symbol) -> Ordering {
+        if Rc::ptr_eq(&self.name, &other.name) {
+            return self.order.cmp(&other.order);
+        }
+        let ci = self
+            .name
+            .bytes()
+            .map(|b| b.to_ascii_lowercase())
+            .cmp(other.name.bytes().map(|b| b.to_ascii_lowercase()));
+        ci.then_with(|| self.name.cmp(&other.name))
+            .then(self.order.cmp(&other.order))
+    }
+}
+
+impl fmt::Display for Symbol {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.order {
+            0 => write!(f, "{}", self.name),
+            1 => write!(f, "dot({})", self.name),
+            2 => write!(f, "ddot({})", self.name),
+            k => write!(f, "d{k}({})", self.name),
+        }
+    }
+}
+
+/// Elementary functions. `sqrt` and `pow` are not here: they are `Pow`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Func {
+    Sin,
+    Cos,
+    Tan,
+    Exp,
+    Ln,
+}
+
+impl Func {
+    pub fn name(self) -> &'static str {
+        match self {
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Tan => "tan",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Func> {
+        Some(match name {
+            "sin" => Func::Sin,
+            "cos" => Func::Cos,
+            "tan" => Func::Tan,
+            "exp" => Func::Exp,
+            "ln" => Func::Ln,
+            _ => return None,
+        })
+    }
+
+    pub fn apply_f64(self, x: f64) -> f64 {
+        match self {
+            Func::Sin => x.sin(),
+            Func::Cos => x.cos(),
+            Func::Tan => x.tan(),
+            Func::Exp => x.exp(),
+            Func::Ln => x.ln(),
+        }
+    }
+}
+
+#[derive(Debug)]
+pub enum Node {
+    Num(Num),
+    Sym(Symbol),
+    Add(Box<[Expr]>),
+    Mul(Box<[Expr]>),
+    Pow(Expr, Expr),
+    Fn(Func, Expr),
+}
+
+/// A canonical symbolic expression; cheap to clone.
+#[derive(Clone)]
+pub struct Expr(Rc<Node>);
+
+impl fmt::Debug for Expr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{self}")
+    }
+}
+
+impl fmt::Display for Expr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&print::text(self))
+    }
+}
+
+thread_local! {
+    static ZERO: Expr = Expr(Rc::new(Node::Num(Num::ZERO)));
+    static ONE: Expr = Expr(Rc::new(Node::Num(Num::ONE)));
+}
+
+impl Expr {
+    pub fn node(&self) -> &Node {
+        &self.0
+    }
+
+    pub fn num(n: Num) -> Expr {
+        if n.is_zero() && n.is_exact() {
+            return Expr::zero();
+        }
+        if n.is_one() && n.is_exact() {
+            return Expr::one();
+        }
+        Expr(Rc::new(Node::Num(n)))
+    }
+
+    pub fn int(n: i64) -> Expr {
+        Expr::num(Num::int(n))
+    }
+
+    pub fn rational(n: i64, d: i64) -> Expr {
+        Expr::num(Num::rational(n as i128, d as i128))
+    }
+
+    pub fn float(x: f64) -> Expr {
+        Expr::num(Num::Float(x))
+    }
+
+    pub fn zero() -> Expr {
+        ZERO.with(Clone::clone)
+    }
+
+    pub fn one() -> Expr {
+        ONE.with(Clone::clone)
+    }
+
+    pub fn sym(s: Symbol) -> Expr {
+        Expr(Rc::new(Node::Sym(s)))
+    }
+
+    pub fn var(name: &str) -> Expr {
+        Expr::sym(Symbol::new(name))
+    }
+
+    pub fn as_num(&self) -> Option<Num> {
+        match self.node() {
+            Node::Num(n) => Some(*n),
+            _ => None,
+        }
+    }
+
+    pub fn as_sym(&self) -> Option<&Symbol> {
+        match self.node() {
+            Node::Sym(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.as_num().is_some_and(Num::is_zero)
+    }
+
+    pub fn is_one(&self) -> bool {
+        self.as_num().is_some_and(Num::is_one)
+    }
+
+    pub fn neg(&self) -> Expr {
+        Expr::mul([Expr::int(-1), self.clone()])
+    }
+
+    pub fn sub(&self, other: &Expr) -> Expr {
+        Expr::add([self.clone(), other.neg()])
+    }
+
+    pub fn div(&self, other: &Expr) -> Expr {
+        Expr::mul([self.clone(), Expr::pow(other.clone(), Expr::int(-1))])
+    }
+
+    pub fn powi(&self, k: i64) -> Expr {
+        Expr::pow(self.clone(), Expr::int(k))
+    }
+
+    pub fn sqrt(&self) -> Expr {
+        Expr::pow(self.clone(), Expr::rational(1, 2))
+    }
+
+    /// `(coefficient, rest)` with `self = coefficient * rest`; rest is 1 for a number.
+    pub fn split_coefficient(&self) -> (Num, Expr) {
+        match self.node() {
+            Node::Num(n) => (*n, Expr::one()),
+            Node::Mul(fs) => match fs[0].as_num() {
+                Some(c) => {
+                    let rest = if fs.len() == 2 {
+                        fs[1].clone()
+                    } else {
+                        Expr(Rc::new(Node::Mul(fs[1..].into())))
+                    };
+                    (c, rest)
+                }
+                None => (Num::ONE, self.clone()),
+            },
+            _ => (Num::ONE, self.clone()),
+        }
+    }
+
+    /// `(base, exponent)` with `self = base^exponent`.
+    pub fn split_power(&self) -> (Expr, Expr) {
+        match self.node() {
+            Node::Pow(b, e) => (b.clone(), e.clone()),
+            _ => (self.clone(), Expr::one()),
+        }
+    }
+
+    /// Sum in canonical form (rule table: `add-*`).
+    pub fn add<I: IntoIterator<Item = Expr>>(terms: I) -> Expr {
+        let mut constant = Num::ZERO;
+        let mut parts: Vec<(Num, Expr)> = Vec::new();
+        let mut push = |t: &Expr, parts: &mut Vec<(Num, Expr)>| match t.node() {
+            Node::Num(n) => constant = constant.add(*n),
+            _ => parts.push(t.split_coefficient()),
+        };
+        for t in terms {
+            match t.node() {
+                Node::Add(ts) => ts.iter().for_each(|t| push(t, &mut parts)),
+                _ => push(&t, &mut parts),
+            }
+        }
+        if parts.len() > 1 {
+            parts.sort_by(|a, b| term_order(&a.1, &b.1));
+        }
+        let mut out: Vec<Expr> = Vec::with_capacity(parts.len() + 1);
+        if !constant.is_zero() {
+            out.push(Expr::num(constant));
+        }
+        let mut iter = parts.into_iter().peekable();
+        while let Some((mut c, rest)) = iter.next() {
+            while let Some((c2, _)) = iter.next_if(|(_, r)| *r == rest) {
+                c = c.add(c2);
+            }
+            if !c.is_zero() {
+                out.push(Expr::scaled(c, rest));
+            }
+        }
+        match out.len() {
+            0 => Expr::zero(),
+            1 => out.pop().unwrap(),
+            _ => Expr(Rc::new(Node::Add(out.into()))),
+        }
+    }
+
+    /// `c * rest` for a `rest` without numeric coefficient.
+    fn scaled(c: Num, rest: Expr) -> Expr {
+        if c.is_one() {
+            return rest;
+        }
+        if rest.is_one() {
+            return Expr::num(c);
+        }
+        let mut fs = Vec::new();
+        fs.push(Expr::num(c));
+        match rest.node() {
+            Node::Mul(rs) => fs.extend(rs.iter().cloned()),
+            _ => fs.push(rest),
+        }
+        Expr(Rc::new(Node::Mul(fs.into())))
+    }
+
+    /// Product in canonical form (rule table: `mul-*`).
+    pub fn mul<I: IntoIterator<Item = Expr>>(factors: I) -> Expr {
+        let mut coeff = Num::ONE;
+        let mut parts: Vec<(Expr, Expr)> = Vec::new();
+        let mut push = |f: &Expr, parts: &mut Vec<(Expr, Expr)>| match f.node() {
+            Node::Num(n) => coeff = coeff.mul(*n),
+            _ => parts.push(f.split_power()),
+        };
+        for f in factors {
+            match f.node() {
+                Node::Mul(fs) => fs.iter().for_each(|f| push(f, &mut parts)),
+                _ => push(&f, &mut parts),
+            }
+        }
+        if coeff.is_zero() {
+            return Expr::num(coeff);
+        }
+        if parts.len() > 1 {
+            parts.sort_by(|a, b| a.0.cmp(&b.0));
+        }
+        let mut out: Vec<Expr> = Vec::with_capacity(parts.len() + 1);
+        let mut renormalize = false;
+        let mut iter = parts.into_iter().peekable();
+        while let Some((base, exp)) = iter.next() {
+            let mut exps = vec![exp];
+            while let Some((_, e2)) = iter.next_if(|(b, _)| *b == base) {
+                exps.push(e2);
+            }
+            let exp = if exps.len() == 1 {
+                exps.pop().unwrap()
+            } else {
+                Expr::add(exps)
+            };
+            let factor = Expr::pow(base, exp);
+            match factor.node() {
+                Node::Num(n) => coeff = coeff.mul(*n),
+                Node::Mul(_) => {
+                    renormalize = true;
+                    out.push(factor);
+                }
+                _ => {
+                    if !factor.is_one() {
+                        out.push(factor)
+                    }
+                }
+            }
+        }
+        if renormalize {
+            out.push(Expr::num(coeff));
+            return Expr::mul(out);
+        }
+        if coeff.is_zero() {
+            return Expr::zero();
+        }
+        if !coeff.is_one() {
+            out.insert(0, Expr::num(coeff));
+        }
+        match out.len() {
+            0 => Expr::one(),
+            1 => out.pop().unwrap(),
+            _ => Expr(Rc::new(Node::Mul(out.into()))),
+        }
+    }
+
+    /// `base^exp` in canonical form (rule table: `pow-*`).
+    pub fn pow(base: Expr, exp: Expr) -> Expr {
+        if exp.is_zero() {
+            return Expr::one();
+        }
+        if exp.is_one() {
+            return base;
+        }
+        let int_exp = exp.as_num().and_then(Num::as_integer);
+        if let Some(b) = base.as_num() {
+            if b.is_one() {
+                return Expr::one();
+            }
+            if let Some(k) = int_exp {
+                if !(b.is_zero() && k < 0) {
+                    return Expr::num(b.powi(k));
+                }
+            } else if let Some(e) = exp.as_num() {
+                if !b.is_exact() || !e.is_exact() {
+                    return Expr::float(b.to_f64().powf(e.to_f64()));
+                }
+            }
+        }
+        if let Some(k) = int_exp {
+            match base.node() {
+                Node::Pow(b, e) => {
+                    return Expr::pow(b.clone(), Expr::mul([e.clone(), Expr::int(k)]));
+                }
+                Node::Mul(fs) => {
+                    return Expr::mul(fs.iter().map(|f| Expr::pow(f.clone(), Expr::int(k))));
+                }
+                _ => {}
+            }
+        }
+        Expr(Rc::new(Node::Pow(base, exp)))
+    }
+
+    /// `f(arg)` in canonical form (rule table: `fn-*`).
+    pub fn func(f: Func, arg: Expr) -> Expr {
+        if let Some(x) = arg.as_num() {
+            if !x.is_exact() {
+                return Expr::float(f.apply_f64(x.to_f64()));
+            }
+            match f {
+                Func::Sin | Func::Tan if x.is_zero() => return Expr::zero(),
+                Func::Cos | Func::Exp if x.is_zero() => return Expr::one(),
+                Func::Ln if x.is_one() => return Expr::zero(),
+                _ => {}
+            }
+        }
+        match (f, arg.node()) {
+            (Func::Ln, Node::Fn(Func::Exp, inner)) => return inner.clone(),
+            (Func::Exp, Node::Fn(Func::Ln, inner)) => return inner.clone(),
+            _ => {}
+        }
+        Expr(Rc::new(Node::Fn(f, arg)))
+    }
+
+    /// Whether `s` occurs in this expression.
+    pub fn contains(&self, s: &Symbol) -> bool {
+        match self.node() {
+            Node::Num(_) => false,
+            Node::Sym(t) => t == s,
+            Node::Add(xs) | Node::Mul(xs) => xs.iter().any(|x| x.contains(s)),
+            Node::Pow(b, e) => b.contains(s) || e.contains(s),
+            Node::Fn(_, a) => a.contains(s),
+        }
+    }
+
+    /// Calls `visit` on every symbol, in tree order (with repeats).
+    pub fn for_each_symbol(&self, visit: &mut impl FnMut(&Symbol)) {
+        match self.node() {
+            Node::Num(_) => {}
+            Node::Sym(s) => visit(s),
+            Node::Add(xs) | Node::Mul(xs) => xs.iter().for_each(|x| x.for_each_symbol(visit)),
+            Node::Pow(b, e) => {
+                b.for_each_symbol(visit);
+                e.for_each_symbol(visit);
+            }
+            Node::Fn(_, a) => a.for_each_symbol(visit),
+        }
+    }
+
+    /// Rebuilds the tree bottom-up, replacing symbols by `f(symbol)` where it returns `Some`.
+    pub fn subs(&self, f: &impl Fn(&Symbol) -> Option<Expr>) -> Expr {
+        match self.node() {
+            Node::Num(_) => self.clone(),
+            Node::Sym(s) => f(s).unwrap_or_else(|| self.clone()),
+            Node::Add(xs) => Expr::add(xs.iter().map(|x| x.subs(f))),
+            Node::Mul(xs) => Expr::mul(xs.iter().map(|x| x.subs(f))),
+            Node::Pow(b, e) => Expr::pow(b.subs(f), e.subs(f)),
+            Node::Fn(g, a) => Expr::func(*g, a.subs(f)),
+        }
+    }
+
+    fn rank(&self) -> u8 {
+        match self.node() {
+            Node::Num(_) => 0,
+            Node::Sym(_) => 1,
+            Node::Pow(..) => 2,
+            Node::Fn(..) => 3,
+            Node::Mul(_) => 4,
+            Node::Add(_) => 5,
+        }
+    }
+
+    /// Number of factors when viewed as a product (used to order the terms of a sum).
+    fn factor_count(&self) -> usize {
+        match self.node() {
+            Node::Num(_) => 0,
+            Node::Mul(fs) => fs.iter().filter(|f| f.as_num().is_none()).count(),
+            _ => 1,
+        }
+    }
+}
+
+/// Order of the terms of a sum (coefficients stripped): fewer factors first, then [`Ord`].
+pub fn term_order(a: &Expr, b: &Expr) -> Ordering {
+    a.factor_count()
+        .cmp(&b.factor_count())
+        .then_with(|| a.cmp(b))
+}
+
+impl Ord for Expr {
+    /// Structural total order. Powers compare by base first so that `s0^(n-1)` sorts with
+    /// `s0`, giving factor order by base.
+    fn cmp(&self, other: &Expr) -> Ordering {
+        if Rc::ptr_eq(&self.0, &other.0) {
+            return Ordering::Equal;
+        }
+        match (self.node(), other.node()) {
+            (Node::Num(a), Node::Num(b)) => a.total_cmp(*b),
+            (Node::Sym(a), Node::Sym(b)) => a.order_cmp(b),
+            (Node::Pow(b1, e1), Node::Pow(b2, e2)) => b1.cmp(b2).then_with(|| e1.cmp(e2)),
+            (Node::Pow(b1, _), _) if other.rank() < 2 => b1.cmp(other).then(Ordering::Greater),
+            (_, Node::Pow(b2, _)) if self.rank() < 2 => self.cmp(b2).then(Ordering::Less),
+            (Node::Fn(f1, a1), Node::Fn(f2, a2)) => f1.cmp(f2).then_with(|| a1.cmp(a2)),
+            (Node::Add(xs), Node::Add(ys)) | (Node::Mul(xs), Node::Mul(ys)) => {
+                for (x, y) in xs.iter().zip(ys.iter()) {
+                    match x.cmp(y) {
+                        Ordering::Equal => {}
+                        o => return o,
+                    }
+                }
+                xs.len().cmp(&ys.len())
+            }
+            _ => self.rank().cmp(&other.rank()),
+        }
+    }
+}
+
+impl PartialOrd for Expr {
+    fn partial_cmp(&self, other: &Expr) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq for Expr {
+    fn eq(&self, other: &Expr) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Expr {}

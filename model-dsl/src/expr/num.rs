@@ -1,0 +1,189 @@
+//! Numbers of the symbolic engine: exact rationals, and floats for decimal literals.
+//!
+//! Arithmetic between two rationals stays exact while it fits in `i64`; overflow and
+//! any operation with a float give a float.
+
+use std::cmp::Ordering;
+use std::fmt;
+
+#[derive(Clone, Copy, Debug)]
+pub enum Num {
+    /// `num/den`, reduced, `den > 0`.
+    Rat(i64, i64),
+    Float(f64),
+}
+
+fn gcd(mut a: i128, mut b: i128) -> i128 {
+    a = a.abs();
+    b = b.abs();
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+impl Num {
+    pub const ZERO: Num = Num::Rat(0, 1);
+    pub const ONE: Num = Num::Rat(1, 1);
+    pub const MINUS_ONE: Num = Num::Rat(-1, 1);
+
+    pub fn int(n: i64) -> Num {
+        Num::Rat(n, 1)
+    }
+
+    /// `n/d` reduced; a zero denominator gives a float infinity or NaN.
+    pub fn rational(n: i128, d: i128) -> Num {
+        if d == 0 {
+            return Num::Float(n as f64 / 0.0);
+        }
+        let g = gcd(n, d).max(1);
+        let (mut n, mut d) = (n / g, d / g);
+        if d < 0 {
+            n = -n;
+            d = -d;
+        }
+        match (i64::try_from(n), i64::try_from(d)) {
+            (Ok(n), Ok(d)) => Num::Rat(n, d),
+            _ => Num::Float(n as f64 / d as f64),
+        }
+    }
+
+    pub fn to_f64(self) -> f64 {
+        match self {
+            Num::Rat(n, d) => n as f64 / d as f64,
+            Num::Float(x) => x,
+        }
+    }
+
+    pub fn is_zero(self) -> bool {
+        match self {
+            Num::Rat(n, _) => n == 0,
+            Num::Float(x) => x == 0.0,
+        }
+    }
+
+    pub fn is_one(self) -> bool {
+        match self {
+            Num::Rat(n, d) => n == 1 && d == 1,
+            Num::Float(x) => x == 1.0,
+        }
+    }
+
+    pub fn is_negative(self) -> bool {
+        match self {
+            Num::Rat(n, _) => n < 0,
+            Num::Float(x) => x < 0.0,
+        }
+    }
+
+    /// The integer value, if this is an exact integer.
+    pub fn as_integer(self) -> Option<i64> {
+        match self {
+            Num::Rat(n, 1) => Some(n),
+            _ => None,
+        }
+    }
+
+    pub fn is_exact(self) -> bool {
+        matches!(self, Num::Rat(..))
+    }
+
+    pub fn add(self, other: Num) -> Num {
+        match (self, other) {
+            (Num::Rat(a, b), Num::Rat(c, d)) => Num::rational(
+                a as i128 * d as i128 + c as i128 * b as i128,
+                b as i128 * d as i128,
+            ),
+            _ => Num::Float(self.to_f64() + other.to_f64()),
+        }
+    }
+
+    pub fn mul(self, other: Num) -> Num {
+        match (self, other) {
+            (Num::Rat(a, b), Num::Rat(c, d)) => {
+                Num::rational(a as i128 * c as i128, b as i128 * d as i128)
+            }
+            _ => Num::Float(self.to_f64() * other.to_f64()),
+        }
+    }
+
+    pub fn neg(self) -> Num {
+        self.mul(Num::MINUS_ONE)
+    }
+
+    pub fn abs(self) -> Num {
+        if self.is_negative() { self.neg() } else { self }
+    }
+
+    pub fn recip(self) -> Num {
+        match self {
+            Num::Rat(n, d) => Num::rational(d as i128, n as i128),
+            Num::Float(x) => Num::Float(1.0 / x),
+        }
+    }
+
+    /// `self^e` for an integer exponent, exact when possible.
+    pub fn powi(self, e: i64) -> Num {
+        match self {
+            Num::Rat(n, d) => {
+                let (base, e) = if e < 0 {
+                    (Num::Rat(n, d).recip(), -e)
+                } else {
+                    (self, e)
+                };
+                if e > 64 {
+                    return Num::Float(base.to_f64().powf(e as f64));
+                }
+                let mut acc = Num::ONE;
+                for _ in 0..e {
+                    acc = acc.mul(base);
+                }
+                acc
+            }
+            Num::Float(x) => Num::Float(x.powi(e.clamp(i32::MIN as i64, i32::MAX as i64) as i32)),
+        }
+    }
+
+    /// Greatest common divisor of two exact rationals (`gcd(a/b, c/d) = gcd(a,c)/lcm(b,d)`),
+    /// positive; `None` for floats.
+    pub fn gcd(self, other: Num) -> Option<Num> {
+        match (self, other) {
+            (Num::Rat(a, b), Num::Rat(c, d)) => {
+                let g = gcd(a as i128, c as i128);
+                let l = (b as i128 / gcd(b as i128, d as i128)) * d as i128;
+                Some(Num::rational(g, l))
+            }
+            _ => None,
+        }
+    }
+
+    /// Total order by value; at equal value an exact number sorts before a float.
+    pub fn total_cmp(self, other: Num) -> Ordering {
+        match (self, other) {
+            (Num::Rat(a, b), Num::Rat(c, d)) => {
+                (a as i128 * d as i128).cmp(&(c as i128 * b as i128))
+            }
+            _ => self
+                .to_f64()
+                .total_cmp(&other.to_f64())
+                .then(self.is_exact().cmp(&other.is_exact()).reverse()),
+        }
+    }
+}
+
+impl PartialEq for Num {
+    fn eq(&self, other: &Num) -> bool {
+        self.total_cmp(*other) == Ordering::Equal
+    }
+}
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Num::Rat(n, 1) => write!(f, "{n}"),
+            Num::Rat(n, d) => write!(f, "{n}/{d}"),
+            // Debug keeps a float a float when read back (`16030.0`, `1e-5`).
+            Num::Float(x) => write!(f, "{x:?}"),
+        }
+    }
+}

@@ -1,0 +1,283 @@
+//! Text and LaTeX printers. Both read the canonical tree, so equal expressions print
+//! identically. Text output parses back to the same expression (see the round-trip tests).
+
+use super::{Expr, Node, Num, Symbol};
+
+const PREC_ADD: u8 = 1;
+const PREC_MUL: u8 = 2;
+const PREC_POW: u8 = 3;
+const PREC_ATOM: u8 = 4;
+
+#[derive(Clone, Copy, PartialEq)]
+enum Style {
+    Text,
+    Latex,
+}
+
+/// Plain text: `2*l1*(kwf - kwr)`, `s0^(n - 1)`, `kc/b`, `sqrt(x)`, `dot(z1)`.
+pub fn text(e: &Expr) -> String {
+    let mut out = String::new();
+    write(e, Style::Text, 0, &mut out);
+    out
+}
+
+/// LaTeX math (amsmath): `2 l_{1} \left(k_{wf} - k_{wr}\right)`.
+pub fn latex(e: &Expr) -> String {
+    let mut out = String::new();
+    write(e, Style::Latex, 0, &mut out);
+    out
+}
+
+/// LaTeX for a symbol: greek names become commands, a trailing part becomes a subscript
+/// (`phi1` → `\phi_{1}`, `kwf` → `k_{wf}`, `Ix1` → `I_{x1}`, `dot(z1)` → `\dot{z}_{1}`).
+pub fn latex_symbol(s: &Symbol) -> String {
+    let (head, sub) = split_latex_name(&s.name);
+    let head = match s.order {
+        0 => head,
+        1 => format!("\\dot{{{head}}}"),
+        2 => format!("\\ddot{{{head}}}"),
+        k => format!("{head}^{{({k})}}"),
+    };
+    match sub {
+        Some(sub) => format!("{head}_{{{sub}}}"),
+        None => head,
+    }
+}
+
+const GREEK: [&str; 24] = [
+    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
+    "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
+    "omega", "varphi",
+];
+
+fn greek(word: &str) -> Option<String> {
+    if GREEK.contains(&word) {
+        return Some(format!("\\{word}"));
+    }
+    let lower = word.to_ascii_lowercase();
+    let capital = word.chars().next().is_some_and(|c| c.is_ascii_uppercase());
+    if capital && GREEK.contains(&lower.as_str()) && word[1..] == lower[1..] {
+        let mut cap = lower.clone();
+        cap[..1].make_ascii_uppercase();
+        return Some(format!("\\{cap}"));
+    }
+    None
+}
+
+fn split_latex_name(name: &str) -> (String, Option<String>) {
+    let name = name.trim_start_matches("r#");
+    if let Some((head, sub)) = name.split_once('_') {
+        return (
+            greek(head).unwrap_or_else(|| head.to_string()),
+            Some(latex_sub(sub)),
+        );
+    }
+    if let Some(g) = greek(name) {
+        return (g, None);
+    }
+    for word in GREEK.iter().rev() {
+        if let Some(rest) = name.strip_prefix(word) {
+            if !rest.is_empty() {
+                return (format!("\\{word}"), Some(latex_sub(rest)));
+            }
+        }
+    }
+    let mut chars = name.chars();
+    let first = chars.next().map(String::from).unwrap_or_default();
+    let rest: String = chars.collect();
+    if rest.is_empty() {
+        (first, None)
+    } else {
+        (first, Some(latex_sub(&rest)))
+    }
+}
+
+fn latex_sub(sub: &str) -> String {
+    greek(sub).unwrap_or_else(|| sub.replace('_', "\\_"))
+}
+
+fn open(style: Style) -> &'static str {
+    if style == Style::Latex {
+        "\\left("
+    } else {
+        "("
+    }
+}
+
+fn close(style: Style) -> &'static str {
+    if style == Style::Latex {
+        "\\right)"
+    } else {
+        ")"
+    }
+}
+
+fn write_wrapped(e: &Expr, style: Style, parent: u8, out: &mut String) {
+    if precedence(e) < parent {
+        out.push_str(open(style));
+        write(e, style, 0, out);
+        out.push_str(close(style));
+    } else {
+        write(e, style, parent, out);
+    }
+}
+
+fn precedence(e: &Expr) -> u8 {
+    match e.node() {
+        Node::Num(n) => match n {
+            _ if n.is_negative() => PREC_MUL,
+            Num::Rat(_, d) if *d != 1 => PREC_MUL,
+            _ => PREC_ATOM,
+        },
+        Node::Sym(_) | Node::Fn(..) => PREC_ATOM,
+        Node::Add(_) => PREC_ADD,
+        Node::Mul(_) => PREC_MUL,
+        Node::Pow(_, x) => match x.as_num() {
+            Some(n) if n == Num::rational(1, 2) => PREC_ATOM,
+            Some(n) if n.is_negative() => PREC_MUL,
+            _ => PREC_POW,
+        },
+    }
+}
+
+fn write_num(n: Num, style: Style, out: &mut String) {
+    match (style, n) {
+        (Style::Latex, Num::Rat(p, q)) if q != 1 => {
+            if p < 0 {
+                out.push('-');
+            }
+            out.push_str(&format!("\\frac{{{}}}{{{q}}}", p.abs()));
+        }
+        _ => out.push_str(&n.to_string()),
+    }
+}
+
+fn write(e: &Expr, style: Style, _parent: u8, out: &mut String) {
+    match e.node() {
+        Node::Num(n) => write_num(*n, style, out),
+        Node::Sym(s) => match style {
+            Style::Text => out.push_str(&s.to_string()),
+            Style::Latex => out.push_str(&latex_symbol(s)),
+        },
+        Node::Add(ts) => {
+            for (i, t) in ts.iter().enumerate() {
+                let (c, _) = t.split_coefficient();
+                if i == 0 {
+                    write_wrapped(t, style, PREC_ADD, out);
+                } else if c.is_negative() {
+                    out.push_str(" - ");
+                    write_wrapped(&t.neg(), style, PREC_MUL, out);
+                } else {
+                    out.push_str(" + ");
+                    write_wrapped(t, style, PREC_ADD, out);
+                }
+            }
+        }
+        Node::Mul(_) | Node::Pow(..) => write_product(e, style, out),
+        Node::Fn(f, a) => {
+            match style {
+                Style::Text => out.push_str(f.name()),
+                Style::Latex => {
+                    out.push('\\');
+                    out.push_str(f.name());
+                }
+            }
+            out.push_str(open(style));
+            write(a, style, 0, out);
+            out.push_str(close(style));
+        }
+    }
+}
+
+/// A product split into sign, numerator and denominator factors.
+fn write_product(e: &Expr, style: Style, out: &mut String) {
+    let (coeff, rest) = e.split_coefficient();
+    let factors: Vec<Expr> = match rest.node() {
+        Node::Mul(fs) => fs.to_vec(),
+        _ => vec![rest.clone()],
+    };
+    let mut numer: Vec<Expr> = Vec::new();
+    let mut denom: Vec<Expr> = Vec::new();
+    let (cn, cd) = match coeff.abs() {
+        Num::Rat(p, q) => (p, q),
+        Num::Float(x) => {
+            numer.push(Expr::float(x));
+            (1, 1)
+        }
+    };
+    if cn != 1 {
+        numer.insert(0, Expr::int(cn));
+    }
+    if cd != 1 {
+        denom.push(Expr::int(cd));
+    }
+    for f in factors {
+        let (b, x) = f.split_power();
+        match x.as_num() {
+            Some(n) if n.is_negative() => denom.push(Expr::pow(b, Expr::num(n.neg()))),
+            _ => numer.push(f),
+        }
+    }
+    if coeff.is_negative() {
+        out.push('-');
+    }
+    let write_list = |list: &[Expr], out: &mut String| {
+        for (i, f) in list.iter().enumerate() {
+            if i > 0 {
+                out.push_str(if style == Style::Latex { " " } else { "*" });
+            }
+            write_factor(f, style, out);
+        }
+    };
+    if style == Style::Latex && !denom.is_empty() {
+        out.push_str("\\frac{");
+        if numer.is_empty() {
+            out.push('1');
+        }
+        write_list(&numer, out);
+        out.push_str("}{");
+        write_list(&denom, out);
+        out.push('}');
+        return;
+    }
+    if numer.is_empty() {
+        out.push('1');
+    }
+    write_list(&numer, out);
+    if !denom.is_empty() {
+        out.push('/');
+        if denom.len() > 1 {
+            out.push('(');
+            write_list(&denom, out);
+            out.push(')');
+        } else {
+            write_factor(&denom[0], style, out);
+        }
+    }
+}
+
+/// One factor of a product: `x^e`, `sqrt(x)`, or a parenthesized sum.
+fn write_factor(f: &Expr, style: Style, out: &mut String) {
+    match f.node() {
+        Node::Pow(b, x) if x.as_num() == Some(Num::rational(1, 2)) => {
+            match style {
+                Style::Text => out.push_str("sqrt("),
+                Style::Latex => out.push_str("\\sqrt{"),
+            }
+            write(b, style, 0, out);
+            out.push_str(if style == Style::Latex { "}" } else { ")" });
+        }
+        Node::Pow(b, x) => {
+            write_wrapped(b, style, PREC_ATOM, out);
+            out.push('^');
+            if style == Style::Latex {
+                out.push('{');
+                write(x, style, 0, out);
+                out.push('}');
+            } else {
+                write_wrapped(x, style, PREC_ATOM, out);
+            }
+        }
+        _ => write_wrapped(f, style, PREC_MUL + 1, out),
+    }
+}
