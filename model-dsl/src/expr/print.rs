@@ -160,7 +160,12 @@ fn write(e: &Expr, style: Style, _parent: u8, out: &mut String) {
             Style::Latex => out.push_str(&latex_symbol(s)),
         },
         Node::Add(ts) => {
-            for (i, t) in ts.iter().enumerate() {
+            // The constant term, stored first, prints last: `n - 1`.
+            let ordered: Vec<&Expr> = match ts[0].as_num() {
+                Some(_) => ts[1..].iter().chain(std::iter::once(&ts[0])).collect(),
+                None => ts.iter().collect(),
+            };
+            for (i, t) in ordered.into_iter().enumerate() {
                 let (c, _) = t.split_coefficient();
                 if i == 0 {
                     write_wrapped(t, style, PREC_ADD, out);

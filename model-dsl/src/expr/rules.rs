@@ -78,7 +78,7 @@ mod tests {
     fn add_sort() {
         assert_eq!(
             t(Expr::add([Expr::mul([v("a"), v("b")]), v("c"), i(1)])),
-            "1 + c + a*b"
+            "c + a*b + 1"
         );
     }
     #[test]
@@ -101,7 +101,7 @@ mod tests {
     fn mul_collect() {
         assert_eq!(
             t(Expr::mul([v("a").powi(2), Expr::pow(v("a"), v("n"))])),
-            "a^(2 + n)"
+            "a^(n + 2)"
         );
     }
     #[test]

@@ -115,7 +115,10 @@ fn factor_sum(terms: Vec<Expr>) -> Expr {
     for t in &group[1..] {
         gcd = gcd.and_then(|g| g.gcd(t.coeff));
     }
-    let gcd = gcd.filter(|g| !g.is_zero()).unwrap_or(Num::ONE);
+    let mut gcd = gcd.filter(|g| !g.is_zero()).unwrap_or(Num::ONE);
+    if group.iter().all(|t| t.coeff.is_negative()) {
+        gcd = gcd.neg();
+    }
     let inner: Vec<Expr> = group
         .iter()
         .map(|t| {

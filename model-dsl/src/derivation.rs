@@ -1,0 +1,209 @@
+//! The pipeline's front door: source → [`Derivation`] (symbolic model and its
+//! linearization), and its numeric evaluation at parameter values.
+
+use crate::derive::{Linearization, SymMatrix, linearize};
+use crate::diagnostic::{Diagnostic, Error, SourceFile};
+use crate::expr::Expr;
+use crate::model::{Model, lower};
+use crate::numeric::{LinearSystem, NumericError};
+use crate::syntax::{ast::ModelAst, parse_tokens};
+use crate::validate::validate;
+use nalgebra::{DMatrix, DVector};
+use proc_macro2::TokenStream;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::str::FromStr;
+use std::sync::Arc;
+
+/// Parameter values by name.
+pub type ParamValues = BTreeMap<String, f64>;
+
+/// A model and its symbolic linearization.
+#[derive(Clone, Debug)]
+pub struct Derivation {
+    pub model: Model,
+    pub lin: Linearization,
+}
+
+/// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column).
+pub fn lex(text: &str) -> Result<TokenStream, Error> {
+    TokenStream::from_str(text).map_err(|e| {
+        let span = e.span();
+        let hint = if text.chars().any(|c| !c.is_ascii() && !c.is_alphanumeric() && !c.is_whitespace()) {
+            "; non-ASCII symbols such as `·` or `²` are not tokens: write `*` and `^2`"
+        } else {
+            ""
+        };
+        Error::single(Diagnostic::error(span, format!("cannot read the model: {e}{hint}")))
+    })
+}
+
+/// Parses tokens into the syntax tree.
+pub fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
+    Ok(parse_tokens(tokens)?)
+}
+
+/// Tokens → validated symbolic model → linearization.
+pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
+    let ast = parse(tokens)?;
+    let model = lower(&ast)?;
+    validate(&model)?;
+    let lin = linearize(&model);
+    Ok(Derivation { model, lin })
+}
+
+/// Derives a model from its text; errors carry `path` and the text for rendering.
+pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
+    let file = Arc::new(SourceFile { path: path.to_string(), text: text.to_string() });
+    let tokens = lex(text).map_err(|e| e.with_file(file.clone()))?;
+    derive_tokens(tokens).map_err(|e| e.with_file(file))
+}
+
+/// Reads and derives a model file.
+pub fn derive_file(path: &Path) -> Result<Derivation, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::message(format!("cannot read `{}`: {e}", path.display())))?;
+    derive_source(&path.display().to_string(), &text)
+}
+
+/// Reads `--params FILE`: a flat TOML table or JSON object of name → number.
+pub fn read_param_file(path: &Path) -> Result<ParamValues, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::message(format!("cannot read parameter file `{}`: {e}", path.display())))?;
+    parse_param_values(&text, &path.display().to_string())
+}
+
+/// Parses parameter values given as JSON (`{"m1": 1400}`) or TOML (`m1 = 1400`).
+pub fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error> {
+    let trimmed = text.trim_start();
+    let map: BTreeMap<String, serde_json::Value> = if trimmed.starts_with('{') {
+        serde_json::from_str(text)
+            .map_err(|e| Error::message(format!("{origin}: invalid JSON parameter file: {e}")))?
+    } else {
+        parse_toml_numbers(text, origin)?
+    };
+    let mut out = ParamValues::new();
+    for (k, v) in map {
+        let x = v
+            .as_f64()
+            .ok_or_else(|| Error::message(format!("{origin}: parameter `{k}` must be a number, found `{v}`")))?;
+        out.insert(k, x);
+    }
+    Ok(out)
+}
+
+/// A minimal reader for flat `name = number` TOML (comments and blank lines allowed).
+fn parse_toml_numbers(text: &str, origin: &str) -> Result<BTreeMap<String, serde_json::Value>, Error> {
+    let mut map = BTreeMap::new();
+    for (no, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let Some((k, v)) = line.split_once('=') else {
+            return Err(Error::message(format!("{origin}:{}: expected `name = number`", no + 1)));
+        };
+        let (k, v) = (k.trim().trim_matches('"'), v.trim());
+        let x: f64 = v.replace('_', "").parse().map_err(|_| {
+            Error::message(format!("{origin}:{}: parameter `{k}` must be a number, found `{v}`", no + 1))
+        })?;
+        map.insert(k.to_string(), serde_json::json!(x));
+    }
+    Ok(map)
+}
+
+impl Derivation {
+    /// The model's defaults with `overrides` applied; unknown names are an error.
+    pub fn param_values(&self, overrides: &ParamValues) -> Result<ParamValues, Error> {
+        let mut values: ParamValues = self.model.params.iter().map(|p| (p.name.clone(), p.value)).collect();
+        for (k, v) in overrides {
+            match values.get_mut(k) {
+                Some(slot) => {
+                    if !v.is_finite() {
+                        return Err(Error::message(format!("parameter `{k}` must be finite, found {v}")));
+                    }
+                    *slot = *v
+                }
+                None => {
+                    let mut names: Vec<&str> = values.keys().map(String::as_str).collect();
+                    names.truncate(40);
+                    return Err(Error::message(format!(
+                        "unknown parameter `{k}` in the parameter values; the model has: {}",
+                        names.join(", ")
+                    )));
+                }
+            }
+        }
+        Ok(values)
+    }
+
+    fn numeric_matrix(&self, name: &str, mat: &SymMatrix, values: &ParamValues) -> Result<DMatrix<f64>, Error> {
+        let mut out = DMatrix::zeros(mat.rows, mat.cols);
+        for (i, j, e) in mat.nonzeros() {
+            out[(i, j)] = self.eval(e, values).map_err(|msg| {
+                let col = if mat.cols == self.model.inputs.len() && name.starts_with('E') {
+                    &self.model.inputs[j].name
+                } else {
+                    &self.model.coords[j].name
+                };
+                Error::message(format!("{name}[{}, {col}] = {e}: {msg}", self.model.coords[i].name))
+            })?;
+        }
+        Ok(out)
+    }
+
+    fn eval(&self, e: &Expr, values: &ParamValues) -> Result<f64, String> {
+        e.eval(&|s| if s.order == 0 { values.get(&*s.name).copied() } else { None })
+            .map_err(|err| format!("{err} at these parameter values"))
+    }
+
+    /// The numeric matrices at the defaults with `overrides` applied; checks that M is
+    /// symmetric positive definite and names the coordinate whose row fails.
+    pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
+        let values = self.param_values(overrides)?;
+        let lin = &self.lin;
+        let mut g = DVector::zeros(self.model.coords.len());
+        for (i, e) in lin.static_load.iter().enumerate() {
+            g[i] = self
+                .eval(e, &values)
+                .map_err(|msg| Error::message(format!("G[{}] = {e}: {msg}", self.model.coords[i].name)))?;
+        }
+        let sys = LinearSystem {
+            coordinates: self.model.coords.iter().map(|c| c.name.clone()).collect(),
+            inputs: self.model.inputs.iter().map(|c| c.name.clone()).collect(),
+            m: self.numeric_matrix("M", &lin.mass, &values)?,
+            c: self.numeric_matrix("C", &lin.damping, &values)?,
+            k: self.numeric_matrix("K", &lin.stiffness, &values)?,
+            e0: self.numeric_matrix("E0", &lin.input_stiffness, &values)?,
+            e1: self.numeric_matrix("E1", &lin.input_damping, &values)?,
+            g,
+        };
+        sys.check_mass().map_err(|e| self.mass_error(e))?;
+        Ok(sys)
+    }
+
+    fn mass_error(&self, e: NumericError) -> Error {
+        let coords = &self.model.coords;
+        match e {
+            NumericError::MassNotPositiveDefinite { coordinate } => {
+                let c = &coords[coordinate];
+                let diag = self.lin.mass.get(coordinate, coordinate);
+                Error::single(
+                    Diagnostic::error(
+                        c.span,
+                        format!(
+                            "the mass matrix is not positive definite at these parameter values: the row of coordinate `{}` fails",
+                            c.name
+                        ),
+                    )
+                    .note(format!("M[{0}, {0}] = {diag}", c.name), None)
+                    .note("every coordinate needs inertia in `T`, independent of the others", None),
+                )
+            }
+            NumericError::MassNotSymmetric { row, col } => Error::message(format!(
+                "the mass matrix is not symmetric: M[{0}, {1}] ≠ M[{1}, {0}]",
+                coords[row].name, coords[col].name
+            )),
+        }
+    }
+}

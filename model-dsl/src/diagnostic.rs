@@ -1,0 +1,191 @@
+//! Errors and warnings with spans, rendered like rustc:
+//!
+//! ```text
+//! error: unknown symbol `kw`
+//!   --> models/x.sdm:12:9
+//!    |
+//! 12 |     V = kw*z1^2;
+//!    |         ^^
+//! ```
+
+use proc_macro2::Span;
+use std::fmt;
+use std::sync::Arc;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+/// One message about one place in the model.
+#[derive(Clone, Debug)]
+pub struct Diagnostic {
+    pub severity: Severity,
+    pub message: String,
+    pub span: Span,
+    /// Last token of the highlighted range (same as `span` for one token).
+    pub end: Span,
+    /// Extra lines (`= note: …`), optionally with a place of their own.
+    pub notes: Vec<(String, Option<Span>)>,
+}
+
+impl Diagnostic {
+    pub fn error(span: Span, message: impl Into<String>) -> Diagnostic {
+        Diagnostic { severity: Severity::Error, message: message.into(), span, end: span, notes: Vec::new() }
+    }
+
+    pub fn warning(span: Span, message: impl Into<String>) -> Diagnostic {
+        Diagnostic { severity: Severity::Warning, ..Diagnostic::error(span, message) }
+    }
+
+    pub fn to(mut self, end: Span) -> Diagnostic {
+        self.end = end;
+        self
+    }
+
+    pub fn note(mut self, note: impl Into<String>, span: Option<Span>) -> Diagnostic {
+        self.notes.push((note.into(), span));
+        self
+    }
+
+    /// The compiler's form, for the proc-macro: the message at the span, notes appended.
+    pub fn to_syn_error(&self) -> syn::Error {
+        let mut message = self.message.clone();
+        for (note, _) in &self.notes {
+            message.push_str("\n= note: ");
+            message.push_str(note);
+        }
+        syn::Error::new(self.span, message)
+    }
+
+    /// rustc-style rendering against the source text.
+    pub fn render(&self, file: Option<&SourceFile>) -> String {
+        let label = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        let mut out = format!("{label}: {}\n", self.message);
+        let start = self.span.start();
+        let end = self.end.end();
+        let (path, text) = match file {
+            Some(f) => (f.path.as_str(), Some(f.text.as_str())),
+            None => ("<model>", None),
+        };
+        let line_no = start.line;
+        let gutter = " ".repeat(line_no.to_string().len());
+        out.push_str(&format!("{gutter}--> {path}:{}:{}\n", start.line, start.column + 1));
+        if let Some(line) = text.and_then(|t| t.lines().nth(line_no.wrapping_sub(1))) {
+            let width = if end.line == start.line && end.column > start.column {
+                end.column - start.column
+            } else {
+                let rest: usize = line.chars().skip(start.column).take_while(|c| !c.is_whitespace()).count();
+                rest.max(1)
+            };
+            let pad: String = line
+                .chars()
+                .take(start.column)
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect();
+            out.push_str(&format!("{gutter} |\n{line_no} | {line}\n{gutter} | {pad}{}\n", "^".repeat(width)));
+        }
+        for (note, span) in &self.notes {
+            match span {
+                Some(s) => {
+                    let lc = s.start();
+                    out.push_str(&format!("{gutter} = note: {note} (at {path}:{}:{})\n", lc.line, lc.column + 1))
+                }
+                None => out.push_str(&format!("{gutter} = note: {note}\n")),
+            }
+        }
+        out
+    }
+}
+
+/// A model file's path and text, for rendering.
+#[derive(Clone, Debug)]
+pub struct SourceFile {
+    pub path: String,
+    pub text: String,
+}
+
+/// The failure of a stage: one or more diagnostics (errors first), with the source for
+/// rendering. `Display` prints them rustc-style.
+#[derive(Clone, Debug)]
+pub struct Error {
+    pub diagnostics: Vec<Diagnostic>,
+    pub file: Option<Arc<SourceFile>>,
+}
+
+impl Error {
+    pub fn new(diagnostics: Vec<Diagnostic>) -> Error {
+        Error { diagnostics, file: None }
+    }
+
+    pub fn single(d: Diagnostic) -> Error {
+        Error::new(vec![d])
+    }
+
+    /// An error that concerns the whole model, not a token (e.g. a numeric failure).
+    pub fn message(message: impl Into<String>) -> Error {
+        Error::single(Diagnostic::error(Span::call_site(), message))
+    }
+
+    pub fn with_file(mut self, file: Arc<SourceFile>) -> Error {
+        self.file = Some(file);
+        self
+    }
+
+    /// The compiler's form of all errors, combined.
+    pub fn to_syn_error(&self) -> syn::Error {
+        let mut iter = self.diagnostics.iter().filter(|d| d.severity == Severity::Error);
+        let mut err = match iter.next() {
+            Some(d) => d.to_syn_error(),
+            None => syn::Error::new(Span::call_site(), "invalid model"),
+        };
+        for d in iter {
+            err.combine(d.to_syn_error());
+        }
+        err
+    }
+}
+
+impl From<syn::Error> for Error {
+    fn from(e: syn::Error) -> Error {
+        Error::new(
+            e.into_iter()
+                .map(|e| {
+                    let msg = e.to_string();
+                    Diagnostic::error(e.span(), msg)
+                })
+                .collect(),
+        )
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
+        for (i, d) in self.diagnostics.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            if d.span.start().line == 0 {
+                // No place in the file (a numeric failure): the message alone.
+                let label = if d.severity == Severity::Error { "error" } else { "warning" };
+                writeln!(f, "{label}: {}", d.message)?;
+                for (note, _) in &d.notes {
+                    writeln!(f, "  = note: {note}")?;
+                }
+            } else {
+                write!(f, "{}", d.render(self.file.as_deref()))?;
+            }
+        }
+        if n > 1 {
+            write!(f, "\nerror: aborting due to {n} errors")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Error {}

@@ -1,0 +1,237 @@
+//! Second-order Taylor expansion at the operating point ("jets"), with symbolic
+//! coefficients.
+//!
+//! For an expression f of the state variables v (coordinates, their rates, inputs and
+//! input rates, all zero at the operating point), a [`Jet`] holds
+//! `f(0)`, `∂f/∂v_i (0)` and `∂²f/∂v_i∂v_j (0)` (i ≤ j), sparse. Jets compose exactly:
+//!
+//! ```text
+//! (a + b)  : a + b componentwise
+//! (a · b)  : c = a₀b₀,  g = a₀g_b + b₀g_a,  H = a₀H_b + b₀H_a + g_a g_bᵀ + g_b g_aᵀ
+//! φ(a)     : c = φ(a₀), g = φ'(a₀) g_a,     H = φ'(a₀) H_a + φ''(a₀) g_a g_aᵀ
+//! ```
+//!
+//! with φ = x^p (p free of v), sin, cos, tan, exp, ln, and `a^b = exp(b ln a)` otherwise.
+//! This gives the Hessians the linearization needs (M = ∂²T/∂q̇∂q̇, …) in one bottom-up
+//! pass, in time linear in the size of the energy, instead of differentiating twice.
+
+use crate::expr::{Expr, Func, Node, Symbol};
+use std::collections::HashMap;
+use std::rc::Rc;
+
+pub type Var = u32;
+
+/// Truncated Taylor polynomial of order 2 at v = 0.
+#[derive(Clone, Debug)]
+pub struct Jet {
+    pub value: Expr,
+    /// `(i, ∂f/∂v_i)`, sorted by `i`, no zeros.
+    pub grad: Vec<(Var, Expr)>,
+    /// `((i, j), ∂²f/∂v_i∂v_j)` with `i ≤ j`, sorted, no zeros.
+    pub hess: Vec<((Var, Var), Expr)>,
+}
+
+/// Sums the terms of equal keys; drops zeros.
+fn collect<K: Ord + Copy>(mut terms: Vec<(K, Expr)>) -> Vec<(K, Expr)> {
+    terms.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut out: Vec<(K, Expr)> = Vec::with_capacity(terms.len());
+    let mut iter = terms.into_iter().peekable();
+    while let Some((k, e)) = iter.next() {
+        let mut group = vec![e];
+        while let Some((_, e2)) = iter.next_if(|(k2, _)| *k2 == k) {
+            group.push(e2);
+        }
+        let sum = if group.len() == 1 { group.pop().unwrap() } else { Expr::add(group) };
+        if !sum.is_zero() {
+            out.push((k, sum));
+        }
+    }
+    out
+}
+
+fn key(i: Var, j: Var) -> (Var, Var) {
+    if i <= j { (i, j) } else { (j, i) }
+}
+
+impl Jet {
+    pub fn constant(value: Expr) -> Jet {
+        Jet { value, grad: Vec::new(), hess: Vec::new() }
+    }
+
+    pub fn variable(i: Var) -> Jet {
+        Jet { value: Expr::zero(), grad: vec![(i, Expr::one())], hess: Vec::new() }
+    }
+
+    pub fn is_constant(&self) -> bool {
+        self.grad.is_empty() && self.hess.is_empty()
+    }
+
+    pub fn sum(jets: Vec<Jet>) -> Jet {
+        let mut values = Vec::with_capacity(jets.len());
+        let mut grad = Vec::new();
+        let mut hess = Vec::new();
+        for j in jets {
+            values.push(j.value);
+            grad.extend(j.grad);
+            hess.extend(j.hess);
+        }
+        Jet { value: Expr::add(values), grad: collect(grad), hess: collect(hess) }
+    }
+
+    fn scale(self, s: &Expr) -> Jet {
+        if s.is_one() {
+            return self;
+        }
+        let m = |e: Expr| Expr::mul([s.clone(), e]);
+        Jet {
+            value: m(self.value),
+            grad: collect(self.grad.into_iter().map(|(i, e)| (i, m(e))).collect()),
+            hess: collect(self.hess.into_iter().map(|(k, e)| (k, m(e))).collect()),
+        }
+    }
+
+    pub fn mul(a: Jet, b: Jet) -> Jet {
+        if a.is_constant() {
+            return b.scale(&a.value);
+        }
+        if b.is_constant() {
+            return a.scale(&b.value);
+        }
+        let (a0, b0) = (&a.value, &b.value);
+        let mut grad = Vec::with_capacity(a.grad.len() + b.grad.len());
+        let mut hess = Vec::new();
+        if !a0.is_zero() {
+            grad.extend(b.grad.iter().map(|(i, e)| (*i, Expr::mul([a0.clone(), e.clone()]))));
+            hess.extend(b.hess.iter().map(|(k, e)| (*k, Expr::mul([a0.clone(), e.clone()]))));
+        }
+        if !b0.is_zero() {
+            grad.extend(a.grad.iter().map(|(i, e)| (*i, Expr::mul([b0.clone(), e.clone()]))));
+            hess.extend(a.hess.iter().map(|(k, e)| (*k, Expr::mul([b0.clone(), e.clone()]))));
+        }
+        for (i, ga) in &a.grad {
+            for (j, gb) in &b.grad {
+                let p = Expr::mul([ga.clone(), gb.clone()]);
+                let p = if i == j { Expr::mul([Expr::int(2), p]) } else { p };
+                hess.push((key(*i, *j), p));
+            }
+        }
+        Jet { value: Expr::mul([a.value, b.value]), grad: collect(grad), hess: collect(hess) }
+    }
+
+    /// `φ(self)` from `φ(a₀)`, `φ'(a₀)`, `φ''(a₀)`.
+    fn compose(self, f0: Expr, f1: Expr, f2: Expr) -> Jet {
+        let mut hess: Vec<((Var, Var), Expr)> =
+            self.hess.iter().map(|(k, e)| (*k, Expr::mul([f1.clone(), e.clone()]))).collect();
+        if !f2.is_zero() {
+            for (x, (i, gi)) in self.grad.iter().enumerate() {
+                for (j, gj) in &self.grad[x..] {
+                    hess.push(((*i, *j), Expr::mul([f2.clone(), gi.clone(), gj.clone()])));
+                }
+            }
+        }
+        Jet {
+            value: f0,
+            grad: collect(self.grad.into_iter().map(|(i, e)| (i, Expr::mul([f1.clone(), e]))).collect()),
+            hess: collect(hess),
+        }
+    }
+
+    /// `self^p` for `p` free of the state variables.
+    pub fn pow(self, p: &Expr) -> Jet {
+        if self.is_constant() {
+            return Jet::constant(Expr::pow(self.value, p.clone()));
+        }
+        if p.as_num().and_then(|n| n.as_integer()) == Some(2) {
+            return Jet::mul(self.clone(), self);
+        }
+        let a0 = self.value.clone();
+        let p_1 = Expr::add([p.clone(), Expr::int(-1)]);
+        let p_2 = Expr::add([p.clone(), Expr::int(-2)]);
+        let f0 = Expr::pow(a0.clone(), p.clone());
+        let f1 = Expr::mul([p.clone(), Expr::pow(a0.clone(), p_1.clone())]);
+        let f2 = Expr::mul([p.clone(), p_1, Expr::pow(a0, p_2)]);
+        self.compose(f0, f1, f2)
+    }
+
+    pub fn func(self, f: Func) -> Jet {
+        if self.is_constant() {
+            return Jet::constant(Expr::func(f, self.value));
+        }
+        let a = self.value.clone();
+        let (f0, f1, f2) = match f {
+            Func::Sin => {
+                let (s, c) = (Expr::func(Func::Sin, a.clone()), Expr::func(Func::Cos, a));
+                (s.clone(), c, s.neg())
+            }
+            Func::Cos => {
+                let (s, c) = (Expr::func(Func::Sin, a.clone()), Expr::func(Func::Cos, a));
+                (c.clone(), s.neg(), c.neg())
+            }
+            Func::Tan => {
+                let t = Expr::func(Func::Tan, a);
+                let sec2 = Expr::add([Expr::one(), t.powi(2)]);
+                (t.clone(), sec2.clone(), Expr::mul([Expr::int(2), t, sec2]))
+            }
+            Func::Exp => {
+                let e = Expr::func(Func::Exp, a);
+                (e.clone(), e.clone(), e)
+            }
+            Func::Ln => (Expr::func(Func::Ln, a.clone()), a.powi(-1), a.powi(-2).neg()),
+        };
+        self.compose(f0, f1, f2)
+    }
+}
+
+/// Maps the state symbols to jet variables.
+pub struct Vars {
+    index: HashMap<(Rc<str>, u8), Var>,
+}
+
+impl Vars {
+    pub fn new() -> Vars {
+        Vars { index: HashMap::new() }
+    }
+
+    pub fn insert(&mut self, s: &Symbol, v: Var) {
+        self.index.insert((s.name.clone(), s.order), v);
+    }
+
+    fn get(&self, s: &Symbol) -> Option<Var> {
+        self.index.get(&(s.name.clone(), s.order)).copied()
+    }
+
+    /// The jet of `e` at the operating point (all variables zero).
+    pub fn jet(&self, e: &Expr) -> Jet {
+        match e.node() {
+            Node::Num(_) => Jet::constant(e.clone()),
+            Node::Sym(s) => match self.get(s) {
+                Some(v) => Jet::variable(v),
+                None => Jet::constant(e.clone()),
+            },
+            Node::Add(ts) => Jet::sum(ts.iter().map(|t| self.jet(t)).collect()),
+            Node::Mul(fs) => {
+                let mut acc = self.jet(&fs[0]);
+                for f in &fs[1..] {
+                    acc = Jet::mul(acc, self.jet(f));
+                }
+                acc
+            }
+            Node::Pow(b, p) => {
+                let pj = self.jet(p);
+                if pj.is_constant() {
+                    self.jet(b).pow(&pj.value)
+                } else {
+                    // a^b = exp(b ln a)
+                    Jet::mul(pj, self.jet(b).func(Func::Ln)).func(Func::Exp)
+                }
+            }
+            Node::Fn(f, a) => self.jet(a).func(*f),
+        }
+    }
+}
+
+impl Default for Vars {
+    fn default() -> Self {
+        Vars::new()
+    }
+}
