@@ -1,1 +1,113 @@
-fn main() {}
+//! The `symdyn` command line.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use model_dsl::output::{Format, render};
+use model_dsl::{Derivation, ParamValues, Severity};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "symdyn",
+    version,
+    about = "Linearized multibody vibration models from energies"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FormatArg {
+    Text,
+    Latex,
+    Markdown,
+    Json,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Derive and print the linearized equations (M, C, K, E0, E1, G, state space).
+    Derive {
+        /// Model file (`.sdm`).
+        model: PathBuf,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "text")]
+        format: FormatArg,
+        /// Parameter values overriding the model's defaults (TOML or JSON, name → number).
+        #[arg(long)]
+        params: Option<PathBuf>,
+    },
+    /// Check a model: parse, validate and derive it; print warnings; print nothing else.
+    Check {
+        model: PathBuf,
+        #[arg(long)]
+        params: Option<PathBuf>,
+    },
+}
+
+fn load(model: &Path, params: Option<&Path>) -> Result<(Derivation, ParamValues), String> {
+    let der = model_dsl::derive_file(model).map_err(|e| e.to_string())?;
+    for w in &der.model.warnings {
+        let file = model_dsl::SourceFile {
+            path: model.display().to_string(),
+            text: std::fs::read_to_string(model).unwrap_or_default(),
+        };
+        if w.severity == Severity::Warning {
+            eprintln!("{}", w.render(Some(&file)));
+        }
+    }
+    let values = match params {
+        Some(p) => model_dsl::read_param_file(p).map_err(|e| e.to_string())?,
+        None => ParamValues::new(),
+    };
+    Ok((der, values))
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Derive {
+            model,
+            format,
+            params,
+        } => {
+            let (der, values) = load(&model, params.as_deref())?;
+            let format = match format {
+                FormatArg::Text => Format::Text,
+                FormatArg::Latex => Format::Latex,
+                FormatArg::Markdown => Format::Markdown,
+                FormatArg::Json => Format::Json,
+            };
+            let out = render(&der, &values, format).map_err(|e| e.to_string())?;
+            print!("{out}");
+            Ok(())
+        }
+        Command::Check { model, params } => {
+            let (der, values) = load(&model, params.as_deref())?;
+            let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
+            let m = &der.model;
+            eprintln!(
+                "{}: ok: model `{}`, {} coordinates, {} inputs, {} parameters; M is positive definite",
+                model.display(),
+                m.name,
+                sys.coordinates.len(),
+                sys.inputs.len(),
+                m.params.len()
+            );
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprint!("{msg}");
+            if !msg.ends_with('\n') {
+                eprintln!();
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -29,12 +29,18 @@ pub struct Derivation {
 pub fn lex(text: &str) -> Result<TokenStream, Error> {
     TokenStream::from_str(text).map_err(|e| {
         let span = e.span();
-        let hint = if text.chars().any(|c| !c.is_ascii() && !c.is_alphanumeric() && !c.is_whitespace()) {
+        let hint = if text
+            .chars()
+            .any(|c| !c.is_ascii() && !c.is_alphanumeric() && !c.is_whitespace())
+        {
             "; non-ASCII symbols such as `·` or `²` are not tokens: write `*` and `^2`"
         } else {
             ""
         };
-        Error::single(Diagnostic::error(span, format!("cannot read the model: {e}{hint}")))
+        Error::single(Diagnostic::error(
+            span,
+            format!("cannot read the model: {e}{hint}"),
+        ))
     })
 }
 
@@ -54,7 +60,10 @@ pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
 
 /// Derives a model from its text; errors carry `path` and the text for rendering.
 pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
-    let file = Arc::new(SourceFile { path: path.to_string(), text: text.to_string() });
+    let file = Arc::new(SourceFile {
+        path: path.to_string(),
+        text: text.to_string(),
+    });
     let tokens = lex(text).map_err(|e| e.with_file(file.clone()))?;
     derive_tokens(tokens).map_err(|e| e.with_file(file))
 }
@@ -68,8 +77,12 @@ pub fn derive_file(path: &Path) -> Result<Derivation, Error> {
 
 /// Reads `--params FILE`: a flat TOML table or JSON object of name → number.
 pub fn read_param_file(path: &Path) -> Result<ParamValues, Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::message(format!("cannot read parameter file `{}`: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Error::message(format!(
+            "cannot read parameter file `{}`: {e}",
+            path.display()
+        ))
+    })?;
     parse_param_values(&text, &path.display().to_string())
 }
 
@@ -84,16 +97,21 @@ pub fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error
     };
     let mut out = ParamValues::new();
     for (k, v) in map {
-        let x = v
-            .as_f64()
-            .ok_or_else(|| Error::message(format!("{origin}: parameter `{k}` must be a number, found `{v}`")))?;
+        let x = v.as_f64().ok_or_else(|| {
+            Error::message(format!(
+                "{origin}: parameter `{k}` must be a number, found `{v}`"
+            ))
+        })?;
         out.insert(k, x);
     }
     Ok(out)
 }
 
 /// A minimal reader for flat `name = number` TOML (comments and blank lines allowed).
-fn parse_toml_numbers(text: &str, origin: &str) -> Result<BTreeMap<String, serde_json::Value>, Error> {
+fn parse_toml_numbers(
+    text: &str,
+    origin: &str,
+) -> Result<BTreeMap<String, serde_json::Value>, Error> {
     let mut map = BTreeMap::new();
     for (no, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
@@ -101,11 +119,17 @@ fn parse_toml_numbers(text: &str, origin: &str) -> Result<BTreeMap<String, serde
             continue;
         }
         let Some((k, v)) = line.split_once('=') else {
-            return Err(Error::message(format!("{origin}:{}: expected `name = number`", no + 1)));
+            return Err(Error::message(format!(
+                "{origin}:{}: expected `name = number`",
+                no + 1
+            )));
         };
         let (k, v) = (k.trim().trim_matches('"'), v.trim());
         let x: f64 = v.replace('_', "").parse().map_err(|_| {
-            Error::message(format!("{origin}:{}: parameter `{k}` must be a number, found `{v}`", no + 1))
+            Error::message(format!(
+                "{origin}:{}: parameter `{k}` must be a number, found `{v}`",
+                no + 1
+            ))
         })?;
         map.insert(k.to_string(), serde_json::json!(x));
     }
@@ -115,12 +139,19 @@ fn parse_toml_numbers(text: &str, origin: &str) -> Result<BTreeMap<String, serde
 impl Derivation {
     /// The model's defaults with `overrides` applied; unknown names are an error.
     pub fn param_values(&self, overrides: &ParamValues) -> Result<ParamValues, Error> {
-        let mut values: ParamValues = self.model.params.iter().map(|p| (p.name.clone(), p.value)).collect();
+        let mut values: ParamValues = self
+            .model
+            .params
+            .iter()
+            .map(|p| (p.name.clone(), p.value))
+            .collect();
         for (k, v) in overrides {
             match values.get_mut(k) {
                 Some(slot) => {
                     if !v.is_finite() {
-                        return Err(Error::message(format!("parameter `{k}` must be finite, found {v}")));
+                        return Err(Error::message(format!(
+                            "parameter `{k}` must be finite, found {v}"
+                        )));
                     }
                     *slot = *v
                 }
@@ -137,7 +168,12 @@ impl Derivation {
         Ok(values)
     }
 
-    fn numeric_matrix(&self, name: &str, mat: &SymMatrix, values: &ParamValues) -> Result<DMatrix<f64>, Error> {
+    fn numeric_matrix(
+        &self,
+        name: &str,
+        mat: &SymMatrix,
+        values: &ParamValues,
+    ) -> Result<DMatrix<f64>, Error> {
         let mut out = DMatrix::zeros(mat.rows, mat.cols);
         for (i, j, e) in mat.nonzeros() {
             out[(i, j)] = self.eval(e, values).map_err(|msg| {
@@ -146,15 +182,24 @@ impl Derivation {
                 } else {
                     &self.model.coords[j].name
                 };
-                Error::message(format!("{name}[{}, {col}] = {e}: {msg}", self.model.coords[i].name))
+                Error::message(format!(
+                    "{name}[{}, {col}] = {e}: {msg}",
+                    self.model.coords[i].name
+                ))
             })?;
         }
         Ok(out)
     }
 
     fn eval(&self, e: &Expr, values: &ParamValues) -> Result<f64, String> {
-        e.eval(&|s| if s.order == 0 { values.get(&*s.name).copied() } else { None })
-            .map_err(|err| format!("{err} at these parameter values"))
+        e.eval(&|s| {
+            if s.order == 0 {
+                values.get(&*s.name).copied()
+            } else {
+                None
+            }
+        })
+        .map_err(|err| format!("{err} at these parameter values"))
     }
 
     /// The numeric matrices at the defaults with `overrides` applied; checks that M is
@@ -164,9 +209,9 @@ impl Derivation {
         let lin = &self.lin;
         let mut g = DVector::zeros(self.model.coords.len());
         for (i, e) in lin.static_load.iter().enumerate() {
-            g[i] = self
-                .eval(e, &values)
-                .map_err(|msg| Error::message(format!("G[{}] = {e}: {msg}", self.model.coords[i].name)))?;
+            g[i] = self.eval(e, &values).map_err(|msg| {
+                Error::message(format!("G[{}] = {e}: {msg}", self.model.coords[i].name))
+            })?;
         }
         let sys = LinearSystem {
             coordinates: self.model.coords.iter().map(|c| c.name.clone()).collect(),

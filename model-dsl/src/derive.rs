@@ -37,7 +37,11 @@ pub struct SymMatrix {
 
 impl SymMatrix {
     pub fn zeros(rows: usize, cols: usize) -> SymMatrix {
-        SymMatrix { rows, cols, entries: BTreeMap::new() }
+        SymMatrix {
+            rows,
+            cols,
+            entries: BTreeMap::new(),
+        }
     }
 
     /// Adds `e` to entry `(i, j)`.
@@ -47,12 +51,18 @@ impl SymMatrix {
     }
 
     pub fn get(&self, i: usize, j: usize) -> Expr {
-        self.entries.get(&(i, j)).cloned().unwrap_or_else(Expr::zero)
+        self.entries
+            .get(&(i, j))
+            .cloned()
+            .unwrap_or_else(Expr::zero)
     }
 
     /// Nonzero entries in row-major order.
     pub fn nonzeros(&self) -> impl Iterator<Item = (usize, usize, &Expr)> {
-        self.entries.iter().filter(|(_, e)| !e.is_zero()).map(|((i, j), e)| (*i, *j, e))
+        self.entries
+            .iter()
+            .filter(|(_, e)| !e.is_zero())
+            .map(|((i, j), e)| (*i, *j, e))
     }
 
     pub fn nnz(&self) -> usize {

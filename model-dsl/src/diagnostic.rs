@@ -32,11 +32,20 @@ pub struct Diagnostic {
 
 impl Diagnostic {
     pub fn error(span: Span, message: impl Into<String>) -> Diagnostic {
-        Diagnostic { severity: Severity::Error, message: message.into(), span, end: span, notes: Vec::new() }
+        Diagnostic {
+            severity: Severity::Error,
+            message: message.into(),
+            span,
+            end: span,
+            notes: Vec::new(),
+        }
     }
 
     pub fn warning(span: Span, message: impl Into<String>) -> Diagnostic {
-        Diagnostic { severity: Severity::Warning, ..Diagnostic::error(span, message) }
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(span, message)
+        }
     }
 
     pub fn to(mut self, end: Span) -> Diagnostic {
@@ -74,12 +83,20 @@ impl Diagnostic {
         };
         let line_no = start.line;
         let gutter = " ".repeat(line_no.to_string().len());
-        out.push_str(&format!("{gutter}--> {path}:{}:{}\n", start.line, start.column + 1));
+        out.push_str(&format!(
+            "{gutter}--> {path}:{}:{}\n",
+            start.line,
+            start.column + 1
+        ));
         if let Some(line) = text.and_then(|t| t.lines().nth(line_no.wrapping_sub(1))) {
             let width = if end.line == start.line && end.column > start.column {
                 end.column - start.column
             } else {
-                let rest: usize = line.chars().skip(start.column).take_while(|c| !c.is_whitespace()).count();
+                let rest: usize = line
+                    .chars()
+                    .skip(start.column)
+                    .take_while(|c| !c.is_whitespace())
+                    .count();
                 rest.max(1)
             };
             let pad: String = line
@@ -87,13 +104,20 @@ impl Diagnostic {
                 .take(start.column)
                 .map(|c| if c == '\t' { '\t' } else { ' ' })
                 .collect();
-            out.push_str(&format!("{gutter} |\n{line_no} | {line}\n{gutter} | {pad}{}\n", "^".repeat(width)));
+            out.push_str(&format!(
+                "{gutter} |\n{line_no} | {line}\n{gutter} | {pad}{}\n",
+                "^".repeat(width)
+            ));
         }
         for (note, span) in &self.notes {
             match span {
                 Some(s) => {
                     let lc = s.start();
-                    out.push_str(&format!("{gutter} = note: {note} (at {path}:{}:{})\n", lc.line, lc.column + 1))
+                    out.push_str(&format!(
+                        "{gutter} = note: {note} (at {path}:{}:{})\n",
+                        lc.line,
+                        lc.column + 1
+                    ))
                 }
                 None => out.push_str(&format!("{gutter} = note: {note}\n")),
             }
@@ -119,7 +143,10 @@ pub struct Error {
 
 impl Error {
     pub fn new(diagnostics: Vec<Diagnostic>) -> Error {
-        Error { diagnostics, file: None }
+        Error {
+            diagnostics,
+            file: None,
+        }
     }
 
     pub fn single(d: Diagnostic) -> Error {
@@ -138,7 +165,10 @@ impl Error {
 
     /// The compiler's form of all errors, combined.
     pub fn to_syn_error(&self) -> syn::Error {
-        let mut iter = self.diagnostics.iter().filter(|d| d.severity == Severity::Error);
+        let mut iter = self
+            .diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error);
         let mut err = match iter.next() {
             Some(d) => d.to_syn_error(),
             None => syn::Error::new(Span::call_site(), "invalid model"),
@@ -165,14 +195,22 @@ impl From<syn::Error> for Error {
 
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let n = self.diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
+        let n = self
+            .diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count();
         for (i, d) in self.diagnostics.iter().enumerate() {
             if i > 0 {
                 writeln!(f)?;
             }
             if d.span.start().line == 0 {
                 // No place in the file (a numeric failure): the message alone.
-                let label = if d.severity == Severity::Error { "error" } else { "warning" };
+                let label = if d.severity == Severity::Error {
+                    "error"
+                } else {
+                    "warning"
+                };
                 writeln!(f, "{label}: {}", d.message)?;
                 for (note, _) in &d.notes {
                     writeln!(f, "  = note: {note}")?;

@@ -41,7 +41,11 @@ fn collect<K: Ord + Copy>(mut terms: Vec<(K, Expr)>) -> Vec<(K, Expr)> {
         while let Some((_, e2)) = iter.next_if(|(k2, _)| *k2 == k) {
             group.push(e2);
         }
-        let sum = if group.len() == 1 { group.pop().unwrap() } else { Expr::add(group) };
+        let sum = if group.len() == 1 {
+            group.pop().unwrap()
+        } else {
+            Expr::add(group)
+        };
         if !sum.is_zero() {
             out.push((k, sum));
         }
@@ -55,11 +59,19 @@ fn key(i: Var, j: Var) -> (Var, Var) {
 
 impl Jet {
     pub fn constant(value: Expr) -> Jet {
-        Jet { value, grad: Vec::new(), hess: Vec::new() }
+        Jet {
+            value,
+            grad: Vec::new(),
+            hess: Vec::new(),
+        }
     }
 
     pub fn variable(i: Var) -> Jet {
-        Jet { value: Expr::zero(), grad: vec![(i, Expr::one())], hess: Vec::new() }
+        Jet {
+            value: Expr::zero(),
+            grad: vec![(i, Expr::one())],
+            hess: Vec::new(),
+        }
     }
 
     pub fn is_constant(&self) -> bool {
@@ -75,7 +87,11 @@ impl Jet {
             grad.extend(j.grad);
             hess.extend(j.hess);
         }
-        Jet { value: Expr::add(values), grad: collect(grad), hess: collect(hess) }
+        Jet {
+            value: Expr::add(values),
+            grad: collect(grad),
+            hess: collect(hess),
+        }
     }
 
     fn scale(self, s: &Expr) -> Jet {
@@ -101,27 +117,54 @@ impl Jet {
         let mut grad = Vec::with_capacity(a.grad.len() + b.grad.len());
         let mut hess = Vec::new();
         if !a0.is_zero() {
-            grad.extend(b.grad.iter().map(|(i, e)| (*i, Expr::mul([a0.clone(), e.clone()]))));
-            hess.extend(b.hess.iter().map(|(k, e)| (*k, Expr::mul([a0.clone(), e.clone()]))));
+            grad.extend(
+                b.grad
+                    .iter()
+                    .map(|(i, e)| (*i, Expr::mul([a0.clone(), e.clone()]))),
+            );
+            hess.extend(
+                b.hess
+                    .iter()
+                    .map(|(k, e)| (*k, Expr::mul([a0.clone(), e.clone()]))),
+            );
         }
         if !b0.is_zero() {
-            grad.extend(a.grad.iter().map(|(i, e)| (*i, Expr::mul([b0.clone(), e.clone()]))));
-            hess.extend(a.hess.iter().map(|(k, e)| (*k, Expr::mul([b0.clone(), e.clone()]))));
+            grad.extend(
+                a.grad
+                    .iter()
+                    .map(|(i, e)| (*i, Expr::mul([b0.clone(), e.clone()]))),
+            );
+            hess.extend(
+                a.hess
+                    .iter()
+                    .map(|(k, e)| (*k, Expr::mul([b0.clone(), e.clone()]))),
+            );
         }
         for (i, ga) in &a.grad {
             for (j, gb) in &b.grad {
                 let p = Expr::mul([ga.clone(), gb.clone()]);
-                let p = if i == j { Expr::mul([Expr::int(2), p]) } else { p };
+                let p = if i == j {
+                    Expr::mul([Expr::int(2), p])
+                } else {
+                    p
+                };
                 hess.push((key(*i, *j), p));
             }
         }
-        Jet { value: Expr::mul([a.value, b.value]), grad: collect(grad), hess: collect(hess) }
+        Jet {
+            value: Expr::mul([a.value, b.value]),
+            grad: collect(grad),
+            hess: collect(hess),
+        }
     }
 
     /// `φ(self)` from `φ(a₀)`, `φ'(a₀)`, `φ''(a₀)`.
     fn compose(self, f0: Expr, f1: Expr, f2: Expr) -> Jet {
-        let mut hess: Vec<((Var, Var), Expr)> =
-            self.hess.iter().map(|(k, e)| (*k, Expr::mul([f1.clone(), e.clone()]))).collect();
+        let mut hess: Vec<((Var, Var), Expr)> = self
+            .hess
+            .iter()
+            .map(|(k, e)| (*k, Expr::mul([f1.clone(), e.clone()])))
+            .collect();
         if !f2.is_zero() {
             for (x, (i, gi)) in self.grad.iter().enumerate() {
                 for (j, gj) in &self.grad[x..] {
@@ -131,7 +174,12 @@ impl Jet {
         }
         Jet {
             value: f0,
-            grad: collect(self.grad.into_iter().map(|(i, e)| (i, Expr::mul([f1.clone(), e]))).collect()),
+            grad: collect(
+                self.grad
+                    .into_iter()
+                    .map(|(i, e)| (i, Expr::mul([f1.clone(), e])))
+                    .collect(),
+            ),
             hess: collect(hess),
         }
     }
@@ -176,7 +224,11 @@ impl Jet {
                 let e = Expr::func(Func::Exp, a);
                 (e.clone(), e.clone(), e)
             }
-            Func::Ln => (Expr::func(Func::Ln, a.clone()), a.powi(-1), a.powi(-2).neg()),
+            Func::Ln => (
+                Expr::func(Func::Ln, a.clone()),
+                a.powi(-1),
+                a.powi(-2).neg(),
+            ),
         };
         self.compose(f0, f1, f2)
     }
@@ -189,7 +241,9 @@ pub struct Vars {
 
 impl Vars {
     pub fn new() -> Vars {
-        Vars { index: HashMap::new() }
+        Vars {
+            index: HashMap::new(),
+        }
     }
 
     pub fn insert(&mut self, s: &Symbol, v: Var) {

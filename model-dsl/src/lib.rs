@@ -14,6 +14,7 @@ pub mod expr;
 pub mod jet;
 pub mod model;
 pub mod numeric;
+pub mod output;
 pub mod syntax;
 pub mod validate;
 

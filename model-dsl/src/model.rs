@@ -167,12 +167,23 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                     }
                 };
                 lw.declare(name, Kind::Param, params.len());
-                params.push(Param { name: name.to_string(), value, unit: unit_text(unit), doc, span: name.span() });
+                params.push(Param {
+                    name: name.to_string(),
+                    value,
+                    unit: unit_text(unit),
+                    doc,
+                    span: name.span(),
+                });
             }
             ItemKind::Coord { name, unit } => {
                 lw.declare(name, Kind::Coord, coords.len());
                 lw.coords.push(name.to_string());
-                coords.push(Coord { name: name.to_string(), unit: unit_text(unit), doc, span: name.span() });
+                coords.push(Coord {
+                    name: name.to_string(),
+                    unit: unit_text(unit),
+                    doc,
+                    span: name.span(),
+                });
             }
             ItemKind::Input { name, unit } | ItemKind::Force { name, unit, .. } => {
                 let kind = if matches!(item.kind, ItemKind::Input { .. }) {
@@ -185,37 +196,62 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                 }
                 lw.declare(name, Kind::Input, inputs.len());
                 lw.inputs.push(name.to_string());
-                inputs.push(Input { name: name.to_string(), unit: unit_text(unit), doc, kind, span: name.span() });
+                inputs.push(Input {
+                    name: name.to_string(),
+                    unit: unit_text(unit),
+                    doc,
+                    kind,
+                    span: name.span(),
+                });
             }
-            ItemKind::Table { name, columns, rows, lets } => {
+            ItemKind::Table {
+                name,
+                columns,
+                rows,
+                lets,
+            } => {
                 lw.declare(name, Kind::Table, lw.tables.len());
                 let mut seen: HashMap<String, Span> = HashMap::new();
                 for c in columns.iter().chain(lets.iter().map(|l| &l.name)) {
                     let s = c.to_string();
                     if let Some(first) = seen.get(&s) {
                         lw.errors.push(
-                            Diagnostic::error(c.span(), format!("duplicate column `{s}` in table `{name}`"))
-                                .note("first defined here", Some(*first)),
+                            Diagnostic::error(
+                                c.span(),
+                                format!("duplicate column `{s}` in table `{name}`"),
+                            )
+                            .note("first defined here", Some(*first)),
                         );
                     }
                     seen.insert(s, c.span());
                 }
-                lw.tables.push(Table { columns, rows, lets, lowered: None });
+                lw.tables.push(Table {
+                    columns,
+                    rows,
+                    lets,
+                    lowered: None,
+                });
             }
             _ => {}
         }
     }
     if coords.is_empty() {
         let span = ast.items.first().map_or_else(Span::call_site, item_span);
-        lw.errors.push(Diagnostic::error(span, "the model declares no coordinates; add `coord NAME [UNIT];`"));
+        lw.errors.push(Diagnostic::error(
+            span,
+            "the model declares no coordinates; add `coord NAME [UNIT];`",
+        ));
     }
     // Columns may not shadow model names: a row cell and a column would read alike.
     for t in &lw.tables {
         for c in t.columns.iter().chain(t.lets.iter().map(|l| &l.name)) {
             if let Some(d) = lw.decls.get(&c.to_string()) {
                 lw.errors.push(
-                    Diagnostic::error(c.span(), format!("column `{c}` has the name of a {}", d.kind.noun()))
-                        .note("declared here", Some(d.span)),
+                    Diagnostic::error(
+                        c.span(),
+                        format!("column `{c}` has the name of a {}", d.kind.noun()),
+                    )
+                    .note("declared here", Some(d.span)),
                 );
             }
         }
@@ -242,18 +278,29 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                 lw.declare(&l.name, Kind::Let, lw.lets.len());
                 lw.lets.push(value);
             }
-            ItemKind::Energy { which, keyword, accumulate, value } => {
+            ItemKind::Energy {
+                which,
+                keyword,
+                accumulate,
+                value,
+            } => {
                 let slot = *which as usize;
                 let key = which.symbol();
                 if !accumulate && energies[slot].is_some() {
                     let first = stated[key].keyword;
                     lw.errors.push(
-                        Diagnostic::error(keyword.span(), format!("`{key}` is stated twice; use `{key} += …` to add to it"))
-                            .note("first stated here", Some(first)),
+                        Diagnostic::error(
+                            keyword.span(),
+                            format!("`{key}` is stated twice; use `{key} += …` to add to it"),
+                        )
+                        .note("first stated here", Some(first)),
                     );
                     continue;
                 }
-                stated.entry(key).or_insert(Stated { keyword: keyword.span(), end: value.end_span() });
+                stated.entry(key).or_insert(Stated {
+                    keyword: keyword.span(),
+                    end: value.end_span(),
+                });
                 if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
                     energies[slot] = Some(match energies[slot].take() {
                         Some(prev) => Expr::add([prev, e]),
@@ -277,21 +324,34 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     }
     if energies[0].is_none() && !coords.is_empty() {
         let span = ast.items.first().map_or_else(Span::call_site, item_span);
-        lw.errors.push(Diagnostic::error(span, "the model has no kinetic energy; add `T = …;`"));
+        lw.errors.push(Diagnostic::error(
+            span,
+            "the model has no kinetic energy; add `T = …;`",
+        ));
     }
 
     let mut warnings = Vec::new();
-    let mut unused: Vec<(&String, &Decl)> = lw.decls.iter().filter(|(name, _)| !lw.used.contains(*name)).collect();
+    let mut unused: Vec<(&String, &Decl)> = lw
+        .decls
+        .iter()
+        .filter(|(name, _)| !lw.used.contains(*name))
+        .collect();
     unused.sort_by_key(|(_, d)| (d.span.start().line, d.span.start().column));
     for (name, d) in unused {
-        warnings.push(Diagnostic::warning(d.span, format!("{} `{name}` is never used", d.kind.noun())));
+        warnings.push(Diagnostic::warning(
+            d.span,
+            format!("{} `{name}` is never used", d.kind.noun()),
+        ));
     }
     if !lw.errors.is_empty() {
         return Err(Error::new(lw.errors));
     }
     let [kinetic, potential, dissipation] = energies.map(|e| e.unwrap_or_else(Expr::zero));
     Ok(Model {
-        name: ast.name.as_ref().map_or_else(|| "model".to_string(), Ident::to_string),
+        name: ast
+            .name
+            .as_ref()
+            .map_or_else(|| "model".to_string(), Ident::to_string),
         doc: ast.doc.clone(),
         params,
         coords,
@@ -313,7 +373,9 @@ fn item_span(item: &Item) -> Span {
         | ItemKind::Force { name, .. }
         | ItemKind::Table { name, .. } => name.span(),
         ItemKind::Let(l) => l.name.span(),
-        ItemKind::Energy { keyword, .. } | ItemKind::GeneralizedForce { keyword, .. } => keyword.span(),
+        ItemKind::Energy { keyword, .. } | ItemKind::GeneralizedForce { keyword, .. } => {
+            keyword.span()
+        }
     }
 }
 
@@ -324,7 +386,11 @@ fn distance(a: &str, b: &str) -> usize {
     for (i, ca) in a.chars().enumerate() {
         let mut cur = vec![i + 1];
         for (j, cb) in b.iter().enumerate() {
-            cur.push((prev[j] + usize::from(ca != *cb)).min(prev[j + 1] + 1).min(cur[j] + 1));
+            cur.push(
+                (prev[j] + usize::from(ca != *cb))
+                    .min(prev[j + 1] + 1)
+                    .min(cur[j] + 1),
+            );
         }
         prev = cur;
     }
@@ -335,26 +401,44 @@ impl<'a> Lowerer<'a> {
     fn declare(&mut self, name: &Ident, kind: Kind, index: usize) {
         let s = name.to_string();
         if RESERVED.contains(&s.as_str()) {
-            self.errors.push(Diagnostic::error(name.span(), format!("`{s}` is reserved and cannot name a {}", kind.noun())));
+            self.errors.push(Diagnostic::error(
+                name.span(),
+                format!("`{s}` is reserved and cannot name a {}", kind.noun()),
+            ));
             return;
         }
         if let Some(first) = self.decls.get(&s) {
             self.errors.push(
-                Diagnostic::error(name.span(), format!("duplicate name `{s}`"))
-                    .note(format!("first declared here as a {}", first.kind.noun()), Some(first.span)),
+                Diagnostic::error(name.span(), format!("duplicate name `{s}`")).note(
+                    format!("first declared here as a {}", first.kind.noun()),
+                    Some(first.span),
+                ),
             );
             return;
         }
-        self.decls.insert(s, Decl { kind, index, span: name.span() });
+        self.decls.insert(
+            s,
+            Decl {
+                kind,
+                index,
+                span: name.span(),
+            },
+        );
     }
 
     fn coord_index(&self, id: &Ident) -> Option<usize> {
-        self.decls.get(&id.to_string()).filter(|d| d.kind == Kind::Coord).map(|d| d.index)
+        self.decls
+            .get(&id.to_string())
+            .filter(|d| d.kind == Kind::Coord)
+            .map(|d| d.index)
     }
 
     fn not_a_coordinate(&self, id: &Ident) -> Diagnostic {
         match self.decls.get(&id.to_string()) {
-            Some(d) => Diagnostic::error(id.span(), format!("`{id}` is a {}, not a coordinate", d.kind.noun())),
+            Some(d) => Diagnostic::error(
+                id.span(),
+                format!("`{id}` is a {}, not a coordinate", d.kind.noun()),
+            ),
             None => self.unknown(id, "coordinate"),
         }
     }
@@ -377,9 +461,10 @@ impl<'a> Lowerer<'a> {
     /// A parameter default: a constant expression.
     fn constant(&mut self, e: &ExprAst) -> Result<f64, Diagnostic> {
         let value = self.lower_const(e)?;
-        value
-            .eval(&|_| None)
-            .map_err(|_| Diagnostic::error(e.span(), "a parameter's value must be a finite number").to(e.end_span()))
+        value.eval(&|_| None).map_err(|_| {
+            Diagnostic::error(e.span(), "a parameter's value must be a finite number")
+                .to(e.end_span())
+        })
     }
 
     fn lower_const(&mut self, e: &ExprAst) -> Result<Expr, Diagnostic> {
@@ -403,7 +488,12 @@ impl<'a> Lowerer<'a> {
             ExprAst::Num { value, .. } => Expr::num(*value),
             ExprAst::Name(id) => self.name(id, locals)?,
             ExprAst::Neg { operand, .. } => self.lower(operand, locals)?.neg(),
-            ExprAst::Binary { op, op_span, lhs, rhs } => {
+            ExprAst::Binary {
+                op,
+                op_span,
+                lhs,
+                rhs,
+            } => {
                 let a = self.lower(lhs, locals)?;
                 let b = self.lower(rhs, locals)?;
                 match op {
@@ -412,7 +502,9 @@ impl<'a> Lowerer<'a> {
                     BinOp::Mul => Expr::mul([a, b]),
                     BinOp::Div => {
                         if b.is_zero() {
-                            return Err(Diagnostic::error(*op_span, "division by zero").to(rhs.end_span()));
+                            return Err(
+                                Diagnostic::error(*op_span, "division by zero").to(rhs.end_span())
+                            );
                         }
                         a.div(&b)
                     }
@@ -435,7 +527,10 @@ impl<'a> Lowerer<'a> {
         }
         let Some(d) = self.decls.get(&s) else {
             if RESERVED.contains(&s.as_str()) {
-                return Err(Diagnostic::error(id.span(), format!("`{s}` cannot be used as a value here")));
+                return Err(Diagnostic::error(
+                    id.span(),
+                    format!("`{s}` cannot be used as a value here"),
+                ));
             }
             return Err(self.unknown(id, "symbol"));
         };
@@ -444,7 +539,10 @@ impl<'a> Lowerer<'a> {
         match kind {
             Kind::Param | Kind::Coord | Kind::Input => Ok(Expr::var(&s)),
             Kind::Let => self.lets[index].clone().ok_or_else(|| {
-                Diagnostic::error(id.span(), format!("`{s}` could not be computed (see the error above)"))
+                Diagnostic::error(
+                    id.span(),
+                    format!("`{s}` could not be computed (see the error above)"),
+                )
             }),
             Kind::Table => Err(Diagnostic::error(
                 id.span(),
@@ -453,7 +551,13 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    fn call(&mut self, func: &Ident, args: &[ExprAst], close: Span, locals: &[(String, Expr)]) -> Result<Expr, Diagnostic> {
+    fn call(
+        &mut self,
+        func: &Ident,
+        args: &[ExprAst],
+        close: Span,
+        locals: &[(String, Expr)],
+    ) -> Result<Expr, Diagnostic> {
         let name = func.to_string();
         let arity = |n: usize| -> Result<(), Diagnostic> {
             if args.len() == n {
@@ -461,7 +565,11 @@ impl<'a> Lowerer<'a> {
             } else {
                 Err(Diagnostic::error(
                     func.span(),
-                    format!("`{name}` takes {n} argument{}, found {}", if n == 1 { "" } else { "s" }, args.len()),
+                    format!(
+                        "`{name}` takes {n} argument{}, found {}",
+                        if n == 1 { "" } else { "s" },
+                        args.len()
+                    ),
                 )
                 .to(close))
             }
@@ -484,7 +592,10 @@ impl<'a> Lowerer<'a> {
                     }
                     Some(k) => Err(Diagnostic::error(
                         id.span(),
-                        format!("`dot` takes a coordinate or an input, but `{s}` is a {}", k.noun()),
+                        format!(
+                            "`dot` takes a coordinate or an input, but `{s}` is a {}",
+                            k.noun()
+                        ),
                     )),
                     None => Err(self.unknown(id, "coordinate or input")),
                 }
@@ -492,12 +603,16 @@ impl<'a> Lowerer<'a> {
             "dt" => {
                 arity(1)?;
                 let e = self.lower(&args[0], locals)?;
-                self.time_derivative(&e).map_err(|msg| Diagnostic::error(func.span(), msg).to(close))
+                self.time_derivative(&e)
+                    .map_err(|msg| Diagnostic::error(func.span(), msg).to(close))
             }
             "sum" => {
                 arity(2)?;
                 let ExprAst::Name(table) = &args[0] else {
-                    return Err(Diagnostic::error(args[0].span(), "the first argument of `sum` is a table name"));
+                    return Err(Diagnostic::error(
+                        args[0].span(),
+                        "the first argument of `sum` is a table name",
+                    ));
                 };
                 let index = match self.decls.get(&table.to_string()) {
                     Some(d) if d.kind == Kind::Table => d.index,
@@ -554,12 +669,18 @@ impl<'a> Lowerer<'a> {
         });
         let mut terms = Vec::new();
         for s in symbols {
-            let is_state = self.coords.iter().chain(&self.inputs).any(|n| **n == *s.name);
+            let is_state = self
+                .coords
+                .iter()
+                .chain(&self.inputs)
+                .any(|n| **n == *s.name);
             if !is_state {
                 continue;
             }
             if s.order >= 1 {
-                return Err(format!("`dt` of an expression containing `{s}` gives an acceleration, which energies cannot contain"));
+                return Err(format!(
+                    "`dt` of an expression containing `{s}` gives an acceleration, which energies cannot contain"
+                ));
             }
             terms.push(Expr::mul([e.diff(&s), Expr::sym(s.dot())]));
         }
@@ -579,7 +700,11 @@ impl<'a> Lowerer<'a> {
             if row.cells.len() != columns.len() {
                 return Err(Diagnostic::error(
                     row.span,
-                    format!("this row has {} cells but the table has {} columns", row.cells.len(), columns.len()),
+                    format!(
+                        "this row has {} cells but the table has {} columns",
+                        row.cells.len(),
+                        columns.len()
+                    ),
                 ));
             }
             let mut bound: Vec<(String, Expr)> = Vec::new();

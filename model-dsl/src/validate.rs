@@ -17,10 +17,15 @@ fn degree(term: &Expr, is_var: &impl Fn(&Symbol) -> bool) -> Option<u32> {
     match term.node() {
         Node::Num(_) => Some(0),
         Node::Sym(s) => Some(u32::from(is_var(s))),
-        Node::Mul(fs) => fs.iter().try_fold(0, |acc, f| Some(acc + degree(f, is_var)?)),
+        Node::Mul(fs) => fs
+            .iter()
+            .try_fold(0, |acc, f| Some(acc + degree(f, is_var)?)),
         Node::Add(ts) => {
             let d = degree(&ts[0], is_var)?;
-            ts[1..].iter().all(|t| degree(t, is_var) == Some(d)).then_some(d)
+            ts[1..]
+                .iter()
+                .all(|t| degree(t, is_var) == Some(d))
+                .then_some(d)
         }
         Node::Pow(b, e) => {
             let db = degree(b, is_var)?;
@@ -48,8 +53,12 @@ pub fn validate(model: &Model) -> Result<(), Error> {
     let mut errors = Vec::new();
     let is_coord = |s: &Symbol| model.coords.iter().any(|c| *c.name == *s.name);
     let is_input = |s: &Symbol| model.inputs.iter().any(|c| *c.name == *s.name);
-    let force_input =
-        |s: &Symbol| model.inputs.iter().any(|c| *c.name == *s.name && c.kind == InputKind::Force);
+    let force_input = |s: &Symbol| {
+        model
+            .inputs
+            .iter()
+            .any(|c| *c.name == *s.name && c.kind == InputKind::Force)
+    };
     let at = |key: &str, msg: String| {
         let stated = model.stated.get(key).copied();
         match stated {
@@ -58,7 +67,11 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         }
     };
 
-    for (key, e) in [("T", &model.kinetic), ("V", &model.potential), ("D", &model.dissipation)] {
+    for (key, e) in [
+        ("T", &model.kinetic),
+        ("V", &model.potential),
+        ("D", &model.dissipation),
+    ] {
         let mut bad = None;
         e.for_each_symbol(&mut |s| {
             if bad.is_none() && force_input(s) {
@@ -67,8 +80,17 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         });
         if let Some(s) = bad {
             errors.push(
-                at(key, format!("`{s}` is a force input and cannot appear in `{key}`"))
-                    .note(format!("a force input acts through virtual work: `Q[COORD] += {}`", s.name), None),
+                at(
+                    key,
+                    format!("`{s}` is a force input and cannot appear in `{key}`"),
+                )
+                .note(
+                    format!(
+                        "a force input acts through virtual work: `Q[COORD] += {}`",
+                        s.name
+                    ),
+                    None,
+                ),
             );
         }
     }
@@ -81,7 +103,12 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         }
     });
     if let Some(s) = input_in_t {
-        errors.push(at("T", format!("the kinetic energy depends on the input `{s}`; base motion in `T` is not supported")));
+        errors.push(at(
+            "T",
+            format!(
+                "the kinetic energy depends on the input `{s}`; base motion in `T` is not supported"
+            ),
+        ));
     } else {
         let is_rate = |s: &Symbol| s.order == 1 && is_coord(s);
         if let Some((t, d)) = terms(&model.kinetic)
@@ -92,7 +119,10 @@ pub fn validate(model: &Model) -> Result<(), Error> {
             })
             .find(|(_, d)| *d != Some(2))
         {
-            errors.push(at("T", non_quadratic("the kinetic energy `T`", "the coordinate rates", &t, d)));
+            errors.push(at(
+                "T",
+                non_quadratic("the kinetic energy `T`", "the coordinate rates", &t, d),
+            ));
         }
     }
 
@@ -104,7 +134,10 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         }
     });
     if let Some(s) = rate_in_v {
-        errors.push(at("V", format!("the potential energy `V` depends on the rate `{s}`")));
+        errors.push(at(
+            "V",
+            format!("the potential energy `V` depends on the rate `{s}`"),
+        ));
     }
 
     // D: quadratic in rates.
@@ -117,7 +150,10 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         })
         .find(|(_, d)| *d != Some(2))
     {
-        errors.push(at("D", non_quadratic("the dissipation function `D`", "the rates", &t, d)));
+        errors.push(at(
+            "D",
+            non_quadratic("the dissipation function `D`", "the rates", &t, d),
+        ));
     }
 
     for (i, q) in model.forces.iter().enumerate() {
@@ -130,12 +166,19 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         if let Some(s) = rate {
             errors.push(Diagnostic::error(
                 model.coords[i].span,
-                format!("the generalized force on `{}` depends on `{s}`", model.coords[i].name),
+                format!(
+                    "the generalized force on `{}` depends on `{s}`",
+                    model.coords[i].name
+                ),
             ));
         }
     }
 
-    if errors.is_empty() { Ok(()) } else { Err(Error::new(errors)) }
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::new(errors))
+    }
 }
 
 fn non_quadratic(what: &str, vars: &str, term: &Expr, d: Option<u32>) -> String {
@@ -143,6 +186,8 @@ fn non_quadratic(what: &str, vars: &str, term: &Expr, d: Option<u32>) -> String 
         Some(d) => format!(
             "{what} must be a quadratic form in {vars}; the term `{term}` has degree {d} in them"
         ),
-        None => format!("{what} must be a quadratic form in {vars}; the term `{term}` is not a polynomial in them"),
+        None => format!(
+            "{what} must be a quadratic form in {vars}; the term `{term}` is not a polynomial in them"
+        ),
     }
 }

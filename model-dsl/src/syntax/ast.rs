@@ -24,21 +24,44 @@ pub struct Item {
 #[derive(Debug)]
 pub enum ItemKind {
     /// `param NAME = VALUE [UNIT];`
-    Param { name: Ident, value: ExprAst, unit: Option<Unit> },
+    Param {
+        name: Ident,
+        value: ExprAst,
+        unit: Option<Unit>,
+    },
     /// `coord NAME [UNIT];`
     Coord { name: Ident, unit: Option<Unit> },
     /// `input NAME [UNIT];`: a kinematic input (a prescribed displacement).
     Input { name: Ident, unit: Option<Unit> },
     /// `force NAME [UNIT] on COORD;`: an input that is a generalized force.
-    Force { name: Ident, unit: Option<Unit>, on: Option<Ident> },
+    Force {
+        name: Ident,
+        unit: Option<Unit>,
+        on: Option<Ident>,
+    },
     /// `table NAME(col, …) { (cell, …), … let col = EXPR; … }`
-    Table { name: Ident, columns: Vec<Ident>, rows: Vec<Row>, lets: Vec<Let> },
+    Table {
+        name: Ident,
+        columns: Vec<Ident>,
+        rows: Vec<Row>,
+        lets: Vec<Let>,
+    },
     /// `let NAME = EXPR;`
     Let(Let),
     /// `T = EXPR;`, `V += EXPR;`, …
-    Energy { which: Energy, keyword: Ident, accumulate: bool, value: ExprAst },
+    Energy {
+        which: Energy,
+        keyword: Ident,
+        accumulate: bool,
+        value: ExprAst,
+    },
     /// `Q[COORD] = EXPR;` or `+=`.
-    GeneralizedForce { keyword: Ident, coord: Ident, accumulate: bool, value: ExprAst },
+    GeneralizedForce {
+        keyword: Ident,
+        coord: Ident,
+        accumulate: bool,
+        value: ExprAst,
+    },
 }
 
 #[derive(Debug)]
@@ -97,11 +120,26 @@ pub enum BinOp {
 
 #[derive(Debug)]
 pub enum ExprAst {
-    Num { value: Num, span: Span },
+    Num {
+        value: Num,
+        span: Span,
+    },
     Name(Ident),
-    Neg { op: Span, operand: Box<ExprAst> },
-    Binary { op: BinOp, op_span: Span, lhs: Box<ExprAst>, rhs: Box<ExprAst> },
-    Call { func: Ident, args: Vec<ExprAst>, close: Span },
+    Neg {
+        op: Span,
+        operand: Box<ExprAst>,
+    },
+    Binary {
+        op: BinOp,
+        op_span: Span,
+        lhs: Box<ExprAst>,
+        rhs: Box<ExprAst>,
+    },
+    Call {
+        func: Ident,
+        args: Vec<ExprAst>,
+        close: Span,
+    },
 }
 
 impl ExprAst {

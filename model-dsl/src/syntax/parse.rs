@@ -42,7 +42,10 @@ impl Parse for ModelAst {
                 return Err(input.error("expected an item after the doc comment"));
             }
             if input.peek(Token![let]) {
-                items.push(Item { doc, kind: ItemKind::Let(parse_let(input)?) });
+                items.push(Item {
+                    doc,
+                    kind: ItemKind::Let(parse_let(input)?),
+                });
                 continue;
             }
             let keyword: Ident = input.parse().map_err(|e| {
@@ -63,13 +66,26 @@ impl Parse for ModelAst {
                 "param" => {
                     let name = input.parse()?;
                     input.parse::<Token![=]>().map_err(|e| {
-                        syn::Error::new(e.span(), "expected `=` and a default value: `param NAME = VALUE [UNIT];`")
+                        syn::Error::new(
+                            e.span(),
+                            "expected `=` and a default value: `param NAME = VALUE [UNIT];`",
+                        )
                     })?;
                     let value = parse_expr(input)?;
-                    ItemKind::Param { name, value, unit: parse_unit(input)? }
+                    ItemKind::Param {
+                        name,
+                        value,
+                        unit: parse_unit(input)?,
+                    }
                 }
-                "coord" => ItemKind::Coord { name: input.parse()?, unit: parse_unit(input)? },
-                "input" => ItemKind::Input { name: input.parse()?, unit: parse_unit(input)? },
+                "coord" => ItemKind::Coord {
+                    name: input.parse()?,
+                    unit: parse_unit(input)?,
+                },
+                "input" => ItemKind::Input {
+                    name: input.parse()?,
+                    unit: parse_unit(input)?,
+                },
                 "force" => {
                     let name = input.parse()?;
                     let unit = parse_unit(input)?;
@@ -89,7 +105,12 @@ impl Parse for ModelAst {
                         _ => Energy::Dissipation,
                     };
                     let accumulate = parse_assign(input)?;
-                    ItemKind::Energy { which, keyword, accumulate, value: parse_expr(input)? }
+                    ItemKind::Energy {
+                        which,
+                        keyword,
+                        accumulate,
+                        value: parse_expr(input)?,
+                    }
                 }
                 "Q" => {
                     let content;
@@ -99,7 +120,12 @@ impl Parse for ModelAst {
                         return Err(content.error("expected one coordinate name: `Q[COORD]`"));
                     }
                     let accumulate = parse_assign(input)?;
-                    ItemKind::GeneralizedForce { keyword, coord, accumulate, value: parse_expr(input)? }
+                    ItemKind::GeneralizedForce {
+                        keyword,
+                        coord,
+                        accumulate,
+                        value: parse_expr(input)?,
+                    }
                 }
                 other => {
                     return Err(syn::Error::new(
@@ -159,7 +185,11 @@ fn parse_unit(input: ParseStream) -> syn::Result<Option<Unit>> {
     let content;
     bracketed!(content in input);
     let tokens: TokenStream = content.fork().parse()?;
-    let text: String = tokens.to_string().chars().filter(|c| !c.is_whitespace()).collect();
+    let text: String = tokens
+        .to_string()
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .collect();
     if content.is_empty() {
         return Err(content.error("expected a unit, e.g. `[kg*m^2]`, or `[1]` for none"));
     }
@@ -179,7 +209,10 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
         .into_iter()
         .collect();
     if columns.is_empty() {
-        return Err(syn::Error::new(name.span(), "a table needs at least one column"));
+        return Err(syn::Error::new(
+            name.span(),
+            "a table needs at least one column",
+        ));
     }
     let body;
     syn::braced!(body in input);
@@ -209,7 +242,12 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
             body.parse::<Token![,]>()?;
         }
     }
-    Ok(ItemKind::Table { name, columns, rows, lets })
+    Ok(ItemKind::Table {
+        name,
+        columns,
+        rows,
+        lets,
+    })
 }
 
 /// Parses one expression with mathematical precedence.
@@ -225,7 +263,12 @@ pub fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
         };
         let op_span = input.parse::<TokenTree>()?.span();
         let rhs = parse_term(input)?;
-        lhs = ExprAst::Binary { op, op_span, lhs: Box::new(lhs), rhs: Box::new(rhs) };
+        lhs = ExprAst::Binary {
+            op,
+            op_span,
+            lhs: Box::new(lhs),
+            rhs: Box::new(rhs),
+        };
     }
 }
 
@@ -244,7 +287,12 @@ fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
         };
         let op_span = input.parse::<TokenTree>()?.span();
         let rhs = parse_unary(input)?;
-        lhs = ExprAst::Binary { op, op_span, lhs: Box::new(lhs), rhs: Box::new(rhs) };
+        lhs = ExprAst::Binary {
+            op,
+            op_span,
+            lhs: Box::new(lhs),
+            rhs: Box::new(rhs),
+        };
     }
 }
 
@@ -252,7 +300,10 @@ fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
     if input.peek(Token![-]) {
         let op = input.parse::<Token![-]>()?.span;
         let operand = parse_unary(input)?;
-        return Ok(ExprAst::Neg { op, operand: Box::new(operand) });
+        return Ok(ExprAst::Neg {
+            op,
+            operand: Box::new(operand),
+        });
     }
     if input.peek(Token![+]) {
         input.parse::<Token![+]>()?;
@@ -266,7 +317,12 @@ fn parse_power(input: ParseStream) -> syn::Result<ExprAst> {
     if input.peek(Token![^]) && !input.peek(Token![^=]) {
         let op_span = input.parse::<Token![^]>()?.span;
         let exp = parse_unary(input)?;
-        return Ok(ExprAst::Binary { op: BinOp::Pow, op_span, lhs: Box::new(base), rhs: Box::new(exp) });
+        return Ok(ExprAst::Binary {
+            op: BinOp::Pow,
+            op_span,
+            lhs: Box::new(base),
+            rhs: Box::new(exp),
+        });
     }
     Ok(base)
 }
@@ -300,7 +356,11 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
                 }
                 content.parse::<Token![,]>()?;
             }
-            return Ok(ExprAst::Call { func: name, args, close: paren.span.close() });
+            return Ok(ExprAst::Call {
+                func: name,
+                args,
+                close: paren.span.close(),
+            });
         }
         return Ok(ExprAst::Name(name));
     }
@@ -332,7 +392,10 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
         TokenTree::Group(g) if g.delimiter() == Delimiter::Brace => ": use `(…)` for grouping",
         _ => "",
     };
-    Err(syn::Error::new(tt.span(), format!("expected a number, a name or `(`{hint}")))
+    Err(syn::Error::new(
+        tt.span(),
+        format!("expected a number, a name or `(`{hint}"),
+    ))
 }
 
 /// Doc comment lines from `#[doc = "…"]` attributes; any other attribute is an error.
@@ -341,14 +404,25 @@ fn docs(attrs: Vec<Attribute>) -> syn::Result<Vec<String>> {
     for attr in attrs {
         if let Meta::NameValue(nv) = &attr.meta {
             if nv.path.is_ident("doc") {
-                if let SynExpr::Lit(syn::ExprLit { lit: Lit::Str(s), .. }) = &nv.value {
+                if let SynExpr::Lit(syn::ExprLit {
+                    lit: Lit::Str(s), ..
+                }) = &nv.value
+                {
                     let text = s.value();
-                    lines.push(text.strip_prefix(' ').unwrap_or(&text).trim_end().to_string());
+                    lines.push(
+                        text.strip_prefix(' ')
+                            .unwrap_or(&text)
+                            .trim_end()
+                            .to_string(),
+                    );
                     continue;
                 }
             }
         }
-        return Err(syn::Error::new_spanned(&attr, "only doc comments (`///`, `//!`) are allowed here"));
+        return Err(syn::Error::new_spanned(
+            &attr,
+            "only doc comments (`///`, `//!`) are allowed here",
+        ));
     }
     Ok(lines)
 }

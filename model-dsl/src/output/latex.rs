@@ -1,0 +1,130 @@
+//! LaTeX (amsmath): the equations of motion in `align*`, the matrices as `bmatrix`.
+//! A fragment: `\input` it into a document that loads amsmath.
+
+use super::text::equation_sides;
+use super::{Report, display, modal};
+use crate::derive::SymMatrix;
+use crate::expr::print::{latex, latex_symbol};
+use crate::expr::{Expr, Node, Symbol};
+use std::fmt::Write;
+
+fn latex_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> String {
+    let mut out = String::new();
+    let all: Vec<(Expr, Option<&Symbol>)> = terms
+        .iter()
+        .map(|(e, s)| (e.clone(), Some(s)))
+        .chain(extra.filter(|e| !e.is_zero()).map(|e| (e.clone(), None)))
+        .collect();
+    for (k, (coef, var)) in all.iter().enumerate() {
+        let (c, _) = coef.split_coefficient();
+        let coef = if c.is_negative() {
+            coef.neg()
+        } else {
+            coef.clone()
+        };
+        out.push_str(match (k, c.is_negative()) {
+            (0, true) => "-",
+            (0, false) => "",
+            (_, true) => " - ",
+            (_, false) => " + ",
+        });
+        let body = match var {
+            None => latex(&coef),
+            Some(v) if coef.is_one() => latex_symbol(v),
+            Some(v) if matches!(coef.node(), Node::Add(_)) => {
+                format!("\\left({}\\right) {}", latex(&coef), latex_symbol(v))
+            }
+            Some(v) => format!("{} {}", latex(&coef), latex_symbol(v)),
+        };
+        out.push_str(&body);
+    }
+    if out.is_empty() { "0".into() } else { out }
+}
+
+fn bmatrix(mat: &SymMatrix) -> String {
+    let mut o = String::from("\\begin{bmatrix}\n");
+    for i in 0..mat.rows {
+        let row: Vec<String> = (0..mat.cols)
+            .map(|j| latex(&display(&mat.get(i, j))))
+            .collect();
+        let _ = writeln!(o, "  {} \\\\", row.join(" & "));
+    }
+    o.push_str("\\end{bmatrix}");
+    o
+}
+
+pub(super) fn render(r: &Report) -> String {
+    let m = &r.der.model;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "% {}: linearized equations derived by symdyn (amsmath fragment)",
+        m.name
+    );
+    let _ = writeln!(
+        o,
+        "\\setcounter{{MaxMatrixCols}}{{{}}}",
+        m.coords.len().max(m.inputs.len()).max(10)
+    );
+    let _ = writeln!(o, "\\begin{{align*}}");
+    for i in 0..m.coords.len() {
+        let (lhs, g, rhs) = equation_sides(r, i);
+        let end = if i + 1 < m.coords.len() { " \\\\" } else { "" };
+        let _ = writeln!(
+            o,
+            "  {} &= {}{end}",
+            latex_terms(&lhs, g.as_ref()),
+            latex_terms(&rhs, None)
+        );
+    }
+    let _ = writeln!(o, "\\end{{align*}}");
+    let vec = |names: Vec<String>| names.join(" & ");
+    let q: Vec<String> = (0..m.coords.len())
+        .map(|i| latex_symbol(&m.coord_symbol(i)))
+        .collect();
+    let u: Vec<String> = (0..m.inputs.len())
+        .map(|k| latex_symbol(&m.input_symbol(k)))
+        .collect();
+    let _ = writeln!(
+        o,
+        "with $q = \\begin{{bmatrix}} {} \\end{{bmatrix}}^T$ and $u = \\begin{{bmatrix}} {} \\end{{bmatrix}}^T$:",
+        vec(q),
+        vec(u)
+    );
+    for (sym, title, mat, _) in r.matrices() {
+        let sym_tex = sym.replace("E0", "E_0").replace("E1", "E_1");
+        let _ = writeln!(o, "\n% {title}\n\\[\n{sym_tex} = {}\n\\]", bmatrix(mat));
+    }
+    let g: Vec<String> = r
+        .der
+        .lin
+        .static_load
+        .iter()
+        .map(|e| latex(&display(e)))
+        .collect();
+    let _ = writeln!(
+        o,
+        "\n% Static load\n\\[\nG = \\begin{{bmatrix}}\n  {}\n\\end{{bmatrix}}\n\\]",
+        g.join(" \\\\\n  ")
+    );
+    let _ = writeln!(
+        o,
+        "\n% Eigenvalues of A at the parameter values\n\\begin{{align*}}"
+    );
+    let n = r.eigenvalues.len();
+    for (k, l) in r.eigenvalues.iter().enumerate() {
+        let (f, zeta) = modal(*l);
+        let end = if k + 1 < n { " \\\\" } else { "" };
+        let _ = writeln!(
+            o,
+            "  \\lambda_{{{}}} &= {:.6} {:+.6}\\,i && f = {:.4}\\ \\mathrm{{Hz}},\\ \\zeta = {:.4}{end}",
+            k + 1,
+            l.re,
+            l.im,
+            f,
+            zeta
+        );
+    }
+    let _ = writeln!(o, "\\end{{align*}}");
+    o
+}

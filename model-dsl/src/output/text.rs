@@ -1,0 +1,180 @@
+//! Terminal text: equations of motion per coordinate, then every nonzero entry.
+
+use super::{Report, display, fmt_f64, modal, needs_parens, row_terms};
+use crate::expr::{Expr, Symbol};
+use std::fmt::Write;
+
+/// `lhs = rhs` with `coef*var` terms; a negative coefficient becomes ` - `.
+pub(super) fn join_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> String {
+    let mut out = String::new();
+    let mut first = true;
+    let mut push = |coef: &Expr, var: Option<&Symbol>| {
+        let (c, _) = coef.split_coefficient();
+        let (sign, coef) = if c.is_negative() {
+            ("-", coef.neg())
+        } else {
+            ("+", coef.clone())
+        };
+        let body = match var {
+            None => coef.to_string(),
+            Some(v) if coef.is_one() => v.to_string(),
+            Some(v) if needs_parens(&coef) => format!("({coef})*{v}"),
+            Some(v) => format!("{coef}*{v}"),
+        };
+        if first {
+            out.push_str(if sign == "-" { "-" } else { "" });
+        } else {
+            out.push_str(&format!(" {sign} "));
+        }
+        out.push_str(&body);
+        first = false;
+    };
+    for (coef, var) in terms {
+        push(coef, Some(var));
+    }
+    if let Some(e) = extra {
+        if !e.is_zero() {
+            push(e, None);
+        }
+    }
+    if out.is_empty() { "0".to_string() } else { out }
+}
+
+/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`.
+pub(super) fn equation_sides(
+    r: &Report,
+    i: usize,
+) -> (Vec<(Expr, Symbol)>, Option<Expr>, Vec<(Expr, Symbol)>) {
+    let m = &r.der.model;
+    let l = &r.der.lin;
+    let coord = |j: usize| m.coord_symbol(j);
+    let mut lhs = row_terms(&l.mass, i, |j| coord(j).dot().dot());
+    lhs.extend(row_terms(&l.damping, i, |j| coord(j).dot()));
+    lhs.extend(row_terms(&l.stiffness, i, coord));
+    let mut rhs = row_terms(&l.input_stiffness, i, |k| m.input_symbol(k));
+    rhs.extend(row_terms(&l.input_damping, i, |k| m.input_symbol(k).dot()));
+    let g = display(&l.static_load[i]);
+    (lhs, (!g.is_zero()).then_some(g), rhs)
+}
+
+pub(super) fn render(r: &Report) -> String {
+    let m = &r.der.model;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "model {}: {} coordinates, {} inputs, {} states",
+        m.name,
+        m.coords.len(),
+        m.inputs.len(),
+        2 * m.coords.len()
+    );
+    for line in &m.doc {
+        let _ = writeln!(o, "  {line}");
+    }
+    let _ = writeln!(
+        o,
+        "\nEquations of motion  (M q'' + C q' + K q + G = E0 u + E1 u')"
+    );
+    for i in 0..m.coords.len() {
+        let (lhs, g, rhs) = equation_sides(r, i);
+        let _ = writeln!(
+            o,
+            "  [{}]  {} = {}",
+            m.coords[i].name,
+            join_terms(&lhs, g.as_ref()),
+            join_terms(&rhs, None)
+        );
+    }
+    for (sym, title, mat, inputs) in r.matrices() {
+        let num = match sym {
+            "M" => &r.sys.m,
+            "C" => &r.sys.c,
+            "K" => &r.sys.k,
+            "E0" => &r.sys.e0,
+            _ => &r.sys.e1,
+        };
+        let _ = writeln!(
+            o,
+            "\n{title} {sym} ({}x{}, {} nonzero)",
+            mat.rows,
+            mat.cols,
+            mat.nnz()
+        );
+        for (i, j, e) in mat.nonzeros() {
+            let _ = writeln!(
+                o,
+                "  {sym}[{}, {}] = {}    (= {})",
+                r.coord(i),
+                r.column(j, inputs),
+                display(e),
+                fmt_f64(num[(i, j)])
+            );
+        }
+    }
+    let _ = writeln!(o, "\nStatic load G (gravity, preloads; not part of K)");
+    for (i, g) in r.der.lin.static_load.iter().enumerate() {
+        if !g.is_zero() {
+            let _ = writeln!(
+                o,
+                "  G[{}] = {}    (= {})",
+                r.coord(i),
+                display(g),
+                fmt_f64(r.sys.g[i])
+            );
+        }
+    }
+    let _ = writeln!(
+        o,
+        "\nState space  x = [q ; q' - M^-1 E1 u], y = [q ; q'] = C x + D u"
+    );
+    let nnz = |a: &nalgebra::DMatrix<f64>| a.iter().filter(|x| **x != 0.0).count();
+    let ss = &r.ss;
+    let _ = writeln!(
+        o,
+        "  A {}x{} ({} nonzero), B {}x{} ({} nonzero), C = I{}, D {}x{} ({} nonzero)",
+        ss.a.nrows(),
+        ss.a.ncols(),
+        nnz(&ss.a),
+        ss.b.nrows(),
+        ss.b.ncols(),
+        nnz(&ss.b),
+        ss.c.nrows(),
+        ss.d.nrows(),
+        ss.d.ncols(),
+        nnz(&ss.d)
+    );
+    let _ = writeln!(
+        o,
+        "\nEigenvalues of A  (frequency |lambda|/2pi, damping ratio -Re/|lambda|)"
+    );
+    for l in &r.eigenvalues {
+        let (f, zeta) = modal(*l);
+        let _ = writeln!(
+            o,
+            "  {:>12.6} {:+.6}i   {:>9.4} Hz   zeta = {:.4}",
+            l.re, l.im, f, zeta
+        );
+    }
+    let max_re = r
+        .eigenvalues
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let verdict = if max_re < 0.0 {
+        "asymptotically stable"
+    } else {
+        "not asymptotically stable"
+    };
+    let _ = writeln!(o, "  max Re(lambda) = {max_re:.6}: {verdict}");
+    let _ = writeln!(o, "\nParameter values");
+    for p in &m.params {
+        let _ = writeln!(
+            o,
+            "  {} = {} [{}]",
+            p.name,
+            fmt_f64(r.values[&p.name]),
+            p.unit
+        );
+    }
+    o
+}
