@@ -38,6 +38,13 @@ enum Command {
         #[arg(long)]
         params: Option<PathBuf>,
     },
+    /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
+    Emit {
+        model: PathBuf,
+        /// Scalar type of the generated code: `f64` or `f32`.
+        #[arg(long, default_value = "f64")]
+        scalar: String,
+    },
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -80,6 +87,19 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             let out = render(&der, &values, format).map_err(|e| e.to_string())?;
             print!("{out}");
+            Ok(())
+        }
+        Command::Emit { model, scalar } => {
+            let scalar = model_dsl::emit::Scalar::parse(&scalar)
+                .ok_or_else(|| format!("--scalar must be `f64` or `f32`, found `{scalar}`"))?;
+            let der = model_dsl::derive_file(&model).map_err(|e| e.to_string())?;
+            let opts = model_dsl::emit::Options {
+                scalar,
+                ..Default::default()
+            };
+            let tokens = model_dsl::emit::emit(&der, &opts).map_err(|e| e.to_string())?;
+            let file = syn::parse2::<syn::File>(tokens).map_err(|e| e.to_string())?;
+            print!("{}", prettyplease::unparse(&file));
             Ok(())
         }
         Command::Check { model, params } => {

@@ -10,6 +10,7 @@
 pub mod derivation;
 pub mod derive;
 pub mod diagnostic;
+pub mod emit;
 pub mod expr;
 pub mod jet;
 pub mod model;
