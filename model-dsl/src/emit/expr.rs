@@ -224,7 +224,8 @@ impl ExprCx<'_> {
             }
         };
         if neg {
-            (quote!(-(#out)), Prec::Sum)
+            // `-a * b` is `-(a * b)` exactly in IEEE arithmetic.
+            (quote!(-#out), Prec::Sum)
         } else {
             (out, Prec::Product)
         }

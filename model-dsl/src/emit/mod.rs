@@ -602,8 +602,23 @@ fn emit_accelerations(plan: &mut Plan) -> (TokenStream, Cost) {
     (toks, body.cost)
 }
 
+/// Doc attributes for `text`, long lines wrapped at 92 columns.
 fn doc(text: &str) -> TokenStream {
-    let lines = text.lines().map(|l| {
+    let mut wrapped: Vec<String> = Vec::new();
+    for line in text.lines() {
+        let mut cur = String::new();
+        for word in line.split(' ') {
+            if !cur.is_empty() && cur.chars().count() + 1 + word.chars().count() > 92 {
+                wrapped.push(std::mem::take(&mut cur));
+            }
+            if !cur.is_empty() {
+                cur.push(' ');
+            }
+            cur.push_str(word);
+        }
+        wrapped.push(cur);
+    }
+    let lines = wrapped.iter().map(|l| {
         let l = if l.is_empty() {
             String::new()
         } else {
@@ -691,6 +706,11 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     state_names.extend(coord_names.iter().map(|s| format!("dot({s})")));
     let param_names: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
     let n_params = param_names.len();
+    let param_ids: Vec<&Ident> = model
+        .params
+        .iter()
+        .map(|p| &param_idents[&p.name])
+        .collect();
 
     // ---- Matrix functions -----------------------------------------------------------
     let matrix_fn = |name: &str, title: &str, mat: &SymMatrix, cols: TokenStream| {
@@ -900,6 +920,11 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
         })
         .collect();
 
+    let mass_binding = if plan.coupled.iter().all(|c| *c) {
+        quote!()
+    } else {
+        quote!(let mass = mass(p);)
+    };
     let model_doc = doc(&model.doc.join("\n"));
     let track = match &opts.track {
         Some(path) => quote! {
@@ -987,6 +1012,30 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
             impl Params {
                 /// The model's default values.
                 pub const DEFAULT: Params = Params { #(#defaults)* };
+
+                /// The value of the parameter called `name`.
+                #[must_use]
+                pub fn get(&self, name: &str) -> Option<Scalar> {
+                    match name {
+                        #(#param_names => Some(self.#param_ids),)*
+                        _ => None,
+                    }
+                }
+
+                /// Sets the parameter called `name`; `false` if there is none.
+                pub fn set(&mut self, name: &str, value: Scalar) -> bool {
+                    match name {
+                        #(#param_names => self.#param_ids = value,)*
+                        _ => return false,
+                    }
+                    true
+                }
+
+                /// The values in [`PARAMETERS`] order.
+                #[must_use]
+                pub fn to_array(&self) -> [Scalar; N_PARAMETERS] {
+                    [#(self.#param_ids),*]
+                }
             }
 
             impl Default for Params {
@@ -1065,8 +1114,7 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
                 /// [`Model::new`], checking that M is positive definite.
                 pub fn try_new(p: &Params) -> Result<Model, MassNotPositiveDefinite> {
                     let model = Model::new(p);
-                    let mass = mass(p);
-                    let _ = &mass;
+                    #mass_binding
                     #(#checks)*
                     Ok(model)
                 }

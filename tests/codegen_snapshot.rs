@@ -1,0 +1,55 @@
+//! The shallot planter's generated code, formatted as `symdyn emit` prints it, pinned by
+//! an insta snapshot (review the `.snap` when the emitter changes).
+
+fn emitted(scalar: model_dsl::emit::Scalar) -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let der = model_dsl::derive_file(std::path::Path::new(&format!(
+        "{root}/models/shallot_planter.sdm"
+    )))
+    .unwrap();
+    let opts = model_dsl::emit::Options {
+        scalar,
+        ..Default::default()
+    };
+    let tokens = model_dsl::emit::emit(&der, &opts).unwrap();
+    prettyplease::unparse(&syn::parse2(tokens).unwrap())
+}
+
+#[test]
+fn shallot_planter_generated() {
+    insta::assert_snapshot!(
+        "shallot_planter_generated",
+        emitted(model_dsl::emit::Scalar::F64)
+    );
+}
+
+#[test]
+fn f32_differs_only_in_the_scalar_and_libm_names() {
+    let (a, b) = (
+        emitted(model_dsl::emit::Scalar::F64),
+        emitted(model_dsl::emit::Scalar::F32),
+    );
+    let b = b
+        .replace("pub type Scalar = f32;", "pub type Scalar = f64;")
+        .replace("(`f32`, for single-precision FPUs)", "(`f64`)")
+        .replace("rt::powf(", "rt::pow(");
+    assert_eq!(a, b);
+}
+
+#[test]
+fn cli_emit_prints_the_same_code() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["emit", "models/shallot_planter.sdm"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        emitted(model_dsl::emit::Scalar::F64)
+    );
+}
