@@ -292,6 +292,66 @@ fn var_ident(der: &Derivation, v: Var) -> Ident {
     }
 }
 
+/// `± tokens`, a term or a sum of terms.
+struct Part {
+    neg: bool,
+    tokens: TokenStream,
+    /// Whether `tokens` is a sum (needs parentheses as a right operand).
+    composite: bool,
+}
+
+impl Part {
+    fn leaf(neg: bool, tokens: TokenStream) -> Part {
+        Part {
+            neg,
+            tokens,
+            composite: false,
+        }
+    }
+
+    /// `a ± b` with the signs folded: `a − b`, `b − a`, or `−(a + b)`.
+    fn join(a: Part, b: Part) -> Part {
+        let (first, second, neg, minus) = match (a.neg, b.neg) {
+            (false, false) => (a, b, false, false),
+            (false, true) => (a, b, false, true),
+            (true, false) => (b, a, false, true),
+            (true, true) => (a, b, true, false),
+        };
+        let (x, y) = (first.tokens, second.tokens);
+        let y = if second.composite { quote!((#y)) } else { y };
+        let tokens = if minus {
+            quote!(#x - #y)
+        } else {
+            quote!(#x + #y)
+        };
+        Part {
+            neg,
+            tokens,
+            composite: true,
+        }
+    }
+
+    /// A balanced sum (depth ⌈log₂ n⌉ instead of n − 1: the additions of a row do not
+    /// wait for one another).
+    fn tree(mut parts: Vec<Part>) -> Option<Part> {
+        if parts.is_empty() {
+            return None;
+        }
+        while parts.len() > 1 {
+            let mut next = Vec::with_capacity(parts.len().div_ceil(2));
+            let mut it = parts.into_iter();
+            while let Some(a) = it.next() {
+                match it.next() {
+                    Some(b) => next.push(Part::join(a, b)),
+                    None => next.push(a),
+                }
+            }
+            parts = next;
+        }
+        parts.pop()
+    }
+}
+
 /// Emits the statements of one hot function, counting operations.
 struct Body<'a> {
     der: &'a Derivation,
@@ -310,8 +370,10 @@ impl<'a> Body<'a> {
         }
     }
 
-    /// The tokens of a combo, binding sums of several variables (shared) first.
-    fn combo(&mut self, c: &Combo) -> TokenStream {
+    /// The tokens of a combo (first sign positive), binding sums of several variables
+    /// first. A sum of more than two is split in halves, each a combo of its own, so that
+    /// `u5 + u6 + u7 + u8` and `u5 + u6 − u7 − u8` share `u5 + u6` and `u7 + u8`.
+    fn combo(&mut self, c: &[(Var, bool)]) -> TokenStream {
         if c.len() == 1 {
             let v = var_ident(self.der, c[0].0);
             return quote!(#v);
@@ -319,27 +381,36 @@ impl<'a> Body<'a> {
         if let Some(s) = self.sums.get(c) {
             return quote!(#s);
         }
-        let mut t = TokenStream::new();
-        for (k, (v, neg)) in c.iter().enumerate() {
-            let v = var_ident(self.der, *v);
-            match (k, neg) {
-                (0, _) => t.extend(quote!(#v)),
-                (_, false) => t.extend(quote!(+ #v)),
-                (_, true) => t.extend(quote!(- #v)),
+        let mid = c.len() / 2;
+        let left = self.combo(&c[..mid]);
+        let mut right: Combo = c[mid..].to_vec();
+        let minus = right[0].1;
+        if minus {
+            for r in &mut right {
+                r.1 = !r.1;
             }
         }
-        self.cost.add += c.len() - 1;
+        let right = self.combo(&right);
+        let t = if minus {
+            quote!(#left - #right)
+        } else {
+            quote!(#left + #right)
+        };
+        self.cost.add += 1;
         let name = format_ident!("s{}", self.sums.len());
         self.stmts.push(quote!(let #name = #t;));
-        self.sums.insert(c.clone(), name.clone());
+        self.sums.insert(c.to_vec(), name.clone());
         quote!(#name)
     }
 
     /// `Σ ± scale * combo`, with `base` (a variable) added first when given.
     fn sum(&mut self, base: Option<TokenStream>, groups: &[Group]) -> TokenStream {
-        let mut parts: Vec<(bool, TokenStream)> = Vec::new();
+        // Terms that wait for the rates q̇ (computed in the same function) are summed
+        // apart and added last, so that the rest overlaps with computing q̇.
+        let mut early: Vec<Part> = Vec::new();
+        let mut late: Vec<Part> = Vec::new();
         if let Some(b) = base {
-            parts.push((false, b));
+            early.push(Part::leaf(false, b));
         }
         for g in groups {
             let c = self.combo(&g.combo);
@@ -356,22 +427,33 @@ impl<'a> Body<'a> {
                     quote!(self.#f * #c)
                 }
             };
-            parts.push((g.neg, prod));
-        }
-        if parts.is_empty() {
-            return float_lit(0.0);
-        }
-        self.cost.add += parts.len() - 1;
-        let mut t = TokenStream::new();
-        for (k, (neg, p)) in parts.into_iter().enumerate() {
-            match (k, neg) {
-                (0, false) => t.extend(p),
-                (0, true) => t.extend(quote!(-#p)),
-                (_, false) => t.extend(quote!(+ #p)),
-                (_, true) => t.extend(quote!(- #p)),
+            let part = Part::leaf(g.neg, prod);
+            if g.combo.iter().any(|(v, _)| matches!(v, Var::Qd(_))) {
+                late.push(part);
+            } else {
+                early.push(part);
             }
         }
-        t
+        let n_parts = early.len() + late.len();
+        if n_parts == 0 {
+            return float_lit(0.0);
+        }
+        self.cost.add += n_parts - 1;
+        let sum = match (Part::tree(early), Part::tree(late)) {
+            (Some(a), Some(b)) => Part::join(a, b),
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => unreachable!(),
+        };
+        if sum.neg {
+            let t = sum.tokens;
+            if sum.composite {
+                quote!(-(#t))
+            } else {
+                quote!(-#t)
+            }
+        } else {
+            sum.tokens
+        }
     }
 
     /// Solves `M out = rhs` for the coupled rows with the unrolled LDLᵀ factors;
