@@ -23,24 +23,26 @@ pub type ParamValues = BTreeMap<String, f64>;
 pub struct Derivation {
     pub model: Model,
     pub lin: Linearization,
+    /// The source, when derived from text: later (numeric) errors point into it.
+    pub file: Option<Arc<SourceFile>>,
 }
 
 /// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column).
 pub fn lex(text: &str) -> Result<TokenStream, Error> {
     TokenStream::from_str(text).map_err(|e| {
         let span = e.span();
-        let hint = if text
-            .chars()
-            .any(|c| !c.is_ascii() && !c.is_alphanumeric() && !c.is_whitespace())
-        {
-            "; non-ASCII symbols such as `·` or `²` are not tokens: write `*` and `^2`"
-        } else {
-            ""
+        let at = span.start();
+        let ch = text.lines().nth(at.line.wrapping_sub(1)).and_then(|l| l.chars().nth(at.column));
+        let message = match ch {
+            Some(c @ ('(' | '[' | '{')) => format!("this `{c}` is never closed"),
+            Some(c @ (')' | ']' | '}')) => format!("unexpected closing `{c}`"),
+            Some('"') => "this string literal is never closed".to_string(),
+            Some(c) if !c.is_ascii() => format!(
+                "unexpected character `{c}`; the model language is ASCII: write `*` for `·` and `^2` for `²`"
+            ),
+            _ => format!("cannot read the model: {e}"),
         };
-        Error::single(Diagnostic::error(
-            span,
-            format!("cannot read the model: {e}{hint}"),
-        ))
+        Error::single(Diagnostic::error(span, message))
     })
 }
 
@@ -54,8 +56,7 @@ pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
     let ast = parse(tokens)?;
     let model = lower(&ast)?;
     validate(&model)?;
-    let lin = linearize(&model);
-    Ok(Derivation { model, lin })
+    Derivation::from_model(model)
 }
 
 /// Derives a model from its text; errors carry `path` and the text for rendering.
@@ -65,7 +66,9 @@ pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
         text: text.to_string(),
     });
     let tokens = lex(text).map_err(|e| e.with_file(file.clone()))?;
-    derive_tokens(tokens).map_err(|e| e.with_file(file))
+    let mut der = derive_tokens(tokens).map_err(|e| e.with_file(file.clone()))?;
+    der.file = Some(file);
+    Ok(der)
 }
 
 /// Reads and derives a model file.
@@ -137,6 +140,24 @@ fn parse_toml_numbers(
 }
 
 impl Derivation {
+    /// Validates and linearizes a model built by [`lower`] or [`crate::model::ModelBuilder`].
+    pub fn from_model(model: Model) -> Result<Derivation, Error> {
+        validate(&model)?;
+        let lin = linearize(&model);
+        Ok(Derivation {
+            model,
+            lin,
+            file: None,
+        })
+    }
+
+    fn located(&self, e: Error) -> Error {
+        match &self.file {
+            Some(f) => e.with_file(f.clone()),
+            None => e,
+        }
+    }
+
     /// The model's defaults with `overrides` applied; unknown names are an error.
     pub fn param_values(&self, overrides: &ParamValues) -> Result<ParamValues, Error> {
         let mut values: ParamValues = self
@@ -205,6 +226,11 @@ impl Derivation {
     /// The numeric matrices at the defaults with `overrides` applied; checks that M is
     /// symmetric positive definite and names the coordinate whose row fails.
     pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
+        self.linear_system_at(overrides)
+            .map_err(|e| self.located(e))
+    }
+
+    fn linear_system_at(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
         let values = self.param_values(overrides)?;
         let lin = &self.lin;
         let mut g = DVector::zeros(self.model.coords.len());

@@ -28,6 +28,8 @@ pub struct Diagnostic {
     pub end: Span,
     /// Extra lines (`= note: …`), optionally with a place of their own.
     pub notes: Vec<(String, Option<Span>)>,
+    /// False for messages about the whole model (e.g. a numeric failure): no place to show.
+    pub located: bool,
 }
 
 impl Diagnostic {
@@ -38,6 +40,7 @@ impl Diagnostic {
             span,
             end: span,
             notes: Vec::new(),
+            located: true,
         }
     }
 
@@ -155,7 +158,10 @@ impl Error {
 
     /// An error that concerns the whole model, not a token (e.g. a numeric failure).
     pub fn message(message: impl Into<String>) -> Error {
-        Error::single(Diagnostic::error(Span::call_site(), message))
+        Error::single(Diagnostic {
+            located: false,
+            ..Diagnostic::error(Span::call_site(), message)
+        })
     }
 
     pub fn with_file(mut self, file: Arc<SourceFile>) -> Error {
@@ -204,7 +210,7 @@ impl fmt::Display for Error {
             if i > 0 {
                 writeln!(f)?;
             }
-            if d.span.start().line == 0 {
+            if !d.located {
                 // No place in the file (a numeric failure): the message alone.
                 let label = if d.severity == Severity::Error {
                     "error"

@@ -7,6 +7,8 @@
 //! Architecture invariant: this crate never depends on `proc_macro`; it works on
 //! `proc_macro2` tokens so that the CLI and the proc-macro share every stage.
 
+pub mod builder;
+pub mod canned;
 pub mod derivation;
 pub mod derive;
 pub mod diagnostic;

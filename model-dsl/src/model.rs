@@ -322,7 +322,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
             _ => {}
         }
     }
-    if energies[0].is_none() && !coords.is_empty() {
+    if energies[0].is_none() && !coords.is_empty() && !stated.contains_key("T") {
         let span = ast.items.first().map_or_else(Span::call_site, item_span);
         lw.errors.push(Diagnostic::error(
             span,
@@ -701,8 +701,9 @@ impl<'a> Lowerer<'a> {
                 return Err(Diagnostic::error(
                     row.span,
                     format!(
-                        "this row has {} cells but the table has {} columns",
+                        "this row has {} cell{} but the table has {} columns",
                         row.cells.len(),
+                        if row.cells.len() == 1 { "" } else { "s" },
                         columns.len()
                     ),
                 ));

@@ -10,6 +10,7 @@
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Expr, Node, Symbol};
 use crate::model::{InputKind, Model};
+use std::collections::HashSet;
 
 /// Degree of a monomial in the symbols selected by `is_var`; `None` if the term is not a
 /// polynomial in them (a variable under a function or a non-integer power).
@@ -49,21 +50,47 @@ fn terms(e: &Expr) -> Vec<Expr> {
     }
 }
 
+/// The first term of `e` that is not of degree `want` in the variables, with its degree.
+/// The unexpanded tree is checked first (cheap); only a failure is expanded, to name the
+/// offending monomial.
+fn offending_term(
+    e: &Expr,
+    want: u32,
+    is_var: &impl Fn(&Symbol) -> bool,
+) -> Option<(Expr, Option<u32>)> {
+    if e.is_zero() || degree(e, is_var) == Some(want) {
+        return None;
+    }
+    terms(e)
+        .into_iter()
+        .map(|t| {
+            let d = degree(&t, is_var);
+            (t, d)
+        })
+        .find(|(_, d)| *d != Some(want))
+}
+
 pub fn validate(model: &Model) -> Result<(), Error> {
     let mut errors = Vec::new();
-    let is_coord = |s: &Symbol| model.coords.iter().any(|c| *c.name == *s.name);
-    let is_input = |s: &Symbol| model.inputs.iter().any(|c| *c.name == *s.name);
-    let force_input = |s: &Symbol| {
-        model
-            .inputs
-            .iter()
-            .any(|c| *c.name == *s.name && c.kind == InputKind::Force)
-    };
+    let coords: HashSet<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
+    let inputs: HashSet<&str> = model.inputs.iter().map(|c| c.name.as_str()).collect();
+    let forces: HashSet<&str> = model
+        .inputs
+        .iter()
+        .filter(|c| c.kind == InputKind::Force)
+        .map(|c| c.name.as_str())
+        .collect();
+    let is_coord = |s: &Symbol| coords.contains(&*s.name);
+    let is_input = |s: &Symbol| inputs.contains(&*s.name);
+    let force_input = |s: &Symbol| forces.contains(&*s.name);
     let at = |key: &str, msg: String| {
         let stated = model.stated.get(key).copied();
         match stated {
             Some(s) => Diagnostic::error(s.keyword, msg).to(s.keyword),
-            None => Diagnostic::error(proc_macro2::Span::call_site(), msg),
+            None => Diagnostic {
+                located: false,
+                ..Diagnostic::error(proc_macro2::Span::call_site(), msg)
+            },
         }
     };
 
@@ -111,14 +138,7 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         ));
     } else {
         let is_rate = |s: &Symbol| s.order == 1 && is_coord(s);
-        if let Some((t, d)) = terms(&model.kinetic)
-            .into_iter()
-            .map(|t| {
-                let d = degree(&t, &is_rate);
-                (t, d)
-            })
-            .find(|(_, d)| *d != Some(2))
-        {
+        if let Some((t, d)) = offending_term(&model.kinetic, 2, &is_rate) {
             errors.push(at(
                 "T",
                 non_quadratic("the kinetic energy `T`", "the coordinate rates", &t, d),
@@ -142,14 +162,7 @@ pub fn validate(model: &Model) -> Result<(), Error> {
 
     // D: quadratic in rates.
     let is_rate = |s: &Symbol| s.order == 1 && (is_coord(s) || is_input(s));
-    if let Some((t, d)) = terms(&model.dissipation)
-        .into_iter()
-        .map(|t| {
-            let d = degree(&t, &is_rate);
-            (t, d)
-        })
-        .find(|(_, d)| *d != Some(2))
-    {
+    if let Some((t, d)) = offending_term(&model.dissipation, 2, &is_rate) {
         errors.push(at(
             "D",
             non_quadratic("the dissipation function `D`", "the rates", &t, d),

@@ -156,6 +156,20 @@ impl fmt::Display for Expr {
 thread_local! {
     static ZERO: Expr = Expr(Rc::new(Node::Num(Num::ZERO)));
     static ONE: Expr = Expr(Rc::new(Node::Num(Num::ONE)));
+    /// Shared nodes for the small numbers the derivation makes all the time:
+    /// the integers −8..=8 (index n + 8) and the halves ±1/2..±15/2 (index 17 + ...).
+    static SMALL: Vec<Expr> = (-8..=8).map(|n| Expr(Rc::new(Node::Num(Num::Rat(n, 1)))))
+        .chain((-15..=15).map(|n| Expr(Rc::new(Node::Num(Num::Rat(n, 2))))))
+        .collect();
+}
+
+/// Index into `SMALL`, if the number is there.
+fn small_index(n: Num) -> Option<usize> {
+    match n {
+        Num::Rat(p, 1) if (-8..=8).contains(&p) => Some((p + 8) as usize),
+        Num::Rat(p, 2) if (-15..=15).contains(&p) => Some((p + 15) as usize + 17),
+        _ => None,
+    }
 }
 
 impl Expr {
@@ -164,11 +178,12 @@ impl Expr {
     }
 
     pub fn num(n: Num) -> Expr {
-        if n.is_zero() && n.is_exact() {
-            return Expr::zero();
-        }
-        if n.is_one() && n.is_exact() {
-            return Expr::one();
+        if let Some(i) = small_index(n) {
+            return match n {
+                Num::Rat(0, _) => Expr::zero(),
+                Num::Rat(1, 1) => Expr::one(),
+                _ => SMALL.with(|s| s[i].clone()),
+            };
         }
         Expr(Rc::new(Node::Num(n)))
     }
@@ -273,10 +288,11 @@ impl Expr {
     /// Sum in canonical form (rule table: `add-*`).
     pub fn add<I: IntoIterator<Item = Expr>>(terms: I) -> Expr {
         let mut constant = Num::ZERO;
+        // (coefficient, the term as given); the term's rest is viewed, not rebuilt.
         let mut parts: Vec<(Num, Expr)> = Vec::new();
         let mut push = |t: &Expr, parts: &mut Vec<(Num, Expr)>| match t.node() {
             Node::Num(n) => constant = constant.add(*n),
-            _ => parts.push(t.split_coefficient()),
+            _ => parts.push((t.coefficient(), t.clone())),
         };
         for t in terms {
             match t.node() {
@@ -292,18 +308,45 @@ impl Expr {
             out.push(Expr::num(constant));
         }
         let mut iter = parts.into_iter().peekable();
-        while let Some((mut c, rest)) = iter.next() {
-            while let Some((c2, _)) = iter.next_if(|(_, r)| *r == rest) {
+        while let Some((mut c, term)) = iter.next() {
+            let mut merged = false;
+            while let Some((c2, _)) = iter.next_if(|(_, t)| term_order(t, &term) == Ordering::Equal)
+            {
                 c = c.add(c2);
+                merged = true;
             }
-            if !c.is_zero() {
-                out.push(Expr::scaled(c, rest));
+            if c.is_zero() {
+                continue;
             }
+            out.push(if merged {
+                Expr::scaled(c, term.split_coefficient().1)
+            } else {
+                term
+            });
         }
         match out.len() {
             0 => Expr::zero(),
             1 => out.pop().unwrap(),
             _ => Expr(Rc::new(Node::Add(out.into()))),
+        }
+    }
+
+    /// The numeric coefficient (1 when there is none).
+    pub fn coefficient(&self) -> Num {
+        match self.node() {
+            Node::Num(n) => *n,
+            Node::Mul(fs) => fs[0].as_num().unwrap_or(Num::ONE),
+            _ => Num::ONE,
+        }
+    }
+
+    /// The factors without the numeric coefficient, as a slice of the tree.
+    fn rest_factors(&self) -> &[Expr] {
+        match self.node() {
+            Node::Num(_) => &[],
+            Node::Mul(fs) if fs[0].as_num().is_some() => &fs[1..],
+            Node::Mul(fs) => fs,
+            _ => std::slice::from_ref(self),
         }
     }
 
@@ -348,15 +391,10 @@ impl Expr {
         let mut renormalize = false;
         let mut iter = parts.into_iter().peekable();
         while let Some((base, exp)) = iter.next() {
-            let mut exps = vec![exp];
+            let mut exp = exp;
             while let Some((_, e2)) = iter.next_if(|(b, _)| *b == base) {
-                exps.push(e2);
+                exp = Expr::add([exp, e2]);
             }
-            let exp = if exps.len() == 1 {
-                exps.pop().unwrap()
-            } else {
-                Expr::add(exps)
-            };
             let factor = Expr::pow(base, exp);
             match factor.node() {
                 Node::Num(n) => coeff = coeff.mul(*n),
@@ -493,22 +531,13 @@ impl Expr {
             Node::Add(_) => 5,
         }
     }
-
-    /// Number of factors when viewed as a product (used to order the terms of a sum).
-    fn factor_count(&self) -> usize {
-        match self.node() {
-            Node::Num(_) => 0,
-            Node::Mul(fs) => fs.iter().filter(|f| f.as_num().is_none()).count(),
-            _ => 1,
-        }
-    }
 }
 
-/// Order of the terms of a sum (coefficients stripped): fewer factors first, then [`Ord`].
+/// Order of the terms of a sum, ignoring numeric coefficients: fewer factors first, then
+/// the factors lexicographically by [`Ord`]. Equal means "like terms".
 pub fn term_order(a: &Expr, b: &Expr) -> Ordering {
-    a.factor_count()
-        .cmp(&b.factor_count())
-        .then_with(|| a.cmp(b))
+    let (x, y) = (a.rest_factors(), b.rest_factors());
+    x.len().cmp(&y.len()).then_with(|| x.cmp(y))
 }
 
 impl Ord for Expr {

@@ -13,6 +13,13 @@ pub enum Num {
     Float(f64),
 }
 
+fn gcd64(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a.max(1)
+}
+
 fn gcd(mut a: i128, mut b: i128) -> i128 {
     a = a.abs();
     b = b.abs();
@@ -29,6 +36,23 @@ impl Num {
 
     pub fn int(n: i64) -> Num {
         Num::Rat(n, 1)
+    }
+
+    /// `n/d` reduced, for `i64` inputs (the common case: no 128-bit division).
+    fn rational64(n: i64, d: i64) -> Num {
+        if d == 0 || n == i64::MIN || d == i64::MIN {
+            return Num::rational(n as i128, d as i128);
+        }
+        if d == 1 {
+            return Num::Rat(n, 1);
+        }
+        let g = gcd64(n.unsigned_abs(), d.unsigned_abs()) as i64;
+        let (n, d) = (n / g, d / g);
+        if d < 0 {
+            Num::Rat(-n, -d)
+        } else {
+            Num::Rat(n, d)
+        }
     }
 
     /// `n/d` reduced; a zero denominator gives a float infinity or NaN.
@@ -100,6 +124,12 @@ impl Num {
 
     pub fn mul(self, other: Num) -> Num {
         match (self, other) {
+            (Num::Rat(a, 1), Num::Rat(c, 1)) if a.checked_mul(c).is_some() => Num::Rat(a * c, 1),
+            (Num::Rat(a, b), Num::Rat(c, d))
+                if a.checked_mul(c).is_some() && b.checked_mul(d).is_some() =>
+            {
+                Num::rational64(a * c, b * d)
+            }
             (Num::Rat(a, b), Num::Rat(c, d)) => {
                 Num::rational(a as i128 * c as i128, b as i128 * d as i128)
             }

@@ -37,7 +37,7 @@ impl Parse for ModelAst {
         let mut name = None;
         let mut items = Vec::new();
         while !input.is_empty() {
-            let doc = docs(input.call(Attribute::parse_outer)?)?;
+            let doc = outer_docs(input)?;
             if input.is_empty() {
                 return Err(input.error("expected an item after the doc comment"));
             }
@@ -184,12 +184,6 @@ fn parse_unit(input: ParseStream) -> syn::Result<Option<Unit>> {
     }
     let content;
     bracketed!(content in input);
-    let tokens: TokenStream = content.fork().parse()?;
-    let text: String = tokens
-        .to_string()
-        .chars()
-        .filter(|c| !c.is_whitespace())
-        .collect();
     if content.is_empty() {
         return Err(content.error("expected a unit, e.g. `[kg*m^2]`, or `[1]` for none"));
     }
@@ -197,6 +191,8 @@ fn parse_unit(input: ParseStream) -> syn::Result<Option<Unit>> {
     if !content.is_empty() {
         return Err(content.error("unexpected token in unit"));
     }
+    let mut text = String::new();
+    unit_text(&expr, &mut text);
     Ok(Some(Unit { text, expr }))
 }
 
@@ -364,24 +360,14 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
         }
         return Ok(ExprAst::Name(name));
     }
-    if input.peek(syn::Lit) {
-        let lit: Lit = input.parse()?;
+    if let Some((lit, _)) = input.cursor().literal() {
         let span = lit.span();
-        let value = match &lit {
-            Lit::Int(i) if i.suffix().is_empty() => match i.base10_digits().parse::<i64>() {
-                Ok(n) => Num::int(n),
-                Err(_) => Num::Float(i.base10_digits().parse::<f64>().unwrap_or(f64::INFINITY)),
-            },
-            Lit::Float(f) if f.suffix().is_empty() => match f.base10_digits().parse::<f64>() {
-                Ok(x) if x.is_finite() => Num::Float(x),
-                _ => return Err(syn::Error::new(span, "number out of range")),
-            },
-            Lit::Int(_) | Lit::Float(_) => {
-                return Err(syn::Error::new(span, "numbers take no type suffix here"));
-            }
-            _ => return Err(syn::Error::new(span, "expected a number, a name or `(`")),
-        };
-        return Ok(ExprAst::Num { value, span });
+        let repr = lit.to_string();
+        input.step(|cursor| Ok(((), cursor.literal().map_or(*cursor, |(_, next)| next))))?;
+        return Ok(ExprAst::Num {
+            value: number(&repr, span)?,
+            span,
+        });
     }
     if input.is_empty() {
         return Err(input.error("expected an expression"));
@@ -396,6 +382,179 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
         tt.span(),
         format!("expected a number, a name or `(`{hint}"),
     ))
+}
+
+/// The value of a number literal (`1370`, `0.7`, `16.03e3`, `1_000`).
+fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
+    let digits = repr.replace('_', "");
+    if digits.starts_with(['"', '\'', 'b', 'c', 'r']) {
+        return Err(syn::Error::new(span, "expected a number, a name or `(`"));
+    }
+    if let Ok(n) = digits.parse::<i64>() {
+        return Ok(Num::int(n));
+    }
+    match digits.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(Num::Float(x)),
+        Ok(_) => Err(syn::Error::new(span, "number out of range")),
+        Err(_) if digits.chars().all(|c| c.is_ascii_digit()) => {
+            Err(syn::Error::new(span, "number out of range"))
+        }
+        Err(_) => Err(syn::Error::new(span, "numbers take no type suffix here")),
+    }
+}
+
+/// Outer doc comments, read straight off the tokens (`#[doc = "…"]`); anything else that
+/// starts with `#` goes to the general attribute path (and its error).
+fn outer_docs(input: ParseStream) -> syn::Result<Vec<String>> {
+    let mut lines = Vec::new();
+    loop {
+        let fast = input.step(|cursor| {
+            let Some((p, rest)) = cursor.punct() else {
+                return Err(cursor.error(""));
+            };
+            if p.as_char() != '#' {
+                return Err(cursor.error(""));
+            }
+            let Some((inner, _, after)) = rest.group(Delimiter::Bracket) else {
+                return Err(cursor.error(""));
+            };
+            let Some((id, inner)) = inner.ident() else {
+                return Err(cursor.error(""));
+            };
+            let Some((eq, inner)) = inner.punct() else {
+                return Err(cursor.error(""));
+            };
+            let Some((lit, end)) = inner.literal() else {
+                return Err(cursor.error(""));
+            };
+            if id != "doc" || eq.as_char() != '=' || !end.eof() {
+                return Err(cursor.error(""));
+            }
+            Ok((lit, after))
+        });
+        match fast {
+            Ok(lit) => {
+                let Some(text) = unescape_string(&lit.to_string()) else {
+                    return Err(syn::Error::new(lit.span(), "expected a doc comment"));
+                };
+                lines.push(
+                    text.strip_prefix(' ')
+                        .unwrap_or(&text)
+                        .trim_end()
+                        .to_string(),
+                );
+            }
+            Err(_) if input.peek(Token![#]) => {
+                lines.extend(docs(input.call(Attribute::parse_outer)?)?);
+                return Ok(lines);
+            }
+            Err(_) => return Ok(lines),
+        }
+    }
+}
+
+/// The value of a string literal's source (`"a\"b"`, `r"…"`, `r#"…"#`); `None` if it is
+/// not a plain string literal.
+fn unescape_string(repr: &str) -> Option<String> {
+    if let Some(raw) = repr.strip_prefix('r') {
+        let hashes = raw.len() - raw.trim_start_matches('#').len();
+        let body = raw.get(hashes..raw.len().checked_sub(hashes)?)?;
+        return Some(body.strip_prefix('"')?.strip_suffix('"')?.to_string());
+    }
+    let body = repr.strip_prefix('"')?.strip_suffix('"')?;
+    let mut out = String::with_capacity(body.len());
+    let mut chars = body.chars();
+    while let Some(c) = chars.next() {
+        if c != '\\' {
+            out.push(c);
+            continue;
+        }
+        match chars.next()? {
+            'n' => out.push('\n'),
+            't' => out.push('\t'),
+            'r' => out.push('\r'),
+            '0' => out.push('\0'),
+            '\\' => out.push('\\'),
+            '"' => out.push('"'),
+            '\'' => out.push('\''),
+            'x' => {
+                let hex: String = chars.by_ref().take(2).collect();
+                out.push(char::from(u8::from_str_radix(&hex, 16).ok()?));
+            }
+            'u' => {
+                let rest: String = chars.by_ref().take_while(|c| *c != '}').collect();
+                let code = u32::from_str_radix(rest.trim_start_matches('{'), 16).ok()?;
+                out.push(char::from_u32(code)?);
+            }
+            '\n' => {
+                // Line continuation: skip the newline and leading white space.
+                let rest: String = chars.collect();
+                out.push_str(&unescape_string(&format!("\"{}\"", rest.trim_start()))?);
+                return Some(out);
+            }
+            _ => return None,
+        }
+    }
+    Some(out)
+}
+
+/// A unit's text as written, without spaces (`N*m/rad`, `N/m^(n+1)`).
+fn unit_text(e: &ExprAst, out: &mut String) {
+    fn prec(e: &ExprAst) -> u8 {
+        match e {
+            ExprAst::Binary {
+                op: BinOp::Add | BinOp::Sub,
+                ..
+            } => 1,
+            ExprAst::Binary {
+                op: BinOp::Mul | BinOp::Div,
+                ..
+            }
+            | ExprAst::Neg { .. } => 2,
+            ExprAst::Binary { op: BinOp::Pow, .. } => 3,
+            _ => 4,
+        }
+    }
+    let wrapped = |e: &ExprAst, min: u8, out: &mut String| {
+        if prec(e) < min {
+            out.push('(');
+            unit_text(e, out);
+            out.push(')');
+        } else {
+            unit_text(e, out);
+        }
+    };
+    match e {
+        ExprAst::Num { value, .. } => out.push_str(&value.to_string()),
+        ExprAst::Name(id) => out.push_str(&id.to_string()),
+        ExprAst::Neg { operand, .. } => {
+            out.push('-');
+            wrapped(operand, 3, out);
+        }
+        ExprAst::Binary { op, lhs, rhs, .. } => {
+            let (sym, l, r) = match op {
+                BinOp::Add => ('+', 1, 2),
+                BinOp::Sub => ('-', 1, 2),
+                BinOp::Mul => ('*', 2, 3),
+                BinOp::Div => ('/', 2, 3),
+                BinOp::Pow => ('^', 4, 3),
+            };
+            wrapped(lhs, l, out);
+            out.push(sym);
+            wrapped(rhs, r, out);
+        }
+        ExprAst::Call { func, args, .. } => {
+            out.push_str(&func.to_string());
+            out.push('(');
+            for (i, a) in args.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                unit_text(a, out);
+            }
+            out.push(')');
+        }
+    }
 }
 
 /// Doc comment lines from `#[doc = "…"]` attributes; any other attribute is an error.

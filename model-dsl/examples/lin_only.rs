@@ -1,0 +1,13 @@
+fn main() {
+    let text = include_str!("../../models/shallot_planter.sdm");
+    let ast = model_dsl::syntax::parse_tokens(model_dsl::lex(text).unwrap()).unwrap();
+    let model = model_dsl::model::lower(&ast).unwrap();
+    let what = std::env::args().nth(1).unwrap_or_default();
+    for _ in 0..3000 {
+        if what == "lower" {
+            std::hint::black_box(model_dsl::model::lower(&ast).unwrap());
+        } else {
+            std::hint::black_box(model_dsl::derive::linearize(&model));
+        }
+    }
+}
