@@ -4,7 +4,7 @@
 use crate::derive::{Linearization, SymMatrix, linearize};
 use crate::diagnostic::{Diagnostic, Error, SourceFile};
 use crate::expr::Expr;
-use crate::model::{Model, lower};
+use crate::model::{Model, lower, lower_free};
 use crate::numeric::{LinearSystem, NumericError};
 use crate::syntax::{ast::ModelAst, parse_tokens};
 use crate::validate::validate;
@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::str::FromStr;
 use std::sync::Arc;
+use syn::parse::{ParseStream, Parser};
 
 /// Parameter values by name.
 pub type ParamValues = BTreeMap<String, f64>;
@@ -44,6 +45,22 @@ pub fn lex(text: &str) -> Result<TokenStream, Error> {
         };
         Error::single(Diagnostic::error(span, message))
     })
+}
+
+/// Parses one expression with free symbols, e.g. `"2*l1*(kwf - kwr)"`.
+pub fn parse_expr_str(text: &str) -> Result<Expr, Error> {
+    let tokens = lex(text)?;
+    let ast = Parser::parse2(
+        |input: ParseStream| {
+            let e = crate::syntax::parse_expr(input)?;
+            if !input.is_empty() {
+                return Err(input.error("expected an operator or the end of the expression"));
+            }
+            Ok(e)
+        },
+        tokens,
+    )?;
+    lower_free(&ast).map_err(Error::single)
 }
 
 /// Parses tokens into the syntax tree.

@@ -21,8 +21,8 @@ pub mod syntax;
 pub mod validate;
 
 pub use derivation::{
-    Derivation, ParamValues, derive_file, derive_source, derive_tokens, lex, parse_param_values,
-    read_param_file,
+    Derivation, ParamValues, derive_file, derive_source, derive_tokens, lex, parse_expr_str,
+    parse_param_values, read_param_file,
 };
 pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};

@@ -132,6 +132,8 @@ struct Lowerer<'a> {
     errors: Vec<Diagnostic>,
     coords: Vec<String>,
     inputs: Vec<String>,
+    /// Unknown names are free symbols (for expressions outside a model).
+    free_names: bool,
 }
 
 fn unit_text(u: &Option<Unit>) -> String {
@@ -148,6 +150,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
         errors: Vec::new(),
         coords: Vec::new(),
         inputs: Vec::new(),
+        free_names: false,
     };
     let mut params = Vec::new();
     let mut coords = Vec::new();
@@ -365,6 +368,22 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     })
 }
 
+/// Lowers an expression outside any model: every name is a free symbol, `dot(x)` is the
+/// rate of `x`; `sum` and `dt` are not available.
+pub fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
+    let mut lw = Lowerer {
+        decls: HashMap::new(),
+        tables: Vec::new(),
+        lets: Vec::new(),
+        used: BTreeSet::new(),
+        errors: Vec::new(),
+        coords: Vec::new(),
+        inputs: Vec::new(),
+        free_names: true,
+    };
+    lw.lower(e, &[])
+}
+
 fn item_span(item: &Item) -> Span {
     match &item.kind {
         ItemKind::Param { name, .. }
@@ -526,6 +545,9 @@ impl<'a> Lowerer<'a> {
             return Ok(e.clone());
         }
         let Some(d) = self.decls.get(&s) else {
+            if self.free_names && !RESERVED.contains(&s.as_str()) {
+                return Ok(Expr::var(&s));
+            }
             if RESERVED.contains(&s.as_str()) {
                 return Err(Diagnostic::error(
                     id.span(),
@@ -597,6 +619,7 @@ impl<'a> Lowerer<'a> {
                             k.noun()
                         ),
                     )),
+                    None if self.free_names => Ok(Expr::sym(Symbol::new(&s).dot())),
                     None => Err(self.unknown(id, "coordinate or input")),
                 }
             }

@@ -47,7 +47,8 @@ fn bmatrix(mat: &SymMatrix) -> String {
         let row: Vec<String> = (0..mat.cols)
             .map(|j| latex(&display(&mat.get(i, j))))
             .collect();
-        let _ = writeln!(o, "  {} \\\\", row.join(" & "));
+        let end = if i + 1 < mat.rows { " \\\\" } else { "" };
+        let _ = writeln!(o, "  {}{end}", row.join(" & "));
     }
     o.push_str("\\end{bmatrix}");
     o

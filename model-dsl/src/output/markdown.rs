@@ -2,7 +2,7 @@
 //! matrix with every nonzero entry, and the eigenvalues.
 
 use super::text::{equation_sides, join_terms};
-use super::{Report, display, fmt_f64, modal};
+use super::{Report, count, display, fmt_f64, modal};
 use std::fmt::Write;
 
 pub(super) fn render(r: &Report) -> String {
@@ -14,10 +14,10 @@ pub(super) fn render(r: &Report) -> String {
     }
     let _ = writeln!(
         o,
-        "\n{} coordinates, {} inputs, {} states. Derived by symdyn at the operating point q = q' = u = u' = 0.\n",
-        m.coords.len(),
-        m.inputs.len(),
-        2 * m.coords.len()
+        "\n{}, {}, {}. Derived by symdyn at the operating point q = q' = u = u' = 0.\n",
+        count(m.coords.len(), "coordinate"),
+        count(m.inputs.len(), "input"),
+        count(2 * m.coords.len(), "state")
     );
     let _ = writeln!(o, "| coordinate | unit | description |\n|---|---|---|");
     for c in &m.coords {

@@ -122,6 +122,15 @@ fn needs_parens(e: &Expr) -> bool {
     }
 }
 
+/// `1 input`, `10 inputs`.
+pub fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 /// Number formatting shared by the printers: shortest round-trip form, `-0` as `0`.
 pub fn fmt_f64(x: f64) -> String {
     let x = if x == 0.0 { 0.0 } else { x };

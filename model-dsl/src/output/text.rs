@@ -1,6 +1,6 @@
 //! Terminal text: equations of motion per coordinate, then every nonzero entry.
 
-use super::{Report, display, fmt_f64, modal, needs_parens, row_terms};
+use super::{Report, count, display, fmt_f64, modal, needs_parens, row_terms};
 use crate::expr::{Expr, Symbol};
 use std::fmt::Write;
 
@@ -62,11 +62,11 @@ pub(super) fn render(r: &Report) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "model {}: {} coordinates, {} inputs, {} states",
+        "model {}: {}, {}, {}",
         m.name,
-        m.coords.len(),
-        m.inputs.len(),
-        2 * m.coords.len()
+        count(m.coords.len(), "coordinate"),
+        count(m.inputs.len(), "input"),
+        count(2 * m.coords.len(), "state")
     );
     for line in &m.doc {
         let _ = writeln!(o, "  {line}");

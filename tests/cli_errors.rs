@@ -1,0 +1,256 @@
+//! Bad models get a rustc-style message (`error: …`, `--> file:line:col`, the line and a
+//! caret) and exit code 1, never a panic.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn check(name: &str, source: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("symdyn-cli-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path: PathBuf = dir.join(format!("{name}.sdm"));
+    std::fs::write(&path, source).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .arg("check")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{name}: {stderr}");
+    stderr.replace(&*dir.to_string_lossy(), "DIR")
+}
+
+const OK_HEAD: &str = "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\n";
+
+#[test]
+fn unknown_symbol_points_at_it() {
+    let err = check("unknown", &format!("{OK_HEAD}V = 1/2*kk*x^2;\n"));
+    assert_eq!(
+        err,
+        "error: unknown symbol `kk`\n --> DIR/unknown.sdm:4:9\n  |\n4 | V = 1/2*kk*x^2;\n  |         ^^\n"
+    );
+}
+
+#[test]
+fn messages_for_bad_models() {
+    let cases: &[(&str, &str, &str, &str)] = &[
+        (
+            "semicolon",
+            "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^2\nV = x^2;\n",
+            "expected `;` or an operator",
+            ":4:1",
+        ),
+        (
+            "cubic",
+            "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^3;\n",
+            "must be a quadratic form in the coordinate rates; the term `m*dot(x)^3/2` has degree 3",
+            ":3:1",
+        ),
+        (
+            "duplicate",
+            "param m = 1 [kg];\nparam m = 2 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\n",
+            "duplicate name `m`",
+            ":2:7",
+        ),
+        (
+            "unicode",
+            "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)²;\n",
+            "unexpected character `²`",
+            ":3:17",
+        ),
+        (
+            "unclosed",
+            "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*(dot(x)^2;\n",
+            "this `(` is never closed",
+            ":3:11",
+        ),
+        (
+            "no-mass",
+            "param m = 1 [kg];\ncoord x [m];\ncoord y [m];\nT = 1/2*m*dot(x)^2;\n",
+            "the mass matrix is not positive definite at these parameter values: the row of coordinate `y` fails",
+            ":3:7",
+        ),
+        (
+            "zero-mass",
+            "param m = 0 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\n",
+            "the row of coordinate `x` fails",
+            ":2:7",
+        ),
+        (
+            "rate-in-v",
+            &format!("{OK_HEAD}V = dot(x)*x;\n"),
+            "the potential energy `V` depends on the rate `dot(x)`",
+            ":4:1",
+        ),
+        (
+            "power",
+            &format!("{OK_HEAD}V = m**2;\n"),
+            "write powers as `a^b`",
+            ":4:6",
+        ),
+        (
+            "not-quadratic-d",
+            &format!("{OK_HEAD}D = sin(dot(x));\n"),
+            "the term `sin(dot(x))` is not a polynomial",
+            ":4:1",
+        ),
+        (
+            "dot-of-param",
+            "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(m)^2;\n",
+            "`dot` takes a coordinate or an input, but `m` is a parameter",
+            ":3:15",
+        ),
+        (
+            "row-arity",
+            "param m = 1 [kg];\ncoord x [m];\ntable t(a, b) { (1, 2), (3) }\nT = sum(t, a*dot(x)^2);\n",
+            "this row has 1 cell but the table has 2 columns",
+            ":3:25",
+        ),
+        (
+            "unknown-function",
+            &format!("{OK_HEAD}V = foo(x);\n"),
+            "unknown function `foo`",
+            ":4:5",
+        ),
+        (
+            "stated-twice",
+            &format!("{OK_HEAD}T = x;\n"),
+            "`T` is stated twice",
+            ":4:1",
+        ),
+        (
+            "force-on-unknown",
+            "param m = 1 [kg];\ncoord x [m];\nforce F [N] on y;\nT = 1/2*m*dot(x)^2;\n",
+            "unknown coordinate `y`",
+            ":3:16",
+        ),
+        (
+            "force-in-v",
+            "param m = 1 [kg];\ncoord x [m];\nforce F [N] on x;\nT = 1/2*m*dot(x)^2;\nV = F*x;\n",
+            "`F` is a force input and cannot appear in `V`",
+            ":5:1",
+        ),
+        (
+            "attribute",
+            "#[foo]\nparam m = 1 [kg];\n",
+            "only doc comments",
+            ":1:1",
+        ),
+        (
+            "param-name",
+            "param m = x [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\n",
+            "a parameter's value must be a number",
+            ":1:11",
+        ),
+        (
+            "huge",
+            "param m = 1e400 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\n",
+            "number out of range",
+            ":1:11",
+        ),
+        ("empty", "", "the model declares no coordinates", ""),
+        (
+            "no-kinetic",
+            "param m = 1 [kg];\ncoord x [m];\nV = m*x^2;\n",
+            "the model has no kinetic energy",
+            "",
+        ),
+        (
+            "reserved",
+            "param sum = 1 [kg];\ncoord x [m];\nT = dot(x)^2;\n",
+            "`sum` is reserved",
+            ":1:7",
+        ),
+        (
+            "table-as-value",
+            "coord x [m];\ntable t(a) { (1) }\nT = t*dot(x)^2;\n",
+            "`t` is a table; use it as `sum(t, EXPR)`",
+            ":3:5",
+        ),
+        (
+            "typo",
+            "param mass = 1 [kg];\ncoord x [m];\nT = 1/2*mas*dot(x)^2;\n",
+            "did you mean `mass`?",
+            ":3:9",
+        ),
+        (
+            "acceleration",
+            &format!("{OK_HEAD}D = dt(dot(x))^2;\n"),
+            "gives an acceleration",
+            ":4:5",
+        ),
+        (
+            "division-by-zero",
+            &format!("{OK_HEAD}V = x^2/0;\n"),
+            "division by zero",
+            ":4:8",
+        ),
+        (
+            "non-finite",
+            &format!("{OK_HEAD}V = x^2/(m - 1);\n"),
+            "K[x, x] = 2/(m - 1): the value is not a finite number",
+            "",
+        ),
+    ];
+    for (name, source, message, place) in cases {
+        let err = check(name, source);
+        assert!(
+            err.contains(message),
+            "{name}: expected `{message}` in\n{err}"
+        );
+        assert!(
+            err.starts_with("error: ") || err.starts_with("warning: "),
+            "{name}: {err}"
+        );
+        if !place.is_empty() {
+            assert!(
+                err.contains(&format!("{name}.sdm{place}\n")),
+                "{name}: expected {place} in\n{err}"
+            );
+            assert!(err.contains("^"), "{name}: no caret in\n{err}");
+        }
+    }
+}
+
+#[test]
+fn missing_file_and_bad_params_are_errors() {
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["derive", "no/such/model.sdm"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read `no/such/model.sdm`"));
+    let params = std::env::temp_dir().join(format!("symdyn-params-{}.toml", std::process::id()));
+    std::fs::write(&params, "kwf = 31000\nnope = 1\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["derive", "models/shallot_planter.sdm", "--params"])
+        .arg(&params)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown parameter `nope`"));
+}
+
+#[test]
+fn params_file_changes_the_numbers() {
+    let params = std::env::temp_dir().join(format!("symdyn-params-ok-{}.json", std::process::id()));
+    std::fs::write(&params, r#"{"kwf": 31000, "kwr": 45000}"#).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args([
+            "derive",
+            "models/shallot_planter.sdm",
+            "--format",
+            "json",
+            "--params",
+        ])
+        .arg(&params)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // K[z1, z1] = 2*kwf + 2*kwr + kcz
+    assert_eq!(
+        v["matrices"]["K"]["numeric"][0][0],
+        2.0 * 31000.0 + 2.0 * 45000.0 + 20000.0
+    );
+    assert_eq!(v["parameters"]["kwf"], 31000.0);
+}
