@@ -1,7 +1,7 @@
 fn main() {
     let text = include_str!("../../models/shallot_planter.sdm");
     let what = std::env::args().nth(1).unwrap_or_default();
-    for _ in 0..2000 {
+    for _ in 0..200 {
         if what == "chain" {
             let d = model_dsl::Derivation::from_model(model_dsl::canned::mass_spring_damper(512))
                 .unwrap();

@@ -31,6 +31,7 @@ mod simplify;
 pub use eval::EvalError;
 pub use num::Num;
 
+use smallvec::SmallVec;
 use std::cmp::Ordering;
 use std::fmt;
 use std::rc::Rc;
@@ -131,8 +132,8 @@ impl Func {
 pub enum Node {
     Num(Num),
     Sym(Symbol),
-    Add(Box<[Expr]>),
-    Mul(Box<[Expr]>),
+    Add(Vec<Expr>),
+    Mul(Vec<Expr>),
     Pow(Expr, Expr),
     Fn(Func, Expr),
 }
@@ -267,7 +268,7 @@ impl Expr {
                     let rest = if fs.len() == 2 {
                         fs[1].clone()
                     } else {
-                        Expr(Rc::new(Node::Mul(fs[1..].into())))
+                        Expr(Rc::new(Node::Mul(fs[1..].to_vec())))
                     };
                     (c, rest)
                 }
@@ -289,8 +290,8 @@ impl Expr {
     pub fn add<I: IntoIterator<Item = Expr>>(terms: I) -> Expr {
         let mut constant = Num::ZERO;
         // (coefficient, the term as given); the term's rest is viewed, not rebuilt.
-        let mut parts: Vec<(Num, Expr)> = Vec::new();
-        let mut push = |t: &Expr, parts: &mut Vec<(Num, Expr)>| match t.node() {
+        let mut parts: SmallVec<[(Num, Expr); 8]> = SmallVec::new();
+        let mut push = |t: &Expr, parts: &mut SmallVec<[(Num, Expr); 8]>| match t.node() {
             Node::Num(n) => constant = constant.add(*n),
             _ => parts.push((t.coefficient(), t.clone())),
         };
@@ -327,7 +328,7 @@ impl Expr {
         match out.len() {
             0 => Expr::zero(),
             1 => out.pop().unwrap(),
-            _ => Expr(Rc::new(Node::Add(out.into()))),
+            _ => Expr(Rc::new(Node::Add(out))),
         }
     }
 
@@ -364,16 +365,20 @@ impl Expr {
             Node::Mul(rs) => fs.extend(rs.iter().cloned()),
             _ => fs.push(rest),
         }
-        Expr(Rc::new(Node::Mul(fs.into())))
+        Expr(Rc::new(Node::Mul(fs)))
     }
 
     /// Product in canonical form (rule table: `mul-*`).
     pub fn mul<I: IntoIterator<Item = Expr>>(factors: I) -> Expr {
         let mut coeff = Num::ONE;
-        let mut parts: Vec<(Expr, Expr)> = Vec::new();
-        let mut push = |f: &Expr, parts: &mut Vec<(Expr, Expr)>| match f.node() {
+        // (base, exponent, the factor as given): an unmerged factor is reused, not rebuilt.
+        let mut parts: SmallVec<[(Expr, Expr, Expr); 6]> = SmallVec::new();
+        let mut push = |f: &Expr, parts: &mut SmallVec<[(Expr, Expr, Expr); 6]>| match f.node() {
             Node::Num(n) => coeff = coeff.mul(*n),
-            _ => parts.push(f.split_power()),
+            _ => {
+                let (b, e) = f.split_power();
+                parts.push((b, e, f.clone()))
+            }
         };
         for f in factors {
             match f.node() {
@@ -385,14 +390,21 @@ impl Expr {
             return Expr::num(coeff);
         }
         if parts.len() > 1 {
-            parts.sort_by(|a, b| a.0.cmp(&b.0));
+            parts.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         }
         let mut out: Vec<Expr> = Vec::with_capacity(parts.len() + 1);
+        if !coeff.is_one() {
+            out.push(Expr::zero()); // the coefficient's slot, filled below
+        }
         let mut renormalize = false;
         let mut iter = parts.into_iter().peekable();
-        while let Some((base, exp)) = iter.next() {
-            let mut exp = exp;
-            while let Some((_, e2)) = iter.next_if(|(b, _)| *b == base) {
+        while let Some((base, exp, original)) = iter.next() {
+            let Some((_, e2, _)) = iter.next_if(|(b, _, _)| *b == base) else {
+                out.push(original);
+                continue;
+            };
+            let mut exp = Expr::add([exp, e2]);
+            while let Some((_, e2, _)) = iter.next_if(|(b, _, _)| *b == base) {
                 exp = Expr::add([exp, e2]);
             }
             let factor = Expr::pow(base, exp);
@@ -409,20 +421,29 @@ impl Expr {
                 }
             }
         }
+        let had_slot = matches!(out.first(), Some(f) if f.is_zero());
         if renormalize {
+            if had_slot {
+                out.remove(0);
+            }
             out.push(Expr::num(coeff));
             return Expr::mul(out);
         }
         if coeff.is_zero() {
             return Expr::zero();
         }
-        if !coeff.is_one() {
-            out.insert(0, Expr::num(coeff));
+        match (had_slot, coeff.is_one()) {
+            (true, false) => out[0] = Expr::num(coeff),
+            (true, true) => {
+                out.remove(0);
+            }
+            (false, false) => out.insert(0, Expr::num(coeff)),
+            (false, true) => {}
         }
         match out.len() {
             0 => Expr::one(),
             1 => out.pop().unwrap(),
-            _ => Expr(Rc::new(Node::Mul(out.into()))),
+            _ => Expr(Rc::new(Node::Mul(out))),
         }
     }
 
