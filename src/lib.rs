@@ -1,1 +1,3 @@
 //! symdyn: the CLI's library — model loading and the analysis of linearized models.
+
+pub mod analysis;

@@ -1,0 +1,118 @@
+//! The `analyze` subcommand: `symdyn analyze MODEL --out DIR [--study FILE] [--params FILE]`.
+//!
+//! MODEL is a `.sdm` model file (derived with `model-dsl`) or the JSON written by
+//! `symdyn derive --format json`. Without `--study`, a file `STEM.study.toml` next to the
+//! model is used if it exists (e.g. `models/shallot_planter.study.toml` for
+//! `models/shallot_planter.sdm`); otherwise every study key takes its default and the
+//! model-derived defaults are listed in the report. `--no-study` forces the defaults.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::report::{self, OutDir};
+use super::study::{self, StudyFile};
+use super::{Model, Stages, analyze};
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct AnalyzeArgs {
+    /// Model file: `.sdm` source, or the JSON of `symdyn derive --format json`.
+    pub model: PathBuf,
+    /// Output directory (created; a previous report in it is replaced).
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// Study file (TOML); default: `STEM.study.toml` beside the model, if present.
+    #[arg(long)]
+    pub study: Option<PathBuf>,
+    /// Ignore any study file beside the model and use the defaults.
+    #[arg(long, conflicts_with = "study")]
+    pub no_study: bool,
+    /// Parameter values overriding the model's defaults (TOML or JSON, name → value).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// No progress output on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// The study file beside a model: `dir/STEM.study.toml`.
+pub fn sibling_study(model: &Path) -> Option<PathBuf> {
+    let stem = model.file_stem()?.to_str()?;
+    let p = model.with_file_name(format!("{stem}.study.toml"));
+    p.is_file().then_some(p)
+}
+
+/// Loads a model by its extension.
+pub fn load_model(path: &Path, params: Option<&Path>) -> Result<Model, String> {
+    if !path.exists() {
+        return Err(format!("model file {} does not exist", path.display()));
+    }
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("json") => {
+            if params.is_some() {
+                return Err(
+                    "--params needs a `.sdm` model: a derived JSON file has numeric matrices only"
+                        .into(),
+                );
+            }
+            Model::from_json_file(path)
+        }
+        _ => super::model::from_sdm(path, params),
+    }
+}
+
+/// Runs the whole analysis and writes the report; progress goes to stderr.
+pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
+    let t0 = Instant::now();
+    let quiet = args.quiet;
+    let mut progress = |msg: &str| {
+        if !quiet {
+            eprintln!("{msg}");
+        }
+    };
+    let mut stages = Stages::new(&mut progress);
+    stages.say(&format!("symdyn analyze {}", args.model.display()));
+
+    // Check the output directory first: a bad --out should fail before any work.
+    let out = OutDir::prepare(&args.out)?;
+
+    stages.start("load model");
+    let model = load_model(&args.model, args.params.as_deref())?;
+
+    stages.start("study");
+    let (file, source): (StudyFile, Option<PathBuf>) = match (&args.study, args.no_study) {
+        (Some(p), _) => (study::read_study(p)?, Some(p.clone())),
+        (None, true) => (StudyFile::default(), None),
+        (None, false) => match sibling_study(&args.model) {
+            Some(p) => (study::read_study(&p)?, Some(p)),
+            None => (StudyFile::default(), None),
+        },
+    };
+    let plan = study::resolve(&file, source, &model)?;
+    match &plan.source {
+        Some(p) => stages.say(&format!("  study file {}", p.display())),
+        None => stages.say("  no study file: using defaults derived from the model"),
+    }
+
+    let mut results = analyze(&model, &plan, &mut stages)?;
+
+    stages.start("figures + CSV (2 threads)");
+    report::write_figures_and_csvs(&out.tmp, &model, &plan, &results)?;
+    stages.finish();
+    results.timings = stages.timings.clone();
+
+    stages.start("report.md + summary.json");
+    report::write_report(&out.tmp, &model, &plan, &results)?;
+    stages.start("move into place");
+    let dest = out.out.clone();
+    out.commit()?;
+    stages.finish();
+    stages.say(&format!(
+        "wrote {} in {:.0} ms: max Re λ = {:.4} 1/s, {} of {} claims hold",
+        dest.join("report.md").display(),
+        t0.elapsed().as_secs_f64() * 1e3,
+        results.max_re,
+        results.claims.iter().filter(|c| c.holds == Some(true)).count(),
+        results.claims.len()
+    ));
+    Ok(())
+}

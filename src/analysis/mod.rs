@@ -1,0 +1,233 @@
+//! `symdyn analyze`: vibration analysis of a linearized model, reproducing Section 3.2 of
+//! the shallot-planter paper for any model.
+//!
+//! Stages, one module each:
+//! - [`model`]: load a model (a `.sdm` file through `model-dsl`, or the JSON of
+//!   `symdyn derive --format json`) into a [`Model`] (state space, mass matrix, input kinds);
+//! - [`study`]: the study file (which inputs are terrain and where, speeds, profiles) and its
+//!   resolution against the model into a [`study::Plan`];
+//! - [`modal`]: eigenvalues, frequencies, damping ratios, dominant coordinates, stability;
+//! - [`excitation`]: harmonic, ISO 8608 random and half-sine pulse profiles with delays;
+//! - [`sim`]: exact (matrix-exponential) discretization for piecewise-linear input;
+//! - [`frf`]: C (jωI − A)⁻¹ B + D;
+//! - [`metrics`]: RMS, peak, crest factor;
+//! - [`claims`]: the paper's claims checked against our numbers;
+//! - [`figures`], [`report`]: PNG/SVG figures, report.md, CSV and summary.json;
+//! - [`cli`]: the `analyze` subcommand.
+
+pub mod claims;
+pub mod cli;
+pub mod excitation;
+pub mod figures;
+pub mod frf;
+pub mod metrics;
+pub mod modal;
+pub mod model;
+pub mod report;
+pub mod rng;
+pub mod sim;
+pub mod study;
+
+use std::time::Instant;
+
+use nalgebra::{DMatrix, DVector};
+
+pub use model::{InputKind, Model};
+
+use excitation::{CaseKind, Excitation};
+use metrics::OutputStats;
+use modal::{Mode, Stability};
+use study::Plan;
+
+/// Free response to one initial perturbation.
+#[derive(Clone, Debug)]
+pub struct FreeRun {
+    pub coordinate: usize,
+    pub size: f64,
+    pub steps: usize,
+    /// `steps × p`, row-major.
+    pub y: Vec<f64>,
+}
+
+/// One excitation case: its inputs, outputs and their metrics.
+#[derive(Clone, Debug)]
+pub struct CaseResult {
+    pub kind: CaseKind,
+    pub excitation: Excitation,
+    /// `steps × p`, row-major.
+    pub y: Vec<f64>,
+    pub stats: Vec<OutputStats>,
+}
+
+#[derive(Clone, Debug)]
+pub struct FrfResult {
+    pub freqs_hz: Vec<f64>,
+    /// |H|: row frequency, column output.
+    pub mag: DMatrix<f64>,
+    /// (frequency, magnitude) of each output's maximum; `None` for a zero response.
+    pub peaks: Vec<Option<(f64, f64)>>,
+    /// The input weights used (1 on each selected input).
+    pub weights: DVector<f64>,
+}
+
+/// Time spent in one stage.
+#[derive(Clone, Debug)]
+pub struct Timing {
+    pub stage: String,
+    pub ms: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Results {
+    pub modes: Vec<Mode>,
+    pub max_re: f64,
+    pub stability: Stability,
+    pub free: Vec<FreeRun>,
+    pub cases: Vec<CaseResult>,
+    pub frf: FrfResult,
+    pub claims: Vec<claims::Claim>,
+    pub timings: Vec<Timing>,
+}
+
+impl Results {
+    pub fn case(&self, kind: CaseKind) -> Option<&CaseResult> {
+        self.cases.iter().find(|c| c.kind == kind)
+    }
+}
+
+/// Records stage timings and reports progress on a callback (stderr in the CLI).
+pub struct Stages<'a> {
+    pub timings: Vec<Timing>,
+    progress: &'a mut dyn FnMut(&str),
+    current: Option<(String, Instant)>,
+}
+
+impl<'a> Stages<'a> {
+    pub fn new(progress: &'a mut dyn FnMut(&str)) -> Self {
+        Stages {
+            timings: Vec::new(),
+            progress,
+            current: None,
+        }
+    }
+
+    pub fn start(&mut self, stage: &str) {
+        self.finish();
+        self.current = Some((stage.to_string(), Instant::now()));
+    }
+
+    pub fn finish(&mut self) {
+        if let Some((stage, t0)) = self.current.take() {
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            (self.progress)(&format!("  {stage:<28} {ms:9.1} ms"));
+            self.timings.push(Timing { stage, ms });
+        }
+    }
+
+    pub fn say(&mut self, msg: &str) {
+        (self.progress)(msg);
+    }
+}
+
+/// Runs every numerical stage of the analysis (everything but writing files).
+pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Results, String> {
+    let ss = &model.ss;
+    let p = ss.c.nrows();
+
+    stages.start("modal analysis");
+    let modes = modal::modes(ss, &model.coordinates, model.mass());
+    let eig: Vec<_> = modes.iter().map(|m| m.lambda).collect();
+    let (max_re, stab) = modal::stability(&eig);
+    if eig.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
+        return Err("the eigenvalues of A are not finite: check the model's parameters".into());
+    }
+
+    stages.start("discretization (expm)");
+    let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());
+    if disc.phi.iter().any(|x| !x.is_finite()) {
+        return Err("the matrix exponential of A·h is not finite".into());
+    }
+
+    stages.start("free response");
+    let mut free = Vec::new();
+    for &c in &plan.free_coordinates {
+        let mut x0 = DVector::zeros(ss.a.nrows());
+        x0[c] = plan.free_size;
+        let steps = plan.free_steps();
+        let y = sim::simulate(ss, &disc, &x0, None, steps);
+        free.push(FreeRun {
+            coordinate: c,
+            size: plan.free_size,
+            steps,
+            y,
+        });
+    }
+
+    stages.start("excitation profiles");
+    let excitations: Vec<Excitation> = CaseKind::ALL
+        .iter()
+        .map(|&k| excitation::generate(plan, k))
+        .collect();
+
+    stages.start("simulation (3 cases)");
+    let x0 = DVector::zeros(ss.a.nrows());
+    let outputs: Vec<Vec<f64>> = excitations
+        .iter()
+        .map(|e| sim::simulate(ss, &disc, &x0, Some(&e.u), e.steps))
+        .collect();
+
+    stages.start("metrics");
+    let cases: Vec<CaseResult> = excitations
+        .into_iter()
+        .zip(outputs)
+        .map(|(e, y)| {
+            let stats = metrics::stats(&y, p, e.steps);
+            CaseResult {
+                kind: e.kind,
+                excitation: e,
+                y,
+                stats,
+            }
+        })
+        .collect();
+    for c in &cases {
+        if c.stats.iter().any(|s| !s.rms.is_finite()) {
+            return Err(format!(
+                "the {} response is not finite (unstable model?)",
+                c.kind.name()
+            ));
+        }
+    }
+
+    stages.start("frequency response");
+    let freqs = frf::log_space(plan.frf_f_min, plan.frf_f_max, plan.frf_points);
+    let mut weights = DVector::zeros(ss.b.ncols());
+    for &i in &plan.frf_inputs {
+        weights[i] = 1.0;
+    }
+    let h = frf::response(ss, &weights, &freqs)
+        .ok_or("jωI − A is singular on the frequency grid (an undamped mode on the grid?)")?;
+    let mag = h.map(|c| c.norm());
+    let peaks = frf::peaks(&freqs, &mag);
+    let frf = FrfResult {
+        freqs_hz: freqs,
+        mag,
+        peaks,
+        weights,
+    };
+
+    stages.start("claims");
+    let mut results = Results {
+        modes,
+        max_re,
+        stability: stab,
+        free,
+        cases,
+        frf,
+        claims: Vec::new(),
+        timings: Vec::new(),
+    };
+    results.claims = claims::evaluate(model, plan, &results);
+    stages.finish();
+    Ok(results)
+}

@@ -1,0 +1,201 @@
+//! Modal analysis: eigenvalues of A, natural frequency, damping ratio, and the dominant
+//! coordinate of each mode from its eigenvector.
+//!
+//! For λ = σ + jω_d: natural frequency f_n = |λ| / 2π, damped frequency f_d = |ω_d| / 2π,
+//! damping ratio ζ = −σ / |λ|. Eigenvectors come from inverse iteration with a complex LU of
+//! (A − μI), μ a hair off λ. The dominant coordinate is the one with the largest share of the
+//! mode's kinetic energy, share_i ∝ |v̄_i (M v)_i| over the coordinate part v of the
+//! eigenvector, when the mass matrix is known; otherwise the largest |v_i| (then units of
+//! different coordinates are compared as they are).
+
+use model_dsl::StateSpace;
+use nalgebra::{Complex, DMatrix, DVector};
+
+#[derive(Clone, Debug)]
+pub struct Mode {
+    pub lambda: Complex<f64>,
+    pub freq_hz: f64,
+    pub damped_freq_hz: f64,
+    /// NaN for λ = 0.
+    pub damping_ratio: f64,
+    pub dominant: String,
+    pub dominant_share: f64,
+    /// Share of each coordinate (sums to 1).
+    pub shares: Vec<f64>,
+}
+
+/// Stability verdict from max Re(λ), with tolerance `tol` (relative to the largest |λ|).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stability {
+    AsymptoticallyStable,
+    MarginallyStable,
+    Unstable,
+}
+
+impl Stability {
+    pub fn describe(self) -> &'static str {
+        match self {
+            Stability::AsymptoticallyStable => "asymptotically stable (all Re λ < 0)",
+            Stability::MarginallyStable => "marginally stable (max Re λ ≈ 0)",
+            Stability::Unstable => "unstable (some Re λ > 0)",
+        }
+    }
+}
+
+pub fn stability(eig: &[Complex<f64>]) -> (f64, Stability) {
+    let max_re = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    let scale = eig.iter().map(|l| l.norm()).fold(1.0, f64::max);
+    let tol = 1e-9 * scale;
+    let verdict = if max_re < -tol {
+        Stability::AsymptoticallyStable
+    } else if max_re <= tol {
+        Stability::MarginallyStable
+    } else {
+        Stability::Unstable
+    };
+    (max_re, verdict)
+}
+
+/// Right eigenvector of `a` for eigenvalue `lambda` by inverse iteration.
+pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+    let n = a.nrows();
+    let scale = lambda.norm().max(1.0);
+    let mu = lambda + Complex::new(1e-9 * scale, 1e-9 * scale);
+    let mut shifted = a.clone();
+    for i in 0..n {
+        shifted[(i, i)] -= mu;
+    }
+    let lu = shifted.lu();
+    let mut v = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.05));
+    for _ in 0..3 {
+        match lu.solve(&v) {
+            Some(w) => {
+                let norm = w.norm();
+                if !(norm.is_finite() && norm > 0.0) {
+                    break;
+                }
+                v = w / Complex::new(norm, 0.0);
+            }
+            None => break,
+        }
+    }
+    v
+}
+
+/// Modes in the order of `ss.eigenvalues()`. `coordinates` are the first
+/// `coordinates.len()` states; `mass` (if known) weights the energy shares.
+pub fn modes(ss: &StateSpace, coordinates: &[String], mass: Option<&DMatrix<f64>>) -> Vec<Mode> {
+    let eig = ss.eigenvalues();
+    let ac = ss.a.map(|x| Complex::new(x, 0.0));
+    let nq = coordinates.len().min(ss.a.nrows());
+    eig.iter()
+        .map(|&lambda| {
+            let v = eigenvector(&ac, lambda);
+            let q: Vec<Complex<f64>> = (0..nq).map(|i| v[i]).collect();
+            let mut shares: Vec<f64> = match mass {
+                Some(mm) if mm.nrows() == nq => (0..nq)
+                    .map(|i| {
+                        let mv: Complex<f64> =
+                            (0..nq).map(|j| q[j] * Complex::new(mm[(i, j)], 0.0)).sum();
+                        (q[i].conj() * mv).norm()
+                    })
+                    .collect(),
+                _ => q.iter().map(|c| c.norm_sqr()).collect(),
+            };
+            let total: f64 = shares.iter().sum();
+            if total > 0.0 && total.is_finite() {
+                shares.iter_mut().for_each(|s| *s /= total);
+            }
+            let (dom, share) = shares
+                .iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |acc, (i, &s)| {
+                    if s > acc.1 { (i, s) } else { acc }
+                });
+            let wn = lambda.norm();
+            Mode {
+                lambda,
+                freq_hz: wn / (2.0 * std::f64::consts::PI),
+                damped_freq_hz: lambda.im.abs() / (2.0 * std::f64::consts::PI),
+                damping_ratio: if wn > 0.0 { -lambda.re / wn } else { f64::NAN },
+                dominant: coordinates.get(dom).cloned().unwrap_or_default(),
+                dominant_share: share.max(0.0),
+                shares,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn oscillator_mode() {
+        let (w, z) = (2.0 * std::f64::consts::PI * 2.0, 0.1);
+        let ss = StateSpace {
+            states: vec!["x".into(), "dot(x)".into()],
+            inputs: vec![],
+            a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]),
+            b: DMatrix::zeros(2, 0),
+            c: DMatrix::identity(2, 2),
+            d: DMatrix::zeros(2, 0),
+        };
+        let m = modes(&ss, &["x".to_string()], None);
+        assert_eq!(m.len(), 2);
+        for mode in &m {
+            assert!((mode.freq_hz - 2.0).abs() < 1e-9);
+            assert!((mode.damping_ratio - 0.1).abs() < 1e-9);
+            assert_eq!(mode.dominant, "x");
+        }
+        let (max_re, v) = stability(&ss.eigenvalues());
+        assert!((max_re + z * w).abs() < 1e-9);
+        assert_eq!(v, Stability::AsymptoticallyStable);
+    }
+
+    #[test]
+    fn eigenvector_satisfies_definition() {
+        let a = DMatrix::from_row_slice(
+            3,
+            3,
+            &[0.0, 1.0, 0.0, -4.0, -0.4, 1.0, 0.5, 0.0, -2.0],
+        );
+        let ac = a.map(|x| Complex::new(x, 0.0));
+        for l in a.complex_eigenvalues().iter() {
+            let v = eigenvector(&ac, *l);
+            let r = &ac * &v - &v * *l;
+            assert!(r.norm() < 1e-7, "{l}: {}", r.norm());
+        }
+    }
+
+    #[test]
+    fn energy_share_picks_heavy_coordinate() {
+        // Two uncoupled oscillators; each mode is dominated by its own coordinate.
+        let m = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 10.0]));
+        let k = DMatrix::from_diagonal(&DVector::from_vec(vec![100.0, 40.0]));
+        let mut a = DMatrix::zeros(4, 4);
+        a.view_mut((0, 2), (2, 2)).fill_with_identity();
+        a[(2, 0)] = -k[(0, 0)] / m[(0, 0)];
+        a[(3, 1)] = -k[(1, 1)] / m[(1, 1)];
+        a[(2, 2)] = -0.1;
+        a[(3, 3)] = -0.1;
+        let ss = StateSpace {
+            states: vec!["a".into(), "b".into(), "dot(a)".into(), "dot(b)".into()],
+            inputs: vec![],
+            a,
+            b: DMatrix::zeros(4, 0),
+            c: DMatrix::identity(4, 4),
+            d: DMatrix::zeros(4, 0),
+        };
+        let modes = modes(&ss, &["a".to_string(), "b".to_string()], Some(&m));
+        for mode in &modes {
+            let expect = if mode.freq_hz * 2.0 * std::f64::consts::PI > 5.0 {
+                "a"
+            } else {
+                "b"
+            };
+            assert_eq!(mode.dominant, expect);
+            assert!(mode.dominant_share > 0.999);
+        }
+    }
+}

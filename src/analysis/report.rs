@@ -1,0 +1,679 @@
+//! Writing the results: `report.md`, CSV files, `summary.json` and the figures, into a
+//! temporary directory next to `--out` that is renamed into place only when complete.
+//!
+//! Layout of the output directory:
+//!
+//! | file | content |
+//! |------|---------|
+//! | `report.md` | the report, figures embedded |
+//! | `summary.json` | `max_re_eigenvalue`, `eigenvalues`, `rms`, `peak`, `crest`, `frf_peak_hz`, `claims`, `timings_ms`, … |
+//! | `eigenvalues.csv` | re, im, freq_hz, damped_freq_hz, damping_ratio, dominant, dominant_share |
+//! | `timeseries_{harmonic,random,pulse}.csv` | `time_s`, the inputs, the outputs (`states`), then the rates `dot(input)` of the driven inputs |
+//! | `free_{coordinate}.csv` | `time_s`, the outputs, for each initial perturbation |
+//! | `rms_peak.csv` | case, output, rms, peak, crest_factor |
+//! | `frf.csv` | `freq_hz`, then \|H\| per output named as in `states` |
+//! | `figures/*.png`, `figures/*.svg` | the figures |
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value, json};
+
+use super::excitation::{CaseKind, iso_band_power};
+use super::figures;
+use super::study::{InputRole, Plan};
+use super::{Model, Results};
+
+fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
+    move |e| format!("cannot write {}: {e}", path.display())
+}
+
+fn num(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if !x.is_finite() {
+        "–".into()
+    } else if x.abs() >= 1e-2 && x.abs() < 1e4 {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// Output directory handling: everything is written into a hidden sibling directory which is
+/// renamed onto `out` at the end, so an interrupted run never leaves a complete-looking report.
+pub struct OutDir {
+    pub out: PathBuf,
+    pub tmp: PathBuf,
+    committed: bool,
+}
+
+impl OutDir {
+    pub fn prepare(out: &Path) -> Result<OutDir, String> {
+        if out.as_os_str().is_empty() {
+            return Err("--out: empty path".into());
+        }
+        if out.exists() {
+            if !out.is_dir() {
+                return Err(format!(
+                    "--out {}: exists and is not a directory",
+                    out.display()
+                ));
+            }
+            let mut entries = std::fs::read_dir(out)
+                .map_err(|e| format!("--out {}: cannot read: {e}", out.display()))?;
+            let empty = entries.next().is_none();
+            if !empty && !out.join("summary.json").exists() && !out.join("report.md").exists() {
+                return Err(format!(
+                    "--out {}: directory is not empty and does not hold a previous symdyn \
+                     report; refusing to replace it",
+                    out.display()
+                ));
+            }
+        }
+        let name = out
+            .file_name()
+            .and_then(|n| n.to_str())
+            .ok_or_else(|| format!("--out {}: not a usable directory name", out.display()))?;
+        let parent = match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent)
+            .map_err(|e| format!("--out: cannot create {}: {e}", parent.display()))?;
+        let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if tmp.exists() {
+            let _ = std::fs::remove_dir_all(&tmp);
+        }
+        std::fs::create_dir_all(tmp.join("figures"))
+            .map_err(|e| format!("--out: cannot create {}: {e}", tmp.display()))?;
+        Ok(OutDir {
+            out: out.to_path_buf(),
+            tmp,
+            committed: false,
+        })
+    }
+
+    /// Moves the finished directory into place (replacing a previous report).
+    pub fn commit(mut self) -> Result<(), String> {
+        let old = self.tmp.with_file_name(format!(
+            "{}.old",
+            self.tmp.file_name().and_then(|n| n.to_str()).unwrap_or("out")
+        ));
+        let had_old = self.out.exists();
+        if had_old {
+            std::fs::rename(&self.out, &old)
+                .map_err(|e| format!("cannot replace {}: {e}", self.out.display()))?;
+        }
+        if let Err(e) = std::fs::rename(&self.tmp, &self.out) {
+            if had_old {
+                let _ = std::fs::rename(&old, &self.out);
+            }
+            return Err(format!("cannot move the report to {}: {e}", self.out.display()));
+        }
+        self.committed = true;
+        if had_old {
+            let _ = std::fs::remove_dir_all(&old);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
+
+fn csv_write(path: &Path, f: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<(), String> {
+    let file = File::create(path).map_err(io(path))?;
+    let mut w = BufWriter::with_capacity(1 << 20, file);
+    f(&mut w).map_err(io(path))?;
+    w.flush().map_err(io(path))
+}
+
+fn driven_inputs(plan: &Plan) -> Vec<usize> {
+    (0..plan.roles.len())
+        .filter(|&i| plan.roles[i] != InputRole::Off)
+        .collect()
+}
+
+/// All CSV files.
+pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), String> {
+    let ss = &model.ss;
+    let p = ss.c.nrows();
+    let m = ss.b.ncols();
+    csv_write(&dir.join("eigenvalues.csv"), |w| {
+        writeln!(
+            w,
+            "re,im,freq_hz,damped_freq_hz,damping_ratio,dominant,dominant_share"
+        )?;
+        for md in &r.modes {
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{}",
+                md.lambda.re,
+                md.lambda.im,
+                md.freq_hz,
+                md.damped_freq_hz,
+                if md.damping_ratio.is_finite() {
+                    md.damping_ratio.to_string()
+                } else {
+                    String::new()
+                },
+                md.dominant,
+                md.dominant_share
+            )?;
+        }
+        Ok(())
+    })?;
+    let driven = driven_inputs(plan);
+    for case in &r.cases {
+        let e = &case.excitation;
+        csv_write(&dir.join(format!("timeseries_{}.csv", case.kind.name())), |w| {
+            write!(w, "time_s")?;
+            for n in &ss.inputs {
+                write!(w, ",{n}")?;
+            }
+            for n in &ss.states {
+                write!(w, ",{n}")?;
+            }
+            for &i in &driven {
+                write!(w, ",dot({})", ss.inputs[i])?;
+            }
+            writeln!(w)?;
+            for k in 0..e.steps {
+                write!(w, "{}", e.time(k))?;
+                for i in 0..m {
+                    write!(w, ",{}", e.input(k, i))?;
+                }
+                for j in 0..p {
+                    write!(w, ",{}", case.y[k * p + j])?;
+                }
+                for &i in &driven {
+                    write!(w, ",{}", e.rate(k, i))?;
+                }
+                writeln!(w)?;
+            }
+            Ok(())
+        })?;
+    }
+    for run in &r.free {
+        let name = &model.coordinates[run.coordinate];
+        csv_write(&dir.join(format!("free_{name}.csv")), |w| {
+            write!(w, "time_s")?;
+            for n in &ss.states {
+                write!(w, ",{n}")?;
+            }
+            writeln!(w)?;
+            for k in 0..run.steps {
+                write!(w, "{}", k as f64 * plan.dt())?;
+                for j in 0..p {
+                    write!(w, ",{}", run.y[k * p + j])?;
+                }
+                writeln!(w)?;
+            }
+            Ok(())
+        })?;
+    }
+    csv_write(&dir.join("rms_peak.csv"), |w| {
+        writeln!(w, "case,output,rms,peak,crest_factor")?;
+        for case in &r.cases {
+            for (j, s) in case.stats.iter().enumerate() {
+                writeln!(
+                    w,
+                    "{},{},{},{},{}",
+                    case.kind.name(),
+                    ss.states[j],
+                    s.rms,
+                    s.peak,
+                    s.crest
+                )?;
+            }
+        }
+        Ok(())
+    })?;
+    csv_write(&dir.join("frf.csv"), |w| {
+        write!(w, "freq_hz")?;
+        for n in &ss.states {
+            write!(w, ",{n}")?;
+        }
+        writeln!(w)?;
+        for (i, f) in r.frf.freqs_hz.iter().enumerate() {
+            write!(w, "{f}")?;
+            for j in 0..p {
+                write!(w, ",{}", r.frf.mag[(i, j)])?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    })?;
+    Ok(())
+}
+
+pub fn frf_input_desc(model: &Model, plan: &Plan) -> String {
+    let names: Vec<&str> = plan
+        .frf_inputs
+        .iter()
+        .map(|&i| model.ss.inputs[i].as_str())
+        .collect();
+    if names.len() == 1 {
+        names[0].to_string()
+    } else {
+        format!("{} in phase", names.join(" = "))
+    }
+}
+
+/// summary.json.
+pub fn summary(model: &Model, plan: &Plan, r: &Results) -> Value {
+    let ss = &model.ss;
+    let per_case = |f: &dyn Fn(&super::metrics::OutputStats) -> f64| -> Value {
+        let mut cases = Map::new();
+        for c in &r.cases {
+            let mut o = Map::new();
+            for (j, s) in c.stats.iter().enumerate() {
+                o.insert(ss.states[j].clone(), json!(f(s)));
+            }
+            cases.insert(c.kind.name().into(), Value::Object(o));
+        }
+        Value::Object(cases)
+    };
+    let mut peaks = Map::new();
+    for (j, pk) in r.frf.peaks.iter().enumerate() {
+        peaks.insert(
+            ss.states[j].clone(),
+            pk.map(|p| json!(p.0)).unwrap_or(Value::Null),
+        );
+    }
+    json!({
+        "model": model.name,
+        "states": ss.states,
+        "inputs": ss.inputs,
+        "max_re_eigenvalue": r.max_re,
+        "stability": r.stability.describe(),
+        "eigenvalues": r.modes.iter().map(|m| json!({
+            "re": m.lambda.re,
+            "im": m.lambda.im,
+            "freq_hz": m.freq_hz,
+            "damped_freq_hz": m.damped_freq_hz,
+            "damping_ratio": m.damping_ratio,
+            "dominant": m.dominant,
+            "dominant_share": m.dominant_share,
+        })).collect::<Vec<_>>(),
+        "rms": per_case(&|s| s.rms),
+        "peak": per_case(&|s| s.peak),
+        "crest": per_case(&|s| s.crest),
+        "frf_input": frf_input_desc(model, plan),
+        "frf_peak_hz": Value::Object(peaks),
+        "claims": r.claims.iter().map(|c| json!({
+            "id": c.id,
+            "claim": c.claim,
+            "holds": c.holds,
+            "evidence": c.evidence,
+        })).collect::<Vec<_>>(),
+        "study": {
+            "source": plan.source.as_ref().map(|p| p.display().to_string()),
+            "speed": plan.speed,
+            "duration": plan.duration,
+            "sample_rate": plan.sample_rate,
+            "notes": plan.notes,
+        },
+        "timings_ms": r.timings.iter().map(|t| json!({"stage": t.stage, "ms": t.ms})).collect::<Vec<_>>(),
+    })
+}
+
+fn role_row(model: &Model, plan: &Plan, i: usize) -> String {
+    let kind = model.input_kinds[i].name();
+    match &plan.roles[i] {
+        InputRole::Terrain { track, position } => format!(
+            "| `{}` | {kind} | terrain, {} track | {} | {} |",
+            model.ss.inputs[i],
+            track.name(),
+            num(*position),
+            num(position / plan.speed)
+        ),
+        InputRole::Force { amplitude } => format!(
+            "| `{}` | {kind} | force signal of the case's type, amplitude {} | – | 0 |",
+            model.ss.inputs[i],
+            num(*amplitude)
+        ),
+        InputRole::Off => format!("| `{}` | {kind} | held at zero | – | – |", model.ss.inputs[i]),
+    }
+}
+
+/// report.md.
+pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
+    let ss = &model.ss;
+    let nq = model.coordinates.len();
+    let mut s = String::new();
+    let w = &mut s;
+    let _ = writeln!(w, "# Vibration analysis of `{}`\n", model.name);
+    let _ = writeln!(
+        w,
+        "This report is generated by `symdyn analyze`. It follows Section 3.2 of the shallot \
+         planter paper (stability, free response, three terrain excitations, RMS/peak, \
+         frequency response, the paper's claims) for the linearized model \
+         `M q̈ + C q̇ + K q = E0 u + E1 u̇` in the state-space form `ẋ = A x + B u`, \
+         `y = C x + D u` with x = [q ; q̇ − M⁻¹E1 u] and y = [q ; q̇].\n"
+    );
+    let _ = writeln!(
+        w,
+        "- Coordinates ({}): {}\n- Inputs ({}): {}\n- States/outputs: {}",
+        nq,
+        model
+            .coordinates
+            .iter()
+            .map(|c| format!("`{c}`"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        ss.inputs.len(),
+        ss.inputs
+            .iter()
+            .zip(&model.input_kinds)
+            .map(|(n, k)| format!("`{n}` ({})", k.name()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        ss.states.len()
+    );
+    let _ = writeln!(
+        w,
+        "- Study: {}",
+        match &plan.source {
+            Some(p) => format!("`{}`", p.display()),
+            None => "none found: defaults derived from the model (see notes)".into(),
+        }
+    );
+    let notes: Vec<&String> = model.notes.iter().chain(plan.notes.iter()).collect();
+    if !notes.is_empty() {
+        let _ = writeln!(w, "\nNotes on defaults and assumptions:\n");
+        for n in notes {
+            let _ = writeln!(w, "- {n}");
+        }
+    }
+
+    // 1. Stability.
+    let _ = writeln!(w, "\n## 1. Stability and modes\n");
+    let _ = writeln!(
+        w,
+        "**Verdict: {}.** max Re(λ) = {} 1/s (the slowest decay: time constant {} s).\n",
+        r.stability.describe(),
+        num(r.max_re),
+        if r.max_re < 0.0 {
+            num(-1.0 / r.max_re)
+        } else {
+            "∞".into()
+        }
+    );
+    let _ = writeln!(
+        w,
+        "Natural frequency f_n = |λ|/2π, damped frequency f_d = |Im λ|/2π, damping ratio \
+         ζ = −Re λ/|λ|; the dominant coordinate carries the largest share of the mode's \
+         kinetic energy (from the eigenvector). Each conjugate pair is listed once.\n"
+    );
+    let _ = writeln!(
+        w,
+        "| # | λ [1/s] | f_n [Hz] | f_d [Hz] | ζ | dominant | share |\n|---|---|---|---|---|---|---|"
+    );
+    let mut idx = 0;
+    for m in r.modes.iter().filter(|m| m.lambda.im >= 0.0) {
+        idx += 1;
+        let lam = if m.lambda.im > 0.0 {
+            format!("{} ± {}j", num(m.lambda.re), num(m.lambda.im))
+        } else {
+            num(m.lambda.re)
+        };
+        let _ = writeln!(
+            w,
+            "| {idx} | {lam} | {} | {} | {} | `{}` | {:.0} % |",
+            num(m.freq_hz),
+            num(m.damped_freq_hz),
+            num(m.damping_ratio),
+            m.dominant,
+            100.0 * m.dominant_share
+        );
+    }
+    let _ = writeln!(w, "\n![Eigenvalues](figures/eigenvalues.png)\n");
+
+    // 2. Free response.
+    let p = ss.c.nrows();
+    if !r.free.is_empty() {
+        let _ = writeln!(w, "## 2. Free response to initial perturbations\n");
+        let _ = writeln!(
+            w,
+            "Each run starts at rest with one coordinate displaced by {} (its unit) and no input, \
+             for {} s. The table gives the largest |q| of every coordinate over the run and over \
+             its last second.\n",
+            num(plan.free_size),
+            num(plan.free_duration)
+        );
+        let _ = write!(w, "| perturbed | ");
+        for c in &model.coordinates {
+            let _ = write!(w, "max \\|{c}\\| | ");
+        }
+        let _ = writeln!(w, "max \\|q\\| in last second |");
+        let _ = writeln!(w, "|---|{}---|", "---|".repeat(nq));
+        let tail = plan.sample_rate as usize;
+        for run in &r.free {
+            let _ = write!(w, "| `{}` | ", model.coordinates[run.coordinate]);
+            let mut last: f64 = 0.0;
+            for j in 0..nq {
+                let mut mx: f64 = 0.0;
+                for k in 0..run.steps {
+                    let v = run.y[k * p + j].abs();
+                    mx = mx.max(v);
+                    if k + tail >= run.steps {
+                        last = last.max(v);
+                    }
+                }
+                let _ = write!(w, "{} | ", num(mx));
+            }
+            let _ = writeln!(w, "{} |", num(last));
+        }
+        let _ = writeln!(w, "\n![Free response](figures/free_response.png)\n");
+    }
+
+    // 3. Excitation.
+    let _ = writeln!(w, "## 3. Terrain excitation\n");
+    let f_h = plan.speed / plan.harmonic.wavelength;
+    let sigma = iso_band_power(plan.gd0, plan.random.waviness, plan.random.n_min, plan.random.n_max).sqrt();
+    let _ = writeln!(
+        w,
+        "Forward speed v = {} m/s; each case lasts {} s, sampled at {} Hz. A terrain input at \
+         position p behind the reference axle sees the track profile p/v seconds later; the \
+         profile is zero before the start (level ground), and input rates u̇ = v·h'(v t − p) \
+         are computed analytically from the same profile.\n",
+        num(plan.speed),
+        num(plan.duration),
+        num(plan.sample_rate)
+    );
+    let _ = writeln!(
+        w,
+        "- **Harmonic**: h(x) = {} m · sin(2π x / {} m), i.e. f = v/λ = {} Hz{}.\n\
+         - **Random**: ISO 8608 class {} (Gd(n0) = {} m³ at n0 = 0.1 cycles/m, waviness {}), \
+         {} random-phase cosines between {} and {} cycles/m (temporal {}–{} Hz), seed {}; \
+         left, right and center tracks are independent. Theoretical RMS {} m; fade-in over {} m.\n\
+         - **Pulse**: half-sine bump of height {} m and length {} m ({} s), starting {} m ahead \
+         of the reference axle, on the {} track(s).\n\
+         - Force inputs receive a signal of the same type: a sine at f, an independent ISO \
+         profile scaled to RMS = amplitude, or a half-sine of the bump's duration.\n",
+        num(plan.harmonic.amplitude),
+        num(plan.harmonic.wavelength),
+        num(f_h),
+        if plan.harmonic.right_phase_deg != 0.0 {
+            format!(", right track shifted by {}°", num(plan.harmonic.right_phase_deg))
+        } else {
+            String::new()
+        },
+        plan.random.class,
+        num(plan.gd0),
+        num(plan.random.waviness),
+        plan.random.components,
+        num(plan.random.n_min),
+        num(plan.random.n_max),
+        num(plan.random.n_min * plan.speed),
+        num(plan.random.n_max * plan.speed),
+        plan.random.seed,
+        num(sigma),
+        num(plan.random.fade_in),
+        num(plan.pulse.height),
+        num(plan.pulse.length),
+        num(plan.pulse.length / plan.speed),
+        num(plan.pulse.start),
+        plan.pulse
+            .tracks
+            .iter()
+            .map(|t| t.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(
+        w,
+        "| input | kind | role | position [m] | delay [s] |\n|---|---|---|---|---|"
+    );
+    for i in 0..ss.inputs.len() {
+        let _ = writeln!(w, "{}", role_row(model, plan, i));
+    }
+    let _ = writeln!(w, "\n![Inputs](figures/inputs.png)\n");
+
+    // 4. Time responses.
+    let _ = writeln!(w, "## 4. Time responses\n");
+    let _ = writeln!(
+        w,
+        "Simulated from rest with the exact discretization for piecewise-linear input \
+         (matrix exponential, step {} s): the only error is the linear interpolation of the \
+         inputs between samples.\n",
+        num(plan.dt())
+    );
+    let _ = writeln!(w, "![Time responses](figures/time_responses.png)\n");
+
+    // 5. RMS and peak.
+    let _ = writeln!(w, "## 5. RMS and peak responses\n");
+    let _ = writeln!(
+        w,
+        "RMS about the operating point and peak |y| over each whole case; crest factor = \
+         peak / RMS. Units: m or rad for coordinates, m/s or rad/s for rates.\n"
+    );
+    let _ = write!(w, "| output |");
+    for c in &r.cases {
+        let _ = write!(w, " RMS {0} | peak {0} | crest {0} |", c.kind.name());
+    }
+    let _ = writeln!(w, "\n|---|{}", "---|---|---|".repeat(r.cases.len()));
+    for j in 0..p {
+        let _ = write!(w, "| `{}` |", ss.states[j]);
+        for c in &r.cases {
+            let st = c.stats[j];
+            let _ = write!(w, " {} | {} | {} |", num(st.rms), num(st.peak), num(st.crest));
+        }
+        let _ = writeln!(w);
+    }
+    let _ = writeln!(w, "\n![RMS and peak](figures/rms_peak.png)\n");
+
+    // 6. FRF.
+    let _ = writeln!(w, "## 6. Frequency response\n");
+    let _ = writeln!(
+        w,
+        "|H(jω)| = |C (jωI − A)⁻¹ B w + D w| for the input combination w = {} (no delay, all \
+         other inputs zero; the rates u̇ = jωu are contained in the state-space form), on {} \
+         log-spaced points from {} to {} Hz. Peak frequencies are grid values (resolution \
+         {:.2} %).\n",
+        frf_input_desc(model, plan),
+        r.frf.freqs_hz.len(),
+        num(plan.frf_f_min),
+        num(plan.frf_f_max),
+        100.0 * ((plan.frf_f_max / plan.frf_f_min).powf(1.0 / (plan.frf_points as f64 - 1.0)) - 1.0)
+    );
+    let _ = writeln!(w, "| output | peak frequency [Hz] | peak \\|H\\| |\n|---|---|---|");
+    for (j, pk) in r.frf.peaks.iter().enumerate() {
+        match pk {
+            Some((f, m)) => {
+                let _ = writeln!(w, "| `{}` | {} | {} |", ss.states[j], num(*f), num(*m));
+            }
+            None => {
+                let _ = writeln!(w, "| `{}` | – (zero response) | 0 |", ss.states[j]);
+            }
+        }
+    }
+    let _ = writeln!(w, "\n![Frequency response](figures/frf.png)\n");
+
+    // 7. Claims.
+    let _ = writeln!(w, "## 7. The paper's claims against our numbers\n");
+    let _ = writeln!(
+        w,
+        "The verdicts on time-domain claims depend on the excitation levels chosen in the \
+         study (the paper does not give its amplitudes), and all of them on the nominal \
+         stiffness, damping and soil values (the paper does not give those either).\n"
+    );
+    let _ = writeln!(w, "| claim | verdict | evidence |\n|---|---|---|");
+    for c in &r.claims {
+        let v = match c.holds {
+            Some(true) => "**holds**",
+            Some(false) => "**does not hold**",
+            None => "n/a",
+        };
+        let _ = writeln!(w, "| {} | {v} | {} |", c.claim, c.evidence.replace('|', "\\|"));
+    }
+
+    // 8. Timing.
+    let _ = writeln!(w, "\n## 8. Run time\n");
+    let _ = writeln!(w, "| stage | time [ms] |\n|---|---|");
+    let mut total = 0.0;
+    for t in &r.timings {
+        total += t.ms;
+        let _ = writeln!(w, "| {} | {:.1} |", t.stage, t.ms);
+    }
+    let _ = writeln!(
+        w,
+        "| total before writing this report | {total:.1} |\n\nWriting `report.md` and \
+         `summary.json` themselves is timed on stderr only.\n"
+    );
+    let _ = writeln!(w, "## Files\n");
+    let _ = writeln!(
+        w,
+        "`summary.json`, `eigenvalues.csv`, `timeseries_harmonic.csv`, `timeseries_random.csv`, \
+         `timeseries_pulse.csv`, `free_*.csv`, `rms_peak.csv`, `frf.csv`, and every figure as \
+         PNG and SVG under `figures/`."
+    );
+    s
+}
+
+/// Writes the figures and the CSV files into `dir` (the temporary directory), on two threads.
+pub fn write_figures_and_csvs(
+    dir: &Path,
+    model: &Model,
+    plan: &Plan,
+    r: &Results,
+) -> Result<(), String> {
+    let figs = dir.join("figures");
+    let desc = frf_input_desc(model, plan);
+    let (a, b) = std::thread::scope(|s| {
+        let h = s.spawn(|| figures::write_all(&figs, model, r, &plan.roles, plan.dt(), &desc));
+        let b = write_csvs(dir, model, plan, r);
+        let a = h
+            .join()
+            .unwrap_or_else(|_| Err("figure thread panicked".into()));
+        (a, b)
+    });
+    a?;
+    b
+}
+
+/// Writes report.md and summary.json into `dir`.
+pub fn write_report(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), String> {
+    let md = report_markdown(model, plan, r);
+    let path = dir.join("report.md");
+    std::fs::write(&path, md).map_err(io(&path))?;
+    let path = dir.join("summary.json");
+    let text =
+        serde_json::to_string_pretty(&summary(model, plan, r)).map_err(|e| e.to_string())?;
+    std::fs::write(&path, text).map_err(io(&path))?;
+    Ok(())
+}
+
+/// The case kinds in report order.
+pub fn case_names() -> Vec<&'static str> {
+    CaseKind::ALL.iter().map(|k| k.name()).collect()
+}
