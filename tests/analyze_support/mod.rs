@@ -1,0 +1,217 @@
+//! Hand-assembled models for the analysis tests, built numerically from the formulas of
+//! `shared/spec/shallot-planter.md` (independently of model-dsl's derivation), and a
+//! 2-DOF quarter car.
+
+#![allow(dead_code)]
+
+use model_dsl::LinearSystem;
+use nalgebra::{DMatrix, DVector};
+
+pub struct Planter {
+    pub m1: f64,
+    pub m2: f64,
+    pub mt: f64,
+    pub ix1: f64,
+    pub iy1: f64,
+    pub ix2: f64,
+    pub iy2: f64,
+    pub iz3: f64,
+    pub l1: f64,
+    pub l2: f64,
+    pub w1: f64,
+    pub w2: f64,
+    pub kwf: f64,
+    pub kwr: f64,
+    pub cwf: f64,
+    pub cwr: f64,
+    pub kw2: f64,
+    pub cw2: f64,
+    pub kcz: f64,
+    pub ccz: f64,
+    pub kcp: f64,
+    pub ccp: f64,
+    pub kcr: f64,
+    pub ccr: f64,
+    pub kcy: f64,
+    pub ccy: f64,
+    pub klink: f64,
+    pub clink: f64,
+    pub kc: f64,
+    pub kphi: f64,
+    pub n: f64,
+    pub b: f64,
+    pub area: f64,
+    pub s0: f64,
+    pub csoil: f64,
+    pub g: f64,
+}
+
+/// The spec's parameter values.
+pub const PLANTER: Planter = Planter {
+    m1: 1370.0,
+    m2: 320.0,
+    mt: 13.4,
+    ix1: 559.12,
+    iy1: 1209.85,
+    ix2: 68.68,
+    iy2: 98.54,
+    iz3: 10.37,
+    l1: 0.85,
+    l2: 0.6,
+    w1: 1.2,
+    w2: 1.0,
+    kwf: 30e3,
+    kwr: 45e3,
+    cwf: 1.5e3,
+    cwr: 2.0e3,
+    kw2: 12e3,
+    cw2: 0.6e3,
+    kcz: 20e3,
+    ccz: 1.0e3,
+    kcp: 15e3,
+    ccp: 0.6e3,
+    kcr: 10e3,
+    ccr: 0.5e3,
+    kcy: 4e3,
+    ccy: 60.0,
+    klink: 15e3,
+    clink: 300.0,
+    kc: 16.03e3,
+    kphi: 1262.53e3,
+    n: 0.7,
+    b: 0.06,
+    area: 0.012,
+    s0: 0.03,
+    csoil: 400.0,
+    g: 9.81,
+};
+
+pub const PLANTER_COORDS: [&str; 8] = ["z1", "phi1", "theta1", "z2", "phi2", "theta2", "zt", "psi3"];
+
+/// M, C, K, E0, E1, G of the spec, assembled numerically: K = Σ k b bᵀ over wheels and
+/// couplings, E0[:, k] = k_k b_k, E1[:, k] = c_k b_k, soil linearized by hand.
+pub fn planter_system(p: &Planter) -> LinearSystem {
+    let n = 8;
+    let mi = 10;
+    let mut m = DMatrix::zeros(n, n);
+    for (i, v) in [p.m1, p.ix1, p.iy1, p.m2, p.ix2, p.iy2, p.mt, p.iz3]
+        .iter()
+        .enumerate()
+    {
+        m[(i, i)] = *v;
+    }
+    let mut k = DMatrix::zeros(n, n);
+    let mut c = DMatrix::zeros(n, n);
+    let mut e0 = DMatrix::zeros(n, mi);
+    let mut e1 = DMatrix::zeros(n, mi);
+    // (body, s_a, s_w, k, c) for q1..q8.
+    let wheels = [
+        (1, 1.0, 1.0, p.kwf, p.cwf),
+        (1, 1.0, -1.0, p.kwf, p.cwf),
+        (1, -1.0, 1.0, p.kwr, p.cwr),
+        (1, -1.0, -1.0, p.kwr, p.cwr),
+        (2, 1.0, 1.0, p.kw2, p.cw2),
+        (2, 1.0, -1.0, p.kw2, p.cw2),
+        (2, -1.0, 1.0, p.kw2, p.cw2),
+        (2, -1.0, -1.0, p.kw2, p.cw2),
+    ];
+    for (wk, &(body, sa, sw, kk, cc)) in wheels.iter().enumerate() {
+        let mut b = DVector::zeros(n);
+        let (o, a, w) = if body == 1 { (0, p.l1, p.w1) } else { (3, p.l2, p.w2) };
+        b[o] = 1.0;
+        b[o + 1] = sa * a;
+        b[o + 2] = sw * w / 2.0;
+        k += &b * b.transpose() * kk;
+        c += &b * b.transpose() * cc;
+        e0.column_mut(wk).axpy(kk, &b, 1.0);
+        e1.column_mut(wk).axpy(cc, &b, 1.0);
+    }
+    let mut pair = |i: usize, j: Option<usize>, kk: f64, cc: f64| {
+        let mut b = DVector::zeros(n);
+        b[i] = 1.0;
+        if let Some(j) = j {
+            b[j] = -1.0;
+        }
+        k += &b * b.transpose() * kk;
+        c += &b * b.transpose() * cc;
+    };
+    pair(0, Some(3), p.kcz, p.ccz);
+    pair(1, Some(4), p.kcp, p.ccp);
+    pair(2, Some(5), p.kcr, p.ccr);
+    pair(7, None, p.kcy, p.ccy);
+    pair(6, Some(3), p.klink, p.clink);
+    let ksoil = p.n * p.area * (p.kc / p.b + p.kphi) * p.s0.powf(p.n - 1.0);
+    k[(6, 6)] += ksoil;
+    c[(6, 6)] += p.csoil;
+    e0[(6, 8)] = ksoil;
+    e1[(6, 8)] = p.csoil;
+    e0[(7, 9)] = 1.0;
+    let preload = p.area * (p.kc / p.b + p.kphi) * p.s0.powf(p.n);
+    let g = DVector::from_vec(vec![
+        p.g * p.m1,
+        0.0,
+        0.0,
+        p.g * p.m2,
+        0.0,
+        0.0,
+        p.g * p.mt - preload,
+        0.0,
+    ]);
+    LinearSystem {
+        coordinates: PLANTER_COORDS.iter().map(|s| s.to_string()).collect(),
+        inputs: (1..=10).map(|i| format!("q{i}")).collect(),
+        m,
+        c,
+        k,
+        e0,
+        e1,
+        g,
+    }
+}
+
+/// 2-DOF quarter car: sprung 300 kg, unsprung 40 kg, suspension 20e3 N/m / 1.5e3 N·s/m,
+/// tyre 180e3 N/m without damping, road displacement input zr.
+pub fn quarter_car() -> LinearSystem {
+    let (ms, mu, ks, cs, kt) = (300.0, 40.0, 20e3, 1.5e3, 180e3);
+    LinearSystem {
+        coordinates: vec!["zs".into(), "zu".into()],
+        inputs: vec!["zr".into()],
+        m: DMatrix::from_row_slice(2, 2, &[ms, 0.0, 0.0, mu]),
+        c: DMatrix::from_row_slice(2, 2, &[cs, -cs, -cs, cs]),
+        k: DMatrix::from_row_slice(2, 2, &[ks, -ks, -ks, ks + kt]),
+        e0: DMatrix::from_row_slice(2, 1, &[0.0, kt]),
+        e1: DMatrix::zeros(2, 1),
+        g: DVector::from_vec(vec![ms * 9.81, mu * 9.81]),
+    }
+}
+
+fn rows(m: &DMatrix<f64>) -> serde_json::Value {
+    serde_json::Value::Array(
+        (0..m.nrows())
+            .map(|i| serde_json::json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
+            .collect(),
+    )
+}
+
+/// The JSON layout of `symdyn derive --format json` (numeric parts only).
+pub fn derive_json(sys: &LinearSystem) -> String {
+    let ss = sys.state_space().expect("state space");
+    let eig = ss.eigenvalues();
+    serde_json::to_string_pretty(&serde_json::json!({
+        "coordinates": sys.coordinates,
+        "inputs": sys.inputs,
+        "states": ss.states,
+        "parameters": {},
+        "matrices": {
+            "M": {"numeric": rows(&sys.m)},
+            "C": {"numeric": rows(&sys.c)},
+            "K": {"numeric": rows(&sys.k)},
+            "E0": {"numeric": rows(&sys.e0)},
+            "E1": {"numeric": rows(&sys.e1)},
+            "G": {"numeric": sys.g.iter().copied().collect::<Vec<_>>()},
+        },
+        "state_space": {"A": rows(&ss.a), "B": rows(&ss.b), "C": rows(&ss.c), "D": rows(&ss.d)},
+        "eigenvalues": eig.iter().map(|l| serde_json::json!({"re": l.re, "im": l.im})).collect::<Vec<_>>(),
+    }))
+    .expect("json")
+}
