@@ -37,6 +37,8 @@ impl InputKind {
 pub struct Model {
     pub name: String,
     pub coordinates: Vec<String>,
+    /// Unit of each coordinate (empty when unknown).
+    pub coordinate_units: Vec<String>,
     pub system: Option<LinearSystem>,
     pub ss: StateSpace,
     pub input_kinds: Vec<InputKind>,
@@ -106,12 +108,22 @@ impl Model {
         Ok(Model {
             name: name.to_string(),
             coordinates: sys.coordinates.clone(),
+            coordinate_units: vec![String::new(); sys.n_coordinates()],
             system: Some(sys),
             ss,
             input_kinds,
             parameters: Vec::new(),
             notes,
         })
+    }
+
+    /// Unit of coordinate `i`: from the model, else guessed from the name ("rad" for
+    /// phi/theta/psi…, "m" otherwise).
+    pub fn unit(&self, i: usize) -> String {
+        match self.coordinate_units.get(i) {
+            Some(u) if !u.is_empty() => u.clone(),
+            _ => super::figures::unit_guess(&self.coordinates[i]).to_string(),
+        }
     }
 
     pub fn mass(&self) -> Option<&DMatrix<f64>> {
@@ -270,6 +282,7 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, String> {
     };
     Ok(Model {
         name: name.to_string(),
+        coordinate_units: vec![String::new(); coordinates.len()],
         coordinates,
         system: None,
         input_kinds: vec![InputKind::Displacement; m],
@@ -283,12 +296,47 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, String> {
     })
 }
 
-/// Loads and derives a `.sdm` model with `model-dsl`.
+/// Loads and derives a `.sdm` model with `model-dsl`, at its default parameter values or
+/// with `--params FILE` applied. Input kinds and coordinate units come from the model.
 pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, String> {
-    let _ = params;
-    Err(format!(
-        "{}: loading `.sdm` models needs model-dsl's derivation, which this build does not \
-         have yet; pass the JSON of `symdyn derive --format json` instead",
-        path.display()
-    ))
+    let der = model_dsl::derive_file(path).map_err(|e| e.to_string())?;
+    let values = match params {
+        Some(p) => model_dsl::read_param_file(p).map_err(|e| e.to_string())?,
+        None => model_dsl::ParamValues::new(),
+    };
+    let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
+    check_system(&sys)?;
+    let ss = sys.state_space().map_err(|e| numeric_error(&sys, e))?;
+    let input_kinds = der
+        .model
+        .inputs
+        .iter()
+        .map(|i| match i.kind {
+            model_dsl::model::InputKind::Displacement => InputKind::Displacement,
+            model_dsl::model::InputKind::Force => InputKind::Force,
+        })
+        .collect();
+    let all = der.param_values(&values).map_err(|e| e.to_string())?;
+    let mut notes = Vec::new();
+    if let Some(p) = params {
+        notes.push(format!(
+            "parameter values from `{}` override the model's defaults: {}",
+            p.display(),
+            values
+                .iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    Ok(Model {
+        name: der.model.name.clone(),
+        coordinates: sys.coordinates.clone(),
+        coordinate_units: der.model.coords.iter().map(|c| c.unit.clone()).collect(),
+        system: Some(sys),
+        ss,
+        input_kinds,
+        parameters: all.into_iter().collect(),
+        notes,
+    })
 }
