@@ -6,8 +6,8 @@
 //! `position` p sees u(t) = h(v·t − p), so it meets every feature p / v seconds later than
 //! the reference axle, and its rate is u̇(t) = v·h'(v·t − p), computed analytically from the
 //! same profile (not by differencing). Force inputs get a signal of the case's type:
-//! harmonic `a·sin(2π v t / λ)`, random `a·h_f(v t) / σ` (an independent ISO profile scaled
-//! to RMS a), pulse `a·sin(π (v t − start) / length)` while the reference axle is on the bump.
+//! harmonic `a·sin(2π v t / λ)`, random `a·h_f(v t) / (√2 σ)` (an independent ISO profile
+//! scaled to RMS a/√2, the RMS of the harmonic signal of amplitude a), pulse `a·sin(π (v t − start) / length)` while the reference axle is on the bump.
 //!
 //! Sampling: every track is evaluated once on the grid x_k = k·v·Δt; an input whose delay is
 //! not a whole number of samples is linearly interpolated between grid points, which is
@@ -258,7 +258,8 @@ fn force_grid(plan: &Plan, kind: CaseKind, input: usize, len: usize, dx: f64) ->
             let mut h = vec![0.0; len];
             let mut dh = vec![0.0; len];
             prof.sample(0.0, dx, len, &mut h, &mut dh);
-            let s = 1.0 / prof.variance().sqrt();
+            // RMS = 1/√2: the same power as the unit harmonic signal.
+            let s = 1.0 / (2.0 * prof.variance()).sqrt();
             h.iter_mut().for_each(|v| *v *= s);
             dh.iter_mut().for_each(|v| *v *= s);
             apply_fade(&mut h, &mut dh, dx, rp.fade_in);

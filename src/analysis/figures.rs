@@ -110,15 +110,18 @@ fn range_of(series: &[Vec<(f64, f64)>]) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Tick labels: plain decimals from 1e-3 to 1e4, scientific otherwise; values within
+/// 1e-15 of zero (round-off of a tick at 0) print as 0.
 fn sci(v: &f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    if a < 1e-15 {
         "0".into()
-    } else if (1e-2..1e4).contains(&a) {
-        let s = format!("{v:.3}");
+    } else if (1e-3..1e4).contains(&a) {
+        let s = format!("{v:.5}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
-        format!("{v:.1e}")
+        let s = format!("{v:.1e}");
+        s.replace(".0e", "e")
     }
 }
 
@@ -221,7 +224,7 @@ fn draw_eigenvalues<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Resul
         .y_label_area_size(70)
         .build_cartesian_2d(
             (xmin - xpad)..(xmax + xpad).max(0.1 * (xmax - xmin + xpad)),
-            (-1.1 * ymax)..(1.1 * ymax),
+            (-1.1 * ymax)..(1.45 * ymax),
         )
         .map_err(err)?;
     chart
@@ -237,7 +240,7 @@ fn draw_eigenvalues<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Resul
         .map_err(err)?;
     chart
         .draw_series(LineSeries::new(
-            vec![(0.0, -1.1 * ymax), (0.0, 1.1 * ymax)],
+            vec![(0.0, -1.1 * ymax), (0.0, 1.45 * ymax)],
             BLACK.mix(0.6).stroke_width(2),
         ))
         .map_err(err)?
@@ -386,7 +389,7 @@ fn draw_time<DB: DrawingBackend>(
             &panels[j],
             &model.coordinates[j],
             "time [s]",
-            &format!("{} [{}]", model.coordinates[j], unit_guess(&model.coordinates[j])),
+            &format!("{} [{}]", model.coordinates[j], model.unit(j)),
             (0.0, tmax),
             &series,
             true,

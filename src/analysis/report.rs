@@ -499,7 +499,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
          - **Pulse**: half-sine bump of height {} m and length {} m ({} s), starting {} m ahead \
          of the reference axle, on the {} track(s).\n\
          - Force inputs receive a signal of the same type: a sine at f, an independent ISO \
-         profile scaled to RMS = amplitude, or a half-sine of the bump's duration.\n",
+         profile scaled to the sine's RMS (amplitude/√2), or a half-sine of the bump's duration.\n",
         num(plan.harmonic.amplitude),
         num(plan.harmonic.wavelength),
         num(f_h),

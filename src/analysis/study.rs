@@ -15,8 +15,9 @@
 //! track = "left"       # left | right | center                 (default "left")
 //! position = 0.0       # distance behind the reference (front) axle [m] (default 0)
 //!
-//! # Force inputs and the peak (harmonic, pulse) or RMS (random) of the signal that drives
-//! # them; the signal has the same type as the case. If absent, every force input is driven
+//! # Force inputs and the amplitude of the signal that drives them: the peak of the sine
+//! # and of the half-sine pulse; the random signal has the sine's RMS, amplitude/√2. The
+//! # signal has the same type as the case. If absent, every force input is driven
 //! # with amplitude 1 (in the input's unit). Force inputs not listed are held at zero.
 //! [[force]]
 //! input = "q10"
