@@ -435,6 +435,14 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
         }
     }
 
+    let phase = study.harmonic.right_phase_deg.rem_euclid(180.0);
+    if study.harmonic.fade_in == 0.0 && phase.abs() > 1e-9 {
+        notes.push(format!(
+            "harmonic: the right track starts at sin({}°) ≠ 0 without a fade-in, i.e. with a \
+             step, which the dampers turn into a velocity jump; set `harmonic.fade_in`",
+            study.harmonic.right_phase_deg
+        ));
+    }
     let inputs = &model.ss.inputs;
     let find_input = |name: &str, key: &str| -> Result<usize, String> {
         inputs.iter().position(|n| n == name).ok_or_else(|| {
