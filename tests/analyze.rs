@@ -74,7 +74,10 @@ fn shallot_planter_end_to_end() {
     }
     let max_re = summary["max_re_eigenvalue"].as_f64().unwrap();
     assert!((max_re - eig.iter().map(|l| l.re).fold(f64::MIN, f64::max)).abs() < 1e-12);
-    assert!((max_re + 1.13).abs() < 0.01, "spec: max Re ≈ −1.13, got {max_re}");
+    assert!(
+        (max_re + 1.13).abs() < 0.01,
+        "spec: max Re ≈ −1.13, got {max_re}"
+    );
 
     // eigenvalues.csv holds the same numbers.
     let ecsv = Csv::read(&out.join("eigenvalues.csv"));
@@ -118,7 +121,16 @@ fn shallot_planter_end_to_end() {
             .enumerate()
             .fold((0, f64::MIN), |a, (i, &v)| if v > a.1 { (i, v) } else { a });
         let pk = &summary["frf_peak_hz"][name];
-        if ["psi3", "theta1", "theta2", "dot(psi3)", "dot(theta1)", "dot(theta2)"].contains(&name.as_str()) {
+        if [
+            "psi3",
+            "theta1",
+            "theta2",
+            "dot(psi3)",
+            "dot(theta1)",
+            "dot(theta2)",
+        ]
+        .contains(&name.as_str())
+        {
             assert!(pk.is_null(), "{name}: {pk}");
             assert!(vmax < 1e-9);
         } else {
@@ -145,7 +157,10 @@ fn shallot_planter_end_to_end() {
         for k in 0..t.len() {
             let f1 = if k >= lag { q1[k - lag] } else { 0.0 };
             let f2 = if k >= lag { q2[k - lag] } else { 0.0 };
-            assert!((q3[k] - f1).abs() < 1e-15 && (q4[k] - f2).abs() < 1e-15, "{case} k={k}");
+            assert!(
+                (q3[k] - f1).abs() < 1e-15 && (q4[k] - f2).abs() < 1e-15,
+                "{case} k={k}"
+            );
         }
         assert!(ts.col("q10").iter().any(|v| v.abs() > 1.0));
         if case != "pulse" {
@@ -167,8 +182,14 @@ fn shallot_planter_end_to_end() {
             let peak = y.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let srms = summary["rms"][case][name].as_f64().unwrap();
             let speak = summary["peak"][case][name].as_f64().unwrap();
-            assert!(rel(rms, srms, 1e-300) < 1e-9 || (rms < 1e-300 && srms < 1e-300), "{case} {name}");
-            assert!((peak - speak).abs() <= 1e-12 * speak.max(1e-300), "{case} {name}");
+            assert!(
+                rel(rms, srms, 1e-300) < 1e-9 || (rms < 1e-300 && srms < 1e-300),
+                "{case} {name}"
+            );
+            assert!(
+                (peak - speak).abs() <= 1e-12 * speak.max(1e-300),
+                "{case} {name}"
+            );
             rms_from_csv.insert((case, name.clone()), rms);
         }
     }
@@ -181,16 +202,28 @@ fn shallot_planter_end_to_end() {
         let fr = Csv::read(&out.join(format!("free_{c}.csv")));
         let y = fr.col(c);
         assert!((y[0] - 1e-4).abs() < 1e-18);
-        let tail = y[y.len() - 1000..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let tail = y[y.len() - 1000..]
+            .iter()
+            .fold(0.0f64, |a, v| a.max(v.abs()));
         assert!(tail < 1e-8, "{c}: {tail}");
     }
 
     // Claims: present with verdicts; stability holds, the paper's number does not.
     let claims = summary["claims"].as_array().unwrap();
-    let get = |id: &str| claims.iter().find(|c| c["id"] == id).unwrap_or_else(|| panic!("{id}"));
+    let get = |id: &str| {
+        claims
+            .iter()
+            .find(|c| c["id"] == id)
+            .unwrap_or_else(|| panic!("{id}"))
+    };
     assert_eq!(get("stable")["holds"], Value::Bool(true));
     assert_eq!(get("max_re_value")["holds"], Value::Bool(false));
-    assert!(get("max_re_value")["evidence"].as_str().unwrap().contains("does not publish"));
+    assert!(
+        get("max_re_value")["evidence"]
+            .as_str()
+            .unwrap()
+            .contains("does not publish")
+    );
     assert_eq!(get("body_resonance_band")["holds"], Value::Bool(true));
     for c in claims {
         assert!(c["holds"].is_boolean(), "{c}");
@@ -199,7 +232,16 @@ fn shallot_planter_end_to_end() {
 
     // The report embeds every figure, and every figure is a real image of its stated size.
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    for section in ["## 1. Stability", "## 2. Free response", "## 3. Terrain", "## 4. Time", "## 5. RMS", "## 6. Frequency", "## 7. The paper", "## 8. Run time"] {
+    for section in [
+        "## 1. Stability",
+        "## 2. Free response",
+        "## 3. Terrain",
+        "## 4. Time",
+        "## 5. RMS",
+        "## 6. Frequency",
+        "## 7. The paper",
+        "## 8. Run time",
+    ] {
         assert!(md.contains(section), "{section}");
     }
     for (stem, _) in symdyn::analysis::figures::FIGURES {
@@ -270,7 +312,10 @@ fn harmonic_steady_state_amplitude_is_frf_times_amplitude() {
         assert!(rel(amp, expect, 0.0) < 1e-5, "{name}: {amp} vs {expect}");
         // And the output's RMS over those periods is amplitude/√2.
         let rms = (y[n - window..].iter().map(|v| v * v).sum::<f64>() / window as f64).sqrt();
-        assert!(rel(rms, expect / 2f64.sqrt(), 0.0) < 1e-5, "{name}: rms {rms}");
+        assert!(
+            rel(rms, expect / 2f64.sqrt(), 0.0) < 1e-5,
+            "{name}: rms {rms}"
+        );
     }
     // The suspended mass's resonance lies near sqrt(ks/ms)/2π ≈ 1.3 Hz.
     let summary = read_json(&out.join("summary.json"));
@@ -293,7 +338,11 @@ fn any_model_runs_with_defaults_and_says_so() {
         .iter()
         .map(|n| n.as_str().unwrap())
         .collect();
-    assert!(notes.iter().any(|n| n.contains("no `[[terrain]]`") && n.contains("zr")));
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("no `[[terrain]]`") && n.contains("zr"))
+    );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("defaults derived from the model"));
     // Planter-specific claims are not applicable; stability still is.
@@ -308,9 +357,15 @@ fn any_model_runs_with_defaults_and_says_so() {
     }
     // Two coordinates → four outputs in every CSV; pulse peak of zs recomputed.
     let ts = Csv::read(&out.join("timeseries_pulse.csv"));
-    assert_eq!(ts.header, ["time_s", "zr", "zs", "zu", "dot(zs)", "dot(zu)", "dot(zr)"]);
+    assert_eq!(
+        ts.header,
+        ["time_s", "zr", "zs", "zu", "dot(zs)", "dot(zu)", "dot(zr)"]
+    );
     let zr = ts.col("zr");
-    assert!((zr.iter().fold(0.0f64, |a, v| a.max(*v)) - 0.05).abs() < 1e-6, "pulse height");
+    assert!(
+        (zr.iter().fold(0.0f64, |a, v| a.max(*v)) - 0.05).abs() < 1e-6,
+        "pulse height"
+    );
     // The free response perturbs both coordinates (the first min(4, n)).
     assert!(out.join("free_zs.csv").is_file() && out.join("free_zu.csv").is_file());
     let fr = Csv::read(&out.join("free_zu.csv"));
@@ -318,7 +373,12 @@ fn any_model_runs_with_defaults_and_says_so() {
     // A second run replaces the report in place.
     let (ok, err) = analyze(&[model.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(ok, "{err}");
-    assert!(read_json(&out.join("summary.json"))["max_re_eigenvalue"].as_f64().unwrap() < 0.0);
+    assert!(
+        read_json(&out.join("summary.json"))["max_re_eigenvalue"]
+            .as_f64()
+            .unwrap()
+            < 0.0
+    );
 }
 
 #[test]
@@ -334,7 +394,11 @@ fn bad_inputs_fail_cleanly_without_leaving_a_report() {
     assert!(!ok && err.contains("does not exist"), "{err}");
 
     let broken = d.join("broken.sdm");
-    std::fs::write(&broken, "model broken {\n  coordinate x [m];\n  T = 1/2 * m * dot(x)^2\n").unwrap();
+    std::fs::write(
+        &broken,
+        "model broken {\n  coordinate x [m];\n  T = 1/2 * m * dot(x)^2\n",
+    )
+    .unwrap();
     let (ok, err) = analyze(&[broken.to_str().unwrap(), "--out", o]);
     assert!(!ok && err.contains("broken.sdm"), "{err}");
 
@@ -346,7 +410,10 @@ fn bad_inputs_fail_cleanly_without_leaving_a_report() {
     let study = d.join("bad.study.toml");
     std::fs::write(&study, "speed = 1.0\n[pulse]\nheigth = 0.1\n").unwrap();
     let (ok, err) = analyze(&[m, "--out", o, "--study", study.to_str().unwrap()]);
-    assert!(!ok && err.contains("heigth") && err.contains("bad.study.toml"), "{err}");
+    assert!(
+        !ok && err.contains("heigth") && err.contains("bad.study.toml"),
+        "{err}"
+    );
 
     let study2 = d.join("bad2.study.toml");
     std::fs::write(&study2, "[[terrain]]\ninput = \"q1\"\n").unwrap();
@@ -363,7 +430,10 @@ fn bad_inputs_fail_cleanly_without_leaving_a_report() {
     std::fs::write(user_dir.join("thesis.tex"), "keep me").unwrap();
     let (ok, err) = analyze(&[m, "--out", user_dir.to_str().unwrap()]);
     assert!(!ok && err.contains("refusing"), "{err}");
-    assert_eq!(std::fs::read_to_string(user_dir.join("thesis.tex")).unwrap(), "keep me");
+    assert_eq!(
+        std::fs::read_to_string(user_dir.join("thesis.tex")).unwrap(),
+        "keep me"
+    );
 
     let (ok, err) = analyze(&[m, "--out", o, "--params", study.to_str().unwrap()]);
     assert!(!ok && err.contains("--params"), "{err}");
@@ -397,8 +467,15 @@ fn params_file_changes_the_analysis() {
     let summary = read_json(&out.join("summary.json"));
     let mut p = PLANTER;
     p.kwf = 60e3;
-    let ss = Model::from_linear_system("p", planter_system(&p)).unwrap().ss;
-    for (g, l) in summary["eigenvalues"].as_array().unwrap().iter().zip(ss.eigenvalues()) {
+    let ss = Model::from_linear_system("p", planter_system(&p))
+        .unwrap()
+        .ss;
+    for (g, l) in summary["eigenvalues"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(ss.eigenvalues())
+    {
         assert!((g["re"].as_f64().unwrap() - l.re).abs() < 1e-9 * l.norm());
         assert!((g["im"].as_f64().unwrap() - l.im).abs() < 1e-9 * l.norm());
     }

@@ -26,7 +26,8 @@ fn frf_at_zero_frequency_is_the_static_gain() {
     for i in 0..g.nrows() {
         for j in 0..g.ncols() {
             assert!(
-                (h0[(i, j)].re - g[(i, j)]).abs() <= 1e-9 * scale && h0[(i, j)].im.abs() <= 1e-9 * scale,
+                (h0[(i, j)].re - g[(i, j)]).abs() <= 1e-9 * scale
+                    && h0[(i, j)].im.abs() <= 1e-9 * scale,
                 "({i},{j}): {} vs {}",
                 h0[(i, j)],
                 g[(i, j)]
@@ -83,8 +84,16 @@ fn exact_discretization_matches_closed_form_ramp_response_with_rate_input() {
         let env = (-sigma * t).exp();
         let x = r * t - r / wd * env * (wd * t).sin();
         let v = r - r * env * ((wd * t).cos() - sigma / wd * (wd * t).sin());
-        assert!((y[2 * i] - x).abs() < 1e-9 * r, "x at t={t}: {} vs {x}", y[2 * i]);
-        assert!((y[2 * i + 1] - v).abs() < 1e-9 * r, "ẋ at t={t}: {} vs {v}", y[2 * i + 1]);
+        assert!(
+            (y[2 * i] - x).abs() < 1e-9 * r,
+            "x at t={t}: {} vs {x}",
+            y[2 * i]
+        );
+        assert!(
+            (y[2 * i + 1] - v).abs() < 1e-9 * r,
+            "ẋ at t={t}: {} vs {v}",
+            y[2 * i + 1]
+        );
     }
 }
 
@@ -103,7 +112,11 @@ fn exact_discretization_free_response_of_the_planter_matches_modal_solution() {
     let mut x0 = DVector::zeros(n);
     x0[0] = 1e-4;
     x0[3] = -5e-5;
-    let coef = v.clone().lu().solve(&x0.map(|x| Complex::new(x, 0.0))).unwrap();
+    let coef = v
+        .clone()
+        .lu()
+        .solve(&x0.map(|x| Complex::new(x, 0.0)))
+        .unwrap();
     let h = 1e-3;
     let disc = sim::Discretization::new(&ss.a, &ss.b, h);
     let steps = 2001;
@@ -113,7 +126,10 @@ fn exact_discretization_free_response_of_the_planter_matches_modal_solution() {
         let e: DVector<Complex<f64>> = DVector::from_fn(n, |j, _| coef[j] * (eig[j] * t).exp());
         let x = &v * e;
         for i in 0..n {
-            assert!((y[k * n + i] - x[i].re).abs() < 1e-9 * 1e-4, "state {i} at t={t}");
+            assert!(
+                (y[k * n + i] - x[i].re).abs() < 1e-9 * 1e-4,
+                "state {i} at t={t}"
+            );
             assert!(x[i].im.abs() < 1e-12);
         }
     }
@@ -129,7 +145,10 @@ fn modal_frequencies_match_the_spec() {
     assert_eq!(verdict, modal::Stability::AsymptoticallyStable);
     let f: Vec<f64> = modes.iter().map(|m| m.freq_hz).collect();
     assert!(f.iter().all(|&f| (1.0..10.0).contains(&f)), "{f:?}");
-    let head = modes.iter().max_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz)).unwrap();
+    let head = modes
+        .iter()
+        .max_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz))
+        .unwrap();
     assert!((head.freq_hz - 9.9).abs() < 0.1);
     assert_eq!(head.dominant, "zt");
     // psi3 is decoupled: its mode is a pure yaw mode at sqrt(kcy/Iz3 − (ccy/2Iz3)²).
@@ -168,8 +187,14 @@ fn iso8608_profile_variance_and_slope_variance_match_the_class() {
             slopes.push(dh.iter().map(|x| x * x).sum::<f64>() / len as f64);
         }
         for (v, s) in vars.iter().zip(&slopes) {
-            assert!(rel(*v, var_theory, 0.0) < 0.05, "class {class}: {vars:?} vs {var_theory}");
-            assert!(rel(*s, slope_theory, 0.0) < 0.05, "class {class}: {slopes:?} vs {slope_theory}");
+            assert!(
+                rel(*v, var_theory, 0.0) < 0.05,
+                "class {class}: {vars:?} vs {var_theory}"
+            );
+            assert!(
+                rel(*s, slope_theory, 0.0) < 0.05,
+                "class {class}: {slopes:?} vs {slope_theory}"
+            );
         }
         let mean_var = vars.iter().sum::<f64>() / vars.len() as f64;
         assert!(rel(mean_var, var_theory, 0.0) < 0.03);
@@ -232,7 +257,10 @@ fn rear_wheels_meet_the_profile_a_wheelbase_later() {
         let delay = wheelbase / speed;
         assert!((plan.delay(2) - delay).abs() < 1e-12);
         let lag = (delay * plan.sample_rate).round() as usize;
-        assert!(((delay * plan.sample_rate) - lag as f64).abs() < 1e-9, "whole-sample delay");
+        assert!(
+            ((delay * plan.sample_rate) - lag as f64).abs() < 1e-9,
+            "whole-sample delay"
+        );
         for kind in CaseKind::ALL {
             let e = excitation::generate(&plan, kind);
             let mut energy = 0.0;
@@ -259,11 +287,15 @@ fn rear_wheels_meet_the_profile_a_wheelbase_later() {
                     }
                     ab / (aa * bb).sqrt().max(1e-300)
                 };
-                let best = (0..e.steps / 2).max_by(|&a, &b| corr(a).total_cmp(&corr(b))).unwrap();
+                let best = (0..e.steps / 2)
+                    .max_by(|&a, &b| corr(a).total_cmp(&corr(b)))
+                    .unwrap();
                 assert_eq!(best, lag);
                 assert!((corr(lag) - 1.0).abs() < 1e-12);
                 // The right track is an independent profile.
-                let diff: f64 = (0..e.steps).map(|k| (e.input(k, 0) - e.input(k, 1)).abs()).sum();
+                let diff: f64 = (0..e.steps)
+                    .map(|k| (e.input(k, 0) - e.input(k, 1)).abs())
+                    .sum();
                 assert!(diff > 1e-3);
             }
         }
@@ -291,14 +323,18 @@ fn input_rates_are_consistent_with_the_profiles() {
                 // Skip the kinks of the pulse's ends and the profile's start.
                 let fd = (e.input(k + 1, i) - e.input(k - 1, i)) / (2.0 * h);
                 let an = e.rate(k, i);
-                let kink = (e.rate(k + 1, i) - e.rate(k - 1, i)).abs() > 0.05 * e.rate(k, i).abs().max(1e-3);
+                let kink = (e.rate(k + 1, i) - e.rate(k - 1, i)).abs()
+                    > 0.05 * e.rate(k, i).abs().max(1e-3);
                 scale = scale.max(an.abs());
                 if !kink {
                     worst = worst.max((fd - an).abs());
                 }
             }
             assert!(scale > 0.0, "{kind:?} input {i}");
-            assert!(worst < 1e-3 * scale, "{kind:?} input {i}: {worst} vs {scale}");
+            assert!(
+                worst < 1e-3 * scale,
+                "{kind:?} input {i}: {worst} vs {scale}"
+            );
         }
     }
 }
@@ -334,7 +370,10 @@ fn defaults_follow_the_model_when_there_is_no_study() {
     for i in 0..9 {
         assert_eq!(
             plan.roles[i],
-            study::InputRole::Terrain { track: study::Track::Left, position: 0.0 }
+            study::InputRole::Terrain {
+                track: study::Track::Left,
+                position: 0.0
+            }
         );
     }
     assert_eq!(plan.roles[9], study::InputRole::Force { amplitude: 1.0 });
@@ -348,7 +387,10 @@ fn study_errors_name_the_problem() {
     let model = planter_model();
     let bad = [
         ("[[terrain]]\ninput = \"q99\"\n", "q99"),
-        ("[[terrain]]\ninput = \"q1\"\n[[force]]\ninput = \"q1\"\n", "twice"),
+        (
+            "[[terrain]]\ninput = \"q1\"\n[[force]]\ninput = \"q1\"\n",
+            "twice",
+        ),
         ("speed = -1\n", "speed"),
         ("[random]\nclass = \"Z\"\n", "class"),
         ("[free]\ncoordinates = [\"nope\"]\n", "nope"),

@@ -157,8 +157,13 @@ pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
                 wins.push(name.clone());
             } else {
                 losses.push(format!(
-                    "{name} (pulse {}, harmonic {}, random {})",
+                    "{name} (pulse {}{}, harmonic {}, random {})",
                     fmt(pu[j].peak),
+                    if pu[j].peak == 0.0 {
+                        ": not excited by the pulse as placed in the study"
+                    } else {
+                        ""
+                    },
                     fmt(h[j].peak),
                     fmt(rn[j].peak)
                 ));
@@ -214,7 +219,8 @@ pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
     }
 
     // 6. z2 peaks exceed z1 under the pulse.
-    let claim = "Under the pulse, the working machine's vertical peak (z2) exceeds the tractor's (z1).";
+    let claim =
+        "Under the pulse, the working machine's vertical peak (z2) exceeds the tractor's (z1).";
     match need(&["z1", "z2"]) {
         Err(m) => out.push(na("z2_exceeds_z1_pulse", claim, &m)),
         Ok(ix) => out.push(Claim {
@@ -290,8 +296,12 @@ pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
         Ok(ix) => {
             let mag = &r.frf.mag;
             let nf = mag.nrows();
-            let below1 = (0..nf).filter(|&i| mag[(i, ix[0])] < mag[(i, ix[1])]).count();
-            let below2 = (0..nf).filter(|&i| mag[(i, ix[0])] < mag[(i, ix[2])]).count();
+            let below1 = (0..nf)
+                .filter(|&i| mag[(i, ix[0])] < mag[(i, ix[1])])
+                .count();
+            let below2 = (0..nf)
+                .filter(|&i| mag[(i, ix[0])] < mag[(i, ix[2])])
+                .count();
             let max_ratio = (0..nf)
                 .map(|i| mag[(i, ix[0])] / mag[(i, ix[1])].min(mag[(i, ix[2])]))
                 .fold(0.0, f64::max);

@@ -96,8 +96,18 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
     let mut results = analyze(&model, &plan, &mut stages)?;
 
     stages.start("figures + CSV (2 threads)");
-    report::write_figures_and_csvs(&out.tmp, &model, &plan, &results)?;
+    let (fig_ms, csv_ms) = report::write_figures_and_csvs(&out.tmp, &model, &plan, &results)?;
     stages.finish();
+    for (stage, ms) in [
+        ("  of which figures (PNG + SVG)", fig_ms),
+        ("  of which CSV files", csv_ms),
+    ] {
+        stages.say(&format!("  {stage:<28} {ms:9.1} ms"));
+        stages.timings.push(super::Timing {
+            stage: stage.trim().to_string(),
+            ms,
+        });
+    }
     results.timings = stages.timings.clone();
 
     stages.start("report.md + summary.json");
@@ -111,7 +121,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         dest.join("report.md").display(),
         t0.elapsed().as_secs_f64() * 1e3,
         results.max_re,
-        results.claims.iter().filter(|c| c.holds == Some(true)).count(),
+        results
+            .claims
+            .iter()
+            .filter(|c| c.holds == Some(true))
+            .count(),
         results.claims.len()
     ));
     Ok(())

@@ -56,6 +56,9 @@ fn case_color(k: CaseKind) -> RGBColor {
 
 type DrawResult = Result<(), String>;
 
+/// A named, coloured line: (legend label, colour, points).
+type Series = (String, RGBColor, Vec<(f64, f64)>);
+
 fn err<E: std::fmt::Display>(e: E) -> String {
     format!("figure: {e}")
 }
@@ -133,7 +136,7 @@ fn line_panel<DB: DrawingBackend>(
     xlabel: &str,
     ylabel: &str,
     xrange: (f64, f64),
-    series: &[(String, RGBColor, Vec<(f64, f64)>)],
+    series: &[Series],
     legend: bool,
 ) -> DrawResult {
     let data: Vec<Vec<(f64, f64)>> = series.iter().map(|s| s.2.clone()).collect();
@@ -162,8 +165,9 @@ fn line_panel<DB: DrawingBackend>(
             .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
             .map_err(err)?;
         if legend {
-            s.label(name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3)));
+            s.label(name.as_str()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3))
+            });
         }
     }
     if legend {
@@ -282,10 +286,14 @@ fn draw_free<DB: DrawingBackend>(
     let nq = model.coordinates.len();
     for (run, panel) in runs.iter().zip(panels.iter()) {
         let t: Vec<f64> = (0..run.steps).map(|k| k as f64 * dt).collect();
-        let series: Vec<(String, RGBColor, Vec<(f64, f64)>)> = (0..nq)
+        let series: Vec<Series> = (0..nq)
             .map(|j| {
                 let y: Vec<f64> = (0..run.steps).map(|k| run.y[k * p + j]).collect();
-                (model.coordinates[j].clone(), color(j), decimate(&t, &y, 800))
+                (
+                    model.coordinates[j].clone(),
+                    color(j),
+                    decimate(&t, &y, 800),
+                )
             })
             .collect();
         line_panel(
@@ -310,23 +318,30 @@ fn draw_inputs<DB: DrawingBackend>(
     r: &Results,
     roles: &[InputRole],
 ) -> DrawResult {
-    let area = titled(root, "Excitation inputs (terrain under each wheel, force inputs)")?;
+    let area = titled(
+        root,
+        "Excitation inputs (terrain under each wheel, force inputs)",
+    )?;
     let terrain: Vec<usize> = (0..roles.len())
         .filter(|&i| matches!(roles[i], InputRole::Terrain { .. }))
         .collect();
     let force: Vec<usize> = (0..roles.len())
         .filter(|&i| matches!(roles[i], InputRole::Force { .. }))
         .collect();
-    let cols = if force.is_empty() || terrain.is_empty() { 1 } else { 2 };
+    let cols = if force.is_empty() || terrain.is_empty() {
+        1
+    } else {
+        2
+    };
     let panels = area.split_evenly((r.cases.len().max(1), cols));
     for (ci, case) in r.cases.iter().enumerate() {
         let e = &case.excitation;
         let t: Vec<f64> = (0..e.steps).map(|k| e.time(k)).collect();
-        let mk = |ids: &[usize]| -> Vec<(String, RGBColor, Vec<(f64, f64)>)> {
+        let mk = |ids: &[usize]| -> Vec<Series> {
             ids.iter()
                 .map(|&i| {
                     let y: Vec<f64> = (0..e.steps).map(|k| e.input(k, i)).collect();
-                    (model.ss.inputs[i].clone(), color(i), decimate(&t, &y, 700))
+                    (model.ss.inputs[i].clone(), color(i), decimate(&t, &y, 1000))
                 })
                 .collect()
         };
@@ -363,21 +378,28 @@ fn draw_time<DB: DrawingBackend>(
     model: &Model,
     r: &Results,
 ) -> DrawResult {
-    let area = titled(root, "Time responses of the coordinates under the three excitations")?;
+    let area = titled(
+        root,
+        "Time responses of the coordinates under the three excitations",
+    )?;
     let nq = model.coordinates.len();
     let cols = if nq > 1 { 2 } else { 1 };
     let rows = nq.div_ceil(cols);
     let panels = area.split_evenly((rows, cols));
     let p = model.ss.c.nrows();
-    for j in 0..nq {
-        let series: Vec<(String, RGBColor, Vec<(f64, f64)>)> = r
+    for (j, panel) in panels.iter().enumerate().take(nq) {
+        let series: Vec<Series> = r
             .cases
             .iter()
             .map(|c| {
                 let e = &c.excitation;
                 let t: Vec<f64> = (0..e.steps).map(|k| e.time(k)).collect();
                 let y: Vec<f64> = (0..e.steps).map(|k| c.y[k * p + j]).collect();
-                (c.kind.name().to_string(), case_color(c.kind), decimate(&t, &y, 700))
+                (
+                    c.kind.name().to_string(),
+                    case_color(c.kind),
+                    decimate(&t, &y, 700),
+                )
             })
             .collect();
         let tmax = r
@@ -386,7 +408,7 @@ fn draw_time<DB: DrawingBackend>(
             .map(|c| c.excitation.time(c.excitation.steps - 1))
             .unwrap_or(1.0);
         line_panel(
-            &panels[j],
+            panel,
             &model.coordinates[j],
             "time [s]",
             &format!("{} [{}]", model.coordinates[j], model.unit(j)),
@@ -401,9 +423,11 @@ fn draw_time<DB: DrawingBackend>(
 /// "rad" for names that look like angles (phi, theta, psi, alpha, beta, gamma), else "m".
 pub fn unit_guess(name: &str) -> &'static str {
     let n = name.to_ascii_lowercase();
-    if ["phi", "theta", "psi", "alpha", "beta", "gamma", "ang", "rot"]
-        .iter()
-        .any(|p| n.starts_with(p))
+    if [
+        "phi", "theta", "psi", "alpha", "beta", "gamma", "ang", "rot",
+    ]
+    .iter()
+    .any(|p| n.starts_with(p))
     {
         "rad"
     } else {
@@ -421,7 +445,10 @@ fn draw_bars<DB: DrawingBackend>(
     let nq = model.coordinates.len();
     let nc = r.cases.len().max(1);
     for (pi, (what, get)) in [
-        ("RMS", (|s: &super::metrics::OutputStats| s.rms) as fn(&_) -> f64),
+        (
+            "RMS",
+            (|s: &super::metrics::OutputStats| s.rms) as fn(&_) -> f64,
+        ),
         ("peak |q|", |s: &super::metrics::OutputStats| s.peak),
     ]
     .into_iter()
@@ -434,7 +461,12 @@ fn draw_bars<DB: DrawingBackend>(
             .filter(|v| *v > 0.0)
             .collect();
         let hi = vals.iter().copied().fold(1e-12, f64::max) * 3.0;
-        let lo = vals.iter().copied().fold(f64::INFINITY, f64::min).min(hi / 10.0) / 3.0;
+        let lo = vals
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            .min(hi / 10.0)
+            / 3.0;
         let lo = if lo.is_finite() { lo } else { hi / 1e3 };
         let names = model.coordinates.clone();
         let fmt_x = move |x: &f64| {
@@ -499,12 +531,19 @@ fn draw_frf<DB: DrawingBackend>(
     r: &Results,
     input_desc: &str,
 ) -> DrawResult {
-    let area = titled(root, &format!("Frequency response magnitude, input: {input_desc}"))?;
+    let area = titled(
+        root,
+        &format!("Frequency response magnitude, input: {input_desc}"),
+    )?;
     let p = r.frf.mag.ncols();
     let nq = model.coordinates.len().min(p);
     let groups: Vec<(String, Vec<usize>, &str)> = if p > nq {
         vec![
-            ("coordinates".into(), (0..nq).collect(), "|y/u| [m/m or rad/m]"),
+            (
+                "coordinates".into(),
+                (0..nq).collect(),
+                "|y/u| [m/m or rad/m]",
+            ),
             (
                 "rates".into(),
                 (nq..p).collect(),
@@ -567,7 +606,9 @@ fn draw_frf<DB: DrawingBackend>(
                 ))
                 .map_err(err)?
                 .label(model.ss.states[j].as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3))
+                });
         }
         chart
             .configure_series_labels()
@@ -584,9 +625,15 @@ fn draw_frf<DB: DrawingBackend>(
 /// Names of the figures written by [`write_all`] (without extension), with captions.
 pub const FIGURES: [(&str, &str); 6] = [
     ("eigenvalues", "Eigenvalues of A in the complex plane"),
-    ("free_response", "Free response to the initial perturbations"),
+    (
+        "free_response",
+        "Free response to the initial perturbations",
+    ),
     ("inputs", "Excitation inputs of the three cases"),
-    ("time_responses", "Time responses of every coordinate, three cases overlaid"),
+    (
+        "time_responses",
+        "Time responses of every coordinate, three cases overlaid",
+    ),
     ("rms_peak", "RMS and peak of every coordinate by case"),
     ("frf", "Frequency response magnitude"),
 ];
@@ -601,22 +648,26 @@ pub fn write_all(
     frf_input_desc: &str,
 ) -> Result<(), String> {
     register_fonts();
-    render!(dir, "eigenvalues", (1000, 700), |root| draw_eigenvalues(&root, r))?;
+    render!(dir, "eigenvalues", (1000, 700), |root| draw_eigenvalues(
+        &root, r
+    ))?;
     if !r.free.is_empty() {
         let rows = r.free.len().div_ceil(2) as u32;
-        render!(dir, "free_response", (1600, 80 + 420 * rows), |root| draw_free(
-            &root, model, r, dt
-        ))?;
+        render!(dir, "free_response", (1600, 80 + 420 * rows), |root| {
+            draw_free(&root, model, r, dt)
+        })?;
     }
     let nc = r.cases.len().max(1) as u32;
     render!(dir, "inputs", (1600, 80 + 360 * nc), |root| draw_inputs(
         &root, model, r, roles
     ))?;
     let rows = model.coordinates.len().div_ceil(2) as u32;
-    render!(dir, "time_responses", (1600, 80 + 330 * rows), |root| draw_time(
+    render!(dir, "time_responses", (1600, 80 + 330 * rows), |root| {
+        draw_time(&root, model, r)
+    })?;
+    render!(dir, "rms_peak", (1400, 1000), |root| draw_bars(
         &root, model, r
     ))?;
-    render!(dir, "rms_peak", (1400, 1000), |root| draw_bars(&root, model, r))?;
     render!(dir, "frf", (1400, 1100), |root| draw_frf(
         &root,
         model,

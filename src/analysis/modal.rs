@@ -106,12 +106,16 @@ pub fn modes(ss: &StateSpace, coordinates: &[String], mass: Option<&DMatrix<f64>
             if total > 0.0 && total.is_finite() {
                 shares.iter_mut().for_each(|s| *s /= total);
             }
-            let (dom, share) = shares
-                .iter()
-                .enumerate()
-                .fold((0, f64::NEG_INFINITY), |acc, (i, &s)| {
-                    if s > acc.1 { (i, s) } else { acc }
-                });
+            let (dom, share) =
+                shares
+                    .iter()
+                    .enumerate()
+                    .fold(
+                        (0, f64::NEG_INFINITY),
+                        |acc, (i, &s)| {
+                            if s > acc.1 { (i, s) } else { acc }
+                        },
+                    );
             let wn = lambda.norm();
             Mode {
                 lambda,
@@ -155,11 +159,7 @@ mod tests {
 
     #[test]
     fn eigenvector_satisfies_definition() {
-        let a = DMatrix::from_row_slice(
-            3,
-            3,
-            &[0.0, 1.0, 0.0, -4.0, -0.4, 1.0, 0.5, 0.0, -2.0],
-        );
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, -4.0, -0.4, 1.0, 0.5, 0.0, -2.0]);
         let ac = a.map(|x| Complex::new(x, 0.0));
         for l in a.complex_eigenvalues().iter() {
             let v = eigenvector(&ac, *l);

@@ -150,7 +150,8 @@ impl Model {
             .unwrap_or("model")
             .trim_end_matches(".derive")
             .to_string();
-        let mut model = model_from_json(&v, &name).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut model =
+            model_from_json(&v, &name).map_err(|e| format!("{}: {e}", path.display()))?;
         if let Some(params) = v.get("parameters").and_then(Value::as_object) {
             model.parameters = params
                 .iter()

@@ -100,7 +100,10 @@ impl OutDir {
     pub fn commit(mut self) -> Result<(), String> {
         let old = self.tmp.with_file_name(format!(
             "{}.old",
-            self.tmp.file_name().and_then(|n| n.to_str()).unwrap_or("out")
+            self.tmp
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("out")
         ));
         let had_old = self.out.exists();
         if had_old {
@@ -111,7 +114,10 @@ impl OutDir {
             if had_old {
                 let _ = std::fs::rename(&old, &self.out);
             }
-            return Err(format!("cannot move the report to {}: {e}", self.out.display()));
+            return Err(format!(
+                "cannot move the report to {}: {e}",
+                self.out.display()
+            ));
         }
         self.committed = true;
         if had_old {
@@ -129,7 +135,10 @@ impl Drop for OutDir {
     }
 }
 
-fn csv_write(path: &Path, f: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<(), String> {
+fn csv_write(
+    path: &Path,
+    f: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), String> {
     let file = File::create(path).map_err(io(path))?;
     let mut w = BufWriter::with_capacity(1 << 20, file);
     f(&mut w).map_err(io(path))?;
@@ -174,33 +183,36 @@ pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result
     let driven = driven_inputs(plan);
     for case in &r.cases {
         let e = &case.excitation;
-        csv_write(&dir.join(format!("timeseries_{}.csv", case.kind.name())), |w| {
-            write!(w, "time_s")?;
-            for n in &ss.inputs {
-                write!(w, ",{n}")?;
-            }
-            for n in &ss.states {
-                write!(w, ",{n}")?;
-            }
-            for &i in &driven {
-                write!(w, ",dot({})", ss.inputs[i])?;
-            }
-            writeln!(w)?;
-            for k in 0..e.steps {
-                write!(w, "{}", e.time(k))?;
-                for i in 0..m {
-                    write!(w, ",{}", e.input(k, i))?;
+        csv_write(
+            &dir.join(format!("timeseries_{}.csv", case.kind.name())),
+            |w| {
+                write!(w, "time_s")?;
+                for n in &ss.inputs {
+                    write!(w, ",{n}")?;
                 }
-                for j in 0..p {
-                    write!(w, ",{}", case.y[k * p + j])?;
+                for n in &ss.states {
+                    write!(w, ",{n}")?;
                 }
                 for &i in &driven {
-                    write!(w, ",{}", e.rate(k, i))?;
+                    write!(w, ",dot({})", ss.inputs[i])?;
                 }
                 writeln!(w)?;
-            }
-            Ok(())
-        })?;
+                for k in 0..e.steps {
+                    write!(w, "{}", e.time(k))?;
+                    for i in 0..m {
+                        write!(w, ",{}", e.input(k, i))?;
+                    }
+                    for j in 0..p {
+                        write!(w, ",{}", case.y[k * p + j])?;
+                    }
+                    for &i in &driven {
+                        write!(w, ",{}", e.rate(k, i))?;
+                    }
+                    writeln!(w)?;
+                }
+                Ok(())
+            },
+        )?;
     }
     for run in &r.free {
         let name = &model.coordinates[run.coordinate];
@@ -341,7 +353,10 @@ fn role_row(model: &Model, plan: &Plan, i: usize) -> String {
             model.ss.inputs[i],
             num(*amplitude)
         ),
-        InputRole::Off => format!("| `{}` | {kind} | held at zero | – | – |", model.ss.inputs[i]),
+        InputRole::Off => format!(
+            "| `{}` | {kind} | held at zero | – | – |",
+            model.ss.inputs[i]
+        ),
     }
 }
 
@@ -479,7 +494,13 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
     // 3. Excitation.
     let _ = writeln!(w, "## 3. Terrain excitation\n");
     let f_h = plan.speed / plan.harmonic.wavelength;
-    let sigma = iso_band_power(plan.gd0, plan.random.waviness, plan.random.n_min, plan.random.n_max).sqrt();
+    let sigma = iso_band_power(
+        plan.gd0,
+        plan.random.waviness,
+        plan.random.n_min,
+        plan.random.n_max,
+    )
+    .sqrt();
     let _ = writeln!(
         w,
         "Forward speed v = {} m/s; each case lasts {} s, sampled at {} Hz. A terrain input at \
@@ -504,7 +525,10 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         num(plan.harmonic.wavelength),
         num(f_h),
         if plan.harmonic.right_phase_deg != 0.0 {
-            format!(", right track shifted by {}°", num(plan.harmonic.right_phase_deg))
+            format!(
+                ", right track shifted by {}°",
+                num(plan.harmonic.right_phase_deg)
+            )
         } else {
             String::new()
         },
@@ -566,7 +590,13 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         let _ = write!(w, "| `{}` |", ss.states[j]);
         for c in &r.cases {
             let st = c.stats[j];
-            let _ = write!(w, " {} | {} | {} |", num(st.rms), num(st.peak), num(st.crest));
+            let _ = write!(
+                w,
+                " {} | {} | {} |",
+                num(st.rms),
+                num(st.peak),
+                num(st.crest)
+            );
         }
         let _ = writeln!(w);
     }
@@ -584,9 +614,13 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         r.frf.freqs_hz.len(),
         num(plan.frf_f_min),
         num(plan.frf_f_max),
-        100.0 * ((plan.frf_f_max / plan.frf_f_min).powf(1.0 / (plan.frf_points as f64 - 1.0)) - 1.0)
+        100.0
+            * ((plan.frf_f_max / plan.frf_f_min).powf(1.0 / (plan.frf_points as f64 - 1.0)) - 1.0)
     );
-    let _ = writeln!(w, "| output | peak frequency [Hz] | peak \\|H\\| |\n|---|---|---|");
+    let _ = writeln!(
+        w,
+        "| output | peak frequency [Hz] | peak \\|H\\| |\n|---|---|---|"
+    );
     for (j, pk) in r.frf.peaks.iter().enumerate() {
         match pk {
             Some((f, m)) => {
@@ -614,7 +648,12 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             Some(false) => "**does not hold**",
             None => "n/a",
         };
-        let _ = writeln!(w, "| {} | {v} | {} |", c.claim, c.evidence.replace('|', "\\|"));
+        let _ = writeln!(
+            w,
+            "| {} | {v} | {} |",
+            c.claim,
+            c.evidence.replace('|', "\\|")
+        );
     }
 
     // 8. Timing.
@@ -622,7 +661,9 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
     let _ = writeln!(w, "| stage | time [ms] |\n|---|---|");
     let mut total = 0.0;
     for t in &r.timings {
-        total += t.ms;
+        if !t.stage.starts_with("of which") {
+            total += t.ms;
+        }
         let _ = writeln!(w, "| {} | {:.1} |", t.stage, t.ms);
     }
     let _ = writeln!(
@@ -640,25 +681,32 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
     s
 }
 
-/// Writes the figures and the CSV files into `dir` (the temporary directory), on two threads.
+/// Writes the figures and the CSV files into `dir` (the temporary directory), on two
+/// threads; returns the time spent on each [ms].
 pub fn write_figures_and_csvs(
     dir: &Path,
     model: &Model,
     plan: &Plan,
     r: &Results,
-) -> Result<(), String> {
+) -> Result<(f64, f64), String> {
     let figs = dir.join("figures");
     let desc = frf_input_desc(model, plan);
+    let timed = |f: &dyn Fn() -> Result<(), String>| -> Result<f64, String> {
+        let t0 = std::time::Instant::now();
+        f()?;
+        Ok(t0.elapsed().as_secs_f64() * 1e3)
+    };
     let (a, b) = std::thread::scope(|s| {
-        let h = s.spawn(|| figures::write_all(&figs, model, r, &plan.roles, plan.dt(), &desc));
-        let b = write_csvs(dir, model, plan, r);
+        let h = s.spawn(|| {
+            timed(&|| figures::write_all(&figs, model, r, &plan.roles, plan.dt(), &desc))
+        });
+        let b = timed(&|| write_csvs(dir, model, plan, r));
         let a = h
             .join()
             .unwrap_or_else(|_| Err("figure thread panicked".into()));
         (a, b)
     });
-    a?;
-    b
+    Ok((a?, b?))
 }
 
 /// Writes report.md and summary.json into `dir`.
@@ -667,8 +715,7 @@ pub fn write_report(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Resu
     let path = dir.join("report.md");
     std::fs::write(&path, md).map_err(io(&path))?;
     let path = dir.join("summary.json");
-    let text =
-        serde_json::to_string_pretty(&summary(model, plan, r)).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&summary(model, plan, r)).map_err(|e| e.to_string())?;
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(())
 }

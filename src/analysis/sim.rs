@@ -15,8 +15,8 @@
 //! Padé `exp`). The loop does two or three matrix–vector products per step and allocates
 //! nothing.
 
-use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 use model_dsl::StateSpace;
+use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// Φ and the input matrices of one step size.
 #[derive(Clone, Debug)]
@@ -123,8 +123,7 @@ mod tests {
         let wd = w * (1.0 - z * z).sqrt();
         for k in (0..steps).step_by(97) {
             let t = k as f64 * h;
-            let exact =
-                1e-4 * (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
+            let exact = 1e-4 * (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
             assert!((y[2 * k] - exact).abs() < 1e-9 * 1e-4, "t={t}");
         }
     }
@@ -143,7 +142,11 @@ mod tests {
         for k in (0..steps).step_by(50) {
             let t = k as f64 * h;
             let exact = r * (t - (w * t).sin() / w);
-            assert!((y[2 * k] - exact).abs() < 1e-9 * r, "t={t}: {} vs {exact}", y[2 * k]);
+            assert!(
+                (y[2 * k] - exact).abs() < 1e-9 * r,
+                "t={t}: {} vs {exact}",
+                y[2 * k]
+            );
         }
     }
 

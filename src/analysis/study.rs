@@ -363,7 +363,9 @@ fn positive(name: &str, v: f64) -> Result<(), String> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(format!("study: `{name}` must be a positive number, got {v}"))
+        Err(format!(
+            "study: `{name}` must be a positive number, got {v}"
+        ))
     }
 }
 

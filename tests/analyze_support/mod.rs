@@ -86,7 +86,8 @@ pub const PLANTER: Planter = Planter {
     g: 9.81,
 };
 
-pub const PLANTER_COORDS: [&str; 8] = ["z1", "phi1", "theta1", "z2", "phi2", "theta2", "zt", "psi3"];
+pub const PLANTER_COORDS: [&str; 8] =
+    ["z1", "phi1", "theta1", "z2", "phi2", "theta2", "zt", "psi3"];
 
 /// M, C, K, E0, E1, G of the spec, assembled numerically: K = Σ k b bᵀ over wheels and
 /// couplings, E0[:, k] = k_k b_k, E1[:, k] = c_k b_k, soil linearized by hand.
@@ -117,7 +118,11 @@ pub fn planter_system(p: &Planter) -> LinearSystem {
     ];
     for (wk, &(body, sa, sw, kk, cc)) in wheels.iter().enumerate() {
         let mut b = DVector::zeros(n);
-        let (o, a, w) = if body == 1 { (0, p.l1, p.w1) } else { (3, p.l2, p.w2) };
+        let (o, a, w) = if body == 1 {
+            (0, p.l1, p.w1)
+        } else {
+            (3, p.l2, p.w2)
+        };
         b[o] = 1.0;
         b[o + 1] = sa * a;
         b[o + 2] = sw * w / 2.0;
@@ -272,7 +277,12 @@ pub fn symdyn(args: &[&str]) -> (bool, String, String) {
 /// Width and height from a PNG's IHDR chunk (panics if the file is not a PNG).
 pub fn png_size(path: &std::path::Path) -> (u32, u32) {
     let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{} is not a PNG", path.display());
+    assert_eq!(
+        &b[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        path.display()
+    );
     assert_eq!(&b[12..16], b"IHDR");
     let w = u32::from_be_bytes([b[16], b[17], b[18], b[19]]);
     let h = u32::from_be_bytes([b[20], b[21], b[22], b[23]]);
