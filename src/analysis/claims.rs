@@ -79,20 +79,24 @@ pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
         ),
     });
 
-    // 2. The paper's number.
+    // 2. The paper's number (about the planter's coordinates only).
     let rel = (r.max_re - PAPER_MAX_RE).abs() / PAPER_MAX_RE.abs();
-    out.push(Claim {
-        id: "max_re_value",
-        claim: format!("max Re(λ) = {PAPER_MAX_RE} s⁻¹."),
-        holds: Some(rel <= 0.05),
-        evidence: format!(
-            "ours is {} s⁻¹ ({:.0} % from the paper's). The paper does not publish its \
-             stiffness, damping, track width or soil values; the model uses the nominal values \
-             of the spec, so this number is not expected to be reproduced.",
-            fmt(r.max_re),
-            rel * 100.0
-        ),
-    });
+    let claim = format!("max Re(λ) = {PAPER_MAX_RE} s⁻¹.");
+    match need(&["z1", "phi1", "theta1", "z2", "phi2", "theta2", "zt", "psi3"]) {
+        Err(m) => out.push(na("max_re_value", &claim, &m)),
+        Ok(_) => out.push(Claim {
+            id: "max_re_value",
+            claim,
+            holds: Some(rel <= 0.05),
+            evidence: format!(
+                "ours is {} s⁻¹ ({:.0} % from the paper's). The paper does not publish its \
+                 stiffness, damping, track width or soil values; the model uses the nominal \
+                 values of the spec, so this number is not expected to be reproduced.",
+                fmt(r.max_re),
+                rel * 100.0
+            ),
+        }),
+    }
 
     // 3. Free response bounded and decaying.
     if !r.free.is_empty() {
@@ -172,7 +176,7 @@ pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
         out.push(Claim {
             id: "pulse_largest_peaks",
             claim: "Pulse excitation produces the largest peak responses.".into(),
-            holds: Some(losses.is_empty() && total > 0),
+            holds: (total > 0).then_some(losses.is_empty()),
             evidence: format!(
                 "the pulse peak is the largest of the three cases for {} of {} coordinates{}",
                 wins.len(),

@@ -398,7 +398,7 @@ fn draw_time<DB: DrawingBackend>(
                 (
                     c.kind.name().to_string(),
                     case_color(c.kind),
-                    decimate(&t, &y, 700),
+                    decimate(&t, &y, 1000),
                 )
             })
             .collect();
@@ -594,10 +594,12 @@ fn draw_frf<DB: DrawingBackend>(
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
+        let mut drawn = 0;
         for (k, &j) in ids.iter().enumerate() {
             if r.frf.peaks[j].is_none() {
                 continue;
             }
+            drawn += 1;
             let c = color(k);
             chart
                 .draw_series(LineSeries::new(
@@ -609,6 +611,9 @@ fn draw_frf<DB: DrawingBackend>(
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3))
                 });
+        }
+        if drawn == 0 {
+            continue;
         }
         chart
             .configure_series_labels()

@@ -273,7 +273,9 @@ pub fn frf_input_desc(model: &Model, plan: &Plan) -> String {
         .iter()
         .map(|&i| model.ss.inputs[i].as_str())
         .collect();
-    if names.len() == 1 {
+    if names.is_empty() {
+        "none (the model has no inputs)".to_string()
+    } else if names.len() == 1 {
         names[0].to_string()
     } else {
         format!("{} in phase", names.join(" = "))
