@@ -38,6 +38,9 @@ enum Command {
         #[arg(long)]
         params: Option<PathBuf>,
     },
+    /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
+    /// frequency response, the paper's claims (report.md, CSV, summary.json, figures).
+    Analyze(symdyn::analysis::cli::AnalyzeArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -82,6 +85,7 @@ fn run(cli: Cli) -> Result<(), String> {
             print!("{out}");
             Ok(())
         }
+        Command::Analyze(args) => symdyn::analysis::cli::run(&args),
         Command::Check { model, params } => {
             let (der, values) = load(&model, params.as_deref())?;
             let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
