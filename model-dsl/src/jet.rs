@@ -106,6 +106,7 @@ impl Jet {
         }
     }
 
+    #[allow(clippy::should_implement_trait)] // two owned jets, not `self`
     pub fn mul(a: Jet, b: Jet) -> Jet {
         if a.is_constant() {
             return b.scale(&a.value);

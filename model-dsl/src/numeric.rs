@@ -86,7 +86,7 @@ impl LinearSystem {
         let mut l = self.m.clone();
         for k in 0..n {
             let pivot = l[(k, k)];
-            if !(pivot > 0.0) || !pivot.is_finite() {
+            if pivot.is_nan() || pivot <= 0.0 || !pivot.is_finite() {
                 return Err(NumericError::MassNotPositiveDefinite { coordinate: k });
             }
             for i in k + 1..n {

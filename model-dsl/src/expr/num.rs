@@ -3,6 +3,10 @@
 //! Arithmetic between two rationals stays exact while it fits in `i64`; overflow and
 //! any operation with a float give a float.
 
+// `add`, `mul`, `neg` are inherent on purpose: `Num` is `Copy` and the engine calls them
+// by name next to `Expr::add`; operator traits would add nothing.
+#![allow(clippy::should_implement_trait)]
+
 use std::cmp::Ordering;
 use std::fmt;
 
