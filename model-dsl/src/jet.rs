@@ -33,7 +33,7 @@ pub struct Jet {
 
 /// Sums the terms of equal keys; drops zeros.
 fn collect<K: Ord + Copy>(mut terms: Vec<(K, Expr)>) -> Vec<(K, Expr)> {
-    terms.sort_by(|a, b| a.0.cmp(&b.0));
+    terms.sort_by_key(|a| a.0);
     let mut out: Vec<(K, Expr)> = Vec::with_capacity(terms.len());
     let mut iter = terms.into_iter().peekable();
     while let Some((k, e)) = iter.next() {

@@ -464,10 +464,10 @@ impl Expr {
                 if !(b.is_zero() && k < 0) {
                     return Expr::num(b.powi(k));
                 }
-            } else if let Some(e) = exp.as_num() {
-                if !b.is_exact() || !e.is_exact() {
-                    return Expr::float(b.to_f64().powf(e.to_f64()));
-                }
+            } else if let Some(e) = exp.as_num()
+                && (!b.is_exact() || !e.is_exact())
+            {
+                return Expr::float(b.to_f64().powf(e.to_f64()));
             }
         }
         if let Some(k) = int_exp {

@@ -76,10 +76,10 @@ fn split_latex_name(name: &str) -> (String, Option<String>) {
         return (g, None);
     }
     for word in GREEK.iter().rev() {
-        if let Some(rest) = name.strip_prefix(word) {
-            if !rest.is_empty() {
-                return (format!("\\{word}"), Some(latex_sub(rest)));
-            }
+        if let Some(rest) = name.strip_prefix(word)
+            && !rest.is_empty()
+        {
+            return (format!("\\{word}"), Some(latex_sub(rest)));
         }
     }
     let mut chars = name.chars();

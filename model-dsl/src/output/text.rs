@@ -32,19 +32,20 @@ pub(super) fn join_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> Stri
     for (coef, var) in terms {
         push(coef, Some(var));
     }
-    if let Some(e) = extra {
-        if !e.is_zero() {
-            push(e, None);
-        }
+    if let Some(e) = extra
+        && !e.is_zero()
+    {
+        push(e, None);
     }
     if out.is_empty() { "0".to_string() } else { out }
 }
 
-/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`.
-pub(super) fn equation_sides(
-    r: &Report,
-    i: usize,
-) -> (Vec<(Expr, Symbol)>, Option<Expr>, Vec<(Expr, Symbol)>) {
+/// `coefficient * variable` terms of one side of an equation.
+pub(super) type Terms = Vec<(Expr, Symbol)>;
+
+/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`:
+/// (left terms, static load, right terms).
+pub(super) fn equation_sides(r: &Report, i: usize) -> (Terms, Option<Expr>, Terms) {
     let m = &r.der.model;
     let l = &r.der.lin;
     let coord = |j: usize| m.coord_symbol(j);

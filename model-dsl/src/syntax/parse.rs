@@ -561,22 +561,20 @@ fn unit_text(e: &ExprAst, out: &mut String) {
 fn docs(attrs: Vec<Attribute>) -> syn::Result<Vec<String>> {
     let mut lines = Vec::new();
     for attr in attrs {
-        if let Meta::NameValue(nv) = &attr.meta {
-            if nv.path.is_ident("doc") {
-                if let SynExpr::Lit(syn::ExprLit {
-                    lit: Lit::Str(s), ..
-                }) = &nv.value
-                {
-                    let text = s.value();
-                    lines.push(
-                        text.strip_prefix(' ')
-                            .unwrap_or(&text)
-                            .trim_end()
-                            .to_string(),
-                    );
-                    continue;
-                }
-            }
+        if let Meta::NameValue(nv) = &attr.meta
+            && nv.path.is_ident("doc")
+            && let SynExpr::Lit(syn::ExprLit {
+                lit: Lit::Str(s), ..
+            }) = &nv.value
+        {
+            let text = s.value();
+            lines.push(
+                text.strip_prefix(' ')
+                    .unwrap_or(&text)
+                    .trim_end()
+                    .to_string(),
+            );
+            continue;
         }
         return Err(syn::Error::new_spanned(
             &attr,
