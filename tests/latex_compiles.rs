@@ -1,0 +1,35 @@
+//! The LaTeX output compiles as an amsmath fragment. Needs `pdflatex` (Debian's
+//! texlive-latex-base, installed by `.ci/run`); without it the test says so and passes.
+
+use std::process::Command;
+
+#[test]
+fn latex_fragment_compiles_with_pdflatex() {
+    if Command::new("pdflatex").arg("--version").output().is_err() {
+        eprintln!("pdflatex not found: LaTeX compile check skipped (apt-get install texlive-latex-base)");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("symdyn-latex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for model in ["shallot_planter", "quarter_car"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args(["derive", &format!("models/{model}.sdm"), "--format", "latex"])
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        std::fs::write(dir.join(format!("{model}.tex")), &out.stdout).unwrap();
+        let doc = format!(
+            "\\documentclass{{article}}\n\\usepackage{{amsmath}}\n\\begin{{document}}\n\\tiny\n\\input{{{model}.tex}}\n\\end{{document}}\n"
+        );
+        std::fs::write(dir.join("doc.tex"), doc).unwrap();
+        let run = Command::new("pdflatex")
+            .args(["-interaction=nonstopmode", "-halt-on-error", "doc.tex"])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        let log = String::from_utf8_lossy(&run.stdout);
+        assert!(run.status.success(), "{model}: pdflatex failed:\n{log}");
+        assert!(!log.contains("\n! "), "{model}: LaTeX error:\n{log}");
+        assert!(dir.join("doc.pdf").exists());
+    }
+}
