@@ -6,14 +6,21 @@ use std::process::Command;
 #[test]
 fn latex_fragment_compiles_with_pdflatex() {
     if Command::new("pdflatex").arg("--version").output().is_err() {
-        eprintln!("pdflatex not found: LaTeX compile check skipped (apt-get install texlive-latex-base)");
+        eprintln!(
+            "pdflatex not found: LaTeX compile check skipped (apt-get install texlive-latex-base)"
+        );
         return;
     }
     let dir = std::env::temp_dir().join(format!("symdyn-latex-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for model in ["shallot_planter", "quarter_car"] {
         let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
-            .args(["derive", &format!("models/{model}.sdm"), "--format", "latex"])
+            .args([
+                "derive",
+                &format!("models/{model}.sdm"),
+                "--format",
+                "latex",
+            ])
             .output()
             .unwrap();
         assert!(out.status.success());

@@ -159,6 +159,38 @@ impl Jet {
         }
     }
 
+    /// `self²`: c = a₀², g = 2a₀g, H = 2a₀H + 2ggᵀ (half the products of `mul(a, a)`).
+    fn square(self) -> Jet {
+        let two = Expr::int(2);
+        let a0 = &self.value;
+        let mut grad = Vec::with_capacity(self.grad.len());
+        let mut hess =
+            Vec::with_capacity(self.grad.len() * (self.grad.len() + 1) / 2 + self.hess.len());
+        if !a0.is_zero() {
+            let two_a0 = Expr::mul([two.clone(), a0.clone()]);
+            grad.extend(
+                self.grad
+                    .iter()
+                    .map(|(i, e)| (*i, Expr::mul([two_a0.clone(), e.clone()]))),
+            );
+            hess.extend(
+                self.hess
+                    .iter()
+                    .map(|(k, e)| (*k, Expr::mul([two_a0.clone(), e.clone()]))),
+            );
+        }
+        for (x, (i, gi)) in self.grad.iter().enumerate() {
+            for (j, gj) in &self.grad[x..] {
+                hess.push(((*i, *j), Expr::mul([two.clone(), gi.clone(), gj.clone()])));
+            }
+        }
+        Jet {
+            value: Expr::pow(self.value, two),
+            grad: collect(grad),
+            hess: collect(hess),
+        }
+    }
+
     /// `φ(self)` from `φ(a₀)`, `φ'(a₀)`, `φ''(a₀)`.
     fn compose(self, f0: Expr, f1: Expr, f2: Expr) -> Jet {
         let mut hess: Vec<((Var, Var), Expr)> = self
@@ -191,7 +223,7 @@ impl Jet {
             return Jet::constant(Expr::pow(self.value, p.clone()));
         }
         if p.as_num().and_then(|n| n.as_integer()) == Some(2) {
-            return Jet::mul(self.clone(), self);
+            return self.square();
         }
         let a0 = self.value.clone();
         let p_1 = Expr::add([p.clone(), Expr::int(-1)]);

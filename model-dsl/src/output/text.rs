@@ -70,7 +70,42 @@ pub(super) fn render(r: &Report) -> String {
         count(2 * m.coords.len(), "state")
     );
     for line in &m.doc {
-        let _ = writeln!(o, "  {line}");
+        let _ = if line.is_empty() {
+            writeln!(o)
+        } else {
+            writeln!(o, "  {line}")
+        };
+    }
+    let width = m
+        .coords
+        .iter()
+        .map(|c| c.name.len())
+        .chain(m.inputs.iter().map(|u| u.name.len()))
+        .max()
+        .unwrap_or(0);
+    let _ = writeln!(o, "\nCoordinates");
+    for c in &m.coords {
+        let _ = writeln!(
+            o,
+            "  {:width$}  {:10}  {}",
+            c.name,
+            format!("[{}]", c.unit),
+            c.doc.replace('\n', " ")
+        );
+    }
+    let _ = writeln!(o, "\nInputs");
+    for u in &m.inputs {
+        let kind = match u.kind {
+            crate::model::InputKind::Displacement => "displacement",
+            crate::model::InputKind::Force => "force",
+        };
+        let _ = writeln!(
+            o,
+            "  {:width$}  {:10}  {kind:12}  {}",
+            u.name,
+            format!("[{}]", u.unit),
+            u.doc.replace('\n', " ")
+        );
     }
     let _ = writeln!(
         o,
