@@ -1,7 +1,7 @@
 //! The `symdyn` command line.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use model_dsl::output::{Format, render};
+use model_dsl::output::{Format, count, render};
 use model_dsl::{Derivation, ParamValues, Severity};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -91,12 +91,12 @@ fn run(cli: Cli) -> Result<(), String> {
             let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
             let m = &der.model;
             eprintln!(
-                "{}: ok: model `{}`, {} coordinates, {} inputs, {} parameters; M is positive definite",
+                "{}: ok: model `{}`, {}, {}, {}; M is positive definite",
                 model.display(),
                 m.name,
-                sys.coordinates.len(),
-                sys.inputs.len(),
-                m.params.len()
+                count(sys.coordinates.len(), "coordinate"),
+                count(sys.inputs.len(), "input"),
+                count(m.params.len(), "parameter")
             );
             Ok(())
         }

@@ -398,6 +398,17 @@ fn item_span(item: &Item) -> Span {
     }
 }
 
+/// The first name in an expression (function names aside).
+fn first_name(e: &ExprAst) -> Option<&Ident> {
+    match e {
+        ExprAst::Num { .. } => None,
+        ExprAst::Name(id) => Some(id),
+        ExprAst::Neg { operand, .. } => first_name(operand),
+        ExprAst::Binary { lhs, rhs, .. } => first_name(lhs).or_else(|| first_name(rhs)),
+        ExprAst::Call { args, .. } => args.iter().find_map(first_name),
+    }
+}
+
 /// Levenshtein distance, for "did you mean" hints.
 fn distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
@@ -486,20 +497,15 @@ impl<'a> Lowerer<'a> {
         })
     }
 
+    /// A constant expression: numbers and functions of numbers, no names.
     fn lower_const(&mut self, e: &ExprAst) -> Result<Expr, Diagnostic> {
-        match e {
-            ExprAst::Name(id) => Err(Diagnostic::error(
+        if let Some(id) = first_name(e) {
+            return Err(Diagnostic::error(
                 id.span(),
                 format!("a parameter's value must be a number, found the name `{id}`"),
-            )),
-            _ => {
-                // Names are rejected above; calls to functions of numbers are fine.
-                let saved = std::mem::take(&mut self.decls);
-                let r = self.lower(e, &[]);
-                self.decls = saved;
-                r
-            }
+            ));
         }
+        self.lower(e, &[])
     }
 
     fn lower(&mut self, e: &ExprAst, locals: &[(String, Expr)]) -> Result<Expr, Diagnostic> {
