@@ -117,26 +117,57 @@ impl RandomProfile {
     }
 
     /// h and dh/dx on the grid x_k = x0 + k·dx, k < len, by rotating each component's phasor
-    /// (re-anchored with exact sin/cos every 1024 samples to bound round-off).
+    /// (re-anchored with exact sin/cos every 1024 samples to bound round-off). Components are
+    /// processed four at a time so that the independent rotations overlap in the pipeline.
     pub fn sample(&self, x0: f64, dx: f64, len: usize, h: &mut [f64], dh: &mut [f64]) {
+        const L: usize = 4;
         h[..len].fill(0.0);
         dh[..len].fill(0.0);
-        for ((&n, &a), &p) in self.n.iter().zip(&self.amp).zip(&self.phase) {
-            let w = 2.0 * PI * n;
-            let (sd, cd) = (w * dx).sin_cos();
+        let nc = self.n.len();
+        let mut base = 0;
+        while base < nc {
+            let lanes = (nc - base).min(L);
+            let mut w = [0.0; L];
+            let mut a = [0.0; L];
+            let mut aw = [0.0; L];
+            let mut p = [0.0; L];
+            let mut sd = [0.0; L];
+            let mut cd = [1.0; L];
+            for l in 0..lanes {
+                w[l] = 2.0 * PI * self.n[base + l];
+                a[l] = self.amp[base + l];
+                aw[l] = a[l] * w[l];
+                p[l] = self.phase[base + l];
+                let (s, c) = (w[l] * dx).sin_cos();
+                sd[l] = s;
+                cd[l] = c;
+            }
             let mut k = 0;
             while k < len {
-                let (mut s, mut c) = (w * (x0 + k as f64 * dx) + p).sin_cos();
+                let mut s = [0.0; L];
+                let mut c = [0.0; L];
+                for l in 0..lanes {
+                    let (sv, cv) = (w[l] * (x0 + k as f64 * dx) + p[l]).sin_cos();
+                    s[l] = sv;
+                    c[l] = cv;
+                }
                 let end = (k + 1024).min(len);
                 for j in k..end {
-                    h[j] += a * c;
-                    dh[j] -= a * w * s;
-                    let (c2, s2) = (c * cd - s * sd, s * cd + c * sd);
-                    c = c2;
-                    s = s2;
+                    let mut hv = 0.0;
+                    let mut dv = 0.0;
+                    for l in 0..L {
+                        hv += a[l] * c[l];
+                        dv -= aw[l] * s[l];
+                        let (c2, s2) = (c[l] * cd[l] - s[l] * sd[l], s[l] * cd[l] + c[l] * sd[l]);
+                        c[l] = c2;
+                        s[l] = s2;
+                    }
+                    h[j] += hv;
+                    dh[j] += dv;
                 }
                 k = end;
             }
+            base += L;
         }
     }
 }

@@ -155,6 +155,12 @@ pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Result
         x0[c] = plan.free_size;
         let steps = plan.free_steps();
         let y = sim::simulate(ss, &disc, &x0, None, steps);
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "the free response from {} is not finite (strongly unstable model?)",
+                model.coordinates[c]
+            ));
+        }
         free.push(FreeRun {
             coordinate: c,
             size: plan.free_size,

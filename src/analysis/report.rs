@@ -362,6 +362,112 @@ fn role_row(model: &Model, plan: &Plan, i: usize) -> String {
     }
 }
 
+/// The opening summary: what a reader should take away, computed from the results.
+fn key_findings(w: &mut String, model: &Model, r: &Results) {
+    let nq = model.coordinates.len();
+    let _ = writeln!(w, "\n## Key findings\n");
+    let slowest = r
+        .modes
+        .iter()
+        .max_by(|a, b| a.lambda.re.total_cmp(&b.lambda.re));
+    if let Some(m) = slowest {
+        let _ = writeln!(
+            w,
+            "- **Stability**: {}; the least damped decay is the `{}` mode at {} Hz \
+             (ζ = {}, Re λ = {} 1/s).",
+            r.stability.describe(),
+            m.dominant,
+            num(m.freq_hz),
+            num(m.damping_ratio),
+            num(m.lambda.re)
+        );
+    }
+    let osc: Vec<&super::modal::Mode> = r.modes.iter().filter(|m| m.lambda.im > 0.0).collect();
+    if let (Some(lo), Some(hi)) = (
+        osc.iter().map(|m| m.freq_hz).reduce(f64::min),
+        osc.iter().map(|m| m.freq_hz).reduce(f64::max),
+    ) {
+        let _ = writeln!(
+            w,
+            "- **Modes**: {} oscillatory modes with natural frequencies from {} to {} Hz; \
+             damping ratios from {} to {}.",
+            osc.len(),
+            num(lo),
+            num(hi),
+            num(osc
+                .iter()
+                .map(|m| m.damping_ratio)
+                .fold(f64::INFINITY, f64::min)),
+            num(osc
+                .iter()
+                .map(|m| m.damping_ratio)
+                .fold(f64::NEG_INFINITY, f64::max))
+        );
+    }
+    for case in &r.cases {
+        let mut by_unit: Vec<(String, usize)> = Vec::new();
+        for j in 0..nq {
+            let u = model.unit(j);
+            match by_unit.iter_mut().find(|(uu, _)| *uu == u) {
+                Some(e) => {
+                    if case.stats[j].peak > case.stats[e.1].peak {
+                        e.1 = j;
+                    }
+                }
+                None => by_unit.push((u, j)),
+            }
+        }
+        let parts: Vec<String> = by_unit
+            .iter()
+            .filter(|(_, j)| case.stats[*j].peak > 0.0)
+            .map(|(u, j)| {
+                format!(
+                    "`{}` {} {u} (RMS {})",
+                    model.coordinates[*j],
+                    num(case.stats[*j].peak),
+                    num(case.stats[*j].rms)
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            w,
+            "- **{} case**: largest peaks {}.",
+            case.kind.name(),
+            if parts.is_empty() {
+                "none (no response)".to_string()
+            } else {
+                parts.join("; ")
+            }
+        );
+    }
+    let peaks: Vec<String> = (0..nq)
+        .filter_map(|j| {
+            r.frf.peaks[j]
+                .map(|(f, m)| format!("`{}` {} Hz (|H| {})", model.coordinates[j], num(f), num(m)))
+        })
+        .collect();
+    if !peaks.is_empty() {
+        let _ = writeln!(w, "- **Frequency response** peaks: {}.", peaks.join(", "));
+    }
+    let holds = r.claims.iter().filter(|c| c.holds == Some(true)).count();
+    let fails: Vec<&str> = r
+        .claims
+        .iter()
+        .filter(|c| c.holds == Some(false))
+        .map(|c| c.id)
+        .collect();
+    let _ = writeln!(
+        w,
+        "- **The paper's claims**: {holds} of {} hold{}; see section 7.",
+        r.claims.len(),
+        if fails.is_empty() {
+            String::new()
+        } else {
+            format!("; not: {}", fails.join(", "))
+        }
+    );
+}
+
 /// report.md.
 pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
     let ss = &model.ss;
@@ -411,6 +517,8 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             let _ = writeln!(w, "- {n}");
         }
     }
+
+    key_findings(w, model, r);
 
     // 1. Stability.
     let _ = writeln!(w, "\n## 1. Stability and modes\n");
