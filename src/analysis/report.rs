@@ -145,6 +145,12 @@ fn csv_write(
     w.flush().map_err(io(path))
 }
 
+/// Writes `,x` with the shortest round-trip representation (fast path for large CSVs).
+fn put(w: &mut impl Write, buf: &mut zmij::Buffer, x: f64) -> std::io::Result<()> {
+    w.write_all(b",")?;
+    w.write_all(buf.format(x).as_bytes())
+}
+
 fn driven_inputs(plan: &Plan) -> Vec<usize> {
     (0..plan.roles.len())
         .filter(|&i| plan.roles[i] != InputRole::Off)
@@ -222,12 +228,13 @@ pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result
                 write!(w, ",{n}")?;
             }
             writeln!(w)?;
+            let mut buf = zmij::Buffer::new();
             for k in 0..run.steps {
-                write!(w, "{}", k as f64 * plan.dt())?;
+                w.write_all(buf.format(k as f64 * plan.dt()).as_bytes())?;
                 for j in 0..p {
-                    write!(w, ",{}", run.y[k * p + j])?;
+                    put(w, &mut buf, run.y[k * p + j])?;
                 }
-                writeln!(w)?;
+                w.write_all(b"\n")?;
             }
             Ok(())
         })?;
