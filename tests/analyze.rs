@@ -370,14 +370,32 @@ fn any_model_runs_with_defaults_and_says_so() {
     assert!(out.join("free_zs.csv").is_file() && out.join("free_zu.csv").is_file());
     let fr = Csv::read(&out.join("free_zu.csv"));
     assert!((fr.col("zu")[0] - 1e-4).abs() < 1e-18);
-    // A second run replaces the report in place.
+    // A second run replaces the report in place and reproduces the random case exactly
+    // (same seed).
+    let before = std::fs::read(out.join("timeseries_random.csv")).unwrap();
     let (ok, err) = analyze(&[model.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(ok, "{err}");
-    assert!(
-        read_json(&out.join("summary.json"))["max_re_eigenvalue"]
-            .as_f64()
-            .unwrap()
-            < 0.0
+    let max_re = read_json(&out.join("summary.json"))["max_re_eigenvalue"].as_f64();
+    assert!(max_re.unwrap() < 0.0);
+    assert_eq!(
+        before,
+        std::fs::read(out.join("timeseries_random.csv")).unwrap()
+    );
+    // Another seed gives another profile.
+    let study = dir.path().join("seed.study.toml");
+    std::fs::write(&study, "[random]\nseed = 7\n").unwrap();
+    let out2 = dir.path().join("out2");
+    let (ok, err) = analyze(&[
+        model.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--study",
+        study.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_ne!(
+        before,
+        std::fs::read(out2.join("timeseries_random.csv")).unwrap()
     );
 }
 

@@ -641,13 +641,18 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         num(plan.harmonic.amplitude),
         num(plan.harmonic.wavelength),
         num(f_h),
-        if plan.harmonic.right_phase_deg != 0.0 {
-            format!(
-                ", right track shifted by {}°",
-                num(plan.harmonic.right_phase_deg)
-            )
-        } else {
-            String::new()
+        {
+            let mut extra = String::new();
+            if plan.harmonic.right_phase_deg != 0.0 {
+                extra += &format!(
+                    ", right track shifted by {}°",
+                    num(plan.harmonic.right_phase_deg)
+                );
+            }
+            if plan.harmonic.fade_in > 0.0 {
+                extra += &format!(", faded in over {} m", num(plan.harmonic.fade_in));
+            }
+            extra
         },
         plan.random.class,
         num(plan.gd0),
