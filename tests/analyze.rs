@@ -271,8 +271,10 @@ fn harmonic_steady_state_amplitude_is_frf_times_amplitude() {
     // over whole periods gives the amplitude without sampling error; the only error left is
     // the linear interpolation of the input between samples, relative (ωh)²/12 ≈ 1e-6, hence
     // the 1e-5 tolerance.
+    // The model is models/quarter_car.sdm (tyre damping 50 N·s/m, so u̇ enters B and D);
+    // the reference FRF comes from the hand-assembled matrices.
     let dir = tempfile::tempdir().unwrap();
-    let model = quarter_car_json(dir.path());
+    let model = root().join("models/quarter_car.sdm");
     let study = dir.path().join("qc.study.toml");
     std::fs::write(
         &study,
@@ -293,8 +295,9 @@ fn harmonic_steady_state_amplitude_is_frf_times_amplitude() {
     let n = t.len();
     let window = 10_000; // 10 s = 5 periods at 0.5 Hz
     let w = 2.0 * std::f64::consts::PI * 0.5;
-    let sys = quarter_car();
+    let sys = quarter_car_with_tyre_damping(50.0);
     let ss = sys.state_space().unwrap();
+    assert!(ss.d[(3, 0)] > 0.0, "the rate feed-through is exercised");
     let h = frf::transfer(&ss, Complex::new(0.0, w)).unwrap();
     // The input itself is the pure sine: its RMS over whole periods is A/√2.
     let zr = ts.col("zr");

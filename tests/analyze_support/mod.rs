@@ -177,15 +177,21 @@ pub fn planter_system(p: &Planter) -> LinearSystem {
 /// 2-DOF quarter car: sprung 300 kg, unsprung 40 kg, suspension 20e3 N/m / 1.5e3 N·s/m,
 /// tyre 180e3 N/m without damping, road displacement input zr.
 pub fn quarter_car() -> LinearSystem {
+    quarter_car_with_tyre_damping(0.0)
+}
+
+/// The quarter car with tyre damping `ct` (models/quarter_car.sdm has ct = 50 N·s/m):
+/// E1 = [0; ct], so the road rate enters through B and D.
+pub fn quarter_car_with_tyre_damping(ct: f64) -> LinearSystem {
     let (ms, mu, ks, cs, kt) = (300.0, 40.0, 20e3, 1.5e3, 180e3);
     LinearSystem {
         coordinates: vec!["zs".into(), "zu".into()],
         inputs: vec!["zr".into()],
         m: DMatrix::from_row_slice(2, 2, &[ms, 0.0, 0.0, mu]),
-        c: DMatrix::from_row_slice(2, 2, &[cs, -cs, -cs, cs]),
+        c: DMatrix::from_row_slice(2, 2, &[cs, -cs, -cs, cs + ct]),
         k: DMatrix::from_row_slice(2, 2, &[ks, -ks, -ks, ks + kt]),
         e0: DMatrix::from_row_slice(2, 1, &[0.0, kt]),
-        e1: DMatrix::zeros(2, 1),
+        e1: DMatrix::from_row_slice(2, 1, &[0.0, ct]),
         g: DVector::from_vec(vec![ms * 9.81, mu * 9.81]),
     }
 }
