@@ -503,3 +503,43 @@ fn params_file_changes_the_analysis() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("kwf = 60000"), "the report names the override");
 }
+
+#[test]
+fn progress_and_timings_per_stage_on_stderr_and_in_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = quarter_car_json(dir.path());
+    let out = dir.path().join("out");
+    let (ok, _, err) = symdyn(&[
+        "analyze",
+        model.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let summary = read_json(&out.join("summary.json"));
+    let timings = summary["timings_ms"].as_array().unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for stage in [
+        "load model",
+        "modal analysis",
+        "discretization (expm)",
+        "free response",
+        "excitation profiles",
+        "simulation (3 cases)",
+        "frequency response",
+        "figures + CSV (2 threads)",
+    ] {
+        let line = err
+            .lines()
+            .find(|l| l.trim_start().starts_with(stage))
+            .unwrap_or_else(|| panic!("no progress line for {stage}: {err}"));
+        assert!(line.trim_end().ends_with("ms"), "{line}");
+        let t = timings.iter().find(|t| t["stage"] == stage).unwrap();
+        assert!(t["ms"].as_f64().unwrap() >= 0.0);
+        assert!(
+            md.contains(&format!("| {stage} |")),
+            "{stage} missing in report"
+        );
+    }
+    assert!(err.contains("wrote") && err.contains("report.md"));
+}
