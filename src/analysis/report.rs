@@ -380,7 +380,7 @@ fn key_findings(w: &mut String, model: &Model, r: &Results) {
     if let Some(m) = slowest {
         let _ = writeln!(
             w,
-            "- **Stability**: {}; the least damped decay is the `{}` mode at {} Hz \
+            "- **Stability**: {}; the slowest-decaying mode is the `{}` mode at {} Hz \
              (ζ = {}, Re λ = {} 1/s).",
             r.stability.describe(),
             m.dominant,
@@ -517,6 +517,18 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             None => "none found: defaults derived from the model (see notes)".into(),
         }
     );
+    if !model.parameters.is_empty() {
+        let _ = writeln!(
+            w,
+            "- Parameter values used: {}",
+            model
+                .parameters
+                .iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     let notes: Vec<&String> = model.notes.iter().chain(plan.notes.iter()).collect();
     if !notes.is_empty() {
         let _ = writeln!(w, "\nNotes on defaults and assumptions:\n");
