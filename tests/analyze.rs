@@ -271,8 +271,10 @@ fn harmonic_steady_state_amplitude_is_frf_times_amplitude() {
     // over whole periods gives the amplitude without sampling error; the only error left is
     // the linear interpolation of the input between samples, relative (ωh)²/12 ≈ 1e-6, hence
     // the 1e-5 tolerance.
+    // The model is models/quarter_car.sdm (tyre damping 50 N·s/m, so u̇ enters B and D);
+    // the reference FRF comes from the hand-assembled matrices.
     let dir = tempfile::tempdir().unwrap();
-    let model = quarter_car_json(dir.path());
+    let model = root().join("models/quarter_car.sdm");
     let study = dir.path().join("qc.study.toml");
     std::fs::write(
         &study,
@@ -293,8 +295,9 @@ fn harmonic_steady_state_amplitude_is_frf_times_amplitude() {
     let n = t.len();
     let window = 10_000; // 10 s = 5 periods at 0.5 Hz
     let w = 2.0 * std::f64::consts::PI * 0.5;
-    let sys = quarter_car();
+    let sys = quarter_car_with_tyre_damping(50.0);
     let ss = sys.state_space().unwrap();
+    assert!(ss.d[(3, 0)] > 0.0, "the rate feed-through is exercised");
     let h = frf::transfer(&ss, Complex::new(0.0, w)).unwrap();
     // The input itself is the pure sine: its RMS over whole periods is A/√2.
     let zr = ts.col("zr");
@@ -370,14 +373,32 @@ fn any_model_runs_with_defaults_and_says_so() {
     assert!(out.join("free_zs.csv").is_file() && out.join("free_zu.csv").is_file());
     let fr = Csv::read(&out.join("free_zu.csv"));
     assert!((fr.col("zu")[0] - 1e-4).abs() < 1e-18);
-    // A second run replaces the report in place.
+    // A second run replaces the report in place and reproduces the random case exactly
+    // (same seed).
+    let before = std::fs::read(out.join("timeseries_random.csv")).unwrap();
     let (ok, err) = analyze(&[model.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(ok, "{err}");
-    assert!(
-        read_json(&out.join("summary.json"))["max_re_eigenvalue"]
-            .as_f64()
-            .unwrap()
-            < 0.0
+    let max_re = read_json(&out.join("summary.json"))["max_re_eigenvalue"].as_f64();
+    assert!(max_re.unwrap() < 0.0);
+    assert_eq!(
+        before,
+        std::fs::read(out.join("timeseries_random.csv")).unwrap()
+    );
+    // Another seed gives another profile.
+    let study = dir.path().join("seed.study.toml");
+    std::fs::write(&study, "[random]\nseed = 7\n").unwrap();
+    let out2 = dir.path().join("out2");
+    let (ok, err) = analyze(&[
+        model.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--study",
+        study.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_ne!(
+        before,
+        std::fs::read(out2.join("timeseries_random.csv")).unwrap()
     );
 }
 
@@ -481,4 +502,44 @@ fn params_file_changes_the_analysis() {
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("kwf = 60000"), "the report names the override");
+}
+
+#[test]
+fn progress_and_timings_per_stage_on_stderr_and_in_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = quarter_car_json(dir.path());
+    let out = dir.path().join("out");
+    let (ok, _, err) = symdyn(&[
+        "analyze",
+        model.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let summary = read_json(&out.join("summary.json"));
+    let timings = summary["timings_ms"].as_array().unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for stage in [
+        "load model",
+        "modal analysis",
+        "discretization (expm)",
+        "free response",
+        "excitation profiles",
+        "simulation (3 cases)",
+        "frequency response",
+        "figures + CSV (2 threads)",
+    ] {
+        let line = err
+            .lines()
+            .find(|l| l.trim_start().starts_with(stage))
+            .unwrap_or_else(|| panic!("no progress line for {stage}: {err}"));
+        assert!(line.trim_end().ends_with("ms"), "{line}");
+        let t = timings.iter().find(|t| t["stage"] == stage).unwrap();
+        assert!(t["ms"].as_f64().unwrap() >= 0.0);
+        assert!(
+            md.contains(&format!("| {stage} |")),
+            "{stage} missing in report"
+        );
+    }
+    assert!(err.contains("wrote") && err.contains("report.md"));
 }
