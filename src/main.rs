@@ -1,7 +1,7 @@
 //! The `symdyn` command line.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use model_dsl::output::{Format, render};
+use model_dsl::output::{Format, count, render};
 use model_dsl::{Derivation, ParamValues, Severity};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -45,6 +45,9 @@ enum Command {
         #[arg(long, default_value = "f64")]
         scalar: String,
     },
+    /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
+    /// frequency response, the paper's claims (report.md, CSV, summary.json, figures).
+    Analyze(symdyn::analysis::cli::AnalyzeArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -102,17 +105,18 @@ fn run(cli: Cli) -> Result<(), String> {
             print!("{}", prettyplease::unparse(&file));
             Ok(())
         }
+        Command::Analyze(args) => symdyn::analysis::cli::run(&args),
         Command::Check { model, params } => {
             let (der, values) = load(&model, params.as_deref())?;
             let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
             let m = &der.model;
             eprintln!(
-                "{}: ok: model `{}`, {} coordinates, {} inputs, {} parameters; M is positive definite",
+                "{}: ok: model `{}`, {}, {}, {}; M is positive definite",
                 model.display(),
                 m.name,
-                sys.coordinates.len(),
-                sys.inputs.len(),
-                m.params.len()
+                count(sys.coordinates.len(), "coordinate"),
+                count(sys.inputs.len(), "input"),
+                count(m.params.len(), "parameter")
             );
             Ok(())
         }

@@ -7,6 +7,8 @@
 //! Architecture invariant: this crate never depends on `proc_macro`; it works on
 //! `proc_macro2` tokens so that the CLI and the proc-macro share every stage.
 
+pub mod builder;
+pub mod canned;
 pub mod derivation;
 pub mod derive;
 pub mod diagnostic;
@@ -20,8 +22,8 @@ pub mod syntax;
 pub mod validate;
 
 pub use derivation::{
-    Derivation, ParamValues, derive_file, derive_source, derive_tokens, lex, parse_param_values,
-    read_param_file,
+    Derivation, ParamValues, derive_file, derive_source, derive_tokens, lex, parse_expr_str,
+    parse_param_values, read_param_file,
 };
 pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};

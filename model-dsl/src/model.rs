@@ -132,6 +132,8 @@ struct Lowerer<'a> {
     errors: Vec<Diagnostic>,
     coords: Vec<String>,
     inputs: Vec<String>,
+    /// Unknown names are free symbols (for expressions outside a model).
+    free_names: bool,
 }
 
 fn unit_text(u: &Option<Unit>) -> String {
@@ -148,6 +150,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
         errors: Vec::new(),
         coords: Vec::new(),
         inputs: Vec::new(),
+        free_names: false,
     };
     let mut params = Vec::new();
     let mut coords = Vec::new();
@@ -322,7 +325,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
             _ => {}
         }
     }
-    if energies[0].is_none() && !coords.is_empty() {
+    if energies[0].is_none() && !coords.is_empty() && !stated.contains_key("T") {
         let span = ast.items.first().map_or_else(Span::call_site, item_span);
         lw.errors.push(Diagnostic::error(
             span,
@@ -365,6 +368,22 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     })
 }
 
+/// Lowers an expression outside any model: every name is a free symbol, `dot(x)` is the
+/// rate of `x`; `sum` and `dt` are not available.
+pub fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
+    let mut lw = Lowerer {
+        decls: HashMap::new(),
+        tables: Vec::new(),
+        lets: Vec::new(),
+        used: BTreeSet::new(),
+        errors: Vec::new(),
+        coords: Vec::new(),
+        inputs: Vec::new(),
+        free_names: true,
+    };
+    lw.lower(e, &[])
+}
+
 fn item_span(item: &Item) -> Span {
     match &item.kind {
         ItemKind::Param { name, .. }
@@ -376,6 +395,17 @@ fn item_span(item: &Item) -> Span {
         ItemKind::Energy { keyword, .. } | ItemKind::GeneralizedForce { keyword, .. } => {
             keyword.span()
         }
+    }
+}
+
+/// The first name in an expression (function names aside).
+fn first_name(e: &ExprAst) -> Option<&Ident> {
+    match e {
+        ExprAst::Num { .. } => None,
+        ExprAst::Name(id) => Some(id),
+        ExprAst::Neg { operand, .. } => first_name(operand),
+        ExprAst::Binary { lhs, rhs, .. } => first_name(lhs).or_else(|| first_name(rhs)),
+        ExprAst::Call { args, .. } => args.iter().find_map(first_name),
     }
 }
 
@@ -467,20 +497,15 @@ impl<'a> Lowerer<'a> {
         })
     }
 
+    /// A constant expression: numbers and functions of numbers, no names.
     fn lower_const(&mut self, e: &ExprAst) -> Result<Expr, Diagnostic> {
-        match e {
-            ExprAst::Name(id) => Err(Diagnostic::error(
+        if let Some(id) = first_name(e) {
+            return Err(Diagnostic::error(
                 id.span(),
                 format!("a parameter's value must be a number, found the name `{id}`"),
-            )),
-            _ => {
-                // Names are rejected above; calls to functions of numbers are fine.
-                let saved = std::mem::take(&mut self.decls);
-                let r = self.lower(e, &[]);
-                self.decls = saved;
-                r
-            }
+            ));
         }
+        self.lower(e, &[])
     }
 
     fn lower(&mut self, e: &ExprAst, locals: &[(String, Expr)]) -> Result<Expr, Diagnostic> {
@@ -526,6 +551,9 @@ impl<'a> Lowerer<'a> {
             return Ok(e.clone());
         }
         let Some(d) = self.decls.get(&s) else {
+            if self.free_names && !RESERVED.contains(&s.as_str()) {
+                return Ok(Expr::var(&s));
+            }
             if RESERVED.contains(&s.as_str()) {
                 return Err(Diagnostic::error(
                     id.span(),
@@ -597,6 +625,7 @@ impl<'a> Lowerer<'a> {
                             k.noun()
                         ),
                     )),
+                    None if self.free_names => Ok(Expr::sym(Symbol::new(&s).dot())),
                     None => Err(self.unknown(id, "coordinate or input")),
                 }
             }
@@ -701,8 +730,9 @@ impl<'a> Lowerer<'a> {
                 return Err(Diagnostic::error(
                     row.span,
                     format!(
-                        "this row has {} cells but the table has {} columns",
+                        "this row has {} cell{} but the table has {} columns",
                         row.cells.len(),
+                        if row.cells.len() == 1 { "" } else { "s" },
                         columns.len()
                     ),
                 ));

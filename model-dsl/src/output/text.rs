@@ -1,6 +1,6 @@
 //! Terminal text: equations of motion per coordinate, then every nonzero entry.
 
-use super::{Report, display, fmt_f64, modal, needs_parens, row_terms};
+use super::{Report, count, display, fmt_f64, modal, needs_parens, row_terms};
 use crate::expr::{Expr, Symbol};
 use std::fmt::Write;
 
@@ -32,19 +32,20 @@ pub(super) fn join_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> Stri
     for (coef, var) in terms {
         push(coef, Some(var));
     }
-    if let Some(e) = extra {
-        if !e.is_zero() {
-            push(e, None);
-        }
+    if let Some(e) = extra
+        && !e.is_zero()
+    {
+        push(e, None);
     }
     if out.is_empty() { "0".to_string() } else { out }
 }
 
-/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`.
-pub(super) fn equation_sides(
-    r: &Report,
-    i: usize,
-) -> (Vec<(Expr, Symbol)>, Option<Expr>, Vec<(Expr, Symbol)>) {
+/// `coefficient * variable` terms of one side of an equation.
+pub(super) type Terms = Vec<(Expr, Symbol)>;
+
+/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`:
+/// (left terms, static load, right terms).
+pub(super) fn equation_sides(r: &Report, i: usize) -> (Terms, Option<Expr>, Terms) {
     let m = &r.der.model;
     let l = &r.der.lin;
     let coord = |j: usize| m.coord_symbol(j);
@@ -62,14 +63,49 @@ pub(super) fn render(r: &Report) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "model {}: {} coordinates, {} inputs, {} states",
+        "model {}: {}, {}, {}",
         m.name,
-        m.coords.len(),
-        m.inputs.len(),
-        2 * m.coords.len()
+        count(m.coords.len(), "coordinate"),
+        count(m.inputs.len(), "input"),
+        count(2 * m.coords.len(), "state")
     );
     for line in &m.doc {
-        let _ = writeln!(o, "  {line}");
+        let _ = if line.is_empty() {
+            writeln!(o)
+        } else {
+            writeln!(o, "  {line}")
+        };
+    }
+    let width = m
+        .coords
+        .iter()
+        .map(|c| c.name.len())
+        .chain(m.inputs.iter().map(|u| u.name.len()))
+        .max()
+        .unwrap_or(0);
+    let _ = writeln!(o, "\nCoordinates");
+    for c in &m.coords {
+        let _ = writeln!(
+            o,
+            "  {:width$}  {:10}  {}",
+            c.name,
+            format!("[{}]", c.unit),
+            c.doc.replace('\n', " ")
+        );
+    }
+    let _ = writeln!(o, "\nInputs");
+    for u in &m.inputs {
+        let kind = match u.kind {
+            crate::model::InputKind::Displacement => "displacement",
+            crate::model::InputKind::Force => "force",
+        };
+        let _ = writeln!(
+            o,
+            "  {:width$}  {:10}  {kind:12}  {}",
+            u.name,
+            format!("[{}]", u.unit),
+            u.doc.replace('\n', " ")
+        );
     }
     let _ = writeln!(
         o,
