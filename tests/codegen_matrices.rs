@@ -178,8 +178,10 @@ fn f32_module_agrees_with_f64() {
 
 #[test]
 fn try_new_rejects_a_mass_that_is_not_positive_definite() {
-    let mut p = sp::Params::default();
-    p.mt = -1.0;
+    let p = sp::Params {
+        mt: -1.0,
+        ..Default::default()
+    };
     let err = sp::Model::try_new(&p).unwrap_err();
     assert_eq!(err.name(), "zt");
     assert_eq!(err.coordinate, 6);
