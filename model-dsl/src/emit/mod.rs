@@ -1328,3 +1328,131 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     };
     Ok(tokens)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::{Expr, Func};
+
+    fn tokens(e: &Expr, scalar: Scalar) -> String {
+        let rt = quote!(rt);
+        let param = |name: &str| {
+            let id = format_ident!("{name}");
+            quote!(p.#id)
+        };
+        let cx = ExprCx {
+            scalar,
+            runtime: &rt,
+            param: &param,
+            temps: BTreeMap::new(),
+        };
+        cx.tokens(e).to_string()
+    }
+
+    #[test]
+    fn integer_powers_are_multiplications_and_rationals_literals() {
+        let x = Expr::var("x");
+        assert_eq!(tokens(&x.powi(2), Scalar::F64), "p . x * p . x");
+        assert_eq!(tokens(&x.powi(-1), Scalar::F64), "1.0 / p . x");
+        let half_x = Expr::mul([Expr::rational(1, 2), x.clone()]);
+        assert_eq!(tokens(&half_x, Scalar::F64), "0.5 * p . x");
+        let third = Expr::mul([Expr::rational(1, 3), x.clone()]);
+        assert_eq!(tokens(&third, Scalar::F64), "0.3333333333333333 * p . x");
+        // x^9 by squaring: b1, b2, b4, b8 and one product.
+        let t = tokens(&x.powi(9), Scalar::F64);
+        assert!(t.contains("let b8 = b4 * b4"), "{t}");
+        assert!(!t.contains("powi"), "{t}");
+    }
+
+    #[test]
+    fn other_powers_and_functions_call_libm_for_the_scalar() {
+        let (s, n) = (Expr::var("s0"), Expr::var("n"));
+        let e = Expr::pow(s.clone(), Expr::add([n.clone(), Expr::int(-1)]));
+        assert_eq!(tokens(&e, Scalar::F64), "rt :: pow (p . s0 , p . n - 1.0)");
+        assert_eq!(tokens(&e, Scalar::F32), "rt :: powf (p . s0 , p . n - 1.0)");
+        assert_eq!(tokens(&s.sqrt(), Scalar::F64), "rt :: sqrt (p . s0)");
+        let ln = Expr::func(Func::Ln, s.clone());
+        assert_eq!(tokens(&ln, Scalar::F32), "rt :: logf (p . s0)");
+    }
+
+    #[test]
+    fn differences_and_negations() {
+        let (a, b) = (Expr::var("a"), Expr::var("b"));
+        assert_eq!(tokens(&a.sub(&b), Scalar::F64), "p . a - p . b");
+        assert_eq!(tokens(&a.neg(), Scalar::F64), "- p . a");
+        let e = Expr::mul([a.clone(), Expr::add([a.clone(), b.clone()])]);
+        assert_eq!(tokens(&e, Scalar::F64), "p . a * (p . a + p . b)");
+    }
+
+    #[test]
+    fn common_subexpressions_are_bound_once() {
+        let (a, b, c) = (Expr::var("a"), Expr::var("b"), Expr::var("c"));
+        let inv_a = Expr::pow(a.clone(), Expr::int(-1));
+        let e1 = Expr::mul([b.clone(), inv_a.clone()]);
+        let e2 = Expr::mul([c.clone(), inv_a.clone()]);
+        let rt = quote!(rt);
+        let param = |name: &str| {
+            let id = format_ident!("{name}");
+            quote!(p.#id)
+        };
+        let mut cx = ExprCx {
+            scalar: Scalar::F64,
+            runtime: &rt,
+            param: &param,
+            temps: BTreeMap::new(),
+        };
+        let lets = cx.share(&[e1.clone(), e2.clone()], "t");
+        assert_eq!(lets.len(), 1);
+        assert_eq!(lets[0].to_string(), "let t0 = 1.0 / p . a ;");
+        assert_eq!(cx.tokens(&e1).to_string(), "t0 * p . b");
+    }
+
+    const OSCILLATORS: &str = "
+        model pair;
+        param m = 2 [kg];
+        param k = 8 [N/m];
+        param c = 0.5 [N*s/m];
+        coord x1 [m];
+        coord x2 [m];
+        input y1 [m];
+        input y2 [m];
+        T = 1/2*m*dot(x1)^2 + 1/2*m*dot(x2)^2;
+        V = 1/2*k*(x1 - y1)^2 + 1/2*k*(x1 - y2)^2 + 1/2*k*(x2 - x1)^2;
+        D = 1/2*c*(dot(x1) - dot(y1))^2;
+    ";
+
+    #[test]
+    fn rows_group_equal_coefficients_and_share_sums() {
+        let der = crate::derive_source("pair", OSCILLATORS).unwrap();
+        let out = emit(&der, &Options::default()).unwrap().to_string();
+        // E0[x1, y1] = E0[x1, y2] = k: one multiplication by k/m of (y1 + y2).
+        assert!(out.contains("let s0 = u_y1 + u_y2 ;"), "{out}");
+        let c = costs(&der);
+        // w: c/m·y1 (1); a_x1: k/m·(x2 + y1 + y2) — equal coefficients of K and E0 in one
+        // group —, 3k/m·x1, c/m·qd_x1 (3); a_x2: k/m·(x1 − x2) (1).
+        assert_eq!(c.rhs.mul, 1 + 3 + 1, "{c:?}");
+        assert!(out.contains("u_y1 + u_y2"), "{out}");
+        assert_eq!(c.dense, 4 * 4 + 2 * 2 * 2);
+    }
+
+    #[test]
+    fn the_planter_beats_the_sparse_floor() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let der = crate::derive_file(std::path::Path::new(&format!(
+            "{root}/../models/shallot_planter.sdm"
+        )))
+        .unwrap();
+        let c = costs(&der);
+        assert_eq!(c.sparse_floor, 116);
+        assert_eq!(c.dense, 416);
+        assert!(c.rhs.mul <= 60, "{c:?}");
+        assert!(c.rhs.mul + c.rhs.add < 2 * c.sparse_floor, "{c:?}");
+    }
+
+    #[test]
+    fn rust_keywords_become_raw_identifiers_and_reserved_names_errors() {
+        assert_eq!(name_ident("type").unwrap().to_string(), "r#type");
+        assert_eq!(name_ident("m1").unwrap().to_string(), "m1");
+        assert!(name_ident("self").is_err());
+    }
+}
