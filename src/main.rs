@@ -44,6 +44,10 @@ enum Command {
         /// Scalar type of the generated code: `f64` or `f32`.
         #[arg(long, default_value = "f64")]
         scalar: String,
+        /// Path of the module providing libm's functions; `::libm` for a crate that
+        /// depends on `libm` instead of `symdyn-codegen`.
+        #[arg(long, default_value = "::symdyn_codegen::rt")]
+        runtime: String,
     },
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
     /// frequency response, the paper's claims (report.md, CSV, summary.json, figures).
@@ -92,12 +96,19 @@ fn run(cli: Cli) -> Result<(), String> {
             print!("{out}");
             Ok(())
         }
-        Command::Emit { model, scalar } => {
+        Command::Emit {
+            model,
+            scalar,
+            runtime,
+        } => {
             let scalar = model_dsl::emit::Scalar::parse(&scalar)
                 .ok_or_else(|| format!("--scalar must be `f64` or `f32`, found `{scalar}`"))?;
             let der = model_dsl::derive_file(&model).map_err(|e| e.to_string())?;
+            let runtime = syn::parse_str::<syn::Path>(&runtime)
+                .map_err(|e| format!("--runtime `{runtime}`: {e}"))?;
             let opts = model_dsl::emit::Options {
                 scalar,
+                runtime: quote::ToTokens::to_token_stream(&runtime),
                 ..Default::default()
             };
             let tokens = model_dsl::emit::emit(&der, &opts).map_err(|e| e.to_string())?;

@@ -53,3 +53,28 @@ fn cli_emit_prints_the_same_code() {
         emitted(model_dsl::emit::Scalar::F64)
     );
 }
+
+#[test]
+fn cli_emit_runtime_path_for_crates_without_the_macro() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args([
+            "emit",
+            "models/shallot_planter.sdm",
+            "--scalar",
+            "f32",
+            "--runtime",
+            "::libm",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let code = String::from_utf8(out.stdout).unwrap();
+    assert!(code.contains("::libm::powf(p.s0, p.n - 1.0)"), "{code}");
+    assert!(code.contains("pub type Scalar = f32;"));
+    assert!(!code.contains("symdyn_codegen"));
+}
