@@ -253,3 +253,33 @@ fn coupled_mass_matches_runtime() {
         }
     }
 }
+
+/// No inputs, a nonlinear potential, `sqrt` of a parameter, f32, options.
+mod pendulum {
+    symdyn_codegen::model! {
+        #[symdyn(scalar = f32, module = pendulum32)]
+        model pendulum;
+        param m = 0.3 [kg];
+        param len = 0.8 [m];
+        param g = 9.81 [m/s^2];
+        param cd = 0.02 [N*m*s/rad];
+        coord th [rad];
+        T = 1/2*m*len^2*dot(th)^2;
+        V = m*g*len*(1 - cos(th)) + 1/2*m*g*sqrt(len)*th^2;
+        D = 1/2*cd*dot(th)^2;
+    }
+
+    #[test]
+    fn pendulum_without_inputs() {
+        use pendulum32::*;
+        assert_eq!(N_INPUTS, 0);
+        let p = Params::default();
+        assert_eq!(p.cd, 0.02);
+        let k = stiffness(&p)[0][0];
+        let want = 0.3 * 9.81 * 0.8 + 0.3 * 9.81 * 0.8f32.sqrt();
+        assert!((k - want).abs() <= 1e-5 * want, "{k} vs {want}");
+        let model = Model::try_new(&p).unwrap();
+        let dx = model.rhs(&[0.1, 0.0], &[]);
+        assert!((dx[1] + k / (0.3 * 0.64) * 0.1).abs() < 1e-4);
+    }
+}

@@ -1007,7 +1007,15 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     } else {
         quote!(let mass = mass(p);)
     };
-    let model_doc = doc(&model.doc.join("\n"));
+    let mut model_doc_text = model.doc.join("\n");
+    if !model.warnings.is_empty() {
+        // A proc-macro cannot emit warnings on stable: they go into the docs.
+        model_doc_text.push_str("\n\nWarnings about the model:\n");
+        for w in &model.warnings {
+            model_doc_text.push_str(&format!("\n- {}", w.message));
+        }
+    }
+    let model_doc = doc(&model_doc_text);
     let track = match &opts.track {
         Some(path) => quote! {
             // Rebuild when the model file changes.
