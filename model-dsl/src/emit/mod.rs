@@ -1007,6 +1007,25 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     } else {
         quote!(let mass = mass(p);)
     };
+    let probe_inputs = if m == 0 {
+        quote!()
+    } else {
+        let (zero, one) = (float_lit(0.0), float_lit(1.0));
+        quote! {
+            let zx = [#zero; N_STATES];
+            let mut e = [#zero; N_INPUTS];
+            for k in 0..N_INPUTS {
+                e[k] = #one;
+                let col = self.rhs(&zx, &e);
+                let out = self.output(&zx, &e);
+                e[k] = #zero;
+                for i in 0..N_STATES {
+                    ss.b[i][k] = col[i];
+                    ss.d[i][k] = out[i];
+                }
+            }
+        }
+    };
     let mut model_doc_text = model.doc.join("\n");
     if !model.warnings.is_empty() {
         // A proc-macro cannot emit warnings on stable: they go into the docs.
@@ -1296,7 +1315,6 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
                         c: [[#zero; N_STATES]; N_STATES],
                         d: [[#zero; N_INPUTS]; N_STATES],
                     };
-                    let zx = [#zero; N_STATES];
                     let zu = [#zero; N_INPUTS];
                     let mut e = [#zero; N_STATES];
                     for j in 0..N_STATES {
@@ -1309,17 +1327,7 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
                             ss.c[i][j] = out[i];
                         }
                     }
-                    let mut e = [#zero; N_INPUTS];
-                    for k in 0..N_INPUTS {
-                        e[k] = #one;
-                        let col = self.rhs(&zx, &e);
-                        let out = self.output(&zx, &e);
-                        e[k] = #zero;
-                        for i in 0..N_STATES {
-                            ss.b[i][k] = col[i];
-                            ss.d[i][k] = out[i];
-                        }
-                    }
+                    #probe_inputs
                     ss
                 }
             }
