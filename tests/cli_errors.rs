@@ -212,6 +212,38 @@ fn messages_for_bad_models() {
 }
 
 #[test]
+fn deep_and_long_input_is_handled_without_exhausting_the_stack() {
+    let deep = format!(
+        "{OK_HEAD}V = {}x{};\n",
+        "(".repeat(50_000),
+        ")".repeat(50_000)
+    );
+    assert!(check("deep", &deep).contains("expression nested too deeply (more than 128 levels)"));
+    let tower = format!("{OK_HEAD}V = x{};\n", "^x".repeat(3000));
+    assert!(check("tower", &tower).contains("expression nested too deeply"));
+    // A long flat sum is fine: 100 000 terms, one level deep.
+    let dir = std::env::temp_dir().join(format!("symdyn-long-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("long.sdm");
+    std::fs::write(
+        &path,
+        format!("{OK_HEAD}V = x^2{};\n", "+x^2".repeat(100_000)),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .arg("derive")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("K[x, x] = 200002"));
+}
+
+#[test]
 fn missing_file_and_bad_params_are_errors() {
     let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
         .args(["derive", "no/such/model.sdm"])

@@ -404,6 +404,9 @@ fn first_name(e: &ExprAst) -> Option<&Ident> {
         ExprAst::Num { .. } => None,
         ExprAst::Name(id) => Some(id),
         ExprAst::Neg { operand, .. } => first_name(operand),
+        ExprAst::Chain { first, rest } => {
+            first_name(first).or_else(|| rest.iter().find_map(|(_, _, e)| first_name(e)))
+        }
         ExprAst::Binary { lhs, rhs, .. } => first_name(lhs).or_else(|| first_name(rhs)),
         ExprAst::Call { args, .. } => args.iter().find_map(first_name),
     }
@@ -513,33 +516,38 @@ impl<'a> Lowerer<'a> {
             ExprAst::Num { value, .. } => Expr::num(*value),
             ExprAst::Name(id) => self.name(id, locals)?,
             ExprAst::Neg { operand, .. } => self.lower(operand, locals)?.neg(),
+            ExprAst::Chain { first, rest } => {
+                let mut items = Vec::with_capacity(rest.len() + 1);
+                items.push(self.lower(first, locals)?);
+                let sum = matches!(rest[0].0, BinOp::Add | BinOp::Sub);
+                for (op, op_span, e) in rest {
+                    let x = self.lower(e, locals)?;
+                    items.push(match op {
+                        BinOp::Sub => x.neg(),
+                        BinOp::Div if x.is_zero() => {
+                            return Err(
+                                Diagnostic::error(*op_span, "division by zero").to(e.end_span())
+                            );
+                        }
+                        BinOp::Div => Expr::pow(x, Expr::int(-1)),
+                        _ => x,
+                    });
+                }
+                if sum {
+                    Expr::add(items)
+                } else {
+                    Expr::mul(items)
+                }
+            }
             ExprAst::Binary {
-                op,
-                op_span,
-                lhs,
-                rhs,
+                op_span, lhs, rhs, ..
             } => {
                 let a = self.lower(lhs, locals)?;
                 let b = self.lower(rhs, locals)?;
-                match op {
-                    BinOp::Add => Expr::add([a, b]),
-                    BinOp::Sub => a.sub(&b),
-                    BinOp::Mul => Expr::mul([a, b]),
-                    BinOp::Div => {
-                        if b.is_zero() {
-                            return Err(
-                                Diagnostic::error(*op_span, "division by zero").to(rhs.end_span())
-                            );
-                        }
-                        a.div(&b)
-                    }
-                    BinOp::Pow => {
-                        if a.is_zero() && b.as_num().is_some_and(|n| n.is_negative()) {
-                            return Err(Diagnostic::error(*op_span, "zero to a negative power"));
-                        }
-                        Expr::pow(a, b)
-                    }
+                if a.is_zero() && b.as_num().is_some_and(|n| n.is_negative()) {
+                    return Err(Diagnostic::error(*op_span, "zero to a negative power"));
                 }
+                Expr::pow(a, b)
             }
             ExprAst::Call { func, args, close } => self.call(func, args, *close, locals)?,
         })

@@ -129,6 +129,13 @@ pub enum ExprAst {
         op: Span,
         operand: Box<ExprAst>,
     },
+    /// `a + b - c` or `a * b / c`: one precedence level, kept flat so that long sums
+    /// neither nest deeply nor cost a canonicalization per operator.
+    Chain {
+        first: Box<ExprAst>,
+        rest: Vec<(BinOp, Span, ExprAst)>,
+    },
+    /// `a ^ b`, the only binary operator kept as a node.
     Binary {
         op: BinOp,
         op_span: Span,
@@ -149,6 +156,7 @@ impl ExprAst {
             ExprAst::Num { span, .. } => *span,
             ExprAst::Name(id) => id.span(),
             ExprAst::Neg { op, .. } => *op,
+            ExprAst::Chain { first, .. } => first.span(),
             ExprAst::Binary { lhs, .. } => lhs.span(),
             ExprAst::Call { func, .. } => func.span(),
         }
@@ -160,6 +168,9 @@ impl ExprAst {
             ExprAst::Num { span, .. } => *span,
             ExprAst::Name(id) => id.span(),
             ExprAst::Neg { operand, .. } => operand.end_span(),
+            ExprAst::Chain { first, rest } => rest
+                .last()
+                .map_or_else(|| first.end_span(), |(_, _, e)| e.end_span()),
             ExprAst::Binary { rhs, .. } => rhs.end_span(),
             ExprAst::Call { close, .. } => *close,
         }

@@ -28,7 +28,30 @@ use syn::{Attribute, Expr as SynExpr, Lit, Meta, Token, bracketed, parenthesized
 
 /// Parses a token stream into the syntax tree.
 pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
+    check_group_depth(&tokens)?;
     Parser::parse2(ModelAst::parse, tokens)
+}
+
+/// Rejects groups nested deeper than [`MAX_DEPTH`] before syn (which recurses per group)
+/// sees them.
+fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
+    let mut stack = vec![(tokens.clone().into_iter(), 0usize)];
+    while let Some((mut iter, depth)) = stack.pop() {
+        while let Some(tt) = iter.next() {
+            if let TokenTree::Group(g) = tt {
+                if depth + 1 > MAX_DEPTH {
+                    return Err(syn::Error::new(
+                        g.span_open(),
+                        format!("expression nested too deeply (more than {MAX_DEPTH} levels)"),
+                    ));
+                }
+                stack.push((iter, depth));
+                stack.push((g.stream().into_iter(), depth + 1));
+                break;
+            }
+        }
+    }
+    Ok(())
 }
 
 impl Parse for ModelAst {
@@ -246,30 +269,72 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
     })
 }
 
+/// How deeply expressions may nest (parentheses, unary minus, powers, calls): deeper
+/// input gets an error instead of exhausting the stack.
+const MAX_DEPTH: usize = 128;
+
+thread_local! {
+    static DEPTH: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Counts one level of nesting while alive.
+struct DepthGuard;
+
+impl DepthGuard {
+    fn enter(input: ParseStream) -> syn::Result<DepthGuard> {
+        let depth = DEPTH.with(|d| {
+            d.set(d.get() + 1);
+            d.get()
+        });
+        let guard = DepthGuard;
+        if depth > MAX_DEPTH {
+            return Err(input.error(format!(
+                "expression nested too deeply (more than {MAX_DEPTH} levels)"
+            )));
+        }
+        Ok(guard)
+    }
+}
+
+impl Drop for DepthGuard {
+    fn drop(&mut self) {
+        DEPTH.with(|d| d.set(d.get() - 1));
+    }
+}
+
 /// Parses one expression with mathematical precedence.
 pub fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
-    let mut lhs = parse_term(input)?;
+    let _depth = DepthGuard::enter(input)?;
+    let first = parse_term(input)?;
+    let mut rest = Vec::new();
     loop {
         let op = if input.peek(Token![+]) && !input.peek(Token![+=]) {
             BinOp::Add
         } else if input.peek(Token![-]) && !input.peek(Token![-=]) {
             BinOp::Sub
         } else {
-            return Ok(lhs);
+            break;
         };
         let op_span = input.parse::<TokenTree>()?.span();
-        let rhs = parse_term(input)?;
-        lhs = ExprAst::Binary {
-            op,
-            op_span,
-            lhs: Box::new(lhs),
-            rhs: Box::new(rhs),
-        };
+        rest.push((op, op_span, parse_term(input)?));
+    }
+    Ok(chain(first, rest))
+}
+
+fn chain(first: ExprAst, rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> ExprAst {
+    if rest.is_empty() {
+        first
+    } else {
+        ExprAst::Chain {
+            first: Box::new(first),
+            rest,
+        }
     }
 }
 
 fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
-    let mut lhs = parse_unary(input)?;
+    let first = parse_unary(input)?;
+    let mut rest = Vec::new();
     loop {
         if input.peek(Token![*]) && input.peek2(Token![*]) {
             return Err(input.error("`**` is not an operator here; write powers as `a^b`"));
@@ -279,20 +344,16 @@ fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
         } else if input.peek(Token![/]) && !input.peek(Token![/=]) {
             BinOp::Div
         } else {
-            return Ok(lhs);
+            break;
         };
         let op_span = input.parse::<TokenTree>()?.span();
-        let rhs = parse_unary(input)?;
-        lhs = ExprAst::Binary {
-            op,
-            op_span,
-            lhs: Box::new(lhs),
-            rhs: Box::new(rhs),
-        };
+        rest.push((op, op_span, parse_unary(input)?));
     }
+    Ok(chain(first, rest))
 }
 
 fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
+    let _depth = DepthGuard::enter(input)?;
     if input.peek(Token![-]) {
         let op = input.parse::<Token![-]>()?.span;
         let operand = parse_unary(input)?;
@@ -502,15 +563,8 @@ fn unescape_string(repr: &str) -> Option<String> {
 fn unit_text(e: &ExprAst, out: &mut String) {
     fn prec(e: &ExprAst) -> u8 {
         match e {
-            ExprAst::Binary {
-                op: BinOp::Add | BinOp::Sub,
-                ..
-            } => 1,
-            ExprAst::Binary {
-                op: BinOp::Mul | BinOp::Div,
-                ..
-            }
-            | ExprAst::Neg { .. } => 2,
+            ExprAst::Chain { rest, .. } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => 1,
+            ExprAst::Chain { .. } | ExprAst::Neg { .. } => 2,
             ExprAst::Binary { op: BinOp::Pow, .. } => 3,
             _ => 4,
         }
@@ -530,6 +584,24 @@ fn unit_text(e: &ExprAst, out: &mut String) {
         ExprAst::Neg { operand, .. } => {
             out.push('-');
             wrapped(operand, 3, out);
+        }
+        ExprAst::Chain { first, rest } => {
+            let min = if matches!(rest[0].0, BinOp::Add | BinOp::Sub) {
+                2
+            } else {
+                3
+            };
+            wrapped(first, min - 1, out);
+            for (op, _, e) in rest {
+                out.push(match op {
+                    BinOp::Add => '+',
+                    BinOp::Sub => '-',
+                    BinOp::Mul => '*',
+                    BinOp::Div => '/',
+                    BinOp::Pow => '^',
+                });
+                wrapped(e, min, out);
+            }
         }
         ExprAst::Binary { op, lhs, rhs, .. } => {
             let (sym, l, r) = match op {
