@@ -12,6 +12,7 @@ pub mod canned;
 pub mod derivation;
 pub mod derive;
 pub mod diagnostic;
+pub mod emit;
 pub mod expr;
 pub mod jet;
 pub mod model;
