@@ -142,16 +142,7 @@ fn unit_text(u: &Option<Unit>) -> String {
 
 /// Lowers a parsed model, returning it with its warnings, or every error found.
 pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
-    let mut lw = Lowerer {
-        decls: HashMap::new(),
-        tables: Vec::new(),
-        lets: Vec::new(),
-        used: BTreeSet::new(),
-        errors: Vec::new(),
-        coords: Vec::new(),
-        inputs: Vec::new(),
-        free_names: false,
-    };
+    let mut lw = Lowerer::new(false);
     let mut params = Vec::new();
     let mut coords = Vec::new();
     let mut inputs = Vec::new();
@@ -371,16 +362,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
 /// Lowers an expression outside any model: every name is a free symbol, `dot(x)` is the
 /// rate of `x`; `sum` and `dt` are not available.
 pub fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
-    let mut lw = Lowerer {
-        decls: HashMap::new(),
-        tables: Vec::new(),
-        lets: Vec::new(),
-        used: BTreeSet::new(),
-        errors: Vec::new(),
-        coords: Vec::new(),
-        inputs: Vec::new(),
-        free_names: true,
-    };
+    let mut lw = Lowerer::new(true);
     lw.lower(e, &[])
 }
 
@@ -431,6 +413,19 @@ fn distance(a: &str, b: &str) -> usize {
 }
 
 impl<'a> Lowerer<'a> {
+    fn new(free_names: bool) -> Lowerer<'a> {
+        Lowerer {
+            decls: HashMap::new(),
+            tables: Vec::new(),
+            lets: Vec::new(),
+            used: BTreeSet::new(),
+            errors: Vec::new(),
+            coords: Vec::new(),
+            inputs: Vec::new(),
+            free_names,
+        }
+    }
+
     fn declare(&mut self, name: &Ident, kind: Kind, index: usize) {
         let s = name.to_string();
         if RESERVED.contains(&s.as_str()) {

@@ -92,7 +92,8 @@ pub(super) fn render(r: &Report) -> String {
         vec(q),
         vec(u)
     );
-    for (sym, title, mat, _) in r.matrices() {
+    for m in r.matrices() {
+        let (sym, title, mat) = (m.sym, m.title, m.symbolic);
         let sym_tex = sym.replace("E0", "E_0").replace("E1", "E_1");
         let _ = writeln!(o, "\n% {title}\n\\[\n{sym_tex} = {}\n\\]", bmatrix(mat));
     }

@@ -12,7 +12,7 @@ use crate::derive::SymMatrix;
 use crate::diagnostic::Error;
 use crate::expr::{Expr, Node, Symbol};
 use crate::numeric::{LinearSystem, StateSpace};
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix};
 
 pub use json::json_value;
 
@@ -63,16 +63,41 @@ impl<'a> Report<'a> {
         })
     }
 
-    /// The named matrices in print order: (symbol, title, matrix, columns are inputs).
-    fn matrices(&self) -> [(&'static str, &'static str, &'a SymMatrix, bool); 5] {
-        let l = &self.der.lin;
+    /// The named matrices in print order.
+    fn matrices(&self) -> [NamedMatrix<'_>; 5] {
+        let (l, s) = (&self.der.lin, &self.sys);
+        let named = |sym, title, symbolic, numeric, inputs| NamedMatrix {
+            sym,
+            title,
+            symbolic,
+            numeric,
+            inputs,
+        };
         [
-            ("M", "Mass matrix", &l.mass, false),
-            ("C", "Damping matrix", &l.damping, false),
-            ("K", "Stiffness matrix", &l.stiffness, false),
-            ("E0", "Input stiffness matrix", &l.input_stiffness, true),
-            ("E1", "Input damping matrix", &l.input_damping, true),
+            named("M", "Mass matrix", &l.mass, &s.m, false),
+            named("C", "Damping matrix", &l.damping, &s.c, false),
+            named("K", "Stiffness matrix", &l.stiffness, &s.k, false),
+            named(
+                "E0",
+                "Input stiffness matrix",
+                &l.input_stiffness,
+                &s.e0,
+                true,
+            ),
+            named("E1", "Input damping matrix", &l.input_damping, &s.e1, true),
         ]
+    }
+
+    /// The nonzero entries of a matrix as `(label, display form, value)`, e.g.
+    /// `("K[z1, phi1]", 2*l1*(kwf - kwr), -25500.0)`.
+    fn entries(&self, m: &NamedMatrix) -> Vec<(String, Expr, f64)> {
+        m.symbolic
+            .nonzeros()
+            .map(|(i, j, e)| {
+                let label = format!("{}[{}, {}]", m.sym, self.coord(i), self.column(j, m.inputs));
+                (label, display(e), m.numeric[(i, j)])
+            })
+            .collect()
     }
 
     fn coord(&self, i: usize) -> &str {
@@ -86,6 +111,16 @@ impl<'a> Report<'a> {
             self.coord(j)
         }
     }
+}
+
+/// A matrix with its name, its symbolic entries and their values.
+struct NamedMatrix<'a> {
+    sym: &'static str,
+    title: &'static str,
+    symbolic: &'a SymMatrix,
+    numeric: &'a DMatrix<f64>,
+    /// Columns are inputs (E0, E1), not coordinates.
+    inputs: bool,
 }
 
 /// Renders a derivation in `format` at the defaults with `overrides` applied.

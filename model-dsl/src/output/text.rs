@@ -121,30 +121,18 @@ pub(super) fn render(r: &Report) -> String {
             join_terms(&rhs, None)
         );
     }
-    for (sym, title, mat, inputs) in r.matrices() {
-        let num = match sym {
-            "M" => &r.sys.m,
-            "C" => &r.sys.c,
-            "K" => &r.sys.k,
-            "E0" => &r.sys.e0,
-            _ => &r.sys.e1,
-        };
+    for m in r.matrices() {
+        let (sym, mat) = (m.sym, m.symbolic);
         let _ = writeln!(
             o,
-            "\n{title} {sym} ({}x{}, {} nonzero)",
+            "\n{} {sym} ({}x{}, {} nonzero)",
+            m.title,
             mat.rows,
             mat.cols,
             mat.nnz()
         );
-        for (i, j, e) in mat.nonzeros() {
-            let _ = writeln!(
-                o,
-                "  {sym}[{}, {}] = {}    (= {})",
-                r.coord(i),
-                r.column(j, inputs),
-                display(e),
-                fmt_f64(num[(i, j)])
-            );
+        for (label, e, value) in r.entries(&m) {
+            let _ = writeln!(o, "  {label} = {e}    (= {})", fmt_f64(value));
         }
     }
     let _ = writeln!(o, "\nStatic load G (gravity, preloads; not part of K)");

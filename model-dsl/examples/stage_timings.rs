@@ -1,3 +1,8 @@
+//! Where the time of a derivation goes, stage by stage (a diagnostic, not a benchmark:
+//! the criterion numbers in BENCHMARKS.md are the measurements).
+//!
+//!     cargo run --release -p model-dsl --example stage_timings
+
 use std::time::Instant;
 fn main() {
     let text = include_str!("../../models/shallot_planter.sdm");
