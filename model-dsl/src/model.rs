@@ -142,16 +142,7 @@ fn unit_text(u: &Option<Unit>) -> String {
 
 /// Lowers a parsed model, returning it with its warnings, or every error found.
 pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
-    let mut lw = Lowerer {
-        decls: HashMap::new(),
-        tables: Vec::new(),
-        lets: Vec::new(),
-        used: BTreeSet::new(),
-        errors: Vec::new(),
-        coords: Vec::new(),
-        inputs: Vec::new(),
-        free_names: false,
-    };
+    let mut lw = Lowerer::new(false);
     let mut params = Vec::new();
     let mut coords = Vec::new();
     let mut inputs = Vec::new();
@@ -371,16 +362,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
 /// Lowers an expression outside any model: every name is a free symbol, `dot(x)` is the
 /// rate of `x`; `sum` and `dt` are not available.
 pub fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
-    let mut lw = Lowerer {
-        decls: HashMap::new(),
-        tables: Vec::new(),
-        lets: Vec::new(),
-        used: BTreeSet::new(),
-        errors: Vec::new(),
-        coords: Vec::new(),
-        inputs: Vec::new(),
-        free_names: true,
-    };
+    let mut lw = Lowerer::new(true);
     lw.lower(e, &[])
 }
 
@@ -404,6 +386,9 @@ fn first_name(e: &ExprAst) -> Option<&Ident> {
         ExprAst::Num { .. } => None,
         ExprAst::Name(id) => Some(id),
         ExprAst::Neg { operand, .. } => first_name(operand),
+        ExprAst::Chain { first, rest } => {
+            first_name(first).or_else(|| rest.iter().find_map(|(_, _, e)| first_name(e)))
+        }
         ExprAst::Binary { lhs, rhs, .. } => first_name(lhs).or_else(|| first_name(rhs)),
         ExprAst::Call { args, .. } => args.iter().find_map(first_name),
     }
@@ -428,6 +413,19 @@ fn distance(a: &str, b: &str) -> usize {
 }
 
 impl<'a> Lowerer<'a> {
+    fn new(free_names: bool) -> Lowerer<'a> {
+        Lowerer {
+            decls: HashMap::new(),
+            tables: Vec::new(),
+            lets: Vec::new(),
+            used: BTreeSet::new(),
+            errors: Vec::new(),
+            coords: Vec::new(),
+            inputs: Vec::new(),
+            free_names,
+        }
+    }
+
     fn declare(&mut self, name: &Ident, kind: Kind, index: usize) {
         let s = name.to_string();
         if RESERVED.contains(&s.as_str()) {
@@ -513,33 +511,38 @@ impl<'a> Lowerer<'a> {
             ExprAst::Num { value, .. } => Expr::num(*value),
             ExprAst::Name(id) => self.name(id, locals)?,
             ExprAst::Neg { operand, .. } => self.lower(operand, locals)?.neg(),
+            ExprAst::Chain { first, rest } => {
+                let mut items = Vec::with_capacity(rest.len() + 1);
+                items.push(self.lower(first, locals)?);
+                let sum = matches!(rest[0].0, BinOp::Add | BinOp::Sub);
+                for (op, op_span, e) in rest {
+                    let x = self.lower(e, locals)?;
+                    items.push(match op {
+                        BinOp::Sub => x.neg(),
+                        BinOp::Div if x.is_zero() => {
+                            return Err(
+                                Diagnostic::error(*op_span, "division by zero").to(e.end_span())
+                            );
+                        }
+                        BinOp::Div => Expr::pow(x, Expr::int(-1)),
+                        _ => x,
+                    });
+                }
+                if sum {
+                    Expr::add(items)
+                } else {
+                    Expr::mul(items)
+                }
+            }
             ExprAst::Binary {
-                op,
-                op_span,
-                lhs,
-                rhs,
+                op_span, lhs, rhs, ..
             } => {
                 let a = self.lower(lhs, locals)?;
                 let b = self.lower(rhs, locals)?;
-                match op {
-                    BinOp::Add => Expr::add([a, b]),
-                    BinOp::Sub => a.sub(&b),
-                    BinOp::Mul => Expr::mul([a, b]),
-                    BinOp::Div => {
-                        if b.is_zero() {
-                            return Err(
-                                Diagnostic::error(*op_span, "division by zero").to(rhs.end_span())
-                            );
-                        }
-                        a.div(&b)
-                    }
-                    BinOp::Pow => {
-                        if a.is_zero() && b.as_num().is_some_and(|n| n.is_negative()) {
-                            return Err(Diagnostic::error(*op_span, "zero to a negative power"));
-                        }
-                        Expr::pow(a, b)
-                    }
+                if a.is_zero() && b.as_num().is_some_and(|n| n.is_negative()) {
+                    return Err(Diagnostic::error(*op_span, "zero to a negative power"));
                 }
+                Expr::pow(a, b)
             }
             ExprAst::Call { func, args, close } => self.call(func, args, *close, locals)?,
         })
