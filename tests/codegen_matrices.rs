@@ -190,13 +190,13 @@ fn try_new_rejects_a_mass_that_is_not_positive_definite() {
 /// A model with a non-diagonal mass matrix (a relative coordinate couples x1 and x2),
 /// stated inline and as text, so that the LDLᵀ path is checked against the runtime.
 macro_rules! both {
-    ($($t:tt)*) => {
+    ($source:ident: $($t:tt)*) => {
         symdyn_codegen::model! { $($t)* }
-        const COUPLED_SOURCE: &str = stringify!($($t)*);
+        const $source: &str = stringify!($($t)*);
     };
 }
 
-both! {
+both! { COUPLED_SOURCE:
     model coupled;
     param m1 = 2.0 [kg];
     param m2 = 0.5 [kg];
@@ -281,5 +281,41 @@ mod pendulum {
         let model = Model::try_new(&p).unwrap();
         let dx = model.rhs(&[0.1, 0.0], &[]);
         assert!((dx[1] + k / (0.3 * 0.64) * 0.1).abs() < 1e-4);
+    }
+}
+
+// Numeric coefficients: M = 1 and K = 1 (no multiplication), E0 = 2 and C = 3/10
+// (literals), alongside a parameter.
+both! { NUMERIC_SOURCE:
+    model numeric;
+    param k = 4 [N/m];
+    coord x [m];
+    coord z [m];
+    force f [N] on x;
+    input y [m];
+    T = 1/2*dot(x)^2 + 1/2*dot(z)^2;
+    V = 1/2*x^2 + 1/2*k*(z - y)^2 + (x - y)^2 - 1/2*x^2*2;
+    D = 3/20*dot(x)^2;
+}
+
+#[test]
+fn numeric_coefficients_match_runtime() {
+    let der = model_dsl::derive_source("numeric", NUMERIC_SOURCE).expect("derives");
+    let sys = der.linear_system(&ParamValues::new()).unwrap();
+    let ss = sys.state_space().unwrap();
+    let p = numeric::Params::default();
+    assert_close("K", &numeric::stiffness(&p), &sys.k);
+    let g = numeric::state_space(&p);
+    assert_close("A", &g.a, &ss.a);
+    assert_close("B", &g.b, &ss.b);
+    let model = numeric::Model::new(&p);
+    let dx = model.rhs(&[0.1, -0.2, 0.3, 0.4], &[1.5, 0.01]);
+    let want = &ss.a * nalgebra::DVector::from_column_slice(&[0.1, -0.2, 0.3, 0.4])
+        + &ss.b * nalgebra::DVector::from_column_slice(&[1.5, 0.01]);
+    for i in 0..4 {
+        assert!(
+            (dx[i] - want[i]).abs() <= 1e-12 * want.amax(),
+            "numeric rhs[{i}]"
+        );
     }
 }
