@@ -108,52 +108,35 @@ pub fn read_param_file(path: &Path) -> Result<ParamValues, Error> {
 
 /// Parses parameter values given as JSON (`{"m1": 1400}`) or TOML (`m1 = 1400`).
 pub fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error> {
-    let trimmed = text.trim_start();
-    let map: BTreeMap<String, serde_json::Value> = if trimmed.starts_with('{') {
-        serde_json::from_str(text)
-            .map_err(|e| Error::message(format!("{origin}: invalid JSON parameter file: {e}")))?
-    } else {
-        parse_toml_numbers(text, origin)?
+    let number = |k: &str, x: Option<f64>, shown: &dyn std::fmt::Display| {
+        x.ok_or_else(|| {
+            Error::message(format!(
+                "{origin}: parameter `{k}` must be a number, found `{shown}`"
+            ))
+        })
     };
     let mut out = ParamValues::new();
-    for (k, v) in map {
-        let x = v.as_f64().ok_or_else(|| {
-            Error::message(format!(
-                "{origin}: parameter `{k}` must be a number, found `{v}`"
-            ))
-        })?;
-        out.insert(k, x);
+    if text.trim_start().starts_with('{') {
+        let map: BTreeMap<String, serde_json::Value> = serde_json::from_str(text)
+            .map_err(|e| Error::message(format!("{origin}: invalid JSON parameter file: {e}")))?;
+        for (k, v) in map {
+            let x = number(&k, v.as_f64(), &v)?;
+            out.insert(k, x);
+        }
+    } else {
+        let map: BTreeMap<String, toml::Value> = toml::from_str(text)
+            .map_err(|e| Error::message(format!("{origin}: invalid TOML parameter file: {e}")))?;
+        for (k, v) in map {
+            let x = match &v {
+                toml::Value::Float(x) => Some(*x),
+                toml::Value::Integer(i) => Some(*i as f64),
+                _ => None,
+            };
+            let x = number(&k, x, &v)?;
+            out.insert(k, x);
+        }
     }
     Ok(out)
-}
-
-/// A minimal reader for flat `name = number` TOML (comments and blank lines allowed).
-fn parse_toml_numbers(
-    text: &str,
-    origin: &str,
-) -> Result<BTreeMap<String, serde_json::Value>, Error> {
-    let mut map = BTreeMap::new();
-    for (no, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let Some((k, v)) = line.split_once('=') else {
-            return Err(Error::message(format!(
-                "{origin}:{}: expected `name = number`",
-                no + 1
-            )));
-        };
-        let (k, v) = (k.trim().trim_matches('"'), v.trim());
-        let x: f64 = v.replace('_', "").parse().map_err(|_| {
-            Error::message(format!(
-                "{origin}:{}: parameter `{k}` must be a number, found `{v}`",
-                no + 1
-            ))
-        })?;
-        map.insert(k.to_string(), serde_json::json!(x));
-    }
-    Ok(map)
 }
 
 impl Derivation {
