@@ -275,6 +275,7 @@ impl Derivation {
                 "the mass matrix is not symmetric: M[{0}, {1}] ≠ M[{1}, {0}]",
                 coords[row].name, coords[col].name
             )),
+            other => Error::message(other.to_string()),
         }
     }
 }

@@ -52,6 +52,37 @@ pub enum NumericError {
     MassNotPositiveDefinite { coordinate: usize },
     /// M differs from Mᵀ at (row, col).
     MassNotSymmetric { row: usize, col: usize },
+    /// A, B or D has an entry that is NaN or infinite (the parameters overflow).
+    NotFinite {
+        matrix: &'static str,
+        row: usize,
+        col: usize,
+    },
+    /// The eigenvalue iteration did not converge.
+    EigenvaluesDidNotConverge,
+}
+
+impl std::fmt::Display for NumericError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NumericError::MassNotPositiveDefinite { coordinate } => {
+                write!(
+                    f,
+                    "the mass matrix is not positive definite (row {coordinate})"
+                )
+            }
+            NumericError::MassNotSymmetric { row, col } => {
+                write!(f, "the mass matrix is not symmetric at ({row}, {col})")
+            }
+            NumericError::NotFinite { matrix, row, col } => write!(
+                f,
+                "the state-space matrix {matrix} is not finite at ({row}, {col}): the parameter values overflow"
+            ),
+            NumericError::EigenvaluesDidNotConverge => {
+                write!(f, "the eigenvalues of A did not converge")
+            }
+        }
+    }
 }
 
 impl LinearSystem {
@@ -123,6 +154,13 @@ impl LinearSystem {
         let c = DMatrix::identity(2 * n, 2 * n);
         let mut d = DMatrix::zeros(2 * n, m);
         d.view_mut((n, 0), (n, m)).copy_from(&minv_e1);
+        // Non-finite entries would make the eigenvalue iteration loop forever.
+        for (matrix, x) in [("A", &a), ("B", &b), ("D", &d)] {
+            if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+                let (row, col) = (k % x.nrows(), k / x.nrows());
+                return Err(NumericError::NotFinite { matrix, row, col });
+            }
+        }
         Ok(StateSpace {
             states: self.state_names(),
             inputs: self.inputs.clone(),
@@ -135,12 +173,25 @@ impl LinearSystem {
 }
 
 impl StateSpace {
-    /// Eigenvalues of A, sorted by imaginary part descending within ascending real part
-    /// (rounded to 1e-9 so that conjugate pairs stay together), for deterministic output.
-    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
-        let mut eig: Vec<Complex<f64>> = self.a.complex_eigenvalues().iter().copied().collect();
+    /// Eigenvalues of A in the order of [`sort_eigenvalues`]; an iteration that does not
+    /// converge (or a non-finite A) is an error, never a hang.
+    pub fn try_eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
+        if !self.a.iter().all(|x| x.is_finite()) {
+            return Err(NumericError::EigenvaluesDidNotConverge);
+        }
+        let max_iterations = 1000 * self.a.nrows().max(1);
+        let schur = nalgebra::linalg::Schur::try_new(self.a.clone(), f64::EPSILON, max_iterations)
+            .ok_or(NumericError::EigenvaluesDidNotConverge)?;
+        let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
         sort_eigenvalues(&mut eig);
-        eig
+        Ok(eig)
+    }
+
+    /// Eigenvalues of A (see [`StateSpace::try_eigenvalues`]); NaN where they cannot be
+    /// computed.
+    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        self.try_eigenvalues()
+            .unwrap_or_else(|_| vec![Complex::new(f64::NAN, f64::NAN); self.a.nrows()])
     }
 }
 
@@ -154,4 +205,66 @@ pub fn sort_eigenvalues(eig: &mut [Complex<f64>]) {
             .then(key(a.re).total_cmp(&key(b.re)))
             .then(key(b.im).total_cmp(&key(a.im)))
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one_dof(m: f64, k: f64) -> LinearSystem {
+        let s = |x: f64| DMatrix::from_element(1, 1, x);
+        LinearSystem {
+            coordinates: vec!["x".into()],
+            inputs: vec![],
+            m: s(m),
+            c: s(0.1),
+            k: s(k),
+            e0: DMatrix::zeros(1, 0),
+            e1: DMatrix::zeros(1, 0),
+            g: DVector::zeros(1),
+        }
+    }
+
+    #[test]
+    fn eigenvalues_of_a_damped_oscillator() {
+        // λ = −c/2m ± j√(k/m − (c/2m)²)
+        let eig = one_dof(2.0, 8.0)
+            .state_space()
+            .unwrap()
+            .try_eigenvalues()
+            .unwrap();
+        let (re, im) = (-0.1 / 4.0, (4.0f64 - (0.1f64 / 4.0).powi(2)).sqrt());
+        assert!((eig[0].re - re).abs() < 1e-12 && (eig[0].im - im).abs() < 1e-12);
+        assert!((eig[1].im + im).abs() < 1e-12);
+    }
+
+    #[test]
+    fn overflowing_parameters_are_an_error_not_a_hang() {
+        let e = one_dof(1e-300, 1e300).state_space().unwrap_err();
+        assert_eq!(
+            e,
+            NumericError::NotFinite {
+                matrix: "A",
+                row: 1,
+                col: 0
+            }
+        );
+        let mut ss = one_dof(1.0, 1.0).state_space().unwrap();
+        ss.a[(1, 0)] = f64::NAN;
+        assert_eq!(
+            ss.try_eigenvalues(),
+            Err(NumericError::EigenvaluesDidNotConverge)
+        );
+        assert!(ss.eigenvalues().iter().all(|l| l.re.is_nan()));
+    }
+
+    #[test]
+    fn mass_check_names_the_failing_row() {
+        let mut sys = one_dof(1.0, 1.0);
+        sys.m[(0, 0)] = 0.0;
+        assert_eq!(
+            sys.check_mass(),
+            Err(NumericError::MassNotPositiveDefinite { coordinate: 0 })
+        );
+    }
 }

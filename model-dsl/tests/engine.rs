@@ -6,6 +6,7 @@ use model_dsl::expr::print::latex;
 use model_dsl::jet::Vars;
 use model_dsl::{Expr, Func, Symbol, parse_expr_str};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 fn p(s: &str) -> Expr {
     parse_expr_str(s).unwrap_or_else(|e| panic!("{s}: {e}"))
@@ -259,7 +260,8 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    // A fixed seed keeps CI reproducible; change it locally to explore further.
+    #![proptest_config(ProptestConfig { cases: 400, rng_seed: RngSeed::Fixed(1837), ..ProptestConfig::default() })]
 
     #[test]
     fn canonical_form_keeps_the_value(t in tree()) {

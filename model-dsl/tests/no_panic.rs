@@ -5,6 +5,7 @@
 use model_dsl::output::{Format, render};
 use model_dsl::{ParamValues, derive_source};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 const QUARTER_CAR: &str = include_str!("../../models/quarter_car.sdm");
 
@@ -75,7 +76,8 @@ const PIECES: &[&str] = &[
 ];
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1500))]
+    // A fixed seed keeps CI reproducible; change it locally to explore further.
+    #![proptest_config(ProptestConfig { cases: 1500, rng_seed: RngSeed::Fixed(8608), ..ProptestConfig::default() })]
 
     #[test]
     fn token_soup_never_panics(parts in prop::collection::vec(prop::sample::select(PIECES), 0..40)) {

@@ -82,6 +82,7 @@ fn numeric_error(sys: &LinearSystem, e: model_dsl::NumericError) -> String {
             sys.coordinates.get(row).map(String::as_str).unwrap_or("?"),
             sys.coordinates.get(col).map(String::as_str).unwrap_or("?")
         ),
+        other => other.to_string(),
     }
 }
 

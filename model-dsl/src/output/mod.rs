@@ -52,8 +52,10 @@ impl<'a> Report<'a> {
         let sys = der.linear_system(overrides)?;
         let ss = sys
             .state_space()
-            .map_err(|e| Error::message(format!("no state-space form: {e:?}")))?;
-        let eigenvalues = ss.eigenvalues();
+            .map_err(|e| Error::message(format!("no state-space form: {e}")))?;
+        let eigenvalues = ss
+            .try_eigenvalues()
+            .map_err(|e| Error::message(e.to_string()))?;
         Ok(Report {
             der,
             values,
