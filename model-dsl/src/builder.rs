@@ -89,7 +89,7 @@ impl ModelBuilder {
         (Expr::var(name), Expr::sym(Symbol::new(name).dot()))
     }
 
-    /// A force input acting on coordinate number `on` (Q[on] += input).
+    /// A force input acting on coordinate number `on` (`Q[on] += input`).
     pub fn force_input(&mut self, name: &str, unit: &str, doc: &str, on: usize) -> Expr {
         self.claim(name);
         self.model.inputs.push(Input {

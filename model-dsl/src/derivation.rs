@@ -140,7 +140,7 @@ pub fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error
 }
 
 impl Derivation {
-    /// Validates and linearizes a model built by [`lower`] or [`crate::model::ModelBuilder`].
+    /// Validates and linearizes a model built by [`lower`] or [`crate::builder::ModelBuilder`].
     pub fn from_model(model: Model) -> Result<Derivation, Error> {
         validate(&model)?;
         let lin = linearize(&model);

@@ -816,7 +816,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
 }
 
 /// Writes the figures and the CSV files into `dir` (the temporary directory), on two
-/// threads; returns the time spent on each [ms].
+/// threads; returns the time spent on each (ms).
 pub fn write_figures_and_csvs(
     dir: &Path,
     model: &Model,

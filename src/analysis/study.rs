@@ -287,7 +287,7 @@ pub enum InputRole {
 }
 
 /// ISO 8608 degree of roughness Gd(n0) at n0 = 0.1 cycles/m, geometric mean of the class
-/// [m³]: A 16e-6, B 64e-6, …, H 262144e-6 (a factor of 4 per class).
+/// (m³): A 16e-6, B 64e-6, …, H 262144e-6 (a factor of 4 per class).
 pub fn iso8608_gd0(class: &str) -> Option<f64> {
     let idx = ["A", "B", "C", "D", "E", "F", "G", "H"]
         .iter()
@@ -339,7 +339,7 @@ impl Plan {
         1.0 / self.sample_rate
     }
 
-    /// Delay of input `i` behind the reference axle [s] (0 for non-terrain inputs).
+    /// Delay of input `i` behind the reference axle (s) (0 for non-terrain inputs).
     pub fn delay(&self, i: usize) -> f64 {
         match self.roles[i] {
             InputRole::Terrain { position, .. } => position / self.speed,

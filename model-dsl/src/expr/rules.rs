@@ -2,30 +2,30 @@
 //!
 //! | name | rule | applied by |
 //! |------|------|------------|
-//! | `add-flatten` | `(a + b) + c → a + b + c` | [`Expr::add`] |
-//! | `add-fold` | `2 + 3 → 5` | [`Expr::add`] |
-//! | `add-zero` | `a + 0 → a` | [`Expr::add`] |
-//! | `add-collect` | `2*a + 3*a → 5*a` | [`Expr::add`] |
-//! | `add-cancel` | `a - a → 0` | [`Expr::add`] |
-//! | `add-sort` | terms in [`term_order`](super::term_order) | [`Expr::add`] |
-//! | `mul-flatten` | `(a*b)*c → a*b*c` | [`Expr::mul`] |
-//! | `mul-fold` | `2*3 → 6`, `1/2*2 → 1` | [`Expr::mul`] |
-//! | `mul-one` | `1*a → a` | [`Expr::mul`] |
-//! | `mul-zero` | `0*a → 0` | [`Expr::mul`] |
-//! | `mul-collect` | `a^2*a^n → a^(n + 2)` | [`Expr::mul`] |
-//! | `mul-cancel` | `(n + 1)*(n + 1)^-1 → 1` | [`Expr::mul`] |
-//! | `mul-sort` | factors by base | [`Expr::mul`] |
-//! | `pow-zero` | `a^0 → 1` | [`Expr::pow`] |
-//! | `pow-one` | `a^1 → a` | [`Expr::pow`] |
-//! | `pow-fold` | `2^3 → 8`, `(2/3)^-1 → 3/2`, `4^(1/2)` stays exact | [`Expr::pow`] |
-//! | `pow-base-one` | `1^a → 1` | [`Expr::pow`] |
-//! | `pow-nest` | `(a^n)^2 → a^(2*n)` (integer outer exponent) | [`Expr::pow`] |
-//! | `pow-product` | `(a*b)^2 → a^2*b^2` (integer exponent) | [`Expr::pow`] |
-//! | `fn-fold` | `sin(0) → 0`, `cos(0) → 1`, `exp(0) → 1`, `ln(1) → 0`, `f(float) → float` | [`Expr::func`] |
-//! | `fn-inverse` | `ln(exp(a)) → a`, `exp(ln(a)) → a` | [`Expr::func`] |
-//! | `expand-distribute` | `a*(b + c) → a*b + a*c` | [`Expr::expand`] |
-//! | `expand-power` | `(a + b)^2 → a^2 + 2*a*b + b^2` (exponents 2..=16) | [`Expr::expand`] |
-//! | `factor-common` | `2*a*x + 2*a*y + z → 2*a*(x + y) + z` | [`Expr::factor`] |
+//! | `add-flatten` | `(a + b) + c → a + b + c` | [`Expr::add`](super::Expr::add) |
+//! | `add-fold` | `2 + 3 → 5` | [`Expr::add`](super::Expr::add) |
+//! | `add-zero` | `a + 0 → a` | [`Expr::add`](super::Expr::add) |
+//! | `add-collect` | `2*a + 3*a → 5*a` | [`Expr::add`](super::Expr::add) |
+//! | `add-cancel` | `a - a → 0` | [`Expr::add`](super::Expr::add) |
+//! | `add-sort` | terms in [`term_order`](super::term_order) | [`Expr::add`](super::Expr::add) |
+//! | `mul-flatten` | `(a*b)*c → a*b*c` | [`Expr::mul`](super::Expr::mul) |
+//! | `mul-fold` | `2*3 → 6`, `1/2*2 → 1` | [`Expr::mul`](super::Expr::mul) |
+//! | `mul-one` | `1*a → a` | [`Expr::mul`](super::Expr::mul) |
+//! | `mul-zero` | `0*a → 0` | [`Expr::mul`](super::Expr::mul) |
+//! | `mul-collect` | `a^2*a^n → a^(n + 2)` | [`Expr::mul`](super::Expr::mul) |
+//! | `mul-cancel` | `(n + 1)*(n + 1)^-1 → 1` | [`Expr::mul`](super::Expr::mul) |
+//! | `mul-sort` | factors by base | [`Expr::mul`](super::Expr::mul) |
+//! | `pow-zero` | `a^0 → 1` | [`Expr::pow`](super::Expr::pow) |
+//! | `pow-one` | `a^1 → a` | [`Expr::pow`](super::Expr::pow) |
+//! | `pow-fold` | `2^3 → 8`, `(2/3)^-1 → 3/2`, `4^(1/2)` stays exact | [`Expr::pow`](super::Expr::pow) |
+//! | `pow-base-one` | `1^a → 1` | [`Expr::pow`](super::Expr::pow) |
+//! | `pow-nest` | `(a^n)^2 → a^(2*n)` (integer outer exponent) | [`Expr::pow`](super::Expr::pow) |
+//! | `pow-product` | `(a*b)^2 → a^2*b^2` (integer exponent) | [`Expr::pow`](super::Expr::pow) |
+//! | `fn-fold` | `sin(0) → 0`, `cos(0) → 1`, `exp(0) → 1`, `ln(1) → 0`, `f(float) → float` | [`Expr::func`](super::Expr::func) |
+//! | `fn-inverse` | `ln(exp(a)) → a`, `exp(ln(a)) → a` | [`Expr::func`](super::Expr::func) |
+//! | `expand-distribute` | `a*(b + c) → a*b + a*c` | [`Expr::expand`](super::Expr::expand) |
+//! | `expand-power` | `(a + b)^2 → a^2 + 2*a*b + b^2` (exponents 2..=16) | [`Expr::expand`](super::Expr::expand) |
+//! | `factor-common` | `2*a*x + 2*a*y + z → 2*a*(x + y) + z` | [`Expr::factor`](super::Expr::factor) |
 //!
 //! Not rules, on purpose: `(a^2)^(1/2)` (it is `|a|`), `(a*b)^n` for symbolic `n` (needs
 //! signs), cancelling a sum against a different sum (`(n^2 + n)/(n + 1)`; polynomial
