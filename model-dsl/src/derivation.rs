@@ -45,6 +45,12 @@ pub fn lex(text: &str) -> Result<TokenStream, Error> {
         };
         Error::single(Diagnostic::error(span, message))
     })
+    .and_then(|tokens| {
+        if crate::syntax::deep_delimiters(text) {
+            crate::syntax::check_group_depth(&tokens)?;
+        }
+        Ok(tokens)
+    })
 }
 
 /// Parses one expression with free symbols, e.g. `"2*l1*(kwf - kwr)"`.

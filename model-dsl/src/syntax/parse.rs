@@ -28,13 +28,13 @@ use syn::{Attribute, Expr as SynExpr, Lit, Meta, Token, bracketed, parenthesized
 
 /// Parses a token stream into the syntax tree.
 pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
-    check_group_depth(&tokens)?;
     Parser::parse2(ModelAst::parse, tokens)
 }
 
-/// Rejects groups nested deeper than [`MAX_DEPTH`] before syn (which recurses per group)
-/// sees them.
-fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
+/// Rejects groups nested deeper than [`MAX_DEPTH`], before syn (which recurses per group)
+/// sees them. It walks (and so copies) the whole tree: callers run it only when a cheap
+/// scan of the text ([`deep_delimiters`]) found deep nesting.
+pub fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
     let mut stack = vec![(tokens.clone().into_iter(), 0usize)];
     while let Some((mut iter, depth)) = stack.pop() {
         while let Some(tt) = iter.next() {
@@ -267,6 +267,43 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
         rows,
         lets,
     })
+}
+
+/// Whether `text` nests `(`, `[` or `{` deeper than [`MAX_DEPTH`], skipping comments and
+/// string literals (approximately: enough to decide whether to run the exact check).
+pub fn deep_delimiters(text: &str) -> bool {
+    let (mut depth, mut chars) = (0usize, text.chars().peekable());
+    while let Some(c) = chars.next() {
+        match c {
+            '(' | '[' | '{' => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return true;
+                }
+            }
+            ')' | ']' | '}' => depth = depth.saturating_sub(1),
+            '"' => {
+                while let Some(c) = chars.next() {
+                    match c {
+                        '\\' => {
+                            chars.next();
+                        }
+                        '"' => break,
+                        _ => {}
+                    }
+                }
+            }
+            '/' if chars.peek() == Some(&'/') => {
+                for c in chars.by_ref() {
+                    if c == '\n' {
+                        break;
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    false
 }
 
 /// How deeply expressions may nest (parentheses, unary minus, powers, calls): deeper
