@@ -22,7 +22,7 @@
 //! The Hessians come from one [`jet`](crate::jet) pass per energy; every entry is then
 //! brought to expanded normal form ([`Expr::expand`]).
 
-use crate::expr::{Expr, Symbol};
+use crate::expr::Expr;
 use crate::jet::{Jet, Var, Vars};
 use crate::model::Model;
 use std::collections::BTreeMap;
@@ -221,9 +221,4 @@ fn put_symmetric(mat: &mut SymMatrix, i: usize, j: usize, e: &Expr) {
     if i != j {
         mat.add(j, i, e.clone());
     }
-}
-
-/// `∂f/∂s`, for callers that differentiate outside the linearization (e.g. sensitivities).
-pub fn partial(f: &Expr, s: &Symbol) -> Expr {
-    f.diff(s).expand()
 }

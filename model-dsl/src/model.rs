@@ -43,13 +43,6 @@ pub struct Input {
     pub span: Span,
 }
 
-/// Where an energy was stated, for messages.
-#[derive(Clone, Copy, Debug)]
-pub struct Stated {
-    pub keyword: Span,
-    pub end: Span,
-}
-
 /// A validated symbolic model: declarations in model order and the energies.
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -66,7 +59,8 @@ pub struct Model {
     pub dissipation: Expr,
     /// Generalized forces Q_i, one per coordinate (zero where none is stated).
     pub forces: Vec<Expr>,
-    pub stated: HashMap<&'static str, Stated>,
+    /// Where each energy (`T`, `V`, `D`) was first stated, for messages.
+    pub stated: HashMap<&'static str, Span>,
     pub warnings: Vec<Diagnostic>,
 }
 
@@ -253,7 +247,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
 
     let n = coords.len();
     let mut energies: [Option<Expr>; 3] = [None, None, None];
-    let mut stated: HashMap<&'static str, Stated> = HashMap::new();
+    let mut stated: HashMap<&'static str, Span> = HashMap::new();
     let mut forces = vec![Expr::zero(); n];
     for (k, on) in &force_targets {
         match lw.coord_index(on) {
@@ -281,7 +275,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                 let slot = *which as usize;
                 let key = which.symbol();
                 if !accumulate && energies[slot].is_some() {
-                    let first = stated[key].keyword;
+                    let first = stated[key];
                     lw.errors.push(
                         Diagnostic::error(
                             keyword.span(),
@@ -291,10 +285,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                     );
                     continue;
                 }
-                stated.entry(key).or_insert(Stated {
-                    keyword: keyword.span(),
-                    end: value.end_span(),
-                });
+                stated.entry(key).or_insert(keyword.span());
                 if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
                     energies[slot] = Some(match energies[slot].take() {
                         Some(prev) => Expr::add([prev, e]),

@@ -86,7 +86,7 @@ pub fn validate(model: &Model) -> Result<(), Error> {
     let at = |key: &str, msg: String| {
         let stated = model.stated.get(key).copied();
         match stated {
-            Some(s) => Diagnostic::error(s.keyword, msg).to(s.keyword),
+            Some(span) => Diagnostic::error(span, msg),
             None => Diagnostic {
                 located: false,
                 ..Diagnostic::error(proc_macro2::Span::call_site(), msg)
