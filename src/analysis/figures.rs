@@ -492,6 +492,9 @@ fn draw_bars<DB: DrawingBackend>(
             .disable_x_mesh()
             .x_labels(nq.max(2) * 4 + 1)
             .x_label_formatter(&fmt_x)
+            // Few y labels: plotters' log-scale key points crowd (and repeat) at a
+            // decade boundary when asked for many.
+            .y_labels(5)
             .y_label_formatter(&sci)
             .x_desc("coordinate")
             .y_desc(format!("{what} [m or rad]"))
