@@ -4,8 +4,12 @@
 
 #![allow(dead_code)]
 
+#[path = "../common/mod.rs"]
+mod common;
+
 use model_dsl::LinearSystem;
 use nalgebra::{DMatrix, DVector};
+use std::collections::BTreeMap;
 
 pub struct Planter {
     pub m1: f64,
@@ -91,86 +95,59 @@ pub const PLANTER_COORDS: [&str; 8] =
 
 /// M, C, K, E0, E1, G of the spec, assembled numerically: K = Σ k b bᵀ over wheels and
 /// couplings, E0[:, k] = k_k b_k, E1[:, k] = c_k b_k, soil linearized by hand.
+/// The planter's numeric model at `p`, assembled by the spec's formulas in
+/// `tests/common` (shared with the derivation tests).
 pub fn planter_system(p: &Planter) -> LinearSystem {
-    let n = 8;
-    let mi = 10;
-    let mut m = DMatrix::zeros(n, n);
-    for (i, v) in [p.m1, p.ix1, p.iy1, p.m2, p.ix2, p.iy2, p.mt, p.iz3]
-        .iter()
-        .enumerate()
-    {
-        m[(i, i)] = *v;
-    }
-    let mut k = DMatrix::zeros(n, n);
-    let mut c = DMatrix::zeros(n, n);
-    let mut e0 = DMatrix::zeros(n, mi);
-    let mut e1 = DMatrix::zeros(n, mi);
-    // (body, s_a, s_w, k, c) for q1..q8.
-    let wheels = [
-        (1, 1.0, 1.0, p.kwf, p.cwf),
-        (1, 1.0, -1.0, p.kwf, p.cwf),
-        (1, -1.0, 1.0, p.kwr, p.cwr),
-        (1, -1.0, -1.0, p.kwr, p.cwr),
-        (2, 1.0, 1.0, p.kw2, p.cw2),
-        (2, 1.0, -1.0, p.kw2, p.cw2),
-        (2, -1.0, 1.0, p.kw2, p.cw2),
-        (2, -1.0, -1.0, p.kw2, p.cw2),
-    ];
-    for (wk, &(body, sa, sw, kk, cc)) in wheels.iter().enumerate() {
-        let mut b = DVector::zeros(n);
-        let (o, a, w) = if body == 1 {
-            (0, p.l1, p.w1)
-        } else {
-            (3, p.l2, p.w2)
-        };
-        b[o] = 1.0;
-        b[o + 1] = sa * a;
-        b[o + 2] = sw * w / 2.0;
-        k += &b * b.transpose() * kk;
-        c += &b * b.transpose() * cc;
-        e0.column_mut(wk).axpy(kk, &b, 1.0);
-        e1.column_mut(wk).axpy(cc, &b, 1.0);
-    }
-    let mut pair = |i: usize, j: Option<usize>, kk: f64, cc: f64| {
-        let mut b = DVector::zeros(n);
-        b[i] = 1.0;
-        if let Some(j) = j {
-            b[j] = -1.0;
-        }
-        k += &b * b.transpose() * kk;
-        c += &b * b.transpose() * cc;
-    };
-    pair(0, Some(3), p.kcz, p.ccz);
-    pair(1, Some(4), p.kcp, p.ccp);
-    pair(2, Some(5), p.kcr, p.ccr);
-    pair(7, None, p.kcy, p.ccy);
-    pair(6, Some(3), p.klink, p.clink);
-    let ksoil = p.n * p.area * (p.kc / p.b + p.kphi) * p.s0.powf(p.n - 1.0);
-    k[(6, 6)] += ksoil;
-    c[(6, 6)] += p.csoil;
-    e0[(6, 8)] = ksoil;
-    e1[(6, 8)] = p.csoil;
-    e0[(7, 9)] = 1.0;
-    let preload = p.area * (p.kc / p.b + p.kphi) * p.s0.powf(p.n);
-    let g = DVector::from_vec(vec![
-        p.g * p.m1,
-        0.0,
-        0.0,
-        p.g * p.m2,
-        0.0,
-        0.0,
-        p.g * p.mt - preload,
-        0.0,
-    ]);
+    let values: BTreeMap<&str, f64> = [
+        ("m1", p.m1),
+        ("m2", p.m2),
+        ("mt", p.mt),
+        ("Ix1", p.ix1),
+        ("Iy1", p.iy1),
+        ("Ix2", p.ix2),
+        ("Iy2", p.iy2),
+        ("Iz3", p.iz3),
+        ("l1", p.l1),
+        ("l2", p.l2),
+        ("w1", p.w1),
+        ("w2", p.w2),
+        ("kwf", p.kwf),
+        ("kwr", p.kwr),
+        ("cwf", p.cwf),
+        ("cwr", p.cwr),
+        ("kw2", p.kw2),
+        ("cw2", p.cw2),
+        ("kcz", p.kcz),
+        ("ccz", p.ccz),
+        ("kcp", p.kcp),
+        ("ccp", p.ccp),
+        ("kcr", p.kcr),
+        ("ccr", p.ccr),
+        ("kcy", p.kcy),
+        ("ccy", p.ccy),
+        ("klink", p.klink),
+        ("clink", p.clink),
+        ("kc", p.kc),
+        ("kphi", p.kphi),
+        ("n", p.n),
+        ("b", p.b),
+        ("A", p.area),
+        ("s0", p.s0),
+        ("csoil", p.csoil),
+        ("g", p.g),
+    ]
+    .into_iter()
+    .collect();
+    let a = common::assemble(&values);
     LinearSystem {
         coordinates: PLANTER_COORDS.iter().map(|s| s.to_string()).collect(),
         inputs: (1..=10).map(|i| format!("q{i}")).collect(),
-        m,
-        c,
-        k,
-        e0,
-        e1,
-        g,
+        m: a.m,
+        c: a.c,
+        k: a.k,
+        e0: a.e0,
+        e1: a.e1,
+        g: a.g,
     }
 }
 
