@@ -1,13 +1,17 @@
 //! The pipeline's front door: source → [`Derivation`] (symbolic model and its
 //! linearization), and its numeric evaluation at parameter values.
 
-use crate::derive::{Linearization, SymMatrix, linearize};
+#[cfg(feature = "numeric")]
+use crate::derive::SymMatrix;
+use crate::derive::{Linearization, linearize};
 use crate::diagnostic::{Diagnostic, Error, SourceFile};
 use crate::expr::Expr;
 use crate::model::{Model, lower, lower_free};
+#[cfg(feature = "numeric")]
 use crate::numeric::{LinearSystem, NumericError};
 use crate::syntax::{ast::ModelAst, parse_tokens};
 use crate::validate::validate;
+#[cfg(feature = "numeric")]
 use nalgebra::{DMatrix, DVector};
 use proc_macro2::TokenStream;
 use std::collections::BTreeMap;
@@ -157,13 +161,6 @@ impl Derivation {
         })
     }
 
-    fn located(&self, e: Error) -> Error {
-        match &self.file {
-            Some(f) => e.with_file(f.clone()),
-            None => e,
-        }
-    }
-
     /// The model's defaults with `overrides` applied; unknown names are an error.
     pub fn param_values(&self, overrides: &ParamValues) -> Result<ParamValues, Error> {
         let mut values: ParamValues = self
@@ -193,6 +190,18 @@ impl Derivation {
             }
         }
         Ok(values)
+    }
+}
+
+/// Numeric evaluation (feature `numeric`, on by default; the proc-macro builds without
+/// it, which keeps nalgebra out of its dependencies).
+#[cfg(feature = "numeric")]
+impl Derivation {
+    fn located(&self, e: Error) -> Error {
+        match &self.file {
+            Some(f) => e.with_file(f.clone()),
+            None => e,
+        }
     }
 
     fn numeric_matrix(

@@ -16,7 +16,9 @@ pub mod emit;
 pub mod expr;
 pub mod jet;
 pub mod model;
+#[cfg(feature = "numeric")]
 pub mod numeric;
+#[cfg(feature = "numeric")]
 pub mod output;
 pub mod syntax;
 pub mod validate;
@@ -27,4 +29,5 @@ pub use derivation::{
 };
 pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
+#[cfg(feature = "numeric")]
 pub use numeric::{LinearSystem, NumericError, StateSpace};

@@ -511,20 +511,57 @@ pub fn costs(der: &Derivation) -> Costs {
     }
 }
 
-/// Nonzeros of A and B at the defaults that are not ±1: the multiply-adds of a sparse
-/// A·x + B·u (the identity block of A costs additions only).
+/// Structural nonzeros of A and B, less A's identity block: the multiply-adds of a
+/// sparse A·x + B·u. From the symbolic sparsity alone (no numbers), so that the macro and
+/// `symdyn emit` print the same count: M⁻¹ is full within each connected block of M,
+/// A = [0 I; −M⁻¹K −M⁻¹C], B = [M⁻¹E1; M⁻¹(E0 − C M⁻¹E1)].
 fn sparse_floor(der: &Derivation) -> usize {
-    match der
-        .linear_system(&Default::default())
-        .ok()
-        .and_then(|s| s.state_space().ok())
-    {
-        Some(ss) => {
-            let mults = |x: &&f64| **x != 0.0 && x.abs() != 1.0;
-            ss.a.iter().filter(mults).count() + ss.b.iter().filter(mults).count()
+    let l = &der.lin;
+    let (n, m) = (l.mass.rows, l.input_stiffness.cols);
+    let pattern = |mat: &crate::derive::SymMatrix| {
+        let mut p = vec![vec![false; mat.cols]; mat.rows];
+        for (i, j, _) in mat.nonzeros() {
+            p[i][j] = true;
         }
-        None => 0,
+        p
+    };
+    let product = |a: &[Vec<bool>], b: &[Vec<bool>], cols: usize| -> Vec<Vec<bool>> {
+        a.iter()
+            .map(|row| {
+                (0..cols)
+                    .map(|j| row.iter().enumerate().any(|(k, &x)| x && b[k][j]))
+                    .collect()
+            })
+            .collect()
+    };
+    // Connected blocks of M: M⁻¹ is (structurally) full within each.
+    let mut block: Vec<usize> = (0..n).collect();
+    let find = |block: &mut Vec<usize>, mut i: usize| {
+        while block[i] != i {
+            i = block[i];
+        }
+        i
+    };
+    for (i, j, _) in l.mass.nonzeros() {
+        let (a, b) = (find(&mut block, i), find(&mut block, j));
+        block[a] = b;
     }
+    let roots: Vec<usize> = (0..n).map(|i| find(&mut block, i)).collect();
+    let minv: Vec<Vec<bool>> = (0..n)
+        .map(|i| (0..n).map(|j| roots[i] == roots[j]).collect())
+        .collect();
+    let count = |p: &[Vec<bool>]| p.iter().flatten().filter(|x| **x).count();
+    let minv_k = product(&minv, &pattern(&l.stiffness), n);
+    let minv_c = product(&minv, &pattern(&l.damping), n);
+    let minv_e1 = product(&minv, &pattern(&l.input_damping), m);
+    let c_minv_e1 = product(&pattern(&l.damping), &minv_e1, m);
+    let e0 = pattern(&l.input_stiffness);
+    let lower: Vec<Vec<bool>> = e0
+        .iter()
+        .zip(&c_minv_e1)
+        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| *x || *y).collect())
+        .collect();
+    count(&minv_k) + count(&minv_c) + count(&minv_e1) + count(&product(&minv, &lower, m))
 }
 
 /// The w stage (q̇ = x₂ + M⁻¹E1 u): binds `qd_*` for every coordinate.
