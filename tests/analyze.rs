@@ -113,7 +113,7 @@ fn shallot_planter_end_to_end() {
             );
         }
     }
-    // frf_peak_hz names the argmax of each column; ψ3 and the rolls do not respond to heave.
+    // frf_peak_hz refines the argmax of each column; ψ3 and the rolls do not respond to heave.
     for name in &states {
         let col = fcsv.col(name);
         let (imax, vmax) = col
@@ -134,7 +134,17 @@ fn shallot_planter_end_to_end() {
             assert!(pk.is_null(), "{name}: {pk}");
             assert!(vmax < 1e-9);
         } else {
-            assert_eq!(pk.as_f64().unwrap(), freqs[imax], "{name}");
+            // Refined between the grid neighbours of the grid's argmax.
+            let f = pk.as_f64().unwrap();
+            assert!(
+                imax > 0 && imax + 1 < freqs.len(),
+                "{name}: peak at the grid's end"
+            );
+            assert!(
+                freqs[imax - 1] < f && f < freqs[imax + 1],
+                "{name}: {f} vs grid {}",
+                freqs[imax]
+            );
         }
     }
     let fz1 = summary["frf_peak_hz"]["z1"].as_f64().unwrap();

@@ -83,6 +83,52 @@ pub fn peaks(freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
         .collect()
 }
 
+/// Refines each grid peak of [`peaks`] to the true maximum of |H(jω)| between the grid
+/// neighbours, by golden-section search in log-frequency (the magnitude near a resonance
+/// is unimodal on that bracket). Peaks at the ends of the grid stay as they are.
+pub fn refine_peaks(
+    ss: &StateSpace,
+    weights: &DVector<f64>,
+    freqs_hz: &[f64],
+    peaks: &mut [Option<(f64, f64)>],
+) {
+    for (j, peak) in peaks.iter_mut().enumerate() {
+        let Some((f0, _)) = *peak else { continue };
+        let Some(i) = freqs_hz.iter().position(|f| *f == f0) else {
+            continue;
+        };
+        if i == 0 || i + 1 == freqs_hz.len() {
+            continue;
+        }
+        let mag = |log_f: f64| {
+            response(ss, weights, &[log_f.exp()]).map_or(f64::NEG_INFINITY, |h| h[(0, j)].norm())
+        };
+        let (mut a, mut b) = (freqs_hz[i - 1].ln(), freqs_hz[i + 1].ln());
+        let r = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
+        let (mut m1, mut m2) = (mag(x1), mag(x2));
+        for _ in 0..60 {
+            if m1 < m2 {
+                a = x1;
+                (x1, m1) = (x2, m2);
+                x2 = a + r * (b - a);
+                m2 = mag(x2);
+            } else {
+                b = x2;
+                (x2, m2) = (x1, m1);
+                x1 = b - r * (b - a);
+                m1 = mag(x1);
+            }
+        }
+        let (x, m) = if m1 > m2 { (x1, m1) } else { (x2, m2) };
+        if let Some((_, grid_max)) = *peak {
+            if m.is_finite() && m >= grid_max {
+                *peak = Some((x.exp(), m));
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,6 +152,15 @@ mod tests {
         let (fp, hp) = pk[0].unwrap();
         assert!((fp - (1.0 - 2.0 * z * z).sqrt()).abs() < 3e-3);
         assert!((hp - 1.0 / (2.0 * z * (1.0 - z * z).sqrt())).abs() < 1e-3 * hp);
+        // Refined between the grid points: the closed form to 1e-9.
+        let mut refined = pk.clone();
+        refine_peaks(&ss, &DVector::from_element(1, 1.0), &f, &mut refined);
+        let (fr, hr) = refined[0].unwrap();
+        assert!((fr - (1.0 - 2.0 * z * z).sqrt()).abs() < 1e-6, "{fr}");
+        assert!(
+            (hr - 1.0 / (2.0 * z * (1.0 - z * z).sqrt())).abs() < 1e-9 * hr,
+            "{hr}"
+        );
         let g = static_gain(&ss).unwrap();
         assert!((g[(0, 0)] - 1.0).abs() < 1e-12);
         assert!(g[(1, 0)].abs() < 1e-12);

@@ -214,7 +214,8 @@ pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Result
     let h = frf::response(ss, &weights, &freqs)
         .ok_or("jωI − A is singular on the frequency grid (an undamped mode on the grid?)")?;
     let mag = h.map(|c| c.norm());
-    let peaks = frf::peaks(&freqs, &mag);
+    let mut peaks = frf::peaks(&freqs, &mag);
+    frf::refine_peaks(ss, &weights, &freqs, &mut peaks);
     let frf = FrfResult {
         freqs_hz: freqs,
         mag,

@@ -742,8 +742,8 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         w,
         "|H(jω)| = |C (jωI − A)⁻¹ B w + D w| for the input combination w = {} (no delay, all \
          other inputs zero; the rates u̇ = jωu are contained in the state-space form), on {} \
-         log-spaced points from {} to {} Hz. Peak frequencies are grid values (resolution \
-         {:.2} %).\n",
+         log-spaced points from {} to {} Hz (grid step {:.2} %). Peak frequencies are refined \
+         between the grid points to the true maximum of |H| (golden-section search).\n",
         frf_input_desc(model, plan),
         r.frf.freqs_hz.len(),
         num(plan.frf_f_min),
