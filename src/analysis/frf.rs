@@ -121,10 +121,11 @@ pub fn refine_peaks(
             }
         }
         let (x, m) = if m1 > m2 { (x1, m1) } else { (x2, m2) };
-        if let Some((_, grid_max)) = *peak {
-            if m.is_finite() && m >= grid_max {
-                *peak = Some((x.exp(), m));
-            }
+        if let Some((_, grid_max)) = *peak
+            && m.is_finite()
+            && m >= grid_max
+        {
+            *peak = Some((x.exp(), m));
         }
     }
 }
