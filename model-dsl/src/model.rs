@@ -34,6 +34,16 @@ pub enum InputKind {
     Force,
 }
 
+impl InputKind {
+    /// `displacement` or `force`, as the printers and reports name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            InputKind::Displacement => "displacement",
+            InputKind::Force => "force",
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Input {
     pub name: String,

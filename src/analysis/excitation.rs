@@ -221,15 +221,7 @@ fn track_grid(plan: &Plan, kind: CaseKind, track: Track, len: usize, dx: f64) ->
         }
         CaseKind::Random => {
             let rp = &plan.random;
-            let mut rng = Rng::new(rp.seed, track.index() as u64);
-            let prof = RandomProfile::new(
-                plan.gd0,
-                rp.waviness,
-                rp.n_min,
-                rp.n_max,
-                rp.components,
-                &mut rng,
-            );
+            let prof = random_profile(plan, track.index() as u64);
             prof.sample(0.0, dx, len, &mut h, &mut dh);
             apply_fade(&mut h, &mut dh, dx, rp.fade_in);
         }
@@ -245,6 +237,20 @@ fn track_grid(plan: &Plan, kind: CaseKind, track: Track, len: usize, dx: f64) ->
         }
     }
     Grid { h, dh }
+}
+
+/// The study's ISO 8608 profile for one random stream (a track, or a force input).
+fn random_profile(plan: &Plan, stream: u64) -> RandomProfile {
+    let rp = &plan.random;
+    let mut rng = Rng::new(rp.seed, stream);
+    RandomProfile::new(
+        plan.gd0,
+        rp.waviness,
+        rp.n_min,
+        rp.n_max,
+        rp.components,
+        &mut rng,
+    )
 }
 
 fn apply_fade(h: &mut [f64], dh: &mut [f64], dx: f64, len: f64) {
@@ -277,15 +283,7 @@ fn force_grid(plan: &Plan, kind: CaseKind, input: usize, len: usize, dx: f64) ->
         }
         CaseKind::Random => {
             let rp = &plan.random;
-            let mut rng = Rng::new(rp.seed, 1000 + input as u64);
-            let prof = RandomProfile::new(
-                plan.gd0,
-                rp.waviness,
-                rp.n_min,
-                rp.n_max,
-                rp.components,
-                &mut rng,
-            );
+            let prof = random_profile(plan, 1000 + input as u64);
             let mut h = vec![0.0; len];
             let mut dh = vec![0.0; len];
             prof.sample(0.0, dx, len, &mut h, &mut dh);

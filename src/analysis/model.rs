@@ -18,20 +18,7 @@ use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum InputKind {
-    Displacement,
-    Force,
-}
-
-impl InputKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            InputKind::Displacement => "displacement",
-            InputKind::Force => "force",
-        }
-    }
-}
+pub use model_dsl::model::InputKind;
 
 #[derive(Clone, Debug)]
 pub struct Model {

@@ -34,10 +34,7 @@ pub(super) fn render(r: &Report) -> String {
         "\n| input | kind | unit | description |\n|---|---|---|---|"
     );
     for u in &m.inputs {
-        let kind = match u.kind {
-            crate::model::InputKind::Displacement => "displacement",
-            crate::model::InputKind::Force => "force",
-        };
+        let kind = u.kind.name();
         let _ = writeln!(
             o,
             "| `{}` | {kind} | {} | {} |",

@@ -95,10 +95,7 @@ pub(super) fn render(r: &Report) -> String {
     }
     let _ = writeln!(o, "\nInputs");
     for u in &m.inputs {
-        let kind = match u.kind {
-            crate::model::InputKind::Displacement => "displacement",
-            crate::model::InputKind::Force => "force",
-        };
+        let kind = u.kind.name();
         let _ = writeln!(
             o,
             "  {:width$}  {:10}  {kind:12}  {}",
