@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use model_dsl::output::{Format, count, render};
-use model_dsl::{Derivation, ParamValues, Severity};
+use model_dsl::{Derivation, ParamValues};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -62,14 +62,9 @@ enum Command {
 
 fn load(model: &Path, params: Option<&Path>) -> Result<(Derivation, ParamValues), String> {
     let der = model_dsl::derive_file(model).map_err(|e| e.to_string())?;
+    // The derivation keeps the source it was read from: render against it, no re-read.
     for w in &der.model.warnings {
-        let file = model_dsl::SourceFile {
-            path: model.display().to_string(),
-            text: std::fs::read_to_string(model).unwrap_or_default(),
-        };
-        if w.severity == Severity::Warning {
-            eprintln!("{}", w.render(Some(&file)));
-        }
+        eprintln!("{}", w.render(der.file.as_deref()));
     }
     let values = match params {
         Some(p) => model_dsl::read_param_file(p).map_err(|e| e.to_string())?,
