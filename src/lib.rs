@@ -1,3 +1,19 @@
 //! symdyn: the CLI's library — model loading and the analysis of linearized models.
 
 pub mod analysis;
+
+/// An error and its causes, outermost first, joined by `: ` (a cause whose text the message
+/// already contains is not repeated). This is how the CLI prints every error.
+pub fn error_chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let s = c.to_string();
+        if !text.contains(&s) {
+            text.push_str(": ");
+            text.push_str(&s);
+        }
+        cause = c.source();
+    }
+    text
+}

@@ -6,6 +6,29 @@ use model_dsl::{Derivation, ParamValues};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use symdyn::analysis::AnalysisError;
+
+/// Why a command failed; printed with its causes by [`symdyn::error_chain`].
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    /// The model, its parameters or its numbers (rendered with file:line:col).
+    #[error(transparent)]
+    Model(#[from] model_dsl::Error),
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
+    #[error("--scalar must be `f64` or `f32`, found `{0}`")]
+    Scalar(String),
+    #[error("--runtime `{path}`")]
+    Runtime {
+        path: String,
+        #[source]
+        source: syn::Error,
+    },
+    /// The emitter produced tokens that are not a Rust file (a bug of the emitter).
+    #[error("the emitted module does not parse as Rust")]
+    EmittedCode(#[source] syn::Error),
+}
+
 #[derive(Parser)]
 #[command(
     name = "symdyn",
@@ -60,20 +83,20 @@ enum Command {
     },
 }
 
-fn load(model: &Path, params: Option<&Path>) -> Result<(Derivation, ParamValues), String> {
-    let der = model_dsl::derive_file(model).map_err(|e| e.to_string())?;
+fn load(model: &Path, params: Option<&Path>) -> Result<(Derivation, ParamValues), CliError> {
+    let der = model_dsl::derive_file(model)?;
     // The derivation keeps the source it was read from: render against it, no re-read.
     for w in &der.model.warnings {
         eprintln!("{}", w.render(der.file.as_deref()));
     }
     let values = match params {
-        Some(p) => model_dsl::read_param_file(p).map_err(|e| e.to_string())?,
+        Some(p) => model_dsl::read_param_file(p)?,
         None => ParamValues::new(),
     };
     Ok((der, values))
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Derive {
             model,
@@ -87,7 +110,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
             };
-            let out = render(&der, &values, format).map_err(|e| e.to_string())?;
+            let out = render(&der, &values, format)?;
             print!("{out}");
             Ok(())
         }
@@ -97,24 +120,27 @@ fn run(cli: Cli) -> Result<(), String> {
             runtime,
         } => {
             let scalar = model_dsl::emit::Scalar::parse(&scalar)
-                .ok_or_else(|| format!("--scalar must be `f64` or `f32`, found `{scalar}`"))?;
-            let der = model_dsl::derive_file(&model).map_err(|e| e.to_string())?;
-            let runtime = syn::parse_str::<syn::Path>(&runtime)
-                .map_err(|e| format!("--runtime `{runtime}`: {e}"))?;
+                .ok_or_else(|| CliError::Scalar(scalar.clone()))?;
+            let der = model_dsl::derive_file(&model)?;
+            let runtime =
+                syn::parse_str::<syn::Path>(&runtime).map_err(|source| CliError::Runtime {
+                    path: runtime.clone(),
+                    source,
+                })?;
             let opts = model_dsl::emit::Options {
                 scalar,
                 runtime: quote::ToTokens::to_token_stream(&runtime),
                 ..Default::default()
             };
-            let tokens = model_dsl::emit::emit(&der, &opts).map_err(|e| e.to_string())?;
-            let file = syn::parse2::<syn::File>(tokens).map_err(|e| e.to_string())?;
+            let tokens = model_dsl::emit::emit(&der, &opts)?;
+            let file = syn::parse2::<syn::File>(tokens).map_err(CliError::EmittedCode)?;
             print!("{}", prettyplease::unparse(&file));
             Ok(())
         }
-        Command::Analyze(args) => symdyn::analysis::cli::run(&args),
+        Command::Analyze(args) => Ok(symdyn::analysis::cli::run(&args)?),
         Command::Check { model, params } => {
             let (der, values) = load(&model, params.as_deref())?;
-            let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
+            let sys = der.linear_system(&values)?;
             let m = &der.model;
             eprintln!(
                 "{}: ok: model `{}`, {}, {}, {}; M is positive definite",
@@ -132,7 +158,8 @@ fn run(cli: Cli) -> Result<(), String> {
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
+        Err(e) => {
+            let msg = symdyn::error_chain(&e);
             eprint!("{msg}");
             if !msg.ends_with('\n') {
                 eprintln!();

@@ -399,7 +399,7 @@ fn study_errors_name_the_problem() {
     ];
     for (text, needle) in bad {
         let s = study::parse_study(text).unwrap();
-        let e = study::resolve(&s, None, &model).unwrap_err();
+        let e = symdyn::error_chain(&study::resolve(&s, None, &model).unwrap_err());
         assert!(e.contains(needle), "{text:?} → {e}");
     }
 }

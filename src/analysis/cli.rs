@@ -9,6 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::error::{AnalysisError, OutputError, SystemError};
 use super::report::{self, OutDir};
 use super::study::{self, StudyFile};
 use super::{Model, Stages, analyze};
@@ -42,17 +43,14 @@ pub fn sibling_study(model: &Path) -> Option<PathBuf> {
 }
 
 /// Loads a model by its extension.
-pub fn load_model(path: &Path, params: Option<&Path>) -> Result<Model, String> {
+pub fn load_model(path: &Path, params: Option<&Path>) -> Result<Model, SystemError> {
     if !path.exists() {
-        return Err(format!("model file {} does not exist", path.display()));
+        return Err(SystemError::Missing(path.to_path_buf()));
     }
     match path.extension().and_then(|e| e.to_str()) {
         Some("json") => {
             if params.is_some() {
-                return Err(
-                    "--params needs a `.sdm` model: a derived JSON file has numeric matrices only"
-                        .into(),
-                );
+                return Err(SystemError::ParamsNeedSdm);
             }
             Model::from_json_file(path)
         }
@@ -61,7 +59,7 @@ pub fn load_model(path: &Path, params: Option<&Path>) -> Result<Model, String> {
 }
 
 /// Runs the whole analysis and writes the report; progress goes to stderr.
-pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
+pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let t0 = Instant::now();
     let quiet = args.quiet;
     let mut progress = |msg: &str| {
@@ -73,7 +71,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
     stages.say(&format!("symdyn analyze {}", args.model.display()));
 
     // Check the output directory first: a bad --out should fail before any work.
-    let out = OutDir::prepare(&args.out)?;
+    let out = OutDir::prepare(&args.out).map_err(OutputError::OutDir)?;
 
     stages.start("load model");
     let model = load_model(&args.model, args.params.as_deref())?;
@@ -114,7 +112,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
     report::write_report(&out.tmp, &model, &plan, &results)?;
     stages.start("move into place");
     let dest = out.out.clone();
-    out.commit()?;
+    out.commit().map_err(OutputError::OutDir)?;
     stages.finish();
     stages.say(&format!(
         "wrote {} in {:.0} ms: max Re λ = {:.4} 1/s, {} of {} claims hold",

@@ -5,12 +5,14 @@
 //! minimum and maximum of each of ~1500 buckets before plotting, which keeps every extreme
 //! visible and the files small.
 
+use std::error::Error as StdError;
 use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::error::OutputError;
 use super::excitation::CaseKind;
 use super::study::InputRole;
 use super::{Model, Results};
@@ -54,13 +56,21 @@ fn case_color(k: CaseKind) -> RGBColor {
     }
 }
 
-type DrawResult = Result<(), String>;
+/// A drawing error of either backend.
+type DrawError = Box<dyn StdError + Send + Sync>;
+
+type DrawResult = Result<(), DrawError>;
+
+/// A drawing backend whose errors can be boxed (both of ours).
+trait Backend: DrawingBackend<ErrorType: 'static> {}
+
+impl<B: DrawingBackend<ErrorType: 'static>> Backend for B {}
 
 /// A named, coloured line: (legend label, colour, points).
 type Series = (String, RGBColor, Vec<(f64, f64)>);
 
-fn err<E: std::fmt::Display>(e: E) -> String {
-    format!("figure: {e}")
+fn err<E: StdError + Send + Sync + 'static>(e: E) -> DrawError {
+    Box::new(e)
 }
 
 /// Min/max decimation of (t, y) into at most ~2·buckets points.
@@ -130,7 +140,7 @@ fn sci(v: &f64) -> String {
 
 /// A linear-axes panel of named line series.
 #[allow(clippy::too_many_arguments)]
-fn line_panel<DB: DrawingBackend>(
+fn line_panel<DB: Backend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     xlabel: &str,
@@ -183,10 +193,10 @@ fn line_panel<DB: DrawingBackend>(
     Ok(())
 }
 
-fn titled<DB: DrawingBackend>(
+fn titled<DB: Backend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-) -> Result<DrawingArea<DB, Shift>, String> {
+) -> Result<DrawingArea<DB, Shift>, DrawError> {
     root.fill(&WHITE).map_err(err)?;
     root.titled(title, ("sans-serif", 26).into_font().style(FontStyle::Bold))
         .map_err(err)
@@ -195,23 +205,29 @@ fn titled<DB: DrawingBackend>(
 /// Renders one figure to PNG and SVG with the same drawing code.
 macro_rules! render {
     ($dir:expr, $stem:expr, $size:expr, |$root:ident| $body:expr) => {{
-        let png = $dir.join(format!("{}.png", $stem));
-        {
-            let $root = BitMapBackend::new(&png, $size).into_drawing_area();
-            $body?;
-            $root.present().map_err(err)?;
-        }
-        let svg = $dir.join(format!("{}.svg", $stem));
-        {
-            let $root = SVGBackend::new(&svg, $size).into_drawing_area();
-            $body?;
-            $root.present().map_err(err)?;
-        }
-        Ok::<(), String>(())
+        let draw = || -> DrawResult {
+            let png = $dir.join(format!("{}.png", $stem));
+            {
+                let $root = BitMapBackend::new(&png, $size).into_drawing_area();
+                $body?;
+                $root.present().map_err(err)?;
+            }
+            let svg = $dir.join(format!("{}.svg", $stem));
+            {
+                let $root = SVGBackend::new(&svg, $size).into_drawing_area();
+                $body?;
+                $root.present().map_err(err)?;
+            }
+            Ok(())
+        };
+        draw().map_err(|source| OutputError::Figure {
+            stem: $stem,
+            source,
+        })
     }};
 }
 
-fn draw_eigenvalues<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Results) -> DrawResult {
+fn draw_eigenvalues<DB: Backend>(root: &DrawingArea<DB, Shift>, r: &Results) -> DrawResult {
     let area = titled(
         root,
         &format!("Eigenvalues of A — max Re λ = {:.4} 1/s", r.max_re),
@@ -271,7 +287,7 @@ fn draw_eigenvalues<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Resul
     Ok(())
 }
 
-fn draw_free<DB: DrawingBackend>(
+fn draw_free<DB: Backend>(
     root: &DrawingArea<DB, Shift>,
     model: &Model,
     r: &Results,
@@ -312,7 +328,7 @@ fn draw_free<DB: DrawingBackend>(
     Ok(())
 }
 
-fn draw_inputs<DB: DrawingBackend>(
+fn draw_inputs<DB: Backend>(
     root: &DrawingArea<DB, Shift>,
     model: &Model,
     r: &Results,
@@ -373,11 +389,7 @@ fn draw_inputs<DB: DrawingBackend>(
     Ok(())
 }
 
-fn draw_time<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    model: &Model,
-    r: &Results,
-) -> DrawResult {
+fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, model: &Model, r: &Results) -> DrawResult {
     let area = titled(
         root,
         "Time responses of the coordinates under the three excitations",
@@ -435,11 +447,7 @@ pub fn unit_guess(name: &str) -> &'static str {
     }
 }
 
-fn draw_bars<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    model: &Model,
-    r: &Results,
-) -> DrawResult {
+fn draw_bars<DB: Backend>(root: &DrawingArea<DB, Shift>, model: &Model, r: &Results) -> DrawResult {
     let area = titled(root, "RMS and peak response of each coordinate (log scale)")?;
     let panels = area.split_evenly((2, 1));
     let nq = model.coordinates.len();
@@ -528,7 +536,7 @@ fn draw_bars<DB: DrawingBackend>(
     Ok(())
 }
 
-fn draw_frf<DB: DrawingBackend>(
+fn draw_frf<DB: Backend>(
     root: &DrawingArea<DB, Shift>,
     model: &Model,
     r: &Results,
@@ -654,7 +662,7 @@ pub fn write_all(
     roles: &[InputRole],
     dt: f64,
     frf_input_desc: &str,
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     register_fonts();
     render!(dir, "eigenvalues", (1000, 700), |root| draw_eigenvalues(
         &root, r

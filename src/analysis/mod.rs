@@ -17,6 +17,7 @@
 
 pub mod claims;
 pub mod cli;
+pub mod error;
 pub mod excitation;
 pub mod figures;
 pub mod frf;
@@ -32,6 +33,7 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
 
+pub use error::{AnalysisError, NumericError};
 pub use model::{InputKind, Model};
 
 use excitation::{CaseKind, Excitation};
@@ -130,7 +132,7 @@ impl<'a> Stages<'a> {
 }
 
 /// Runs every numerical stage of the analysis (everything but writing files).
-pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Results, String> {
+pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Results, NumericError> {
     let ss = &model.ss;
     let p = ss.c.nrows();
 
@@ -139,13 +141,13 @@ pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Result
     let eig: Vec<_> = modes.iter().map(|m| m.lambda).collect();
     let (max_re, stab) = modal::stability(&eig);
     if eig.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
-        return Err("the eigenvalues of A are not finite: check the model's parameters".into());
+        return Err(NumericError::EigenvaluesNotFinite);
     }
 
     stages.start("discretization (expm)");
     let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());
     if disc.phi.iter().any(|x| !x.is_finite()) {
-        return Err("the matrix exponential of A·h is not finite".into());
+        return Err(NumericError::ExponentialNotFinite);
     }
 
     stages.start("free response");
@@ -156,10 +158,9 @@ pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Result
         let steps = plan.free_steps();
         let y = sim::simulate(ss, &disc, &x0, None, steps);
         if y.iter().any(|v| !v.is_finite()) {
-            return Err(format!(
-                "the free response from {} is not finite (strongly unstable model?)",
-                model.coordinates[c]
-            ));
+            return Err(NumericError::FreeResponseNotFinite {
+                coordinate: model.coordinates[c].clone(),
+            });
         }
         free.push(FreeRun {
             coordinate: c,
@@ -198,10 +199,9 @@ pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Result
         .collect();
     for c in &cases {
         if c.stats.iter().any(|s| !s.rms.is_finite()) {
-            return Err(format!(
-                "the {} response is not finite (unstable model?)",
-                c.kind.name()
-            ));
+            return Err(NumericError::CaseNotFinite {
+                case: c.kind.name(),
+            });
         }
     }
 
@@ -211,8 +211,7 @@ pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Result
     for &i in &plan.frf_inputs {
         weights[i] = 1.0;
     }
-    let h = frf::response(ss, &weights, &freqs)
-        .ok_or("jωI − A is singular on the frequency grid (an undamped mode on the grid?)")?;
+    let h = frf::response(ss, &weights, &freqs).ok_or(NumericError::FrfSingular)?;
     let mag = h.map(|c| c.norm());
     let mut peaks = frf::peaks(&freqs, &mag);
     frf::refine_peaks(ss, &weights, &freqs, &mut peaks);

@@ -12,11 +12,14 @@
 //! and its E0 column has a single non-zero entry equal to ±1 (Q_i = ±u), otherwise as a
 //! displacement; the report says which inputs were classified this way.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
+use thiserror::Error;
+
+use super::error::NumericError;
 
 pub use model_dsl::model::InputKind;
 
@@ -55,28 +58,103 @@ pub fn infer_input_kinds(sys: &LinearSystem) -> Vec<InputKind> {
         .collect()
 }
 
-fn numeric_error(sys: &LinearSystem, e: model_dsl::NumericError) -> String {
-    match e {
-        model_dsl::NumericError::MassNotPositiveDefinite { coordinate } => format!(
-            "the mass matrix is not positive definite (row of `{}`)",
-            sys.coordinates
-                .get(coordinate)
-                .map(String::as_str)
-                .unwrap_or("?")
-        ),
-        model_dsl::NumericError::MassNotSymmetric { row, col } => format!(
-            "the mass matrix is not symmetric at ({}, {})",
-            sys.coordinates.get(row).map(String::as_str).unwrap_or("?"),
-            sys.coordinates.get(col).map(String::as_str).unwrap_or("?")
-        ),
-        other => other.to_string(),
+/// Why a model could not be loaded for analysis.
+#[derive(Debug, Error)]
+pub enum SystemError {
+    /// The `.sdm` model or its parameter file has an error (rendered with file:line:col).
+    #[error(transparent)]
+    Dsl(#[from] model_dsl::Error),
+    /// The model file is not there.
+    #[error("model file {} does not exist", .0.display())]
+    Missing(PathBuf),
+    /// `--params` with a derived JSON file.
+    #[error("--params needs a `.sdm` model: a derived JSON file has numeric matrices only")]
+    ParamsNeedSdm,
+    /// The model file could not be read.
+    #[error("cannot read model {}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not JSON.
+    #[error("{}: not valid JSON", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The parser's error.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// An error in a derived JSON file.
+    #[error("{}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        #[source]
+        source: Box<SystemError>,
+    },
+    /// A key of the derived JSON is missing or malformed.
+    #[error(transparent)]
+    Schema(#[from] SchemaError),
+    /// The model has no coordinates.
+    #[error("the model has no coordinates")]
+    NoCoordinates,
+    /// A matrix has the wrong shape.
+    #[error("matrix {matrix} is {rows}×{cols}, expected {expected_rows}×{expected_cols}")]
+    Shape {
+        /// The matrix (M, C, K, E0, E1).
+        matrix: &'static str,
+        /// Its rows.
+        rows: usize,
+        /// Its columns.
+        cols: usize,
+        /// The rows it should have.
+        expected_rows: usize,
+        /// The columns it should have.
+        expected_cols: usize,
+    },
+    /// A matrix has a NaN or infinite entry.
+    #[error("matrix {0} has a non-finite entry")]
+    NonFinite(&'static str),
+    /// The state-space form failed.
+    #[error(transparent)]
+    Numeric(#[from] NumericError),
+}
+
+/// A missing or malformed key of a derived JSON file.
+#[derive(Debug, Error)]
+#[error("{0}")]
+pub struct SchemaError(String);
+
+impl From<&str> for SchemaError {
+    fn from(s: &str) -> SchemaError {
+        SchemaError(s.to_string())
     }
 }
 
+impl From<String> for SchemaError {
+    fn from(s: String) -> SchemaError {
+        SchemaError(s)
+    }
+}
+
+fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {
+    sys.state_space().map_err(|error| {
+        SystemError::Numeric(NumericError::StateSpace {
+            error,
+            coordinates: sys.coordinates.clone(),
+        })
+    })
+}
+
 impl Model {
-    pub fn from_linear_system(name: &str, sys: LinearSystem) -> Result<Model, String> {
+    pub fn from_linear_system(name: &str, sys: LinearSystem) -> Result<Model, SystemError> {
         check_system(&sys)?;
-        let ss = sys.state_space().map_err(|e| numeric_error(&sys, e))?;
+        let ss = state_space(&sys)?;
         let input_kinds = infer_input_kinds(&sys);
         let forces: Vec<&str> = input_kinds
             .iter()
@@ -127,19 +205,25 @@ impl Model {
     }
 
     /// Loads the JSON written by `symdyn derive --format json`.
-    pub fn from_json_file(path: &Path) -> Result<Model, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read model {}: {e}", path.display()))?;
-        let v: Value = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
+    pub fn from_json_file(path: &Path) -> Result<Model, SystemError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SystemError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let v: Value = serde_json::from_str(&text).map_err(|source| SystemError::Json {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("model")
             .trim_end_matches(".derive")
             .to_string();
-        let mut model =
-            model_from_json(&v, &name).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut model = model_from_json(&v, &name).map_err(|e| SystemError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })?;
         if let Some(params) = v.get("parameters").and_then(Value::as_object) {
             model.parameters = params
                 .iter()
@@ -151,10 +235,10 @@ impl Model {
 }
 
 /// Shapes and finiteness of the matrices.
-pub fn check_system(sys: &LinearSystem) -> Result<(), String> {
+pub fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
     let (n, m) = (sys.n_coordinates(), sys.n_inputs());
     if n == 0 {
-        return Err("the model has no coordinates".into());
+        return Err(SystemError::NoCoordinates);
     }
     let shapes = [
         ("M", &sys.m, n, n),
@@ -165,20 +249,22 @@ pub fn check_system(sys: &LinearSystem) -> Result<(), String> {
     ];
     for (name, mat, r, c) in shapes {
         if mat.nrows() != r || mat.ncols() != c {
-            return Err(format!(
-                "matrix {name} is {}×{}, expected {r}×{c}",
-                mat.nrows(),
-                mat.ncols()
-            ));
+            return Err(SystemError::Shape {
+                matrix: name,
+                rows: mat.nrows(),
+                cols: mat.ncols(),
+                expected_rows: r,
+                expected_cols: c,
+            });
         }
         if mat.iter().any(|x| !x.is_finite()) {
-            return Err(format!("matrix {name} has a non-finite entry"));
+            return Err(SystemError::NonFinite(name));
         }
     }
     Ok(())
 }
 
-fn strings(v: &Value, key: &str) -> Result<Vec<String>, String> {
+fn strings(v: &Value, key: &str) -> Result<Vec<String>, SchemaError> {
     v.get(key)
         .and_then(Value::as_array)
         .ok_or_else(|| format!("missing array `{key}`"))?
@@ -186,17 +272,17 @@ fn strings(v: &Value, key: &str) -> Result<Vec<String>, String> {
         .map(|x| {
             x.as_str()
                 .map(str::to_string)
-                .ok_or_else(|| format!("`{key}` must hold strings"))
+                .ok_or_else(|| SchemaError(format!("`{key}` must hold strings")))
         })
         .collect()
 }
 
-fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64>, String> {
+fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64>, SchemaError> {
     let arr = v
         .as_array()
         .ok_or_else(|| format!("`{what}` must be a nested array"))?;
     if arr.len() != rows {
-        return Err(format!("`{what}` has {} rows, expected {rows}", arr.len()));
+        return Err(format!("`{what}` has {} rows, expected {rows}", arr.len()).into());
     }
     let mut m = DMatrix::zeros(rows, cols);
     for (i, row) in arr.iter().enumerate() {
@@ -207,7 +293,8 @@ fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64
             return Err(format!(
                 "`{what}` row {i} has {} entries, expected {cols}",
                 row.len()
-            ));
+            )
+            .into());
         }
         for (j, x) in row.iter().enumerate() {
             m[(i, j)] = x
@@ -218,12 +305,12 @@ fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64
     Ok(m)
 }
 
-fn model_from_json(v: &Value, name: &str) -> Result<Model, String> {
+fn model_from_json(v: &Value, name: &str) -> Result<Model, SystemError> {
     let coordinates = strings(v, "coordinates")?;
     let inputs = strings(v, "inputs")?;
     let (n, m) = (coordinates.len(), inputs.len());
     if let Some(mats) = v.get("matrices") {
-        let get = |key: &str, rows: usize, cols: usize| -> Result<DMatrix<f64>, String> {
+        let get = |key: &str, rows: usize, cols: usize| -> Result<DMatrix<f64>, SchemaError> {
             let entry = mats
                 .get(key)
                 .ok_or_else(|| format!("missing `matrices.{key}`"))?;
@@ -235,7 +322,7 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, String> {
                 let num = g.get("numeric").unwrap_or(g);
                 let arr = num
                     .as_array()
-                    .ok_or("`matrices.G.numeric` must be an array")?;
+                    .ok_or(SchemaError::from("`matrices.G.numeric` must be an array"))?;
                 DVector::from_iterator(n, arr.iter().map(|x| x.as_f64().unwrap_or(0.0)))
             }
             None => DVector::zeros(n),
@@ -252,9 +339,9 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, String> {
         };
         return Model::from_linear_system(name, sys);
     }
-    let ssv = v
-        .get("state_space")
-        .ok_or("neither `matrices` nor `state_space` present")?;
+    let ssv = v.get("state_space").ok_or(SchemaError::from(
+        "neither `matrices` nor `state_space` present",
+    ))?;
     let states = strings(v, "states")?;
     let ns = states.len();
     let a = matrix(&ssv["A"], "state_space.A", ns, ns)?;
@@ -287,15 +374,15 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, String> {
 
 /// Loads and derives a `.sdm` model with `model-dsl`, at its default parameter values or
 /// with `--params FILE` applied. Input kinds and coordinate units come from the model.
-pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, String> {
-    let der = model_dsl::derive_file(path).map_err(|e| e.to_string())?;
+pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, SystemError> {
+    let der = model_dsl::derive_file(path)?;
     let values = match params {
-        Some(p) => model_dsl::read_param_file(p).map_err(|e| e.to_string())?,
+        Some(p) => model_dsl::read_param_file(p)?,
         None => model_dsl::ParamValues::new(),
     };
-    let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
+    let sys = der.linear_system(&values)?;
     check_system(&sys)?;
-    let ss = sys.state_space().map_err(|e| numeric_error(&sys, e))?;
+    let ss = state_space(&sys)?;
     let input_kinds = der
         .model
         .inputs
@@ -305,7 +392,7 @@ pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, String> {
             model_dsl::model::InputKind::Force => InputKind::Force,
         })
         .collect();
-    let all = der.param_values(&values).map_err(|e| e.to_string())?;
+    let all = der.param_values(&values)?;
     let mut notes = Vec::new();
     if let Some(p) = params {
         notes.push(format!(

@@ -21,13 +21,17 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value, json};
 
+use super::error::OutputError;
 use super::excitation::{CaseKind, iso_band_power};
 use super::figures;
 use super::study::{InputRole, Plan};
 use super::{Model, Results};
 
-fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
-    move |e| format!("cannot write {}: {e}", path.display())
+fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Write {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 fn num(x: f64) -> String {
@@ -138,7 +142,7 @@ impl Drop for OutDir {
 fn csv_write(
     path: &Path,
     f: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     let file = File::create(path).map_err(io(path))?;
     let mut w = BufWriter::with_capacity(1 << 20, file);
     f(&mut w).map_err(io(path))?;
@@ -158,7 +162,7 @@ fn driven_inputs(plan: &Plan) -> Vec<usize> {
 }
 
 /// All CSV files.
-pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), String> {
+pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), OutputError> {
     let ss = &model.ss;
     let p = ss.c.nrows();
     let m = ss.b.ncols();
@@ -822,10 +826,10 @@ pub fn write_figures_and_csvs(
     model: &Model,
     plan: &Plan,
     r: &Results,
-) -> Result<(f64, f64), String> {
+) -> Result<(f64, f64), OutputError> {
     let figs = dir.join("figures");
     let desc = frf_input_desc(model, plan);
-    let timed = |f: &dyn Fn() -> Result<(), String>| -> Result<f64, String> {
+    let timed = |f: &dyn Fn() -> Result<(), OutputError>| -> Result<f64, OutputError> {
         let t0 = std::time::Instant::now();
         f()?;
         Ok(t0.elapsed().as_secs_f64() * 1e3)
@@ -835,21 +839,24 @@ pub fn write_figures_and_csvs(
             timed(&|| figures::write_all(&figs, model, r, &plan.roles, plan.dt(), &desc))
         });
         let b = timed(&|| write_csvs(dir, model, plan, r));
-        let a = h
-            .join()
-            .unwrap_or_else(|_| Err("figure thread panicked".into()));
+        let a = h.join().unwrap_or(Err(OutputError::FigureThreadPanicked));
         (a, b)
     });
     Ok((a?, b?))
 }
 
 /// Writes report.md and summary.json into `dir`.
-pub fn write_report(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), String> {
+pub fn write_report(
+    dir: &Path,
+    model: &Model,
+    plan: &Plan,
+    r: &Results,
+) -> Result<(), OutputError> {
     let md = report_markdown(model, plan, r);
     let path = dir.join("report.md");
     std::fs::write(&path, md).map_err(io(&path))?;
     let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary(model, plan, r)).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&summary(model, plan, r))?;
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(())
 }

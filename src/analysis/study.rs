@@ -63,8 +63,120 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use thiserror::Error;
 
 use super::{InputKind, Model};
+
+/// What is wrong with a study file, or with it against the model.
+#[derive(Debug, Error)]
+pub enum StudyError {
+    /// The file could not be read.
+    #[error("cannot read study file {}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An error in the named file.
+    #[error("{}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        #[source]
+        source: Box<StudyError>,
+    },
+    /// Not valid TOML, or a key the study does not know (with line and column).
+    #[error("invalid study file")]
+    Parse(#[from] toml::de::Error),
+    /// A key that must be a positive number is not.
+    #[error("study: `{key}` must be a positive number, got {value}")]
+    NotPositive {
+        /// The key.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A key that must be finite is not.
+    #[error("study: `{key}` must be finite, got {value}")]
+    NotFinite {
+        /// The key.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A length that must be ≥ 0 (and finite) is not.
+    #[error("study: `{0}` must be ≥ 0")]
+    Negative(&'static str),
+    /// `random.class` is not an ISO 8608 class.
+    #[error("study: `random.class` must be one of A..H (ISO 8608), got {0:?}")]
+    RoughnessClass(String),
+    /// An upper bound that does not exceed its lower bound.
+    #[error("study: `{upper}` must exceed `{lower}`")]
+    EmptyRange {
+        /// The upper bound's key.
+        upper: &'static str,
+        /// The lower bound's key.
+        lower: &'static str,
+    },
+    /// A count outside its limits.
+    #[error("study: `{key}` must be between {min} and {max}")]
+    CountOutOfRange {
+        /// The key.
+        key: &'static str,
+        /// The smallest value accepted.
+        min: usize,
+        /// The largest value accepted.
+        max: usize,
+    },
+    /// A duration that needs too many samples.
+    #[error("study: `{key}` × `sample_rate` = {samples} samples exceeds the limit of {MAX_STEPS}")]
+    TooManySamples {
+        /// The duration's key.
+        key: &'static str,
+        /// The samples it needs.
+        samples: f64,
+    },
+    /// A key names an input the model lacks.
+    #[error(
+        "study: `{key}` names input `{name}`, which the model does not have (inputs: {})",
+        inputs.join(", ")
+    )]
+    UnknownInput {
+        /// The key.
+        key: &'static str,
+        /// The name given.
+        name: String,
+        /// The model's inputs.
+        inputs: Vec<String>,
+    },
+    /// An input given two roles.
+    #[error("study: input `{0}` is assigned twice")]
+    AssignedTwice(String),
+    /// A terrain input ahead of the reference axle.
+    #[error(
+        "study: terrain input `{0}` has a negative position; positions are measured \
+         backwards from the reference (front) axle"
+    )]
+    NegativePosition(String),
+    /// `free.coordinates` names a coordinate the model lacks.
+    #[error(
+        "study: `free.coordinates` names `{name}`, which the model does not have \
+         (coordinates: {})",
+        coordinates.join(", ")
+    )]
+    UnknownCoordinate {
+        /// The name given.
+        name: String,
+        /// The model's coordinates.
+        coordinates: Vec<String>,
+    },
+    /// `frf.inputs` is empty.
+    #[error("study: `frf.inputs` must name at least one input")]
+    NoFrfInput,
+}
 
 /// Raw study file, as written by the user.
 #[derive(Clone, Debug, Deserialize)]
@@ -349,31 +461,35 @@ impl Plan {
 }
 
 /// Reads and parses a study file (TOML); errors name the file and the position.
-pub fn read_study(path: &Path) -> Result<StudyFile, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read study file {}: {e}", path.display()))?;
-    parse_study(&text).map_err(|e| format!("{}: {e}", path.display()))
+pub fn read_study(path: &Path) -> Result<StudyFile, StudyError> {
+    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_study(&text).map_err(|e| StudyError::InFile {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    })
 }
 
-pub fn parse_study(text: &str) -> Result<StudyFile, String> {
-    toml::from_str::<StudyFile>(text).map_err(|e| format!("invalid study file: {e}"))
+/// Parses a study file's text.
+pub fn parse_study(text: &str) -> Result<StudyFile, StudyError> {
+    Ok(toml::from_str::<StudyFile>(text)?)
 }
 
-fn positive(name: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
+fn positive(key: &'static str, value: f64) -> Result<(), StudyError> {
+    if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(format!(
-            "study: `{name}` must be a positive number, got {v}"
-        ))
+        Err(StudyError::NotPositive { key, value })
     }
 }
 
-fn finite(name: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() {
+fn finite(key: &'static str, value: f64) -> Result<(), StudyError> {
+    if value.is_finite() {
         Ok(())
     } else {
-        Err(format!("study: `{name}` must be finite, got {v}"))
+        Err(StudyError::NotFinite { key, value })
     }
 }
 
@@ -381,7 +497,11 @@ fn finite(name: &str, v: f64) -> Result<(), String> {
 pub const MAX_STEPS: usize = 5_000_000;
 
 /// Checks the study against the model and fills in the model-derived defaults.
-pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Result<Plan, String> {
+pub fn resolve(
+    study: &StudyFile,
+    source: Option<PathBuf>,
+    model: &Model,
+) -> Result<Plan, StudyError> {
     let mut notes = Vec::new();
     positive("speed", study.speed)?;
     positive("duration", study.duration)?;
@@ -390,50 +510,60 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
     finite("harmonic.amplitude", study.harmonic.amplitude)?;
     finite("harmonic.right_phase_deg", study.harmonic.right_phase_deg)?;
     if !(study.harmonic.fade_in >= 0.0 && study.harmonic.fade_in.is_finite()) {
-        return Err("study: `harmonic.fade_in` must be ≥ 0".into());
+        return Err(StudyError::Negative("harmonic.fade_in"));
     }
-    let gd0 = iso8608_gd0(&study.random.class).ok_or_else(|| {
-        format!(
-            "study: `random.class` must be one of A..H (ISO 8608), got {:?}",
-            study.random.class
-        )
-    })?;
+    let gd0 = iso8608_gd0(&study.random.class)
+        .ok_or_else(|| StudyError::RoughnessClass(study.random.class.clone()))?;
     positive("random.n_min", study.random.n_min)?;
     positive("random.n_max", study.random.n_max)?;
     if study.random.n_max <= study.random.n_min {
-        return Err("study: `random.n_max` must exceed `random.n_min`".into());
+        return Err(StudyError::EmptyRange {
+            upper: "random.n_max",
+            lower: "random.n_min",
+        });
     }
     if study.random.components == 0 || study.random.components > 100_000 {
-        return Err("study: `random.components` must be between 1 and 100000".into());
+        return Err(StudyError::CountOutOfRange {
+            key: "random.components",
+            min: 1,
+            max: 100_000,
+        });
     }
     finite("random.waviness", study.random.waviness)?;
     if !(study.random.fade_in >= 0.0 && study.random.fade_in.is_finite()) {
-        return Err("study: `random.fade_in` must be ≥ 0".into());
+        return Err(StudyError::Negative("random.fade_in"));
     }
     finite("pulse.height", study.pulse.height)?;
     positive("pulse.length", study.pulse.length)?;
     if !(study.pulse.start >= 0.0 && study.pulse.start.is_finite()) {
-        return Err("study: `pulse.start` must be ≥ 0".into());
+        return Err(StudyError::Negative("pulse.start"));
     }
     positive("free.size", study.free.size)?;
     positive("free.duration", study.free.duration)?;
     positive("frf.f_min", study.frf.f_min)?;
     positive("frf.f_max", study.frf.f_max)?;
     if study.frf.f_max <= study.frf.f_min {
-        return Err("study: `frf.f_max` must exceed `frf.f_min`".into());
+        return Err(StudyError::EmptyRange {
+            upper: "frf.f_max",
+            lower: "frf.f_min",
+        });
     }
     if study.frf.points < 2 || study.frf.points > 1_000_000 {
-        return Err("study: `frf.points` must be between 2 and 1000000".into());
+        return Err(StudyError::CountOutOfRange {
+            key: "frf.points",
+            min: 2,
+            max: 1_000_000,
+        });
     }
-    for (name, d) in [
+    for (key, d) in [
         ("duration", study.duration),
         ("free.duration", study.free.duration),
     ] {
         if d * study.sample_rate > MAX_STEPS as f64 {
-            return Err(format!(
-                "study: `{name}` × `sample_rate` = {} samples exceeds the limit of {MAX_STEPS}",
-                d * study.sample_rate
-            ));
+            return Err(StudyError::TooManySamples {
+                key,
+                samples: d * study.sample_rate,
+            });
         }
     }
 
@@ -446,13 +576,15 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
         ));
     }
     let inputs = &model.ss.inputs;
-    let find_input = |name: &str, key: &str| -> Result<usize, String> {
-        inputs.iter().position(|n| n == name).ok_or_else(|| {
-            format!(
-                "study: `{key}` names input `{name}`, which the model does not have (inputs: {})",
-                inputs.join(", ")
-            )
-        })
+    let find_input = |name: &str, key: &'static str| -> Result<usize, StudyError> {
+        inputs
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| StudyError::UnknownInput {
+                key,
+                name: name.to_string(),
+                inputs: inputs.clone(),
+            })
     };
 
     let mut roles = vec![InputRole::Off; inputs.len()];
@@ -462,15 +594,11 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
             for e in entries {
                 let i = find_input(&e.input, "terrain.input")?;
                 if assigned[i] {
-                    return Err(format!("study: input `{}` is assigned twice", e.input));
+                    return Err(StudyError::AssignedTwice(e.input.clone()));
                 }
                 finite("terrain.position", e.position)?;
                 if e.position < 0.0 {
-                    return Err(format!(
-                        "study: terrain input `{}` has a negative position; positions are \
-                         measured backwards from the reference (front) axle",
-                        e.input
-                    ));
+                    return Err(StudyError::NegativePosition(e.input.clone()));
                 }
                 assigned[i] = true;
                 roles[i] = InputRole::Terrain {
@@ -512,7 +640,7 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
             for e in entries {
                 let i = find_input(&e.input, "force.input")?;
                 if assigned[i] {
-                    return Err(format!("study: input `{}` is assigned twice", e.input));
+                    return Err(StudyError::AssignedTwice(e.input.clone()));
                 }
                 finite("force.amplitude", e.amplitude)?;
                 assigned[i] = true;
@@ -557,13 +685,13 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
         Some(names) => names
             .iter()
             .map(|n| {
-                coords.iter().position(|c| c == n).ok_or_else(|| {
-                    format!(
-                        "study: `free.coordinates` names `{n}`, which the model does not have \
-                         (coordinates: {})",
-                        coords.join(", ")
-                    )
-                })
+                coords
+                    .iter()
+                    .position(|c| c == n)
+                    .ok_or_else(|| StudyError::UnknownCoordinate {
+                        name: n.clone(),
+                        coordinates: coords.clone(),
+                    })
             })
             .collect::<Result<Vec<_>, _>>()?,
         None => {
@@ -607,7 +735,7 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
         }
     };
     if frf_inputs.is_empty() && !inputs.is_empty() {
-        return Err("study: `frf.inputs` must name at least one input".into());
+        return Err(StudyError::NoFrfInput);
     }
 
     Ok(Plan {
@@ -647,10 +775,10 @@ mod tests {
 
     #[test]
     fn unknown_keys_are_rejected_with_position() {
-        let e = parse_study("speeed = 2.0\n").unwrap_err();
-        assert!(e.contains("speeed"), "{e}");
-        let e = parse_study("[random]\nclas = \"A\"\n").unwrap_err();
-        assert!(e.contains("clas"), "{e}");
+        let e = crate::error_chain(&parse_study("speeed = 2.0\n").unwrap_err());
+        assert!(e.contains("speeed") && e.contains("line 1"), "{e}");
+        let e = crate::error_chain(&parse_study("[random]\nclas = \"A\"\n").unwrap_err());
+        assert!(e.contains("clas") && e.contains("line 2"), "{e}");
     }
 
     #[test]
