@@ -9,7 +9,8 @@ use symdyn::analysis::{Model, Stages, frf, sim, study};
 fn planter() -> (Model, study::Plan) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = symdyn::analysis::cli::load_model(&root.join("models/shallot_planter.sdm"), None)
-        .expect("model");
+        .expect("model")
+        .0;
     let file = study::read_study(&root.join("models/shallot_planter.study.toml")).expect("study");
     let plan = study::resolve(&file, None, &model).expect("plan");
     (model, plan)

@@ -1,6 +1,9 @@
 //! symdyn: the CLI's library — model loading and the analysis of linearized models.
 
 pub mod analysis;
+pub mod load;
+
+pub use load::{Loaded, load};
 
 /// An error and its causes, outermost first, joined by `: ` (a cause whose text the message
 /// already contains is not repeated). This is how the CLI prints every error.

@@ -2,10 +2,10 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use model_dsl::output::{Format, count, render};
-use model_dsl::{Derivation, ParamValues};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use symdyn::Loaded;
 use symdyn::analysis::AnalysisError;
 
 /// Why a command failed; printed with its causes by [`symdyn::error_chain`].
@@ -83,17 +83,13 @@ enum Command {
     },
 }
 
-fn load(model: &Path, params: Option<&Path>) -> Result<(Derivation, ParamValues), CliError> {
-    let der = model_dsl::derive_file(model)?;
-    // The derivation keeps the source it was read from: render against it, no re-read.
-    for w in &der.model.warnings {
-        eprintln!("{}", w.render(der.file.as_deref()));
+/// Loads a model through the one loading path and prints its warnings on stderr.
+fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, CliError> {
+    let loaded = symdyn::load(model, params)?;
+    for w in loaded.rendered_warnings() {
+        eprintln!("{w}");
     }
-    let values = match params {
-        Some(p) => model_dsl::read_param_file(p)?,
-        None => ParamValues::new(),
-    };
-    Ok((der, values))
+    Ok(loaded)
 }
 
 fn run(cli: Cli) -> Result<(), CliError> {
@@ -103,14 +99,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
             format,
             params,
         } => {
-            let (der, values) = load(&model, params.as_deref())?;
+            let loaded = load(&model, params.as_deref())?;
             let format = match format {
                 FormatArg::Text => Format::Text,
                 FormatArg::Latex => Format::Latex,
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
             };
-            let out = render(&der, &values, format)?;
+            let out = render(&loaded.derivation, &loaded.values, format)?;
             print!("{out}");
             Ok(())
         }
@@ -121,7 +117,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         } => {
             let scalar = model_dsl::emit::Scalar::parse(&scalar)
                 .ok_or_else(|| CliError::Scalar(scalar.clone()))?;
-            let der = model_dsl::derive_file(&model)?;
+            let loaded = load(&model, None)?;
             let runtime =
                 syn::parse_str::<syn::Path>(&runtime).map_err(|source| CliError::Runtime {
                     path: runtime.clone(),
@@ -132,16 +128,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 runtime: quote::ToTokens::to_token_stream(&runtime),
                 ..Default::default()
             };
-            let tokens = model_dsl::emit::emit(&der, &opts)?;
+            let tokens = model_dsl::emit::emit(&loaded.derivation, &opts)?;
             let file = syn::parse2::<syn::File>(tokens).map_err(CliError::EmittedCode)?;
             print!("{}", prettyplease::unparse(&file));
             Ok(())
         }
         Command::Analyze(args) => Ok(symdyn::analysis::cli::run(&args)?),
         Command::Check { model, params } => {
-            let (der, values) = load(&model, params.as_deref())?;
-            let sys = der.linear_system(&values)?;
-            let m = &der.model;
+            let loaded = load(&model, params.as_deref())?;
+            let sys = loaded.derivation.linear_system(&loaded.values)?;
+            let m = &loaded.derivation.model;
             eprintln!(
                 "{}: ok: model `{}`, {}, {}, {}; M is positive definite",
                 model.display(),

@@ -286,3 +286,37 @@ fn params_file_changes_the_numbers() {
     );
     assert_eq!(v["parameters"]["kwf"], 31000.0);
 }
+
+/// The planter's two unused parameters, as `check` renders them.
+const PLANTER_WARNINGS: [&str; 2] = [
+    "warning: parameter `h1` is never used\n  --> models/shallot_planter.sdm:29:7\n",
+    "warning: parameter `h2` is never used\n  --> models/shallot_planter.sdm:31:7\n",
+];
+
+#[test]
+fn every_command_prints_the_models_warnings() {
+    let out_dir = tempfile::tempdir().unwrap();
+    let report = out_dir.path().join("report");
+    let commands: [Vec<&str>; 4] = [
+        vec!["check"],
+        vec!["derive", "--format", "json"],
+        vec!["emit"],
+        vec!["analyze", "--quiet", "--out", report.to_str().unwrap()],
+    ];
+    for args in commands {
+        let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .arg(args[0])
+            .arg("models/shallot_planter.sdm")
+            .args(&args[1..])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        for w in PLANTER_WARNINGS {
+            assert_eq!(stderr.matches(w).count(), 1, "{args:?}: {w:?} in\n{stderr}");
+        }
+        // Rendered warnings go to stderr only: stdout stays the command's output.
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(!stdout.contains("warning: parameter"), "{args:?}");
+    }
+}

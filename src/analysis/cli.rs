@@ -42,8 +42,9 @@ pub fn sibling_study(model: &Path) -> Option<PathBuf> {
     p.is_file().then_some(p)
 }
 
-/// Loads a model by its extension.
-pub fn load_model(path: &Path, params: Option<&Path>) -> Result<Model, SystemError> {
+/// Loads a model by its extension: a derived JSON file, or a `.sdm` file through
+/// [`crate::load`]. Returns the model and its warnings, rendered (none for JSON).
+pub fn load_model(path: &Path, params: Option<&Path>) -> Result<(Model, Vec<String>), SystemError> {
     if !path.exists() {
         return Err(SystemError::Missing(path.to_path_buf()));
     }
@@ -52,9 +53,13 @@ pub fn load_model(path: &Path, params: Option<&Path>) -> Result<Model, SystemErr
             if params.is_some() {
                 return Err(SystemError::ParamsNeedSdm);
             }
-            Model::from_json_file(path)
+            Ok((Model::from_json_file(path)?, Vec::new()))
         }
-        _ => super::model::from_sdm(path, params),
+        _ => {
+            let loaded = crate::load(path, params)?;
+            let model = super::model::from_loaded(&loaded, params)?;
+            Ok((model, loaded.rendered_warnings()))
+        }
     }
 }
 
@@ -74,7 +79,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let out = OutDir::prepare(&args.out).map_err(OutputError::OutDir)?;
 
     stages.start("load model");
-    let model = load_model(&args.model, args.params.as_deref())?;
+    let (model, warnings) = load_model(&args.model, args.params.as_deref())?;
+    // Warnings are not progress: printed even with --quiet, like `check` does.
+    for w in &warnings {
+        eprintln!("{w}");
+    }
 
     stages.start("study");
     let (file, source): (StudyFile, Option<PathBuf>) = match (&args.study, args.no_study) {

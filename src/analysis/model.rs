@@ -20,6 +20,7 @@ use serde_json::Value;
 use thiserror::Error;
 
 use super::error::NumericError;
+use crate::Loaded;
 
 pub use model_dsl::model::InputKind;
 
@@ -372,15 +373,12 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, SystemError> {
     })
 }
 
-/// Loads and derives a `.sdm` model with `model-dsl`, at its default parameter values or
-/// with `--params FILE` applied. Input kinds and coordinate units come from the model.
-pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, SystemError> {
-    let der = model_dsl::derive_file(path)?;
-    let values = match params {
-        Some(p) => model_dsl::read_param_file(p)?,
-        None => model_dsl::ParamValues::new(),
-    };
-    let sys = der.linear_system(&values)?;
+/// The model of a loaded `.sdm` file at its parameter values (the defaults, overridden by
+/// those read from `params`, the file named in the notes). Input kinds and coordinate
+/// units come from the model.
+pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<Model, SystemError> {
+    let (der, values) = (&loaded.derivation, &loaded.values);
+    let sys = der.linear_system(values)?;
     check_system(&sys)?;
     let ss = state_space(&sys)?;
     let input_kinds = der
@@ -392,7 +390,7 @@ pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, SystemError
             model_dsl::model::InputKind::Force => InputKind::Force,
         })
         .collect();
-    let all = der.param_values(&values)?;
+    let all = der.param_values(values)?;
     let mut notes = Vec::new();
     if let Some(p) = params {
         notes.push(format!(

@@ -1,0 +1,42 @@
+//! The one way a model is loaded: read and derive the `.sdm` file, read the parameter
+//! file, and keep the model's warnings for the caller to print. The CLI's `derive`,
+//! `check`, `emit` and `analyze` all go through [`load`].
+
+use std::path::Path;
+
+use model_dsl::{Derivation, Diagnostic, ParamValues};
+
+/// A derived model, the parameter values overriding its defaults, and its warnings.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The model and its symbolic linearization.
+    pub derivation: Derivation,
+    /// Values from the parameter file (empty without one); they override the defaults.
+    pub values: ParamValues,
+    /// The model's warnings (e.g. a parameter that is never used).
+    pub warnings: Vec<Diagnostic>,
+}
+
+impl Loaded {
+    /// The warnings rendered rustc-style against the source the derivation kept.
+    pub fn rendered_warnings(&self) -> Vec<String> {
+        let file = self.derivation.file.as_deref();
+        self.warnings.iter().map(|w| w.render(file)).collect()
+    }
+}
+
+/// Reads and derives the model file `model`, and the parameter file `params` if given.
+/// Errors are `model-dsl`'s diagnostics (rendered with file:line:col).
+pub fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, model_dsl::Error> {
+    let derivation = model_dsl::derive_file(model)?;
+    let values = match params {
+        Some(p) => model_dsl::read_param_file(p)?,
+        None => ParamValues::new(),
+    };
+    let warnings = derivation.model.warnings.clone();
+    Ok(Loaded {
+        derivation,
+        values,
+        warnings,
+    })
+}
