@@ -254,7 +254,7 @@ fn shallot_planter_end_to_end() {
     ] {
         assert!(md.contains(section), "{section}");
     }
-    for (stem, _) in symdyn::analysis::figures::FIGURES {
+    for stem in symdyn::analysis::figures::FIGURES.iter().map(|f| f.stem) {
         let rel_png = format!("figures/{stem}.png");
         assert!(md.contains(&format!("]({rel_png})")), "{stem} not embedded");
         let (w, h) = png_size(&out.join(&rel_png));

@@ -1,19 +1,27 @@
 //! Figures with plotters (bitmap and SVG backends), text through ab_glyph with the DejaVu
 //! Sans font embedded by the `dejavu` crate (no system fonts are needed).
 //!
-//! Every figure is written as `NAME.png` and `NAME.svg`. Time series are reduced to the
-//! minimum and maximum of each of ~1500 buckets before plotting, which keeps every extreme
-//! visible and the files small.
+//! [`FIGURES`] is the one list of figures: file stem, caption (the alt text in report.md),
+//! size and drawing function. Every figure is written as `STEM.png` and `STEM.svg` by the
+//! same drawing code; fonts, colours and grid are set in [`style`]. Time series are reduced
+//! to the minimum and maximum of each of ~1500 buckets before plotting, which keeps every
+//! extreme visible and the files small.
+//!
+//! Axis units come from the model (each coordinate's and input's unit). Where series of
+//! different units share an axis, the axis lists the units and each legend entry (or tick
+//! label) carries its own.
 
 use std::error::Error as StdError;
 use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
 use super::error::OutputError;
 use super::excitation::CaseKind;
+use super::metrics::OutputStats;
 use super::study::InputRole;
 use super::{Model, Results};
 
@@ -31,28 +39,48 @@ pub fn register_fonts() {
     });
 }
 
-const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
+/// The shared look of every figure.
+mod style {
+    use plotters::style::RGBColor;
+
+    pub const FONT: &str = "sans-serif";
+    pub const FIGURE_TITLE: u32 = 26;
+    pub const PANEL_TITLE: u32 = 20;
+    pub const TICK_LABEL: u32 = 14;
+    pub const AXIS_LABEL: u32 = 15;
+    pub const LEGEND: u32 = 13;
+    pub const GRID: RGBColor = RGBColor(235, 235, 235);
+    pub const LINE: u32 = 2;
+    pub const MARGIN: u32 = 8;
+    pub const X_LABEL_AREA: u32 = 42;
+    pub const Y_LABEL_AREA: u32 = 78;
+    /// Buckets of the min/max decimation of a time series.
+    pub const BUCKETS: usize = 1000;
+
+    /// Matplotlib's "tab10".
+    pub const COLORS: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+}
 
 fn color(i: usize) -> RGBColor {
-    COLORS[i % COLORS.len()]
+    style::COLORS[i % style::COLORS.len()]
 }
 
 fn case_color(k: CaseKind) -> RGBColor {
     match k {
-        CaseKind::Harmonic => COLORS[0],
-        CaseKind::Random => COLORS[2],
-        CaseKind::Pulse => COLORS[3],
+        CaseKind::Harmonic => style::COLORS[0],
+        CaseKind::Random => style::COLORS[2],
+        CaseKind::Pulse => style::COLORS[3],
     }
 }
 
@@ -71,6 +99,124 @@ type Series = (String, RGBColor, Vec<(f64, f64)>);
 
 fn err<E: StdError + Send + Sync + 'static>(e: E) -> DrawError {
     Box::new(e)
+}
+
+/// What the figures are drawn from.
+pub struct FigureData<'a> {
+    /// The analysed model.
+    pub model: &'a Model,
+    /// The analysis's results.
+    pub results: &'a Results,
+    /// What drives each input.
+    pub roles: &'a [InputRole],
+    /// Sample interval [s].
+    pub dt: f64,
+    /// The FRF's input combination, in words.
+    pub frf_input: &'a str,
+}
+
+/// One figure: file stem, caption, size (`None`: not drawn for these results) and drawing
+/// function, once per backend (the same generic function).
+pub struct Figure {
+    /// File name without extension, under `figures/`.
+    pub stem: &'static str,
+    /// The alt text of the figure in report.md.
+    pub caption: &'static str,
+    size: fn(&FigureData) -> Option<(u32, u32)>,
+    png: fn(&DrawingArea<BitMapBackend<'_>, Shift>, &FigureData) -> DrawResult,
+    svg: fn(&DrawingArea<SVGBackend<'_>, Shift>, &FigureData) -> DrawResult,
+}
+
+macro_rules! figure {
+    ($stem:literal, $caption:literal, $size:expr, $draw:ident) => {
+        Figure {
+            stem: $stem,
+            caption: $caption,
+            size: $size,
+            png: |root, d| $draw(root, d),
+            svg: |root, d| $draw(root, d),
+        }
+    };
+}
+
+/// Every figure, in report order.
+pub const FIGURES: [Figure; 6] = [
+    figure!(
+        "eigenvalues",
+        "Eigenvalues",
+        |_| Some((1000, 700)),
+        draw_eigenvalues
+    ),
+    figure!(
+        "free_response",
+        "Free response",
+        |d| {
+            let rows = d.results.free.len().div_ceil(2) as u32;
+            (rows > 0).then_some((1600, 80 + 420 * rows))
+        },
+        draw_free
+    ),
+    figure!(
+        "inputs",
+        "Inputs",
+        |d| Some((1600, 80 + 360 * d.results.cases.len().max(1) as u32)),
+        draw_inputs
+    ),
+    figure!(
+        "time_responses",
+        "Time responses",
+        |d| Some((
+            1600,
+            80 + 330 * d.model.coordinates.len().div_ceil(2) as u32
+        )),
+        draw_time
+    ),
+    figure!(
+        "rms_peak",
+        "RMS and peak",
+        |_| Some((1400, 1000)),
+        draw_bars
+    ),
+    figure!(
+        "frf",
+        "Frequency response",
+        |_| Some((1400, 1100)),
+        draw_frf
+    ),
+];
+
+/// The Markdown embedding the figure `stem` (`![caption](figures/stem.png)`).
+pub fn embed(stem: &str) -> String {
+    let caption = FIGURES
+        .iter()
+        .find(|f| f.stem == stem)
+        .map_or(stem, |f| f.caption);
+    format!("![{caption}](figures/{stem}.png)")
+}
+
+/// Writes every figure into `dir` as PNG and SVG.
+pub fn write_all(dir: &Path, data: &FigureData) -> Result<(), OutputError> {
+    register_fonts();
+    for fig in &FIGURES {
+        let Some(size) = (fig.size)(data) else {
+            continue;
+        };
+        let draw = || -> DrawResult {
+            let png = dir.join(format!("{}.png", fig.stem));
+            let root = BitMapBackend::new(&png, size).into_drawing_area();
+            (fig.png)(&root, data)?;
+            root.present().map_err(err)?;
+            let svg = dir.join(format!("{}.svg", fig.stem));
+            let root = SVGBackend::new(&svg, size).into_drawing_area();
+            (fig.svg)(&root, data)?;
+            root.present().map_err(err)
+        };
+        draw().map_err(|source| OutputError::Figure {
+            stem: fig.stem,
+            source,
+        })?;
+    }
+    Ok(())
 }
 
 /// Min/max decimation of (t, y) into at most ~2·buckets points.
@@ -103,10 +249,10 @@ pub fn decimate(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
-fn range_of(series: &[Vec<(f64, f64)>]) -> (f64, f64) {
+fn range_of(series: &[Series]) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
-    for s in series {
+    for (_, _, s) in series {
         for &(_, y) in s {
             lo = lo.min(y);
             hi = hi.max(y);
@@ -138,135 +284,187 @@ fn sci(v: &f64) -> String {
     }
 }
 
-/// A linear-axes panel of named line series.
-#[allow(clippy::too_many_arguments)]
-fn line_panel<DB: Backend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    xlabel: &str,
-    ylabel: &str,
-    xrange: (f64, f64),
-    series: &[Series],
-    legend: bool,
-) -> DrawResult {
-    let data: Vec<Vec<(f64, f64)>> = series.iter().map(|s| s.2.clone()).collect();
-    let (lo, hi) = range_of(&data);
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 20).into_font())
-        .margin(8)
-        .x_label_area_size(42)
-        .y_label_area_size(78)
-        .build_cartesian_2d(xrange.0..xrange.1, lo..hi)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(xlabel)
-        .y_desc(ylabel)
-        .y_label_formatter(&sci)
-        .x_label_formatter(&sci)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 15))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(err)?;
-    for (name, c, pts) in series {
-        let c = *c;
-        let s = chart
-            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-            .map_err(err)?;
-        if legend {
-            s.label(name.as_str()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3))
-            });
-        }
+/// `name [unit]`, or the name alone when the unit is unknown.
+fn with_unit(name: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} [{unit}]")
     }
-    if legend {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
-    }
-    Ok(())
 }
 
+/// The distinct units, in order of first appearance, joined by ", ".
+fn distinct(units: impl IntoIterator<Item = String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for u in units {
+        if !out.contains(&u) {
+            out.push(u);
+        }
+    }
+    out
+}
+
+/// An axis label for series of `units`: `what [u]` when they share one unit, else
+/// `what [u1, u2; see legend]` (the legend entries then carry the units).
+fn axis_label(what: &str, units: &[String], see: &str) -> String {
+    match units {
+        [] => what.to_string(),
+        [u] if u.is_empty() => what.to_string(),
+        [u] => format!("{what} [{u}]"),
+        _ => format!("{what} [{}; see {see}]", units.join(", ")),
+    }
+}
+
+/// The unit of a rate of a quantity in `u`.
+fn rate_unit(u: &str) -> String {
+    if u.is_empty() {
+        "1/s".into()
+    } else {
+        format!("{u}/s")
+    }
+}
+
+/// The unit of a ratio (output per input), bracketing compound numerators.
+fn ratio_unit(num: &str, den: &str) -> String {
+    let num = if num.contains('/') {
+        format!("({num})")
+    } else {
+        num.to_string()
+    };
+    format!("{num}/{den}")
+}
+
+/// A caption and a white background.
 fn titled<DB: Backend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
 ) -> Result<DrawingArea<DB, Shift>, DrawError> {
     root.fill(&WHITE).map_err(err)?;
-    root.titled(title, ("sans-serif", 26).into_font().style(FontStyle::Bold))
+    root.titled(
+        title,
+        (style::FONT, style::FIGURE_TITLE)
+            .into_font()
+            .style(FontStyle::Bold),
+    )
+    .map_err(err)
+}
+
+/// A chart on `area` with the shared margins, caption and tick-label areas.
+fn chart<'a, DB: Backend, X: AsRangedCoord, Y: AsRangedCoord>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: Option<&str>,
+    x: X,
+    y: Y,
+) -> Result<ChartContext<'a, DB, Cartesian2d<X::CoordDescType, Y::CoordDescType>>, DrawError> {
+    let mut b = ChartBuilder::on(area);
+    if let Some(c) = caption {
+        b.caption(c, (style::FONT, style::PANEL_TITLE).into_font());
+    }
+    b.margin(style::MARGIN)
+        .x_label_area_size(style::X_LABEL_AREA)
+        .y_label_area_size(style::Y_LABEL_AREA)
+        .build_cartesian_2d(x, y)
         .map_err(err)
 }
 
-/// Renders one figure to PNG and SVG with the same drawing code.
-macro_rules! render {
-    ($dir:expr, $stem:expr, $size:expr, |$root:ident| $body:expr) => {{
-        let draw = || -> DrawResult {
-            let png = $dir.join(format!("{}.png", $stem));
-            {
-                let $root = BitMapBackend::new(&png, $size).into_drawing_area();
-                $body?;
-                $root.present().map_err(err)?;
-            }
-            let svg = $dir.join(format!("{}.svg", $stem));
-            {
-                let $root = SVGBackend::new(&svg, $size).into_drawing_area();
-                $body?;
-                $root.present().map_err(err)?;
-            }
-            Ok(())
-        };
-        draw().map_err(|source| OutputError::Figure {
-            stem: $stem,
-            source,
-        })
-    }};
+/// The grid and axis labels, with the shared fonts and tick format.
+fn mesh<DB: Backend, X, Y>(
+    chart: &mut ChartContext<DB, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> DrawResult
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&sci)
+        .y_label_formatter(&sci)
+        .label_style((style::FONT, style::TICK_LABEL))
+        .axis_desc_style((style::FONT, style::AXIS_LABEL))
+        .light_line_style(style::GRID)
+        .draw()
+        .map_err(err)
 }
 
-fn draw_eigenvalues<DB: Backend>(root: &DrawingArea<DB, Shift>, r: &Results) -> DrawResult {
+/// The legend box of the labelled series.
+fn legend<'a, DB: Backend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((style::FONT, style::LEGEND))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .draw()
+        .map_err(err)
+}
+
+/// The legend mark of a line series.
+fn line_mark(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3))
+}
+
+/// A linear-axes panel of named line series, with a legend.
+fn line_panel<DB: Backend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    x_max: f64,
+    series: &[Series],
+) -> DrawResult {
+    let (lo, hi) = range_of(series);
+    let mut chart = chart(area, Some(title), 0.0..x_max, lo..hi)?;
+    mesh(&mut chart, x_desc, y_desc)?;
+    for (name, c, pts) in series {
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().copied(),
+                c.stroke_width(style::LINE),
+            ))
+            .map_err(err)?
+            .label(name.as_str())
+            .legend(line_mark(*c));
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
+}
+
+fn draw_eigenvalues<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> DrawResult {
+    let r = d.results;
     let area = titled(
         root,
         &format!("Eigenvalues of A — max Re λ = {:.4} 1/s", r.max_re),
     )?;
-    let re: Vec<f64> = r.modes.iter().map(|m| m.lambda.re).collect();
-    let im: Vec<f64> = r.modes.iter().map(|m| m.lambda.im).collect();
-    let xmin = re.iter().copied().fold(0.0, f64::min);
-    let xmax = re.iter().copied().fold(0.0, f64::max);
-    let ymax = im.iter().map(|v| v.abs()).fold(1e-3, f64::max);
+    let xmin = r.modes.iter().map(|m| m.lambda.re).fold(0.0, f64::min);
+    let xmax = r.modes.iter().map(|m| m.lambda.re).fold(0.0, f64::max);
+    let ymax = r
+        .modes
+        .iter()
+        .map(|m| m.lambda.im.abs())
+        .fold(1e-3, f64::max);
     let xpad = 0.08 * (xmax - xmin).max(1e-3);
-    let mut chart = ChartBuilder::on(&area)
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(
-            (xmin - xpad)..(xmax + xpad).max(0.1 * (xmax - xmin + xpad)),
-            (-1.1 * ymax)..(1.45 * ymax),
-        )
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("Re λ [1/s]")
-        .y_desc("Im λ [rad/s]")
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .x_label_formatter(&sci)
-        .y_label_formatter(&sci)
-        .draw()
-        .map_err(err)?;
+    let (y0, y1) = (-1.1 * ymax, 1.45 * ymax);
+    let mut chart = chart(
+        &area,
+        None,
+        (xmin - xpad)..(xmax + xpad).max(0.1 * (xmax - xmin + xpad)),
+        y0..y1,
+    )?;
+    mesh(&mut chart, "Re λ [1/s]", "Im λ [rad/s]")?;
     chart
         .draw_series(LineSeries::new(
-            vec![(0.0, -1.1 * ymax), (0.0, 1.45 * ymax)],
-            BLACK.mix(0.6).stroke_width(2),
+            vec![(0.0, y0), (0.0, y1)],
+            BLACK.mix(0.6).stroke_width(style::LINE),
         ))
         .map_err(err)?
         .label("stability boundary Re λ = 0")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.stroke_width(2)));
-    let red = COLORS[3];
+        .legend(line_mark(BLACK));
+    let red = style::COLORS[3];
     chart
         .draw_series(
             r.modes
@@ -276,40 +474,30 @@ fn draw_eigenvalues<DB: Backend>(root: &DrawingArea<DB, Shift>, r: &Results) -> 
         .map_err(err)?
         .label("eigenvalue λ of A")
         .legend(move |(x, y)| Cross::new((x + 11, y), 6, red.stroke_width(3)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .draw()
-        .map_err(err)?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }
 
-fn draw_free<DB: Backend>(
-    root: &DrawingArea<DB, Shift>,
-    model: &Model,
-    r: &Results,
-    dt: f64,
-) -> DrawResult {
+fn draw_free<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> DrawResult {
+    let (model, r) = (d.model, d.results);
     let area = titled(root, "Free response to initial perturbations")?;
-    let runs = &r.free;
-    let cols = if runs.len() > 1 { 2 } else { 1 };
-    let rows = runs.len().div_ceil(cols).max(1);
+    let cols = if r.free.len() > 1 { 2 } else { 1 };
+    let rows = r.free.len().div_ceil(cols).max(1);
     let panels = area.split_evenly((rows, cols));
     let p = model.ss.c.nrows();
     let nq = model.coordinates.len();
-    for (run, panel) in runs.iter().zip(panels.iter()) {
-        let t: Vec<f64> = (0..run.steps).map(|k| k as f64 * dt).collect();
+    let units = distinct((0..nq).map(|j| model.unit(j)));
+    let y_desc = axis_label("coordinate", &units, "legend");
+    for (run, panel) in r.free.iter().zip(panels.iter()) {
+        let t: Vec<f64> = (0..run.steps).map(|k| k as f64 * d.dt).collect();
         let series: Vec<Series> = (0..nq)
             .map(|j| {
                 let y: Vec<f64> = (0..run.steps).map(|k| run.y[k * p + j]).collect();
-                (
-                    model.coordinates[j].clone(),
-                    color(j),
-                    decimate(&t, &y, 800),
-                )
+                let name = if units.len() > 1 {
+                    with_unit(&model.coordinates[j], &model.unit(j))
+                } else {
+                    model.coordinates[j].clone()
+                };
+                (name, color(j), decimate(&t, &y, 800))
             })
             .collect();
         line_panel(
@@ -318,87 +506,82 @@ fn draw_free<DB: Backend>(
                 "{}(0) = {:.0e}",
                 model.coordinates[run.coordinate], run.size
             ),
-            "time [s]",
-            "coordinate [m or rad]",
-            (0.0, t.last().copied().unwrap_or(1.0)),
+            ("time [s]", &y_desc),
+            t.last().copied().unwrap_or(1.0),
             &series,
-            true,
         )?;
     }
     Ok(())
 }
 
-fn draw_inputs<DB: Backend>(
-    root: &DrawingArea<DB, Shift>,
-    model: &Model,
-    r: &Results,
-    roles: &[InputRole],
-) -> DrawResult {
+fn draw_inputs<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> DrawResult {
+    let (model, r) = (d.model, d.results);
     let area = titled(
         root,
         "Excitation inputs (terrain under each wheel, force inputs)",
     )?;
-    let terrain: Vec<usize> = (0..roles.len())
-        .filter(|&i| matches!(roles[i], InputRole::Terrain { .. }))
-        .collect();
-    let force: Vec<usize> = (0..roles.len())
-        .filter(|&i| matches!(roles[i], InputRole::Force { .. }))
-        .collect();
-    let cols = if force.is_empty() || terrain.is_empty() {
-        1
-    } else {
-        2
+    let with_role = |terrain: bool| -> Vec<usize> {
+        (0..d.roles.len())
+            .filter(|&i| match d.roles[i] {
+                InputRole::Terrain { .. } => terrain,
+                InputRole::Force { .. } => !terrain,
+                InputRole::Off => false,
+            })
+            .collect()
     };
+    let groups: Vec<(&str, &str, Vec<usize>)> = [
+        ("terrain inputs", "displacement", with_role(true)),
+        ("force inputs", "force input", with_role(false)),
+    ]
+    .into_iter()
+    .filter(|(_, _, ids)| !ids.is_empty())
+    .collect();
+    let cols = groups.len().max(1);
     let panels = area.split_evenly((r.cases.len().max(1), cols));
     for (ci, case) in r.cases.iter().enumerate() {
         let e = &case.excitation;
         let t: Vec<f64> = (0..e.steps).map(|k| e.time(k)).collect();
-        let mk = |ids: &[usize]| -> Vec<Series> {
-            ids.iter()
+        for (col, (title, what, ids)) in groups.iter().enumerate() {
+            let units = distinct(ids.iter().map(|&i| model.input_unit(i)));
+            let series: Vec<Series> = ids
+                .iter()
                 .map(|&i| {
                     let y: Vec<f64> = (0..e.steps).map(|k| e.input(k, i)).collect();
-                    (model.ss.inputs[i].clone(), color(i), decimate(&t, &y, 1000))
+                    let name = if units.len() > 1 {
+                        with_unit(&model.ss.inputs[i], &model.input_unit(i))
+                    } else {
+                        model.ss.inputs[i].clone()
+                    };
+                    (name, color(i), decimate(&t, &y, style::BUCKETS))
                 })
-                .collect()
-        };
-        let mut col = 0;
-        if !terrain.is_empty() {
+                .collect();
             line_panel(
                 &panels[ci * cols + col],
-                &format!("{} case: terrain inputs", case.kind.name()),
-                "time [s]",
-                "displacement [m]",
-                (0.0, t.last().copied().unwrap_or(1.0)),
-                &mk(&terrain),
-                true,
-            )?;
-            col += 1;
-        }
-        if !force.is_empty() {
-            line_panel(
-                &panels[ci * cols + col],
-                &format!("{} case: force inputs", case.kind.name()),
-                "time [s]",
-                "force [N] or moment [N·m]",
-                (0.0, t.last().copied().unwrap_or(1.0)),
-                &mk(&force),
-                true,
+                &format!("{} case: {title}", case.kind.name()),
+                ("time [s]", &axis_label(what, &units, "legend")),
+                t.last().copied().unwrap_or(1.0),
+                &series,
             )?;
         }
     }
     Ok(())
 }
 
-fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, model: &Model, r: &Results) -> DrawResult {
+fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> DrawResult {
+    let (model, r) = (d.model, d.results);
     let area = titled(
         root,
         "Time responses of the coordinates under the three excitations",
     )?;
     let nq = model.coordinates.len();
     let cols = if nq > 1 { 2 } else { 1 };
-    let rows = nq.div_ceil(cols);
-    let panels = area.split_evenly((rows, cols));
+    let panels = area.split_evenly((nq.div_ceil(cols), cols));
     let p = model.ss.c.nrows();
+    let tmax = r
+        .cases
+        .first()
+        .map(|c| c.excitation.time(c.excitation.steps - 1))
+        .unwrap_or(1.0);
     for (j, panel) in panels.iter().enumerate().take(nq) {
         let series: Vec<Series> = r
             .cases
@@ -410,26 +593,237 @@ fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, model: &Model, r: &Resu
                 (
                     c.kind.name().to_string(),
                     case_color(c.kind),
-                    decimate(&t, &y, 1000),
+                    decimate(&t, &y, style::BUCKETS),
                 )
             })
             .collect();
-        let tmax = r
-            .cases
-            .first()
-            .map(|c| c.excitation.time(c.excitation.steps - 1))
-            .unwrap_or(1.0);
         line_panel(
             panel,
             &model.coordinates[j],
-            "time [s]",
-            &format!("{} [{}]", model.coordinates[j], model.unit(j)),
-            (0.0, tmax),
+            (
+                "time [s]",
+                &with_unit(&model.coordinates[j], &model.unit(j)),
+            ),
+            tmax,
             &series,
-            true,
         )?;
     }
     Ok(())
+}
+
+/// Log-axis limits for the positive values among `vals` (bars: a decade of room).
+fn bar_range(vals: &[f64]) -> (f64, f64) {
+    let hi = vals.iter().copied().fold(1e-12, f64::max) * 3.0;
+    let lo = vals
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .min(hi / 10.0)
+        / 3.0;
+    (if lo.is_finite() { lo } else { hi / 1e3 }, hi)
+}
+
+fn draw_bars<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> DrawResult {
+    let (model, r) = (d.model, d.results);
+    let area = titled(root, "RMS and peak response of each coordinate (log scale)")?;
+    let panels = area.split_evenly((2, 1));
+    let nq = model.coordinates.len();
+    let units = distinct((0..nq).map(|j| model.unit(j)));
+    // Tick labels carry the unit when the coordinates do not share one.
+    let names: Vec<String> = (0..nq)
+        .map(|j| match units.len() {
+            1 => model.coordinates[j].clone(),
+            _ => with_unit(&model.coordinates[j], &model.unit(j)),
+        })
+        .collect();
+    let stats: [(&str, fn(&OutputStats) -> f64); 2] =
+        [("RMS", |s| s.rms), ("peak |q|", |s| s.peak)];
+    for ((what, get), panel) in stats.into_iter().zip(panels.iter()) {
+        let vals: Vec<f64> = r
+            .cases
+            .iter()
+            .flat_map(|c| (0..nq).map(move |j| get(&c.stats[j])))
+            .filter(|v| *v > 0.0)
+            .collect();
+        let (lo, hi) = bar_range(&vals);
+        let label = axis_label(what, &units, "coordinate labels");
+        let title = format!("{what} by coordinate and case");
+        bar_panel(panel, (&title, &label), &names, (lo, hi), r, get)?;
+    }
+    Ok(())
+}
+
+/// One panel of grouped bars on a log axis: a group per coordinate, a bar per case.
+fn bar_panel<DB: Backend>(
+    panel: &DrawingArea<DB, Shift>,
+    (title, label): (&str, &str),
+    names: &[String],
+    (lo, hi): (f64, f64),
+    r: &Results,
+    get: fn(&OutputStats) -> f64,
+) -> DrawResult {
+    let nq = names.len();
+    let fmt_x = |x: &f64| {
+        let i = x.round();
+        if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < nq {
+            names[i as usize].clone()
+        } else {
+            String::new()
+        }
+    };
+    let mut chart = chart(
+        panel,
+        Some(title),
+        -0.6f64..(nq as f64 - 0.4),
+        (lo..hi).log_scale(),
+    )?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(nq.max(2) * 4 + 1)
+        .x_label_formatter(&fmt_x)
+        // Few y labels: plotters' log-scale key points crowd (and repeat) at a
+        // decade boundary when asked for many.
+        .y_labels(5)
+        .y_label_formatter(&sci)
+        .x_desc("coordinate")
+        .y_desc(label)
+        .label_style((style::FONT, style::TICK_LABEL))
+        .axis_desc_style((style::FONT, style::AXIS_LABEL))
+        .light_line_style(style::GRID)
+        .draw()
+        .map_err(err)?;
+    let width = 0.8 / r.cases.len().max(1) as f64;
+    for (ci, case) in r.cases.iter().enumerate() {
+        let c = case_color(case.kind);
+        chart
+            .draw_series((0..nq).map(|j| {
+                let x0 = j as f64 - 0.4 + ci as f64 * width;
+                let v = get(&case.stats[j]).max(lo);
+                Rectangle::new([(x0 + 0.02, lo), (x0 + width - 0.02, v)], c.filled())
+            }))
+            .map_err(err)?
+            .label(case.kind.name())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled()));
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
+}
+
+/// The FRF's panels: (title, outputs, unit of each output).
+fn frf_groups(model: &Model, p: usize) -> Vec<(&'static str, Vec<usize>, Vec<String>)> {
+    let nq = model.coordinates.len().min(p);
+    if p > nq {
+        vec![
+            (
+                "coordinates",
+                (0..nq).collect(),
+                (0..nq).map(|j| model.unit(j)).collect(),
+            ),
+            (
+                "rates",
+                (nq..p).collect(),
+                (nq..p).map(|j| rate_unit(&model.unit(j - nq))).collect(),
+            ),
+        ]
+    } else {
+        vec![(
+            "outputs",
+            (0..p).collect(),
+            (0..p).map(|j| model.unit(j)).collect(),
+        )]
+    }
+}
+
+fn draw_frf<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> DrawResult {
+    let (model, r) = (d.model, d.results);
+    let area = titled(
+        root,
+        &format!("Frequency response magnitude, input: {}", d.frf_input),
+    )?;
+    let p = r.frf.mag.ncols();
+    let groups = frf_groups(model, p);
+    // The input combination's unit (its inputs normally share one).
+    let input_units = distinct(
+        (0..r.frf.weights.len())
+            .filter(|&i| r.frf.weights[i] != 0.0)
+            .map(|i| model.input_unit(i)),
+    );
+    let input_unit = match input_units.as_slice() {
+        [u] if !u.is_empty() => u.clone(),
+        [] => "input unit".to_string(),
+        _ => format!("({})", input_units.join(" or ")),
+    };
+    let panels = area.split_evenly((groups.len(), 1));
+    for ((title, ids, units), panel) in groups.iter().zip(panels.iter()) {
+        let ratios: Vec<String> = units.iter().map(|u| ratio_unit(u, &input_unit)).collect();
+        let shared = distinct(ratios.iter().cloned());
+        let names: Vec<String> = ids
+            .iter()
+            .zip(&ratios)
+            .map(|(&j, u)| match shared.len() {
+                1 => model.ss.states[j].clone(),
+                _ => with_unit(&model.ss.states[j], u),
+            })
+            .collect();
+        let label = axis_label("|y/u|", &shared, "legend");
+        frf_panel(panel, title, &label, ids, &names, r)?;
+    }
+    Ok(())
+}
+
+/// One FRF panel: |H| of the outputs `ids` on log–log axes; zero responses omitted.
+fn frf_panel<DB: Backend>(
+    panel: &DrawingArea<DB, Shift>,
+    title: &str,
+    label: &str,
+    ids: &[usize],
+    names: &[String],
+    r: &Results,
+) -> DrawResult {
+    let f = &r.frf.freqs_hz;
+    let vals: Vec<f64> = ids
+        .iter()
+        .flat_map(|&j| (0..f.len()).map(move |i| r.frf.mag[(i, j)]))
+        .filter(|v| *v > 0.0 && v.is_finite())
+        .collect();
+    let hi = vals.iter().copied().fold(1e-300, f64::max);
+    let lo = vals
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .max(hi * 1e-6);
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo / 2.0, hi * 2.0)
+    } else {
+        (1e-6, 1.0)
+    };
+    let mut chart = chart(
+        panel,
+        Some(&format!("{title} (zero responses omitted)")),
+        (f[0]..f[f.len() - 1]).log_scale(),
+        (lo..hi).log_scale(),
+    )?;
+    mesh(&mut chart, "frequency [Hz]", label)?;
+    let mut drawn = 0;
+    for (k, (&j, name)) in ids.iter().zip(names).enumerate() {
+        if r.frf.peaks[j].is_none() {
+            continue;
+        }
+        drawn += 1;
+        let c = color(k);
+        chart
+            .draw_series(LineSeries::new(
+                (0..f.len()).map(|i| (f[i], r.frf.mag[(i, j)].max(lo))),
+                c.stroke_width(style::LINE),
+            ))
+            .map_err(err)?
+            .label(name.as_str())
+            .legend(line_mark(c));
+    }
+    if drawn == 0 {
+        return Ok(());
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 /// "rad" for names that look like angles (phi, theta, psi, alpha, beta, gamma), else "m".
@@ -445,252 +839,6 @@ pub fn unit_guess(name: &str) -> &'static str {
     } else {
         "m"
     }
-}
-
-fn draw_bars<DB: Backend>(root: &DrawingArea<DB, Shift>, model: &Model, r: &Results) -> DrawResult {
-    let area = titled(root, "RMS and peak response of each coordinate (log scale)")?;
-    let panels = area.split_evenly((2, 1));
-    let nq = model.coordinates.len();
-    let nc = r.cases.len().max(1);
-    for (pi, (what, get)) in [
-        (
-            "RMS",
-            (|s: &super::metrics::OutputStats| s.rms) as fn(&_) -> f64,
-        ),
-        ("peak |q|", |s: &super::metrics::OutputStats| s.peak),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let vals: Vec<f64> = r
-            .cases
-            .iter()
-            .flat_map(|c| (0..nq).map(|j| get(&c.stats[j])))
-            .filter(|v| *v > 0.0)
-            .collect();
-        let hi = vals.iter().copied().fold(1e-12, f64::max) * 3.0;
-        let lo = vals
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
-            .min(hi / 10.0)
-            / 3.0;
-        let lo = if lo.is_finite() { lo } else { hi / 1e3 };
-        let names = model.coordinates.clone();
-        let fmt_x = move |x: &f64| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
-                names[i as usize].clone()
-            } else {
-                String::new()
-            }
-        };
-        let mut chart = ChartBuilder::on(&panels[pi])
-            .caption(
-                format!("{what} by coordinate and case [m or rad]"),
-                ("sans-serif", 20).into_font(),
-            )
-            .margin(8)
-            .x_label_area_size(40)
-            .y_label_area_size(78)
-            .build_cartesian_2d(-0.6f64..(nq as f64 - 0.4), (lo..hi).log_scale())
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(nq.max(2) * 4 + 1)
-            .x_label_formatter(&fmt_x)
-            // Few y labels: plotters' log-scale key points crowd (and repeat) at a
-            // decade boundary when asked for many.
-            .y_labels(5)
-            .y_label_formatter(&sci)
-            .x_desc("coordinate")
-            .y_desc(format!("{what} [m or rad]"))
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 15))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
-        let width = 0.8 / nc as f64;
-        for (ci, case) in r.cases.iter().enumerate() {
-            let c = case_color(case.kind);
-            chart
-                .draw_series((0..nq).map(|j| {
-                    let x0 = j as f64 - 0.4 + ci as f64 * width;
-                    let v = get(&case.stats[j]).max(lo);
-                    Rectangle::new([(x0 + 0.02, lo), (x0 + width - 0.02, v)], c.filled())
-                }))
-                .map_err(err)?
-                .label(case.kind.name())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled()));
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
-    }
-    Ok(())
-}
-
-fn draw_frf<DB: Backend>(
-    root: &DrawingArea<DB, Shift>,
-    model: &Model,
-    r: &Results,
-    input_desc: &str,
-) -> DrawResult {
-    let area = titled(
-        root,
-        &format!("Frequency response magnitude, input: {input_desc}"),
-    )?;
-    let p = r.frf.mag.ncols();
-    let nq = model.coordinates.len().min(p);
-    let groups: Vec<(String, Vec<usize>, &str)> = if p > nq {
-        vec![
-            (
-                "coordinates".into(),
-                (0..nq).collect(),
-                "|y/u| [m/m or rad/m]",
-            ),
-            (
-                "rates".into(),
-                (nq..p).collect(),
-                "|y/u| [(m/s)/m or (rad/s)/m]",
-            ),
-        ]
-    } else {
-        vec![("outputs".into(), (0..p).collect(), "|y/u|")]
-    };
-    let panels = area.split_evenly((groups.len(), 1));
-    let f = &r.frf.freqs_hz;
-    let (fmin, fmax) = (f[0], f[f.len() - 1]);
-    for ((title, ids, ylabel), panel) in groups.iter().zip(panels.iter()) {
-        let vals: Vec<f64> = ids
-            .iter()
-            .flat_map(|&j| (0..f.len()).map(move |i| r.frf.mag[(i, j)]))
-            .filter(|v| *v > 0.0 && v.is_finite())
-            .collect();
-        let hi = vals.iter().copied().fold(1e-300, f64::max);
-        let lo = vals
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
-            .max(hi * 1e-6);
-        let (lo, hi) = if lo.is_finite() && hi > lo {
-            (lo / 2.0, hi * 2.0)
-        } else {
-            (1e-6, 1.0)
-        };
-        let mut chart = ChartBuilder::on(panel)
-            .caption(
-                format!("{title} (zero responses omitted)"),
-                ("sans-serif", 20).into_font(),
-            )
-            .margin(8)
-            .x_label_area_size(42)
-            .y_label_area_size(78)
-            .build_cartesian_2d((fmin..fmax).log_scale(), (lo..hi).log_scale())
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("frequency [Hz]")
-            .y_desc(*ylabel)
-            .x_label_formatter(&sci)
-            .y_label_formatter(&sci)
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 15))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
-        let mut drawn = 0;
-        for (k, &j) in ids.iter().enumerate() {
-            if r.frf.peaks[j].is_none() {
-                continue;
-            }
-            drawn += 1;
-            let c = color(k);
-            chart
-                .draw_series(LineSeries::new(
-                    (0..f.len()).map(|i| (f[i], r.frf.mag[(i, j)].max(lo))),
-                    c.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(model.ss.states[j].as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3))
-                });
-        }
-        if drawn == 0 {
-            continue;
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)?;
-    }
-    Ok(())
-}
-
-/// Names of the figures written by [`write_all`] (without extension), with captions.
-pub const FIGURES: [(&str, &str); 6] = [
-    ("eigenvalues", "Eigenvalues of A in the complex plane"),
-    (
-        "free_response",
-        "Free response to the initial perturbations",
-    ),
-    ("inputs", "Excitation inputs of the three cases"),
-    (
-        "time_responses",
-        "Time responses of every coordinate, three cases overlaid",
-    ),
-    ("rms_peak", "RMS and peak of every coordinate by case"),
-    ("frf", "Frequency response magnitude"),
-];
-
-/// Writes every figure into `dir` as PNG and SVG.
-pub fn write_all(
-    dir: &Path,
-    model: &Model,
-    r: &Results,
-    roles: &[InputRole],
-    dt: f64,
-    frf_input_desc: &str,
-) -> Result<(), OutputError> {
-    register_fonts();
-    render!(dir, "eigenvalues", (1000, 700), |root| draw_eigenvalues(
-        &root, r
-    ))?;
-    if !r.free.is_empty() {
-        let rows = r.free.len().div_ceil(2) as u32;
-        render!(dir, "free_response", (1600, 80 + 420 * rows), |root| {
-            draw_free(&root, model, r, dt)
-        })?;
-    }
-    let nc = r.cases.len().max(1) as u32;
-    render!(dir, "inputs", (1600, 80 + 360 * nc), |root| draw_inputs(
-        &root, model, r, roles
-    ))?;
-    let rows = model.coordinates.len().div_ceil(2) as u32;
-    render!(dir, "time_responses", (1600, 80 + 330 * rows), |root| {
-        draw_time(&root, model, r)
-    })?;
-    render!(dir, "rms_peak", (1400, 1000), |root| draw_bars(
-        &root, model, r
-    ))?;
-    render!(dir, "frf", (1400, 1100), |root| draw_frf(
-        &root,
-        model,
-        r,
-        frf_input_desc
-    ))?;
-    Ok(())
 }
 
 #[cfg(test)]
@@ -715,5 +863,29 @@ mod tests {
         assert_eq!(unit_guess("phi1"), "rad");
         assert_eq!(unit_guess("psi3"), "rad");
         assert_eq!(unit_guess("zt"), "m");
+    }
+
+    #[test]
+    fn axis_labels_say_when_units_differ() {
+        let one = vec!["m".to_string()];
+        assert_eq!(axis_label("coordinate", &one, "legend"), "coordinate [m]");
+        let two = distinct(["m", "rad", "m"].map(String::from));
+        assert_eq!(
+            axis_label("coordinate", &two, "legend"),
+            "coordinate [m, rad; see legend]"
+        );
+        assert_eq!(ratio_unit(&rate_unit("rad"), "m"), "(rad/s)/m");
+        assert_eq!(ratio_unit("m", "m"), "m/m");
+    }
+
+    #[test]
+    fn every_figure_has_a_distinct_stem_and_an_embedding() {
+        for (i, f) in FIGURES.iter().enumerate() {
+            assert!(FIGURES[..i].iter().all(|g| g.stem != f.stem), "{}", f.stem);
+            assert_eq!(
+                embed(f.stem),
+                format!("![{}](figures/{}.png)", f.caption, f.stem)
+            );
+        }
     }
 }

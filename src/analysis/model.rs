@@ -30,6 +30,8 @@ pub struct Model {
     pub coordinates: Vec<String>,
     /// Unit of each coordinate (empty when unknown).
     pub coordinate_units: Vec<String>,
+    /// Unit of each input (empty when unknown).
+    pub input_units: Vec<String>,
     pub system: Option<LinearSystem>,
     pub ss: StateSpace,
     pub input_kinds: Vec<InputKind>,
@@ -176,6 +178,7 @@ impl Model {
             name: name.to_string(),
             coordinates: sys.coordinates.clone(),
             coordinate_units: vec![String::new(); sys.n_coordinates()],
+            input_units: vec![String::new(); sys.n_inputs()],
             system: Some(sys),
             ss,
             input_kinds,
@@ -191,6 +194,11 @@ impl Model {
             Some(u) if !u.is_empty() => u.clone(),
             _ => super::figures::unit_guess(&self.coordinates[i]).to_string(),
         }
+    }
+
+    /// Unit of input `i` (empty when unknown).
+    pub fn input_unit(&self, i: usize) -> String {
+        self.input_units.get(i).cloned().unwrap_or_default()
     }
 
     pub fn mass(&self) -> Option<&DMatrix<f64>> {
@@ -360,6 +368,7 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, SystemError> {
     Ok(Model {
         name: name.to_string(),
         coordinate_units: vec![String::new(); coordinates.len()],
+        input_units: vec![String::new(); m],
         coordinates,
         system: None,
         input_kinds: vec![InputKind::Displacement; m],
@@ -407,6 +416,7 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<Model, Syst
         name: der.model.name.clone(),
         coordinates: sys.coordinates.clone(),
         coordinate_units: der.model.coords.iter().map(|c| c.unit.clone()).collect(),
+        input_units: der.model.inputs.iter().map(|i| i.unit.clone()).collect(),
         system: Some(sys),
         ss,
         input_kinds,

@@ -479,12 +479,37 @@ fn key_findings(w: &mut String, model: &Model, r: &Results) {
     );
 }
 
-/// report.md.
+/// report.md: the header, the key findings, then one section per stage.
 pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
-    let ss = &model.ss;
-    let nq = model.coordinates.len();
     let mut s = String::new();
     let w = &mut s;
+    header(w, model, plan);
+    key_findings(w, model, r);
+    stability_section(w, r);
+    free_response_section(w, model, plan, r);
+    excitation_section(w, model, plan);
+    time_response_section(w, plan);
+    rms_peak_section(w, model, r);
+    frf_section(w, model, plan, r);
+    claims_section(w, r);
+    timings_section(w, r);
+    files_section(w);
+    s
+}
+
+/// The items in backticks, joined by ", ".
+fn code_list<'a>(items: impl IntoIterator<Item = &'a String>) -> String {
+    items
+        .into_iter()
+        .map(|c| format!("`{c}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Title, what the report is, the model's coordinates and inputs, the study, the parameter
+/// values and the notes on defaults.
+fn header(w: &mut String, model: &Model, plan: &Plan) {
+    let ss = &model.ss;
     let _ = writeln!(w, "# Vibration analysis of `{}`\n", model.name);
     let _ = writeln!(
         w,
@@ -497,13 +522,8 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
     let _ = writeln!(
         w,
         "- Coordinates ({}): {}\n- Inputs ({}): {}\n- States/outputs: {}",
-        nq,
-        model
-            .coordinates
-            .iter()
-            .map(|c| format!("`{c}`"))
-            .collect::<Vec<_>>()
-            .join(", "),
+        model.coordinates.len(),
+        code_list(&model.coordinates),
         ss.inputs.len(),
         ss.inputs
             .iter()
@@ -540,10 +560,10 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             let _ = writeln!(w, "- {n}");
         }
     }
+}
 
-    key_findings(w, model, r);
-
-    // 1. Stability.
+/// 1. The verdict and the table of modes (each conjugate pair once).
+fn stability_section(w: &mut String, r: &Results) {
     let _ = writeln!(w, "\n## 1. Stability and modes\n");
     let _ = writeln!(
         w,
@@ -566,9 +586,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         w,
         "| # | λ [1/s] | f_n [Hz] | f_d [Hz] | ζ | dominant | share |\n|---|---|---|---|---|---|---|"
     );
-    let mut idx = 0;
-    for m in r.modes.iter().filter(|m| m.lambda.im >= 0.0) {
-        idx += 1;
+    for (idx, m) in r.modes.iter().filter(|m| m.lambda.im >= 0.0).enumerate() {
         let lam = if m.lambda.im > 0.0 {
             format!("{} ± {}j", num(m.lambda.re), num(m.lambda.im))
         } else {
@@ -576,7 +594,8 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         };
         let _ = writeln!(
             w,
-            "| {idx} | {lam} | {} | {} | {} | `{}` | {:.0} % |",
+            "| {} | {lam} | {} | {} | {} | `{}` | {:.0} % |",
+            idx + 1,
             num(m.freq_hz),
             num(m.damped_freq_hz),
             num(m.damping_ratio),
@@ -584,56 +603,54 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             100.0 * m.dominant_share
         );
     }
-    let _ = writeln!(w, "\n![Eigenvalues](figures/eigenvalues.png)\n");
+    let _ = writeln!(w, "\n{}\n", figures::embed("eigenvalues"));
+}
 
-    // 2. Free response.
-    let p = ss.c.nrows();
-    if !r.free.is_empty() {
-        let _ = writeln!(w, "## 2. Free response to initial perturbations\n");
-        let _ = writeln!(
-            w,
-            "Each run starts at rest with one coordinate displaced by {} (its unit) and no input, \
-             for {} s. The table gives the largest |q| of every coordinate over the run and over \
-             its last second.\n",
-            num(plan.free_size),
-            num(plan.free_duration)
-        );
-        let _ = write!(w, "| perturbed | ");
-        for c in &model.coordinates {
-            let _ = write!(w, "max \\|{c}\\| | ");
-        }
-        let _ = writeln!(w, "max \\|q\\| in last second |");
-        let _ = writeln!(w, "|---|{}---|", "---|".repeat(nq));
-        let tail = plan.sample_rate as usize;
-        for run in &r.free {
-            let _ = write!(w, "| `{}` | ", model.coordinates[run.coordinate]);
-            let mut last: f64 = 0.0;
-            for j in 0..nq {
-                let mut mx: f64 = 0.0;
-                for k in 0..run.steps {
-                    let v = run.y[k * p + j].abs();
-                    mx = mx.max(v);
-                    if k + tail >= run.steps {
-                        last = last.max(v);
-                    }
-                }
-                let _ = write!(w, "{} | ", num(mx));
-            }
-            let _ = writeln!(w, "{} |", num(last));
-        }
-        let _ = writeln!(w, "\n![Free response](figures/free_response.png)\n");
+/// 2. The largest |q| of every coordinate in each free run, overall and in its last second.
+fn free_response_section(w: &mut String, model: &Model, plan: &Plan, r: &Results) {
+    if r.free.is_empty() {
+        return;
     }
+    let p = model.ss.c.nrows();
+    let nq = model.coordinates.len();
+    let _ = writeln!(w, "## 2. Free response to initial perturbations\n");
+    let _ = writeln!(
+        w,
+        "Each run starts at rest with one coordinate displaced by {} (its unit) and no input, \
+         for {} s. The table gives the largest |q| of every coordinate over the run and over \
+         its last second.\n",
+        num(plan.free_size),
+        num(plan.free_duration)
+    );
+    let _ = write!(w, "| perturbed | ");
+    for c in &model.coordinates {
+        let _ = write!(w, "max \\|{c}\\| | ");
+    }
+    let _ = writeln!(w, "max \\|q\\| in last second |");
+    let _ = writeln!(w, "|---|{}---|", "---|".repeat(nq));
+    let tail = plan.sample_rate as usize;
+    for run in &r.free {
+        let _ = write!(w, "| `{}` | ", model.coordinates[run.coordinate]);
+        let mut last: f64 = 0.0;
+        for j in 0..nq {
+            let mut mx: f64 = 0.0;
+            for k in 0..run.steps {
+                let v = run.y[k * p + j].abs();
+                mx = mx.max(v);
+                if k + tail >= run.steps {
+                    last = last.max(v);
+                }
+            }
+            let _ = write!(w, "{} | ", num(mx));
+        }
+        let _ = writeln!(w, "{} |", num(last));
+    }
+    let _ = writeln!(w, "\n{}\n", figures::embed("free_response"));
+}
 
-    // 3. Excitation.
+/// 3. The three excitation cases and the role of every input.
+fn excitation_section(w: &mut String, model: &Model, plan: &Plan) {
     let _ = writeln!(w, "## 3. Terrain excitation\n");
-    let f_h = plan.speed / plan.harmonic.wavelength;
-    let sigma = iso_band_power(
-        plan.gd0,
-        plan.random.waviness,
-        plan.random.n_min,
-        plan.random.n_max,
-    )
-    .sqrt();
     let _ = writeln!(
         w,
         "Forward speed v = {} m/s; each case lasts {} s, sampled at {} Hz. A terrain input at \
@@ -644,8 +661,38 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         num(plan.duration),
         num(plan.sample_rate)
     );
+    let _ = writeln!(w, "{}", profiles(plan));
     let _ = writeln!(
         w,
+        "| input | kind | role | position [m] | delay [s] |\n|---|---|---|---|---|"
+    );
+    for i in 0..model.ss.inputs.len() {
+        let _ = writeln!(w, "{}", role_row(model, plan, i));
+    }
+    let _ = writeln!(w, "\n{}\n", figures::embed("inputs"));
+}
+
+/// The bullet list describing the harmonic, random and pulse profiles.
+fn profiles(plan: &Plan) -> String {
+    let f_h = plan.speed / plan.harmonic.wavelength;
+    let sigma = iso_band_power(
+        plan.gd0,
+        plan.random.waviness,
+        plan.random.n_min,
+        plan.random.n_max,
+    )
+    .sqrt();
+    let mut harmonic_extra = String::new();
+    if plan.harmonic.right_phase_deg != 0.0 {
+        harmonic_extra += &format!(
+            ", right track shifted by {}°",
+            num(plan.harmonic.right_phase_deg)
+        );
+    }
+    if plan.harmonic.fade_in > 0.0 {
+        harmonic_extra += &format!(", faded in over {} m", num(plan.harmonic.fade_in));
+    }
+    format!(
         "- **Harmonic**: h(x) = {} m · sin(2π x / {} m), i.e. f = v/λ = {} Hz{}.\n\
          - **Random**: ISO 8608 class {} (Gd(n0) = {} m³ at n0 = 0.1 cycles/m, waviness {}), \
          {} random-phase cosines between {} and {} cycles/m (temporal {}–{} Hz), seed {}; \
@@ -657,19 +704,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         num(plan.harmonic.amplitude),
         num(plan.harmonic.wavelength),
         num(f_h),
-        {
-            let mut extra = String::new();
-            if plan.harmonic.right_phase_deg != 0.0 {
-                extra += &format!(
-                    ", right track shifted by {}°",
-                    num(plan.harmonic.right_phase_deg)
-                );
-            }
-            if plan.harmonic.fade_in > 0.0 {
-                extra += &format!(", faded in over {} m", num(plan.harmonic.fade_in));
-            }
-            extra
-        },
+        harmonic_extra,
         plan.random.class,
         num(plan.gd0),
         num(plan.random.waviness),
@@ -691,17 +726,11 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             .map(|t| t.name())
             .collect::<Vec<_>>()
             .join(", ")
-    );
-    let _ = writeln!(
-        w,
-        "| input | kind | role | position [m] | delay [s] |\n|---|---|---|---|---|"
-    );
-    for i in 0..ss.inputs.len() {
-        let _ = writeln!(w, "{}", role_row(model, plan, i));
-    }
-    let _ = writeln!(w, "\n![Inputs](figures/inputs.png)\n");
+    )
+}
 
-    // 4. Time responses.
+/// 4. How the time responses are computed.
+fn time_response_section(w: &mut String, plan: &Plan) {
     let _ = writeln!(w, "## 4. Time responses\n");
     let _ = writeln!(
         w,
@@ -710,9 +739,12 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
          inputs between samples.\n",
         num(plan.dt())
     );
-    let _ = writeln!(w, "![Time responses](figures/time_responses.png)\n");
+    let _ = writeln!(w, "{}\n", figures::embed("time_responses"));
+}
 
-    // 5. RMS and peak.
+/// 5. RMS, peak and crest factor of every output in every case.
+fn rms_peak_section(w: &mut String, model: &Model, r: &Results) {
+    let ss = &model.ss;
     let _ = writeln!(w, "## 5. RMS and peak responses\n");
     let _ = writeln!(
         w,
@@ -724,7 +756,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         let _ = write!(w, " RMS {0} | peak {0} | crest {0} |", c.kind.name());
     }
     let _ = writeln!(w, "\n|---|{}", "---|---|---|".repeat(r.cases.len()));
-    for j in 0..p {
+    for j in 0..ss.c.nrows() {
         let _ = write!(w, "| `{}` |", ss.states[j]);
         for c in &r.cases {
             let st = c.stats[j];
@@ -738,9 +770,12 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         }
         let _ = writeln!(w);
     }
-    let _ = writeln!(w, "\n![RMS and peak](figures/rms_peak.png)\n");
+    let _ = writeln!(w, "\n{}\n", figures::embed("rms_peak"));
+}
 
-    // 6. FRF.
+/// 6. The frequency response's grid and each output's peak.
+fn frf_section(w: &mut String, model: &Model, plan: &Plan, r: &Results) {
+    let ss = &model.ss;
     let _ = writeln!(w, "## 6. Frequency response\n");
     let _ = writeln!(
         w,
@@ -769,9 +804,11 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             }
         }
     }
-    let _ = writeln!(w, "\n![Frequency response](figures/frf.png)\n");
+    let _ = writeln!(w, "\n{}\n", figures::embed("frf"));
+}
 
-    // 7. Claims.
+/// 7. The paper's claims and their verdicts.
+fn claims_section(w: &mut String, r: &Results) {
     let _ = writeln!(w, "## 7. The paper's claims against our numbers\n");
     let _ = writeln!(
         w,
@@ -793,8 +830,10 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             c.evidence.replace('|', "\\|")
         );
     }
+}
 
-    // 8. Timing.
+/// 8. The time of each stage.
+fn timings_section(w: &mut String, r: &Results) {
     let _ = writeln!(w, "\n## 8. Run time\n");
     let _ = writeln!(w, "| stage | time [ms] |\n|---|---|");
     let mut total = 0.0;
@@ -809,6 +848,10 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         "| total before writing this report | {total:.1} |\n\nWriting `report.md` and \
          `summary.json` themselves is timed on stderr only.\n"
     );
+}
+
+/// The list of the other files.
+fn files_section(w: &mut String) {
     let _ = writeln!(w, "## Files\n");
     let _ = writeln!(
         w,
@@ -816,7 +859,6 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
          `timeseries_pulse.csv`, `free_*.csv`, `rms_peak.csv`, `frf.csv`, and every figure as \
          PNG and SVG under `figures/`."
     );
-    s
 }
 
 /// Writes the figures and the CSV files into `dir` (the temporary directory), on two
@@ -835,9 +877,14 @@ pub fn write_figures_and_csvs(
         Ok(t0.elapsed().as_secs_f64() * 1e3)
     };
     let (a, b) = std::thread::scope(|s| {
-        let h = s.spawn(|| {
-            timed(&|| figures::write_all(&figs, model, r, &plan.roles, plan.dt(), &desc))
-        });
+        let data = figures::FigureData {
+            model,
+            results: r,
+            roles: &plan.roles,
+            dt: plan.dt(),
+            frf_input: &desc,
+        };
+        let h = s.spawn(move || timed(&|| figures::write_all(&figs, &data)));
         let b = timed(&|| write_csvs(dir, model, plan, r));
         let a = h.join().unwrap_or(Err(OutputError::FigureThreadPanicked));
         (a, b)

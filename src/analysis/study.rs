@@ -496,248 +496,20 @@ fn finite(key: &'static str, value: f64) -> Result<(), StudyError> {
 /// Largest number of samples per case accepted (keeps memory bounded on typos).
 pub const MAX_STEPS: usize = 5_000_000;
 
-/// Checks the study against the model and fills in the model-derived defaults.
+/// Checks the study against the model and fills in the model-derived defaults. Stages:
+/// the numbers ([`check_numbers`]), the input roles ([`input_roles`]), the free-response
+/// coordinates and the FRF inputs; each default taken from the model adds a note.
 pub fn resolve(
     study: &StudyFile,
     source: Option<PathBuf>,
     model: &Model,
 ) -> Result<Plan, StudyError> {
+    let gd0 = check_numbers(study)?;
     let mut notes = Vec::new();
-    positive("speed", study.speed)?;
-    positive("duration", study.duration)?;
-    positive("sample_rate", study.sample_rate)?;
-    positive("harmonic.wavelength", study.harmonic.wavelength)?;
-    finite("harmonic.amplitude", study.harmonic.amplitude)?;
-    finite("harmonic.right_phase_deg", study.harmonic.right_phase_deg)?;
-    if !(study.harmonic.fade_in >= 0.0 && study.harmonic.fade_in.is_finite()) {
-        return Err(StudyError::Negative("harmonic.fade_in"));
-    }
-    let gd0 = iso8608_gd0(&study.random.class)
-        .ok_or_else(|| StudyError::RoughnessClass(study.random.class.clone()))?;
-    positive("random.n_min", study.random.n_min)?;
-    positive("random.n_max", study.random.n_max)?;
-    if study.random.n_max <= study.random.n_min {
-        return Err(StudyError::EmptyRange {
-            upper: "random.n_max",
-            lower: "random.n_min",
-        });
-    }
-    if study.random.components == 0 || study.random.components > 100_000 {
-        return Err(StudyError::CountOutOfRange {
-            key: "random.components",
-            min: 1,
-            max: 100_000,
-        });
-    }
-    finite("random.waviness", study.random.waviness)?;
-    if !(study.random.fade_in >= 0.0 && study.random.fade_in.is_finite()) {
-        return Err(StudyError::Negative("random.fade_in"));
-    }
-    finite("pulse.height", study.pulse.height)?;
-    positive("pulse.length", study.pulse.length)?;
-    if !(study.pulse.start >= 0.0 && study.pulse.start.is_finite()) {
-        return Err(StudyError::Negative("pulse.start"));
-    }
-    positive("free.size", study.free.size)?;
-    positive("free.duration", study.free.duration)?;
-    positive("frf.f_min", study.frf.f_min)?;
-    positive("frf.f_max", study.frf.f_max)?;
-    if study.frf.f_max <= study.frf.f_min {
-        return Err(StudyError::EmptyRange {
-            upper: "frf.f_max",
-            lower: "frf.f_min",
-        });
-    }
-    if study.frf.points < 2 || study.frf.points > 1_000_000 {
-        return Err(StudyError::CountOutOfRange {
-            key: "frf.points",
-            min: 2,
-            max: 1_000_000,
-        });
-    }
-    for (key, d) in [
-        ("duration", study.duration),
-        ("free.duration", study.free.duration),
-    ] {
-        if d * study.sample_rate > MAX_STEPS as f64 {
-            return Err(StudyError::TooManySamples {
-                key,
-                samples: d * study.sample_rate,
-            });
-        }
-    }
-
-    let phase = study.harmonic.right_phase_deg.rem_euclid(180.0);
-    if study.harmonic.fade_in == 0.0 && phase.abs() > 1e-9 {
-        notes.push(format!(
-            "harmonic: the right track starts at sin({}°) ≠ 0 without a fade-in, i.e. with a \
-             step, which the dampers turn into a velocity jump; set `harmonic.fade_in`",
-            study.harmonic.right_phase_deg
-        ));
-    }
-    let inputs = &model.ss.inputs;
-    let find_input = |name: &str, key: &'static str| -> Result<usize, StudyError> {
-        inputs
-            .iter()
-            .position(|n| n == name)
-            .ok_or_else(|| StudyError::UnknownInput {
-                key,
-                name: name.to_string(),
-                inputs: inputs.clone(),
-            })
-    };
-
-    let mut roles = vec![InputRole::Off; inputs.len()];
-    let mut assigned = vec![false; inputs.len()];
-    match &study.terrain {
-        Some(entries) => {
-            for e in entries {
-                let i = find_input(&e.input, "terrain.input")?;
-                if assigned[i] {
-                    return Err(StudyError::AssignedTwice(e.input.clone()));
-                }
-                finite("terrain.position", e.position)?;
-                if e.position < 0.0 {
-                    return Err(StudyError::NegativePosition(e.input.clone()));
-                }
-                assigned[i] = true;
-                roles[i] = InputRole::Terrain {
-                    track: e.track,
-                    position: e.position,
-                };
-            }
-        }
-        None => {
-            let names: Vec<&str> = model
-                .input_kinds
-                .iter()
-                .enumerate()
-                .filter(|(_, k)| **k == InputKind::Displacement)
-                .map(|(i, _)| inputs[i].as_str())
-                .collect();
-            for (i, k) in model.input_kinds.iter().enumerate() {
-                if *k == InputKind::Displacement {
-                    assigned[i] = true;
-                    roles[i] = InputRole::Terrain {
-                        track: Track::Left,
-                        position: 0.0,
-                    };
-                }
-            }
-            notes.push(format!(
-                "no `[[terrain]]` entries: every displacement input ({}) follows one track \
-                 (left) with no delay",
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
-            ));
-        }
-    }
-    match &study.force {
-        Some(entries) => {
-            for e in entries {
-                let i = find_input(&e.input, "force.input")?;
-                if assigned[i] {
-                    return Err(StudyError::AssignedTwice(e.input.clone()));
-                }
-                finite("force.amplitude", e.amplitude)?;
-                assigned[i] = true;
-                roles[i] = InputRole::Force {
-                    amplitude: e.amplitude,
-                };
-            }
-        }
-        None => {
-            let mut names = Vec::new();
-            for (i, k) in model.input_kinds.iter().enumerate() {
-                if *k == InputKind::Force && !assigned[i] {
-                    assigned[i] = true;
-                    roles[i] = InputRole::Force { amplitude: 1.0 };
-                    names.push(inputs[i].as_str());
-                }
-            }
-            if !names.is_empty() {
-                notes.push(format!(
-                    "no `[[force]]` entries: force inputs ({}) are driven by a signal of the \
-                     case's type with amplitude 1 (in the input's unit)",
-                    names.join(", ")
-                ));
-            }
-        }
-    }
-    let off: Vec<&str> = roles
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| **r == InputRole::Off)
-        .map(|(i, _)| inputs[i].as_str())
-        .collect();
-    if !off.is_empty() {
-        notes.push(format!(
-            "inputs held at zero in every case: {}",
-            off.join(", ")
-        ));
-    }
-
-    let coords = &model.coordinates;
-    let free_coordinates = match &study.free.coordinates {
-        Some(names) => names
-            .iter()
-            .map(|n| {
-                coords
-                    .iter()
-                    .position(|c| c == n)
-                    .ok_or_else(|| StudyError::UnknownCoordinate {
-                        name: n.clone(),
-                        coordinates: coords.clone(),
-                    })
-            })
-            .collect::<Result<Vec<_>, _>>()?,
-        None => {
-            let v: Vec<usize> = (0..coords.len().min(4)).collect();
-            notes.push(format!(
-                "no `free.coordinates`: the free response perturbs the first {} coordinate(s) ({})",
-                v.len(),
-                v.iter()
-                    .map(|&i| coords[i].as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-            v
-        }
-    };
-
-    let frf_inputs = match &study.frf.inputs {
-        Some(names) => names
-            .iter()
-            .map(|n| find_input(n, "frf.inputs"))
-            .collect::<Result<Vec<_>, _>>()?,
-        None => {
-            let mut v: Vec<usize> = model
-                .input_kinds
-                .iter()
-                .enumerate()
-                .filter(|(_, k)| **k == InputKind::Displacement)
-                .map(|(i, _)| i)
-                .collect();
-            if v.is_empty() {
-                v = (0..inputs.len()).collect();
-            }
-            notes.push(format!(
-                "no `frf.inputs`: the frequency response is for the in-phase sum of {}",
-                v.iter()
-                    .map(|&i| inputs[i].as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-            v
-        }
-    };
-    if frf_inputs.is_empty() && !inputs.is_empty() {
-        return Err(StudyError::NoFrfInput);
-    }
-
+    harmonic_note(&study.harmonic, &mut notes);
+    let roles = input_roles(study, model, &mut notes)?;
+    let free_coordinates = free_coordinates(study, model, &mut notes)?;
+    let frf_inputs = frf_inputs(study, model, &mut notes)?;
     Ok(Plan {
         source,
         speed: study.speed,
@@ -757,6 +529,287 @@ pub fn resolve(
         frf_points: study.frf.points,
         notes,
     })
+}
+
+/// A length that must be finite and ≥ 0.
+fn non_negative(key: &'static str, value: f64) -> Result<(), StudyError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(StudyError::Negative(key))
+    }
+}
+
+/// `upper` > `lower`.
+fn ordered(upper: (&'static str, f64), lower: (&'static str, f64)) -> Result<(), StudyError> {
+    if upper.1 > lower.1 {
+        Ok(())
+    } else {
+        Err(StudyError::EmptyRange {
+            upper: upper.0,
+            lower: lower.0,
+        })
+    }
+}
+
+/// `min ≤ value ≤ max`.
+fn count_in(key: &'static str, value: usize, min: usize, max: usize) -> Result<(), StudyError> {
+    if (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(StudyError::CountOutOfRange { key, min, max })
+    }
+}
+
+/// Checks every number of the study (signs, ranges, sample counts); returns the ISO 8608
+/// Gd(n0) of the random profile's class.
+fn check_numbers(study: &StudyFile) -> Result<f64, StudyError> {
+    let (h, rnd, pulse) = (&study.harmonic, &study.random, &study.pulse);
+    positive("speed", study.speed)?;
+    positive("duration", study.duration)?;
+    positive("sample_rate", study.sample_rate)?;
+    positive("harmonic.wavelength", h.wavelength)?;
+    finite("harmonic.amplitude", h.amplitude)?;
+    finite("harmonic.right_phase_deg", h.right_phase_deg)?;
+    non_negative("harmonic.fade_in", h.fade_in)?;
+    let gd0 =
+        iso8608_gd0(&rnd.class).ok_or_else(|| StudyError::RoughnessClass(rnd.class.clone()))?;
+    positive("random.n_min", rnd.n_min)?;
+    positive("random.n_max", rnd.n_max)?;
+    ordered(("random.n_max", rnd.n_max), ("random.n_min", rnd.n_min))?;
+    count_in("random.components", rnd.components, 1, 100_000)?;
+    finite("random.waviness", rnd.waviness)?;
+    non_negative("random.fade_in", rnd.fade_in)?;
+    finite("pulse.height", pulse.height)?;
+    positive("pulse.length", pulse.length)?;
+    non_negative("pulse.start", pulse.start)?;
+    positive("free.size", study.free.size)?;
+    positive("free.duration", study.free.duration)?;
+    positive("frf.f_min", study.frf.f_min)?;
+    positive("frf.f_max", study.frf.f_max)?;
+    ordered(
+        ("frf.f_max", study.frf.f_max),
+        ("frf.f_min", study.frf.f_min),
+    )?;
+    count_in("frf.points", study.frf.points, 2, 1_000_000)?;
+    for (key, d) in [
+        ("duration", study.duration),
+        ("free.duration", study.free.duration),
+    ] {
+        if d * study.sample_rate > MAX_STEPS as f64 {
+            return Err(StudyError::TooManySamples {
+                key,
+                samples: d * study.sample_rate,
+            });
+        }
+    }
+    Ok(gd0)
+}
+
+/// A right-track phase without a fade-in starts the profile with a step: say so.
+fn harmonic_note(h: &Harmonic, notes: &mut Vec<String>) {
+    let phase = h.right_phase_deg.rem_euclid(180.0);
+    if h.fade_in == 0.0 && phase.abs() > 1e-9 {
+        notes.push(format!(
+            "harmonic: the right track starts at sin({}°) ≠ 0 without a fade-in, i.e. with a \
+             step, which the dampers turn into a velocity jump; set `harmonic.fade_in`",
+            h.right_phase_deg
+        ));
+    }
+}
+
+/// The index of the input `name`, which the study names under `key`.
+fn find_input(model: &Model, name: &str, key: &'static str) -> Result<usize, StudyError> {
+    let inputs = &model.ss.inputs;
+    inputs
+        .iter()
+        .position(|n| n == name)
+        .ok_or_else(|| StudyError::UnknownInput {
+            key,
+            name: name.to_string(),
+            inputs: inputs.clone(),
+        })
+}
+
+/// The names of the inputs `ids`, joined by ", ".
+fn input_names(model: &Model, ids: impl IntoIterator<Item = usize>) -> String {
+    ids.into_iter()
+        .map(|i| model.ss.inputs[i].as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The indices of the inputs of kind `kind`.
+fn inputs_of_kind(model: &Model, kind: InputKind) -> Vec<usize> {
+    (0..model.input_kinds.len())
+        .filter(|&i| model.input_kinds[i] == kind)
+        .collect()
+}
+
+/// One role per input: the `[[terrain]]` entries (default: every displacement input on
+/// the left track, undelayed), then the `[[force]]` entries (default: every force input not
+/// yet assigned, amplitude 1); the rest are held at zero.
+fn input_roles(
+    study: &StudyFile,
+    model: &Model,
+    notes: &mut Vec<String>,
+) -> Result<Vec<InputRole>, StudyError> {
+    let mut roles: Vec<Option<InputRole>> = vec![None; model.ss.inputs.len()];
+    terrain_roles(study.terrain.as_deref(), model, &mut roles, notes)?;
+    force_roles(study.force.as_deref(), model, &mut roles, notes)?;
+    let off: Vec<usize> = (0..roles.len()).filter(|&i| roles[i].is_none()).collect();
+    if !off.is_empty() {
+        notes.push(format!(
+            "inputs held at zero in every case: {}",
+            input_names(model, off)
+        ));
+    }
+    Ok(roles
+        .into_iter()
+        .map(|r| r.unwrap_or(InputRole::Off))
+        .collect())
+}
+
+fn terrain_roles(
+    entries: Option<&[TerrainEntry]>,
+    model: &Model,
+    roles: &mut [Option<InputRole>],
+    notes: &mut Vec<String>,
+) -> Result<(), StudyError> {
+    let Some(entries) = entries else {
+        let ids = inputs_of_kind(model, InputKind::Displacement);
+        for &i in &ids {
+            roles[i] = Some(InputRole::Terrain {
+                track: Track::Left,
+                position: 0.0,
+            });
+        }
+        notes.push(format!(
+            "no `[[terrain]]` entries: every displacement input ({}) follows one track \
+             (left) with no delay",
+            if ids.is_empty() {
+                "none".to_string()
+            } else {
+                input_names(model, ids)
+            }
+        ));
+        return Ok(());
+    };
+    for e in entries {
+        let i = find_input(model, &e.input, "terrain.input")?;
+        if roles[i].is_some() {
+            return Err(StudyError::AssignedTwice(e.input.clone()));
+        }
+        finite("terrain.position", e.position)?;
+        if e.position < 0.0 {
+            return Err(StudyError::NegativePosition(e.input.clone()));
+        }
+        roles[i] = Some(InputRole::Terrain {
+            track: e.track,
+            position: e.position,
+        });
+    }
+    Ok(())
+}
+
+fn force_roles(
+    entries: Option<&[ForceEntry]>,
+    model: &Model,
+    roles: &mut [Option<InputRole>],
+    notes: &mut Vec<String>,
+) -> Result<(), StudyError> {
+    let Some(entries) = entries else {
+        let ids: Vec<usize> = inputs_of_kind(model, InputKind::Force)
+            .into_iter()
+            .filter(|&i| roles[i].is_none())
+            .collect();
+        for &i in &ids {
+            roles[i] = Some(InputRole::Force { amplitude: 1.0 });
+        }
+        if !ids.is_empty() {
+            notes.push(format!(
+                "no `[[force]]` entries: force inputs ({}) are driven by a signal of the \
+                 case's type with amplitude 1 (in the input's unit)",
+                input_names(model, ids)
+            ));
+        }
+        return Ok(());
+    };
+    for e in entries {
+        let i = find_input(model, &e.input, "force.input")?;
+        if roles[i].is_some() {
+            return Err(StudyError::AssignedTwice(e.input.clone()));
+        }
+        finite("force.amplitude", e.amplitude)?;
+        roles[i] = Some(InputRole::Force {
+            amplitude: e.amplitude,
+        });
+    }
+    Ok(())
+}
+
+/// The coordinates perturbed one at a time (default: the first four).
+fn free_coordinates(
+    study: &StudyFile,
+    model: &Model,
+    notes: &mut Vec<String>,
+) -> Result<Vec<usize>, StudyError> {
+    let coords = &model.coordinates;
+    let Some(names) = &study.free.coordinates else {
+        let v: Vec<usize> = (0..coords.len().min(4)).collect();
+        notes.push(format!(
+            "no `free.coordinates`: the free response perturbs the first {} coordinate(s) ({})",
+            v.len(),
+            v.iter()
+                .map(|&i| coords[i].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        return Ok(v);
+    };
+    names
+        .iter()
+        .map(|n| {
+            coords
+                .iter()
+                .position(|c| c == n)
+                .ok_or_else(|| StudyError::UnknownCoordinate {
+                    name: n.clone(),
+                    coordinates: coords.clone(),
+                })
+        })
+        .collect()
+}
+
+/// The inputs summed in phase for the FRF (default: every displacement input, or every
+/// input when there is none).
+fn frf_inputs(
+    study: &StudyFile,
+    model: &Model,
+    notes: &mut Vec<String>,
+) -> Result<Vec<usize>, StudyError> {
+    let n_inputs = model.ss.inputs.len();
+    let ids = match &study.frf.inputs {
+        Some(names) => names
+            .iter()
+            .map(|n| find_input(model, n, "frf.inputs"))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => {
+            let mut v = inputs_of_kind(model, InputKind::Displacement);
+            if v.is_empty() {
+                v = (0..n_inputs).collect();
+            }
+            notes.push(format!(
+                "no `frf.inputs`: the frequency response is for the in-phase sum of {}",
+                input_names(model, v.iter().copied())
+            ));
+            v
+        }
+    };
+    if ids.is_empty() && n_inputs > 0 {
+        return Err(StudyError::NoFrfInput);
+    }
+    Ok(ids)
 }
 
 #[cfg(test)]
