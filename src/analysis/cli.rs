@@ -9,7 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::report::{self, OutDir};
+use super::outdir::OutDir;
+use super::report;
 use super::study::{self, StudyFile};
 use super::{Model, Stages, analyze};
 
@@ -17,7 +18,8 @@ use super::{Model, Stages, analyze};
 pub struct AnalyzeArgs {
     /// Model file: `.sdm` source, or the JSON of `symdyn derive --format json`.
     pub model: PathBuf,
-    /// Output directory (created; a previous report in it is replaced).
+    /// Output directory: created, or replaced if it holds a previous symdyn report and
+    /// nothing else (a directory with other files is refused).
     #[arg(long, short = 'o')]
     pub out: PathBuf,
     /// Study file (TOML); default: `STEM.study.toml` beside the model, if present.
@@ -73,7 +75,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
     stages.say(&format!("symdyn analyze {}", args.model.display()));
 
     // Check the output directory first: a bad --out should fail before any work.
-    let out = OutDir::prepare(&args.out)?;
+    let out = OutDir::prepare(&args.out).map_err(|e| e.to_string())?;
 
     stages.start("load model");
     let model = load_model(&args.model, args.params.as_deref())?;
@@ -114,7 +116,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
     report::write_report(&out.tmp, &model, &plan, &results)?;
     stages.start("move into place");
     let dest = out.out.clone();
-    out.commit()?;
+    out.commit().map_err(|e| e.to_string())?;
     stages.finish();
     stages.say(&format!(
         "wrote {} in {:.0} ms: max Re λ = {:.4} 1/s, {} of {} claims hold",

@@ -23,6 +23,7 @@ pub mod frf;
 pub mod metrics;
 pub mod modal;
 pub mod model;
+pub mod outdir;
 pub mod report;
 pub mod rng;
 pub mod sim;

@@ -1,5 +1,5 @@
-//! Writing the results: `report.md`, CSV files, `summary.json` and the figures, into a
-//! temporary directory next to `--out` that is renamed into place only when complete.
+//! Writing the results: `report.md`, CSV files, `summary.json` and the figures, into the
+//! temporary directory of an [`OutDir`](super::outdir::OutDir).
 //!
 //! Layout of the output directory:
 //!
@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde_json::{Map, Value, json};
 
@@ -39,99 +39,6 @@ fn num(x: f64) -> String {
         format!("{x:.4}")
     } else {
         format!("{x:.3e}")
-    }
-}
-
-/// Output directory handling: everything is written into a hidden sibling directory which is
-/// renamed onto `out` at the end, so an interrupted run never leaves a complete-looking report.
-pub struct OutDir {
-    pub out: PathBuf,
-    pub tmp: PathBuf,
-    committed: bool,
-}
-
-impl OutDir {
-    pub fn prepare(out: &Path) -> Result<OutDir, String> {
-        if out.as_os_str().is_empty() {
-            return Err("--out: empty path".into());
-        }
-        if out.exists() {
-            if !out.is_dir() {
-                return Err(format!(
-                    "--out {}: exists and is not a directory",
-                    out.display()
-                ));
-            }
-            let mut entries = std::fs::read_dir(out)
-                .map_err(|e| format!("--out {}: cannot read: {e}", out.display()))?;
-            let empty = entries.next().is_none();
-            if !empty && !out.join("summary.json").exists() && !out.join("report.md").exists() {
-                return Err(format!(
-                    "--out {}: directory is not empty and does not hold a previous symdyn \
-                     report; refusing to replace it",
-                    out.display()
-                ));
-            }
-        }
-        let name = out
-            .file_name()
-            .and_then(|n| n.to_str())
-            .ok_or_else(|| format!("--out {}: not a usable directory name", out.display()))?;
-        let parent = match out.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        std::fs::create_dir_all(&parent)
-            .map_err(|e| format!("--out: cannot create {}: {e}", parent.display()))?;
-        let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        if tmp.exists() {
-            let _ = std::fs::remove_dir_all(&tmp);
-        }
-        std::fs::create_dir_all(tmp.join("figures"))
-            .map_err(|e| format!("--out: cannot create {}: {e}", tmp.display()))?;
-        Ok(OutDir {
-            out: out.to_path_buf(),
-            tmp,
-            committed: false,
-        })
-    }
-
-    /// Moves the finished directory into place (replacing a previous report).
-    pub fn commit(mut self) -> Result<(), String> {
-        let old = self.tmp.with_file_name(format!(
-            "{}.old",
-            self.tmp
-                .file_name()
-                .and_then(|n| n.to_str())
-                .unwrap_or("out")
-        ));
-        let had_old = self.out.exists();
-        if had_old {
-            std::fs::rename(&self.out, &old)
-                .map_err(|e| format!("cannot replace {}: {e}", self.out.display()))?;
-        }
-        if let Err(e) = std::fs::rename(&self.tmp, &self.out) {
-            if had_old {
-                let _ = std::fs::rename(&old, &self.out);
-            }
-            return Err(format!(
-                "cannot move the report to {}: {e}",
-                self.out.display()
-            ));
-        }
-        self.committed = true;
-        if had_old {
-            let _ = std::fs::remove_dir_all(&old);
-        }
-        Ok(())
-    }
-}
-
-impl Drop for OutDir {
-    fn drop(&mut self) {
-        if !self.committed {
-            let _ = std::fs::remove_dir_all(&self.tmp);
-        }
     }
 }
 
