@@ -108,6 +108,6 @@ pub enum OutputError {
     #[error("the figure thread panicked")]
     FigureThreadPanicked,
     /// Preparing or replacing the output directory failed.
-    #[error("{0}")]
-    OutDir(String),
+    #[error(transparent)]
+    OutDir(#[from] super::outdir::OutDirError),
 }
