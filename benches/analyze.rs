@@ -4,9 +4,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use symdyn::analysis::excitation::{self, CaseKind};
-use symdyn::analysis::{Model, Stages, frf, sim, study};
+use symdyn::analysis::{Stages, System, frf, sim, study};
 
-fn planter() -> (Model, study::Plan) {
+fn planter() -> (System, study::Plan) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = symdyn::analysis::cli::load_model(&root.join("models/shallot_planter.sdm"), None)
         .expect("model")

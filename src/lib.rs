@@ -1,5 +1,7 @@
 //! symdyn: the CLI's library — model loading and the analysis of linearized models.
 
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod load;
 

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use analyze_support::*;
 use nalgebra::{Complex, DVector};
 use serde_json::Value;
-use symdyn::analysis::{Model, frf};
+use symdyn::analysis::{System, frf};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -498,7 +498,7 @@ fn params_file_changes_the_analysis() {
     let summary = read_json(&out.join("summary.json"));
     let mut p = PLANTER;
     p.kwf = 60e3;
-    let ss = Model::from_linear_system("p", planter_system(&p))
+    let ss = System::from_linear_system("p", planter_system(&p))
         .unwrap()
         .ss;
     for (g, l) in summary["eigenvalues"]

@@ -12,7 +12,7 @@ fn derive_json_round_trips() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("planter.json");
     std::fs::write(&path, derive_json(&sys)).unwrap();
-    let model = symdyn::analysis::Model::from_json_file(&path).unwrap();
+    let model = symdyn::analysis::System::from_json_file(&path).unwrap();
     let ss = sys.state_space().unwrap();
     assert_eq!(model.ss.a, ss.a);
     assert_eq!(model.ss.b, ss.b);

@@ -10,10 +10,10 @@ use nalgebra::{Complex, DMatrix, DVector};
 use symdyn::analysis::excitation::{self, CaseKind, RandomProfile, iso_band_power};
 use symdyn::analysis::rng::Rng;
 use symdyn::analysis::study::{self, StudyFile, iso8608_gd0};
-use symdyn::analysis::{Model, frf, modal, sim};
+use symdyn::analysis::{System, frf, modal, sim};
 
-fn planter_model() -> Model {
-    Model::from_linear_system("planter", planter_system(&PLANTER)).unwrap()
+fn planter_model() -> System {
+    System::from_linear_system("planter", planter_system(&PLANTER)).unwrap()
 }
 
 #[test]
@@ -235,7 +235,7 @@ fn iso8608_band_power_in_octaves_follows_the_psd() {
     }
 }
 
-fn plan_for(model: &Model, toml: &str) -> study::Plan {
+fn plan_for(model: &System, toml: &str) -> study::Plan {
     let s: StudyFile = study::parse_study(toml).unwrap();
     study::resolve(&s, None, model).unwrap()
 }

@@ -16,7 +16,7 @@
 use super::excitation::CaseKind;
 use super::modal::Stability;
 use super::study::Plan;
-use super::{Model, Results};
+use super::{Results, System};
 
 #[derive(Clone, Debug)]
 pub struct Claim {
@@ -51,7 +51,7 @@ fn na(id: &'static str, claim: &str, missing: &[&str]) -> Claim {
     }
 }
 
-pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
+pub fn evaluate(model: &System, plan: &Plan, r: &Results) -> Vec<Claim> {
     let idx = |name: &str| model.output_index(name);
     let need = |names: &[&'static str]| -> Result<Vec<usize>, Vec<&'static str>> {
         let missing: Vec<&str> = names.iter().copied().filter(|n| idx(n).is_none()).collect();

@@ -13,9 +13,10 @@ use super::error::{AnalysisError, OutputError, SystemError};
 use super::outdir::OutDir;
 use super::report;
 use super::study::{self, StudyFile};
-use super::{Model, Stages, analyze};
+use super::{Stages, System, analyze};
 
 #[derive(clap::Args, Debug, Clone)]
+/// The arguments of `symdyn analyze`.
 pub struct AnalyzeArgs {
     /// Model file: `.sdm` source, or the JSON of `symdyn derive --format json`.
     pub model: PathBuf,
@@ -45,8 +46,11 @@ pub fn sibling_study(model: &Path) -> Option<PathBuf> {
 }
 
 /// Loads a model by its extension: a derived JSON file, or a `.sdm` file through
-/// [`crate::load`]. Returns the model and its warnings, rendered (none for JSON).
-pub fn load_model(path: &Path, params: Option<&Path>) -> Result<(Model, Vec<String>), SystemError> {
+/// [`crate::load()`]. Returns the model and its warnings, rendered (none for JSON).
+pub fn load_model(
+    path: &Path,
+    params: Option<&Path>,
+) -> Result<(System, Vec<String>), SystemError> {
     if !path.exists() {
         return Err(SystemError::Missing(path.to_path_buf()));
     }
@@ -55,7 +59,7 @@ pub fn load_model(path: &Path, params: Option<&Path>) -> Result<(Model, Vec<Stri
             if params.is_some() {
                 return Err(SystemError::ParamsNeedSdm);
             }
-            Ok((Model::from_json_file(path)?, Vec::new()))
+            Ok((System::from_json_file(path)?, Vec::new()))
         }
         _ => {
             let loaded = crate::load(path, params)?;

@@ -21,14 +21,19 @@ use super::study::{ISO_N0, InputRole, Plan, Track};
 /// The three terrain cases of the paper's Section 3.2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CaseKind {
+    /// Sinusoidal terrain (and force) profile.
     Harmonic,
+    /// ISO 8608 random profile.
     Random,
+    /// Half-sine bump.
     Pulse,
 }
 
 impl CaseKind {
+    /// The cases in report order.
     pub const ALL: [CaseKind; 3] = [CaseKind::Harmonic, CaseKind::Random, CaseKind::Pulse];
 
+    /// The case's name in files and the report (`harmonic`, `random`, `pulse`).
     pub fn name(self) -> &'static str {
         match self {
             CaseKind::Harmonic => "harmonic",
@@ -41,23 +46,32 @@ impl CaseKind {
 /// Sampled inputs of one case: `u[k*m + i]` is input i at t_k = k·Δt, `udot` its rate.
 #[derive(Clone, Debug)]
 pub struct Excitation {
+    /// The case.
     pub kind: CaseKind,
+    /// Sample interval \[s\].
     pub dt: f64,
+    /// Number of samples (t = 0, dt, …).
     pub steps: usize,
+    /// Number of inputs.
     pub m: usize,
+    /// Inputs u, `steps × m`, row-major.
     pub u: Vec<f64>,
+    /// Input rates u̇, `steps × m`, row-major.
     pub udot: Vec<f64>,
 }
 
 impl Excitation {
+    /// Time of sample `k` \[s\].
     pub fn time(&self, k: usize) -> f64 {
         k as f64 * self.dt
     }
 
+    /// Input `i` at sample `k`.
     pub fn input(&self, k: usize, i: usize) -> f64 {
         self.u[k * self.m + i]
     }
 
+    /// Rate of input `i` at sample `k`.
     pub fn rate(&self, k: usize, i: usize) -> f64 {
         self.udot[k * self.m + i]
     }
@@ -69,8 +83,11 @@ impl Excitation {
 /// phases) equals ∫ Gd(n) dn over [n_min, n_max] exactly; phases are uniform from the seed.
 #[derive(Clone, Debug)]
 pub struct RandomProfile {
+    /// Spatial frequency of each cosine \[cycles/m\].
     pub n: Vec<f64>,
+    /// Amplitude of each cosine \[m\].
     pub amp: Vec<f64>,
+    /// Phase of each cosine \[rad\].
     pub phase: Vec<f64>,
 }
 
@@ -85,6 +102,7 @@ pub fn iso_band_power(gd0: f64, w: f64, a: f64, b: f64) -> f64 {
 }
 
 impl RandomProfile {
+    /// Draws the cosines' phases from `rng`; see the struct docs for the amplitudes.
     pub fn new(
         gd0: f64,
         waviness: f64,
@@ -328,6 +346,7 @@ pub fn generate(plan: &Plan, kind: CaseKind) -> Excitation {
     generate_steps(plan, kind, plan.steps())
 }
 
+/// Like [`generate`] with the number of samples given (e.g. shorter, for tests).
 pub fn generate_steps(plan: &Plan, kind: CaseKind, steps: usize) -> Excitation {
     let m = plan.roles.len();
     let dt = plan.dt();

@@ -3,7 +3,7 @@
 //!
 //! [`FIGURES`] is the one list of figures: file stem, caption (the alt text in report.md),
 //! size and drawing function. Every figure is written as `STEM.png` and `STEM.svg` by the
-//! same drawing code; fonts, colours and grid are set in [`style`]. Time series are reduced
+//! same drawing code; fonts, colours and grid are set in `style`. Time series are reduced
 //! to the minimum and maximum of each of ~1500 buckets before plotting, which keeps every
 //! extreme visible and the files small.
 //!
@@ -23,12 +23,12 @@ use super::error::OutputError;
 use super::excitation::CaseKind;
 use super::metrics::OutputStats;
 use super::study::InputRole;
-use super::{Model, Results};
+use super::{Results, System};
 
 static FONT: Once = Once::new();
 
 /// Registers DejaVu Sans as "sans-serif" (idempotent).
-pub fn register_fonts() {
+pub(crate) fn register_fonts() {
     FONT.call_once(|| {
         let _ = plotters::style::register_font(
             "sans-serif",
@@ -94,6 +94,9 @@ trait Backend: DrawingBackend<ErrorType: 'static> {}
 
 impl<B: DrawingBackend<ErrorType: 'static>> Backend for B {}
 
+/// One metric of an output's statistics.
+type Metric = fn(&OutputStats) -> f64;
+
 /// A named, coloured line: (legend label, colour, points).
 type Series = (String, RGBColor, Vec<(f64, f64)>);
 
@@ -102,14 +105,14 @@ fn err<E: StdError + Send + Sync + 'static>(e: E) -> DrawError {
 }
 
 /// What the figures are drawn from.
-pub struct FigureData<'a> {
+pub(crate) struct FigureData<'a> {
     /// The analysed model.
-    pub model: &'a Model,
+    pub model: &'a System,
     /// The analysis's results.
     pub results: &'a Results,
     /// What drives each input.
     pub roles: &'a [InputRole],
-    /// Sample interval [s].
+    /// Sample interval \[s\].
     pub dt: f64,
     /// The FRF's input combination, in words.
     pub frf_input: &'a str,
@@ -186,7 +189,7 @@ pub const FIGURES: [Figure; 6] = [
 ];
 
 /// The Markdown embedding the figure `stem` (`![caption](figures/stem.png)`).
-pub fn embed(stem: &str) -> String {
+pub(crate) fn embed(stem: &str) -> String {
     let caption = FIGURES
         .iter()
         .find(|f| f.stem == stem)
@@ -195,7 +198,7 @@ pub fn embed(stem: &str) -> String {
 }
 
 /// Writes every figure into `dir` as PNG and SVG.
-pub fn write_all(dir: &Path, data: &FigureData) -> Result<(), OutputError> {
+pub(crate) fn write_all(dir: &Path, data: &FigureData) -> Result<(), OutputError> {
     register_fonts();
     for fig in &FIGURES {
         let Some(size) = (fig.size)(data) else {
@@ -220,7 +223,7 @@ pub fn write_all(dir: &Path, data: &FigureData) -> Result<(), OutputError> {
 }
 
 /// Min/max decimation of (t, y) into at most ~2·buckets points.
-pub fn decimate(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+pub(crate) fn decimate(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     let n = y.len();
     if n <= 2 * buckets {
         return t.iter().copied().zip(y.iter().copied()).collect();
@@ -349,13 +352,16 @@ fn titled<DB: Backend>(
     .map_err(err)
 }
 
+/// A chart with Cartesian axes.
+type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
+
 /// A chart on `area` with the shared margins, caption and tick-label areas.
 fn chart<'a, DB: Backend, X: AsRangedCoord, Y: AsRangedCoord>(
     area: &'a DrawingArea<DB, Shift>,
     caption: Option<&str>,
     x: X,
     y: Y,
-) -> Result<ChartContext<'a, DB, Cartesian2d<X::CoordDescType, Y::CoordDescType>>, DrawError> {
+) -> Result<Chart<'a, DB, X::CoordDescType, Y::CoordDescType>, DrawError> {
     let mut b = ChartBuilder::on(area);
     if let Some(c) = caption {
         b.caption(c, (style::FONT, style::PANEL_TITLE).into_font());
@@ -636,8 +642,7 @@ fn draw_bars<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
             _ => with_unit(&model.coordinates[j], &model.unit(j)),
         })
         .collect();
-    let stats: [(&str, fn(&OutputStats) -> f64); 2] =
-        [("RMS", |s| s.rms), ("peak |q|", |s| s.peak)];
+    let stats: [(&str, Metric); 2] = [("RMS", |s| s.rms), ("peak |q|", |s| s.peak)];
     for ((what, get), panel) in stats.into_iter().zip(panels.iter()) {
         let vals: Vec<f64> = r
             .cases
@@ -660,7 +665,7 @@ fn bar_panel<DB: Backend>(
     names: &[String],
     (lo, hi): (f64, f64),
     r: &Results,
-    get: fn(&OutputStats) -> f64,
+    get: Metric,
 ) -> DrawResult {
     let nq = names.len();
     let fmt_x = |x: &f64| {
@@ -710,7 +715,7 @@ fn bar_panel<DB: Backend>(
 }
 
 /// The FRF's panels: (title, outputs, unit of each output).
-fn frf_groups(model: &Model, p: usize) -> Vec<(&'static str, Vec<usize>, Vec<String>)> {
+fn frf_groups(model: &System, p: usize) -> Vec<(&'static str, Vec<usize>, Vec<String>)> {
     let nq = model.coordinates.len().min(p);
     if p > nq {
         vec![
@@ -827,7 +832,7 @@ fn frf_panel<DB: Backend>(
 }
 
 /// "rad" for names that look like angles (phi, theta, psi, alpha, beta, gamma), else "m".
-pub fn unit_guess(name: &str) -> &'static str {
+pub(crate) fn unit_guess(name: &str) -> &'static str {
     let n = name.to_ascii_lowercase();
     if [
         "phi", "theta", "psi", "alpha", "beta", "gamma", "ang", "rot",

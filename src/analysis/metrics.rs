@@ -4,8 +4,11 @@
 //! the case: `sqrt(Σ y_k² / N)`.
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// RMS, peak and crest factor of one output over one case.
 pub struct OutputStats {
+    /// Root mean square about zero (the operating point).
     pub rms: f64,
+    /// Largest |y|.
     pub peak: f64,
     /// peak / RMS; 0 for an output that stays at zero.
     pub crest: f64,

@@ -3,7 +3,7 @@
 //!
 //! Stages, one module each:
 //! - [`model`]: load a model (a `.sdm` file through `model-dsl`, or the JSON of
-//!   `symdyn derive --format json`) into a [`Model`] (state space, mass matrix, input kinds);
+//!   `symdyn derive --format json`) into a [`System`] (state space, mass matrix, input kinds);
 //! - [`study`]: the study file (which inputs are terrain and where, speeds, profiles) and its
 //!   resolution against the model into a [`study::Plan`];
 //! - [`modal`]: eigenvalues, frequencies, damping ratios, dominant coordinates, stability;
@@ -11,11 +11,13 @@
 //! - [`sim`]: exact (matrix-exponential) discretization for piecewise-linear input;
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
-//! - [`claims`]: the paper's claims checked against our numbers;
-//! - [`figures`], [`report`]: PNG/SVG figures, report.md, CSV and summary.json;
+//! - `claims`: the paper's claims checked against our numbers;
+//! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
+//!   an [`outdir::OutDir`];
+//! - [`error`]: the errors of every stage;
 //! - [`cli`]: the `analyze` subcommand.
 
-pub mod claims;
+mod claims;
 pub mod cli;
 pub mod error;
 pub mod excitation;
@@ -25,7 +27,7 @@ pub mod metrics;
 pub mod modal;
 pub mod model;
 pub mod outdir;
-pub mod report;
+mod report;
 pub mod rng;
 pub mod sim;
 pub mod study;
@@ -35,7 +37,7 @@ use std::time::Instant;
 use nalgebra::{DMatrix, DVector};
 
 pub use error::{AnalysisError, NumericError};
-pub use model::{InputKind, Model};
+pub use model::{InputKind, System};
 
 use excitation::{CaseKind, Excitation};
 use metrics::OutputStats;
@@ -45,8 +47,11 @@ use study::Plan;
 /// Free response to one initial perturbation.
 #[derive(Clone, Debug)]
 pub struct FreeRun {
+    /// Index of the perturbed coordinate.
     pub coordinate: usize,
+    /// Its initial displacement (in its unit).
     pub size: f64,
+    /// Number of samples.
     pub steps: usize,
     /// `steps × p`, row-major.
     pub y: Vec<f64>,
@@ -55,15 +60,20 @@ pub struct FreeRun {
 /// One excitation case: its inputs, outputs and their metrics.
 #[derive(Clone, Debug)]
 pub struct CaseResult {
+    /// The case.
     pub kind: CaseKind,
+    /// Its inputs.
     pub excitation: Excitation,
     /// `steps × p`, row-major.
     pub y: Vec<f64>,
+    /// Metrics of each output.
     pub stats: Vec<OutputStats>,
 }
 
 #[derive(Clone, Debug)]
+/// The frequency response to the study's input combination.
 pub struct FrfResult {
+    /// The frequency grid \[Hz\].
     pub freqs_hz: Vec<f64>,
     /// |H|: row frequency, column output.
     pub mag: DMatrix<f64>,
@@ -76,23 +86,35 @@ pub struct FrfResult {
 /// Time spent in one stage.
 #[derive(Clone, Debug)]
 pub struct Timing {
+    /// The stage's name.
     pub stage: String,
+    /// Its duration \[ms\].
     pub ms: f64,
 }
 
 #[derive(Clone, Debug)]
+/// Everything the analysis computed, for the report.
 pub struct Results {
+    /// The modes, in the order of the eigenvalues.
     pub modes: Vec<Mode>,
+    /// max Re(λ) \[1/s\].
     pub max_re: f64,
+    /// The verdict from `max_re`.
     pub stability: Stability,
+    /// One free run per perturbed coordinate.
     pub free: Vec<FreeRun>,
+    /// One result per excitation case.
     pub cases: Vec<CaseResult>,
+    /// The frequency response.
     pub frf: FrfResult,
+    /// The claims checked against the numbers.
     pub claims: Vec<claims::Claim>,
+    /// Stage timings (filled in by the CLI).
     pub timings: Vec<Timing>,
 }
 
 impl Results {
+    /// The result of case `kind`, if it was run.
     pub fn case(&self, kind: CaseKind) -> Option<&CaseResult> {
         self.cases.iter().find(|c| c.kind == kind)
     }
@@ -100,12 +122,14 @@ impl Results {
 
 /// Records stage timings and reports progress on a callback (stderr in the CLI).
 pub struct Stages<'a> {
+    /// The stages finished so far.
     pub timings: Vec<Timing>,
     progress: &'a mut dyn FnMut(&str),
     current: Option<(String, Instant)>,
 }
 
 impl<'a> Stages<'a> {
+    /// Stages reported to `progress`.
     pub fn new(progress: &'a mut dyn FnMut(&str)) -> Self {
         Stages {
             timings: Vec::new(),
@@ -114,11 +138,13 @@ impl<'a> Stages<'a> {
         }
     }
 
+    /// Finishes the current stage, if any, and starts `stage`.
     pub fn start(&mut self, stage: &str) {
         self.finish();
         self.current = Some((stage.to_string(), Instant::now()));
     }
 
+    /// Finishes the current stage: records and reports its time.
     pub fn finish(&mut self) {
         if let Some((stage, t0)) = self.current.take() {
             let ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -127,13 +153,14 @@ impl<'a> Stages<'a> {
         }
     }
 
+    /// Reports a message.
     pub fn say(&mut self, msg: &str) {
         (self.progress)(msg);
     }
 }
 
 /// Runs every numerical stage of the analysis (everything but writing files).
-pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Results, NumericError> {
+pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Results, NumericError> {
     let ss = &model.ss;
     let p = ss.c.nrows();
 

@@ -12,13 +12,19 @@ use model_dsl::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
 
 #[derive(Clone, Debug)]
+/// One eigenvalue of A and what it means physically.
 pub struct Mode {
+    /// The eigenvalue λ \[1/s\].
     pub lambda: Complex<f64>,
+    /// Natural frequency |λ|/2π \[Hz\].
     pub freq_hz: f64,
+    /// Damped frequency |Im λ|/2π \[Hz\].
     pub damped_freq_hz: f64,
     /// NaN for λ = 0.
     pub damping_ratio: f64,
+    /// The coordinate with the largest share of the mode's kinetic energy.
     pub dominant: String,
+    /// That coordinate's share (0 to 1).
     pub dominant_share: f64,
     /// Share of each coordinate (sums to 1).
     pub shares: Vec<f64>,
@@ -27,12 +33,16 @@ pub struct Mode {
 /// Stability verdict from max Re(λ), with tolerance `tol` (relative to the largest |λ|).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stability {
+    /// max Re λ < −tol.
     AsymptoticallyStable,
+    /// |max Re λ| ≤ tol.
     MarginallyStable,
+    /// max Re λ > tol.
     Unstable,
 }
 
 impl Stability {
+    /// The verdict in words, for the report.
     pub fn describe(self) -> &'static str {
         match self {
             Stability::AsymptoticallyStable => "asymptotically stable (all Re λ < 0)",
@@ -42,6 +52,7 @@ impl Stability {
     }
 }
 
+/// max Re(λ) and the verdict, with tol = 1e-9 · max(1, max |λ|).
 pub fn stability(eig: &[Complex<f64>]) -> (f64, Stability) {
     let max_re = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     let scale = eig.iter().map(|l| l.norm()).fold(1.0, f64::max);

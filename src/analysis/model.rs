@@ -5,7 +5,7 @@
 //! - a `.json` file as written by `symdyn derive --format json` (keys `coordinates`,
 //!   `inputs`, `matrices.{M,C,K,E0,E1,G}.numeric`; the state space is recomputed from the
 //!   matrices so that it is consistent with them; a file with only `state_space` works too);
-//! - a [`LinearSystem`] built in code ([`Model::from_linear_system`]).
+//! - a [`LinearSystem`] built in code ([`System::from_linear_system`]).
 //!
 //! Input kinds: a displacement input enters V and D; a force input enters through virtual
 //! work. When the source does not say, an input is taken as a force if its E1 column is zero
@@ -24,19 +24,29 @@ use crate::Loaded;
 
 pub use model_dsl::model::InputKind;
 
+/// What the analysis works on: a numeric linear model in state-space form, with the
+/// names and units of its coordinates and inputs, each input's kind, and (when known) the
+/// second-order matrices and the parameter values it was evaluated at. (Not the
+/// symbolic `model_dsl::model::Model`, nor the generated code's `Model`.)
 #[derive(Clone, Debug)]
-pub struct Model {
+pub struct System {
+    /// The model's name.
     pub name: String,
+    /// Coordinate names, in order (the first states).
     pub coordinates: Vec<String>,
     /// Unit of each coordinate (empty when unknown).
     pub coordinate_units: Vec<String>,
     /// Unit of each input (empty when unknown).
     pub input_units: Vec<String>,
+    /// The second-order matrices M, C, K, E0, E1, G, when known (not for a state-space-only JSON).
     pub system: Option<LinearSystem>,
+    /// The state-space form.
     pub ss: StateSpace,
+    /// The kind of each input.
     pub input_kinds: Vec<InputKind>,
     /// Parameter values used, if known.
     pub parameters: Vec<(String, f64)>,
+    /// Notes for the report on how the system was obtained (assumptions, overrides).
     pub notes: Vec<String>,
 }
 
@@ -154,8 +164,9 @@ fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {
     })
 }
 
-impl Model {
-    pub fn from_linear_system(name: &str, sys: LinearSystem) -> Result<Model, SystemError> {
+impl System {
+    /// The system of linear matrices built in code; input kinds are inferred from E0/E1 (see the module docs).
+    pub fn from_linear_system(name: &str, sys: LinearSystem) -> Result<System, SystemError> {
         check_system(&sys)?;
         let ss = state_space(&sys)?;
         let input_kinds = infer_input_kinds(&sys);
@@ -174,7 +185,7 @@ impl Model {
                 forces.join(", ")
             }
         )];
-        Ok(Model {
+        Ok(System {
             name: name.to_string(),
             coordinates: sys.coordinates.clone(),
             coordinate_units: vec![String::new(); sys.n_coordinates()],
@@ -201,20 +212,23 @@ impl Model {
         self.input_units.get(i).cloned().unwrap_or_default()
     }
 
+    /// The mass matrix, when known.
     pub fn mass(&self) -> Option<&DMatrix<f64>> {
         self.system.as_ref().map(|s| &s.m)
     }
 
+    /// The index of the input `name`.
     pub fn input_index(&self, name: &str) -> Option<usize> {
         self.ss.inputs.iter().position(|n| n == name)
     }
 
+    /// The index of the output (state) `name`.
     pub fn output_index(&self, name: &str) -> Option<usize> {
         self.ss.states.iter().position(|n| n == name)
     }
 
     /// Loads the JSON written by `symdyn derive --format json`.
-    pub fn from_json_file(path: &Path) -> Result<Model, SystemError> {
+    pub fn from_json_file(path: &Path) -> Result<System, SystemError> {
         let text = std::fs::read_to_string(path).map_err(|source| SystemError::Read {
             path: path.to_path_buf(),
             source,
@@ -244,7 +258,7 @@ impl Model {
 }
 
 /// Shapes and finiteness of the matrices.
-pub fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
+pub(crate) fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
     let (n, m) = (sys.n_coordinates(), sys.n_inputs());
     if n == 0 {
         return Err(SystemError::NoCoordinates);
@@ -314,7 +328,7 @@ fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64
     Ok(m)
 }
 
-fn model_from_json(v: &Value, name: &str) -> Result<Model, SystemError> {
+fn model_from_json(v: &Value, name: &str) -> Result<System, SystemError> {
     let coordinates = strings(v, "coordinates")?;
     let inputs = strings(v, "inputs")?;
     let (n, m) = (coordinates.len(), inputs.len());
@@ -346,7 +360,7 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, SystemError> {
             e1: get("E1", n, m)?,
             g,
         };
-        return Model::from_linear_system(name, sys);
+        return System::from_linear_system(name, sys);
     }
     let ssv = v.get("state_space").ok_or(SchemaError::from(
         "neither `matrices` nor `state_space` present",
@@ -365,7 +379,7 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, SystemError> {
         c,
         d,
     };
-    Ok(Model {
+    Ok(System {
         name: name.to_string(),
         coordinate_units: vec![String::new(); coordinates.len()],
         input_units: vec![String::new(); m],
@@ -385,7 +399,7 @@ fn model_from_json(v: &Value, name: &str) -> Result<Model, SystemError> {
 /// The model of a loaded `.sdm` file at its parameter values (the defaults, overridden by
 /// those read from `params`, the file named in the notes). Input kinds and coordinate
 /// units come from the model.
-pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<Model, SystemError> {
+pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, SystemError> {
     let (der, values) = (&loaded.derivation, &loaded.values);
     let sys = der.linear_system(values)?;
     check_system(&sys)?;
@@ -412,7 +426,7 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<Model, Syst
                 .join(", ")
         ));
     }
-    Ok(Model {
+    Ok(System {
         name: der.model.name.clone(),
         coordinates: sys.coordinates.clone(),
         coordinate_units: der.model.coords.iter().map(|c| c.unit.clone()).collect(),

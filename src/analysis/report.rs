@@ -22,10 +22,10 @@ use std::path::Path;
 use serde_json::{Map, Value, json};
 
 use super::error::OutputError;
-use super::excitation::{CaseKind, iso_band_power};
+use super::excitation::iso_band_power;
 use super::figures;
 use super::study::{InputRole, Plan};
-use super::{Model, Results};
+use super::{Results, System};
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Write {
@@ -69,7 +69,7 @@ fn driven_inputs(plan: &Plan) -> Vec<usize> {
 }
 
 /// All CSV files.
-pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), OutputError> {
+pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Result<(), OutputError> {
     let ss = &model.ss;
     let p = ss.c.nrows();
     let m = ss.b.ncols();
@@ -185,7 +185,7 @@ pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result
     Ok(())
 }
 
-pub fn frf_input_desc(model: &Model, plan: &Plan) -> String {
+pub fn frf_input_desc(model: &System, plan: &Plan) -> String {
     let names: Vec<&str> = plan
         .frf_inputs
         .iter()
@@ -201,7 +201,7 @@ pub fn frf_input_desc(model: &Model, plan: &Plan) -> String {
 }
 
 /// summary.json.
-pub fn summary(model: &Model, plan: &Plan, r: &Results) -> Value {
+pub fn summary(model: &System, plan: &Plan, r: &Results) -> Value {
     let ss = &model.ss;
     let per_case = |f: &dyn Fn(&super::metrics::OutputStats) -> f64| -> Value {
         let mut cases = Map::new();
@@ -258,7 +258,7 @@ pub fn summary(model: &Model, plan: &Plan, r: &Results) -> Value {
     })
 }
 
-fn role_row(model: &Model, plan: &Plan, i: usize) -> String {
+fn role_row(model: &System, plan: &Plan, i: usize) -> String {
     let kind = model.input_kinds[i].name();
     match &plan.roles[i] {
         InputRole::Terrain { track, position } => format!(
@@ -281,7 +281,7 @@ fn role_row(model: &Model, plan: &Plan, i: usize) -> String {
 }
 
 /// The opening summary: what a reader should take away, computed from the results.
-fn key_findings(w: &mut String, model: &Model, r: &Results) {
+fn key_findings(w: &mut String, model: &System, r: &Results) {
     let nq = model.coordinates.len();
     let _ = writeln!(w, "\n## Key findings\n");
     let slowest = r
@@ -387,7 +387,7 @@ fn key_findings(w: &mut String, model: &Model, r: &Results) {
 }
 
 /// report.md: the header, the key findings, then one section per stage.
-pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
+pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     let mut s = String::new();
     let w = &mut s;
     header(w, model, plan);
@@ -415,7 +415,7 @@ fn code_list<'a>(items: impl IntoIterator<Item = &'a String>) -> String {
 
 /// Title, what the report is, the model's coordinates and inputs, the study, the parameter
 /// values and the notes on defaults.
-fn header(w: &mut String, model: &Model, plan: &Plan) {
+fn header(w: &mut String, model: &System, plan: &Plan) {
     let ss = &model.ss;
     let _ = writeln!(w, "# Vibration analysis of `{}`\n", model.name);
     let _ = writeln!(
@@ -514,7 +514,7 @@ fn stability_section(w: &mut String, r: &Results) {
 }
 
 /// 2. The largest |q| of every coordinate in each free run, overall and in its last second.
-fn free_response_section(w: &mut String, model: &Model, plan: &Plan, r: &Results) {
+fn free_response_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
     if r.free.is_empty() {
         return;
     }
@@ -556,7 +556,7 @@ fn free_response_section(w: &mut String, model: &Model, plan: &Plan, r: &Results
 }
 
 /// 3. The three excitation cases and the role of every input.
-fn excitation_section(w: &mut String, model: &Model, plan: &Plan) {
+fn excitation_section(w: &mut String, model: &System, plan: &Plan) {
     let _ = writeln!(w, "## 3. Terrain excitation\n");
     let _ = writeln!(
         w,
@@ -650,7 +650,7 @@ fn time_response_section(w: &mut String, plan: &Plan) {
 }
 
 /// 5. RMS, peak and crest factor of every output in every case.
-fn rms_peak_section(w: &mut String, model: &Model, r: &Results) {
+fn rms_peak_section(w: &mut String, model: &System, r: &Results) {
     let ss = &model.ss;
     let _ = writeln!(w, "## 5. RMS and peak responses\n");
     let _ = writeln!(
@@ -681,7 +681,7 @@ fn rms_peak_section(w: &mut String, model: &Model, r: &Results) {
 }
 
 /// 6. The frequency response's grid and each output's peak.
-fn frf_section(w: &mut String, model: &Model, plan: &Plan, r: &Results) {
+fn frf_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
     let ss = &model.ss;
     let _ = writeln!(w, "## 6. Frequency response\n");
     let _ = writeln!(
@@ -772,7 +772,7 @@ fn files_section(w: &mut String) {
 /// threads; returns the time spent on each (ms).
 pub fn write_figures_and_csvs(
     dir: &Path,
-    model: &Model,
+    model: &System,
     plan: &Plan,
     r: &Results,
 ) -> Result<(f64, f64), OutputError> {
@@ -802,7 +802,7 @@ pub fn write_figures_and_csvs(
 /// Writes report.md and summary.json into `dir`.
 pub fn write_report(
     dir: &Path,
-    model: &Model,
+    model: &System,
     plan: &Plan,
     r: &Results,
 ) -> Result<(), OutputError> {
@@ -813,9 +813,4 @@ pub fn write_report(
     let text = serde_json::to_string_pretty(&summary(model, plan, r))?;
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(())
-}
-
-/// The case kinds in report order.
-pub fn case_names() -> Vec<&'static str> {
-    CaseKind::ALL.iter().map(|k| k.name()).collect()
 }

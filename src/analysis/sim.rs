@@ -21,7 +21,9 @@ use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 /// Φ and the input matrices of one step size.
 #[derive(Clone, Debug)]
 pub struct Discretization {
+    /// The step h \[s\].
     pub h: f64,
+    /// Φ = exp(A h).
     pub phi: DMatrix<f64>,
     /// Γ1 − Γ2, multiplies u_k.
     pub g0: DMatrix<f64>,
@@ -30,6 +32,7 @@ pub struct Discretization {
 }
 
 impl Discretization {
+    /// The exact discretization of ẋ = A x + B u with step `h`, for u linear between samples.
     pub fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, h: f64) -> Self {
         let n = a.nrows();
         let m = b.ncols();

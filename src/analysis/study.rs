@@ -65,7 +65,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use thiserror::Error;
 
-use super::{InputKind, Model};
+use super::{InputKind, System};
 
 /// What is wrong with a study file, or with it against the model.
 #[derive(Debug, Error)]
@@ -183,22 +183,32 @@ pub enum StudyError {
 #[serde(deny_unknown_fields)]
 pub struct StudyFile {
     #[serde(default = "default_speed")]
+    /// Forward speed v \[m/s\].
     pub speed: f64,
     #[serde(default = "default_duration")]
+    /// Length of each excitation case \[s\].
     pub duration: f64,
     #[serde(default = "default_sample_rate")]
+    /// Output rate and discretization step 1/rate \[Hz\].
     pub sample_rate: f64,
+    /// The displacement inputs that follow the terrain (default: all, left track, position 0).
     pub terrain: Option<Vec<TerrainEntry>>,
+    /// The force inputs and their amplitudes (default: all, amplitude 1).
     pub force: Option<Vec<ForceEntry>>,
     #[serde(default)]
+    /// The harmonic case.
     pub harmonic: Harmonic,
     #[serde(default)]
+    /// The random case.
     pub random: Random,
     #[serde(default)]
+    /// The pulse case.
     pub pulse: Pulse,
     #[serde(default)]
+    /// The free response.
     pub free: Free,
     #[serde(default)]
+    /// The frequency response.
     pub frf: Frf,
 }
 
@@ -231,15 +241,21 @@ impl Default for StudyFile {
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, PartialOrd, Ord)]
 #[serde(rename_all = "lowercase")]
+/// A terrain track.
 pub enum Track {
+    /// The left wheels' track.
     Left,
+    /// The right wheels' track.
     Right,
+    /// The centre (e.g. a planting head between the tracks).
     Center,
 }
 
 impl Track {
+    /// Every track, in index order.
     pub const ALL: [Track; 3] = [Track::Left, Track::Right, Track::Center];
 
+    /// The track's index (0, 1, 2): the random profile's stream.
     pub fn index(self) -> usize {
         match self {
             Track::Left => 0,
@@ -248,6 +264,7 @@ impl Track {
         }
     }
 
+    /// The track's name in the study file.
     pub fn name(self) -> &'static str {
         match self {
             Track::Left => "left",
@@ -259,11 +276,15 @@ impl Track {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+/// A `\[[terrain\]]` entry.
 pub struct TerrainEntry {
+    /// The input's name.
     pub input: String,
     #[serde(default = "default_track")]
+    /// The track it follows.
     pub track: Track,
     #[serde(default)]
+    /// Distance behind the reference (front) axle \[m\].
     pub position: f64,
 }
 
@@ -273,9 +294,12 @@ fn default_track() -> Track {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+/// A `\[[force\]]` entry.
 pub struct ForceEntry {
+    /// The input's name.
     pub input: String,
     #[serde(default = "one")]
+    /// Peak of the sine and of the pulse; the random signal has the sine's RMS.
     pub amplitude: f64,
 }
 
@@ -285,10 +309,15 @@ fn one() -> f64 {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[harmonic\]`: h(x) = amplitude·sin(2π x / wavelength + phase).
 pub struct Harmonic {
+    /// Wavelength \[m\].
     pub wavelength: f64,
+    /// Amplitude \[m\].
     pub amplitude: f64,
+    /// Phase of the right track relative to left and center \[deg\].
     pub right_phase_deg: f64,
+    /// Raised-cosine fade-in length \[m\] (0: none).
     pub fade_in: f64,
 }
 
@@ -305,13 +334,21 @@ impl Default for Harmonic {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[random\]`: an ISO 8608 profile as a random-phase sum of cosines.
 pub struct Random {
+    /// ISO 8608 class, A..H.
     pub class: String,
+    /// Seed of the phases (reproducible).
     pub seed: u64,
+    /// Lowest spatial frequency \[cycles/m\].
     pub n_min: f64,
+    /// Highest spatial frequency \[cycles/m\].
     pub n_max: f64,
+    /// Number of log-spaced cosines.
     pub components: usize,
+    /// Waviness w in Gd(n) = Gd(n0)·(n/n0)^-w.
     pub waviness: f64,
+    /// Fade-in length \[m\].
     pub fade_in: f64,
 }
 
@@ -331,10 +368,15 @@ impl Default for Random {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[pulse\]`: a half-sine bump.
 pub struct Pulse {
+    /// Height \[m\].
     pub height: f64,
+    /// Length \[m\].
     pub length: f64,
+    /// Distance of the bump ahead of the reference axle at t = 0 \[m\].
     pub start: f64,
+    /// The tracks that carry the bump.
     pub tracks: Vec<Track>,
 }
 
@@ -351,9 +393,13 @@ impl Default for Pulse {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[free\]`: free responses to initial perturbations.
 pub struct Free {
+    /// The coordinates perturbed, one run each (default: the first four).
     pub coordinates: Option<Vec<String>>,
+    /// Initial displacement \[coordinate unit\].
     pub size: f64,
+    /// Length of each run \[s\].
     pub duration: f64,
 }
 
@@ -369,10 +415,15 @@ impl Default for Free {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[frf\]`: the frequency response of the in-phase sum of inputs.
 pub struct Frf {
+    /// The inputs summed (default: every displacement input).
     pub inputs: Option<Vec<String>>,
+    /// Lowest frequency \[Hz\].
     pub f_min: f64,
+    /// Highest frequency \[Hz\].
     pub f_max: f64,
+    /// Number of log-spaced frequencies.
     pub points: usize,
 }
 
@@ -391,9 +442,17 @@ impl Default for Frf {
 #[derive(Clone, Debug, PartialEq)]
 pub enum InputRole {
     /// Follows a terrain track, `position` metres behind the reference axle.
-    Terrain { track: Track, position: f64 },
+    Terrain {
+        /// The track.
+        track: Track,
+        /// Distance behind the reference axle \[m\].
+        position: f64,
+    },
     /// Driven by a signal of the case's type with this amplitude.
-    Force { amplitude: f64 },
+    Force {
+        /// Peak of the sine and of the pulse.
+        amplitude: f64,
+    },
     /// Held at zero.
     Off,
 }
@@ -415,23 +474,35 @@ pub const ISO_N0: f64 = 0.1;
 pub struct Plan {
     /// Where the study came from ("defaults" or the file's path).
     pub source: Option<PathBuf>,
+    /// Forward speed \[m/s\].
     pub speed: f64,
+    /// Length of each case \[s\].
     pub duration: f64,
+    /// Sample rate \[Hz\].
     pub sample_rate: f64,
     /// One role per model input, in model order.
     pub roles: Vec<InputRole>,
+    /// The harmonic case.
     pub harmonic: Harmonic,
+    /// The random case.
     pub random: Random,
+    /// ISO 8608 Gd(n0) of the random case's class \[m³\].
     pub gd0: f64,
+    /// The pulse case.
     pub pulse: Pulse,
     /// Free response: coordinate indices, size, duration.
     pub free_coordinates: Vec<usize>,
+    /// Initial displacement of each free run.
     pub free_size: f64,
+    /// Length of each free run \[s\].
     pub free_duration: f64,
     /// FRF input weights (1 for each selected input), and the grid.
     pub frf_inputs: Vec<usize>,
+    /// Lowest FRF frequency \[Hz\].
     pub frf_f_min: f64,
+    /// Highest FRF frequency \[Hz\].
     pub frf_f_max: f64,
+    /// Number of FRF frequencies.
     pub frf_points: usize,
     /// Human-readable notes on every default that was derived from the model.
     pub notes: Vec<String>,
@@ -443,10 +514,12 @@ impl Plan {
         (self.duration * self.sample_rate).round() as usize + 1
     }
 
+    /// Number of samples of a free run.
     pub fn free_steps(&self) -> usize {
         (self.free_duration * self.sample_rate).round() as usize + 1
     }
 
+    /// The sample interval 1/sample_rate \[s\].
     pub fn dt(&self) -> f64 {
         1.0 / self.sample_rate
     }
@@ -497,12 +570,12 @@ fn finite(key: &'static str, value: f64) -> Result<(), StudyError> {
 pub const MAX_STEPS: usize = 5_000_000;
 
 /// Checks the study against the model and fills in the model-derived defaults. Stages:
-/// the numbers ([`check_numbers`]), the input roles ([`input_roles`]), the free-response
+/// the numbers (`check_numbers`), the input roles (`input_roles`), the free-response
 /// coordinates and the FRF inputs; each default taken from the model adds a note.
 pub fn resolve(
     study: &StudyFile,
     source: Option<PathBuf>,
-    model: &Model,
+    model: &System,
 ) -> Result<Plan, StudyError> {
     let gd0 = check_numbers(study)?;
     let mut notes = Vec::new();
@@ -619,7 +692,7 @@ fn harmonic_note(h: &Harmonic, notes: &mut Vec<String>) {
 }
 
 /// The index of the input `name`, which the study names under `key`.
-fn find_input(model: &Model, name: &str, key: &'static str) -> Result<usize, StudyError> {
+fn find_input(model: &System, name: &str, key: &'static str) -> Result<usize, StudyError> {
     let inputs = &model.ss.inputs;
     inputs
         .iter()
@@ -632,7 +705,7 @@ fn find_input(model: &Model, name: &str, key: &'static str) -> Result<usize, Stu
 }
 
 /// The names of the inputs `ids`, joined by ", ".
-fn input_names(model: &Model, ids: impl IntoIterator<Item = usize>) -> String {
+fn input_names(model: &System, ids: impl IntoIterator<Item = usize>) -> String {
     ids.into_iter()
         .map(|i| model.ss.inputs[i].as_str())
         .collect::<Vec<_>>()
@@ -640,7 +713,7 @@ fn input_names(model: &Model, ids: impl IntoIterator<Item = usize>) -> String {
 }
 
 /// The indices of the inputs of kind `kind`.
-fn inputs_of_kind(model: &Model, kind: InputKind) -> Vec<usize> {
+fn inputs_of_kind(model: &System, kind: InputKind) -> Vec<usize> {
     (0..model.input_kinds.len())
         .filter(|&i| model.input_kinds[i] == kind)
         .collect()
@@ -651,7 +724,7 @@ fn inputs_of_kind(model: &Model, kind: InputKind) -> Vec<usize> {
 /// yet assigned, amplitude 1); the rest are held at zero.
 fn input_roles(
     study: &StudyFile,
-    model: &Model,
+    model: &System,
     notes: &mut Vec<String>,
 ) -> Result<Vec<InputRole>, StudyError> {
     let mut roles: Vec<Option<InputRole>> = vec![None; model.ss.inputs.len()];
@@ -672,7 +745,7 @@ fn input_roles(
 
 fn terrain_roles(
     entries: Option<&[TerrainEntry]>,
-    model: &Model,
+    model: &System,
     roles: &mut [Option<InputRole>],
     notes: &mut Vec<String>,
 ) -> Result<(), StudyError> {
@@ -714,7 +787,7 @@ fn terrain_roles(
 
 fn force_roles(
     entries: Option<&[ForceEntry]>,
-    model: &Model,
+    model: &System,
     roles: &mut [Option<InputRole>],
     notes: &mut Vec<String>,
 ) -> Result<(), StudyError> {
@@ -751,7 +824,7 @@ fn force_roles(
 /// The coordinates perturbed one at a time (default: the first four).
 fn free_coordinates(
     study: &StudyFile,
-    model: &Model,
+    model: &System,
     notes: &mut Vec<String>,
 ) -> Result<Vec<usize>, StudyError> {
     let coords = &model.coordinates;
@@ -785,7 +858,7 @@ fn free_coordinates(
 /// input when there is none).
 fn frf_inputs(
     study: &StudyFile,
-    model: &Model,
+    model: &System,
     notes: &mut Vec<String>,
 ) -> Result<Vec<usize>, StudyError> {
     let n_inputs = model.ss.inputs.len();
