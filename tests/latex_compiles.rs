@@ -1,11 +1,16 @@
 //! The LaTeX output compiles as an amsmath fragment. Needs `pdflatex` (Debian's
-//! texlive-latex-base, installed by `.ci/run`); without it the test says so and passes.
+//! texlive-latex-base, installed by `.ci/run`). Without it the test fails under CI (`CI`
+//! set) and, on a developer's machine, says so and passes.
 
 use std::process::Command;
 
 #[test]
 fn latex_fragment_compiles_with_pdflatex() {
     if Command::new("pdflatex").arg("--version").output().is_err() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "pdflatex not found under CI: .ci/run must install texlive-latex-base"
+        );
         eprintln!(
             "pdflatex not found: LaTeX compile check skipped (apt-get install texlive-latex-base)"
         );

@@ -1,4 +1,10 @@
 //! Snapshots of the printed derivations (named, of our own printers). Review every change.
+//!
+//! The snapshots pin what a reviewer reads: symbolic entries, structure, and values
+//! rounded for display. The JSON's numbers are exact to the last bit, and last-ulp noise
+//! there is no change a reviewer can judge, so its snapshot rounds them to
+//! [`DISPLAY_DIGITS`] significant digits; the exact values are checked against
+//! independent derivations elsewhere (`planter_independent.rs`, `scripts/sympy_check.py`).
 
 use model_dsl::output::{Format, render};
 use model_dsl::{ParamValues, derive_file};
@@ -7,6 +13,40 @@ use std::path::Path;
 fn print(model: &str, format: Format) -> String {
     let der = derive_file(Path::new(model)).unwrap();
     render(&der, &ParamValues::new(), format).unwrap()
+}
+
+/// Significant digits of the numbers in the JSON snapshots.
+const DISPLAY_DIGITS: usize = 10;
+
+/// The JSON with every number rounded to [`DISPLAY_DIGITS`] significant digits.
+fn json_for_review(model: &str) -> String {
+    let mut value: serde_json::Value = serde_json::from_str(&print(model, Format::Json)).unwrap();
+    round_numbers(&mut value);
+    serde_json::to_string_pretty(&value).unwrap()
+}
+
+fn round_numbers(v: &mut serde_json::Value) {
+    use serde_json::Value;
+    match v {
+        Value::Number(n) if !n.is_i64() && !n.is_u64() => {
+            let x = n.as_f64().unwrap();
+            let rounded: f64 = format!("{x:.*e}", DISPLAY_DIGITS - 1).parse().unwrap();
+            *v = serde_json::json!(rounded);
+        }
+        Value::Array(items) => items.iter_mut().for_each(round_numbers),
+        Value::Object(map) => map.values_mut().for_each(round_numbers),
+        _ => {}
+    }
+}
+
+#[test]
+fn json_snapshots_round_only_beyond_display_precision() {
+    let mut v = serde_json::json!({"a": [499.99999999999994, 1.0e-20, -3], "b": 51791.56230568667});
+    round_numbers(&mut v);
+    assert_eq!(
+        v,
+        serde_json::json!({"a": [500.0, 1.0e-20, -3], "b": 51791.56231})
+    );
 }
 
 #[test]
@@ -25,7 +65,7 @@ fn shallot_planter() {
     );
     insta::assert_snapshot!(
         "shallot_planter_json",
-        print("models/shallot_planter.sdm", Format::Json)
+        json_for_review("models/shallot_planter.sdm")
     );
 }
 
@@ -41,7 +81,7 @@ fn quarter_car() {
     );
     insta::assert_snapshot!(
         "quarter_car_json",
-        print("models/quarter_car.sdm", Format::Json)
+        json_for_review("models/quarter_car.sdm")
     );
 }
 

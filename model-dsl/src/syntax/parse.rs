@@ -31,7 +31,7 @@ pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
     Parser::parse2(ModelAst::parse, tokens)
 }
 
-/// Rejects groups nested deeper than [`MAX_DEPTH`], before syn (which recurses per group)
+/// Rejects groups nested deeper than `MAX_DEPTH`, before syn (which recurses per group)
 /// sees them. It walks (and so copies) the whole tree: callers run it only when a cheap
 /// scan of the text ([`deep_delimiters`]) found deep nesting.
 pub fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
@@ -269,7 +269,7 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
     })
 }
 
-/// Whether `text` nests `(`, `[` or `{` deeper than [`MAX_DEPTH`], skipping comments and
+/// Whether `text` nests `(`, `[` or `{` deeper than `MAX_DEPTH`, skipping comments and
 /// string literals (approximately: enough to decide whether to run the exact check).
 pub fn deep_delimiters(text: &str) -> bool {
     let (mut depth, mut chars) = (0usize, text.chars().peekable());
