@@ -58,12 +58,12 @@ fn input_and_static_entries() {
     check(&e0("zt", "q9"), "n*A*(kc/b + kphi)*s0^(n-1)");
     check(&e1("theta2", "q8"), "-cw2*w2/2");
     assert!(e0("psi3", "q1").is_zero());
-    check(&d.lin.static_load[coord(&d, "z1")], "g*m1");
+    check(&d.lin.static_load.get(coord(&d, "z1"), 0), "g*m1");
     check(
-        &d.lin.static_load[coord(&d, "zt")],
+        &d.lin.static_load.get(coord(&d, "zt"), 0),
         "g*mt - A*(kc/b + kphi)*s0^n",
     );
-    assert!(d.lin.static_load[coord(&d, "psi3")].is_zero());
+    assert!(d.lin.static_load.get(coord(&d, "psi3"), 0).is_zero());
 }
 
 #[test]

@@ -7,29 +7,21 @@
 //!   library API (building the model is part of the measurement).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use model_dsl::matrices::MatrixKind;
 use model_dsl::{Derivation, canned, derive_source};
 use std::hint::black_box;
 
 const PLANTER: &str = include_str!("../../models/shallot_planter.sdm");
 
-/// The display forms `symdyn derive` prints.
+/// The display forms `symdyn derive` prints: every nonzero entry of every matrix of the
+/// table.
 fn factor_all(d: &Derivation) -> usize {
-    let l = &d.lin;
     let mut n = 0;
-    for m in [
-        &l.mass,
-        &l.damping,
-        &l.stiffness,
-        &l.input_stiffness,
-        &l.input_damping,
-    ] {
-        for (_, _, e) in m.nonzeros() {
+    for kind in MatrixKind::ALL {
+        for (_, _, e) in d.lin.matrix(kind).nonzeros() {
             black_box(e.factor());
             n += 1;
         }
-    }
-    for g in &l.static_load {
-        black_box(g.factor());
     }
     n
 }

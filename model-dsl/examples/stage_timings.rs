@@ -25,14 +25,8 @@ fn main() {
         let lin = model_dsl::derive::linearize(&model);
         t[4] += s.elapsed().as_secs_f64();
         let s = Instant::now();
-        for m in [
-            &lin.mass,
-            &lin.damping,
-            &lin.stiffness,
-            &lin.input_stiffness,
-            &lin.input_damping,
-        ] {
-            for (_, _, e) in m.nonzeros() {
+        for kind in model_dsl::matrices::MatrixKind::ALL {
+            for (_, _, e) in lin.matrix(kind).nonzeros() {
                 std::hint::black_box(e.factor());
             }
         }

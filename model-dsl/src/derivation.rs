@@ -1,18 +1,18 @@
 //! The pipeline's front door: source → [`Derivation`] (symbolic model and its
 //! linearization), and its numeric evaluation at parameter values.
 
-#[cfg(feature = "numeric")]
-use crate::derive::SymMatrix;
 use crate::derive::{Linearization, linearize};
 use crate::diagnostic::{Diagnostic, Error, SourceFile};
 use crate::expr::Expr;
+#[cfg(feature = "numeric")]
+use crate::matrices::MatrixKind;
 use crate::model::{Model, lower, lower_free};
 #[cfg(feature = "numeric")]
 use crate::numeric::{LinearSystem, NumericError};
 use crate::syntax::{ast::ModelAst, parse_tokens};
 use crate::validate::validate;
 #[cfg(feature = "numeric")]
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use proc_macro2::TokenStream;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -204,24 +204,19 @@ impl Derivation {
         }
     }
 
+    /// The matrix of `kind` at `values`; a failing entry is named by its label in the
+    /// table (`K[z1, phi1] = …`).
     fn numeric_matrix(
         &self,
-        name: &str,
-        mat: &SymMatrix,
+        kind: MatrixKind,
         values: &ParamValues,
     ) -> Result<DMatrix<f64>, Error> {
+        let mat = self.lin.matrix(kind);
         let mut out = DMatrix::zeros(mat.rows, mat.cols);
         for (i, j, e) in mat.nonzeros() {
             out[(i, j)] = self.eval(e, values).map_err(|msg| {
-                let col = if mat.cols == self.model.inputs.len() && name.starts_with('E') {
-                    &self.model.inputs[j].name
-                } else {
-                    &self.model.coords[j].name
-                };
-                Error::message(format!(
-                    "{name}[{}, {col}] = {e}: {msg}",
-                    self.model.coords[i].name
-                ))
+                let label = kind.spec().model_entry_label(&self.model, i, j);
+                Error::message(format!("{label} = {e}: {msg}"))
             })?;
         }
         Ok(out)
@@ -247,21 +242,17 @@ impl Derivation {
 
     fn linear_system_at(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
         let values = self.param_values(overrides)?;
-        let lin = &self.lin;
-        let mut g = DVector::zeros(self.model.coords.len());
-        for (i, e) in lin.static_load.iter().enumerate() {
-            g[i] = self.eval(e, &values).map_err(|msg| {
-                Error::message(format!("G[{}] = {e}: {msg}", self.model.coords[i].name))
-            })?;
-        }
+        let num = |kind| self.numeric_matrix(kind, &values);
+        // G first: the order in which the CLI has always reported a failing entry.
+        let g = num(MatrixKind::G)?.column(0).into_owned();
         let sys = LinearSystem {
             coordinates: self.model.coords.iter().map(|c| c.name.clone()).collect(),
             inputs: self.model.inputs.iter().map(|c| c.name.clone()).collect(),
-            m: self.numeric_matrix("M", &lin.mass, &values)?,
-            c: self.numeric_matrix("C", &lin.damping, &values)?,
-            k: self.numeric_matrix("K", &lin.stiffness, &values)?,
-            e0: self.numeric_matrix("E0", &lin.input_stiffness, &values)?,
-            e1: self.numeric_matrix("E1", &lin.input_damping, &values)?,
+            m: num(MatrixKind::M)?,
+            c: num(MatrixKind::C)?,
+            k: num(MatrixKind::K)?,
+            e0: num(MatrixKind::E0)?,
+            e1: num(MatrixKind::E1)?,
             g,
         };
         sys.check_mass().map_err(|e| self.mass_error(e))?;

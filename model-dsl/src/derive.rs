@@ -15,7 +15,8 @@
 //! G  = ∂V/∂q − Q                       (n, the static load: gravity, preloads)
 //! ```
 //!
-//! all evaluated at the operating point. Because T is a quadratic form in q̇, the terms of
+//! all evaluated at the operating point (the [matrix table](crate::matrices) declares
+//! these six, with the same formulas). Because T is a quadratic form in q̇, the terms of
 //! `d/dt ∂T/∂q̇ − ∂T/∂q` beyond `M q̈` are of second order and drop out. Reference:
 //! Meirovitch, *Fundamentals of Vibrations*, ch. 6 (Lagrange's equations, linearization).
 //!
@@ -24,73 +25,66 @@
 
 use crate::expr::Expr;
 use crate::jet::{Jet, Var, Vars};
+use crate::matrices::{ExprMatrix, MatrixKind};
 use crate::model::Model;
-use std::collections::BTreeMap;
 
-/// A sparse matrix of symbolic entries (absent entries are zero).
-#[derive(Clone, Debug, PartialEq)]
-pub struct SymMatrix {
-    pub rows: usize,
-    pub cols: usize,
-    entries: BTreeMap<(usize, usize), Expr>,
-}
-
-impl SymMatrix {
-    pub fn zeros(rows: usize, cols: usize) -> SymMatrix {
-        SymMatrix {
-            rows,
-            cols,
-            entries: BTreeMap::new(),
-        }
-    }
-
-    /// Adds `e` to entry `(i, j)`.
-    pub fn add(&mut self, i: usize, j: usize, e: Expr) {
-        let entry = self.entries.entry((i, j)).or_insert_with(Expr::zero);
-        *entry = Expr::add([entry.clone(), e]);
-    }
-
-    pub fn get(&self, i: usize, j: usize) -> Expr {
-        self.entries
-            .get(&(i, j))
-            .cloned()
-            .unwrap_or_else(Expr::zero)
-    }
-
-    /// Nonzero entries in row-major order.
-    pub fn nonzeros(&self) -> impl Iterator<Item = (usize, usize, &Expr)> {
-        self.entries
-            .iter()
-            .filter(|(_, e)| !e.is_zero())
-            .map(|((i, j), e)| (*i, *j, e))
-    }
-
-    pub fn nnz(&self) -> usize {
-        self.nonzeros().count()
-    }
-
-    fn normalize(&mut self) {
-        for e in self.entries.values_mut() {
-            *e = e.expand();
-        }
-        self.entries.retain(|_, e| !e.is_zero());
-    }
-
-    /// Whether the entry pattern and values are symmetric.
-    pub fn is_symmetric(&self) -> bool {
-        self.nonzeros().all(|(i, j, e)| self.get(j, i) == *e)
-    }
-}
-
-/// The linearized symbolic equations of a model.
+/// The linearized symbolic equations of a model: one field per row of the
+/// [matrix table](crate::matrices), named by its `function`.
 #[derive(Clone, Debug)]
 pub struct Linearization {
-    pub mass: SymMatrix,
-    pub damping: SymMatrix,
-    pub stiffness: SymMatrix,
-    pub input_stiffness: SymMatrix,
-    pub input_damping: SymMatrix,
-    pub static_load: Vec<Expr>,
+    /// M (n×n).
+    pub mass: ExprMatrix,
+    /// C (n×n).
+    pub damping: ExprMatrix,
+    /// K (n×n).
+    pub stiffness: ExprMatrix,
+    /// E0 (n×m).
+    pub input_stiffness: ExprMatrix,
+    /// E1 (n×m).
+    pub input_damping: ExprMatrix,
+    /// G (n×1).
+    pub static_load: ExprMatrix,
+}
+
+impl Linearization {
+    /// The symbolic matrix of `kind`.
+    pub fn matrix(&self, kind: MatrixKind) -> &ExprMatrix {
+        match kind {
+            MatrixKind::M => &self.mass,
+            MatrixKind::C => &self.damping,
+            MatrixKind::K => &self.stiffness,
+            MatrixKind::E0 => &self.input_stiffness,
+            MatrixKind::E1 => &self.input_damping,
+            MatrixKind::G => &self.static_load,
+        }
+    }
+
+    fn matrix_mut(&mut self, kind: MatrixKind) -> &mut ExprMatrix {
+        match kind {
+            MatrixKind::M => &mut self.mass,
+            MatrixKind::C => &mut self.damping,
+            MatrixKind::K => &mut self.stiffness,
+            MatrixKind::E0 => &mut self.input_stiffness,
+            MatrixKind::E1 => &mut self.input_damping,
+            MatrixKind::G => &mut self.static_load,
+        }
+    }
+
+    /// The zero matrices of every kind, shaped by the table's row and column spaces.
+    fn zeros(n: usize, m: usize) -> Linearization {
+        let z = |kind: MatrixKind| {
+            let spec = kind.spec();
+            ExprMatrix::zeros(spec.rows.size(n, m), spec.cols.size(n, m))
+        };
+        Linearization {
+            mass: z(MatrixKind::M),
+            damping: z(MatrixKind::C),
+            stiffness: z(MatrixKind::K),
+            input_stiffness: z(MatrixKind::E0),
+            input_damping: z(MatrixKind::E1),
+            static_load: z(MatrixKind::G),
+        }
+    }
 }
 
 /// Jet variables: q (0..n), q̇ (n..2n), u (2n..2n+m), u̇ (2n+m..2n+2m).
@@ -145,14 +139,7 @@ pub fn linearize(model: &Model) -> Linearization {
         vars.insert(&s, layout.u(k));
     }
 
-    let mut lin = Linearization {
-        mass: SymMatrix::zeros(n, n),
-        damping: SymMatrix::zeros(n, n),
-        stiffness: SymMatrix::zeros(n, n),
-        input_stiffness: SymMatrix::zeros(n, m),
-        input_damping: SymMatrix::zeros(n, m),
-        static_load: vec![Expr::zero(); n],
-    };
+    let mut lin = Linearization::zeros(n, m);
 
     // Hessian blocks: (block of the row variable, block of the column variable, target, sign).
     let kinetic = vars.jet(&model.kinetic);
@@ -171,7 +158,7 @@ pub fn linearize(model: &Model) -> Linearization {
     }
     for (a, e) in &potential.grad {
         if let (0, i) = layout.classify(*a) {
-            lin.static_load[i] = Expr::add([lin.static_load[i].clone(), e.clone()]);
+            lin.static_load.add(i, 0, e.clone());
         }
     }
     let dissipation = vars.jet(&model.dissipation);
@@ -187,7 +174,7 @@ pub fn linearize(model: &Model) -> Linearization {
             continue;
         }
         let jet: Jet = vars.jet(q);
-        lin.static_load[i] = Expr::add([lin.static_load[i].clone(), jet.value.neg()]);
+        lin.static_load.add(i, 0, jet.value.neg());
         for (a, e) in &jet.grad {
             match layout.classify(*a) {
                 (0, j) => lin.stiffness.add(i, j, e.neg()),
@@ -201,22 +188,13 @@ pub fn linearize(model: &Model) -> Linearization {
         }
     }
 
-    for mat in [
-        &mut lin.mass,
-        &mut lin.damping,
-        &mut lin.stiffness,
-        &mut lin.input_stiffness,
-        &mut lin.input_damping,
-    ] {
-        mat.normalize();
-    }
-    for g in &mut lin.static_load {
-        *g = g.expand();
+    for kind in MatrixKind::ALL {
+        lin.matrix_mut(kind).normalize();
     }
     lin
 }
 
-fn put_symmetric(mat: &mut SymMatrix, i: usize, j: usize, e: &Expr) {
+fn put_symmetric(mat: &mut ExprMatrix, i: usize, j: usize, e: &Expr) {
     mat.add(i, j, e.clone());
     if i != j {
         mat.add(j, i, e.clone());

@@ -15,6 +15,7 @@ pub mod diagnostic;
 pub mod emit;
 pub mod expr;
 pub mod jet;
+pub mod matrices;
 pub mod model;
 #[cfg(feature = "numeric")]
 pub mod numeric;

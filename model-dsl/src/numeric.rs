@@ -11,7 +11,8 @@
 //!
 //! Check: q̇ = x₂ + M⁻¹E1 u, and M ẋ₂ = M q̈ − E1 u̇ = E0 u − C q̇ − K q, so u̇ cancels.
 
-use nalgebra::{Complex, DMatrix, DVector};
+use crate::matrices::MatrixKind;
+use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 /// Numeric matrices of a linearized model, rows in coordinate order, columns in
 /// coordinate or input order.
@@ -29,7 +30,7 @@ pub struct LinearSystem {
     pub e0: DMatrix<f64>,
     /// Input damping E1 (n×m), multiplies u̇.
     pub e1: DMatrix<f64>,
-    /// Static generalized load G = ∂V/∂q at the operating point (n).
+    /// Static generalized load G = ∂V/∂q − Q at the operating point (n).
     pub g: DVector<f64>,
 }
 
@@ -86,6 +87,22 @@ impl std::fmt::Display for NumericError {
 }
 
 impl LinearSystem {
+    /// The numeric matrix of `kind` (G as one column), shaped as the
+    /// [matrix table](crate::matrices) says.
+    pub fn matrix(&self, kind: MatrixKind) -> DMatrixView<'_, f64> {
+        fn whole(a: &DMatrix<f64>) -> DMatrixView<'_, f64> {
+            a.view((0, 0), a.shape())
+        }
+        match kind {
+            MatrixKind::M => whole(&self.m),
+            MatrixKind::C => whole(&self.c),
+            MatrixKind::K => whole(&self.k),
+            MatrixKind::E0 => whole(&self.e0),
+            MatrixKind::E1 => whole(&self.e1),
+            MatrixKind::G => self.g.view((0, 0), (self.g.len(), 1)),
+        }
+    }
+
     pub fn n_coordinates(&self) -> usize {
         self.coordinates.len()
     }

@@ -28,9 +28,9 @@ mod expr;
 pub use expr::{float_lit, normalize_sign, signed_lit};
 
 use crate::derivation::Derivation;
-use crate::derive::SymMatrix;
 use crate::diagnostic::Error;
 use crate::expr::Expr;
+use crate::matrices::ExprMatrix;
 use expr::ExprCx;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -243,7 +243,7 @@ impl<'a> Plan<'a> {
     }
 
     fn entries(
-        mat: &SymMatrix,
+        mat: &ExprMatrix,
         i: usize,
         var: impl Fn(usize) -> Var,
         sign: bool,
@@ -518,7 +518,7 @@ pub fn costs(der: &Derivation) -> Costs {
 fn sparse_floor(der: &Derivation) -> usize {
     let l = &der.lin;
     let (n, m) = (l.mass.rows, l.input_stiffness.cols);
-    let pattern = |mat: &crate::derive::SymMatrix| {
+    let pattern = |mat: &ExprMatrix| {
         let mut p = vec![vec![false; mat.cols]; mat.rows];
         for (i, j, _) in mat.nonzeros() {
             p[i][j] = true;
@@ -832,7 +832,7 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
         .collect();
 
     // ---- Matrix functions -----------------------------------------------------------
-    let matrix_fn = |name: &str, title: &str, mat: &SymMatrix, cols: TokenStream| {
+    let matrix_fn = |name: &str, title: &str, mat: &ExprMatrix, cols: TokenStream| {
         let entries: Vec<(usize, usize, Expr)> =
             mat.nonzeros().map(|(i, j, e)| (i, j, e.factor())).collect();
         let mut cx = ExprCx {
@@ -908,10 +908,8 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     let static_fn = {
         let entries: Vec<(usize, Expr)> = lin
             .static_load
-            .iter()
-            .enumerate()
-            .filter(|(_, e)| !e.is_zero())
-            .map(|(i, e)| (i, e.factor()))
+            .nonzeros()
+            .map(|(i, _, e)| (i, e.factor()))
             .collect();
         let mut cx = ExprCx {
             scalar: opts.scalar,

@@ -3,64 +3,62 @@
 //! `state_space` (`A`, `B`, `C`, `D`) and `eigenvalues` (`[{re, im}]`).
 
 use super::{Report, display};
-use crate::derive::SymMatrix;
-use nalgebra::DMatrix;
+use crate::matrices::{ExprMatrix, MATRICES};
+use nalgebra::DMatrixView;
 use serde_json::{Value, json};
 
 fn num(x: f64) -> Value {
     json!(if x == 0.0 { 0.0 } else { x })
 }
 
-fn numeric(a: &DMatrix<f64>) -> Value {
+/// A matrix as an array of rows; a vector (one column, `vector`) as a flat array.
+fn array(rows: usize, cols: usize, vector: bool, cell: impl Fn(usize, usize) -> Value) -> Value {
+    if vector {
+        return Value::Array((0..rows).map(|i| cell(i, 0)).collect());
+    }
     Value::Array(
-        (0..a.nrows())
-            .map(|i| Value::Array((0..a.ncols()).map(|j| num(a[(i, j)])).collect()))
+        (0..rows)
+            .map(|i| Value::Array((0..cols).map(|j| cell(i, j)).collect()))
             .collect(),
     )
 }
 
-fn symbolic(mat: &SymMatrix) -> Value {
-    Value::Array(
-        (0..mat.rows)
-            .map(|i| {
-                Value::Array(
-                    (0..mat.cols)
-                        .map(|j| json!(display(&mat.get(i, j)).to_string()))
-                        .collect(),
-                )
-            })
-            .collect(),
-    )
+fn numeric(a: DMatrixView<f64>, vector: bool) -> Value {
+    array(a.nrows(), a.ncols(), vector, |i, j| num(a[(i, j)]))
+}
+
+fn symbolic(mat: &ExprMatrix, vector: bool) -> Value {
+    array(mat.rows, mat.cols, vector, |i, j| {
+        json!(display(&mat.get(i, j)).to_string())
+    })
 }
 
 /// The JSON document as a value.
 pub fn json_value(r: &Report) -> Value {
-    let l = &r.der.lin;
-    let s = &r.sys;
-    let g_sym: Vec<Value> = l
-        .static_load
+    let (l, s) = (&r.der.lin, &r.sys);
+    let matrices: serde_json::Map<String, Value> = MATRICES
         .iter()
-        .map(|e| json!(display(e).to_string()))
+        .map(|spec| {
+            let v = spec.is_vector();
+            let entry = json!({
+                "symbolic": symbolic(l.matrix(spec.kind), v),
+                "numeric": numeric(s.matrix(spec.kind), v),
+            });
+            (spec.symbol.to_string(), entry)
+        })
         .collect();
-    let g_num: Vec<Value> = s.g.iter().map(|x| num(*x)).collect();
+    let ss = |a: &nalgebra::DMatrix<f64>| numeric(a.as_view(), false);
     json!({
         "coordinates": s.coordinates,
         "inputs": s.inputs,
         "states": r.ss.states,
         "parameters": r.values,
-        "matrices": {
-            "M": { "symbolic": symbolic(&l.mass), "numeric": numeric(&s.m) },
-            "C": { "symbolic": symbolic(&l.damping), "numeric": numeric(&s.c) },
-            "K": { "symbolic": symbolic(&l.stiffness), "numeric": numeric(&s.k) },
-            "E0": { "symbolic": symbolic(&l.input_stiffness), "numeric": numeric(&s.e0) },
-            "E1": { "symbolic": symbolic(&l.input_damping), "numeric": numeric(&s.e1) },
-            "G": { "symbolic": g_sym, "numeric": g_num },
-        },
+        "matrices": matrices,
         "state_space": {
-            "A": numeric(&r.ss.a),
-            "B": numeric(&r.ss.b),
-            "C": numeric(&r.ss.c),
-            "D": numeric(&r.ss.d),
+            "A": ss(&r.ss.a),
+            "B": ss(&r.ss.b),
+            "C": ss(&r.ss.c),
+            "D": ss(&r.ss.d),
         },
         "eigenvalues": r.eigenvalues.iter().map(|l| json!({"re": num(l.re), "im": num(l.im)})).collect::<Vec<_>>(),
     })

@@ -3,19 +3,14 @@
 
 use super::text::equation_sides;
 use super::{Report, display, modal};
-use crate::derive::SymMatrix;
 use crate::expr::print::{latex, latex_symbol};
 use crate::expr::{Expr, Node, Symbol};
+use crate::matrices::{ExprMatrix, MATRICES};
 use std::fmt::Write;
 
-fn latex_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> String {
+fn latex_terms(terms: &[(Expr, Option<Symbol>)]) -> String {
     let mut out = String::new();
-    let all: Vec<(Expr, Option<&Symbol>)> = terms
-        .iter()
-        .map(|(e, s)| (e.clone(), Some(s)))
-        .chain(extra.filter(|e| !e.is_zero()).map(|e| (e.clone(), None)))
-        .collect();
-    for (k, (coef, var)) in all.iter().enumerate() {
+    for (k, (coef, var)) in terms.iter().enumerate() {
         let (c, _) = coef.split_coefficient();
         let coef = if c.is_negative() {
             coef.neg()
@@ -41,7 +36,7 @@ fn latex_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> String {
     if out.is_empty() { "0".into() } else { out }
 }
 
-fn bmatrix(mat: &SymMatrix) -> String {
+fn bmatrix(mat: &ExprMatrix) -> String {
     let mut o = String::from("\\begin{bmatrix}\n");
     for i in 0..mat.rows {
         let row: Vec<String> = (0..mat.cols)
@@ -69,14 +64,9 @@ pub(super) fn render(r: &Report) -> String {
     );
     let _ = writeln!(o, "\\begin{{align*}}");
     for i in 0..m.coords.len() {
-        let (lhs, g, rhs) = equation_sides(r, i);
+        let (lhs, rhs) = equation_sides(r, i);
         let end = if i + 1 < m.coords.len() { " \\\\" } else { "" };
-        let _ = writeln!(
-            o,
-            "  {} &= {}{end}",
-            latex_terms(&lhs, g.as_ref()),
-            latex_terms(&rhs, None)
-        );
+        let _ = writeln!(o, "  {} &= {}{end}", latex_terms(&lhs), latex_terms(&rhs));
     }
     let _ = writeln!(o, "\\end{{align*}}");
     let vec = |names: Vec<String>| names.join(" & ");
@@ -92,23 +82,15 @@ pub(super) fn render(r: &Report) -> String {
         vec(q),
         vec(u)
     );
-    for m in r.matrices() {
-        let (sym, title, mat) = (m.sym, m.title, m.symbolic);
-        let sym_tex = sym.replace("E0", "E_0").replace("E1", "E_1");
-        let _ = writeln!(o, "\n% {title}\n\\[\n{sym_tex} = {}\n\\]", bmatrix(mat));
+    for spec in &MATRICES {
+        let _ = writeln!(
+            o,
+            "\n% {}\n\\[\n{} = {}\n\\]",
+            spec.title,
+            spec.latex,
+            bmatrix(r.der.lin.matrix(spec.kind))
+        );
     }
-    let g: Vec<String> = r
-        .der
-        .lin
-        .static_load
-        .iter()
-        .map(|e| latex(&display(e)))
-        .collect();
-    let _ = writeln!(
-        o,
-        "\n% Static load\n\\[\nG = \\begin{{bmatrix}}\n  {}\n\\end{{bmatrix}}\n\\]",
-        g.join(" \\\\\n  ")
-    );
     let _ = writeln!(
         o,
         "\n% Eigenvalues of A at the parameter values\n\\begin{{align*}}"

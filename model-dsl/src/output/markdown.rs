@@ -2,7 +2,8 @@
 //! matrix with every nonzero entry, and the eigenvalues.
 
 use super::text::{equation_sides, join_terms};
-use super::{Report, count, display, fmt_f64, modal};
+use super::{Report, count, fmt_f64, modal};
+use crate::matrices::{MATRICES, equation_ascii};
 use std::fmt::Write;
 
 pub(super) fn render(r: &Report) -> String {
@@ -45,46 +46,38 @@ pub(super) fn render(r: &Report) -> String {
     }
     let _ = writeln!(
         o,
-        "\n## Equations of motion\n\n`M q'' + C q' + K q + G = E0 u + E1 u'`\n\n```text"
+        "\n## Equations of motion\n\n`{}`\n\n```text",
+        equation_ascii()
     );
     for i in 0..m.coords.len() {
-        let (lhs, g, rhs) = equation_sides(r, i);
+        let (lhs, rhs) = equation_sides(r, i);
         let _ = writeln!(
             o,
             "[{}]  {} = {}",
             m.coords[i].name,
-            join_terms(&lhs, g.as_ref()),
-            join_terms(&rhs, None)
+            join_terms(&lhs),
+            join_terms(&rhs)
         );
     }
     let _ = writeln!(o, "```");
-    for m in r.matrices() {
-        let (sym, mat) = (m.sym, m.symbolic);
-        let _ = writeln!(
-            o,
-            "\n## {} `{sym}` ({}×{}, {} nonzero)\n\n| entry | symbolic | value |\n|---|---|---|",
-            m.title,
-            mat.rows,
-            mat.cols,
-            mat.nnz()
-        );
-        for (label, e, value) in r.entries(&m) {
-            let _ = writeln!(o, "| `{label}` | `{e}` | {} |", fmt_f64(value));
-        }
-    }
-    let _ = writeln!(
-        o,
-        "\n## Static load `G`\n\n| entry | symbolic | value |\n|---|---|---|"
-    );
-    for (i, g) in r.der.lin.static_load.iter().enumerate() {
-        if !g.is_zero() {
-            let _ = writeln!(
+    for spec in &MATRICES {
+        let mat = r.der.lin.matrix(spec.kind);
+        let _ = if spec.is_vector() {
+            writeln!(o, "\n## {} `{}`", spec.title, spec.symbol)
+        } else {
+            writeln!(
                 o,
-                "| `G[{}]` | `{}` | {} |",
-                r.coord(i),
-                display(g),
-                fmt_f64(r.sys.g[i])
-            );
+                "\n## {} `{}` ({}×{}, {} nonzero)",
+                spec.title,
+                spec.symbol,
+                mat.rows,
+                mat.cols,
+                mat.nnz()
+            )
+        };
+        let _ = writeln!(o, "\n| entry | symbolic | value |\n|---|---|---|");
+        for (label, e, value) in r.entries(spec) {
+            let _ = writeln!(o, "| `{label}` | `{e}` | {} |", fmt_f64(value));
         }
     }
     let _ = writeln!(

@@ -8,11 +8,11 @@ mod markdown;
 mod text;
 
 use crate::derivation::{Derivation, ParamValues};
-use crate::derive::SymMatrix;
 use crate::diagnostic::Error;
 use crate::expr::{Expr, Node, Symbol};
+use crate::matrices::{ExprMatrix, MatrixSpec};
 use crate::numeric::{LinearSystem, StateSpace};
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
 
 pub use json::json_value;
 
@@ -65,64 +65,20 @@ impl<'a> Report<'a> {
         })
     }
 
-    /// The named matrices in print order.
-    fn matrices(&self) -> [NamedMatrix<'_>; 5] {
-        let (l, s) = (&self.der.lin, &self.sys);
-        let named = |sym, title, symbolic, numeric, inputs| NamedMatrix {
-            sym,
-            title,
-            symbolic,
-            numeric,
-            inputs,
-        };
-        [
-            named("M", "Mass matrix", &l.mass, &s.m, false),
-            named("C", "Damping matrix", &l.damping, &s.c, false),
-            named("K", "Stiffness matrix", &l.stiffness, &s.k, false),
-            named(
-                "E0",
-                "Input stiffness matrix",
-                &l.input_stiffness,
-                &s.e0,
-                true,
-            ),
-            named("E1", "Input damping matrix", &l.input_damping, &s.e1, true),
-        ]
-    }
-
     /// The nonzero entries of a matrix as `(label, display form, value)`, e.g.
     /// `("K[z1, phi1]", 2*l1*(kwf - kwr), -25500.0)`.
-    fn entries(&self, m: &NamedMatrix) -> Vec<(String, Expr, f64)> {
-        m.symbolic
+    fn entries(&self, spec: &MatrixSpec) -> Vec<(String, Expr, f64)> {
+        let numeric = self.sys.matrix(spec.kind);
+        self.der
+            .lin
+            .matrix(spec.kind)
             .nonzeros()
             .map(|(i, j, e)| {
-                let label = format!("{}[{}, {}]", m.sym, self.coord(i), self.column(j, m.inputs));
-                (label, display(e), m.numeric[(i, j)])
+                let label = spec.model_entry_label(&self.der.model, i, j);
+                (label, display(e), numeric[(i, j)])
             })
             .collect()
     }
-
-    fn coord(&self, i: usize) -> &str {
-        &self.der.model.coords[i].name
-    }
-
-    fn column(&self, j: usize, inputs: bool) -> &str {
-        if inputs {
-            &self.der.model.inputs[j].name
-        } else {
-            self.coord(j)
-        }
-    }
-}
-
-/// A matrix with its name, its symbolic entries and their values.
-struct NamedMatrix<'a> {
-    sym: &'static str,
-    title: &'static str,
-    symbolic: &'a SymMatrix,
-    numeric: &'a DMatrix<f64>,
-    /// Columns are inputs (E0, E1), not coordinates.
-    inputs: bool,
 }
 
 /// Renders a derivation in `format` at the defaults with `overrides` applied.
@@ -141,12 +97,17 @@ pub fn display(e: &Expr) -> Expr {
     e.factor()
 }
 
-/// One side of an equation of motion as `(coefficient, variable)` terms, in column order.
-fn row_terms(mat: &SymMatrix, i: usize, var: impl Fn(usize) -> Symbol) -> Vec<(Expr, Symbol)> {
+/// Row `i` of `mat` as `(coefficient, variable)` terms in column order, zeros left out
+/// (`var` gives the variable column `j` multiplies, `None` for a constant).
+fn row_terms(
+    mat: &ExprMatrix,
+    i: usize,
+    var: impl Fn(usize) -> Option<Symbol>,
+) -> Vec<(Expr, Option<Symbol>)> {
     (0..mat.cols)
-        .map(|j| (mat.get(i, j), var(j)))
+        .map(|j| (mat.get(i, j), j))
         .filter(|(e, _)| !e.is_zero())
-        .map(|(e, s)| (display(&e), s))
+        .map(|(e, j)| (display(&e), var(j)))
         .collect()
 }
 

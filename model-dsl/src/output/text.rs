@@ -1,11 +1,13 @@
 //! Terminal text: equations of motion per coordinate, then every nonzero entry.
 
-use super::{Report, count, display, fmt_f64, modal, needs_parens, row_terms};
+use super::{Report, count, fmt_f64, modal, needs_parens, row_terms};
 use crate::expr::{Expr, Symbol};
+use crate::matrices::{MATRICES, Side, equation_ascii};
 use std::fmt::Write;
 
-/// `lhs = rhs` with `coef*var` terms; a negative coefficient becomes ` - `.
-pub(super) fn join_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> String {
+/// One side of an equation from `coef*var` terms (a term without a variable is its
+/// coefficient alone); a negative coefficient becomes ` - `.
+pub(super) fn join_terms(terms: &[(Expr, Option<Symbol>)]) -> String {
     let mut out = String::new();
     let mut first = true;
     let mut push = |coef: &Expr, var: Option<&Symbol>| {
@@ -30,32 +32,27 @@ pub(super) fn join_terms(terms: &[(Expr, Symbol)], extra: Option<&Expr>) -> Stri
         first = false;
     };
     for (coef, var) in terms {
-        push(coef, Some(var));
-    }
-    if let Some(e) = extra
-        && !e.is_zero()
-    {
-        push(e, None);
+        push(coef, var.as_ref());
     }
     if out.is_empty() { "0".to_string() } else { out }
 }
 
-/// `coefficient * variable` terms of one side of an equation.
-pub(super) type Terms = Vec<(Expr, Symbol)>;
+/// `coefficient * variable` terms of one side of an equation (no variable: a constant).
+pub(super) type Terms = Vec<(Expr, Option<Symbol>)>;
 
-/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`:
-/// (left terms, static load, right terms).
-pub(super) fn equation_sides(r: &Report, i: usize) -> (Terms, Option<Expr>, Terms) {
-    let m = &r.der.model;
-    let l = &r.der.lin;
-    let coord = |j: usize| m.coord_symbol(j);
-    let mut lhs = row_terms(&l.mass, i, |j| coord(j).dot().dot());
-    lhs.extend(row_terms(&l.damping, i, |j| coord(j).dot()));
-    lhs.extend(row_terms(&l.stiffness, i, coord));
-    let mut rhs = row_terms(&l.input_stiffness, i, |k| m.input_symbol(k));
-    rhs.extend(row_terms(&l.input_damping, i, |k| m.input_symbol(k).dot()));
-    let g = display(&l.static_load[i]);
-    (lhs, (!g.is_zero()).then_some(g), rhs)
+/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`, as
+/// terms in the order of the matrix table (G's term has no variable).
+pub(super) fn equation_sides(r: &Report, i: usize) -> (Terms, Terms) {
+    let (model, lin) = (&r.der.model, &r.der.lin);
+    let (mut lhs, mut rhs) = (Vec::new(), Vec::new());
+    for spec in &MATRICES {
+        let terms = row_terms(lin.matrix(spec.kind), i, |j| spec.operand.symbol(model, j));
+        match spec.side {
+            Side::Left => lhs.extend(terms),
+            Side::Right => rhs.extend(terms),
+        }
+    }
+    (lhs, rhs)
 }
 
 pub(super) fn render(r: &Report) -> String {
@@ -104,44 +101,40 @@ pub(super) fn render(r: &Report) -> String {
             u.doc.replace('\n', " ")
         );
     }
-    let _ = writeln!(
-        o,
-        "\nEquations of motion  (M q'' + C q' + K q + G = E0 u + E1 u')"
-    );
+    let _ = writeln!(o, "\nEquations of motion  ({})", equation_ascii());
     for i in 0..m.coords.len() {
-        let (lhs, g, rhs) = equation_sides(r, i);
+        let (lhs, rhs) = equation_sides(r, i);
         let _ = writeln!(
             o,
             "  [{}]  {} = {}",
             m.coords[i].name,
-            join_terms(&lhs, g.as_ref()),
-            join_terms(&rhs, None)
+            join_terms(&lhs),
+            join_terms(&rhs)
         );
     }
-    for m in r.matrices() {
-        let (sym, mat) = (m.sym, m.symbolic);
-        let _ = writeln!(
-            o,
-            "\n{} {sym} ({}x{}, {} nonzero)",
-            m.title,
-            mat.rows,
-            mat.cols,
-            mat.nnz()
-        );
-        for (label, e, value) in r.entries(&m) {
-            let _ = writeln!(o, "  {label} = {e}    (= {})", fmt_f64(value));
-        }
-    }
-    let _ = writeln!(o, "\nStatic load G (gravity, preloads; not part of K)");
-    for (i, g) in r.der.lin.static_load.iter().enumerate() {
-        if !g.is_zero() {
-            let _ = writeln!(
+    for spec in &MATRICES {
+        let mat = r.der.lin.matrix(spec.kind);
+        let _ = if spec.is_vector() {
+            writeln!(
                 o,
-                "  G[{}] = {}    (= {})",
-                r.coord(i),
-                display(g),
-                fmt_f64(r.sys.g[i])
-            );
+                "\n{} {} ({})",
+                spec.title,
+                spec.symbol,
+                spec.note.unwrap_or_default()
+            )
+        } else {
+            writeln!(
+                o,
+                "\n{} {} ({}x{}, {} nonzero)",
+                spec.title,
+                spec.symbol,
+                mat.rows,
+                mat.cols,
+                mat.nnz()
+            )
+        };
+        for (label, e, value) in r.entries(spec) {
+            let _ = writeln!(o, "  {label} = {e}    (= {})", fmt_f64(value));
         }
     }
     let _ = writeln!(

@@ -1,0 +1,402 @@
+//! The table of the linearization's matrices: the one place that says which matrices the
+//! linearized equations have, what they are called, how they are defined and which spaces
+//! their rows and columns run over.
+//!
+//! ```text
+//! M q̈ + C q̇ + K q + G = E0 u + E1 u̇
+//! ```
+//!
+//! | kind | defining formula (what [`derive`](mod@crate::derive) implements) | rows × columns |
+//! |---|---|---|
+//! | M  | ∂²T/∂q̇∂q̇                | coordinates × coordinates |
+//! | C  | ∂²D/∂q̇∂q̇ − ∂Q/∂q̇        | coordinates × coordinates |
+//! | K  | ∂²V/∂q∂q − ∂Q/∂q          | coordinates × coordinates |
+//! | E0 | −∂²V/∂q∂u + ∂Q/∂u         | coordinates × inputs      |
+//! | E1 | −∂²D/∂q̇∂u̇ + ∂Q/∂u̇        | coordinates × inputs      |
+//! | G  | ∂V/∂q − Q                 | coordinates × one column  |
+//!
+//! all at the operating point q = q̇ = u = u̇ = 0. The printers, the error labels of the
+//! numeric evaluation, the emitter's matrix functions and their docs, and the benchmarks
+//! iterate [`MATRICES`] instead of naming the matrices again. Symbolic entries are an
+//! [`ExprMatrix`] ([`Linearization::matrix`](crate::derive::Linearization::matrix)); numeric
+//! ones a `DMatrixView` (`LinearSystem::matrix`, feature `numeric`).
+
+use crate::expr::{Expr, Symbol};
+use crate::model::Model;
+use std::collections::BTreeMap;
+
+/// One matrix of the linearized equations, in equation order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum MatrixKind {
+    /// Mass matrix.
+    M,
+    /// Damping matrix.
+    C,
+    /// Stiffness matrix.
+    K,
+    /// Input stiffness matrix (multiplies u).
+    E0,
+    /// Input damping matrix (multiplies u̇).
+    E1,
+    /// Static load (gravity, preloads).
+    G,
+}
+
+impl MatrixKind {
+    /// Every kind, in equation order (the order of [`MATRICES`]).
+    pub const ALL: [MatrixKind; 6] = [
+        MatrixKind::M,
+        MatrixKind::C,
+        MatrixKind::K,
+        MatrixKind::E0,
+        MatrixKind::E1,
+        MatrixKind::G,
+    ];
+
+    /// The table row of this kind.
+    pub fn spec(self) -> &'static MatrixSpec {
+        &MATRICES[self as usize]
+    }
+}
+
+/// What the rows or the columns of a matrix run over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Space {
+    /// One per coordinate q, in model order.
+    Coordinates,
+    /// One per input u, in model order.
+    Inputs,
+    /// A single column: the matrix is a vector.
+    One,
+}
+
+impl Space {
+    /// The dimension of the space for a model with `n` coordinates and `m` inputs.
+    pub fn size(self, n: usize, m: usize) -> usize {
+        match self {
+            Space::Coordinates => n,
+            Space::Inputs => m,
+            Space::One => 1,
+        }
+    }
+
+    /// The name of index `j` of the space in `model` (empty for [`Space::One`]).
+    pub fn name(self, model: &Model, j: usize) -> &str {
+        match self {
+            Space::Coordinates => &model.coords[j].name,
+            Space::Inputs => &model.inputs[j].name,
+            Space::One => "",
+        }
+    }
+}
+
+/// Which side of `M q̈ + C q̇ + K q + G = E0 u + E1 u̇` a matrix stands on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// The coordinates' side.
+    Left,
+    /// The inputs' side.
+    Right,
+}
+
+/// What a matrix multiplies in the equations of motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Operand {
+    /// q̈
+    Acceleration,
+    /// q̇
+    Rate,
+    /// q
+    Coordinate,
+    /// u
+    Input,
+    /// u̇
+    InputRate,
+    /// Nothing: the matrix is a constant term.
+    One,
+}
+
+impl Operand {
+    /// The operand in the ASCII of the printers' equation lines (`q''`, `u'`); empty for
+    /// [`Operand::One`].
+    pub fn ascii(self) -> &'static str {
+        match self {
+            Operand::Acceleration => "q''",
+            Operand::Rate => "q'",
+            Operand::Coordinate => "q",
+            Operand::Input => "u",
+            Operand::InputRate => "u'",
+            Operand::One => "",
+        }
+    }
+
+    /// The symbol that column `j` multiplies (`dot(dot(z1))`, `dot(zr)`, …); `None` for
+    /// [`Operand::One`].
+    pub fn symbol(self, model: &Model, j: usize) -> Option<Symbol> {
+        Some(match self {
+            Operand::Acceleration => model.coord_symbol(j).dot().dot(),
+            Operand::Rate => model.coord_symbol(j).dot(),
+            Operand::Coordinate => model.coord_symbol(j),
+            Operand::Input => model.input_symbol(j),
+            Operand::InputRate => model.input_symbol(j).dot(),
+            Operand::One => return None,
+        })
+    }
+}
+
+/// A row of the table: everything the printers, the emitter and the error messages say
+/// about one matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MatrixSpec {
+    /// Which matrix.
+    pub kind: MatrixKind,
+    /// Its symbol in text (`E0`).
+    pub symbol: &'static str,
+    /// Its symbol in LaTeX (`E_0`).
+    pub latex: &'static str,
+    /// Its title in the printers (`Input stiffness matrix`).
+    pub title: &'static str,
+    /// What it means physically, when the title does not say (`gravity, preloads; not
+    /// part of K`).
+    pub note: Option<&'static str>,
+    /// The right-hand side of its definition in plain text (Unicode), as
+    /// [`derive`](mod@crate::derive) computes it, e.g. `∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
+    pub formula: &'static str,
+    /// What its rows run over.
+    pub rows: Space,
+    /// What its columns run over.
+    pub cols: Space,
+    /// The side of the equations of motion it stands on.
+    pub side: Side,
+    /// What it multiplies there.
+    pub operand: Operand,
+    /// The name of the generated function that returns it (`input_stiffness`), which is
+    /// also the field of [`Linearization`](crate::derive::Linearization) that holds it.
+    pub function: &'static str,
+}
+
+impl MatrixSpec {
+    /// The definition as one line of plain text: `C = ∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
+    pub fn definition(&self) -> String {
+        format!("{} = {}", self.symbol, self.formula)
+    }
+
+    /// Whether the matrix is a single column (G).
+    pub fn is_vector(&self) -> bool {
+        self.cols == Space::One
+    }
+
+    /// The label of entry `(i, j)` with the names of its row and column: `K[z1, phi1]`,
+    /// `G[z1]` (a vector's label has no column).
+    pub fn entry_label(&self, row: &str, col: &str) -> String {
+        if self.is_vector() {
+            format!("{}[{row}]", self.symbol)
+        } else {
+            format!("{}[{row}, {col}]", self.symbol)
+        }
+    }
+
+    /// [`MatrixSpec::entry_label`] with the names taken from `model`.
+    pub fn model_entry_label(&self, model: &Model, i: usize, j: usize) -> String {
+        self.entry_label(self.rows.name(model, i), self.cols.name(model, j))
+    }
+}
+
+/// The matrices of the linearized equations, in equation order (indexed by
+/// [`MatrixKind`]).
+pub const MATRICES: [MatrixSpec; 6] = [
+    MatrixSpec {
+        kind: MatrixKind::M,
+        symbol: "M",
+        latex: "M",
+        title: "Mass matrix",
+        note: None,
+        formula: "∂²T/∂q̇∂q̇",
+        rows: Space::Coordinates,
+        cols: Space::Coordinates,
+        side: Side::Left,
+        operand: Operand::Acceleration,
+        function: "mass",
+    },
+    MatrixSpec {
+        kind: MatrixKind::C,
+        symbol: "C",
+        latex: "C",
+        title: "Damping matrix",
+        note: None,
+        formula: "∂²D/∂q̇∂q̇ − ∂Q/∂q̇",
+        rows: Space::Coordinates,
+        cols: Space::Coordinates,
+        side: Side::Left,
+        operand: Operand::Rate,
+        function: "damping",
+    },
+    MatrixSpec {
+        kind: MatrixKind::K,
+        symbol: "K",
+        latex: "K",
+        title: "Stiffness matrix",
+        note: None,
+        formula: "∂²V/∂q∂q − ∂Q/∂q",
+        rows: Space::Coordinates,
+        cols: Space::Coordinates,
+        side: Side::Left,
+        operand: Operand::Coordinate,
+        function: "stiffness",
+    },
+    MatrixSpec {
+        kind: MatrixKind::E0,
+        symbol: "E0",
+        latex: "E_0",
+        title: "Input stiffness matrix",
+        note: None,
+        formula: "−∂²V/∂q∂u + ∂Q/∂u",
+        rows: Space::Coordinates,
+        cols: Space::Inputs,
+        side: Side::Right,
+        operand: Operand::Input,
+        function: "input_stiffness",
+    },
+    MatrixSpec {
+        kind: MatrixKind::E1,
+        symbol: "E1",
+        latex: "E_1",
+        title: "Input damping matrix",
+        note: Some("multiplies u̇"),
+        formula: "−∂²D/∂q̇∂u̇ + ∂Q/∂u̇",
+        rows: Space::Coordinates,
+        cols: Space::Inputs,
+        side: Side::Right,
+        operand: Operand::InputRate,
+        function: "input_damping",
+    },
+    MatrixSpec {
+        kind: MatrixKind::G,
+        symbol: "G",
+        latex: "G",
+        title: "Static load",
+        note: Some("gravity, preloads; not part of K"),
+        formula: "∂V/∂q − Q",
+        rows: Space::Coordinates,
+        cols: Space::One,
+        side: Side::Left,
+        operand: Operand::One,
+        function: "static_load",
+    },
+];
+
+/// The equations of motion in the printers' ASCII, from the table:
+/// `M q'' + C q' + K q + G = E0 u + E1 u'`.
+pub fn equation_ascii() -> String {
+    let side = |s: Side| {
+        MATRICES
+            .iter()
+            .filter(|m| m.side == s)
+            .map(|m| match m.operand {
+                Operand::One => m.symbol.to_string(),
+                op => format!("{} {}", m.symbol, op.ascii()),
+            })
+            .collect::<Vec<_>>()
+            .join(" + ")
+    };
+    format!("{} = {}", side(Side::Left), side(Side::Right))
+}
+
+/// A sparse matrix of symbolic entries (absent entries are zero), in row-major order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExprMatrix {
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    entries: BTreeMap<(usize, usize), Expr>,
+}
+
+impl ExprMatrix {
+    /// The `rows × cols` zero matrix.
+    pub fn zeros(rows: usize, cols: usize) -> ExprMatrix {
+        ExprMatrix {
+            rows,
+            cols,
+            entries: BTreeMap::new(),
+        }
+    }
+
+    /// Adds `e` to entry `(i, j)`.
+    pub fn add(&mut self, i: usize, j: usize, e: Expr) {
+        let entry = self.entries.entry((i, j)).or_insert_with(Expr::zero);
+        *entry = Expr::add([entry.clone(), e]);
+    }
+
+    /// Entry `(i, j)` (zero when absent).
+    pub fn get(&self, i: usize, j: usize) -> Expr {
+        self.entries
+            .get(&(i, j))
+            .cloned()
+            .unwrap_or_else(Expr::zero)
+    }
+
+    /// Nonzero entries in row-major order.
+    pub fn nonzeros(&self) -> impl Iterator<Item = (usize, usize, &Expr)> {
+        self.entries
+            .iter()
+            .filter(|(_, e)| !e.is_zero())
+            .map(|((i, j), e)| (*i, *j, e))
+    }
+
+    /// Number of nonzero entries.
+    pub fn nnz(&self) -> usize {
+        self.nonzeros().count()
+    }
+
+    /// Brings every entry to expanded normal form and drops the zeros.
+    pub(crate) fn normalize(&mut self) {
+        for e in self.entries.values_mut() {
+            *e = e.expand();
+        }
+        self.entries.retain(|_, e| !e.is_zero());
+    }
+
+    /// Whether the entry pattern and values are symmetric.
+    pub fn is_symmetric(&self) -> bool {
+        self.nonzeros().all(|(i, j, e)| self.get(j, i) == *e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_is_indexed_by_kind() {
+        for (k, kind) in MatrixKind::ALL.iter().enumerate() {
+            assert_eq!(MATRICES[k].kind, *kind);
+            assert_eq!(kind.spec().kind, *kind);
+        }
+    }
+
+    /// The formulas are the ones `derive.rs` states (and implements) in its module docs.
+    #[test]
+    fn formulas_match_the_derivation_docs() {
+        let squash = |s: &str| s.split_whitespace().collect::<String>();
+        let docs = squash(include_str!("derive.rs"));
+        for m in &MATRICES {
+            let line = squash(&m.definition());
+            assert!(docs.contains(&line), "derive.rs does not state {line}");
+        }
+    }
+
+    #[test]
+    fn the_equation_reads_as_in_the_printers() {
+        assert_eq!(equation_ascii(), "M q'' + C q' + K q + G = E0 u + E1 u'");
+    }
+
+    #[test]
+    fn a_vector_label_has_no_column() {
+        assert_eq!(MatrixKind::G.spec().entry_label("z1", ""), "G[z1]");
+        assert_eq!(
+            MatrixKind::K.spec().entry_label("z1", "phi1"),
+            "K[z1, phi1]"
+        );
+    }
+}
