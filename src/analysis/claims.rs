@@ -1,33 +1,42 @@
-//! The paper's claims (Section 3.2), each checked against our numbers.
+//! The claims of a source (a paper, a spec), each checked against our numbers.
 //!
-//! Definitions used:
-//! - "largest peaks under the pulse": for every coordinate with a non-zero response, the
-//!   pulse case's peak |q| exceeds the harmonic and the random case's peaks;
-//! - "pitch exceeds roll": φ1's RMS and peak exceed θ1's in every case (both in rad);
-//! - "zt, ψ3, φ2 stand out under the pulse": each is among the top half of the coordinates
-//!   ranked by crest factor (peak / RMS) in the pulse case, i.e. its pulse response is
-//!   dominated by the transient rather than by sustained vibration;
-//! - "resonance within 0.5–2 Hz": the FRF peak frequency of z1 and of z2 lies in [0.5, 2] Hz;
-//! - "planting head FRF below the main bodies'": |H_zt(f)| < |H_z1(f)| and < |H_z2(f)| at every
-//!   frequency of the grid.
+//! The claims are data: the `[[claim]]` entries of the study file, in the vocabulary of
+//! [`ClaimKind`] (documented with examples in `models/README.md`). Definitions:
+//! - `max_re_below`: max Re λ < bound; bound 0 is the modal analysis's stability verdict;
+//! - `max_re_equals`: |max Re λ − value| ≤ rel_tol·|value|;
+//! - `free_decay`: over every free-response run, max |q_j(t)| ≤ peak_factor·size, and over
+//!   the last second of each run max |q_j(t)| < final_factor·size (q: the coordinates);
+//! - `largest_peaks`: for every coordinate with a non-zero response in some case, the named
+//!   case's peak |q| exceeds the peaks of every other case;
+//! - `exceeds`: each measure (RMS, peak |y|) of `output` exceeds `other`'s, in each case;
+//! - `crest_rank`: ranking the coordinates by crest factor (peak / RMS) in the case, each
+//!   named coordinate is within the first `top`, i.e. its response is dominated by the
+//!   transient rather than by sustained vibration;
+//! - `peak_in_band`: the FRF peak frequency of each output lies in [lo, hi] Hz;
+//! - `frf_below`: |H_output(f)| < |H_o(f)| for each other o at every frequency of the grid.
 //!
-//! A claim that names an output the model does not have is "not applicable" (`holds: None`).
+//! A claim that names an output, a coordinate or a case the analysis does not have is "not
+//! applicable" (`holds: None`), with the reason as its evidence.
 
 use super::excitation::CaseKind;
+use super::metrics::OutputStats;
 use super::modal::Stability;
 use super::study::Plan;
+use super::study::claims::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
 use super::{Model, Results};
 
+/// One claim with its verdict.
 #[derive(Clone, Debug)]
 pub struct Claim {
-    pub id: &'static str,
+    pub id: String,
+    /// What the source says.
     pub claim: String,
+    /// Where the source says it, when the study gives it per claim.
+    pub location: Option<String>,
+    /// `None`: not applicable to this model or study.
     pub holds: Option<bool>,
     pub evidence: String,
 }
-
-/// The paper's max Re(λ).
-pub const PAPER_MAX_RE: f64 = -2.8782;
 
 fn fmt(x: f64) -> String {
     if x == 0.0 {
@@ -39,287 +48,414 @@ fn fmt(x: f64) -> String {
     }
 }
 
-fn na(id: &'static str, claim: &str, missing: &[&str]) -> Claim {
-    Claim {
-        id,
-        claim: claim.into(),
-        holds: None,
-        evidence: format!(
-            "not applicable: the model has no output named {}",
-            missing.join(", ")
-        ),
+/// Why a claim cannot be checked on this model and study.
+#[derive(Clone, Debug, PartialEq)]
+enum NotApplicable {
+    Outputs(Vec<String>),
+    Coordinates(Vec<String>),
+    Case(CaseKind),
+    NoFreeRuns,
+}
+
+impl NotApplicable {
+    fn reason(&self) -> String {
+        match self {
+            NotApplicable::Outputs(m) => {
+                format!("the model has no output named {}", m.join(", "))
+            }
+            NotApplicable::Coordinates(m) => {
+                format!("the model has no coordinate named {}", m.join(", "))
+            }
+            NotApplicable::Case(k) => format!("the analysis has no {} case", k.name()),
+            NotApplicable::NoFreeRuns => "the study has no free-response runs".into(),
+        }
     }
 }
 
-pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
-    let idx = |name: &str| model.output_index(name);
-    let need = |names: &[&'static str]| -> Result<Vec<usize>, Vec<&'static str>> {
-        let missing: Vec<&str> = names.iter().copied().filter(|n| idx(n).is_none()).collect();
+/// A verdict (`None` when nothing responds) and its evidence.
+type Verdict = Result<(Option<bool>, String), NotApplicable>;
+
+/// What the claims are checked against.
+struct Ctx<'a> {
+    model: &'a Model,
+    plan: &'a Plan,
+    r: &'a Results,
+}
+
+impl Ctx<'_> {
+    fn outputs(&self, names: &[String]) -> Result<Vec<usize>, NotApplicable> {
+        let found: Vec<Option<usize>> = names
+            .iter()
+            .map(|n| self.model.output_index(n))
+            .collect();
+        let missing: Vec<String> = names
+            .iter()
+            .zip(&found)
+            .filter(|(_, i)| i.is_none())
+            .map(|(n, _)| n.clone())
+            .collect();
         if missing.is_empty() {
-            Ok(names.iter().map(|n| idx(n).unwrap_or(0)).collect())
+            Ok(found.into_iter().flatten().collect())
         } else {
-            Err(missing)
+            Err(NotApplicable::Outputs(missing))
         }
-    };
-    let nq = model.coordinates.len();
-    let mut out = Vec::new();
+    }
 
-    // 1. Stability.
-    out.push(Claim {
-        id: "stable",
-        claim: "The coupled system is asymptotically stable (all eigenvalues of A in the left \
-                half-plane)."
-            .into(),
-        holds: Some(r.stability == Stability::AsymptoticallyStable),
-        evidence: format!(
-            "max Re(λ) = {} s⁻¹ over {} eigenvalues: {}",
-            fmt(r.max_re),
-            r.modes.len(),
-            r.stability.describe()
+    fn output(&self, name: &str) -> Result<usize, NotApplicable> {
+        Ok(self.outputs(&[name.to_string()])?[0])
+    }
+
+    fn coordinates(&self, names: &[String]) -> Result<Vec<usize>, NotApplicable> {
+        let coords = &self.model.coordinates;
+        let missing: Vec<String> = names
+            .iter()
+            .filter(|n| !coords.contains(n))
+            .cloned()
+            .collect();
+        if !missing.is_empty() {
+            return Err(NotApplicable::Coordinates(missing));
+        }
+        Ok(names
+            .iter()
+            .filter_map(|n| coords.iter().position(|c| c == n))
+            .collect())
+    }
+
+    fn stats(&self, kind: CaseKind) -> Result<&[OutputStats], NotApplicable> {
+        self.r
+            .case(kind)
+            .map(|c| c.stats.as_slice())
+            .ok_or(NotApplicable::Case(kind))
+    }
+
+    /// Unit of output `j`: the coordinate's, per second for a rate.
+    fn unit(&self, j: usize) -> String {
+        let nq = self.model.coordinates.len();
+        if j < nq {
+            self.model.unit(j)
+        } else {
+            format!("{}/s", self.model.unit(j - nq))
+        }
+    }
+
+    fn name(&self, j: usize) -> &str {
+        &self.model.ss.states[j]
+    }
+}
+
+/// Checks every claim of the study, in file order.
+pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
+    let ctx = Ctx { model, plan, r };
+    plan.claims
+        .list
+        .iter()
+        .map(|spec| evaluate_one(&ctx, spec))
+        .collect()
+}
+
+fn evaluate_one(ctx: &Ctx, spec: &ClaimSpec) -> Claim {
+    let verdict = ctx.outputs(&spec.requires).and_then(|_| check(ctx, &spec.kind));
+    let (holds, evidence) = match verdict {
+        Ok((holds, evidence)) => match &spec.remark {
+            Some(remark) => (holds, format!("{evidence} {remark}")),
+            None => (holds, evidence),
+        },
+        Err(na) => (None, format!("not applicable: {}", na.reason())),
+    };
+    Claim {
+        id: spec.id.clone(),
+        claim: spec.says.clone(),
+        location: spec.location.clone(),
+        holds,
+        evidence,
+    }
+}
+
+fn check(ctx: &Ctx, kind: &ClaimKind) -> Verdict {
+    match kind {
+        ClaimKind::MaxReBelow { bound } => Ok(max_re_below(ctx, *bound)),
+        ClaimKind::MaxReEquals { value, rel_tol } => Ok(max_re_equals(ctx, *value, *rel_tol)),
+        ClaimKind::FreeDecay {
+            peak_factor,
+            final_factor,
+        } => free_decay(ctx, *peak_factor, *final_factor),
+        ClaimKind::LargestPeaks { case, coordinates } => largest_peaks(
+            ctx,
+            *case,
+            coordinates.as_ref().map(|c| c.0.as_slice()),
         ),
-    });
-
-    // 2. The paper's number (about the planter's coordinates only).
-    let rel = (r.max_re - PAPER_MAX_RE).abs() / PAPER_MAX_RE.abs();
-    let claim = format!("max Re(λ) = {PAPER_MAX_RE} s⁻¹.");
-    match need(&["z1", "phi1", "theta1", "z2", "phi2", "theta2", "zt", "psi3"]) {
-        Err(m) => out.push(na("max_re_value", &claim, &m)),
-        Ok(_) => out.push(Claim {
-            id: "max_re_value",
-            claim,
-            holds: Some(rel <= 0.05),
-            evidence: format!(
-                "ours is {} s⁻¹ ({:.0} % from the paper's). The paper does not publish its \
-                 stiffness, damping, track width or soil values; the model uses the nominal \
-                 values of the spec, so this number is not expected to be reproduced.",
-                fmt(r.max_re),
-                rel * 100.0
-            ),
-        }),
+        ClaimKind::Exceeds {
+            output,
+            other,
+            measures,
+            case,
+        } => exceeds(ctx, output, other, measures, *case),
+        ClaimKind::CrestRank {
+            coordinates,
+            case,
+            top,
+        } => crest_rank(ctx, &coordinates.0, *case, *top),
+        ClaimKind::PeakInBand { outputs, band } => peak_in_band(ctx, &outputs.0, *band),
+        ClaimKind::FrfBelow { output, others } => frf_below(ctx, output, &others.0),
     }
+}
 
-    // 3. Free response bounded and decaying.
-    if !r.free.is_empty() {
-        let p = model.ss.c.nrows();
-        let mut worst_peak: f64 = 0.0;
-        let mut worst_final: f64 = 0.0;
-        let mut size = 0.0;
-        let tail = (plan.sample_rate as usize).max(1);
-        for run in &r.free {
-            size = run.size;
-            for k in 0..run.steps {
-                for j in 0..nq {
-                    let v = run.y[k * p + j].abs();
-                    worst_peak = worst_peak.max(v);
-                    if k + tail >= run.steps {
-                        worst_final = worst_final.max(v);
-                    }
-                }
-            }
-        }
-        let holds = worst_peak <= 10.0 * size && worst_final < 0.1 * size;
-        out.push(Claim {
-            id: "free_response",
-            claim: format!(
-                "The responses to the {} initial perturbations stay bounded, of the order of the \
-                 perturbation, and decay.",
-                r.free.len()
-            ),
-            holds: Some(holds),
-            evidence: format!(
-                "perturbation {}; largest |q| in any run {}; largest |q| in the last second \
-                 ({} s) {}",
-                fmt(size),
-                fmt(worst_peak),
-                fmt(plan.free_duration),
-                fmt(worst_final)
-            ),
-        });
-    }
-
-    let stats = |k: CaseKind| r.case(k).map(|c| &c.stats);
-    let (Some(h), Some(rn), Some(pu)) = (
-        stats(CaseKind::Harmonic),
-        stats(CaseKind::Random),
-        stats(CaseKind::Pulse),
-    ) else {
-        return out;
+fn max_re_below(ctx: &Ctx, bound: f64) -> (Option<bool>, String) {
+    let r = ctx.r;
+    // Bound 0 is stability: use the modal verdict (and its tolerance), so that the claim and
+    // section 1 of the report cannot disagree.
+    let holds = if bound == 0.0 {
+        r.stability == Stability::AsymptoticallyStable
+    } else {
+        r.max_re < bound
     };
+    let evidence = format!(
+        "max Re(λ) = {} s⁻¹ over {} eigenvalues: {}",
+        fmt(r.max_re),
+        r.modes.len(),
+        r.stability.describe()
+    );
+    (Some(holds), evidence)
+}
 
-    // 4. Pulse gives the largest peaks.
-    {
-        let mut total = 0;
-        let mut wins = Vec::new();
-        let mut losses = Vec::new();
-        for j in 0..nq {
-            if pu[j].peak == 0.0 && h[j].peak == 0.0 && rn[j].peak == 0.0 {
-                continue;
-            }
-            total += 1;
-            let name = &model.coordinates[j];
-            if pu[j].peak > h[j].peak && pu[j].peak > rn[j].peak {
-                wins.push(name.clone());
-            } else {
-                losses.push(format!(
-                    "{name} (pulse {}{}, harmonic {}, random {})",
-                    fmt(pu[j].peak),
-                    if pu[j].peak == 0.0 {
-                        ": not excited by the pulse as placed in the study"
-                    } else {
-                        ""
-                    },
-                    fmt(h[j].peak),
-                    fmt(rn[j].peak)
-                ));
-            }
-        }
-        out.push(Claim {
-            id: "pulse_largest_peaks",
-            claim: "Pulse excitation produces the largest peak responses.".into(),
-            holds: (total > 0).then_some(losses.is_empty()),
-            evidence: format!(
-                "the pulse peak is the largest of the three cases for {} of {} coordinates{}",
-                wins.len(),
-                total,
-                if losses.is_empty() {
-                    String::new()
-                } else {
-                    format!("; not for {}", losses.join("; "))
+fn max_re_equals(ctx: &Ctx, value: f64, rel_tol: f64) -> (Option<bool>, String) {
+    let max_re = ctx.r.max_re;
+    let rel = (max_re - value).abs() / value.abs();
+    let evidence = format!(
+        "ours is {} s⁻¹ ({:.0} % from {}'s).",
+        fmt(max_re),
+        rel * 100.0,
+        ctx.plan.claims.short()
+    );
+    (Some(rel <= rel_tol), evidence)
+}
+
+fn free_decay(ctx: &Ctx, peak_factor: f64, final_factor: f64) -> Verdict {
+    let (r, plan) = (ctx.r, ctx.plan);
+    if r.free.is_empty() {
+        return Err(NotApplicable::NoFreeRuns);
+    }
+    let nq = ctx.model.coordinates.len();
+    let p = ctx.model.ss.c.nrows();
+    let tail = (plan.sample_rate as usize).max(1);
+    let mut worst_peak: f64 = 0.0;
+    let mut worst_final: f64 = 0.0;
+    let mut size = 0.0;
+    for run in &r.free {
+        size = run.size;
+        for k in 0..run.steps {
+            for j in 0..nq {
+                let v = run.y[k * p + j].abs();
+                worst_peak = worst_peak.max(v);
+                if k + tail >= run.steps {
+                    worst_final = worst_final.max(v);
                 }
-            ),
-        });
-    }
-
-    // 5. Tractor pitch exceeds roll.
-    let claim = "The tractor's pitch response (φ1) exceeds its roll response (θ1).";
-    match need(&["phi1", "theta1"]) {
-        Err(m) => out.push(na("pitch_exceeds_roll", claim, &m)),
-        Ok(ix) => {
-            let (a, b) = (ix[0], ix[1]);
-            let mut ok = true;
-            let mut parts = Vec::new();
-            for (kind, s) in [
-                (CaseKind::Harmonic, h),
-                (CaseKind::Random, rn),
-                (CaseKind::Pulse, pu),
-            ] {
-                ok &= s[a].rms > s[b].rms && s[a].peak > s[b].peak;
-                parts.push(format!(
-                    "{}: RMS φ1 {} vs θ1 {}, peak {} vs {}",
-                    kind.name(),
-                    fmt(s[a].rms),
-                    fmt(s[b].rms),
-                    fmt(s[a].peak),
-                    fmt(s[b].peak)
-                ));
             }
-            out.push(Claim {
-                id: "pitch_exceeds_roll",
-                claim: claim.into(),
-                holds: Some(ok),
-                evidence: format!("{} (rad)", parts.join("; ")),
-            });
         }
     }
+    let holds = worst_peak <= peak_factor * size && worst_final < final_factor * size;
+    let evidence = format!(
+        "perturbation {}; largest |q| in any run {}; largest |q| in the last second ({} s) {}",
+        fmt(size),
+        fmt(worst_peak),
+        fmt(plan.free_duration),
+        fmt(worst_final)
+    );
+    Ok((Some(holds), evidence))
+}
 
-    // 6. z2 peaks exceed z1 under the pulse.
-    let claim =
-        "Under the pulse, the working machine's vertical peak (z2) exceeds the tractor's (z1).";
-    match need(&["z1", "z2"]) {
-        Err(m) => out.push(na("z2_exceeds_z1_pulse", claim, &m)),
-        Ok(ix) => out.push(Claim {
-            id: "z2_exceeds_z1_pulse",
-            claim: claim.into(),
-            holds: Some(pu[ix[1]].peak > pu[ix[0]].peak),
-            evidence: format!(
-                "pulse peak z2 {} m vs z1 {} m",
-                fmt(pu[ix[1]].peak),
-                fmt(pu[ix[0]].peak)
-            ),
-        }),
+/// How the evidence names a case's excitation ("not excited by the pulse").
+fn excitation_noun(kind: CaseKind) -> &'static str {
+    match kind {
+        CaseKind::Harmonic => "harmonic profile",
+        CaseKind::Random => "random profile",
+        CaseKind::Pulse => "pulse",
     }
+}
 
-    // 7. zt, psi3, phi2 stand out under the pulse (crest factor rank).
-    let claim = "zt, ψ3 and φ2 stand out under the pulse (each in the top half of the \
-                 coordinates by pulse crest factor, peak/RMS).";
-    match need(&["zt", "psi3", "phi2"]) {
-        Err(m) => out.push(na("critical_states_pulse", claim, &m)),
-        Ok(ix) => {
-            let mut order: Vec<usize> = (0..nq).collect();
-            order.sort_by(|&a, &b| pu[b].crest.total_cmp(&pu[a].crest));
-            let top = nq.div_ceil(2);
-            let rank = |j: usize| order.iter().position(|&o| o == j).unwrap_or(nq) + 1;
-            let ok = ix.iter().all(|&j| rank(j) <= top);
-            let ranking: Vec<String> = order
-                .iter()
-                .map(|&j| format!("{} {:.2}", model.coordinates[j], pu[j].crest))
-                .collect();
-            out.push(Claim {
-                id: "critical_states_pulse",
-                claim: claim.into(),
-                holds: Some(ok),
-                evidence: format!(
-                    "ranks zt {}, psi3 {}, phi2 {} of {} (top half = 1..{}); crest factors: {}",
-                    rank(ix[0]),
-                    rank(ix[1]),
-                    rank(ix[2]),
-                    nq,
-                    top,
-                    ranking.join(", ")
-                ),
+fn count_word(n: usize) -> String {
+    match n {
+        2 => "two".into(),
+        3 => "three".into(),
+        n => n.to_string(),
+    }
+}
+
+fn largest_peaks(ctx: &Ctx, case: Case, coordinates: Option<&[String]>) -> Verdict {
+    let kind = case.kind();
+    let ours = ctx.stats(kind)?;
+    let others: Vec<(CaseKind, &[OutputStats])> = CaseKind::ALL
+        .iter()
+        .filter(|&&k| k != kind)
+        .map(|&k| ctx.stats(k).map(|s| (k, s)))
+        .collect::<Result<_, _>>()?;
+    let js = match coordinates {
+        Some(names) => ctx.coordinates(names)?,
+        None => (0..ctx.model.coordinates.len()).collect(),
+    };
+    let mut total = 0;
+    let mut wins = 0;
+    let mut losses = Vec::new();
+    for j in js {
+        let peak = ours[j].peak;
+        if peak == 0.0 && others.iter().all(|(_, s)| s[j].peak == 0.0) {
+            continue;
+        }
+        total += 1;
+        if others.iter().all(|(_, s)| peak > s[j].peak) {
+            wins += 1;
+            continue;
+        }
+        let rest: Vec<String> = others
+            .iter()
+            .map(|(k, s)| format!(", {} {}", k.name(), fmt(s[j].peak)))
+            .collect();
+        let silent = if peak == 0.0 {
+            format!(": not excited by the {} as placed in the study", excitation_noun(kind))
+        } else {
+            String::new()
+        };
+        losses.push(format!(
+            "{} ({} {}{silent}{})",
+            ctx.model.coordinates[j],
+            kind.name(),
+            fmt(peak),
+            rest.concat()
+        ));
+    }
+    let evidence = format!(
+        "the {} peak is the largest of the {} cases for {wins} of {total} coordinates{}",
+        kind.name(),
+        count_word(others.len() + 1),
+        if losses.is_empty() {
+            String::new()
+        } else {
+            format!("; not for {}", losses.join("; "))
+        }
+    );
+    Ok(((total > 0).then_some(losses.is_empty()), evidence))
+}
+
+fn measure(s: &OutputStats, m: Measure) -> f64 {
+    match m {
+        Measure::Rms => s.rms,
+        Measure::Peak => s.peak,
+    }
+}
+
+fn exceeds(
+    ctx: &Ctx,
+    output: &str,
+    other: &str,
+    measures: &[Measure],
+    case: CaseChoice,
+) -> Verdict {
+    let (a, b) = (ctx.output(output)?, ctx.output(other)?);
+    let mut holds = true;
+    let mut parts = Vec::new();
+    for kind in case.kinds() {
+        let s = ctx.stats(kind)?;
+        let mut cmp = Vec::new();
+        for (i, &m) in measures.iter().enumerate() {
+            let (x, y) = (measure(&s[a], m), measure(&s[b], m));
+            holds &= x > y;
+            cmp.push(if i == 0 {
+                format!("{} {output} {} vs {other} {}", m.name(), fmt(x), fmt(y))
+            } else {
+                format!("{} {} vs {}", m.name(), fmt(x), fmt(y))
             });
         }
+        parts.push(format!("{}: {}", kind.name(), cmp.join(", ")));
     }
+    let (ua, ub) = (ctx.unit(a), ctx.unit(b));
+    let units = if ua == ub {
+        ua
+    } else {
+        format!("{output} in {ua}, {other} in {ub}")
+    };
+    Ok((Some(holds), format!("{} ({units})", parts.join("; "))))
+}
 
-    // 8. z1, z2 resonate in 0.5-2 Hz.
-    let claim = "The vertical motions z1 and z2 resonate within about 0.5–2 Hz.";
-    match need(&["z1", "z2"]) {
-        Err(m) => out.push(na("body_resonance_band", claim, &m)),
-        Ok(ix) => {
-            let f1 = r.frf.peaks[ix[0]].map(|p| p.0);
-            let f2 = r.frf.peaks[ix[1]].map(|p| p.0);
-            let inb = |f: Option<f64>| f.is_some_and(|f| (0.5..=2.0).contains(&f));
-            out.push(Claim {
-                id: "body_resonance_band",
-                claim: claim.into(),
-                holds: Some(inb(f1) && inb(f2)),
-                evidence: format!(
-                    "FRF peaks (heave input): z1 at {} Hz, z2 at {} Hz",
-                    f1.map(fmt).unwrap_or("–".into()),
-                    f2.map(fmt).unwrap_or("–".into())
-                ),
-            });
-        }
-    }
+fn crest_rank(ctx: &Ctx, names: &[String], case: Case, top: Top) -> Verdict {
+    let js = ctx.coordinates(names)?;
+    let s = ctx.stats(case.kind())?;
+    let nq = ctx.model.coordinates.len();
+    let mut order: Vec<usize> = (0..nq).collect();
+    order.sort_by(|&a, &b| s[b].crest.total_cmp(&s[a].crest));
+    let top_n = top.of(nq);
+    let rank = |j: usize| order.iter().position(|&o| o == j).unwrap_or(nq) + 1;
+    let holds = js.iter().all(|&j| rank(j) <= top_n);
+    let ranks: Vec<String> = js
+        .iter()
+        .map(|&j| format!("{} {}", ctx.model.coordinates[j], rank(j)))
+        .collect();
+    let ranking: Vec<String> = order
+        .iter()
+        .map(|&j| format!("{} {:.2}", ctx.model.coordinates[j], s[j].crest))
+        .collect();
+    let top_name = match top {
+        Top::Half => "top half".to_string(),
+        Top::Count(k) => format!("top {k}"),
+    };
+    let evidence = format!(
+        "ranks {} of {nq} ({top_name} = 1..{top_n}); crest factors: {}",
+        ranks.join(", "),
+        ranking.join(", ")
+    );
+    Ok((Some(holds), evidence))
+}
 
-    // 9. Planting head FRF below the main bodies'.
-    let claim = "The planting head's frequency response (zt) stays below the main bodies' vertical \
-                 responses (z1, z2) across the band.";
-    match need(&["zt", "z1", "z2"]) {
-        Err(m) => out.push(na("head_frf_below_bodies", claim, &m)),
-        Ok(ix) => {
-            let mag = &r.frf.mag;
-            let nf = mag.nrows();
-            let below1 = (0..nf)
-                .filter(|&i| mag[(i, ix[0])] < mag[(i, ix[1])])
-                .count();
-            let below2 = (0..nf)
-                .filter(|&i| mag[(i, ix[0])] < mag[(i, ix[2])])
-                .count();
-            let max_ratio = (0..nf)
-                .map(|i| mag[(i, ix[0])] / mag[(i, ix[1])].min(mag[(i, ix[2])]))
-                .fold(0.0, f64::max);
-            out.push(Claim {
-                id: "head_frf_below_bodies",
-                claim: claim.into(),
-                holds: Some(below1 == nf && below2 == nf),
-                evidence: format!(
-                    "|H_zt| < |H_z1| at {below1} of {nf} frequencies and < |H_z2| at {below2} of \
-                     {nf}; max |H_zt| / min(|H_z1|, |H_z2|) = {}",
-                    fmt(max_ratio)
-                ),
-            });
-        }
+fn peak_in_band(ctx: &Ctx, names: &[String], [lo, hi]: [f64; 2]) -> Verdict {
+    let js = ctx.outputs(names)?;
+    let peaks: Vec<Option<f64>> = js.iter().map(|&j| ctx.r.frf.peaks[j].map(|p| p.0)).collect();
+    let holds = peaks
+        .iter()
+        .all(|f| f.is_some_and(|f| (lo..=hi).contains(&f)));
+    let found: Vec<String> = js
+        .iter()
+        .zip(&peaks)
+        .map(|(&j, f)| {
+            format!(
+                "{} at {} Hz",
+                ctx.name(j),
+                f.map(fmt).unwrap_or_else(|| "–".into())
+            )
+        })
+        .collect();
+    let evidence = format!(
+        "FRF peaks (input {}): {}",
+        super::report::frf_input_desc(ctx.model, ctx.plan),
+        found.join(", ")
+    );
+    Ok((Some(holds), evidence))
+}
+
+fn frf_below(ctx: &Ctx, output: &str, others: &[String]) -> Verdict {
+    let a = ctx.output(output)?;
+    let bs = ctx.outputs(others)?;
+    let mag = &ctx.r.frf.mag;
+    let nf = mag.nrows();
+    let counts: Vec<usize> = bs
+        .iter()
+        .map(|&b| (0..nf).filter(|&i| mag[(i, a)] < mag[(i, b)]).count())
+        .collect();
+    let max_ratio = (0..nf)
+        .map(|i| mag[(i, a)] / bs.iter().map(|&b| mag[(i, b)]).fold(f64::INFINITY, f64::min))
+        .fold(0.0, f64::max);
+    let h = |j: usize| format!("|H_{}|", ctx.name(j));
+    let mut text = String::new();
+    for (k, (&b, &n)) in bs.iter().zip(&counts).enumerate() {
+        text += &if k == 0 {
+            format!("{} < {} at {n} of {nf} frequencies", h(a), h(b))
+        } else {
+            format!(" and < {} at {n} of {nf}", h(b))
+        };
     }
-    out
+    let denominator = if bs.len() == 1 {
+        h(bs[0])
+    } else {
+        format!("min({})", bs.iter().map(|&b| h(b)).collect::<Vec<_>>().join(", "))
+    };
+    let evidence = format!("{text}; max {} / {denominator} = {}", h(a), fmt(max_ratio));
+    Ok((Some(counts.iter().all(|&n| n == nf)), evidence))
 }

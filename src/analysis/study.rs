@@ -56,6 +56,8 @@
 //! points = 400         # log-spaced
 //! ```
 //!
+//! The claims of a source (`[source]`, `[[claim]]`) are documented in [`claims`].
+//!
 //! Terrain convention: a track's profile is zero for x < 0 and starts at the reference
 //! axle's position at t = 0, so an input at `position` p sees `h(v·t − p)` and meets every
 //! feature p / v seconds after the reference axle.
@@ -65,6 +67,8 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::{InputKind, Model};
+
+pub mod claims;
 
 /// Raw study file, as written by the user.
 #[derive(Clone, Debug, Deserialize)]
@@ -88,6 +92,11 @@ pub struct StudyFile {
     pub free: Free,
     #[serde(default)]
     pub frf: Frf,
+    /// Where the claims come from (the report's wording); see [`claims`].
+    pub source: Option<claims::Source>,
+    /// What the source claims, checked against our numbers; see [`claims`].
+    #[serde(default, rename = "claim", deserialize_with = "claims::unique_claims")]
+    pub claims: Vec<claims::ClaimSpec>,
 }
 
 fn default_speed() -> f64 {
@@ -113,6 +122,8 @@ impl Default for StudyFile {
             pulse: Pulse::default(),
             free: Free::default(),
             frf: Frf::default(),
+            source: None,
+            claims: Vec::new(),
         }
     }
 }
@@ -323,6 +334,8 @@ pub struct Plan {
     pub frf_points: usize,
     /// Human-readable notes on every default that was derived from the model.
     pub notes: Vec<String>,
+    /// The source's wording and its claims, in file order.
+    pub claims: claims::Claims,
 }
 
 impl Plan {
@@ -628,6 +641,10 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
         frf_f_max: study.frf.f_max,
         frf_points: study.frf.points,
         notes,
+        claims: claims::Claims {
+            source: study.source.clone(),
+            list: study.claims.clone(),
+        },
     })
 }
 
