@@ -50,7 +50,7 @@ enum Command {
         runtime: String,
     },
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
-    /// frequency response, the paper's claims (report.md, CSV, summary.json, figures).
+    /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
     Analyze(symdyn::analysis::cli::AnalyzeArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {

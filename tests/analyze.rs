@@ -358,16 +358,9 @@ fn any_model_runs_with_defaults_and_says_so() {
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("defaults derived from the model"));
-    // Planter-specific claims are not applicable; stability still is.
-    for c in summary["claims"].as_array().unwrap() {
-        match c["id"].as_str().unwrap() {
-            "stable" => assert_eq!(c["holds"], Value::Bool(true)),
-            "pitch_exceeds_roll" | "z2_exceeds_z1_pulse" | "critical_states_pulse" => {
-                assert!(c["holds"].is_null(), "{c}")
-            }
-            _ => {}
-        }
-    }
+    // Claims come from the study file: without one there are none, and no claims section.
+    assert_eq!(summary["claims"], Value::Array(Vec::new()));
+    assert!(!md.contains("## 7."));
     // Two coordinates → four outputs in every CSV; pulse peak of zs recomputed.
     let ts = Csv::read(&out.join("timeseries_pulse.csv"));
     assert_eq!(

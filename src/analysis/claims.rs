@@ -84,10 +84,7 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn outputs(&self, names: &[String]) -> Result<Vec<usize>, NotApplicable> {
-        let found: Vec<Option<usize>> = names
-            .iter()
-            .map(|n| self.model.output_index(n))
-            .collect();
+        let found: Vec<Option<usize>> = names.iter().map(|n| self.model.output_index(n)).collect();
         let missing: Vec<String> = names
             .iter()
             .zip(&found)
@@ -154,7 +151,9 @@ pub fn evaluate(model: &Model, plan: &Plan, r: &Results) -> Vec<Claim> {
 }
 
 fn evaluate_one(ctx: &Ctx, spec: &ClaimSpec) -> Claim {
-    let verdict = ctx.outputs(&spec.requires).and_then(|_| check(ctx, &spec.kind));
+    let verdict = ctx
+        .outputs(&spec.requires)
+        .and_then(|_| check(ctx, &spec.kind));
     let (holds, evidence) = match verdict {
         Ok((holds, evidence)) => match &spec.remark {
             Some(remark) => (holds, format!("{evidence} {remark}")),
@@ -179,11 +178,9 @@ fn check(ctx: &Ctx, kind: &ClaimKind) -> Verdict {
             peak_factor,
             final_factor,
         } => free_decay(ctx, *peak_factor, *final_factor),
-        ClaimKind::LargestPeaks { case, coordinates } => largest_peaks(
-            ctx,
-            *case,
-            coordinates.as_ref().map(|c| c.0.as_slice()),
-        ),
+        ClaimKind::LargestPeaks { case, coordinates } => {
+            largest_peaks(ctx, *case, coordinates.as_ref().map(|c| c.0.as_slice()))
+        }
         ClaimKind::Exceeds {
             output,
             other,
@@ -311,7 +308,10 @@ fn largest_peaks(ctx: &Ctx, case: Case, coordinates: Option<&[String]>) -> Verdi
             .map(|(k, s)| format!(", {} {}", k.name(), fmt(s[j].peak)))
             .collect();
         let silent = if peak == 0.0 {
-            format!(": not excited by the {} as placed in the study", excitation_noun(kind))
+            format!(
+                ": not excited by the {} as placed in the study",
+                excitation_noun(kind)
+            )
         } else {
             String::new()
         };
@@ -407,7 +407,10 @@ fn crest_rank(ctx: &Ctx, names: &[String], case: Case, top: Top) -> Verdict {
 
 fn peak_in_band(ctx: &Ctx, names: &[String], [lo, hi]: [f64; 2]) -> Verdict {
     let js = ctx.outputs(names)?;
-    let peaks: Vec<Option<f64>> = js.iter().map(|&j| ctx.r.frf.peaks[j].map(|p| p.0)).collect();
+    let peaks: Vec<Option<f64>> = js
+        .iter()
+        .map(|&j| ctx.r.frf.peaks[j].map(|p| p.0))
+        .collect();
     let holds = peaks
         .iter()
         .all(|f| f.is_some_and(|f| (lo..=hi).contains(&f)));
@@ -440,7 +443,12 @@ fn frf_below(ctx: &Ctx, output: &str, others: &[String]) -> Verdict {
         .map(|&b| (0..nf).filter(|&i| mag[(i, a)] < mag[(i, b)]).count())
         .collect();
     let max_ratio = (0..nf)
-        .map(|i| mag[(i, a)] / bs.iter().map(|&b| mag[(i, b)]).fold(f64::INFINITY, f64::min))
+        .map(|i| {
+            mag[(i, a)]
+                / bs.iter()
+                    .map(|&b| mag[(i, b)])
+                    .fold(f64::INFINITY, f64::min)
+        })
         .fold(0.0, f64::max);
     let h = |j: usize| format!("|H_{}|", ctx.name(j));
     let mut text = String::new();
@@ -454,7 +462,10 @@ fn frf_below(ctx: &Ctx, output: &str, others: &[String]) -> Verdict {
     let denominator = if bs.len() == 1 {
         h(bs[0])
     } else {
-        format!("min({})", bs.iter().map(|&b| h(b)).collect::<Vec<_>>().join(", "))
+        format!(
+            "min({})",
+            bs.iter().map(|&b| h(b)).collect::<Vec<_>>().join(", ")
+        )
     };
     let evidence = format!("{text}; max {} / {denominator} = {}", h(a), fmt(max_ratio));
     Ok((Some(counts.iter().all(|&n| n == nf)), evidence))

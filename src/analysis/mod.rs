@@ -1,5 +1,6 @@
-//! `symdyn analyze`: vibration analysis of a linearized model, reproducing Section 3.2 of
-//! the shallot-planter paper for any model.
+//! `symdyn analyze`: vibration analysis of a linearized model (stability, free and forced
+//! responses, frequency response), for any model; a source's claims about the model (e.g.
+//! Section 3.2 of the shallot-planter paper) come from its study file.
 //!
 //! Stages, one module each:
 //! - [`model`]: load a model (a `.sdm` file through `model-dsl`, or the JSON of
@@ -11,7 +12,7 @@
 //! - [`sim`]: exact (matrix-exponential) discretization for piecewise-linear input;
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
-//! - [`claims`]: the paper's claims checked against our numbers;
+//! - [`claims`]: the study file's claims checked against our numbers;
 //! - [`figures`], [`report`]: PNG/SVG figures, report.md, CSV and summary.json;
 //! - [`cli`]: the `analyze` subcommand.
 

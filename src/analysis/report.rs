@@ -21,9 +21,9 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value, json};
 
+use super::claims::Claim;
 use super::excitation::{CaseKind, iso_band_power};
 use super::figures;
-use super::claims::Claim;
 use super::study::claims::capitalized;
 use super::study::{InputRole, Plan};
 use super::{Model, Results};

@@ -24,8 +24,8 @@
 
 use std::fmt;
 
-use serde::de::{self, Deserializer, Unexpected, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, Unexpected, Visitor};
 
 use crate::analysis::excitation::CaseKind;
 
@@ -78,22 +78,22 @@ pub enum ClaimKind {
     /// max Re λ < `bound` [1/s]. With `bound = 0` (the default) this is the stability
     /// verdict of the modal analysis, with its tolerance.
     MaxReBelow {
-        #[serde(default, deserialize_with = "finite")]
+        #[serde(default, deserialize_with = "bound")]
         bound: f64,
     },
     /// |max Re λ − `value`| ≤ `rel_tol` · |`value`|.
     MaxReEquals {
-        #[serde(deserialize_with = "finite_non_zero")]
+        #[serde(deserialize_with = "value")]
         value: f64,
-        #[serde(deserialize_with = "non_negative")]
+        #[serde(deserialize_with = "rel_tol")]
         rel_tol: f64,
     },
     /// The free responses stay bounded (largest |q| ≤ `peak_factor` · size) and decay
     /// (largest |q| over the last second < `final_factor` · size).
     FreeDecay {
-        #[serde(default = "ten", deserialize_with = "positive")]
+        #[serde(default = "ten", deserialize_with = "factor")]
         peak_factor: f64,
-        #[serde(default = "tenth", deserialize_with = "positive")]
+        #[serde(default = "tenth", deserialize_with = "factor")]
         final_factor: f64,
     },
     /// Under `case`, the peak |q| of every responding coordinate (of `coordinates`, default
@@ -219,7 +219,7 @@ impl<'de> Deserialize<'de> for Top {
         impl Visitor<'_> for TopVisitor {
             type Value = Top;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a count of at least 1, or \"half\"")
+                f.write_str("`top`: a count of at least 1, or \"half\"")
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<Top, E> {
                 match usize::try_from(v) {
@@ -253,7 +253,7 @@ impl<'de> Deserialize<'de> for NonEmpty {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<NonEmpty, D::Error> {
         let v = Vec::<String>::deserialize(d)?;
         if v.is_empty() {
-            return Err(de::Error::invalid_length(0, &"at least one name"));
+            return Err(de::Error::invalid_length(0, &"a list of at least one name"));
         }
         Ok(NonEmpty(v))
     }
@@ -272,26 +272,41 @@ fn checked<'de, D: Deserializer<'de>>(
     }
 }
 
-fn finite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    checked(d, f64::is_finite, "a finite number")
+fn bound<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    checked(d, f64::is_finite, "`bound`: a finite number")
 }
 
-fn finite_non_zero<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    checked(d, |v| v.is_finite() && v != 0.0, "a finite non-zero number")
+fn value<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    checked(
+        d,
+        |v| v.is_finite() && v != 0.0,
+        "`value`: a finite non-zero number",
+    )
 }
 
-fn non_negative<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    checked(d, |v| v.is_finite() && v >= 0.0, "a finite number ≥ 0")
+fn rel_tol<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    checked(
+        d,
+        |v| v.is_finite() && v >= 0.0,
+        "`rel_tol`: a finite number ≥ 0",
+    )
 }
 
-fn positive<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    checked(d, |v| v.is_finite() && v > 0.0, "a positive number")
+fn factor<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    checked(
+        d,
+        |v| v.is_finite() && v > 0.0,
+        "`peak_factor`, `final_factor`: a positive number",
+    )
 }
 
 fn non_empty_text<'de, D: Deserializer<'de>>(d: D) -> Result<String, D::Error> {
     let s = String::deserialize(d)?;
     if s.trim().is_empty() {
-        return Err(de::Error::invalid_value(Unexpected::Str(&s), &"non-empty text"));
+        return Err(de::Error::invalid_value(
+            Unexpected::Str(&s),
+            &"non-empty text",
+        ));
     }
     Ok(s)
 }
@@ -299,7 +314,10 @@ fn non_empty_text<'de, D: Deserializer<'de>>(d: D) -> Result<String, D::Error> {
 fn measures<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Measure>, D::Error> {
     let v = Vec::<Measure>::deserialize(d)?;
     if v.is_empty() {
-        return Err(de::Error::invalid_length(0, &"at least one of \"rms\", \"peak\""));
+        return Err(de::Error::invalid_length(
+            0,
+            &"`measures`: at least one of \"rms\", \"peak\"",
+        ));
     }
     Ok(v)
 }
@@ -310,7 +328,7 @@ fn band<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
         Ok([lo, hi])
     } else {
         Err(de::Error::custom(format!(
-            "invalid band [{lo}, {hi}]: expected [lo, hi] in Hz with 0 ≤ lo < hi"
+            "invalid `band` [{lo}, {hi}]: expected [lo, hi] in Hz with 0 ≤ lo < hi"
         )))
     }
 }
@@ -350,7 +368,9 @@ impl Claims {
 
     /// "the paper" (or "the source"): the owner of a stated value.
     pub fn short(&self) -> &str {
-        self.source.as_ref().map_or("the source", |s| s.short.as_str())
+        self.source
+            .as_ref()
+            .map_or("the source", |s| s.short.as_str())
     }
 
     /// "Section 3.2 of the shallot planter paper", if the study names a source.
