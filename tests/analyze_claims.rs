@@ -186,7 +186,7 @@ fn one_output_exceeds_another() {
             "kind = \"exceeds\"\noutput = \"x2\"\nother = \"x1\"",
             "kind = \"exceeds\"\noutput = \"x1\"\nother = \"x2\"\nmeasures = [\"peak\"]\ncase = \"pulse\"",
             "kind = \"exceeds\"\noutput = \"dot(x1)\"\nother = \"x2\"\ncase = \"random\"",
-            "kind = \"exceeds\"\noutput = \"x1\"\nother = \"nope\"",
+            "kind = \"exceeds\"\noutput = \"nada\"\nother = \"nope\"",
         ],
     );
     assert_eq!(
@@ -210,7 +210,10 @@ fn one_output_exceeds_another() {
         "{}",
         c[3].evidence
     );
-    assert!(c[4].evidence.contains("no output named nope"));
+    assert_eq!(
+        c[4].evidence,
+        "not applicable: the model has no output named nada, nope"
+    );
 }
 
 #[test]

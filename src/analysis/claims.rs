@@ -98,10 +98,6 @@ impl Ctx<'_> {
         }
     }
 
-    fn output(&self, name: &str) -> Result<usize, NotApplicable> {
-        Ok(self.outputs(&[name.to_string()])?[0])
-    }
-
     fn coordinates(&self, names: &[String]) -> Result<Vec<usize>, NotApplicable> {
         let coords = &self.model.coordinates;
         let missing: Vec<String> = names
@@ -350,7 +346,8 @@ fn exceeds(
     measures: &[Measure],
     case: CaseChoice,
 ) -> Verdict {
-    let (a, b) = (ctx.output(output)?, ctx.output(other)?);
+    let ab = ctx.outputs(&[output.to_string(), other.to_string()])?;
+    let (a, b) = (ab[0], ab[1]);
     let mut holds = true;
     let mut parts = Vec::new();
     for kind in case.kinds() {
@@ -434,8 +431,11 @@ fn peak_in_band(ctx: &Ctx, names: &[String], [lo, hi]: [f64; 2]) -> Verdict {
 }
 
 fn frf_below(ctx: &Ctx, output: &str, others: &[String]) -> Verdict {
-    let a = ctx.output(output)?;
-    let bs = ctx.outputs(others)?;
+    let named: Vec<String> = std::iter::once(output.to_string())
+        .chain(others.iter().cloned())
+        .collect();
+    let js = ctx.outputs(&named)?;
+    let (a, bs) = (js[0], &js[1..]);
     let mag = &ctx.r.frf.mag;
     let nf = mag.nrows();
     let counts: Vec<usize> = bs
