@@ -92,8 +92,9 @@ pub struct StudyFile {
     pub free: Free,
     #[serde(default)]
     pub frf: Frf,
-    /// Where the claims come from (the report's wording); see [`claims`].
-    pub source: Option<claims::Source>,
+    /// `[source]`: where the claims come from (the report's wording); see [`claims`].
+    #[serde(rename = "source")]
+    pub claims_source: Option<claims::Source>,
     /// What the source claims, checked against our numbers; see [`claims`].
     #[serde(default, rename = "claim", deserialize_with = "claims::unique_claims")]
     pub claims: Vec<claims::ClaimSpec>,
@@ -122,7 +123,7 @@ impl Default for StudyFile {
             pulse: Pulse::default(),
             free: Free::default(),
             frf: Frf::default(),
-            source: None,
+            claims_source: None,
             claims: Vec::new(),
         }
     }
@@ -642,7 +643,7 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
         frf_points: study.frf.points,
         notes,
         claims: claims::Claims {
-            source: study.source.clone(),
+            source: study.claims_source.clone(),
             list: study.claims.clone(),
         },
     })
