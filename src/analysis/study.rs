@@ -56,6 +56,8 @@
 //! points = 400         # log-spaced
 //! ```
 //!
+//! The claims of a source (`[source]`, `[[claim]]`) are documented in [`claims`].
+//!
 //! Terrain convention: a track's profile is zero for x < 0 and starts at the reference
 //! axle's position at t = 0, so an input at `position` p sees `h(v·t − p)` and meets every
 //! feature p / v seconds after the reference axle.
@@ -178,6 +180,8 @@ pub enum StudyError {
     NoFrfInput,
 }
 
+pub mod claims;
+
 /// Raw study file, as written by the user.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -210,6 +214,12 @@ pub struct StudyFile {
     #[serde(default)]
     /// The frequency response.
     pub frf: Frf,
+    /// `[source]`: where the claims come from (the report's wording); see [`claims`].
+    #[serde(rename = "source")]
+    pub claims_source: Option<claims::Source>,
+    /// What the source claims, checked against our numbers; see [`claims`].
+    #[serde(default, rename = "claim", deserialize_with = "claims::unique_claims")]
+    pub claims: Vec<claims::ClaimSpec>,
 }
 
 fn default_speed() -> f64 {
@@ -235,6 +245,8 @@ impl Default for StudyFile {
             pulse: Pulse::default(),
             free: Free::default(),
             frf: Frf::default(),
+            claims_source: None,
+            claims: Vec::new(),
         }
     }
 }
@@ -506,6 +518,8 @@ pub struct Plan {
     pub frf_points: usize,
     /// Human-readable notes on every default that was derived from the model.
     pub notes: Vec<String>,
+    /// The source's wording and its claims, in file order.
+    pub claims: claims::Claims,
 }
 
 impl Plan {
@@ -601,6 +615,10 @@ pub fn resolve(
         frf_f_max: study.frf.f_max,
         frf_points: study.frf.points,
         notes,
+        claims: claims::Claims {
+            source: study.claims_source.clone(),
+            list: study.claims.clone(),
+        },
     })
 }
 
