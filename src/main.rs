@@ -25,6 +25,21 @@ enum FormatArg {
     Json,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum ScalarArg {
+    F64,
+    F32,
+}
+
+impl From<ScalarArg> for model_dsl::emit::Scalar {
+    fn from(s: ScalarArg) -> Self {
+        match s {
+            ScalarArg::F64 => model_dsl::emit::Scalar::F64,
+            ScalarArg::F32 => model_dsl::emit::Scalar::F32,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Derive and print the linearized equations (M, C, K, E0, E1, G, state space).
@@ -41,11 +56,13 @@ enum Command {
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
         model: PathBuf,
-        /// Scalar type of the generated code: `f64` or `f32`.
-        #[arg(long, default_value = "f64")]
-        scalar: String,
-        /// Path of the module providing libm's functions; `::libm` for a crate that
-        /// depends on `libm` instead of `symdyn-codegen`.
+        /// Scalar type of the generated code.
+        #[arg(long, value_enum, default_value = "f64")]
+        scalar: ScalarArg,
+        /// Path of the module providing libm's functions. `::symdyn_codegen::rt` also
+        /// provides the model-independent support (RK4, probing); with any other path,
+        /// e.g. `::libm` for a crate that depends on `libm` instead of `symdyn-codegen`,
+        /// the support is emitted into the module.
         #[arg(long, default_value = "::symdyn_codegen::rt")]
         runtime: String,
     },
@@ -96,14 +113,12 @@ fn run(cli: Cli) -> Result<(), String> {
             scalar,
             runtime,
         } => {
-            let scalar = model_dsl::emit::Scalar::parse(&scalar)
-                .ok_or_else(|| format!("--scalar must be `f64` or `f32`, found `{scalar}`"))?;
             let der = model_dsl::derive_file(&model).map_err(|e| e.to_string())?;
             let runtime = syn::parse_str::<syn::Path>(&runtime)
                 .map_err(|e| format!("--runtime `{runtime}`: {e}"))?;
             let opts = model_dsl::emit::Options {
-                scalar,
-                runtime: quote::ToTokens::to_token_stream(&runtime),
+                scalar: scalar.into(),
+                runtime: model_dsl::emit::Runtime::at(quote::ToTokens::to_token_stream(&runtime)),
                 ..Default::default()
             };
             let tokens = model_dsl::emit::emit(&der, &opts).map_err(|e| e.to_string())?;

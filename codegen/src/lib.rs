@@ -25,14 +25,25 @@
 //! literal) for `include_model!`. The file is tracked, so editing it rebuilds the crate.
 //!
 //! This crate is a thin facade: the macros live in `symdyn-codegen-macros`, the emitter in
-//! `model_dsl::emit`, and [`rt`] re-exports `libm` so that generated code can call
-//! `pow`, `sqrt`, `sin`, … in `no_std` without the user depending on `libm`.
+//! `model_dsl::emit`, and [`rt`] is the runtime of generated code: `libm` re-exported so
+//! that generated code can call `pow`, `sqrt`, `sin`, … in `no_std` without the user
+//! depending on `libm`, and `rt::support`, the model-independent part of every generated
+//! module (RK4 steps, state packing, the state space by probing, the pivot check),
+//! generic over the scalar and the sizes, written once in `model-dsl/src/emit/support.rs`
+//! and expanded here once.
 #![no_std]
 
 pub use symdyn_codegen_macros::{include_model, model};
 
-/// Runtime support for generated code: the `libm` functions (`pow`, `powf`, `sqrt`, …).
+/// Runtime of generated code: the `libm` functions (`pow`, `powf`, `sqrt`, …) and the
+/// model-independent `support`.
 #[doc(hidden)]
 pub mod rt {
     pub use libm::*;
+
+    /// The model-independent part of generated modules, generic over the scalar
+    /// (`Real`: `f64`, `f32`) and the sizes.
+    pub mod support {
+        symdyn_codegen_macros::support!();
+    }
 }

@@ -24,8 +24,9 @@ impl Opts {
                 input.parse::<Token![=]>()?;
                 let ty: Ident = input.parse()?;
                 self.scalar = Some(
-                    Scalar::parse(&ty.to_string())
-                        .ok_or_else(|| syn::Error::new(ty.span(), "expected `f64` or `f32`"))?,
+                    ty.to_string()
+                        .parse::<Scalar>()
+                        .map_err(|_| syn::Error::new(ty.span(), "expected `f64` or `f32`"))?,
                 );
             }
             "module" => {
@@ -169,6 +170,14 @@ pub fn model(input: TokenStream) -> TokenStream {
         Ok(t) => t.into(),
         Err(e) => e.to_syn_error().to_compile_error().into(),
     }
+}
+
+/// The model-independent support of generated code (RK4, state packing, probing), for
+/// `symdyn_codegen::rt::support`: written once in `model_dsl::emit`, expanded here once.
+#[doc(hidden)]
+#[proc_macro]
+pub fn support(_input: TokenStream) -> TokenStream {
+    model_dsl::emit::support_items().into()
 }
 
 /// Peels a leading `#[symdyn(…)]` off the model tokens.

@@ -50,7 +50,21 @@ enum Prec {
     Atom,
 }
 
-impl ExprCx<'_> {
+impl<'a> ExprCx<'a> {
+    /// No temporaries yet.
+    pub fn new(
+        scalar: Scalar,
+        runtime: &'a TokenStream,
+        param: &'a dyn Fn(&str) -> TokenStream,
+    ) -> ExprCx<'a> {
+        ExprCx {
+            scalar,
+            runtime,
+            param,
+            temps: BTreeMap::new(),
+        }
+    }
+
     /// Finds the subexpressions that occur more than once in `exprs` (counting a repeated
     /// subtree once, not its insides again) and returns `let` bindings for them, children
     /// first; afterwards [`ExprCx::tokens`] refers to the temporaries. Names are
@@ -351,5 +365,75 @@ pub fn normalize_sign(e: &Expr) -> (bool, Expr) {
         (true, e.neg().expand())
     } else {
         (false, e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::{Expr, Func};
+    use quote::format_ident;
+
+    fn tokens(e: &Expr, scalar: Scalar) -> String {
+        let rt = quote!(rt);
+        let param = |name: &str| {
+            let id = format_ident!("{name}");
+            quote!(p.#id)
+        };
+        let cx = ExprCx::new(scalar, &rt, &param);
+        cx.tokens(e).to_string()
+    }
+
+    #[test]
+    fn integer_powers_are_multiplications_and_rationals_literals() {
+        let x = Expr::var("x");
+        assert_eq!(tokens(&x.powi(2), Scalar::F64), "p . x * p . x");
+        assert_eq!(tokens(&x.powi(-1), Scalar::F64), "1.0 / p . x");
+        let half_x = Expr::mul([Expr::rational(1, 2), x.clone()]);
+        assert_eq!(tokens(&half_x, Scalar::F64), "0.5 * p . x");
+        let third = Expr::mul([Expr::rational(1, 3), x.clone()]);
+        assert_eq!(tokens(&third, Scalar::F64), "0.3333333333333333 * p . x");
+        // x^9 by squaring: b1, b2, b4, b8 and one product.
+        let t = tokens(&x.powi(9), Scalar::F64);
+        assert!(t.contains("let b8 = b4 * b4"), "{t}");
+        assert!(!t.contains("powi"), "{t}");
+    }
+
+    #[test]
+    fn other_powers_and_functions_call_libm_for_the_scalar() {
+        let (s, n) = (Expr::var("s0"), Expr::var("n"));
+        let e = Expr::pow(s.clone(), Expr::add([n.clone(), Expr::int(-1)]));
+        assert_eq!(tokens(&e, Scalar::F64), "rt :: pow (p . s0 , p . n - 1.0)");
+        assert_eq!(tokens(&e, Scalar::F32), "rt :: powf (p . s0 , p . n - 1.0)");
+        assert_eq!(tokens(&s.sqrt(), Scalar::F64), "rt :: sqrt (p . s0)");
+        let ln = Expr::func(Func::Ln, s.clone());
+        assert_eq!(tokens(&ln, Scalar::F32), "rt :: logf (p . s0)");
+    }
+
+    #[test]
+    fn differences_and_negations() {
+        let (a, b) = (Expr::var("a"), Expr::var("b"));
+        assert_eq!(tokens(&a.sub(&b), Scalar::F64), "p . a - p . b");
+        assert_eq!(tokens(&a.neg(), Scalar::F64), "- p . a");
+        let e = Expr::mul([a.clone(), Expr::add([a.clone(), b.clone()])]);
+        assert_eq!(tokens(&e, Scalar::F64), "p . a * (p . a + p . b)");
+    }
+
+    #[test]
+    fn common_subexpressions_are_bound_once() {
+        let (a, b, c) = (Expr::var("a"), Expr::var("b"), Expr::var("c"));
+        let inv_a = Expr::pow(a.clone(), Expr::int(-1));
+        let e1 = Expr::mul([b.clone(), inv_a.clone()]);
+        let e2 = Expr::mul([c.clone(), inv_a.clone()]);
+        let rt = quote!(rt);
+        let param = |name: &str| {
+            let id = format_ident!("{name}");
+            quote!(p.#id)
+        };
+        let mut cx = ExprCx::new(Scalar::F64, &rt, &param);
+        let lets = cx.share(&[e1.clone(), e2.clone()], "t");
+        assert_eq!(lets.len(), 1);
+        assert_eq!(lets[0].to_string(), "let t0 = 1.0 / p . a ;");
+        assert_eq!(cx.tokens(&e1).to_string(), "t0 * p . b");
     }
 }

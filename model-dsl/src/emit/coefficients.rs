@@ -1,0 +1,130 @@
+//! The precomputed part of the generated `Model`: the coefficient fields `c{k}` the hot
+//! functions multiply by, and the LDLᵀ factors of the coupled rows of M,
+//!
+//! ```text
+//! d_j  = m_jj − Σ_{k<j} l_jk² d_k
+//! l_ij = (m_ij − Σ_{k<j} l_ik l_jk d_k) / d_j      (i > j, over L's structural pattern)
+//! ```
+//!
+//! stored as `dinv_j = 1/d_j` and `l_i_j`, all computed once in `Model::new` with common
+//! subexpressions shared; and the pivots `try_new` checks (M positive definite iff every
+//! pivot is in (0, ∞)).
+
+use super::ExprCx;
+use super::doc::doc;
+use super::expr::float_lit;
+use super::plan::Plan;
+use crate::expr::Expr;
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+/// The fields of `Model` and the body of `Model::new`.
+pub(super) struct Coefficients {
+    /// Field declarations (with docs).
+    pub fields: Vec<TokenStream>,
+    /// Statements of `Model::new` that bind every field.
+    pub stmts: Vec<TokenStream>,
+    /// The field names, to build the struct.
+    pub names: Vec<Ident>,
+    /// How many fields are coefficients `c{k}` (the rest are LDLᵀ factors).
+    pub n_coefficients: usize,
+}
+
+impl Coefficients {
+    pub(super) fn new(plan: &Plan, mut cx: ExprCx) -> Coefficients {
+        let mass = &plan.der.lin.mass;
+        let coupled = plan.coupled_rows();
+        let mut shared: Vec<Expr> = plan.fields.clone();
+        for &i in &coupled {
+            for &j in coupled.iter().filter(|&&j| j <= i) {
+                shared.push(mass.get(i, j).factor());
+            }
+        }
+        let mut out = Coefficients {
+            stmts: cx.share(&shared, "t"),
+            fields: Vec::new(),
+            names: Vec::new(),
+            n_coefficients: plan.fields.len(),
+        };
+        for (k, e) in plan.fields.iter().enumerate() {
+            let name = format_ident!("c{k}");
+            let v = cx.tokens(e);
+            out.stmts.push(quote!(let #name = #v;));
+            let d = doc(&format!("`{e}`"));
+            out.fields.push(quote!(#d #name: Scalar,));
+            out.names.push(name);
+        }
+        for &j in &coupled {
+            out.ldl_column(plan, &cx, j);
+        }
+        out
+    }
+
+    /// `d_j` (stored as `dinv_j`) and the column `l_i_j` of L.
+    fn ldl_column(&mut self, plan: &Plan, cx: &ExprCx, j: usize) {
+        let mass = &plan.der.lin.mass;
+        let coupled = plan.coupled_rows();
+        let mjj = cx.tokens(&mass.get(j, j).factor());
+        let mut t = quote!(#mjj);
+        for &k in coupled.iter().filter(|&&k| k < j && plan.lpat[j][k]) {
+            let (l, d) = (format_ident!("l_{j}_{k}"), format_ident!("d_{k}"));
+            t.extend(quote!(- #l * #l * #d));
+        }
+        let (d, dinv) = (format_ident!("d_{j}"), format_ident!("dinv_{j}"));
+        let one = float_lit(1.0);
+        self.stmts.push(quote!(let #d = #t; let #dinv = #one / #d;));
+        self.fields.push(quote!(#dinv: Scalar,));
+        self.names.push(dinv.clone());
+        for &i in coupled.iter().filter(|&&i| i > j && plan.lpat[i][j]) {
+            let mij = mass.get(i, j).factor();
+            let mut t = if mij.is_zero() {
+                float_lit(0.0)
+            } else {
+                cx.tokens(&mij)
+            };
+            for &k in coupled
+                .iter()
+                .filter(|&&k| k < j && plan.lpat[i][k] && plan.lpat[j][k])
+            {
+                let (lik, ljk, dk) = (
+                    format_ident!("l_{i}_{k}"),
+                    format_ident!("l_{j}_{k}"),
+                    format_ident!("d_{k}"),
+                );
+                t.extend(quote!(- #lik * #ljk * #dk));
+            }
+            let l = format_ident!("l_{i}_{j}");
+            self.stmts.push(quote!(let #l = (#t) * #dinv;));
+            self.fields.push(quote!(#l: Scalar,));
+            self.names.push(l);
+        }
+    }
+}
+
+/// The body of `try_new`: M is positive definite iff every pivot is in (0, ∞): the
+/// diagonal entry for an uncoupled row, `1/d_i` of the factorization for a coupled one.
+pub(super) fn try_new_body(plan: &Plan, support: &TokenStream) -> TokenStream {
+    let pivots = (0..plan.n).map(|i| {
+        if plan.coupled[i] {
+            let d = format_ident!("dinv_{i}");
+            quote!(model.#d)
+        } else {
+            let il = Literal::usize_unsuffixed(i);
+            quote!(mass[#il][#il])
+        }
+    });
+    let mass = if plan.coupled.iter().all(|c| *c) {
+        quote!()
+    } else {
+        quote!(let mass = mass(p);)
+    };
+    quote! {
+        let model = Model::new(p);
+        #mass
+        let pivots: [Scalar; N_COORDINATES] = [#(#pivots),*];
+        match #support::first_bad_pivot(&pivots) {
+            Some(coordinate) => Err(MassNotPositiveDefinite { coordinate }),
+            None => Ok(model),
+        }
+    }
+}

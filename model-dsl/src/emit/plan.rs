@@ -1,0 +1,211 @@
+//! The plan of the hot functions (`rhs`, `output`, `accelerations`): which rows of M are
+//! coupled (solved with LDLᵀ) and the pattern of L, each row's terms grouped by equal
+//! coefficient, and the coefficient fields of `Model` those groups multiply by.
+//!
+//! Row i of `M q̈ = E0 u − C q̇ − K q` (and of `M w = E1 u`) is a sum of `coef · var`.
+//! Where row i of M is diagonal, M⁻¹ is folded in: `coef / m_ii`. Terms whose
+//! coefficients are equal up to sign form one group `± scale · (±v₁ ± v₂ …)`, so that
+//! `kwf/m1·q1 + kwf/m1·q2` costs one multiplication. A scale is 1 (no multiplication), a
+//! literal, or a field `c{k}` of `Model`, computed once in `Model::new`.
+
+use super::expr::normalize_sign;
+use crate::derivation::Derivation;
+use crate::derive::SymMatrix;
+use crate::expr::Expr;
+use proc_macro2::Ident;
+use quote::format_ident;
+use std::collections::BTreeMap;
+
+/// A variable of the hot functions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub(super) enum Var {
+    /// Coordinate q_i (= state x₁ᵢ).
+    Q(usize),
+    /// Physical rate q̇_i.
+    Qd(usize),
+    /// State x₂ᵢ = q̇_i − (M⁻¹E1 u)_i.
+    V(usize),
+    /// Input u_k.
+    U(usize),
+    /// Input rate u̇_k.
+    Ud(usize),
+}
+
+impl Var {
+    /// The variable's name in the generated code.
+    pub(super) fn ident(self, der: &Derivation) -> Ident {
+        let m = &der.model;
+        match self {
+            Var::Q(i) => format_ident!("q_{}", m.coords[i].name),
+            Var::Qd(i) => format_ident!("qd_{}", m.coords[i].name),
+            Var::V(i) => format_ident!("v_{}", m.coords[i].name),
+            Var::U(k) => format_ident!("u_{}", m.inputs[k].name),
+            Var::Ud(k) => format_ident!("ud_{}", m.inputs[k].name),
+        }
+    }
+}
+
+/// A signed sum of variables, first sign positive, sorted.
+pub(super) type Combo = Vec<(Var, bool)>;
+
+/// What a group's combo is multiplied by.
+#[derive(Clone, Debug)]
+pub(super) enum Scale {
+    One,
+    Lit(f64),
+    /// Coefficient field `c{k}` of `Model`.
+    Field(usize),
+}
+
+/// `± scale * combo`.
+#[derive(Clone, Debug)]
+pub(super) struct Group {
+    pub neg: bool,
+    pub scale: Scale,
+    pub combo: Combo,
+}
+
+pub(super) struct Plan<'a> {
+    pub der: &'a Derivation,
+    /// Number of coordinates.
+    pub n: usize,
+    /// Number of inputs.
+    pub m: usize,
+    /// Rows whose M row has off-diagonal entries: solved with LDLᵀ.
+    pub coupled: Vec<bool>,
+    /// Structural pattern of L (strictly lower), over coupled rows.
+    pub lpat: Vec<Vec<bool>>,
+    /// Coefficient fields of `Model`: expressions in the parameters.
+    pub fields: Vec<Expr>,
+    field_index: BTreeMap<Expr, usize>,
+}
+
+impl<'a> Plan<'a> {
+    pub(super) fn new(der: &'a Derivation) -> Plan<'a> {
+        let n = der.model.coords.len();
+        let m = der.model.inputs.len();
+        let mut coupled = vec![false; n];
+        let mut lpat = vec![vec![false; n]; n];
+        for (i, j, _) in der.lin.mass.nonzeros() {
+            if i != j {
+                coupled[i] = true;
+                coupled[j] = true;
+                lpat[i.max(j)][i.min(j)] = true;
+            }
+        }
+        // Symbolic fill-in of the elimination.
+        for k in 0..n {
+            for i in k + 1..n {
+                for j in k + 1..i {
+                    if lpat[i][k] && lpat[j][k] {
+                        lpat[i][j] = true;
+                    }
+                }
+            }
+        }
+        Plan {
+            der,
+            n,
+            m,
+            coupled,
+            lpat,
+            fields: Vec::new(),
+            field_index: BTreeMap::new(),
+        }
+    }
+
+    /// The coupled rows, in order.
+    pub(super) fn coupled_rows(&self) -> Vec<usize> {
+        (0..self.n).filter(|&i| self.coupled[i]).collect()
+    }
+
+    fn field(&mut self, e: Expr) -> usize {
+        if let Some(&i) = self.field_index.get(&e) {
+            return i;
+        }
+        self.fields.push(e.clone());
+        self.field_index.insert(e, self.fields.len() - 1);
+        self.fields.len() - 1
+    }
+
+    /// Groups the terms `coef * var` of row `i`, folding M⁻¹ for uncoupled rows.
+    fn row(&mut self, i: usize, terms: Vec<(Expr, Var)>) -> Vec<Group> {
+        let scale_by = if self.coupled[i] {
+            None
+        } else {
+            Some(Expr::pow(self.der.lin.mass.get(i, i), Expr::int(-1)))
+        };
+        let mut keys: Vec<Expr> = Vec::new();
+        let mut members: BTreeMap<Expr, Combo> = BTreeMap::new();
+        for (coef, var) in terms {
+            let coef = match &scale_by {
+                Some(s) => Expr::mul([coef, s.clone()]),
+                None => coef,
+            };
+            if coef.is_zero() {
+                continue;
+            }
+            let (neg, abs) = normalize_sign(&coef);
+            if !members.contains_key(&abs) {
+                keys.push(abs.clone());
+            }
+            members.entry(abs).or_default().push((var, neg));
+        }
+        let mut groups = Vec::new();
+        for key in keys {
+            let mut combo = members.remove(&key).unwrap_or_default();
+            combo.sort();
+            let neg = combo[0].1;
+            if neg {
+                for c in &mut combo {
+                    c.1 = !c.1;
+                }
+            }
+            let scale = match key.as_num() {
+                Some(x) if x.is_one() => Scale::One,
+                Some(x) => Scale::Lit(x.to_f64()),
+                None => Scale::Field(self.field(key.factor())),
+            };
+            groups.push(Group { neg, scale, combo });
+        }
+        groups
+    }
+
+    fn entries(
+        mat: &SymMatrix,
+        i: usize,
+        var: impl Fn(usize) -> Var,
+        sign: bool,
+    ) -> Vec<(Expr, Var)> {
+        mat.nonzeros()
+            .filter(|(r, _, _)| *r == i)
+            .map(|(_, j, e)| (if sign { e.neg() } else { e.clone() }, var(j)))
+            .collect()
+    }
+
+    /// Rows of `M w = E1 u`.
+    pub(super) fn w_rows(&mut self) -> Vec<Vec<Group>> {
+        (0..self.n)
+            .map(|i| {
+                let t = Self::entries(&self.der.lin.input_damping, i, Var::U, false);
+                self.row(i, t)
+            })
+            .collect()
+    }
+
+    /// Rows of `M q̈ = E0 u [+ E1 u̇] − C q̇ − K q`.
+    pub(super) fn acc_rows(&mut self, with_ud: bool) -> Vec<Vec<Group>> {
+        (0..self.n)
+            .map(|i| {
+                let lin = &self.der.lin;
+                let mut t = Self::entries(&lin.input_stiffness, i, Var::U, false);
+                if with_ud {
+                    t.extend(Self::entries(&lin.input_damping, i, Var::Ud, false));
+                }
+                t.extend(Self::entries(&lin.damping, i, Var::Qd, true));
+                t.extend(Self::entries(&lin.stiffness, i, Var::Q, true));
+                self.row(i, t)
+            })
+            .collect()
+    }
+}
