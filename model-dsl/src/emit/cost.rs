@@ -5,7 +5,7 @@
 use super::hot::Hot;
 use super::plan::Plan;
 use crate::derivation::Derivation;
-use crate::derive::SymMatrix;
+use crate::matrices::ExprMatrix;
 
 /// Arithmetic cost of a generated function.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -53,7 +53,7 @@ pub fn costs(der: &Derivation) -> Costs {
 /// A structural (boolean) pattern.
 type Pattern = Vec<Vec<bool>>;
 
-fn pattern(mat: &SymMatrix) -> Pattern {
+fn pattern(mat: &ExprMatrix) -> Pattern {
     let mut p = vec![vec![false; mat.cols]; mat.rows];
     for (i, j, _) in mat.nonzeros() {
         p[i][j] = true;
@@ -77,7 +77,7 @@ fn count(p: &[Vec<bool>]) -> usize {
 
 /// The pattern of M⁻¹: full within each connected block of M (union-find over its
 /// off-diagonal entries).
-fn inverse_mass_pattern(mass: &SymMatrix) -> Pattern {
+fn inverse_mass_pattern(mass: &ExprMatrix) -> Pattern {
     let n = mass.rows;
     let mut block: Vec<usize> = (0..n).collect();
     let find = |block: &[usize], mut i: usize| {

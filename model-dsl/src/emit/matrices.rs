@@ -1,140 +1,108 @@
-//! The matrix functions of the generated module (`mass`, `damping`, `stiffness`,
-//! `input_stiffness`, `input_damping`, `static_load`): each matrix of the linearization
-//! as a fixed-size array at the parameters, its structural nonzeros only, common
-//! subexpressions shared.
+//! The matrix functions of the generated module, one per row of the table of the
+//! linearization's matrices ([`MATRICES`]: `mass`, `damping`, `stiffness`,
+//! `input_stiffness`, `input_damping`, `static_load`): each matrix as a fixed-size array
+//! at the parameters, its structural nonzeros only, common subexpressions shared. Their
+//! names and the definitions in their docs come from the table, which states the formulas
+//! `derive.rs` implements.
 
 use super::ExprCx;
 use super::doc::doc;
 use super::expr::float_lit;
 use crate::derivation::Derivation;
-use crate::derive::SymMatrix;
 use crate::expr::Expr;
+use crate::matrices::{MATRICES, MatrixSpec, Space};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-/// The space of a matrix's columns.
-#[derive(Clone, Copy)]
-enum Cols {
-    Coordinates,
-    Inputs,
-}
-
-/// One generated matrix function: its name, its doc's title and the matrix.
-struct MatrixFn<'a> {
-    name: &'static str,
-    title: &'static str,
-    cols: Cols,
-    matrix: &'a SymMatrix,
-}
-
-/// All matrix functions.
+/// All matrix functions, in the table's order.
 pub(super) fn matrix_functions<'a>(der: &Derivation, cx: &dyn Fn() -> ExprCx<'a>) -> TokenStream {
-    let lin = &der.lin;
-    let fns = [
-        MatrixFn {
-            name: "mass",
-            title: "Mass matrix M = ∂²T/∂q̇∂q̇",
-            cols: Cols::Coordinates,
-            matrix: &lin.mass,
-        },
-        MatrixFn {
-            name: "damping",
-            title: "Damping matrix C = ∂²D/∂q̇∂q̇",
-            cols: Cols::Coordinates,
-            matrix: &lin.damping,
-        },
-        MatrixFn {
-            name: "stiffness",
-            title: "Stiffness matrix K = ∂²V/∂q∂q",
-            cols: Cols::Coordinates,
-            matrix: &lin.stiffness,
-        },
-        MatrixFn {
-            name: "input_stiffness",
-            title: "Input stiffness E0 = −∂²V/∂q∂u + ∂Q/∂u, columns in [`INPUTS`] order",
-            cols: Cols::Inputs,
-            matrix: &lin.input_stiffness,
-        },
-        MatrixFn {
-            name: "input_damping",
-            title: "Input damping E1 = −∂²D/∂q̇∂u̇ (multiplies u̇), columns in [`INPUTS`] order",
-            cols: Cols::Inputs,
-            matrix: &lin.input_damping,
-        },
-    ];
-    let mut out: TokenStream = fns.iter().map(|f| matrix_fn(f, cx())).collect();
-    out.extend(static_load_fn(&lin.static_load, cx()));
-    out
+    MATRICES
+        .iter()
+        .map(|spec| matrix_fn(der, spec, cx()))
+        .collect()
 }
 
-fn matrix_fn(f: &MatrixFn, mut cx: ExprCx) -> TokenStream {
-    let entries: Vec<(usize, usize, Expr)> = f
-        .matrix
+/// The constant naming the size of a space (`None` for a single column).
+fn size(space: Space) -> Option<TokenStream> {
+    match space {
+        Space::Coordinates => Some(quote!(N_COORDINATES)),
+        Space::Inputs => Some(quote!(N_INPUTS)),
+        Space::One => None,
+    }
+}
+
+/// The constant naming a space's names, for the docs.
+fn names(space: Space) -> &'static str {
+    match space {
+        Space::Coordinates => "[`COORDINATES`]",
+        Space::Inputs => "[`INPUTS`]",
+        Space::One => "",
+    }
+}
+
+/// `Mass matrix M = ∂²T/∂q̇∂q̇ at the operating point; rows and columns in
+/// [`COORDINATES`] order (8 structural nonzeros).`
+fn doc_text(spec: &MatrixSpec, nonzeros: usize) -> String {
+    let note = spec.note.map(|n| format!(" ({n})")).unwrap_or_default();
+    let order = if spec.is_vector() {
+        format!("entries in {} order", names(spec.rows))
+    } else if spec.rows == spec.cols {
+        format!("rows and columns in {} order", names(spec.rows))
+    } else {
+        format!(
+            "rows in {} order, columns in {} order",
+            names(spec.rows),
+            names(spec.cols)
+        )
+    };
+    format!(
+        "{} {} at the operating point{note}; {order} ({nonzeros} structural nonzeros).",
+        spec.title,
+        spec.definition()
+    )
+}
+
+fn matrix_fn(der: &Derivation, spec: &MatrixSpec, mut cx: ExprCx) -> TokenStream {
+    let entries: Vec<(usize, usize, Expr)> = der
+        .lin
+        .matrix(spec.kind)
         .nonzeros()
         .map(|(i, j, e)| (i, j, e.factor()))
         .collect();
     let exprs: Vec<Expr> = entries.iter().map(|e| e.2.clone()).collect();
     let lets = cx.share(&exprs, "t");
+    let cols = size(spec.cols);
     let sets = entries.iter().map(|(i, j, e)| {
         let v = cx.tokens(e);
-        let (i, j) = (Literal::usize_unsuffixed(*i), Literal::usize_unsuffixed(*j));
-        quote!(out[#i][#j] = #v;)
+        let i = Literal::usize_unsuffixed(*i);
+        let j = Literal::usize_unsuffixed(*j);
+        match cols {
+            Some(_) => quote!(out[#i][#j] = #v;),
+            None => quote!(out[#i] = #v;),
+        }
     });
-    let name = format_ident!("{}", f.name);
-    let d = doc(&format!(
-        "{}, rows in [`COORDINATES`] order ({} structural nonzeros).",
-        f.title,
-        entries.len()
-    ));
-    let cols = match f.cols {
-        Cols::Coordinates => quote!(N_COORDINATES),
-        Cols::Inputs => quote!(N_INPUTS),
-    };
     let zero = float_lit(0.0);
+    let rows = size(spec.rows);
+    let (ty, init) = match &cols {
+        Some(cols) => (
+            quote!([[Scalar; #cols]; #rows]),
+            quote!([[#zero; #cols]; #rows]),
+        ),
+        None => (quote!([Scalar; #rows]), quote!([#zero; #rows])),
+    };
     let mutability = if entries.is_empty() {
         quote!()
     } else {
         quote!(mut)
     };
+    let name = format_ident!("{}", spec.function);
+    let d = doc(&doc_text(spec, entries.len()));
     quote! {
         #d
         #[must_use]
-        pub fn #name(p: &Params) -> [[Scalar; #cols]; N_COORDINATES] {
+        pub fn #name(p: &Params) -> #ty {
             #(#lets)*
-            let #mutability out = [[#zero; #cols]; N_COORDINATES];
-            #(#sets)*
-            out
-        }
-    }
-}
-
-fn static_load_fn(load: &[Expr], mut cx: ExprCx) -> TokenStream {
-    let entries: Vec<(usize, Expr)> = load
-        .iter()
-        .enumerate()
-        .filter(|(_, e)| !e.is_zero())
-        .map(|(i, e)| (i, e.factor()))
-        .collect();
-    let exprs: Vec<Expr> = entries.iter().map(|e| e.1.clone()).collect();
-    let lets = cx.share(&exprs, "t");
-    let sets = entries.iter().map(|(i, e)| {
-        let v = cx.tokens(e);
-        let i = Literal::usize_unsuffixed(*i);
-        quote!(out[#i] = #v;)
-    });
-    let zero = float_lit(0.0);
-    let mutability = if entries.is_empty() {
-        quote!()
-    } else {
-        quote!(mut)
-    };
-    quote! {
-        /// Static generalized load G = ∂V/∂q at the operating point (gravity, preloads;
-        /// not part of K), in [`COORDINATES`] order.
-        #[must_use]
-        pub fn static_load(p: &Params) -> [Scalar; N_COORDINATES] {
-            #(#lets)*
-            let #mutability out = [#zero; N_COORDINATES];
+            let #mutability out = #init;
             #(#sets)*
             out
         }

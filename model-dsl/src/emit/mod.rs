@@ -241,4 +241,44 @@ mod tests {
         assert!(c.rhs.mul <= 60, "{c:?}");
         assert!(c.rhs.mul + c.rhs.add < 2 * c.sparse_floor, "{c:?}");
     }
+
+    #[test]
+    fn matrix_functions_and_their_docs_come_from_the_table() {
+        let der = crate::derive_source("pair", OSCILLATORS).unwrap();
+        let file: syn::File = syn::parse2(emit(&der, &Options::default()).unwrap()).unwrap();
+        let syn::Item::Mod(module) = &file.items[0] else {
+            panic!("one module")
+        };
+        let items = &module.content.as_ref().unwrap().1;
+        for spec in &crate::matrices::MATRICES {
+            let f = items
+                .iter()
+                .find_map(|item| match item {
+                    syn::Item::Fn(f) if f.sig.ident == spec.function => Some(f),
+                    _ => None,
+                })
+                .unwrap_or_else(|| panic!("no function `{}`", spec.function));
+            let docs: String = f
+                .attrs
+                .iter()
+                .filter_map(|a| match &a.meta {
+                    syn::Meta::NameValue(nv) => match &nv.value {
+                        syn::Expr::Lit(syn::ExprLit {
+                            lit: syn::Lit::Str(s),
+                            ..
+                        }) => Some(s.value()),
+                        _ => None,
+                    },
+                    _ => None,
+                })
+                .collect::<Vec<_>>()
+                .join("");
+            assert!(
+                docs.contains(&spec.definition()),
+                "`{}` docs {docs:?} lack {}",
+                spec.function,
+                spec.definition()
+            );
+        }
+    }
 }

@@ -10,8 +10,8 @@
 
 use super::expr::normalize_sign;
 use crate::derivation::Derivation;
-use crate::derive::SymMatrix;
 use crate::expr::Expr;
+use crate::matrices::ExprMatrix;
 use proc_macro2::Ident;
 use quote::format_ident;
 use std::collections::BTreeMap;
@@ -172,7 +172,7 @@ impl<'a> Plan<'a> {
     }
 
     fn entries(
-        mat: &SymMatrix,
+        mat: &ExprMatrix,
         i: usize,
         var: impl Fn(usize) -> Var,
         sign: bool,
