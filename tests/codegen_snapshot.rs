@@ -77,4 +77,15 @@ fn cli_emit_runtime_path_for_crates_without_the_macro() {
     assert!(code.contains("::libm::powf(p.s0, p.n - 1.0)"), "{code}");
     assert!(code.contains("pub type Scalar = f32;"));
     assert!(!code.contains("symdyn_codegen"));
+    // The model-independent support comes along, once, from the one template.
+    assert_eq!(code.matches("mod support {").count(), 1, "{code}");
+    assert!(code.contains("pub fn step_rk4<S: Real"), "{code}");
+    assert!(code.contains("support::step_rk4("), "{code}");
+}
+
+#[test]
+fn default_runtime_calls_the_support_in_symdyn_codegen() {
+    let code = emitted(model_dsl::emit::Scalar::F64);
+    assert!(!code.contains("mod support"));
+    assert!(code.contains("::symdyn_codegen::rt::support::step_rk4("));
 }
