@@ -9,12 +9,14 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::error::{AnalysisError, OutputError, SystemError};
 use super::outdir::OutDir;
 use super::report;
 use super::study::{self, StudyFile};
-use super::{Model, Stages, analyze};
+use super::{Stages, System, analyze};
 
 #[derive(clap::Args, Debug, Clone)]
+/// The arguments of `symdyn analyze`.
 pub struct AnalyzeArgs {
     /// Model file: `.sdm` source, or the JSON of `symdyn derive --format json`.
     pub model: PathBuf,
@@ -43,27 +45,32 @@ pub fn sibling_study(model: &Path) -> Option<PathBuf> {
     p.is_file().then_some(p)
 }
 
-/// Loads a model by its extension.
-pub fn load_model(path: &Path, params: Option<&Path>) -> Result<Model, String> {
+/// Loads a model by its extension: a derived JSON file, or a `.sdm` file through
+/// [`crate::load()`]. Returns the model and its warnings, rendered (none for JSON).
+pub fn load_model(
+    path: &Path,
+    params: Option<&Path>,
+) -> Result<(System, Vec<String>), SystemError> {
     if !path.exists() {
-        return Err(format!("model file {} does not exist", path.display()));
+        return Err(SystemError::Missing(path.to_path_buf()));
     }
     match path.extension().and_then(|e| e.to_str()) {
         Some("json") => {
             if params.is_some() {
-                return Err(
-                    "--params needs a `.sdm` model: a derived JSON file has numeric matrices only"
-                        .into(),
-                );
+                return Err(SystemError::ParamsNeedSdm);
             }
-            Model::from_json_file(path)
+            Ok((System::from_json_file(path)?, Vec::new()))
         }
-        _ => super::model::from_sdm(path, params),
+        _ => {
+            let loaded = crate::load(path, params)?;
+            let model = super::model::from_loaded(&loaded, params)?;
+            Ok((model, loaded.rendered_warnings()))
+        }
     }
 }
 
 /// Runs the whole analysis and writes the report; progress goes to stderr.
-pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
+pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let t0 = Instant::now();
     let quiet = args.quiet;
     let mut progress = |msg: &str| {
@@ -75,10 +82,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
     stages.say(&format!("symdyn analyze {}", args.model.display()));
 
     // Check the output directory first: a bad --out should fail before any work.
-    let out = OutDir::prepare(&args.out).map_err(|e| e.to_string())?;
+    let out = OutDir::prepare(&args.out).map_err(OutputError::from)?;
 
     stages.start("load model");
-    let model = load_model(&args.model, args.params.as_deref())?;
+    let (model, warnings) = load_model(&args.model, args.params.as_deref())?;
+    // Warnings are not progress: printed even with --quiet, like `check` does.
+    for w in &warnings {
+        eprintln!("{w}");
+    }
 
     stages.start("study");
     let (file, source): (StudyFile, Option<PathBuf>) = match (&args.study, args.no_study) {
@@ -116,7 +127,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
     report::write_report(&out.tmp, &model, &plan, &results)?;
     stages.start("move into place");
     let dest = out.out.clone();
-    out.commit().map_err(|e| e.to_string())?;
+    out.commit().map_err(OutputError::from)?;
     stages.finish();
     stages.say(&format!(
         "wrote {} in {:.0} ms: max Re λ = {:.4} 1/s, {} of {} claims hold",

@@ -63,30 +63,152 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use thiserror::Error;
 
-use super::{InputKind, Model};
+use super::{InputKind, System};
+
+/// What is wrong with a study file, or with it against the model.
+#[derive(Debug, Error)]
+pub enum StudyError {
+    /// The file could not be read.
+    #[error("cannot read study file {}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An error in the named file.
+    #[error("{}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        #[source]
+        source: Box<StudyError>,
+    },
+    /// Not valid TOML, or a key the study does not know (with line and column).
+    #[error("invalid study file")]
+    Parse(#[from] toml::de::Error),
+    /// A key that must be a positive number is not.
+    #[error("study: `{key}` must be a positive number, got {value}")]
+    NotPositive {
+        /// The key.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A key that must be finite is not.
+    #[error("study: `{key}` must be finite, got {value}")]
+    NotFinite {
+        /// The key.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A length that must be ≥ 0 (and finite) is not.
+    #[error("study: `{0}` must be ≥ 0")]
+    Negative(&'static str),
+    /// `random.class` is not an ISO 8608 class.
+    #[error("study: `random.class` must be one of A..H (ISO 8608), got {0:?}")]
+    RoughnessClass(String),
+    /// An upper bound that does not exceed its lower bound.
+    #[error("study: `{upper}` must exceed `{lower}`")]
+    EmptyRange {
+        /// The upper bound's key.
+        upper: &'static str,
+        /// The lower bound's key.
+        lower: &'static str,
+    },
+    /// A count outside its limits.
+    #[error("study: `{key}` must be between {min} and {max}")]
+    CountOutOfRange {
+        /// The key.
+        key: &'static str,
+        /// The smallest value accepted.
+        min: usize,
+        /// The largest value accepted.
+        max: usize,
+    },
+    /// A duration that needs too many samples.
+    #[error("study: `{key}` × `sample_rate` = {samples} samples exceeds the limit of {MAX_STEPS}")]
+    TooManySamples {
+        /// The duration's key.
+        key: &'static str,
+        /// The samples it needs.
+        samples: f64,
+    },
+    /// A key names an input the model lacks.
+    #[error(
+        "study: `{key}` names input `{name}`, which the model does not have (inputs: {})",
+        inputs.join(", ")
+    )]
+    UnknownInput {
+        /// The key.
+        key: &'static str,
+        /// The name given.
+        name: String,
+        /// The model's inputs.
+        inputs: Vec<String>,
+    },
+    /// An input given two roles.
+    #[error("study: input `{0}` is assigned twice")]
+    AssignedTwice(String),
+    /// A terrain input ahead of the reference axle.
+    #[error(
+        "study: terrain input `{0}` has a negative position; positions are measured \
+         backwards from the reference (front) axle"
+    )]
+    NegativePosition(String),
+    /// `free.coordinates` names a coordinate the model lacks.
+    #[error(
+        "study: `free.coordinates` names `{name}`, which the model does not have \
+         (coordinates: {})",
+        coordinates.join(", ")
+    )]
+    UnknownCoordinate {
+        /// The name given.
+        name: String,
+        /// The model's coordinates.
+        coordinates: Vec<String>,
+    },
+    /// `frf.inputs` is empty.
+    #[error("study: `frf.inputs` must name at least one input")]
+    NoFrfInput,
+}
 
 /// Raw study file, as written by the user.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyFile {
     #[serde(default = "default_speed")]
+    /// Forward speed v \[m/s\].
     pub speed: f64,
     #[serde(default = "default_duration")]
+    /// Length of each excitation case \[s\].
     pub duration: f64,
     #[serde(default = "default_sample_rate")]
+    /// Output rate and discretization step 1/rate \[Hz\].
     pub sample_rate: f64,
+    /// The displacement inputs that follow the terrain (default: all, left track, position 0).
     pub terrain: Option<Vec<TerrainEntry>>,
+    /// The force inputs and their amplitudes (default: all, amplitude 1).
     pub force: Option<Vec<ForceEntry>>,
     #[serde(default)]
+    /// The harmonic case.
     pub harmonic: Harmonic,
     #[serde(default)]
+    /// The random case.
     pub random: Random,
     #[serde(default)]
+    /// The pulse case.
     pub pulse: Pulse,
     #[serde(default)]
+    /// The free response.
     pub free: Free,
     #[serde(default)]
+    /// The frequency response.
     pub frf: Frf,
 }
 
@@ -119,15 +241,21 @@ impl Default for StudyFile {
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, PartialOrd, Ord)]
 #[serde(rename_all = "lowercase")]
+/// A terrain track.
 pub enum Track {
+    /// The left wheels' track.
     Left,
+    /// The right wheels' track.
     Right,
+    /// The centre (e.g. a planting head between the tracks).
     Center,
 }
 
 impl Track {
+    /// Every track, in index order.
     pub const ALL: [Track; 3] = [Track::Left, Track::Right, Track::Center];
 
+    /// The track's index (0, 1, 2): the random profile's stream.
     pub fn index(self) -> usize {
         match self {
             Track::Left => 0,
@@ -136,6 +264,7 @@ impl Track {
         }
     }
 
+    /// The track's name in the study file.
     pub fn name(self) -> &'static str {
         match self {
             Track::Left => "left",
@@ -147,11 +276,15 @@ impl Track {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+/// A `\[[terrain\]]` entry.
 pub struct TerrainEntry {
+    /// The input's name.
     pub input: String,
     #[serde(default = "default_track")]
+    /// The track it follows.
     pub track: Track,
     #[serde(default)]
+    /// Distance behind the reference (front) axle \[m\].
     pub position: f64,
 }
 
@@ -161,9 +294,12 @@ fn default_track() -> Track {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+/// A `\[[force\]]` entry.
 pub struct ForceEntry {
+    /// The input's name.
     pub input: String,
     #[serde(default = "one")]
+    /// Peak of the sine and of the pulse; the random signal has the sine's RMS.
     pub amplitude: f64,
 }
 
@@ -173,10 +309,15 @@ fn one() -> f64 {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[harmonic\]`: h(x) = amplitude·sin(2π x / wavelength + phase).
 pub struct Harmonic {
+    /// Wavelength \[m\].
     pub wavelength: f64,
+    /// Amplitude \[m\].
     pub amplitude: f64,
+    /// Phase of the right track relative to left and center \[deg\].
     pub right_phase_deg: f64,
+    /// Raised-cosine fade-in length \[m\] (0: none).
     pub fade_in: f64,
 }
 
@@ -193,13 +334,21 @@ impl Default for Harmonic {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[random\]`: an ISO 8608 profile as a random-phase sum of cosines.
 pub struct Random {
+    /// ISO 8608 class, A..H.
     pub class: String,
+    /// Seed of the phases (reproducible).
     pub seed: u64,
+    /// Lowest spatial frequency \[cycles/m\].
     pub n_min: f64,
+    /// Highest spatial frequency \[cycles/m\].
     pub n_max: f64,
+    /// Number of log-spaced cosines.
     pub components: usize,
+    /// Waviness w in Gd(n) = Gd(n0)·(n/n0)^-w.
     pub waviness: f64,
+    /// Fade-in length \[m\].
     pub fade_in: f64,
 }
 
@@ -219,10 +368,15 @@ impl Default for Random {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[pulse\]`: a half-sine bump.
 pub struct Pulse {
+    /// Height \[m\].
     pub height: f64,
+    /// Length \[m\].
     pub length: f64,
+    /// Distance of the bump ahead of the reference axle at t = 0 \[m\].
     pub start: f64,
+    /// The tracks that carry the bump.
     pub tracks: Vec<Track>,
 }
 
@@ -239,9 +393,13 @@ impl Default for Pulse {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[free\]`: free responses to initial perturbations.
 pub struct Free {
+    /// The coordinates perturbed, one run each (default: the first four).
     pub coordinates: Option<Vec<String>>,
+    /// Initial displacement \[coordinate unit\].
     pub size: f64,
+    /// Length of each run \[s\].
     pub duration: f64,
 }
 
@@ -257,10 +415,15 @@ impl Default for Free {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// `\[frf\]`: the frequency response of the in-phase sum of inputs.
 pub struct Frf {
+    /// The inputs summed (default: every displacement input).
     pub inputs: Option<Vec<String>>,
+    /// Lowest frequency \[Hz\].
     pub f_min: f64,
+    /// Highest frequency \[Hz\].
     pub f_max: f64,
+    /// Number of log-spaced frequencies.
     pub points: usize,
 }
 
@@ -279,9 +442,17 @@ impl Default for Frf {
 #[derive(Clone, Debug, PartialEq)]
 pub enum InputRole {
     /// Follows a terrain track, `position` metres behind the reference axle.
-    Terrain { track: Track, position: f64 },
+    Terrain {
+        /// The track.
+        track: Track,
+        /// Distance behind the reference axle \[m\].
+        position: f64,
+    },
     /// Driven by a signal of the case's type with this amplitude.
-    Force { amplitude: f64 },
+    Force {
+        /// Peak of the sine and of the pulse.
+        amplitude: f64,
+    },
     /// Held at zero.
     Off,
 }
@@ -303,23 +474,35 @@ pub const ISO_N0: f64 = 0.1;
 pub struct Plan {
     /// Where the study came from ("defaults" or the file's path).
     pub source: Option<PathBuf>,
+    /// Forward speed \[m/s\].
     pub speed: f64,
+    /// Length of each case \[s\].
     pub duration: f64,
+    /// Sample rate \[Hz\].
     pub sample_rate: f64,
     /// One role per model input, in model order.
     pub roles: Vec<InputRole>,
+    /// The harmonic case.
     pub harmonic: Harmonic,
+    /// The random case.
     pub random: Random,
+    /// ISO 8608 Gd(n0) of the random case's class \[m³\].
     pub gd0: f64,
+    /// The pulse case.
     pub pulse: Pulse,
     /// Free response: coordinate indices, size, duration.
     pub free_coordinates: Vec<usize>,
+    /// Initial displacement of each free run.
     pub free_size: f64,
+    /// Length of each free run \[s\].
     pub free_duration: f64,
     /// FRF input weights (1 for each selected input), and the grid.
     pub frf_inputs: Vec<usize>,
+    /// Lowest FRF frequency \[Hz\].
     pub frf_f_min: f64,
+    /// Highest FRF frequency \[Hz\].
     pub frf_f_max: f64,
+    /// Number of FRF frequencies.
     pub frf_points: usize,
     /// Human-readable notes on every default that was derived from the model.
     pub notes: Vec<String>,
@@ -331,10 +514,12 @@ impl Plan {
         (self.duration * self.sample_rate).round() as usize + 1
     }
 
+    /// Number of samples of a free run.
     pub fn free_steps(&self) -> usize {
         (self.free_duration * self.sample_rate).round() as usize + 1
     }
 
+    /// The sample interval 1/sample_rate \[s\].
     pub fn dt(&self) -> f64 {
         1.0 / self.sample_rate
     }
@@ -349,267 +534,55 @@ impl Plan {
 }
 
 /// Reads and parses a study file (TOML); errors name the file and the position.
-pub fn read_study(path: &Path) -> Result<StudyFile, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read study file {}: {e}", path.display()))?;
-    parse_study(&text).map_err(|e| format!("{}: {e}", path.display()))
+pub fn read_study(path: &Path) -> Result<StudyFile, StudyError> {
+    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_study(&text).map_err(|e| StudyError::InFile {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    })
 }
 
-pub fn parse_study(text: &str) -> Result<StudyFile, String> {
-    toml::from_str::<StudyFile>(text).map_err(|e| format!("invalid study file: {e}"))
+/// Parses a study file's text.
+pub fn parse_study(text: &str) -> Result<StudyFile, StudyError> {
+    Ok(toml::from_str::<StudyFile>(text)?)
 }
 
-fn positive(name: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
+fn positive(key: &'static str, value: f64) -> Result<(), StudyError> {
+    if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(format!(
-            "study: `{name}` must be a positive number, got {v}"
-        ))
+        Err(StudyError::NotPositive { key, value })
     }
 }
 
-fn finite(name: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() {
+fn finite(key: &'static str, value: f64) -> Result<(), StudyError> {
+    if value.is_finite() {
         Ok(())
     } else {
-        Err(format!("study: `{name}` must be finite, got {v}"))
+        Err(StudyError::NotFinite { key, value })
     }
 }
 
 /// Largest number of samples per case accepted (keeps memory bounded on typos).
 pub const MAX_STEPS: usize = 5_000_000;
 
-/// Checks the study against the model and fills in the model-derived defaults.
-pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Result<Plan, String> {
+/// Checks the study against the model and fills in the model-derived defaults. Stages:
+/// the numbers (`check_numbers`), the input roles (`input_roles`), the free-response
+/// coordinates and the FRF inputs; each default taken from the model adds a note.
+pub fn resolve(
+    study: &StudyFile,
+    source: Option<PathBuf>,
+    model: &System,
+) -> Result<Plan, StudyError> {
+    let gd0 = check_numbers(study)?;
     let mut notes = Vec::new();
-    positive("speed", study.speed)?;
-    positive("duration", study.duration)?;
-    positive("sample_rate", study.sample_rate)?;
-    positive("harmonic.wavelength", study.harmonic.wavelength)?;
-    finite("harmonic.amplitude", study.harmonic.amplitude)?;
-    finite("harmonic.right_phase_deg", study.harmonic.right_phase_deg)?;
-    if !(study.harmonic.fade_in >= 0.0 && study.harmonic.fade_in.is_finite()) {
-        return Err("study: `harmonic.fade_in` must be ≥ 0".into());
-    }
-    let gd0 = iso8608_gd0(&study.random.class).ok_or_else(|| {
-        format!(
-            "study: `random.class` must be one of A..H (ISO 8608), got {:?}",
-            study.random.class
-        )
-    })?;
-    positive("random.n_min", study.random.n_min)?;
-    positive("random.n_max", study.random.n_max)?;
-    if study.random.n_max <= study.random.n_min {
-        return Err("study: `random.n_max` must exceed `random.n_min`".into());
-    }
-    if study.random.components == 0 || study.random.components > 100_000 {
-        return Err("study: `random.components` must be between 1 and 100000".into());
-    }
-    finite("random.waviness", study.random.waviness)?;
-    if !(study.random.fade_in >= 0.0 && study.random.fade_in.is_finite()) {
-        return Err("study: `random.fade_in` must be ≥ 0".into());
-    }
-    finite("pulse.height", study.pulse.height)?;
-    positive("pulse.length", study.pulse.length)?;
-    if !(study.pulse.start >= 0.0 && study.pulse.start.is_finite()) {
-        return Err("study: `pulse.start` must be ≥ 0".into());
-    }
-    positive("free.size", study.free.size)?;
-    positive("free.duration", study.free.duration)?;
-    positive("frf.f_min", study.frf.f_min)?;
-    positive("frf.f_max", study.frf.f_max)?;
-    if study.frf.f_max <= study.frf.f_min {
-        return Err("study: `frf.f_max` must exceed `frf.f_min`".into());
-    }
-    if study.frf.points < 2 || study.frf.points > 1_000_000 {
-        return Err("study: `frf.points` must be between 2 and 1000000".into());
-    }
-    for (name, d) in [
-        ("duration", study.duration),
-        ("free.duration", study.free.duration),
-    ] {
-        if d * study.sample_rate > MAX_STEPS as f64 {
-            return Err(format!(
-                "study: `{name}` × `sample_rate` = {} samples exceeds the limit of {MAX_STEPS}",
-                d * study.sample_rate
-            ));
-        }
-    }
-
-    let phase = study.harmonic.right_phase_deg.rem_euclid(180.0);
-    if study.harmonic.fade_in == 0.0 && phase.abs() > 1e-9 {
-        notes.push(format!(
-            "harmonic: the right track starts at sin({}°) ≠ 0 without a fade-in, i.e. with a \
-             step, which the dampers turn into a velocity jump; set `harmonic.fade_in`",
-            study.harmonic.right_phase_deg
-        ));
-    }
-    let inputs = &model.ss.inputs;
-    let find_input = |name: &str, key: &str| -> Result<usize, String> {
-        inputs.iter().position(|n| n == name).ok_or_else(|| {
-            format!(
-                "study: `{key}` names input `{name}`, which the model does not have (inputs: {})",
-                inputs.join(", ")
-            )
-        })
-    };
-
-    let mut roles = vec![InputRole::Off; inputs.len()];
-    let mut assigned = vec![false; inputs.len()];
-    match &study.terrain {
-        Some(entries) => {
-            for e in entries {
-                let i = find_input(&e.input, "terrain.input")?;
-                if assigned[i] {
-                    return Err(format!("study: input `{}` is assigned twice", e.input));
-                }
-                finite("terrain.position", e.position)?;
-                if e.position < 0.0 {
-                    return Err(format!(
-                        "study: terrain input `{}` has a negative position; positions are \
-                         measured backwards from the reference (front) axle",
-                        e.input
-                    ));
-                }
-                assigned[i] = true;
-                roles[i] = InputRole::Terrain {
-                    track: e.track,
-                    position: e.position,
-                };
-            }
-        }
-        None => {
-            let names: Vec<&str> = model
-                .input_kinds
-                .iter()
-                .enumerate()
-                .filter(|(_, k)| **k == InputKind::Displacement)
-                .map(|(i, _)| inputs[i].as_str())
-                .collect();
-            for (i, k) in model.input_kinds.iter().enumerate() {
-                if *k == InputKind::Displacement {
-                    assigned[i] = true;
-                    roles[i] = InputRole::Terrain {
-                        track: Track::Left,
-                        position: 0.0,
-                    };
-                }
-            }
-            notes.push(format!(
-                "no `[[terrain]]` entries: every displacement input ({}) follows one track \
-                 (left) with no delay",
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
-            ));
-        }
-    }
-    match &study.force {
-        Some(entries) => {
-            for e in entries {
-                let i = find_input(&e.input, "force.input")?;
-                if assigned[i] {
-                    return Err(format!("study: input `{}` is assigned twice", e.input));
-                }
-                finite("force.amplitude", e.amplitude)?;
-                assigned[i] = true;
-                roles[i] = InputRole::Force {
-                    amplitude: e.amplitude,
-                };
-            }
-        }
-        None => {
-            let mut names = Vec::new();
-            for (i, k) in model.input_kinds.iter().enumerate() {
-                if *k == InputKind::Force && !assigned[i] {
-                    assigned[i] = true;
-                    roles[i] = InputRole::Force { amplitude: 1.0 };
-                    names.push(inputs[i].as_str());
-                }
-            }
-            if !names.is_empty() {
-                notes.push(format!(
-                    "no `[[force]]` entries: force inputs ({}) are driven by a signal of the \
-                     case's type with amplitude 1 (in the input's unit)",
-                    names.join(", ")
-                ));
-            }
-        }
-    }
-    let off: Vec<&str> = roles
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| **r == InputRole::Off)
-        .map(|(i, _)| inputs[i].as_str())
-        .collect();
-    if !off.is_empty() {
-        notes.push(format!(
-            "inputs held at zero in every case: {}",
-            off.join(", ")
-        ));
-    }
-
-    let coords = &model.coordinates;
-    let free_coordinates = match &study.free.coordinates {
-        Some(names) => names
-            .iter()
-            .map(|n| {
-                coords.iter().position(|c| c == n).ok_or_else(|| {
-                    format!(
-                        "study: `free.coordinates` names `{n}`, which the model does not have \
-                         (coordinates: {})",
-                        coords.join(", ")
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?,
-        None => {
-            let v: Vec<usize> = (0..coords.len().min(4)).collect();
-            notes.push(format!(
-                "no `free.coordinates`: the free response perturbs the first {} coordinate(s) ({})",
-                v.len(),
-                v.iter()
-                    .map(|&i| coords[i].as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-            v
-        }
-    };
-
-    let frf_inputs = match &study.frf.inputs {
-        Some(names) => names
-            .iter()
-            .map(|n| find_input(n, "frf.inputs"))
-            .collect::<Result<Vec<_>, _>>()?,
-        None => {
-            let mut v: Vec<usize> = model
-                .input_kinds
-                .iter()
-                .enumerate()
-                .filter(|(_, k)| **k == InputKind::Displacement)
-                .map(|(i, _)| i)
-                .collect();
-            if v.is_empty() {
-                v = (0..inputs.len()).collect();
-            }
-            notes.push(format!(
-                "no `frf.inputs`: the frequency response is for the in-phase sum of {}",
-                v.iter()
-                    .map(|&i| inputs[i].as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-            v
-        }
-    };
-    if frf_inputs.is_empty() && !inputs.is_empty() {
-        return Err("study: `frf.inputs` must name at least one input".into());
-    }
-
+    harmonic_note(&study.harmonic, &mut notes);
+    let roles = input_roles(study, model, &mut notes)?;
+    let free_coordinates = free_coordinates(study, model, &mut notes)?;
+    let frf_inputs = frf_inputs(study, model, &mut notes)?;
     Ok(Plan {
         source,
         speed: study.speed,
@@ -631,6 +604,287 @@ pub fn resolve(study: &StudyFile, source: Option<PathBuf>, model: &Model) -> Res
     })
 }
 
+/// A length that must be finite and ≥ 0.
+fn non_negative(key: &'static str, value: f64) -> Result<(), StudyError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(StudyError::Negative(key))
+    }
+}
+
+/// `upper` > `lower`.
+fn ordered(upper: (&'static str, f64), lower: (&'static str, f64)) -> Result<(), StudyError> {
+    if upper.1 > lower.1 {
+        Ok(())
+    } else {
+        Err(StudyError::EmptyRange {
+            upper: upper.0,
+            lower: lower.0,
+        })
+    }
+}
+
+/// `min ≤ value ≤ max`.
+fn count_in(key: &'static str, value: usize, min: usize, max: usize) -> Result<(), StudyError> {
+    if (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(StudyError::CountOutOfRange { key, min, max })
+    }
+}
+
+/// Checks every number of the study (signs, ranges, sample counts); returns the ISO 8608
+/// Gd(n0) of the random profile's class.
+fn check_numbers(study: &StudyFile) -> Result<f64, StudyError> {
+    let (h, rnd, pulse) = (&study.harmonic, &study.random, &study.pulse);
+    positive("speed", study.speed)?;
+    positive("duration", study.duration)?;
+    positive("sample_rate", study.sample_rate)?;
+    positive("harmonic.wavelength", h.wavelength)?;
+    finite("harmonic.amplitude", h.amplitude)?;
+    finite("harmonic.right_phase_deg", h.right_phase_deg)?;
+    non_negative("harmonic.fade_in", h.fade_in)?;
+    let gd0 =
+        iso8608_gd0(&rnd.class).ok_or_else(|| StudyError::RoughnessClass(rnd.class.clone()))?;
+    positive("random.n_min", rnd.n_min)?;
+    positive("random.n_max", rnd.n_max)?;
+    ordered(("random.n_max", rnd.n_max), ("random.n_min", rnd.n_min))?;
+    count_in("random.components", rnd.components, 1, 100_000)?;
+    finite("random.waviness", rnd.waviness)?;
+    non_negative("random.fade_in", rnd.fade_in)?;
+    finite("pulse.height", pulse.height)?;
+    positive("pulse.length", pulse.length)?;
+    non_negative("pulse.start", pulse.start)?;
+    positive("free.size", study.free.size)?;
+    positive("free.duration", study.free.duration)?;
+    positive("frf.f_min", study.frf.f_min)?;
+    positive("frf.f_max", study.frf.f_max)?;
+    ordered(
+        ("frf.f_max", study.frf.f_max),
+        ("frf.f_min", study.frf.f_min),
+    )?;
+    count_in("frf.points", study.frf.points, 2, 1_000_000)?;
+    for (key, d) in [
+        ("duration", study.duration),
+        ("free.duration", study.free.duration),
+    ] {
+        if d * study.sample_rate > MAX_STEPS as f64 {
+            return Err(StudyError::TooManySamples {
+                key,
+                samples: d * study.sample_rate,
+            });
+        }
+    }
+    Ok(gd0)
+}
+
+/// A right-track phase without a fade-in starts the profile with a step: say so.
+fn harmonic_note(h: &Harmonic, notes: &mut Vec<String>) {
+    let phase = h.right_phase_deg.rem_euclid(180.0);
+    if h.fade_in == 0.0 && phase.abs() > 1e-9 {
+        notes.push(format!(
+            "harmonic: the right track starts at sin({}°) ≠ 0 without a fade-in, i.e. with a \
+             step, which the dampers turn into a velocity jump; set `harmonic.fade_in`",
+            h.right_phase_deg
+        ));
+    }
+}
+
+/// The index of the input `name`, which the study names under `key`.
+fn find_input(model: &System, name: &str, key: &'static str) -> Result<usize, StudyError> {
+    let inputs = &model.ss.inputs;
+    inputs
+        .iter()
+        .position(|n| n == name)
+        .ok_or_else(|| StudyError::UnknownInput {
+            key,
+            name: name.to_string(),
+            inputs: inputs.clone(),
+        })
+}
+
+/// The names of the inputs `ids`, joined by ", ".
+fn input_names(model: &System, ids: impl IntoIterator<Item = usize>) -> String {
+    ids.into_iter()
+        .map(|i| model.ss.inputs[i].as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The indices of the inputs of kind `kind`.
+fn inputs_of_kind(model: &System, kind: InputKind) -> Vec<usize> {
+    (0..model.input_kinds.len())
+        .filter(|&i| model.input_kinds[i] == kind)
+        .collect()
+}
+
+/// One role per input: the `[[terrain]]` entries (default: every displacement input on
+/// the left track, undelayed), then the `[[force]]` entries (default: every force input not
+/// yet assigned, amplitude 1); the rest are held at zero.
+fn input_roles(
+    study: &StudyFile,
+    model: &System,
+    notes: &mut Vec<String>,
+) -> Result<Vec<InputRole>, StudyError> {
+    let mut roles: Vec<Option<InputRole>> = vec![None; model.ss.inputs.len()];
+    terrain_roles(study.terrain.as_deref(), model, &mut roles, notes)?;
+    force_roles(study.force.as_deref(), model, &mut roles, notes)?;
+    let off: Vec<usize> = (0..roles.len()).filter(|&i| roles[i].is_none()).collect();
+    if !off.is_empty() {
+        notes.push(format!(
+            "inputs held at zero in every case: {}",
+            input_names(model, off)
+        ));
+    }
+    Ok(roles
+        .into_iter()
+        .map(|r| r.unwrap_or(InputRole::Off))
+        .collect())
+}
+
+fn terrain_roles(
+    entries: Option<&[TerrainEntry]>,
+    model: &System,
+    roles: &mut [Option<InputRole>],
+    notes: &mut Vec<String>,
+) -> Result<(), StudyError> {
+    let Some(entries) = entries else {
+        let ids = inputs_of_kind(model, InputKind::Displacement);
+        for &i in &ids {
+            roles[i] = Some(InputRole::Terrain {
+                track: Track::Left,
+                position: 0.0,
+            });
+        }
+        notes.push(format!(
+            "no `[[terrain]]` entries: every displacement input ({}) follows one track \
+             (left) with no delay",
+            if ids.is_empty() {
+                "none".to_string()
+            } else {
+                input_names(model, ids)
+            }
+        ));
+        return Ok(());
+    };
+    for e in entries {
+        let i = find_input(model, &e.input, "terrain.input")?;
+        if roles[i].is_some() {
+            return Err(StudyError::AssignedTwice(e.input.clone()));
+        }
+        finite("terrain.position", e.position)?;
+        if e.position < 0.0 {
+            return Err(StudyError::NegativePosition(e.input.clone()));
+        }
+        roles[i] = Some(InputRole::Terrain {
+            track: e.track,
+            position: e.position,
+        });
+    }
+    Ok(())
+}
+
+fn force_roles(
+    entries: Option<&[ForceEntry]>,
+    model: &System,
+    roles: &mut [Option<InputRole>],
+    notes: &mut Vec<String>,
+) -> Result<(), StudyError> {
+    let Some(entries) = entries else {
+        let ids: Vec<usize> = inputs_of_kind(model, InputKind::Force)
+            .into_iter()
+            .filter(|&i| roles[i].is_none())
+            .collect();
+        for &i in &ids {
+            roles[i] = Some(InputRole::Force { amplitude: 1.0 });
+        }
+        if !ids.is_empty() {
+            notes.push(format!(
+                "no `[[force]]` entries: force inputs ({}) are driven by a signal of the \
+                 case's type with amplitude 1 (in the input's unit)",
+                input_names(model, ids)
+            ));
+        }
+        return Ok(());
+    };
+    for e in entries {
+        let i = find_input(model, &e.input, "force.input")?;
+        if roles[i].is_some() {
+            return Err(StudyError::AssignedTwice(e.input.clone()));
+        }
+        finite("force.amplitude", e.amplitude)?;
+        roles[i] = Some(InputRole::Force {
+            amplitude: e.amplitude,
+        });
+    }
+    Ok(())
+}
+
+/// The coordinates perturbed one at a time (default: the first four).
+fn free_coordinates(
+    study: &StudyFile,
+    model: &System,
+    notes: &mut Vec<String>,
+) -> Result<Vec<usize>, StudyError> {
+    let coords = &model.coordinates;
+    let Some(names) = &study.free.coordinates else {
+        let v: Vec<usize> = (0..coords.len().min(4)).collect();
+        notes.push(format!(
+            "no `free.coordinates`: the free response perturbs the first {} coordinate(s) ({})",
+            v.len(),
+            v.iter()
+                .map(|&i| coords[i].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        return Ok(v);
+    };
+    names
+        .iter()
+        .map(|n| {
+            coords
+                .iter()
+                .position(|c| c == n)
+                .ok_or_else(|| StudyError::UnknownCoordinate {
+                    name: n.clone(),
+                    coordinates: coords.clone(),
+                })
+        })
+        .collect()
+}
+
+/// The inputs summed in phase for the FRF (default: every displacement input, or every
+/// input when there is none).
+fn frf_inputs(
+    study: &StudyFile,
+    model: &System,
+    notes: &mut Vec<String>,
+) -> Result<Vec<usize>, StudyError> {
+    let n_inputs = model.ss.inputs.len();
+    let ids = match &study.frf.inputs {
+        Some(names) => names
+            .iter()
+            .map(|n| find_input(model, n, "frf.inputs"))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => {
+            let mut v = inputs_of_kind(model, InputKind::Displacement);
+            if v.is_empty() {
+                v = (0..n_inputs).collect();
+            }
+            notes.push(format!(
+                "no `frf.inputs`: the frequency response is for the in-phase sum of {}",
+                input_names(model, v.iter().copied())
+            ));
+            v
+        }
+    };
+    if ids.is_empty() && n_inputs > 0 {
+        return Err(StudyError::NoFrfInput);
+    }
+    Ok(ids)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -647,10 +901,10 @@ mod tests {
 
     #[test]
     fn unknown_keys_are_rejected_with_position() {
-        let e = parse_study("speeed = 2.0\n").unwrap_err();
-        assert!(e.contains("speeed"), "{e}");
-        let e = parse_study("[random]\nclas = \"A\"\n").unwrap_err();
-        assert!(e.contains("clas"), "{e}");
+        let e = crate::error_chain(&parse_study("speeed = 2.0\n").unwrap_err());
+        assert!(e.contains("speeed") && e.contains("line 1"), "{e}");
+        let e = crate::error_chain(&parse_study("[random]\nclas = \"A\"\n").unwrap_err());
+        assert!(e.contains("clas") && e.contains("line 2"), "{e}");
     }
 
     #[test]
