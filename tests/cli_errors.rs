@@ -147,6 +147,12 @@ fn messages_for_bad_models() {
             "number out of range",
             ":1:11",
         ),
+        (
+            "force-twice",
+            &format!("{OK_HEAD}force F [N];\nQ[x] = F;\nQ[x] = 2*F;\n"),
+            "`Q[x]` is stated twice; use `Q[x] += …` to add to it",
+            ":6:1",
+        ),
         ("empty", "", "the model declares no coordinates", ""),
         (
             "no-kinetic",
@@ -319,4 +325,17 @@ fn every_command_prints_the_models_warnings() {
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(!stdout.contains("warning: parameter"), "{args:?}");
     }
+}
+
+#[test]
+fn generalized_force_stated_twice_notes_the_first() {
+    let err = check(
+        "force-twice-note",
+        &format!("{OK_HEAD}force F [N];\nQ[x] = F;\nQ[x] = 2*F;\n"),
+    );
+    assert!(err.contains("--> DIR/force-twice-note.sdm:6:1\n"), "{err}");
+    assert!(
+        err.contains("= note: first stated here (at DIR/force-twice-note.sdm:5:1)"),
+        "{err}"
+    );
 }

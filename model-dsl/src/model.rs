@@ -259,6 +259,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     let mut energies: [Option<Expr>; 3] = [None, None, None];
     let mut stated: HashMap<&'static str, Span> = HashMap::new();
     let mut forces = vec![Expr::zero(); n];
+    let mut force_stated: Vec<Option<Span>> = vec![None; n];
     for (k, on) in &force_targets {
         match lw.coord_index(on) {
             Some(i) => forces[i] = Expr::add([forces[i].clone(), Expr::var(&inputs[*k].name)]),
@@ -303,13 +304,34 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                     });
                 }
             }
-            ItemKind::GeneralizedForce { coord, value, .. } => {
+            ItemKind::GeneralizedForce {
+                keyword,
+                coord,
+                accumulate,
+                value,
+            } => {
                 lw.used.insert(coord.to_string());
                 let Some(i) = lw.coord_index(coord) else {
                     let d = lw.not_a_coordinate(coord);
                     lw.errors.push(d);
                     continue;
                 };
+                // `=` states Q once, `+=` adds to it, as for the energies.
+                if !accumulate {
+                    if let Some(first) = force_stated[i] {
+                        lw.errors.push(
+                            Diagnostic::error(
+                                keyword.span(),
+                                format!(
+                                    "`Q[{coord}]` is stated twice; use `Q[{coord}] += …` to add to it"
+                                ),
+                            )
+                            .note("first stated here", Some(first)),
+                        );
+                        continue;
+                    }
+                }
+                force_stated[i].get_or_insert(keyword.span());
                 if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
                     forces[i] = Expr::add([forces[i].clone(), e]);
                 }
