@@ -88,10 +88,7 @@ pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
 
 /// Derives a model from its text; errors carry `path` and the text for rendering.
 pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
-    let file = Arc::new(SourceFile {
-        path: path.to_string(),
-        text: text.to_string(),
-    });
+    let file = Arc::new(SourceFile::new(path, text));
     let tokens = lex(text).map_err(|e| e.with_file(file.clone()))?;
     let mut der = derive_tokens(tokens).map_err(|e| e.with_file(file.clone()))?;
     der.file = Some(file);

@@ -80,10 +80,7 @@ impl Diagnostic {
         let mut out = format!("{label}: {}\n", self.message);
         let start = self.span.start();
         let end = self.end.end();
-        let (path, text) = match file {
-            Some(f) => (f.path.as_str(), Some(f.text.as_str())),
-            None => ("<model>", None),
-        };
+        let path = file.map_or("<model>", |f| f.path.as_str());
         let line_no = start.line;
         let gutter = " ".repeat(line_no.to_string().len());
         out.push_str(&format!(
@@ -91,7 +88,7 @@ impl Diagnostic {
             start.line,
             start.column + 1
         ));
-        if let Some(line) = text.and_then(|t| t.lines().nth(line_no.wrapping_sub(1))) {
+        if let Some(line) = file.and_then(|f| f.line(line_no)) {
             let width = if end.line == start.line && end.column > start.column {
                 end.column - start.column
             } else {
@@ -129,11 +126,43 @@ impl Diagnostic {
     }
 }
 
-/// A model file's path and text, for rendering.
+/// A model file's path and text, for rendering, with the byte offset of each line's
+/// start so that rendering one diagnostic costs its line, not the file (a model with
+/// 40 000 warnings renders in linear time).
 #[derive(Clone, Debug)]
 pub struct SourceFile {
     pub path: String,
     pub text: String,
+    line_starts: Vec<usize>,
+}
+
+impl SourceFile {
+    pub fn new(path: impl Into<String>, text: impl Into<String>) -> SourceFile {
+        let text = text.into();
+        let line_starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        SourceFile {
+            path: path.into(),
+            text,
+            line_starts,
+        }
+    }
+
+    /// Line `line_no` (1-based) without its line terminator, if the file has it.
+    pub fn line(&self, line_no: usize) -> Option<&str> {
+        let start = *self.line_starts.get(line_no.checked_sub(1)?)?;
+        let end = self
+            .line_starts
+            .get(line_no)
+            .map_or(self.text.len(), |next| next - 1);
+        // Past the last terminator there is no line (as `str::lines` counts them).
+        if start >= self.text.len() {
+            return None;
+        }
+        let line = &self.text[start..end];
+        Some(line.strip_suffix('\r').unwrap_or(line))
+    }
 }
 
 /// The failure of a stage: one or more diagnostics (errors first), with the source for
@@ -233,3 +262,21 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+#[cfg(test)]
+mod tests {
+    use super::SourceFile;
+
+    #[test]
+    fn lines_are_found_by_index_as_str_lines_finds_them() {
+        for text in ["", "a", "a\n", "a\nb", "a\r\nbc\r\n\nd", "\n\n"] {
+            let file = SourceFile::new("f", text);
+            let expected: Vec<&str> = text.lines().collect();
+            for (i, line) in expected.iter().enumerate() {
+                assert_eq!(file.line(i + 1), Some(*line), "{text:?} line {}", i + 1);
+            }
+            assert_eq!(file.line(expected.len() + 1), None, "{text:?} past the end");
+            assert_eq!(file.line(0), None);
+        }
+    }
+}
