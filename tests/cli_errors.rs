@@ -339,3 +339,34 @@ fn generalized_force_stated_twice_notes_the_first() {
         "{err}"
     );
 }
+
+/// What is missing from a model has no token to point at: the message names the file and
+/// shows no line or caret (formerly `FILE:1:1` without a line, or the first parameter).
+#[test]
+fn missing_parts_name_the_file_without_a_caret() {
+    let cases = [
+        (
+            "empty-file",
+            "",
+            "the model declares no coordinates; add `coord NAME [UNIT];`",
+        ),
+        (
+            "no-coords",
+            "param m = 1 [kg];\nT = m;\n",
+            "the model declares no coordinates; add `coord NAME [UNIT];`",
+        ),
+        (
+            "no-kinetic-energy",
+            "param m = 1 [kg];\ncoord x [m];\nV = m*x^2;\n",
+            "the model has no kinetic energy; add `T = …;`",
+        ),
+    ];
+    for (name, source, message) in cases {
+        let err = check(name, source);
+        assert_eq!(
+            err,
+            format!("error: {message}\n --> DIR/{name}.sdm\n"),
+            "{name}"
+        );
+    }
+}

@@ -51,6 +51,16 @@ impl Diagnostic {
         }
     }
 
+    /// A message about the whole model (something missing from it, a numeric failure):
+    /// rendered with the file's name but no line or caret, which would point at an
+    /// innocent token.
+    pub fn whole_model(message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            located: false,
+            ..Diagnostic::error(Span::call_site(), message)
+        }
+    }
+
     pub fn to(mut self, end: Span) -> Diagnostic {
         self.end = end;
         self
@@ -187,10 +197,7 @@ impl Error {
 
     /// An error that concerns the whole model, not a token (e.g. a numeric failure).
     pub fn message(message: impl Into<String>) -> Error {
-        Error::single(Diagnostic {
-            located: false,
-            ..Diagnostic::error(Span::call_site(), message)
-        })
+        Error::single(Diagnostic::whole_model(message))
     }
 
     pub fn with_file(mut self, file: Arc<SourceFile>) -> Error {
@@ -247,6 +254,9 @@ impl fmt::Display for Error {
                     "warning"
                 };
                 writeln!(f, "{label}: {}", d.message)?;
+                if let Some(file) = &self.file {
+                    writeln!(f, " --> {}", file.path)?;
+                }
                 for (note, _) in &d.notes {
                     writeln!(f, "  = note: {note}")?;
                 }

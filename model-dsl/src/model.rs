@@ -234,9 +234,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
         }
     }
     if coords.is_empty() {
-        let span = ast.items.first().map_or_else(Span::call_site, item_span);
-        lw.errors.push(Diagnostic::error(
-            span,
+        lw.errors.push(Diagnostic::whole_model(
             "the model declares no coordinates; add `coord NAME [UNIT];`",
         ));
     }
@@ -340,9 +338,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
         }
     }
     if energies[0].is_none() && !coords.is_empty() && !stated.contains_key("T") {
-        let span = ast.items.first().map_or_else(Span::call_site, item_span);
-        lw.errors.push(Diagnostic::error(
-            span,
+        lw.errors.push(Diagnostic::whole_model(
             "the model has no kinetic energy; add `T = …;`",
         ));
     }
@@ -387,20 +383,6 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
 pub fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
     let mut lw = Lowerer::new(true);
     lw.lower(e, &[])
-}
-
-fn item_span(item: &Item) -> Span {
-    match &item.kind {
-        ItemKind::Param { name, .. }
-        | ItemKind::Coord { name, .. }
-        | ItemKind::Input { name, .. }
-        | ItemKind::Force { name, .. }
-        | ItemKind::Table { name, .. } => name.span(),
-        ItemKind::Let(l) => l.name.span(),
-        ItemKind::Energy { keyword, .. } | ItemKind::GeneralizedForce { keyword, .. } => {
-            keyword.span()
-        }
-    }
 }
 
 /// The first name in an expression (function names aside).

@@ -87,10 +87,7 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         let stated = model.stated.get(key).copied();
         match stated {
             Some(span) => Diagnostic::error(span, msg),
-            None => Diagnostic {
-                located: false,
-                ..Diagnostic::error(proc_macro2::Span::call_site(), msg)
-            },
+            None => Diagnostic::whole_model(msg),
         }
     };
 
