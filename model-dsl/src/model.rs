@@ -621,6 +621,13 @@ impl<'a> Lowerer<'a> {
                     .to(args[0].end_span()));
                 };
                 let s = id.to_string();
+                // A table column (or a table's `let`) holding an expression of the states:
+                // `dot(col)` is its rate, as `dt(col)` would give.
+                if let Some((_, value)) = locals.iter().rev().find(|(n, _)| *n == s) {
+                    return self
+                        .time_derivative(value)
+                        .map_err(|msg| Diagnostic::error(func.span(), msg).to(close));
+                }
                 match self.decls.get(&s).map(|d| d.kind) {
                     Some(Kind::Coord) | Some(Kind::Input) => {
                         self.used.insert(s.clone());
