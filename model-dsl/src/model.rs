@@ -440,6 +440,23 @@ impl<'a> Lowerer<'a> {
             ));
             return;
         }
+        if let Some(plain) = s.strip_prefix("r#") {
+            self.errors.push(Diagnostic::error(
+                name.span(),
+                format!("a model name cannot be a raw identifier; rename `{s}` (e.g. `{plain}_`)"),
+            ));
+            return;
+        }
+        if crate::emit::RESERVED_NAMES.contains(&s.as_str()) {
+            self.errors.push(Diagnostic::error(
+                name.span(),
+                format!(
+                    "`{s}` is used by the generated code and cannot name a {}; rename it",
+                    kind.noun()
+                ),
+            ));
+            return;
+        }
         if let Some(first) = self.decls.get(&s) {
             self.errors.push(
                 Diagnostic::error(name.span(), format!("duplicate name `{s}`")).note(

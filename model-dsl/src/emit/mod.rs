@@ -48,6 +48,7 @@ mod support;
 mod support_tests;
 
 pub use cost::{Cost, Costs, costs};
+pub use names::RESERVED_NAMES;
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;

@@ -8,12 +8,14 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use std::collections::BTreeMap;
 
-/// Names that cannot be identifiers (or that the generated code uses itself: `p`).
-const RESERVED: [&str; 6] = ["self", "Self", "super", "crate", "_", "p"];
+/// Names that cannot be identifiers, or that the generated code uses itself (`p`, the
+/// parameters read by the matrix functions). Lowering rejects a model name in this list
+/// at its token, so `emit` never meets one; this check stays as the emitter's own guard.
+pub const RESERVED_NAMES: [&str; 6] = ["self", "Self", "super", "crate", "_", "p"];
 
 /// A field/parameter identifier (raw for keywords).
 pub(super) fn name_ident(name: &str) -> Result<Ident, Error> {
-    if RESERVED.contains(&name) {
+    if RESERVED_NAMES.contains(&name) {
         return Err(Error::message(format!(
             "the name `{name}` cannot be used in generated Rust code; rename it in the model"
         )));
