@@ -224,7 +224,16 @@ fn deep_and_long_input_is_handled_without_exhausting_the_stack() {
         "(".repeat(50_000),
         ")".repeat(50_000)
     );
-    assert!(check("deep", &deep).contains("expression nested too deeply (more than 128 levels)"));
+    let err = check("deep", &deep);
+    assert!(err.contains("expression nested too deeply (more than 128 levels)"));
+    // Found by the scan before lexing, at the 129th `(`: line 4, column 5 + 128.
+    assert!(err.contains("deep.sdm:4:133\n"), "{err}");
+    assert!(err.contains("^"), "{err}");
+    // The scan runs before the lexer (which would first complain about the `²`): deep
+    // input never becomes a token tree.
+    let before_lexing = format!("{OK_HEAD}V = {}x²;\n", "(".repeat(200));
+    let err = check("deep-unlexed", &before_lexing);
+    assert!(err.contains("nested too deeply"), "{err}");
     let tower = format!("{OK_HEAD}V = x{};\n", "^x".repeat(3000));
     assert!(check("tower", &tower).contains("expression nested too deeply"));
     // A long flat sum is fine: 100 000 terms, one level deep.

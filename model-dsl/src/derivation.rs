@@ -34,6 +34,16 @@ pub struct Derivation {
 
 /// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column).
 pub fn lex(text: &str) -> Result<TokenStream, Error> {
+    // Too deep nesting is refused before lexing: memory stays proportional to the text.
+    if let Some(at) = crate::syntax::deep_delimiters(text) {
+        return Err(Error::single(Diagnostic::error(
+            span_at(text, at),
+            format!(
+                "expression nested too deeply (more than {} levels)",
+                crate::syntax::MAX_DEPTH
+            ),
+        )));
+    }
     TokenStream::from_str(text).map_err(|e| {
         let span = e.span();
         let at = span.start();
@@ -49,12 +59,19 @@ pub fn lex(text: &str) -> Result<TokenStream, Error> {
         };
         Error::single(Diagnostic::error(span, message))
     })
-    .and_then(|tokens| {
-        if crate::syntax::deep_delimiters(text) {
-            crate::syntax::check_group_depth(&tokens)?;
-        }
-        Ok(tokens)
-    })
+}
+
+/// A span at byte offset `at` of `text`, for an error found before lexing: the lexer's
+/// spans carry line and column, so lex a placeholder token at the same line and column.
+fn span_at(text: &str, at: usize) -> proc_macro2::Span {
+    let before = &text[..at];
+    let line = before.matches('\n').count();
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count());
+    let placeholder = format!("{}{}x", "\n".repeat(line), " ".repeat(column));
+    TokenStream::from_str(&placeholder)
+        .ok()
+        .and_then(|t| t.into_iter().next())
+        .map_or_else(proc_macro2::Span::call_site, |t| t.span())
 }
 
 /// Parses one expression with free symbols, e.g. `"2*l1*(kwf - kwr)"`.

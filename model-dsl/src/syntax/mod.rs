@@ -3,4 +3,4 @@
 pub mod ast;
 mod parse;
 
-pub use parse::{check_group_depth, deep_delimiters, parse_expr, parse_tokens};
+pub use parse::{MAX_DEPTH, check_group_depth, deep_delimiters, parse_expr, parse_tokens};

@@ -32,8 +32,8 @@ pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
 }
 
 /// Rejects groups nested deeper than `MAX_DEPTH`, before syn (which recurses per group)
-/// sees them. It walks (and so copies) the whole tree: callers run it only when a cheap
-/// scan of the text ([`deep_delimiters`]) found deep nesting.
+/// sees them, for tokens that were not lexed from text (lexed text is scanned by
+/// [`deep_delimiters`] first). It walks (and so copies) the whole tree.
 pub fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
     let mut stack = vec![(tokens.clone().into_iter(), 0usize)];
     while let Some((mut iter, depth)) = stack.pop() {
@@ -269,21 +269,24 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
     })
 }
 
-/// Whether `text` nests `(`, `[` or `{` deeper than `MAX_DEPTH`, skipping comments and
-/// string literals (approximately: enough to decide whether to run the exact check).
-pub fn deep_delimiters(text: &str) -> bool {
-    let (mut depth, mut chars) = (0usize, text.chars().peekable());
-    while let Some(c) = chars.next() {
+/// The byte offset of the first `(`, `[` or `{` that nests deeper than `MAX_DEPTH`,
+/// skipping comments and string literals. It runs on the text before lexing, so that
+/// deeply nested input is refused in one pass over its bytes, before proc-macro2 builds
+/// a token tree (which costs over a hundred bytes of memory per byte of such input).
+pub fn deep_delimiters(text: &str) -> Option<usize> {
+    let (mut depth, mut chars) = (0usize, text.char_indices().peekable());
+    while let Some((at, c)) = chars.next() {
+        let next = chars.peek().map(|&(_, c)| c);
         match c {
             '(' | '[' | '{' => {
                 depth += 1;
                 if depth > MAX_DEPTH {
-                    return true;
+                    return Some(at);
                 }
             }
             ')' | ']' | '}' => depth = depth.saturating_sub(1),
             '"' => {
-                while let Some(c) = chars.next() {
+                while let Some((_, c)) = chars.next() {
                     match c {
                         '\\' => {
                             chars.next();
@@ -293,22 +296,41 @@ pub fn deep_delimiters(text: &str) -> bool {
                     }
                 }
             }
-            '/' if chars.peek() == Some(&'/') => {
-                for c in chars.by_ref() {
+            '/' if next == Some('/') => {
+                for (_, c) in chars.by_ref() {
                     if c == '\n' {
                         break;
+                    }
+                }
+            }
+            '/' if next == Some('*') => {
+                // Block comments nest, as the lexer reads them.
+                chars.next();
+                let mut open = 1usize;
+                while open > 0 {
+                    match chars.next() {
+                        Some((_, '*')) if chars.peek().map(|&(_, c)| c) == Some('/') => {
+                            chars.next();
+                            open -= 1;
+                        }
+                        Some((_, '/')) if chars.peek().map(|&(_, c)| c) == Some('*') => {
+                            chars.next();
+                            open += 1;
+                        }
+                        Some(_) => {}
+                        None => break,
                     }
                 }
             }
             _ => {}
         }
     }
-    false
+    None
 }
 
 /// How deeply expressions may nest (parentheses, unary minus, powers, calls): deeper
 /// input gets an error instead of exhausting the stack.
-const MAX_DEPTH: usize = 128;
+pub const MAX_DEPTH: usize = 128;
 
 thread_local! {
     static DEPTH: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
