@@ -315,19 +315,17 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                     continue;
                 };
                 // `=` states Q once, `+=` adds to it, as for the energies.
-                if !accumulate {
-                    if let Some(first) = force_stated[i] {
-                        lw.errors.push(
-                            Diagnostic::error(
-                                keyword.span(),
-                                format!(
-                                    "`Q[{coord}]` is stated twice; use `Q[{coord}] += …` to add to it"
-                                ),
-                            )
-                            .note("first stated here", Some(first)),
-                        );
-                        continue;
-                    }
+                if let (false, Some(first)) = (*accumulate, force_stated[i]) {
+                    lw.errors.push(
+                        Diagnostic::error(
+                            keyword.span(),
+                            format!(
+                                "`Q[{coord}]` is stated twice; use `Q[{coord}] += …` to add to it"
+                            ),
+                        )
+                        .note("first stated here", Some(first)),
+                    );
+                    continue;
                 }
                 force_stated[i].get_or_insert(keyword.span());
                 if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
