@@ -269,7 +269,7 @@ fn shallot_planter_end_to_end() {
 
 fn quarter_car_json(dir: &Path) -> PathBuf {
     let p = dir.join("quarter_car.json");
-    std::fs::write(&p, derive_json(&quarter_car())).unwrap();
+    std::fs::write(&p, derive_json(&quarter_car(), quarter_car_declarations())).unwrap();
     p
 }
 
@@ -498,7 +498,7 @@ fn params_file_changes_the_analysis() {
     let summary = read_json(&out.join("summary.json"));
     let mut p = PLANTER;
     p.kwf = 60e3;
-    let ss = Model::from_linear_system("p", planter_system(&p))
+    let ss = Model::from_linear_system(planter_system(&p), &planter_declarations())
         .unwrap()
         .ss;
     for (g, l) in summary["eigenvalues"]

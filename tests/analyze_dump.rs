@@ -11,7 +11,7 @@ fn derive_json_round_trips() {
     let sys = planter_system(&PLANTER);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("planter.json");
-    std::fs::write(&path, derive_json(&sys)).unwrap();
+    std::fs::write(&path, derive_json(&sys, planter_declarations())).unwrap();
     let model = symdyn::analysis::Model::from_json_file(&path).unwrap();
     let ss = sys.state_space().unwrap();
     assert_eq!(model.ss.a, ss.a);
@@ -19,7 +19,15 @@ fn derive_json_round_trips() {
     assert_eq!(model.ss.d, ss.d);
     assert_eq!(model.coordinates, sys.coordinates);
     if let Ok(d) = std::env::var("SYMDYN_DUMP_DIR") {
-        std::fs::write(format!("{d}/planter.json"), derive_json(&sys)).unwrap();
-        std::fs::write(format!("{d}/quarter_car.json"), derive_json(&quarter_car())).unwrap();
+        std::fs::write(
+            format!("{d}/planter.json"),
+            derive_json(&sys, planter_declarations()),
+        )
+        .unwrap();
+        std::fs::write(
+            format!("{d}/quarter_car.json"),
+            derive_json(&quarter_car(), quarter_car_declarations()),
+        )
+        .unwrap();
     }
 }

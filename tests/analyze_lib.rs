@@ -13,7 +13,7 @@ use symdyn::analysis::study::{self, StudyFile, iso8608_gd0};
 use symdyn::analysis::{Model, frf, modal, sim};
 
 fn planter_model() -> Model {
-    Model::from_linear_system("planter", planter_system(&PLANTER)).unwrap()
+    Model::from_linear_system(planter_system(&PLANTER), &planter_declarations()).unwrap()
 }
 
 #[test]

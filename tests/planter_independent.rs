@@ -187,6 +187,7 @@ fn cli_json_agrees_with_the_independent_derivation() {
             "eigenvalues",
             "inputs",
             "matrices",
+            "model",
             "parameters",
             "state_space",
             "states"
@@ -216,4 +217,8 @@ fn cli_json_agrees_with_the_independent_derivation() {
     assert_eq!(json_matrix(&v["state_space"]["D"]).shape(), (16, 10));
     assert_eq!(v["eigenvalues"].as_array().unwrap().len(), 16);
     assert_eq!(v["parameters"]["kphi"], 1262530.0);
+    // The declarations (added in issue 7): the one force input and the units.
+    assert_eq!(v["model"]["inputs"][9]["kind"], "force");
+    assert_eq!(v["model"]["inputs"][0]["kind"], "displacement");
+    assert_eq!(v["model"]["coordinates"][1]["unit"], "rad");
 }

@@ -26,7 +26,10 @@ pub struct Coord {
     pub span: Span,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How an input enters the model; written `displacement` or `force` (the derive JSON's
+/// `model.inputs[].kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum InputKind {
     /// A prescribed displacement: enters V and D, its rate `dot(u)` enters D.
     Displacement,

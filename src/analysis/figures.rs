@@ -420,21 +420,6 @@ fn draw_time<DB: DrawingBackend>(
     Ok(())
 }
 
-/// "rad" for names that look like angles (phi, theta, psi, alpha, beta, gamma), else "m".
-pub fn unit_guess(name: &str) -> &'static str {
-    let n = name.to_ascii_lowercase();
-    if [
-        "phi", "theta", "psi", "alpha", "beta", "gamma", "ang", "rot",
-    ]
-    .iter()
-    .any(|p| n.starts_with(p))
-    {
-        "rad"
-    } else {
-        "m"
-    }
-}
-
 fn draw_bars<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     model: &Model,
@@ -700,12 +685,5 @@ mod tests {
         assert!(d.contains(&(4321.0, 5.0)));
         assert!(d.contains(&(777.0, -3.0)));
         assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
-    }
-
-    #[test]
-    fn units() {
-        assert_eq!(unit_guess("phi1"), "rad");
-        assert_eq!(unit_guess("psi3"), "rad");
-        assert_eq!(unit_guess("zt"), "m");
     }
 }

@@ -2,21 +2,21 @@
 //! modal energy shares) and the kind of each input.
 //!
 //! Sources:
-//! - a `.json` file as written by `symdyn derive --format json` (keys `coordinates`,
-//!   `inputs`, `matrices.{M,C,K,E0,E1,G}.numeric`; the state space is recomputed from the
-//!   matrices so that it is consistent with them; a file with only `state_space` works too);
-//! - a [`LinearSystem`] built in code ([`Model::from_linear_system`]).
+//! - a `.json` file as written by `symdyn derive --format json`, read through its schema
+//!   type [`DeriveJson`] (the numeric matrices, and the declarations: units, input kinds);
+//!   the state space is recomputed from the matrices so that it is consistent with them;
+//! - a [`LinearSystem`] built in code with its [`ModelDeclarations`]
+//!   ([`Model::from_linear_system`]).
 //!
-//! Input kinds: a displacement input enters V and D; a force input enters through virtual
-//! work. When the source does not say, an input is taken as a force if its E1 column is zero
-//! and its E0 column has a single non-zero entry equal to ±1 (Q_i = ±u), otherwise as a
-//! displacement; the report says which inputs were classified this way.
+//! Input kinds (a displacement input enters V and D; a force input enters through virtual
+//! work) and units are always stated by the source, never guessed.
 
 use std::path::Path;
 
+use model_dsl::matrices::MATRICES;
+use model_dsl::output::{DeriveJson, ModelDeclarations};
 use model_dsl::{LinearSystem, StateSpace};
-use nalgebra::{DMatrix, DVector};
-use serde_json::Value;
+use nalgebra::DMatrix;
 
 pub use model_dsl::model::InputKind;
 
@@ -32,27 +32,6 @@ pub struct Model {
     /// Parameter values used, if known.
     pub parameters: Vec<(String, f64)>,
     pub notes: Vec<String>,
-}
-
-/// Kinds from the matrices (see the module docs).
-pub fn infer_input_kinds(sys: &LinearSystem) -> Vec<InputKind> {
-    (0..sys.n_inputs())
-        .map(|j| {
-            let e1_zero = sys.e1.column(j).iter().all(|&x| x == 0.0);
-            let nz: Vec<f64> = sys
-                .e0
-                .column(j)
-                .iter()
-                .copied()
-                .filter(|&x| x != 0.0)
-                .collect();
-            if e1_zero && nz.len() == 1 && (nz[0].abs() - 1.0).abs() < 1e-12 {
-                InputKind::Force
-            } else {
-                InputKind::Displacement
-            }
-        })
-        .collect()
 }
 
 fn numeric_error(sys: &LinearSystem, e: model_dsl::NumericError) -> String {
@@ -74,44 +53,50 @@ fn numeric_error(sys: &LinearSystem, e: model_dsl::NumericError) -> String {
 }
 
 impl Model {
-    pub fn from_linear_system(name: &str, sys: LinearSystem) -> Result<Model, String> {
+    /// A model of a numeric system and what its model declares (names' units, input
+    /// kinds); `declarations.name` names it.
+    pub fn from_linear_system(
+        sys: LinearSystem,
+        declarations: &ModelDeclarations,
+    ) -> Result<Model, String> {
         check_system(&sys)?;
         let ss = sys.state_space().map_err(|e| numeric_error(&sys, e))?;
-        let input_kinds = infer_input_kinds(&sys);
-        let forces: Vec<&str> = input_kinds
+        let declared_inputs: Vec<&str> = declarations
+            .inputs
             .iter()
-            .enumerate()
-            .filter(|(_, k)| **k == InputKind::Force)
-            .map(|(i, _)| sys.inputs[i].as_str())
+            .map(|u| u.name.as_str())
             .collect();
-        let notes = vec![format!(
-            "input kinds inferred from E0/E1 (force = a single ±1 entry in E0 and none in E1): \
-             force inputs: {}",
-            if forces.is_empty() {
-                "none".to_string()
-            } else {
-                forces.join(", ")
-            }
-        )];
+        let declared_coords: Vec<&str> = declarations
+            .coordinates
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect();
+        if declared_inputs != sys.inputs || declared_coords != sys.coordinates {
+            return Err(format!(
+                "the declarations name coordinates {declared_coords:?} and inputs {declared_inputs:?}, \
+                 the system {:?} and {:?}",
+                sys.coordinates, sys.inputs
+            ));
+        }
         Ok(Model {
-            name: name.to_string(),
+            name: declarations.name.clone(),
             coordinates: sys.coordinates.clone(),
-            coordinate_units: vec![String::new(); sys.n_coordinates()],
+            coordinate_units: declarations
+                .coordinates
+                .iter()
+                .map(|c| c.unit.clone())
+                .collect(),
             system: Some(sys),
             ss,
-            input_kinds,
+            input_kinds: declarations.inputs.iter().map(|u| u.kind).collect(),
             parameters: Vec::new(),
-            notes,
+            notes: Vec::new(),
         })
     }
 
-    /// Unit of coordinate `i`: from the model, else guessed from the name ("rad" for
-    /// phi/theta/psi…, "m" otherwise).
+    /// Unit of coordinate `i` as the model declares it (empty when it declares none).
     pub fn unit(&self, i: usize) -> String {
-        match self.coordinate_units.get(i) {
-            Some(u) if !u.is_empty() => u.clone(),
-            _ => super::figures::unit_guess(&self.coordinates[i]).to_string(),
-        }
+        self.coordinate_units.get(i).cloned().unwrap_or_default()
     }
 
     pub fn mass(&self) -> Option<&DMatrix<f64>> {
@@ -126,26 +111,31 @@ impl Model {
         self.ss.states.iter().position(|n| n == name)
     }
 
-    /// Loads the JSON written by `symdyn derive --format json`.
+    /// Loads the JSON written by `symdyn derive --format json`; the file's stem (without
+    /// `.derive`) names the model.
     pub fn from_json_file(path: &Path) -> Result<Model, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read model {}: {e}", path.display()))?;
-        let v: Value = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
+        let json: DeriveJson = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a derive JSON file: {e}", path.display()))?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("model")
-            .trim_end_matches(".derive")
-            .to_string();
-        let mut model =
-            model_from_json(&v, &name).map_err(|e| format!("{}: {e}", path.display()))?;
-        if let Some(params) = v.get("parameters").and_then(Value::as_object) {
-            model.parameters = params
-                .iter()
-                .filter_map(|(k, x)| x.as_f64().map(|x| (k.clone(), x)))
-                .collect();
-        }
+            .trim_end_matches(".derive");
+        Model::from_derive_json(&json, name).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// A model of a derive JSON document, named `name`.
+    pub fn from_derive_json(json: &DeriveJson, name: &str) -> Result<Model, String> {
+        let sys = json.linear_system().map_err(|e| e.to_string())?;
+        let mut model = Model::from_linear_system(sys, &json.model)?;
+        model.name = name.to_string();
+        model.parameters = json
+            .parameters
+            .iter()
+            .map(|(k, x)| (k.clone(), *x))
+            .collect();
         Ok(model)
     }
 }
@@ -156,14 +146,9 @@ pub fn check_system(sys: &LinearSystem) -> Result<(), String> {
     if n == 0 {
         return Err("the model has no coordinates".into());
     }
-    let shapes = [
-        ("M", &sys.m, n, n),
-        ("C", &sys.c, n, n),
-        ("K", &sys.k, n, n),
-        ("E0", &sys.e0, n, m),
-        ("E1", &sys.e1, n, m),
-    ];
-    for (name, mat, r, c) in shapes {
+    for spec in &MATRICES {
+        let (name, mat) = (spec.symbol, sys.matrix(spec.kind));
+        let (r, c) = (spec.rows.size(n, m), spec.cols.size(n, m));
         if mat.nrows() != r || mat.ncols() != c {
             return Err(format!(
                 "matrix {name} is {}×{}, expected {r}×{c}",
@@ -176,113 +161,6 @@ pub fn check_system(sys: &LinearSystem) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-fn strings(v: &Value, key: &str) -> Result<Vec<String>, String> {
-    v.get(key)
-        .and_then(Value::as_array)
-        .ok_or_else(|| format!("missing array `{key}`"))?
-        .iter()
-        .map(|x| {
-            x.as_str()
-                .map(str::to_string)
-                .ok_or_else(|| format!("`{key}` must hold strings"))
-        })
-        .collect()
-}
-
-fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64>, String> {
-    let arr = v
-        .as_array()
-        .ok_or_else(|| format!("`{what}` must be a nested array"))?;
-    if arr.len() != rows {
-        return Err(format!("`{what}` has {} rows, expected {rows}", arr.len()));
-    }
-    let mut m = DMatrix::zeros(rows, cols);
-    for (i, row) in arr.iter().enumerate() {
-        let row = row
-            .as_array()
-            .ok_or_else(|| format!("`{what}` row {i} is not an array"))?;
-        if row.len() != cols {
-            return Err(format!(
-                "`{what}` row {i} has {} entries, expected {cols}",
-                row.len()
-            ));
-        }
-        for (j, x) in row.iter().enumerate() {
-            m[(i, j)] = x
-                .as_f64()
-                .ok_or_else(|| format!("`{what}`[{i}][{j}] is not a number"))?;
-        }
-    }
-    Ok(m)
-}
-
-fn model_from_json(v: &Value, name: &str) -> Result<Model, String> {
-    let coordinates = strings(v, "coordinates")?;
-    let inputs = strings(v, "inputs")?;
-    let (n, m) = (coordinates.len(), inputs.len());
-    if let Some(mats) = v.get("matrices") {
-        let get = |key: &str, rows: usize, cols: usize| -> Result<DMatrix<f64>, String> {
-            let entry = mats
-                .get(key)
-                .ok_or_else(|| format!("missing `matrices.{key}`"))?;
-            let num = entry.get("numeric").unwrap_or(entry);
-            matrix(num, &format!("matrices.{key}.numeric"), rows, cols)
-        };
-        let g = match mats.get("G") {
-            Some(g) => {
-                let num = g.get("numeric").unwrap_or(g);
-                let arr = num
-                    .as_array()
-                    .ok_or("`matrices.G.numeric` must be an array")?;
-                DVector::from_iterator(n, arr.iter().map(|x| x.as_f64().unwrap_or(0.0)))
-            }
-            None => DVector::zeros(n),
-        };
-        let sys = LinearSystem {
-            coordinates,
-            inputs,
-            m: get("M", n, n)?,
-            c: get("C", n, n)?,
-            k: get("K", n, n)?,
-            e0: get("E0", n, m)?,
-            e1: get("E1", n, m)?,
-            g,
-        };
-        return Model::from_linear_system(name, sys);
-    }
-    let ssv = v
-        .get("state_space")
-        .ok_or("neither `matrices` nor `state_space` present")?;
-    let states = strings(v, "states")?;
-    let ns = states.len();
-    let a = matrix(&ssv["A"], "state_space.A", ns, ns)?;
-    let b = matrix(&ssv["B"], "state_space.B", ns, m)?;
-    let c = matrix(&ssv["C"], "state_space.C", ns, ns)?;
-    let d = matrix(&ssv["D"], "state_space.D", ns, m)?;
-    let ss = StateSpace {
-        states,
-        inputs,
-        a,
-        b,
-        c,
-        d,
-    };
-    Ok(Model {
-        name: name.to_string(),
-        coordinate_units: vec![String::new(); coordinates.len()],
-        coordinates,
-        system: None,
-        input_kinds: vec![InputKind::Displacement; m],
-        ss,
-        parameters: Vec::new(),
-        notes: vec![
-            "only the state space was given: every input is treated as a displacement input, \
-             and modal dominance compares raw eigenvector magnitudes"
-                .into(),
-        ],
-    })
 }
 
 /// Loads and derives a `.sdm` model with `model-dsl`, at its default parameter values or

@@ -8,6 +8,8 @@
 mod common;
 
 use model_dsl::LinearSystem;
+use model_dsl::model::InputKind;
+use model_dsl::output::{Declared, DeclaredInput, DeriveJson, ModelDeclarations};
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
 
@@ -173,35 +175,60 @@ pub fn quarter_car_with_tyre_damping(ct: f64) -> LinearSystem {
     }
 }
 
-fn rows(m: &DMatrix<f64>) -> serde_json::Value {
-    serde_json::Value::Array(
-        (0..m.nrows())
-            .map(|i| serde_json::json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
-            .collect(),
-    )
+fn declared(name: &str, unit: &str) -> Declared {
+    Declared {
+        name: name.into(),
+        unit: unit.into(),
+        doc: String::new(),
+    }
 }
 
-/// The JSON layout of `symdyn derive --format json` (numeric parts only).
-pub fn derive_json(sys: &LinearSystem) -> String {
-    let ss = sys.state_space().expect("state space");
-    let eig = ss.eigenvalues();
-    serde_json::to_string_pretty(&serde_json::json!({
-        "coordinates": sys.coordinates,
-        "inputs": sys.inputs,
-        "states": ss.states,
-        "parameters": {},
-        "matrices": {
-            "M": {"numeric": rows(&sys.m)},
-            "C": {"numeric": rows(&sys.c)},
-            "K": {"numeric": rows(&sys.k)},
-            "E0": {"numeric": rows(&sys.e0)},
-            "E1": {"numeric": rows(&sys.e1)},
-            "G": {"numeric": sys.g.iter().copied().collect::<Vec<_>>()},
-        },
-        "state_space": {"A": rows(&ss.a), "B": rows(&ss.b), "C": rows(&ss.c), "D": rows(&ss.d)},
-        "eigenvalues": eig.iter().map(|l| serde_json::json!({"re": l.re, "im": l.im})).collect::<Vec<_>>(),
-    }))
-    .expect("json")
+fn declared_input(name: &str, unit: &str, kind: InputKind) -> DeclaredInput {
+    DeclaredInput {
+        name: name.into(),
+        unit: unit.into(),
+        kind,
+        doc: String::new(),
+    }
+}
+
+/// What the spec's planter declares: the coordinates' units, nine terrain displacements
+/// and the yaw moment q10 on the coupling joint (a force input).
+pub fn planter_declarations() -> ModelDeclarations {
+    let unit = |c: &str| if c.starts_with('z') { "m" } else { "rad" };
+    let mut inputs: Vec<DeclaredInput> = (1..=9)
+        .map(|i| declared_input(&format!("q{i}"), "m", InputKind::Displacement))
+        .collect();
+    inputs.push(declared_input("q10", "N*m", InputKind::Force));
+    ModelDeclarations {
+        name: "planter".into(),
+        doc: Vec::new(),
+        coordinates: PLANTER_COORDS
+            .iter()
+            .map(|c| declared(c, unit(c)))
+            .collect(),
+        inputs,
+        parameters: Vec::new(),
+    }
+}
+
+/// What the quarter car declares: two displacements in m, the road displacement zr.
+pub fn quarter_car_declarations() -> ModelDeclarations {
+    ModelDeclarations {
+        name: "quarter_car".into(),
+        doc: Vec::new(),
+        coordinates: vec![declared("zs", "m"), declared("zu", "m")],
+        inputs: vec![declared_input("zr", "m", InputKind::Displacement)],
+        parameters: Vec::new(),
+    }
+}
+
+/// The derive JSON (`symdyn derive --format json`) of a hand-assembled system, built
+/// through model-dsl's schema type (numeric parts only: no symbolic entries).
+pub fn derive_json(sys: &LinearSystem, declarations: ModelDeclarations) -> String {
+    DeriveJson::from_numeric(sys, declarations, BTreeMap::new())
+        .expect("state space")
+        .to_pretty_string()
 }
 
 /// A CSV file read into a header and numeric rows (empty cells as NaN).

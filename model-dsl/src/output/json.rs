@@ -1,71 +1,452 @@
-//! JSON with the keys fixed by the spec: `coordinates`, `inputs`, `states`, `parameters`,
-//! `matrices` (`M`, `C`, `K`, `E0`, `E1`, `G`, each `{symbolic, numeric}`),
-//! `state_space` (`A`, `B`, `C`, `D`) and `eigenvalues` (`[{re, im}]`).
+//! The derive JSON (`symdyn derive --format json`): one serde type, [`DeriveJson`], that the
+//! printer writes and every reader (the analysis, the tests, other tools) reads. Its keys
+//! are a contract: other tools (e.g. `scripts/sympy_check.py`) read them, so existing keys
+//! are never renamed or reshaped; new ones are only added.
+//!
+//! ```text
+//! {
+//!   "coordinates": ["z1", …],                 names, in model order (n)
+//!   "eigenvalues": [{"im": …, "re": …}, …],   of A, sorted as `sort_eigenvalues` (2n)
+//!   "inputs": ["q1", …],                      names, in model order (m)
+//!   "matrices": {                             the matrix table's symbols
+//!     "C" | "E0" | "E1" | "K" | "M": {"numeric": [[…]], "symbolic": [["…"]]},  rows × cols
+//!     "G": {"numeric": […], "symbolic": ["…"]}                                   flat (n)
+//!   },
+//!   "model": {                                what the model declares (added in issue 7)
+//!     "name": "…", "doc": ["…"],
+//!     "coordinates": [{"name", "unit", "doc"}],
+//!     "inputs": [{"name", "unit", "kind": "displacement" | "force", "doc"}],
+//!     "parameters": [{"name", "unit", "doc"}]
+//!   },
+//!   "parameters": {"m1": 1370.0, …},          the values the numbers were computed at
+//!   "state_space": {"A", "B", "C", "D"},      row arrays (x = [q ; q̇ − M⁻¹E1 u])
+//!   "states": ["z1", …, "dot(z1)", …]         names of x and y (2n)
+//! }
+//! ```
+//!
+//! Numbers are written in the shortest form that reads back to the same `f64`, `-0` as
+//! `0`. A unit is the text written in the model (`N*m/rad`), empty where the model
+//! declares none. `symbolic` is absent when the file was not written by `derive` (e.g. a
+//! hand-assembled system, [`DeriveJson::from_numeric`]).
 
 use super::{Report, display};
-use crate::matrices::{ExprMatrix, MATRICES};
-use nalgebra::DMatrixView;
-use serde_json::{Value, json};
+use crate::derive::Linearization;
+use crate::matrices::{ExprMatrix, MatrixKind};
+use crate::model::{InputKind, Model};
+use crate::numeric::{LinearSystem, NumericError, StateSpace};
+use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
-fn num(x: f64) -> Value {
-    json!(if x == 0.0 { 0.0 } else { x })
+/// The whole derive JSON document (keys in the order they are written).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DeriveJson {
+    /// Coordinate names, in model order.
+    pub coordinates: Vec<String>,
+    /// Eigenvalues of A.
+    pub eigenvalues: Vec<EigenvalueJson>,
+    /// Input names, in model order.
+    pub inputs: Vec<String>,
+    /// The matrices of the table.
+    pub matrices: MatricesJson,
+    /// What the model declares: units, input kinds, doc strings.
+    pub model: ModelDeclarations,
+    /// Parameter values the numbers were computed at.
+    pub parameters: BTreeMap<String, f64>,
+    /// The state-space form.
+    pub state_space: StateSpaceJson,
+    /// Names of the states (and outputs): the coordinates, then `dot(coordinate)`.
+    pub states: Vec<String>,
 }
 
-/// A matrix as an array of rows; a vector (one column, `vector`) as a flat array.
-fn array(rows: usize, cols: usize, vector: bool, cell: impl Fn(usize, usize) -> Value) -> Value {
-    if vector {
-        return Value::Array((0..rows).map(|i| cell(i, 0)).collect());
-    }
-    Value::Array(
-        (0..rows)
-            .map(|i| Value::Array((0..cols).map(|j| cell(i, j)).collect()))
-            .collect(),
-    )
+/// One eigenvalue.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EigenvalueJson {
+    /// Imaginary part.
+    pub im: f64,
+    /// Real part.
+    pub re: f64,
 }
 
-fn numeric(a: DMatrixView<f64>, vector: bool) -> Value {
-    array(a.nrows(), a.ncols(), vector, |i, j| num(a[(i, j)]))
+/// A matrix: numeric rows and, when written by `derive`, the symbolic entries (the
+/// factored display form) in the same shape.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MatrixJson {
+    /// Values, one array per row.
+    pub numeric: Vec<Vec<f64>>,
+    /// Symbolic entries, one array per row.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symbolic: Option<Vec<Vec<String>>>,
 }
 
-fn symbolic(mat: &ExprMatrix, vector: bool) -> Value {
-    array(mat.rows, mat.cols, vector, |i, j| {
-        json!(display(&mat.get(i, j)).to_string())
-    })
+/// A vector (G), written flat.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VectorJson {
+    /// Values.
+    pub numeric: Vec<f64>,
+    /// Symbolic entries.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symbolic: Option<Vec<String>>,
 }
 
-/// The JSON document as a value.
-pub fn json_value(r: &Report) -> Value {
-    let (l, s) = (&r.der.lin, &r.sys);
-    let matrices: serde_json::Map<String, Value> = MATRICES
-        .iter()
-        .map(|spec| {
-            let v = spec.is_vector();
-            let entry = json!({
-                "symbolic": symbolic(l.matrix(spec.kind), v),
-                "numeric": numeric(s.matrix(spec.kind), v),
-            });
-            (spec.symbol.to_string(), entry)
+/// The matrices by the symbols of the [matrix table](crate::matrices).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MatricesJson {
+    /// Damping matrix.
+    #[serde(rename = "C")]
+    pub c: MatrixJson,
+    /// Input stiffness matrix.
+    #[serde(rename = "E0")]
+    pub e0: MatrixJson,
+    /// Input damping matrix.
+    #[serde(rename = "E1")]
+    pub e1: MatrixJson,
+    /// Static load.
+    #[serde(rename = "G")]
+    pub g: VectorJson,
+    /// Stiffness matrix.
+    #[serde(rename = "K")]
+    pub k: MatrixJson,
+    /// Mass matrix.
+    #[serde(rename = "M")]
+    pub m: MatrixJson,
+}
+
+/// The state-space matrices, one array per row.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StateSpaceJson {
+    /// State matrix (2n × 2n).
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    /// Input matrix (2n × m).
+    #[serde(rename = "B")]
+    pub b: Vec<Vec<f64>>,
+    /// Output matrix (2n × 2n, the identity).
+    #[serde(rename = "C")]
+    pub c: Vec<Vec<f64>>,
+    /// Feedthrough matrix (2n × m).
+    #[serde(rename = "D")]
+    pub d: Vec<Vec<f64>>,
+}
+
+/// What a model declares besides its energies: names with units and doc strings, and each
+/// input's kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelDeclarations {
+    /// The model's name.
+    pub name: String,
+    /// The model's doc comment, one entry per line.
+    pub doc: Vec<String>,
+    /// The coordinates, in model order.
+    pub coordinates: Vec<Declared>,
+    /// The inputs, in model order.
+    pub inputs: Vec<DeclaredInput>,
+    /// The parameters, in model order (their values are in `parameters`).
+    pub parameters: Vec<Declared>,
+}
+
+/// A declared coordinate or parameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Declared {
+    /// Name.
+    pub name: String,
+    /// Unit as written in the model (empty when none is declared).
+    pub unit: String,
+    /// Doc comment.
+    pub doc: String,
+}
+
+/// A declared input.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DeclaredInput {
+    /// Name.
+    pub name: String,
+    /// Unit as written in the model (empty when none is declared).
+    pub unit: String,
+    /// Displacement (enters V and D) or force (enters through Q).
+    pub kind: InputKind,
+    /// Doc comment.
+    pub doc: String,
+}
+
+/// Why a derive JSON does not describe a consistent linear system.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DeriveJsonError {
+    /// A matrix has the wrong number of rows or columns.
+    #[error("`{key}` is {rows}×{cols}, expected {expected_rows}×{expected_cols}")]
+    Shape {
+        /// The key, e.g. `matrices.E0.numeric`.
+        key: String,
+        /// Rows found.
+        rows: usize,
+        /// Columns found (of the first row that differs, or of the first row).
+        cols: usize,
+        /// Rows expected.
+        expected_rows: usize,
+        /// Columns expected.
+        expected_cols: usize,
+    },
+    /// `coordinates` or `inputs` differ from the names in `model`.
+    #[error("`{key}` lists {found:?}, but `model.{key}` declares {declared:?}")]
+    Names {
+        /// `coordinates` or `inputs`.
+        key: &'static str,
+        /// The names of the top-level key.
+        found: Vec<String>,
+        /// The names in `model`.
+        declared: Vec<String>,
+    },
+}
+
+/// `-0` as `0` (the JSON has always written it so).
+fn num(x: f64) -> f64 {
+    if x == 0.0 { 0.0 } else { x }
+}
+
+fn rows(a: DMatrixView<f64>) -> Vec<Vec<f64>> {
+    (0..a.nrows())
+        .map(|i| (0..a.ncols()).map(|j| num(a[(i, j)])).collect())
+        .collect()
+}
+
+fn symbolic_rows(mat: &ExprMatrix) -> Vec<Vec<String>> {
+    (0..mat.rows)
+        .map(|i| {
+            (0..mat.cols)
+                .map(|j| display(&mat.get(i, j)).to_string())
+                .collect()
         })
-        .collect();
-    let ss = |a: &nalgebra::DMatrix<f64>| numeric(a.as_view(), false);
-    json!({
-        "coordinates": s.coordinates,
-        "inputs": s.inputs,
-        "states": r.ss.states,
-        "parameters": r.values,
-        "matrices": matrices,
-        "state_space": {
-            "A": ss(&r.ss.a),
-            "B": ss(&r.ss.b),
-            "C": ss(&r.ss.c),
-            "D": ss(&r.ss.d),
-        },
-        "eigenvalues": r.eigenvalues.iter().map(|l| json!({"re": num(l.re), "im": num(l.im)})).collect::<Vec<_>>(),
-    })
+        .collect()
+}
+
+impl MatricesJson {
+    /// The entries of every matrix of `sys`, with the symbolic entries of `lin` when given.
+    fn new(sys: &LinearSystem, lin: Option<&Linearization>) -> Self {
+        let matrix = |kind| MatrixJson {
+            numeric: rows(sys.matrix(kind)),
+            symbolic: lin.map(|l| symbolic_rows(l.matrix(kind))),
+        };
+        // G is one column: written flat.
+        let g = matrix(MatrixKind::G);
+        MatricesJson {
+            c: matrix(MatrixKind::C),
+            e0: matrix(MatrixKind::E0),
+            e1: matrix(MatrixKind::E1),
+            g: VectorJson {
+                numeric: g.numeric.into_iter().flatten().collect(),
+                symbolic: g.symbolic.map(|s| s.into_iter().flatten().collect()),
+            },
+            k: matrix(MatrixKind::K),
+            m: matrix(MatrixKind::M),
+        }
+    }
+
+    /// The numeric rows of `kind` (G as one column).
+    pub fn numeric(&self, kind: MatrixKind) -> Vec<Vec<f64>> {
+        match kind {
+            MatrixKind::M => self.m.numeric.clone(),
+            MatrixKind::C => self.c.numeric.clone(),
+            MatrixKind::K => self.k.numeric.clone(),
+            MatrixKind::E0 => self.e0.numeric.clone(),
+            MatrixKind::E1 => self.e1.numeric.clone(),
+            MatrixKind::G => self.g.numeric.iter().map(|x| vec![*x]).collect(),
+        }
+    }
+}
+
+impl ModelDeclarations {
+    /// The declarations of a symbolic model.
+    pub fn of(model: &Model) -> ModelDeclarations {
+        let declared = |name: &str, unit: &str, doc: &str| Declared {
+            name: name.to_string(),
+            unit: unit.to_string(),
+            doc: doc.to_string(),
+        };
+        ModelDeclarations {
+            name: model.name.clone(),
+            doc: model.doc.clone(),
+            coordinates: model
+                .coords
+                .iter()
+                .map(|c| declared(&c.name, &c.unit, &c.doc))
+                .collect(),
+            inputs: model
+                .inputs
+                .iter()
+                .map(|u| DeclaredInput {
+                    name: u.name.clone(),
+                    unit: u.unit.clone(),
+                    kind: u.kind,
+                    doc: u.doc.clone(),
+                })
+                .collect(),
+            parameters: model
+                .params
+                .iter()
+                .map(|p| declared(&p.name, &p.unit, &p.doc))
+                .collect(),
+        }
+    }
+}
+
+fn eigenvalues(eig: &[Complex<f64>]) -> Vec<EigenvalueJson> {
+    eig.iter()
+        .map(|l| EigenvalueJson {
+            im: num(l.im),
+            re: num(l.re),
+        })
+        .collect()
+}
+
+fn state_space(ss: &StateSpace) -> StateSpaceJson {
+    StateSpaceJson {
+        a: rows(ss.a.as_view()),
+        b: rows(ss.b.as_view()),
+        c: rows(ss.c.as_view()),
+        d: rows(ss.d.as_view()),
+    }
+}
+
+impl DeriveJson {
+    /// The document `derive` writes for a printed derivation.
+    pub fn from_report(r: &Report) -> DeriveJson {
+        let lin = &r.der.lin;
+        DeriveJson {
+            coordinates: r.sys.coordinates.clone(),
+            eigenvalues: eigenvalues(&r.eigenvalues),
+            inputs: r.sys.inputs.clone(),
+            matrices: MatricesJson::new(&r.sys, Some(lin)),
+            model: ModelDeclarations::of(&r.der.model),
+            parameters: r.values.clone(),
+            state_space: state_space(&r.ss),
+            states: r.ss.states.clone(),
+        }
+    }
+
+    /// The document for a numeric system without symbolic entries (e.g. assembled by
+    /// hand), with the declarations of its names; the state space and its eigenvalues are
+    /// computed from the matrices.
+    pub fn from_numeric(
+        sys: &LinearSystem,
+        model: ModelDeclarations,
+        parameters: BTreeMap<String, f64>,
+    ) -> Result<DeriveJson, NumericError> {
+        let ss = sys.state_space()?;
+        let eig = ss.try_eigenvalues()?;
+        Ok(DeriveJson {
+            coordinates: sys.coordinates.clone(),
+            eigenvalues: eigenvalues(&eig),
+            inputs: sys.inputs.clone(),
+            matrices: MatricesJson::new(sys, None),
+            model,
+            parameters,
+            state_space: state_space(&ss),
+            states: ss.states,
+        })
+    }
+
+    /// The document as written: pretty-printed, with a final newline.
+    pub fn to_pretty_string(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("JSON of numbers and strings");
+        s.push('\n');
+        s
+    }
+
+    /// The numeric linear system of the matrices, after checking that every matrix has
+    /// the shape the matrix table gives it and that the names agree with `model`.
+    pub fn linear_system(&self) -> Result<LinearSystem, DeriveJsonError> {
+        let names = |key, found: &[String], declared: Vec<String>| {
+            if found == declared.as_slice() {
+                Ok(())
+            } else {
+                Err(DeriveJsonError::Names {
+                    key,
+                    found: found.to_vec(),
+                    declared,
+                })
+            }
+        };
+        let declared = |d: &[Declared]| d.iter().map(|c| c.name.clone()).collect();
+        names(
+            "coordinates",
+            &self.coordinates,
+            declared(&self.model.coordinates),
+        )?;
+        let inputs = self.model.inputs.iter().map(|u| u.name.clone()).collect();
+        names("inputs", &self.inputs, inputs)?;
+        let (n, m) = (self.coordinates.len(), self.inputs.len());
+        let get = |kind: MatrixKind| {
+            let spec = kind.spec();
+            let key = format!("matrices.{}.numeric", spec.symbol);
+            dense(
+                &self.matrices.numeric(kind),
+                &key,
+                spec.rows.size(n, m),
+                spec.cols.size(n, m),
+            )
+        };
+        let g = get(MatrixKind::G)?;
+        Ok(LinearSystem {
+            coordinates: self.coordinates.clone(),
+            inputs: self.inputs.clone(),
+            m: get(MatrixKind::M)?,
+            c: get(MatrixKind::C)?,
+            k: get(MatrixKind::K)?,
+            e0: get(MatrixKind::E0)?,
+            e1: get(MatrixKind::E1)?,
+            g: DVector::from_column_slice(g.as_slice()),
+        })
+    }
+
+    /// Each input's kind, in input order.
+    pub fn input_kinds(&self) -> Vec<InputKind> {
+        self.model.inputs.iter().map(|u| u.kind).collect()
+    }
+
+    /// Each coordinate's unit, in coordinate order.
+    pub fn coordinate_units(&self) -> Vec<String> {
+        self.model
+            .coordinates
+            .iter()
+            .map(|c| c.unit.clone())
+            .collect()
+    }
+}
+
+/// Rows → matrix, checking the shape.
+fn dense(
+    rows: &[Vec<f64>],
+    key: &str,
+    expected_rows: usize,
+    expected_cols: usize,
+) -> Result<DMatrix<f64>, DeriveJsonError> {
+    let bad_row = rows.iter().find(|r| r.len() != expected_cols);
+    if rows.len() != expected_rows || bad_row.is_some() {
+        return Err(DeriveJsonError::Shape {
+            key: key.to_string(),
+            rows: rows.len(),
+            cols: bad_row.or(rows.first()).map_or(0, Vec::len),
+            expected_rows,
+            expected_cols,
+        });
+    }
+    Ok(DMatrix::from_fn(expected_rows, expected_cols, |i, j| {
+        rows[i][j]
+    }))
 }
 
 pub(super) fn render(r: &Report) -> String {
-    let mut s = serde_json::to_string_pretty(&json_value(r)).expect("JSON of numbers and strings");
-    s.push('\n');
-    s
+    DeriveJson::from_report(r).to_pretty_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_are_checked_against_the_table() {
+        let e = dense(&[vec![1.0, 2.0], vec![3.0]], "matrices.K.numeric", 2, 2).unwrap_err();
+        assert_eq!(e.to_string(), "`matrices.K.numeric` is 2×1, expected 2×2");
+        assert!(dense(&[vec![1.0]], "x", 1, 1).is_ok());
+    }
 }

@@ -14,7 +14,10 @@ use crate::matrices::{ExprMatrix, MatrixSpec};
 use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
-pub use json::json_value;
+pub use json::{
+    Declared, DeclaredInput, DeriveJson, DeriveJsonError, EigenvalueJson, MatricesJson, MatrixJson,
+    ModelDeclarations, StateSpaceJson, VectorJson,
+};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
