@@ -48,7 +48,7 @@ fn shallot_planter_end_to_end() {
     let states = ss.states.clone();
 
     // Eigenvalues equal those of the independently assembled state space …
-    let eig = ss.eigenvalues();
+    let eig = ss.eigenvalues().unwrap();
     let got = summary["eigenvalues"].as_array().unwrap();
     assert_eq!(got.len(), 16);
     for (g, l) in got.iter().zip(&eig) {
@@ -505,7 +505,7 @@ fn params_file_changes_the_analysis() {
         .as_array()
         .unwrap()
         .iter()
-        .zip(ss.eigenvalues())
+        .zip(ss.eigenvalues().unwrap())
     {
         assert!((g["re"].as_f64().unwrap() - l.re).abs() < 1e-9 * l.norm());
         assert!((g["im"].as_f64().unwrap() - l.im).abs() < 1e-9 * l.norm());

@@ -104,7 +104,7 @@ fn exact_discretization_free_response_of_the_planter_matches_modal_solution() {
     let ss = &model.ss;
     let n = ss.a.nrows();
     let ac = ss.a.map(|x| Complex::new(x, 0.0));
-    let eig = ss.eigenvalues();
+    let eig = ss.eigenvalues().unwrap();
     let mut v = DMatrix::<Complex<f64>>::zeros(n, n);
     for (j, &l) in eig.iter().enumerate() {
         v.set_column(j, &modal::eigenvector(&ac, l));
@@ -139,7 +139,7 @@ fn exact_discretization_free_response_of_the_planter_matches_modal_solution() {
 fn modal_frequencies_match_the_spec() {
     // The spec: max Re(λ) ≈ −1.13, modes between about 1.1 and 3.5 Hz, head mode near 9.9 Hz.
     let model = planter_model();
-    let modes = modal::modes(&model.ss, &model.coordinates, model.mass());
+    let modes = modal::modes(&model.ss, &model.coordinates, model.mass()).unwrap();
     let (max_re, verdict) = modal::stability(&modes.iter().map(|m| m.lambda).collect::<Vec<_>>());
     assert!((max_re + 1.13).abs() < 0.01, "{max_re}");
     assert_eq!(verdict, modal::Stability::AsymptoticallyStable);

@@ -81,7 +81,7 @@ fn state_space_and_eigenvalues_match_an_independent_construction() {
     assert!(rel_err(&ss.d.rows(8, 8).into_owned(), &me1) < 1e-12);
     assert_eq!(ss.c, DMatrix::identity(16, 16));
     // Spec: max Re(λ) ≈ −1.13, modes 1.1–3.5 Hz plus the planting head near 9.9 Hz.
-    let eig = ss.eigenvalues();
+    let eig = ss.eigenvalues().unwrap();
     let max_re = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     assert!((max_re + 1.1303).abs() < 1e-3, "{max_re}");
     let top = eig

@@ -16,6 +16,8 @@ pub mod emit;
 pub mod expr;
 pub mod jet;
 pub mod matrices;
+#[cfg(feature = "numeric")]
+pub mod modal;
 pub mod model;
 #[cfg(feature = "numeric")]
 pub mod numeric;

@@ -191,8 +191,8 @@ impl LinearSystem {
 
 impl StateSpace {
     /// Eigenvalues of A in the order of [`sort_eigenvalues`]; an iteration that does not
-    /// converge (or a non-finite A) is an error, never a hang.
-    pub fn try_eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
+    /// converge (or a non-finite A) is an error, never a hang and never NaN.
+    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
         if !self.a.iter().all(|x| x.is_finite()) {
             return Err(NumericError::EigenvaluesDidNotConverge);
         }
@@ -202,13 +202,6 @@ impl StateSpace {
         let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
         sort_eigenvalues(&mut eig);
         Ok(eig)
-    }
-
-    /// Eigenvalues of A (see [`StateSpace::try_eigenvalues`]); NaN where they cannot be
-    /// computed.
-    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
-        self.try_eigenvalues()
-            .unwrap_or_else(|_| vec![Complex::new(f64::NAN, f64::NAN); self.a.nrows()])
     }
 }
 
@@ -248,7 +241,7 @@ mod tests {
         let eig = one_dof(2.0, 8.0)
             .state_space()
             .unwrap()
-            .try_eigenvalues()
+            .eigenvalues()
             .unwrap();
         let (re, im) = (-0.1 / 4.0, (4.0f64 - (0.1f64 / 4.0).powi(2)).sqrt());
         assert!((eig[0].re - re).abs() < 1e-12 && (eig[0].im - im).abs() < 1e-12);
@@ -269,10 +262,9 @@ mod tests {
         let mut ss = one_dof(1.0, 1.0).state_space().unwrap();
         ss.a[(1, 0)] = f64::NAN;
         assert_eq!(
-            ss.try_eigenvalues(),
+            ss.eigenvalues(),
             Err(NumericError::EigenvaluesDidNotConverge)
         );
-        assert!(ss.eigenvalues().iter().all(|l| l.re.is_nan()));
     }
 
     #[test]

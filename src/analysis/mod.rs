@@ -136,12 +136,10 @@ pub fn analyze(model: &Model, plan: &Plan, stages: &mut Stages) -> Result<Result
     let p = ss.c.nrows();
 
     stages.start("modal analysis");
-    let modes = modal::modes(ss, &model.coordinates, model.mass());
+    let modes = modal::modes(ss, &model.coordinates, model.mass())
+        .map_err(|e| format!("{e}: check the model's parameters"))?;
     let eig: Vec<_> = modes.iter().map(|m| m.lambda).collect();
     let (max_re, stab) = modal::stability(&eig);
-    if eig.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
-        return Err("the eigenvalues of A are not finite: check the model's parameters".into());
-    }
 
     stages.start("discretization (expm)");
     let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());

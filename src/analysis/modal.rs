@@ -1,14 +1,16 @@
 //! Modal analysis: eigenvalues of A, natural frequency, damping ratio, and the dominant
 //! coordinate of each mode from its eigenvector.
 //!
-//! For λ = σ + jω_d: natural frequency f_n = |λ| / 2π, damped frequency f_d = |ω_d| / 2π,
-//! damping ratio ζ = −σ / |λ|. Eigenvectors come from inverse iteration with a complex LU of
+//! Natural frequency f_n = |λ| / 2π, damped frequency f_d = |ω_d| / 2π, damping ratio
+//! ζ = −σ / |λ| (λ = σ + jω_d) and the stability verdict (one tolerance) come from
+//! [`model_dsl::modal`], shared with `symdyn derive`'s printers. Eigenvectors come from inverse iteration with a complex LU of
 //! (A − μI), μ a hair off λ. The dominant coordinate is the one with the largest share of the
 //! mode's kinetic energy, share_i ∝ |v̄_i (M v)_i| over the coordinate part v of the
 //! eigenvector, when the mass matrix is known; otherwise the largest |v_i| (then units of
 //! different coordinates are compared as they are).
 
-use model_dsl::StateSpace;
+use model_dsl::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
+use model_dsl::{NumericError, StateSpace};
 use nalgebra::{Complex, DMatrix, DVector};
 
 #[derive(Clone, Debug)]
@@ -24,37 +26,7 @@ pub struct Mode {
     pub shares: Vec<f64>,
 }
 
-/// Stability verdict from max Re(λ), with tolerance `tol` (relative to the largest |λ|).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stability {
-    AsymptoticallyStable,
-    MarginallyStable,
-    Unstable,
-}
-
-impl Stability {
-    pub fn describe(self) -> &'static str {
-        match self {
-            Stability::AsymptoticallyStable => "asymptotically stable (all Re λ < 0)",
-            Stability::MarginallyStable => "marginally stable (max Re λ ≈ 0)",
-            Stability::Unstable => "unstable (some Re λ > 0)",
-        }
-    }
-}
-
-pub fn stability(eig: &[Complex<f64>]) -> (f64, Stability) {
-    let max_re = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
-    let scale = eig.iter().map(|l| l.norm()).fold(1.0, f64::max);
-    let tol = 1e-9 * scale;
-    let verdict = if max_re < -tol {
-        Stability::AsymptoticallyStable
-    } else if max_re <= tol {
-        Stability::MarginallyStable
-    } else {
-        Stability::Unstable
-    };
-    (max_re, verdict)
-}
+pub use model_dsl::modal::{Stability, stability};
 
 /// Right eigenvector of `a` for eigenvalue `lambda` by inverse iteration.
 pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
@@ -84,11 +56,16 @@ pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<C
 
 /// Modes in the order of `ss.eigenvalues()`. `coordinates` are the first
 /// `coordinates.len()` states; `mass` (if known) weights the energy shares.
-pub fn modes(ss: &StateSpace, coordinates: &[String], mass: Option<&DMatrix<f64>>) -> Vec<Mode> {
-    let eig = ss.eigenvalues();
+pub fn modes(
+    ss: &StateSpace,
+    coordinates: &[String],
+    mass: Option<&DMatrix<f64>>,
+) -> Result<Vec<Mode>, NumericError> {
+    let eig = ss.eigenvalues()?;
     let ac = ss.a.map(|x| Complex::new(x, 0.0));
     let nq = coordinates.len().min(ss.a.nrows());
-    eig.iter()
+    Ok(eig
+        .iter()
         .map(|&lambda| {
             let v = eigenvector(&ac, lambda);
             let q: Vec<Complex<f64>> = (0..nq).map(|i| v[i]).collect();
@@ -116,18 +93,17 @@ pub fn modes(ss: &StateSpace, coordinates: &[String], mass: Option<&DMatrix<f64>
                             if s > acc.1 { (i, s) } else { acc }
                         },
                     );
-            let wn = lambda.norm();
             Mode {
                 lambda,
-                freq_hz: wn / (2.0 * std::f64::consts::PI),
-                damped_freq_hz: lambda.im.abs() / (2.0 * std::f64::consts::PI),
-                damping_ratio: if wn > 0.0 { -lambda.re / wn } else { f64::NAN },
+                freq_hz: natural_frequency_hz(lambda),
+                damped_freq_hz: damped_frequency_hz(lambda),
+                damping_ratio: damping_ratio(lambda).unwrap_or(f64::NAN),
                 dominant: coordinates.get(dom).cloned().unwrap_or_default(),
                 dominant_share: share.max(0.0),
                 shares,
             }
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]
@@ -145,14 +121,14 @@ mod tests {
             c: DMatrix::identity(2, 2),
             d: DMatrix::zeros(2, 0),
         };
-        let m = modes(&ss, &["x".to_string()], None);
+        let m = modes(&ss, &["x".to_string()], None).unwrap();
         assert_eq!(m.len(), 2);
         for mode in &m {
             assert!((mode.freq_hz - 2.0).abs() < 1e-9);
             assert!((mode.damping_ratio - 0.1).abs() < 1e-9);
             assert_eq!(mode.dominant, "x");
         }
-        let (max_re, v) = stability(&ss.eigenvalues());
+        let (max_re, v) = stability(&ss.eigenvalues().unwrap());
         assert!((max_re + z * w).abs() < 1e-9);
         assert_eq!(v, Stability::AsymptoticallyStable);
     }
@@ -187,7 +163,7 @@ mod tests {
             c: DMatrix::identity(4, 4),
             d: DMatrix::zeros(4, 0),
         };
-        let modes = modes(&ss, &["a".to_string(), "b".to_string()], Some(&m));
+        let modes = modes(&ss, &["a".to_string(), "b".to_string()], Some(&m)).unwrap();
         for mode in &modes {
             let expect = if mode.freq_hz * 2.0 * std::f64::consts::PI > 5.0 {
                 "a"

@@ -332,7 +332,7 @@ impl DeriveJson {
         parameters: BTreeMap<String, f64>,
     ) -> Result<DeriveJson, NumericError> {
         let ss = sys.state_space()?;
-        let eig = ss.try_eigenvalues()?;
+        let eig = ss.eigenvalues()?;
         Ok(DeriveJson {
             coordinates: sys.coordinates.clone(),
             eigenvalues: eigenvalues(&eig),

@@ -2,7 +2,7 @@
 //! matrix with every nonzero entry, and the eigenvalues.
 
 use super::text::{equation_sides, join_terms};
-use super::{Report, count, fmt_f64, modal};
+use super::{Report, count, fmt_f64, modal, verdict};
 use crate::matrices::{MATRICES, equation_ascii};
 use std::fmt::Write;
 
@@ -96,20 +96,8 @@ pub(super) fn render(r: &Report) -> String {
             zeta
         );
     }
-    let max_re = r
-        .eigenvalues
-        .iter()
-        .map(|l| l.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let _ = writeln!(
-        o,
-        "\nmax Re(λ) = {max_re:.6}: {}.",
-        if max_re < 0.0 {
-            "asymptotically stable"
-        } else {
-            "not asymptotically stable"
-        }
-    );
+    let (max_re, verdict) = verdict(&r.eigenvalues);
+    let _ = writeln!(o, "\nmax Re(λ) = {max_re:.6}: {verdict}.");
     let _ = writeln!(
         o,
         "\n## Parameters\n\n| name | value | unit | description |\n|---|---|---|---|"

@@ -57,7 +57,7 @@ impl<'a> Report<'a> {
             .state_space()
             .map_err(|e| Error::message(format!("no state-space form: {e}")))?;
         let eigenvalues = ss
-            .try_eigenvalues()
+            .eigenvalues()
             .map_err(|e| Error::message(e.to_string()))?;
         Ok(Report {
             der,
@@ -138,10 +138,17 @@ pub fn fmt_f64(x: f64) -> String {
     format!("{x}")
 }
 
-/// Natural frequency (Hz) and damping ratio of an eigenvalue.
-pub fn modal(l: Complex<f64>) -> (f64, f64) {
-    let w = l.norm();
-    let f = w / (2.0 * std::f64::consts::PI);
-    let zeta = if w > 0.0 { -l.re / w } else { 0.0 };
-    (f, zeta)
+/// Natural frequency (Hz) and damping ratio of an eigenvalue as the printers show them
+/// ([`crate::modal`]; ζ is undefined for λ = 0 and shown as 0 there).
+fn modal(l: Complex<f64>) -> (f64, f64) {
+    (
+        crate::modal::natural_frequency_hz(l),
+        crate::modal::damping_ratio(l).unwrap_or(0.0),
+    )
+}
+
+/// `max Re(λ)` and the words the printers use for the verdict of [`crate::modal::stability`].
+fn verdict(eigenvalues: &[Complex<f64>]) -> (f64, &'static str) {
+    let (max_re, stability) = crate::modal::stability(eigenvalues);
+    (max_re, stability.asymptotic())
 }

@@ -1,6 +1,6 @@
 //! Terminal text: equations of motion per coordinate, then every nonzero entry.
 
-use super::{Report, count, fmt_f64, modal, needs_parens, row_terms};
+use super::{Report, count, fmt_f64, modal, needs_parens, row_terms, verdict};
 use crate::expr::{Expr, Symbol};
 use crate::matrices::{MATRICES, Side, equation_ascii};
 use std::fmt::Write;
@@ -169,16 +169,7 @@ pub(super) fn render(r: &Report) -> String {
             l.re, l.im, f, zeta
         );
     }
-    let max_re = r
-        .eigenvalues
-        .iter()
-        .map(|l| l.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let verdict = if max_re < 0.0 {
-        "asymptotically stable"
-    } else {
-        "not asymptotically stable"
-    };
+    let (max_re, verdict) = verdict(&r.eigenvalues);
     let _ = writeln!(o, "  max Re(lambda) = {max_re:.6}: {verdict}");
     let _ = writeln!(o, "\nParameter values");
     for p in &m.params {
