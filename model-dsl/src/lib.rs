@@ -14,6 +14,7 @@ pub mod derive;
 pub mod diagnostic;
 pub mod emit;
 pub mod expr;
+pub mod format;
 pub mod jet;
 pub mod matrices;
 #[cfg(feature = "numeric")]

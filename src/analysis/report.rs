@@ -25,21 +25,14 @@ use super::excitation::{CaseKind, iso_band_power};
 use super::figures;
 use super::study::{InputRole, Plan};
 use super::{Model, Results};
+use model_dsl::format::{CompactBuffer, Style};
 
 fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
     move |e| format!("cannot write {}: {e}", path.display())
 }
 
 fn num(x: f64) -> String {
-    if x == 0.0 {
-        "0".into()
-    } else if !x.is_finite() {
-        "–".into()
-    } else if x.abs() >= 1e-2 && x.abs() < 1e4 {
-        format!("{x:.4}")
-    } else {
-        format!("{x:.3e}")
-    }
+    Style::Display.format(x)
 }
 
 fn csv_write(
@@ -53,7 +46,7 @@ fn csv_write(
 }
 
 /// Writes `,x` with the shortest round-trip representation (fast path for large CSVs).
-fn put(w: &mut impl Write, buf: &mut zmij::Buffer, x: f64) -> std::io::Result<()> {
+fn put(w: &mut impl Write, buf: &mut CompactBuffer, x: f64) -> std::io::Result<()> {
     w.write_all(b",")?;
     w.write_all(buf.format(x).as_bytes())
 }
@@ -135,7 +128,7 @@ pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result
                 write!(w, ",{n}")?;
             }
             writeln!(w)?;
-            let mut buf = zmij::Buffer::new();
+            let mut buf = CompactBuffer::new();
             for k in 0..run.steps {
                 w.write_all(buf.format(k as f64 * plan.dt()).as_bytes())?;
                 for j in 0..p {

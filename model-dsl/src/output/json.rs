@@ -31,6 +31,7 @@
 
 use super::{Report, display};
 use crate::derive::Linearization;
+use crate::format::zero_unsigned as num;
 use crate::matrices::{ExprMatrix, MatrixKind};
 use crate::model::{InputKind, Model};
 use crate::numeric::{LinearSystem, NumericError, StateSpace};
@@ -196,11 +197,6 @@ pub enum DeriveJsonError {
         /// The names in `model`.
         declared: Vec<String>,
     },
-}
-
-/// `-0` as `0` (the JSON has always written it so).
-fn num(x: f64) -> f64 {
-    if x == 0.0 { 0.0 } else { x }
 }
 
 fn rows(a: DMatrixView<f64>) -> Vec<Vec<f64>> {

@@ -5,6 +5,7 @@ use super::text::equation_sides;
 use super::{Report, display, modal};
 use crate::expr::print::{latex, latex_symbol};
 use crate::expr::{Expr, Node, Symbol};
+use crate::format::Style::{Fixed, Signed};
 use crate::matrices::{ExprMatrix, MATRICES};
 use std::fmt::Write;
 
@@ -101,12 +102,12 @@ pub(super) fn render(r: &Report) -> String {
         let end = if k + 1 < n { " \\\\" } else { "" };
         let _ = writeln!(
             o,
-            "  \\lambda_{{{}}} &= {:.6} {:+.6}\\,i && f = {:.4}\\ \\mathrm{{Hz}},\\ \\zeta = {:.4}{end}",
+            "  \\lambda_{{{}}} &= {} {}\\,i && f = {}\\ \\mathrm{{Hz}},\\ \\zeta = {}{end}",
             k + 1,
-            l.re,
-            l.im,
-            f,
-            zeta
+            Fixed(6).of(l.re),
+            Signed(6).of(l.im),
+            Fixed(4).of(f),
+            Fixed(4).of(zeta)
         );
     }
     let _ = writeln!(o, "\\end{{align*}}");

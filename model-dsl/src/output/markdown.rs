@@ -3,6 +3,7 @@
 
 use super::text::{equation_sides, join_terms};
 use super::{Report, count, fmt_f64, modal, verdict};
+use crate::format::Style::Fixed;
 use crate::matrices::{MATRICES, equation_ascii};
 use std::fmt::Write;
 
@@ -88,16 +89,16 @@ pub(super) fn render(r: &Report) -> String {
         let (f, zeta) = modal(*l);
         let _ = writeln!(
             o,
-            "| {} | {:.6} | {:.6} | {:.4} | {:.4} |",
+            "| {} | {} | {} | {} | {} |",
             k + 1,
-            l.re,
-            l.im,
-            f,
-            zeta
+            Fixed(6).of(l.re),
+            Fixed(6).of(l.im),
+            Fixed(4).of(f),
+            Fixed(4).of(zeta)
         );
     }
     let (max_re, verdict) = verdict(&r.eigenvalues);
-    let _ = writeln!(o, "\nmax Re(λ) = {max_re:.6}: {verdict}.");
+    let _ = writeln!(o, "\nmax Re(λ) = {}: {verdict}.", Fixed(6).of(max_re));
     let _ = writeln!(
         o,
         "\n## Parameters\n\n| name | value | unit | description |\n|---|---|---|---|"

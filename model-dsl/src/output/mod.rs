@@ -132,10 +132,9 @@ pub fn count(n: usize, noun: &str) -> String {
     }
 }
 
-/// Number formatting shared by the printers: shortest round-trip form, `-0` as `0`.
+/// A value as the printers write it ([`Style::Exact`](crate::format::Style::Exact)).
 pub fn fmt_f64(x: f64) -> String {
-    let x = if x == 0.0 { 0.0 } else { x };
-    format!("{x}")
+    crate::format::Style::Exact.format(x)
 }
 
 /// Natural frequency (Hz) and damping ratio of an eigenvalue as the printers show them

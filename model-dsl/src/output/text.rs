@@ -2,6 +2,7 @@
 
 use super::{Report, count, fmt_f64, modal, needs_parens, row_terms, verdict};
 use crate::expr::{Expr, Symbol};
+use crate::format::Style::{Fixed, Signed};
 use crate::matrices::{MATRICES, Side, equation_ascii};
 use std::fmt::Write;
 
@@ -165,12 +166,15 @@ pub(super) fn render(r: &Report) -> String {
         let (f, zeta) = modal(*l);
         let _ = writeln!(
             o,
-            "  {:>12.6} {:+.6}i   {:>9.4} Hz   zeta = {:.4}",
-            l.re, l.im, f, zeta
+            "  {:>12} {}i   {:>9} Hz   zeta = {}",
+            Fixed(6).of(l.re),
+            Signed(6).of(l.im),
+            Fixed(4).of(f),
+            Fixed(4).of(zeta)
         );
     }
     let (max_re, verdict) = verdict(&r.eigenvalues);
-    let _ = writeln!(o, "  max Re(lambda) = {max_re:.6}: {verdict}");
+    let _ = writeln!(o, "  max Re(lambda) = {}: {verdict}", Fixed(6).of(max_re));
     let _ = writeln!(o, "\nParameter values");
     for p in &m.params {
         let _ = writeln!(
