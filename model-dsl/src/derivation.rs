@@ -4,15 +4,13 @@
 use crate::derive::{Linearization, linearize};
 use crate::diagnostic::{Diagnostic, Error, SourceFile};
 use crate::expr::Expr;
-#[cfg(feature = "numeric")]
-use crate::matrices::MatrixKind;
 use crate::model::{Model, lower, lower_free};
 #[cfg(feature = "numeric")]
 use crate::numeric::{LinearSystem, NumericError};
+#[cfg(feature = "numeric")]
+use crate::parametric::{EvaluationError, ParametricSystem};
 use crate::syntax::{ast::ModelAst, parse_tokens};
 use crate::validate::validate;
-#[cfg(feature = "numeric")]
-use nalgebra::DMatrix;
 use proc_macro2::TokenStream;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -163,12 +161,7 @@ impl Derivation {
 
     /// The model's defaults with `overrides` applied; unknown names are an error.
     pub fn param_values(&self, overrides: &ParamValues) -> Result<ParamValues, Error> {
-        let mut values: ParamValues = self
-            .model
-            .params
-            .iter()
-            .map(|p| (p.name.clone(), p.value))
-            .collect();
+        let mut values = self.defaults();
         for (k, v) in overrides {
             match values.get_mut(k) {
                 Some(slot) => {
@@ -191,6 +184,14 @@ impl Derivation {
         }
         Ok(values)
     }
+
+    fn defaults(&self) -> ParamValues {
+        self.model
+            .params
+            .iter()
+            .map(|p| (p.name.clone(), p.value))
+            .collect()
+    }
 }
 
 /// Numeric evaluation (feature `numeric`, on by default; the proc-macro builds without
@@ -204,59 +205,28 @@ impl Derivation {
         }
     }
 
-    /// The matrix of `kind` at `values`; a failing entry is named by its label in the
-    /// table (`K[z1, phi1] = …`).
-    fn numeric_matrix(
-        &self,
-        kind: MatrixKind,
-        values: &ParamValues,
-    ) -> Result<DMatrix<f64>, Error> {
-        let mat = self.lin.matrix(kind);
-        let mut out = DMatrix::zeros(mat.rows, mat.cols);
-        for (i, j, e) in mat.nonzeros() {
-            out[(i, j)] = self.eval(e, values).map_err(|msg| {
-                let label = kind.spec().model_entry_label(&self.model, i, j);
-                Error::message(format!("{label} = {e}: {msg}"))
-            })?;
+    /// The `Send + Sync` form for parameter sweeps ([`crate::parametric`]): the matrices,
+    /// the names and the defaults, without the source positions.
+    pub fn parametric(&self) -> ParametricSystem {
+        ParametricSystem {
+            coordinates: self.model.coords.iter().map(|c| c.name.clone()).collect(),
+            inputs: self.model.inputs.iter().map(|c| c.name.clone()).collect(),
+            defaults: self.defaults(),
+            lin: self.lin.clone(),
         }
-        Ok(out)
-    }
-
-    fn eval(&self, e: &Expr, values: &ParamValues) -> Result<f64, String> {
-        e.eval(&|s| {
-            if s.order == 0 {
-                values.get(&*s.name).copied()
-            } else {
-                None
-            }
-        })
-        .map_err(|err| format!("{err} at these parameter values"))
     }
 
     /// The numeric matrices at the defaults with `overrides` applied; checks that M is
-    /// symmetric positive definite and names the coordinate whose row fails.
+    /// symmetric positive definite and names the coordinate whose row fails (evaluated by
+    /// [`ParametricSystem::linear_system`], errors located in the source).
     pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
-        self.linear_system_at(overrides)
+        self.parametric()
+            .linear_system(overrides)
+            .map_err(|e| match e {
+                EvaluationError::Mass(e) => self.mass_error(e),
+                other => Error::message(other.to_string()),
+            })
             .map_err(|e| self.located(e))
-    }
-
-    fn linear_system_at(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
-        let values = self.param_values(overrides)?;
-        let num = |kind| self.numeric_matrix(kind, &values);
-        // G first: the order in which the CLI has always reported a failing entry.
-        let g = num(MatrixKind::G)?.column(0).into_owned();
-        let sys = LinearSystem {
-            coordinates: self.model.coords.iter().map(|c| c.name.clone()).collect(),
-            inputs: self.model.inputs.iter().map(|c| c.name.clone()).collect(),
-            m: num(MatrixKind::M)?,
-            c: num(MatrixKind::C)?,
-            k: num(MatrixKind::K)?,
-            e0: num(MatrixKind::E0)?,
-            e1: num(MatrixKind::E1)?,
-            g,
-        };
-        sys.check_mass().map_err(|e| self.mass_error(e))?;
-        Ok(sys)
     }
 
     fn mass_error(&self, e: NumericError) -> Error {

@@ -17,7 +17,7 @@
 
 use crate::expr::{Expr, Func, Node, Symbol};
 use std::collections::HashMap;
-use std::rc::Rc;
+use std::sync::Arc;
 
 pub type Var = u32;
 
@@ -269,7 +269,7 @@ impl Jet {
 
 /// Maps the state symbols to jet variables.
 pub struct Vars {
-    index: HashMap<(Rc<str>, u8), Var>,
+    index: HashMap<(Arc<str>, u8), Var>,
 }
 
 impl Vars {

@@ -24,6 +24,8 @@ pub mod model;
 pub mod numeric;
 #[cfg(feature = "numeric")]
 pub mod output;
+#[cfg(feature = "numeric")]
+pub mod parametric;
 pub mod syntax;
 pub mod validate;
 

@@ -86,6 +86,8 @@ impl std::fmt::Display for NumericError {
     }
 }
 
+impl std::error::Error for NumericError {}
+
 impl LinearSystem {
     /// The numeric matrix of `kind` (G as one column), shaped as the
     /// [matrix table](crate::matrices) says.

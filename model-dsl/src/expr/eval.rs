@@ -20,6 +20,8 @@ impl fmt::Display for EvalError {
     }
 }
 
+impl std::error::Error for EvalError {}
+
 impl Expr {
     /// Value at `value(symbol)`; fails on an unbound symbol or a non-finite result.
     pub fn eval(&self, value: &impl Fn(&Symbol) -> Option<f64>) -> Result<f64, EvalError> {

@@ -1,6 +1,7 @@
 //! The expression language of the symbolic engine, declared in one place.
 //!
-//! An [`Expr`] is an immutable, reference-counted tree of [`Node`]s. Every `Expr` is built
+//! An [`Expr`] is an immutable, atomically reference-counted (`Arc`) tree of [`Node`]s, so
+//! expressions are `Send + Sync` (see [`parametric`](crate::parametric) for why). Every `Expr` is built
 //! through the smart constructors ([`Expr::add`], [`Expr::mul`], [`Expr::pow`],
 //! [`Expr::func`]), which keep it in *canonical form*. The invariants:
 //!
@@ -34,12 +35,12 @@ pub use num::Num;
 use smallvec::SmallVec;
 use std::cmp::Ordering;
 use std::fmt;
-use std::rc::Rc;
+use std::sync::Arc;
 
 /// A named quantity. `order` is the time-derivative order: `z1` has 0, `dot(z1)` has 1.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Symbol {
-    pub name: Rc<str>,
+    pub name: Arc<str>,
     pub order: u8,
 }
 
@@ -61,7 +62,7 @@ impl Symbol {
 
     /// Case-insensitive name order (so `A` sits beside `a`), then exact name, then order.
     pub fn order_cmp(&self, other: &Symbol) -> Ordering {
-        if Rc::ptr_eq(&self.name, &other.name) {
+        if Arc::ptr_eq(&self.name, &other.name) {
             return self.order.cmp(&other.order);
         }
         let ci = self
@@ -140,7 +141,7 @@ pub enum Node {
 
 /// A canonical symbolic expression; cheap to clone.
 #[derive(Clone)]
-pub struct Expr(Rc<Node>);
+pub struct Expr(Arc<Node>);
 
 impl fmt::Debug for Expr {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -155,12 +156,12 @@ impl fmt::Display for Expr {
 }
 
 thread_local! {
-    static ZERO: Expr = Expr(Rc::new(Node::Num(Num::ZERO)));
-    static ONE: Expr = Expr(Rc::new(Node::Num(Num::ONE)));
+    static ZERO: Expr = Expr(Arc::new(Node::Num(Num::ZERO)));
+    static ONE: Expr = Expr(Arc::new(Node::Num(Num::ONE)));
     /// Shared nodes for the small numbers the derivation makes all the time:
     /// the integers −8..=8 (index n + 8) and the halves ±1/2..±15/2 (index 17 + ...).
-    static SMALL: Vec<Expr> = (-8..=8).map(|n| Expr(Rc::new(Node::Num(Num::Rat(n, 1)))))
-        .chain((-15..=15).map(|n| Expr(Rc::new(Node::Num(Num::Rat(n, 2))))))
+    static SMALL: Vec<Expr> = (-8..=8).map(|n| Expr(Arc::new(Node::Num(Num::Rat(n, 1)))))
+        .chain((-15..=15).map(|n| Expr(Arc::new(Node::Num(Num::Rat(n, 2))))))
         .collect();
 }
 
@@ -186,7 +187,7 @@ impl Expr {
                 _ => SMALL.with(|s| s[i].clone()),
             };
         }
-        Expr(Rc::new(Node::Num(n)))
+        Expr(Arc::new(Node::Num(n)))
     }
 
     pub fn int(n: i64) -> Expr {
@@ -210,7 +211,7 @@ impl Expr {
     }
 
     pub fn sym(s: Symbol) -> Expr {
-        Expr(Rc::new(Node::Sym(s)))
+        Expr(Arc::new(Node::Sym(s)))
     }
 
     pub fn var(name: &str) -> Expr {
@@ -268,7 +269,7 @@ impl Expr {
                     let rest = if fs.len() == 2 {
                         fs[1].clone()
                     } else {
-                        Expr(Rc::new(Node::Mul(fs[1..].to_vec())))
+                        Expr(Arc::new(Node::Mul(fs[1..].to_vec())))
                     };
                     (c, rest)
                 }
@@ -328,7 +329,7 @@ impl Expr {
         match out.len() {
             0 => Expr::zero(),
             1 => out.pop().unwrap(),
-            _ => Expr(Rc::new(Node::Add(out))),
+            _ => Expr(Arc::new(Node::Add(out))),
         }
     }
 
@@ -365,7 +366,7 @@ impl Expr {
             Node::Mul(rs) => fs.extend(rs.iter().cloned()),
             _ => fs.push(rest),
         }
-        Expr(Rc::new(Node::Mul(fs)))
+        Expr(Arc::new(Node::Mul(fs)))
     }
 
     /// Product in canonical form (rule table: `mul-*`).
@@ -443,7 +444,7 @@ impl Expr {
         match out.len() {
             0 => Expr::one(),
             1 => out.pop().unwrap(),
-            _ => Expr(Rc::new(Node::Mul(out))),
+            _ => Expr(Arc::new(Node::Mul(out))),
         }
     }
 
@@ -481,7 +482,7 @@ impl Expr {
                 _ => {}
             }
         }
-        Expr(Rc::new(Node::Pow(base, exp)))
+        Expr(Arc::new(Node::Pow(base, exp)))
     }
 
     /// `f(arg)` in canonical form (rule table: `fn-*`).
@@ -502,7 +503,7 @@ impl Expr {
             (Func::Exp, Node::Fn(Func::Ln, inner)) => return inner.clone(),
             _ => {}
         }
-        Expr(Rc::new(Node::Fn(f, arg)))
+        Expr(Arc::new(Node::Fn(f, arg)))
     }
 
     /// Whether `s` occurs in this expression.
@@ -565,7 +566,7 @@ impl Ord for Expr {
     /// Structural total order. Powers compare by base first so that `s0^(n-1)` sorts with
     /// `s0`, giving factor order by base.
     fn cmp(&self, other: &Expr) -> Ordering {
-        if Rc::ptr_eq(&self.0, &other.0) {
+        if Arc::ptr_eq(&self.0, &other.0) {
             return Ordering::Equal;
         }
         match (self.node(), other.node()) {

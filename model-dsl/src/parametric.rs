@@ -1,0 +1,184 @@
+//! The parallel-ready form of a derivation: [`ParametricSystem`], the symbolic matrices
+//! with the names and default parameter values, `Send + Sync`, so that a parameter sweep
+//! can evaluate one shared instance on every core.
+//!
+//! Decision (issue 7, point 11): [`Expr`](crate::Expr) is `Arc`-based (atomic reference
+//! counts), so expressions and a [`Linearization`] are `Send + Sync`. A
+//! [`Derivation`](crate::Derivation) itself stays neither: its model keeps the source
+//! positions of the declarations (`proc_macro2::Span`, deliberately `!Send`) for error
+//! messages. `Derivation::parametric()` drops them; `Derivation::linear_system` evaluates
+//! through the same code and only adds the source positions to its errors.
+
+use crate::derivation::ParamValues;
+use crate::derive::Linearization;
+use crate::expr::{EvalError, Expr};
+use crate::matrices::{MatrixKind, Space};
+use crate::numeric::{LinearSystem, NumericError};
+use nalgebra::DMatrix;
+
+/// A derivation's matrices with the names they are labelled by and the default
+/// parameter values; `Send + Sync`.
+#[derive(Clone, Debug)]
+pub struct ParametricSystem {
+    /// Coordinate names, in model order.
+    pub coordinates: Vec<String>,
+    /// Input names, in model order.
+    pub inputs: Vec<String>,
+    /// Default value of every parameter.
+    pub defaults: ParamValues,
+    /// The symbolic matrices.
+    pub lin: Linearization,
+}
+
+/// Why a parametric system has no numeric form at some parameter values.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EvaluationError {
+    /// An override names no parameter of the model.
+    #[error("unknown parameter `{name}` in the parameter values; the model has: {}", known.join(", "))]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The model's parameters (at most 40).
+        known: Vec<String>,
+    },
+    /// An override is NaN or infinite.
+    #[error("parameter `{name}` must be finite, found {value}")]
+    NotFiniteParameter {
+        /// The parameter.
+        name: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A matrix entry cannot be evaluated.
+    #[error("{label} = {entry}: {cause} at these parameter values")]
+    Entry {
+        /// The entry's label, e.g. `K[z1, phi1]`.
+        label: String,
+        /// The symbolic entry.
+        entry: Expr,
+        /// Why.
+        #[source]
+        cause: EvalError,
+    },
+    /// M is not symmetric positive definite.
+    #[error(transparent)]
+    Mass(#[from] NumericError),
+}
+
+impl ParametricSystem {
+    /// The defaults with `overrides` applied; unknown names and non-finite values are errors.
+    pub fn param_values(&self, overrides: &ParamValues) -> Result<ParamValues, EvaluationError> {
+        let mut values = self.defaults.clone();
+        for (k, v) in overrides {
+            let Some(slot) = values.get_mut(k) else {
+                let mut known: Vec<String> = self.defaults.keys().cloned().collect();
+                known.truncate(40);
+                return Err(EvaluationError::UnknownParameter {
+                    name: k.clone(),
+                    known,
+                });
+            };
+            if !v.is_finite() {
+                return Err(EvaluationError::NotFiniteParameter {
+                    name: k.clone(),
+                    value: *v,
+                });
+            }
+            *slot = *v;
+        }
+        Ok(values)
+    }
+
+    /// The numeric matrices at the defaults with `overrides` applied; M is checked to be
+    /// symmetric positive definite.
+    pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, EvaluationError> {
+        let values = self.param_values(overrides)?;
+        let num = |kind| self.numeric_matrix(kind, &values);
+        // G first: the order in which the CLI has always reported a failing entry.
+        let g = num(MatrixKind::G)?.column(0).into_owned();
+        let sys = LinearSystem {
+            coordinates: self.coordinates.clone(),
+            inputs: self.inputs.clone(),
+            m: num(MatrixKind::M)?,
+            c: num(MatrixKind::C)?,
+            k: num(MatrixKind::K)?,
+            e0: num(MatrixKind::E0)?,
+            e1: num(MatrixKind::E1)?,
+            g,
+        };
+        sys.check_mass()?;
+        Ok(sys)
+    }
+
+    fn name(&self, space: Space, j: usize) -> &str {
+        match space {
+            Space::Coordinates => &self.coordinates[j],
+            Space::Inputs => &self.inputs[j],
+            Space::One => "",
+        }
+    }
+
+    /// The matrix of `kind` at `values`; a failing entry is named by its label.
+    fn numeric_matrix(
+        &self,
+        kind: MatrixKind,
+        values: &ParamValues,
+    ) -> Result<DMatrix<f64>, EvaluationError> {
+        let spec = kind.spec();
+        let mat = self.lin.matrix(kind);
+        let mut out = DMatrix::zeros(mat.rows, mat.cols);
+        for (i, j, e) in mat.nonzeros() {
+            let value = |s: &crate::Symbol| {
+                if s.order == 0 {
+                    values.get(&*s.name).copied()
+                } else {
+                    None
+                }
+            };
+            out[(i, j)] = e.eval(&value).map_err(|cause| EvaluationError::Entry {
+                label: spec.entry_label(self.name(spec.rows, i), self.name(spec.cols, j)),
+                entry: e.clone(),
+                cause,
+            })?;
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Derivation, canned};
+
+    fn assert_send_sync<T: Send + Sync>() {}
+
+    /// The parallel-ready types are `Send + Sync` (a compile-time check).
+    #[test]
+    fn the_sweep_form_is_send_and_sync() {
+        assert_send_sync::<ParametricSystem>();
+        assert_send_sync::<Linearization>();
+        assert_send_sync::<Expr>();
+        assert_send_sync::<LinearSystem>();
+        assert_send_sync::<EvaluationError>();
+    }
+
+    #[test]
+    fn threads_evaluate_one_shared_system() {
+        let der = Derivation::from_model(canned::mass_spring_damper(4)).unwrap();
+        let shared = std::sync::Arc::new(der.parametric());
+        let handles: Vec<_> = (1..=4)
+            .map(|i| {
+                let p = shared.clone();
+                std::thread::spawn(move || {
+                    let k = ParamValues::from([("k1".to_string(), 1000.0 * i as f64)]);
+                    p.linear_system(&k).unwrap().k[(0, 0)]
+                })
+            })
+            .collect();
+        let k11: Vec<f64> = handles.into_iter().map(|h| h.join().unwrap()).collect();
+        // K[x1, x1] = k1 + k2 with k2 = 1000.
+        assert_eq!(k11, [2000.0, 3000.0, 4000.0, 5000.0]);
+        let here = der.linear_system(&ParamValues::new()).unwrap();
+        assert_eq!(shared.linear_system(&ParamValues::new()).unwrap().k, here.k);
+    }
+}
