@@ -2,9 +2,30 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use model_dsl::output::{Format, count, render};
-use model_dsl::{Derivation, ParamValues};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use symdyn::Loaded;
+use symdyn::analysis::AnalysisError;
+
+/// Why a command failed; printed with its causes by [`symdyn::error_chain`].
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    /// The model, its parameters or its numbers (rendered with file:line:col).
+    #[error(transparent)]
+    Model(#[from] model_dsl::Error),
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
+    #[error("--runtime `{path}`")]
+    Runtime {
+        path: String,
+        #[source]
+        source: syn::Error,
+    },
+    /// The emitter produced tokens that are not a Rust file (a bug of the emitter).
+    #[error("the emitted module does not parse as Rust")]
+    EmittedCode(#[source] syn::Error),
+}
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +46,21 @@ enum FormatArg {
     Json,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum ScalarArg {
+    F64,
+    F32,
+}
+
+impl From<ScalarArg> for model_dsl::emit::Scalar {
+    fn from(s: ScalarArg) -> Self {
+        match s {
+            ScalarArg::F64 => model_dsl::emit::Scalar::F64,
+            ScalarArg::F32 => model_dsl::emit::Scalar::F32,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Derive and print the linearized equations (M, C, K, E0, E1, G, state space).
@@ -41,16 +77,18 @@ enum Command {
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
         model: PathBuf,
-        /// Scalar type of the generated code: `f64` or `f32`.
-        #[arg(long, default_value = "f64")]
-        scalar: String,
-        /// Path of the module providing libm's functions; `::libm` for a crate that
-        /// depends on `libm` instead of `symdyn-codegen`.
+        /// Scalar type of the generated code.
+        #[arg(long, value_enum, default_value = "f64")]
+        scalar: ScalarArg,
+        /// Path of the module providing libm's functions. `::symdyn_codegen::rt` also
+        /// provides the model-independent support (RK4, probing); with any other path,
+        /// e.g. `::libm` for a crate that depends on `libm` instead of `symdyn-codegen`,
+        /// the support is emitted into the module.
         #[arg(long, default_value = "::symdyn_codegen::rt")]
         runtime: String,
     },
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
-    /// frequency response, the paper's claims (report.md, CSV, summary.json, figures).
+    /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
     Analyze(symdyn::analysis::cli::AnalyzeArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
@@ -60,34 +98,30 @@ enum Command {
     },
 }
 
-fn load(model: &Path, params: Option<&Path>) -> Result<(Derivation, ParamValues), String> {
-    let der = model_dsl::derive_file(model).map_err(|e| e.to_string())?;
-    // The derivation keeps the source it was read from: render against it, no re-read.
-    for w in &der.model.warnings {
-        eprintln!("{}", w.render(der.file.as_deref()));
+/// Loads a model through the one loading path and prints its warnings on stderr.
+fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, CliError> {
+    let loaded = symdyn::load(model, params)?;
+    for w in loaded.rendered_warnings() {
+        eprintln!("{w}");
     }
-    let values = match params {
-        Some(p) => model_dsl::read_param_file(p).map_err(|e| e.to_string())?,
-        None => ParamValues::new(),
-    };
-    Ok((der, values))
+    Ok(loaded)
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Derive {
             model,
             format,
             params,
         } => {
-            let (der, values) = load(&model, params.as_deref())?;
+            let loaded = load(&model, params.as_deref())?;
             let format = match format {
                 FormatArg::Text => Format::Text,
                 FormatArg::Latex => Format::Latex,
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
             };
-            let out = render(&der, &values, format).map_err(|e| e.to_string())?;
+            let out = render(&loaded.derivation, &loaded.values, format)?;
             print!("{out}");
             Ok(())
         }
@@ -96,26 +130,27 @@ fn run(cli: Cli) -> Result<(), String> {
             scalar,
             runtime,
         } => {
-            let scalar = model_dsl::emit::Scalar::parse(&scalar)
-                .ok_or_else(|| format!("--scalar must be `f64` or `f32`, found `{scalar}`"))?;
-            let der = model_dsl::derive_file(&model).map_err(|e| e.to_string())?;
-            let runtime = syn::parse_str::<syn::Path>(&runtime)
-                .map_err(|e| format!("--runtime `{runtime}`: {e}"))?;
+            let loaded = load(&model, None)?;
+            let runtime =
+                syn::parse_str::<syn::Path>(&runtime).map_err(|source| CliError::Runtime {
+                    path: runtime.clone(),
+                    source,
+                })?;
             let opts = model_dsl::emit::Options {
-                scalar,
-                runtime: quote::ToTokens::to_token_stream(&runtime),
+                scalar: scalar.into(),
+                runtime: model_dsl::emit::Runtime::at(quote::ToTokens::to_token_stream(&runtime)),
                 ..Default::default()
             };
-            let tokens = model_dsl::emit::emit(&der, &opts).map_err(|e| e.to_string())?;
-            let file = syn::parse2::<syn::File>(tokens).map_err(|e| e.to_string())?;
+            let tokens = model_dsl::emit::emit(&loaded.derivation, &opts)?;
+            let file = syn::parse2::<syn::File>(tokens).map_err(CliError::EmittedCode)?;
             print!("{}", prettyplease::unparse(&file));
             Ok(())
         }
-        Command::Analyze(args) => symdyn::analysis::cli::run(&args),
+        Command::Analyze(args) => Ok(symdyn::analysis::cli::run(&args)?),
         Command::Check { model, params } => {
-            let (der, values) = load(&model, params.as_deref())?;
-            let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
-            let m = &der.model;
+            let loaded = load(&model, params.as_deref())?;
+            let sys = loaded.derivation.linear_system(&loaded.values)?;
+            let m = &loaded.derivation.model;
             eprintln!(
                 "{}: ok: model `{}`, {}, {}, {}; M is positive definite",
                 model.display(),
@@ -132,7 +167,8 @@ fn run(cli: Cli) -> Result<(), String> {
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
+        Err(e) => {
+            let msg = symdyn::error_chain(&e);
             eprint!("{msg}");
             if !msg.ends_with('\n') {
                 eprintln!();

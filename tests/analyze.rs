@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use analyze_support::*;
 use nalgebra::{Complex, DVector};
 use serde_json::Value;
-use symdyn::analysis::{Model, frf};
+use symdyn::analysis::{System, frf};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -254,7 +254,7 @@ fn shallot_planter_end_to_end() {
     ] {
         assert!(md.contains(section), "{section}");
     }
-    for (stem, _) in symdyn::analysis::figures::FIGURES {
+    for stem in symdyn::analysis::figures::FIGURES.iter().map(|f| f.stem) {
         let rel_png = format!("figures/{stem}.png");
         assert!(md.contains(&format!("]({rel_png})")), "{stem} not embedded");
         let (w, h) = png_size(&out.join(&rel_png));
@@ -358,16 +358,9 @@ fn any_model_runs_with_defaults_and_says_so() {
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("defaults derived from the model"));
-    // Planter-specific claims are not applicable; stability still is.
-    for c in summary["claims"].as_array().unwrap() {
-        match c["id"].as_str().unwrap() {
-            "stable" => assert_eq!(c["holds"], Value::Bool(true)),
-            "pitch_exceeds_roll" | "z2_exceeds_z1_pulse" | "critical_states_pulse" => {
-                assert!(c["holds"].is_null(), "{c}")
-            }
-            _ => {}
-        }
-    }
+    // Claims come from the study file: without one there are none, and no claims section.
+    assert_eq!(summary["claims"], Value::Array(Vec::new()));
+    assert!(!md.contains("## 7."));
     // Two coordinates → four outputs in every CSV; pulse peak of zs recomputed.
     let ts = Csv::read(&out.join("timeseries_pulse.csv"));
     assert_eq!(
@@ -498,7 +491,7 @@ fn params_file_changes_the_analysis() {
     let summary = read_json(&out.join("summary.json"));
     let mut p = PLANTER;
     p.kwf = 60e3;
-    let ss = Model::from_linear_system(planter_system(&p), &planter_declarations())
+    let ss = System::from_linear_system(planter_system(&p), &planter_declarations())
         .unwrap()
         .ss;
     for (g, l) in summary["eigenvalues"]

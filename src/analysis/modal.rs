@@ -14,13 +14,19 @@ use model_dsl::{NumericError, StateSpace};
 use nalgebra::{Complex, DMatrix, DVector};
 
 #[derive(Clone, Debug)]
+/// One eigenvalue of A and what it means physically.
 pub struct Mode {
+    /// The eigenvalue λ \[1/s\].
     pub lambda: Complex<f64>,
+    /// Natural frequency |λ|/2π \[Hz\].
     pub freq_hz: f64,
+    /// Damped frequency |Im λ|/2π \[Hz\].
     pub damped_freq_hz: f64,
     /// NaN for λ = 0.
     pub damping_ratio: f64,
+    /// The coordinate with the largest share of the mode's kinetic energy.
     pub dominant: String,
+    /// That coordinate's share (0 to 1).
     pub dominant_share: f64,
     /// Share of each coordinate (sums to 1).
     pub shares: Vec<f64>,

@@ -6,79 +6,167 @@
 //!   type [`DeriveJson`] (the numeric matrices, and the declarations: units, input kinds);
 //!   the state space is recomputed from the matrices so that it is consistent with them;
 //! - a [`LinearSystem`] built in code with its [`ModelDeclarations`]
-//!   ([`Model::from_linear_system`]).
+//!   ([`System::from_linear_system`]).
 //!
 //! Input kinds (a displacement input enters V and D; a force input enters through virtual
 //! work) and units are always stated by the source, never guessed.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use model_dsl::matrices::MATRICES;
-use model_dsl::output::{DeriveJson, ModelDeclarations};
+use model_dsl::output::{DeriveJson, DeriveJsonError, ModelDeclarations};
 use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::DMatrix;
+use thiserror::Error;
+
+use super::error::NumericError;
+use crate::Loaded;
 
 pub use model_dsl::model::InputKind;
 
+/// What the analysis works on: a numeric linear model in state-space form, with the
+/// names and units of its coordinates and inputs, each input's kind, and (when known) the
+/// second-order matrices and the parameter values it was evaluated at. (Not the
+/// symbolic `model_dsl::model::Model`, nor the generated code's `Model`.)
 #[derive(Clone, Debug)]
-pub struct Model {
+pub struct System {
+    /// The model's name.
     pub name: String,
+    /// Coordinate names, in order (the first states).
     pub coordinates: Vec<String>,
     /// Unit of each coordinate (empty when unknown).
     pub coordinate_units: Vec<String>,
+    /// Unit of each input (empty when unknown).
+    pub input_units: Vec<String>,
+    /// The second-order matrices M, C, K, E0, E1, G, when known.
     pub system: Option<LinearSystem>,
+    /// The state-space form.
     pub ss: StateSpace,
+    /// The kind of each input.
     pub input_kinds: Vec<InputKind>,
     /// Parameter values used, if known.
     pub parameters: Vec<(String, f64)>,
+    /// Notes for the report on how the system was obtained (assumptions, overrides).
     pub notes: Vec<String>,
 }
 
-fn numeric_error(sys: &LinearSystem, e: model_dsl::NumericError) -> String {
-    match e {
-        model_dsl::NumericError::MassNotPositiveDefinite { coordinate } => format!(
-            "the mass matrix is not positive definite (row of `{}`)",
-            sys.coordinates
-                .get(coordinate)
-                .map(String::as_str)
-                .unwrap_or("?")
-        ),
-        model_dsl::NumericError::MassNotSymmetric { row, col } => format!(
-            "the mass matrix is not symmetric at ({}, {})",
-            sys.coordinates.get(row).map(String::as_str).unwrap_or("?"),
-            sys.coordinates.get(col).map(String::as_str).unwrap_or("?")
-        ),
-        other => other.to_string(),
-    }
+/// Why a model could not be loaded for analysis.
+#[derive(Debug, Error)]
+pub enum SystemError {
+    /// The `.sdm` model or its parameter file has an error (rendered with file:line:col).
+    #[error(transparent)]
+    Dsl(#[from] model_dsl::Error),
+    /// The model file is not there.
+    #[error("model file {} does not exist", .0.display())]
+    Missing(PathBuf),
+    /// `--params` with a derived JSON file.
+    #[error("--params needs a `.sdm` model: a derived JSON file has numeric matrices only")]
+    ParamsNeedSdm,
+    /// The model file could not be read.
+    #[error("cannot read model {}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not a derive JSON document (not JSON, or a key missing or malformed).
+    #[error("{}: not a derive JSON file", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The parser's error (it names the key and the line).
+        #[source]
+        source: serde_json::Error,
+    },
+    /// An error in a derived JSON file.
+    #[error("{}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        #[source]
+        source: Box<SystemError>,
+    },
+    /// The derive JSON's matrices or names are inconsistent.
+    #[error(transparent)]
+    Schema(#[from] DeriveJsonError),
+    /// The declarations name other coordinates or inputs than the system.
+    #[error(
+        "the declarations name coordinates {declared_coordinates:?} and inputs \
+         {declared_inputs:?}, the system {coordinates:?} and {inputs:?}"
+    )]
+    Declarations {
+        /// Coordinates declared.
+        declared_coordinates: Vec<String>,
+        /// Inputs declared.
+        declared_inputs: Vec<String>,
+        /// The system's coordinates.
+        coordinates: Vec<String>,
+        /// The system's inputs.
+        inputs: Vec<String>,
+    },
+    /// The model has no coordinates.
+    #[error("the model has no coordinates")]
+    NoCoordinates,
+    /// A matrix has the wrong shape.
+    #[error("matrix {matrix} is {rows}×{cols}, expected {expected_rows}×{expected_cols}")]
+    Shape {
+        /// The matrix (a symbol of the matrix table).
+        matrix: &'static str,
+        /// Its rows.
+        rows: usize,
+        /// Its columns.
+        cols: usize,
+        /// The rows it should have.
+        expected_rows: usize,
+        /// The columns it should have.
+        expected_cols: usize,
+    },
+    /// A matrix has a NaN or infinite entry.
+    #[error("matrix {0} has a non-finite entry")]
+    NonFinite(&'static str),
+    /// The state-space form failed.
+    #[error(transparent)]
+    Numeric(#[from] NumericError),
 }
 
-impl Model {
-    /// A model of a numeric system and what its model declares (names' units, input
-    /// kinds); `declarations.name` names it.
+fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {
+    sys.state_space().map_err(|error| {
+        SystemError::Numeric(NumericError::StateSpace {
+            error,
+            coordinates: sys.coordinates.clone(),
+        })
+    })
+}
+
+impl System {
+    /// The system of linear matrices built in code, with what its model declares (the
+    /// units of its coordinates and inputs, each input's kind); `declarations.name`
+    /// names it.
     pub fn from_linear_system(
         sys: LinearSystem,
         declarations: &ModelDeclarations,
-    ) -> Result<Model, String> {
+    ) -> Result<System, SystemError> {
         check_system(&sys)?;
-        let ss = sys.state_space().map_err(|e| numeric_error(&sys, e))?;
-        let declared_inputs: Vec<&str> = declarations
-            .inputs
-            .iter()
-            .map(|u| u.name.as_str())
-            .collect();
-        let declared_coords: Vec<&str> = declarations
+        let ss = state_space(&sys)?;
+        let declared_coordinates: Vec<String> = declarations
             .coordinates
             .iter()
-            .map(|c| c.name.as_str())
+            .map(|c| c.name.clone())
             .collect();
-        if declared_inputs != sys.inputs || declared_coords != sys.coordinates {
-            return Err(format!(
-                "the declarations name coordinates {declared_coords:?} and inputs {declared_inputs:?}, \
-                 the system {:?} and {:?}",
-                sys.coordinates, sys.inputs
-            ));
+        let declared_inputs: Vec<String> =
+            declarations.inputs.iter().map(|u| u.name.clone()).collect();
+        if declared_coordinates != sys.coordinates || declared_inputs != sys.inputs {
+            return Err(SystemError::Declarations {
+                declared_coordinates,
+                declared_inputs,
+                coordinates: sys.coordinates.clone(),
+                inputs: sys.inputs.clone(),
+            });
         }
-        Ok(Model {
+        Ok(System {
             name: declarations.name.clone(),
             coordinates: sys.coordinates.clone(),
             coordinate_units: declarations
@@ -86,6 +174,7 @@ impl Model {
                 .iter()
                 .map(|c| c.unit.clone())
                 .collect(),
+            input_units: declarations.inputs.iter().map(|u| u.unit.clone()).collect(),
             system: Some(sys),
             ss,
             input_kinds: declarations.inputs.iter().map(|u| u.kind).collect(),
@@ -99,81 +188,95 @@ impl Model {
         self.coordinate_units.get(i).cloned().unwrap_or_default()
     }
 
+    /// Unit of input `i` (empty when unknown).
+    pub fn input_unit(&self, i: usize) -> String {
+        self.input_units.get(i).cloned().unwrap_or_default()
+    }
+
+    /// The mass matrix, when known.
     pub fn mass(&self) -> Option<&DMatrix<f64>> {
         self.system.as_ref().map(|s| &s.m)
     }
 
+    /// The index of the input `name`.
     pub fn input_index(&self, name: &str) -> Option<usize> {
         self.ss.inputs.iter().position(|n| n == name)
     }
 
+    /// The index of the output (state) `name`.
     pub fn output_index(&self, name: &str) -> Option<usize> {
         self.ss.states.iter().position(|n| n == name)
     }
 
     /// Loads the JSON written by `symdyn derive --format json`; the file's stem (without
     /// `.derive`) names the model.
-    pub fn from_json_file(path: &Path) -> Result<Model, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read model {}: {e}", path.display()))?;
-        let json: DeriveJson = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not a derive JSON file: {e}", path.display()))?;
+    pub fn from_json_file(path: &Path) -> Result<System, SystemError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SystemError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let json: DeriveJson = serde_json::from_str(&text).map_err(|source| SystemError::Json {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("model")
             .trim_end_matches(".derive");
-        Model::from_derive_json(&json, name).map_err(|e| format!("{}: {e}", path.display()))
+        System::from_derive_json(&json, name).map_err(|e| SystemError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })
     }
 
-    /// A model of a derive JSON document, named `name`.
-    pub fn from_derive_json(json: &DeriveJson, name: &str) -> Result<Model, String> {
-        let sys = json.linear_system().map_err(|e| e.to_string())?;
-        let mut model = Model::from_linear_system(sys, &json.model)?;
-        model.name = name.to_string();
-        model.parameters = json
+    /// The system of a derive JSON document, named `name`.
+    pub fn from_derive_json(json: &DeriveJson, name: &str) -> Result<System, SystemError> {
+        let sys = json.linear_system()?;
+        let mut system = System::from_linear_system(sys, &json.model)?;
+        system.name = name.to_string();
+        system.parameters = json
             .parameters
             .iter()
             .map(|(k, x)| (k.clone(), *x))
             .collect();
-        Ok(model)
+        Ok(system)
     }
 }
 
 /// Shapes and finiteness of the matrices.
-pub fn check_system(sys: &LinearSystem) -> Result<(), String> {
+pub(crate) fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
     let (n, m) = (sys.n_coordinates(), sys.n_inputs());
     if n == 0 {
-        return Err("the model has no coordinates".into());
+        return Err(SystemError::NoCoordinates);
     }
     for spec in &MATRICES {
         let (name, mat) = (spec.symbol, sys.matrix(spec.kind));
         let (r, c) = (spec.rows.size(n, m), spec.cols.size(n, m));
         if mat.nrows() != r || mat.ncols() != c {
-            return Err(format!(
-                "matrix {name} is {}×{}, expected {r}×{c}",
-                mat.nrows(),
-                mat.ncols()
-            ));
+            return Err(SystemError::Shape {
+                matrix: name,
+                rows: mat.nrows(),
+                cols: mat.ncols(),
+                expected_rows: r,
+                expected_cols: c,
+            });
         }
         if mat.iter().any(|x| !x.is_finite()) {
-            return Err(format!("matrix {name} has a non-finite entry"));
+            return Err(SystemError::NonFinite(name));
         }
     }
     Ok(())
 }
 
-/// Loads and derives a `.sdm` model with `model-dsl`, at its default parameter values or
-/// with `--params FILE` applied. Input kinds and coordinate units come from the model.
-pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, String> {
-    let der = model_dsl::derive_file(path).map_err(|e| e.to_string())?;
-    let values = match params {
-        Some(p) => model_dsl::read_param_file(p).map_err(|e| e.to_string())?,
-        None => model_dsl::ParamValues::new(),
-    };
-    let sys = der.linear_system(&values).map_err(|e| e.to_string())?;
+/// The model of a loaded `.sdm` file at its parameter values (the defaults, overridden by
+/// those read from `params`, the file named in the notes). Input kinds and coordinate
+/// units come from the model.
+pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, SystemError> {
+    let (der, values) = (&loaded.derivation, &loaded.values);
+    let sys = der.linear_system(values)?;
     check_system(&sys)?;
-    let ss = sys.state_space().map_err(|e| numeric_error(&sys, e))?;
+    let ss = state_space(&sys)?;
     let input_kinds = der
         .model
         .inputs
@@ -183,7 +286,7 @@ pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, String> {
             model_dsl::model::InputKind::Force => InputKind::Force,
         })
         .collect();
-    let all = der.param_values(&values).map_err(|e| e.to_string())?;
+    let all = der.param_values(values)?;
     let mut notes = Vec::new();
     if let Some(p) = params {
         notes.push(format!(
@@ -196,10 +299,11 @@ pub fn from_sdm(path: &Path, params: Option<&Path>) -> Result<Model, String> {
                 .join(", ")
         ));
     }
-    Ok(Model {
+    Ok(System {
         name: der.model.name.clone(),
         coordinates: sys.coordinates.clone(),
         coordinate_units: der.model.coords.iter().map(|c| c.unit.clone()).collect(),
+        input_units: der.model.inputs.iter().map(|i| i.unit.clone()).collect(),
         system: Some(sys),
         ss,
         input_kinds,

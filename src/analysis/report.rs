@@ -21,14 +21,20 @@ use std::path::Path;
 
 use serde_json::{Map, Value, json};
 
-use super::excitation::{CaseKind, iso_band_power};
+use super::claims::Claim;
+use super::error::OutputError;
+use super::excitation::iso_band_power;
 use super::figures;
+use super::study::claims::capitalized;
 use super::study::{InputRole, Plan};
-use super::{Model, Results};
+use super::{Results, System};
 use model_dsl::format::{CompactBuffer, Style};
 
-fn io<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
-    move |e| format!("cannot write {}: {e}", path.display())
+fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Write {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 fn num(x: f64) -> String {
@@ -38,7 +44,7 @@ fn num(x: f64) -> String {
 fn csv_write(
     path: &Path,
     f: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     let file = File::create(path).map_err(io(path))?;
     let mut w = BufWriter::with_capacity(1 << 20, file);
     f(&mut w).map_err(io(path))?;
@@ -58,7 +64,7 @@ fn driven_inputs(plan: &Plan) -> Vec<usize> {
 }
 
 /// All CSV files.
-pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), String> {
+pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Result<(), OutputError> {
     let ss = &model.ss;
     let p = ss.c.nrows();
     let m = ss.b.ncols();
@@ -174,7 +180,8 @@ pub fn write_csvs(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result
     Ok(())
 }
 
-pub fn frf_input_desc(model: &Model, plan: &Plan) -> String {
+/// What drives the FRF, in words ("input q1 = q2 = … in phase").
+pub fn frf_input_desc(model: &System, plan: &Plan) -> String {
     let names: Vec<&str> = plan
         .frf_inputs
         .iter()
@@ -190,7 +197,7 @@ pub fn frf_input_desc(model: &Model, plan: &Plan) -> String {
 }
 
 /// summary.json.
-pub fn summary(model: &Model, plan: &Plan, r: &Results) -> Value {
+pub fn summary(model: &System, plan: &Plan, r: &Results) -> Value {
     let ss = &model.ss;
     let per_case = |f: &dyn Fn(&super::metrics::OutputStats) -> f64| -> Value {
         let mut cases = Map::new();
@@ -230,12 +237,7 @@ pub fn summary(model: &Model, plan: &Plan, r: &Results) -> Value {
         "crest": per_case(&|s| s.crest),
         "frf_input": frf_input_desc(model, plan),
         "frf_peak_hz": Value::Object(peaks),
-        "claims": r.claims.iter().map(|c| json!({
-            "id": c.id,
-            "claim": c.claim,
-            "holds": c.holds,
-            "evidence": c.evidence,
-        })).collect::<Vec<_>>(),
+        "claims": r.claims.iter().map(claim_json).collect::<Vec<_>>(),
         "study": {
             "source": plan.source.as_ref().map(|p| p.display().to_string()),
             "speed": plan.speed,
@@ -247,7 +249,7 @@ pub fn summary(model: &Model, plan: &Plan, r: &Results) -> Value {
     })
 }
 
-fn role_row(model: &Model, plan: &Plan, i: usize) -> String {
+fn role_row(model: &System, plan: &Plan, i: usize) -> String {
     let kind = model.input_kinds[i].name();
     match &plan.roles[i] {
         InputRole::Terrain { track, position } => format!(
@@ -270,7 +272,7 @@ fn role_row(model: &Model, plan: &Plan, i: usize) -> String {
 }
 
 /// The opening summary: what a reader should take away, computed from the results.
-fn key_findings(w: &mut String, model: &Model, r: &Results) {
+fn key_findings(w: &mut String, model: &System, r: &Results) {
     let nq = model.coordinates.len();
     let _ = writeln!(w, "\n## Key findings\n");
     let slowest = r
@@ -356,16 +358,41 @@ fn key_findings(w: &mut String, model: &Model, r: &Results) {
     if !peaks.is_empty() {
         let _ = writeln!(w, "- **Frequency response** peaks: {}.", peaks.join(", "));
     }
+}
+
+/// The intro's "It follows Section 3.2 of the paper (…)" from the study's `[source]`.
+fn what_it_follows(plan: &Plan, r: &Results) -> String {
+    let claims = if r.claims.is_empty() {
+        String::new()
+    } else {
+        format!(", {}", plan.claims.label())
+    };
+    let contents = format!(
+        "stability, free response, three terrain excitations, RMS/peak, frequency \
+         response{claims}"
+    );
+    match plan.claims.follows() {
+        Some(source) => format!(". It follows {source} ({contents})"),
+        None => format!(" ({contents})"),
+    }
+}
+
+/// The key finding on the claims (none without claims).
+fn claims_finding(w: &mut String, plan: &Plan, r: &Results) {
+    if r.claims.is_empty() {
+        return;
+    }
     let holds = r.claims.iter().filter(|c| c.holds == Some(true)).count();
     let fails: Vec<&str> = r
         .claims
         .iter()
         .filter(|c| c.holds == Some(false))
-        .map(|c| c.id)
+        .map(|c| c.id.as_str())
         .collect();
     let _ = writeln!(
         w,
-        "- **The paper's claims**: {holds} of {} hold{}; see section 7.",
+        "- **{}**: {holds} of {} hold{}; see section 7.",
+        capitalized(&plan.claims.label()),
         r.claims.len(),
         if fails.is_empty() {
             String::new()
@@ -375,31 +402,51 @@ fn key_findings(w: &mut String, model: &Model, r: &Results) {
     );
 }
 
-/// report.md.
-pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
-    let ss = &model.ss;
-    let nq = model.coordinates.len();
+/// report.md: the header, the key findings, then one section per stage.
+pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     let mut s = String::new();
     let w = &mut s;
+    header(w, model, plan, r);
+    key_findings(w, model, r);
+    claims_finding(w, plan, r);
+    stability_section(w, r);
+    free_response_section(w, model, plan, r);
+    excitation_section(w, model, plan);
+    time_response_section(w, plan);
+    rms_peak_section(w, model, r);
+    frf_section(w, model, plan, r);
+    claims_section(w, plan, r);
+    timings_section(w, r);
+    files_section(w);
+    s
+}
+
+/// The items in backticks, joined by ", ".
+fn code_list<'a>(items: impl IntoIterator<Item = &'a String>) -> String {
+    items
+        .into_iter()
+        .map(|c| format!("`{c}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Title, what the report is, the model's coordinates and inputs, the study, the parameter
+/// values and the notes on defaults.
+fn header(w: &mut String, model: &System, plan: &Plan, r: &Results) {
+    let ss = &model.ss;
     let _ = writeln!(w, "# Vibration analysis of `{}`\n", model.name);
     let _ = writeln!(
         w,
-        "This report is generated by `symdyn analyze`. It follows Section 3.2 of the shallot \
-         planter paper (stability, free response, three terrain excitations, RMS/peak, \
-         frequency response, the paper's claims) for the linearized model \
+        "This report is generated by `symdyn analyze`{} for the linearized model \
          `M q̈ + C q̇ + K q = E0 u + E1 u̇` in the state-space form `ẋ = A x + B u`, \
-         `y = C x + D u` with x = [q ; q̇ − M⁻¹E1 u] and y = [q ; q̇].\n"
+         `y = C x + D u` with x = [q ; q̇ − M⁻¹E1 u] and y = [q ; q̇].\n",
+        what_it_follows(plan, r)
     );
     let _ = writeln!(
         w,
         "- Coordinates ({}): {}\n- Inputs ({}): {}\n- States/outputs: {}",
-        nq,
-        model
-            .coordinates
-            .iter()
-            .map(|c| format!("`{c}`"))
-            .collect::<Vec<_>>()
-            .join(", "),
+        model.coordinates.len(),
+        code_list(&model.coordinates),
         ss.inputs.len(),
         ss.inputs
             .iter()
@@ -436,10 +483,10 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             let _ = writeln!(w, "- {n}");
         }
     }
+}
 
-    key_findings(w, model, r);
-
-    // 1. Stability.
+/// 1. The verdict and the table of modes (each conjugate pair once).
+fn stability_section(w: &mut String, r: &Results) {
     let _ = writeln!(w, "\n## 1. Stability and modes\n");
     let _ = writeln!(
         w,
@@ -462,9 +509,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         w,
         "| # | λ [1/s] | f_n [Hz] | f_d [Hz] | ζ | dominant | share |\n|---|---|---|---|---|---|---|"
     );
-    let mut idx = 0;
-    for m in r.modes.iter().filter(|m| m.lambda.im >= 0.0) {
-        idx += 1;
+    for (idx, m) in r.modes.iter().filter(|m| m.lambda.im >= 0.0).enumerate() {
         let lam = if m.lambda.im > 0.0 {
             format!("{} ± {}j", num(m.lambda.re), num(m.lambda.im))
         } else {
@@ -472,7 +517,8 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         };
         let _ = writeln!(
             w,
-            "| {idx} | {lam} | {} | {} | {} | `{}` | {:.0} % |",
+            "| {} | {lam} | {} | {} | {} | `{}` | {:.0} % |",
+            idx + 1,
             num(m.freq_hz),
             num(m.damped_freq_hz),
             num(m.damping_ratio),
@@ -480,56 +526,54 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             100.0 * m.dominant_share
         );
     }
-    let _ = writeln!(w, "\n![Eigenvalues](figures/eigenvalues.png)\n");
+    let _ = writeln!(w, "\n{}\n", figures::embed("eigenvalues"));
+}
 
-    // 2. Free response.
-    let p = ss.c.nrows();
-    if !r.free.is_empty() {
-        let _ = writeln!(w, "## 2. Free response to initial perturbations\n");
-        let _ = writeln!(
-            w,
-            "Each run starts at rest with one coordinate displaced by {} (its unit) and no input, \
-             for {} s. The table gives the largest |q| of every coordinate over the run and over \
-             its last second.\n",
-            num(plan.free_size),
-            num(plan.free_duration)
-        );
-        let _ = write!(w, "| perturbed | ");
-        for c in &model.coordinates {
-            let _ = write!(w, "max \\|{c}\\| | ");
-        }
-        let _ = writeln!(w, "max \\|q\\| in last second |");
-        let _ = writeln!(w, "|---|{}---|", "---|".repeat(nq));
-        let tail = plan.sample_rate as usize;
-        for run in &r.free {
-            let _ = write!(w, "| `{}` | ", model.coordinates[run.coordinate]);
-            let mut last: f64 = 0.0;
-            for j in 0..nq {
-                let mut mx: f64 = 0.0;
-                for k in 0..run.steps {
-                    let v = run.y[k * p + j].abs();
-                    mx = mx.max(v);
-                    if k + tail >= run.steps {
-                        last = last.max(v);
-                    }
-                }
-                let _ = write!(w, "{} | ", num(mx));
-            }
-            let _ = writeln!(w, "{} |", num(last));
-        }
-        let _ = writeln!(w, "\n![Free response](figures/free_response.png)\n");
+/// 2. The largest |q| of every coordinate in each free run, overall and in its last second.
+fn free_response_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
+    if r.free.is_empty() {
+        return;
     }
+    let p = model.ss.c.nrows();
+    let nq = model.coordinates.len();
+    let _ = writeln!(w, "## 2. Free response to initial perturbations\n");
+    let _ = writeln!(
+        w,
+        "Each run starts at rest with one coordinate displaced by {} (its unit) and no input, \
+         for {} s. The table gives the largest |q| of every coordinate over the run and over \
+         its last second.\n",
+        num(plan.free_size),
+        num(plan.free_duration)
+    );
+    let _ = write!(w, "| perturbed | ");
+    for c in &model.coordinates {
+        let _ = write!(w, "max \\|{c}\\| | ");
+    }
+    let _ = writeln!(w, "max \\|q\\| in last second |");
+    let _ = writeln!(w, "|---|{}---|", "---|".repeat(nq));
+    let tail = plan.sample_rate as usize;
+    for run in &r.free {
+        let _ = write!(w, "| `{}` | ", model.coordinates[run.coordinate]);
+        let mut last: f64 = 0.0;
+        for j in 0..nq {
+            let mut mx: f64 = 0.0;
+            for k in 0..run.steps {
+                let v = run.y[k * p + j].abs();
+                mx = mx.max(v);
+                if k + tail >= run.steps {
+                    last = last.max(v);
+                }
+            }
+            let _ = write!(w, "{} | ", num(mx));
+        }
+        let _ = writeln!(w, "{} |", num(last));
+    }
+    let _ = writeln!(w, "\n{}\n", figures::embed("free_response"));
+}
 
-    // 3. Excitation.
+/// 3. The three excitation cases and the role of every input.
+fn excitation_section(w: &mut String, model: &System, plan: &Plan) {
     let _ = writeln!(w, "## 3. Terrain excitation\n");
-    let f_h = plan.speed / plan.harmonic.wavelength;
-    let sigma = iso_band_power(
-        plan.gd0,
-        plan.random.waviness,
-        plan.random.n_min,
-        plan.random.n_max,
-    )
-    .sqrt();
     let _ = writeln!(
         w,
         "Forward speed v = {} m/s; each case lasts {} s, sampled at {} Hz. A terrain input at \
@@ -540,8 +584,38 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         num(plan.duration),
         num(plan.sample_rate)
     );
+    let _ = writeln!(w, "{}", profiles(plan));
     let _ = writeln!(
         w,
+        "| input | kind | role | position [m] | delay [s] |\n|---|---|---|---|---|"
+    );
+    for i in 0..model.ss.inputs.len() {
+        let _ = writeln!(w, "{}", role_row(model, plan, i));
+    }
+    let _ = writeln!(w, "\n{}\n", figures::embed("inputs"));
+}
+
+/// The bullet list describing the harmonic, random and pulse profiles.
+fn profiles(plan: &Plan) -> String {
+    let f_h = plan.speed / plan.harmonic.wavelength;
+    let sigma = iso_band_power(
+        plan.gd0,
+        plan.random.waviness,
+        plan.random.n_min,
+        plan.random.n_max,
+    )
+    .sqrt();
+    let mut harmonic_extra = String::new();
+    if plan.harmonic.right_phase_deg != 0.0 {
+        harmonic_extra += &format!(
+            ", right track shifted by {}°",
+            num(plan.harmonic.right_phase_deg)
+        );
+    }
+    if plan.harmonic.fade_in > 0.0 {
+        harmonic_extra += &format!(", faded in over {} m", num(plan.harmonic.fade_in));
+    }
+    format!(
         "- **Harmonic**: h(x) = {} m · sin(2π x / {} m), i.e. f = v/λ = {} Hz{}.\n\
          - **Random**: ISO 8608 class {} (Gd(n0) = {} m³ at n0 = 0.1 cycles/m, waviness {}), \
          {} random-phase cosines between {} and {} cycles/m (temporal {}–{} Hz), seed {}; \
@@ -553,19 +627,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         num(plan.harmonic.amplitude),
         num(plan.harmonic.wavelength),
         num(f_h),
-        {
-            let mut extra = String::new();
-            if plan.harmonic.right_phase_deg != 0.0 {
-                extra += &format!(
-                    ", right track shifted by {}°",
-                    num(plan.harmonic.right_phase_deg)
-                );
-            }
-            if plan.harmonic.fade_in > 0.0 {
-                extra += &format!(", faded in over {} m", num(plan.harmonic.fade_in));
-            }
-            extra
-        },
+        harmonic_extra,
         plan.random.class,
         num(plan.gd0),
         num(plan.random.waviness),
@@ -587,17 +649,11 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             .map(|t| t.name())
             .collect::<Vec<_>>()
             .join(", ")
-    );
-    let _ = writeln!(
-        w,
-        "| input | kind | role | position [m] | delay [s] |\n|---|---|---|---|---|"
-    );
-    for i in 0..ss.inputs.len() {
-        let _ = writeln!(w, "{}", role_row(model, plan, i));
-    }
-    let _ = writeln!(w, "\n![Inputs](figures/inputs.png)\n");
+    )
+}
 
-    // 4. Time responses.
+/// 4. How the time responses are computed.
+fn time_response_section(w: &mut String, plan: &Plan) {
     let _ = writeln!(w, "## 4. Time responses\n");
     let _ = writeln!(
         w,
@@ -606,9 +662,12 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
          inputs between samples.\n",
         num(plan.dt())
     );
-    let _ = writeln!(w, "![Time responses](figures/time_responses.png)\n");
+    let _ = writeln!(w, "{}\n", figures::embed("time_responses"));
+}
 
-    // 5. RMS and peak.
+/// 5. RMS, peak and crest factor of every output in every case.
+fn rms_peak_section(w: &mut String, model: &System, r: &Results) {
+    let ss = &model.ss;
     let _ = writeln!(w, "## 5. RMS and peak responses\n");
     let _ = writeln!(
         w,
@@ -620,7 +679,7 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         let _ = write!(w, " RMS {0} | peak {0} | crest {0} |", c.kind.name());
     }
     let _ = writeln!(w, "\n|---|{}", "---|---|---|".repeat(r.cases.len()));
-    for j in 0..p {
+    for j in 0..ss.c.nrows() {
         let _ = write!(w, "| `{}` |", ss.states[j]);
         for c in &r.cases {
             let st = c.stats[j];
@@ -634,9 +693,12 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         }
         let _ = writeln!(w);
     }
-    let _ = writeln!(w, "\n![RMS and peak](figures/rms_peak.png)\n");
+    let _ = writeln!(w, "\n{}\n", figures::embed("rms_peak"));
+}
 
-    // 6. FRF.
+/// 6. The frequency response's grid and each output's peak.
+fn frf_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
+    let ss = &model.ss;
     let _ = writeln!(w, "## 6. Frequency response\n");
     let _ = writeln!(
         w,
@@ -665,16 +727,22 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             }
         }
     }
-    let _ = writeln!(w, "\n![Frequency response](figures/frf.png)\n");
+    let _ = writeln!(w, "\n{}\n", figures::embed("frf"));
+}
 
-    // 7. Claims.
-    let _ = writeln!(w, "## 7. The paper's claims against our numbers\n");
+/// 7. The claims, their verdicts and evidence (absent without claims).
+fn claims_section(w: &mut String, plan: &Plan, r: &Results) {
+    if r.claims.is_empty() {
+        return;
+    }
     let _ = writeln!(
         w,
-        "The verdicts on time-domain claims depend on the excitation levels chosen in the \
-         study (the paper does not give its amplitudes), and all of them on the nominal \
-         stiffness, damping and soil values (the paper does not give those either).\n"
+        "## 7. {} against our numbers\n",
+        capitalized(&plan.claims.label())
     );
+    if let Some(note) = plan.claims.source.as_ref().and_then(|s| s.note.as_ref()) {
+        let _ = writeln!(w, "{}\n", note.trim());
+    }
     let _ = writeln!(w, "| claim | verdict | evidence |\n|---|---|---|");
     for c in &r.claims {
         let v = match c.holds {
@@ -682,16 +750,37 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
             Some(false) => "**does not hold**",
             None => "n/a",
         };
+        let claim = match &c.location {
+            Some(at) => format!("{} ({at})", c.claim),
+            None => c.claim.clone(),
+        };
         let _ = writeln!(
             w,
             "| {} | {v} | {} |",
-            c.claim,
+            claim.replace('|', "\\|"),
             c.evidence.replace('|', "\\|")
         );
     }
+    let _ = writeln!(w);
+}
 
-    // 8. Timing.
-    let _ = writeln!(w, "\n## 8. Run time\n");
+/// One claim in summary.json (`where` only when the study gives it).
+fn claim_json(c: &Claim) -> Value {
+    let mut o = json!({
+        "id": c.id,
+        "claim": c.claim,
+        "holds": c.holds,
+        "evidence": c.evidence,
+    });
+    if let Some(at) = &c.location {
+        o["where"] = json!(at);
+    }
+    o
+}
+
+/// 8. The time of each stage.
+fn timings_section(w: &mut String, r: &Results) {
+    let _ = writeln!(w, "## 8. Run time\n");
     let _ = writeln!(w, "| stage | time [ms] |\n|---|---|");
     let mut total = 0.0;
     for t in &r.timings {
@@ -705,6 +794,10 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
         "| total before writing this report | {total:.1} |\n\nWriting `report.md` and \
          `summary.json` themselves is timed on stderr only.\n"
     );
+}
+
+/// The list of the other files.
+fn files_section(w: &mut String) {
     let _ = writeln!(w, "## Files\n");
     let _ = writeln!(
         w,
@@ -712,49 +805,51 @@ pub fn report_markdown(model: &Model, plan: &Plan, r: &Results) -> String {
          `timeseries_pulse.csv`, `free_*.csv`, `rms_peak.csv`, `frf.csv`, and every figure as \
          PNG and SVG under `figures/`."
     );
-    s
 }
 
 /// Writes the figures and the CSV files into `dir` (the temporary directory), on two
 /// threads; returns the time spent on each (ms).
 pub fn write_figures_and_csvs(
     dir: &Path,
-    model: &Model,
+    model: &System,
     plan: &Plan,
     r: &Results,
-) -> Result<(f64, f64), String> {
+) -> Result<(f64, f64), OutputError> {
     let figs = dir.join("figures");
     let desc = frf_input_desc(model, plan);
-    let timed = |f: &dyn Fn() -> Result<(), String>| -> Result<f64, String> {
+    let timed = |f: &dyn Fn() -> Result<(), OutputError>| -> Result<f64, OutputError> {
         let t0 = std::time::Instant::now();
         f()?;
         Ok(t0.elapsed().as_secs_f64() * 1e3)
     };
     let (a, b) = std::thread::scope(|s| {
-        let h = s.spawn(|| {
-            timed(&|| figures::write_all(&figs, model, r, &plan.roles, plan.dt(), &desc))
-        });
+        let data = figures::FigureData {
+            model,
+            results: r,
+            roles: &plan.roles,
+            dt: plan.dt(),
+            frf_input: &desc,
+        };
+        let h = s.spawn(move || timed(&|| figures::write_all(&figs, &data)));
         let b = timed(&|| write_csvs(dir, model, plan, r));
-        let a = h
-            .join()
-            .unwrap_or_else(|_| Err("figure thread panicked".into()));
+        let a = h.join().unwrap_or(Err(OutputError::FigureThreadPanicked));
         (a, b)
     });
     Ok((a?, b?))
 }
 
 /// Writes report.md and summary.json into `dir`.
-pub fn write_report(dir: &Path, model: &Model, plan: &Plan, r: &Results) -> Result<(), String> {
+pub fn write_report(
+    dir: &Path,
+    model: &System,
+    plan: &Plan,
+    r: &Results,
+) -> Result<(), OutputError> {
     let md = report_markdown(model, plan, r);
     let path = dir.join("report.md");
     std::fs::write(&path, md).map_err(io(&path))?;
     let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary(model, plan, r)).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&summary(model, plan, r))?;
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(())
-}
-
-/// The case kinds in report order.
-pub fn case_names() -> Vec<&'static str> {
-    CaseKind::ALL.iter().map(|k| k.name()).collect()
 }

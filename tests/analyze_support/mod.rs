@@ -192,6 +192,25 @@ fn declared_input(name: &str, unit: &str, kind: InputKind) -> DeclaredInput {
     }
 }
 
+/// Declarations of a hand-built system: `(name, unit)` per coordinate, `(name, unit,
+/// kind)` per input.
+pub fn declarations(
+    name: &str,
+    coordinates: &[(&str, &str)],
+    inputs: &[(&str, &str, InputKind)],
+) -> ModelDeclarations {
+    ModelDeclarations {
+        name: name.into(),
+        doc: Vec::new(),
+        coordinates: coordinates.iter().map(|(c, u)| declared(c, u)).collect(),
+        inputs: inputs
+            .iter()
+            .map(|(i, u, k)| declared_input(i, u, *k))
+            .collect(),
+        parameters: Vec::new(),
+    }
+}
+
 /// What the spec's planter declares: the coordinates' units, nine terrain displacements
 /// and the yaw moment q10 on the coupling joint (a force input).
 pub fn planter_declarations() -> ModelDeclarations {
