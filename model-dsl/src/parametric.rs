@@ -2,7 +2,7 @@
 //! with the names and default parameter values, `Send + Sync`, so that a parameter sweep
 //! can evaluate one shared instance on every core.
 //!
-//! Decision (issue 7, point 11): [`Expr`](crate::Expr) is `Arc`-based (atomic reference
+//! Decision (issue 7, point 11): [`Expr`] is `Arc`-based (atomic reference
 //! counts), so expressions and a [`Linearization`] are `Send + Sync`. A
 //! [`Derivation`](crate::Derivation) itself stays neither: its model keeps the source
 //! positions of the declarations (`proc_macro2::Span`, deliberately `!Send`) for error

@@ -19,24 +19,17 @@ pub use json::{
     ModelDeclarations, StateSpaceJson, VectorJson,
 };
 
+/// A printer (the CLI maps its `--format` values onto it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
+    /// Terminal text.
     Text,
+    /// An amsmath fragment.
     Latex,
+    /// Markdown for review.
     Markdown,
+    /// The derive JSON ([`DeriveJson`]).
     Json,
-}
-
-impl Format {
-    pub fn from_name(name: &str) -> Option<Format> {
-        Some(match name {
-            "text" => Format::Text,
-            "latex" => Format::Latex,
-            "markdown" | "md" => Format::Markdown,
-            "json" => Format::Json,
-            _ => return None,
-        })
-    }
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
