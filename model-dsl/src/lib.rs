@@ -14,13 +14,18 @@ pub mod derive;
 pub mod diagnostic;
 pub mod emit;
 pub mod expr;
+pub mod format;
 pub mod jet;
 pub mod matrices;
+#[cfg(feature = "numeric")]
+pub mod modal;
 pub mod model;
 #[cfg(feature = "numeric")]
 pub mod numeric;
 #[cfg(feature = "numeric")]
 pub mod output;
+#[cfg(feature = "numeric")]
+pub mod parametric;
 pub mod syntax;
 pub mod validate;
 

@@ -40,9 +40,9 @@ pub enum NumericError {
         /// The coordinate names, to name the rows.
         coordinates: Vec<String>,
     },
-    /// Some eigenvalue of A is NaN or infinite.
-    #[error("the eigenvalues of A are not finite: check the model's parameters")]
-    EigenvaluesNotFinite,
+    /// The eigenvalues of A cannot be computed (the iteration failed).
+    #[error("the eigenvalues of A cannot be computed: check the model's parameters")]
+    Eigenvalues(#[source] model_dsl::NumericError),
     /// exp(A·h) overflowed.
     #[error("the matrix exponential of A·h is not finite")]
     ExponentialNotFinite,

@@ -831,21 +831,6 @@ fn frf_panel<DB: Backend>(
     legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
-/// "rad" for names that look like angles (phi, theta, psi, alpha, beta, gamma), else "m".
-pub(crate) fn unit_guess(name: &str) -> &'static str {
-    let n = name.to_ascii_lowercase();
-    if [
-        "phi", "theta", "psi", "alpha", "beta", "gamma", "ang", "rot",
-    ]
-    .iter()
-    .any(|p| n.starts_with(p))
-    {
-        "rad"
-    } else {
-        "m"
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -861,13 +846,6 @@ mod tests {
         assert!(d.contains(&(4321.0, 5.0)));
         assert!(d.contains(&(777.0, -3.0)));
         assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
-    }
-
-    #[test]
-    fn units() {
-        assert_eq!(unit_guess("phi1"), "rad");
-        assert_eq!(unit_guess("psi3"), "rad");
-        assert_eq!(unit_guess("zt"), "m");
     }
 
     #[test]

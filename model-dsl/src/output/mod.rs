@@ -14,26 +14,22 @@ use crate::matrices::{ExprMatrix, MatrixSpec};
 use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
-pub use json::json_value;
+pub use json::{
+    Declared, DeclaredInput, DeriveJson, DeriveJsonError, EigenvalueJson, MatricesJson, MatrixJson,
+    ModelDeclarations, StateSpaceJson, VectorJson,
+};
 
+/// A printer (the CLI maps its `--format` values onto it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
+    /// Terminal text.
     Text,
+    /// An amsmath fragment.
     Latex,
+    /// Markdown for review.
     Markdown,
+    /// The derive JSON ([`DeriveJson`]).
     Json,
-}
-
-impl Format {
-    pub fn from_name(name: &str) -> Option<Format> {
-        Some(match name {
-            "text" => Format::Text,
-            "latex" => Format::Latex,
-            "markdown" | "md" => Format::Markdown,
-            "json" => Format::Json,
-            _ => return None,
-        })
-    }
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
@@ -54,7 +50,7 @@ impl<'a> Report<'a> {
             .state_space()
             .map_err(|e| Error::message(format!("no state-space form: {e}")))?;
         let eigenvalues = ss
-            .try_eigenvalues()
+            .eigenvalues()
             .map_err(|e| Error::message(e.to_string()))?;
         Ok(Report {
             der,
@@ -129,16 +125,22 @@ pub fn count(n: usize, noun: &str) -> String {
     }
 }
 
-/// Number formatting shared by the printers: shortest round-trip form, `-0` as `0`.
+/// A value as the printers write it ([`Style::Exact`](crate::format::Style::Exact)).
 pub fn fmt_f64(x: f64) -> String {
-    let x = if x == 0.0 { 0.0 } else { x };
-    format!("{x}")
+    crate::format::Style::Exact.format(x)
 }
 
-/// Natural frequency (Hz) and damping ratio of an eigenvalue.
-pub fn modal(l: Complex<f64>) -> (f64, f64) {
-    let w = l.norm();
-    let f = w / (2.0 * std::f64::consts::PI);
-    let zeta = if w > 0.0 { -l.re / w } else { 0.0 };
-    (f, zeta)
+/// Natural frequency (Hz) and damping ratio of an eigenvalue as the printers show them
+/// ([`crate::modal`]; ζ is undefined for λ = 0 and shown as 0 there).
+fn modal(l: Complex<f64>) -> (f64, f64) {
+    (
+        crate::modal::natural_frequency_hz(l),
+        crate::modal::damping_ratio(l).unwrap_or(0.0),
+    )
+}
+
+/// `max Re(λ)` and the words the printers use for the verdict of [`crate::modal::stability`].
+fn verdict(eigenvalues: &[Complex<f64>]) -> (f64, &'static str) {
+    let (max_re, stability) = crate::modal::stability(eigenvalues);
+    (max_re, stability.asymptotic())
 }
