@@ -30,7 +30,11 @@ impl Loaded {
 pub fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, model_dsl::Error> {
     let derivation = model_dsl::derive_file(model)?;
     let values = match params {
-        Some(p) => model_dsl::read_param_file(p)?,
+        Some(p) => {
+            let file = model_dsl::ParamFile::read(p)?;
+            file.check_names(&derivation.model)?;
+            file.values
+        }
         None => ParamValues::new(),
     };
     let warnings = derivation.model.warnings.clone();

@@ -27,11 +27,22 @@ enum CliError {
     EmittedCode(#[source] syn::Error),
 }
 
+/// The exit codes, shown by `--help`.
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  success
+  1  an error in an input (model, parameter, study or derive JSON file, output directory);
+     the message starts with `error:` and names the file, line and column where there is one
+  2  a usage error (unknown option, missing argument)
+
+Input files must be regular files of at most 16 MiB, in UTF-8.";
+
 #[derive(Parser)]
 #[command(
     name = "symdyn",
     version,
-    about = "Linearized multibody vibration models from energies"
+    about = "Linearized multibody vibration models from energies",
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -168,7 +179,11 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let msg = symdyn::error_chain(&e);
+            let mut msg = symdyn::error_chain(&e);
+            // Every message starts with `error:`, whichever stage wrote it.
+            if !msg.starts_with("error:") {
+                msg.insert_str(0, "error: ");
+            }
             eprint!("{msg}");
             if !msg.ends_with('\n') {
                 eprintln!();

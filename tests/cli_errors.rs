@@ -250,7 +250,10 @@ fn missing_file_and_bad_params_are_errors() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read `no/such/model.sdm`"));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("error: cannot read model file `no/such/model.sdm`")
+    );
     let params = std::env::temp_dir().join(format!("symdyn-params-{}.toml", std::process::id()));
     std::fs::write(&params, "kwf = 31000\nnope = 1\n").unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))

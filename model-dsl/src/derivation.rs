@@ -100,53 +100,8 @@ pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
 
 /// Reads and derives a model file.
 pub fn derive_file(path: &Path) -> Result<Derivation, Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::message(format!("cannot read `{}`: {e}", path.display())))?;
+    let text = crate::input::read_text(path, "model file").map_err(Error::from)?;
     derive_source(&path.display().to_string(), &text)
-}
-
-/// Reads `--params FILE`: a flat TOML table or JSON object of name → number.
-pub fn read_param_file(path: &Path) -> Result<ParamValues, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        Error::message(format!(
-            "cannot read parameter file `{}`: {e}",
-            path.display()
-        ))
-    })?;
-    parse_param_values(&text, &path.display().to_string())
-}
-
-/// Parses parameter values given as JSON (`{"m1": 1400}`) or TOML (`m1 = 1400`).
-pub fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error> {
-    let number = |k: &str, x: Option<f64>, shown: &dyn std::fmt::Display| {
-        x.ok_or_else(|| {
-            Error::message(format!(
-                "{origin}: parameter `{k}` must be a number, found `{shown}`"
-            ))
-        })
-    };
-    let mut out = ParamValues::new();
-    if text.trim_start().starts_with('{') {
-        let map: BTreeMap<String, serde_json::Value> = serde_json::from_str(text)
-            .map_err(|e| Error::message(format!("{origin}: invalid JSON parameter file: {e}")))?;
-        for (k, v) in map {
-            let x = number(&k, v.as_f64(), &v)?;
-            out.insert(k, x);
-        }
-    } else {
-        let map: BTreeMap<String, toml::Value> = toml::from_str(text)
-            .map_err(|e| Error::message(format!("{origin}: invalid TOML parameter file: {e}")))?;
-        for (k, v) in map {
-            let x = match &v {
-                toml::Value::Float(x) => Some(*x),
-                toml::Value::Integer(i) => Some(*i as f64),
-                _ => None,
-            };
-            let x = number(&k, x, &v)?;
-            out.insert(k, x);
-        }
-    }
-    Ok(out)
 }
 
 impl Derivation {

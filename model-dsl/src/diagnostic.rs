@@ -30,6 +30,47 @@ pub struct Diagnostic {
     pub notes: Vec<(String, Option<Span>)>,
     /// False for messages about the whole model (e.g. a numeric failure): no place to show.
     pub located: bool,
+    /// A place given as line and column instead of a token's span: for files that are not
+    /// lexed as a model (parameter files, study files, bytes that are not UTF-8).
+    pub at: Option<TextPos>,
+}
+
+/// A place in a text: 1-based line, 0-based column in characters, width in characters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TextPos {
+    pub line: usize,
+    pub column: usize,
+    pub width: usize,
+}
+
+impl TextPos {
+    /// The place of byte range `range` in `text` (clamped to the text; width ≥ 1, within
+    /// the first line of the range).
+    pub fn of_range(text: &str, range: std::ops::Range<usize>) -> TextPos {
+        let start = floor_char_boundary(text, range.start.min(text.len()));
+        let end = floor_char_boundary(text, range.end.clamp(start, text.len()));
+        let before = &text[..start];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let column = text[line_start..start].chars().count();
+        let width = text[start..end]
+            .split('\n')
+            .next()
+            .map_or(0, |s| s.chars().count())
+            .max(1);
+        TextPos {
+            line,
+            column,
+            width,
+        }
+    }
+}
+
+fn floor_char_boundary(text: &str, mut i: usize) -> usize {
+    while !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
 }
 
 impl Diagnostic {
@@ -41,6 +82,7 @@ impl Diagnostic {
             end: span,
             notes: Vec::new(),
             located: true,
+            at: None,
         }
     }
 
@@ -48,6 +90,14 @@ impl Diagnostic {
         Diagnostic {
             severity: Severity::Warning,
             ..Diagnostic::error(span, message)
+        }
+    }
+
+    /// An error at a line and column of a file that is not a model (see [`Diagnostic::at`]).
+    pub fn error_at(at: TextPos, message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            at: Some(at),
+            ..Diagnostic::error(Span::call_site(), message)
         }
     }
 
@@ -78,11 +128,22 @@ impl Diagnostic {
             Severity::Warning => "warning",
         };
         let mut out = format!("{label}: {}\n", self.message);
-        let start = self.span.start();
-        let end = self.end.end();
         let (path, text) = match file {
             Some(f) => (f.path.as_str(), Some(f.text.as_str())),
             None => ("<model>", None),
+        };
+        let (start, end) = match self.at {
+            Some(at) => (
+                proc_macro2::LineColumn {
+                    line: at.line,
+                    column: at.column,
+                },
+                proc_macro2::LineColumn {
+                    line: at.line,
+                    column: at.column + at.width,
+                },
+            ),
+            None => (self.span.start(), self.end.end()),
         };
         let line_no = start.line;
         let gutter = " ".repeat(line_no.to_string().len());

@@ -14,6 +14,7 @@ pub mod derive;
 pub mod diagnostic;
 pub mod emit;
 pub mod expr;
+pub mod input;
 pub mod jet;
 pub mod matrices;
 pub mod model;
@@ -21,14 +22,15 @@ pub mod model;
 pub mod numeric;
 #[cfg(feature = "numeric")]
 pub mod output;
+pub mod params;
 pub mod syntax;
 pub mod validate;
 
 pub use derivation::{
     Derivation, ParamValues, derive_file, derive_source, derive_tokens, lex, parse_expr_str,
-    parse_param_values, read_param_file,
 };
 pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
 #[cfg(feature = "numeric")]
 pub use numeric::{LinearSystem, NumericError, StateSpace};
+pub use params::{ParamFile, parse_param_values, read_param_file};

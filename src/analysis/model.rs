@@ -229,10 +229,8 @@ impl System {
 
     /// Loads the JSON written by `symdyn derive --format json`.
     pub fn from_json_file(path: &Path) -> Result<System, SystemError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SystemError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = model_dsl::input::read_text(path, "derive JSON file")
+            .map_err(|e| SystemError::Dsl(e.into()))?;
         let v: Value = serde_json::from_str(&text).map_err(|source| SystemError::Json {
             path: path.to_path_buf(),
             source,

@@ -63,6 +63,7 @@
 //! feature p / v seconds after the reference axle.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use serde::Deserialize;
 use thiserror::Error;
@@ -72,15 +73,9 @@ use super::{InputKind, System};
 /// What is wrong with a study file, or with it against the model.
 #[derive(Debug, Error)]
 pub enum StudyError {
-    /// The file could not be read.
-    #[error("cannot read study file {}", path.display())]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file could not be read (missing, not a regular file, too large, not UTF-8).
+    #[error(transparent)]
+    Read(#[from] model_dsl::input::ReadError),
     /// An error in the named file.
     #[error("{}", path.display())]
     InFile {
@@ -90,11 +85,21 @@ pub enum StudyError {
         #[source]
         source: Box<StudyError>,
     },
+    /// An error at a place of the study file, rendered rustc-style (`error: …`,
+    /// `--> file:line:col`, the line, a caret).
+    #[error("{rendered}")]
+    Located {
+        /// The rendering.
+        rendered: String,
+        /// The error located. Not a `source()`: the rendering already says all of it, and
+        /// a TOML error's own multi-line form would repeat it.
+        cause: Box<StudyError>,
+    },
     /// Not valid TOML, or a key the study does not know (with line and column).
     #[error("invalid study file")]
     Parse(#[from] toml::de::Error),
     /// A key that must be a positive number is not.
-    #[error("study: `{key}` must be a positive number, got {value}")]
+    #[error("study: `{key}` must be a positive number, got {}", cost::show(*.value))]
     NotPositive {
         /// The key.
         key: &'static str,
@@ -102,7 +107,7 @@ pub enum StudyError {
         value: f64,
     },
     /// A key that must be finite is not.
-    #[error("study: `{key}` must be finite, got {value}")]
+    #[error("study: `{key}` must be finite, got {}", cost::show(*.value))]
     NotFinite {
         /// The key.
         key: &'static str,
@@ -155,8 +160,39 @@ pub enum StudyError {
         inputs: Vec<String>,
     },
     /// An input given two roles.
-    #[error("study: input `{0}` is assigned twice")]
-    AssignedTwice(String),
+    #[error(
+        "study: input `{name}` is listed twice (as `{first}` and as `{key}`); an input has one role"
+    )]
+    AssignedTwice {
+        /// The key of the second entry.
+        key: &'static str,
+        /// The input.
+        name: String,
+        /// The key of the first entry.
+        first: &'static str,
+    },
+    /// A force input as `[[terrain]]`, or a displacement input as `[[force]]`.
+    #[error("study: `{key}` names `{name}`, which is a {kind} input; {hint}")]
+    WrongKind {
+        /// The key.
+        key: &'static str,
+        /// The input.
+        name: String,
+        /// Its kind, in words.
+        kind: &'static str,
+        /// What to write instead.
+        hint: &'static str,
+    },
+    /// A run that would cost more than a laptop has (see [`cost`]).
+    #[error("study: `{key}`: {what}; the limit is {limit}")]
+    TooCostly {
+        /// The key to change.
+        key: &'static str,
+        /// The cost, in words and numbers.
+        what: String,
+        /// The limit, in words.
+        limit: String,
+    },
     /// A terrain input ahead of the reference axle.
     #[error(
         "study: terrain input `{0}` has a negative position; positions are measured \
@@ -181,6 +217,8 @@ pub enum StudyError {
 }
 
 pub mod claims;
+pub mod cost;
+pub mod locate;
 
 /// Raw study file, as written by the user.
 #[derive(Clone, Debug, Deserialize)]
@@ -220,6 +258,9 @@ pub struct StudyFile {
     /// What the source claims, checked against our numbers; see [`claims`].
     #[serde(default, rename = "claim", deserialize_with = "claims::unique_claims")]
     pub claims: Vec<claims::ClaimSpec>,
+    /// The file's path and text, when read from a file: errors found later point into it.
+    #[serde(skip)]
+    pub text: Option<Arc<(PathBuf, String)>>,
 }
 
 fn default_speed() -> f64 {
@@ -247,6 +288,7 @@ impl Default for StudyFile {
             frf: Frf::default(),
             claims_source: None,
             claims: Vec::new(),
+            text: None,
         }
     }
 }
@@ -549,14 +591,10 @@ impl Plan {
 
 /// Reads and parses a study file (TOML); errors name the file and the position.
 pub fn read_study(path: &Path) -> Result<StudyFile, StudyError> {
-    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    parse_study(&text).map_err(|e| StudyError::InFile {
-        path: path.to_path_buf(),
-        source: Box::new(e),
-    })
+    let text = model_dsl::input::read_text(path, "study file")?;
+    let mut file = parse_study(&text).map_err(|e| locate::locate(e, path, &text))?;
+    file.text = Some(Arc::new((path.to_path_buf(), text)));
+    Ok(file)
 }
 
 /// Parses a study file's text.
@@ -591,7 +629,19 @@ pub fn resolve(
     source: Option<PathBuf>,
     model: &System,
 ) -> Result<Plan, StudyError> {
+    resolve_unlocated(study, source, model).map_err(|e| match &study.text {
+        Some(t) => locate::locate(e, &t.0, &t.1),
+        None => e,
+    })
+}
+
+fn resolve_unlocated(
+    study: &StudyFile,
+    source: Option<PathBuf>,
+    model: &System,
+) -> Result<Plan, StudyError> {
     let gd0 = check_numbers(study)?;
+    cost::check(study, model)?;
     let mut notes = Vec::new();
     harmonic_note(&study.harmonic, &mut notes);
     let roles = input_roles(study, model, &mut notes)?;
@@ -789,7 +839,19 @@ fn terrain_roles(
     for e in entries {
         let i = find_input(model, &e.input, "terrain.input")?;
         if roles[i].is_some() {
-            return Err(StudyError::AssignedTwice(e.input.clone()));
+            return Err(StudyError::AssignedTwice {
+                key: "terrain.input",
+                name: e.input.clone(),
+                first: "terrain.input",
+            });
+        }
+        if model.input_kinds[i] == InputKind::Force {
+            return Err(StudyError::WrongKind {
+                key: "terrain.input",
+                name: e.input.clone(),
+                kind: "force",
+                hint: "list it as `[[force]]` (with an `amplitude`)",
+            });
         }
         finite("terrain.position", e.position)?;
         if e.position < 0.0 {
@@ -828,8 +890,16 @@ fn force_roles(
     };
     for e in entries {
         let i = find_input(model, &e.input, "force.input")?;
-        if roles[i].is_some() {
-            return Err(StudyError::AssignedTwice(e.input.clone()));
+        if let Some(first) = &roles[i] {
+            let first = match first {
+                InputRole::Terrain { .. } => "terrain.input",
+                _ => "force.input",
+            };
+            return Err(StudyError::AssignedTwice {
+                key: "force.input",
+                name: e.input.clone(),
+                first,
+            });
         }
         finite("force.amplitude", e.amplitude)?;
         roles[i] = Some(InputRole::Force {

@@ -1,0 +1,111 @@
+//! Where a study error is in the study file: the key it names, found in the TOML document
+//! with its span (`toml::de::DeTable`), rendered rustc-style (`error: …`, `--> file:l:c`,
+//! the line, a caret) by `model-dsl`'s diagnostic renderer.
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use toml::de::{DeTable, DeValue};
+
+use super::StudyError;
+
+/// The byte range of the value of dotted `key` (`frf.f_max`) in `text`. In an array of
+/// tables (`[[terrain]]`) the entry whose `input` is `input` is taken, else the first.
+/// `None` when the key is not written (a default).
+pub fn key_span(text: &str, key: &str, input: Option<&str>) -> Option<Range<usize>> {
+    let doc = DeTable::parse(text).ok()?;
+    let mut table: &DeTable = doc.get_ref();
+    let mut parts = key.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let (_, value) = table.iter().find(|(k, _)| k.get_ref().as_ref() == part)?;
+        if parts.peek().is_none() {
+            return Some(value.span());
+        }
+        table = match value.get_ref() {
+            DeValue::Table(t) => t,
+            DeValue::Array(a) => a
+                .iter()
+                .filter_map(|v| match v.get_ref() {
+                    DeValue::Table(t) => Some(t),
+                    _ => None,
+                })
+                .find(|t| input.is_none_or(|name| names_input(t, name)))?,
+            _ => return None,
+        };
+    }
+    None
+}
+
+fn names_input(t: &DeTable, name: &str) -> bool {
+    t.iter().any(|(k, v)| {
+        k.get_ref().as_ref() == "input"
+            && matches!(v.get_ref(), DeValue::String(s) if s.as_ref() == name)
+    })
+}
+
+/// The key and input name an error is about, if it names one.
+fn subject(e: &StudyError) -> Option<(&str, Option<&str>)> {
+    Some(match e {
+        StudyError::NotPositive { key, .. }
+        | StudyError::NotFinite { key, .. }
+        | StudyError::CountOutOfRange { key, .. }
+        | StudyError::TooManySamples { key, .. } => (key, None),
+        StudyError::Negative(key) => (key, None),
+        StudyError::RoughnessClass(_) => ("random.class", None),
+        StudyError::EmptyRange { upper, .. } => (upper, None),
+        StudyError::UnknownInput { key, name, .. } => (key, Some(name.as_str())),
+        StudyError::AssignedTwice { key, name, .. } | StudyError::WrongKind { key, name, .. } => {
+            (key, Some(name.as_str()))
+        }
+        StudyError::NegativePosition(name) => ("terrain.position", Some(name.as_str())),
+        StudyError::UnknownCoordinate { .. } => ("free.coordinates", None),
+        StudyError::NoFrfInput => ("frf.inputs", None),
+        StudyError::TooCostly { key, .. } => (key, None),
+        _ => return None,
+    })
+}
+
+/// `e` located in the study file `path` with text `text`: at the key it names, or at the
+/// file's first line when the key takes its default.
+pub fn locate(e: StudyError, path: &std::path::Path, text: &str) -> StudyError {
+    if let StudyError::Parse(p) = &e {
+        let message = format!("invalid study file: {}", p.message().trim_end());
+        let span = p.span().unwrap_or(0..0);
+        return located(span, message, path, text, e);
+    }
+    let span = subject(&e)
+        .and_then(|(key, input)| {
+            // A key left at its default: its table (`terrain.input` → the entry), else
+            // the sample rate, which every cost depends on.
+            let parent = key.rsplit_once('.').map(|(p, _)| p);
+            std::iter::once(Some(key))
+                .chain([parent, Some("sample_rate")])
+                .flatten()
+                .find_map(|k| key_span(text, k, input))
+        })
+        .unwrap_or(0..0);
+    let message = e.to_string();
+    located(span, message, path, text, e)
+}
+
+/// `e` rendered at `span` with `message`, kept as the cause.
+fn located(
+    span: Range<usize>,
+    message: String,
+    path: &std::path::Path,
+    text: &str,
+    e: StudyError,
+) -> StudyError {
+    let pos = model_dsl::diagnostic::TextPos::of_range(text, span);
+    let file = Arc::new(model_dsl::SourceFile {
+        path: path.display().to_string(),
+        text: text.to_string(),
+    });
+    let rendered = model_dsl::Error::single(model_dsl::Diagnostic::error_at(pos, message))
+        .with_file(file)
+        .to_string();
+    StudyError::Located {
+        rendered,
+        cause: Box::new(e),
+    }
+}
