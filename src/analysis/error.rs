@@ -44,23 +44,66 @@ pub enum NumericError {
     #[error("the eigenvalues of A are not finite: check the model's parameters")]
     EigenvaluesNotFinite,
     /// exp(A·h) overflowed.
-    #[error("the matrix exponential of A·h is not finite")]
-    ExponentialNotFinite,
+    #[error("the matrix exponential of A·h is not finite{}", exponential_hint(*.norm_h))]
+    ExponentialNotFinite {
+        /// ‖A‖∞·h: how far the fastest dynamics outrun the sample interval h.
+        norm_h: f64,
+    },
     /// The free response from one coordinate overflowed.
-    #[error("the free response from {coordinate} is not finite (strongly unstable model?)")]
+    #[error("the free response from {coordinate} is not finite{}", unstable_hint(*.max_re))]
     FreeResponseNotFinite {
         /// The perturbed coordinate.
         coordinate: String,
+        /// The largest real part of A's eigenvalues.
+        max_re: f64,
     },
     /// The response to an excitation case overflowed.
-    #[error("the {case} response is not finite (unstable model?)")]
+    #[error("the {case} response is not finite{}", unstable_hint(*.max_re))]
     CaseNotFinite {
         /// The case's name.
         case: &'static str,
+        /// The largest real part of A's eigenvalues.
+        max_re: f64,
     },
     /// jωI − A is singular at a grid frequency.
-    #[error("jωI − A is singular on the frequency grid (an undamped mode on the grid?)")]
-    FrfSingular,
+    #[error("jωI − A is singular on the frequency grid{}", frf_hint(*.undamped_hz, *.spread))]
+    FrfSingular {
+        /// The frequency of an undamped mode inside the grid's range, if there is one.
+        undamped_hz: Option<f64>,
+        /// The ratio of A's largest to smallest nonzero |entry|.
+        spread: f64,
+    },
+}
+
+/// A hint that is true: said only when the numbers show it.
+fn exponential_hint(norm_h: f64) -> String {
+    if norm_h > 1e3 {
+        format!(
+            " (‖A‖∞·h = {norm_h:e}: the model's fastest dynamics are far faster than the \
+             sample interval; a parameter far out of scale?)"
+        )
+    } else {
+        String::new()
+    }
+}
+
+fn unstable_hint(max_re: f64) -> String {
+    if max_re > 0.0 {
+        format!(" (the model is unstable: max Re λ = {max_re:.4} 1/s)")
+    } else {
+        String::new()
+    }
+}
+
+fn frf_hint(undamped_hz: Option<f64>, spread: f64) -> String {
+    match undamped_hz {
+        Some(f) => format!(" (an undamped mode at {f:.4} Hz lies in the grid's range)"),
+        None if spread > 1e12 => format!(
+            " (A's nonzero entries span a factor {spread:e}: numerically singular; a \
+             parameter far out of scale?)"
+        ),
+        None => String::new(),
+    }
 }
 
 /// `model-dsl`'s numeric error with the coordinates named instead of numbered.
@@ -110,4 +153,42 @@ pub enum OutputError {
     /// Preparing or replacing the output directory failed.
     #[error(transparent)]
     OutDir(#[from] super::outdir::OutDirError),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::NumericError;
+
+    #[test]
+    fn hints_only_when_true() {
+        let damped = NumericError::FrfSingular {
+            undamped_hz: None,
+            spread: 10.0,
+        };
+        assert_eq!(
+            damped.to_string(),
+            "jωI − A is singular on the frequency grid"
+        );
+        let undamped = NumericError::FrfSingular {
+            undamped_hz: Some(1.5),
+            spread: 10.0,
+        };
+        assert!(
+            undamped
+                .to_string()
+                .contains("an undamped mode at 1.5000 Hz")
+        );
+        let stable = NumericError::CaseNotFinite {
+            case: "pulse",
+            max_re: -2.0,
+        };
+        assert!(!stable.to_string().contains("unstable"), "{stable}");
+        let unstable = NumericError::FreeResponseNotFinite {
+            coordinate: "x".into(),
+            max_re: 3.0,
+        };
+        assert!(unstable.to_string().contains("unstable: max Re λ = 3.0000"));
+        let scale = NumericError::ExponentialNotFinite { norm_h: 1e147 };
+        assert!(scale.to_string().contains("far out of scale"), "{scale}");
+    }
 }

@@ -160,6 +160,32 @@ impl<'a> Stages<'a> {
     }
 }
 
+/// Why jωI − A is singular: an undamped mode (|Re λ| ≤ 1e-9·|λ|) within the grid's range,
+/// or entries of A so far apart that the LU factorization loses every digit.
+fn frf_singular(
+    ss: &model_dsl::StateSpace,
+    eig: &[nalgebra::Complex<f64>],
+    f_min: f64,
+    f_max: f64,
+) -> NumericError {
+    let undamped_hz = eig
+        .iter()
+        .filter(|l| l.re.abs() <= 1e-9 * l.norm())
+        .map(|l| l.im.abs() / std::f64::consts::TAU)
+        .find(|f| (f_min..=f_max).contains(f));
+    let (lo, hi) =
+        ss.a.iter()
+            .map(|x| x.abs())
+            .filter(|&x| x > 0.0)
+            .fold((f64::INFINITY, 0.0_f64), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            });
+    NumericError::FrfSingular {
+        undamped_hz,
+        spread: if hi > 0.0 { hi / lo } else { 1.0 },
+    }
+}
+
 /// Runs every numerical stage of the analysis (everything but writing files).
 pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Results, NumericError> {
     let ss = &model.ss;
@@ -176,7 +202,13 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     stages.start("discretization (expm)");
     let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());
     if disc.phi.iter().any(|x| !x.is_finite()) {
-        return Err(NumericError::ExponentialNotFinite);
+        let norm =
+            ss.a.row_iter()
+                .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+                .fold(0.0, f64::max);
+        return Err(NumericError::ExponentialNotFinite {
+            norm_h: norm * plan.dt(),
+        });
     }
 
     stages.start("free response");
@@ -189,6 +221,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         if y.iter().any(|v| !v.is_finite()) {
             return Err(NumericError::FreeResponseNotFinite {
                 coordinate: model.coordinates[c].clone(),
+                max_re,
             });
         }
         free.push(FreeRun {
@@ -230,6 +263,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         if c.stats.iter().any(|s| !s.rms.is_finite()) {
             return Err(NumericError::CaseNotFinite {
                 case: c.kind.name(),
+                max_re,
             });
         }
     }
@@ -240,7 +274,8 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     for &i in &plan.frf_inputs {
         weights[i] = 1.0;
     }
-    let h = frf::response(ss, &weights, &freqs).ok_or(NumericError::FrfSingular)?;
+    let h = frf::response(ss, &weights, &freqs)
+        .ok_or_else(|| frf_singular(ss, &eig, plan.frf_f_min, plan.frf_f_max))?;
     let mag = h.map(|c| c.norm());
     let mut peaks = frf::peaks(&freqs, &mag);
     frf::refine_peaks(ss, &weights, &freqs, &mut peaks);
