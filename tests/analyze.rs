@@ -48,7 +48,7 @@ fn shallot_planter_end_to_end() {
     let states = ss.states.clone();
 
     // Eigenvalues equal those of the independently assembled state space …
-    let eig = ss.eigenvalues();
+    let eig = ss.eigenvalues().unwrap();
     let got = summary["eigenvalues"].as_array().unwrap();
     assert_eq!(got.len(), 16);
     for (g, l) in got.iter().zip(&eig) {
@@ -269,7 +269,7 @@ fn shallot_planter_end_to_end() {
 
 fn quarter_car_json(dir: &Path) -> PathBuf {
     let p = dir.join("quarter_car.json");
-    std::fs::write(&p, derive_json(&quarter_car())).unwrap();
+    std::fs::write(&p, derive_json(&quarter_car(), quarter_car_declarations())).unwrap();
     p
 }
 
@@ -491,14 +491,14 @@ fn params_file_changes_the_analysis() {
     let summary = read_json(&out.join("summary.json"));
     let mut p = PLANTER;
     p.kwf = 60e3;
-    let ss = System::from_linear_system("p", planter_system(&p))
+    let ss = System::from_linear_system(planter_system(&p), &planter_declarations())
         .unwrap()
         .ss;
     for (g, l) in summary["eigenvalues"]
         .as_array()
         .unwrap()
         .iter()
-        .zip(ss.eigenvalues())
+        .zip(ss.eigenvalues().unwrap())
     {
         assert!((g["re"].as_f64().unwrap() - l.re).abs() < 1e-9 * l.norm());
         assert!((g["im"].as_f64().unwrap() - l.im).abs() < 1e-9 * l.norm());

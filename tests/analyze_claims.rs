@@ -6,6 +6,7 @@ mod analyze_support;
 
 use analyze_support::*;
 use model_dsl::LinearSystem;
+use model_dsl::model::InputKind;
 use nalgebra::{DMatrix, DVector};
 use symdyn::analysis::claims::Claim;
 use symdyn::analysis::study::{self, Plan};
@@ -29,7 +30,12 @@ fn pair(z1: f64, z2: f64) -> Model {
         e1: DMatrix::from_row_slice(2, 1, &[c1, 0.0]),
         g: DVector::zeros(2),
     };
-    Model::from_linear_system("pair", sys).unwrap()
+    let declarations = declarations(
+        "pair",
+        &[("x1", "m"), ("x2", "m")],
+        &[("u", "m", InputKind::Displacement)],
+    );
+    Model::from_linear_system(sys, &declarations).unwrap()
 }
 
 /// A short study (4 s cases at 200 Hz) followed by `claims`.
@@ -399,7 +405,8 @@ fn bad_claims_are_errors_at_their_line() {
 #[test]
 fn the_planters_verdicts_are_unchanged() {
     // The independent assembly of the spec with the planter's own study file.
-    let model = Model::from_linear_system("planter", planter_system(&PLANTER)).unwrap();
+    let model =
+        Model::from_linear_system(planter_system(&PLANTER), &planter_declarations()).unwrap();
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/shallot_planter.study.toml");
     let file = study::read_study(&path).unwrap_or_else(|e| panic!("{e}"));

@@ -81,7 +81,7 @@ fn state_space_and_eigenvalues_match_an_independent_construction() {
     assert!(rel_err(&ss.d.rows(8, 8).into_owned(), &me1) < 1e-12);
     assert_eq!(ss.c, DMatrix::identity(16, 16));
     // Spec: max Re(λ) ≈ −1.13, modes 1.1–3.5 Hz plus the planting head near 9.9 Hz.
-    let eig = ss.eigenvalues();
+    let eig = ss.eigenvalues().unwrap();
     let max_re = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     assert!((max_re + 1.1303).abs() < 1e-3, "{max_re}");
     let top = eig
@@ -187,6 +187,7 @@ fn cli_json_agrees_with_the_independent_derivation() {
             "eigenvalues",
             "inputs",
             "matrices",
+            "model",
             "parameters",
             "state_space",
             "states"
@@ -216,4 +217,8 @@ fn cli_json_agrees_with_the_independent_derivation() {
     assert_eq!(json_matrix(&v["state_space"]["D"]).shape(), (16, 10));
     assert_eq!(v["eigenvalues"].as_array().unwrap().len(), 16);
     assert_eq!(v["parameters"]["kphi"], 1262530.0);
+    // The declarations (added in issue 7): the one force input and the units.
+    assert_eq!(v["model"]["inputs"][9]["kind"], "force");
+    assert_eq!(v["model"]["inputs"][0]["kind"], "displacement");
+    assert_eq!(v["model"]["coordinates"][1]["unit"], "rad");
 }

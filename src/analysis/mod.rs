@@ -192,12 +192,10 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     let p = ss.c.nrows();
 
     stages.start("modal analysis");
-    let modes = modal::modes(ss, &model.coordinates, model.mass());
+    let modes =
+        modal::modes(ss, &model.coordinates, model.mass()).map_err(NumericError::Eigenvalues)?;
     let eig: Vec<_> = modes.iter().map(|m| m.lambda).collect();
     let (max_re, stab) = modal::stability(&eig);
-    if eig.iter().any(|l| !l.re.is_finite() || !l.im.is_finite()) {
-        return Err(NumericError::EigenvaluesNotFinite);
-    }
 
     stages.start("discretization (expm)");
     let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());

@@ -2,21 +2,21 @@
 //! modal energy shares) and the kind of each input.
 //!
 //! Sources:
-//! - a `.json` file as written by `symdyn derive --format json` (keys `coordinates`,
-//!   `inputs`, `matrices.{M,C,K,E0,E1,G}.numeric`; the state space is recomputed from the
-//!   matrices so that it is consistent with them; a file with only `state_space` works too);
-//! - a [`LinearSystem`] built in code ([`System::from_linear_system`]).
+//! - a `.json` file as written by `symdyn derive --format json`, read through its schema
+//!   type [`DeriveJson`] (the numeric matrices, and the declarations: units, input kinds);
+//!   the state space is recomputed from the matrices so that it is consistent with them;
+//! - a [`LinearSystem`] built in code with its [`ModelDeclarations`]
+//!   ([`System::from_linear_system`]).
 //!
-//! Input kinds: a displacement input enters V and D; a force input enters through virtual
-//! work. When the source does not say, an input is taken as a force if its E1 column is zero
-//! and its E0 column has a single non-zero entry equal to ±1 (Q_i = ±u), otherwise as a
-//! displacement; the report says which inputs were classified this way.
+//! Input kinds (a displacement input enters V and D; a force input enters through virtual
+//! work) and units are always stated by the source, never guessed.
 
 use std::path::{Path, PathBuf};
 
+use model_dsl::matrices::MATRICES;
+use model_dsl::output::{DeriveJson, DeriveJsonError, ModelDeclarations};
 use model_dsl::{LinearSystem, StateSpace};
-use nalgebra::{DMatrix, DVector};
-use serde_json::Value;
+use nalgebra::DMatrix;
 use thiserror::Error;
 
 use super::error::NumericError;
@@ -38,7 +38,7 @@ pub struct System {
     pub coordinate_units: Vec<String>,
     /// Unit of each input (empty when unknown).
     pub input_units: Vec<String>,
-    /// The second-order matrices M, C, K, E0, E1, G, when known (not for a state-space-only JSON).
+    /// The second-order matrices M, C, K, E0, E1, G, when known.
     pub system: Option<LinearSystem>,
     /// The state-space form.
     pub ss: StateSpace,
@@ -48,27 +48,6 @@ pub struct System {
     pub parameters: Vec<(String, f64)>,
     /// Notes for the report on how the system was obtained (assumptions, overrides).
     pub notes: Vec<String>,
-}
-
-/// Kinds from the matrices (see the module docs).
-pub fn infer_input_kinds(sys: &LinearSystem) -> Vec<InputKind> {
-    (0..sys.n_inputs())
-        .map(|j| {
-            let e1_zero = sys.e1.column(j).iter().all(|&x| x == 0.0);
-            let nz: Vec<f64> = sys
-                .e0
-                .column(j)
-                .iter()
-                .copied()
-                .filter(|&x| x != 0.0)
-                .collect();
-            if e1_zero && nz.len() == 1 && (nz[0].abs() - 1.0).abs() < 1e-12 {
-                InputKind::Force
-            } else {
-                InputKind::Displacement
-            }
-        })
-        .collect()
 }
 
 /// Why a model could not be loaded for analysis.
@@ -92,12 +71,12 @@ pub enum SystemError {
         #[source]
         source: std::io::Error,
     },
-    /// The file is not JSON.
-    #[error("{}: not valid JSON", path.display())]
+    /// The file is not a derive JSON document (not JSON, or a key missing or malformed).
+    #[error("{}: not a derive JSON file", path.display())]
     Json {
         /// The file.
         path: PathBuf,
-        /// The parser's error.
+        /// The parser's error (it names the key and the line).
         #[source]
         source: serde_json::Error,
     },
@@ -110,16 +89,31 @@ pub enum SystemError {
         #[source]
         source: Box<SystemError>,
     },
-    /// A key of the derived JSON is missing or malformed.
+    /// The derive JSON's matrices or names are inconsistent.
     #[error(transparent)]
-    Schema(#[from] SchemaError),
+    Schema(#[from] DeriveJsonError),
+    /// The declarations name other coordinates or inputs than the system.
+    #[error(
+        "the declarations name coordinates {declared_coordinates:?} and inputs \
+         {declared_inputs:?}, the system {coordinates:?} and {inputs:?}"
+    )]
+    Declarations {
+        /// Coordinates declared.
+        declared_coordinates: Vec<String>,
+        /// Inputs declared.
+        declared_inputs: Vec<String>,
+        /// The system's coordinates.
+        coordinates: Vec<String>,
+        /// The system's inputs.
+        inputs: Vec<String>,
+    },
     /// The model has no coordinates.
     #[error("the model has no coordinates")]
     NoCoordinates,
     /// A matrix has the wrong shape.
     #[error("matrix {matrix} is {rows}×{cols}, expected {expected_rows}×{expected_cols}")]
     Shape {
-        /// The matrix (M, C, K, E0, E1).
+        /// The matrix (a symbol of the matrix table).
         matrix: &'static str,
         /// Its rows.
         rows: usize,
@@ -138,23 +132,6 @@ pub enum SystemError {
     Numeric(#[from] NumericError),
 }
 
-/// A missing or malformed key of a derived JSON file.
-#[derive(Debug, Error)]
-#[error("{0}")]
-pub struct SchemaError(String);
-
-impl From<&str> for SchemaError {
-    fn from(s: &str) -> SchemaError {
-        SchemaError(s.to_string())
-    }
-}
-
-impl From<String> for SchemaError {
-    fn from(s: String) -> SchemaError {
-        SchemaError(s)
-    }
-}
-
 fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {
     sys.state_space().map_err(|error| {
         SystemError::Numeric(NumericError::StateSpace {
@@ -165,46 +142,50 @@ fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {
 }
 
 impl System {
-    /// The system of linear matrices built in code; input kinds are inferred from E0/E1 (see the module docs).
-    pub fn from_linear_system(name: &str, sys: LinearSystem) -> Result<System, SystemError> {
+    /// The system of linear matrices built in code, with what its model declares (the
+    /// units of its coordinates and inputs, each input's kind); `declarations.name`
+    /// names it.
+    pub fn from_linear_system(
+        sys: LinearSystem,
+        declarations: &ModelDeclarations,
+    ) -> Result<System, SystemError> {
         check_system(&sys)?;
         let ss = state_space(&sys)?;
-        let input_kinds = infer_input_kinds(&sys);
-        let forces: Vec<&str> = input_kinds
+        let declared_coordinates: Vec<String> = declarations
+            .coordinates
             .iter()
-            .enumerate()
-            .filter(|(_, k)| **k == InputKind::Force)
-            .map(|(i, _)| sys.inputs[i].as_str())
+            .map(|c| c.name.clone())
             .collect();
-        let notes = vec![format!(
-            "input kinds inferred from E0/E1 (force = a single ±1 entry in E0 and none in E1): \
-             force inputs: {}",
-            if forces.is_empty() {
-                "none".to_string()
-            } else {
-                forces.join(", ")
-            }
-        )];
+        let declared_inputs: Vec<String> =
+            declarations.inputs.iter().map(|u| u.name.clone()).collect();
+        if declared_coordinates != sys.coordinates || declared_inputs != sys.inputs {
+            return Err(SystemError::Declarations {
+                declared_coordinates,
+                declared_inputs,
+                coordinates: sys.coordinates.clone(),
+                inputs: sys.inputs.clone(),
+            });
+        }
         Ok(System {
-            name: name.to_string(),
+            name: declarations.name.clone(),
             coordinates: sys.coordinates.clone(),
-            coordinate_units: vec![String::new(); sys.n_coordinates()],
-            input_units: vec![String::new(); sys.n_inputs()],
+            coordinate_units: declarations
+                .coordinates
+                .iter()
+                .map(|c| c.unit.clone())
+                .collect(),
+            input_units: declarations.inputs.iter().map(|u| u.unit.clone()).collect(),
             system: Some(sys),
             ss,
-            input_kinds,
+            input_kinds: declarations.inputs.iter().map(|u| u.kind).collect(),
             parameters: Vec::new(),
-            notes,
+            notes: Vec::new(),
         })
     }
 
-    /// Unit of coordinate `i`: from the model, else guessed from the name ("rad" for
-    /// phi/theta/psi…, "m" otherwise).
+    /// Unit of coordinate `i` as the model declares it (empty when it declares none).
     pub fn unit(&self, i: usize) -> String {
-        match self.coordinate_units.get(i) {
-            Some(u) if !u.is_empty() => u.clone(),
-            _ => super::figures::unit_guess(&self.coordinates[i]).to_string(),
-        }
+        self.coordinate_units.get(i).cloned().unwrap_or_default()
     }
 
     /// Unit of input `i` (empty when unknown).
@@ -227,11 +208,12 @@ impl System {
         self.ss.states.iter().position(|n| n == name)
     }
 
-    /// Loads the JSON written by `symdyn derive --format json`.
+    /// Loads the JSON written by `symdyn derive --format json`; the file's stem (without
+    /// `.derive`) names the model.
     pub fn from_json_file(path: &Path) -> Result<System, SystemError> {
         let text = model_dsl::input::read_text(path, "derive JSON file")
             .map_err(|e| SystemError::Dsl(e.into()))?;
-        let v: Value = serde_json::from_str(&text).map_err(|source| SystemError::Json {
+        let json: DeriveJson = serde_json::from_str(&text).map_err(|source| SystemError::Json {
             path: path.to_path_buf(),
             source,
         })?;
@@ -239,19 +221,24 @@ impl System {
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("model")
-            .trim_end_matches(".derive")
-            .to_string();
-        let mut model = model_from_json(&v, &name).map_err(|e| SystemError::InFile {
+            .trim_end_matches(".derive");
+        System::from_derive_json(&json, name).map_err(|e| SystemError::InFile {
             path: path.to_path_buf(),
             source: Box::new(e),
-        })?;
-        if let Some(params) = v.get("parameters").and_then(Value::as_object) {
-            model.parameters = params
-                .iter()
-                .filter_map(|(k, x)| x.as_f64().map(|x| (k.clone(), x)))
-                .collect();
-        }
-        Ok(model)
+        })
+    }
+
+    /// The system of a derive JSON document, named `name`.
+    pub fn from_derive_json(json: &DeriveJson, name: &str) -> Result<System, SystemError> {
+        let sys = json.linear_system()?;
+        let mut system = System::from_linear_system(sys, &json.model)?;
+        system.name = name.to_string();
+        system.parameters = json
+            .parameters
+            .iter()
+            .map(|(k, x)| (k.clone(), *x))
+            .collect();
+        Ok(system)
     }
 }
 
@@ -261,14 +248,9 @@ pub(crate) fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
     if n == 0 {
         return Err(SystemError::NoCoordinates);
     }
-    let shapes = [
-        ("M", &sys.m, n, n),
-        ("C", &sys.c, n, n),
-        ("K", &sys.k, n, n),
-        ("E0", &sys.e0, n, m),
-        ("E1", &sys.e1, n, m),
-    ];
-    for (name, mat, r, c) in shapes {
+    for spec in &MATRICES {
+        let (name, mat) = (spec.symbol, sys.matrix(spec.kind));
+        let (r, c) = (spec.rows.size(n, m), spec.cols.size(n, m));
         if mat.nrows() != r || mat.ncols() != c {
             return Err(SystemError::Shape {
                 matrix: name,
@@ -283,115 +265,6 @@ pub(crate) fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
         }
     }
     Ok(())
-}
-
-fn strings(v: &Value, key: &str) -> Result<Vec<String>, SchemaError> {
-    v.get(key)
-        .and_then(Value::as_array)
-        .ok_or_else(|| format!("missing array `{key}`"))?
-        .iter()
-        .map(|x| {
-            x.as_str()
-                .map(str::to_string)
-                .ok_or_else(|| SchemaError(format!("`{key}` must hold strings")))
-        })
-        .collect()
-}
-
-fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64>, SchemaError> {
-    let arr = v
-        .as_array()
-        .ok_or_else(|| format!("`{what}` must be a nested array"))?;
-    if arr.len() != rows {
-        return Err(format!("`{what}` has {} rows, expected {rows}", arr.len()).into());
-    }
-    let mut m = DMatrix::zeros(rows, cols);
-    for (i, row) in arr.iter().enumerate() {
-        let row = row
-            .as_array()
-            .ok_or_else(|| format!("`{what}` row {i} is not an array"))?;
-        if row.len() != cols {
-            return Err(format!(
-                "`{what}` row {i} has {} entries, expected {cols}",
-                row.len()
-            )
-            .into());
-        }
-        for (j, x) in row.iter().enumerate() {
-            m[(i, j)] = x
-                .as_f64()
-                .ok_or_else(|| format!("`{what}`[{i}][{j}] is not a number"))?;
-        }
-    }
-    Ok(m)
-}
-
-fn model_from_json(v: &Value, name: &str) -> Result<System, SystemError> {
-    let coordinates = strings(v, "coordinates")?;
-    let inputs = strings(v, "inputs")?;
-    let (n, m) = (coordinates.len(), inputs.len());
-    if let Some(mats) = v.get("matrices") {
-        let get = |key: &str, rows: usize, cols: usize| -> Result<DMatrix<f64>, SchemaError> {
-            let entry = mats
-                .get(key)
-                .ok_or_else(|| format!("missing `matrices.{key}`"))?;
-            let num = entry.get("numeric").unwrap_or(entry);
-            matrix(num, &format!("matrices.{key}.numeric"), rows, cols)
-        };
-        let g = match mats.get("G") {
-            Some(g) => {
-                let num = g.get("numeric").unwrap_or(g);
-                let arr = num
-                    .as_array()
-                    .ok_or(SchemaError::from("`matrices.G.numeric` must be an array"))?;
-                DVector::from_iterator(n, arr.iter().map(|x| x.as_f64().unwrap_or(0.0)))
-            }
-            None => DVector::zeros(n),
-        };
-        let sys = LinearSystem {
-            coordinates,
-            inputs,
-            m: get("M", n, n)?,
-            c: get("C", n, n)?,
-            k: get("K", n, n)?,
-            e0: get("E0", n, m)?,
-            e1: get("E1", n, m)?,
-            g,
-        };
-        return System::from_linear_system(name, sys);
-    }
-    let ssv = v.get("state_space").ok_or(SchemaError::from(
-        "neither `matrices` nor `state_space` present",
-    ))?;
-    let states = strings(v, "states")?;
-    let ns = states.len();
-    let a = matrix(&ssv["A"], "state_space.A", ns, ns)?;
-    let b = matrix(&ssv["B"], "state_space.B", ns, m)?;
-    let c = matrix(&ssv["C"], "state_space.C", ns, ns)?;
-    let d = matrix(&ssv["D"], "state_space.D", ns, m)?;
-    let ss = StateSpace {
-        states,
-        inputs,
-        a,
-        b,
-        c,
-        d,
-    };
-    Ok(System {
-        name: name.to_string(),
-        coordinate_units: vec![String::new(); coordinates.len()],
-        input_units: vec![String::new(); m],
-        coordinates,
-        system: None,
-        input_kinds: vec![InputKind::Displacement; m],
-        ss,
-        parameters: Vec::new(),
-        notes: vec![
-            "only the state space was given: every input is treated as a displacement input, \
-             and modal dominance compares raw eigenvector magnitudes"
-                .into(),
-        ],
-    })
 }
 
 /// The model of a loaded `.sdm` file at its parameter values (the defaults, overridden by

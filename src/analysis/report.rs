@@ -28,6 +28,7 @@ use super::figures;
 use super::study::claims::capitalized;
 use super::study::{InputRole, Plan};
 use super::{Results, System};
+use model_dsl::format::{CompactBuffer, Style};
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Write {
@@ -37,15 +38,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
 }
 
 fn num(x: f64) -> String {
-    if x == 0.0 {
-        "0".into()
-    } else if !x.is_finite() {
-        "–".into()
-    } else if x.abs() >= 1e-2 && x.abs() < 1e4 {
-        format!("{x:.4}")
-    } else {
-        format!("{x:.3e}")
-    }
+    Style::Display.format(x)
 }
 
 fn csv_write(
@@ -59,7 +52,7 @@ fn csv_write(
 }
 
 /// Writes `,x` with the shortest round-trip representation (fast path for large CSVs).
-fn put(w: &mut impl Write, buf: &mut zmij::Buffer, x: f64) -> std::io::Result<()> {
+fn put(w: &mut impl Write, buf: &mut CompactBuffer, x: f64) -> std::io::Result<()> {
     w.write_all(b",")?;
     w.write_all(buf.format(x).as_bytes())
 }
@@ -141,7 +134,7 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
                 write!(w, ",{n}")?;
             }
             writeln!(w)?;
-            let mut buf = zmij::Buffer::new();
+            let mut buf = CompactBuffer::new();
             for k in 0..run.steps {
                 w.write_all(buf.format(k as f64 * plan.dt()).as_bytes())?;
                 for j in 0..p {
