@@ -6,6 +6,67 @@
 //!
 //! Architecture invariant: this crate never depends on `proc_macro`; it works on
 //! `proc_macro2` tokens so that the CLI and the proc-macro share every stage.
+//!
+//! # Example: model text → eigenvalues → printers → emitter
+//!
+//! A mass `m` on a spring `k` and damper `c` to a moving base `y` (1 DOF). Its equation
+//! is m x'' + c x' + k x = k y + c y', so ω = √(k/m), ζ = c / (2√(km)) and the
+//! eigenvalues are λ = −ζω ± iω√(1−ζ²).
+//!
+//! ```
+//! use model_dsl::output::{Format, render};
+//! use model_dsl::{ParamValues, derive_source, emit, modal};
+//!
+//! let source = "
+//!     model base_excited;
+//!     param m = 2 [kg];
+//!     param k = 800 [N/m];
+//!     param c = 8 [N*s/m];
+//!     coord x [m];
+//!     input y [m];
+//!     T = 1/2*m*dot(x)^2;
+//!     V = 1/2*k*(x - y)^2;
+//!     D = 1/2*c*dt(x - y)^2;
+//! ";
+//! let der = derive_source("base_excited.sdm", source)?;
+//!
+//! // Numbers: the defaults with `k` overridden, then M, C, K, E0, E1 and G.
+//! let mut overrides = ParamValues::new();
+//! overrides.insert("k".into(), 1800.0);
+//! let sys = der.linear_system(&overrides)?;
+//! assert_eq!((sys.m[(0, 0)], sys.c[(0, 0)], sys.k[(0, 0)]), (2.0, 8.0, 1800.0));
+//! assert_eq!((sys.e0[(0, 0)], sys.e1[(0, 0)]), (1800.0, 8.0));
+//!
+//! // State space x = [q ; q̇ − M⁻¹E1 u] and its eigenvalues (+im first).
+//! let ss = sys.state_space()?;
+//! let eig = ss.eigenvalues()?;
+//! let (m, k, c) = (2.0_f64, 1800.0_f64, 8.0_f64);
+//! let omega = (k / m).sqrt();
+//! let zeta = c / (2.0 * (k * m).sqrt());
+//! let (re, im) = (-zeta * omega, omega * (1.0 - zeta * zeta).sqrt());
+//! assert_eq!(eig.len(), 2);
+//! assert!((eig[0].re - re).abs() < 1e-12 && (eig[0].im - im).abs() < 1e-12);
+//! assert!((eig[1].re - re).abs() < 1e-12 && (eig[1].im + im).abs() < 1e-12);
+//!
+//! // Modal quantities and the stability verdict.
+//! let two_pi = 2.0 * std::f64::consts::PI;
+//! assert!((modal::natural_frequency_hz(eig[0]) - omega / two_pi).abs() < 1e-12);
+//! assert!((modal::damping_ratio(eig[0]).unwrap() - zeta).abs() < 1e-12);
+//! let (max_re, verdict) = modal::stability(&eig);
+//! assert!((max_re - re).abs() < 1e-12);
+//! assert_eq!(verdict, modal::Stability::AsymptoticallyStable);
+//!
+//! // A printer: the text report.
+//! let text = render(&der, &overrides, Format::Text)?;
+//! assert!(text.contains("base_excited"));
+//!
+//! // The emitter: the allocation-free Rust module as tokens.
+//! let module = emit::emit(&der, &emit::Options::default())?;
+//! let code = module.to_string();
+//! assert!(!code.is_empty());
+//! assert!(code.contains("pub fn rhs"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod builder;
 pub mod canned;
