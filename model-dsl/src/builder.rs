@@ -18,6 +18,7 @@ pub struct ModelBuilder {
 }
 
 impl ModelBuilder {
+    /// An empty model called `name`.
     pub fn new(name: &str) -> ModelBuilder {
         ModelBuilder {
             model: Model {
@@ -45,6 +46,7 @@ impl ModelBuilder {
         }
     }
 
+    /// Appends a line to the model's doc string.
     pub fn doc(&mut self, line: &str) -> &mut Self {
         self.model.doc.push(line.to_string());
         self
@@ -104,16 +106,19 @@ impl ModelBuilder {
         u
     }
 
+    /// Adds `term` to the kinetic energy T.
     pub fn kinetic(&mut self, term: Expr) -> &mut Self {
         self.terms[0].push(term);
         self
     }
 
+    /// Adds `term` to the potential energy V.
     pub fn potential(&mut self, term: Expr) -> &mut Self {
         self.terms[1].push(term);
         self
     }
 
+    /// Adds `term` to the Rayleigh dissipation D.
     pub fn dissipation(&mut self, term: Expr) -> &mut Self {
         self.terms[2].push(term);
         self

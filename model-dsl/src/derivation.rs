@@ -24,7 +24,9 @@ pub type ParamValues = BTreeMap<String, f64>;
 /// A model and its symbolic linearization.
 #[derive(Clone, Debug)]
 pub struct Derivation {
+    /// The checked symbolic model.
     pub model: Model,
+    /// Its symbolic linearization (M, C, K, E0, E1, G).
     pub lin: Linearization,
     /// The source, when derived from text: later (numeric) errors point into it.
     pub file: Option<Arc<SourceFile>>,

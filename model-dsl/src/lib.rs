@@ -68,18 +68,24 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod builder;
 pub mod canned;
 pub mod derivation;
 pub mod derive;
+#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod diagnostic;
 pub mod emit;
+#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod expr;
 pub mod format;
+#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod jet;
 pub mod matrices;
 #[cfg(feature = "numeric")]
 pub mod modal;
+#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod model;
 #[cfg(feature = "numeric")]
 pub mod numeric;
@@ -87,6 +93,7 @@ pub mod numeric;
 pub mod output;
 #[cfg(feature = "numeric")]
 pub mod parametric;
+#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod syntax;
 pub mod validate;
 

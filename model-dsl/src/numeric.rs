@@ -18,7 +18,9 @@ use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 /// coordinate or input order.
 #[derive(Clone, Debug)]
 pub struct LinearSystem {
+    /// Coordinate names q, in row order.
     pub coordinates: Vec<String>,
+    /// Input names u, in column order of E0 and E1.
     pub inputs: Vec<String>,
     /// Mass matrix M (n×n), symmetric positive definite.
     pub m: DMatrix<f64>,
@@ -39,10 +41,15 @@ pub struct LinearSystem {
 pub struct StateSpace {
     /// Names of y (and x's physical meaning): the coordinates, then `dot(coordinate)`.
     pub states: Vec<String>,
+    /// Input names u, in column order of B and D.
     pub inputs: Vec<String>,
+    /// State matrix A (2n × 2n).
     pub a: DMatrix<f64>,
+    /// Input matrix B (2n × m).
     pub b: DMatrix<f64>,
+    /// Output matrix C (2n × 2n): the identity, y = [q ; q̇].
     pub c: DMatrix<f64>,
+    /// Feedthrough D (2n × m): q̇ = x₂ + M⁻¹E1 u.
     pub d: DMatrix<f64>,
 }
 
@@ -50,13 +57,24 @@ pub struct StateSpace {
 #[derive(Clone, Debug, PartialEq)]
 pub enum NumericError {
     /// Cholesky of M failed at this pivot (coordinate index): M is not positive definite.
-    MassNotPositiveDefinite { coordinate: usize },
+    MassNotPositiveDefinite {
+        /// The failing pivot's coordinate index.
+        coordinate: usize,
+    },
     /// M differs from Mᵀ at (row, col).
-    MassNotSymmetric { row: usize, col: usize },
+    MassNotSymmetric {
+        /// Row index.
+        row: usize,
+        /// Column index.
+        col: usize,
+    },
     /// A, B or D has an entry that is NaN or infinite (the parameters overflow).
     NotFinite {
+        /// `"A"`, `"B"` or `"D"`.
         matrix: &'static str,
+        /// Row index.
         row: usize,
+        /// Column index.
         col: usize,
     },
     /// The eigenvalue iteration did not converge.
@@ -105,10 +123,12 @@ impl LinearSystem {
         }
     }
 
+    /// Number of coordinates n.
     pub fn n_coordinates(&self) -> usize {
         self.coordinates.len()
     }
 
+    /// Number of inputs m.
     pub fn n_inputs(&self) -> usize {
         self.inputs.len()
     }

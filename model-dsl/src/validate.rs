@@ -70,6 +70,7 @@ fn offending_term(
         .find(|(_, d)| *d != Some(want))
 }
 
+/// Checks a model against the language's rules; every violation found is reported in the error.
 pub fn validate(model: &Model) -> Result<(), Error> {
     let mut errors = Vec::new();
     let coords: HashSet<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();

@@ -34,10 +34,15 @@ pub enum Format {
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
 pub struct Report<'a> {
+    /// The symbolic derivation.
     pub der: &'a Derivation,
+    /// Every parameter's value (defaults with the overrides applied).
     pub values: ParamValues,
+    /// The numeric M, C, K, E0, E1, G at `values`.
     pub sys: LinearSystem,
+    /// The state-space form of `sys`.
     pub ss: StateSpace,
+    /// Eigenvalues of A, sorted by [`crate::numeric::sort_eigenvalues`].
     pub eigenvalues: Vec<Complex<f64>>,
 }
 
