@@ -21,14 +21,17 @@ impl fmt::Display for FileRole {
     }
 }
 
-/// Why an input file was not read.
+/// Why an input file was not read. Every variant names the file's `role` (model file,
+/// parameter file, …) and its `path`.
 #[derive(Debug, thiserror::Error)]
+#[allow(missing_docs)] // role and path, as said above; the rest is documented per field
 pub enum ReadError {
     /// The operating system refused (missing file, permissions, …).
     #[error("cannot read {role} `{}`", path.display())]
     Io {
         role: FileRole,
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
@@ -37,6 +40,7 @@ pub enum ReadError {
     NotRegular {
         role: FileRole,
         path: PathBuf,
+        /// "a directory", "a FIFO", "a device", …
         kind: &'static str,
     },
     /// Larger than [`MAX_INPUT_BYTES`].
@@ -47,6 +51,7 @@ pub enum ReadError {
     NotUtf8 {
         role: FileRole,
         path: PathBuf,
+        /// The first byte that is not UTF-8.
         byte: u8,
         /// 1-based line of the bad byte.
         line: usize,
