@@ -214,7 +214,7 @@ impl Derivation {
         let mat = self.lin.matrix(kind);
         let mut out = DMatrix::zeros(mat.rows, mat.cols);
         for (i, j, e) in mat.nonzeros() {
-            out[(i, j)] = self.eval(e, values).map_err(|msg| {
+            out[(i, j)] = self.eval(&mat.numeric(i, j), values).map_err(|msg| {
                 let label = kind.spec().model_entry_label(&self.model, i, j);
                 Error::message(format!("{label} = {e}: {msg}"))
             })?;

@@ -21,7 +21,15 @@
 //! Meirovitch, *Fundamentals of Vibrations*, ch. 6 (Lagrange's equations, linearization).
 //!
 //! The Hessians come from one [`jet`](crate::jet) pass per energy; every entry is then
-//! brought to expanded normal form ([`Expr::expand`]).
+//! brought to expanded normal form ([`Expr::expand`]), which is what is compared and
+//! printed. Numbers are not evaluated from it: the jet keeps sums free of the state
+//! (`d - Ls`, `L0^2 + h^2`) as factors, while the normal form multiplies their powers out,
+//! and `k3*d^3 - 3*k3*d^2*Ls + 3*k3*d*Ls^2 - k3*Ls^3` at `d ≈ Ls` cancels (every digit
+//! at `d - Ls = 1e-8·d`). So each entry also keeps the jet's sum, factored
+//! ([`ExprMatrix::numeric`]); `Derivation::linear_system` and the generated code evaluate
+//! that. Factoring (`a*b + a*c = a*(b + c)`) never introduces a cancellation, and keeping
+//! the jet's form rather than a re-factored normal form is the choice because factoring
+//! cannot recover `(d - Ls)^3` once it is expanded.
 
 use crate::expr::Expr;
 use crate::jet::{Jet, Var, Vars};

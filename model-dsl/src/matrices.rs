@@ -309,7 +309,11 @@ pub struct ExprMatrix {
     pub rows: usize,
     /// Number of columns.
     pub cols: usize,
+    /// The entries in expanded normal form (compared, printed).
     entries: BTreeMap<(usize, usize), Expr>,
+    /// The same entries as the derivation built them, unexpanded: what numbers are
+    /// evaluated from (see [`ExprMatrix::numeric`]).
+    numeric: BTreeMap<(usize, usize), Expr>,
 }
 
 impl ExprMatrix {
@@ -319,6 +323,7 @@ impl ExprMatrix {
             rows,
             cols,
             entries: BTreeMap::new(),
+            numeric: BTreeMap::new(),
         }
     }
 
@@ -349,10 +354,30 @@ impl ExprMatrix {
         self.nonzeros().count()
     }
 
-    /// Brings every entry to expanded normal form and drops the zeros.
+    /// The evaluation form of entry `(i, j)` (zero when absent): equal to
+    /// [`get`](ExprMatrix::get), but as the jet built it, with the sums free of the state
+    /// (`d - Ls`) kept as factors, then common factors pulled out ([`Expr::factor`]:
+    /// `a*b + a*c = a*(b + c)` never cancels; distributing does). The normal form multiplies powers of such sums out, and
+    /// evaluating `k3*d^3 - 3*k3*d^2*Ls + …` at `d ≈ Ls` cancels catastrophically (2 %
+    /// error at `d - Ls = 1e-5·d`); `k3*(d - Ls)^3` is exact to a few ulp. Numbers
+    /// (`Derivation::linear_system`, the generated code) come from this form.
+    pub fn numeric(&self, i: usize, j: usize) -> Expr {
+        self.numeric
+            .get(&(i, j))
+            .cloned()
+            .unwrap_or_else(|| self.get(i, j))
+    }
+
+    /// Brings every entry to expanded normal form and drops the zeros; the unexpanded
+    /// sums, factored, are kept as the evaluation form of the nonzero entries.
     pub(crate) fn normalize(&mut self) {
-        for e in self.entries.values_mut() {
-            *e = e.expand();
+        self.numeric.clear();
+        for (k, e) in self.entries.iter_mut() {
+            let expanded = e.expand();
+            if !expanded.is_zero() {
+                self.numeric.insert(*k, e.factor());
+            }
+            *e = expanded;
         }
         self.entries.retain(|_, e| !e.is_zero());
     }

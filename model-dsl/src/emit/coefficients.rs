@@ -34,10 +34,10 @@ impl Coefficients {
     pub(super) fn new(plan: &Plan, mut cx: ExprCx) -> Coefficients {
         let mass = &plan.der.lin.mass;
         let coupled = plan.coupled_rows();
-        let mut shared: Vec<Expr> = plan.fields.clone();
+        let mut shared: Vec<Expr> = plan.fields.iter().map(|f| f.value.clone()).collect();
         for &i in &coupled {
             for &j in coupled.iter().filter(|&&j| j <= i) {
-                shared.push(mass.get(i, j).factor());
+                shared.push(mass.numeric(i, j));
             }
         }
         let mut out = Coefficients {
@@ -46,11 +46,11 @@ impl Coefficients {
             names: Vec::new(),
             n_coefficients: plan.fields.len(),
         };
-        for (k, e) in plan.fields.iter().enumerate() {
+        for (k, field) in plan.fields.iter().enumerate() {
             let name = format_ident!("c{k}");
-            let v = cx.tokens(e);
+            let v = cx.tokens(&field.value);
             out.stmts.push(quote!(let #name = #v;));
-            let d = doc(&format!("`{e}`"));
+            let d = doc(&format!("`{}`", field.shown));
             out.fields.push(quote!(#d #name: Scalar,));
             out.names.push(name);
         }
@@ -64,7 +64,7 @@ impl Coefficients {
     fn ldl_column(&mut self, plan: &Plan, cx: &ExprCx, j: usize) {
         let mass = &plan.der.lin.mass;
         let coupled = plan.coupled_rows();
-        let mjj = cx.tokens(&mass.get(j, j).factor());
+        let mjj = cx.tokens(&mass.numeric(j, j));
         let mut t = quote!(#mjj);
         for &k in coupled.iter().filter(|&&k| k < j && plan.lpat[j][k]) {
             let (l, d) = (format_ident!("l_{j}_{k}"), format_ident!("d_{k}"));
@@ -76,7 +76,7 @@ impl Coefficients {
         self.fields.push(quote!(#dinv: Scalar,));
         self.names.push(dinv.clone());
         for &i in coupled.iter().filter(|&&i| i > j && plan.lpat[i][j]) {
-            let mij = mass.get(i, j).factor();
+            let mij = mass.numeric(i, j);
             let mut t = if mij.is_zero() {
                 float_lit(0.0)
             } else {

@@ -251,9 +251,14 @@ impl<'a> ExprCx<'a> {
         let base_atom = paren_if(bt.clone(), bp < Prec::Atom);
         if let Some(k) = x.as_num() {
             if let Some(k) = k.as_integer() {
-                let pos = integer_power(&base_atom, k.unsigned_abs(), b.as_sym().is_some());
+                let simple = b.as_sym().is_some();
+                let pos = integer_power(&base_atom, k.unsigned_abs(), simple);
                 return if k < 0 {
                     let one = float_lit(1.0);
+                    // `1 / (x * x)`: a bare `1.0 / x * x` would be `x / x` (a longer power
+                    // is a block, already one operand).
+                    let chain = simple && (2..=4).contains(&k.unsigned_abs());
+                    let pos = paren_if(pos, chain);
                     (quote!(#one / #pos), Prec::Product)
                 } else {
                     (pos, Prec::Product)
@@ -389,6 +394,7 @@ mod tests {
         let x = Expr::var("x");
         assert_eq!(tokens(&x.powi(2), Scalar::F64), "p . x * p . x");
         assert_eq!(tokens(&x.powi(-1), Scalar::F64), "1.0 / p . x");
+        assert_eq!(tokens(&x.powi(-2), Scalar::F64), "1.0 / (p . x * p . x)");
         let half_x = Expr::mul([Expr::rational(1, 2), x.clone()]);
         assert_eq!(tokens(&half_x, Scalar::F64), "0.5 * p . x");
         let third = Expr::mul([Expr::rational(1, 3), x.clone()]);

@@ -67,7 +67,7 @@ fn matrix_fn(der: &Derivation, spec: &MatrixSpec, mut cx: ExprCx) -> TokenStream
         .lin
         .matrix(spec.kind)
         .nonzeros()
-        .map(|(i, j, e)| (i, j, e.factor()))
+        .map(|(i, j, _)| (i, j, der.lin.matrix(spec.kind).numeric(i, j)))
         .collect();
     let exprs: Vec<Expr> = entries.iter().map(|e| e.2.clone()).collect();
     let lets = cx.share(&exprs, "t");

@@ -65,6 +65,17 @@ pub(super) struct Group {
     pub combo: Combo,
 }
 
+/// A coefficient field: `shown` (expanded, factored) in its doc, `value` (the evaluation
+/// form, [`ExprMatrix::numeric`]) computed in `Model::new`.
+#[derive(Clone, Debug)]
+pub(super) struct Field {
+    pub shown: Expr,
+    pub value: Expr,
+}
+
+/// A term of a row: `coef * var`, `coef` in normal form and in evaluation form.
+type Term = (Expr, Expr, Var);
+
 pub(super) struct Plan<'a> {
     pub der: &'a Derivation,
     /// Number of coordinates.
@@ -76,7 +87,7 @@ pub(super) struct Plan<'a> {
     /// Structural pattern of L (strictly lower), over coupled rows.
     pub lpat: Vec<Vec<bool>>,
     /// Coefficient fields of `Model`: expressions in the parameters.
-    pub fields: Vec<Expr>,
+    pub fields: Vec<Field>,
     field_index: BTreeMap<Expr, usize>,
 }
 
@@ -119,40 +130,46 @@ impl<'a> Plan<'a> {
         (0..self.n).filter(|&i| self.coupled[i]).collect()
     }
 
-    fn field(&mut self, e: Expr) -> usize {
-        if let Some(&i) = self.field_index.get(&e) {
+    fn field(&mut self, key: Expr, value: Expr) -> usize {
+        if let Some(&i) = self.field_index.get(&key) {
             return i;
         }
-        self.fields.push(e.clone());
-        self.field_index.insert(e, self.fields.len() - 1);
+        self.fields.push(Field {
+            shown: key.factor(),
+            value,
+        });
+        self.field_index.insert(key, self.fields.len() - 1);
         self.fields.len() - 1
     }
 
     /// Groups the terms `coef * var` of row `i`, folding M⁻¹ for uncoupled rows.
-    fn row(&mut self, i: usize, terms: Vec<(Expr, Var)>) -> Vec<Group> {
+    fn row(&mut self, i: usize, terms: Vec<Term>) -> Vec<Group> {
+        let mass = &self.der.lin.mass;
         let scale_by = if self.coupled[i] {
             None
         } else {
-            Some(Expr::pow(self.der.lin.mass.get(i, i), Expr::int(-1)))
+            let inv = |e: Expr| Expr::pow(e, Expr::int(-1));
+            Some((inv(mass.get(i, i)), inv(mass.numeric(i, i))))
         };
-        let mut keys: Vec<Expr> = Vec::new();
+        // key (normal form, sign normalized) → the evaluation form of `+key`.
+        let mut keys: Vec<(Expr, Expr)> = Vec::new();
         let mut members: BTreeMap<Expr, Combo> = BTreeMap::new();
-        for (coef, var) in terms {
-            let coef = match &scale_by {
-                Some(s) => Expr::mul([coef, s.clone()]),
-                None => coef,
+        for (coef, value, var) in terms {
+            let (coef, value) = match &scale_by {
+                Some((s, sv)) => (Expr::mul([coef, s.clone()]), Expr::mul([value, sv.clone()])),
+                None => (coef, value),
             };
             if coef.is_zero() {
                 continue;
             }
             let (neg, abs) = normalize_sign(&coef);
             if !members.contains_key(&abs) {
-                keys.push(abs.clone());
+                keys.push((abs.clone(), if neg { value.neg() } else { value }));
             }
             members.entry(abs).or_default().push((var, neg));
         }
         let mut groups = Vec::new();
-        for key in keys {
+        for (key, value) in keys {
             let mut combo = members.remove(&key).unwrap_or_default();
             combo.sort();
             let neg = combo[0].1;
@@ -164,22 +181,18 @@ impl<'a> Plan<'a> {
             let scale = match key.as_num() {
                 Some(x) if x.is_one() => Scale::One,
                 Some(x) => Scale::Lit(x.to_f64()),
-                None => Scale::Field(self.field(key.factor())),
+                None => Scale::Field(self.field(key, value)),
             };
             groups.push(Group { neg, scale, combo });
         }
         groups
     }
 
-    fn entries(
-        mat: &ExprMatrix,
-        i: usize,
-        var: impl Fn(usize) -> Var,
-        sign: bool,
-    ) -> Vec<(Expr, Var)> {
+    fn entries(mat: &ExprMatrix, i: usize, var: impl Fn(usize) -> Var, sign: bool) -> Vec<Term> {
+        let signed = |e: Expr| if sign { e.neg() } else { e };
         mat.nonzeros()
             .filter(|(r, _, _)| *r == i)
-            .map(|(_, j, e)| (if sign { e.neg() } else { e.clone() }, var(j)))
+            .map(|(_, j, e)| (signed(e.clone()), signed(mat.numeric(i, j)), var(j)))
             .collect()
     }
 
