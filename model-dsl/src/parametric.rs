@@ -135,11 +135,15 @@ impl ParametricSystem {
                     None
                 }
             };
-            out[(i, j)] = e.eval(&value).map_err(|cause| EvaluationError::Entry {
-                label: spec.entry_label(self.name(spec.rows, i), self.name(spec.cols, j)),
-                entry: e.clone(),
-                cause,
-            })?;
+            // The evaluation form, not the expanded one: it does not cancel.
+            out[(i, j)] =
+                mat.numeric(i, j)
+                    .eval(&value)
+                    .map_err(|cause| EvaluationError::Entry {
+                        label: spec.entry_label(self.name(spec.rows, i), self.name(spec.cols, j)),
+                        entry: e.clone(),
+                        cause,
+                    })?;
         }
         Ok(out)
     }
