@@ -159,6 +159,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 count(sys.inputs.len(), "input"),
                 count(m.params.len(), "parameter")
             );
+            if let Some(u) = &m.units {
+                eprintln!("units: {} of {} terms checked", u.checked, u.total);
+            }
             Ok(())
         }
     }

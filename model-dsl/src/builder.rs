@@ -32,6 +32,7 @@ impl ModelBuilder {
                 forces: Vec::new(),
                 stated: HashMap::new(),
                 warnings: Vec::new(),
+                units: None,
             },
             names: HashSet::new(),
             duplicates: Vec::new(),

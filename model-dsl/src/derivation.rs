@@ -81,7 +81,8 @@ pub fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
 /// Tokens → validated symbolic model → linearization.
 pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
     let ast = parse(tokens)?;
-    let model = lower(&ast)?;
+    let mut model = lower(&ast)?;
+    model.units = Some(crate::units::check(&ast)?);
     validate(&model)?;
     Derivation::from_model(model)
 }

@@ -22,6 +22,7 @@ pub mod numeric;
 #[cfg(feature = "numeric")]
 pub mod output;
 pub mod syntax;
+pub mod units;
 pub mod validate;
 
 pub use derivation::{

@@ -72,6 +72,8 @@ pub struct Model {
     /// Where each energy (`T`, `V`, `D`) was first stated, for messages.
     pub stated: HashMap<&'static str, Span>,
     pub warnings: Vec<Diagnostic>,
+    /// The units' check (`None` for a model built without a model file).
+    pub units: Option<crate::units::ModelUnits>,
 }
 
 impl Model {
@@ -357,6 +359,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
         forces,
         stated,
         warnings,
+        units: None,
     })
 }
 

@@ -1,0 +1,330 @@
+//! The energy statements' terms against the units they must have: each additive term of
+//! `T` and `V` an energy (J), of `D` a power (W), of `Q[x]` an energy per unit of `x`.
+//! Works on the syntax tree, before lowering expands anything, so that an error points
+//! at the term as written.
+
+use super::dim::Dim;
+use super::parse::{exponent, unit_dim};
+use crate::diagnostic::Diagnostic;
+use crate::expr::Expr;
+use crate::syntax::ast::{BinOp, ExprAst, ItemKind, Let, ModelAst, Row, Unit};
+use proc_macro2::Ident;
+use std::collections::{BTreeSet, HashMap};
+
+/// A name's dimension; `None` when it has no unit (its terms go unchecked).
+type Known = Option<Dim>;
+type Locals = Vec<(String, Known)>;
+
+struct TableAst<'a> {
+    columns: &'a [Ident],
+    rows: &'a [Row],
+    lets: &'a [Let],
+}
+
+/// The state of one model's check.
+pub(super) struct Checker<'a> {
+    params: BTreeSet<String>,
+    names: HashMap<String, Known>,
+    tables: HashMap<String, TableAst<'a>>,
+    pub errors: Vec<Diagnostic>,
+    pub checked: usize,
+    pub total: usize,
+}
+
+impl<'a> Checker<'a> {
+    pub fn new(ast: &'a ModelAst) -> Checker<'a> {
+        let params = ast
+            .items
+            .iter()
+            .filter_map(|i| match &i.kind {
+                ItemKind::Param { name, .. } => Some(name.to_string()),
+                _ => None,
+            })
+            .collect();
+        Checker {
+            params,
+            names: HashMap::new(),
+            tables: HashMap::new(),
+            errors: Vec::new(),
+            checked: 0,
+            total: 0,
+        }
+    }
+
+    /// The dimension of a declaration's bracket, recording it under `name`.
+    pub fn declare(&mut self, name: &Ident, unit: &Option<Unit>) -> Known {
+        let params = &self.params;
+        let d = match unit {
+            None => None,
+            Some(u) => unit_dim(&u.expr, &|n| params.contains(n))
+                .map_err(|e| self.errors.push(e))
+                .ok(),
+        };
+        self.names.insert(name.to_string(), d.clone());
+        d
+    }
+
+    pub fn declare_table(&mut self, name: &Ident, columns: &'a [Ident], rows: &'a [Row], lets: &'a [Let]) {
+        let t = TableAst { columns, rows, lets };
+        self.tables.insert(name.to_string(), t);
+    }
+
+    /// A top-level `let`: its value's dimension, for the terms that use it.
+    pub fn define(&mut self, l: &Let) {
+        let d = self.dim(&l.value, &Vec::new()).map_err(|e| self.errors.push(e)).ok().flatten();
+        self.names.insert(l.name.to_string(), d);
+    }
+
+    /// The dimension of name `name`, if it has one.
+    pub fn name_dim(&self, name: &str) -> Known {
+        self.names.get(name).cloned().flatten()
+    }
+
+    /// Checks every additive term of `e` against `expected` (`what` names it in messages).
+    pub fn terms(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+        match e {
+            ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
+                self.terms(first, expected, what, locals);
+                for (_, _, t) in rest {
+                    self.terms(t, expected, what, locals);
+                }
+            }
+            ExprAst::Call { func, args, .. } if func == "sum" && args.len() == 2 => {
+                match self.rows(&args[0], locals) {
+                    Ok(rows) => {
+                        for row in rows {
+                            self.terms(&args[1], expected, what, &row);
+                        }
+                    }
+                    Err(d) => self.errors.push(d),
+                }
+            }
+            _ => self.term(e, expected, what, locals),
+        }
+    }
+
+    fn term(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+        self.total += 1;
+        let found = match self.dim(e, locals) {
+            Ok(d) => d,
+            Err(d) => return self.errors.push(d),
+        };
+        let (Some(found), Some(expected)) = (found, expected) else {
+            return;
+        };
+        self.checked += 1;
+        if found.same(expected) {
+            return;
+        }
+        let mut d = Diagnostic::error(
+            e.span(),
+            format!("this term of {what} is in {found}, expected {expected}{}", noun(expected)),
+        )
+        .to(e.end_span());
+        if let Some(note) = self.symbol_units(e, locals) {
+            d = d.note(note, None);
+        }
+        self.errors.push(d);
+    }
+
+    /// `` `m` is in kg, `x` is in m ``: the units of the term's symbols, or which one
+    /// alone carries a unit.
+    fn symbol_units(&self, e: &ExprAst, locals: &Locals) -> Option<String> {
+        let mut seen = Vec::new();
+        names_in(e, &mut seen);
+        let units: Vec<(String, Dim)> = seen
+            .into_iter()
+            .filter_map(|n| {
+                let d = self.lookup(&n, locals)?;
+                (!d.is_dimensionless()).then_some((n, d))
+            })
+            .collect();
+        match units.as_slice() {
+            [] => None,
+            [(n, d)] => Some(format!("`{n}` is the only symbol with a unit here ({d})")),
+            _ => Some(
+                units
+                    .iter()
+                    .map(|(n, d)| format!("`{n}` is in {d}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            ),
+        }
+    }
+
+    fn lookup(&self, name: &str, locals: &Locals) -> Known {
+        match locals.iter().rev().find(|(n, _)| n == name) {
+            Some((_, d)) => d.clone(),
+            None => self.name_dim(name),
+        }
+    }
+
+    /// One scope per row of the table named by `table`: its columns' and lets' units.
+    fn rows(&mut self, table: &ExprAst, locals: &Locals) -> Result<Vec<Locals>, Diagnostic> {
+        let ExprAst::Name(id) = table else {
+            return Ok(Vec::new());
+        };
+        let Some(t) = self.tables.get(&id.to_string()) else {
+            return Ok(Vec::new());
+        };
+        let (columns, rows, lets) = (t.columns, t.rows, t.lets);
+        let mut out = Vec::with_capacity(rows.len());
+        for row in rows {
+            let mut scope = locals.clone();
+            for (c, cell) in columns.iter().zip(&row.cells) {
+                let d = self.dim(cell, locals)?;
+                scope.push((c.to_string(), d));
+            }
+            for l in lets {
+                let d = self.dim(&l.value, &scope)?;
+                scope.push((l.name.to_string(), d));
+            }
+            out.push(scope);
+        }
+        Ok(out)
+    }
+
+    /// The dimension of an expression, `None` if a symbol in it has no unit; an error
+    /// where its parts disagree (a sum of different units, a function of a quantity
+    /// with a unit).
+    pub fn dim(&mut self, e: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
+        Ok(match e {
+            ExprAst::Num { .. } => Some(Dim::one()),
+            ExprAst::Name(id) => self.lookup(&id.to_string(), locals),
+            ExprAst::Neg { operand, .. } => self.dim(operand, locals)?,
+            ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
+                // A term without a unit is assumed to agree with the others.
+                let mut acc: Option<(Dim, &ExprAst)> = None;
+                for t in std::iter::once(&**first).chain(rest.iter().map(|(_, _, t)| t)) {
+                    match (self.dim(t, locals)?, &acc) {
+                        (None, _) => {}
+                        (Some(d), None) => acc = Some((d, t)),
+                        (Some(d), Some((a, at))) if !d.same(a) => {
+                            return Err(Diagnostic::error(
+                                t.span(),
+                                format!("the terms of this sum differ in unit: this one is in {d}, the first in {a}"),
+                            )
+                            .to(t.end_span())
+                            .note("the first term", Some(at.span())));
+                        }
+                        _ => {}
+                    }
+                }
+                acc.map(|(d, _)| d)
+            }
+            ExprAst::Chain { first, rest } => {
+                let mut d = self.dim(first, locals)?;
+                for (op, _, x) in rest {
+                    let x = self.dim(x, locals)?;
+                    d = match (d, x, op) {
+                        (Some(a), Some(b), BinOp::Div) => Some(a.div(&b)),
+                        (Some(a), Some(b), _) => Some(a.mul(&b)),
+                        _ => None,
+                    };
+                }
+                d
+            }
+            ExprAst::Binary { lhs, rhs, .. } => self.power(lhs, rhs, locals)?,
+            ExprAst::Call { func, args, .. } => self.call(func, args, locals)?,
+        })
+    }
+
+    fn power(&mut self, base: &ExprAst, exp: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
+        let b = self.dim(base, locals)?;
+        self.dimensionless(exp, locals, "an exponent")?;
+        let Some(b) = b else { return Ok(None) };
+        let params = &self.params;
+        match exponent(exp, &|n| params.contains(n)) {
+            Ok(x) => Ok(Some(b.powe(&x))),
+            Err(_) if b.is_dimensionless() => Ok(Some(Dim::one())),
+            Err(_) => Err(Diagnostic::error(
+                exp.span(),
+                format!("the base is in {b}: its exponent must be a number or an expression in parameters"),
+            )
+            .to(exp.end_span())),
+        }
+    }
+
+    /// Requires `e` to be dimensionless (or of unknown unit).
+    fn dimensionless(&mut self, e: &ExprAst, locals: &Locals, what: &str) -> Result<(), Diagnostic> {
+        match self.dim(e, locals)? {
+            Some(d) if !d.is_dimensionless() => Err(Diagnostic::error(
+                e.span(),
+                format!("{what} must be dimensionless, found {d}"),
+            )
+            .to(e.end_span())),
+            _ => Ok(()),
+        }
+    }
+
+    fn call(&mut self, func: &Ident, args: &[ExprAst], locals: &Locals) -> Result<Known, Diagnostic> {
+        let name = func.to_string();
+        Ok(match (name.as_str(), args) {
+            ("dot" | "dt", [a]) => self.dim(a, locals)?.map(|d| d.div(&Dim::second())),
+            ("sqrt", [a]) => self.dim(a, locals)?.map(|d| d.powe(&Expr::rational(1, 2))),
+            ("pow", [a, b]) => self.power(a, b, locals)?,
+            ("sum", [table, body]) => {
+                let mut acc: Known = None;
+                for row in self.rows(table, locals)? {
+                    if let Some(d) = self.dim(body, &row)? {
+                        match &acc {
+                            Some(a) if !a.same(&d) => {
+                                return Err(Diagnostic::error(
+                                    body.span(),
+                                    format!("this sum's rows differ in unit: {d} and {a}"),
+                                )
+                                .to(body.end_span()));
+                            }
+                            _ => acc = Some(d),
+                        }
+                    }
+                }
+                acc
+            }
+            (_, [a]) => {
+                self.dimensionless(a, locals, &format!("the argument of `{name}`"))?;
+                Some(Dim::one())
+            }
+            _ => None,
+        })
+    }
+}
+
+/// The names in `e` (not function names), in order of appearance, each once.
+fn names_in(e: &ExprAst, out: &mut Vec<String>) {
+    match e {
+        ExprAst::Num { .. } => {}
+        ExprAst::Name(id) => {
+            let s = id.to_string();
+            if !out.contains(&s) {
+                out.push(s);
+            }
+        }
+        ExprAst::Neg { operand, .. } => names_in(operand, out),
+        ExprAst::Chain { first, rest } => {
+            names_in(first, out);
+            for (_, _, t) in rest {
+                names_in(t, out);
+            }
+        }
+        ExprAst::Binary { lhs, rhs, .. } => {
+            names_in(lhs, out);
+            names_in(rhs, out);
+        }
+        ExprAst::Call { func, args, .. } if func == "sum" => {
+            args.iter().skip(1).for_each(|a| names_in(a, out));
+        }
+        ExprAst::Call { args, .. } => args.iter().for_each(|a| names_in(a, out)),
+    }
+}
+
+/// ` (an energy)` or ` (a power)`, to say why a unit is expected.
+fn noun(d: &Dim) -> &'static str {
+    if d.same(&Dim::energy()) {
+        " (an energy)"
+    } else if d.same(&Dim::power()) {
+        " (a power)"
+    } else {
+        ""
+    }
+}
