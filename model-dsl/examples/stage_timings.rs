@@ -7,7 +7,7 @@ use std::time::Instant;
 fn main() {
     let text = include_str!("../../models/shallot_planter.sdm");
     let n = 500;
-    let mut t = [0f64; 6];
+    let mut t = [0f64; 7];
     for _ in 0..n {
         let s = Instant::now();
         let toks = model_dsl::lex(text).unwrap();
@@ -31,8 +31,19 @@ fn main() {
             }
         }
         t[5] += s.elapsed().as_secs_f64();
+        let s = Instant::now();
+        std::hint::black_box(model_dsl::units::check(&ast).unwrap());
+        t[6] += s.elapsed().as_secs_f64();
     }
-    for (name, x) in ["lex", "parse", "lower", "validate", "linearize", "factor"]
+    for (name, x) in [
+        "lex",
+        "parse",
+        "lower",
+        "validate",
+        "linearize",
+        "factor",
+        "units",
+    ]
         .iter()
         .zip(t)
     {
