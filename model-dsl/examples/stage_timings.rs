@@ -44,8 +44,8 @@ fn main() {
         "factor",
         "units",
     ]
-        .iter()
-        .zip(t)
+    .iter()
+    .zip(t)
     {
         println!("{name:10} {:8.1} us", x / n as f64 * 1e6);
     }

@@ -11,7 +11,8 @@ fn error(text: &str) -> String {
     }
 }
 
-const HEAD: &str = "param m = 2 [kg];\nparam k = 3 [N/m];\nparam c = 1 [N*s/m];\nparam F = 1 [N];\ncoord x [m];\n";
+const HEAD: &str =
+    "param m = 2 [kg];\nparam k = 3 [N/m];\nparam c = 1 [N*s/m];\nparam F = 1 [N];\ncoord x [m];\n";
 
 fn model(body: &str) -> String {
     format!("{HEAD}{body}")
@@ -20,23 +21,37 @@ fn model(body: &str) -> String {
 #[test]
 fn a_potential_term_that_is_not_an_energy() {
     let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2 + m*x;\n"));
-    assert!(e.contains("error: this term of V is in kg*m, expected N*m (an energy)"), "{e}");
+    assert!(
+        e.contains("error: this term of V is in kg*m, expected N*m (an energy)"),
+        "{e}"
+    );
     assert!(e.contains("--> w.sdm:7:17"), "{e}");
-    assert!(e.contains("7 | V = 1/2*k*x^2 + m*x;\n  |                 ^^^"), "{e}");
+    assert!(
+        e.contains("7 | V = 1/2*k*x^2 + m*x;\n  |                 ^^^"),
+        "{e}"
+    );
     assert!(e.contains("`m` is in kg, `x` is in m"), "{e}");
 }
 
 #[test]
 fn a_kinetic_term_that_is_not_an_energy() {
     let e = error(&model("T = 1/2*m*dot(x);\nV = 1/2*k*x^2;\n"));
-    assert!(e.contains("this term of T is in N*s, expected N*m (an energy)"), "{e}");
+    assert!(
+        e.contains("this term of T is in N*s, expected N*m (an energy)"),
+        "{e}"
+    );
     assert!(e.contains("--> w.sdm:6:5"), "{e}");
 }
 
 #[test]
 fn a_dissipation_term_that_is_not_a_power() {
-    let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\nD = 1/2*c*dot(x)^2 + c*x;\n"));
-    assert!(e.contains("this term of D is in N*s, expected N*m/s (a power)"), "{e}");
+    let e = error(&model(
+        "T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\nD = 1/2*c*dot(x)^2 + c*x;\n",
+    ));
+    assert!(
+        e.contains("this term of D is in N*s, expected N*m/s (a power)"),
+        "{e}"
+    );
     assert!(e.contains("--> w.sdm:8:22"), "{e}");
 }
 
@@ -45,7 +60,9 @@ fn a_generalized_force_that_does_not_do_work_in_energy() {
     let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\nQ[x] = F*x;\n"));
     assert!(e.contains("this term of Q[x] is in N*m, expected N"), "{e}");
     assert!(e.contains("--> w.sdm:8:8"), "{e}");
-    let e = error(&model("force u [N*m] on x;\nT = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\n"));
+    let e = error(&model(
+        "force u [N*m] on x;\nT = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\n",
+    ));
     assert!(e.contains("this term of Q[x] is in N*m, expected N"), "{e}");
     assert!(e.contains("--> w.sdm:6:7"), "{e}");
 }
@@ -53,11 +70,20 @@ fn a_generalized_force_that_does_not_do_work_in_energy() {
 #[test]
 fn sums_functions_and_exponents_need_consistent_units() {
     let e = error(&model("T = 1/2*m*(dot(x)^2 + x);\nV = 1/2*k*x^2;\n"));
-    assert!(e.contains("the terms of this sum differ in unit: this one is in m, the first in m^2/s^2"), "{e}");
+    assert!(
+        e.contains("the terms of this sum differ in unit: this one is in m, the first in m^2/s^2"),
+        "{e}"
+    );
     let e = error(&model("T = 1/2*m*dot(x)^2*exp(x);\nV = 1/2*k*x^2;\n"));
-    assert!(e.contains("the argument of `exp` must be dimensionless, found m"), "{e}");
+    assert!(
+        e.contains("the argument of `exp` must be dimensionless, found m"),
+        "{e}"
+    );
     let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^x;\n"));
-    assert!(e.contains("an exponent must be dimensionless, found m"), "{e}");
+    assert!(
+        e.contains("an exponent must be dimensionless, found m"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -82,16 +108,28 @@ fn bekker_moduli_are_checked_exactly() {
     assert_eq!((u.checked, u.total), (31, 31));
     let wrong = PLANTER.replace("[N/m^(n+1)]", "[N/m^n]");
     let e = error(&wrong);
-    assert!(e.contains("the terms of this sum differ in unit: this one is in N/m^(n+2), the first in N/m^(n+1)"), "{e}");
+    assert!(
+        e.contains(
+            "the terms of this sum differ in unit: this one is in N/m^(n+2), the first in N/m^(n+1)"
+        ),
+        "{e}"
+    );
     assert!(e.contains("V += A*(kc/b + kphi)*s^(n + 1)/(n + 1);"), "{e}");
     let wrong = PLANTER.replace("s^(n + 1)/(n + 1)", "s^(n + 2)/(n + 1)");
     let e = error(&wrong);
-    assert!(e.contains("this term of V is in N*m^2, expected N*m (an energy)"), "{e}");
+    assert!(
+        e.contains("this term of V is in N*m^2, expected N*m (an energy)"),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_symbol_without_a_unit_leaves_its_terms_unchecked() {
-    let der = derive_source("u.sdm", "param m = 2;\nparam k = 3 [N/m];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\n").unwrap();
+    let der = derive_source(
+        "u.sdm",
+        "param m = 2;\nparam k = 3 [N/m];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\n",
+    )
+    .unwrap();
     let u = der.model.units.as_ref().unwrap();
     assert_eq!((u.checked, u.total), (1, 2));
 }
@@ -109,6 +147,32 @@ fn unit_brackets_hold_only_units() {
         let e = error(&text);
         assert!(e.contains(message), "{unit}: {e}");
         assert!(e.contains(&format!("--> w.sdm:1:{col}")), "{unit}: {e}");
-        assert!(e.contains("a unit is a product of unit names") || unit == "kg^x", "{unit}: {e}");
+        assert!(
+            e.contains("a unit is a product of unit names") || unit == "kg^x",
+            "{unit}: {e}"
+        );
     }
+}
+
+#[test]
+fn planter_entries_have_units() {
+    use model_dsl::matrices::MatrixKind;
+    let der = derive_source("p.sdm", PLANTER).unwrap();
+    let (m, u) = (&der.model, der.model.units.as_ref().unwrap());
+    let coord = |n: &str| m.coords.iter().position(|c| c.name == n).unwrap();
+    let input = |n: &str| m.inputs.iter().position(|c| c.name == n).unwrap();
+    let unit = |k: MatrixKind, i: usize, j: usize| u.entry(k.spec(), i, j).unwrap().to_string();
+    let (z1, phi1, zt, psi3) = (coord("z1"), coord("phi1"), coord("zt"), coord("psi3"));
+    assert_eq!(unit(MatrixKind::K, z1, phi1), "N/rad");
+    assert_eq!(unit(MatrixKind::K, phi1, z1), "N");
+    assert_eq!(unit(MatrixKind::K, phi1, phi1), "N*m/rad");
+    assert_eq!(unit(MatrixKind::K, zt, zt), "N/m");
+    assert_eq!(unit(MatrixKind::C, z1, z1), "N*s/m");
+    assert_eq!(unit(MatrixKind::C, psi3, psi3), "N*m*s/rad");
+    assert_eq!(unit(MatrixKind::M, z1, z1), "kg");
+    assert_eq!(unit(MatrixKind::M, phi1, phi1), "kg*m^2");
+    assert_eq!(unit(MatrixKind::E0, z1, input("q1")), "N/m");
+    assert_eq!(unit(MatrixKind::E0, psi3, input("q10")), "1");
+    assert_eq!(unit(MatrixKind::E1, phi1, input("q1")), "N*s");
+    assert_eq!(unit(MatrixKind::G, zt, 0), "N");
 }

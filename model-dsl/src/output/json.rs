@@ -1,9 +1,10 @@
 //! JSON with the keys fixed by the spec: `coordinates`, `inputs`, `states`, `parameters`,
-//! `matrices` (`M`, `C`, `K`, `E0`, `E1`, `G`, each `{symbolic, numeric}`),
+//! `matrices` (`M`, `C`, `K`, `E0`, `E1`, `G`, each `{symbolic, numeric, units}`; `units`
+//! is the unit of each entry as text, `null` where a coordinate or input has none),
 //! `state_space` (`A`, `B`, `C`, `D`) and `eigenvalues` (`[{re, im}]`).
 
 use super::{Report, display};
-use crate::matrices::{ExprMatrix, MATRICES};
+use crate::matrices::{ExprMatrix, MATRICES, MatrixSpec};
 use nalgebra::DMatrixView;
 use serde_json::{Value, json};
 
@@ -33,6 +34,17 @@ fn symbolic(mat: &ExprMatrix, vector: bool) -> Value {
     })
 }
 
+/// The unit of every entry (`null` where a coordinate or input has no unit), shaped
+/// like `symbolic`.
+fn units(r: &Report, spec: &MatrixSpec) -> Value {
+    let (n, m) = (r.der.model.coords.len(), r.der.model.inputs.len());
+    let (rows, cols) = (spec.rows.size(n, m), spec.cols.size(n, m));
+    array(rows, cols, spec.is_vector(), |i, j| {
+        let u = r.der.model.units.as_ref().and_then(|u| u.entry(spec, i, j));
+        u.map_or(Value::Null, |d| json!(d.to_string()))
+    })
+}
+
 /// The JSON document as a value.
 pub fn json_value(r: &Report) -> Value {
     let (l, s) = (&r.der.lin, &r.sys);
@@ -43,6 +55,7 @@ pub fn json_value(r: &Report) -> Value {
             let entry = json!({
                 "symbolic": symbolic(l.matrix(spec.kind), v),
                 "numeric": numeric(s.matrix(spec.kind), v),
+                "units": units(r, spec),
             });
             (spec.symbol.to_string(), entry)
         })

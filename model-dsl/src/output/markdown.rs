@@ -75,9 +75,12 @@ pub(super) fn render(r: &Report) -> String {
                 mat.nnz()
             )
         };
-        let _ = writeln!(o, "\n| entry | symbolic | value |\n|---|---|---|");
-        for (label, e, value) in r.entries(spec) {
-            let _ = writeln!(o, "| `{label}` | `{e}` | {} |", fmt_f64(value));
+        let _ = writeln!(
+            o,
+            "\n| entry | symbolic | value | unit |\n|---|---|---|---|"
+        );
+        for (label, e, value, unit) in r.entries(spec) {
+            let _ = writeln!(o, "| `{label}` | `{e}` | {} | {unit} |", fmt_f64(value));
         }
     }
     let _ = writeln!(

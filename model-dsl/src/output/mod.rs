@@ -67,7 +67,8 @@ impl<'a> Report<'a> {
 
     /// The nonzero entries of a matrix as `(label, display form, value)`, e.g.
     /// `("K[z1, phi1]", 2*l1*(kwf - kwr), -25500.0)`.
-    fn entries(&self, spec: &MatrixSpec) -> Vec<(String, Expr, f64)> {
+    /// and the unit (empty if a coordinate or input has none).
+    fn entries(&self, spec: &MatrixSpec) -> Vec<(String, Expr, f64, String)> {
         let numeric = self.sys.matrix(spec.kind);
         self.der
             .lin
@@ -75,9 +76,17 @@ impl<'a> Report<'a> {
             .nonzeros()
             .map(|(i, j, e)| {
                 let label = spec.model_entry_label(&self.der.model, i, j);
-                (label, display(e), numeric[(i, j)])
+                (label, display(e), numeric[(i, j)], self.unit(spec, i, j))
             })
             .collect()
+    }
+
+    /// The unit of entry `(i, j)` ([`crate::units::ModelUnits::entry`]), empty if unknown.
+    fn unit(&self, spec: &MatrixSpec, i: usize, j: usize) -> String {
+        let units = self.der.model.units.as_ref();
+        units
+            .and_then(|u| u.entry(spec, i, j))
+            .map_or_else(String::new, |d| d.to_string())
     }
 }
 

@@ -133,8 +133,12 @@ pub(super) fn render(r: &Report) -> String {
                 mat.nnz()
             )
         };
-        for (label, e, value) in r.entries(spec) {
-            let _ = writeln!(o, "  {label} = {e}    (= {})", fmt_f64(value));
+        for (label, e, value, unit) in r.entries(spec) {
+            let unit = match unit.as_str() {
+                "" | "1" => String::new(),
+                _ => format!(" {unit}"),
+            };
+            let _ = writeln!(o, "  {label} = {e}    (= {}{unit})", fmt_f64(value));
         }
     }
     let _ = writeln!(

@@ -64,14 +64,28 @@ impl<'a> Checker<'a> {
         d
     }
 
-    pub fn declare_table(&mut self, name: &Ident, columns: &'a [Ident], rows: &'a [Row], lets: &'a [Let]) {
-        let t = TableAst { columns, rows, lets };
+    pub fn declare_table(
+        &mut self,
+        name: &Ident,
+        columns: &'a [Ident],
+        rows: &'a [Row],
+        lets: &'a [Let],
+    ) {
+        let t = TableAst {
+            columns,
+            rows,
+            lets,
+        };
         self.tables.insert(name.to_string(), t);
     }
 
     /// A top-level `let`: its value's dimension, for the terms that use it.
     pub fn define(&mut self, l: &Let) {
-        let d = self.dim(&l.value, &Vec::new()).map_err(|e| self.errors.push(e)).ok().flatten();
+        let d = self
+            .dim(&l.value, &Vec::new())
+            .map_err(|e| self.errors.push(e))
+            .ok()
+            .flatten();
         self.names.insert(l.name.to_string(), d);
     }
 
@@ -118,7 +132,10 @@ impl<'a> Checker<'a> {
         }
         let mut d = Diagnostic::error(
             e.span(),
-            format!("this term of {what} is in {found}, expected {expected}{}", noun(expected)),
+            format!(
+                "this term of {what} is in {found}, expected {expected}{}",
+                noun(expected)
+            ),
         )
         .to(e.end_span());
         if let Some(note) = self.symbol_units(e, locals) {
@@ -229,7 +246,12 @@ impl<'a> Checker<'a> {
         })
     }
 
-    fn power(&mut self, base: &ExprAst, exp: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
+    fn power(
+        &mut self,
+        base: &ExprAst,
+        exp: &ExprAst,
+        locals: &Locals,
+    ) -> Result<Known, Diagnostic> {
         let b = self.dim(base, locals)?;
         self.dimensionless(exp, locals, "an exponent")?;
         let Some(b) = b else { return Ok(None) };
@@ -246,7 +268,12 @@ impl<'a> Checker<'a> {
     }
 
     /// Requires `e` to be dimensionless (or of unknown unit).
-    fn dimensionless(&mut self, e: &ExprAst, locals: &Locals, what: &str) -> Result<(), Diagnostic> {
+    fn dimensionless(
+        &mut self,
+        e: &ExprAst,
+        locals: &Locals,
+        what: &str,
+    ) -> Result<(), Diagnostic> {
         match self.dim(e, locals)? {
             Some(d) if !d.is_dimensionless() => Err(Diagnostic::error(
                 e.span(),
@@ -257,7 +284,12 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn call(&mut self, func: &Ident, args: &[ExprAst], locals: &Locals) -> Result<Known, Diagnostic> {
+    fn call(
+        &mut self,
+        func: &Ident,
+        args: &[ExprAst],
+        locals: &Locals,
+    ) -> Result<Known, Diagnostic> {
         let name = func.to_string();
         Ok(match (name.as_str(), args) {
             ("dot" | "dt", [a]) => self.dim(a, locals)?.map(|d| d.div(&Dim::second())),

@@ -120,8 +120,7 @@ impl fmt::Display for Dim {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let mut named: Vec<(&str, Expr)> = Vec::new();
         let mut exps = self.exps.clone();
-        let newtons =
-            exps[0].is_one() && matches!(exps[2].as_num(), Some(n) if n.is_negative());
+        let newtons = exps[0].is_one() && matches!(exps[2].as_num(), Some(n) if n.is_negative());
         if newtons {
             named.push(("N", Expr::one()));
             exps[0] = Expr::zero();

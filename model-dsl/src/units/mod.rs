@@ -110,7 +110,9 @@ pub fn check(ast: &ModelAst) -> Result<ModelUnits, Error> {
                 c.terms(value, &Some(expected), which.symbol(), &Vec::new());
             }
             ItemKind::GeneralizedForce { coord, value, .. } => {
-                let expected = c.name_dim(&coord.to_string()).map(|d| Dim::energy().div(&d));
+                let expected = c
+                    .name_dim(&coord.to_string())
+                    .map(|d| Dim::energy().div(&d));
                 c.terms(value, &expected, &format!("Q[{coord}]"), &Vec::new());
             }
             _ => {}

@@ -88,7 +88,9 @@ pub fn exponent(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<Expr, Di
         ExprAst::Name(id) => {
             return Err(Diagnostic::error(
                 id.span(),
-                format!("`{id}` is not a parameter; an exponent is a number or an expression in parameters"),
+                format!(
+                    "`{id}` is not a parameter; an exponent is a number or an expression in parameters"
+                ),
             ));
         }
         ExprAst::Neg { operand, .. } => exponent(operand, is_param)?.neg(),
@@ -100,7 +102,9 @@ pub fn exponent(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<Expr, Di
                     BinOp::Add => Expr::add([x, y]),
                     BinOp::Sub => x.sub(&y),
                     BinOp::Mul => Expr::mul([x, y]),
-                    BinOp::Div if y.is_zero() => return Err(bad("division by zero in an exponent")),
+                    BinOp::Div if y.is_zero() => {
+                        return Err(bad("division by zero in an exponent"));
+                    }
                     BinOp::Div => x.div(&y),
                     BinOp::Pow => Expr::pow(x, y),
                 };
@@ -110,7 +114,11 @@ pub fn exponent(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<Expr, Di
         ExprAst::Binary { lhs, rhs, .. } => {
             Expr::pow(exponent(lhs, is_param)?, exponent(rhs, is_param)?)
         }
-        ExprAst::Call { .. } => return Err(bad("an exponent is a number or an expression in parameters")),
+        ExprAst::Call { .. } => {
+            return Err(bad(
+                "an exponent is a number or an expression in parameters",
+            ));
+        }
     };
     Ok(x.expand())
 }
