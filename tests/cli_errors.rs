@@ -320,3 +320,22 @@ fn every_command_prints_the_models_warnings() {
         assert!(!stdout.contains("warning: parameter"), "{args:?}");
     }
 }
+
+#[test]
+fn check_reports_units() {
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["check", "models/shallot_planter.sdm"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("units: 31 of 31 terms checked"), "{stderr}");
+    let err = check(
+        "units",
+        "param m = 1 [kg];\nparam k = 1 [N/m];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2 + m*x;\n",
+    );
+    assert_eq!(
+        err,
+        "error: this term of V is in kg*m, expected N*m (an energy)\n --> DIR/units.sdm:5:17\n  |\n5 | V = 1/2*k*x^2 + m*x;\n  |                 ^^^\n  = note: `m` is in kg, `x` is in m\n"
+    );
+}

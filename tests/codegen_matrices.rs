@@ -263,9 +263,11 @@ mod pendulum {
         param len = 0.8 [m];
         param g = 9.81 [m/s^2];
         param cd = 0.02 [N*m*s/rad];
+        /// Makes the `sqrt(len)` term an energy (units are checked).
+        param lu = 1 [m^(1/2)];
         coord th [rad];
         T = 1/2*m*len^2*dot(th)^2;
-        V = m*g*len*(1 - cos(th)) + 1/2*m*g*sqrt(len)*th^2;
+        V = m*g*len*(1 - cos(th)) + 1/2*m*g*lu*sqrt(len)*th^2;
         D = 1/2*cd*dot(th)^2;
     }
 
@@ -289,8 +291,10 @@ mod pendulum {
 both! { NUMERIC_SOURCE:
     model numeric;
     param k = 4 [N/m];
-    coord x [m];
-    coord z [m];
+    // No units on the coordinates: the numeric coefficients are dimensionless by design,
+    // so the unit check leaves these terms unchecked.
+    coord x;
+    coord z;
     force f [N] on x;
     input y [m];
     T = 1/2*dot(x)^2 + 1/2*dot(z)^2;

@@ -82,8 +82,8 @@ pub fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
 pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
     let ast = parse(tokens)?;
     let mut model = lower(&ast)?;
-    model.units = Some(crate::units::check(&ast)?);
     validate(&model)?;
+    model.units = Some(crate::units::check(&ast)?);
     Derivation::from_model(model)
 }
 

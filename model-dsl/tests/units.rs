@@ -35,21 +35,21 @@ fn a_potential_term_that_is_not_an_energy() {
 
 #[test]
 fn a_kinetic_term_that_is_not_an_energy() {
-    let e = error(&model("T = 1/2*m*dot(x);\nV = 1/2*k*x^2;\n"));
+    let e = error(&model("T = 1/2*m*dot(x)^2 + k*dot(x)^2;\nV = 1/2*k*x^2;\n"));
     assert!(
-        e.contains("this term of T is in N*s, expected N*m (an energy)"),
+        e.contains("this term of T is in N*m/s^2, expected N*m (an energy)"),
         "{e}"
     );
-    assert!(e.contains("--> w.sdm:6:5"), "{e}");
+    assert!(e.contains("--> w.sdm:6:22"), "{e}");
 }
 
 #[test]
 fn a_dissipation_term_that_is_not_a_power() {
     let e = error(&model(
-        "T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\nD = 1/2*c*dot(x)^2 + c*x;\n",
+        "T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\nD = 1/2*c*dot(x)^2 + m*dot(x)^2;\n",
     ));
     assert!(
-        e.contains("this term of D is in N*s, expected N*m/s (a power)"),
+        e.contains("this term of D is in N*m, expected N*m/s (a power)"),
         "{e}"
     );
     assert!(e.contains("--> w.sdm:8:22"), "{e}");
@@ -69,12 +69,12 @@ fn a_generalized_force_that_does_not_do_work_in_energy() {
 
 #[test]
 fn sums_functions_and_exponents_need_consistent_units() {
-    let e = error(&model("T = 1/2*m*(dot(x)^2 + x);\nV = 1/2*k*x^2;\n"));
+    let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k*(x^2 + x);\n"));
     assert!(
-        e.contains("the terms of this sum differ in unit: this one is in m, the first in m^2/s^2"),
+        e.contains("the terms of this sum differ in unit: this one is in m, the first in m^2"),
         "{e}"
     );
-    let e = error(&model("T = 1/2*m*dot(x)^2*exp(x);\nV = 1/2*k*x^2;\n"));
+    let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2*exp(x);\n"));
     assert!(
         e.contains("the argument of `exp` must be dimensionless, found m"),
         "{e}"

@@ -210,11 +210,13 @@ impl<'a> Checker<'a> {
             ExprAst::Name(id) => self.lookup(&id.to_string(), locals),
             ExprAst::Neg { operand, .. } => self.dim(operand, locals)?,
             ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
-                // A term without a unit is assumed to agree with the others.
+                // The known terms must agree; a term without a unit leaves the sum's
+                // unit unknown (and the terms it is part of unchecked).
                 let mut acc: Option<(Dim, &ExprAst)> = None;
+                let mut unknown = false;
                 for t in std::iter::once(&**first).chain(rest.iter().map(|(_, _, t)| t)) {
                     match (self.dim(t, locals)?, &acc) {
-                        (None, _) => {}
+                        (None, _) => unknown = true,
                         (Some(d), None) => acc = Some((d, t)),
                         (Some(d), Some((a, at))) if !d.same(a) => {
                             return Err(Diagnostic::error(
@@ -227,7 +229,7 @@ impl<'a> Checker<'a> {
                         _ => {}
                     }
                 }
-                acc.map(|(d, _)| d)
+                acc.filter(|_| !unknown).map(|(d, _)| d)
             }
             ExprAst::Chain { first, rest } => {
                 let mut d = self.dim(first, locals)?;
