@@ -9,7 +9,7 @@ use std::fmt;
 pub const BASES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
 const RAD: usize = 7;
 
-/// Exponents of [`BASES`], each in the symbolic engine's normal form (`Expr::expand`),
+/// Exponents of `BASES`, each in the symbolic engine's normal form (`Expr::expand`),
 /// so that equal dimensions have equal exponents.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Dim {
@@ -24,7 +24,7 @@ impl Dim {
         }
     }
 
-    /// One base (an index of [`BASES`]) to the first power.
+    /// One base (an index of `BASES`) to the first power.
     pub fn base(i: usize) -> Dim {
         let mut d = Dim::one();
         d.exps[i] = Expr::one();
