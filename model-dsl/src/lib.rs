@@ -97,6 +97,7 @@ pub mod parametric;
 pub mod params;
 #[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod syntax;
+pub mod units;
 pub mod validate;
 
 pub use derivation::{

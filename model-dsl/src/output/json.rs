@@ -9,8 +9,9 @@
 //!   "eigenvalues": [{"im": …, "re": …}, …],   of A, sorted as `sort_eigenvalues` (2n)
 //!   "inputs": ["q1", …],                      names, in model order (m)
 //!   "matrices": {                             the matrix table's symbols
-//!     "C" | "E0" | "E1" | "K" | "M": {"numeric": [[…]], "symbolic": [["…"]]},  rows × cols
-//!     "G": {"numeric": […], "symbolic": ["…"]}                                   flat (n)
+//!     "C" | "E0" | "E1" | "K" | "M": {"numeric": [[…]], "symbolic": [["…"]],
+//!                                      "units": [["N/m" | null]]},          rows × cols
+//!     "G": {"numeric": […], "symbolic": ["…"], "units": ["N" | null]}    flat (n)
 //!   },
 //!   "model": {                                what the model declares (added in issue 7)
 //!     "name": "…", "doc": ["…"],
@@ -26,7 +27,10 @@
 //!
 //! Numbers are written in the shortest form that reads back to the same `f64`, `-0` as
 //! `0`. A unit is the text written in the model (`N*m/rad`), empty where the model
-//! declares none. `symbolic` is absent when the file was not written by `derive` (e.g. a
+//! declares none. `units` is the unit of each entry (energy per unit of the row's
+//! coordinate, divided by what the column multiplies; `null` where a coordinate or input
+//! has no unit). `symbolic` and `units` are absent when the file was not written by
+//! `derive` (e.g. a
 //! hand-assembled system, [`DeriveJson::from_numeric`]).
 
 use super::{Report, display};
@@ -78,6 +82,9 @@ pub struct MatrixJson {
     /// Symbolic entries, one array per row.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub symbolic: Option<Vec<Vec<String>>>,
+    /// The unit of each entry (`None` where unknown), in the same shape.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<Vec<Vec<Option<String>>>>,
 }
 
 /// A vector (G), written flat.
@@ -88,6 +95,9 @@ pub struct VectorJson {
     /// Symbolic entries.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub symbolic: Option<Vec<String>>,
+    /// The unit of each entry (`None` where unknown).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<Vec<Option<String>>>,
 }
 
 /// The matrices by the symbols of the [matrix table](crate::matrices).
@@ -215,12 +225,30 @@ fn symbolic_rows(mat: &ExprMatrix) -> Vec<Vec<String>> {
         .collect()
 }
 
+/// The unit of every entry of `kind` (`None` where a coordinate or input has no unit).
+fn unit_rows(model: &Model, kind: MatrixKind) -> Vec<Vec<Option<String>>> {
+    let spec = kind.spec();
+    let (n, m) = (model.coords.len(), model.inputs.len());
+    (0..spec.rows.size(n, m))
+        .map(|i| {
+            (0..spec.cols.size(n, m))
+                .map(|j| {
+                    let unit = model.units.as_ref().and_then(|u| u.entry(spec, i, j));
+                    unit.map(|d| d.to_string())
+                })
+                .collect()
+        })
+        .collect()
+}
+
 impl MatricesJson {
-    /// The entries of every matrix of `sys`, with the symbolic entries of `lin` when given.
-    fn new(sys: &LinearSystem, lin: Option<&Linearization>) -> Self {
+    /// The entries of every matrix of `sys`, with the symbolic entries and units of the
+    /// derivation when given.
+    fn new(sys: &LinearSystem, der: Option<(&Linearization, &Model)>) -> Self {
         let matrix = |kind| MatrixJson {
             numeric: rows(sys.matrix(kind)),
-            symbolic: lin.map(|l| symbolic_rows(l.matrix(kind))),
+            symbolic: der.map(|(l, _)| symbolic_rows(l.matrix(kind))),
+            units: der.map(|(_, model)| unit_rows(model, kind)),
         };
         // G is one column: written flat.
         let g = matrix(MatrixKind::G);
@@ -231,6 +259,7 @@ impl MatricesJson {
             g: VectorJson {
                 numeric: g.numeric.into_iter().flatten().collect(),
                 symbolic: g.symbolic.map(|s| s.into_iter().flatten().collect()),
+                units: g.units.map(|u| u.into_iter().flatten().collect()),
             },
             k: matrix(MatrixKind::K),
             m: matrix(MatrixKind::M),
@@ -311,7 +340,7 @@ impl DeriveJson {
             coordinates: r.sys.coordinates.clone(),
             eigenvalues: eigenvalues(&r.eigenvalues),
             inputs: r.sys.inputs.clone(),
-            matrices: MatricesJson::new(&r.sys, Some(lin)),
+            matrices: MatricesJson::new(&r.sys, Some((lin, &r.der.model))),
             model: ModelDeclarations::of(&r.der.model),
             parameters: r.values.clone(),
             state_space: state_space(&r.ss),
