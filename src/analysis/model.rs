@@ -119,7 +119,7 @@ pub enum SystemError {
     /// A matrix has the wrong shape.
     #[error("matrix {matrix} is {rows}×{cols}, expected {expected_rows}×{expected_cols}")]
     Shape {
-        /// The matrix (M, C, K, E0, E1).
+        /// The matrix (M, C, K, E0, E1, G).
         matrix: &'static str,
         /// Its rows.
         rows: usize,
@@ -284,6 +284,18 @@ pub(crate) fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
             return Err(SystemError::NonFinite(name));
         }
     }
+    if sys.g.len() != n {
+        return Err(SystemError::Shape {
+            matrix: "G",
+            rows: sys.g.len(),
+            cols: 1,
+            expected_rows: n,
+            expected_cols: 1,
+        });
+    }
+    if sys.g.iter().any(|x| !x.is_finite()) {
+        return Err(SystemError::NonFinite("G"));
+    }
     Ok(())
 }
 
@@ -328,6 +340,23 @@ fn matrix(v: &Value, what: &str, rows: usize, cols: usize) -> Result<DMatrix<f64
     Ok(m)
 }
 
+/// A flat array of `len` numbers (G, one entry per coordinate).
+fn vector(v: &Value, what: &str, len: usize) -> Result<DVector<f64>, SchemaError> {
+    let arr = v
+        .as_array()
+        .ok_or_else(|| format!("`{what}` must be an array of numbers"))?;
+    if arr.len() != len {
+        return Err(format!("`{what}` has {} entries, expected {len}", arr.len()).into());
+    }
+    let mut g = DVector::zeros(len);
+    for (i, x) in arr.iter().enumerate() {
+        g[i] = x
+            .as_f64()
+            .ok_or_else(|| format!("`{what}`[{i}] is not a number"))?;
+    }
+    Ok(g)
+}
+
 fn model_from_json(v: &Value, name: &str) -> Result<System, SystemError> {
     let coordinates = strings(v, "coordinates")?;
     let inputs = strings(v, "inputs")?;
@@ -343,10 +372,7 @@ fn model_from_json(v: &Value, name: &str) -> Result<System, SystemError> {
         let g = match mats.get("G") {
             Some(g) => {
                 let num = g.get("numeric").unwrap_or(g);
-                let arr = num
-                    .as_array()
-                    .ok_or(SchemaError::from("`matrices.G.numeric` must be an array"))?;
-                DVector::from_iterator(n, arr.iter().map(|x| x.as_f64().unwrap_or(0.0)))
+                vector(num, "matrices.G.numeric", n)?
             }
             None => DVector::zeros(n),
         };
