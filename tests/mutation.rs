@@ -505,6 +505,8 @@ fn derive_json_edits_through_analyze() {
     assert!(bad.is_empty(), "{bad:#?}");
 }
 
+type Edit = fn(&mut Value);
+
 /// Regression (found by the JSON edits): a short `G` panicked in `DVector::from_iterator`
 /// (exit 101); a `G` entry that is not a number was read as 0.
 #[test]
@@ -516,7 +518,7 @@ fn derive_json_with_a_bad_g_is_an_error_naming_the_key() {
     let doc: Value = serde_json::from_str(&json).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("planter.json");
-    let cases: [(&str, fn(&mut Value)); 2] = [
+    let cases: [(&str, Edit); 2] = [
         ("`matrices.G.numeric` has 7 entries, expected 8", |d| {
             d["matrices"]["G"]["numeric"].as_array_mut().unwrap().pop();
         }),
