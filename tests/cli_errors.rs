@@ -192,8 +192,8 @@ fn messages_for_bad_models() {
         ),
         (
             "non-finite",
-            &format!("{OK_HEAD}V = x^2/(m - 1);\n"),
-            "K[x, x] = 2/(m - 1): the value is not a finite number",
+            &format!("{OK_HEAD}param c = 1;\nV = x^2/(c - 1);\n"),
+            "K[x, x] = 2/(c - 1): the value is not a finite number",
             "",
         ),
     ];
@@ -242,7 +242,10 @@ fn deep_and_long_input_is_handled_without_exhausting_the_stack() {
     let path = dir.join("long.sdm");
     std::fs::write(
         &path,
-        format!("{OK_HEAD}V = x^2{};\n", "+x^2".repeat(100_000)),
+        format!(
+            "{OK_HEAD}param k = 1 [N/m];\nV = k*x^2{};\n",
+            "+k*x^2".repeat(100_000)
+        ),
     )
     .unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
@@ -255,7 +258,12 @@ fn deep_and_long_input_is_handled_without_exhausting_the_stack() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(String::from_utf8_lossy(&out.stdout).contains("K[x, x] = 200002"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("K[x, x] = 200002*k"),
+        "{}",
+        &stdout[..stdout.len().min(2000)]
+    );
 }
 
 #[test]

@@ -11,6 +11,9 @@ use crate::syntax::ast::{BinOp, ExprAst, ItemKind, Let, ModelAst, Row, Unit};
 use proc_macro2::Ident;
 use std::collections::{BTreeSet, HashMap};
 
+/// At most this many unit errors are reported per model.
+const MAX_UNIT_ERRORS: usize = 20;
+
 /// A name's dimension; `None` when it has no unit (its terms go unchecked).
 type Known = Option<Dim>;
 type Locals = Vec<(String, Known)>;
@@ -118,6 +121,11 @@ impl<'a> Checker<'a> {
     }
 
     fn term(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+        // Past a few errors the rest add nothing a person reads, and each one renders its
+        // source line: a 100 000-term sum of wrong terms would render the line 100 000 times.
+        if self.errors.len() >= MAX_UNIT_ERRORS {
+            return;
+        }
         self.total += 1;
         let found = match self.dim(e, locals) {
             Ok(d) => d,
