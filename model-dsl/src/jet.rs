@@ -289,9 +289,49 @@ impl Vars {
 
     /// The jet of `e` at the operating point (all variables zero).
     pub fn jet(&self, e: &Expr) -> Jet {
+        self.jet_counted(e).0
+    }
+
+    /// The jet of `e` and the number of nodes whose jet was composed: each node of `e`'s
+    /// DAG once, however often the tree repeats it (a `let` used twice is expanded once).
+    pub fn jet_counted(&self, e: &Expr) -> (Jet, usize) {
+        let mut pass = JetPass {
+            vars: self,
+            memo: HashMap::new(),
+            work: 0,
+        };
+        let jet = pass.jet(e);
+        (jet, pass.work)
+    }
+}
+
+/// One bottom-up pass: the jets of the shared nodes seen so far, by node address (valid
+/// while `e` is borrowed, which keeps every node alive).
+struct JetPass<'a> {
+    vars: &'a Vars,
+    memo: HashMap<usize, Jet>,
+    work: usize,
+}
+
+impl JetPass<'_> {
+    fn jet(&mut self, e: &Expr) -> Jet {
+        if !e.is_shared() {
+            return self.compose(e);
+        }
+        if let Some(j) = self.memo.get(&e.addr()) {
+            return j.clone();
+        }
+        let j = self.compose(e);
+        self.memo.insert(e.addr(), j.clone());
+        j
+    }
+
+    /// The jet of `e` from the jets of its children.
+    fn compose(&mut self, e: &Expr) -> Jet {
+        self.work += 1;
         match e.node() {
             Node::Num(_) => Jet::constant(e.clone()),
-            Node::Sym(s) => match self.get(s) {
+            Node::Sym(s) => match self.vars.get(s) {
                 Some(v) => Jet::variable(v),
                 None => Jet::constant(e.clone()),
             },

@@ -10,33 +10,57 @@
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Expr, Node, Symbol};
 use crate::model::{InputKind, Model};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 /// Degree of a monomial in the symbols selected by `is_var`; `None` if the term is not a
-/// polynomial in them (a variable under a function or a non-integer power).
+/// polynomial in them (a variable under a function or a non-integer power). A shared
+/// subexpression (a `let` used twice) is looked at once.
 fn degree(term: &Expr, is_var: &impl Fn(&Symbol) -> bool) -> Option<u32> {
-    match term.node() {
-        Node::Num(_) => Some(0),
-        Node::Sym(s) => Some(u32::from(is_var(s))),
-        Node::Mul(fs) => fs
-            .iter()
-            .try_fold(0, |acc, f| Some(acc + degree(f, is_var)?)),
-        Node::Add(ts) => {
-            let d = degree(&ts[0], is_var)?;
-            ts[1..]
-                .iter()
-                .all(|t| degree(t, is_var) == Some(d))
-                .then_some(d)
+    Degrees {
+        is_var,
+        memo: HashMap::new(),
+    }
+    .of(term)
+}
+
+/// The degrees of the shared nodes seen so far, by node address.
+struct Degrees<'a, F> {
+    is_var: &'a F,
+    memo: HashMap<usize, Option<u32>>,
+}
+
+impl<F: Fn(&Symbol) -> bool> Degrees<'_, F> {
+    fn of(&mut self, e: &Expr) -> Option<u32> {
+        if !e.is_shared() {
+            return self.rule(e);
         }
-        Node::Pow(b, e) => {
-            let db = degree(b, is_var)?;
-            if db == 0 && degree(e, is_var) == Some(0) {
-                return Some(0);
+        if let Some(d) = self.memo.get(&e.addr()) {
+            return *d;
+        }
+        let d = self.rule(e);
+        self.memo.insert(e.addr(), d);
+        d
+    }
+
+    fn rule(&mut self, term: &Expr) -> Option<u32> {
+        match term.node() {
+            Node::Num(_) => Some(0),
+            Node::Sym(s) => Some(u32::from((self.is_var)(s))),
+            Node::Mul(fs) => fs.iter().try_fold(0u32, |acc, f| acc.checked_add(self.of(f)?)),
+            Node::Add(ts) => {
+                let d = self.of(&ts[0])?;
+                ts[1..].iter().all(|t| self.of(t) == Some(d)).then_some(d)
             }
-            let k = e.as_num()?.as_integer()?;
-            (k >= 0).then(|| db * k as u32)
+            Node::Pow(b, e) => {
+                let db = self.of(b)?;
+                if db == 0 && self.of(e) == Some(0) {
+                    return Some(0);
+                }
+                let k = e.as_num()?.as_integer()?;
+                u32::try_from(k).ok().and_then(|k| db.checked_mul(k))
+            }
+            Node::Fn(_, a) => (self.of(a)? == 0).then_some(0),
         }
-        Node::Fn(_, a) => (degree(a, is_var)? == 0).then_some(0),
     }
 }
 

@@ -34,6 +34,7 @@ pub use num::Num;
 
 use smallvec::SmallVec;
 use std::cmp::Ordering;
+use std::collections::HashSet;
 use std::fmt;
 use std::sync::Arc;
 
@@ -506,29 +507,58 @@ impl Expr {
         Expr(Arc::new(Node::Fn(f, arg)))
     }
 
-    /// Whether `s` occurs in this expression.
-    pub fn contains(&self, s: &Symbol) -> bool {
-        match self.node() {
-            Node::Num(_) => false,
-            Node::Sym(t) => t == s,
-            Node::Add(xs) | Node::Mul(xs) => xs.iter().any(|x| x.contains(s)),
-            Node::Pow(b, e) => b.contains(s) || e.contains(s),
-            Node::Fn(_, a) => a.contains(s),
-        }
+    /// Whether another expression holds this node too (a `let` used twice, a sum kept by
+    /// two parents). A traversal that remembers the shared nodes it has seen visits every
+    /// node once: an unshared node has one parent, so it is reached as often as that
+    /// parent. This is what keeps `let a2 = a1*a1 + a1; …` (a tree exponential in the
+    /// number of lets, a DAG linear in it) linear to traverse.
+    pub(crate) fn is_shared(&self) -> bool {
+        Arc::strong_count(&self.0) > 1 && !matches!(self.node(), Node::Num(_) | Node::Sym(_))
     }
 
-    /// Calls `visit` on every symbol, in tree order (with repeats).
+    /// The node's address: its identity in a memo table while the expression is alive.
+    pub(crate) fn addr(&self) -> usize {
+        Arc::as_ptr(&self.0) as usize
+    }
+
+    /// Whether `s` occurs in this expression.
+    pub fn contains(&self, s: &Symbol) -> bool {
+        let mut found = false;
+        self.walk_symbols(&mut |t| {
+            found = t == s;
+            found
+        });
+        found
+    }
+
+    /// Calls `visit` on the symbols, in tree order; a subexpression shared by several
+    /// parents is visited once (so a symbol may be visited once or several times).
     pub fn for_each_symbol(&self, visit: &mut impl FnMut(&Symbol)) {
-        match self.node() {
-            Node::Num(_) => {}
-            Node::Sym(s) => visit(s),
-            Node::Add(xs) | Node::Mul(xs) => xs.iter().for_each(|x| x.for_each_symbol(visit)),
-            Node::Pow(b, e) => {
-                b.for_each_symbol(visit);
-                e.for_each_symbol(visit);
+        self.walk_symbols(&mut |s| {
+            visit(s);
+            false
+        });
+    }
+
+    /// Visits the symbols until `visit` returns true; shared nodes once.
+    fn walk_symbols(&self, visit: &mut impl FnMut(&Symbol) -> bool) -> bool {
+        fn walk(
+            e: &Expr,
+            visit: &mut impl FnMut(&Symbol) -> bool,
+            seen: &mut HashSet<usize>,
+        ) -> bool {
+            if e.is_shared() && !seen.insert(e.addr()) {
+                return false;
             }
-            Node::Fn(_, a) => a.for_each_symbol(visit),
+            match e.node() {
+                Node::Num(_) => false,
+                Node::Sym(s) => visit(s),
+                Node::Add(xs) | Node::Mul(xs) => xs.iter().any(|x| walk(x, visit, seen)),
+                Node::Pow(b, x) => walk(b, visit, seen) || walk(x, visit, seen),
+                Node::Fn(_, a) => walk(a, visit, seen),
+            }
         }
+        walk(self, visit, &mut HashSet::new())
     }
 
     /// Rebuilds the tree bottom-up, replacing symbols by `f(symbol)` where it returns `Some`.
