@@ -259,7 +259,9 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     }
 
     let n = coords.len();
-    let mut energies: [Option<Expr>; 3] = [None, None, None];
+    // Each energy's statements, summed once at the end: adding statement by statement
+    // re-sorts the whole sum each time (quadratic in a long model).
+    let mut energies: [Option<Vec<Expr>>; 3] = [None, None, None];
     let mut stated: HashMap<&'static str, Span> = HashMap::new();
     let mut forces = vec![Expr::zero(); n];
     let mut force_stated: Vec<Option<Span>> = vec![None; n];
@@ -301,10 +303,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
                 }
                 stated.entry(key).or_insert(keyword.span());
                 if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
-                    energies[slot] = Some(match energies[slot].take() {
-                        Some(prev) => Expr::add([prev, e]),
-                        None => e,
-                    });
+                    energies[slot].get_or_insert_with(Vec::new).push(e);
                 }
             }
             ItemKind::GeneralizedForce {
@@ -362,7 +361,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     if !lw.errors.is_empty() {
         return Err(Error::new(lw.errors));
     }
-    let [kinetic, potential, dissipation] = energies.map(|e| e.unwrap_or_else(Expr::zero));
+    let [kinetic, potential, dissipation] = energies.map(|e| e.map_or_else(Expr::zero, Expr::add));
     Ok(Model {
         name: ast
             .name
