@@ -161,6 +161,11 @@ impl LinearSystem {
             }
             for i in k + 1..n {
                 let factor = l[(i, k)] / pivot;
+                // A zero below the pivot changes nothing in its row: skipping it makes a
+                // sparse (diagonal, banded) M cost O(n²) instead of O(n³).
+                if factor == 0.0 {
+                    continue;
+                }
                 for j in k + 1..n {
                     l[(i, j)] -= factor * l[(k, j)];
                 }
