@@ -229,16 +229,11 @@ fn symbolic_rows(mat: &ExprMatrix) -> Vec<Vec<String>> {
 fn unit_rows(model: &Model, kind: MatrixKind) -> Vec<Vec<Option<String>>> {
     let spec = kind.spec();
     let (n, m) = (model.coords.len(), model.inputs.len());
-    (0..spec.rows.size(n, m))
-        .map(|i| {
-            (0..spec.cols.size(n, m))
-                .map(|j| {
-                    let unit = model.units.as_ref().and_then(|u| u.entry(spec, i, j));
-                    unit.map(|d| d.to_string())
-                })
-                .collect()
-        })
-        .collect()
+    let (rows, cols) = (spec.rows.size(n, m), spec.cols.size(n, m));
+    match &model.units {
+        Some(u) => u.entry_texts(spec, rows, cols),
+        None => vec![vec![None; cols]; rows],
+    }
 }
 
 impl MatricesJson {

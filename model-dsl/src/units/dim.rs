@@ -59,7 +59,14 @@ impl Dim {
     pub fn mul(&self, other: &Dim) -> Dim {
         Dim {
             exps: std::array::from_fn(|i| {
-                Expr::add([self.exps[i].clone(), other.exps[i].clone()]).expand()
+                let (a, b) = (&self.exps[i], &other.exps[i]);
+                // Numeric exponents (nearly all) add directly: the same number as the
+                // normal form gives, without a symbolic sum per base and term.
+                match (a.as_num(), b.as_num()) {
+                    (Some(x), Some(y)) if !x.add(y).is_zero() => Expr::num(x.add(y)),
+                    (Some(_), Some(_)) => Expr::zero(),
+                    _ => Expr::add([a.clone(), b.clone()]).expand(),
+                }
             }),
         }
     }
@@ -72,7 +79,10 @@ impl Dim {
     /// `self^e`: every exponent times `e`.
     pub fn powe(&self, e: &Expr) -> Dim {
         Dim {
-            exps: std::array::from_fn(|i| Expr::mul([self.exps[i].clone(), e.clone()]).expand()),
+            exps: std::array::from_fn(|i| match (self.exps[i].as_num(), e.as_num()) {
+                (Some(x), Some(y)) => Expr::num(x.mul(y)),
+                _ => Expr::mul([self.exps[i].clone(), e.clone()]).expand(),
+            }),
         }
     }
 
