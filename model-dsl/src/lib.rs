@@ -86,7 +86,6 @@ pub mod jet;
 pub mod matrices;
 #[cfg(feature = "numeric")]
 pub mod modal;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod model;
 #[cfg(feature = "numeric")]
 pub mod numeric;

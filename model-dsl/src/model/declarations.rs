@@ -1,0 +1,164 @@
+//! Lowering's declaration stages: every `param`, `coord`, `input`, `force` and `table`
+//! declared before any statement is lowered (their order in the file does not matter),
+//! the checks on the declarations as a whole, and the unused-name warnings at the end.
+
+use super::lowerer::{Kind, Lowerer, Table};
+use super::{Coord, Input, InputKind, Param};
+use crate::diagnostic::Diagnostic;
+use crate::syntax::ast::{ItemKind, ModelAst, Unit};
+use proc_macro2::{Ident, Span};
+use std::collections::HashMap;
+
+/// The declarations of a model, in file order.
+pub(super) struct Declarations<'a> {
+    pub params: Vec<Param>,
+    pub coords: Vec<Coord>,
+    pub inputs: Vec<Input>,
+    /// `force F on x`: the index of `F` among the inputs, and `x` as written.
+    pub force_targets: Vec<(usize, &'a Ident)>,
+}
+
+fn unit_text(u: &Option<Unit>) -> String {
+    u.as_ref().map(|u| u.text.clone()).unwrap_or_default()
+}
+
+/// Declares every name of the model in `lw`, collecting the declarations.
+pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declarations<'a> {
+    let mut decls = Declarations {
+        params: Vec::new(),
+        coords: Vec::new(),
+        inputs: Vec::new(),
+        force_targets: Vec::new(),
+    };
+    for item in &ast.items {
+        let doc = item.doc.join("\n");
+        match &item.kind {
+            ItemKind::Param { name, value, unit } => {
+                let value = match lw.constant(value) {
+                    Ok(v) => v,
+                    Err(d) => {
+                        lw.errors.push(d);
+                        f64::NAN
+                    }
+                };
+                lw.declare(name, Kind::Param, decls.params.len());
+                decls.params.push(Param {
+                    name: name.to_string(),
+                    value,
+                    unit: unit_text(unit),
+                    doc,
+                    span: name.span(),
+                });
+            }
+            ItemKind::Coord { name, unit } => {
+                lw.declare(name, Kind::Coord, decls.coords.len());
+                lw.coords.push(name.to_string());
+                decls.coords.push(Coord {
+                    name: name.to_string(),
+                    unit: unit_text(unit),
+                    doc,
+                    span: name.span(),
+                });
+            }
+            ItemKind::Input { name, unit } | ItemKind::Force { name, unit, .. } => {
+                let kind = if matches!(item.kind, ItemKind::Input { .. }) {
+                    InputKind::Displacement
+                } else {
+                    InputKind::Force
+                };
+                if let ItemKind::Force { on: Some(on), .. } = &item.kind {
+                    decls.force_targets.push((decls.inputs.len(), on));
+                }
+                lw.declare(name, Kind::Input, decls.inputs.len());
+                lw.inputs.push(name.to_string());
+                decls.inputs.push(Input {
+                    name: name.to_string(),
+                    unit: unit_text(unit),
+                    doc,
+                    kind,
+                    span: name.span(),
+                });
+            }
+            ItemKind::Table {
+                name,
+                columns,
+                rows,
+                lets,
+            } => declare_table(lw, name, columns, rows, lets),
+            _ => {}
+        }
+    }
+    decls
+}
+
+/// Declares a table, reporting a column (or table `let`) named twice.
+fn declare_table<'a>(
+    lw: &mut Lowerer<'a>,
+    name: &Ident,
+    columns: &'a [Ident],
+    rows: &'a [crate::syntax::ast::Row],
+    lets: &'a [crate::syntax::ast::Let],
+) {
+    lw.declare(name, Kind::Table, lw.tables.len());
+    let mut seen: HashMap<String, Span> = HashMap::new();
+    for c in columns.iter().chain(lets.iter().map(|l| &l.name)) {
+        let s = c.to_string();
+        if let Some(first) = seen.get(&s) {
+            lw.errors.push(
+                Diagnostic::error(
+                    c.span(),
+                    format!("duplicate column `{s}` in table `{name}`"),
+                )
+                .note("first defined here", Some(*first)),
+            );
+        }
+        seen.insert(s, c.span());
+    }
+    lw.tables.push(Table {
+        columns,
+        rows,
+        lets,
+        lowered: None,
+    });
+}
+
+/// The checks on the declarations as a whole: at least one coordinate, and no table
+/// column named like a model name (a row cell and a column would read alike).
+pub(super) fn check(lw: &mut Lowerer<'_>, decls: &Declarations<'_>) {
+    if decls.coords.is_empty() {
+        lw.errors.push(Diagnostic::whole_model(
+            "the model declares no coordinates; add `coord NAME [UNIT];`",
+        ));
+    }
+    let mut errors = Vec::new();
+    for t in &lw.tables {
+        for c in t.columns.iter().chain(t.lets.iter().map(|l| &l.name)) {
+            if let Some(d) = lw.decls.get(&c.to_string()) {
+                errors.push(
+                    Diagnostic::error(
+                        c.span(),
+                        format!("column `{c}` has the name of a {}", d.kind.noun()),
+                    )
+                    .note("declared here", Some(d.span)),
+                );
+            }
+        }
+    }
+    lw.errors.extend(errors);
+}
+
+/// A warning for every declared name never used, in file order.
+pub(super) fn unused_warnings(lw: &Lowerer<'_>) -> Vec<Diagnostic> {
+    let mut unused: Vec<_> = lw
+        .decls
+        .iter()
+        .filter(|(name, _)| !lw.used.contains(*name))
+        .collect();
+    unused.sort_by_key(|(_, d)| (d.span.start().line, d.span.start().column));
+    unused
+        .into_iter()
+        .map(|(name, d)| {
+            Diagnostic::warning(d.span, format!("{} `{name}` is never used", d.kind.noun()))
+        })
+        .collect()
+}

@@ -1,0 +1,207 @@
+//! Lowering: syntax tree → symbolic [`Model`].
+//!
+//! A [`Model`] is the model file with its names resolved: the declarations (parameters
+//! with their default values, coordinates q, inputs u) in file order, and the energies
+//! T(q, q̇), V(q, u), D(q̇, u̇) and the generalized forces Q_i as symbolic expressions
+//! ([`Expr`]) over the declared names and their rates. It is what the physical checks
+//! ([`validate`](crate::validate)) and the linearization ([`derive`](mod@crate::derive))
+//! read.
+//!
+//! Lowering runs in stages, one function each ([`lower`]):
+//! 1. declarations (`declarations.rs`) — every `param`, `coord`, `input`, `force` and
+//!    `table`, in any order relative to their uses;
+//! 2. declaration checks — at least one coordinate, no table column named like a model
+//!    name;
+//! 3. force targets — `force F on x` adds `F` to `Q[x]`;
+//! 4. statements in file order (`statements.rs`) — `let`s (each before its uses), `T`,
+//!    `V`, `D` (`=` once, `+=` to add), `Q[x]`; expressions are lowered by
+//!    `Lowerer` (`lowerer.rs`) (names, `sum` over tables, `dt(…)`);
+//! 5. unused-name warnings;
+//! 6. assembly of the [`Model`], or every error found.
+//!
+//! What a lowered model guarantees (later stages rely on it):
+//! - names are unique, none is reserved by the language (`T`, `sum`, `dot`, …) or by the
+//!   generated code ([`emit::RESERVED_NAMES`](crate::emit::RESERVED_NAMES)), none is a raw
+//!   identifier;
+//! - there is at least one coordinate, and `T` was stated;
+//! - every parameter's default is a finite number;
+//! - the energies and forces contain only parameters, coordinates and inputs, and the
+//!   first rates (`Symbol::order == 1`) of coordinates and inputs: `let`s are inlined and
+//!   table sums expanded, so no `let`, table or column name is left;
+//! - `forces` has one entry per coordinate (zero where none is stated);
+//! - `warnings` (unused names) are sorted by position.
+//!
+//! It does not guarantee the physical forms (T and D quadratic in the rates, V free of
+//! rates: [`validate`](crate::validate)) nor the units ([`units`](crate::units)).
+
+mod declarations;
+mod lowerer;
+mod statements;
+
+use crate::diagnostic::{Diagnostic, Error};
+use crate::expr::{Expr, Symbol};
+use crate::syntax::ast::{ExprAst, ModelAst};
+use lowerer::Lowerer;
+use proc_macro2::{Ident, Span};
+use std::collections::HashMap;
+
+/// A model parameter with its default value.
+#[derive(Clone, Debug)]
+pub struct Param {
+    /// The parameter's name, as written.
+    pub name: String,
+    /// Its default value (finite).
+    pub value: f64,
+    /// Its unit as written in brackets (empty if none).
+    pub unit: String,
+    /// Its doc comment, lines joined by `\n`.
+    pub doc: String,
+    /// Where it is declared.
+    pub span: Span,
+}
+
+/// A generalized coordinate q_i.
+#[derive(Clone, Debug)]
+pub struct Coord {
+    /// The coordinate's name, as written.
+    pub name: String,
+    /// Its unit as written in brackets (empty if none).
+    pub unit: String,
+    /// Its doc comment, lines joined by `\n`.
+    pub doc: String,
+    /// Where it is declared.
+    pub span: Span,
+}
+
+/// How an input enters the model; written `displacement` or `force` (the derive JSON's
+/// `model.inputs[].kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InputKind {
+    /// A prescribed displacement: enters V and D, its rate `dot(u)` enters D.
+    Displacement,
+    /// A generalized force: enters through `Q[…]` (virtual work).
+    Force,
+}
+
+impl InputKind {
+    /// `displacement` or `force`, as the printers and reports name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            InputKind::Displacement => "displacement",
+            InputKind::Force => "force",
+        }
+    }
+}
+
+/// An input u_k: a prescribed displacement (`input`) or a generalized force (`force`).
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// The input's name, as written.
+    pub name: String,
+    /// Its unit as written in brackets (empty if none).
+    pub unit: String,
+    /// Its doc comment, lines joined by `\n`.
+    pub doc: String,
+    /// How it enters the equations.
+    pub kind: InputKind,
+    /// Where it is declared.
+    pub span: Span,
+}
+
+/// A lowered symbolic model: declarations in model order and the energies (the
+/// guarantees are in the [module docs](self)).
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// `model NAME;`, or `model` if the file does not name it.
+    pub name: String,
+    /// The file's inner doc comments (`//! …`), one string per line.
+    pub doc: Vec<String>,
+    /// The parameters, in file order.
+    pub params: Vec<Param>,
+    /// The coordinates q, in file order.
+    pub coords: Vec<Coord>,
+    /// The inputs u, in file order.
+    pub inputs: Vec<Input>,
+    /// Kinetic energy T(q, q̇).
+    pub kinetic: Expr,
+    /// Potential energy V(q, u).
+    pub potential: Expr,
+    /// Rayleigh dissipation D(q̇, u̇).
+    pub dissipation: Expr,
+    /// Generalized forces Q_i, one per coordinate (zero where none is stated).
+    pub forces: Vec<Expr>,
+    /// Where each energy (`T`, `V`, `D`) was first stated, for messages.
+    pub stated: HashMap<&'static str, Span>,
+    /// The warnings of lowering (unused names), sorted by position.
+    pub warnings: Vec<Diagnostic>,
+    /// The units' check (`None` for a model built without a model file).
+    pub units: Option<crate::units::ModelUnits>,
+}
+
+impl Model {
+    /// The symbol of coordinate `i`.
+    pub fn coord_symbol(&self, i: usize) -> Symbol {
+        Symbol::new(&self.coords[i].name)
+    }
+
+    /// The symbol of input `k`.
+    pub fn input_symbol(&self, k: usize) -> Symbol {
+        Symbol::new(&self.inputs[k].name)
+    }
+
+    /// The parameter named `name`, if declared.
+    pub fn param(&self, name: &str) -> Option<&Param> {
+        self.params.iter().find(|p| p.name == name)
+    }
+}
+
+/// Lowers a parsed model, returning it with its warnings, or every error found.
+pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
+    let mut lw = Lowerer::new(false);
+    let decls = declarations::declare_all(&mut lw, ast);
+    declarations::check(&mut lw, &decls);
+    let mut body = statements::Body::new(decls.coords.len());
+    statements::force_targets(&mut lw, &decls, &mut body);
+    statements::lower_all(&mut lw, ast, &mut body);
+    statements::check_kinetic_stated(&mut lw, &decls, &body);
+    let warnings = declarations::unused_warnings(&lw);
+    if !lw.errors.is_empty() {
+        return Err(Error::new(lw.errors));
+    }
+    Ok(assemble(ast, decls, body, warnings))
+}
+
+/// The model from its lowered parts (no error was found).
+fn assemble(
+    ast: &ModelAst,
+    decls: declarations::Declarations,
+    body: statements::Body,
+    warnings: Vec<Diagnostic>,
+) -> Model {
+    let [kinetic, potential, dissipation] = body.energies.map(|e| e.unwrap_or_else(Expr::zero));
+    Model {
+        name: ast
+            .name
+            .as_ref()
+            .map_or_else(|| "model".to_string(), Ident::to_string),
+        doc: ast.doc.clone(),
+        params: decls.params,
+        coords: decls.coords,
+        inputs: decls.inputs,
+        kinetic,
+        potential,
+        dissipation,
+        forces: body.forces,
+        stated: body.stated,
+        warnings,
+        units: None,
+    }
+}
+
+/// Lowers an expression outside any model: every name is a free symbol, `dot(x)` is the
+/// rate of `x`; `sum` and `dt` are not available.
+pub fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
+    let mut lw = Lowerer::new(true);
+    lw.lower(e, &[])
+}

@@ -1,0 +1,152 @@
+//! Lowering's statement stages: the force targets (`force F on x`), then the statements
+//! in file order — `let` (before its uses), `T`/`V`/`D` and `Q[x]` (`=` once, `+=` to
+//! add) — into the model's energies and generalized forces.
+
+use super::declarations::Declarations;
+use super::lowerer::{Kind, Lowerer};
+use crate::diagnostic::Diagnostic;
+use crate::expr::Expr;
+use crate::syntax::ast::{Energy, ExprAst, ItemKind, Let, ModelAst};
+use proc_macro2::{Ident, Span};
+use std::collections::HashMap;
+
+/// The energies and forces being built.
+pub(super) struct Body {
+    /// T, V and D (indexed by `Energy as usize`), `None` until stated.
+    pub energies: [Option<Expr>; 3],
+    /// Where each energy was first stated.
+    pub stated: HashMap<&'static str, Span>,
+    /// Q_i, one per coordinate.
+    pub forces: Vec<Expr>,
+    /// Where each `Q[x]` was first stated.
+    force_stated: Vec<Option<Span>>,
+}
+
+impl Body {
+    pub fn new(n_coords: usize) -> Body {
+        Body {
+            energies: [None, None, None],
+            stated: HashMap::new(),
+            forces: vec![Expr::zero(); n_coords],
+            force_stated: vec![None; n_coords],
+        }
+    }
+}
+
+/// `force F on x` adds `F` to `Q[x]`.
+pub(super) fn force_targets(lw: &mut Lowerer<'_>, decls: &Declarations<'_>, body: &mut Body) {
+    for (k, on) in &decls.force_targets {
+        match lw.coord_index(on) {
+            Some(i) => {
+                body.forces[i] =
+                    Expr::add([body.forces[i].clone(), Expr::var(&decls.inputs[*k].name)])
+            }
+            None => {
+                let d = lw.not_a_coordinate(on);
+                lw.errors.push(d);
+            }
+        }
+        lw.used.insert(on.to_string());
+        lw.used.insert(decls.inputs[*k].name.clone());
+    }
+}
+
+/// The statements in file order: a `let` must come before its uses.
+pub(super) fn lower_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst, body: &mut Body) {
+    for item in &ast.items {
+        match &item.kind {
+            ItemKind::Let(l) => let_binding(lw, l),
+            ItemKind::Energy {
+                which,
+                keyword,
+                accumulate,
+                value,
+            } => energy(lw, body, *which, keyword, *accumulate, value),
+            ItemKind::GeneralizedForce {
+                keyword,
+                coord,
+                accumulate,
+                value,
+            } => generalized_force(lw, body, keyword, coord, *accumulate, value),
+            _ => {}
+        }
+    }
+}
+
+/// `let NAME = EXPR;`: declared after its value is lowered, so it cannot refer to itself.
+fn let_binding(lw: &mut Lowerer<'_>, l: &Let) {
+    let value = lw.lower(&l.value, &[]).map_err(|d| lw.errors.push(d)).ok();
+    lw.declare(&l.name, Kind::Let, lw.lets.len());
+    lw.lets.push(value);
+}
+
+/// `T = …`, `V += …`, …: `=` states an energy once, `+=` adds to it.
+fn energy(
+    lw: &mut Lowerer<'_>,
+    body: &mut Body,
+    which: Energy,
+    keyword: &Ident,
+    accumulate: bool,
+    value: &ExprAst,
+) {
+    let slot = which as usize;
+    let key = which.symbol();
+    if !accumulate && body.energies[slot].is_some() {
+        let first = body.stated[key];
+        lw.errors.push(
+            Diagnostic::error(
+                keyword.span(),
+                format!("`{key}` is stated twice; use `{key} += …` to add to it"),
+            )
+            .note("first stated here", Some(first)),
+        );
+        return;
+    }
+    body.stated.entry(key).or_insert(keyword.span());
+    if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
+        body.energies[slot] = Some(match body.energies[slot].take() {
+            Some(prev) => Expr::add([prev, e]),
+            None => e,
+        });
+    }
+}
+
+/// `Q[x] = …` or `Q[x] += …`: `=` states Q once, `+=` adds to it, as for the energies.
+fn generalized_force(
+    lw: &mut Lowerer<'_>,
+    body: &mut Body,
+    keyword: &Ident,
+    coord: &Ident,
+    accumulate: bool,
+    value: &ExprAst,
+) {
+    lw.used.insert(coord.to_string());
+    let Some(i) = lw.coord_index(coord) else {
+        let d = lw.not_a_coordinate(coord);
+        lw.errors.push(d);
+        return;
+    };
+    if let (false, Some(first)) = (accumulate, body.force_stated[i]) {
+        lw.errors.push(
+            Diagnostic::error(
+                keyword.span(),
+                format!("`Q[{coord}]` is stated twice; use `Q[{coord}] += …` to add to it"),
+            )
+            .note("first stated here", Some(first)),
+        );
+        return;
+    }
+    body.force_stated[i].get_or_insert(keyword.span());
+    if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
+        body.forces[i] = Expr::add([body.forces[i].clone(), e]);
+    }
+}
+
+/// A model with coordinates must state `T`.
+pub(super) fn check_kinetic_stated(lw: &mut Lowerer<'_>, decls: &Declarations<'_>, body: &Body) {
+    if body.energies[0].is_none() && !decls.coords.is_empty() && !body.stated.contains_key("T") {
+        lw.errors.push(Diagnostic::whole_model(
+            "the model has no kinetic energy; add `T = …;`",
+        ));
+    }
+}
