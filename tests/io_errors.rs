@@ -248,11 +248,11 @@ fn study_errors_are_located() {
         "error: study: `duration` must be a positive number, got -5\n --> DIR/s.toml:2:12\n  |\n2 | duration = -5\n  |            ^^\n"
     );
     let twice = study_error(
-        "[[terrain]]\ninput = \"u\"\n[[force]]\ninput = \"f\"\n[[force]]\ninput = \"u\"\n",
+        "[[terrain]]\ninput = \"u\"\n[[force]]\ninput = \"f\"\n[[force]]\ninput = \"f\"\n",
     );
     assert!(
         twice.starts_with(
-            "error: study: input `u` is listed twice (as `terrain.input` and as `force.input`)"
+            "error: study: input `f` is listed twice in `force.input`; an input has one role"
         ) && twice.contains("--> DIR/s.toml:6:9\n"),
         "{twice}"
     );
@@ -269,6 +269,15 @@ fn a_force_input_as_terrain_is_refused() {
     assert_eq!(
         err,
         "error: study: `terrain.input` names `f`, which is a force input; list it as `[[force]]` (with an `amplitude`)\n --> DIR/s.toml:2:9\n  |\n2 | input = \"f\"\n  |         ^^^\n"
+    );
+}
+
+#[test]
+fn a_displacement_input_as_force_is_refused() {
+    let err = study_error("[[force]]\ninput = \"u\"\namplitude = 2.0\n");
+    assert_eq!(
+        err,
+        "error: study: `force.input` names `u`, which is a displacement input; list it as `[[terrain]]` (with a `track` and a `position`)\n --> DIR/s.toml:2:9\n  |\n2 | input = \"u\"\n  |         ^^^\n"
     );
 }
 
@@ -353,4 +362,29 @@ fn exit_codes_are_documented_and_kept() {
         symdyn(&[os("check"), model.as_os_str()]).status.code(),
         Some(0)
     );
+}
+
+/// A damper of 1e50 N·s/m made nalgebra's matrix exponential square ~2^64 times: `analyze`
+/// hung. It finishes now, and its slow pole −k/c = −1e−48 is reported.
+#[test]
+fn a_huge_damper_does_not_hang_analyze() {
+    let d = dir();
+    let model = write(
+        d.path(),
+        "m.sdm",
+        MODEL.replace("param c = 2 [N*s/m]", "param c = 1e50 [N*s/m]"),
+    );
+    let out = symdyn(&[
+        os("analyze"),
+        model.as_os_str(),
+        os("--out"),
+        d.path().join("out").as_os_str(),
+        os("-q"),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let summary = std::fs::read_to_string(d.path().join("out/summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    let max_re = summary["max_re_eigenvalue"].as_f64().unwrap();
+    assert!((max_re / -1e-48 - 1.0).abs() < 1e-9, "{max_re}");
 }

@@ -41,7 +41,7 @@ impl Discretization {
         big.view_mut((0, 0), (n, n)).copy_from(&(a * h));
         big.view_mut((0, n), (n, m)).copy_from(&(b * h));
         big.view_mut((n, n + m), (m, m)).fill_with_identity();
-        let e = big.exp();
+        let e = expm(&big, PRESCALE_ABOVE);
         let phi = e.view((0, 0), (n, n)).into_owned();
         let gamma1 = e.view((0, n), (n, m)).into_owned();
         let gamma2 = e.view((0, n + m), (n, m)).into_owned();
@@ -52,6 +52,35 @@ impl Discretization {
             g1: gamma2,
         }
     }
+}
+
+/// The 1-norm above which [`expm`] scales before calling nalgebra's `exp`. Below it
+/// nalgebra's own scaling is used unchanged.
+const PRESCALE_ABOVE: f64 = 1e6;
+
+/// e^M. nalgebra's Padé `exp` picks its number of squarings from norm estimates of powers
+/// of M; for entries near 1e50 (a damper of 1e50 N·s/m) those overflow and the count
+/// becomes astronomically large: `analyze` hung. Above `prescale_above`, M is scaled by
+/// 2^−s to a 1-norm ≤ 1 here and the result squared s times (s ≤ 1024 for finite M):
+/// e^M = (e^{M/2^s})^{2^s}, the same identity nalgebra uses. A non-finite M gives NaN,
+/// which the caller reports.
+fn expm(m: &DMatrix<f64>, prescale_above: f64) -> DMatrix<f64> {
+    let norm = m
+        .column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if !norm.is_finite() {
+        return DMatrix::from_element(m.nrows(), m.ncols(), f64::NAN);
+    }
+    if norm <= prescale_above {
+        return m.exp();
+    }
+    let s = norm.log2().ceil() as i32;
+    let mut x = (m * 2f64.powi(-s)).exp();
+    for _ in 0..s {
+        x = &x * &x;
+    }
+    x
 }
 
 /// Simulates from x0 with inputs `u` (row k = sample k, `steps × m`, row-major; `None` for
@@ -151,6 +180,29 @@ mod tests {
                 y[2 * k]
             );
         }
+    }
+
+    #[test]
+    fn prescaled_exponential_matches_nalgebra() {
+        // Forced through the pre-scaling path (threshold 0) on an ordinary matrix.
+        let a = oscillator(7.0, 0.05).a * 0.3;
+        let direct = a.exp();
+        let scaled = expm(&a, 0.0);
+        let err = (&scaled - &direct).norm() / direct.norm();
+        assert!(err < 1e-13, "relative error {err:e}");
+    }
+
+    #[test]
+    fn huge_damping_terminates_with_a_finite_exponential() {
+        // m = 1, k = 100, c = 1e50: nalgebra's own scaling looped ~forever here.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -100.0, -1e50]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1e50]);
+        let d = Discretization::new(&a, &b, 1e-3);
+        assert!(d.phi.iter().chain(d.g0.iter()).all(|x| x.is_finite()));
+        // The fast pole (−1e50) is gone after one step; the slow one, −k/c = −1e−48,
+        // leaves x unchanged and ẋ = −(k/c)·x: Φ ≈ [[1, 1e−50], [−1e−48, 0]].
+        assert!((d.phi[(0, 0)] - 1.0).abs() < 1e-12, "{}", d.phi);
+        assert!(d.phi[(1, 1)].abs() < 1e-12, "{}", d.phi);
     }
 
     #[test]

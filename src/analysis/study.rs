@@ -160,16 +160,12 @@ pub enum StudyError {
         inputs: Vec<String>,
     },
     /// An input given two roles.
-    #[error(
-        "study: input `{name}` is listed twice (as `{first}` and as `{key}`); an input has one role"
-    )]
+    #[error("study: input `{name}` is listed twice in `{key}`; an input has one role")]
     AssignedTwice {
-        /// The key of the second entry.
+        /// The key of both entries (a terrain input is never a force input).
         key: &'static str,
         /// The input.
         name: String,
-        /// The key of the first entry.
-        first: &'static str,
     },
     /// A force input as `[[terrain]]`, or a displacement input as `[[force]]`.
     #[error("study: `{key}` names `{name}`, which is a {kind} input; {hint}")]
@@ -842,7 +838,6 @@ fn terrain_roles(
             return Err(StudyError::AssignedTwice {
                 key: "terrain.input",
                 name: e.input.clone(),
-                first: "terrain.input",
             });
         }
         if model.input_kinds[i] == InputKind::Force {
@@ -890,15 +885,20 @@ fn force_roles(
     };
     for e in entries {
         let i = find_input(model, &e.input, "force.input")?;
-        if let Some(first) = &roles[i] {
-            let first = match first {
-                InputRole::Terrain { .. } => "terrain.input",
-                _ => "force.input",
-            };
+        // The kind first: a displacement input already has its default terrain role, and
+        // "listed twice" would be wrong for an input listed once.
+        if model.input_kinds[i] == InputKind::Displacement {
+            return Err(StudyError::WrongKind {
+                key: "force.input",
+                name: e.input.clone(),
+                kind: "displacement",
+                hint: "list it as `[[terrain]]` (with a `track` and a `position`)",
+            });
+        }
+        if roles[i].is_some() {
             return Err(StudyError::AssignedTwice {
                 key: "force.input",
                 name: e.input.clone(),
-                first,
             });
         }
         finite("force.amplitude", e.amplitude)?;

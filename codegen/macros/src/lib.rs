@@ -132,9 +132,17 @@ pub fn include_model(input: TokenStream) -> TokenStream {
             ),
         );
     };
-    let text = match std::fs::read_to_string(&path) {
+    // The CLI's reader: a regular file of at most 16 MiB, so a FIFO or `/dev/zero` named
+    // here cannot hang or exhaust the compiler.
+    let text = match model_dsl::input::read_text(&path, "model file") {
         Ok(t) => t,
-        Err(e) => return error_at(span, &format!("cannot read `{}`: {e}", path.display())),
+        Err(mut e) => {
+            // A bad byte is shown at its line in the path as written, like other errors.
+            if let model_dsl::input::ReadError::NotUtf8 { path, .. } = &mut e {
+                *path = PathBuf::from(&rel);
+            }
+            return error_at(span, &rendered(&model_dsl::Error::from(e)));
+        }
     };
     // The fallback lexer gives spans with line/column in the file. Errors are rendered
     // while it is forced; the emitter runs after `unforce` and uses only names and

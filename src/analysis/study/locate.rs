@@ -10,9 +10,10 @@ use toml::de::{DeTable, DeValue};
 use super::StudyError;
 
 /// The byte range of the value of dotted `key` (`frf.f_max`) in `text`. In an array of
-/// tables (`[[terrain]]`) the entry whose `input` is `input` is taken, else the first.
+/// tables (`[[terrain]]`) the entry whose `input` is `input` is taken (the last such
+/// entry when `last`, for an input listed twice), else the first entry.
 /// `None` when the key is not written (a default).
-pub fn key_span(text: &str, key: &str, input: Option<&str>) -> Option<Range<usize>> {
+pub fn key_span(text: &str, key: &str, input: Option<&str>, last: bool) -> Option<Range<usize>> {
     let doc = DeTable::parse(text).ok()?;
     let mut table: &DeTable = doc.get_ref();
     let mut parts = key.split('.').peekable();
@@ -23,13 +24,20 @@ pub fn key_span(text: &str, key: &str, input: Option<&str>) -> Option<Range<usiz
         }
         table = match value.get_ref() {
             DeValue::Table(t) => t,
-            DeValue::Array(a) => a
-                .iter()
-                .filter_map(|v| match v.get_ref() {
-                    DeValue::Table(t) => Some(t),
-                    _ => None,
-                })
-                .find(|t| input.is_none_or(|name| names_input(t, name)))?,
+            DeValue::Array(a) => {
+                let mut entries = a
+                    .iter()
+                    .filter_map(|v| match v.get_ref() {
+                        DeValue::Table(t) => Some(t),
+                        _ => None,
+                    })
+                    .filter(|t| input.is_none_or(|name| names_input(t, name)));
+                if last {
+                    entries.last()?
+                } else {
+                    entries.next()?
+                }
+            }
             _ => return None,
         };
     }
@@ -73,6 +81,7 @@ pub fn locate(e: StudyError, path: &std::path::Path, text: &str) -> StudyError {
         let span = p.span().unwrap_or(0..0);
         return located(span, message, path, text, e);
     }
+    let repeated = matches!(e, StudyError::AssignedTwice { .. });
     let span = subject(&e)
         .and_then(|(key, input)| {
             // A key left at its default: its table (`terrain.input` → the entry), else
@@ -81,7 +90,7 @@ pub fn locate(e: StudyError, path: &std::path::Path, text: &str) -> StudyError {
             std::iter::once(Some(key))
                 .chain([parent, Some("sample_rate")])
                 .flatten()
-                .find_map(|k| key_span(text, k, input))
+                .find_map(|k| key_span(text, k, input, repeated))
         })
         .unwrap_or(0..0);
     let message = e.to_string();

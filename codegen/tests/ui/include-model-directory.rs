@@ -1,0 +1,3 @@
+symdyn_codegen::include_model!("tests/ui/models");
+
+fn main() {}
