@@ -46,7 +46,9 @@ impl<F: Fn(&Symbol) -> bool> Degrees<'_, F> {
         match term.node() {
             Node::Num(_) => Some(0),
             Node::Sym(s) => Some(u32::from((self.is_var)(s))),
-            Node::Mul(fs) => fs.iter().try_fold(0u32, |acc, f| acc.checked_add(self.of(f)?)),
+            Node::Mul(fs) => fs
+                .iter()
+                .try_fold(0u32, |acc, f| acc.checked_add(self.of(f)?)),
             Node::Add(ts) => {
                 let d = self.of(&ts[0])?;
                 ts[1..].iter().all(|t| self.of(t) == Some(d)).then_some(d)
