@@ -1,0 +1,138 @@
+//! Nested `let`s cost what their text costs (issue 8.5).
+//!
+//! `let a{i} = a{i-1}*a{i-1} + a{i-1};` doubles the tree at every line while the text (and
+//! the lowered DAG) grows by one line: 40 of them are a tree of ~2^40 nodes. Every pass
+//! over the model (symbols, degrees in validation, `dt`, the jets) must visit each shared
+//! node once. With `a0 = x/L`, `a_n = a0 + n·a0² + O(a0³)`, so for
+//!
+//! ```text
+//! T = 1/2*m*dot(x)^2*(1 + a_n),  V = 1/2*k*L^2*a_n,  D = 1/2*c*L^2*dt(a_n)^2
+//! ```
+//!
+//! M = m, K = n·k, G = k·L/2 and C = c exactly (a_n(0) = 0, a_n'(0) = 1/L,
+//! a_n''(0) = 2n/L²); the tests also check them against finite differences of the energy
+//! evaluated by the recursion, and the 3-let model against its hand-expanded polynomial.
+
+use model_dsl::jet::Vars;
+use model_dsl::matrices::MatrixKind;
+use model_dsl::{Derivation, ParamValues, Symbol, derive_source, parse_expr_str};
+
+const K: f64 = 1000.0;
+const M: f64 = 2.0;
+const C: f64 = 3.0;
+const L: f64 = 0.5;
+
+fn declarations() -> String {
+    format!(
+        "model lets;\nparam k = {K} [N/m];\nparam m = {M} [kg];\nparam c = {C} [N*s/m];\n\
+         param L = {L} [m];\ncoord x [m];\n"
+    )
+}
+
+/// The model of the module docs with `n` nested lets.
+fn nested(n: usize) -> String {
+    let mut s = declarations();
+    s.push_str("let a0 = x/L;\n");
+    for i in 1..=n {
+        s.push_str(&format!("let a{i} = a{p}*a{p} + a{p};\n", p = i - 1));
+    }
+    s.push_str(&format!(
+        "T = 1/2*m*dot(x)^2*(1 + a{n});\nV = 1/2*k*L^2*a{n};\nD = 1/2*c*L^2*dt(a{n})^2;\n"
+    ));
+    s
+}
+
+fn derive(text: &str) -> Derivation {
+    derive_source("lets.sdm", text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn entry(der: &Derivation, kind: MatrixKind) -> f64 {
+    let sys = der.linear_system(&ParamValues::new()).unwrap();
+    sys.matrix(kind)[(0, 0)]
+}
+
+/// `a_n(x/L)` by the recursion, in f64.
+fn a_n(n: usize, x: f64) -> f64 {
+    (0..n).fold(x / L, |a, _| a * a + a)
+}
+
+#[test]
+fn three_lets_equal_their_hand_expanded_polynomial() {
+    // a3 = a2^2 + a2 with a2 = a1^2 + a1, a1 = a0^2 + a0, multiplied out by hand.
+    let a3 = "(x/L + 3*(x/L)^2 + 6*(x/L)^3 + 9*(x/L)^4 + 10*(x/L)^5 + 8*(x/L)^6 \
+              + 4*(x/L)^7 + (x/L)^8)";
+    let expanded = format!(
+        "{}T = 1/2*m*dot(x)^2*(1 + {a3});\nV = 1/2*k*L^2*{a3};\nD = 1/2*c*L^2*dt({a3})^2;\n",
+        declarations()
+    );
+    let (lets, hand) = (derive(&nested(3)), derive(&expanded));
+    for kind in MatrixKind::ALL {
+        assert_eq!(
+            lets.lin.matrix(kind).get(0, 0),
+            hand.lin.matrix(kind).get(0, 0),
+            "{kind:?}"
+        );
+    }
+    assert_eq!(
+        lets.lin.stiffness.get(0, 0),
+        parse_expr_str("3*k").unwrap()
+    );
+}
+
+#[test]
+fn forty_and_two_hundred_lets_derive_with_the_closed_form_entries() {
+    for n in [40, 200] {
+        let der = derive(&nested(n));
+        let lin = &der.lin;
+        let p = |s: &str| parse_expr_str(s).unwrap();
+        assert_eq!(lin.mass.get(0, 0), p("m"), "M, {n} lets");
+        assert_eq!(lin.stiffness.get(0, 0), p(&format!("{n}*k")), "K, {n} lets");
+        assert_eq!(lin.damping.get(0, 0), p("c"), "C, {n} lets");
+        assert_eq!(lin.static_load.get(0, 0), p("k*L/2"), "G, {n} lets");
+        assert_eq!(entry(&der, MatrixKind::K), n as f64 * K);
+    }
+}
+
+#[test]
+fn entries_match_finite_differences_of_the_energy() {
+    let n = 40;
+    let der = derive(&nested(n));
+    // V(x) = 1/2 k L² a_n(x/L); h small against the scale where a_n's cubic terms matter
+    // (a0 ~ 1/n²).
+    let v = |x: f64| 0.5 * K * L * L * a_n(n, x);
+    let h = 1e-5 * L;
+    let k_fd = (v(h) - 2.0 * v(0.0) + v(-h)) / (h * h);
+    let g_fd = (v(h) - v(-h)) / (2.0 * h);
+    let (k, g) = (entry(&der, MatrixKind::K), entry(&der, MatrixKind::G));
+    assert!((k - k_fd).abs() <= 1e-3 * k, "K = {k}, finite differences {k_fd}");
+    assert!((g - g_fd).abs() <= 1e-6 * g, "G = {g}, finite differences {g_fd}");
+    // C = c L² a_n'(0)², M = m (1 + a_n(0)).
+    let slope = (a_n(n, h) - a_n(n, -h)) / (2.0 * h);
+    let c_fd = C * L * L * slope * slope;
+    let c = entry(&der, MatrixKind::C);
+    assert!((c - c_fd).abs() <= 1e-6 * c, "C = {c}, finite differences {c_fd}");
+    assert_eq!(entry(&der, MatrixKind::M), M * (1.0 + a_n(n, 0.0)));
+}
+
+#[test]
+fn the_jet_pass_visits_each_shared_node_once() {
+    // The work of the jet pass over V is the number of distinct nodes it composes: linear
+    // in the number of lets (each adds a power and a sum), where the tree has 2^n leaves.
+    for n in [40, 200] {
+        let der = derive(&nested(n));
+        let mut vars = Vars::new();
+        vars.insert(&Symbol::new("x"), 0);
+        vars.insert(&Symbol::new("x").dot(), 1);
+        for e in [
+            &der.model.kinetic,
+            &der.model.potential,
+            &der.model.dissipation,
+        ] {
+            let (_, work) = vars.jet_counted(e);
+            assert!(
+                work <= 10 * n + 50,
+                "{n} lets: the jet pass composed {work} nodes"
+            );
+        }
+    }
+}
