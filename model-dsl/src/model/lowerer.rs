@@ -63,6 +63,9 @@ pub(super) struct Lowerer<'a> {
     pub inputs: Vec<String>,
     /// Unknown names are free symbols (for expressions outside a model).
     free_names: bool,
+    /// One symbol node per declared name, shared by its uses: a long model allocates a
+    /// name once, not once per occurrence.
+    symbols: HashMap<String, Expr>,
 }
 
 /// The first name in an expression (function names aside).
@@ -108,6 +111,7 @@ impl<'a> Lowerer<'a> {
             coords: Vec::new(),
             inputs: Vec::new(),
             free_names,
+            symbols: HashMap::new(),
         }
     }
 
@@ -268,9 +272,15 @@ impl<'a> Lowerer<'a> {
             return Err(self.unknown(id, "symbol"));
         };
         let (kind, index) = (d.kind, d.index);
-        self.used.insert(s.clone());
+        if !self.used.contains(&s) {
+            self.used.insert(s.clone());
+        }
         match kind {
-            Kind::Param | Kind::Coord | Kind::Input => Ok(Expr::var(&s)),
+            Kind::Param | Kind::Coord | Kind::Input => Ok(self
+                .symbols
+                .entry(s)
+                .or_insert_with_key(|s| Expr::var(s))
+                .clone()),
             Kind::Let => self.lets[index].clone().ok_or_else(|| {
                 Diagnostic::error(
                     id.span(),

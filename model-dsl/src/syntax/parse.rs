@@ -380,10 +380,13 @@ pub fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
     Ok(chain(first, rest))
 }
 
-fn chain(first: ExprAst, rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> ExprAst {
+fn chain(first: ExprAst, mut rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> ExprAst {
     if rest.is_empty() {
         first
     } else {
+        // A product `k*x^2` has one or two operands after the first, and a grown Vec
+        // holds four: the spare capacity was a quarter of a long model's memory.
+        rest.shrink_to_fit();
         ExprAst::Chain {
             first: Box::new(first),
             rest,
