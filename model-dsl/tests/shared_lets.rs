@@ -73,10 +73,7 @@ fn three_lets_equal_their_hand_expanded_polynomial() {
             "{kind:?}"
         );
     }
-    assert_eq!(
-        lets.lin.stiffness.get(0, 0),
-        parse_expr_str("3*k").unwrap()
-    );
+    assert_eq!(lets.lin.stiffness.get(0, 0), parse_expr_str("3*k").unwrap());
 }
 
 #[test]
@@ -104,13 +101,22 @@ fn entries_match_finite_differences_of_the_energy() {
     let k_fd = (v(h) - 2.0 * v(0.0) + v(-h)) / (h * h);
     let g_fd = (v(h) - v(-h)) / (2.0 * h);
     let (k, g) = (entry(&der, MatrixKind::K), entry(&der, MatrixKind::G));
-    assert!((k - k_fd).abs() <= 1e-3 * k, "K = {k}, finite differences {k_fd}");
-    assert!((g - g_fd).abs() <= 1e-6 * g, "G = {g}, finite differences {g_fd}");
+    assert!(
+        (k - k_fd).abs() <= 1e-3 * k,
+        "K = {k}, finite differences {k_fd}"
+    );
+    assert!(
+        (g - g_fd).abs() <= 1e-6 * g,
+        "G = {g}, finite differences {g_fd}"
+    );
     // C = c L² a_n'(0)², M = m (1 + a_n(0)).
     let slope = (a_n(n, h) - a_n(n, -h)) / (2.0 * h);
     let c_fd = C * L * L * slope * slope;
     let c = entry(&der, MatrixKind::C);
-    assert!((c - c_fd).abs() <= 1e-6 * c, "C = {c}, finite differences {c_fd}");
+    assert!(
+        (c - c_fd).abs() <= 1e-6 * c,
+        "C = {c}, finite differences {c_fd}"
+    );
     assert_eq!(entry(&der, MatrixKind::M), M * (1.0 + a_n(n, 0.0)));
 }
 
