@@ -30,6 +30,89 @@ fn unknown_symbol_points_at_it() {
     );
 }
 
+/// A term of T or D that is not quadratic in the rates is pointed at where it stands in
+/// the statement, not at the statement's first column (issue 8.2).
+#[test]
+fn non_quadratic_terms_are_pointed_at() {
+    let source = "param m = 1 [kg];\nparam w = 1 [1/s];\nparam c = 2 [N*s/m];\n\
+                  coord x [m];\ncoord y [m];\n\
+                  T = 1/2*m*dot(x)^2 + 1/2*m*dot(y)^2 + w*m*x*dot(y) + 1/2*m*dot(x)*dot(y);\n\
+                  D = 1/2*c*dot(x)^2 - c*w*x*dot(y) + 1/2*c*dot(y)^2;\n";
+    let err = check("non-quadratic", source);
+    let t = "error: the kinetic energy `T` must be a quadratic form in the coordinate rates; \
+             the term `m*w*x*dot(y)` has degree 1 in them\n --> DIR/non-quadratic.sdm:6:39\n  |\n\
+             6 | T = 1/2*m*dot(x)^2 + 1/2*m*dot(y)^2 + w*m*x*dot(y) + 1/2*m*dot(x)*dot(y);\n  \
+             |                                       ^^^^^^^^^^^^\n";
+    let d = "error: the dissipation function `D` must be a quadratic form in the rates; \
+             the term `-c*w*x*dot(y)` has degree 1 in them\n --> DIR/non-quadratic.sdm:7:22\n  |\n\
+             7 | D = 1/2*c*dot(x)^2 - c*w*x*dot(y) + 1/2*c*dot(y)^2;\n  \
+             |                      ^^^^^^^^^^^^\n";
+    assert!(err.starts_with(t), "{err}");
+    assert!(err.contains(d), "{err}");
+}
+
+/// A matrix entry that is not finite at the parameter values (`x/0`, `sqrt(-1)`,
+/// `10^400`) is an error at the term of the energy it comes from, naming the parameters
+/// in that term's contribution with their values (issue 8.2).
+#[test]
+fn non_finite_entries_point_at_their_term() {
+    let head = "param m = 1 [kg];\nparam k = 4 [N/m];\nparam c = 1;\nparam a = -1;\n\
+                coord x [m];\nT = 1/2*m*dot(x)^2;\n";
+    let cases = [
+        (
+            "over-zero",
+            "V = 1/2*k*x^2 + x^2*k/(c - 1) + 1/2*k*x^2;",
+            "K[x, x] = 2*k + 2*k/(c - 1): the value is not a finite number",
+            16,
+            "^^^^^^^^^^^^",
+            "2*k/(c - 1)",
+            "with k = 4, c = 1",
+        ),
+        (
+            "sqrt-negative",
+            "V = 1/2*k*x^2 + 1/2*k*sqrt(a)*x^2;",
+            "K[x, x] = k + sqrt(a)*k: the value is not a finite number",
+            16,
+            "^^^^^^^^^^^^^^^^^",
+            "sqrt(a)*k",
+            "with k = 4, a = -1",
+        ),
+        (
+            "overflow",
+            "V = 1/2*k*x^2 - 1/2*k*10^400*x^2;",
+            "K[x, x] = -inf*k: the value is not a finite number",
+            16,
+            "^^^^^^^^^^^^^^^^",
+            "-inf*k",
+            "with k = 4",
+        ),
+    ];
+    for (name, line, message, column, carets, contribution, params) in cases {
+        let err = check(name, &format!("{head}{line}\n"));
+        let expected = format!(
+            " --> DIR/{name}.sdm:7:{}\n  |\n7 | {line}\n  | {}{carets}\n",
+            column + 1,
+            " ".repeat(column)
+        );
+        assert!(err.contains(&format!("error: {message}")), "{err}");
+        assert!(
+            err.contains(&expected),
+            "{name}: expected\n{expected}in\n{err}"
+        );
+        assert!(err.contains("= note: from this term of V\n"), "{err}");
+        assert!(
+            err.contains(&format!("= note: its contribution is {contribution}\n")),
+            "{err}"
+        );
+        assert!(err.contains(&format!("= note: {params}\n")), "{err}");
+    }
+    // A term of `Q[x]` is blamed the same way: here its −∂Q/∂x enters K.
+    let q = format!("{head}V = 1/2*k*x^2;\nQ[x] = k*x*sqrt(a);\n");
+    let err = check("force-term", &q);
+    assert!(err.contains("force-term.sdm:8:8\n"), "{err}");
+    assert!(err.contains("from this term of Q[x]"), "{err}");
+}
+
 #[test]
 fn messages_for_bad_models() {
     let cases: &[(&str, &str, &str, &str)] = &[
@@ -43,7 +126,7 @@ fn messages_for_bad_models() {
             "cubic",
             "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^3;\n",
             "must be a quadratic form in the coordinate rates; the term `m*dot(x)^3/2` has degree 3",
-            ":3:1",
+            ":3:5",
         ),
         (
             "duplicate",
@@ -79,7 +162,7 @@ fn messages_for_bad_models() {
             "rate-in-v",
             &format!("{OK_HEAD}V = dot(x)*x;\n"),
             "the potential energy `V` depends on the rate `dot(x)`",
-            ":4:1",
+            ":4:5",
         ),
         (
             "power",
@@ -91,7 +174,7 @@ fn messages_for_bad_models() {
             "not-quadratic-d",
             &format!("{OK_HEAD}D = sin(dot(x));\n"),
             "the term `sin(dot(x))` is not a polynomial",
-            ":4:1",
+            ":4:5",
         ),
         (
             "dot-of-param",
@@ -127,7 +210,7 @@ fn messages_for_bad_models() {
             "force-in-v",
             "param m = 1 [kg];\ncoord x [m];\nforce F [N] on x;\nT = 1/2*m*dot(x)^2;\nV = F*x;\n",
             "`F` is a force input and cannot appear in `V`",
-            ":5:1",
+            ":5:5",
         ),
         (
             "attribute",
@@ -194,7 +277,7 @@ fn messages_for_bad_models() {
             "non-finite",
             &format!("{OK_HEAD}param c = 1;\nV = x^2/(c - 1);\n"),
             "K[x, x] = 2/(c - 1): the value is not a finite number",
-            "",
+            ":5:5",
         ),
     ];
     for (name, source, message, place) in cases {

@@ -26,10 +26,6 @@ const BINARY: [(&str, usize); 4] = [("check", 30), ("derive", 8), ("emit", 8), (
 /// Time allowed to one in-process run and to one run of the binary.
 const TIMEOUT: Duration = Duration::from_secs(30);
 
-/// Errors known to lack a location, fixed by another part of issue 8 (point 2: a
-/// non-finite entry is located at the term it comes from). Remove when that lands.
-const KNOWN_UNLOCATED: &[&str] = &["the value is not a finite number"];
-
 /// xorshift64*: reproducible without a dependency; the seed is fixed.
 struct Rng(u64);
 
@@ -255,7 +251,6 @@ fn single_token_edits_through_check_in_process() {
         println!("  no location: {m}  ({what})");
     }
     assert!(bad.is_empty(), "{bad:#?}");
-    unlocated.retain(|m, _| !KNOWN_UNLOCATED.iter().any(|k| m.contains(k)));
     assert!(
         unlocated.is_empty(),
         "errors without a location: {unlocated:#?}"
@@ -275,21 +270,12 @@ fn classify(code: Option<i32>, stderr: &str, model: Option<&str>) -> Result<&'st
         Some(0) => Ok("exit 0"),
         // `error:` on every message is point 6's; here a message is enough.
         Some(1) if stderr.trim().is_empty() => Err("exit 1 without a message".to_string()),
-        Some(1)
-            if model.is_some_and(|f| error.contains(f) && !located(&error, f))
-                && !known(&error) =>
-        {
-            Err(format!(
-                "exit 1 naming the model without a location: {stderr}"
-            ))
-        }
+        Some(1) if model.is_some_and(|f| error.contains(f) && !located(&error, f)) => Err(format!(
+            "exit 1 naming the model without a location: {stderr}"
+        )),
         Some(1) => Ok("exit 1, message"),
         other => Err(format!("exit {other:?}: {stderr}")),
     }
-}
-
-fn known(stderr: &str) -> bool {
-    KNOWN_UNLOCATED.iter().any(|k| stderr.contains(k))
 }
 
 /// Runs the binary with a timeout; the exit code (None when killed) and stderr.

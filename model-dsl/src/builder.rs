@@ -32,6 +32,7 @@ impl ModelBuilder {
                 dissipation: Expr::zero(),
                 forces: Vec::new(),
                 stated: HashMap::new(),
+                terms: Vec::new(),
                 warnings: Vec::new(),
                 units: None,
             },

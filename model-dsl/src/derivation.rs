@@ -196,6 +196,19 @@ impl Derivation {
             .linear_system(overrides)
             .map_err(|e| match e {
                 EvaluationError::Mass(e) => self.mass_error(e),
+                EvaluationError::Entry { kind, row, col, .. } => {
+                    let message = e.to_string();
+                    let values = self.param_values(overrides).unwrap_or_default();
+                    match crate::blame::non_finite_entry(
+                        &self.model,
+                        (kind, row, col),
+                        &values,
+                        message.clone(),
+                    ) {
+                        Some(d) => Error::single(d),
+                        None => Error::message(message),
+                    }
+                }
                 other => Error::message(other.to_string()),
             })
             .map_err(|e| self.located(e))

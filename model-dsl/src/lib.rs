@@ -70,6 +70,8 @@
 
 #![warn(missing_docs)]
 
+#[cfg(feature = "numeric")]
+mod blame;
 pub mod builder;
 pub mod canned;
 pub mod derivation;

@@ -52,6 +52,12 @@ pub enum EvaluationError {
     /// A matrix entry cannot be evaluated.
     #[error("{label} = {entry}: {cause} at these parameter values")]
     Entry {
+        /// The matrix.
+        kind: MatrixKind,
+        /// The entry's row.
+        row: usize,
+        /// The entry's column.
+        col: usize,
         /// The entry's label, e.g. `K[z1, phi1]`.
         label: String,
         /// The symbolic entry.
@@ -140,6 +146,9 @@ impl ParametricSystem {
                 mat.numeric(i, j)
                     .eval(&value)
                     .map_err(|cause| EvaluationError::Entry {
+                        kind,
+                        row: i,
+                        col: j,
                         label: spec.entry_label(self.name(spec.rows, i), self.name(spec.cols, j)),
                         entry: e.clone(),
                         cause,

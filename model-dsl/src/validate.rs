@@ -6,10 +6,13 @@
 //! - V contains no rate;
 //! - D is a quadratic form in the rates (q̇ and u̇ together);
 //! - force inputs enter only through `Q[…]`.
+//!
+//! Each violation points at the first stated term ([`Model::terms`]) it comes from.
 
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Expr, Node, Symbol};
-use crate::model::{InputKind, Model};
+use crate::model::{InputKind, Model, TermOf};
+use crate::syntax::ast::Energy;
 use std::collections::HashSet;
 
 /// Degree of a monomial in the symbols selected by `is_var`; `None` if the term is not a
@@ -70,7 +73,72 @@ fn offending_term(
         .find(|(_, d)| *d != Some(want))
 }
 
-/// Checks a model against the language's rules; every violation found is reported in the error.
+/// The first symbol of `e` that `pred` selects.
+fn find_symbol(e: &Expr, pred: &impl Fn(&Symbol) -> bool) -> Option<Symbol> {
+    let mut found = None;
+    e.for_each_symbol(&mut |s| {
+        if found.is_none() && pred(s) {
+            found = Some(s.clone());
+        }
+    });
+    found
+}
+
+/// Where errors about one statement's value point: at the stated term they come from,
+/// else (a model built without a model file) at the statement, else at the whole model.
+struct Locator<'a> {
+    model: &'a Model,
+}
+
+impl Locator<'_> {
+    fn statement(&self, of: TermOf, msg: String) -> Diagnostic {
+        let span = match of {
+            TermOf::Energy(e) => self.model.stated.get(e.symbol()).copied(),
+            TermOf::Force(i) => Some(self.model.coords[i].span),
+        };
+        match span {
+            Some(span) => Diagnostic::error(span, msg),
+            None => Diagnostic::whole_model(msg),
+        }
+    }
+
+    /// At the first term of `of` that contains `s`.
+    fn symbol(&self, of: TermOf, s: &Symbol, msg: String) -> Diagnostic {
+        let has = |t: &Symbol| t == s;
+        match self
+            .model
+            .terms_of(of)
+            .find(|t| find_symbol(&t.expr, &has).is_some())
+        {
+            Some(t) => Diagnostic::error(t.span, msg).to(t.end),
+            None => self.statement(of, msg),
+        }
+    }
+
+    /// At the first term of `of` that is not of degree `want` in the variables, naming
+    /// its offending monomial; `None` if the whole value is of that degree.
+    fn degree(
+        &self,
+        of: TermOf,
+        whole: &Expr,
+        want: u32,
+        is_var: &impl Fn(&Symbol) -> bool,
+        msg: impl Fn(&Expr, Option<u32>) -> String,
+    ) -> Option<Diagnostic> {
+        let (t, d) = offending_term(whole, want, is_var)?;
+        let in_term = self
+            .model
+            .terms_of(of)
+            .find_map(|st| offending_term(&st.expr, want, is_var).map(|(t, d)| (st, t, d)));
+        Some(match in_term {
+            Some((st, t, d)) => Diagnostic::error(st.span, msg(&t, d)).to(st.end),
+            None => self.statement(of, msg(&t, d)),
+        })
+    }
+}
+
+/// Checks a model against the language's rules; every violation found is reported in
+/// the error, located at the stated term it comes from.
 pub fn validate(model: &Model) -> Result<(), Error> {
     let mut errors = Vec::new();
     let coords: HashSet<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
@@ -84,30 +152,24 @@ pub fn validate(model: &Model) -> Result<(), Error> {
     let is_coord = |s: &Symbol| coords.contains(&*s.name);
     let is_input = |s: &Symbol| inputs.contains(&*s.name);
     let force_input = |s: &Symbol| forces.contains(&*s.name);
-    let at = |key: &str, msg: String| {
-        let stated = model.stated.get(key).copied();
-        match stated {
-            Some(span) => Diagnostic::error(span, msg),
-            None => Diagnostic::whole_model(msg),
-        }
-    };
+    let at = Locator { model };
+    let (t, v, d) = (
+        TermOf::Energy(Energy::Kinetic),
+        TermOf::Energy(Energy::Potential),
+        TermOf::Energy(Energy::Dissipation),
+    );
 
-    for (key, e) in [
-        ("T", &model.kinetic),
-        ("V", &model.potential),
-        ("D", &model.dissipation),
+    for (of, e) in [
+        (t, &model.kinetic),
+        (v, &model.potential),
+        (d, &model.dissipation),
     ] {
-        let mut bad = None;
-        e.for_each_symbol(&mut |s| {
-            if bad.is_none() && force_input(s) {
-                bad = Some(s.clone());
-            }
-        });
-        if let Some(s) = bad {
+        if let Some(s) = find_symbol(e, &force_input) {
             errors.push(
-                at(
-                    key,
-                    format!("`{s}` is a force input and cannot appear in `{key}`"),
+                at.symbol(
+                    of,
+                    &s,
+                    format!("`{s}` is a force input and cannot appear in `{of}`"),
                 )
                 .note(
                     format!(
@@ -121,62 +183,41 @@ pub fn validate(model: &Model) -> Result<(), Error> {
     }
 
     // T: quadratic in q̇, no inputs.
-    let mut input_in_t = None;
-    model.kinetic.for_each_symbol(&mut |s| {
-        if input_in_t.is_none() && is_input(s) {
-            input_in_t = Some(s.clone());
-        }
-    });
-    if let Some(s) = input_in_t {
-        errors.push(at(
-            "T",
+    if let Some(s) = find_symbol(&model.kinetic, &is_input) {
+        errors.push(at.symbol(
+            t,
+            &s,
             format!(
                 "the kinetic energy depends on the input `{s}`; base motion in `T` is not supported"
             ),
         ));
     } else {
         let is_rate = |s: &Symbol| s.order == 1 && is_coord(s);
-        if let Some((t, d)) = offending_term(&model.kinetic, 2, &is_rate) {
-            errors.push(at(
-                "T",
-                non_quadratic("the kinetic energy `T`", "the coordinate rates", &t, d),
-            ));
-        }
+        let msg = |term: &Expr, d| {
+            non_quadratic("the kinetic energy `T`", "the coordinate rates", term, d)
+        };
+        errors.extend(at.degree(t, &model.kinetic, 2, &is_rate, msg));
     }
 
     // V: no rates.
-    let mut rate_in_v = None;
-    model.potential.for_each_symbol(&mut |s| {
-        if rate_in_v.is_none() && s.order > 0 {
-            rate_in_v = Some(s.clone());
-        }
-    });
-    if let Some(s) = rate_in_v {
-        errors.push(at(
-            "V",
+    if let Some(s) = find_symbol(&model.potential, &|s: &Symbol| s.order > 0) {
+        errors.push(at.symbol(
+            v,
+            &s,
             format!("the potential energy `V` depends on the rate `{s}`"),
         ));
     }
 
     // D: quadratic in rates.
     let is_rate = |s: &Symbol| s.order == 1 && (is_coord(s) || is_input(s));
-    if let Some((t, d)) = offending_term(&model.dissipation, 2, &is_rate) {
-        errors.push(at(
-            "D",
-            non_quadratic("the dissipation function `D`", "the rates", &t, d),
-        ));
-    }
+    let msg = |term: &Expr, d| non_quadratic("the dissipation function `D`", "the rates", term, d);
+    errors.extend(at.degree(d, &model.dissipation, 2, &is_rate, msg));
 
     for (i, q) in model.forces.iter().enumerate() {
-        let mut rate = None;
-        q.for_each_symbol(&mut |s| {
-            if rate.is_none() && s.order > 1 {
-                rate = Some(s.clone());
-            }
-        });
-        if let Some(s) = rate {
-            errors.push(Diagnostic::error(
-                model.coords[i].span,
+        if let Some(s) = find_symbol(q, &|s: &Symbol| s.order > 1) {
+            errors.push(at.symbol(
+                TermOf::Force(i),
+                &s,
                 format!(
                     "the generalized force on `{}` depends on `{s}`",
                     model.coords[i].name

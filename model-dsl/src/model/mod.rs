@@ -29,7 +29,10 @@
 //!   first rates (`Symbol::order == 1`) of coordinates and inputs: `let`s are inlined and
 //!   table sums expanded, so no `let`, table or column name is left;
 //! - `forces` has one entry per coordinate (zero where none is stated);
-//! - `warnings` (unused names) are sorted by position.
+//! - `warnings` (unused names) are sorted by position;
+//! - `terms` holds every additive term of every statement that lowered, with its span;
+//!   the terms of `T` add up to `kinetic` (and so on for `V`, `D` and each `Q[x]`, the
+//!   force inputs of `force F on x` aside).
 //!
 //! It does not guarantee the physical forms (T and D quadratic in the rates, V free of
 //! rates: [`validate`](crate::validate)) nor the units ([`units`](crate::units)).
@@ -40,7 +43,7 @@ mod statements;
 
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Expr, Symbol};
-use crate::syntax::ast::{ExprAst, ModelAst};
+use crate::syntax::ast::{Energy, ExprAst, ModelAst};
 use lowerer::Lowerer;
 use proc_macro2::{Ident, Span};
 use std::collections::HashMap;
@@ -109,6 +112,40 @@ pub struct Input {
     pub span: Span,
 }
 
+/// Which statement an additive term belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TermOf {
+    /// `T`, `V` or `D`.
+    Energy(Energy),
+    /// `Q[x]`, by coordinate index.
+    Force(usize),
+}
+
+impl std::fmt::Display for TermOf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TermOf::Energy(e) => f.write_str(e.symbol()),
+            TermOf::Force(_) => f.write_str("Q"),
+        }
+    }
+}
+
+/// One additive term of a `T`, `V`, `D` or `Q[x]` statement as written (`a`, `b` and `c`
+/// in `V = a + b - c;`), lowered, with where it is written: later stages point at the
+/// term an error comes from. The terms of a statement add up to what the statement
+/// contributes (a subtracted term is kept negated).
+#[derive(Clone, Debug)]
+pub struct StatedTerm {
+    /// The statement it belongs to.
+    pub of: TermOf,
+    /// The term, lowered.
+    pub expr: Expr,
+    /// Its first token.
+    pub span: Span,
+    /// Its last token.
+    pub end: Span,
+}
+
 /// A lowered symbolic model: declarations in model order and the energies (the
 /// guarantees are in the [module docs](self)).
 #[derive(Clone, Debug)]
@@ -133,6 +170,9 @@ pub struct Model {
     pub forces: Vec<Expr>,
     /// Where each energy (`T`, `V`, `D`) was first stated, for messages.
     pub stated: HashMap<&'static str, Span>,
+    /// Every additive term of the statements, in file order (empty for a model built
+    /// without a model file).
+    pub terms: Vec<StatedTerm>,
     /// The warnings of lowering (unused names), sorted by position.
     pub warnings: Vec<Diagnostic>,
     /// The units' check (`None` for a model built without a model file).
@@ -148,6 +188,11 @@ impl Model {
     /// The symbol of input `k`.
     pub fn input_symbol(&self, k: usize) -> Symbol {
         Symbol::new(&self.inputs[k].name)
+    }
+
+    /// The stated terms of `of`, in file order.
+    pub fn terms_of(&self, of: TermOf) -> impl Iterator<Item = &StatedTerm> {
+        self.terms.iter().filter(move |t| t.of == of)
     }
 
     /// The parameter named `name`, if declared.
@@ -194,6 +239,7 @@ fn assemble(
         dissipation,
         forces: body.forces,
         stated: body.stated,
+        terms: body.terms,
         warnings,
         units: None,
     }

@@ -4,9 +4,10 @@
 
 use super::declarations::Declarations;
 use super::lowerer::{Kind, Lowerer};
+use super::{StatedTerm, TermOf};
 use crate::diagnostic::Diagnostic;
 use crate::expr::Expr;
-use crate::syntax::ast::{Energy, ExprAst, ItemKind, Let, ModelAst};
+use crate::syntax::ast::{BinOp, Energy, ExprAst, ItemKind, Let, ModelAst};
 use proc_macro2::{Ident, Span};
 use std::collections::HashMap;
 
@@ -20,6 +21,8 @@ pub(super) struct Body {
     pub forces: Vec<Expr>,
     /// Where each `Q[x]` was first stated.
     force_stated: Vec<Option<Span>>,
+    /// Every additive term stated, in file order.
+    pub terms: Vec<StatedTerm>,
 }
 
 impl Body {
@@ -29,6 +32,7 @@ impl Body {
             stated: HashMap::new(),
             forces: vec![Expr::zero(); n_coords],
             force_stated: vec![None; n_coords],
+            terms: Vec::new(),
         }
     }
 }
@@ -103,7 +107,7 @@ fn energy(
         return;
     }
     body.stated.entry(key).or_insert(keyword.span());
-    if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
+    if let Some(e) = lower_terms(lw, value, TermOf::Energy(which), &mut body.terms) {
         body.energies[slot] = Some(match body.energies[slot].take() {
             Some(prev) => Expr::add([prev, e]),
             None => e,
@@ -137,8 +141,66 @@ fn generalized_force(
         return;
     }
     body.force_stated[i].get_or_insert(keyword.span());
-    if let Ok(e) = lw.lower(value, &[]).map_err(|d| lw.errors.push(d)) {
+    if let Some(e) = lower_terms(lw, value, TermOf::Force(i), &mut body.terms) {
         body.forces[i] = Expr::add([body.forces[i].clone(), e]);
+    }
+}
+
+/// A statement's value lowered, its additive terms recorded in `terms`; `None` (the
+/// error pushed, no term recorded) if it fails.
+fn lower_terms(
+    lw: &mut Lowerer<'_>,
+    value: &ExprAst,
+    of: TermOf,
+    terms: &mut Vec<StatedTerm>,
+) -> Option<Expr> {
+    let mut found = Vec::new();
+    match lower_sum(lw, value, of, &mut found) {
+        Ok(e) => {
+            terms.append(&mut found);
+            Some(e)
+        }
+        Err(d) => {
+            lw.errors.push(d);
+            None
+        }
+    }
+}
+
+/// Lowers `e` as [`Lowerer::lower`] does (the same expression), descending into sums to
+/// record each additive term.
+fn lower_sum(
+    lw: &mut Lowerer<'_>,
+    e: &ExprAst,
+    of: TermOf,
+    out: &mut Vec<StatedTerm>,
+) -> Result<Expr, Diagnostic> {
+    match e {
+        ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
+            let mut items = Vec::with_capacity(rest.len() + 1);
+            items.push(lower_sum(lw, first, of, out)?);
+            for (op, _, t) in rest {
+                let start = out.len();
+                let x = lower_sum(lw, t, of, out)?;
+                if *op == BinOp::Sub {
+                    for term in &mut out[start..] {
+                        term.expr = term.expr.neg();
+                    }
+                }
+                items.push(if *op == BinOp::Sub { x.neg() } else { x });
+            }
+            Ok(Expr::add(items))
+        }
+        _ => {
+            let expr = lw.lower(e, &[])?;
+            out.push(StatedTerm {
+                of,
+                expr: expr.clone(),
+                span: e.span(),
+                end: e.end_span(),
+            });
+            Ok(expr)
+        }
     }
 }
 

@@ -1,0 +1,125 @@
+//! Where a matrix entry that is not finite at the parameter values comes from: the stated
+//! term (of `T`, `V`, `D` or `Q[x]`, [`Model::terms`]) whose own contribution to the entry
+//! is not finite, and the parameters in that contribution with their values.
+//!
+//! The linearization is linear in the energies and forces (each matrix is a sum of second
+//! or first derivatives of them at the operating point), so an entry is the sum of its
+//! terms' contributions, ∂²(Σ tᵢ)/∂a∂b = Σ ∂²tᵢ/∂a∂b; a term's contribution is found by
+//! linearizing a model that holds that term alone. Only the error path pays for this.
+
+use crate::derivation::ParamValues;
+use crate::derive::linearize;
+use crate::diagnostic::Diagnostic;
+use crate::expr::{Expr, Symbol};
+use crate::matrices::MatrixKind;
+use crate::model::{Model, StatedTerm, TermOf};
+
+/// At most this many terms are linearized one by one to find the culprit.
+const MAX_TERMS: usize = 2000;
+
+/// The error for entry (`row`, `col`) of `kind`, not finite at `values`: at the term it
+/// comes from, `None` if the model has no stated terms (built without a model file).
+pub(crate) fn non_finite_entry(
+    model: &Model,
+    (kind, row, col): (MatrixKind, usize, usize),
+    values: &ParamValues,
+    message: String,
+) -> Option<Diagnostic> {
+    let blank = without_energies(model);
+    let value = |s: &Symbol| {
+        if s.order == 0 {
+            values.get(&*s.name).copied()
+        } else {
+            None
+        }
+    };
+    let mut first_contributing = None;
+    for term in model.terms.iter().take(MAX_TERMS) {
+        let lin = linearize(&holding(&blank, term));
+        let matrix = lin.matrix(kind);
+        if matrix.numeric(row, col).is_zero() {
+            continue;
+        }
+        let contribution = matrix.get(row, col);
+        if matrix.numeric(row, col).eval(&value).is_err() {
+            return Some(blamed(model, term, &contribution, values, message));
+        }
+        first_contributing.get_or_insert((term, contribution));
+    }
+    // Each term finite, the sum not (an overflow): the first term that contributes.
+    let (term, contribution) = first_contributing?;
+    Some(blamed(model, term, &contribution, values, message).note(
+        "each term's contribution is finite; their sum is not (the values overflow)",
+        None,
+    ))
+}
+
+/// The error at `term`, noting its contribution and the parameters in it.
+fn blamed(
+    model: &Model,
+    term: &StatedTerm,
+    contribution: &Expr,
+    values: &ParamValues,
+    message: String,
+) -> Diagnostic {
+    let mut d = Diagnostic::error(term.span, message)
+        .to(term.end)
+        .note(
+            format!("from this term of {}", statement(model, term.of)),
+            None,
+        )
+        .note(format!("its contribution is {contribution}"), None);
+    let mut names = Vec::new();
+    contribution.for_each_symbol(&mut |s| names.push(s.name.to_string()));
+    let involved: Vec<String> = model
+        .params
+        .iter()
+        .filter(|p| names.contains(&p.name))
+        .map(|p| format!("{} = {}", p.name, values.get(&p.name).unwrap_or(&p.value)))
+        .collect();
+    if !involved.is_empty() {
+        d = d.note(format!("with {}", involved.join(", ")), None);
+    }
+    d
+}
+
+/// `V`, or `Q[x]` with its coordinate.
+fn statement(model: &Model, of: TermOf) -> String {
+    match of {
+        TermOf::Force(i) => format!("Q[{}]", model.coords[i].name),
+        other => other.to_string(),
+    }
+}
+
+/// The model's declarations with no energy and no force.
+fn without_energies(model: &Model) -> Model {
+    Model {
+        name: model.name.clone(),
+        doc: Vec::new(),
+        params: model.params.clone(),
+        coords: model.coords.clone(),
+        inputs: model.inputs.clone(),
+        kinetic: Expr::zero(),
+        potential: Expr::zero(),
+        dissipation: Expr::zero(),
+        forces: vec![Expr::zero(); model.coords.len()],
+        stated: model.stated.clone(),
+        terms: Vec::new(),
+        warnings: Vec::new(),
+        units: None,
+    }
+}
+
+/// `blank` holding `term` alone.
+fn holding(blank: &Model, term: &StatedTerm) -> Model {
+    use crate::syntax::ast::Energy;
+    let mut one = blank.clone();
+    let slot = match term.of {
+        TermOf::Energy(Energy::Kinetic) => &mut one.kinetic,
+        TermOf::Energy(Energy::Potential) => &mut one.potential,
+        TermOf::Energy(Energy::Dissipation) => &mut one.dissipation,
+        TermOf::Force(i) => &mut one.forces[i],
+    };
+    *slot = term.expr.clone();
+    one
+}
