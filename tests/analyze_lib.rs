@@ -403,3 +403,33 @@ fn study_errors_name_the_problem() {
         assert!(e.contains(needle), "{text:?} → {e}");
     }
 }
+
+/// Numeric failures of a hand-built system name coordinates, inputs and states, never
+/// indices (issue 8.2): a NaN entry of E0, a zero mass, an overflowing state space.
+#[test]
+fn system_errors_name_states_and_coordinates() {
+    let decl = quarter_car_declarations();
+    let error = |sys: LinearSystem| {
+        System::from_linear_system(sys, &decl)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let mut nan = quarter_car();
+    nan.e0[(1, 0)] = f64::NAN;
+    assert_eq!(error(nan), "E0[zu, zr] is not a finite number");
+    let mut massless = quarter_car();
+    massless.m[(1, 1)] = 0.0;
+    assert_eq!(
+        error(massless),
+        "the mass matrix is not positive definite (row of `zu`)"
+    );
+    // A subnormal sprung mass: −M⁻¹K overflows in the row of dot(zs), first at
+    // A[dot(zs), zs] = −ks/ms (A's rows and columns are zs, zu, dot(zs), dot(zu)).
+    let mut light = quarter_car();
+    light.m[(0, 0)] = 1e-320;
+    assert_eq!(
+        error(light),
+        "the state-space entry A[dot(zs), zs] is not finite: the parameter values overflow"
+    );
+}

@@ -217,7 +217,7 @@ impl Derivation {
     fn mass_error(&self, e: NumericError) -> Error {
         let coords = &self.model.coords;
         match e {
-            NumericError::MassNotPositiveDefinite { coordinate } => {
+            NumericError::MassNotPositiveDefinite { coordinate, .. } => {
                 let c = &coords[coordinate];
                 let diag = self.lin.mass.get(coordinate, coordinate);
                 Error::single(
@@ -232,10 +232,6 @@ impl Derivation {
                     .note("every coordinate needs inertia in `T`, independent of the others", None),
                 )
             }
-            NumericError::MassNotSymmetric { row, col } => Error::message(format!(
-                "the mass matrix is not symmetric: M[{0}, {1}] ≠ M[{1}, {0}]",
-                coords[row].name, coords[col].name
-            )),
             other => Error::message(other.to_string()),
         }
     }

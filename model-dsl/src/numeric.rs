@@ -53,13 +53,16 @@ pub struct StateSpace {
     pub d: DMatrix<f64>,
 }
 
-/// Why a numeric linear system has no state-space form.
+/// Why a numeric linear system has no state-space form. Each failure names the
+/// coordinates or states it is about (the indices are kept for locating them).
 #[derive(Clone, Debug, PartialEq)]
 pub enum NumericError {
-    /// Cholesky of M failed at this pivot (coordinate index): M is not positive definite.
+    /// M is not positive definite: the leading minor of `coordinate` fails.
     MassNotPositiveDefinite {
         /// The failing pivot's coordinate index.
         coordinate: usize,
+        /// Its name.
+        name: String,
     },
     /// M differs from Mᵀ at (row, col).
     MassNotSymmetric {
@@ -67,6 +70,10 @@ pub enum NumericError {
         row: usize,
         /// Column index.
         col: usize,
+        /// The row's coordinate.
+        row_name: String,
+        /// The column's coordinate.
+        col_name: String,
     },
     /// A, B or D has an entry that is NaN or infinite (the parameters overflow).
     NotFinite {
@@ -76,6 +83,10 @@ pub enum NumericError {
         row: usize,
         /// Column index.
         col: usize,
+        /// The row's state (`x` or `dot(x)`).
+        row_name: String,
+        /// The column's state (A) or input (B, D).
+        col_name: String,
     },
     /// The eigenvalue iteration did not converge.
     EigenvaluesDidNotConverge,
@@ -84,18 +95,26 @@ pub enum NumericError {
 impl std::fmt::Display for NumericError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            NumericError::MassNotPositiveDefinite { coordinate } => {
+            NumericError::MassNotPositiveDefinite { name, .. } => {
                 write!(
                     f,
-                    "the mass matrix is not positive definite (row {coordinate})"
+                    "the mass matrix is not positive definite (row of `{name}`)"
                 )
             }
-            NumericError::MassNotSymmetric { row, col } => {
-                write!(f, "the mass matrix is not symmetric at ({row}, {col})")
-            }
-            NumericError::NotFinite { matrix, row, col } => write!(
+            NumericError::MassNotSymmetric {
+                row_name, col_name, ..
+            } => write!(
                 f,
-                "the state-space matrix {matrix} is not finite at ({row}, {col}): the parameter values overflow"
+                "the mass matrix is not symmetric: M[{row_name}, {col_name}] ≠ M[{col_name}, {row_name}]"
+            ),
+            NumericError::NotFinite {
+                matrix,
+                row_name,
+                col_name,
+                ..
+            } => write!(
+                f,
+                "the state-space entry {matrix}[{row_name}, {col_name}] is not finite: the parameter values overflow"
             ),
             NumericError::EigenvaluesDidNotConverge => {
                 write!(f, "the eigenvalues of A did not converge")
@@ -147,7 +166,12 @@ impl LinearSystem {
             for j in 0..i {
                 let (a, b) = (self.m[(i, j)], self.m[(j, i)]);
                 if (a - b).abs() > 1e-12 * (a.abs() + b.abs()).max(f64::MIN_POSITIVE) {
-                    return Err(NumericError::MassNotSymmetric { row: i, col: j });
+                    return Err(NumericError::MassNotSymmetric {
+                        row: i,
+                        col: j,
+                        row_name: self.coordinates[i].clone(),
+                        col_name: self.coordinates[j].clone(),
+                    });
                 }
             }
         }
@@ -157,7 +181,10 @@ impl LinearSystem {
         for k in 0..n {
             let pivot = l[(k, k)];
             if pivot.is_nan() || pivot <= 0.0 || !pivot.is_finite() {
-                return Err(NumericError::MassNotPositiveDefinite { coordinate: k });
+                return Err(NumericError::MassNotPositiveDefinite {
+                    coordinate: k,
+                    name: self.coordinates[k].clone(),
+                });
             }
             for i in k + 1..n {
                 let factor = l[(i, k)] / pivot;
@@ -173,11 +200,14 @@ impl LinearSystem {
     pub fn state_space(&self) -> Result<StateSpace, NumericError> {
         self.check_mass()?;
         let (n, m) = (self.n_coordinates(), self.n_inputs());
-        let chol = self
-            .m
-            .clone()
-            .cholesky()
-            .ok_or(NumericError::MassNotPositiveDefinite { coordinate: 0 })?;
+        let chol =
+            self.m
+                .clone()
+                .cholesky()
+                .ok_or_else(|| NumericError::MassNotPositiveDefinite {
+                    coordinate: 0,
+                    name: self.coordinates.first().cloned().unwrap_or_default(),
+                })?;
         let minv_k = chol.solve(&self.k);
         let minv_c = chol.solve(&self.c);
         let minv_e1 = chol.solve(&self.e1);
@@ -194,14 +224,25 @@ impl LinearSystem {
         let mut d = DMatrix::zeros(2 * n, m);
         d.view_mut((n, 0), (n, m)).copy_from(&minv_e1);
         // Non-finite entries would make the eigenvalue iteration loop forever.
-        for (matrix, x) in [("A", &a), ("B", &b), ("D", &d)] {
+        let states = self.state_names();
+        for (matrix, x, cols) in [
+            ("A", &a, &states),
+            ("B", &b, &self.inputs),
+            ("D", &d, &self.inputs),
+        ] {
             if let Some(k) = x.iter().position(|v| !v.is_finite()) {
                 let (row, col) = (k % x.nrows(), k / x.nrows());
-                return Err(NumericError::NotFinite { matrix, row, col });
+                return Err(NumericError::NotFinite {
+                    matrix,
+                    row,
+                    col,
+                    row_name: states[row].clone(),
+                    col_name: cols[col].clone(),
+                });
             }
         }
         Ok(StateSpace {
-            states: self.state_names(),
+            states,
             inputs: self.inputs.clone(),
             a,
             b,
@@ -278,8 +319,15 @@ mod tests {
             NumericError::NotFinite {
                 matrix: "A",
                 row: 1,
-                col: 0
+                col: 0,
+                row_name: "dot(x)".into(),
+                col_name: "x".into(),
             }
+        );
+        // Named by the states, not by indices: A's row 1 is dot(x), its column 0 is x.
+        assert_eq!(
+            e.to_string(),
+            "the state-space entry A[dot(x), x] is not finite: the parameter values overflow"
         );
         let mut ss = one_dof(1.0, 1.0).state_space().unwrap();
         ss.a[(1, 0)] = f64::NAN;
@@ -295,7 +343,34 @@ mod tests {
         sys.m[(0, 0)] = 0.0;
         assert_eq!(
             sys.check_mass(),
-            Err(NumericError::MassNotPositiveDefinite { coordinate: 0 })
+            Err(NumericError::MassNotPositiveDefinite {
+                coordinate: 0,
+                name: "x".into()
+            })
+        );
+        assert_eq!(
+            sys.check_mass().unwrap_err().to_string(),
+            "the mass matrix is not positive definite (row of `x`)"
+        );
+    }
+
+    #[test]
+    fn an_asymmetric_mass_matrix_is_named_by_its_coordinates() {
+        let s = |x: f64| DMatrix::from_element(2, 2, x);
+        let mut sys = LinearSystem {
+            coordinates: vec!["z".into(), "phi".into()],
+            inputs: vec![],
+            m: DMatrix::identity(2, 2),
+            c: s(0.0),
+            k: s(0.0),
+            e0: DMatrix::zeros(2, 0),
+            e1: DMatrix::zeros(2, 0),
+            g: DVector::zeros(2),
+        };
+        sys.m[(1, 0)] = 0.5;
+        assert_eq!(
+            sys.state_space().unwrap_err().to_string(),
+            "the mass matrix is not symmetric: M[phi, z] ≠ M[z, phi]"
         );
     }
 }

@@ -31,15 +31,10 @@ pub enum AnalysisError {
 /// numeric message of the analysis is written here, in this enum's `Display`.
 #[derive(Debug, Error)]
 pub enum NumericError {
-    /// The linear system has no state-space form (from `model-dsl`); the coordinates name
-    /// the rows the error refers to.
-    #[error("{}", describe_state_space(.error, .coordinates))]
-    StateSpace {
-        /// The failure as `model-dsl` reports it (by index).
-        error: model_dsl::NumericError,
-        /// The coordinate names, to name the rows.
-        coordinates: Vec<String>,
-    },
+    /// The linear system has no state-space form (from `model-dsl`, which names the
+    /// coordinates and states the error refers to).
+    #[error("{0}")]
+    StateSpace(model_dsl::NumericError),
     /// The eigenvalues of A cannot be computed (the iteration failed).
     #[error("the eigenvalues of A cannot be computed: check the model's parameters")]
     Eigenvalues(#[source] model_dsl::NumericError),
@@ -103,23 +98,6 @@ fn frf_hint(undamped_hz: Option<f64>, spread: f64) -> String {
              parameter far out of scale?)"
         ),
         None => String::new(),
-    }
-}
-
-/// `model-dsl`'s numeric error with the coordinates named instead of numbered.
-fn describe_state_space(e: &model_dsl::NumericError, coordinates: &[String]) -> String {
-    let name = |i: &usize| coordinates.get(*i).map(String::as_str).unwrap_or("?");
-    match e {
-        model_dsl::NumericError::MassNotPositiveDefinite { coordinate } => format!(
-            "the mass matrix is not positive definite (row of `{}`)",
-            name(coordinate)
-        ),
-        model_dsl::NumericError::MassNotSymmetric { row, col } => format!(
-            "the mass matrix is not symmetric at ({}, {})",
-            name(row),
-            name(col)
-        ),
-        other => other.to_string(),
     }
 }
 

@@ -13,7 +13,7 @@
 
 use std::path::{Path, PathBuf};
 
-use model_dsl::matrices::MATRICES;
+use model_dsl::matrices::{MATRICES, Space};
 use model_dsl::output::{DeriveJson, DeriveJsonError, ModelDeclarations};
 use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::DMatrix;
@@ -124,21 +124,18 @@ pub enum SystemError {
         /// The columns it should have.
         expected_cols: usize,
     },
-    /// A matrix has a NaN or infinite entry.
-    #[error("matrix {0} has a non-finite entry")]
-    NonFinite(&'static str),
+    /// A matrix has a NaN or infinite entry, named by its coordinates and inputs
+    /// (`K[z1, phi1]`).
+    #[error("{0} is not a finite number")]
+    NonFinite(String),
     /// The state-space form failed.
     #[error(transparent)]
     Numeric(#[from] NumericError),
 }
 
 fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {
-    sys.state_space().map_err(|error| {
-        SystemError::Numeric(NumericError::StateSpace {
-            error,
-            coordinates: sys.coordinates.clone(),
-        })
-    })
+    sys.state_space()
+        .map_err(|error| SystemError::Numeric(NumericError::StateSpace(error)))
 }
 
 impl System {
@@ -260,8 +257,16 @@ pub(crate) fn check_system(sys: &LinearSystem) -> Result<(), SystemError> {
                 expected_cols: c,
             });
         }
-        if mat.iter().any(|x| !x.is_finite()) {
-            return Err(SystemError::NonFinite(name));
+        if let Some(k) = mat.iter().position(|x| !x.is_finite()) {
+            // Column-major, as nalgebra stores it.
+            let (i, j) = (k % r, k / r);
+            let name = |space: Space, at: usize| match space {
+                Space::Coordinates => sys.coordinates.get(at).map_or("?", String::as_str),
+                Space::Inputs => sys.inputs.get(at).map_or("?", String::as_str),
+                Space::One => "",
+            };
+            let label = spec.entry_label(name(spec.rows, i), name(spec.cols, j));
+            return Err(SystemError::NonFinite(label));
         }
     }
     Ok(())
