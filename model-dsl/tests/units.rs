@@ -67,6 +67,27 @@ fn a_generalized_force_that_does_not_do_work_in_energy() {
     assert!(e.contains("--> w.sdm:6:7"), "{e}");
 }
 
+/// Of two terms of a sum that differ in unit, the one blamed is the one that differs
+/// from what the statement and the rest of the term need, first or second.
+#[test]
+fn the_odd_term_of_a_sum_is_blamed() {
+    let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*(m + k)*x^2;\n"));
+    assert!(
+        e.contains("this one is in kg, where the rest of the term needs N/m"),
+        "{e}"
+    );
+    assert!(e.contains("--> w.sdm:7:10\n"), "{e}");
+    let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*(k + m)*x^2;\n"));
+    assert!(e.contains("this one is in kg, the first in N/m"), "{e}");
+    assert!(e.contains("--> w.sdm:7:14\n"), "{e}");
+    // Divided by the sum: its unit is the rest over the statement's.
+    let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k^2*x^2/(m + k);\n"));
+    assert!(
+        e.contains("this one is in kg, where the rest of the term needs N/m"),
+        "{e}"
+    );
+}
+
 #[test]
 fn sums_functions_and_exponents_need_consistent_units() {
     let e = error(&model("T = 1/2*m*dot(x)^2;\nV = 1/2*k*(x^2 + x);\n"));
@@ -106,15 +127,32 @@ fn bekker_moduli_are_checked_exactly() {
     let der = derive_source("p.sdm", PLANTER).unwrap();
     let u = der.model.units.as_ref().unwrap();
     assert_eq!((u.checked, u.total), (31, 31));
+    // A wrong `kc`: the caret is under `kc/b`, the term whose unit differs from what the
+    // rest of the term (A, s^(n+1), an energy) needs, not under the right `kphi`.
     let wrong = PLANTER.replace("[N/m^(n+1)]", "[N/m^n]");
     let e = error(&wrong);
     assert!(
         e.contains(
-            "the terms of this sum differ in unit: this one is in N/m^(n+2), the first in N/m^(n+1)"
+            "the terms of this sum differ in unit: this one is in N/m^(n+1), where the rest of the term needs N/m^(n+2)"
         ),
         "{e}"
     );
-    assert!(e.contains("V += A*(kc/b + kphi)*s^(n + 1)/(n + 1);"), "{e}");
+    assert!(
+        e.contains("167 | V += A*(kc/b + kphi)*s^(n + 1)/(n + 1);\n    |         ^^^^\n"),
+        "{e}"
+    );
+    assert!(
+        e.contains("= note: the other term, in N/m^(n+2) (at w.sdm:167:16)"),
+        "{e}"
+    );
+    // A wrong `kphi`: the caret is under it, the second term.
+    let wrong = PLANTER.replace("[N/m^(n+2)]", "[N/m^n]");
+    let e = error(&wrong);
+    assert!(
+        e.contains("this one is in N/m^n, the first in N/m^(n+2)"),
+        "{e}"
+    );
+    assert!(e.contains("w.sdm:167:16\n"), "{e}");
     let wrong = PLANTER.replace("s^(n + 1)/(n + 1)", "s^(n + 2)/(n + 1)");
     let e = error(&wrong);
     assert!(

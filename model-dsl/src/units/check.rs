@@ -127,7 +127,7 @@ impl<'a> Checker<'a> {
             return;
         }
         self.total += 1;
-        let found = match self.dim(e, locals) {
+        let found = match self.dim_expecting(e, locals, expected.as_ref()) {
             Ok(d) => d,
             Err(d) => return self.errors.push(d),
         };
@@ -213,47 +213,113 @@ impl<'a> Checker<'a> {
     /// where its parts disagree (a sum of different units, a function of a quantity
     /// with a unit).
     pub fn dim(&mut self, e: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
+        self.dim_expecting(e, locals, None)
+    }
+
+    /// [`Checker::dim`], knowing the dimension `e` should have (from its statement and
+    /// the rest of its term), if known: of the terms of a sum that differ in unit, the
+    /// one blamed is the one that differs from it.
+    fn dim_expecting(
+        &mut self,
+        e: &ExprAst,
+        locals: &Locals,
+        hint: Option<&Dim>,
+    ) -> Result<Known, Diagnostic> {
         Ok(match e {
             ExprAst::Num { .. } => Some(Dim::one()),
             ExprAst::Name(id) => self.lookup(&id.to_string(), locals),
-            ExprAst::Neg { operand, .. } => self.dim(operand, locals)?,
+            ExprAst::Neg { operand, .. } => self.dim_expecting(operand, locals, hint)?,
             ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
-                // The known terms must agree; a term without a unit leaves the sum's
-                // unit unknown (and the terms it is part of unchecked).
-                let mut acc: Option<(Dim, &ExprAst)> = None;
-                let mut unknown = false;
-                for t in std::iter::once(&**first).chain(rest.iter().map(|(_, _, t)| t)) {
-                    match (self.dim(t, locals)?, &acc) {
-                        (None, _) => unknown = true,
-                        (Some(d), None) => acc = Some((d, t)),
-                        (Some(d), Some((a, at))) if !d.same(a) => {
-                            return Err(Diagnostic::error(
-                                t.span(),
-                                format!("the terms of this sum differ in unit: this one is in {d}, the first in {a}"),
-                            )
-                            .to(t.end_span())
-                            .note("the first term", Some(at.span())));
-                        }
-                        _ => {}
-                    }
-                }
-                acc.filter(|_| !unknown).map(|(d, _)| d)
+                let terms = std::iter::once(&**first).chain(rest.iter().map(|(_, _, t)| t));
+                self.sum_dim(terms, locals, hint)?
             }
-            ExprAst::Chain { first, rest } => {
-                let mut d = self.dim(first, locals)?;
-                for (op, _, x) in rest {
-                    let x = self.dim(x, locals)?;
-                    d = match (d, x, op) {
-                        (Some(a), Some(b), BinOp::Div) => Some(a.div(&b)),
-                        (Some(a), Some(b), _) => Some(a.mul(&b)),
-                        _ => None,
-                    };
-                }
-                d
-            }
+            ExprAst::Chain { first, rest } => self.product_dim(first, rest, locals, hint)?,
             ExprAst::Binary { lhs, rhs, .. } => self.power(lhs, rhs, locals)?,
             ExprAst::Call { func, args, .. } => self.call(func, args, locals)?,
         })
+    }
+
+    /// The known terms must agree; a term without a unit leaves the sum's unit unknown
+    /// (and the terms it is part of unchecked).
+    fn sum_dim<'e>(
+        &mut self,
+        terms: impl Iterator<Item = &'e ExprAst>,
+        locals: &Locals,
+        hint: Option<&Dim>,
+    ) -> Result<Known, Diagnostic> {
+        let mut acc: Option<(Dim, &ExprAst)> = None;
+        let mut unknown = false;
+        for t in terms {
+            match (self.dim_expecting(t, locals, hint)?, &acc) {
+                (None, _) => unknown = true,
+                (Some(d), None) => acc = Some((d, t)),
+                (Some(d), Some((a, at))) if !d.same(a) => {
+                    // The first term is the odd one when the rest of the term says so.
+                    if hint.is_some_and(|h| d.same(h)) {
+                        return Err(Diagnostic::error(
+                            at.span(),
+                            format!("the terms of this sum differ in unit: this one is in {a}, where the rest of the term needs {d}"),
+                        )
+                        .to(at.end_span())
+                        .note(format!("the other term, in {d}"), Some(t.span())));
+                    }
+                    return Err(Diagnostic::error(
+                        t.span(),
+                        format!("the terms of this sum differ in unit: this one is in {d}, the first in {a}"),
+                    )
+                    .to(t.end_span())
+                    .note("the first term", Some(at.span())));
+                }
+                _ => {}
+            }
+        }
+        Ok(acc.filter(|_| !unknown).map(|(d, _)| d))
+    }
+
+    /// `a * b / c`. Knowing the product's dimension, a factor that is a sum whose terms
+    /// disagree learns its own (the product divided by the other factors) from it.
+    fn product_dim(
+        &mut self,
+        first: &ExprAst,
+        rest: &[(BinOp, proc_macro2::Span, ExprAst)],
+        locals: &Locals,
+        hint: Option<&Dim>,
+    ) -> Result<Known, Diagnostic> {
+        let factors: Vec<(bool, &ExprAst)> = std::iter::once((false, first))
+            .chain(rest.iter().map(|(op, _, x)| (*op == BinOp::Div, x)))
+            .collect();
+        let mut dims: Vec<Known> = Vec::with_capacity(factors.len());
+        let mut failed: Option<(usize, Diagnostic)> = None;
+        for (i, (_, x)) in factors.iter().enumerate() {
+            match self.dim(x, locals) {
+                Ok(d) => dims.push(d),
+                Err(e) if hint.is_some() && is_sum(x) && failed.is_none() => {
+                    failed = Some((i, e));
+                    dims.push(None);
+                }
+                Err(e) => return Err(failed.map_or(e, |(_, first)| first)),
+            }
+        }
+        let (Some((i, error)), Some(h)) = (failed, hint) else {
+            return Ok(product(factors.iter().zip(&dims)));
+        };
+        let others = product(
+            factors
+                .iter()
+                .zip(&dims)
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, f)| f),
+        );
+        if let Some(others) = others {
+            let own = if factors[i].0 {
+                others.div(h)
+            } else {
+                h.div(&others)
+            };
+            self.dim_expecting(factors[i].1, locals, Some(&own))?;
+        }
+        Err(error)
     }
 
     fn power(
@@ -330,6 +396,21 @@ impl<'a> Checker<'a> {
             _ => None,
         })
     }
+}
+
+/// Whether `e` is a sum (`a + b - c`, written in parentheses or not).
+fn is_sum(e: &ExprAst) -> bool {
+    matches!(e, ExprAst::Chain { rest, .. } if matches!(rest[0].0, BinOp::Add | BinOp::Sub))
+}
+
+/// The product of factors (`true`: divided by), `None` if one is unknown.
+fn product<'a>(factors: impl Iterator<Item = (&'a (bool, &'a ExprAst), &'a Known)>) -> Known {
+    let mut d = Dim::one();
+    for ((divide, _), x) in factors {
+        let x = x.as_ref()?;
+        d = if *divide { d.div(x) } else { d.mul(x) };
+    }
+    Some(d)
 }
 
 /// The names in `e` (not function names), in order of appearance, each once.
