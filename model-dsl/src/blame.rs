@@ -11,6 +11,7 @@ use crate::derivation::ParamValues;
 use crate::derive::linearize;
 use crate::diagnostic::Diagnostic;
 use crate::expr::{Expr, Symbol};
+use crate::format::Style;
 use crate::matrices::MatrixKind;
 use crate::model::{Model, StatedTerm, TermOf};
 
@@ -75,12 +76,27 @@ fn blamed(
         .params
         .iter()
         .filter(|p| names.contains(&p.name))
-        .map(|p| format!("{} = {}", p.name, values.get(&p.name).unwrap_or(&p.value)))
+        .map(|p| {
+            let value = values.get(&p.name).copied().unwrap_or(p.value);
+            format!("{} = {}", p.name, readable(value))
+        })
         .collect();
     if !involved.is_empty() {
         d = d.note(format!("with {}", involved.join(", ")), None);
     }
     d
+}
+
+/// A parameter value as the printers write it (`1370`, `0.25`), in exponent form when
+/// that is shorter (`1e308`, not 309 digits).
+fn readable(x: f64) -> String {
+    let exact = Style::Exact.format(x);
+    let exponent = format!("{x:e}");
+    if exponent.len() < exact.len() {
+        exponent
+    } else {
+        exact
+    }
 }
 
 /// `V`, or `Q[x]` with its coordinate.
@@ -122,4 +138,45 @@ fn holding(blank: &Model, term: &StatedTerm) -> Model {
     };
     *slot = term.expr.clone();
     one
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{ParamValues, derive_source};
+
+    fn error(v: &str) -> String {
+        let text = format!(
+            "param m = 1 [kg];\nparam k = 6e307 [N/m];\nparam h = 6e307 [N/m];\ncoord x [m];\n\
+             T = 1/2*m*dot(x)^2;\n{v}\n"
+        );
+        let der = derive_source("b.sdm", &text).unwrap();
+        der.linear_system(&ParamValues::new())
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// 2k and 2h are finite (1.2e308), their sum is not: the first term that contributes
+    /// is blamed, saying so.
+    #[test]
+    fn an_overflowing_sum_of_finite_terms_blames_the_first() {
+        let e = error("V = k*x^2 + h*x^2;");
+        assert!(
+            e.contains("K[x, x] = 2*h + 2*k: the value is not a finite number"),
+            "{e}"
+        );
+        assert!(e.contains("--> b.sdm:6:5\n"), "{e}");
+        assert!(e.contains("= note: its contribution is 2*k\n"), "{e}");
+        assert!(e.contains("= note: with k = 6e307\n"), "{e}");
+        assert!(e.contains("their sum is not (the values overflow)"), "{e}");
+    }
+
+    /// The term that overflows alone is blamed, not the first one.
+    #[test]
+    fn the_term_that_overflows_alone_is_blamed() {
+        let e = error("V = k*x^2 + h*x^2*100;");
+        assert!(e.contains("--> b.sdm:6:13\n"), "{e}");
+        assert!(e.contains("= note: its contribution is 200*h\n"), "{e}");
+        assert!(e.contains("= note: with h = 6e307\n"), "{e}");
+        assert!(!e.contains("their sum"), "{e}");
+    }
 }
