@@ -388,8 +388,13 @@ fn study_errors_name_the_problem() {
     let bad = [
         ("[[terrain]]\ninput = \"q99\"\n", "q99"),
         (
-            "[[terrain]]\ninput = \"q1\"\n[[force]]\ninput = \"q1\"\n",
+            "[[terrain]]\ninput = \"q1\"\n[[terrain]]\ninput = \"q1\"\n",
             "twice",
+        ),
+        // A displacement input listed as a force is refused as such (main's 0c49e13).
+        (
+            "[[terrain]]\ninput = \"q1\"\n[[force]]\ninput = \"q1\"\n",
+            "which is a displacement input",
         ),
         ("speed = -1\n", "speed"),
         ("[random]\nclass = \"Z\"\n", "class"),
