@@ -160,16 +160,16 @@ thread_local! {
     static ONE: Expr = Expr(Arc::new(Node::Num(Num::ONE)));
     /// Shared nodes for the small numbers the derivation makes all the time:
     /// the integers −8..=8 (index n + 8) and the halves ±1/2..±15/2 (index 17 + ...).
-    static SMALL: Vec<Expr> = (-8..=8).map(|n| Expr(Arc::new(Node::Num(Num::Rat(n, 1)))))
-        .chain((-15..=15).map(|n| Expr(Arc::new(Node::Num(Num::Rat(n, 2))))))
+    static SMALL: Vec<Expr> = (-8..=8).map(|n| Expr(Arc::new(Node::Num(Num::int(n)))))
+        .chain((-15..=15).map(|n| Expr(Arc::new(Node::Num(Num::rational(n, 2))))))
         .collect();
 }
 
 /// Index into `SMALL`, if the number is there.
 fn small_index(n: Num) -> Option<usize> {
-    match n {
-        Num::Rat(p, 1) if (-8..=8).contains(&p) => Some((p + 8) as usize),
-        Num::Rat(p, 2) if (-15..=15).contains(&p) => Some((p + 15) as usize + 17),
+    match n.as_rational()? {
+        (p, 1) if (-8..=8).contains(&p) => Some((p + 8) as usize),
+        (p, 2) if (-15..=15).contains(&p) => Some((p + 15) as usize + 17),
         _ => None,
     }
 }
@@ -181,9 +181,9 @@ impl Expr {
 
     pub fn num(n: Num) -> Expr {
         if let Some(i) = small_index(n) {
-            return match n {
-                Num::Rat(0, _) => Expr::zero(),
-                Num::Rat(1, 1) => Expr::one(),
+            return match n.as_rational() {
+                Some((0, _)) => Expr::zero(),
+                Some((1, 1)) => Expr::one(),
                 _ => SMALL.with(|s| s[i].clone()),
             };
         }
@@ -199,7 +199,7 @@ impl Expr {
     }
 
     pub fn float(x: f64) -> Expr {
-        Expr::num(Num::Float(x))
+        Expr::num(Num::float(x))
     }
 
     pub fn zero() -> Expr {

@@ -126,7 +126,7 @@ fn precedence(e: &Expr) -> u8 {
     match e.node() {
         Node::Num(n) => match n {
             _ if n.is_negative() => PREC_MUL,
-            Num::Rat(_, d) if *d != 1 => PREC_MUL,
+            _ if n.as_rational().is_some_and(|(_, d)| d != 1) => PREC_MUL,
             _ => PREC_ATOM,
         },
         Node::Sym(_) | Node::Fn(..) => PREC_ATOM,
@@ -141,8 +141,8 @@ fn precedence(e: &Expr) -> u8 {
 }
 
 fn write_num(n: Num, style: Style, out: &mut String) {
-    match (style, n) {
-        (Style::Latex, Num::Rat(p, q)) if q != 1 => {
+    match (style, n.as_rational()) {
+        (Style::Latex, Some((p, q))) if q != 1 => {
             if p < 0 {
                 out.push('-');
             }
@@ -203,10 +203,11 @@ fn write_product(e: &Expr, style: Style, out: &mut String) {
     };
     let mut numer: Vec<Expr> = Vec::new();
     let mut denom: Vec<Expr> = Vec::new();
-    let (cn, cd) = match coeff.abs() {
-        Num::Rat(p, q) => (p, q),
-        Num::Float(x) => {
-            numer.push(Expr::float(x));
+    let magnitude = coeff.abs();
+    let (cn, cd) = match magnitude.as_rational() {
+        Some(pq) => pq,
+        None => {
+            numer.push(Expr::num(magnitude));
             (1, 1)
         }
     };

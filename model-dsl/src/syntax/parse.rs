@@ -514,7 +514,7 @@ fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
         return Ok(Num::int(n));
     }
     match digits.parse::<f64>() {
-        Ok(x) if x.is_finite() => Ok(Num::Float(x)),
+        Ok(x) if x.is_finite() => Ok(Num::float(x)),
         Ok(_) => Err(syn::Error::new(span, "number out of range")),
         Err(_) if digits.chars().all(|c| c.is_ascii_digit()) => {
             Err(syn::Error::new(span, "number out of range"))
