@@ -7,22 +7,37 @@
 //! 12 |     V = kw*z1^2;
 //!    |         ^^
 //! ```
+//!
+//! Where a [`Diagnostic`] points is one of three things, checked in this order when it is
+//! rendered: a [`TextPos`] (`at`, for files that are not lexed as models: parameter and
+//! study files, bytes that are not UTF-8), nothing (`located == false`, a message about
+//! the whole model: only the file's name is printed, no caret), or the token range
+//! `span..=end` (everything the model's own stages report). An [`Error`] is the failure of
+//! a stage: its diagnostics, errors before warnings, and the [`SourceFile`] they point
+//! into; the proc-macro turns it into `compile_error!`s through
+//! [`Error::to_syn_error`].
 
 use proc_macro2::Span;
 use std::fmt;
 use std::sync::Arc;
 
+/// Whether a diagnostic stops the stage (`Error`) or is only reported (`Warning`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Severity {
+    /// The stage fails.
     Error,
+    /// The stage goes on; the message is printed.
     Warning,
 }
 
 /// One message about one place in the model.
 #[derive(Clone, Debug)]
 pub struct Diagnostic {
+    /// Error or warning.
     pub severity: Severity,
+    /// The one-line message (`unknown symbol `kw``), without location.
     pub message: String,
+    /// First token of the highlighted range.
     pub span: Span,
     /// Last token of the highlighted range (same as `span` for one token).
     pub end: Span,
@@ -38,8 +53,11 @@ pub struct Diagnostic {
 /// A place in a text: 1-based line, 0-based column in characters, width in characters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TextPos {
+    /// 1-based line.
     pub line: usize,
+    /// 0-based column, in characters.
     pub column: usize,
+    /// Width of the highlighted range, in characters (at least 1).
     pub width: usize,
 }
 
@@ -74,6 +92,7 @@ fn floor_char_boundary(text: &str, mut i: usize) -> usize {
 }
 
 impl Diagnostic {
+    /// An error at one token.
     pub fn error(span: Span, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             severity: Severity::Error,
@@ -86,6 +105,7 @@ impl Diagnostic {
         }
     }
 
+    /// A warning at one token.
     pub fn warning(span: Span, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             severity: Severity::Warning,
@@ -111,11 +131,13 @@ impl Diagnostic {
         }
     }
 
+    /// Extends the highlighted range to the token `end` (inclusive).
     pub fn to(mut self, end: Span) -> Diagnostic {
         self.end = end;
         self
     }
 
+    /// Adds a note (`= note: …`), optionally pointing at a place of its own.
     pub fn note(mut self, note: impl Into<String>, span: Option<Span>) -> Diagnostic {
         self.notes.push((note.into(), span));
         self
@@ -202,12 +224,15 @@ impl Diagnostic {
 /// 40 000 warnings renders in linear time).
 #[derive(Clone, Debug)]
 pub struct SourceFile {
+    /// The path as the user gave it, for the `-->` line.
     pub path: String,
+    /// The whole text.
     pub text: String,
     line_starts: Vec<usize>,
 }
 
 impl SourceFile {
+    /// A file and its line index.
     pub fn new(path: impl Into<String>, text: impl Into<String>) -> SourceFile {
         let text = text.into();
         let line_starts = std::iter::once(0)
@@ -240,11 +265,14 @@ impl SourceFile {
 /// rendering. `Display` prints them rustc-style.
 #[derive(Clone, Debug)]
 pub struct Error {
+    /// The diagnostics, errors first.
     pub diagnostics: Vec<Diagnostic>,
+    /// The source they point into, if known (for rendering).
     pub file: Option<Arc<SourceFile>>,
 }
 
 impl Error {
+    /// The diagnostics, with no source file attached yet.
     pub fn new(diagnostics: Vec<Diagnostic>) -> Error {
         Error {
             diagnostics,
@@ -252,6 +280,7 @@ impl Error {
         }
     }
 
+    /// One diagnostic.
     pub fn single(d: Diagnostic) -> Error {
         Error::new(vec![d])
     }
@@ -261,6 +290,7 @@ impl Error {
         Error::single(Diagnostic::whole_model(message))
     }
 
+    /// Attaches the source file that the diagnostics' spans point into.
     pub fn with_file(mut self, file: Arc<SourceFile>) -> Error {
         self.file = Some(file);
         self

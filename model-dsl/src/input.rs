@@ -24,12 +24,13 @@ impl fmt::Display for FileRole {
 /// Why an input file was not read. Every variant names the file's `role` (model file,
 /// parameter file, …) and its `path`.
 #[derive(Debug, thiserror::Error)]
-#[allow(missing_docs)] // role and path, as said above; the rest is documented per field
 pub enum ReadError {
     /// The operating system refused (missing file, permissions, …).
     #[error("cannot read {role} `{}`", path.display())]
     Io {
+        /// What the file is for.
         role: FileRole,
+        /// The path as given.
         path: PathBuf,
         /// The operating system's error.
         #[source]
@@ -38,18 +39,27 @@ pub enum ReadError {
     /// A directory, FIFO, device or socket.
     #[error("{role} `{}` is {kind}, not a regular file; give the path of a file", path.display())]
     NotRegular {
+        /// What the file is for.
         role: FileRole,
+        /// The path as given.
         path: PathBuf,
         /// "a directory", "a FIFO", "a device", …
         kind: &'static str,
     },
     /// Larger than [`MAX_INPUT_BYTES`].
     #[error("{role} `{}` is larger than the limit of 16 MiB for an input file", path.display())]
-    TooLarge { role: FileRole, path: PathBuf },
+    TooLarge {
+        /// What the file is for.
+        role: FileRole,
+        /// The path as given.
+        path: PathBuf,
+    },
     /// Not UTF-8; the text up to the bad byte, for the position.
     #[error("{role} is not valid UTF-8: byte 0x{byte:02x} at {}:{line}:{column}", path.display())]
     NotUtf8 {
+        /// What the file is for.
         role: FileRole,
+        /// The path as given.
         path: PathBuf,
         /// The first byte that is not UTF-8.
         byte: u8,
@@ -63,8 +73,7 @@ pub enum ReadError {
 }
 
 impl ReadError {
-    /// The same error with the file read as `role` (e.g. a study file read by the model
-    /// loader's rules).
+    /// The message followed by its cause, if it has one (`cannot read …: No such file`).
     fn message(&self) -> String {
         use std::error::Error as _;
         match self.source() {

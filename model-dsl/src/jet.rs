@@ -19,11 +19,13 @@ use crate::expr::{Expr, Func, Node, Symbol};
 use std::collections::HashMap;
 use std::sync::Arc;
 
+/// The index of a state variable vᵢ (a coordinate, rate, input or input rate).
 pub type Var = u32;
 
 /// Truncated Taylor polynomial of order 2 at v = 0.
 #[derive(Clone, Debug)]
 pub struct Jet {
+    /// f(0).
     pub value: Expr,
     /// `(i, ∂f/∂v_i)`, sorted by `i`, no zeros.
     pub grad: Vec<(Var, Expr)>,
@@ -58,6 +60,7 @@ fn key(i: Var, j: Var) -> (Var, Var) {
 }
 
 impl Jet {
+    /// The jet of a constant c: value c, no gradient, no Hessian.
     pub fn constant(value: Expr) -> Jet {
         Jet {
             value,
@@ -66,6 +69,7 @@ impl Jet {
         }
     }
 
+    /// The jet of the variable vᵢ: value 0, gradient eᵢ, no Hessian.
     pub fn variable(i: Var) -> Jet {
         Jet {
             value: Expr::zero(),
@@ -74,10 +78,12 @@ impl Jet {
         }
     }
 
+    /// Whether the jet has no gradient and no Hessian (f is constant to second order).
     pub fn is_constant(&self) -> bool {
         self.grad.is_empty() && self.hess.is_empty()
     }
 
+    /// The jet of a sum: values, gradients and Hessians added componentwise.
     pub fn sum(jets: Vec<Jet>) -> Jet {
         let mut values = Vec::with_capacity(jets.len());
         let mut grad = Vec::new();
@@ -106,6 +112,8 @@ impl Jet {
         }
     }
 
+    /// The jet of a product a · b (the product rule in the module docs; a constant factor
+    /// only scales).
     #[allow(clippy::should_implement_trait)] // two owned jets, not `self`
     pub fn mul(a: Jet, b: Jet) -> Jet {
         if a.is_constant() {
@@ -234,6 +242,7 @@ impl Jet {
         self.compose(f0, f1, f2)
     }
 
+    /// The jet of f(self) for an elementary function, by the chain rule with f′ and f″.
     pub fn func(self, f: Func) -> Jet {
         if self.is_constant() {
             return Jet::constant(Expr::func(f, self.value));
@@ -273,12 +282,14 @@ pub struct Vars {
 }
 
 impl Vars {
+    /// No variables: every symbol is a constant.
     pub fn new() -> Vars {
         Vars {
             index: HashMap::new(),
         }
     }
 
+    /// Makes `s` (with its derivative order) the variable `v`.
     pub fn insert(&mut self, s: &Symbol, v: Var) {
         self.index.insert((s.name.clone(), s.order), v);
     }

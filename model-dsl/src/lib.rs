@@ -74,14 +74,11 @@ pub mod builder;
 pub mod canned;
 pub mod derivation;
 pub mod derive;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod diagnostic;
 pub mod emit;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod expr;
 pub mod format;
 pub mod input;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod jet;
 pub mod matrices;
 #[cfg(feature = "numeric")]
@@ -94,7 +91,6 @@ pub mod output;
 #[cfg(feature = "numeric")]
 pub mod parametric;
 pub mod params;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod syntax;
 pub mod units;
 pub mod validate;

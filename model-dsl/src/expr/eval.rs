@@ -3,6 +3,7 @@
 use super::{Expr, Node, Symbol};
 use std::fmt;
 
+/// Why [`Expr::eval`] gave no number.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EvalError {
     /// A symbol without a value.

@@ -40,11 +40,14 @@ use std::sync::Arc;
 /// A named quantity. `order` is the time-derivative order: `z1` has 0, `dot(z1)` has 1.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Symbol {
+    /// The name as written in the model (`z1`, `phi1`).
     pub name: Arc<str>,
+    /// How many times the symbol is differentiated in time: 0 for `x`, 1 for `dot(x)`.
     pub order: u8,
 }
 
 impl Symbol {
+    /// The symbol `name` itself (order 0).
     pub fn new(name: &str) -> Symbol {
         Symbol {
             name: name.into(),
@@ -89,14 +92,20 @@ impl fmt::Display for Symbol {
 /// Elementary functions. `sqrt` and `pow` are not here: they are `Pow`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Func {
+    /// sin x
     Sin,
+    /// cos x
     Cos,
+    /// tan x
     Tan,
+    /// eˣ
     Exp,
+    /// ln x, the natural logarithm
     Ln,
 }
 
 impl Func {
+    /// The name in the model language (`sin`).
     pub fn name(self) -> &'static str {
         match self {
             Func::Sin => "sin",
@@ -107,6 +116,7 @@ impl Func {
         }
     }
 
+    /// The function of a name in the model language, if there is one.
     pub fn from_name(name: &str) -> Option<Func> {
         Some(match name {
             "sin" => Func::Sin,
@@ -118,6 +128,7 @@ impl Func {
         })
     }
 
+    /// The function's value at `x`, in `f64`.
     pub fn apply_f64(self, x: f64) -> f64 {
         match self {
             Func::Sin => x.sin(),
@@ -129,13 +140,21 @@ impl Func {
     }
 }
 
+/// One node of an expression tree, as the smart constructors leave it (the invariants
+/// are in the [module docs](self)).
 #[derive(Debug)]
 pub enum Node {
+    /// A number.
     Num(Num),
+    /// A symbol (a parameter, coordinate, input or one of their rates).
     Sym(Symbol),
+    /// A sum of ≥ 2 terms (invariant 1).
     Add(Vec<Expr>),
+    /// A product of ≥ 2 factors (invariant 2).
     Mul(Vec<Expr>),
+    /// `base ^ exponent` (invariant 3).
     Pow(Expr, Expr),
+    /// An elementary function of an argument (invariant 4).
     Fn(Func, Expr),
 }
 
@@ -175,10 +194,12 @@ fn small_index(n: Num) -> Option<usize> {
 }
 
 impl Expr {
+    /// The root node, for matching on the expression's shape.
     pub fn node(&self) -> &Node {
         &self.0
     }
 
+    /// The number `n`; the small ones share one node per thread.
     pub fn num(n: Num) -> Expr {
         if let Some(i) = small_index(n) {
             return match n.as_rational() {
@@ -190,34 +211,42 @@ impl Expr {
         Expr(Arc::new(Node::Num(n)))
     }
 
+    /// The integer `n`.
     pub fn int(n: i64) -> Expr {
         Expr::num(Num::int(n))
     }
 
+    /// The rational `n/d`, reduced.
     pub fn rational(n: i64, d: i64) -> Expr {
         Expr::num(Num::rational(n as i128, d as i128))
     }
 
+    /// A float constant.
     pub fn float(x: f64) -> Expr {
         Expr::num(Num::float(x))
     }
 
+    /// The number 0.
     pub fn zero() -> Expr {
         ZERO.with(Clone::clone)
     }
 
+    /// The number 1.
     pub fn one() -> Expr {
         ONE.with(Clone::clone)
     }
 
+    /// The symbol `s`.
     pub fn sym(s: Symbol) -> Expr {
         Expr(Arc::new(Node::Sym(s)))
     }
 
+    /// The order-0 symbol `name`.
     pub fn var(name: &str) -> Expr {
         Expr::sym(Symbol::new(name))
     }
 
+    /// The number, if this expression is one.
     pub fn as_num(&self) -> Option<Num> {
         match self.node() {
             Node::Num(n) => Some(*n),
@@ -225,6 +254,7 @@ impl Expr {
         }
     }
 
+    /// The symbol, if this expression is one.
     pub fn as_sym(&self) -> Option<&Symbol> {
         match self.node() {
             Node::Sym(s) => Some(s),
@@ -232,30 +262,37 @@ impl Expr {
         }
     }
 
+    /// Whether this is the number 0 (exact or float).
     pub fn is_zero(&self) -> bool {
         self.as_num().is_some_and(Num::is_zero)
     }
 
+    /// Whether this is the number 1.
     pub fn is_one(&self) -> bool {
         self.as_num().is_some_and(Num::is_one)
     }
 
+    /// −self.
     pub fn neg(&self) -> Expr {
         Expr::mul([Expr::int(-1), self.clone()])
     }
 
+    /// self − other.
     pub fn sub(&self, other: &Expr) -> Expr {
         Expr::add([self.clone(), other.neg()])
     }
 
+    /// self / other, as self · other⁻¹.
     pub fn div(&self, other: &Expr) -> Expr {
         Expr::mul([self.clone(), Expr::pow(other.clone(), Expr::int(-1))])
     }
 
+    /// self^k.
     pub fn powi(&self, k: i64) -> Expr {
         Expr::pow(self.clone(), Expr::int(k))
     }
 
+    /// √self, as self^(1/2).
     pub fn sqrt(&self) -> Expr {
         Expr::pow(self.clone(), Expr::rational(1, 2))
     }

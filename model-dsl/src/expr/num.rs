@@ -60,8 +60,11 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
 }
 
 impl Num {
+    /// Exact 0.
     pub const ZERO: Num = Num(Rat(0, 1));
+    /// Exact 1.
     pub const ONE: Num = Num(Rat(1, 1));
+    /// Exact −1.
     pub const MINUS_ONE: Num = Num(Rat(-1, 1));
 
     /// The integer `n`, exact.
@@ -124,6 +127,7 @@ impl Num {
         }
     }
 
+    /// The value as a float (a rational rounded once).
     pub fn to_f64(self) -> f64 {
         match self {
             Num(Rat(n, d)) => n as f64 / d as f64,
@@ -131,6 +135,7 @@ impl Num {
         }
     }
 
+    /// Whether the value is 0.
     pub fn is_zero(self) -> bool {
         match self {
             Num(Rat(n, _)) => n == 0,
@@ -138,6 +143,7 @@ impl Num {
         }
     }
 
+    /// Whether the value is 1.
     pub fn is_one(self) -> bool {
         match self {
             Num(Rat(n, d)) => n == 1 && d == 1,
@@ -145,6 +151,7 @@ impl Num {
         }
     }
 
+    /// Whether the value is below 0.
     pub fn is_negative(self) -> bool {
         match self {
             Num(Rat(n, _)) => n < 0,
@@ -160,10 +167,12 @@ impl Num {
         }
     }
 
+    /// Whether this is an exact rational (not a float).
     pub fn is_exact(self) -> bool {
         matches!(self, Num(Rat(..)))
     }
 
+    /// self + other: exact for two rationals whose result fits `i64`, else a float.
     pub fn add(self, other: Num) -> Num {
         match (self, other) {
             (Num(Rat(a, b)), Num(Rat(c, d))) => Num::rational(
@@ -174,6 +183,7 @@ impl Num {
         }
     }
 
+    /// self · other: exact for two rationals whose result fits `i64`, else a float.
     pub fn mul(self, other: Num) -> Num {
         match (self, other) {
             (Num(Rat(a, 1)), Num(Rat(c, 1))) if a.checked_mul(c).is_some() => Num(Rat(a * c, 1)),
@@ -189,14 +199,17 @@ impl Num {
         }
     }
 
+    /// −self.
     pub fn neg(self) -> Num {
         self.mul(Num::MINUS_ONE)
     }
 
+    /// |self|.
     pub fn abs(self) -> Num {
         if self.is_negative() { self.neg() } else { self }
     }
 
+    /// 1/self (a zero gives a float infinity).
     pub fn recip(self) -> Num {
         match self {
             Num(Rat(n, d)) => Num::rational(d as i128, n as i128),

@@ -11,79 +11,122 @@ pub struct ModelAst {
     pub doc: Vec<String>,
     /// `model NAME;`, if present.
     pub name: Option<Ident>,
+    /// The declarations and statements, in file order.
     pub items: Vec<Item>,
 }
 
+/// One declaration or statement with its doc comments.
 #[derive(Debug)]
 pub struct Item {
     /// Outer doc comments (`/// …`) before the item, one string per line.
     pub doc: Vec<String>,
+    /// What the item is.
     pub kind: ItemKind,
 }
 
+/// The kinds of item of the model language.
 #[derive(Debug)]
 pub enum ItemKind {
     /// `param NAME = VALUE [UNIT];`
     Param {
+        /// The parameter's name.
         name: Ident,
+        /// The default value, a constant expression.
         value: ExprAst,
+        /// The unit in brackets, if given.
         unit: Option<Unit>,
     },
     /// `coord NAME [UNIT];`
-    Coord { name: Ident, unit: Option<Unit> },
+    Coord {
+        /// The declared name.
+        name: Ident,
+        /// The unit in brackets, if given.
+        unit: Option<Unit>,
+    },
     /// `input NAME [UNIT];`: a kinematic input (a prescribed displacement).
-    Input { name: Ident, unit: Option<Unit> },
+    Input {
+        /// The declared name.
+        name: Ident,
+        /// The unit in brackets, if given.
+        unit: Option<Unit>,
+    },
     /// `force NAME [UNIT] on COORD;`: an input that is a generalized force.
     Force {
+        /// The input's name.
         name: Ident,
+        /// The unit in brackets, if given.
         unit: Option<Unit>,
+        /// The coordinate the force acts on (`on COORD`), if given.
         on: Option<Ident>,
     },
     /// `table NAME(col, …) { (cell, …), … let col = EXPR; … }`
     Table {
+        /// The table's name, the prefix of its expanded rows.
         name: Ident,
+        /// The column names.
         columns: Vec<Ident>,
+        /// The rows of cells, one per instance.
         rows: Vec<Row>,
+        /// The computed columns (`let col = EXPR;` inside the braces).
         lets: Vec<Let>,
     },
     /// `let NAME = EXPR;`
     Let(Let),
     /// `T = EXPR;`, `V += EXPR;`, …
     Energy {
+        /// Which energy.
         which: Energy,
+        /// The `T`, `V` or `D` token, for diagnostics.
         keyword: Ident,
+        /// `+=` (adds to earlier statements) rather than `=`.
         accumulate: bool,
+        /// The right-hand side.
         value: ExprAst,
     },
     /// `Q[COORD] = EXPR;` or `+=`.
     GeneralizedForce {
+        /// The `Q` token, for diagnostics.
         keyword: Ident,
+        /// The coordinate in the brackets.
         coord: Ident,
+        /// `+=` rather than `=`.
         accumulate: bool,
+        /// The right-hand side.
         value: ExprAst,
     },
 }
 
+/// `let NAME = EXPR;`: a name for an expression, inlined where it is used.
 #[derive(Debug)]
 pub struct Let {
+    /// The name.
     pub name: Ident,
+    /// The expression it stands for.
     pub value: ExprAst,
 }
 
+/// One row of a table: `(cell, …)`.
 #[derive(Debug)]
 pub struct Row {
+    /// The row's opening parenthesis, for diagnostics.
     pub span: Span,
+    /// The cells, one per column.
     pub cells: Vec<ExprAst>,
 }
 
+/// The three energies a model states: T, V and D.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Energy {
+    /// T, the kinetic energy, a quadratic form in the rates.
     Kinetic,
+    /// V, the potential energy, free of rates.
     Potential,
+    /// D, Rayleigh's dissipation function, a quadratic form in the rates.
     Dissipation,
 }
 
 impl Energy {
+    /// The energy's letter in the language (`T`, `V`, `D`).
     pub fn symbol(self) -> &'static str {
         match self {
             Energy::Kinetic => "T",
@@ -92,6 +135,7 @@ impl Energy {
         }
     }
 
+    /// The energy's name in prose, for messages.
     pub fn description(self) -> &'static str {
         match self {
             Energy::Kinetic => "kinetic energy",
@@ -105,46 +149,72 @@ impl Energy {
 /// an expression over unit names, for dimensional analysis later.
 #[derive(Debug)]
 pub struct Unit {
+    /// The unit as written, spaces removed (`N*m/rad`).
     pub text: String,
+    /// The unit parsed as an expression over unit names.
     pub expr: ExprAst,
 }
 
+/// A binary operator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BinOp {
+    /// `+`
     Add,
+    /// `-`
     Sub,
+    /// `*`
     Mul,
+    /// `/`
     Div,
+    /// `^`
     Pow,
 }
 
+/// An expression as written, with spans (lowered to [`Expr`](crate::Expr) by `model`).
 #[derive(Debug)]
 pub enum ExprAst {
+    /// A number literal.
     Num {
+        /// Its value (exact for an integer literal, a float for a decimal one).
         value: Num,
+        /// The literal's span.
         span: Span,
     },
+    /// A name: a parameter, coordinate, input, `let` or table column.
     Name(Ident),
+    /// Unary minus: `-operand`.
     Neg {
+        /// The `-` token.
         op: Span,
+        /// What is negated.
         operand: Box<ExprAst>,
     },
     /// `a + b - c` or `a * b / c`: one precedence level, kept flat so that long sums
     /// neither nest deeply nor cost a canonicalization per operator.
     Chain {
+        /// The first operand.
         first: Box<ExprAst>,
+        /// The operators, their spans and the operands that follow them, in order.
         rest: Vec<(BinOp, Span, ExprAst)>,
     },
     /// `a ^ b`, the only binary operator kept as a node.
     Binary {
+        /// The operator (always [`BinOp::Pow`] as parsed).
         op: BinOp,
+        /// The operator's span.
         op_span: Span,
+        /// The base.
         lhs: Box<ExprAst>,
+        /// The exponent.
         rhs: Box<ExprAst>,
     },
+    /// A call: `sin(x)`, `sqrt(x)`, `dot(x)`, `dt(expr)`, …
     Call {
+        /// The function's name.
         func: Ident,
+        /// The arguments.
         args: Vec<ExprAst>,
+        /// The closing parenthesis, the call's last token.
         close: Span,
     },
 }
