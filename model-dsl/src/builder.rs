@@ -92,21 +92,6 @@ impl ModelBuilder {
         (Expr::var(name), Expr::sym(Symbol::new(name).dot()))
     }
 
-    /// A force input acting on coordinate number `on` (`Q[on] += input`).
-    pub fn force_input(&mut self, name: &str, unit: &str, doc: &str, on: usize) -> Expr {
-        self.claim(name);
-        self.model.inputs.push(Input {
-            name: name.into(),
-            unit: unit.into(),
-            doc: doc.into(),
-            kind: InputKind::Force,
-            span: Span::call_site(),
-        });
-        let u = Expr::var(name);
-        self.force(on, u.clone());
-        u
-    }
-
     /// Adds `term` to the kinetic energy T.
     pub fn kinetic(&mut self, term: Expr) -> &mut Self {
         self.terms[0].push(term);
@@ -122,14 +107,6 @@ impl ModelBuilder {
     /// Adds `term` to the Rayleigh dissipation D.
     pub fn dissipation(&mut self, term: Expr) -> &mut Self {
         self.terms[2].push(term);
-        self
-    }
-
-    /// Adds to the generalized force on coordinate number `coord`.
-    pub fn force(&mut self, coord: usize, term: Expr) -> &mut Self {
-        if let Some(q) = self.model.forces.get_mut(coord) {
-            *q = Expr::add([q.clone(), term]);
-        }
         self
     }
 

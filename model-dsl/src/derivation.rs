@@ -120,7 +120,8 @@ pub fn derive_file(path: &Path) -> Result<Derivation, Error> {
 }
 
 impl Derivation {
-    /// Validates and linearizes a model built by [`lower`] or [`crate::builder::ModelBuilder`].
+    /// Validates and linearizes a model built by [`lower`] or by the crate's model builder
+    /// (the [`canned`](crate::canned) models).
     pub fn from_model(model: Model) -> Result<Derivation, Error> {
         validate(&model)?;
         let lin = linearize(&model);

@@ -116,7 +116,7 @@ impl Diagnostic {
     /// A message about the whole model (something missing from it, a numeric failure):
     /// rendered with the file's name but no line or caret, which would point at an
     /// innocent token.
-    pub fn whole_model(message: impl Into<String>) -> Diagnostic {
+    pub(crate) fn whole_model(message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             located: false,
             ..Diagnostic::error(Span::call_site(), message)

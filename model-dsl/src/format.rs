@@ -63,7 +63,7 @@ impl fmt::Display for Formatted {
 }
 
 /// `-0` as `0`; every other value unchanged (the JSON and [`Style::Exact`] never write `-0`).
-pub fn zero_unsigned(x: f64) -> f64 {
+pub(crate) fn zero_unsigned(x: f64) -> f64 {
     if x == 0.0 { 0.0 } else { x }
 }
 

@@ -79,7 +79,7 @@ impl Jet {
     }
 
     /// Whether the jet has no gradient and no Hessian (f is constant to second order).
-    pub fn is_constant(&self) -> bool {
+    pub(crate) fn is_constant(&self) -> bool {
         self.grad.is_empty() && self.hess.is_empty()
     }
 

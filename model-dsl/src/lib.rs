@@ -70,7 +70,7 @@
 
 #![warn(missing_docs)]
 
-pub mod builder;
+pub(crate) mod builder;
 pub mod canned;
 pub mod derivation;
 pub mod derive;
@@ -102,4 +102,4 @@ pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
 #[cfg(feature = "numeric")]
 pub use numeric::{LinearSystem, NumericError, StateSpace};
-pub use params::{ParamFile, parse_param_values, read_param_file};
+pub use params::{ParamFile, parse_param_values};

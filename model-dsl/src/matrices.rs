@@ -119,7 +119,8 @@ pub enum Operand {
 impl Operand {
     /// The operand in the ASCII of the printers' equation lines (`q''`, `u'`); empty for
     /// [`Operand::One`].
-    pub fn ascii(self) -> &'static str {
+    #[cfg(feature = "numeric")]
+    pub(crate) fn ascii(self) -> &'static str {
         match self {
             Operand::Acceleration => "q''",
             Operand::Rate => "q'",
@@ -182,7 +183,7 @@ impl MatrixSpec {
     }
 
     /// Whether the matrix is a single column (G).
-    pub fn is_vector(&self) -> bool {
+    pub(crate) fn is_vector(&self) -> bool {
         self.cols == Space::One
     }
 
@@ -197,7 +198,8 @@ impl MatrixSpec {
     }
 
     /// [`MatrixSpec::entry_label`] with the names taken from `model`.
-    pub fn model_entry_label(&self, model: &Model, i: usize, j: usize) -> String {
+    #[cfg(feature = "numeric")]
+    pub(crate) fn model_entry_label(&self, model: &Model, i: usize, j: usize) -> String {
         self.entry_label(self.rows.name(model, i), self.cols.name(model, j))
     }
 }
@@ -287,7 +289,8 @@ pub const MATRICES: [MatrixSpec; 6] = [
 
 /// The equations of motion in the printers' ASCII, from the table:
 /// `M q'' + C q' + K q + G = E0 u + E1 u'`.
-pub fn equation_ascii() -> String {
+#[cfg(feature = "numeric")]
+pub(crate) fn equation_ascii() -> String {
     let side = |s: Side| {
         MATRICES
             .iter()
@@ -412,6 +415,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "numeric")]
     fn the_equation_reads_as_in_the_printers() {
         assert_eq!(equation_ascii(), "M q'' + C q' + K q + G = E0 u + E1 u'");
     }

@@ -62,7 +62,7 @@ impl Stability {
 
     /// `asymptotically stable` or `not asymptotically stable`, as the derive printers
     /// write it.
-    pub fn asymptotic(self) -> &'static str {
+    pub(crate) fn asymptotic(self) -> &'static str {
         match self {
             Stability::AsymptoticallyStable => "asymptotically stable",
             _ => "not asymptotically stable",

@@ -134,14 +134,14 @@ impl LinearSystem {
     }
 
     /// Names of the 2n states: coordinates, then their rates as `dot(name)`.
-    pub fn state_names(&self) -> Vec<String> {
+    pub(crate) fn state_names(&self) -> Vec<String> {
         let mut names = self.coordinates.clone();
         names.extend(self.coordinates.iter().map(|c| format!("dot({c})")));
         names
     }
 
     /// Checks that M is symmetric positive definite; on failure names the first row that fails.
-    pub fn check_mass(&self) -> Result<(), NumericError> {
+    pub(crate) fn check_mass(&self) -> Result<(), NumericError> {
         let n = self.n_coordinates();
         for i in 0..n {
             for j in 0..i {

@@ -23,11 +23,6 @@ pub struct ParamFile {
     pub file: Arc<SourceFile>,
 }
 
-/// Reads `--params FILE` (a regular file of at most 16 MiB, see [`crate::input`]).
-pub fn read_param_file(path: &Path) -> Result<ParamValues, Error> {
-    Ok(ParamFile::read(path)?.values)
-}
-
 /// Parses parameter values given as JSON (`{"m1": 1400}`) or TOML (`m1 = 1400`).
 pub fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error> {
     Ok(ParamFile::parse(text, origin)?.values)

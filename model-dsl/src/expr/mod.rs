@@ -64,7 +64,7 @@ impl Symbol {
     }
 
     /// Case-insensitive name order (so `A` sits beside `a`), then exact name, then order.
-    pub fn order_cmp(&self, other: &Symbol) -> Ordering {
+    pub(crate) fn order_cmp(&self, other: &Symbol) -> Ordering {
         if Arc::ptr_eq(&self.name, &other.name) {
             return self.order.cmp(&other.order);
         }
@@ -117,7 +117,7 @@ impl Func {
     }
 
     /// The function of a name in the model language, if there is one.
-    pub fn from_name(name: &str) -> Option<Func> {
+    pub(crate) fn from_name(name: &str) -> Option<Func> {
         Some(match name {
             "sin" => Func::Sin,
             "cos" => Func::Cos,
@@ -129,7 +129,7 @@ impl Func {
     }
 
     /// The function's value at `x`, in `f64`.
-    pub fn apply_f64(self, x: f64) -> f64 {
+    pub(crate) fn apply_f64(self, x: f64) -> f64 {
         match self {
             Func::Sin => x.sin(),
             Func::Cos => x.cos(),
@@ -298,7 +298,7 @@ impl Expr {
     }
 
     /// `(coefficient, rest)` with `self = coefficient * rest`; rest is 1 for a number.
-    pub fn split_coefficient(&self) -> (Num, Expr) {
+    pub(crate) fn split_coefficient(&self) -> (Num, Expr) {
         match self.node() {
             Node::Num(n) => (*n, Expr::one()),
             Node::Mul(fs) => match fs[0].as_num() {
@@ -317,7 +317,7 @@ impl Expr {
     }
 
     /// `(base, exponent)` with `self = base^exponent`.
-    pub fn split_power(&self) -> (Expr, Expr) {
+    pub(crate) fn split_power(&self) -> (Expr, Expr) {
         match self.node() {
             Node::Pow(b, e) => (b.clone(), e.clone()),
             _ => (self.clone(), Expr::one()),
@@ -555,7 +555,7 @@ impl Expr {
     }
 
     /// Calls `visit` on every symbol, in tree order (with repeats).
-    pub fn for_each_symbol(&self, visit: &mut impl FnMut(&Symbol)) {
+    pub(crate) fn for_each_symbol(&self, visit: &mut impl FnMut(&Symbol)) {
         match self.node() {
             Node::Num(_) => {}
             Node::Sym(s) => visit(s),

@@ -30,7 +30,7 @@ pub fn latex(e: &Expr) -> String {
 
 /// LaTeX for a symbol: greek names become commands, a trailing part becomes a subscript
 /// (`phi1` → `\phi_{1}`, `kwf` → `k_{wf}`, `Ix1` → `I_{x1}`, `dot(z1)` → `\dot{z}_{1}`).
-pub fn latex_symbol(s: &Symbol) -> String {
+pub(crate) fn latex_symbol(s: &Symbol) -> String {
     let (head, sub) = split_latex_name(&s.name);
     let head = match s.order {
         0 => head,

@@ -334,7 +334,7 @@ fn state_space(ss: &StateSpace) -> StateSpaceJson {
 
 impl DeriveJson {
     /// The document `derive` writes for a printed derivation.
-    pub fn from_report(r: &Report) -> DeriveJson {
+    pub(crate) fn from_report(r: &Report) -> DeriveJson {
         let lin = &r.der.lin;
         DeriveJson {
             coordinates: r.sys.coordinates.clone(),

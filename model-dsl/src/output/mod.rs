@@ -33,7 +33,7 @@ pub enum Format {
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
-pub struct Report<'a> {
+pub(crate) struct Report<'a> {
     /// The symbolic derivation.
     pub der: &'a Derivation,
     /// Every parameter's value (defaults with the overrides applied).
@@ -140,7 +140,7 @@ pub fn count(n: usize, noun: &str) -> String {
 }
 
 /// A value as the printers write it ([`Style::Exact`](crate::format::Style::Exact)).
-pub fn fmt_f64(x: f64) -> String {
+pub(crate) fn fmt_f64(x: f64) -> String {
     crate::format::Style::Exact.format(x)
 }
 

@@ -233,7 +233,7 @@ impl ExprAst {
     }
 
     /// Last token's span.
-    pub fn end_span(&self) -> Span {
+    pub(crate) fn end_span(&self) -> Span {
         match self {
             ExprAst::Num { span, .. } => *span,
             ExprAst::Name(id) => id.span(),

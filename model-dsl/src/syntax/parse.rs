@@ -33,7 +33,7 @@ pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
 
 /// Rejects groups nested deeper than `MAX_DEPTH`, before syn (which recurses per group)
 /// sees them, for tokens that were not lexed from text (lexed text is scanned by
-/// [`deep_delimiters`] first). It walks (and so copies) the whole tree.
+/// `deep_delimiters` first). It walks (and so copies) the whole tree.
 pub fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
     let mut stack = vec![(tokens.clone().into_iter(), 0usize)];
     while let Some((mut iter, depth)) = stack.pop() {

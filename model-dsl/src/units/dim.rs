@@ -32,7 +32,7 @@ impl Dim {
     }
 
     /// `kg^a * m^b * s^c` with integer exponents, for the derived units.
-    pub fn mks(kg: i64, m: i64, s: i64) -> Dim {
+    pub(crate) fn mks(kg: i64, m: i64, s: i64) -> Dim {
         let mut d = Dim::one();
         d.exps[0] = Expr::int(kg);
         d.exps[1] = Expr::int(m);
@@ -65,12 +65,12 @@ impl Dim {
     }
 
     /// The quotient's dimension (exponents subtract).
-    pub fn div(&self, other: &Dim) -> Dim {
+    pub(crate) fn div(&self, other: &Dim) -> Dim {
         self.mul(&other.powe(&Expr::int(-1)))
     }
 
     /// `self^e`: every exponent times `e`.
-    pub fn powe(&self, e: &Expr) -> Dim {
+    pub(crate) fn powe(&self, e: &Expr) -> Dim {
         Dim {
             exps: std::array::from_fn(|i| Expr::mul([self.exps[i].clone(), e.clone()]).expand()),
         }
@@ -82,12 +82,12 @@ impl Dim {
     }
 
     /// Dimensionless, radians allowed.
-    pub fn is_dimensionless(&self) -> bool {
+    pub(crate) fn is_dimensionless(&self) -> bool {
         self.exps[..RAD].iter().all(Expr::is_zero)
     }
 
     /// The same dimension without radians, for a generalized force (a moment is `N*m`).
-    pub fn without_rad(&self) -> Dim {
+    pub(crate) fn without_rad(&self) -> Dim {
         let mut d = self.clone();
         d.exps[RAD] = Expr::zero();
         d

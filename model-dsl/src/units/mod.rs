@@ -28,7 +28,6 @@ mod dim;
 mod parse;
 
 pub use dim::Dim;
-pub use parse::ALLOWED;
 
 use crate::diagnostic::Error;
 use crate::matrices::{MatrixSpec, Operand};
