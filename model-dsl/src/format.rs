@@ -1,5 +1,6 @@
 //! One number formatter for every output (text, LaTeX, Markdown, CSV, JSON, the analysis
-//! report): named styles in one place instead of a format string per printer.
+//! report, its figures and the messages): named styles in one place instead of a format
+//! string per printer.
 //!
 //! | style | example | used for |
 //! |---|---|---|
@@ -8,6 +9,10 @@
 //! | [`Style::Fixed`]`(d)` | `-1.130301` | eigenvalue tables: `d` digits after the point |
 //! | [`Style::Signed`]`(d)` | `+7.588545` | imaginary parts: the same with the sign always written |
 //! | [`Style::Display`] | `0.0161`, `4.152e-15`, `0`, `–` | the analysis report: 4 decimals for 1e-2 ≤ \|x\| < 1e4, else 4 significant digits with an exponent; `0` exactly; `–` for a number that is not finite |
+//! | [`Style::Scientific`]`(d)` | `1.235e5`, `1e-3` (`d = 0`) | `d` digits after the point, always with an exponent |
+//! | [`Style::ExactScientific`] | `1.5e30`, `1234e0` → `1.234e3` | messages: shortest round-trip text, always with an exponent |
+//! | [`Style::Readable`] | `0.25`, `48000`, `1e-5`, `2.5e9` | messages quoting a study value: shortest round-trip text, positional for 1e-3 ≤ \|x\| < 1e7 (and 0, and non-finite), else with an exponent |
+//! | [`Style::Tick`] | `0.025`, `0`, `1.5e-5` | axis tick labels: up to 5 decimals, trailing zeros dropped, for 1e-3 ≤ \|x\| < 1e4; else 2 significant digits with an exponent (`.0` dropped); within 1e-15 of 0 (a tick's round-off) `0` |
 //!
 //! A [`Formatted`] value honours width and alignment (`format!("{:>12}", Style::Fixed(6).of(x))`).
 
@@ -26,6 +31,14 @@ pub enum Style {
     Signed(usize),
     /// The analysis report's display form.
     Display,
+    /// This many digits after the decimal point, always with an exponent.
+    Scientific(usize),
+    /// Shortest round-trip text, always with an exponent.
+    ExactScientific,
+    /// Shortest round-trip text, positional in 1e-3 ≤ |x| < 1e7, else with an exponent.
+    Readable,
+    /// Axis tick labels (the rule is in the module docs).
+    Tick,
 }
 
 impl Style {
@@ -37,6 +50,10 @@ impl Style {
             Style::Fixed(d) => format!("{x:.d$}"),
             Style::Signed(d) => format!("{x:+.d$}"),
             Style::Display => display(x),
+            Style::Scientific(d) => format!("{x:.d$e}"),
+            Style::ExactScientific => format!("{x:e}"),
+            Style::Readable => readable(x),
+            Style::Tick => tick(x),
         }
     }
 
@@ -79,6 +96,26 @@ fn display(x: f64) -> String {
     }
 }
 
+fn readable(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-3..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn tick(x: f64) -> String {
+    let a = x.abs();
+    if a < 1e-15 {
+        "0".into()
+    } else if (1e-3..1e4).contains(&a) {
+        let s = format!("{x:.5}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{x:.1e}").replace(".0e", "e")
+    }
+}
+
 /// [`Style::ExactCompact`] without an allocation per number, for large CSV files.
 #[derive(Default)]
 pub struct CompactBuffer(zmij::Buffer);
@@ -112,6 +149,20 @@ mod tests {
         assert_eq!(Style::Display.format(4.1523e-15), "4.152e-15");
         assert_eq!(Style::Display.format(0.0), "0");
         assert_eq!(Style::Display.format(f64::NAN), "–");
+        assert_eq!(Style::Scientific(3).format(123456.0), "1.235e5");
+        assert_eq!(Style::Scientific(0).format(1e-3), "1e-3");
+        assert_eq!(Style::ExactScientific.format(1.5e30), "1.5e30");
+        assert_eq!(Style::ExactScientific.format(1234.0), "1.234e3");
+        assert_eq!(Style::Readable.format(0.25), "0.25");
+        assert_eq!(Style::Readable.format(48000.0), "48000");
+        assert_eq!(Style::Readable.format(1e-5), "1e-5");
+        assert_eq!(Style::Readable.format(2.5e9), "2.5e9");
+        assert_eq!(Style::Readable.format(f64::INFINITY), "inf");
+        assert_eq!(Style::Tick.format(0.025), "0.025");
+        assert_eq!(Style::Tick.format(2.0), "2");
+        assert_eq!(Style::Tick.format(3e-17), "0");
+        assert_eq!(Style::Tick.format(1.5e-5), "1.5e-5");
+        assert_eq!(Style::Tick.format(20000.0), "2e4");
         assert_eq!(
             format!("[{:>8}]", Style::Fixed(2).of(1.23456)),
             "[    1.23]"

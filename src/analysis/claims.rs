@@ -24,6 +24,7 @@ use super::modal::Stability;
 use super::study::Plan;
 use super::study::claims::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
 use super::{Results, System};
+use model_dsl::format::Style;
 
 /// One claim with its verdict.
 #[derive(Clone, Debug)]
@@ -40,14 +41,9 @@ pub struct Claim {
     pub evidence: String,
 }
 
+/// A number in the evidence, as the report writes numbers.
 fn fmt(x: f64) -> String {
-    if x == 0.0 {
-        "0".into()
-    } else if x.abs() >= 1e-2 && x.abs() < 1e4 {
-        format!("{x:.4}")
-    } else {
-        format!("{x:.3e}")
-    }
+    Style::Display.format(x)
 }
 
 /// Why a claim cannot be checked on this model and study.
@@ -217,9 +213,9 @@ fn max_re_equals(ctx: &Ctx, value: f64, rel_tol: f64) -> (Option<bool>, String) 
     let max_re = ctx.r.max_re;
     let rel = (max_re - value).abs() / value.abs();
     let evidence = format!(
-        "ours is {} s⁻¹ ({:.0} % from {}'s).",
+        "ours is {} s⁻¹ ({} % from {}'s).",
         fmt(max_re),
-        rel * 100.0,
+        Style::Fixed(0).of(rel * 100.0),
         ctx.plan.claims.short()
     );
     (Some(rel <= rel_tol), evidence)
@@ -390,7 +386,13 @@ fn crest_rank(ctx: &Ctx, names: &[String], case: Case, top: Top) -> Verdict {
         .collect();
     let ranking: Vec<String> = order
         .iter()
-        .map(|&j| format!("{} {:.2}", ctx.model.coordinates[j], s[j].crest))
+        .map(|&j| {
+            format!(
+                "{} {}",
+                ctx.model.coordinates[j],
+                Style::Fixed(2).of(s[j].crest)
+            )
+        })
         .collect();
     let top_name = match top {
         Top::Half => "top half".to_string(),

@@ -6,6 +6,7 @@
 //! `models/shallot_planter.sdm`); otherwise every study key takes its default and the
 //! model-derived defaults are listed in the report. `--no-study` forces the defaults.
 
+use model_dsl::format::Style;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -115,7 +116,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
         ("  of which figures (PNG + SVG)", fig_ms),
         ("  of which CSV files", csv_ms),
     ] {
-        stages.say(&format!("  {stage:<28} {ms:9.1} ms"));
+        stages.say(&format!("  {stage:<28} {:>9} ms", Style::Fixed(1).of(ms)));
         stages.timings.push(super::Timing {
             stage: stage.trim().to_string(),
             ms,
@@ -130,10 +131,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     out.commit().map_err(OutputError::from)?;
     stages.finish();
     stages.say(&format!(
-        "wrote {} in {:.0} ms: max Re λ = {:.4} 1/s, {} of {} claims hold",
+        "wrote {} in {} ms: max Re λ = {} 1/s, {} of {} claims hold",
         dest.join("report.md").display(),
-        t0.elapsed().as_secs_f64() * 1e3,
-        results.max_re,
+        Style::Fixed(0).of(t0.elapsed().as_secs_f64() * 1e3),
+        Style::Fixed(4).of(results.max_re),
         results
             .claims
             .iter()

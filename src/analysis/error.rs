@@ -2,6 +2,7 @@
 //! [`AnalysisError`]. Each keeps its cause as `source()`; [`crate::error_chain`] renders an
 //! error with its causes (`outer: cause: root cause`), which is what the CLI prints.
 
+use model_dsl::format::Style;
 use std::error::Error as StdError;
 use std::path::PathBuf;
 
@@ -79,8 +80,9 @@ pub enum NumericError {
 fn exponential_hint(norm_h: f64) -> String {
     if norm_h > 1e3 {
         format!(
-            " (‖A‖∞·h = {norm_h:e}: the model's fastest dynamics are far faster than the \
-             sample interval; a parameter far out of scale?)"
+            " (‖A‖∞·h = {}: the model's fastest dynamics are far faster than the \
+             sample interval; a parameter far out of scale?)",
+            Style::ExactScientific.of(norm_h)
         )
     } else {
         String::new()
@@ -89,7 +91,10 @@ fn exponential_hint(norm_h: f64) -> String {
 
 fn unstable_hint(max_re: f64) -> String {
     if max_re > 0.0 {
-        format!(" (the model is unstable: max Re λ = {max_re:.4} 1/s)")
+        format!(
+            " (the model is unstable: max Re λ = {} 1/s)",
+            Style::Fixed(4).of(max_re)
+        )
     } else {
         String::new()
     }
@@ -97,10 +102,14 @@ fn unstable_hint(max_re: f64) -> String {
 
 fn frf_hint(undamped_hz: Option<f64>, spread: f64) -> String {
     match undamped_hz {
-        Some(f) => format!(" (an undamped mode at {f:.4} Hz lies in the grid's range)"),
+        Some(f) => format!(
+            " (an undamped mode at {} Hz lies in the grid's range)",
+            Style::Fixed(4).of(f)
+        ),
         None if spread > 1e12 => format!(
-            " (A's nonzero entries span a factor {spread:e}: numerically singular; a \
-             parameter far out of scale?)"
+            " (A's nonzero entries span a factor {}: numerically singular; a \
+             parameter far out of scale?)",
+            Style::ExactScientific.of(spread)
         ),
         None => String::new(),
     }

@@ -15,6 +15,7 @@ use std::error::Error as StdError;
 use std::path::Path;
 use std::sync::Once;
 
+use model_dsl::format::Style;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
@@ -272,19 +273,9 @@ fn range_of(series: &[Series]) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Tick labels: plain decimals from 1e-3 to 1e4, scientific otherwise; values within
-/// 1e-15 of zero (round-off of a tick at 0) print as 0.
+/// Tick labels ([`Style::Tick`]: plain decimals from 1e-3 to 1e4, scientific otherwise).
 fn sci(v: &f64) -> String {
-    let a = v.abs();
-    if a < 1e-15 {
-        "0".into()
-    } else if (1e-3..1e4).contains(&a) {
-        let s = format!("{v:.5}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        let s = format!("{v:.1e}");
-        s.replace(".0e", "e")
-    }
+    Style::Tick.format(*v)
 }
 
 /// `name [unit]`, or the name alone when the unit is unknown.
@@ -444,7 +435,10 @@ fn draw_eigenvalues<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) 
     let r = d.results;
     let area = titled(
         root,
-        &format!("Eigenvalues of A — max Re λ = {:.4} 1/s", r.max_re),
+        &format!(
+            "Eigenvalues of A — max Re λ = {} 1/s",
+            Style::Fixed(4).of(r.max_re)
+        ),
     )?;
     let xmin = r.modes.iter().map(|m| m.lambda.re).fold(0.0, f64::min);
     let xmax = r.modes.iter().map(|m| m.lambda.re).fold(0.0, f64::max);
@@ -509,8 +503,9 @@ fn draw_free<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
         line_panel(
             panel,
             &format!(
-                "{}(0) = {:.0e}",
-                model.coordinates[run.coordinate], run.size
+                "{}(0) = {}",
+                model.coordinates[run.coordinate],
+                Style::Scientific(0).of(run.size)
             ),
             ("time [s]", &y_desc),
             t.last().copied().unwrap_or(1.0),

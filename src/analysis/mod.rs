@@ -35,6 +35,7 @@ pub mod study;
 
 use std::time::Instant;
 
+use model_dsl::format::Style;
 use nalgebra::{DMatrix, DVector};
 
 pub use error::{AnalysisError, NumericError};
@@ -149,7 +150,7 @@ impl<'a> Stages<'a> {
     pub fn finish(&mut self) {
         if let Some((stage, t0)) = self.current.take() {
             let ms = t0.elapsed().as_secs_f64() * 1e3;
-            (self.progress)(&format!("  {stage:<28} {ms:9.1} ms"));
+            (self.progress)(&format!("  {stage:<28} {:>9} ms", Style::Fixed(1).of(ms)));
             self.timings.push(Timing { stage, ms });
         }
     }

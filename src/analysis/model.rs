@@ -13,6 +13,7 @@
 
 use std::path::{Path, PathBuf};
 
+use model_dsl::format::Style;
 use model_dsl::matrices::MATRICES;
 use model_dsl::output::{DeriveJson, DeriveJsonError, ModelDeclarations};
 use model_dsl::{LinearSystem, StateSpace};
@@ -292,7 +293,7 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
             p.display(),
             values
                 .iter()
-                .map(|(k, v)| format!("{k} = {v}"))
+                .map(|(k, v)| format!("{k} = {}", Style::Exact.of(*v)))
                 .collect::<Vec<_>>()
                 .join(", ")
         ));

@@ -169,9 +169,9 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
         }
         writeln!(w)?;
         for (i, f) in r.frf.freqs_hz.iter().enumerate() {
-            write!(w, "{f}")?;
+            write!(w, "{}", Style::Exact.of(*f))?;
             for j in 0..p {
-                write!(w, ",{}", r.frf.mag[(i, j)])?;
+                write!(w, ",{}", Style::Exact.of(r.frf.mag[(i, j)]))?;
             }
             writeln!(w)?;
         }
@@ -471,7 +471,7 @@ fn header(w: &mut String, model: &System, plan: &Plan, r: &Results) {
             model
                 .parameters
                 .iter()
-                .map(|(k, v)| format!("{k} = {v}"))
+                .map(|(k, v)| format!("{k} = {}", Style::Exact.of(*v)))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
@@ -517,13 +517,13 @@ fn stability_section(w: &mut String, r: &Results) {
         };
         let _ = writeln!(
             w,
-            "| {} | {lam} | {} | {} | {} | `{}` | {:.0} % |",
+            "| {} | {lam} | {} | {} | {} | `{}` | {} % |",
             idx + 1,
             num(m.freq_hz),
             num(m.damped_freq_hz),
             num(m.damping_ratio),
             m.dominant,
-            100.0 * m.dominant_share
+            Style::Fixed(0).of(100.0 * m.dominant_share)
         );
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("eigenvalues"));
@@ -704,14 +704,14 @@ fn frf_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
         w,
         "|H(jω)| = |C (jωI − A)⁻¹ B w + D w| for the input combination w = {} (no delay, all \
          other inputs zero; the rates u̇ = jωu are contained in the state-space form), on {} \
-         log-spaced points from {} to {} Hz (grid step {:.2} %). Peak frequencies are refined \
+         log-spaced points from {} to {} Hz (grid step {} %). Peak frequencies are refined \
          between the grid points to the true maximum of |H| (golden-section search).\n",
         frf_input_desc(model, plan),
         r.frf.freqs_hz.len(),
         num(plan.frf_f_min),
         num(plan.frf_f_max),
-        100.0
-            * ((plan.frf_f_max / plan.frf_f_min).powf(1.0 / (plan.frf_points as f64 - 1.0)) - 1.0)
+        Style::Fixed(2).of(100.0
+            * ((plan.frf_f_max / plan.frf_f_min).powf(1.0 / (plan.frf_points as f64 - 1.0)) - 1.0))
     );
     let _ = writeln!(
         w,
@@ -787,12 +787,13 @@ fn timings_section(w: &mut String, r: &Results) {
         if !t.stage.starts_with("of which") {
             total += t.ms;
         }
-        let _ = writeln!(w, "| {} | {:.1} |", t.stage, t.ms);
+        let _ = writeln!(w, "| {} | {} |", t.stage, Style::Fixed(1).of(t.ms));
     }
     let _ = writeln!(
         w,
-        "| total before writing this report | {total:.1} |\n\nWriting `report.md` and \
-         `summary.json` themselves is timed on stderr only.\n"
+        "| total before writing this report | {} |\n\nWriting `report.md` and \
+         `summary.json` themselves is timed on stderr only.\n",
+        Style::Fixed(1).of(total)
     );
 }
 

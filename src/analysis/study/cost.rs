@@ -14,6 +14,7 @@
 
 use super::{StudyError, StudyFile};
 use crate::analysis::System;
+use model_dsl::format::Style;
 
 /// Largest estimated size of the CSV files.
 pub const MAX_CSV_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
@@ -26,13 +27,10 @@ pub const MIN_STEPS: f64 = 10.0;
 /// Fewest samples across the pulse.
 pub const MIN_PULSE_SAMPLES: f64 = 4.0;
 
-/// A number as a person reads it: plain in 1e-3..1e7, else in exponent form.
+/// A number as a person reads it ([`Style::Readable`]: plain in 1e-3..1e7, else in
+/// exponent form).
 pub fn show(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-3..1e7).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    Style::Readable.format(x)
 }
 
 fn costly(key: &'static str, what: String, limit: impl Into<String>) -> StudyError {
@@ -122,8 +120,9 @@ fn check_size(study: &StudyFile, model: &System) -> Result<(), StudyError> {
         return Err(costly(
             key,
             format!(
-                "the time series would write about {:.1} GiB of CSV ({values:.3e} numbers)",
-                gib(csv)
+                "the time series would write about {} GiB of CSV ({} numbers)",
+                Style::Fixed(1).of(gib(csv)),
+                Style::Scientific(3).of(values)
             ),
             "1 GiB of CSV output",
         ));
@@ -132,8 +131,8 @@ fn check_size(study: &StudyFile, model: &System) -> Result<(), StudyError> {
         return Err(costly(
             key,
             format!(
-                "the time series would take about {:.1} GiB of memory",
-                gib(values * 8.0)
+                "the time series would take about {} GiB of memory",
+                Style::Fixed(1).of(gib(values * 8.0))
             ),
             "2 GiB of memory",
         ));
@@ -154,11 +153,14 @@ fn check_frf(study: &StudyFile, model: &System) -> Result<(), StudyError> {
             "frf.f_max",
             format!(
                 "{} Hz is far above the model's natural frequencies (all below \
-                 ‖A‖∞ / 2π = {:.4} Hz)",
+                 ‖A‖∞ / 2π = {} Hz)",
                 show(study.frf.f_max),
-                norm / std::f64::consts::TAU
+                Style::Fixed(4).of(norm / std::f64::consts::TAU)
             ),
-            format!("max(1 kHz, 100 × ‖A‖∞ / 2π), here {limit:.4} Hz"),
+            format!(
+                "max(1 kHz, 100 × ‖A‖∞ / 2π), here {} Hz",
+                Style::Fixed(4).of(limit)
+            ),
         ));
     }
     Ok(())
