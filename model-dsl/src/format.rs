@@ -4,13 +4,13 @@
 //!
 //! | style | example | used for |
 //! |---|---|---|
-//! | [`Style::Exact`] | `1370`, `0.0000001`, `-25500` | values in the derive printers: the shortest text that reads back to the same `f64`, positional, `-0` as `0` |
+//! | [`Style::Exact`] | `1370`, `0.0000001`, `-25500` | parameter values in the derive printers, the frequency-response CSV: the shortest text that reads back to the same `f64`, positional, `-0` as `0` |
 //! | [`Style::ExactCompact`] | `1370.0`, `1e-7` | CSV: shortest round-trip text, with an exponent when shorter (the JSON's numbers are serde_json's, the same form) |
 //! | [`Style::Fixed`]`(d)` | `-1.130301` | eigenvalue tables: `d` digits after the point |
 //! | [`Style::Signed`]`(d)` | `+7.588545` | imaginary parts: the same with the sign always written |
-//! | [`Style::Display`] | `0.0161`, `4.152e-15`, `0`, `–` | the analysis report: 4 decimals for 1e-2 ≤ \|x\| < 1e4, else 4 significant digits with an exponent; `0` exactly; `–` for a number that is not finite |
+//! | [`Style::Display`] | `0.0161`, `4.152e-15`, `0`, `–` | the analysis report, and the entries' values in the text and Markdown printers (the JSON keeps exact numbers): 4 decimals for 1e-2 ≤ \|x\| < 1e4, else 4 significant digits with an exponent; `0` exactly; `–` for a number that is not finite |
 //! | [`Style::Scientific`]`(d)` | `1.235e5`, `1e-3` (`d = 0`) | `d` digits after the point, always with an exponent |
-//! | [`Style::ExactScientific`] | `1.5e30`, `1234e0` → `1.234e3` | messages: shortest round-trip text, always with an exponent |
+//! | [`Style::ExactScientific`] | `1.5e30`, `1.234e3` (of 1234) | messages: shortest round-trip text, always with an exponent |
 //! | [`Style::Readable`] | `0.25`, `48000`, `1e-5`, `2.5e9` | messages quoting a study value: shortest round-trip text, positional for 1e-3 ≤ \|x\| < 1e7 (and 0, and non-finite), else with an exponent |
 //! | [`Style::Tick`] | `0.025`, `0`, `1.5e-5` | axis tick labels: up to 5 decimals, trailing zeros dropped, for 1e-3 ≤ \|x\| < 1e4; else 2 significant digits with an exponent (`.0` dropped); within 1e-15 of 0 (a tick's round-off) `0` |
 //!

@@ -2,7 +2,7 @@
 //! matrix with every nonzero entry, and the eigenvalues.
 
 use super::text::{equation_sides, join_terms};
-use super::{Report, count, fmt_f64, modal, verdict};
+use super::{Report, count, fmt_parameter, fmt_value, modal, verdict};
 use crate::format::Style::Fixed;
 use crate::matrices::{MATRICES, equation_ascii};
 use std::fmt::Write;
@@ -81,7 +81,7 @@ pub(super) fn render(r: &Report) -> String {
             "\n| entry | symbolic | value | unit |\n|---|---|---|---|"
         );
         for (label, e, value, unit) in r.entries(spec) {
-            let _ = writeln!(o, "| `{label}` | `{e}` | {} | {unit} |", fmt_f64(value));
+            let _ = writeln!(o, "| `{label}` | `{e}` | {} | {unit} |", fmt_value(value));
         }
     }
     let _ = writeln!(
@@ -111,7 +111,7 @@ pub(super) fn render(r: &Report) -> String {
             o,
             "| `{}` | {} | {} | {} |",
             p.name,
-            fmt_f64(r.values[&p.name]),
+            fmt_parameter(r.values[&p.name]),
             p.unit,
             p.doc.replace('\n', " ")
         );

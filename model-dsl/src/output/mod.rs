@@ -139,8 +139,15 @@ pub fn count(n: usize, noun: &str) -> String {
     }
 }
 
-/// A value as the printers write it ([`Style::Exact`](crate::format::Style::Exact)).
-pub(crate) fn fmt_f64(x: f64) -> String {
+/// A matrix entry's value in the text and Markdown printers: rounded for reading
+/// ([`Style::Display`](crate::format::Style::Display), `5657.5000` rather than
+/// `5657.499999999999`); the JSON keeps the exact number.
+pub(crate) fn fmt_value(x: f64) -> String {
+    crate::format::Style::Display.format(x)
+}
+
+/// A parameter's value, exactly (it is an input: the text reads back to the same number).
+pub(crate) fn fmt_parameter(x: f64) -> String {
     crate::format::Style::Exact.format(x)
 }
 

@@ -1,6 +1,6 @@
 //! Terminal text: equations of motion per coordinate, then every nonzero entry.
 
-use super::{Report, count, fmt_f64, modal, needs_parens, row_terms, verdict};
+use super::{Report, count, fmt_parameter, fmt_value, modal, needs_parens, row_terms, verdict};
 use crate::expr::{Expr, Symbol};
 use crate::format::Style::{Fixed, Signed};
 use crate::matrices::{MATRICES, Side, equation_ascii};
@@ -139,7 +139,7 @@ pub(super) fn render(r: &Report) -> String {
                 "" | "1" => String::new(),
                 _ => format!(" {unit}"),
             };
-            let _ = writeln!(o, "  {label} = {e}    (= {}{unit})", fmt_f64(value));
+            let _ = writeln!(o, "  {label} = {e}    (= {}{unit})", fmt_value(value));
         }
     }
     let _ = writeln!(
@@ -185,7 +185,7 @@ pub(super) fn render(r: &Report) -> String {
             o,
             "  {} = {} [{}]",
             p.name,
-            fmt_f64(r.values[&p.name]),
+            fmt_parameter(r.values[&p.name]),
             p.unit
         );
     }
