@@ -287,3 +287,23 @@ fn write_factor(f: &Expr, style: Style, out: &mut String) {
         _ => write_wrapped(f, style, PREC_MUL + 1, out),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{latex, text};
+    use crate::expr::Expr;
+
+    /// A product's sign comes from its coefficient, whatever the coefficient's kind.
+    #[test]
+    fn negative_coefficients_keep_their_sign() {
+        let x = Expr::var("x");
+        assert_eq!(text(&x.neg()), "-x");
+        assert_eq!(
+            text(&Expr::mul([Expr::rational(-3, 2), x.clone()])),
+            "-3*x/2"
+        );
+        assert_eq!(text(&Expr::mul([Expr::float(-0.5), x.clone()])), "-0.5*x");
+        assert_eq!(latex(&x.neg()), "-x");
+        assert_eq!(text(&Expr::mul([Expr::rational(3, 2), x])), "3*x/2");
+    }
+}
