@@ -545,4 +545,10 @@ fn progress_and_timings_per_stage_on_stderr_and_in_the_report() {
         );
     }
     assert!(err.contains("wrote") && err.contains("report.md"));
+    // A study without claims: the last line says nothing about claims ("0 of 0 hold").
+    let last = err.lines().last().unwrap();
+    assert!(
+        last.starts_with("wrote ") && last.ends_with(" 1/s"),
+        "{last}"
+    );
 }

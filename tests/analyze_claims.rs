@@ -387,13 +387,18 @@ fn bad_claims_are_errors_at_their_line() {
         assert!(e.contains("line 3, column 1"), "{text:?} → {e}");
         assert!(e.contains(needle), "{text:?} → {e}");
     }
-    // A repeated id is reported at the claims, naming both.
+    // A repeated id is reported at the repeated entry's id (line 9), naming both.
     let text = format!(
         "{head}kind = \"max_re_below\"\n\n[[claim]]\nid = \"a\"\nsays = \"y\"\nkind = \"max_re_below\"\n"
     );
     let e = symdyn::error_chain(&study::parse_study(&text).unwrap_err());
-    assert!(e.contains("line 3"), "{e}");
     assert!(e.contains("claim 2 has the id `a` of claim 1"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("study.toml");
+    std::fs::write(&path, &text).unwrap();
+    let e = symdyn::error_chain(&study::read_study(&path).unwrap_err());
+    assert!(e.contains("study.toml:9:6"), "{e}");
+    assert!(e.contains("9 | id = \"a\"\n  |      ^^^"), "{e}");
     // `[source]` needs a name.
     let e = symdyn::error_chain(&study::parse_study("[source]\nsection = \"2\"\n").unwrap_err());
     assert!(

@@ -95,8 +95,16 @@ pub fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
     Ok(parse_tokens(tokens)?)
 }
 
-/// Tokens → validated symbolic model → linearization.
+/// Tokens → validated symbolic model → linearization. The tokens' nesting is checked
+/// first (syn builds its token buffer recursively, one stack frame per group): tokens from
+/// the `model!` macro were never scanned as text by [`lex`].
 pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
+    crate::syntax::check_group_depth(&tokens)?;
+    derive_lexed(tokens)
+}
+
+/// [`derive_tokens`] for tokens that [`lex`] made, whose nesting its scan has bounded.
+fn derive_lexed(tokens: TokenStream) -> Result<Derivation, Error> {
     let ast = parse(tokens)?;
     let mut model = lower(&ast)?;
     validate(&model)?;
@@ -108,7 +116,7 @@ pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
 pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
     let file = Arc::new(SourceFile::new(path, text));
     let tokens = lex(text).map_err(|e| e.with_file(file.clone()))?;
-    let mut der = derive_tokens(tokens).map_err(|e| e.with_file(file.clone()))?;
+    let mut der = derive_lexed(tokens).map_err(|e| e.with_file(file.clone()))?;
     der.file = Some(file);
     Ok(der)
 }

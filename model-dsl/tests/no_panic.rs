@@ -94,3 +94,26 @@ proptest! {
         run(&text);
     }
 }
+
+/// Tokens that never were text (the `model!` macro's) nested far deeper than the parser
+/// allows: an error at the first group too deep, not a stack overflow in syn's buffer.
+#[test]
+fn deeply_nested_tokens_are_an_error() {
+    use proc_macro2::{Delimiter, Group, TokenStream, TokenTree};
+    use std::str::FromStr;
+    let mut nested = TokenStream::from_str("x").unwrap();
+    for _ in 0..200_000 {
+        nested = TokenTree::Group(Group::new(Delimiter::Parenthesis, nested)).into();
+    }
+    let mut tokens = TokenStream::from_str(
+        "param m = 1 [kg]; param k = 1 [N/m]; coord x [m]; T = 1/2*m*dot(x)^2; V = 1/2*k*",
+    )
+    .unwrap();
+    tokens.extend(nested);
+    tokens.extend(TokenStream::from_str("^2;").unwrap());
+    let e = model_dsl::derive_tokens(tokens).unwrap_err().to_string();
+    assert!(
+        e.contains("nested too deeply (more than 128 levels)"),
+        "{e}"
+    );
+}

@@ -131,16 +131,20 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     out.commit().map_err(OutputError::from)?;
     stages.finish();
     stages.say(&format!(
-        "wrote {} in {} ms: max Re λ = {} 1/s, {} of {} claims hold",
+        "wrote {} in {} ms: max Re λ = {} 1/s{}",
         dest.join("report.md").display(),
         Style::Fixed(0).of(t0.elapsed().as_secs_f64() * 1e3),
         Style::Fixed(4).of(results.max_re),
-        results
-            .claims
-            .iter()
-            .filter(|c| c.holds == Some(true))
-            .count(),
-        results.claims.len()
+        claims_tally(&results.claims)
     ));
     Ok(())
+}
+
+/// `, 4 of 9 claims hold` for the last line; nothing for a study without claims.
+fn claims_tally(claims: &[super::claims::Claim]) -> String {
+    if claims.is_empty() {
+        return String::new();
+    }
+    let holding = claims.iter().filter(|c| c.holds == Some(true)).count();
+    format!(", {holding} of {} claims hold", claims.len())
 }

@@ -159,6 +159,16 @@ pub enum StudyError {
         /// The model's inputs.
         inputs: Vec<String>,
     },
+    /// Two `[[claim]]` entries with one id.
+    #[error("study: claim {} has the id `{id}` of claim {}: ids must be unique", index + 1, first + 1)]
+    RepeatedClaimId {
+        /// The id.
+        id: String,
+        /// The repeated entry (0-based, in file order).
+        index: usize,
+        /// The first entry with this id (0-based).
+        first: usize,
+    },
     /// An input given two roles.
     #[error("study: input `{name}` is listed twice in `{key}`; an input has one role")]
     AssignedTwice {
@@ -252,7 +262,7 @@ pub struct StudyFile {
     #[serde(rename = "source")]
     pub claims_source: Option<claims::Source>,
     /// What the source claims, checked against our numbers; see [`claims`].
-    #[serde(default, rename = "claim", deserialize_with = "claims::unique_claims")]
+    #[serde(default, rename = "claim")]
     pub claims: Vec<claims::ClaimSpec>,
     /// The file's path and text, when read from a file: errors found later point into it.
     #[serde(skip)]
@@ -595,7 +605,9 @@ pub fn read_study(path: &Path) -> Result<StudyFile, StudyError> {
 
 /// Parses a study file's text.
 pub fn parse_study(text: &str) -> Result<StudyFile, StudyError> {
-    Ok(toml::from_str::<StudyFile>(text)?)
+    let file = toml::from_str::<StudyFile>(text)?;
+    claims::check_unique_ids(&file.claims)?;
+    Ok(file)
 }
 
 fn positive(key: &'static str, value: f64) -> Result<(), StudyError> {

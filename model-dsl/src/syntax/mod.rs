@@ -8,11 +8,12 @@
 //! - sums and products of one precedence level stay flat ([`ast::ExprAst::Chain`]), so a
 //!   long sum is neither a deep tree nor canonicalized once per operator;
 //! - nesting is bounded by [`MAX_DEPTH`]: text is scanned by `deep_delimiters` before it
-//!   is lexed, and the parser counts its own recursion, so deep input is an error and
-//!   never a stack overflow.
+//!   is lexed, tokens that come from elsewhere (the `model!` macro) are walked by
+//!   `check_group_depth` before syn sees them, and the parser counts its own recursion,
+//!   so deep input is an error and never a stack overflow.
 
 pub mod ast;
 mod parse;
 
-pub use parse::{MAX_DEPTH, check_group_depth, parse_tokens};
-pub(crate) use parse::{deep_delimiters, parse_expr};
+pub use parse::{MAX_DEPTH, parse_tokens};
+pub(crate) use parse::{check_group_depth, deep_delimiters, parse_expr};

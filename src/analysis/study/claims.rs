@@ -27,6 +27,7 @@ use std::fmt;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, Unexpected, Visitor};
 
+use super::StudyError;
 use crate::analysis::excitation::CaseKind;
 
 /// The `[source]` table: where the claims come from, and how the report refers to it.
@@ -345,20 +346,19 @@ fn band<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
     }
 }
 
-/// The `[[claim]]` array, with ids checked to be unique.
-pub fn unique_claims<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<ClaimSpec>, D::Error> {
-    let claims = Vec::<ClaimSpec>::deserialize(d)?;
-    for (i, c) in claims.iter().enumerate() {
-        if let Some(first) = claims[..i].iter().position(|o| o.id == c.id) {
-            return Err(de::Error::custom(format!(
-                "claim {} has the id `{}` of claim {}: ids must be unique",
-                i + 1,
-                c.id,
-                first + 1
-            )));
+/// The `[[claim]]` entries' ids are unique; the error names the repeated entry (which
+/// [`locate`](super::locate) points at), not the first.
+pub fn check_unique_ids(claims: &[ClaimSpec]) -> Result<(), StudyError> {
+    for (index, c) in claims.iter().enumerate() {
+        if let Some(first) = claims[..index].iter().position(|o| o.id == c.id) {
+            return Err(StudyError::RepeatedClaimId {
+                id: c.id.clone(),
+                index,
+                first,
+            });
         }
     }
-    Ok(claims)
+    Ok(())
 }
 
 /// The claims section resolved into the plan: the source's wording and the claims, in

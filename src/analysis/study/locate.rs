@@ -33,7 +33,7 @@ pub fn key_span(text: &str, key: &str, input: Option<&str>, last: bool) -> Optio
                     })
                     .filter(|t| input.is_none_or(|name| names_input(t, name)));
                 if last {
-                    entries.last()?
+                    entries.next_back()?
                 } else {
                     entries.next()?
                 }
@@ -49,6 +49,28 @@ fn names_input(t: &DeTable, name: &str) -> bool {
         k.get_ref().as_ref() == "input"
             && matches!(v.get_ref(), DeValue::String(s) if s.as_ref() == name)
     })
+}
+
+/// The byte range of `field` in entry number `index` (0-based) of the array of tables
+/// `array` (`[[claim]]`), or of the entry itself when it has no such field.
+fn entry_span(text: &str, array: &str, index: usize, field: &str) -> Option<Range<usize>> {
+    let doc = DeTable::parse(text).ok()?;
+    let (_, value) = doc
+        .get_ref()
+        .iter()
+        .find(|(k, _)| k.get_ref().as_ref() == array)?;
+    let DeValue::Array(entries) = value.get_ref() else {
+        return None;
+    };
+    let entry = entries.get(index)?;
+    match entry.get_ref() {
+        DeValue::Table(t) => t
+            .iter()
+            .find(|(k, _)| k.get_ref().as_ref() == field)
+            .map(|(_, v)| v.span())
+            .or(Some(entry.span())),
+        _ => Some(entry.span()),
+    }
 }
 
 /// The key and input name an error is about, if it names one.
@@ -79,6 +101,11 @@ pub fn locate(e: StudyError, path: &std::path::Path, text: &str) -> StudyError {
     if let StudyError::Parse(p) = &e {
         let message = format!("invalid study file: {}", p.message().trim_end());
         let span = p.span().unwrap_or(0..0);
+        return located(span, message, path, text, e);
+    }
+    if let StudyError::RepeatedClaimId { index, .. } = &e {
+        let span = entry_span(text, "claim", *index, "id").unwrap_or(0..0);
+        let message = e.to_string();
         return located(span, message, path, text, e);
     }
     let repeated = matches!(e, StudyError::AssignedTwice { .. });
