@@ -389,7 +389,11 @@ fn study_errors_name_the_problem() {
         ("[[terrain]]\ninput = \"q99\"\n", "q99"),
         (
             "[[terrain]]\ninput = \"q1\"\n[[force]]\ninput = \"q1\"\n",
-            "twice",
+            "which is a displacement input",
+        ),
+        (
+            "[[terrain]]\ninput = \"q1\"\n[[terrain]]\ninput = \"q1\"\n",
+            "listed twice",
         ),
         ("speed = -1\n", "speed"),
         ("[random]\nclass = \"Z\"\n", "class"),
