@@ -14,10 +14,11 @@ use std::fmt;
 ///
 /// The representation is private so that its invariant cannot be broken from outside:
 /// a rational is always reduced with a positive denominator (`2/4` is `1/2`, `1/-2` is
-/// `-1/2`), so equal rationals have equal representations and the canonical form of
-/// [`Expr`](super::Expr) (which compares numbers by their fields) stays canonical. Build
-/// one with [`Num::int`], [`Num::rational`] or [`Num::float`]; read it with
-/// [`Num::as_rational`] or [`Num::as_float`].
+/// `-1/2`), so equal rationals have one representation: [`Num::as_integer`] recognises
+/// every integer (which the canonical form of [`Expr`](super::Expr) relies on to fold
+/// powers), the printers write `1/2` and never `2/4`, and the shared nodes of small
+/// numbers are found. Build one with [`Num::int`], [`Num::rational`] or [`Num::float`];
+/// read it with [`Num::as_rational`] or [`Num::as_float`].
 ///
 /// ```compile_fail
 /// // The variants are not reachable: a non-reduced `2/4` cannot be built.
