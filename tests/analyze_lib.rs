@@ -389,7 +389,7 @@ fn study_errors_name_the_problem() {
         ("[[terrain]]\ninput = \"q99\"\n", "q99"),
         (
             "[[terrain]]\ninput = \"q1\"\n[[terrain]]\ninput = \"q1\"\n",
-            "twice",
+            "listed twice",
         ),
         // A displacement input listed as a force is refused as such (main's 0c49e13).
         (
