@@ -1,0 +1,182 @@
+//! Where a matrix entry that is not finite at the parameter values comes from: the stated
+//! term (of `T`, `V`, `D` or `Q[x]`, [`Model::terms`]) whose own contribution to the entry
+//! is not finite, and the parameters in that contribution with their values.
+//!
+//! The linearization is linear in the energies and forces (each matrix is a sum of second
+//! or first derivatives of them at the operating point), so an entry is the sum of its
+//! terms' contributions, ∂²(Σ tᵢ)/∂a∂b = Σ ∂²tᵢ/∂a∂b; a term's contribution is found by
+//! linearizing a model that holds that term alone. Only the error path pays for this.
+
+use crate::derivation::ParamValues;
+use crate::derive::linearize;
+use crate::diagnostic::Diagnostic;
+use crate::expr::{Expr, Symbol};
+use crate::format::Style;
+use crate::matrices::MatrixKind;
+use crate::model::{Model, StatedTerm, TermOf};
+
+/// At most this many terms are linearized one by one to find the culprit.
+const MAX_TERMS: usize = 2000;
+
+/// The error for entry (`row`, `col`) of `kind`, not finite at `values`: at the term it
+/// comes from, `None` if the model has no stated terms (built without a model file).
+pub(crate) fn non_finite_entry(
+    model: &Model,
+    (kind, row, col): (MatrixKind, usize, usize),
+    values: &ParamValues,
+    message: String,
+) -> Option<Diagnostic> {
+    let blank = without_energies(model);
+    let value = |s: &Symbol| {
+        if s.order == 0 {
+            values.get(&*s.name).copied()
+        } else {
+            None
+        }
+    };
+    let mut first_contributing = None;
+    for term in model.terms.iter().take(MAX_TERMS) {
+        let lin = linearize(&holding(&blank, term));
+        let matrix = lin.matrix(kind);
+        if matrix.numeric(row, col).is_zero() {
+            continue;
+        }
+        let contribution = matrix.get(row, col);
+        if matrix.numeric(row, col).eval(&value).is_err() {
+            return Some(blamed(model, term, &contribution, values, message));
+        }
+        first_contributing.get_or_insert((term, contribution));
+    }
+    // Each term finite, the sum not (an overflow): the first term that contributes.
+    let (term, contribution) = first_contributing?;
+    Some(blamed(model, term, &contribution, values, message).note(
+        "each term's contribution is finite; their sum is not (the values overflow)",
+        None,
+    ))
+}
+
+/// The error at `term`, noting its contribution and the parameters in it.
+fn blamed(
+    model: &Model,
+    term: &StatedTerm,
+    contribution: &Expr,
+    values: &ParamValues,
+    message: String,
+) -> Diagnostic {
+    let mut d = Diagnostic::error(term.span, message)
+        .to(term.end)
+        .note(
+            format!("from this term of {}", statement(model, term.of)),
+            None,
+        )
+        .note(format!("its contribution is {contribution}"), None);
+    let mut names = Vec::new();
+    contribution.for_each_symbol(&mut |s| names.push(s.name.to_string()));
+    let involved: Vec<String> = model
+        .params
+        .iter()
+        .filter(|p| names.contains(&p.name))
+        .map(|p| {
+            let value = values.get(&p.name).copied().unwrap_or(p.value);
+            format!("{} = {}", p.name, readable(value))
+        })
+        .collect();
+    if !involved.is_empty() {
+        d = d.note(format!("with {}", involved.join(", ")), None);
+    }
+    d
+}
+
+/// A parameter value as the printers write it (`1370`, `0.25`), in exponent form when
+/// that is shorter (`1e308`, not 309 digits).
+fn readable(x: f64) -> String {
+    let exact = Style::Exact.format(x);
+    let exponent = format!("{x:e}");
+    if exponent.len() < exact.len() {
+        exponent
+    } else {
+        exact
+    }
+}
+
+/// `V`, or `Q[x]` with its coordinate.
+fn statement(model: &Model, of: TermOf) -> String {
+    match of {
+        TermOf::Force(i) => format!("Q[{}]", model.coords[i].name),
+        other => other.to_string(),
+    }
+}
+
+/// The model's declarations with no energy and no force.
+fn without_energies(model: &Model) -> Model {
+    Model {
+        name: model.name.clone(),
+        doc: Vec::new(),
+        params: model.params.clone(),
+        coords: model.coords.clone(),
+        inputs: model.inputs.clone(),
+        kinetic: Expr::zero(),
+        potential: Expr::zero(),
+        dissipation: Expr::zero(),
+        forces: vec![Expr::zero(); model.coords.len()],
+        stated: model.stated.clone(),
+        terms: Vec::new(),
+        warnings: Vec::new(),
+        units: None,
+    }
+}
+
+/// `blank` holding `term` alone.
+fn holding(blank: &Model, term: &StatedTerm) -> Model {
+    use crate::syntax::ast::Energy;
+    let mut one = blank.clone();
+    let slot = match term.of {
+        TermOf::Energy(Energy::Kinetic) => &mut one.kinetic,
+        TermOf::Energy(Energy::Potential) => &mut one.potential,
+        TermOf::Energy(Energy::Dissipation) => &mut one.dissipation,
+        TermOf::Force(i) => &mut one.forces[i],
+    };
+    *slot = term.expr.clone();
+    one
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{ParamValues, derive_source};
+
+    fn error(v: &str) -> String {
+        let text = format!(
+            "param m = 1 [kg];\nparam k = 6e307 [N/m];\nparam h = 6e307 [N/m];\ncoord x [m];\n\
+             T = 1/2*m*dot(x)^2;\n{v}\n"
+        );
+        let der = derive_source("b.sdm", &text).unwrap();
+        der.linear_system(&ParamValues::new())
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// 2k and 2h are finite (1.2e308), their sum is not: the first term that contributes
+    /// is blamed, saying so.
+    #[test]
+    fn an_overflowing_sum_of_finite_terms_blames_the_first() {
+        let e = error("V = k*x^2 + h*x^2;");
+        assert!(
+            e.contains("K[x, x] = 2*h + 2*k: the value is not a finite number"),
+            "{e}"
+        );
+        assert!(e.contains("--> b.sdm:6:5\n"), "{e}");
+        assert!(e.contains("= note: its contribution is 2*k\n"), "{e}");
+        assert!(e.contains("= note: with k = 6e307\n"), "{e}");
+        assert!(e.contains("their sum is not (the values overflow)"), "{e}");
+    }
+
+    /// The term that overflows alone is blamed, not the first one.
+    #[test]
+    fn the_term_that_overflows_alone_is_blamed() {
+        let e = error("V = k*x^2 + h*x^2*100;");
+        assert!(e.contains("--> b.sdm:6:13\n"), "{e}");
+        assert!(e.contains("= note: its contribution is 200*h\n"), "{e}");
+        assert!(e.contains("= note: with h = 6e307\n"), "{e}");
+        assert!(!e.contains("their sum"), "{e}");
+    }
+}
