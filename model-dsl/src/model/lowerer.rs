@@ -326,7 +326,7 @@ impl<'a> Lowerer<'a> {
                 arity(1)?;
                 let e = self.lower(&args[0], locals)?;
                 self.time_derivative(&e)
-                    .map_err(|msg| Diagnostic::error(func.span(), msg).to(close))
+                    .map_err(|rate| acceleration_error(func.span(), &rate).to(close))
             }
             "sum" => {
                 arity(2)?;
@@ -378,7 +378,7 @@ impl<'a> Lowerer<'a> {
         if let Some((_, value)) = locals.iter().rev().find(|(n, _)| *n == s) {
             return self
                 .time_derivative(value)
-                .map_err(|msg| Diagnostic::error(func.span(), msg).to(close));
+                .map_err(|rate| acceleration_error(func.span(), &rate).to(close));
         }
         match self.decls.get(&s).map(|d| d.kind) {
             Some(Kind::Coord) | Some(Kind::Input) => {
@@ -431,8 +431,9 @@ impl<'a> Lowerer<'a> {
         Ok(Expr::add(terms))
     }
 
-    /// `d/dt e = Σ ∂e/∂s · dot(s)` over the coordinates and inputs in `e`.
-    fn time_derivative(&self, e: &Expr) -> Result<Expr, String> {
+    /// `d/dt e = Σ ∂e/∂s · dot(s)` over the coordinates and inputs in `e`; the rate in `e`
+    /// whose derivative would be an acceleration is the error.
+    fn time_derivative(&self, e: &Expr) -> Result<Expr, Symbol> {
         let mut symbols: Vec<Symbol> = Vec::new();
         e.for_each_symbol(&mut |s| {
             if !symbols.contains(s) {
@@ -450,9 +451,7 @@ impl<'a> Lowerer<'a> {
                 continue;
             }
             if s.order >= 1 {
-                return Err(format!(
-                    "`dt` of an expression containing `{s}` gives an acceleration, which energies cannot contain"
-                ));
+                return Err(s);
             }
             terms.push(Expr::mul([e.diff(&s), Expr::sym(s.dot())]));
         }
@@ -493,4 +492,14 @@ impl<'a> Lowerer<'a> {
         self.tables[index].lowered = Some(out.clone());
         Ok(out)
     }
+}
+
+/// `dt` (or `dot` of a table cell) of an expression that already holds the rate `rate`.
+fn acceleration_error(span: Span, rate: &Symbol) -> Diagnostic {
+    Diagnostic::error(
+        span,
+        format!(
+            "`dt` of an expression containing `{rate}` gives an acceleration, which energies cannot contain"
+        ),
+    )
 }
