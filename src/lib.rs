@@ -1,8 +1,10 @@
-//! symdyn: the CLI's library — model loading and the analysis of linearized models.
+//! symdyn: the CLI's library — model loading, the analysis of linearized models, and the
+//! comparison of two models (`symdyn diff`).
 
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod diff;
 pub mod load;
 
 pub use load::{Loaded, load};

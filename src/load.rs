@@ -28,7 +28,20 @@ impl Loaded {
 /// Reads and derives the model file `model`, and the parameter file `params` if given.
 /// Errors are `model-dsl`'s diagnostics (rendered with file:line:col).
 pub fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, model_dsl::Error> {
-    let derivation = model_dsl::derive_file(model)?;
+    with_params(model_dsl::derive_file(model)?, params)
+}
+
+/// [`load`] for a model's text that is not a file of its own (e.g. `git show REV:path`);
+/// `name` is what error messages call it.
+pub fn load_source(
+    name: &str,
+    text: &str,
+    params: Option<&Path>,
+) -> Result<Loaded, model_dsl::Error> {
+    with_params(model_dsl::derive_source(name, text)?, params)
+}
+
+fn with_params(derivation: Derivation, params: Option<&Path>) -> Result<Loaded, model_dsl::Error> {
     let values = match params {
         Some(p) => {
             let file = model_dsl::ParamFile::read(p)?;

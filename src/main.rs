@@ -16,6 +16,9 @@ enum CliError {
     Model(#[from] model_dsl::Error),
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
+    /// `symdyn diff` failed (exit code 2, as the `diff` tool's).
+    #[error(transparent)]
+    Diff(#[from] symdyn::diff::DiffError),
     #[error("--runtime `{path}`")]
     Runtime {
         path: String,
@@ -34,6 +37,7 @@ Exit codes:
   1  an error in an input (model, parameter, study or derive JSON file, output directory);
      the message starts with `error:` and names the file, line and column where there is one
   2  a usage error (unknown option, missing argument)
+`symdyn diff` follows the `diff` tool instead: 0 equal, 1 different, 2 any error.
 
 Input files must be regular files of at most 16 MiB, in UTF-8.";
 
@@ -101,6 +105,11 @@ enum Command {
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
     /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
     Analyze(symdyn::analysis::cli::AnalyzeArgs),
+    /// Compare the derived equations of two models, or of a model file and the same file at
+    /// a git revision: declarations, parameter values, matrix entries (old and new symbolic
+    /// forms with values), and the modes matched by MAC.
+    #[command(after_help = symdyn::diff::cli::DIFF_EXIT_CODES)]
+    Diff(symdyn::diff::cli::DiffArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -118,7 +127,7 @@ fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, CliError> {
     Ok(loaded)
 }
 
-fn run(cli: Cli) -> Result<(), CliError> {
+fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
         Command::Derive {
             model,
@@ -134,7 +143,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             };
             let out = render(&loaded.derivation, &loaded.values, format)?;
             print!("{out}");
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Emit {
             model,
@@ -155,9 +164,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let tokens = model_dsl::emit::emit(&loaded.derivation, &opts)?;
             let file = syn::parse2::<syn::File>(tokens).map_err(CliError::EmittedCode)?;
             print!("{}", prettyplease::unparse(&file));
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
-        Command::Analyze(args) => Ok(symdyn::analysis::cli::run(&args)?),
+        Command::Analyze(args) => {
+            symdyn::analysis::cli::run(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Diff(args) => match symdyn::diff::cli::run(&args)? {
+            symdyn::diff::cli::Outcome::Equal => Ok(ExitCode::SUCCESS),
+            symdyn::diff::cli::Outcome::Differ => Ok(ExitCode::from(1)),
+        },
         Command::Check { model, params } => {
             let loaded = load(&model, params.as_deref())?;
             let sys = loaded.derivation.linear_system(&loaded.values)?;
@@ -173,14 +189,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
             if let Some(u) = &m.units {
                 eprintln!("units: {} of {} terms checked", u.checked, u.total);
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
     }
 }
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             let mut msg = symdyn::error_chain(&e);
             // Every message starts with `error:`, whichever stage wrote it.
@@ -191,7 +207,10 @@ fn main() -> ExitCode {
             if !msg.ends_with('\n') {
                 eprintln!();
             }
-            ExitCode::FAILURE
+            match e {
+                CliError::Diff(_) => ExitCode::from(2),
+                _ => ExitCode::FAILURE,
+            }
         }
     }
 }

@@ -1,0 +1,351 @@
+//! `symdyn diff`'s printers: text for a terminal, Markdown for a pull-request comment.
+//! Both print the same sections in the same order; values are written as the derive
+//! printers write them ([`Style::Exact`]), frequencies and damping ratios with 4 decimals.
+
+use std::fmt::Write;
+
+use model_dsl::format::Style::{Exact, Fixed, Signed};
+
+use super::modes::{MAC_MATCH, ModeSummary};
+use super::{Declaration, Declarations, EntryChange, EntryForm, ModelDiff};
+
+/// The output formats of `symdyn diff`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DiffFormat {
+    /// Terminal text.
+    Text,
+    /// Markdown.
+    Markdown,
+}
+
+/// The diff in `format`.
+pub fn render(d: &ModelDiff, format: DiffFormat) -> String {
+    match format {
+        DiffFormat::Text => text(d),
+        DiffFormat::Markdown => markdown(d),
+    }
+}
+
+fn verdict(d: &ModelDiff) -> &'static str {
+    if d.is_equal() {
+        "The derived equations are equal."
+    } else {
+        "The derived equations differ."
+    }
+}
+
+fn unit(u: &str) -> String {
+    match u {
+        "" | "1" => String::new(),
+        _ => format!(" {u}"),
+    }
+}
+
+fn declaration_text(d: &Declaration) -> String {
+    let kind = if d.kind.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", d.kind)
+    };
+    let value = d
+        .value
+        .map_or_else(String::new, |v| format!(" = {}", Exact.format(v)));
+    format!("{}{value} [{}]{kind}  {}", d.name, d.unit, d.doc)
+}
+
+fn entry_form_text(f: Option<&EntryForm>) -> String {
+    match f {
+        None => "0".to_string(),
+        Some(f) => format!("{} = {}{}", f.expr, Exact.format(f.value), unit(&f.unit)),
+    }
+}
+
+fn status(e: &EntryChange) -> &'static str {
+    match (&e.old, &e.new) {
+        (None, _) => "appeared",
+        (_, None) => "disappeared",
+        _ => "changed",
+    }
+}
+
+fn counts(d: &ModelDiff) -> String {
+    let n = |s: &str| d.entries.iter().filter(|e| status(e) == s).count();
+    format!(
+        "{} changed, {} appeared, {} disappeared",
+        n("changed"),
+        n("appeared"),
+        n("disappeared")
+    )
+}
+
+fn mode_text(m: &ModeSummary) -> String {
+    format!(
+        "{} Hz, zeta {}, lambda = {} {}i, dominant {}",
+        Fixed(4).of(m.freq_hz),
+        Fixed(4).of(m.damping_ratio),
+        Fixed(4).of(m.lambda.re),
+        Signed(4).of(m.lambda.im),
+        m.dominant
+    )
+}
+
+fn text_declarations(o: &mut String, title: &str, d: &Declarations) {
+    if d.is_empty() {
+        let _ = writeln!(o, "\n{title}: unchanged");
+        return;
+    }
+    let _ = writeln!(o, "\n{title}");
+    for a in &d.added {
+        let _ = writeln!(o, "  + {}", declaration_text(a));
+    }
+    for r in &d.removed {
+        let _ = writeln!(o, "  - {}", declaration_text(r));
+    }
+    for (old, new) in &d.redeclared {
+        let _ = writeln!(
+            o,
+            "  ~ {}  was {}",
+            declaration_text(new),
+            declaration_text(old)
+        );
+    }
+}
+
+fn text(d: &ModelDiff) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "symdyn diff\n  old: {}\n  new: {}",
+        d.old_label, d.new_label
+    );
+    let _ = writeln!(o, "\n{}", verdict(d));
+    text_declarations(&mut o, "Coordinates", &d.coordinates);
+    text_declarations(&mut o, "Inputs", &d.inputs);
+    text_declarations(&mut o, "Parameters", &d.parameters);
+    if d.values.is_empty() {
+        let _ = writeln!(o, "\nParameter values: unchanged");
+    } else {
+        let _ = writeln!(o, "\nParameter values");
+        for v in &d.values {
+            let _ = writeln!(
+                o,
+                "  {}: {} -> {} [{}]",
+                v.name,
+                Exact.format(v.old),
+                Exact.format(v.new),
+                v.unit
+            );
+        }
+    }
+    let _ = writeln!(o, "\nMatrix entries: {}", counts(d));
+    let width = d.entries.iter().map(|e| e.label.len()).max().unwrap_or(0);
+    for e in &d.entries {
+        let _ = writeln!(o, "  {:width$}  {}", e.label, status(e));
+        let _ = writeln!(
+            o,
+            "  {:width$}    old  {}",
+            "",
+            entry_form_text(e.old.as_ref())
+        );
+        let _ = writeln!(
+            o,
+            "  {:width$}    new  {}",
+            "",
+            entry_form_text(e.new.as_ref())
+        );
+    }
+    text_modes(&mut o, d);
+    o
+}
+
+fn text_modes(o: &mut String, d: &ModelDiff) {
+    let m = &d.modes;
+    let _ = writeln!(
+        o,
+        "\nModes (shapes compared by MAC over the {} coordinates both models have; matched at MAC >= {MAC_MATCH})",
+        m.shared.len()
+    );
+    let _ = writeln!(
+        o,
+        "  {:>9} {:>9} {:>9}   {:>8} {:>8} {:>8}   {:>6}  dominant",
+        "f old Hz", "f new Hz", "shift", "zeta old", "zeta new", "shift", "MAC"
+    );
+    for p in &m.matched {
+        let dominant = if p.old.dominant == p.new.dominant {
+            p.new.dominant.clone()
+        } else {
+            format!("{} -> {}", p.old.dominant, p.new.dominant)
+        };
+        let _ = writeln!(
+            o,
+            "  {:>9} {:>9} {:>9}   {:>8} {:>8} {:>8}   {:>6}  {dominant}",
+            Fixed(4).of(p.old.freq_hz),
+            Fixed(4).of(p.new.freq_hz),
+            Signed(4).of(p.new.freq_hz - p.old.freq_hz),
+            Fixed(4).of(p.old.damping_ratio),
+            Fixed(4).of(p.new.damping_ratio),
+            Signed(4).of(p.new.damping_ratio - p.old.damping_ratio),
+            Fixed(4).of(p.mac),
+        );
+    }
+    for v in &m.vanished {
+        let _ = writeln!(o, "  vanished: {}", mode_text(v));
+    }
+    for a in &m.appeared {
+        let _ = writeln!(o, "  appeared: {}", mode_text(a));
+    }
+}
+
+/// `|` in a table cell would end it.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+fn markdown_declarations(o: &mut String, title: &str, d: &Declarations) {
+    if d.is_empty() {
+        let _ = writeln!(o, "\n**{title}:** unchanged");
+        return;
+    }
+    let _ = writeln!(
+        o,
+        "\n**{title}**\n\n| | name | value | unit | kind | doc |\n|---|---|---|---|---|---|"
+    );
+    let row = |o: &mut String, mark: &str, x: &Declaration| {
+        let _ = writeln!(
+            o,
+            "| {mark} | `{}` | {} | {} | {} | {} |",
+            x.name,
+            x.value.map_or_else(String::new, |v| Exact.format(v)),
+            cell(&x.unit),
+            x.kind,
+            cell(&x.doc)
+        );
+    };
+    for a in &d.added {
+        row(o, "added", a);
+    }
+    for r in &d.removed {
+        row(o, "removed", r);
+    }
+    for (old, new) in &d.redeclared {
+        row(o, "was", old);
+        row(o, "now", new);
+    }
+}
+
+fn markdown_form(f: Option<&EntryForm>) -> String {
+    match f {
+        None => "0".to_string(),
+        Some(f) => format!("`{}` = {}", cell(&f.expr), Exact.format(f.value)),
+    }
+}
+
+fn markdown(d: &ModelDiff) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "### symdyn diff\n\nold: `{}`  \nnew: `{}`\n\n{}",
+        d.old_label,
+        d.new_label,
+        verdict(d)
+    );
+    markdown_declarations(&mut o, "Coordinates", &d.coordinates);
+    markdown_declarations(&mut o, "Inputs", &d.inputs);
+    markdown_declarations(&mut o, "Parameters", &d.parameters);
+    if d.values.is_empty() {
+        let _ = writeln!(o, "\n**Parameter values:** unchanged");
+    } else {
+        let _ = writeln!(
+            o,
+            "\n**Parameter values**\n\n| parameter | old | new | unit |\n|---|---|---|---|"
+        );
+        for v in &d.values {
+            let _ = writeln!(
+                o,
+                "| `{}` | {} | {} | {} |",
+                v.name,
+                Exact.format(v.old),
+                Exact.format(v.new),
+                cell(&v.unit)
+            );
+        }
+    }
+    let _ = writeln!(o, "\n**Matrix entries:** {}", counts(d));
+    if !d.entries.is_empty() {
+        let _ = writeln!(o, "\n| entry | | old | new | unit |\n|---|---|---|---|---|");
+        for e in &d.entries {
+            let unit = e.new.as_ref().or(e.old.as_ref()).map_or("", |f| &f.unit);
+            let _ = writeln!(
+                o,
+                "| `{}` | {} | {} | {} | {} |",
+                e.label,
+                status(e),
+                markdown_form(e.old.as_ref()),
+                markdown_form(e.new.as_ref()),
+                cell(unit)
+            );
+        }
+    }
+    markdown_modes(&mut o, d);
+    o
+}
+
+fn markdown_modes(o: &mut String, d: &ModelDiff) {
+    let m = &d.modes;
+    let _ = writeln!(
+        o,
+        "\n**Modes** (shapes compared by MAC over the {} coordinates both models have; matched at MAC ≥ {MAC_MATCH})\n",
+        m.shared.len()
+    );
+    let _ = writeln!(
+        o,
+        "| f old [Hz] | f new [Hz] | shift [Hz] | ζ old | ζ new | shift | MAC | dominant |\n|---:|---:|---:|---:|---:|---:|---:|---|"
+    );
+    for p in &m.matched {
+        let dominant = if p.old.dominant == p.new.dominant {
+            format!("`{}`", p.new.dominant)
+        } else {
+            format!("`{}` → `{}`", p.old.dominant, p.new.dominant)
+        };
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} | {} | {} | {} | {dominant} |",
+            Fixed(4).of(p.old.freq_hz),
+            Fixed(4).of(p.new.freq_hz),
+            Signed(4).of(p.new.freq_hz - p.old.freq_hz),
+            Fixed(4).of(p.old.damping_ratio),
+            Fixed(4).of(p.new.damping_ratio),
+            Signed(4).of(p.new.damping_ratio - p.old.damping_ratio),
+            Fixed(4).of(p.mac),
+        );
+    }
+    for (what, list) in [("vanished", &m.vanished), ("appeared", &m.appeared)] {
+        for x in list {
+            let _ = writeln!(
+                o,
+                "| {} | {} | | {} | {} | | | `{}` ({what}) |",
+                if what == "vanished" {
+                    Fixed(4).format(x.freq_hz)
+                } else {
+                    "–".into()
+                },
+                if what == "appeared" {
+                    Fixed(4).format(x.freq_hz)
+                } else {
+                    "–".into()
+                },
+                if what == "vanished" {
+                    Fixed(4).format(x.damping_ratio)
+                } else {
+                    "–".into()
+                },
+                if what == "appeared" {
+                    Fixed(4).format(x.damping_ratio)
+                } else {
+                    "–".into()
+                },
+                x.dominant
+            );
+        }
+    }
+}
