@@ -18,6 +18,13 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// The same model with the coordinates `names` frozen at the operating point
+    /// ([`model_dsl::reduce`]); the parameter values and warnings stay.
+    pub fn frozen(mut self, names: &[String]) -> Result<Loaded, model_dsl::reduce::FreezeError> {
+        self.derivation = self.derivation.frozen(names)?;
+        Ok(self)
+    }
+
     /// The warnings rendered rustc-style against the source the derivation kept.
     pub fn rendered_warnings(&self) -> Vec<String> {
         let file = self.derivation.file.as_deref();

@@ -16,6 +16,9 @@ enum CliError {
     Model(#[from] model_dsl::Error),
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
+    /// `--freeze` names something that cannot be frozen.
+    #[error(transparent)]
+    Freeze(#[from] model_dsl::reduce::FreezeError),
     /// `symdyn diff` failed (exit code 2, as the `diff` tool's).
     #[error(transparent)]
     Diff(#[from] symdyn::diff::DiffError),
@@ -88,6 +91,10 @@ enum Command {
         /// Parameter values overriding the model's defaults (TOML or JSON, name → number).
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Coordinates held at the operating point: their rows and columns leave the
+        /// equations (exact for the linearization); names in the model stay valid.
+        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+        freeze: Vec<String>,
     },
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
@@ -101,6 +108,10 @@ enum Command {
         /// the support is emitted into the module.
         #[arg(long, default_value = "::symdyn_codegen::rt")]
         runtime: String,
+        /// Coordinates held at the operating point (as for `derive`): the generated model
+        /// has only the others.
+        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+        freeze: Vec<String>,
     },
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
     /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
@@ -133,8 +144,9 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             model,
             format,
             params,
+            freeze,
         } => {
-            let loaded = load(&model, params.as_deref())?;
+            let loaded = load(&model, params.as_deref())?.frozen(&freeze)?;
             let format = match format {
                 FormatArg::Text => Format::Text,
                 FormatArg::Latex => Format::Latex,
@@ -149,8 +161,9 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             model,
             scalar,
             runtime,
+            freeze,
         } => {
-            let loaded = load(&model, None)?;
+            let loaded = load(&model, None)?.frozen(&freeze)?;
             let runtime =
                 syn::parse_str::<syn::Path>(&runtime).map_err(|source| CliError::Runtime {
                     path: runtime.clone(),

@@ -95,6 +95,7 @@ pub mod output;
 #[cfg(feature = "numeric")]
 pub mod parametric;
 pub mod params;
+pub mod reduce;
 #[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod syntax;
 pub mod units;
