@@ -1,6 +1,6 @@
 //! The claims vocabulary of the study file, each kind evaluated on hand-built models whose
 //! verdict is known independently (closed forms, uncoupled coordinates, linear scaling),
-//! both holding and not; located errors for bad claims; the planter's nine verdicts.
+//! both holding and not; located errors for bad claims; the planter's ten verdicts.
 
 mod analyze_support;
 
@@ -428,11 +428,12 @@ fn the_planters_verdicts_are_unchanged() {
             ("critical_states_pulse", Some(false)),
             ("body_resonance_band", Some(true)),
             ("head_frf_below_bodies", Some(true)),
+            ("reduced_underestimates_peaks", Some(false)),
         ]
     );
     let md = report::report_markdown(&model, &plan, &r);
     assert!(md.contains("It follows Section 3.2 of the shallot planter paper ("));
-    assert!(md.contains("- **The paper's claims**: 4 of 9 hold; not: max_re_value,"));
+    assert!(md.contains("- **The paper's claims**: 4 of 10 hold; not: max_re_value,"));
     assert!(md.contains("## 7. The paper's claims against our numbers\n\nThe verdicts on"));
     assert!(md.contains("% from the paper's). The paper does not publish its stiffness"));
 }
@@ -449,9 +450,83 @@ fn every_example_in_the_readme_parses() {
         .skip(1)
         .map(|b| &b[..b.find("```").expect("closed block")])
         .collect();
-    assert_eq!(examples.len(), 8, "one example per kind");
+    assert_eq!(examples.len(), 9, "one example per kind");
     for e in examples {
         let file = study::parse_study(e).unwrap_or_else(|err| panic!("{e}\n{err}"));
         assert_eq!(file.claims.len(), 1, "{e}");
     }
+}
+
+/// Base u → spring k1 → x1 → spring k2 → x2 (unit masses, light damping), both springs at
+/// 10 Hz and more, the harmonic case at 0.5 Hz. Quasi-statically x1 = x2 = u; with x2
+/// frozen, x1 hangs between u (k1) and the ground (k2): x1 = k1/(k1 + k2)·u, so the reduced
+/// model underestimates x1's peak by the ratio k1/(k1 + k2) = 1/3 (up to (f/f_n)² ≈ 0.3 %).
+fn chain() -> Model {
+    let (k1, k2, c) = (4000.0, 8000.0, 2.0);
+    let sys = LinearSystem {
+        coordinates: vec!["x1".into(), "x2".into()],
+        inputs: vec!["u".into()],
+        m: DMatrix::identity(2, 2),
+        c: DMatrix::from_row_slice(2, 2, &[2.0 * c, -c, -c, c]),
+        k: DMatrix::from_row_slice(2, 2, &[k1 + k2, -k2, -k2, k2]),
+        e0: DMatrix::from_row_slice(2, 1, &[k1, 0.0]),
+        e1: DMatrix::from_row_slice(2, 1, &[c, 0.0]),
+        g: DVector::zeros(2),
+    };
+    let declarations = declarations(
+        "chain",
+        &[("x1", "m"), ("x2", "m")],
+        &[("u", "m", InputKind::Displacement)],
+    );
+    Model::from_linear_system(sys, &declarations).unwrap()
+}
+
+#[test]
+fn frozen_underestimates_against_the_quasi_static_ratio() {
+    let study = "duration = 8.0\nsample_rate = 400.0\nspeed = 1.0\n\
+                 [harmonic]\nwavelength = 2.0\namplitude = 0.01\nfade_in = 2.0\n\
+                 [free]\ncoordinates = [\"x1\"]\n[frf]\npoints = 100\n";
+    let model = chain();
+    let claims = claims_toml(&[
+        "kind = \"frozen_underestimates\"\nfreeze = [\"x2\"]\ncase = \"harmonic\"",
+        "kind = \"frozen_underestimates\"\nfreeze = [\"x1\"]\ncase = \"harmonic\"",
+        "kind = \"frozen_underestimates\"\nfreeze = [\"x3\"]",
+        "kind = \"frozen_underestimates\"\nfreeze = [\"x2\"]\noutputs = [\"x2\"]",
+    ]);
+    let (plan, r) = run_study(&model, &format!("{study}{claims}"));
+    // Frozen x1, x2 hangs on k2 from a fixed point and does not move at all (ratio 0).
+    assert_eq!(
+        holds(&r.claims),
+        [Some(true), Some(true), None, None],
+        "{:#?}",
+        r.claims
+    );
+    assert!(
+        r.claims[1]
+            .evidence
+            .contains("ratio reduced/full is 0 (x2 harmonic)")
+    );
+    assert!(r.claims[2].evidence.contains("no coordinate named x3"));
+    assert!(r.claims[3].evidence.contains("output x2 is frozen"));
+    let red = symdyn::analysis::reduced::compare(&model, &plan, &r, &["x2".to_string()]).unwrap();
+    let harmonic = red
+        .cases
+        .iter()
+        .find(|c| c.kind.name() == "harmonic")
+        .unwrap();
+    let x1 = &harmonic.outputs[0];
+    assert_eq!(x1.output, "x1");
+    let ratio = x1.reduced.peak / x1.full.peak;
+    assert!((ratio - 1.0 / 3.0).abs() < 0.01, "{ratio}");
+    // The uncoupled pair: freezing the undriven x2 changes nothing, so nothing is lower.
+    let c = verdicts(
+        &pair(0.1, 0.2),
+        &["kind = \"frozen_underestimates\"\nfreeze = [\"x2\"]"],
+    );
+    assert_eq!(holds(&c), [Some(false)], "{}", c[0].evidence);
+    assert!(
+        c[0].evidence.contains("0 of 3 peak values"),
+        "{}",
+        c[0].evidence
+    );
 }

@@ -115,3 +115,53 @@ fn derive_and_emit_take_freeze() {
     let o = symdyn(&["derive", PLANTER, "--freeze", "psi4"]);
     assert_eq!(o.status.code(), Some(1));
 }
+
+/// `analyze --freeze zu` on the quarter car: the sprung mass alone on its suspension,
+/// |λ| = √(k_s/m_s), ζ = c_s / (2√(k_s m_s)), and the road, which acts on zu only, no longer
+/// moves it (ratio 0).
+#[test]
+fn analyze_compares_the_reduced_quarter_car_with_the_full_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let o = symdyn(&[
+        "analyze",
+        "models/quarter_car.sdm",
+        "--out",
+        out.to_str().unwrap(),
+        "--freeze",
+        "zu",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let section = &md[md
+        .find("## Reduced model: `zu` frozen")
+        .expect("the section")..];
+    let (ks, ms, cs) = (20e3_f64, 300.0_f64, 1.5e3_f64);
+    let f = (ks / ms).sqrt() / std::f64::consts::TAU;
+    let zeta = cs / (2.0 * (ks * ms).sqrt());
+    let row = format!("| {f:.4} | ",);
+    let line = section
+        .lines()
+        .find(|l| l.contains(&row) && l.ends_with("| `zs` |"))
+        .unwrap_or_else(|| panic!("no reduced mode at {f:.4} Hz in\n{section}"));
+    assert!(line.contains(&format!("| {zeta:.4} |")), "{line}");
+    assert!(section.contains("`zu` (gone)"), "{section}");
+    assert!(section.contains("| `zs` | m |"), "{section}");
+    // zs no longer responds to the road: every ratio of zs is 0.
+    for l in section.lines().filter(|l| l.starts_with("| `zs` | m |")) {
+        let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+        assert_eq!((cells[5], cells[8]), ("0", "0"), "{l}");
+    }
+    // A coordinate the model does not have fails before any work, with exit code 1.
+    let o = symdyn(&[
+        "analyze",
+        "models/quarter_car.sdm",
+        "--out",
+        out.to_str().unwrap(),
+        "--freeze",
+        "zq",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no coordinate `zq`"));
+}

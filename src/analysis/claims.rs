@@ -13,7 +13,11 @@
 //!   named coordinate is within the first `top`, i.e. its response is dominated by the
 //!   transient rather than by sustained vibration;
 //! - `peak_in_band`: the FRF peak frequency of each output lies in [lo, hi] Hz;
-//! - `frf_below`: |H_output(f)| < |H_o(f)| for each other o at every frequency of the grid.
+//! - `frf_below`: |H_output(f)| < |H_o(f)| for each other o at every frequency of the grid;
+//! - `frozen_underestimates`: with `freeze` held at the operating point
+//!   ([`super::reduced`], driven by the same inputs), the measure of every compared output is
+//!   lower than the full model's (by more than a relative 1e-9, rounding) in every named
+//!   case (outputs at zero in the full model are not compared).
 //!
 //! A claim that names an output, a coordinate or a case the analysis does not have is "not
 //! applicable" (`holds: None`), with the reason as its evidence.
@@ -57,6 +61,8 @@ enum NotApplicable {
     Coordinates(Vec<String>),
     Case(CaseKind),
     NoFreeRuns,
+    Frozen(String),
+    Reduction(String),
 }
 
 impl NotApplicable {
@@ -70,6 +76,8 @@ impl NotApplicable {
             }
             NotApplicable::Case(k) => format!("the analysis has no {} case", k.name()),
             NotApplicable::NoFreeRuns => "the study has no free-response runs".into(),
+            NotApplicable::Frozen(o) => format!("output {o} is frozen"),
+            NotApplicable::Reduction(why) => format!("no reduced model: {why}"),
         }
     }
 }
@@ -192,7 +200,91 @@ fn check(ctx: &Ctx, kind: &ClaimKind) -> Verdict {
         } => crest_rank(ctx, &coordinates.0, *case, *top),
         ClaimKind::PeakInBand { outputs, band } => peak_in_band(ctx, &outputs.0, *band),
         ClaimKind::FrfBelow { output, others } => frf_below(ctx, output, &others.0),
+        ClaimKind::FrozenUnderestimates {
+            freeze,
+            outputs,
+            measure,
+            case,
+        } => frozen_underestimates(
+            ctx,
+            &freeze.0,
+            outputs.as_ref().map(|o| o.0.as_slice()),
+            *measure,
+            *case,
+        ),
     }
+}
+
+/// The relative difference below which a reduced and a full value count as equal.
+const FROZEN_TOLERANCE: f64 = 1e-9;
+
+/// The reduced model's `measure` against the full model's for `outputs` (default: every
+/// remaining coordinate) in each case of `case`; outputs that stay at zero in the full
+/// model are not compared.
+fn frozen_underestimates(
+    ctx: &Ctx,
+    freeze: &[String],
+    outputs: Option<&[String]>,
+    m: Measure,
+    case: CaseChoice,
+) -> Verdict {
+    ctx.coordinates(freeze)?;
+    let names: Vec<String> = match outputs {
+        Some(o) => {
+            ctx.outputs(o)?;
+            if let Some(f) = o
+                .iter()
+                .find(|n| freeze.iter().any(|c| *n == c || **n == format!("dot({c})")))
+            {
+                return Err(NotApplicable::Frozen(f.clone()));
+            }
+            o.to_vec()
+        }
+        None => ctx
+            .model
+            .coordinates
+            .iter()
+            .filter(|c| !freeze.contains(c))
+            .cloned()
+            .collect(),
+    };
+    let kinds = case.kinds();
+    for &k in &kinds {
+        ctx.stats(k)?;
+    }
+    let red = match super::reduced::compare(ctx.model, ctx.plan, ctx.r, freeze) {
+        Ok(red) => red,
+        Err(e) => return Err(NotApplicable::Reduction(crate::error_chain(&e))),
+    };
+    let (mut below, mut compared) = (0, 0);
+    let mut worst: Option<(f64, String)> = None;
+    for c in red.cases.iter().filter(|c| kinds.contains(&c.kind)) {
+        for o in c.outputs.iter().filter(|o| names.contains(&o.output)) {
+            let (full, reduced) = (measure(&o.full, m), measure(&o.reduced, m));
+            if full == 0.0 {
+                continue;
+            }
+            compared += 1;
+            // Lower beyond rounding: the reduced simulation rounds differently.
+            if reduced < full * (1.0 - FROZEN_TOLERANCE) {
+                below += 1;
+            }
+            let ratio = reduced / full;
+            if worst.as_ref().is_none_or(|(r, _)| ratio > *r) {
+                worst = Some((ratio, format!("{} {}", o.output, c.kind.name())));
+            }
+        }
+    }
+    let Some((ratio, at)) = worst else {
+        return Ok((None, "no compared output responds in the full model".into()));
+    };
+    let evidence = format!(
+        "with {} frozen, {below} of {compared} {} values (output × case) are lower; the largest ratio reduced/full is {} ({at})",
+        freeze.join(", "),
+        m.name(),
+        fmt(ratio)
+    );
+    Ok((Some(below == compared), evidence))
 }
 
 fn max_re_below(ctx: &Ctx, bound: f64) -> (Option<bool>, String) {

@@ -33,6 +33,11 @@ pub struct AnalyzeArgs {
     /// Parameter values overriding the model's defaults (TOML or JSON, name → value).
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Also analyze the model with these coordinates held at the operating point, and
+    /// compare it with the full model in the report: modes, and RMS and peaks of the
+    /// remaining outputs in every case.
+    #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+    pub freeze: Vec<String>,
     /// No progress output on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -90,6 +95,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     for w in &warnings {
         eprintln!("{w}");
     }
+    // A bad --freeze fails before any work.
+    if !args.freeze.is_empty() {
+        model.frozen(&args.freeze)?;
+    }
 
     stages.start("study");
     let (file, source): (StudyFile, Option<PathBuf>) = match (&args.study, args.no_study) {
@@ -107,6 +116,15 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     }
 
     let mut results = analyze(&model, &plan, &mut stages)?;
+    if !args.freeze.is_empty() {
+        stages.start("reduced model (--freeze)");
+        results.reduction = Some(super::reduced::compare(
+            &model,
+            &plan,
+            &results,
+            &args.freeze,
+        )?);
+    }
 
     stages.start("figures + CSV (2 threads)");
     let (fig_ms, csv_ms) = report::write_figures_and_csvs(&out.tmp, &model, &plan, &results)?;

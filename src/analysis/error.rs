@@ -25,6 +25,9 @@ pub enum AnalysisError {
     /// Writing the report.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Comparing the reduced model (`--freeze`).
+    #[error(transparent)]
+    Reduction(#[from] super::reduced::ReductionError),
 }
 
 /// A numeric failure, of the state-space form or of a stage of the analysis. Every

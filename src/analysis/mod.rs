@@ -13,6 +13,7 @@
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
 //! - `claims`: the study file's claims checked against our numbers;
+//! - [`reduced`]: a reduced model (coordinates frozen) against the full one;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
 //!   an [`outdir::OutDir`];
 //! - [`error`]: the errors of every stage;
@@ -28,6 +29,7 @@ pub mod metrics;
 pub mod modal;
 pub mod model;
 pub mod outdir;
+pub mod reduced;
 pub mod report;
 pub mod rng;
 pub mod sim;
@@ -110,6 +112,8 @@ pub struct Results {
     pub frf: FrfResult,
     /// The claims checked against the numbers.
     pub claims: Vec<claims::Claim>,
+    /// The reduced model against this one (`analyze --freeze`).
+    pub reduction: Option<reduced::Reduction>,
     /// Stage timings (filled in by the CLI).
     pub timings: Vec<Timing>,
 }
@@ -293,6 +297,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         cases,
         frf,
         claims: Vec::new(),
+        reduction: None,
         timings: Vec::new(),
     };
     results.claims = claims::evaluate(model, plan, &results);

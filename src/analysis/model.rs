@@ -130,6 +130,12 @@ pub enum SystemError {
     /// The state-space form failed.
     #[error(transparent)]
     Numeric(#[from] NumericError),
+    /// `--freeze` names something that cannot be frozen.
+    #[error(transparent)]
+    Freeze(#[from] model_dsl::reduce::FreezeError),
+    /// Freezing needs the second-order matrices, which this system lacks.
+    #[error("coordinates can be frozen only in a system whose M, C, K, E0, E1 and G are known")]
+    FreezeNeedsMatrices,
 }
 
 fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {

@@ -416,6 +416,9 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     rms_peak_section(w, model, r);
     frf_section(w, model, plan, r);
     claims_section(w, plan, r);
+    if let Some(reduction) = &r.reduction {
+        super::reduced::section(w, model, reduction);
+    }
     timings_section(w, r);
     files_section(w);
     s

@@ -196,7 +196,11 @@ pub fn compare(
             })
         })
         .collect();
-    let modes = modes::compare(&a, &b).map_err(|(side, source)| DiffError::Modes {
+    let modes = modes::compare(
+        modes::ModalSide::of_report(&a),
+        modes::ModalSide::of_report(&b),
+    )
+    .map_err(|(side, source)| DiffError::Modes {
         model: if side == 0 { old_label } else { new_label }.to_string(),
         source,
     })?;

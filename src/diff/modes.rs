@@ -10,11 +10,13 @@
 //! ```
 //!
 //! 1 for the same shape (whatever the scale and phase), 0 for orthogonal ones. Pairs are
-//! matched greedily: the pair with the largest MAC first (ties by old, then new index),
+//! matched greedily: the pair with the largest MAC first (MACs within 1e-6 are a tie,
+//! broken by the closer frequency, then by old and new index),
 //! each mode at most once, down to [`MAC_MATCH`]; what is left vanished (old) or appeared
 //! (new). Matching by shape, not by order, is what keeps two modes whose frequencies cross
 //! paired with themselves.
 
+use model_dsl::StateSpace;
 use model_dsl::modal::{damping_ratio, natural_frequency_hz};
 use model_dsl::output::Report;
 use nalgebra::{Complex, DMatrix};
@@ -74,10 +76,17 @@ pub fn mac(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
     }
 }
 
+/// MACs that differ by less than this are equally good: the pair closer in frequency wins
+/// (with one shared coordinate every MAC is 1).
+const MAC_TIE: f64 = 1e-6;
+
 /// Greedy MAC matching (module docs): `(old index, new index, MAC)` in old index order.
+/// `old_hz` and `new_hz` are the modes' frequencies, which break ties of MAC.
 pub fn match_shapes(
-    old: &[Vec<Complex<f64>>],
-    new: &[Vec<Complex<f64>>],
+    old: &[Shape],
+    new: &[Shape],
+    old_hz: &[f64],
+    new_hz: &[f64],
 ) -> Vec<(usize, usize, f64)> {
     let mut pairs: Vec<(usize, usize, f64)> = Vec::new();
     for (i, a) in old.iter().enumerate() {
@@ -85,12 +94,20 @@ pub fn match_shapes(
             pairs.push((i, j, mac(a, b)));
         }
     }
-    pairs.sort_by(|x, y| y.2.total_cmp(&x.2).then(x.0.cmp(&y.0)).then(x.1.cmp(&y.1)));
+    let apart = |i: usize, j: usize| (new_hz[j].max(1e-300) / old_hz[i].max(1e-300)).ln().abs();
+    let tier = |m: f64| (m / MAC_TIE).round();
+    pairs.sort_by(|x, y| {
+        tier(y.2)
+            .total_cmp(&tier(x.2))
+            .then(apart(x.0, x.1).total_cmp(&apart(y.0, y.1)))
+            .then(x.0.cmp(&y.0))
+            .then(x.1.cmp(&y.1))
+    });
     let (mut used_old, mut used_new) = (vec![false; old.len()], vec![false; new.len()]);
     let mut out = Vec::new();
     for (i, j, m) in pairs {
         if m < MAC_MATCH {
-            break;
+            continue;
         }
         if !used_old[i] && !used_new[j] {
             used_old[i] = true;
@@ -105,14 +122,37 @@ pub fn match_shapes(
 /// A mode shape over the shared coordinates.
 type Shape = Vec<Complex<f64>>;
 
+/// What the modes of one side are computed from: the state space, the coordinate names
+/// (its first states) and the mass matrix (for the dominant coordinate).
+#[derive(Clone, Copy)]
+pub struct ModalSide<'a> {
+    /// The state-space form.
+    pub ss: &'a StateSpace,
+    /// The coordinates, in state order.
+    pub coordinates: &'a [String],
+    /// M.
+    pub mass: &'a DMatrix<f64>,
+}
+
+impl<'a> ModalSide<'a> {
+    /// The side of a printer's report (the derivation at its values).
+    pub fn of_report(r: &'a Report) -> ModalSide<'a> {
+        ModalSide {
+            ss: &r.ss,
+            coordinates: &r.sys.coordinates,
+            mass: &r.sys.m,
+        }
+    }
+}
+
 /// A side's modes and their shapes over `shared` (coordinate names).
 fn side_modes(
-    r: &Report,
+    side: ModalSide,
     shared: &[String],
 ) -> Result<(Vec<ModeSummary>, Vec<Shape>), model_dsl::NumericError> {
-    let coords = &r.sys.coordinates;
-    let all = modes(&r.ss, coords, Some(&r.sys.m))?;
-    let a: DMatrix<Complex<f64>> = r.ss.a.map(|x| Complex::new(x, 0.0));
+    let coords = side.coordinates;
+    let all = modes(side.ss, coords, Some(side.mass))?;
+    let a: DMatrix<Complex<f64>> = side.ss.a.map(|x| Complex::new(x, 0.0));
     let index: Vec<usize> = shared
         .iter()
         .filter_map(|s| coords.iter().position(|c| c == s))
@@ -134,17 +174,20 @@ fn side_modes(
 
 /// The modes of `a` (old) and `b` (new) matched by MAC; an error names its side (0 old,
 /// 1 new).
-pub fn compare(a: &Report, b: &Report) -> Result<ModeComparison, (usize, model_dsl::NumericError)> {
+pub fn compare(
+    a: ModalSide,
+    b: ModalSide,
+) -> Result<ModeComparison, (usize, model_dsl::NumericError)> {
     let shared: Vec<String> = b
-        .sys
         .coordinates
         .iter()
-        .filter(|c| a.sys.coordinates.contains(c))
+        .filter(|c| a.coordinates.contains(c))
         .cloned()
         .collect();
     let (old, old_shapes) = side_modes(a, &shared).map_err(|e| (0, e))?;
     let (new, new_shapes) = side_modes(b, &shared).map_err(|e| (1, e))?;
-    let pairs = match_shapes(&old_shapes, &new_shapes);
+    let hz = |m: &[ModeSummary]| m.iter().map(|m| m.freq_hz).collect::<Vec<_>>();
+    let pairs = match_shapes(&old_shapes, &new_shapes, &hz(&old), &hz(&new));
     let matched = pairs
         .iter()
         .map(|&(i, j, mac)| ModePair {
@@ -193,13 +236,20 @@ mod tests {
         let old = vec![real(&[1.0, 0.1]), real(&[-0.1, 1.0])];
         // The same two shapes, listed the other way round, one of them slightly changed.
         let new = vec![real(&[0.0, 1.0]), real(&[1.0, 0.2])];
-        let pairs = match_shapes(&old, &new);
+        let pairs = match_shapes(&old, &new, &[1.0, 2.0], &[2.0, 1.0]);
         assert_eq!(
             pairs.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>(),
             [(0, 1), (1, 0)]
         );
         // A shape unlike every old one is not matched.
-        let pairs = match_shapes(&old[..1], &[real(&[0.0, 1.0])]);
+        let pairs = match_shapes(&old[..1], &[real(&[0.0, 1.0])], &[1.0], &[1.0]);
         assert!(pairs.is_empty());
+        // One shared coordinate: every MAC is 1, the closer frequency decides.
+        let one = vec![real(&[1.0]), real(&[-2.0])];
+        let pairs = match_shapes(&one, &one[..1], &[11.1, 1.25], &[1.3]);
+        assert_eq!(
+            pairs.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>(),
+            [(1, 0)]
+        );
     }
 }

@@ -129,6 +129,21 @@ pub enum ClaimKind {
     },
     /// |H_output(f)| < |H_o(f)| for every o in `others`, at every frequency of the FRF grid.
     FrfBelow { output: String, others: NonEmpty },
+    /// With the coordinates `freeze` held at the operating point (the reduced model of
+    /// `analyze --freeze`), the `measure` (default peak) of each of `outputs` (default every
+    /// remaining coordinate) is below the full model's, under `case` (default all).
+    FrozenUnderestimates {
+        freeze: NonEmpty,
+        outputs: Option<NonEmpty>,
+        #[serde(default = "peak")]
+        measure: Measure,
+        #[serde(default)]
+        case: CaseChoice,
+    },
+}
+
+fn peak() -> Measure {
+    Measure::Peak
 }
 
 fn ten() -> f64 {

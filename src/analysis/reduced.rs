@@ -1,0 +1,295 @@
+//! A reduced model against the full one: `analyze --freeze COORD,…` and the claim kind
+//! `frozen_underestimates`.
+//!
+//! The reduced system holds the frozen coordinates at the operating point: their rows and
+//! columns of M, C, K, E0, E1 and G are deleted (`LinearSystem::frozen`; exact for the
+//! linearization, and equal to freezing the energies, `model_dsl::reduce`). It is driven by
+//! the very same input samples u as the full system in every case, so its outputs differ
+//! from the full model's only by the frozen coordinates' motion. For each remaining output
+//! (coordinates and their rates, by name) the RMS and peak |y| of both are compared; modes
+//! are matched by MAC over the remaining coordinates ([`crate::diff::modes`]).
+
+use std::fmt::Write;
+
+use model_dsl::format::Style::{Display, Fixed};
+
+use super::error::NumericError;
+use super::excitation::CaseKind;
+use super::metrics::{self, OutputStats};
+use super::model::SystemError;
+use super::{Results, System, sim, study::Plan};
+use crate::diff::modes::{self, ModalSide, ModeComparison};
+
+/// One output of both models in one case.
+#[derive(Clone, Debug)]
+pub struct OutputComparison {
+    /// The output's name (`z1`, `dot(z1)`).
+    pub output: String,
+    /// Its unit.
+    pub unit: String,
+    /// The full model's RMS and peak.
+    pub full: OutputStats,
+    /// The reduced model's.
+    pub reduced: OutputStats,
+}
+
+/// The remaining outputs of one case.
+#[derive(Clone, Debug)]
+pub struct CaseComparison {
+    /// The case.
+    pub kind: CaseKind,
+    /// Each remaining output, in the reduced model's order.
+    pub outputs: Vec<OutputComparison>,
+}
+
+/// The reduced model against the full one.
+#[derive(Clone, Debug)]
+pub struct Reduction {
+    /// The frozen coordinates.
+    pub frozen: Vec<String>,
+    /// max Re λ of the full and of the reduced model.
+    pub max_re: (f64, f64),
+    /// The modes, full (old) against reduced (new).
+    pub modes: ModeComparison,
+    /// Every case that was run.
+    pub cases: Vec<CaseComparison>,
+}
+
+impl System {
+    /// This system with `names` frozen at the operating point (module docs).
+    pub fn frozen(&self, names: &[String]) -> Result<System, SystemError> {
+        let sys = self
+            .system
+            .as_ref()
+            .ok_or(SystemError::FreezeNeedsMatrices)?;
+        let reduced = sys.frozen(names)?;
+        let keep: Vec<usize> = (0..self.coordinates.len())
+            .filter(|&i| !names.contains(&self.coordinates[i]))
+            .collect();
+        let ss = reduced.state_space().map_err(|error| {
+            SystemError::Numeric(NumericError::StateSpace {
+                error,
+                coordinates: reduced.coordinates.clone(),
+            })
+        })?;
+        let mut out = self.clone();
+        out.coordinates = reduced.coordinates.clone();
+        out.coordinate_units = keep
+            .iter()
+            .map(|&i| self.coordinate_units.get(i).cloned().unwrap_or_default())
+            .collect();
+        out.ss = ss;
+        out.system = Some(reduced);
+        Ok(out)
+    }
+}
+
+/// Why the reduced model cannot be compared.
+#[derive(Debug, thiserror::Error)]
+pub enum ReductionError {
+    /// The reduced system cannot be built.
+    #[error(transparent)]
+    System(#[from] SystemError),
+    /// Its modes cannot be computed.
+    #[error("the modes of the model with {} frozen cannot be computed", .frozen.join(", "))]
+    Modes {
+        /// The frozen coordinates.
+        frozen: Vec<String>,
+        /// Why.
+        #[source]
+        source: model_dsl::NumericError,
+    },
+    /// Its response overflowed.
+    #[error("the response of the model with {} frozen is not finite in the {case} case", .frozen.join(", "))]
+    NotFinite {
+        /// The frozen coordinates.
+        frozen: Vec<String>,
+        /// The case.
+        case: &'static str,
+    },
+}
+
+/// The reduced model with `frozen` against the full `model`, whose analysis is `r`, driven
+/// by the inputs of `r`'s cases (module docs).
+pub fn compare(
+    model: &System,
+    plan: &Plan,
+    r: &Results,
+    frozen: &[String],
+) -> Result<Reduction, ReductionError> {
+    let reduced = model.frozen(frozen)?;
+    let modes_error = |(_, source)| ReductionError::Modes {
+        frozen: frozen.to_vec(),
+        source,
+    };
+    fn side(s: &System) -> Option<ModalSide<'_>> {
+        s.system.as_ref().map(|sys| ModalSide {
+            ss: &s.ss,
+            coordinates: &s.coordinates,
+            mass: &sys.m,
+        })
+    }
+    let (Some(full_side), Some(reduced_side)) = (side(model), side(&reduced)) else {
+        return Err(SystemError::FreezeNeedsMatrices.into());
+    };
+    let modes = modes::compare(full_side, reduced_side).map_err(modes_error)?;
+    let eig = reduced
+        .ss
+        .eigenvalues()
+        .map_err(|source| ReductionError::Modes {
+            frozen: frozen.to_vec(),
+            source,
+        })?;
+    let (max_re_reduced, _) = model_dsl::modal::stability(&eig);
+
+    let ss = &reduced.ss;
+    let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());
+    let x0 = nalgebra::DVector::zeros(ss.a.nrows());
+    let p = ss.c.nrows();
+    let names = &reduced.ss.states;
+    let mut cases = Vec::new();
+    for case in &r.cases {
+        let e = &case.excitation;
+        let y = sim::simulate(ss, &disc, &x0, Some(&e.u), e.steps);
+        let stats = metrics::stats(&y, p, e.steps);
+        if stats
+            .iter()
+            .any(|s| !s.rms.is_finite() || !s.peak.is_finite())
+        {
+            return Err(ReductionError::NotFinite {
+                frozen: frozen.to_vec(),
+                case: case.kind.name(),
+            });
+        }
+        let outputs = names
+            .iter()
+            .enumerate()
+            .filter_map(|(j, name)| {
+                let full = model.output_index(name)?;
+                Some(OutputComparison {
+                    output: name.clone(),
+                    unit: output_unit(&reduced, j),
+                    full: case.stats[full],
+                    reduced: stats[j],
+                })
+            })
+            .collect();
+        cases.push(CaseComparison {
+            kind: case.kind,
+            outputs,
+        });
+    }
+    Ok(Reduction {
+        frozen: frozen.to_vec(),
+        max_re: (r.max_re, max_re_reduced),
+        modes,
+        cases,
+    })
+}
+
+/// The unit of output `j`: its coordinate's, per second for a rate.
+fn output_unit(s: &System, j: usize) -> String {
+    let nq = s.coordinates.len();
+    if j < nq {
+        s.unit(j)
+    } else {
+        format!("{}/s", s.unit(j - nq))
+    }
+}
+
+/// The ratio reduced / full as the report writes it (`–` where the full output is zero).
+fn ratio(reduced: f64, full: f64) -> String {
+    if full == 0.0 {
+        "–".into()
+    } else {
+        Display.format(reduced / full)
+    }
+}
+
+/// The report's section on the reduced model (after the claims).
+pub fn section(w: &mut String, model: &System, red: &Reduction) {
+    let frozen = red
+        .frozen
+        .iter()
+        .map(|c| format!("`{c}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(w, "## Reduced model: {frozen} frozen\n");
+    let _ = writeln!(
+        w,
+        "`--freeze` holds {frozen} at the operating point: their rows and columns leave M, C, \
+         K, E0, E1 and G (exact for the linearization). The reduced model is driven by the same \
+         input samples as `{}` in every case. max Re λ: {} 1/s in full, {} 1/s reduced.\n",
+        model.name,
+        Display.format(red.max_re.0),
+        Display.format(red.max_re.1)
+    );
+    let m = &red.modes;
+    let _ = writeln!(
+        w,
+        "Modes matched by MAC over the {} remaining coordinates (MAC ≥ {}):\n",
+        m.shared.len(),
+        crate::diff::modes::MAC_MATCH
+    );
+    let _ = writeln!(
+        w,
+        "| full f [Hz] | reduced f [Hz] | full ζ | reduced ζ | MAC | dominant |\n|---:|---:|---:|---:|---:|---|"
+    );
+    for p in &m.matched {
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {} | {} | `{}` |",
+            Fixed(4).of(p.old.freq_hz),
+            Fixed(4).of(p.new.freq_hz),
+            Fixed(4).of(p.old.damping_ratio),
+            Fixed(4).of(p.new.damping_ratio),
+            Fixed(4).of(p.mac),
+            p.new.dominant
+        );
+    }
+    for v in &m.vanished {
+        let _ = writeln!(
+            w,
+            "| {} | – | {} | – | – | `{}` (gone) |",
+            Fixed(4).of(v.freq_hz),
+            Fixed(4).of(v.damping_ratio),
+            v.dominant
+        );
+    }
+    for a in &m.appeared {
+        let _ = writeln!(
+            w,
+            "| – | {} | – | {} | – | `{}` (new) |",
+            Fixed(4).of(a.freq_hz),
+            Fixed(4).of(a.damping_ratio),
+            a.dominant
+        );
+    }
+    let _ = writeln!(
+        w,
+        "\nRMS and peak |y| of the remaining outputs, full and reduced (ratio = reduced / full; \
+         below 1 the reduced model underestimates):\n"
+    );
+    for case in &red.cases {
+        let _ = writeln!(
+            w,
+            "**{}**\n\n| output | unit | RMS full | RMS reduced | ratio | peak full | peak reduced | ratio |\n|---|---|---:|---:|---:|---:|---:|---:|",
+            case.kind.name()
+        );
+        for o in &case.outputs {
+            let _ = writeln!(
+                w,
+                "| `{}` | {} | {} | {} | {} | {} | {} | {} |",
+                o.output,
+                o.unit,
+                Display.format(o.full.rms),
+                Display.format(o.reduced.rms),
+                ratio(o.reduced.rms, o.full.rms),
+                Display.format(o.full.peak),
+                Display.format(o.reduced.peak),
+                ratio(o.reduced.peak, o.full.peak)
+            );
+        }
+        let _ = writeln!(w);
+    }
+}
