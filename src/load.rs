@@ -18,6 +18,13 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// The same model linearized at its static equilibrium q* at these parameter values
+    /// ([`model_dsl::equilibrium`]).
+    pub fn at_equilibrium(mut self) -> Result<Loaded, model_dsl::equilibrium::EquilibriumError> {
+        self.derivation = self.derivation.at_equilibrium(&self.values)?.0;
+        Ok(self)
+    }
+
     /// The same model with the coordinates `names` frozen at the operating point
     /// ([`model_dsl::reduce`]); the parameter values and warnings stay.
     pub fn frozen(mut self, names: &[String]) -> Result<Loaded, model_dsl::reduce::FreezeError> {

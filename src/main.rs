@@ -19,6 +19,9 @@ enum CliError {
     /// `--freeze` names something that cannot be frozen.
     #[error(transparent)]
     Freeze(#[from] model_dsl::reduce::FreezeError),
+    /// `--equilibrium` found no rest position.
+    #[error(transparent)]
+    Equilibrium(#[from] model_dsl::equilibrium::EquilibriumError),
     /// `symdyn diff` failed (exit code 2, as the `diff` tool's).
     #[error(transparent)]
     Diff(#[from] symdyn::diff::DiffError),
@@ -95,6 +98,10 @@ enum Command {
         /// equations (exact for the linearization); names in the model stay valid.
         #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
         freeze: Vec<String>,
+        /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
+        /// from q = 0) instead of q = 0; q* is reported, and G = 0 there.
+        #[arg(long)]
+        equilibrium: bool,
     },
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
@@ -112,6 +119,11 @@ enum Command {
         /// has only the others.
         #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
         freeze: Vec<String>,
+        /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
+        /// from q = 0) instead of q = 0; q*_i is
+        /// the default of the generated `Params` field `<coordinate>_eq`.
+        #[arg(long)]
+        equilibrium: bool,
     },
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
     /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
@@ -138,6 +150,15 @@ fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, CliError> {
     Ok(loaded)
 }
 
+/// The model at its static equilibrium if `equilibrium` is set.
+fn at_equilibrium(loaded: Loaded, equilibrium: bool) -> Result<Loaded, CliError> {
+    Ok(if equilibrium {
+        loaded.at_equilibrium()?
+    } else {
+        loaded
+    })
+}
+
 fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
         Command::Derive {
@@ -145,8 +166,10 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             format,
             params,
             freeze,
+            equilibrium,
         } => {
-            let loaded = load(&model, params.as_deref())?.frozen(&freeze)?;
+            let loaded =
+                at_equilibrium(load(&model, params.as_deref())?, equilibrium)?.frozen(&freeze)?;
             let format = match format {
                 FormatArg::Text => Format::Text,
                 FormatArg::Latex => Format::Latex,
@@ -162,8 +185,9 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             scalar,
             runtime,
             freeze,
+            equilibrium,
         } => {
-            let loaded = load(&model, None)?.frozen(&freeze)?;
+            let loaded = at_equilibrium(load(&model, None)?, equilibrium)?.frozen(&freeze)?;
             let runtime =
                 syn::parse_str::<syn::Path>(&runtime).map_err(|source| CliError::Runtime {
                     path: runtime.clone(),

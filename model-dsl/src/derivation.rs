@@ -30,6 +30,22 @@ pub struct Derivation {
     pub lin: Linearization,
     /// The source, when derived from text: later (numeric) errors point into it.
     pub file: Option<Arc<SourceFile>>,
+    /// Where it is linearized, when not at q = 0: the static equilibrium
+    /// (`crate::equilibrium`, feature `numeric`).
+    pub operating_point: Option<OperatingPoint>,
+}
+
+/// The rest position found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OperatingPoint {
+    /// Each coordinate's name and its value q_i* (in its unit), in model order.
+    pub coordinates: Vec<(String, f64)>,
+    /// The parameter holding each q_i* in the shifted derivation (`zt_eq`), in model order.
+    pub parameters: Vec<String>,
+    /// Newton steps taken.
+    pub iterations: usize,
+    /// ‖G(q*)‖∞ at the end, and ‖G(0)‖∞.
+    pub residual: (f64, f64),
 }
 
 /// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column).
@@ -128,6 +144,7 @@ impl Derivation {
             model,
             lin,
             file: None,
+            operating_point: None,
         })
     }
 

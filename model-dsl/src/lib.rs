@@ -77,6 +77,8 @@ pub mod derive;
 #[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod diagnostic;
 pub mod emit;
+#[cfg(feature = "numeric")]
+pub mod equilibrium;
 #[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod expr;
 pub mod format;

@@ -1,7 +1,7 @@
 //! Reduced models: coordinates frozen at the operating point (`--freeze`).
 //!
 //! Freezing coordinates q_f holds them at the operating point for all time, q_f = q̇_f =
-//! q̈_f = 0: the energies are taken with q_f = 0 (names in tables and `let`s stay valid,
+//! q̈_f = 0 (after `--equilibrium` the operating point is q*, and q_f is measured from it): the energies are taken with q_f = 0 (names in tables and `let`s stay valid,
 //! they are substituted after lowering), the frozen coordinates and their generalized
 //! forces leave the model, and the model is linearized again. Inputs stay (a force input
 //! on a frozen coordinate then acts on nothing).
@@ -85,6 +85,8 @@ impl Derivation {
             source,
         })?;
         der.file = self.file.clone();
+        // Frozen at the operating point: after `--equilibrium`, at q*.
+        der.operating_point = self.operating_point.clone();
         Ok(der)
     }
 }

@@ -38,6 +38,10 @@ pub struct AnalyzeArgs {
     /// remaining outputs in every case.
     #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
     pub freeze: Vec<String>,
+    /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
+    /// from q = 0) instead of q = 0; the report gives q* (the static deflections).
+    #[arg(long)]
+    pub equilibrium: bool,
     /// No progress output on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -56,6 +60,15 @@ pub fn load_model(
     path: &Path,
     params: Option<&Path>,
 ) -> Result<(System, Vec<String>), SystemError> {
+    load_model_at(path, params, false)
+}
+
+/// [`load_model`], at the static equilibrium if `equilibrium` is set (`.sdm` models only).
+pub fn load_model_at(
+    path: &Path,
+    params: Option<&Path>,
+    equilibrium: bool,
+) -> Result<(System, Vec<String>), SystemError> {
     if !path.exists() {
         return Err(SystemError::Missing(path.to_path_buf()));
     }
@@ -64,10 +77,16 @@ pub fn load_model(
             if params.is_some() {
                 return Err(SystemError::ParamsNeedSdm);
             }
+            if equilibrium {
+                return Err(SystemError::EquilibriumNeedsSdm);
+            }
             Ok((System::from_json_file(path)?, Vec::new()))
         }
         _ => {
-            let loaded = crate::load(path, params)?;
+            let mut loaded = crate::load(path, params)?;
+            if equilibrium {
+                loaded = loaded.at_equilibrium()?;
+            }
             let model = super::model::from_loaded(&loaded, params)?;
             Ok((model, loaded.rendered_warnings()))
         }
@@ -90,7 +109,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let out = OutDir::prepare(&args.out).map_err(OutputError::from)?;
 
     stages.start("load model");
-    let (model, warnings) = load_model(&args.model, args.params.as_deref())?;
+    let (model, warnings) = load_model_at(&args.model, args.params.as_deref(), args.equilibrium)?;
     // Warnings are not progress: printed even with --quiet, like `check` does.
     for w in &warnings {
         eprintln!("{w}");

@@ -21,6 +21,7 @@
 
 pub mod claims;
 pub mod cli;
+pub mod equilibrium;
 pub mod error;
 pub mod excitation;
 pub mod figures;

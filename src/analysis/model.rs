@@ -48,6 +48,8 @@ pub struct System {
     pub parameters: Vec<(String, f64)>,
     /// Notes for the report on how the system was obtained (assumptions, overrides).
     pub notes: Vec<String>,
+    /// The static equilibrium it is linearized at (`--equilibrium`); `None` at q = 0.
+    pub operating_point: Option<model_dsl::derivation::OperatingPoint>,
 }
 
 /// Why a model could not be loaded for analysis.
@@ -133,6 +135,12 @@ pub enum SystemError {
     /// `--freeze` names something that cannot be frozen.
     #[error(transparent)]
     Freeze(#[from] model_dsl::reduce::FreezeError),
+    /// `--equilibrium` found no rest position.
+    #[error(transparent)]
+    Equilibrium(#[from] model_dsl::equilibrium::EquilibriumError),
+    /// `--equilibrium` with a derived JSON file.
+    #[error("--equilibrium needs a `.sdm` model: a derived JSON file has numeric matrices only")]
+    EquilibriumNeedsSdm,
     /// Freezing needs the second-order matrices, which this system lacks.
     #[error("coordinates can be frozen only in a system whose M, C, K, E0, E1 and G are known")]
     FreezeNeedsMatrices,
@@ -186,6 +194,7 @@ impl System {
             input_kinds: declarations.inputs.iter().map(|u| u.kind).collect(),
             parameters: Vec::new(),
             notes: Vec::new(),
+            operating_point: None,
         })
     }
 
@@ -313,5 +322,6 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
         input_kinds,
         parameters: all.into_iter().collect(),
         notes,
+        operating_point: der.operating_point.clone(),
     })
 }

@@ -409,6 +409,9 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     header(w, model, plan, r);
     key_findings(w, model, r);
     claims_finding(w, plan, r);
+    if let Some(point) = &model.operating_point {
+        super::equilibrium::section(w, model, plan, point);
+    }
     stability_section(w, r);
     free_response_section(w, model, plan, r);
     excitation_section(w, model, plan);

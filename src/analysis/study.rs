@@ -254,6 +254,10 @@ pub struct StudyFile {
     /// What the source claims, checked against our numbers; see [`claims`].
     #[serde(default, rename = "claim", deserialize_with = "claims::unique_claims")]
     pub claims: Vec<claims::ClaimSpec>,
+    /// `[[equilibrium]]`: quantities the report evaluates at the static equilibrium
+    /// (`analyze --equilibrium`).
+    #[serde(default)]
+    pub equilibrium: Vec<EquilibriumQuantity>,
     /// The file's path and text, when read from a file: errors found later point into it.
     #[serde(skip)]
     pub text: Option<Arc<(PathBuf, String)>>,
@@ -284,6 +288,7 @@ impl Default for StudyFile {
             frf: Frf::default(),
             claims_source: None,
             claims: Vec::new(),
+            equilibrium: Vec::new(),
             text: None,
         }
     }
@@ -441,6 +446,23 @@ impl Default for Pulse {
     }
 }
 
+/// `[[equilibrium]]`: a quantity of the model (an expression in its parameters,
+/// coordinates and inputs) that the report evaluates at the static equilibrium q*, inputs
+/// at zero, e.g. the planting head's sinkage `s0 + q9 - zt` against its assumed `s0`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EquilibriumQuantity {
+    /// What it is, e.g. "planting head sinkage".
+    pub name: String,
+    /// Its expression in the model language.
+    pub value: String,
+    /// An expression to compare it with (e.g. the assumed value `s0`).
+    pub against: Option<String>,
+    /// Its unit, as written in the report.
+    #[serde(default)]
+    pub unit: String,
+}
+
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 /// `\[free\]`: free responses to initial perturbations.
@@ -524,6 +546,8 @@ pub const ISO_N0: f64 = 0.1;
 pub struct Plan {
     /// Where the study came from ("defaults" or the file's path).
     pub source: Option<PathBuf>,
+    /// Quantities evaluated at the static equilibrium (`[[equilibrium]]`).
+    pub equilibrium: Vec<EquilibriumQuantity>,
     /// Forward speed \[m/s\].
     pub speed: f64,
     /// Length of each case \[s\].
@@ -645,6 +669,7 @@ fn resolve_unlocated(
     let frf_inputs = frf_inputs(study, model, &mut notes)?;
     Ok(Plan {
         source,
+        equilibrium: study.equilibrium.clone(),
         speed: study.speed,
         duration: study.duration,
         sample_rate: study.sample_rate,

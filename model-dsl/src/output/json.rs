@@ -19,6 +19,7 @@
 //!     "inputs": [{"name", "unit", "kind": "displacement" | "force", "doc"}],
 //!     "parameters": [{"name", "unit", "doc"}]
 //!   },
+//!   "operating_point": {"z1": -0.12, …},      only with `--equilibrium`: q* (added in issue 9)
 //!   "parameters": {"m1": 1370.0, …},          the values the numbers were computed at
 //!   "state_space": {"A", "B", "C", "D"},      row arrays (x = [q ; q̇ − M⁻¹E1 u])
 //!   "states": ["z1", …, "dot(z1)", …]         names of x and y (2n)
@@ -56,6 +57,10 @@ pub struct DeriveJson {
     pub matrices: MatricesJson,
     /// What the model declares: units, input kinds, doc strings.
     pub model: ModelDeclarations,
+    /// Where the model is linearized, coordinate name → value, when it is not q = 0: the
+    /// static equilibrium q* of `--equilibrium` (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operating_point: Option<BTreeMap<String, f64>>,
     /// Parameter values the numbers were computed at.
     pub parameters: BTreeMap<String, f64>,
     /// The state-space form.
@@ -342,6 +347,11 @@ impl DeriveJson {
             inputs: r.sys.inputs.clone(),
             matrices: MatricesJson::new(&r.sys, Some((lin, &r.der.model))),
             model: ModelDeclarations::of(&r.der.model),
+            operating_point: r
+                .der
+                .operating_point
+                .as_ref()
+                .map(|p| p.coordinates.iter().cloned().collect()),
             parameters: r.values.clone(),
             state_space: state_space(&r.ss),
             states: r.ss.states.clone(),
@@ -364,6 +374,7 @@ impl DeriveJson {
             inputs: sys.inputs.clone(),
             matrices: MatricesJson::new(sys, None),
             model,
+            operating_point: None,
             parameters,
             state_space: state_space(&ss),
             states: ss.states,

@@ -31,6 +31,12 @@ pub(super) fn render(r: &Report) -> String {
             c.doc.replace('\n', " ")
         );
     }
+    if let Some((head, lines)) = super::operating_point_lines(r) {
+        let _ = writeln!(o, "\n{head}\n");
+        for l in lines {
+            let _ = writeln!(o, "- `{l}`");
+        }
+    }
     let _ = writeln!(
         o,
         "\n| input | kind | unit | description |\n|---|---|---|---|"

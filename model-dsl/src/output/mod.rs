@@ -130,6 +130,26 @@ fn needs_parens(e: &Expr) -> bool {
     }
 }
 
+/// The static equilibrium the derivation is linearized at, as the printers state it: one
+/// line of how it was found, then `name = value [unit]` per coordinate; `None` at q = 0.
+fn operating_point_lines(r: &Report) -> Option<(String, Vec<String>)> {
+    let p = r.der.operating_point.as_ref()?;
+    let head = format!(
+        "Linearized at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton, {}, ‖G‖∞ = {} against {} at q = 0); q is measured from q*, and each q*_i is a parameter named after its coordinate, like `{}`:",
+        count(p.iterations, "step"),
+        crate::format::Style::Display.format(p.residual.0),
+        crate::format::Style::Display.format(p.residual.1),
+        p.parameters.first().map_or("", String::as_str)
+    );
+    let lines = p
+        .coordinates
+        .iter()
+        .zip(&r.der.model.coords)
+        .map(|((name, x), c)| format!("{name}* = {} [{}]", fmt_f64(*x), c.unit))
+        .collect();
+    Some((head, lines))
+}
+
 /// `1 input`, `10 inputs`.
 pub fn count(n: usize, noun: &str) -> String {
     if n == 1 {

@@ -91,6 +91,12 @@ pub(super) fn render(r: &Report) -> String {
             c.doc.replace('\n', " ")
         );
     }
+    if let Some((head, lines)) = super::operating_point_lines(r) {
+        let _ = writeln!(o, "\n{head}");
+        for l in lines {
+            let _ = writeln!(o, "  {l}");
+        }
+    }
     let _ = writeln!(o, "\nInputs");
     for u in &m.inputs {
         let kind = u.kind.name();

@@ -1,0 +1,94 @@
+//! The report's section on the static equilibrium (`analyze --equilibrium`): the rest
+//! position q* (the static deflections from q = 0), how Newton's method found it
+//! (`model_dsl::equilibrium`), and the study's `[[equilibrium]]` quantities evaluated at
+//! q* with the inputs at zero (for the planter: the head's sinkage against `s0`).
+
+use std::fmt::Write;
+
+use model_dsl::derivation::OperatingPoint;
+use model_dsl::format::Style::Display;
+
+use super::System;
+use super::study::{EquilibriumQuantity, Plan};
+
+/// An expression of the model's names at q* (parameters at their values, coordinates at
+/// q*, inputs and rates at zero), or why it cannot be evaluated.
+fn evaluate(model: &System, point: &OperatingPoint, text: &str) -> Result<f64, String> {
+    let e = model_dsl::parse_expr_str(text).map_err(|e| {
+        e.diagnostics
+            .first()
+            .map_or_else(|| "cannot parse".to_string(), |d| d.message.clone())
+    })?;
+    let value = |s: &model_dsl::Symbol| {
+        if s.order > 0 || model.ss.inputs.iter().any(|u| **u == *s.name) {
+            return Some(0.0);
+        }
+        let find = |list: &[(String, f64)]| list.iter().find(|(n, _)| **n == *s.name).map(|p| p.1);
+        find(&point.coordinates).or_else(|| find(&model.parameters))
+    };
+    e.eval(&value).map_err(|e| e.to_string())
+}
+
+fn quantity_row(model: &System, point: &OperatingPoint, q: &EquilibriumQuantity) -> String {
+    let show = |r: Result<f64, String>| match r {
+        Ok(x) => Display.format(x),
+        Err(why) => format!("cannot be evaluated: {why}"),
+    };
+    let value = evaluate(model, point, &q.value);
+    let (against, ratio) = match &q.against {
+        None => (String::new(), String::new()),
+        Some(a) => {
+            let b = evaluate(model, point, a);
+            let ratio = match (&value, &b) {
+                (Ok(x), Ok(y)) if *y != 0.0 => Display.format(x / y),
+                _ => "–".into(),
+            };
+            (format!("{} (`{a}`)", show(b)), ratio)
+        }
+    };
+    format!(
+        "| {} | `{}` | {} | {} | {against} | {ratio} |",
+        q.name,
+        q.value,
+        show(value),
+        q.unit
+    )
+}
+
+/// The section (before section 1 of the report).
+pub fn section(w: &mut String, model: &System, plan: &Plan, point: &OperatingPoint) {
+    let _ = writeln!(w, "## Static equilibrium\n");
+    let _ = writeln!(
+        w,
+        "`--equilibrium`: the model is linearized at its rest position q*, where G(q*) = ∂V/∂q − Q = 0 \
+         with the inputs at zero, found by Newton's method on the symbolic stiffness from q = 0 in {} \
+         steps (‖G(q*)‖∞ = {} against ‖G(0)‖∞ = {}; tolerance {} relative). Every result below is \
+         about motions from q*; G = 0 there.\n",
+        point.iterations,
+        Display.format(point.residual.0),
+        Display.format(point.residual.1),
+        Display.format(model_dsl::equilibrium::TOLERANCE)
+    );
+    let _ = writeln!(
+        w,
+        "| coordinate | static deflection q* | unit |\n|---|---:|---|"
+    );
+    for (i, (name, x)) in point.coordinates.iter().enumerate() {
+        let _ = writeln!(
+            w,
+            "| `{name}` | {} | {} |",
+            Display.format(*x),
+            model.unit(i)
+        );
+    }
+    if !plan.equilibrium.is_empty() {
+        let _ = writeln!(
+            w,
+            "\nAt q* (the study's `[[equilibrium]]`):\n\n| quantity | expression | at q* | unit | against | ratio |\n|---|---|---:|---|---:|---:|"
+        );
+        for q in &plan.equilibrium {
+            let _ = writeln!(w, "{}", quantity_row(model, point, q));
+        }
+    }
+    let _ = writeln!(w);
+}
