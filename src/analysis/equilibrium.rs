@@ -73,13 +73,13 @@ pub fn section(w: &mut String, model: &System, plan: &Plan, point: &OperatingPoi
         w,
         "| coordinate | static deflection q* | unit |\n|---|---:|---|"
     );
-    for (i, (name, x)) in point.coordinates.iter().enumerate() {
-        let _ = writeln!(
-            w,
-            "| `{name}` | {} | {} |",
-            Display.format(*x),
-            model.unit(i)
-        );
+    for (name, x) in &point.coordinates {
+        let unit = model
+            .coordinates
+            .iter()
+            .position(|c| c == name)
+            .map_or_else(String::new, |i| model.unit(i));
+        let _ = writeln!(w, "| `{name}` | {} | {unit} |", Display.format(*x));
     }
     if !plan.equilibrium.is_empty() {
         let _ = writeln!(

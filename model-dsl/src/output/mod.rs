@@ -141,11 +141,16 @@ fn operating_point_lines(r: &Report) -> Option<(String, Vec<String>)> {
         crate::format::Style::Display.format(p.residual.1),
         p.parameters.first().map_or("", String::as_str)
     );
+    // Units from the q*_i parameters: a frozen coordinate has left the model's list.
+    let unit = |i: usize| {
+        let param = p.parameters.get(i).and_then(|n| r.der.model.param(n));
+        param.map_or("", |q| q.unit.as_str())
+    };
     let lines = p
         .coordinates
         .iter()
-        .zip(&r.der.model.coords)
-        .map(|((name, x), c)| format!("{name}* = {} [{}]", fmt_f64(*x), c.unit))
+        .enumerate()
+        .map(|(i, (name, x))| format!("{name}* = {} [{}]", fmt_f64(*x), unit(i)))
         .collect();
     Some((head, lines))
 }
