@@ -273,3 +273,20 @@ fn errors_exit_with_2() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
     }
 }
+
+/// A change below the display form's 4 digits is still shown: exactly.
+#[test]
+fn a_small_change_of_a_value_is_shown_exactly() {
+    let text = std::fs::read_to_string(root().join(PLANTER)).unwrap();
+    let a = symdyn::load::load_source("old.sdm", &text, None).unwrap();
+    let changed = text.replace("param kw2 = 12e3 [N/m];", "param kw2 = 12.0001e3 [N/m];");
+    let b = symdyn::load::load_source("new.sdm", &changed, None).unwrap();
+    let d = compare(&a, "old.sdm", &b, "new.sdm").unwrap();
+    let out = symdyn::diff::render::render(&d, symdyn::diff::render::DiffFormat::Text);
+    // K[z2, z2] = kcz + klink + 4 kw2: 83000 → 83000.4.
+    assert!(
+        out.contains("= 83000 N/m") && out.contains("= 83000.4 N/m"),
+        "{out}"
+    );
+    assert!(out.contains("kw2: 12000 -> 12000.1 [N/m]"), "{out}");
+}

@@ -37,7 +37,10 @@ fn frozen_entries_are_the_full_entries_without_the_frozen_rows_and_columns() {
                         b.get(i, j),
                         a.get(map(spec.rows, i), map(spec.cols, j)),
                         "{frozen:?}: {}",
-                        spec.model_entry_label(&reduced.model, i, j)
+                        spec.entry_label(
+                            spec.rows.name(&reduced.model, i),
+                            spec.cols.name(&reduced.model, j)
+                        )
                     );
                 }
             }

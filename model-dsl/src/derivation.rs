@@ -111,8 +111,16 @@ pub fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
     Ok(parse_tokens(tokens)?)
 }
 
-/// Tokens → validated symbolic model → linearization.
+/// Tokens → validated symbolic model → linearization. The tokens' nesting is checked
+/// first (syn builds its token buffer recursively, one stack frame per group): tokens from
+/// the `model!` macro were never scanned as text by [`lex`].
 pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
+    crate::syntax::check_group_depth(&tokens)?;
+    derive_lexed(tokens)
+}
+
+/// [`derive_tokens`] for tokens that [`lex`] made, whose nesting its scan has bounded.
+fn derive_lexed(tokens: TokenStream) -> Result<Derivation, Error> {
     let ast = parse(tokens)?;
     let mut model = lower(&ast)?;
     validate(&model)?;
@@ -124,7 +132,7 @@ pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
 pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
     let file = Arc::new(SourceFile::new(path, text));
     let tokens = lex(text).map_err(|e| e.with_file(file.clone()))?;
-    let mut der = derive_tokens(tokens).map_err(|e| e.with_file(file.clone()))?;
+    let mut der = derive_lexed(tokens).map_err(|e| e.with_file(file.clone()))?;
     der.file = Some(file);
     Ok(der)
 }
@@ -136,7 +144,8 @@ pub fn derive_file(path: &Path) -> Result<Derivation, Error> {
 }
 
 impl Derivation {
-    /// Validates and linearizes a model built by [`lower`] or [`crate::builder::ModelBuilder`].
+    /// Validates and linearizes a model built by [`lower`] or by the crate's model builder
+    /// (the [`canned`](crate::canned) models).
     pub fn from_model(model: Model) -> Result<Derivation, Error> {
         validate(&model)?;
         let lin = linearize(&model);
@@ -213,6 +222,19 @@ impl Derivation {
             .linear_system(overrides)
             .map_err(|e| match e {
                 EvaluationError::Mass(e) => self.mass_error(e),
+                EvaluationError::Entry { kind, row, col, .. } => {
+                    let message = e.to_string();
+                    let values = self.param_values(overrides).unwrap_or_default();
+                    match crate::blame::non_finite_entry(
+                        &self.model,
+                        (kind, row, col),
+                        &values,
+                        message.clone(),
+                    ) {
+                        Some(d) => Error::single(d),
+                        None => Error::message(message),
+                    }
+                }
                 other => Error::message(other.to_string()),
             })
             .map_err(|e| self.located(e))
@@ -221,7 +243,7 @@ impl Derivation {
     fn mass_error(&self, e: NumericError) -> Error {
         let coords = &self.model.coords;
         match e {
-            NumericError::MassNotPositiveDefinite { coordinate } => {
+            NumericError::MassNotPositiveDefinite { coordinate, .. } => {
                 let c = &coords[coordinate];
                 let diag = self.lin.mass.get(coordinate, coordinate);
                 Error::single(
@@ -236,10 +258,6 @@ impl Derivation {
                     .note("every coordinate needs inertia in `T`, independent of the others", None),
                 )
             }
-            NumericError::MassNotSymmetric { row, col } => Error::message(format!(
-                "the mass matrix is not symmetric: M[{0}, {1}] ≠ M[{1}, {0}]",
-                coords[row].name, coords[col].name
-            )),
             other => Error::message(other.to_string()),
         }
     }

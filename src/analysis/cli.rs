@@ -6,6 +6,7 @@
 //! `models/shallot_planter.sdm`); otherwise every study key takes its default and the
 //! model-derived defaults are listed in the report. `--no-study` forces the defaults.
 
+use model_dsl::format::Style;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -152,7 +153,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
         ("  of which figures (PNG + SVG)", fig_ms),
         ("  of which CSV files", csv_ms),
     ] {
-        stages.say(&format!("  {stage:<28} {ms:9.1} ms"));
+        stages.say(&format!("  {stage:<28} {:>9} ms", Style::Fixed(1).of(ms)));
         stages.timings.push(super::Timing {
             stage: stage.trim().to_string(),
             ms,
@@ -167,16 +168,20 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     out.commit().map_err(OutputError::from)?;
     stages.finish();
     stages.say(&format!(
-        "wrote {} in {:.0} ms: max Re λ = {:.4} 1/s, {} of {} claims hold",
+        "wrote {} in {} ms: max Re λ = {} 1/s{}",
         dest.join("report.md").display(),
-        t0.elapsed().as_secs_f64() * 1e3,
-        results.max_re,
-        results
-            .claims
-            .iter()
-            .filter(|c| c.holds == Some(true))
-            .count(),
-        results.claims.len()
+        Style::Fixed(0).of(t0.elapsed().as_secs_f64() * 1e3),
+        Style::Fixed(4).of(results.max_re),
+        claims_tally(&results.claims)
     ));
     Ok(())
+}
+
+/// `, 4 of 9 claims hold` for the last line; nothing for a study without claims.
+fn claims_tally(claims: &[super::claims::Claim]) -> String {
+    if claims.is_empty() {
+        return String::new();
+    }
+    let holding = claims.iter().filter(|c| c.holds == Some(true)).count();
+    format!(", {holding} of {} claims hold", claims.len())
 }

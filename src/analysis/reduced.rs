@@ -66,12 +66,9 @@ impl System {
         let keep: Vec<usize> = (0..self.coordinates.len())
             .filter(|&i| !names.contains(&self.coordinates[i]))
             .collect();
-        let ss = reduced.state_space().map_err(|error| {
-            SystemError::Numeric(NumericError::StateSpace {
-                error,
-                coordinates: reduced.coordinates.clone(),
-            })
-        })?;
+        let ss = reduced
+            .state_space()
+            .map_err(|error| SystemError::Numeric(NumericError::StateSpace(error)))?;
         let mut out = self.clone();
         out.coordinates = reduced.coordinates.clone();
         out.coordinate_units = keep

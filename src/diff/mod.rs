@@ -22,7 +22,8 @@ pub mod revision;
 use std::collections::BTreeMap;
 
 use model_dsl::matrices::{MATRICES, MatrixSpec, Space};
-use model_dsl::output::{Report, display};
+use model_dsl::output::display;
+use model_dsl::{Derivation, LinearSystem, ParamValues, StateSpace};
 
 use crate::Loaded;
 pub use modes::{ModeComparison, ModeSummary};
@@ -154,6 +155,36 @@ impl ModelDiff {
     }
 }
 
+/// One side of the comparison: a derivation evaluated at its parameter values.
+pub struct Side<'a> {
+    /// The symbolic derivation.
+    pub der: &'a Derivation,
+    /// Every parameter's value (defaults with the side's overrides).
+    pub values: ParamValues,
+    /// The numeric matrices.
+    pub sys: LinearSystem,
+    /// Their state-space form.
+    pub ss: StateSpace,
+}
+
+impl<'a> Side<'a> {
+    /// Evaluates `loaded` at its parameter values.
+    pub fn new(loaded: &'a Loaded) -> Result<Side<'a>, DiffError> {
+        let der = &loaded.derivation;
+        let values = der.param_values(&loaded.values)?;
+        let sys = der.linear_system(&loaded.values)?;
+        let ss = sys
+            .state_space()
+            .map_err(|e| model_dsl::Error::message(format!("no state-space form: {e}")))?;
+        Ok(Side {
+            der,
+            values,
+            sys,
+            ss,
+        })
+    }
+}
+
 /// Compares two loaded models; `old_label` and `new_label` name them in the output.
 pub fn compare(
     old: &Loaded,
@@ -161,8 +192,8 @@ pub fn compare(
     new: &Loaded,
     new_label: &str,
 ) -> Result<ModelDiff, DiffError> {
-    let a = Report::new(&old.derivation, &old.values)?;
-    let b = Report::new(&new.derivation, &new.values)?;
+    let a = Side::new(old)?;
+    let b = Side::new(new)?;
     let (ma, mb) = (&a.der.model, &b.der.model);
     let coords = |m: &model_dsl::model::Model| {
         m.coords
@@ -196,14 +227,11 @@ pub fn compare(
             })
         })
         .collect();
-    let modes = modes::compare(
-        modes::ModalSide::of_report(&a),
-        modes::ModalSide::of_report(&b),
-    )
-    .map_err(|(side, source)| DiffError::Modes {
-        model: if side == 0 { old_label } else { new_label }.to_string(),
-        source,
-    })?;
+    let modes = modes::compare(modes::ModalSide::of_side(&a), modes::ModalSide::of_side(&b))
+        .map_err(|(side, source)| DiffError::Modes {
+            model: if side == 0 { old_label } else { new_label }.to_string(),
+            source,
+        })?;
     Ok(ModelDiff {
         old_label: old_label.to_string(),
         new_label: new_label.to_string(),
@@ -245,8 +273,8 @@ fn declarations(old: &[Declaration], new: &[Declaration]) -> Declarations {
 }
 
 /// The names of a space in both models: the new model's order, then the old-only names.
-fn merged_names(a: &Report, b: &Report, space: Space) -> Vec<String> {
-    let names = |r: &Report| -> Vec<String> {
+fn merged_names(a: &Side, b: &Side, space: Space) -> Vec<String> {
+    let names = |r: &Side| -> Vec<String> {
         let m = &r.der.model;
         let n = space.size(m.coords.len(), m.inputs.len());
         (0..n).map(|j| space.name(m, j).to_string()).collect()
@@ -261,7 +289,7 @@ fn merged_names(a: &Report, b: &Report, space: Space) -> Vec<String> {
 }
 
 /// The nonzero entries of one matrix of one side, by (row name, column name).
-fn entries_by_name(r: &Report, spec: &MatrixSpec) -> BTreeMap<(String, String), EntryForm> {
+fn entries_by_name(r: &Side, spec: &MatrixSpec) -> BTreeMap<(String, String), EntryForm> {
     let m = &r.der.model;
     let numeric = r.sys.matrix(spec.kind);
     let units = m.units.as_ref();
@@ -288,7 +316,7 @@ fn entries_by_name(r: &Report, spec: &MatrixSpec) -> BTreeMap<(String, String), 
         .collect()
 }
 
-fn entry_changes(a: &Report, b: &Report) -> Vec<EntryChange> {
+fn entry_changes(a: &Side, b: &Side) -> Vec<EntryChange> {
     let mut out = Vec::new();
     for spec in &MATRICES {
         let (old, new) = (entries_by_name(a, spec), entries_by_name(b, spec));

@@ -18,7 +18,6 @@
 
 use model_dsl::StateSpace;
 use model_dsl::modal::{damping_ratio, natural_frequency_hz};
-use model_dsl::output::Report;
 use nalgebra::{Complex, DMatrix};
 
 use crate::analysis::modal::{eigenvector, modes};
@@ -135,8 +134,8 @@ pub struct ModalSide<'a> {
 }
 
 impl<'a> ModalSide<'a> {
-    /// The side of a printer's report (the derivation at its values).
-    pub fn of_report(r: &'a Report) -> ModalSide<'a> {
+    /// The side of a diff (the derivation at its values).
+    pub fn of_side(r: &'a super::Side) -> ModalSide<'a> {
         ModalSide {
             ss: &r.ss,
             coordinates: &r.sys.coordinates,

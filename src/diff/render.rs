@@ -1,10 +1,12 @@
 //! `symdyn diff`'s printers: text for a terminal, Markdown for a pull-request comment.
-//! Both print the same sections in the same order; values are written as the derive
-//! printers write them ([`Style::Exact`]), frequencies and damping ratios with 4 decimals.
+//! Both print the same sections in the same order; numbers are written as the derive
+//! printers write them — parameter values exact ([`Style::Exact`]), entry values in the
+//! display form ([`Style::Display`]; exact where the display form would hide a change) —
+//! and frequencies and damping ratios with 4 decimals.
 
 use std::fmt::Write;
 
-use model_dsl::format::Style::{Exact, Fixed, Signed};
+use model_dsl::format::Style::{self, Display, Exact, Fixed, Signed};
 
 use super::modes::{MAC_MATCH, ModeSummary};
 use super::{Declaration, Declarations, EntryChange, EntryForm, ModelDiff};
@@ -53,10 +55,23 @@ fn declaration_text(d: &Declaration) -> String {
     format!("{}{value} [{}]{kind}  {}", d.name, d.unit, d.doc)
 }
 
-fn entry_form_text(f: Option<&EntryForm>) -> String {
+/// The style of an entry's values: the display form, unless it would show a changed value
+/// as unchanged (then exact).
+fn value_style(e: &EntryChange) -> Style {
+    match (&e.old, &e.new) {
+        (Some(o), Some(n))
+            if o.value != n.value && Display.format(o.value) == Display.format(n.value) =>
+        {
+            Exact
+        }
+        _ => Display,
+    }
+}
+
+fn entry_form_text(f: Option<&EntryForm>, style: Style) -> String {
     match f {
         None => "0".to_string(),
-        Some(f) => format!("{} = {}{}", f.expr, Exact.format(f.value), unit(&f.unit)),
+        Some(f) => format!("{} = {}{}", f.expr, style.format(f.value), unit(&f.unit)),
     }
 }
 
@@ -145,13 +160,13 @@ fn text(d: &ModelDiff) -> String {
             o,
             "  {:width$}    old  {}",
             "",
-            entry_form_text(e.old.as_ref())
+            entry_form_text(e.old.as_ref(), value_style(e))
         );
         let _ = writeln!(
             o,
             "  {:width$}    new  {}",
             "",
-            entry_form_text(e.new.as_ref())
+            entry_form_text(e.new.as_ref(), value_style(e))
         );
     }
     text_modes(&mut o, d);
@@ -233,10 +248,10 @@ fn markdown_declarations(o: &mut String, title: &str, d: &Declarations) {
     }
 }
 
-fn markdown_form(f: Option<&EntryForm>) -> String {
+fn markdown_form(f: Option<&EntryForm>, style: Style) -> String {
     match f {
         None => "0".to_string(),
-        Some(f) => format!("`{}` = {}", cell(&f.expr), Exact.format(f.value)),
+        Some(f) => format!("`{}` = {}", cell(&f.expr), style.format(f.value)),
     }
 }
 
@@ -280,8 +295,8 @@ fn markdown(d: &ModelDiff) -> String {
                 "| `{}` | {} | {} | {} | {} |",
                 e.label,
                 status(e),
-                markdown_form(e.old.as_ref()),
-                markdown_form(e.new.as_ref()),
+                markdown_form(e.old.as_ref(), value_style(e)),
+                markdown_form(e.new.as_ref(), value_style(e)),
                 cell(unit)
             );
         }
