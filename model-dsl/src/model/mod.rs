@@ -224,7 +224,8 @@ fn assemble(
     body: statements::Body,
     warnings: Vec<Diagnostic>,
 ) -> Model {
-    let [kinetic, potential, dissipation] = body.energies.map(|e| e.unwrap_or_else(Expr::zero));
+    let [kinetic, potential, dissipation] =
+        body.energies.map(|e| e.map_or_else(Expr::zero, Expr::add));
     Model {
         name: ast
             .name

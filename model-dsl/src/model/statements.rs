@@ -13,8 +13,10 @@ use std::collections::HashMap;
 
 /// The energies and forces being built.
 pub(super) struct Body {
-    /// T, V and D (indexed by `Energy as usize`), `None` until stated.
-    pub energies: [Option<Expr>; 3],
+    /// The statements of T, V and D (indexed by `Energy as usize`), `None` until stated;
+    /// summed once at the end, since adding statement by statement re-sorts the whole sum
+    /// each time (quadratic in a long model).
+    pub energies: [Option<Vec<Expr>>; 3],
     /// Where each energy was first stated.
     pub stated: HashMap<&'static str, Span>,
     /// Q_i, one per coordinate.
@@ -108,10 +110,7 @@ fn energy(
     }
     body.stated.entry(key).or_insert(keyword.span());
     if let Some(e) = lower_terms(lw, value, TermOf::Energy(which), &mut body.terms) {
-        body.energies[slot] = Some(match body.energies[slot].take() {
-            Some(prev) => Expr::add([prev, e]),
-            None => e,
-        });
+        body.energies[slot].get_or_insert_with(Vec::new).push(e);
     }
 }
 
