@@ -18,6 +18,20 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// The same model linearized at its static equilibrium q* at these parameter values
+    /// ([`model_dsl::equilibrium`]).
+    pub fn at_equilibrium(mut self) -> Result<Loaded, model_dsl::equilibrium::EquilibriumError> {
+        self.derivation = self.derivation.at_equilibrium(&self.values)?.0;
+        Ok(self)
+    }
+
+    /// The same model with the coordinates `names` frozen at the operating point
+    /// ([`model_dsl::reduce`]); the parameter values and warnings stay.
+    pub fn frozen(mut self, names: &[String]) -> Result<Loaded, model_dsl::reduce::FreezeError> {
+        self.derivation = self.derivation.frozen(names)?;
+        Ok(self)
+    }
+
     /// The warnings rendered rustc-style against the source the derivation kept.
     pub fn rendered_warnings(&self) -> Vec<String> {
         let file = self.derivation.file.as_deref();
@@ -28,7 +42,20 @@ impl Loaded {
 /// Reads and derives the model file `model`, and the parameter file `params` if given.
 /// Errors are `model-dsl`'s diagnostics (rendered with file:line:col).
 pub fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, model_dsl::Error> {
-    let derivation = model_dsl::derive_file(model)?;
+    with_params(model_dsl::derive_file(model)?, params)
+}
+
+/// [`load`] for a model's text that is not a file of its own (e.g. `git show REV:path`);
+/// `name` is what error messages call it.
+pub fn load_source(
+    name: &str,
+    text: &str,
+    params: Option<&Path>,
+) -> Result<Loaded, model_dsl::Error> {
+    with_params(model_dsl::derive_source(name, text)?, params)
+}
+
+fn with_params(derivation: Derivation, params: Option<&Path>) -> Result<Loaded, model_dsl::Error> {
     let values = match params {
         Some(p) => {
             let file = model_dsl::ParamFile::read(p)?;

@@ -16,6 +16,15 @@ enum CliError {
     Model(#[from] model_dsl::Error),
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
+    /// `--freeze` names something that cannot be frozen.
+    #[error(transparent)]
+    Freeze(#[from] model_dsl::reduce::FreezeError),
+    /// `--equilibrium` found no rest position.
+    #[error(transparent)]
+    Equilibrium(#[from] model_dsl::equilibrium::EquilibriumError),
+    /// `symdyn diff` failed (exit code 2, as the `diff` tool's).
+    #[error(transparent)]
+    Diff(#[from] symdyn::diff::DiffError),
     #[error("--runtime `{path}`")]
     Runtime {
         path: String,
@@ -34,6 +43,7 @@ Exit codes:
   1  an error in an input (model, parameter, study or derive JSON file, output directory);
      the message starts with `error:` and names the file, line and column where there is one
   2  a usage error (unknown option, missing argument)
+`symdyn diff` follows the `diff` tool instead: 0 equal, 1 different, 2 any error.
 
 Input files must be regular files of at most 16 MiB, in UTF-8.";
 
@@ -84,6 +94,14 @@ enum Command {
         /// Parameter values overriding the model's defaults (TOML or JSON, name → number).
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Coordinates held at the operating point: their rows and columns leave the
+        /// equations (exact for the linearization); names in the model stay valid.
+        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+        freeze: Vec<String>,
+        /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
+        /// from q = 0) instead of q = 0; q* is reported, and G = 0 there.
+        #[arg(long)]
+        equilibrium: bool,
     },
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
@@ -97,10 +115,24 @@ enum Command {
         /// the support is emitted into the module.
         #[arg(long, default_value = "::symdyn_codegen::rt")]
         runtime: String,
+        /// Coordinates held at the operating point (as for `derive`): the generated model
+        /// has only the others.
+        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+        freeze: Vec<String>,
+        /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
+        /// from q = 0) instead of q = 0; q*_i is
+        /// the default of the generated `Params` field `<coordinate>_eq`.
+        #[arg(long)]
+        equilibrium: bool,
     },
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
     /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
     Analyze(symdyn::analysis::cli::AnalyzeArgs),
+    /// Compare the derived equations of two models, or of a model file and the same file at
+    /// a git revision: declarations, parameter values, matrix entries (old and new symbolic
+    /// forms with values), and the modes matched by MAC.
+    #[command(after_help = symdyn::diff::cli::DIFF_EXIT_CODES)]
+    Diff(symdyn::diff::cli::DiffArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -118,14 +150,26 @@ fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, CliError> {
     Ok(loaded)
 }
 
-fn run(cli: Cli) -> Result<(), CliError> {
+/// The model at its static equilibrium if `equilibrium` is set.
+fn at_equilibrium(loaded: Loaded, equilibrium: bool) -> Result<Loaded, CliError> {
+    Ok(if equilibrium {
+        loaded.at_equilibrium()?
+    } else {
+        loaded
+    })
+}
+
+fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
         Command::Derive {
             model,
             format,
             params,
+            freeze,
+            equilibrium,
         } => {
-            let loaded = load(&model, params.as_deref())?;
+            let loaded =
+                at_equilibrium(load(&model, params.as_deref())?, equilibrium)?.frozen(&freeze)?;
             let format = match format {
                 FormatArg::Text => Format::Text,
                 FormatArg::Latex => Format::Latex,
@@ -134,14 +178,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
             };
             let out = render(&loaded.derivation, &loaded.values, format)?;
             print!("{out}");
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Emit {
             model,
             scalar,
             runtime,
+            freeze,
+            equilibrium,
         } => {
-            let loaded = load(&model, None)?;
+            let loaded = at_equilibrium(load(&model, None)?, equilibrium)?.frozen(&freeze)?;
             let runtime =
                 syn::parse_str::<syn::Path>(&runtime).map_err(|source| CliError::Runtime {
                     path: runtime.clone(),
@@ -155,9 +201,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let tokens = model_dsl::emit::emit(&loaded.derivation, &opts)?;
             let file = syn::parse2::<syn::File>(tokens).map_err(CliError::EmittedCode)?;
             print!("{}", prettyplease::unparse(&file));
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
-        Command::Analyze(args) => Ok(symdyn::analysis::cli::run(&args)?),
+        Command::Analyze(args) => {
+            symdyn::analysis::cli::run(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Diff(args) => match symdyn::diff::cli::run(&args)? {
+            symdyn::diff::cli::Outcome::Equal => Ok(ExitCode::SUCCESS),
+            symdyn::diff::cli::Outcome::Differ => Ok(ExitCode::from(1)),
+        },
         Command::Check { model, params } => {
             let loaded = load(&model, params.as_deref())?;
             let sys = loaded.derivation.linear_system(&loaded.values)?;
@@ -173,14 +226,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
             if let Some(u) = &m.units {
                 eprintln!("units: {} of {} terms checked", u.checked, u.total);
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
     }
 }
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             let mut msg = symdyn::error_chain(&e);
             // Every message starts with `error:`, whichever stage wrote it.
@@ -191,7 +244,10 @@ fn main() -> ExitCode {
             if !msg.ends_with('\n') {
                 eprintln!();
             }
-            ExitCode::FAILURE
+            match e {
+                CliError::Diff(_) => ExitCode::from(2),
+                _ => ExitCode::FAILURE,
+            }
         }
     }
 }

@@ -78,6 +78,8 @@ pub mod derivation;
 pub mod derive;
 pub mod diagnostic;
 pub mod emit;
+#[cfg(feature = "numeric")]
+pub mod equilibrium;
 pub mod expr;
 pub mod format;
 pub mod input;
@@ -93,6 +95,7 @@ pub mod output;
 #[cfg(feature = "numeric")]
 pub mod parametric;
 pub mod params;
+pub mod reduce;
 pub mod syntax;
 pub mod units;
 pub mod validate;

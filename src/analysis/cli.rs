@@ -34,6 +34,15 @@ pub struct AnalyzeArgs {
     /// Parameter values overriding the model's defaults (TOML or JSON, name → value).
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Also analyze the model with these coordinates held at the operating point, and
+    /// compare it with the full model in the report: modes, and RMS and peaks of the
+    /// remaining outputs in every case.
+    #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+    pub freeze: Vec<String>,
+    /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
+    /// from q = 0) instead of q = 0; the report gives q* (the static deflections).
+    #[arg(long)]
+    pub equilibrium: bool,
     /// No progress output on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -52,6 +61,15 @@ pub fn load_model(
     path: &Path,
     params: Option<&Path>,
 ) -> Result<(System, Vec<String>), SystemError> {
+    load_model_at(path, params, false)
+}
+
+/// [`load_model`], at the static equilibrium if `equilibrium` is set (`.sdm` models only).
+pub fn load_model_at(
+    path: &Path,
+    params: Option<&Path>,
+    equilibrium: bool,
+) -> Result<(System, Vec<String>), SystemError> {
     if !path.exists() {
         return Err(SystemError::Missing(path.to_path_buf()));
     }
@@ -60,10 +78,16 @@ pub fn load_model(
             if params.is_some() {
                 return Err(SystemError::ParamsNeedSdm);
             }
+            if equilibrium {
+                return Err(SystemError::EquilibriumNeedsSdm);
+            }
             Ok((System::from_json_file(path)?, Vec::new()))
         }
         _ => {
-            let loaded = crate::load(path, params)?;
+            let mut loaded = crate::load(path, params)?;
+            if equilibrium {
+                loaded = loaded.at_equilibrium()?;
+            }
             let model = super::model::from_loaded(&loaded, params)?;
             Ok((model, loaded.rendered_warnings()))
         }
@@ -86,10 +110,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let out = OutDir::prepare(&args.out).map_err(OutputError::from)?;
 
     stages.start("load model");
-    let (model, warnings) = load_model(&args.model, args.params.as_deref())?;
+    let (model, warnings) = load_model_at(&args.model, args.params.as_deref(), args.equilibrium)?;
     // Warnings are not progress: printed even with --quiet, like `check` does.
     for w in &warnings {
         eprintln!("{w}");
+    }
+    // A bad --freeze fails before any work.
+    if !args.freeze.is_empty() {
+        model.frozen(&args.freeze)?;
     }
 
     stages.start("study");
@@ -108,6 +136,15 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     }
 
     let mut results = analyze(&model, &plan, &mut stages)?;
+    if !args.freeze.is_empty() {
+        stages.start("reduced model (--freeze)");
+        results.reduction = Some(super::reduced::compare(
+            &model,
+            &plan,
+            &results,
+            &args.freeze,
+        )?);
+    }
 
     stages.start("figures + CSV (2 threads)");
     let (fig_ms, csv_ms) = report::write_figures_and_csvs(&out.tmp, &model, &plan, &results)?;
