@@ -1,7 +1,7 @@
 //! The `symdyn` command line.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use model_dsl::output::{Format, count, render};
+use model_dsl::output::{Format, RenderOptions, count, render_with};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -84,6 +84,11 @@ enum Command {
         /// Parameter values overriding the model's defaults (TOML or JSON, name → number).
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Also compute dλ/dp of every eigenvalue for every parameter, from the symbolic
+        /// derivatives of the matrix entries (JSON key `sensitivities`; text and Markdown
+        /// list per mode the parameters with the largest (p/|λ|)·dλ/dp).
+        #[arg(long)]
+        sensitivities: bool,
     },
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
@@ -124,6 +129,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             model,
             format,
             params,
+            sensitivities,
         } => {
             let loaded = load(&model, params.as_deref())?;
             let format = match format {
@@ -132,7 +138,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
             };
-            let out = render(&loaded.derivation, &loaded.values, format)?;
+            let options = RenderOptions { sensitivities };
+            let out = render_with(&loaded.derivation, &loaded.values, format, options)?;
             print!("{out}");
             Ok(())
         }

@@ -94,6 +94,8 @@ pub mod output;
 #[cfg(feature = "numeric")]
 pub mod parametric;
 pub mod params;
+#[cfg(feature = "numeric")]
+pub mod sensitivity;
 #[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod syntax;
 pub mod units;

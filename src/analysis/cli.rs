@@ -33,6 +33,11 @@ pub struct AnalyzeArgs {
     /// Parameter values overriding the model's defaults (TOML or JSON, name → value).
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Add a section on which parameters move the slowest mode, the mode each coordinate
+    /// dominates and each coordinate's FRF peak (dλ/dp and d|H|/dp from the symbolic
+    /// derivatives of the matrix entries; needs a `.sdm` model).
+    #[arg(long)]
+    pub sensitivities: bool,
     /// No progress output on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -67,6 +72,21 @@ pub fn load_model(
             Ok((model, loaded.rendered_warnings()))
         }
     }
+}
+
+/// The sensitivity section's numbers: the `.sdm` model's symbolic form at `--params`.
+fn sensitivities(
+    args: &AnalyzeArgs,
+    model: &System,
+    results: &super::Results,
+) -> Result<super::sensitivity::SensitivityReport, AnalysisError> {
+    if args.model.extension().and_then(|e| e.to_str()) == Some("json") {
+        return Err(SystemError::SensitivitiesNeedSdm.into());
+    }
+    let loaded = crate::load(&args.model, args.params.as_deref()).map_err(SystemError::from)?;
+    let ps = loaded.derivation.parametric();
+    super::sensitivity::compute(&ps, &loaded.values, model, results)
+        .map_err(|e| super::NumericError::Sensitivities(e).into())
 }
 
 /// Runs the whole analysis and writes the report; progress goes to stderr.
@@ -107,6 +127,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     }
 
     let mut results = analyze(&model, &plan, &mut stages)?;
+    if args.sensitivities {
+        stages.start("sensitivities");
+        results.sensitivities = Some(sensitivities(args, &model, &results)?);
+    }
 
     stages.start("figures + CSV (2 threads)");
     let (fig_ms, csv_ms) = report::write_figures_and_csvs(&out.tmp, &model, &plan, &results)?;

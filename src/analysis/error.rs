@@ -40,6 +40,9 @@ pub enum NumericError {
         /// The coordinate names, to name the rows.
         coordinates: Vec<String>,
     },
+    /// `--sensitivities`: dλ/dp or the FRF derivatives cannot be computed.
+    #[error("the sensitivities cannot be computed")]
+    Sensitivities(#[source] model_dsl::sensitivity::SensitivityError),
     /// The eigenvalues of A cannot be computed (the iteration failed).
     #[error("the eigenvalues of A cannot be computed: check the model's parameters")]
     Eigenvalues(#[source] model_dsl::NumericError),

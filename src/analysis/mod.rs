@@ -12,6 +12,7 @@
 //! - [`sim`]: exact (matrix-exponential) discretization for piecewise-linear input;
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
+//! - [`sensitivity`]: `--sensitivities`, what moves the modes and the FRF peaks;
 //! - `claims`: the study file's claims checked against our numbers;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
 //!   an [`outdir::OutDir`];
@@ -30,6 +31,8 @@ pub mod model;
 pub mod outdir;
 pub mod report;
 pub mod rng;
+pub mod sensitivity;
+mod sensitivity_report;
 pub mod sim;
 pub mod study;
 
@@ -112,6 +115,8 @@ pub struct Results {
     pub claims: Vec<claims::Claim>,
     /// Stage timings (filled in by the CLI).
     pub timings: Vec<Timing>,
+    /// `--sensitivities`: what moves the modes and the FRF peaks (filled in by the CLI).
+    pub sensitivities: Option<sensitivity::SensitivityReport>,
 }
 
 impl Results {
@@ -294,6 +299,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         frf,
         claims: Vec::new(),
         timings: Vec::new(),
+        sensitivities: None,
     };
     results.claims = claims::evaluate(model, plan, &results);
     stages.finish();

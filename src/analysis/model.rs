@@ -62,6 +62,9 @@ pub enum SystemError {
     /// `--params` with a derived JSON file.
     #[error("--params needs a `.sdm` model: a derived JSON file has numeric matrices only")]
     ParamsNeedSdm,
+    /// `--sensitivities` with a derived JSON file.
+    #[error("--sensitivities needs a `.sdm` model: a derived JSON file has numeric matrices only")]
+    SensitivitiesNeedSdm,
     /// The model file could not be read.
     #[error("cannot read model {}", path.display())]
     Read {

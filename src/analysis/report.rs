@@ -417,6 +417,9 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     frf_section(w, model, plan, r);
     claims_section(w, plan, r);
     timings_section(w, r);
+    if let Some(s) = &r.sensitivities {
+        super::sensitivity_report::section(w, s);
+    }
     files_section(w);
     s
 }

@@ -21,7 +21,11 @@
 //!   },
 //!   "parameters": {"m1": 1370.0, …},          the values the numbers were computed at
 //!   "state_space": {"A", "B", "C", "D"},      row arrays (x = [q ; q̇ − M⁻¹E1 u])
-//!   "states": ["z1", …, "dot(z1)", …]         names of x and y (2n)
+//!   "states": ["z1", …, "dot(z1)", …],        names of x and y (2n)
+//!   "sensitivities": [                        only with `--sensitivities` (issue 9)
+//!     {"eigenvalue": {"im", "re"}, "parameter": "kwf",
+//!      "d_re": …, "d_im": …}, …               dλ/dp in (1/s) per unit of the parameter;
+//!   ]                                         null for a repeated eigenvalue
 //! }
 //! ```
 //!
@@ -33,7 +37,7 @@
 //! `derive` (e.g. a
 //! hand-assembled system, [`DeriveJson::from_numeric`]).
 
-use super::{Report, display};
+use super::{Report, SensitivityJson, display};
 use crate::derive::Linearization;
 use crate::format::zero_unsigned as num;
 use crate::matrices::{ExprMatrix, MatrixKind};
@@ -62,6 +66,9 @@ pub struct DeriveJson {
     pub state_space: StateSpaceJson,
     /// Names of the states (and outputs): the coordinates, then `dot(coordinate)`.
     pub states: Vec<String>,
+    /// dλ/dp of every eigenvalue and parameter (written with `--sensitivities` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensitivities: Option<Vec<SensitivityJson>>,
 }
 
 /// One eigenvalue.
@@ -345,6 +352,7 @@ impl DeriveJson {
             parameters: r.values.clone(),
             state_space: state_space(&r.ss),
             states: r.ss.states.clone(),
+            sensitivities: r.sensitivities.as_ref().map(SensitivityJson::list),
         }
     }
 
@@ -367,6 +375,7 @@ impl DeriveJson {
             parameters,
             state_space: state_space(&ss),
             states: ss.states,
+            sensitivities: None,
         })
     }
 

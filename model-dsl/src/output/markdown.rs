@@ -116,5 +116,6 @@ pub(super) fn render(r: &Report) -> String {
             p.doc.replace('\n', " ")
         );
     }
+    super::sensitivity::markdown(&mut o, r);
     o
 }

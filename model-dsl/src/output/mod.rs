@@ -5,6 +5,7 @@
 mod json;
 mod latex;
 mod markdown;
+mod sensitivity;
 mod text;
 
 use crate::derivation::{Derivation, ParamValues};
@@ -18,6 +19,7 @@ pub use json::{
     Declared, DeclaredInput, DeriveJson, DeriveJsonError, EigenvalueJson, MatricesJson, MatrixJson,
     ModelDeclarations, StateSpaceJson, VectorJson,
 };
+pub use sensitivity::{SensitivityJson, TOP_PARAMETERS};
 
 /// A printer (the CLI maps its `--format` values onto it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,6 +46,17 @@ pub struct Report<'a> {
     pub ss: StateSpace,
     /// Eigenvalues of A, sorted by [`crate::numeric::sort_eigenvalues`].
     pub eigenvalues: Vec<Complex<f64>>,
+    /// dλ/dp of every eigenvalue and parameter, when asked for (`--sensitivities`).
+    pub sensitivities: Option<crate::sensitivity::Sensitivities>,
+}
+
+/// What the printers add to the derivation on request.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Eigenvalue sensitivities ([`crate::sensitivity`]): the JSON key `sensitivities`, and
+    /// per mode the parameters with the largest normalized sensitivity in text and
+    /// Markdown.
+    pub sensitivities: bool,
 }
 
 impl<'a> Report<'a> {
@@ -63,7 +76,19 @@ impl<'a> Report<'a> {
             sys,
             ss,
             eigenvalues,
+            sensitivities: None,
         })
+    }
+
+    /// Adds the eigenvalue sensitivities at the same parameter values.
+    pub fn with_sensitivities(mut self, overrides: &ParamValues) -> Result<Report<'a>, Error> {
+        let s = self
+            .der
+            .parametric()
+            .sensitivities(overrides)
+            .map_err(|e| Error::message(format!("eigenvalue sensitivities: {e}")))?;
+        self.sensitivities = Some(s);
+        Ok(self)
     }
 
     /// The nonzero entries of a matrix as `(label, display form, value)`, e.g.
@@ -93,7 +118,20 @@ impl<'a> Report<'a> {
 
 /// Renders a derivation in `format` at the defaults with `overrides` applied.
 pub fn render(der: &Derivation, overrides: &ParamValues, format: Format) -> Result<String, Error> {
-    let report = Report::new(der, overrides)?;
+    render_with(der, overrides, format, RenderOptions::default())
+}
+
+/// As [`render`], with the additions `options` asks for.
+pub fn render_with(
+    der: &Derivation,
+    overrides: &ParamValues,
+    format: Format,
+    options: RenderOptions,
+) -> Result<String, Error> {
+    let mut report = Report::new(der, overrides)?;
+    if options.sensitivities {
+        report = report.with_sensitivities(overrides)?;
+    }
     Ok(match format {
         Format::Text => text::render(&report),
         Format::Latex => latex::render(&report),

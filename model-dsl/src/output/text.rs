@@ -189,5 +189,6 @@ pub(super) fn render(r: &Report) -> String {
             p.unit
         );
     }
+    super::sensitivity::text(&mut o, r);
     o
 }

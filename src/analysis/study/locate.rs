@@ -33,7 +33,7 @@ pub fn key_span(text: &str, key: &str, input: Option<&str>, last: bool) -> Optio
                     })
                     .filter(|t| input.is_none_or(|name| names_input(t, name)));
                 if last {
-                    entries.last()?
+                    entries.next_back()?
                 } else {
                     entries.next()?
                 }

@@ -1,0 +1,484 @@
+//! Eigenvalue sensitivities dλ/dp from the symbolic derivatives of the matrix entries.
+//!
+//! Every nonzero entry of M, C, K, E0 and E1 is differentiated symbolically with respect
+//! to each parameter p (its evaluation form, [`ExprMatrix::numeric`]); the derivatives
+//! are evaluated at the parameter values, and carried through the state-space form of
+//! [`crate::numeric`]:
+//!
+//! ```text
+//! A = [ 0  I ; −M⁻¹K  −M⁻¹C ],   ∂(M⁻¹X)/∂p = M⁻¹ (∂X/∂p − ∂M/∂p · M⁻¹X)
+//! (from M·M⁻¹ = I: ∂M⁻¹/∂p = −M⁻¹ ∂M/∂p M⁻¹)
+//! ∂A/∂p = [ 0  0 ; −M⁻¹(∂K − ∂M M⁻¹K)  −M⁻¹(∂C − ∂M M⁻¹C) ]
+//! F = M⁻¹E1,  ∂F = M⁻¹(∂E1 − ∂M F)
+//! B = [ F ; M⁻¹(E0 − C F) ],  ∂B = [ ∂F ; M⁻¹(∂E0 − ∂C F − C ∂F − ∂M·M⁻¹(E0 − C F)) ]
+//! D = [ 0 ; F ],              ∂D = [ 0 ; ∂F ]
+//! ```
+//!
+//! First-order perturbation of a simple eigenvalue λ with right eigenvector v (A v = λ v)
+//! and left eigenvector w (wᴴ A = λ wᴴ): differentiating A v = λ v and multiplying by wᴴ
+//! from the left, the terms in ∂v cancel (wᴴ(A − λI) = 0), so
+//!
+//! ```text
+//! dλ/dp = wᴴ (∂A/∂p) v / (wᴴ v)
+//! ```
+//!
+//! Here w̄ is computed as the right eigenvector of Aᵀ for λ (so wᴴ = (w̄)ᵀ), both by
+//! inverse iteration with a complex LU of the shifted matrix.
+//!
+//! **Repeated eigenvalues.** At a repeated (or nearly repeated) eigenvalue λ is not a
+//! differentiable function of p in general (a double eigenvalue splits like √p), and
+//! wᴴ v → 0 at a defective one. An eigenvalue within `REPEATED_TOLERANCE·max(1, |λ|)` of
+//! another one, or with |wᴴ v| < `REPEATED_TOLERANCE`·|w|·|v|, is flagged
+//! [`EigenSensitivity::derivative`] `None` ("not differentiable") instead of given a
+//! number that would mean nothing.
+//!
+//! The normalized sensitivity (p/|λ|)·dλ/dp is the relative change of λ (in units of |λ|)
+//! per relative change of p; it ranks parameters of different units against each other.
+
+use crate::derive::Linearization;
+use crate::expr::{EvalError, Expr, Symbol};
+use crate::matrices::MatrixKind;
+use crate::numeric::{LinearSystem, NumericError, StateSpace};
+use crate::parametric::{EvaluationError, ParametricSystem};
+use crate::{ParamValues, matrices::ExprMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// Two eigenvalues closer than this (relative to max(1, |λ|)) count as repeated; also the
+/// smallest |wᴴ v| / (|w| |v|) of a simple one.
+pub const REPEATED_TOLERANCE: f64 = 1e-6;
+
+/// The five matrices whose entries A, B and D depend on (G does not enter them).
+const KINDS: [MatrixKind; 5] = [
+    MatrixKind::M,
+    MatrixKind::C,
+    MatrixKind::K,
+    MatrixKind::E0,
+    MatrixKind::E1,
+];
+
+/// Why sensitivities cannot be computed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SensitivityError {
+    /// The system or a derivative entry cannot be evaluated.
+    #[error(transparent)]
+    Evaluation(#[from] EvaluationError),
+    /// No state-space form or no eigenvalues.
+    #[error("no state-space form: {0}")]
+    Numeric(#[from] NumericError),
+    /// A derivative entry cannot be evaluated.
+    #[error("∂{label}/∂{parameter} = {entry}: {cause}")]
+    Derivative {
+        /// The matrix entry's label, e.g. `K[z1, phi1]`.
+        label: String,
+        /// The parameter.
+        parameter: String,
+        /// The symbolic derivative.
+        entry: Expr,
+        /// Why.
+        #[source]
+        cause: EvalError,
+    },
+}
+
+/// The symbolic derivatives of M, C, K, E0, E1 with respect to every parameter: computed
+/// once, evaluated at any parameter values (`Send + Sync`, for calibration and sweeps).
+#[derive(Clone, Debug)]
+pub struct ParameterDerivatives {
+    /// Parameter names, in the order of the defaults (sorted).
+    pub parameters: Vec<String>,
+    /// Per parameter, per kind of [`KINDS`]: the nonzero `(i, j, ∂entry/∂p)`.
+    entries: Vec<[Vec<(usize, usize, Expr)>; 5]>,
+    shapes: [(usize, usize); 5],
+}
+
+/// ∂M/∂p, ∂C/∂p, ∂K/∂p, ∂E0/∂p, ∂E1/∂p evaluated at some parameter values.
+#[derive(Clone, Debug)]
+pub struct SystemDerivative {
+    /// The parameter p.
+    pub parameter: String,
+    /// ∂M/∂p.
+    pub m: DMatrix<f64>,
+    /// ∂C/∂p.
+    pub c: DMatrix<f64>,
+    /// ∂K/∂p.
+    pub k: DMatrix<f64>,
+    /// ∂E0/∂p.
+    pub e0: DMatrix<f64>,
+    /// ∂E1/∂p.
+    pub e1: DMatrix<f64>,
+}
+
+impl SystemDerivative {
+    /// Whether every derivative is zero (p does not enter A, B or D).
+    pub fn is_zero(&self) -> bool {
+        [&self.m, &self.c, &self.k, &self.e0, &self.e1]
+            .iter()
+            .all(|x| x.iter().all(|v| *v == 0.0))
+    }
+}
+
+/// ∂A/∂p, ∂B/∂p, ∂D/∂p (∂C/∂p = 0: C = I).
+#[derive(Clone, Debug)]
+pub struct StateSpaceDerivative {
+    /// ∂A/∂p.
+    pub a: DMatrix<f64>,
+    /// ∂B/∂p.
+    pub b: DMatrix<f64>,
+    /// ∂D/∂p.
+    pub d: DMatrix<f64>,
+}
+
+fn entry_list(m: &ExprMatrix, p: &Symbol) -> Vec<(usize, usize, Expr)> {
+    m.nonzeros()
+        .filter_map(|(i, j, _)| {
+            let e = m.numeric(i, j);
+            if !e.contains(p) {
+                return None;
+            }
+            let d = e.diff(p);
+            (!d.is_zero()).then_some((i, j, d))
+        })
+        .collect()
+}
+
+impl ParameterDerivatives {
+    /// Differentiates every entry of `lin` with respect to each of `parameters`.
+    pub fn new(lin: &Linearization, parameters: Vec<String>) -> ParameterDerivatives {
+        let entries = parameters
+            .iter()
+            .map(|p| {
+                let s = Symbol::new(p);
+                KINDS.map(|kind| entry_list(lin.matrix(kind), &s))
+            })
+            .collect();
+        let shapes = KINDS.map(|kind| {
+            let m = lin.matrix(kind);
+            (m.rows, m.cols)
+        });
+        ParameterDerivatives {
+            parameters,
+            entries,
+            shapes,
+        }
+    }
+
+    /// The derivatives with respect to parameter number `index` at `values` (every
+    /// parameter's value).
+    pub fn evaluate(
+        &self,
+        index: usize,
+        values: &ParamValues,
+        labels: &dyn Fn(MatrixKind, usize, usize) -> String,
+    ) -> Result<SystemDerivative, SensitivityError> {
+        let parameter = &self.parameters[index];
+        let value = |s: &Symbol| {
+            if s.order == 0 {
+                values.get(&*s.name).copied()
+            } else {
+                None
+            }
+        };
+        let mut out: Vec<DMatrix<f64>> = Vec::with_capacity(5);
+        for (k, kind) in KINDS.iter().enumerate() {
+            let (r, c) = self.shapes[k];
+            let mut x = DMatrix::zeros(r, c);
+            for (i, j, e) in &self.entries[index][k] {
+                x[(*i, *j)] = e
+                    .eval(&value)
+                    .map_err(|cause| SensitivityError::Derivative {
+                        label: labels(*kind, *i, *j),
+                        parameter: parameter.clone(),
+                        entry: e.clone(),
+                        cause,
+                    })?;
+            }
+            out.push(x);
+        }
+        let mut it = out.into_iter();
+        let mut next = || it.next().expect("five matrices");
+        Ok(SystemDerivative {
+            parameter: parameter.clone(),
+            m: next(),
+            c: next(),
+            k: next(),
+            e0: next(),
+            e1: next(),
+        })
+    }
+}
+
+/// ∂A/∂p, ∂B/∂p, ∂D/∂p of the state-space form of `sys` (formulas in the module docs).
+pub fn state_space_derivative(
+    sys: &LinearSystem,
+    d: &SystemDerivative,
+) -> Result<StateSpaceDerivative, NumericError> {
+    let (n, m) = (sys.n_coordinates(), sys.n_inputs());
+    let chol = sys
+        .m
+        .clone()
+        .cholesky()
+        .ok_or(NumericError::MassNotPositiveDefinite { coordinate: 0 })?;
+    // ∂(M⁻¹X) = M⁻¹(∂X − ∂M·M⁻¹X)
+    let d_minv = |x: &DMatrix<f64>, dx: &DMatrix<f64>| chol.solve(&(dx - &d.m * chol.solve(x)));
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((n, 0), (n, n))
+        .copy_from(&(-d_minv(&sys.k, &d.k)));
+    a.view_mut((n, n), (n, n))
+        .copy_from(&(-d_minv(&sys.c, &d.c)));
+    let f = chol.solve(&sys.e1);
+    let df = d_minv(&sys.e1, &d.e1);
+    let x = &sys.e0 - &sys.c * &f;
+    let dx = &d.e0 - &d.c * &f - &sys.c * &df;
+    let mut b = DMatrix::zeros(2 * n, m);
+    b.view_mut((0, 0), (n, m)).copy_from(&df);
+    b.view_mut((n, 0), (n, m)).copy_from(&d_minv(&x, &dx));
+    let mut dd = DMatrix::zeros(2 * n, m);
+    dd.view_mut((n, 0), (n, m)).copy_from(&df);
+    Ok(StateSpaceDerivative { a, b, d: dd })
+}
+
+/// One eigenvalue with its right eigenvector v and the conjugate w̄ of its left one
+/// (Aᵀ w̄ = λ w̄), and whether it is repeated (module docs).
+#[derive(Clone, Debug)]
+pub struct EigenPair {
+    /// λ.
+    pub lambda: Complex<f64>,
+    /// A v = λ v, |v| = 1.
+    pub right: DVector<Complex<f64>>,
+    /// Aᵀ w̄ = λ w̄, scaled so that w̄ᵀ v = 1 (when not repeated).
+    pub left: DVector<Complex<f64>>,
+    /// Repeated or defective: no derivative.
+    pub repeated: bool,
+}
+
+impl EigenPair {
+    /// dλ/dp = w̄ᵀ (∂A/∂p) v (w̄ is normalized so that w̄ᵀ v = 1); `None` if repeated.
+    pub fn derivative(&self, da: &DMatrix<f64>) -> Option<Complex<f64>> {
+        if self.repeated {
+            return None;
+        }
+        let dav = da.map(|x| Complex::new(x, 0.0)) * &self.right;
+        Some(self.left.dot(&dav))
+    }
+}
+
+/// Eigenvector of `a` for `lambda` by inverse iteration with a complex LU of
+/// (A − μI), μ a hair off λ (so that the LU does not break down at the exact eigenvalue).
+pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+    let n = a.nrows();
+    let scale = lambda.norm().max(1.0);
+    let mu = lambda + Complex::new(1e-10 * scale, 1e-10 * scale);
+    let mut shifted = a.clone();
+    for i in 0..n {
+        shifted[(i, i)] -= mu;
+    }
+    let lu = shifted.lu();
+    let mut v = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.05));
+    for _ in 0..3 {
+        match lu.solve(&v) {
+            Some(w) if w.norm().is_finite() && w.norm() > 0.0 => {
+                v = w.unscale(w.norm());
+            }
+            _ => break,
+        }
+    }
+    v
+}
+
+/// Every eigenvalue of `ss.a` (in `eigenvalues()` order) with its eigenvectors.
+pub fn eigen_pairs(ss: &StateSpace) -> Result<Vec<EigenPair>, NumericError> {
+    let eig = ss.eigenvalues()?;
+    let a = ss.a.map(|x| Complex::new(x, 0.0));
+    let at = a.transpose();
+    Ok(eig
+        .iter()
+        .enumerate()
+        .map(|(idx, &lambda)| {
+            let close = eig.iter().enumerate().any(|(j, l)| {
+                j != idx && (l - lambda).norm() <= REPEATED_TOLERANCE * lambda.norm().max(1.0)
+            });
+            let right = eigenvector(&a, lambda);
+            let left = eigenvector(&at, lambda);
+            let wv = left.dot(&right);
+            let defective = wv.norm() < REPEATED_TOLERANCE * left.norm() * right.norm();
+            let repeated = close || defective || !wv.norm().is_finite();
+            let left = if repeated { left } else { left.map(|x| x / wv) };
+            EigenPair {
+                lambda,
+                right,
+                left,
+                repeated,
+            }
+        })
+        .collect())
+}
+
+/// dλ/dp of one eigenvalue for one parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EigenSensitivity {
+    /// Index of the eigenvalue in `eigenvalues()` order.
+    pub index: usize,
+    /// λ.
+    pub eigenvalue: Complex<f64>,
+    /// The parameter p.
+    pub parameter: String,
+    /// Its value.
+    pub value: f64,
+    /// dλ/dp in (1/s) per unit of p; `None` for a repeated eigenvalue (not differentiable).
+    pub derivative: Option<Complex<f64>>,
+}
+
+impl EigenSensitivity {
+    /// (p/|λ|)·dλ/dp; `None` if not differentiable or λ = 0.
+    pub fn normalized(&self) -> Option<Complex<f64>> {
+        let l = self.eigenvalue.norm();
+        self.derivative
+            .filter(|_| l > 0.0)
+            .map(|d| d * (self.value / l))
+    }
+}
+
+/// Every eigenvalue's sensitivity to every parameter.
+#[derive(Clone, Debug)]
+pub struct Sensitivities {
+    /// The eigenvalues, in `eigenvalues()` order.
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// Which eigenvalues are repeated (not differentiable).
+    pub repeated: Vec<bool>,
+    /// Parameter names (sorted).
+    pub parameters: Vec<String>,
+    /// One per eigenvalue and parameter, eigenvalue-major.
+    pub entries: Vec<EigenSensitivity>,
+}
+
+impl Sensitivities {
+    /// The sensitivities of eigenvalue `index`, in parameter order.
+    pub fn of_eigenvalue(&self, index: usize) -> &[EigenSensitivity] {
+        let p = self.parameters.len();
+        &self.entries[index * p..(index + 1) * p]
+    }
+
+    /// The sensitivities of eigenvalue `index`, largest |normalized| first (at most `top`,
+    /// zeros left out).
+    pub fn top(&self, index: usize, top: usize) -> Vec<&EigenSensitivity> {
+        let mut list: Vec<&EigenSensitivity> = self
+            .of_eigenvalue(index)
+            .iter()
+            .filter(|s| s.normalized().is_some_and(|x| x.norm() > 0.0))
+            .collect();
+        let size = |s: &EigenSensitivity| s.normalized().map_or(0.0, |x| x.norm());
+        list.sort_by(|a, b| {
+            size(b)
+                .total_cmp(&size(a))
+                .then(a.parameter.cmp(&b.parameter))
+        });
+        list.truncate(top);
+        list
+    }
+}
+
+impl ParametricSystem {
+    /// The symbolic parameter derivatives of every parameter (sorted by name).
+    pub fn parameter_derivatives(&self) -> ParameterDerivatives {
+        ParameterDerivatives::new(&self.lin, self.defaults.keys().cloned().collect())
+    }
+
+    /// The label of entry `(i, j)` of `kind`, e.g. `K[z1, phi1]`.
+    pub fn entry_label(&self, kind: MatrixKind, i: usize, j: usize) -> String {
+        let spec = kind.spec();
+        let name = |space, k: usize| match space {
+            crate::matrices::Space::Coordinates => self.coordinates[k].as_str(),
+            crate::matrices::Space::Inputs => self.inputs[k].as_str(),
+            crate::matrices::Space::One => "",
+        };
+        spec.entry_label(name(spec.rows, i), name(spec.cols, j))
+    }
+
+    /// dλ/dp for every eigenvalue of A and every parameter, at the defaults with
+    /// `overrides` applied.
+    pub fn sensitivities(
+        &self,
+        overrides: &ParamValues,
+    ) -> Result<Sensitivities, SensitivityError> {
+        self.sensitivities_with(&self.parameter_derivatives(), overrides)
+    }
+
+    /// As [`ParametricSystem::sensitivities`], with derivatives computed beforehand.
+    pub fn sensitivities_with(
+        &self,
+        derivs: &ParameterDerivatives,
+        overrides: &ParamValues,
+    ) -> Result<Sensitivities, SensitivityError> {
+        let values = self.param_values(overrides)?;
+        let sys = self.linear_system(overrides)?;
+        let ss = sys.state_space()?;
+        let pairs = eigen_pairs(&ss)?;
+        let labels = |k, i, j| self.entry_label(k, i, j);
+        let mut das = Vec::with_capacity(derivs.parameters.len());
+        for index in 0..derivs.parameters.len() {
+            let d = derivs.evaluate(index, &values, &labels)?;
+            das.push(state_space_derivative(&sys, &d)?.a);
+        }
+        let mut entries = Vec::with_capacity(pairs.len() * das.len());
+        for (index, pair) in pairs.iter().enumerate() {
+            for (p, da) in derivs.parameters.iter().zip(&das) {
+                entries.push(EigenSensitivity {
+                    index,
+                    eigenvalue: pair.lambda,
+                    parameter: p.clone(),
+                    value: values[p],
+                    derivative: pair.derivative(da),
+                });
+            }
+        }
+        Ok(Sensitivities {
+            eigenvalues: pairs.iter().map(|p| p.lambda).collect(),
+            repeated: pairs.iter().map(|p| p.repeated).collect(),
+            parameters: derivs.parameters.clone(),
+            entries,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::derive_source;
+
+    const OSC: &str = "model osc;
+        param m = 2 [kg]; param c = 0.8 [N*s/m]; param k = 50 [N/m];
+        coord x [m];
+        T = 1/2*m*dot(x)^2; V = 1/2*k*x^2; D = 1/2*c*dot(x)^2;";
+
+    /// m λ² + c λ + k = 0 ⇒ dλ/dk = −1/(2mλ + c), dλ/dc = −λ/(2mλ + c), dλ/dm = −λ²/(2mλ + c).
+    #[test]
+    fn an_oscillator_has_its_closed_form_sensitivities() {
+        let der = derive_source("osc.sdm", OSC).unwrap();
+        let s = der.parametric().sensitivities(&ParamValues::new()).unwrap();
+        assert_eq!(s.parameters, ["c", "k", "m"]);
+        let (m, c, k) = (2.0f64, 0.8f64, 50.0f64);
+        for (i, &l) in s.eigenvalues.iter().enumerate() {
+            let wd = (k / m - c * c / (4.0 * m * m)).sqrt();
+            assert!((l.re + c / (2.0 * m)).abs() < 1e-12 && (l.im.abs() - wd).abs() < 1e-12);
+            let den = l * (2.0 * m) + c;
+            let expect = [-l / den, -Complex::new(1.0, 0.0) / den, -(l * l) / den];
+            for (got, want) in s.of_eigenvalue(i).iter().zip(expect) {
+                let d = got.derivative.unwrap();
+                assert!((d - want).norm() < 1e-12 * want.norm(), "{got:?} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_repeated_eigenvalue_is_flagged_not_differentiated() {
+        // Two identical uncoupled oscillators: every eigenvalue is double.
+        let src = "model twin; param m = 1 [kg]; param k = 4 [N/m]; param c = 0.2 [N*s/m];
+            coord a [m]; coord b [m];
+            T = 1/2*m*(dot(a)^2 + dot(b)^2); V = 1/2*k*(a^2 + b^2);
+            D = 1/2*c*(dot(a)^2 + dot(b)^2);";
+        let der = derive_source("twin.sdm", src).unwrap();
+        let s = der.parametric().sensitivities(&ParamValues::new()).unwrap();
+        assert!(s.repeated.iter().all(|r| *r));
+        assert!(s.entries.iter().all(|e| e.derivative.is_none()));
+    }
+}
