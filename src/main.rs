@@ -16,6 +16,8 @@ enum CliError {
     Model(#[from] model_dsl::Error),
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
+    #[error(transparent)]
+    Calibrate(#[from] symdyn::calibrate::CalibrateError),
     #[error("--runtime `{path}`")]
     Runtime {
         path: String,
@@ -106,6 +108,10 @@ enum Command {
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
     /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
     Analyze(symdyn::analysis::cli::AnalyzeArgs),
+    /// Adjust chosen parameters within bounds so that eigenvalue targets are met
+    /// (Levenberg–Marquardt in log-parameters on the symbolic sensitivities); writes a
+    /// parameter file that `derive`, `analyze` and `check` accept.
+    Calibrate(symdyn::calibrate::cli::CalibrateArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -165,6 +171,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Analyze(args) => Ok(symdyn::analysis::cli::run(&args)?),
+        Command::Calibrate(args) => Ok(symdyn::calibrate::cli::run(&args)?),
         Command::Check { model, params } => {
             let loaded = load(&model, params.as_deref())?;
             let sys = loaded.derivation.linear_system(&loaded.values)?;

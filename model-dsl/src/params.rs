@@ -107,6 +107,10 @@ impl ParamFile {
             )
         })?;
         for (k, v) in map {
+            // `symdyn calibrate`'s note on the values, not a value.
+            if k.get_ref() == "calibration" && v.get_ref().is_table() {
+                continue;
+            }
             let pos = TextPos::of_range(text, k.span());
             let x = match v.get_ref() {
                 toml::Value::Float(x) => Some(*x),

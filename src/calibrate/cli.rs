@@ -1,0 +1,69 @@
+//! The `calibrate` subcommand.
+
+use std::path::PathBuf;
+
+use super::{CalibrateError, calibrate, note, targets};
+
+#[derive(clap::Args, Debug, Clone)]
+/// The arguments of `symdyn calibrate`.
+pub struct CalibrateArgs {
+    /// Model file (`.sdm`).
+    pub model: PathBuf,
+    /// Targets file (TOML): `[[adjust]]` parameters with bounds, `[[target]]` quantities
+    /// (`max_re`, `frequency`, `damping_ratio` of the mode a coordinate dominates).
+    #[arg(long)]
+    pub targets: PathBuf,
+    /// Starting parameter values (TOML or JSON); they are kept in the output file.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// The parameter file to write (TOML; `derive`, `analyze`, `check` accept it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// No iteration log on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// Runs the calibration and writes the parameter file.
+pub fn run(args: &CalibrateArgs) -> Result<(), CalibrateError> {
+    let loaded = crate::load(&args.model, args.params.as_deref())?;
+    let t = targets::read_targets(&args.targets)?;
+    let ps = loaded.derivation.parametric();
+    let result = calibrate(&ps, &loaded.values, &t)?;
+    if !args.quiet {
+        eprintln!("iteration   cost (½|r|²)    max |relative residual|   μ");
+        for it in &result.iterations {
+            eprintln!(
+                "{:>9}   {:<14.6e}  {:<24.6e}  {:.1e}",
+                it.number, it.cost, it.max_residual, it.mu
+            );
+        }
+        for (target, reached) in t.target.iter().zip(&result.reached) {
+            eprintln!("target {}: reached {reached:.10}", target.describe());
+        }
+        for (name, v) in &result.values {
+            eprintln!("  {name} = {v}");
+        }
+        if !result.at_bounds.is_empty() {
+            eprintln!("at a bound: {}", result.at_bounds.join(", "));
+        }
+    }
+    let text = note::parameter_file(
+        &loaded.derivation.model.name,
+        &args.targets,
+        &t,
+        &loaded.values,
+        &result,
+    );
+    std::fs::write(&args.out, text).map_err(|source| CalibrateError::Write {
+        path: args.out.display().to_string(),
+        source,
+    })?;
+    if !result.converged {
+        eprintln!(
+            "warning: not every target was met within the bounds; {} written with the best values found",
+            args.out.display()
+        );
+    }
+    Ok(())
+}

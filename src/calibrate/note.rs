@@ -1,0 +1,127 @@
+//! The parameter file `symdyn calibrate` writes: `name = value` lines (what `--params`
+//! and the generated code's `Params` names accept), each calibrated value with its bounds
+//! and their reason as a comment, and a `[calibration]` table that says which values are
+//! calibrated and against which targets (parameter files skip that table; the report of
+//! `analyze --params` quotes it).
+
+use std::fmt::Write;
+use std::path::Path;
+
+use model_dsl::ParamValues;
+use serde::{Deserialize, Serialize};
+
+use super::Calibration;
+use super::targets::Targets;
+
+/// The `[calibration]` table.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationNote {
+    /// The targets file it was calibrated against.
+    pub targets_file: String,
+    /// The calibrated parameters.
+    pub calibrated: Vec<String>,
+    /// Each target and the value reached.
+    pub targets: Vec<String>,
+    /// Iterations and whether every target was met.
+    pub outcome: String,
+}
+
+/// A TOML string literal.
+fn quoted(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+/// The parameter file's text: the base values (e.g. a starting `--params` file) with the
+/// calibrated ones replacing them.
+pub fn parameter_file(
+    model: &str,
+    targets_path: &Path,
+    targets: &Targets,
+    base: &ParamValues,
+    result: &Calibration,
+) -> String {
+    let mut o = String::new();
+    let outcome = format!(
+        "{} Levenberg–Marquardt iterations, {}",
+        result.iterations.len(),
+        if result.converged {
+            "every target met to the tolerance".to_string()
+        } else {
+            "NOT every target met (see the targets below)".to_string()
+        }
+    );
+    let _ = writeln!(
+        o,
+        "# Parameter values for `{model}` written by `symdyn calibrate` against the targets of\n\
+         # `{}`: {outcome}.\n# Use with `symdyn derive|analyze|check --params THIS_FILE`.\n",
+        targets_path.display()
+    );
+    for ((name, v), a) in result.values.iter().zip(&targets.adjust) {
+        let _ = writeln!(
+            o,
+            "# calibrated within [{}, {}]{}\n{name} = {v:?}",
+            a.min,
+            a.max,
+            match a.reason.trim() {
+                "" => String::new(),
+                r => format!(": {}", r.replace('\n', " ")),
+            }
+        );
+    }
+    let calibrated: Vec<&String> = result.values.iter().map(|(n, _)| n).collect();
+    let kept: Vec<_> = base
+        .iter()
+        .filter(|(k, _)| !calibrated.contains(k))
+        .collect();
+    if !kept.is_empty() {
+        let _ = writeln!(o, "\n# not calibrated: from the starting parameter file");
+        for (k, v) in kept {
+            let _ = writeln!(o, "{k} = {v:?}");
+        }
+    }
+    let note = CalibrationNote {
+        targets_file: targets_path.display().to_string(),
+        calibrated: calibrated.into_iter().cloned().collect(),
+        targets: targets
+            .target
+            .iter()
+            .zip(&result.reached)
+            .map(|(t, r)| format!("{}: reached {r:.10}", t.describe()))
+            .collect(),
+        outcome,
+    };
+    let _ = writeln!(o, "\n[calibration]");
+    let _ = writeln!(o, "targets_file = {}", quoted(&note.targets_file));
+    let list = |xs: &[String]| xs.iter().map(|x| quoted(x)).collect::<Vec<_>>().join(", ");
+    let _ = writeln!(o, "calibrated = [{}]", list(&note.calibrated));
+    let _ = writeln!(o, "targets = [{}]", list(&note.targets));
+    let _ = writeln!(o, "outcome = {}", quoted(&note.outcome));
+    o
+}
+
+/// The `[calibration]` table of a parameter file, if it has one.
+pub fn read(path: &Path) -> Option<CalibrationNote> {
+    #[derive(Deserialize)]
+    struct File {
+        calibration: Option<CalibrationNote>,
+    }
+    let text = model_dsl::input::read_text(path, "parameter file").ok()?;
+    toml::from_str::<File>(&text).ok()?.calibration
+}
+
+/// The report's note on a calibrated parameter file.
+pub fn describe(path: &Path, note: &CalibrationNote) -> String {
+    format!(
+        "`{}` is a calibrated parameter set (`symdyn calibrate`, targets file `{}`): {} \
+         calibrated against {}; {}",
+        path.display(),
+        note.targets_file,
+        note.calibrated
+            .iter()
+            .map(|c| format!("`{c}`"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        note.targets.join("; "),
+        note.outcome
+    )
+}

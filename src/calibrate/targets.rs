@@ -1,0 +1,187 @@
+//! The targets file of `symdyn calibrate` (TOML):
+//!
+//! ```toml
+//! [[adjust]]                 # a parameter the calibration may change
+//! name = "kwf"
+//! min = 1.0e4                # bounds (both > 0: the search runs in ln p)
+//! max = 3.0e5
+//! reason = "agricultural tyre on soft soil: 10–300 kN/m"
+//!
+//! [[target]]
+//! kind = "max_re"            # max Re λ [1/s]
+//! value = -2.8782
+//!
+//! [[target]]
+//! kind = "frequency"         # natural frequency |λ|/2π [Hz] of the mode that `mode`
+//! mode = "z1"                #   dominates (largest share of its kinetic energy)
+//! value = 1.6
+//!
+//! [[target]]
+//! kind = "damping_ratio"     # −Re λ/|λ| of that mode
+//! mode = "zt"
+//! value = 0.4
+//!
+//! [options]                  # optional
+//! max_iterations = 100
+//! tolerance = 1e-9           # stop when every |value − target| ≤ tolerance·|target|
+//! ```
+
+use std::path::Path;
+
+use serde::Deserialize;
+use thiserror::Error;
+
+/// A parameter the calibration may change, with its bounds and why they are what they are.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Adjust {
+    /// The parameter.
+    pub name: String,
+    /// Lower bound (> 0).
+    pub min: f64,
+    /// Upper bound (≥ min).
+    pub max: f64,
+    /// Why these bounds (written into the parameter file).
+    #[serde(default)]
+    pub reason: String,
+}
+
+/// What a target measures.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Quantity {
+    /// max Re λ \[1/s\].
+    MaxRe {
+        /// The value to reach.
+        value: f64,
+    },
+    /// Natural frequency \[Hz\] of the mode dominated by a coordinate.
+    Frequency {
+        /// The dominant coordinate naming the mode.
+        mode: String,
+        /// The value to reach \[Hz\].
+        value: f64,
+    },
+    /// Damping ratio of the mode dominated by a coordinate.
+    DampingRatio {
+        /// The dominant coordinate naming the mode.
+        mode: String,
+        /// The value to reach.
+        value: f64,
+    },
+}
+
+impl Quantity {
+    /// The value to reach.
+    pub fn value(&self) -> f64 {
+        match self {
+            Quantity::MaxRe { value }
+            | Quantity::Frequency { value, .. }
+            | Quantity::DampingRatio { value, .. } => *value,
+        }
+    }
+
+    /// How the target is written in reports: `max Re λ = -2.8782 1/s`.
+    pub fn describe(&self) -> String {
+        match self {
+            Quantity::MaxRe { value } => format!("max Re λ = {value} 1/s"),
+            Quantity::Frequency { mode, value } => {
+                format!("natural frequency of the `{mode}` mode = {value} Hz")
+            }
+            Quantity::DampingRatio { mode, value } => {
+                format!("damping ratio of the `{mode}` mode = {value}")
+            }
+        }
+    }
+}
+
+/// Stopping rules.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Options {
+    /// At most this many Levenberg–Marquardt iterations.
+    pub max_iterations: usize,
+    /// Stop when every |value − target| ≤ tolerance·max(|target|, 1e-12).
+    pub tolerance: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            max_iterations: 100,
+            tolerance: 1e-9,
+        }
+    }
+}
+
+/// The whole targets file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Targets {
+    /// The parameters to adjust.
+    pub adjust: Vec<Adjust>,
+    /// The targets.
+    pub target: Vec<Quantity>,
+    /// Stopping rules.
+    #[serde(default)]
+    pub options: Options,
+}
+
+/// Why a targets file is unusable.
+#[derive(Debug, Error)]
+pub enum TargetsError {
+    /// Not readable.
+    #[error(transparent)]
+    Read(#[from] model_dsl::input::ReadError),
+    /// Not a targets file.
+    #[error("{path}: invalid targets file")]
+    Toml {
+        /// The file.
+        path: String,
+        /// The parser's message (line and column).
+        #[source]
+        source: toml::de::Error,
+    },
+    /// A bound is not positive, or min > max.
+    #[error("{path}: parameter `{name}`: bounds must satisfy 0 < min ≤ max, found [{min}, {max}]")]
+    Bounds {
+        /// The file.
+        path: String,
+        /// The parameter.
+        name: String,
+        /// min.
+        min: f64,
+        /// max.
+        max: f64,
+    },
+    /// Nothing to adjust or nothing to reach.
+    #[error("{path}: a targets file needs at least one [[adjust]] and one [[target]]")]
+    Empty {
+        /// The file.
+        path: String,
+    },
+}
+
+/// Reads and checks a targets file.
+pub fn read_targets(path: &Path) -> Result<Targets, TargetsError> {
+    let text = model_dsl::input::read_text(path, "targets file")?;
+    let shown = path.display().to_string();
+    let t: Targets = toml::from_str(&text).map_err(|source| TargetsError::Toml {
+        path: shown.clone(),
+        source,
+    })?;
+    if t.adjust.is_empty() || t.target.is_empty() {
+        return Err(TargetsError::Empty { path: shown });
+    }
+    for a in &t.adjust {
+        if !(a.min > 0.0 && a.min <= a.max && a.max.is_finite()) {
+            return Err(TargetsError::Bounds {
+                path: shown,
+                name: a.name.clone(),
+                min: a.min,
+                max: a.max,
+            });
+        }
+    }
+    Ok(t)
+}

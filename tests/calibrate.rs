@@ -1,0 +1,161 @@
+//! `symdyn calibrate` (issue 9.5): targets reached on a model with a known answer, and the
+//! paper's parameter file reaching the paper's max Re λ.
+
+use std::path::Path;
+
+use model_dsl::{ParamFile, ParamValues, derive_file};
+use symdyn::calibrate::{calibrate, targets::read_targets};
+
+fn symdyn(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// m x'' + c x' + k x = 0 with m = 2 kg, targets f_n = 3 Hz and ζ = 0.1: the closed form
+/// is k = m (2π·3)², c = 2 ζ m (2π·3).
+#[test]
+fn an_oscillator_reaches_its_closed_form_parameters() {
+    let der = derive_file(Path::new("tests/fixtures/calibrate_oscillator.sdm")).unwrap();
+    let t = read_targets(Path::new(
+        "tests/fixtures/calibrate_oscillator.targets.toml",
+    ))
+    .unwrap();
+    let r = calibrate(&der.parametric(), &ParamValues::new(), &t).unwrap();
+    let w = std::f64::consts::TAU * 3.0;
+    let (k, c) = (2.0 * w * w, 2.0 * 0.1 * 2.0 * w);
+    assert!(r.converged);
+    assert_eq!(r.values[0].0, "k");
+    assert!((r.values[0].1 - k).abs() < 1e-8 * k, "{:?}", r.values);
+    assert!((r.values[1].1 - c).abs() < 1e-8 * c, "{:?}", r.values);
+    assert!(r.iterations.len() < 20);
+    // The cost falls at every accepted step.
+    assert!(r.iterations.windows(2).all(|w| w[1].cost < w[0].cost));
+}
+
+/// The CLI writes a parameter file that `derive` and `check` accept, with the calibration
+/// note in a table that parameter files skip.
+#[test]
+fn the_written_file_is_a_parameter_file() {
+    let out = std::env::temp_dir().join(format!("symdyn-cal-{}.toml", std::process::id()));
+    let o = out.to_str().unwrap();
+    let run = symdyn(&[
+        "calibrate",
+        "tests/fixtures/calibrate_oscillator.sdm",
+        "--targets",
+        "tests/fixtures/calibrate_oscillator.targets.toml",
+        "--out",
+        o,
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let log = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        log.contains("iteration") && log.contains("reached 3.00000000"),
+        "{log}"
+    );
+    let file = ParamFile::read(&out).unwrap();
+    assert_eq!(file.values.keys().collect::<Vec<_>>(), ["c", "k"]);
+    let derive = symdyn(&[
+        "derive",
+        "tests/fixtures/calibrate_oscillator.sdm",
+        "--params",
+        o,
+    ]);
+    let text = String::from_utf8(derive.stdout).unwrap();
+    assert!(text.contains("3.0000 Hz   zeta = 0.1000"), "{text}");
+    std::fs::remove_file(&out).unwrap();
+}
+
+/// Bad targets are errors, not panics: unknown parameter, bad bounds, unknown mode.
+#[test]
+fn bad_targets_are_reported() {
+    let dir = std::env::temp_dir().join(format!("symdyn-cal-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        (
+            "[[adjust]]\nname = \"q\"\nmin = 1.0\nmax = 2.0\n[[target]]\nkind = \"max_re\"\nvalue = -1.0\n",
+            "`q` in [[adjust]] is not a parameter",
+        ),
+        (
+            "[[adjust]]\nname = \"k\"\nmin = 0.0\nmax = 2.0\n[[target]]\nkind = \"max_re\"\nvalue = -1.0\n",
+            "0 < min ≤ max",
+        ),
+        (
+            "[[adjust]]\nname = \"k\"\nmin = 1.0\nmax = 2.0\n[[target]]\nkind = \"frequency\"\nmode = \"y\"\nvalue = 1.0\n",
+            "mode `y` is not a coordinate",
+        ),
+        (
+            "[[target]]\nkind = \"wobble\"\nvalue = 1.0\n",
+            "invalid targets file",
+        ),
+    ];
+    for (i, (text, expect)) in cases.iter().enumerate() {
+        let t = dir.join(format!("t{i}.toml"));
+        std::fs::write(&t, text).unwrap();
+        let run = symdyn(&[
+            "calibrate",
+            "tests/fixtures/calibrate_oscillator.sdm",
+            "--targets",
+            t.to_str().unwrap(),
+            "--out",
+            dir.join("out.toml").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{err}");
+        assert!(err.starts_with("error:") && err.contains(expect), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The paper's parameter file: max Re λ = −2.8782 to five significant digits; only values
+/// the paper does not publish are set, each within its bounds and within 10× of nominal;
+/// re-running the calibration writes the same values; `analyze` names it as calibrated.
+#[test]
+fn the_paper_parameter_file_reaches_the_papers_max_re() {
+    let paper = Path::new("models/shallot_planter.paper.toml");
+    let der = derive_file(Path::new("models/shallot_planter.sdm")).unwrap();
+    let file = ParamFile::read(paper).unwrap();
+    let ss = der
+        .linear_system(&file.values)
+        .unwrap()
+        .state_space()
+        .unwrap();
+    let (max_re, _) = model_dsl::modal::stability(&ss.eigenvalues().unwrap());
+    assert_eq!(format!("{max_re:.4}"), "-2.8782");
+    let table1 = [
+        "m1", "m2", "mt", "Ix1", "Iy1", "Ix2", "Iy2", "Iz3", "h1", "h2", "l1", "l2",
+    ];
+    let t = read_targets(Path::new("models/shallot_planter.paper.targets.toml")).unwrap();
+    for (name, v) in &file.values {
+        assert!(
+            !table1.contains(&name.as_str()),
+            "{name} is published in Table 1"
+        );
+        let nominal = der.param_values(&ParamValues::new()).unwrap()[name];
+        assert!(v / nominal <= 10.0 && nominal / v <= 10.0, "{name}");
+        let a = t.adjust.iter().find(|a| &a.name == name).unwrap();
+        assert!(a.min <= *v && *v <= a.max && !a.reason.is_empty(), "{name}");
+    }
+    let again = calibrate(&der.parametric(), &ParamValues::new(), &t).unwrap();
+    for (name, v) in &again.values {
+        assert!((v - file.values[name]).abs() <= 1e-9 * v.abs(), "{name}");
+    }
+    let (system, _) =
+        symdyn::analysis::cli::load_model(Path::new("models/shallot_planter.sdm"), Some(paper))
+            .unwrap();
+    assert!(
+        system
+            .notes
+            .iter()
+            .any(|n| n.contains("is a calibrated parameter set")
+                && n.contains("max Re λ = -2.8782 1/s")
+                && n.contains("`ccy`")),
+        "{:?}",
+        system.notes
+    );
+}
