@@ -8,6 +8,7 @@
 //!
 //! ```text
 //! max Re λ:        ∂/∂p = Re dλ/dp                     (λ the eigenvalue with largest Re)
+//! Re λ of a mode:  ∂/∂p = Re dλ/dp
 //! f_n = |λ|/2π:    ∂/∂p = Re(λ̄ dλ/dp) / (2π|λ|)
 //! ζ = −Re λ/|λ|:   ∂/∂p = −(Re dλ/dp · |λ| − Re λ · ∂|λ|/∂p) / |λ|²
 //! ```
@@ -97,7 +98,7 @@ fn quantity(q: &Quantity, l: Complex<f64>, d: Complex<f64>) -> (f64, f64) {
     let r = l.norm();
     let dr = (l.conj() * d).re / r;
     match q {
-        Quantity::MaxRe { .. } => (l.re, d.re),
+        Quantity::MaxRe { .. } | Quantity::RealPart { .. } => (l.re, d.re),
         Quantity::Frequency { .. } => (r / std::f64::consts::TAU, dr / std::f64::consts::TAU),
         Quantity::DampingRatio { .. } => (-l.re / r, -(d.re * r - l.re * dr) / (r * r)),
     }
@@ -134,7 +135,9 @@ impl Problem<'_> {
             let index = match q {
                 Quantity::MaxRe { .. } => (0..s.eigenvalues.len())
                     .max_by(|&a, &b| s.eigenvalues[a].re.total_cmp(&s.eigenvalues[b].re)),
-                Quantity::Frequency { mode, .. } | Quantity::DampingRatio { mode, .. } => {
+                Quantity::RealPart { mode, .. }
+                | Quantity::Frequency { mode, .. }
+                | Quantity::DampingRatio { mode, .. } => {
                     let c = self.ps.coordinates.iter().position(|n| n == mode);
                     c.and_then(|c| {
                         (0..modes.len())
@@ -189,7 +192,9 @@ pub fn calibrate(
         }
     }
     for t in &targets.target {
-        if let Quantity::Frequency { mode, .. } | Quantity::DampingRatio { mode, .. } = t
+        if let Quantity::RealPart { mode, .. }
+        | Quantity::Frequency { mode, .. }
+        | Quantity::DampingRatio { mode, .. } = t
             && !ps.coordinates.contains(mode)
         {
             return Err(CalibrateError::UnknownMode(mode.clone()));

@@ -17,6 +17,11 @@
 //! value = 1.6
 //!
 //! [[target]]
+//! kind = "real_part"         # Re λ [1/s] of the mode that `mode` dominates
+//! mode = "theta1"
+//! value = -3.0
+//!
+//! [[target]]
 //! kind = "damping_ratio"     # −Re λ/|λ| of that mode
 //! mode = "zt"
 //! value = 0.4
@@ -55,6 +60,13 @@ pub enum Quantity {
         /// The value to reach.
         value: f64,
     },
+    /// Re λ \[1/s\] of the mode dominated by a coordinate.
+    RealPart {
+        /// The dominant coordinate naming the mode.
+        mode: String,
+        /// The value to reach \[1/s\].
+        value: f64,
+    },
     /// Natural frequency \[Hz\] of the mode dominated by a coordinate.
     Frequency {
         /// The dominant coordinate naming the mode.
@@ -76,6 +88,7 @@ impl Quantity {
     pub fn value(&self) -> f64 {
         match self {
             Quantity::MaxRe { value }
+            | Quantity::RealPart { value, .. }
             | Quantity::Frequency { value, .. }
             | Quantity::DampingRatio { value, .. } => *value,
         }
@@ -85,6 +98,9 @@ impl Quantity {
     pub fn describe(&self) -> String {
         match self {
             Quantity::MaxRe { value } => format!("max Re λ = {value} 1/s"),
+            Quantity::RealPart { mode, value } => {
+                format!("Re λ of the `{mode}` mode = {value} 1/s")
+            }
             Quantity::Frequency { mode, value } => {
                 format!("natural frequency of the `{mode}` mode = {value} Hz")
             }
