@@ -5,6 +5,7 @@
 pub mod analysis;
 pub mod calibrate;
 pub mod load;
+pub mod sweep;
 
 pub use load::{Loaded, load};
 

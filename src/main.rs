@@ -18,6 +18,8 @@ enum CliError {
     Analysis(#[from] AnalysisError),
     #[error(transparent)]
     Calibrate(#[from] symdyn::calibrate::CalibrateError),
+    #[error(transparent)]
+    Sweep(#[from] symdyn::sweep::cli::SweepError),
     #[error("--runtime `{path}`")]
     Runtime {
         path: String,
@@ -112,6 +114,9 @@ enum Command {
     /// (Levenberg–Marquardt in log-parameters on the symbolic sensitivities); writes a
     /// parameter file that `derive`, `analyze` and `check` accept.
     Calibrate(symdyn::calibrate::cli::CalibrateArgs),
+    /// Eigenvalue metrics and FRF peaks over a grid or Monte Carlo sample of parameter
+    /// values, on every core: DIR/sweep.csv (one row per sample) and DIR/figures/.
+    Sweep(symdyn::sweep::cli::SweepArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -172,6 +177,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
         Command::Analyze(args) => Ok(symdyn::analysis::cli::run(&args)?),
         Command::Calibrate(args) => Ok(symdyn::calibrate::cli::run(&args)?),
+        Command::Sweep(args) => Ok(symdyn::sweep::cli::run(&args)?),
         Command::Check { model, params } => {
             let loaded = load(&model, params.as_deref())?;
             let sys = loaded.derivation.linear_system(&loaded.values)?;

@@ -1,0 +1,270 @@
+//! `symdyn sweep`: the model's eigenvalue metrics and FRF peaks over a grid or a Monte Carlo
+//! sample of parameter values, on every core.
+//!
+//! Per sample: the numeric M, C, K, E0, E1 from the shared symbolic
+//! [`ParametricSystem`] (`Send + Sync`), the state space, its eigenvalues, and
+//!
+//! ```text
+//! max_re     = max Re λ                          [1/s]
+//! min_zeta   = min over λ ≠ 0 of −Re λ / |λ|
+//! f1_hz      = min over λ ≠ 0 of |λ| / 2π        [Hz]
+//! OUT_peak_hz, OUT_peak_mag: the largest |H| of output OUT on the spec's log grid, with
+//!              H = C (jωI − A)⁻¹ B w + D w for the inputs w (in phase, amplitude 1)
+//! ```
+//!
+//! Monte Carlo sample i draws from its own random stream (seed, i), so the numbers do not
+//! depend on the number of threads. Normal draws use the Box–Muller transform.
+
+pub mod cli;
+mod figures;
+pub mod spec;
+
+use std::collections::BTreeMap;
+
+use model_dsl::ParamValues;
+use model_dsl::parametric::ParametricSystem;
+use nalgebra::DVector;
+use rayon::prelude::*;
+
+use crate::analysis::frf;
+use crate::analysis::rng::Rng;
+use spec::{Design, Distribution, Spec};
+
+/// One sample's parameter values and which option of each set it took.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// The option label of each set, in spec order.
+    pub options: Vec<String>,
+    /// The swept values (sets' values included).
+    pub values: ParamValues,
+}
+
+/// One sample's results; `None` where the sample failed (its `error` says why).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metrics {
+    /// max Re λ.
+    pub max_re: f64,
+    /// Smallest damping ratio.
+    pub min_zeta: f64,
+    /// Lowest natural frequency \[Hz\].
+    pub f1_hz: f64,
+    /// (peak frequency, peak |H|) of each FRF output.
+    pub peaks: Vec<(f64, f64)>,
+}
+
+fn levels(d: &Distribution, n: usize) -> Vec<f64> {
+    let lin = |a: f64, b: f64| -> Vec<f64> {
+        if n == 1 {
+            return vec![(a + b) / 2.0];
+        }
+        (0..n)
+            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+            .collect()
+    };
+    match d {
+        Distribution::Uniform { min, max } => lin(*min, *max),
+        Distribution::LogUniform { min, max } => {
+            lin(min.ln(), max.ln()).into_iter().map(f64::exp).collect()
+        }
+        Distribution::Normal { mean, sd } => lin(mean - sd, mean + sd),
+        Distribution::List { values } => values.clone(),
+    }
+}
+
+fn draw(d: &Distribution, rng: &mut Rng) -> f64 {
+    match d {
+        Distribution::Uniform { min, max } => min + (max - min) * rng.uniform(),
+        Distribution::LogUniform { min, max } => {
+            (min.ln() + (max.ln() - min.ln()) * rng.uniform()).exp()
+        }
+        Distribution::Normal { mean, sd } => {
+            let u1 = 1.0 - rng.uniform(); // (0, 1]
+            let u2 = rng.uniform();
+            mean + sd * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        }
+        Distribution::List { values } => values[pick(values.len(), rng)],
+    }
+}
+
+fn pick(n: usize, rng: &mut Rng) -> usize {
+    ((rng.uniform() * n as f64) as usize).min(n - 1)
+}
+
+/// The samples of `spec`: the grid's combinations (last parameter fastest, then the sets),
+/// or `samples` Monte Carlo draws.
+pub fn samples(spec: &Spec, samples: usize) -> Vec<Sample> {
+    match spec.design {
+        Design::MonteCarlo => (0..samples)
+            .map(|i| {
+                let mut rng = Rng::new(spec.seed, i as u64);
+                let mut values = ParamValues::new();
+                for p in &spec.parameter {
+                    values.insert(p.name.clone(), draw(&p.distribution, &mut rng));
+                }
+                let mut options = Vec::new();
+                for s in &spec.set {
+                    let o = &s.option[pick(s.option.len(), &mut rng)];
+                    options.push(o.label.clone());
+                    values.extend(o.values.iter().map(|(k, v)| (k.clone(), *v)));
+                }
+                Sample { options, values }
+            })
+            .collect(),
+        Design::Grid => {
+            let mut all = vec![Sample {
+                options: Vec::new(),
+                values: ParamValues::new(),
+            }];
+            for p in &spec.parameter {
+                let lv = levels(&p.distribution, p.levels);
+                all = all
+                    .into_iter()
+                    .flat_map(|s| {
+                        lv.iter().map(move |v| {
+                            let mut s = s.clone();
+                            s.values.insert(p.name.clone(), *v);
+                            s
+                        })
+                    })
+                    .collect();
+            }
+            for set in &spec.set {
+                all = all
+                    .into_iter()
+                    .flat_map(|s| {
+                        set.option.iter().map(move |o| {
+                            let mut s = s.clone();
+                            s.options.push(o.label.clone());
+                            s.values
+                                .extend(o.values.iter().map(|(k, v)| (k.clone(), *v)));
+                            s
+                        })
+                    })
+                    .collect();
+            }
+            all
+        }
+    }
+}
+
+/// The number of grid samples, without building them (to refuse a huge grid up front).
+pub fn grid_size(spec: &Spec) -> f64 {
+    let p: f64 = spec
+        .parameter
+        .iter()
+        .map(|p| match &p.distribution {
+            Distribution::List { values } => values.len() as f64,
+            _ => p.levels as f64,
+        })
+        .product();
+    p * spec
+        .set
+        .iter()
+        .map(|s| s.option.len() as f64)
+        .product::<f64>()
+}
+
+/// What is fixed for every sample: the FRF's weights, output indices and grid.
+pub struct Plan {
+    weights: DVector<f64>,
+    outputs: Vec<usize>,
+    freqs: Vec<f64>,
+}
+
+impl Plan {
+    /// The plan of `spec` for `ps`'s names (checked by [`Spec::check`] before).
+    pub fn new(spec: &Spec, ps: &ParametricSystem) -> Plan {
+        let mut weights = DVector::zeros(ps.inputs.len());
+        let (mut outputs, mut freqs) = (Vec::new(), Vec::new());
+        if let Some(f) = &spec.frf {
+            for i in &f.inputs {
+                weights[ps.inputs.iter().position(|n| n == i).unwrap_or(0)] = 1.0;
+            }
+            outputs = f
+                .outputs
+                .iter()
+                .filter_map(|o| ps.coordinates.iter().position(|n| n == o))
+                .collect();
+            freqs = frf::log_space(f.f_min, f.f_max, f.points);
+        }
+        Plan {
+            weights,
+            outputs,
+            freqs,
+        }
+    }
+}
+
+/// The metrics of one sample (module docs), or why it has none.
+pub fn evaluate(
+    ps: &ParametricSystem,
+    plan: &Plan,
+    values: &ParamValues,
+) -> Result<Metrics, String> {
+    let sys = ps.linear_system(values).map_err(|e| e.to_string())?;
+    let ss = sys.state_space().map_err(|e| e.to_string())?;
+    let eig = ss.eigenvalues().map_err(|e| e.to_string())?;
+    let (max_re, _) = model_dsl::modal::stability(&eig);
+    let nonzero = eig.iter().filter(|l| l.norm() > 0.0);
+    let min_zeta = nonzero
+        .clone()
+        .filter_map(|l| model_dsl::modal::damping_ratio(*l))
+        .fold(f64::INFINITY, f64::min);
+    let f1_hz = nonzero
+        .map(|l| model_dsl::modal::natural_frequency_hz(*l))
+        .fold(f64::INFINITY, f64::min);
+    let mut peaks = Vec::new();
+    if !plan.outputs.is_empty() {
+        let h = frf::response(&ss, &plan.weights, &plan.freqs)
+            .ok_or("jωI − A is singular on the FRF grid")?;
+        for &j in &plan.outputs {
+            let (i, m) = (0..h.nrows())
+                .map(|i| (i, h[(i, j)].norm()))
+                .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            peaks.push((plan.freqs[i], m));
+        }
+    }
+    Ok(Metrics {
+        max_re,
+        min_zeta,
+        f1_hz,
+        peaks,
+    })
+}
+
+/// Every sample's metrics, in sample order, on rayon's threads (all cores); `tick` is
+/// called once per finished sample (the progress bar).
+pub fn run(
+    ps: &ParametricSystem,
+    plan: &Plan,
+    samples: &[Sample],
+    tick: &(dyn Fn() + Sync),
+) -> Vec<Result<Metrics, String>> {
+    samples
+        .par_iter()
+        .map(|s| {
+            let r = evaluate(ps, plan, &s.values);
+            tick();
+            r
+        })
+        .collect()
+}
+
+/// The swept parameter names in CSV order: the spec's parameters, then the sets' values.
+pub fn swept_names(spec: &Spec) -> Vec<String> {
+    let mut names: Vec<String> = spec.parameter.iter().map(|p| p.name.clone()).collect();
+    let mut extra = BTreeMap::new();
+    for s in &spec.set {
+        for o in &s.option {
+            for k in o.values.keys() {
+                extra.insert(k.clone(), ());
+            }
+        }
+    }
+    names.extend(
+        extra
+            .into_keys()
+            .filter(|k| !spec.parameter.iter().any(|p| &p.name == k)),
+    );
+    names
+}

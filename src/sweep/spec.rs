@@ -1,0 +1,263 @@
+//! The sweep spec file (TOML), documented with an example in `models/README.md` and
+//! `models/shallot_planter.sweep.toml`:
+//!
+//! ```toml
+//! design = "monte_carlo"   # or "grid"
+//! samples = 1000           # Monte Carlo samples (`--samples` overrides)
+//! seed = 1                 # sample i draws from its own stream (seed, i): reproducible
+//!                          # whatever the number of threads
+//! [[parameter]]
+//! name = "kwf"
+//! distribution = "uniform" # min, max; "log_uniform": min, max (> 0); "normal": mean, sd;
+//! min = 24e3               #   "list": values = [...], drawn with equal probability
+//! max = 36e3
+//! levels = 3               # grid only: points from min to max (normal: mean ± sd)
+//!
+//! [[set]]                  # values that belong together, e.g. a soil
+//! name = "soil"
+//! [[set.option]]
+//! label = "clayey soil (Thailand), 55 %"
+//! values = { kc = 16.03e3, kphi = 1262.53e3, n = 0.7 }
+//!
+//! [frf]                    # optional: FRF peaks of these outputs
+//! inputs = ["q1", "q2"]    # driven together, in phase, amplitude 1
+//! outputs = ["zt"]
+//! f_min = 0.1
+//! f_max = 20.0
+//! points = 200
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Deserialize;
+use thiserror::Error;
+
+/// Grid or Monte Carlo.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Design {
+    /// Independent random draws.
+    #[default]
+    MonteCarlo,
+    /// Every combination of the parameters' levels and the sets' options.
+    Grid,
+}
+
+/// How one parameter varies.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Distribution {
+    /// Uniform on [min, max].
+    Uniform {
+        /// Lower end.
+        min: f64,
+        /// Upper end.
+        max: f64,
+    },
+    /// ln p uniform on [ln min, ln max].
+    LogUniform {
+        /// Lower end (> 0).
+        min: f64,
+        /// Upper end.
+        max: f64,
+    },
+    /// Normal with this mean and standard deviation.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+    },
+    /// One of these values.
+    List {
+        /// The values.
+        values: Vec<f64>,
+    },
+}
+
+/// One swept parameter.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub struct Parameter {
+    /// The model parameter.
+    pub name: String,
+    /// Its distribution.
+    #[serde(flatten)]
+    pub distribution: Distribution,
+    /// Grid levels of a continuous distribution (default 3).
+    #[serde(default = "three")]
+    pub levels: usize,
+}
+
+fn three() -> usize {
+    3
+}
+
+/// One option of a set.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SetOption {
+    /// Its name in the CSV.
+    pub label: String,
+    /// Where the values come from.
+    #[serde(default)]
+    pub source: String,
+    /// Parameter values.
+    pub values: BTreeMap<String, f64>,
+}
+
+/// Values that go together.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Set {
+    /// The set's column name.
+    pub name: String,
+    /// Its options.
+    pub option: Vec<SetOption>,
+}
+
+/// FRF peaks to compute per sample.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FrfSpec {
+    /// Inputs driven together.
+    pub inputs: Vec<String>,
+    /// Outputs (coordinates) whose peaks are recorded.
+    pub outputs: Vec<String>,
+    /// Lowest frequency \[Hz\].
+    pub f_min: f64,
+    /// Highest frequency \[Hz\].
+    pub f_max: f64,
+    /// Log-spaced points.
+    pub points: usize,
+}
+
+/// The whole spec.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Grid or Monte Carlo.
+    #[serde(default)]
+    pub design: Design,
+    /// Monte Carlo samples.
+    #[serde(default = "thousand")]
+    pub samples: usize,
+    /// The seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// Swept parameters.
+    #[serde(default)]
+    pub parameter: Vec<Parameter>,
+    /// Sets of values that go together.
+    #[serde(default)]
+    pub set: Vec<Set>,
+    /// FRF peaks.
+    pub frf: Option<FrfSpec>,
+}
+
+fn thousand() -> usize {
+    1000
+}
+
+/// Why a spec is unusable.
+#[derive(Debug, Error)]
+pub enum SpecError {
+    /// Not readable.
+    #[error(transparent)]
+    Read(#[from] model_dsl::input::ReadError),
+    /// Not a spec.
+    #[error("{path}: invalid sweep spec")]
+    Toml {
+        /// The file.
+        path: String,
+        /// The parser's message (line and column).
+        #[source]
+        source: toml::de::Error,
+    },
+    /// A value is out of range.
+    #[error("{path}: {what}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        what: String,
+    },
+}
+
+/// The largest number of samples a run takes (the CSV and the memory stay bounded).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+impl Spec {
+    /// Checks ranges; `names`/`coords`/`inputs` are the model's.
+    pub fn check(
+        &self,
+        params: &[String],
+        coords: &[String],
+        inputs: &[String],
+    ) -> Result<(), String> {
+        let known = |n: &String| params.contains(n);
+        for p in &self.parameter {
+            if !known(&p.name) {
+                return Err(format!("`{}` is not a parameter of the model", p.name));
+            }
+            let ok = match &p.distribution {
+                Distribution::Uniform { min, max } => {
+                    min.is_finite() && max.is_finite() && min <= max
+                }
+                Distribution::LogUniform { min, max } => {
+                    *min > 0.0 && max.is_finite() && min <= max
+                }
+                Distribution::Normal { mean, sd } => {
+                    mean.is_finite() && sd.is_finite() && *sd >= 0.0
+                }
+                Distribution::List { values } => {
+                    !values.is_empty() && values.iter().all(|v| v.is_finite())
+                }
+            };
+            if !ok || p.levels == 0 {
+                return Err(format!(
+                    "parameter `{}`: invalid distribution or levels",
+                    p.name
+                ));
+            }
+        }
+        for s in &self.set {
+            if s.option.is_empty() {
+                return Err(format!("set `{}` has no option", s.name));
+            }
+            for o in &s.option {
+                if let Some(n) = o.values.keys().find(|n| !known(n)) {
+                    return Err(format!(
+                        "set `{}`: `{n}` is not a parameter of the model",
+                        s.name
+                    ));
+                }
+            }
+        }
+        if let Some(f) = &self.frf {
+            if let Some(n) = f.inputs.iter().find(|n| !inputs.contains(n)) {
+                return Err(format!("frf: `{n}` is not an input of the model"));
+            }
+            if let Some(n) = f.outputs.iter().find(|n| !coords.contains(n)) {
+                return Err(format!("frf: `{n}` is not a coordinate of the model"));
+            }
+            if !(f.f_min > 0.0
+                && f.f_min < f.f_max
+                && f.f_max.is_finite()
+                && (2..=100_000).contains(&f.points))
+            {
+                return Err("frf: needs 0 < f_min < f_max and 2 ≤ points ≤ 100000".into());
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Reads a spec file.
+pub fn read_spec(path: &Path) -> Result<Spec, SpecError> {
+    let text = model_dsl::input::read_text(path, "sweep spec")?;
+    toml::from_str(&text).map_err(|source| SpecError::Toml {
+        path: path.display().to_string(),
+        source,
+    })
+}
