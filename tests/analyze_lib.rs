@@ -389,7 +389,7 @@ fn study_errors_name_the_problem() {
         ("[[terrain]]\ninput = \"q99\"\n", "q99"),
         (
             "[[terrain]]\ninput = \"q1\"\n[[force]]\ninput = \"q1\"\n",
-            "twice",
+            "is a displacement input",
         ),
         ("speed = -1\n", "speed"),
         ("[random]\nclass = \"Z\"\n", "class"),
