@@ -159,3 +159,15 @@ fn the_paper_parameter_file_reaches_the_papers_max_re() {
         system.notes
     );
 }
+
+/// The generated code's `Params` (serde) reads the paper's file as it is: the calibrated
+/// values, the defaults for the rest, the `[calibration]` table ignored.
+#[test]
+fn the_generated_params_read_the_paper_file() {
+    let text = std::fs::read_to_string("models/shallot_planter.paper.toml").unwrap();
+    let p: generated::shallot_planter::Params = toml::from_str(&text).unwrap();
+    let file = ParamFile::read(Path::new("models/shallot_planter.paper.toml")).unwrap();
+    assert_eq!(p.ccy, file.values["ccy"]);
+    assert_eq!(p.w1, file.values["w1"]);
+    assert_eq!(p.m1, generated::shallot_planter::Params::default().m1);
+}
