@@ -75,9 +75,9 @@ pub struct Iteration {
 /// The result of a calibration.
 #[derive(Clone, Debug)]
 pub struct Calibration {
-    /// Every adjusted parameter's final value, in [[adjust]] order.
+    /// Every adjusted parameter's final value, in `[[adjust]]` order.
     pub values: Vec<(String, f64)>,
-    /// Each target's reached value, in [[target]] order.
+    /// Each target's reached value, in `[[target]]` order.
     pub reached: Vec<f64>,
     /// The iterations.
     pub iterations: Vec<Iteration>,
