@@ -217,7 +217,10 @@ pub fn state_space_derivative(
         .m
         .clone()
         .cholesky()
-        .ok_or(NumericError::MassNotPositiveDefinite { coordinate: 0 })?;
+        .ok_or_else(|| NumericError::MassNotPositiveDefinite {
+            coordinate: 0,
+            name: sys.coordinates.first().cloned().unwrap_or_default(),
+        })?;
     // ∂(M⁻¹X) = M⁻¹(∂X − ∂M·M⁻¹X)
     let d_minv = |x: &DMatrix<f64>, dx: &DMatrix<f64>| chol.solve(&(dx - &d.m * chol.solve(x)));
     let mut a = DMatrix::zeros(2 * n, 2 * n);

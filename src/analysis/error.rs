@@ -2,6 +2,7 @@
 //! [`AnalysisError`]. Each keeps its cause as `source()`; [`crate::error_chain`] renders an
 //! error with its causes (`outer: cause: root cause`), which is what the CLI prints.
 
+use model_dsl::format::Style;
 use std::error::Error as StdError;
 use std::path::PathBuf;
 
@@ -31,15 +32,10 @@ pub enum AnalysisError {
 /// numeric message of the analysis is written here, in this enum's `Display`.
 #[derive(Debug, Error)]
 pub enum NumericError {
-    /// The linear system has no state-space form (from `model-dsl`); the coordinates name
-    /// the rows the error refers to.
-    #[error("{}", describe_state_space(.error, .coordinates))]
-    StateSpace {
-        /// The failure as `model-dsl` reports it (by index).
-        error: model_dsl::NumericError,
-        /// The coordinate names, to name the rows.
-        coordinates: Vec<String>,
-    },
+    /// The linear system has no state-space form (from `model-dsl`, which names the
+    /// coordinates and states the error refers to).
+    #[error("{0}")]
+    StateSpace(model_dsl::NumericError),
     /// `--sensitivities`: dλ/dp or the FRF derivatives cannot be computed.
     #[error("the sensitivities cannot be computed")]
     Sensitivities(#[source] model_dsl::sensitivity::SensitivityError),
@@ -82,8 +78,9 @@ pub enum NumericError {
 fn exponential_hint(norm_h: f64) -> String {
     if norm_h > 1e3 {
         format!(
-            " (‖A‖∞·h = {norm_h:e}: the model's fastest dynamics are far faster than the \
-             sample interval; a parameter far out of scale?)"
+            " (‖A‖∞·h = {}: the model's fastest dynamics are far faster than the \
+             sample interval; a parameter far out of scale?)",
+            Style::ExactScientific.of(norm_h)
         )
     } else {
         String::new()
@@ -92,7 +89,10 @@ fn exponential_hint(norm_h: f64) -> String {
 
 fn unstable_hint(max_re: f64) -> String {
     if max_re > 0.0 {
-        format!(" (the model is unstable: max Re λ = {max_re:.4} 1/s)")
+        format!(
+            " (the model is unstable: max Re λ = {} 1/s)",
+            Style::Fixed(4).of(max_re)
+        )
     } else {
         String::new()
     }
@@ -100,29 +100,16 @@ fn unstable_hint(max_re: f64) -> String {
 
 fn frf_hint(undamped_hz: Option<f64>, spread: f64) -> String {
     match undamped_hz {
-        Some(f) => format!(" (an undamped mode at {f:.4} Hz lies in the grid's range)"),
+        Some(f) => format!(
+            " (an undamped mode at {} Hz lies in the grid's range)",
+            Style::Fixed(4).of(f)
+        ),
         None if spread > 1e12 => format!(
-            " (A's nonzero entries span a factor {spread:e}: numerically singular; a \
-             parameter far out of scale?)"
+            " (A's nonzero entries span a factor {}: numerically singular; a \
+             parameter far out of scale?)",
+            Style::ExactScientific.of(spread)
         ),
         None => String::new(),
-    }
-}
-
-/// `model-dsl`'s numeric error with the coordinates named instead of numbered.
-fn describe_state_space(e: &model_dsl::NumericError, coordinates: &[String]) -> String {
-    let name = |i: &usize| coordinates.get(*i).map(String::as_str).unwrap_or("?");
-    match e {
-        model_dsl::NumericError::MassNotPositiveDefinite { coordinate } => format!(
-            "the mass matrix is not positive definite (row of `{}`)",
-            name(coordinate)
-        ),
-        model_dsl::NumericError::MassNotSymmetric { row, col } => format!(
-            "the mass matrix is not symmetric at ({}, {})",
-            name(row),
-            name(col)
-        ),
-        other => other.to_string(),
     }
 }
 

@@ -40,11 +40,14 @@ use std::sync::Arc;
 /// A named quantity. `order` is the time-derivative order: `z1` has 0, `dot(z1)` has 1.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Symbol {
+    /// The name as written in the model (`z1`, `phi1`).
     pub name: Arc<str>,
+    /// How many times the symbol is differentiated in time: 0 for `x`, 1 for `dot(x)`.
     pub order: u8,
 }
 
 impl Symbol {
+    /// The symbol `name` itself (order 0).
     pub fn new(name: &str) -> Symbol {
         Symbol {
             name: name.into(),
@@ -61,7 +64,7 @@ impl Symbol {
     }
 
     /// Case-insensitive name order (so `A` sits beside `a`), then exact name, then order.
-    pub fn order_cmp(&self, other: &Symbol) -> Ordering {
+    pub(crate) fn order_cmp(&self, other: &Symbol) -> Ordering {
         if Arc::ptr_eq(&self.name, &other.name) {
             return self.order.cmp(&other.order);
         }
@@ -89,14 +92,20 @@ impl fmt::Display for Symbol {
 /// Elementary functions. `sqrt` and `pow` are not here: they are `Pow`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Func {
+    /// sin x
     Sin,
+    /// cos x
     Cos,
+    /// tan x
     Tan,
+    /// eˣ
     Exp,
+    /// ln x, the natural logarithm
     Ln,
 }
 
 impl Func {
+    /// The name in the model language (`sin`).
     pub fn name(self) -> &'static str {
         match self {
             Func::Sin => "sin",
@@ -107,7 +116,8 @@ impl Func {
         }
     }
 
-    pub fn from_name(name: &str) -> Option<Func> {
+    /// The function of a name in the model language, if there is one.
+    pub(crate) fn from_name(name: &str) -> Option<Func> {
         Some(match name {
             "sin" => Func::Sin,
             "cos" => Func::Cos,
@@ -118,7 +128,8 @@ impl Func {
         })
     }
 
-    pub fn apply_f64(self, x: f64) -> f64 {
+    /// The function's value at `x`, in `f64`.
+    pub(crate) fn apply_f64(self, x: f64) -> f64 {
         match self {
             Func::Sin => x.sin(),
             Func::Cos => x.cos(),
@@ -129,13 +140,21 @@ impl Func {
     }
 }
 
+/// One node of an expression tree, as the smart constructors leave it (the invariants
+/// are in the [module docs](self)).
 #[derive(Debug)]
 pub enum Node {
+    /// A number.
     Num(Num),
+    /// A symbol (a parameter, coordinate, input or one of their rates).
     Sym(Symbol),
+    /// A sum of ≥ 2 terms (invariant 1).
     Add(Vec<Expr>),
+    /// A product of ≥ 2 factors (invariant 2).
     Mul(Vec<Expr>),
+    /// `base ^ exponent` (invariant 3).
     Pow(Expr, Expr),
+    /// An elementary function of an argument (invariant 4).
     Fn(Func, Expr),
 }
 
@@ -160,64 +179,74 @@ thread_local! {
     static ONE: Expr = Expr(Arc::new(Node::Num(Num::ONE)));
     /// Shared nodes for the small numbers the derivation makes all the time:
     /// the integers −8..=8 (index n + 8) and the halves ±1/2..±15/2 (index 17 + ...).
-    static SMALL: Vec<Expr> = (-8..=8).map(|n| Expr(Arc::new(Node::Num(Num::Rat(n, 1)))))
-        .chain((-15..=15).map(|n| Expr(Arc::new(Node::Num(Num::Rat(n, 2))))))
+    static SMALL: Vec<Expr> = (-8..=8).map(|n| Expr(Arc::new(Node::Num(Num::int(n)))))
+        .chain((-15..=15).map(|n| Expr(Arc::new(Node::Num(Num::rational(n, 2))))))
         .collect();
 }
 
 /// Index into `SMALL`, if the number is there.
 fn small_index(n: Num) -> Option<usize> {
-    match n {
-        Num::Rat(p, 1) if (-8..=8).contains(&p) => Some((p + 8) as usize),
-        Num::Rat(p, 2) if (-15..=15).contains(&p) => Some((p + 15) as usize + 17),
+    match n.as_rational()? {
+        (p, 1) if (-8..=8).contains(&p) => Some((p + 8) as usize),
+        (p, 2) if (-15..=15).contains(&p) => Some((p + 15) as usize + 17),
         _ => None,
     }
 }
 
 impl Expr {
+    /// The root node, for matching on the expression's shape.
     pub fn node(&self) -> &Node {
         &self.0
     }
 
+    /// The number `n`; the small ones share one node per thread.
     pub fn num(n: Num) -> Expr {
         if let Some(i) = small_index(n) {
-            return match n {
-                Num::Rat(0, _) => Expr::zero(),
-                Num::Rat(1, 1) => Expr::one(),
+            return match n.as_rational() {
+                Some((0, _)) => Expr::zero(),
+                Some((1, 1)) => Expr::one(),
                 _ => SMALL.with(|s| s[i].clone()),
             };
         }
         Expr(Arc::new(Node::Num(n)))
     }
 
+    /// The integer `n`.
     pub fn int(n: i64) -> Expr {
         Expr::num(Num::int(n))
     }
 
+    /// The rational `n/d`, reduced.
     pub fn rational(n: i64, d: i64) -> Expr {
         Expr::num(Num::rational(n as i128, d as i128))
     }
 
+    /// A float constant.
     pub fn float(x: f64) -> Expr {
-        Expr::num(Num::Float(x))
+        Expr::num(Num::float(x))
     }
 
+    /// The number 0.
     pub fn zero() -> Expr {
         ZERO.with(Clone::clone)
     }
 
+    /// The number 1.
     pub fn one() -> Expr {
         ONE.with(Clone::clone)
     }
 
+    /// The symbol `s`.
     pub fn sym(s: Symbol) -> Expr {
         Expr(Arc::new(Node::Sym(s)))
     }
 
+    /// The order-0 symbol `name`.
     pub fn var(name: &str) -> Expr {
         Expr::sym(Symbol::new(name))
     }
 
+    /// The number, if this expression is one.
     pub fn as_num(&self) -> Option<Num> {
         match self.node() {
             Node::Num(n) => Some(*n),
@@ -225,6 +254,7 @@ impl Expr {
         }
     }
 
+    /// The symbol, if this expression is one.
     pub fn as_sym(&self) -> Option<&Symbol> {
         match self.node() {
             Node::Sym(s) => Some(s),
@@ -232,36 +262,43 @@ impl Expr {
         }
     }
 
+    /// Whether this is the number 0 (exact or float).
     pub fn is_zero(&self) -> bool {
         self.as_num().is_some_and(Num::is_zero)
     }
 
+    /// Whether this is the number 1.
     pub fn is_one(&self) -> bool {
         self.as_num().is_some_and(Num::is_one)
     }
 
+    /// −self.
     pub fn neg(&self) -> Expr {
         Expr::mul([Expr::int(-1), self.clone()])
     }
 
+    /// self − other.
     pub fn sub(&self, other: &Expr) -> Expr {
         Expr::add([self.clone(), other.neg()])
     }
 
+    /// self / other, as self · other⁻¹.
     pub fn div(&self, other: &Expr) -> Expr {
         Expr::mul([self.clone(), Expr::pow(other.clone(), Expr::int(-1))])
     }
 
+    /// self^k.
     pub fn powi(&self, k: i64) -> Expr {
         Expr::pow(self.clone(), Expr::int(k))
     }
 
+    /// √self, as self^(1/2).
     pub fn sqrt(&self) -> Expr {
         Expr::pow(self.clone(), Expr::rational(1, 2))
     }
 
     /// `(coefficient, rest)` with `self = coefficient * rest`; rest is 1 for a number.
-    pub fn split_coefficient(&self) -> (Num, Expr) {
+    pub(crate) fn split_coefficient(&self) -> (Num, Expr) {
         match self.node() {
             Node::Num(n) => (*n, Expr::one()),
             Node::Mul(fs) => match fs[0].as_num() {
@@ -280,7 +317,7 @@ impl Expr {
     }
 
     /// `(base, exponent)` with `self = base^exponent`.
-    pub fn split_power(&self) -> (Expr, Expr) {
+    pub(crate) fn split_power(&self) -> (Expr, Expr) {
         match self.node() {
             Node::Pow(b, e) => (b.clone(), e.clone()),
             _ => (self.clone(), Expr::one()),
@@ -518,7 +555,7 @@ impl Expr {
     }
 
     /// Calls `visit` on every symbol, in tree order (with repeats).
-    pub fn for_each_symbol(&self, visit: &mut impl FnMut(&Symbol)) {
+    pub(crate) fn for_each_symbol(&self, visit: &mut impl FnMut(&Symbol)) {
         match self.node() {
             Node::Num(_) => {}
             Node::Sym(s) => visit(s),

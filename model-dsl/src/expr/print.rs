@@ -30,7 +30,7 @@ pub fn latex(e: &Expr) -> String {
 
 /// LaTeX for a symbol: greek names become commands, a trailing part becomes a subscript
 /// (`phi1` → `\phi_{1}`, `kwf` → `k_{wf}`, `Ix1` → `I_{x1}`, `dot(z1)` → `\dot{z}_{1}`).
-pub fn latex_symbol(s: &Symbol) -> String {
+pub(crate) fn latex_symbol(s: &Symbol) -> String {
     let (head, sub) = split_latex_name(&s.name);
     let head = match s.order {
         0 => head,
@@ -126,7 +126,7 @@ fn precedence(e: &Expr) -> u8 {
     match e.node() {
         Node::Num(n) => match n {
             _ if n.is_negative() => PREC_MUL,
-            Num::Rat(_, d) if *d != 1 => PREC_MUL,
+            _ if n.as_rational().is_some_and(|(_, d)| d != 1) => PREC_MUL,
             _ => PREC_ATOM,
         },
         Node::Sym(_) | Node::Fn(..) => PREC_ATOM,
@@ -141,8 +141,8 @@ fn precedence(e: &Expr) -> u8 {
 }
 
 fn write_num(n: Num, style: Style, out: &mut String) {
-    match (style, n) {
-        (Style::Latex, Num::Rat(p, q)) if q != 1 => {
+    match (style, n.as_rational()) {
+        (Style::Latex, Some((p, q))) if q != 1 => {
             if p < 0 {
                 out.push('-');
             }
@@ -203,10 +203,11 @@ fn write_product(e: &Expr, style: Style, out: &mut String) {
     };
     let mut numer: Vec<Expr> = Vec::new();
     let mut denom: Vec<Expr> = Vec::new();
-    let (cn, cd) = match coeff.abs() {
-        Num::Rat(p, q) => (p, q),
-        Num::Float(x) => {
-            numer.push(Expr::float(x));
+    let magnitude = coeff.abs();
+    let (cn, cd) = match magnitude.as_rational() {
+        Some(pq) => pq,
+        None => {
+            numer.push(Expr::num(magnitude));
             (1, 1)
         }
     };
@@ -284,5 +285,25 @@ fn write_factor(f: &Expr, style: Style, out: &mut String) {
             }
         }
         _ => write_wrapped(f, style, PREC_MUL + 1, out),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{latex, text};
+    use crate::expr::Expr;
+
+    /// A product's sign comes from its coefficient, whatever the coefficient's kind.
+    #[test]
+    fn negative_coefficients_keep_their_sign() {
+        let x = Expr::var("x");
+        assert_eq!(text(&x.neg()), "-x");
+        assert_eq!(
+            text(&Expr::mul([Expr::rational(-3, 2), x.clone()])),
+            "-3*x/2"
+        );
+        assert_eq!(text(&Expr::mul([Expr::float(-0.5), x.clone()])), "-0.5*x");
+        assert_eq!(latex(&x.neg()), "-x");
+        assert_eq!(text(&Expr::mul([Expr::rational(3, 2), x])), "3*x/2");
     }
 }

@@ -33,7 +33,7 @@ pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
 
 /// Rejects groups nested deeper than `MAX_DEPTH`, before syn (which recurses per group)
 /// sees them, for tokens that were not lexed from text (lexed text is scanned by
-/// [`deep_delimiters`] first). It walks (and so copies) the whole tree.
+/// `deep_delimiters` first). It walks (and so copies) the whole tree.
 pub fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
     let mut stack = vec![(tokens.clone().into_iter(), 0usize)];
     while let Some((mut iter, depth)) = stack.pop() {
@@ -514,7 +514,7 @@ fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
         return Ok(Num::int(n));
     }
     match digits.parse::<f64>() {
-        Ok(x) if x.is_finite() => Ok(Num::Float(x)),
+        Ok(x) if x.is_finite() => Ok(Num::float(x)),
         Ok(_) => Err(syn::Error::new(span, "number out of range")),
         Err(_) if digits.chars().all(|c| c.is_ascii_digit()) => {
             Err(syn::Error::new(span, "number out of range"))
