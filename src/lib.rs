@@ -5,7 +5,9 @@
 
 pub mod analysis;
 pub mod diff;
+pub mod calibrate;
 pub mod load;
+pub mod sweep;
 
 pub use load::{Loaded, load};
 

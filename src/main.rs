@@ -1,7 +1,7 @@
 //! The `symdyn` command line.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use model_dsl::output::{Format, count, render};
+use model_dsl::output::{Format, RenderOptions, count, render_with};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -25,6 +25,10 @@ enum CliError {
     /// `symdyn diff` failed (exit code 2, as the `diff` tool's).
     #[error(transparent)]
     Diff(#[from] symdyn::diff::DiffError),
+    #[error(transparent)]
+    Calibrate(#[from] symdyn::calibrate::CalibrateError),
+    #[error(transparent)]
+    Sweep(#[from] symdyn::sweep::cli::SweepError),
     #[error("--runtime `{path}`")]
     Runtime {
         path: String,
@@ -102,6 +106,11 @@ enum Command {
         /// from q = 0) instead of q = 0; q* is reported, and G = 0 there.
         #[arg(long)]
         equilibrium: bool,
+        /// Also compute dλ/dp of every eigenvalue for every parameter, from the symbolic
+        /// derivatives of the matrix entries (JSON key `sensitivities`; text and Markdown
+        /// list per mode the parameters with the largest (p/|λ|)·dλ/dp).
+        #[arg(long)]
+        sensitivities: bool,
     },
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
@@ -133,6 +142,13 @@ enum Command {
     /// forms with values), and the modes matched by MAC.
     #[command(after_help = symdyn::diff::cli::DIFF_EXIT_CODES)]
     Diff(symdyn::diff::cli::DiffArgs),
+    /// Adjust chosen parameters within bounds so that eigenvalue targets are met
+    /// (Levenberg–Marquardt in log-parameters on the symbolic sensitivities); writes a
+    /// parameter file that `derive`, `analyze` and `check` accept.
+    Calibrate(symdyn::calibrate::cli::CalibrateArgs),
+    /// Eigenvalue metrics and FRF peaks over a grid or Monte Carlo sample of parameter
+    /// values, on every core: DIR/sweep.csv (one row per sample) and DIR/figures/.
+    Sweep(symdyn::sweep::cli::SweepArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -167,6 +183,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             params,
             freeze,
             equilibrium,
+            sensitivities,
         } => {
             let loaded =
                 at_equilibrium(load(&model, params.as_deref())?, equilibrium)?.frozen(&freeze)?;
@@ -176,7 +193,8 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
             };
-            let out = render(&loaded.derivation, &loaded.values, format)?;
+            let options = RenderOptions { sensitivities };
+            let out = render_with(&loaded.derivation, &loaded.values, format, options)?;
             print!("{out}");
             Ok(ExitCode::SUCCESS)
         }
@@ -211,6 +229,14 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             symdyn::diff::cli::Outcome::Equal => Ok(ExitCode::SUCCESS),
             symdyn::diff::cli::Outcome::Differ => Ok(ExitCode::from(1)),
         },
+        Command::Calibrate(args) => {
+            symdyn::calibrate::cli::run(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Sweep(args) => {
+            symdyn::sweep::cli::run(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Check { model, params } => {
             let loaded = load(&model, params.as_deref())?;
             let sys = loaded.derivation.linear_system(&loaded.values)?;

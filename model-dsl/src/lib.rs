@@ -96,6 +96,8 @@ pub mod output;
 pub mod parametric;
 pub mod params;
 pub mod reduce;
+#[cfg(feature = "numeric")]
+pub mod sensitivity;
 pub mod syntax;
 pub mod units;
 pub mod validate;

@@ -43,6 +43,11 @@ pub struct AnalyzeArgs {
     /// from q = 0) instead of q = 0; the report gives q* (the static deflections).
     #[arg(long)]
     pub equilibrium: bool,
+    /// Add a section on which parameters move the slowest mode, the mode each coordinate
+    /// dominates and each coordinate's FRF peak (dλ/dp and d|H|/dp from the symbolic
+    /// derivatives of the matrix entries; needs a `.sdm` model).
+    #[arg(long)]
+    pub sensitivities: bool,
     /// No progress output on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -92,6 +97,21 @@ pub fn load_model_at(
             Ok((model, loaded.rendered_warnings()))
         }
     }
+}
+
+/// The sensitivity section's numbers: the `.sdm` model's symbolic form at `--params`.
+fn sensitivities(
+    args: &AnalyzeArgs,
+    model: &System,
+    results: &super::Results,
+) -> Result<super::sensitivity::SensitivityReport, AnalysisError> {
+    if args.model.extension().and_then(|e| e.to_str()) == Some("json") {
+        return Err(SystemError::SensitivitiesNeedSdm.into());
+    }
+    let loaded = crate::load(&args.model, args.params.as_deref()).map_err(SystemError::from)?;
+    let ps = loaded.derivation.parametric();
+    super::sensitivity::compute(&ps, &loaded.values, model, results)
+        .map_err(|e| super::NumericError::Sensitivities(e).into())
 }
 
 /// Runs the whole analysis and writes the report; progress goes to stderr.
@@ -144,6 +164,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
             &results,
             &args.freeze,
         )?);
+    }
+    if args.sensitivities {
+        stages.start("sensitivities");
+        results.sensitivities = Some(sensitivities(args, &model, &results)?);
     }
 
     stages.start("figures + CSV (2 threads)");

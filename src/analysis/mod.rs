@@ -12,6 +12,7 @@
 //! - [`sim`]: exact (matrix-exponential) discretization for piecewise-linear input;
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
+//! - [`sensitivity`]: `--sensitivities`, what moves the modes and the FRF peaks;
 //! - `claims`: the study file's claims checked against our numbers;
 //! - [`reduced`]: a reduced model (coordinates frozen) against the full one;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
@@ -33,6 +34,8 @@ pub mod outdir;
 pub mod reduced;
 pub mod report;
 pub mod rng;
+pub mod sensitivity;
+mod sensitivity_report;
 pub mod sim;
 pub mod study;
 
@@ -118,6 +121,8 @@ pub struct Results {
     pub reduction: Option<reduced::Reduction>,
     /// Stage timings (filled in by the CLI).
     pub timings: Vec<Timing>,
+    /// `--sensitivities`: what moves the modes and the FRF peaks (filled in by the CLI).
+    pub sensitivities: Option<sensitivity::SensitivityReport>,
 }
 
 impl Results {
@@ -301,6 +306,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         claims: Vec::new(),
         reduction: None,
         timings: Vec::new(),
+        sensitivities: None,
     };
     results.claims = claims::evaluate(model, plan, &results);
     stages.finish();

@@ -65,6 +65,9 @@ pub enum SystemError {
     /// `--params` with a derived JSON file.
     #[error("--params needs a `.sdm` model: a derived JSON file has numeric matrices only")]
     ParamsNeedSdm,
+    /// `--sensitivities` with a derived JSON file.
+    #[error("--sensitivities needs a `.sdm` model: a derived JSON file has numeric matrices only")]
+    SensitivitiesNeedSdm,
     /// The model file could not be read.
     #[error("cannot read model {}", path.display())]
     Read {
@@ -307,6 +310,9 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
         .collect();
     let all = der.param_values(values)?;
     let mut notes = Vec::new();
+    if let Some(note) = params.and_then(|p| Some((p, crate::calibrate::note::read(p)?))) {
+        notes.push(crate::calibrate::note::describe(note.0, &note.1));
+    }
     if let Some(p) = params {
         notes.push(format!(
             "parameter values from `{}` override the model's defaults: {}",

@@ -423,6 +423,9 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
         super::reduced::section(w, model, reduction);
     }
     timings_section(w, r);
+    if let Some(s) = &r.sensitivities {
+        super::sensitivity_report::section(w, s);
+    }
     files_section(w);
     s
 }
