@@ -48,7 +48,7 @@ mod support;
 mod support_tests;
 
 pub use cost::{Cost, Costs, costs};
-pub use names::RESERVED_NAMES;
+pub use names::{Indexed, RESERVED_NAMES, index_constants};
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;

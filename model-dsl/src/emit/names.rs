@@ -5,7 +5,7 @@
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
-use quote::quote;
+use quote::{format_ident, quote};
 use std::collections::BTreeMap;
 
 /// Names that cannot be identifiers, or that the generated code uses itself (`p`, the
@@ -57,8 +57,80 @@ impl ParamNames {
     }
 }
 
-/// `MODEL`, the sizes `N_*` and the name arrays `COORDINATES`, `INPUTS`, `STATES`,
-/// `PARAMETERS`.
+/// What a generated index constant indexes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Indexed {
+    /// A coordinate: an index into q (`coord::X`) and two into x (`state::X`, `state::DOT_X`).
+    Coordinate,
+    /// An input: an index into u (`input::X`).
+    Input,
+}
+
+/// The index constants the generated module declares for a coordinate or an input, as
+/// `(module, constant)`: the name upper-cased (ASCII), and `DOT_` before it for a rate.
+/// Two names with the same constant in the same module are refused by lowering.
+pub fn index_constants(name: &str, indexed: Indexed) -> Vec<(&'static str, String)> {
+    let upper = name.to_ascii_uppercase();
+    match indexed {
+        Indexed::Coordinate => vec![
+            ("coord", upper.clone()),
+            ("state", upper.clone()),
+            ("state", format!("DOT_{upper}")),
+        ],
+        Indexed::Input => vec![("input", upper)],
+    }
+}
+
+/// `pub const NAME: usize = i;` for each `(constant, index)`.
+fn index_items<'a>(items: impl Iterator<Item = (String, usize)> + 'a) -> TokenStream {
+    let items = items.map(|(c, i)| {
+        let id = format_ident!("{c}");
+        let doc = format!(" Index {i}.");
+        let i = Literal::usize_unsuffixed(i);
+        quote!(#[doc = #doc] pub const #id: usize = #i;)
+    });
+    quote!(#(#items)*)
+}
+
+/// The modules `coord`, `input` and `state` of index constants, so firmware never looks
+/// a name up at run time (`x[state::DOT_ZT]`, `u[input::Q9]`).
+fn index_modules(coords: &[&str], inputs: &[&str]) -> TokenStream {
+    let n = coords.len();
+    let (mut coord, mut state, mut input) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, name) in coords.iter().enumerate() {
+        // In the order `index_constants` states: q, then x's position and rate.
+        for (k, (module, c)) in index_constants(name, Indexed::Coordinate)
+            .into_iter()
+            .enumerate()
+        {
+            match module {
+                "coord" => coord.push((c, i)),
+                _ => state.push((c, if k == 2 { n + i } else { i })),
+            }
+        }
+    }
+    for (i, name) in inputs.iter().enumerate() {
+        input.extend(
+            index_constants(name, Indexed::Input)
+                .into_iter()
+                .map(|(_, c)| (c, i)),
+        );
+    }
+    state.sort_by_key(|(_, i)| *i);
+    let [coord, input, state] = [coord, input, state].map(|v| index_items(v.into_iter()));
+    quote! {
+        /// Indices into q (and into the rows of M, C, K): `q[coord::Z1]`.
+        pub mod coord { #coord }
+        /// Indices into u: `u[input::Q1]`.
+        pub mod input { #input }
+        /// Indices into the state x and the output y = [q ; q̇]: `y[state::DOT_Z1]` is
+        /// the rate of `z1`.
+        pub mod state { #state }
+    }
+}
+
+/// `MODEL`, the sizes `N_*`, the name arrays `COORDINATES`, `INPUTS`, `STATES`,
+/// `PARAMETERS`, and the index modules `coord`, `input`, `state`.
 pub(super) fn constants(der: &Derivation) -> TokenStream {
     let model = &der.model;
     let coords: Vec<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
@@ -70,6 +142,7 @@ pub(super) fn constants(der: &Derivation) -> TokenStream {
         .collect();
     let params: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
     let name = model.name.as_str();
+    let index_modules = index_modules(&coords, &inputs);
     let [n, m, ns, np] =
         [coords.len(), inputs.len(), states.len(), params.len()].map(Literal::usize_unsuffixed);
     quote! {
@@ -91,6 +164,7 @@ pub(super) fn constants(der: &Derivation) -> TokenStream {
         pub const STATES: [&str; N_STATES] = [#(#states),*];
         /// Names of the parameters, in the order of [`Params`]' fields.
         pub const PARAMETERS: [&str; N_PARAMETERS] = [#(#params),*];
+        #index_modules
     }
 }
 

@@ -109,6 +109,8 @@ pub(super) fn module(der: &Derivation, opts: &Options, pieces: Pieces) -> TokenS
                 }
             }
 
+            impl ::core::error::Error for MassNotPositiveDefinite {}
+
             #model_items
             #inline_support
         }

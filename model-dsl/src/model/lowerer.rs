@@ -6,7 +6,7 @@ use crate::diagnostic::Diagnostic;
 use crate::expr::{Expr, Func, Symbol};
 use crate::syntax::ast::*;
 use proc_macro2::{Ident, Span};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 const RESERVED: [&str; 16] = [
     "T", "V", "D", "Q", "sum", "dot", "dt", "sqrt", "pow", "sin", "cos", "tan", "exp", "ln",
@@ -61,6 +61,9 @@ pub(super) struct Lowerer<'a> {
     pub errors: Vec<Diagnostic>,
     pub coords: Vec<String>,
     pub inputs: Vec<String>,
+    /// The generated index constants taken so far (`state::DOT_X`, `input::Q1`): each
+    /// with the name it stands for and where that is declared.
+    index_consts: BTreeMap<(&'static str, String), (String, Span)>,
     /// Unknown names are free symbols (for expressions outside a model).
     free_names: bool,
 }
@@ -107,6 +110,7 @@ impl<'a> Lowerer<'a> {
             errors: Vec::new(),
             coords: Vec::new(),
             inputs: Vec::new(),
+            index_consts: BTreeMap::new(),
             free_names,
         }
     }
@@ -146,6 +150,7 @@ impl<'a> Lowerer<'a> {
             );
             return;
         }
+        self.claim_index_consts(name, kind);
         self.decls.insert(
             s,
             Decl {
@@ -154,6 +159,35 @@ impl<'a> Lowerer<'a> {
                 span: name.span(),
             },
         );
+    }
+
+    /// Records the index constants the generated code will give `name`
+    /// ([`emit::index_constants`](crate::emit::index_constants)); a constant an earlier
+    /// name already took is an error here, at the later declaration.
+    fn claim_index_consts(&mut self, name: &Ident, kind: Kind) {
+        use crate::emit::{Indexed, index_constants};
+        let indexed = match kind {
+            Kind::Coord => Indexed::Coordinate,
+            Kind::Input => Indexed::Input,
+            _ => return,
+        };
+        let s = name.to_string();
+        for (space, constant) in index_constants(&s, indexed) {
+            let key = (space, constant.clone());
+            if let Some((first, span)) = self.index_consts.get(&key) {
+                self.errors.push(
+                    Diagnostic::error(
+                        name.span(),
+                        format!(
+                            "`{s}` and `{first}` both give the generated constant `{space}::{constant}`; rename one"
+                        ),
+                    )
+                    .note(format!("`{first}` is declared here"), Some(*span)),
+                );
+                return;
+            }
+            self.index_consts.insert(key, (s.clone(), name.span()));
+        }
     }
 
     pub fn coord_index(&self, id: &Ident) -> Option<usize> {
