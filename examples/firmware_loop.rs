@@ -7,22 +7,12 @@
 //!
 //!     cargo run --example firmware_loop
 
-use generated::shallot_planter::{
-    COORDINATES, INPUTS, Model, N_COORDINATES, N_INPUTS, N_STATES, Params, STATES,
-};
+use generated::shallot_planter::{Model, N_INPUTS, N_STATES, Params, STATES, input, state};
 
 /// Control period: 1 kHz.
 const DT: f64 = 1e-3;
 /// Simulated time: 3 s.
 const STEPS: usize = 3000;
-
-/// Index of a name in the generated name constants (done once, at start-up).
-fn index(names: &[&str], name: &str) -> usize {
-    names
-        .iter()
-        .position(|n| *n == name)
-        .expect("name in the model")
-}
 
 fn main() {
     let params = Params::default();
@@ -33,13 +23,15 @@ fn main() {
             return;
         }
     };
-    let psi3 = index(&COORDINATES, "psi3");
-    let (yaw, yaw_rate) = (psi3, N_COORDINATES + psi3);
-    let zt = index(&COORDINATES, "zt");
-    let wheels =
-        [("q1", 0.5), ("q3", 0.8), ("q5", 1.2), ("q7", 1.4)].map(|(n, t0)| (index(&INPUTS, n), t0));
-    let soil = index(&INPUTS, "q9");
-    let (moment, kp, kd) = (index(&INPUTS, "q10"), 200.0, 40.0);
+    // The generated index constants: no name is looked up at run time.
+    let (yaw, yaw_rate) = (state::PSI3, state::DOT_PSI3);
+    let wheels = [
+        (input::Q1, 0.5),
+        (input::Q3, 0.8),
+        (input::Q5, 1.2),
+        (input::Q7, 1.4),
+    ];
+    let (soil, moment, kp, kd) = (input::Q9, input::Q10, 200.0, 40.0);
 
     let mut x = [0.0; N_STATES];
     let mut u = [0.0; N_INPUTS];
@@ -70,7 +62,10 @@ fn main() {
         if k % 250 == 0 {
             println!(
                 "t = {t:4.2} s   z1 = {:+.5} m   phi1 = {:+.5} rad   zt = {:+.5} m   psi3 = {:+.5} rad",
-                y[0], y[1], y[zt], y[yaw]
+                y[state::Z1],
+                y[state::PHI1],
+                y[state::ZT],
+                y[yaw]
             );
         }
     }

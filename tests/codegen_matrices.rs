@@ -323,3 +323,41 @@ fn numeric_coefficients_match_runtime() {
         );
     }
 }
+
+/// The generated index constants point at their names in the name arrays: every
+/// coordinate (in `coord` and `state`, position and rate) and every input.
+#[test]
+fn index_constants_match_the_name_arrays() {
+    use generated::shallot_planter::{COORDINATES, INPUTS, STATES, coord, input, state};
+    let coords = [
+        (coord::Z1, state::Z1, state::DOT_Z1, "z1"),
+        (coord::PHI1, state::PHI1, state::DOT_PHI1, "phi1"),
+        (coord::THETA1, state::THETA1, state::DOT_THETA1, "theta1"),
+        (coord::Z2, state::Z2, state::DOT_Z2, "z2"),
+        (coord::PHI2, state::PHI2, state::DOT_PHI2, "phi2"),
+        (coord::THETA2, state::THETA2, state::DOT_THETA2, "theta2"),
+        (coord::ZT, state::ZT, state::DOT_ZT, "zt"),
+        (coord::PSI3, state::PSI3, state::DOT_PSI3, "psi3"),
+    ];
+    assert_eq!(coords.len(), COORDINATES.len());
+    for (q, x, xd, name) in coords {
+        assert_eq!((COORDINATES[q], STATES[x]), (name, name));
+        assert_eq!(STATES[xd], format!("dot({name})"));
+    }
+    let inputs = [
+        input::Q1,
+        input::Q2,
+        input::Q3,
+        input::Q4,
+        input::Q5,
+        input::Q6,
+        input::Q7,
+        input::Q8,
+        input::Q9,
+        input::Q10,
+    ];
+    assert_eq!(inputs.len(), INPUTS.len());
+    for (k, i) in inputs.into_iter().enumerate() {
+        assert_eq!(INPUTS[i], format!("q{}", k + 1));
+    }
+}

@@ -61,3 +61,32 @@ fn names_the_generated_code_uses_are_rejected_at_their_token() {
         }
     }
 }
+
+/// Two names that give the same generated index constant (`coord::X`, `state::DOT_X`,
+/// `input::R`) are an error at the later declaration, with a note at the earlier one;
+/// a coordinate and an input may share a constant name (different modules).
+#[test]
+fn names_with_the_same_index_constant_are_rejected_at_the_later_one() {
+    let cases = [
+        ("coord x [m];\ncoord X [m];", "coord::X"),
+        ("coord x [m];\ncoord dot_x [m];", "state::DOT_X"),
+        ("coord dot_x [m];\ncoord x [m];", "state::DOT_X"),
+        ("coord x [m];\ninput r [m];\ninput R [m];", "input::R"),
+    ];
+    for (decls, constant) in cases {
+        let source = format!("param m = 1 [kg];\n{decls}\nT = 1/2*m*dot(x)^2;\nV = 0;\n");
+        let err = match derive_source("m.sdm", &source) {
+            Ok(_) => panic!("accepted:\n{source}"),
+            Err(e) => e,
+        };
+        let d = &err.diagnostics[0];
+        let last_decl = 1 + decls.lines().count();
+        assert!(d.message.contains(constant), "{constant}: {err}");
+        assert_eq!(d.span.start().line, last_decl, "{constant}: {err}");
+    }
+    let ok = "param m = 1 [kg];\nparam k = 1 [N/m];\ncoord x [m];\ninput X [m];\n\
+              T = 1/2*m*dot(x)^2;\nV = 1/2*k*(x - X)^2;\n";
+    if let Err(e) = derive_source("m.sdm", ok) {
+        panic!("coordinate x and input X refused: {e}");
+    }
+}

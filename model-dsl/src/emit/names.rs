@@ -81,11 +81,11 @@ pub fn index_constants(name: &str, indexed: Indexed) -> Vec<(&'static str, Strin
     }
 }
 
-/// `pub const NAME: usize = i;` for each `(constant, index)`.
-fn index_items<'a>(items: impl Iterator<Item = (String, usize)> + 'a) -> TokenStream {
-    let items = items.map(|(c, i)| {
+/// `pub const NAME: usize = i;` for each `(constant, index, what it indexes)`.
+fn index_items(items: Vec<(String, usize, String)>) -> TokenStream {
+    let items = items.into_iter().map(|(c, i, what)| {
         let id = format_ident!("{c}");
-        let doc = format!(" Index {i}.");
+        let doc = format!(" {what} (index {i}).");
         let i = Literal::usize_unsuffixed(i);
         quote!(#[doc = #doc] pub const #id: usize = #i;)
     });
@@ -98,26 +98,24 @@ fn index_modules(coords: &[&str], inputs: &[&str]) -> TokenStream {
     let n = coords.len();
     let (mut coord, mut state, mut input) = (Vec::new(), Vec::new(), Vec::new());
     for (i, name) in coords.iter().enumerate() {
-        // In the order `index_constants` states: q, then x's position and rate.
+        // In the order `index_constants` states: q, then x's position, then its rate.
         for (k, (module, c)) in index_constants(name, Indexed::Coordinate)
             .into_iter()
             .enumerate()
         {
-            match module {
-                "coord" => coord.push((c, i)),
-                _ => state.push((c, if k == 2 { n + i } else { i })),
+            match (module, k) {
+                ("coord", _) => coord.push((c, i, format!("`{name}`"))),
+                (_, 1) => state.push((c, i, format!("`{name}`"))),
+                _ => state.push((c, n + i, format!("`dot({name})`"))),
             }
         }
     }
     for (i, name) in inputs.iter().enumerate() {
-        input.extend(
-            index_constants(name, Indexed::Input)
-                .into_iter()
-                .map(|(_, c)| (c, i)),
-        );
+        let constants = index_constants(name, Indexed::Input).into_iter();
+        input.extend(constants.map(|(_, c)| (c, i, format!("`{name}`"))));
     }
-    state.sort_by_key(|(_, i)| *i);
-    let [coord, input, state] = [coord, input, state].map(|v| index_items(v.into_iter()));
+    state.sort_by_key(|(_, i, _)| *i);
+    let [coord, input, state] = [coord, input, state].map(index_items);
     quote! {
         /// Indices into q (and into the rows of M, C, K): `q[coord::Z1]`.
         pub mod coord { #coord }
@@ -177,5 +175,19 @@ mod tests {
         assert_eq!(name_ident("type").unwrap().to_string(), "r#type");
         assert_eq!(name_ident("m1").unwrap().to_string(), "m1");
         assert!(name_ident("self").is_err());
+    }
+
+    #[test]
+    fn index_modules_number_positions_then_rates() {
+        let text = index_modules(&["x", "phi"], &["u"]).to_string();
+        for item in [
+            "pub mod coord { # [doc = \" `x` (index 0).\"] pub const X : usize = 0 ;",
+            "pub const PHI : usize = 1 ; } # [doc = r\" Indices into u",
+            "pub const U : usize = 0 ;",
+            "pub const DOT_X : usize = 2 ;",
+            "pub const DOT_PHI : usize = 3 ; }",
+        ] {
+            assert!(text.contains(item), "{item} not in {text}");
+        }
     }
 }

@@ -1,0 +1,11 @@
+symdyn_codegen::model! {
+    model oscillator;
+    param m = 1 [kg];
+    param k = 4 [N/m];
+    coord x [m];
+    coord dot_x [m];
+    T = 1/2*m*dot(x)^2 + 1/2*m*dot(dot_x)^2;
+    V = 1/2*k*x^2 + 1/2*k*dot_x^2;
+}
+
+fn main() {}
