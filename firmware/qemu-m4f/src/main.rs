@@ -55,12 +55,19 @@ fn main() -> ! {
     }
     hprintln!("done");
     debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    halt()
 }
 
 #[panic_handler]
 fn panic(info: &core::panic::PanicInfo) -> ! {
     hprintln!("panic: {}", info);
     debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    halt()
+}
+
+/// After a semihosting exit (QEMU has stopped): never reached on QEMU.
+fn halt() -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
