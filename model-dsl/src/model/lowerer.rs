@@ -66,6 +66,9 @@ pub(super) struct Lowerer<'a> {
     index_consts: BTreeMap<(&'static str, String), (String, Span)>,
     /// Unknown names are free symbols (for expressions outside a model).
     free_names: bool,
+    /// One symbol node per declared name, shared by its uses: a long model allocates a
+    /// name once, not once per occurrence.
+    symbols: HashMap<String, Expr>,
 }
 
 /// The first name in an expression (function names aside).
@@ -112,6 +115,7 @@ impl<'a> Lowerer<'a> {
             inputs: Vec::new(),
             index_consts: BTreeMap::new(),
             free_names,
+            symbols: HashMap::new(),
         }
     }
 
@@ -302,9 +306,15 @@ impl<'a> Lowerer<'a> {
             return Err(self.unknown(id, "symbol"));
         };
         let (kind, index) = (d.kind, d.index);
-        self.used.insert(s.clone());
+        if !self.used.contains(&s) {
+            self.used.insert(s.clone());
+        }
         match kind {
-            Kind::Param | Kind::Coord | Kind::Input => Ok(Expr::var(&s)),
+            Kind::Param | Kind::Coord | Kind::Input => Ok(self
+                .symbols
+                .entry(s)
+                .or_insert_with_key(|s| Expr::var(s))
+                .clone()),
             Kind::Let => self.lets[index].clone().ok_or_else(|| {
                 Diagnostic::error(
                     id.span(),
@@ -350,7 +360,7 @@ impl<'a> Lowerer<'a> {
                 arity(1)?;
                 let e = self.lower(&args[0], locals)?;
                 self.time_derivative(&e)
-                    .map_err(|msg| Diagnostic::error(func.span(), msg).to(close))
+                    .map_err(|rate| acceleration_error(func.span(), &rate).to(close))
             }
             "sum" => {
                 arity(2)?;
@@ -402,7 +412,7 @@ impl<'a> Lowerer<'a> {
         if let Some((_, value)) = locals.iter().rev().find(|(n, _)| *n == s) {
             return self
                 .time_derivative(value)
-                .map_err(|msg| Diagnostic::error(func.span(), msg).to(close));
+                .map_err(|rate| acceleration_error(func.span(), &rate).to(close));
         }
         match self.decls.get(&s).map(|d| d.kind) {
             Some(Kind::Coord) | Some(Kind::Input) => {
@@ -455,8 +465,9 @@ impl<'a> Lowerer<'a> {
         Ok(Expr::add(terms))
     }
 
-    /// `d/dt e = Σ ∂e/∂s · dot(s)` over the coordinates and inputs in `e`.
-    fn time_derivative(&self, e: &Expr) -> Result<Expr, String> {
+    /// `d/dt e = Σ ∂e/∂s · dot(s)` over the coordinates and inputs in `e`; the rate in `e`
+    /// whose derivative would be an acceleration is the error.
+    fn time_derivative(&self, e: &Expr) -> Result<Expr, Symbol> {
         let mut symbols: Vec<Symbol> = Vec::new();
         e.for_each_symbol(&mut |s| {
             if !symbols.contains(s) {
@@ -474,9 +485,7 @@ impl<'a> Lowerer<'a> {
                 continue;
             }
             if s.order >= 1 {
-                return Err(format!(
-                    "`dt` of an expression containing `{s}` gives an acceleration, which energies cannot contain"
-                ));
+                return Err(s);
             }
             terms.push(Expr::mul([e.diff(&s), Expr::sym(s.dot())]));
         }
@@ -517,4 +526,14 @@ impl<'a> Lowerer<'a> {
         self.tables[index].lowered = Some(out.clone());
         Ok(out)
     }
+}
+
+/// `dt` (or `dot` of a table cell) of an expression that already holds the rate `rate`.
+fn acceleration_error(span: Span, rate: &Symbol) -> Diagnostic {
+    Diagnostic::error(
+        span,
+        format!(
+            "`dt` of an expression containing `{rate}` gives an acceleration, which energies cannot contain"
+        ),
+    )
 }
