@@ -55,6 +55,8 @@ enum FormatArg {
     Latex,
     Markdown,
     Json,
+    /// A MATLAB / GNU Octave script (`.m`).
+    Matlab,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -131,6 +133,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 FormatArg::Latex => Format::Latex,
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
+                FormatArg::Matlab => Format::Matlab,
             };
             let out = render(&loaded.derivation, &loaded.values, format)?;
             print!("{out}");

@@ -85,9 +85,24 @@ fn quarter_car() {
     );
 }
 
+/// The MATLAB / Octave script (run by its consumer in `octave_export.rs`).
+#[test]
+fn quarter_car_scripts() {
+    insta::assert_snapshot!(
+        "quarter_car_matlab",
+        print("models/quarter_car.sdm", Format::Matlab)
+    );
+}
+
 #[test]
 fn output_is_deterministic() {
-    for format in [Format::Text, Format::Latex, Format::Markdown, Format::Json] {
+    for format in [
+        Format::Text,
+        Format::Latex,
+        Format::Markdown,
+        Format::Json,
+        Format::Matlab,
+    ] {
         assert_eq!(
             print("models/shallot_planter.sdm", format),
             print("models/shallot_planter.sdm", format)

@@ -12,6 +12,10 @@ const PREC_ATOM: u8 = 4;
 enum Style {
     Text,
     Latex,
+    /// MATLAB / GNU Octave: the text form with `log` for `ln`.
+    Matlab,
+    /// Python with NumPy imported as `np`: `**`, `np.sqrt`, `np.log`.
+    Python,
 }
 
 /// Plain text: `2*l1*(kwf - kwr)`, `s0^(n - 1)`, `kc/b`, `sqrt(x)`, `dot(z1)`.
@@ -19,6 +23,37 @@ pub fn text(e: &Expr) -> String {
     let mut out = String::new();
     write(e, Style::Text, 0, &mut out);
     out
+}
+
+/// A MATLAB / GNU Octave expression over scalars: `2*l1*(kwf - kwr)`, `s0^(n - 1)`,
+/// `sqrt(x)`, `log(x)`. Symbols print by name: the caller checks they are variables of its
+/// script (rates such as `dot(z1)` have no MATLAB form).
+pub fn matlab(e: &Expr) -> String {
+    let mut out = String::new();
+    write(e, Style::Matlab, 0, &mut out);
+    out
+}
+
+/// A Python expression with NumPy imported as `np`: `s0**(n - 1)`, `np.sqrt(x)`,
+/// `np.log(x)`. Rationals print as `1/2`, which is true division in Python 3. Symbols print
+/// by name, as for [`matlab`].
+pub fn python(e: &Expr) -> String {
+    let mut out = String::new();
+    write(e, Style::Python, 0, &mut out);
+    out
+}
+
+/// The name of an elementary function in `style`.
+fn func_name(f: super::Func, style: Style) -> String {
+    let base = match (f, style) {
+        (super::Func::Ln, Style::Matlab | Style::Python) => "log",
+        _ => f.name(),
+    };
+    match style {
+        Style::Text | Style::Matlab => base.to_string(),
+        Style::Latex => format!("\\{base}"),
+        Style::Python => format!("np.{base}"),
+    }
 }
 
 /// LaTeX math (amsmath): `2 l_{1} \left(k_{wf} - k_{wr}\right)`.
@@ -156,7 +191,7 @@ fn write(e: &Expr, style: Style, _parent: u8, out: &mut String) {
     match e.node() {
         Node::Num(n) => write_num(*n, style, out),
         Node::Sym(s) => match style {
-            Style::Text => out.push_str(&s.to_string()),
+            Style::Text | Style::Matlab | Style::Python => out.push_str(&s.to_string()),
             Style::Latex => out.push_str(&latex_symbol(s)),
         },
         Node::Add(ts) => {
@@ -180,13 +215,7 @@ fn write(e: &Expr, style: Style, _parent: u8, out: &mut String) {
         }
         Node::Mul(_) | Node::Pow(..) => write_product(e, style, out),
         Node::Fn(f, a) => {
-            match style {
-                Style::Text => out.push_str(f.name()),
-                Style::Latex => {
-                    out.push('\\');
-                    out.push_str(f.name());
-                }
-            }
+            out.push_str(&func_name(*f, style));
             out.push_str(open(style));
             write(a, style, 0, out);
             out.push_str(close(style));
@@ -266,7 +295,8 @@ fn write_factor(f: &Expr, style: Style, out: &mut String) {
     match f.node() {
         Node::Pow(b, x) if x.as_num() == Some(Num::rational(1, 2)) => {
             match style {
-                Style::Text => out.push_str("sqrt("),
+                Style::Text | Style::Matlab => out.push_str("sqrt("),
+                Style::Python => out.push_str("np.sqrt("),
                 Style::Latex => out.push_str("\\sqrt{"),
             }
             write(b, style, 0, out);
@@ -274,7 +304,7 @@ fn write_factor(f: &Expr, style: Style, out: &mut String) {
         }
         Node::Pow(b, x) => {
             write_wrapped(b, style, PREC_ATOM, out);
-            out.push('^');
+            out.push_str(if style == Style::Python { "**" } else { "^" });
             if style == Style::Latex {
                 out.push('{');
                 write(x, style, 0, out);

@@ -1,10 +1,13 @@
 //! Printers of a derivation: text for terminals, LaTeX for papers, Markdown for pull
-//! requests and JSON for other tools. All are deterministic: the same model prints the
-//! same bytes.
+//! requests, JSON for other tools, and a MATLAB / GNU Octave script that rebuilds the
+//! matrices from editable parameters. All are
+//! deterministic: the same model prints the same bytes.
 
+mod code;
 mod json;
 mod latex;
 mod markdown;
+mod matlab;
 mod text;
 
 use crate::derivation::{Derivation, ParamValues};
@@ -30,6 +33,8 @@ pub enum Format {
     Markdown,
     /// The derive JSON ([`DeriveJson`]).
     Json,
+    /// A MATLAB / GNU Octave script (`.m`) that builds the matrices and `sys = ss(…)`.
+    Matlab,
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
@@ -99,6 +104,7 @@ pub fn render(der: &Derivation, overrides: &ParamValues, format: Format) -> Resu
         Format::Latex => latex::render(&report),
         Format::Markdown => markdown::render(&report),
         Format::Json => json::render(&report),
+        Format::Matlab => matlab::render(&report)?,
     })
 }
 

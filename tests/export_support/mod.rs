@@ -1,0 +1,77 @@
+//! What the export tests share: the models, symdyn's own state space and frequency
+//! response (a direct complex solve, independent of the scripts), and the CI rule for a
+//! missing consumer.
+
+#![allow(dead_code)]
+
+use model_dsl::output::{Format, render};
+use model_dsl::{Derivation, ParamValues, derive_file};
+use nalgebra::{Complex, DMatrix};
+use std::path::{Path, PathBuf};
+
+/// The models every export is checked on.
+pub const MODELS: [&str; 2] = ["quarter_car", "shallot_planter"];
+
+pub fn derivation(model: &str) -> Derivation {
+    derive_file(Path::new(&format!("models/{model}.sdm"))).unwrap()
+}
+
+/// Writes `model`'s export in `format` to `dir/NAME.ext` and returns the path.
+pub fn write_export(dir: &Path, model: &str, format: Format, ext: &str) -> PathBuf {
+    let text = render(&derivation(model), &ParamValues::new(), format).unwrap();
+    let path = dir.join(format!("{model}.{ext}"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// symdyn's state space at `overrides`.
+pub fn state_space(model: &str, overrides: &ParamValues) -> model_dsl::StateSpace {
+    let sys = derivation(model).linear_system(overrides).unwrap();
+    sys.state_space().unwrap()
+}
+
+/// `|H(jω)|` for every output i and input j: H = C (jωI − A)⁻¹ B + D.
+pub fn frf_magnitudes(ss: &model_dsl::StateSpace, w: f64) -> DMatrix<f64> {
+    let c = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
+    let n = ss.a.nrows();
+    let lhs = DMatrix::from_diagonal_element(n, n, Complex::new(0.0, w)) - c(&ss.a);
+    let x = lhs.lu().solve(&c(&ss.b)).expect("jωI − A is regular");
+    (c(&ss.c) * x + c(&ss.d)).map(|h| h.norm())
+}
+
+/// Pairs each eigenvalue of `ours` with the nearest unused one of `theirs` and checks
+/// them to `tol`·max(1, max|λ|).
+pub fn assert_same_eigenvalues(
+    ours: &[Complex<f64>],
+    theirs: &[Complex<f64>],
+    tol: f64,
+    what: &str,
+) {
+    assert_eq!(ours.len(), theirs.len(), "{what}: number of eigenvalues");
+    let scale = ours.iter().map(|l| l.norm()).fold(1.0, f64::max);
+    let mut unused: Vec<Complex<f64>> = theirs.to_vec();
+    for l in ours {
+        let (k, d) = unused
+            .iter()
+            .map(|t| (t - l).norm())
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert!(
+            d <= tol * scale,
+            "{what}: λ = {l} differs by {d:e} from {}",
+            unused[k]
+        );
+        unused.remove(k);
+    }
+}
+
+/// A consumer (Octave, Python's packages) is missing: under CI (`CI` set) that fails the
+/// test, because `.ci/run` installs it; locally the test is skipped with a loud message.
+pub fn consumer_missing(what: &str, why: &str) {
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "{what} not available under CI ({why}): .ci/run must install it"
+    );
+    eprintln!("\n!!! SKIPPED: {what} not available ({why}); this test checks nothing here !!!\n");
+}
