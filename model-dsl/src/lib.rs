@@ -70,18 +70,17 @@
 
 #![warn(missing_docs)]
 
-pub mod builder;
+#[cfg(feature = "numeric")]
+mod blame;
+pub(crate) mod builder;
 pub mod canned;
 pub mod derivation;
 pub mod derive;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod diagnostic;
 pub mod emit;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod expr;
 pub mod format;
 pub mod input;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod jet;
 pub mod matrices;
 #[cfg(feature = "numeric")]
@@ -94,7 +93,6 @@ pub mod output;
 #[cfg(feature = "numeric")]
 pub mod parametric;
 pub mod params;
-#[allow(missing_docs)] // not yet documented (issue 7, point 10)
 pub mod syntax;
 pub mod units;
 pub mod validate;
@@ -106,4 +104,4 @@ pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
 #[cfg(feature = "numeric")]
 pub use numeric::{LinearSystem, NumericError, StateSpace};
-pub use params::{ParamFile, parse_param_values, read_param_file};
+pub use params::{ParamFile, parse_param_values};
