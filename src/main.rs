@@ -57,6 +57,8 @@ enum FormatArg {
     Json,
     /// A MATLAB / GNU Octave script (`.m`).
     Matlab,
+    /// A Python module (NumPy; python-control if installed).
+    Python,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -134,6 +136,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
                 FormatArg::Matlab => Format::Matlab,
+                FormatArg::Python => Format::Python,
             };
             let out = render(&loaded.derivation, &loaded.values, format)?;
             print!("{out}");

@@ -85,12 +85,17 @@ fn quarter_car() {
     );
 }
 
-/// The MATLAB / Octave script (run by its consumer in `octave_export.rs`).
+/// The MATLAB / Octave script and the Python module (run by their consumers in
+/// `octave_export.rs` and `python_export.rs`).
 #[test]
 fn quarter_car_scripts() {
     insta::assert_snapshot!(
         "quarter_car_matlab",
         print("models/quarter_car.sdm", Format::Matlab)
+    );
+    insta::assert_snapshot!(
+        "quarter_car_python",
+        print("models/quarter_car.sdm", Format::Python)
     );
 }
 
@@ -102,6 +107,7 @@ fn output_is_deterministic() {
         Format::Markdown,
         Format::Json,
         Format::Matlab,
+        Format::Python,
     ] {
         assert_eq!(
             print("models/shallot_planter.sdm", format),

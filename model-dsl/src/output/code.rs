@@ -1,4 +1,4 @@
-//! What the script exports (MATLAB, and Python next) share: the check that every name the script
+//! What the MATLAB and Python exports share: the check that every name the script
 //! declares is a free name of the target language, and the matrix entries in the
 //! evaluation form the numbers come from.
 //!
@@ -161,5 +161,15 @@ mod tests {
         assert!(m.contains("\nlambda = 5.0;"), "{m}");
         assert!(m.contains("eom.M(1, 1) = A_ + A__;"), "{m}");
         assert!(m.contains("eom.K(1, 1) = end_ + lambda;"), "{m}");
+        let p = export(Format::Python);
+        assert!(
+            p.contains("    A__ = p[\"A\"]\n    A_ = p[\"A_\"]\n"),
+            "{p}"
+        );
+        assert!(
+            p.contains("    lambda_ = p[\"lambda\"]\n    end = p[\"end\"]\n"),
+            "{p}"
+        );
+        assert!(p.contains("eom.K[0, 0] = end + lambda_"), "{p}");
     }
 }

@@ -1,6 +1,6 @@
 //! Printers of a derivation: text for terminals, LaTeX for papers, Markdown for pull
-//! requests, JSON for other tools, and a MATLAB / GNU Octave script that rebuilds the
-//! matrices from editable parameters. All are
+//! requests, JSON for other tools, and scripts for MATLAB / GNU Octave and for Python
+//! (NumPy, python-control) that rebuild the matrices from editable parameters. All are
 //! deterministic: the same model prints the same bytes.
 
 mod code;
@@ -8,6 +8,7 @@ mod json;
 mod latex;
 mod markdown;
 mod matlab;
+mod python;
 mod text;
 
 use crate::derivation::{Derivation, ParamValues};
@@ -35,6 +36,8 @@ pub enum Format {
     Json,
     /// A MATLAB / GNU Octave script (`.m`) that builds the matrices and `sys = ss(…)`.
     Matlab,
+    /// A Python module with NumPy arrays, `build(**params)` and `state_space()`.
+    Python,
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
@@ -105,6 +108,7 @@ pub fn render(der: &Derivation, overrides: &ParamValues, format: Format) -> Resu
         Format::Markdown => markdown::render(&report),
         Format::Json => json::render(&report),
         Format::Matlab => matlab::render(&report)?,
+        Format::Python => python::render(&report)?,
     })
 }
 
