@@ -4,8 +4,8 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
-pub mod diff;
 pub mod calibrate;
+pub mod diff;
 pub mod load;
 pub mod sweep;
 

@@ -69,6 +69,10 @@ enum FormatArg {
     Latex,
     Markdown,
     Json,
+    /// A MATLAB / GNU Octave script (`.m`).
+    Matlab,
+    /// A Python module (NumPy; python-control if installed).
+    Python,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -192,6 +196,8 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 FormatArg::Latex => Format::Latex,
                 FormatArg::Markdown => Format::Markdown,
                 FormatArg::Json => Format::Json,
+                FormatArg::Matlab => Format::Matlab,
+                FormatArg::Python => Format::Python,
             };
             let options = RenderOptions { sensitivities };
             let out = render_with(&loaded.derivation, &loaded.values, format, options)?;

@@ -1,10 +1,14 @@
 //! Printers of a derivation: text for terminals, LaTeX for papers, Markdown for pull
-//! requests and JSON for other tools. All are deterministic: the same model prints the
-//! same bytes.
+//! requests, JSON for other tools, and scripts for MATLAB / GNU Octave and for Python
+//! (NumPy, python-control) that rebuild the matrices from editable parameters. All are
+//! deterministic: the same model prints the same bytes.
 
+mod code;
 mod json;
 mod latex;
 mod markdown;
+mod matlab;
+mod python;
 mod sensitivity;
 mod text;
 
@@ -32,6 +36,10 @@ pub enum Format {
     Markdown,
     /// The derive JSON ([`DeriveJson`]).
     Json,
+    /// A MATLAB / GNU Octave script (`.m`) that builds the matrices and `sys = ss(…)`.
+    Matlab,
+    /// A Python module with NumPy arrays, `build(**params)` and `state_space()`.
+    Python,
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
@@ -137,6 +145,8 @@ pub fn render_with(
         Format::Latex => latex::render(&report),
         Format::Markdown => markdown::render(&report),
         Format::Json => json::render(&report),
+        Format::Matlab => matlab::render(&report)?,
+        Format::Python => python::render(&report)?,
     })
 }
 
