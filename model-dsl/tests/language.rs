@@ -45,6 +45,7 @@ fn names_the_generated_code_uses_are_rejected_at_their_token() {
         .map(|s| s.to_string())
         .collect();
     names.extend(["r#type", "r#p", "r#x"].map(String::from));
+    let mut inputs_named = 0;
     for kind in ["param NAME = 1 [kg];", "input NAME [m];"] {
         for name in &names {
             let decl = kind.replace("NAME", name);
@@ -58,8 +59,14 @@ fn names_the_generated_code_uses_are_rejected_at_their_token() {
             let d = &err.diagnostics[0];
             assert!(d.located, "{name}: {err}");
             assert_eq!(d.span.start().line, 3, "{name}: {err}");
+            // "an input", not "a input".
+            if kind.starts_with("input") && d.message.contains("cannot name") {
+                assert!(d.message.contains("cannot name an input"), "{name}: {err}");
+                inputs_named += 1;
+            }
         }
     }
+    assert!(inputs_named > 0);
 }
 
 /// Two names that give the same generated index constant (`coord::X`, `state::DOT_X`,

@@ -33,6 +33,17 @@ impl Kind {
             Kind::Let => "`let` binding",
         }
     }
+
+    /// The noun with its article: "a parameter", "an input".
+    pub fn a_noun(self) -> String {
+        let noun = self.noun();
+        let article = if noun.starts_with(['a', 'e', 'i', 'o', 'u']) {
+            "an"
+        } else {
+            "a"
+        };
+        format!("{article} {noun}")
+    }
 }
 
 /// A declared name: its kind, its index among its kind, where it is declared.
@@ -124,7 +135,7 @@ impl<'a> Lowerer<'a> {
         if RESERVED.contains(&s.as_str()) {
             self.errors.push(Diagnostic::error(
                 name.span(),
-                format!("`{s}` is reserved and cannot name a {}", kind.noun()),
+                format!("`{s}` is reserved and cannot name {}", kind.a_noun()),
             ));
             return;
         }
@@ -139,8 +150,8 @@ impl<'a> Lowerer<'a> {
             self.errors.push(Diagnostic::error(
                 name.span(),
                 format!(
-                    "`{s}` is used by the generated code and cannot name a {}; rename it",
-                    kind.noun()
+                    "`{s}` is used by the generated code and cannot name {}; rename it",
+                    kind.a_noun()
                 ),
             ));
             return;
