@@ -1,17 +1,26 @@
-//! Where a matrix entry that is not finite at the parameter values comes from: the stated
-//! term (of `T`, `V`, `D` or `Q[x]`, [`Model::terms`]) whose own contribution to the entry
-//! is not finite, and the parameters in that contribution with their values.
+//! Where a matrix entry that is not finite at the parameter values, or too large to
+//! expand, comes from: the stated term (of `T`, `V`, `D` or `Q[x]`, [`Model::terms`])
+//! whose own contribution to the entry is not finite (with the parameters in it and their
+//! values), or whose own expansion exhausts the budget.
 //!
 //! The linearization is linear in the energies and forces (each matrix is a sum of second
 //! or first derivatives of them at the operating point), so an entry is the sum of its
 //! terms' contributions, ∂²(Σ tᵢ)/∂a∂b = Σ ∂²tᵢ/∂a∂b; a term's contribution is found by
 //! linearizing a model that holds that term alone. Only the error path pays for this.
 
+#[cfg(feature = "numeric")]
 use crate::derivation::ParamValues;
+#[cfg(feature = "numeric")]
 use crate::derive::linearize;
+use crate::derive::{EntryTooLarge, linearize_within};
 use crate::diagnostic::Diagnostic;
-use crate::expr::{Expr, Symbol};
+use crate::expr::Budget;
+use crate::expr::Expr;
+#[cfg(feature = "numeric")]
+use crate::expr::Symbol;
+#[cfg(feature = "numeric")]
 use crate::format::Style;
+#[cfg(feature = "numeric")]
 use crate::matrices::MatrixKind;
 use crate::model::{Model, StatedTerm, TermOf};
 
@@ -20,6 +29,7 @@ const MAX_TERMS: usize = 2000;
 
 /// The error for entry (`row`, `col`) of `kind`, not finite at `values`: at the term it
 /// comes from, `None` if the model has no stated terms (built without a model file).
+#[cfg(feature = "numeric")]
 pub(crate) fn non_finite_entry(
     model: &Model,
     (kind, row, col): (MatrixKind, usize, usize),
@@ -36,7 +46,9 @@ pub(crate) fn non_finite_entry(
     };
     let mut first_contributing = None;
     for term in model.terms.iter().take(MAX_TERMS) {
-        let lin = linearize(&holding(&blank, term));
+        let Ok(lin) = linearize(&holding(&blank, term)) else {
+            continue;
+        };
         let matrix = lin.matrix(kind);
         if matrix.numeric(row, col).is_zero() {
             continue;
@@ -55,7 +67,44 @@ pub(crate) fn non_finite_entry(
     ))
 }
 
+/// The error for an entry whose expanded form exceeds the budget: at the stated term where
+/// the expansions, term by term and sharing one budget, run out of it. `None` if the model
+/// has no stated terms.
+pub(crate) fn too_large_entry(model: &Model, too_large: EntryTooLarge) -> Option<Diagnostic> {
+    let spec = too_large.kind.spec();
+    let label = spec.entry_label(
+        spec.rows.name(model, too_large.row),
+        spec.cols.name(model, too_large.col),
+    );
+    let message = format!(
+        "{label} is too large to expand: its normal form would need more than {} terms",
+        too_large.limit
+    );
+    let blank = without_energies(model);
+    let mut budget = Budget::new(too_large.limit);
+    let term = model
+        .terms
+        .iter()
+        .take(MAX_TERMS)
+        .find(|term| linearize_within(&holding(&blank, term), &mut budget).is_err())
+        .or(model.terms.first())?;
+    Some(
+        Diagnostic::error(term.span, message)
+            .to(term.end)
+            .note(
+                format!("from this term of {}", statement(model, term.of)),
+                None,
+            )
+            .note(
+                "expanding multiplies products of sums out; a `let` that multiplies a sum \
+                 by itself (`let a1 = a0*a0 + a0;`) doubles the size at every line",
+                None,
+            ),
+    )
+}
+
 /// The error at `term`, noting its contribution and the parameters in it.
+#[cfg(feature = "numeric")]
 fn blamed(
     model: &Model,
     term: &StatedTerm,
@@ -89,6 +138,7 @@ fn blamed(
 
 /// A parameter value as the printers write it (`1370`, `0.25`), in exponent form when
 /// that is shorter (`1e308`, not 309 digits).
+#[cfg(feature = "numeric")]
 fn readable(x: f64) -> String {
     let exact = Style::Exact.format(x);
     let exponent = format!("{x:e}");
@@ -140,7 +190,7 @@ fn holding(blank: &Model, term: &StatedTerm) -> Model {
     one
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "numeric"))]
 mod tests {
     use crate::{ParamValues, derive_source};
 

@@ -148,7 +148,14 @@ impl Derivation {
     /// (the [`canned`](crate::canned) models).
     pub fn from_model(model: Model) -> Result<Derivation, Error> {
         validate(&model)?;
-        let lin = linearize(&model);
+        let lin =
+            linearize(&model).map_err(|e| match crate::blame::too_large_entry(&model, e) {
+                Some(d) => Error::single(d),
+                None => Error::message(format!(
+                    "{:?} entry ({}, {}) is too large to expand (more than {} terms)",
+                    e.kind, e.row, e.col, e.limit
+                )),
+            })?;
         Ok(Derivation {
             model,
             lin,

@@ -31,7 +31,7 @@
 //! the jet's form rather than a re-factored normal form is the choice because factoring
 //! cannot recover `(d - Ls)^3` once it is expanded.
 
-use crate::expr::Expr;
+use crate::expr::{Budget, Expr};
 use crate::jet::{Jet, Var, Vars};
 use crate::matrices::{ExprMatrix, MatrixKind};
 use crate::model::Model;
@@ -131,8 +131,30 @@ impl Layout {
     }
 }
 
-/// Linearizes a validated model (module docs give the equations).
-pub fn linearize(model: &Model) -> Linearization {
+/// A matrix entry whose expanded normal form would exceed the expansion [`Budget`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EntryTooLarge {
+    /// The matrix.
+    pub kind: MatrixKind,
+    /// The entry's row.
+    pub row: usize,
+    /// The entry's column (0 in G).
+    pub col: usize,
+    /// The budget of created terms that was exhausted.
+    pub limit: u64,
+}
+
+/// Linearizes a validated model (module docs give the equations), expanding the entries
+/// within [`Budget::DERIVATION`].
+pub fn linearize(model: &Model) -> Result<Linearization, EntryTooLarge> {
+    linearize_within(model, &mut Budget::new(Budget::DERIVATION))
+}
+
+/// [`linearize`], the expansions spending `budget`.
+pub(crate) fn linearize_within(
+    model: &Model,
+    budget: &mut Budget,
+) -> Result<Linearization, EntryTooLarge> {
     let (n, m) = (model.coords.len(), model.inputs.len());
     let layout = Layout { n, m };
     let mut vars = Vars::new();
@@ -197,9 +219,16 @@ pub fn linearize(model: &Model) -> Linearization {
     }
 
     for kind in MatrixKind::ALL {
-        lin.matrix_mut(kind).normalize();
+        lin.matrix_mut(kind)
+            .normalize(budget)
+            .map_err(|((row, col), too_large)| EntryTooLarge {
+                kind,
+                row,
+                col,
+                limit: too_large.limit,
+            })?;
     }
-    lin
+    Ok(lin)
 }
 
 fn put_symmetric(mat: &mut ExprMatrix, i: usize, j: usize, e: &Expr) {

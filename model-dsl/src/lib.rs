@@ -70,7 +70,6 @@
 
 #![warn(missing_docs)]
 
-#[cfg(feature = "numeric")]
 mod blame;
 pub(crate) mod builder;
 pub mod canned;

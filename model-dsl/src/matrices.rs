@@ -21,7 +21,7 @@
 //! [`ExprMatrix`] ([`Linearization::matrix`](crate::derive::Linearization::matrix)); numeric
 //! ones a `DMatrixView` (`LinearSystem::matrix`, feature `numeric`).
 
-use crate::expr::{Expr, Symbol};
+use crate::expr::{Budget, Expr, Symbol, TooLarge};
 use crate::model::Model;
 use std::collections::BTreeMap;
 
@@ -372,17 +372,22 @@ impl ExprMatrix {
     }
 
     /// Brings every entry to expanded normal form and drops the zeros; the unexpanded
-    /// sums, factored, are kept as the evaluation form of the nonzero entries.
-    pub(crate) fn normalize(&mut self) {
+    /// sums, factored, are kept as the evaluation form of the nonzero entries. Fails with
+    /// the first entry (row-major) whose expansion exhausts `budget`.
+    pub(crate) fn normalize(
+        &mut self,
+        budget: &mut Budget,
+    ) -> Result<(), ((usize, usize), TooLarge)> {
         self.numeric.clear();
         for (k, e) in self.entries.iter_mut() {
-            let expanded = e.expand();
+            let expanded = e.try_expand(budget).map_err(|too_large| (*k, too_large))?;
             if !expanded.is_zero() {
                 self.numeric.insert(*k, e.factor());
             }
             *e = expanded;
         }
         self.entries.retain(|_, e| !e.is_zero());
+        Ok(())
     }
 
     /// Whether the entry pattern and values are symmetric.

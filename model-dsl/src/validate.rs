@@ -10,7 +10,7 @@
 //! Each violation points at the first stated term ([`Model::terms`]) it comes from.
 
 use crate::diagnostic::{Diagnostic, Error};
-use crate::expr::{Expr, Node, Symbol};
+use crate::expr::{Budget, Expr, Node, Symbol};
 use crate::model::{InputKind, Model, TermOf};
 use crate::syntax::ast::Energy;
 use std::collections::{HashMap, HashSet};
@@ -69,32 +69,37 @@ impl<F: Fn(&Symbol) -> bool> Degrees<'_, F> {
     }
 }
 
-/// The terms of the expanded expression (none for zero).
-fn terms(e: &Expr) -> Vec<Expr> {
-    let e = e.expand();
-    match e.node() {
+/// The terms of the expanded expression (none for zero); `None` if expanding it exceeds
+/// [`Budget::DERIVATION`].
+fn terms(e: &Expr) -> Option<Vec<Expr>> {
+    let e = e.try_expand(&mut Budget::new(Budget::DERIVATION)).ok()?;
+    Some(match e.node() {
         Node::Add(ts) => ts.to_vec(),
         _ if e.is_zero() => Vec::new(),
         _ => vec![e],
-    }
+    })
 }
 
 /// The first term of `e` that is not of degree `want` in the variables, with its degree.
 /// The unexpanded tree is checked first (cheap); only a failure is expanded, to name the
-/// offending monomial.
+/// offending monomial (`None` when `e` is too large to expand).
 fn offending_term(
     e: &Expr,
     want: u32,
     is_var: &impl Fn(&Symbol) -> bool,
-) -> Option<(Expr, Option<u32>)> {
-    if e.is_zero() || degree(e, is_var) == Some(want) {
+) -> Option<(Option<Expr>, Option<u32>)> {
+    let whole = degree(e, is_var);
+    if e.is_zero() || whole == Some(want) {
         return None;
     }
-    terms(e)
+    let Some(terms) = terms(e) else {
+        return Some((None, whole));
+    };
+    terms
         .into_iter()
         .map(|t| {
             let d = degree(&t, is_var);
-            (t, d)
+            (Some(t), d)
         })
         .find(|(_, d)| *d != Some(want))
 }
@@ -149,7 +154,7 @@ impl Locator<'_> {
         whole: &Expr,
         want: u32,
         is_var: &impl Fn(&Symbol) -> bool,
-        msg: impl Fn(&Expr, Option<u32>) -> String,
+        msg: impl Fn(Option<&Expr>, Option<u32>) -> String,
     ) -> Option<Diagnostic> {
         let (t, d) = offending_term(whole, want, is_var)?;
         let in_term = self
@@ -157,8 +162,8 @@ impl Locator<'_> {
             .terms_of(of)
             .find_map(|st| offending_term(&st.expr, want, is_var).map(|(t, d)| (st, t, d)));
         Some(match in_term {
-            Some((st, t, d)) => Diagnostic::error(st.span, msg(&t, d)).to(st.end),
-            None => self.statement(of, msg(&t, d)),
+            Some((st, t, d)) => Diagnostic::error(st.span, msg(t.as_ref(), d)).to(st.end),
+            None => self.statement(of, msg(t.as_ref(), d)),
         })
     }
 }
@@ -219,7 +224,7 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         ));
     } else {
         let is_rate = |s: &Symbol| s.order == 1 && is_coord(s);
-        let msg = |term: &Expr, d| {
+        let msg = |term: Option<&Expr>, d| {
             non_quadratic("the kinetic energy `T`", "the coordinate rates", term, d)
         };
         errors.extend(at.degree(t, &model.kinetic, 2, &is_rate, msg));
@@ -236,7 +241,9 @@ pub fn validate(model: &Model) -> Result<(), Error> {
 
     // D: quadratic in rates.
     let is_rate = |s: &Symbol| s.order == 1 && (is_coord(s) || is_input(s));
-    let msg = |term: &Expr, d| non_quadratic("the dissipation function `D`", "the rates", term, d);
+    let msg = |term: Option<&Expr>, d| {
+        non_quadratic("the dissipation function `D`", "the rates", term, d)
+    };
     errors.extend(at.degree(d, &model.dissipation, 2, &is_rate, msg));
 
     for (i, q) in model.forces.iter().enumerate() {
@@ -259,7 +266,17 @@ pub fn validate(model: &Model) -> Result<(), Error> {
     }
 }
 
-fn non_quadratic(what: &str, vars: &str, term: &Expr, d: Option<u32>) -> String {
+fn non_quadratic(what: &str, vars: &str, term: Option<&Expr>, d: Option<u32>) -> String {
+    let Some(term) = term else {
+        let how = match d {
+            Some(d) => format!("has degree {d} in them"),
+            None => "is not a polynomial in them".to_string(),
+        };
+        return format!(
+            "{what} must be a quadratic form in {vars}; this term {how} (too large to expand \
+             and name the monomial)"
+        );
+    };
     match d {
         Some(d) => format!(
             "{what} must be a quadratic form in {vars}; the term `{term}` has degree {d} in them"

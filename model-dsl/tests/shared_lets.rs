@@ -142,3 +142,62 @@ fn the_jet_pass_visits_each_shared_node_once() {
         }
     }
 }
+
+/// `nested` with a parameter in the base: `a0 = x/L + c`. Each line squares the
+/// polynomial in `c`, so the *expanded* entries have degree 2^n in `c`: the text grows by a
+/// line, the normal form doubles.
+fn nested_with_offset(n: usize, c: f64) -> String {
+    let mut s = declarations().replace("param c = 3 [N*s/m];", &format!("param c = {c} [1];"));
+    s.push_str("let a0 = x/L + c;\n");
+    for i in 1..=n {
+        s.push_str(&format!("let a{i} = a{p}*a{p} + a{p};\n", p = i - 1));
+    }
+    s.push_str(&format!("T = 1/2*m*dot(x)^2;\nV = 1/2*k*L^2*a{n}^2;\n"));
+    s
+}
+
+/// `(a_n, a_n', a_n'')` at x = 0 with the offset, by the recursion's chain rule in f64:
+/// `a' ← (2a + 1) a'`, `a'' ← 2 a'^2 + (2a + 1) a''`, from `(c, 1/L, 0)`.
+fn a_n_offset_derivatives(n: usize, c: f64) -> (f64, f64, f64) {
+    (0..n).fold((c, 1.0 / L, 0.0), |(a, d1, d2), _| {
+        (
+            a * a + a,
+            (2.0 * a + 1.0) * d1,
+            2.0 * d1 * d1 + (2.0 * a + 1.0) * d2,
+        )
+    })
+}
+
+/// V = 1/2 k L² a_n², so G = k L² a a' and K = k L² (a'^2 + a a'') at x = 0.
+#[test]
+fn a_short_chain_with_an_offset_matches_the_chain_rule() {
+    let (n, c) = (4, 0.1);
+    let text = nested_with_offset(n, c);
+    assert!(text.contains("param c = 0.1 [1];"), "{text}");
+    let der = derive(&text);
+    let (a, d1, d2) = a_n_offset_derivatives(n, c);
+    let (k_exact, g_exact) = (K * L * L * (d1 * d1 + a * d2), K * L * L * a * d1);
+    let (k, g) = (entry(&der, MatrixKind::K), entry(&der, MatrixKind::G));
+    assert!(
+        (k - k_exact).abs() <= 1e-12 * k,
+        "K = {k}, chain rule {k_exact}"
+    );
+    assert!(
+        (g - g_exact).abs() <= 1e-12 * g,
+        "G = {g}, chain rule {g_exact}"
+    );
+}
+
+/// 40 lines would expand to entries of degree 2^40 in `c`: a located error, in bounded
+/// time (the expansion budget), not a hang.
+#[test]
+fn a_long_chain_with_an_offset_is_a_located_error_not_a_hang() {
+    let n = 40;
+    let text = nested_with_offset(n, 0.1);
+    let e = derive_source("lets.sdm", &text).unwrap_err().to_string();
+    let line = text.lines().count();
+    assert!(e.contains("is too large to expand"), "{e}");
+    assert!(e.contains(&format!("--> lets.sdm:{line}:5\n")), "{e}");
+    assert!(e.contains("= note: from this term of V"), "{e}");
+    assert!(e.len() < 2000, "the message is {} bytes", e.len());
+}

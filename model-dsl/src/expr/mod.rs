@@ -31,6 +31,7 @@ mod simplify;
 
 pub use eval::EvalError;
 pub use num::Num;
+pub use simplify::{Budget, TooLarge};
 
 use smallvec::SmallVec;
 use std::cmp::Ordering;

@@ -1,27 +1,146 @@
 //! Normal form (`expand`) and display form (`factor`).
 
 use super::{Expr, Node, Num};
+use std::collections::HashMap;
+
+/// A bound on the work of [`Expr::try_expand`]: the number of terms its products of sums
+/// may still create. Expanding multiplies sums out, so its result can be exponentially
+/// larger than the tree (`let a1 = a0*a0 + a0; …` with a parameter in `a0` doubles the
+/// degree in that parameter at every line); the budget turns that into an error in
+/// bounded time instead of a hang.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    left: u64,
+}
+
+/// [`Expr::try_expand`] ran out of its [`Budget`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("expanding creates more than {limit} terms")]
+pub struct TooLarge {
+    /// The budget the expansion started with.
+    pub limit: u64,
+}
+
+impl Budget {
+    /// Terms one derivation's expansions may create. The planter creates 62, an N = 2000
+    /// chain 8 000; a million take seconds.
+    pub const DERIVATION: u64 = 1_000_000;
+
+    /// A budget of `terms` created terms.
+    pub fn new(terms: u64) -> Budget {
+        Budget { left: terms }
+    }
+
+    fn spend(&mut self, terms: u64, limit: u64) -> Result<(), TooLarge> {
+        self.left = self.left.checked_sub(terms).ok_or(TooLarge { limit })?;
+        Ok(())
+    }
+}
+
+/// One expansion: the budget, and the expanded form of each shared node seen (a `let`
+/// used twice is expanded once; see [`Expr::is_shared`]).
+struct Expander<'b> {
+    budget: &'b mut Budget,
+    limit: u64,
+    memo: HashMap<usize, Expr>,
+}
+
+impl Expander<'_> {
+    fn expand(&mut self, e: &Expr) -> Result<Expr, TooLarge> {
+        if e.is_shared()
+            && let Some(done) = self.memo.get(&e.addr())
+        {
+            return Ok(done.clone());
+        }
+        let out = match e.node() {
+            Node::Num(_) | Node::Sym(_) => e.clone(),
+            Node::Add(ts) => {
+                self.budget.spend(ts.len() as u64, self.limit)?;
+                Expr::add(self.all(ts)?)
+            }
+            Node::Mul(fs) => {
+                let factors = self.all(fs)?;
+                self.distribute(factors)?
+            }
+            Node::Pow(b, x) => {
+                let (b, x) = (self.expand(b)?, self.expand(x)?);
+                match (b.node(), x.as_num().and_then(Num::as_integer)) {
+                    (Node::Add(_), Some(k)) if (2..=16).contains(&k) => {
+                        self.distribute(vec![b.clone(); k as usize])?
+                    }
+                    _ => Expr::pow(b, x),
+                }
+            }
+            Node::Fn(f, a) => Expr::func(*f, self.expand(a)?),
+        };
+        if e.is_shared() {
+            self.memo.insert(e.addr(), out.clone());
+        }
+        Ok(out)
+    }
+
+    fn all(&mut self, es: &[Expr]) -> Result<Vec<Expr>, TooLarge> {
+        es.iter().map(|e| self.expand(e)).collect()
+    }
+
+    /// Product of expanded factors with sums multiplied out.
+    fn distribute(&mut self, factors: Vec<Expr>) -> Result<Expr, TooLarge> {
+        let mut terms: Vec<Expr> = vec![Expr::one()];
+        let mut plain: Vec<Expr> = Vec::new();
+        for f in factors {
+            match f.node() {
+                Node::Add(ts) => {
+                    let count = terms.len() as u64 * ts.len() as u64;
+                    self.budget.spend(count, self.limit)?;
+                    let mut next = Vec::with_capacity(count as usize);
+                    for t in &terms {
+                        for s in ts.iter() {
+                            next.push(Expr::mul([t.clone(), s.clone()]));
+                        }
+                    }
+                    // Collect like terms now, not once at the end: `(a + b)^16` stays small.
+                    let sum = Expr::add(next);
+                    terms = match sum.node() {
+                        Node::Add(ts) => ts.to_vec(),
+                        _ if sum.is_zero() => Vec::new(),
+                        _ => vec![sum],
+                    };
+                }
+                _ => plain.push(f),
+            }
+        }
+        let plain = Expr::mul(plain);
+        if terms.len() == 1 {
+            return Ok(Expr::mul([plain, terms.pop().unwrap()]));
+        }
+        Ok(Expr::add(
+            terms.into_iter().map(|t| Expr::mul([plain.clone(), t])),
+        ))
+    }
+}
 
 impl Expr {
     /// Expanded normal form: products distributed over sums and positive integer powers of
     /// sums multiplied out (rules `expand-*`). Negative and symbolic powers of sums stay
     /// atoms with expanded insides. Equal polynomials over these atoms expand to equal trees.
+    ///
+    /// Unbounded: for expressions the user wrote, use [`Expr::try_expand`].
     pub fn expand(&self) -> Expr {
-        match self.node() {
-            Node::Num(_) | Node::Sym(_) => self.clone(),
-            Node::Add(ts) => Expr::add(ts.iter().map(Expr::expand)),
-            Node::Mul(fs) => distribute(fs.iter().map(Expr::expand)),
-            Node::Pow(b, e) => {
-                let (b, e) = (b.expand(), e.expand());
-                match (b.node(), e.as_num().and_then(Num::as_integer)) {
-                    (Node::Add(_), Some(k)) if (2..=16).contains(&k) => {
-                        distribute(std::iter::repeat_n(b.clone(), k as usize))
-                    }
-                    _ => Expr::pow(b, e),
-                }
-            }
-            Node::Fn(f, a) => Expr::func(*f, a.expand()),
+        let mut unlimited = Budget::new(u64::MAX);
+        self.try_expand(&mut unlimited)
+            .expect("an unlimited budget is never exhausted")
+    }
+
+    /// [`Expr::expand`], spending at most `budget` created terms (what is left stays in
+    /// `budget`, so several expansions can share one).
+    pub fn try_expand(&self, budget: &mut Budget) -> Result<Expr, TooLarge> {
+        let limit = budget.left;
+        Expander {
+            budget,
+            limit,
+            memo: HashMap::new(),
         }
+        .expand(self)
     }
 
     /// Display form of an expanded expression: common factors pulled out of sums, greedily
@@ -35,31 +154,6 @@ impl Expr {
             Node::Fn(f, a) => Expr::func(*f, a.factor()),
         }
     }
-}
-
-/// Product of expanded factors with sums multiplied out.
-fn distribute(factors: impl Iterator<Item = Expr>) -> Expr {
-    let mut terms: Vec<Expr> = vec![Expr::one()];
-    let mut plain: Vec<Expr> = Vec::new();
-    for f in factors {
-        match f.node() {
-            Node::Add(ts) => {
-                let mut next = Vec::with_capacity(terms.len() * ts.len());
-                for t in &terms {
-                    for s in ts.iter() {
-                        next.push(Expr::mul([t.clone(), s.clone()]));
-                    }
-                }
-                terms = next;
-            }
-            _ => plain.push(f),
-        }
-    }
-    let plain = Expr::mul(plain);
-    if terms.len() == 1 {
-        return Expr::mul([plain, terms.pop().unwrap()]);
-    }
-    Expr::add(terms.into_iter().map(|t| Expr::mul([plain.clone(), t])))
 }
 
 /// A term as coefficient and factor list `(base, exponent)`.
@@ -138,4 +232,48 @@ fn factor_sum(terms: Vec<Expr>) -> Expr {
     }
     let rest = factor_sum(others.iter().map(|t| join_term(t)).collect());
     Expr::add([grouped, rest])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Budget, TooLarge};
+    use crate::expr::{Expr, Func};
+
+    fn spent(e: &Expr, budget: u64) -> Result<(Expr, u64), TooLarge> {
+        let mut b = Budget::new(budget);
+        let out = e.try_expand(&mut b)?;
+        Ok((out, budget - b.left))
+    }
+
+    /// Like terms are collected after each factor: (a + b + c)^16 has C(18, 2) = 153
+    /// terms and creates a few thousand on the way, not 3^16 = 43 million.
+    #[test]
+    fn powers_of_sums_collect_as_they_multiply() {
+        let sum = Expr::add([Expr::var("a"), Expr::var("b"), Expr::var("c")]);
+        let (out, work) = spent(&sum.powi(16), 10_000).unwrap();
+        assert_eq!(out.to_string().matches(" + ").count() + 1, 153);
+        assert!(work < 10_000, "{work}");
+    }
+
+    /// A node shared by two parents is expanded once: 40 levels of `s + sin(s)` are a tree
+    /// of 2^40 leaves and a DAG of 80 nodes.
+    #[test]
+    fn a_shared_node_is_expanded_once() {
+        let mut s = Expr::add([Expr::var("x"), Expr::var("y")]);
+        for _ in 0..40 {
+            s = Expr::add([s.clone(), Expr::func(Func::Sin, s.clone())]);
+        }
+        let (_, work) = spent(&Expr::mul([Expr::var("k"), s]), 1_000).unwrap();
+        assert!(work < 1_000, "{work}");
+    }
+
+    /// Past its budget, an expansion stops with the limit it was given.
+    #[test]
+    fn an_exhausted_budget_is_an_error() {
+        let mut e = Expr::add([Expr::var("x"), Expr::var("c")]);
+        for _ in 0..12 {
+            e = Expr::add([e.powi(2), e.clone()]);
+        }
+        assert_eq!(spent(&e, 50_000).unwrap_err(), TooLarge { limit: 50_000 });
+    }
 }
