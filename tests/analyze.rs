@@ -360,7 +360,9 @@ fn any_model_runs_with_defaults_and_says_so() {
     assert!(md.contains("defaults derived from the model"));
     // Claims come from the study file: without one there are none, and no claims section.
     assert_eq!(summary["claims"], Value::Array(Vec::new()));
-    assert!(!md.contains("## 7."));
+    assert!(!md.contains("claims against our numbers"));
+    // Sections are numbered without a gap: Run time follows the frequency response.
+    assert!(md.contains("## 6. Frequency response") && md.contains("## 7. Run time"));
     // Two coordinates → four outputs in every CSV; pulse peak of zs recomputed.
     let ts = Csv::read(&out.join("timeseries_pulse.csv"));
     assert_eq!(

@@ -325,11 +325,12 @@ fn wording_comes_from_the_study_and_no_claims_means_no_section() {
 
     let (plan, r) = run_study(&model, SHORT);
     let md = report::report_markdown(&model, &plan, &r);
-    assert!(!md.contains("## 7."), "{md}");
+    assert!(!md.contains("against our numbers"), "{md}");
     assert!(!md.contains("claims"), "{md}");
     assert!(!md.contains("It follows"));
     assert!(md.contains("`symdyn analyze` (stability, free response, three terrain excitations, RMS/peak, frequency response) for the linearized model"));
-    assert!(md.contains("## 8. Run time"));
+    // Without claims, Run time takes their number: the sections have no gap.
+    assert!(md.contains("## 7. Run time"), "{md}");
     let summary = report::summary(&model, &plan, &r);
     assert_eq!(summary["claims"], serde_json::json!([]));
 }

@@ -242,6 +242,6 @@ fn every_output_gives_the_operating_point() {
         "| planting head sinkage | `s0 + q9 - zt` | {s:.4} | m | 0.0300 (`s0`) | {:.4} |",
         s / 0.03
     );
-    assert!(md.contains("## Static equilibrium"), "{md}");
+    assert!(md.contains("## 1. Static equilibrium"), "{md}");
     assert!(md.contains(&row), "{row}\n{md}");
 }

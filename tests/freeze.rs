@@ -138,7 +138,7 @@ fn analyze_compares_the_reduced_quarter_car_with_the_full_one() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     let section = &md[md
-        .find("## Reduced model: `zu` frozen")
+        .find("## 7. Reduced model: `zu` frozen")
         .expect("the section")..];
     let (ks, ms, cs) = (20e3_f64, 300.0_f64, 1.5e3_f64);
     let f = (ks / ms).sqrt() / std::f64::consts::TAU;

@@ -229,7 +229,7 @@ fn derive_prints_the_sensitivities() {
     }
 }
 
-/// `analyze --sensitivities` writes section 9 with the slowest mode, the head's mode and
+/// `analyze --sensitivities` writes section 8 (before Run time) with the slowest mode, the head's mode and
 /// zt's FRF peak; a derive JSON model is refused (it has no symbolic entries).
 #[test]
 fn analyze_reports_the_sensitivities() {
@@ -250,7 +250,7 @@ fn analyze_reports_the_sensitivities() {
         String::from_utf8_lossy(&out.stderr)
     );
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    let section = &report[report.find("## 9. Sensitivities").unwrap()..];
+    let section = &report[report.find("## 8. Sensitivities").unwrap()..];
     assert!(section.contains("| slowest mode (max Re λ) | -1.1303"));
     assert!(section.contains("| mode dominated by `zt` | -26.3220"));
     assert!(section.contains("| `zt` | 1.6589 |"));

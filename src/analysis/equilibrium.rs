@@ -55,9 +55,9 @@ fn quantity_row(model: &System, point: &OperatingPoint, q: &EquilibriumQuantity)
     )
 }
 
-/// The section (before section 1 of the report).
-pub fn section(w: &mut String, model: &System, plan: &Plan, point: &OperatingPoint) {
-    let _ = writeln!(w, "## Static equilibrium\n");
+/// The section, numbered `n` (the first: before the modes).
+pub fn section(w: &mut String, n: usize, model: &System, plan: &Plan, point: &OperatingPoint) {
+    let _ = writeln!(w, "## {n}. Static equilibrium\n");
     let _ = writeln!(
         w,
         "`--equilibrium`: the model is linearized at its rest position q*, where G(q*) = ∂V/∂q − Q = 0 \

@@ -15,6 +15,7 @@
 //! - [`sensitivity`]: `--sensitivities`, what moves the modes and the FRF peaks;
 //! - `claims`: the study file's claims checked against our numbers;
 //! - [`reduced`]: a reduced model (coordinates frozen) against the full one;
+//! - [`sections`]: the report's numbered sections, declared in one ordered list;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
 //!   an [`outdir::OutDir`];
 //! - [`error`]: the errors of every stage;
@@ -34,6 +35,7 @@ pub mod outdir;
 pub mod reduced;
 pub mod report;
 pub mod rng;
+pub mod sections;
 pub mod sensitivity;
 mod sensitivity_report;
 pub mod sim;

@@ -203,15 +203,15 @@ fn ratio(reduced: f64, full: f64) -> String {
     }
 }
 
-/// The report's section on the reduced model (after the claims).
-pub fn section(w: &mut String, model: &System, red: &Reduction) {
+/// The report's section on the reduced model, numbered `n` (after the claims).
+pub fn section(w: &mut String, n: usize, model: &System, red: &Reduction) {
     let frozen = red
         .frozen
         .iter()
         .map(|c| format!("`{c}`"))
         .collect::<Vec<_>>()
         .join(", ");
-    let _ = writeln!(w, "## Reduced model: {frozen} frozen\n");
+    let _ = writeln!(w, "## {n}. Reduced model: {frozen} frozen\n");
     let _ = writeln!(
         w,
         "`--freeze` holds {frozen} at the operating point: their rows and columns leave M, C, \

@@ -25,6 +25,7 @@ use super::claims::Claim;
 use super::error::OutputError;
 use super::excitation::iso_band_power;
 use super::figures;
+use super::sections::{Numbering, Section};
 use super::study::claims::capitalized;
 use super::study::{InputRole, Plan};
 use super::{Results, System};
@@ -378,7 +379,7 @@ fn what_it_follows(plan: &Plan, r: &Results) -> String {
 }
 
 /// The key finding on the claims (none without claims).
-fn claims_finding(w: &mut String, plan: &Plan, r: &Results) {
+fn claims_finding(w: &mut String, plan: &Plan, r: &Results, section: Option<usize>) {
     if r.claims.is_empty() {
         return;
     }
@@ -391,40 +392,53 @@ fn claims_finding(w: &mut String, plan: &Plan, r: &Results) {
         .collect();
     let _ = writeln!(
         w,
-        "- **{}**: {holds} of {} hold{}; see section 7.",
+        "- **{}**: {holds} of {} hold{}; see section {}.",
         capitalized(&plan.claims.label()),
         r.claims.len(),
         if fails.is_empty() {
             String::new()
         } else {
             format!("; not: {}", fails.join(", "))
-        }
+        },
+        section.unwrap_or_default()
     );
 }
 
-/// report.md: the header, the key findings, then one section per stage.
+/// report.md: the header, the key findings, then the numbered sections in the order of
+/// [`sections::ORDER`], then the list of files.
 pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     let mut s = String::new();
     let w = &mut s;
+    let numbering = Numbering::of_report(model, r);
     header(w, model, plan, r);
     key_findings(w, model, r);
-    claims_finding(w, plan, r);
-    if let Some(point) = &model.operating_point {
-        super::equilibrium::section(w, model, plan, point);
-    }
-    stability_section(w, r);
-    free_response_section(w, model, plan, r);
-    excitation_section(w, model, plan);
-    time_response_section(w, plan);
-    rms_peak_section(w, model, r);
-    frf_section(w, model, plan, r);
-    claims_section(w, plan, r);
-    if let Some(reduction) = &r.reduction {
-        super::reduced::section(w, model, reduction);
-    }
-    timings_section(w, r);
-    if let Some(s) = &r.sensitivities {
-        super::sensitivity_report::section(w, s);
+    claims_finding(w, plan, r, numbering.number(Section::Claims));
+    for (n, section) in numbering.numbered() {
+        match section {
+            Section::Equilibrium => {
+                if let Some(point) = &model.operating_point {
+                    super::equilibrium::section(w, n, model, plan, point);
+                }
+            }
+            Section::Stability => stability_section(w, n, r),
+            Section::FreeResponse => free_response_section(w, n, model, plan, r),
+            Section::Excitation => excitation_section(w, n, model, plan),
+            Section::TimeResponses => time_response_section(w, n, plan),
+            Section::RmsPeak => rms_peak_section(w, n, model, r),
+            Section::Frf => frf_section(w, n, model, plan, r),
+            Section::Claims => claims_section(w, n, plan, r),
+            Section::Reduced => {
+                if let Some(reduction) = &r.reduction {
+                    super::reduced::section(w, n, model, reduction);
+                }
+            }
+            Section::Sensitivities => {
+                if let Some(s) = &r.sensitivities {
+                    super::sensitivity_report::section(w, n, s, numbering.number(Section::Frf));
+                }
+            }
+            Section::RunTime => timings_section(w, n, r),
+        }
     }
     files_section(w);
     s
@@ -494,9 +508,9 @@ fn header(w: &mut String, model: &System, plan: &Plan, r: &Results) {
     }
 }
 
-/// 1. The verdict and the table of modes (each conjugate pair once).
-fn stability_section(w: &mut String, r: &Results) {
-    let _ = writeln!(w, "\n## 1. Stability and modes\n");
+/// The verdict and the table of modes (each conjugate pair once).
+fn stability_section(w: &mut String, n: usize, r: &Results) {
+    let _ = writeln!(w, "\n## {n}. Stability and modes\n");
     let _ = writeln!(
         w,
         "**Verdict: {}.** max Re(λ) = {} 1/s (the slowest decay: time constant {} s).\n",
@@ -538,14 +552,14 @@ fn stability_section(w: &mut String, r: &Results) {
     let _ = writeln!(w, "\n{}\n", figures::embed("eigenvalues"));
 }
 
-/// 2. The largest |q| of every coordinate in each free run, overall and in its last second.
-fn free_response_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
+/// The largest |q| of every coordinate in each free run, overall and in its last second.
+fn free_response_section(w: &mut String, n: usize, model: &System, plan: &Plan, r: &Results) {
     if r.free.is_empty() {
         return;
     }
     let p = model.ss.c.nrows();
     let nq = model.coordinates.len();
-    let _ = writeln!(w, "## 2. Free response to initial perturbations\n");
+    let _ = writeln!(w, "## {n}. Free response to initial perturbations\n");
     let _ = writeln!(
         w,
         "Each run starts at rest with one coordinate displaced by {} (its unit) and no input, \
@@ -580,9 +594,9 @@ fn free_response_section(w: &mut String, model: &System, plan: &Plan, r: &Result
     let _ = writeln!(w, "\n{}\n", figures::embed("free_response"));
 }
 
-/// 3. The three excitation cases and the role of every input.
-fn excitation_section(w: &mut String, model: &System, plan: &Plan) {
-    let _ = writeln!(w, "## 3. Terrain excitation\n");
+/// The three excitation cases and the role of every input.
+fn excitation_section(w: &mut String, n: usize, model: &System, plan: &Plan) {
+    let _ = writeln!(w, "## {n}. Terrain excitation\n");
     let _ = writeln!(
         w,
         "Forward speed v = {} m/s; each case lasts {} s, sampled at {} Hz. A terrain input at \
@@ -661,9 +675,9 @@ fn profiles(plan: &Plan) -> String {
     )
 }
 
-/// 4. How the time responses are computed.
-fn time_response_section(w: &mut String, plan: &Plan) {
-    let _ = writeln!(w, "## 4. Time responses\n");
+/// How the time responses are computed.
+fn time_response_section(w: &mut String, n: usize, plan: &Plan) {
+    let _ = writeln!(w, "## {n}. Time responses\n");
     let _ = writeln!(
         w,
         "Simulated from rest with the exact discretization for piecewise-linear input \
@@ -674,10 +688,10 @@ fn time_response_section(w: &mut String, plan: &Plan) {
     let _ = writeln!(w, "{}\n", figures::embed("time_responses"));
 }
 
-/// 5. RMS, peak and crest factor of every output in every case.
-fn rms_peak_section(w: &mut String, model: &System, r: &Results) {
+/// RMS, peak and crest factor of every output in every case.
+fn rms_peak_section(w: &mut String, n: usize, model: &System, r: &Results) {
     let ss = &model.ss;
-    let _ = writeln!(w, "## 5. RMS and peak responses\n");
+    let _ = writeln!(w, "## {n}. RMS and peak responses\n");
     let _ = writeln!(
         w,
         "RMS about the operating point and peak |y| over each whole case; crest factor = \
@@ -705,10 +719,10 @@ fn rms_peak_section(w: &mut String, model: &System, r: &Results) {
     let _ = writeln!(w, "\n{}\n", figures::embed("rms_peak"));
 }
 
-/// 6. The frequency response's grid and each output's peak.
-fn frf_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
+/// The frequency response's grid and each output's peak.
+fn frf_section(w: &mut String, n: usize, model: &System, plan: &Plan, r: &Results) {
     let ss = &model.ss;
-    let _ = writeln!(w, "## 6. Frequency response\n");
+    let _ = writeln!(w, "## {n}. Frequency response\n");
     let _ = writeln!(
         w,
         "|H(jω)| = |C (jωI − A)⁻¹ B w + D w| for the input combination w = {} (no delay, all \
@@ -739,14 +753,14 @@ fn frf_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
     let _ = writeln!(w, "\n{}\n", figures::embed("frf"));
 }
 
-/// 7. The claims, their verdicts and evidence (absent without claims).
-fn claims_section(w: &mut String, plan: &Plan, r: &Results) {
+/// The claims, their verdicts and evidence (absent without claims).
+fn claims_section(w: &mut String, n: usize, plan: &Plan, r: &Results) {
     if r.claims.is_empty() {
         return;
     }
     let _ = writeln!(
         w,
-        "## 7. {} against our numbers\n",
+        "## {n}. {} against our numbers\n",
         capitalized(&plan.claims.label())
     );
     if let Some(note) = plan.claims.source.as_ref().and_then(|s| s.note.as_ref()) {
@@ -787,9 +801,9 @@ fn claim_json(c: &Claim) -> Value {
     o
 }
 
-/// 8. The time of each stage.
-fn timings_section(w: &mut String, r: &Results) {
-    let _ = writeln!(w, "## 8. Run time\n");
+/// The time of each stage.
+fn timings_section(w: &mut String, n: usize, r: &Results) {
+    let _ = writeln!(w, "## {n}. Run time\n");
     let _ = writeln!(w, "| stage | time [ms] |\n|---|---|");
     let mut total = 0.0;
     for t in &r.timings {

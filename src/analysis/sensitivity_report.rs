@@ -57,9 +57,10 @@ fn peak_row(w: &mut String, p: &PeakSensitivity) {
     );
 }
 
-/// "## 9. Sensitivities": the modes' and the FRF peaks' top parameters.
-pub(super) fn section(w: &mut String, s: &SensitivityReport) {
-    let _ = writeln!(w, "## 9. Sensitivities\n");
+/// Section `n`, "Sensitivities": the modes' and the FRF peaks' top parameters (`frf`: the
+/// number of the frequency-response section).
+pub(super) fn section(w: &mut String, n: usize, s: &SensitivityReport, frf: Option<usize>) {
+    let _ = writeln!(w, "## {n}. Sensitivities\n");
     let _ = writeln!(
         w,
         "Which parameters move the modes and the frequency-response peaks, from the symbolic \
@@ -77,11 +78,12 @@ pub(super) fn section(w: &mut String, s: &SensitivityReport) {
     }
     let _ = writeln!(
         w,
-        "\nFRF peaks (the input combination of section 6): the normalized change of the peak \
+        "\nFRF peaks (the input combination of section {}): the normalized change of the peak \
          height (p/|H|)·d|H|/dp, exact at the peak by the envelope theorem (∂|H|/∂ω = 0 there), \
          and of the peak frequency (p/ω)·dω/dp = −(p/ω)·(∂²|H|/∂ω∂p)/(∂²|H|/∂ω²), the two \
          ω-derivatives by central differences in ω (step 10⁻³ω) of the exact ∂|H|/∂p and of \
-         |H|. Largest height effect first.\n"
+         |H|. Largest height effect first.\n",
+        frf.unwrap_or_default()
     );
     let _ = writeln!(
         w,
