@@ -171,3 +171,91 @@ fn the_generated_params_read_the_paper_file() {
     assert_eq!(p.w1, file.values["w1"]);
     assert_eq!(p.m1, generated::shallot_planter::Params::default().m1);
 }
+
+/// A force-driven oscillator: |X/F| = 1/|k − mω² + jcω| peaks at ω² = k/m − c²/(2m²), so
+/// the FRF-peak target 2 Hz with m = 2, c = 0.8 has k = m((4π)² + c²/(2m²)).
+#[test]
+fn an_frf_peak_target_reaches_the_closed_form_stiffness() {
+    let der = derive_file(Path::new("tests/fixtures/calibrate_forced.sdm")).unwrap();
+    let t = read_targets(Path::new("tests/fixtures/calibrate_forced.targets.toml")).unwrap();
+    let r = calibrate(&der.parametric(), &ParamValues::new(), &t).unwrap();
+    let (m, c) = (2.0_f64, 0.8_f64);
+    let w = 2.0 * std::f64::consts::TAU;
+    let k = m * (w * w + c * c / (2.0 * m * m));
+    assert!(r.converged, "{r:?}");
+    assert!(
+        (r.values[0].1 - k).abs() < 1e-6 * k,
+        "{:?} against {k}",
+        r.values
+    );
+    assert!((r.reached[0] - 2.0).abs() < 1e-7);
+    // A wrong derivative (sign or size) would not converge in a few Gauss–Newton steps.
+    assert!(r.iterations.len() <= 8, "{:?}", r.iterations);
+}
+
+/// A claim-margin target through the whole analysis of a study: max Re λ = −c/(2m) for
+/// the underdamped oscillator, so "max Re λ < −1 with margin 0.5" needs c ≥ 6; the
+/// margin reached is c/(2m) − 1 at the c found. Unknown claims and a missing study are
+/// errors.
+#[test]
+fn a_claim_margin_target_is_met() {
+    use symdyn::analysis::cli::load_model;
+    use symdyn::analysis::study::read_study;
+    use symdyn::calibrate::{CalibrateError, ClaimStudy, calibrate_with};
+    let sdm = Path::new("tests/fixtures/calibrate_forced.sdm");
+    let der = derive_file(sdm).unwrap();
+    let source = Path::new("tests/fixtures/calibrate_forced.study.toml");
+    let study = ClaimStudy {
+        model: load_model(sdm, None).unwrap().0,
+        file: read_study(source).unwrap(),
+        source: Some(source.to_path_buf()),
+    };
+    let mut t = read_targets(Path::new(
+        "tests/fixtures/calibrate_forced.claim.targets.toml",
+    ))
+    .unwrap();
+    let ps = der.parametric();
+    let r = calibrate_with(&ps, &ParamValues::new(), &t, Some(&study)).unwrap();
+    let c = r.values[0].1;
+    assert!(r.converged && c >= 6.0 - 1e-9, "{r:?}");
+    assert!((r.reached[0] - (c / 4.0 - 1.0)).abs() < 1e-9, "{r:?}");
+    // By its text, the same claim.
+    if let symdyn::calibrate::targets::Quantity::ClaimMargin { claim, .. } = &mut t.target[0] {
+        *claim = "It decays at least as fast as exp(-t).".into();
+    }
+    let again = calibrate_with(&ps, &ParamValues::new(), &t, Some(&study)).unwrap();
+    assert_eq!(again.values, r.values);
+    assert!(matches!(
+        calibrate(&ps, &ParamValues::new(), &t),
+        Err(CalibrateError::NoStudy)
+    ));
+    if let symdyn::calibrate::targets::Quantity::ClaimMargin { claim, .. } = &mut t.target[0] {
+        *claim = "nope".into();
+    }
+    assert!(matches!(
+        calibrate_with(&ps, &ParamValues::new(), &t, Some(&study)),
+        Err(CalibrateError::UnknownClaim(c)) if c == "nope"
+    ));
+}
+
+/// Every margin of the planter's claims has the sign of its verdict: positive where the
+/// claim holds, negative where it does not (the planter's own study).
+#[test]
+fn margins_have_the_sign_of_the_verdicts() {
+    use symdyn::analysis::{Stages, analyze, cli::load_model, margins::margin, study};
+    let sdm = Path::new("models/shallot_planter.sdm");
+    let (model, _) = load_model(sdm, None).unwrap();
+    let file = study::read_study(Path::new("models/shallot_planter.study.toml")).unwrap();
+    let plan = study::resolve(&file, None, &model).unwrap();
+    let mut quiet = |_: &str| {};
+    let r = analyze(&model, &plan, &mut Stages::new(&mut quiet)).unwrap();
+    assert_eq!(r.claims.len(), plan.claims.list.len());
+    let mut signs = Vec::new();
+    for (spec, verdict) in plan.claims.list.iter().zip(&r.claims) {
+        let m = margin(&model, &plan, &r, spec).unwrap();
+        let holds = verdict.holds.unwrap();
+        assert_eq!(m > 0.0, holds, "{}: margin {m}, verdict {holds}", spec.id);
+        signs.push(holds);
+    }
+    assert!(signs.contains(&true) && signs.contains(&false));
+}

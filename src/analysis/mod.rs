@@ -13,7 +13,8 @@
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
 //! - [`sensitivity`]: `--sensitivities`, what moves the modes and the FRF peaks;
-//! - `claims`: the study file's claims checked against our numbers;
+//! - `claims`: the study file's claims checked against our numbers; [`margins`]: by how
+//!   much each holds or fails (the targets of `symdyn calibrate`);
 //! - [`reduced`]: a reduced model (coordinates frozen) against the full one;
 //! - [`sections`]: the report's numbered sections, declared in one ordered list;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
@@ -28,6 +29,7 @@ pub mod error;
 pub mod excitation;
 pub mod figures;
 pub mod frf;
+pub mod margins;
 pub mod metrics;
 pub mod modal;
 pub mod model;

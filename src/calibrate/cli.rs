@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use super::{CalibrateError, calibrate, note, targets};
+use super::{CalibrateError, ClaimStudy, calibrate_with, note, targets};
+use crate::analysis::{AnalysisError, study};
 
 #[derive(clap::Args, Debug, Clone)]
 /// The arguments of `symdyn calibrate`.
@@ -10,9 +11,15 @@ pub struct CalibrateArgs {
     /// Model file (`.sdm`).
     pub model: PathBuf,
     /// Targets file (TOML): `[[adjust]]` parameters with bounds, `[[target]]` quantities
-    /// (`max_re`, `frequency`, `damping_ratio` of the mode a coordinate dominates).
+    /// (`max_re`, `real_part`, `frequency`, `damping_ratio` of the mode a coordinate
+    /// dominates; `frf_peak`: the peak frequency from an input to an output; `claim_margin`:
+    /// a study claim holds with a margin, its Jacobian by central differences of the
+    /// time-domain analysis).
     #[arg(long)]
     pub targets: PathBuf,
+    /// Study file for `claim_margin` targets (default: `STEM.study.toml` beside the model).
+    #[arg(long)]
+    pub study: Option<PathBuf>,
     /// Starting parameter values (TOML or JSON); they are kept in the output file.
     #[arg(long)]
     pub params: Option<PathBuf>,
@@ -29,7 +36,8 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CalibrateError> {
     let loaded = crate::load(&args.model, args.params.as_deref())?;
     let t = targets::read_targets(&args.targets)?;
     let ps = loaded.derivation.parametric();
-    let result = calibrate(&ps, &loaded.values, &t)?;
+    let study = claim_study(args, &loaded, &t)?;
+    let result = calibrate_with(&ps, &loaded.values, &t, study.as_ref())?;
     if !args.quiet {
         eprintln!("iteration   cost (½|r|²)    max |relative residual|   μ");
         for it in &result.iterations {
@@ -66,4 +74,34 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CalibrateError> {
         );
     }
     Ok(())
+}
+
+/// The study that claim-margin targets need (none without such targets): `--study`, or the
+/// study file beside the model; the model as `analyze --params` loads it.
+fn claim_study(
+    args: &CalibrateArgs,
+    loaded: &crate::Loaded,
+    t: &targets::Targets,
+) -> Result<Option<ClaimStudy>, CalibrateError> {
+    let needed = t
+        .target
+        .iter()
+        .any(|q| matches!(q, targets::Quantity::ClaimMargin { .. }));
+    if !needed {
+        return Ok(None);
+    }
+    let source = args
+        .study
+        .clone()
+        .or_else(|| crate::analysis::cli::sibling_study(&args.model))
+        .ok_or(CalibrateError::NoStudy)?;
+    let analysis = |e: AnalysisError| CalibrateError::Start(e.into());
+    let file = study::read_study(&source).map_err(|e| analysis(e.into()))?;
+    let model = crate::analysis::model::from_loaded(loaded, args.params.as_deref())
+        .map_err(|e| analysis(e.into()))?;
+    Ok(Some(ClaimStudy {
+        model,
+        file,
+        source: Some(source),
+    }))
 }

@@ -13,6 +13,20 @@
 //! ζ = −Re λ/|λ|:   ∂/∂p = −(Re dλ/dp · |λ| − Re λ · ∂|λ|/∂p) / |λ|²
 //! ```
 //!
+//! Two more kinds of target:
+//! - `frf_peak`: the frequency f* of the largest |H| from one input to one output, found on
+//!   a log grid and refined by golden-section search ([`crate::analysis::frf`]); its
+//!   derivative is exact to first order by the implicit-function rule on ∂|H|/∂ω = 0,
+//!   df*/dp = −(∂²|H|/∂ω∂p)/(∂²|H|/∂ω²)/2π, as `analyze --sensitivities` computes it
+//!   ([`crate::analysis::sensitivity::peak_derivatives`]: ∂|H|/∂p from the symbolic ∂A, ∂B,
+//!   ∂D; the two ω-derivatives by central differences in ω);
+//! - `claim_margin`: a claim of the study file holds with a margin ≥ m
+//!   ([`crate::analysis::margins`]). The margin comes from the whole time-domain analysis
+//!   (`symdyn analyze`'s simulation of every case), which has no symbolic derivative: its
+//!   Jacobian is **central differences** in ln p (step [`MARGIN_STEP`]), 2 analyses per
+//!   adjusted parameter. The target is an inequality: its residual is min(0, margin − m),
+//!   zero once the claim holds with the margin (so it then leaves the step alone).
+//!
 //! A step solves (JᵀJ + μ·diag(JᵀJ)) δ = −Jᵀr; it is accepted if ½|r|² decreases (μ/3),
 //! else retried with 4μ. The mode of a frequency or damping target is the one in which its
 //! coordinate has its largest share of kinetic energy ([`crate::analysis::modal`]); for a
@@ -22,13 +36,54 @@ pub mod cli;
 pub mod note;
 pub mod targets;
 
+use std::path::PathBuf;
+
 use model_dsl::ParamValues;
 use model_dsl::parametric::ParametricSystem;
 use model_dsl::sensitivity::{ParameterDerivatives, SensitivityError};
 use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
+use crate::analysis::study::{Plan, StudyFile, claims::ClaimSpec};
+use crate::analysis::{AnalysisError, Stages, System};
 use targets::{Quantity, Targets};
+
+/// The step in ln p of the central differences of claim margins.
+pub const MARGIN_STEP: f64 = 1e-4;
+
+/// What claim-margin targets are evaluated on: the analysed model at the starting values
+/// (names, units, input kinds; its matrices are replaced at each point) and the study.
+#[derive(Clone, Debug)]
+pub struct ClaimStudy {
+    /// The model as `analyze` loads it.
+    pub model: System,
+    /// The study file.
+    pub file: StudyFile,
+    /// Where it was read from.
+    pub source: Option<PathBuf>,
+}
+
+/// Why the targets cannot be evaluated at a point.
+#[derive(Debug, Error)]
+pub enum EvaluationError {
+    /// Eigenvalues, their sensitivities or the state space.
+    #[error(transparent)]
+    Sensitivity(#[from] SensitivityError),
+    /// The analysis behind a claim margin.
+    #[error("the analysis for a claim margin")]
+    Analysis(#[from] AnalysisError),
+    /// jωI − A is singular on an FRF-peak target's grid.
+    #[error("the FRF of `{0}` is singular on its grid")]
+    FrfSingular(String),
+    /// A claim margin is not applicable or not finite (e.g. a required response is zero).
+    #[error("the margin of claim `{claim}` is {value}")]
+    Margin {
+        /// The claim.
+        claim: String,
+        /// Why: "not applicable", "-inf", ….
+        value: String,
+    },
+}
 
 /// Why a calibration cannot run.
 #[derive(Debug, Error)]
@@ -39,9 +94,20 @@ pub enum CalibrateError {
     /// The targets file.
     #[error(transparent)]
     Targets(#[from] targets::TargetsError),
-    /// The sensitivities at the starting point.
+    /// The targets at the starting point.
     #[error("at the starting parameter values")]
-    Start(#[source] SensitivityError),
+    Start(#[source] EvaluationError),
+    /// A claim-margin target without a study file.
+    #[error(
+        "a claim_margin target needs a study file (--study, or STEM.study.toml beside the model)"
+    )]
+    NoStudy,
+    /// A claim-margin target names no claim of the study.
+    #[error("claim `{0}` is neither the id nor the text of a claim of the study file")]
+    UnknownClaim(String),
+    /// An FRF-peak target names no output or input.
+    #[error("frf_peak target: `{0}` is not an output or input of the model")]
+    UnknownSignal(String),
     /// A parameter to adjust is not in the model.
     #[error("parameter `{0}` in [[adjust]] is not a parameter of the model")]
     UnknownParameter(String),
@@ -101,6 +167,9 @@ fn quantity(q: &Quantity, l: Complex<f64>, d: Complex<f64>) -> (f64, f64) {
         Quantity::MaxRe { .. } | Quantity::RealPart { .. } => (l.re, d.re),
         Quantity::Frequency { .. } => (r / std::f64::consts::TAU, dr / std::f64::consts::TAU),
         Quantity::DampingRatio { .. } => (-l.re / r, -(d.re * r - l.re * dr) / (r * r)),
+        Quantity::FrfPeak { .. } | Quantity::ClaimMargin { .. } => {
+            unreachable!("not an eigenvalue quantity")
+        }
     }
 }
 
@@ -111,7 +180,11 @@ struct Problem<'a> {
     targets: &'a Targets,
     lo: DVector<f64>,
     hi: DVector<f64>,
+    study: Option<&'a ClaimStudy>,
 }
+
+/// A target's value and its row of ∂/∂ln p.
+type Row = (f64, Vec<f64>);
 
 impl Problem<'_> {
     fn overrides(&self, x: &DVector<f64>) -> ParamValues {
@@ -122,54 +195,125 @@ impl Problem<'_> {
         v
     }
 
-    fn evaluate(&self, x: &DVector<f64>) -> Result<Evaluation, SensitivityError> {
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Evaluation, EvaluationError> {
         let over = self.overrides(x);
         let s = self.ps.sensitivities_with(&self.derivs, &over)?;
-        let sys = self.ps.linear_system(&over)?;
-        let ss = sys.state_space()?;
-        let modes = crate::analysis::modal::modes(&ss, &self.ps.coordinates, Some(&sys.m))?;
+        let sys = self
+            .ps
+            .linear_system(&over)
+            .map_err(SensitivityError::from)?;
+        let ss = sys.state_space().map_err(SensitivityError::from)?;
+        let modes = crate::analysis::modal::modes(&ss, &self.ps.coordinates, Some(&sys.m))
+            .map_err(SensitivityError::from)?;
+        let has = |f: fn(&Quantity) -> bool| self.targets.target.iter().any(f);
+        let dss = if has(|q| matches!(q, Quantity::FrfPeak { .. })) {
+            crate::analysis::sensitivity::state_space_derivatives(
+                self.ps,
+                &self.derivs,
+                &sys,
+                &over,
+            )?
+        } else {
+            Vec::new()
+        };
+        let margins = if has(|q| matches!(q, Quantity::ClaimMargin { .. })) {
+            self.margin_rows(x)?
+        } else {
+            Vec::new()
+        };
+        let mut margins = margins.into_iter();
         let (nt, np) = (self.targets.target.len(), self.targets.adjust.len());
         let mut y = DVector::zeros(nt);
         let mut jac = DMatrix::zeros(nt, np);
+        let values: Vec<f64> = x.iter().map(|v| v.exp()).collect();
         for (k, q) in self.targets.target.iter().enumerate() {
-            let index = match q {
-                Quantity::MaxRe { .. } => (0..s.eigenvalues.len())
-                    .max_by(|&a, &b| s.eigenvalues[a].re.total_cmp(&s.eigenvalues[b].re)),
-                Quantity::RealPart { mode, .. }
-                | Quantity::Frequency { mode, .. }
-                | Quantity::DampingRatio { mode, .. } => {
-                    let c = self.ps.coordinates.iter().position(|n| n == mode);
-                    c.and_then(|c| {
-                        (0..modes.len())
-                            .filter(|&i| modes[i].lambda.im >= 0.0)
-                            .max_by(|&a, &b| modes[a].shares[c].total_cmp(&modes[b].shares[c]))
-                    })
+            let (v, row) = match q {
+                Quantity::FrfPeak { .. } => frf_peak_row(q, &ss, &dss, &self.ps.inputs, &values)?,
+                Quantity::ClaimMargin { .. } => {
+                    margins.next().expect("one row per claim-margin target")
                 }
-            }
-            .expect("modes exist and target modes are checked before");
-            let l = s.eigenvalues[index];
-            for (j, e) in s.of_eigenvalue(index).iter().enumerate() {
-                let d = e.derivative.unwrap_or_default();
-                let (v, dv) = quantity(q, l, d);
-                y[k] = v;
-                jac[(k, j)] = dv * e.value;
+                _ => eigen_row(q, &s, &modes, &self.ps.coordinates),
+            };
+            y[k] = v;
+            for (j, d) in row.into_iter().enumerate() {
+                jac[(k, j)] = d;
             }
         }
         Ok(Evaluation { y, jac })
     }
 
+    /// Every claim margin at x, in target order, and at x ± h in each ln p_j.
+    fn margin_rows(&self, x: &DVector<f64>) -> Result<Vec<Row>, EvaluationError> {
+        let at = self.margins(x)?;
+        let mut rows: Vec<Row> = at.into_iter().map(|v| (v, Vec::new())).collect();
+        for j in 0..x.len() {
+            let step = |sign: f64| {
+                let mut xs = x.clone();
+                xs[j] += sign * MARGIN_STEP;
+                self.margins(&xs)
+            };
+            let (plus, minus) = (step(1.0)?, step(-1.0)?);
+            for (row, (p, m)) in rows.iter_mut().zip(plus.iter().zip(&minus)) {
+                row.1.push((p - m) / (2.0 * MARGIN_STEP));
+            }
+        }
+        Ok(rows)
+    }
+
+    /// The claim margins at x: the analysis of the study at these parameter values.
+    fn margins(&self, x: &DVector<f64>) -> Result<Vec<f64>, EvaluationError> {
+        let study = self
+            .study
+            .expect("claim-margin targets are checked to have a study");
+        let over = self.overrides(x);
+        let sys = self
+            .ps
+            .linear_system(&over)
+            .map_err(SensitivityError::from)?;
+        let mut model = study.model.clone();
+        model.ss = sys.state_space().map_err(SensitivityError::from)?;
+        model.system = Some(sys);
+        let plan = crate::analysis::study::resolve(&study.file, study.source.clone(), &model)
+            .map_err(AnalysisError::from)?;
+        let mut quiet = |_: &str| {};
+        let r = crate::analysis::analyze(&model, &plan, &mut Stages::new(&mut quiet))
+            .map_err(AnalysisError::from)?;
+        let mut out = Vec::new();
+        for q in &self.targets.target {
+            let Quantity::ClaimMargin { claim, .. } = q else {
+                continue;
+            };
+            let spec = find_claim(&plan, claim).expect("claims are checked before");
+            let m = crate::analysis::margins::margin(&model, &plan, &r, spec);
+            match m {
+                Some(v) if v.is_finite() => out.push(v),
+                other => {
+                    return Err(EvaluationError::Margin {
+                        claim: claim.clone(),
+                        value: other.map_or("not applicable".into(), |v| v.to_string()),
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Relative residuals (value − target)/|target|; a claim margin's is min(0, margin −
+    /// wanted), unscaled (margins are ln-ratios), and zero with its row once it is met.
     fn residuals(&self, e: &Evaluation) -> (DVector<f64>, DMatrix<f64>) {
-        let scale: Vec<f64> = self
-            .targets
-            .target
+        let targets = &self.targets.target;
+        let scale: Vec<f64> = targets
             .iter()
-            .map(|t| t.value().abs().max(1e-12))
+            .enumerate()
+            .map(|(k, t)| match t {
+                Quantity::ClaimMargin { margin, .. } if e.y[k] >= *margin => 0.0,
+                Quantity::ClaimMargin { .. } => 1.0,
+                _ => 1.0 / t.value().abs().max(1e-12),
+            })
             .collect();
-        let r = DVector::from_fn(e.y.len(), |k, _| {
-            (e.y[k] - self.targets.target[k].value()) / scale[k]
-        });
+        let r = DVector::from_fn(e.y.len(), |k, _| (e.y[k] - targets[k].value()) * scale[k]);
         let j = DMatrix::from_fn(e.jac.nrows(), e.jac.ncols(), |k, i| {
-            e.jac[(k, i)] / scale[k]
+            e.jac[(k, i)] * scale[k]
         });
         (r, j)
     }
@@ -179,6 +323,100 @@ impl Problem<'_> {
     }
 }
 
+/// The claim of the study named `name` (its id, else its text).
+fn find_claim<'p>(plan: &'p Plan, name: &str) -> Option<&'p ClaimSpec> {
+    let list = &plan.claims.list;
+    list.iter()
+        .find(|c| c.id == name)
+        .or_else(|| list.iter().find(|c| c.says == name))
+}
+
+/// An eigenvalue target's value and ∂/∂ln p (the mode as the module docs say).
+fn eigen_row(
+    q: &Quantity,
+    s: &model_dsl::sensitivity::Sensitivities,
+    modes: &[crate::analysis::modal::Mode],
+    coordinates: &[String],
+) -> Row {
+    let index = match q {
+        Quantity::RealPart { mode, .. }
+        | Quantity::Frequency { mode, .. }
+        | Quantity::DampingRatio { mode, .. } => {
+            let c = coordinates.iter().position(|n| n == mode);
+            c.and_then(|c| {
+                (0..modes.len())
+                    .filter(|&i| modes[i].lambda.im >= 0.0)
+                    .max_by(|&a, &b| modes[a].shares[c].total_cmp(&modes[b].shares[c]))
+            })
+        }
+        _ => (0..s.eigenvalues.len())
+            .max_by(|&a, &b| s.eigenvalues[a].re.total_cmp(&s.eigenvalues[b].re)),
+    }
+    .expect("modes exist and target modes are checked before");
+    let l = s.eigenvalues[index];
+    let mut value = 0.0;
+    let row = s
+        .of_eigenvalue(index)
+        .iter()
+        .map(|e| {
+            let (v, dv) = quantity(q, l, e.derivative.unwrap_or_default());
+            value = v;
+            dv * e.value
+        })
+        .collect();
+    (value, row)
+}
+
+/// An FRF-peak target's peak frequency [Hz] and ∂/∂ln p (module docs).
+fn frf_peak_row(
+    q: &Quantity,
+    ss: &model_dsl::StateSpace,
+    dss: &[model_dsl::sensitivity::StateSpaceDerivative],
+    inputs: &[String],
+    values: &[f64],
+) -> Result<Row, EvaluationError> {
+    let Quantity::FrfPeak {
+        output,
+        input,
+        band,
+        points,
+        ..
+    } = q
+    else {
+        unreachable!("frf_peak_row is called on FRF-peak targets");
+    };
+    use crate::analysis::frf;
+    let singular = || EvaluationError::FrfSingular(output.clone());
+    let (j, i) = (
+        ss.states
+            .iter()
+            .position(|n| n == output)
+            .ok_or_else(singular)?,
+        inputs
+            .iter()
+            .position(|n| n == input)
+            .ok_or_else(singular)?,
+    );
+    let mut weights = DVector::zeros(ss.b.ncols());
+    weights[i] = 1.0;
+    let freqs = frf::log_space(band[0], band[1], *points);
+    let mag = frf::response(ss, &weights, &freqs)
+        .ok_or_else(singular)?
+        .map(|c| c.norm());
+    let mut peaks = frf::peaks(&freqs, &mag);
+    frf::refine_peaks(ss, &weights, &freqs, &mut peaks);
+    let (f, _) = peaks[j].ok_or_else(singular)?;
+    let omega = std::f64::consts::TAU * f;
+    let (_, d_omega) = crate::analysis::sensitivity::peak_derivatives(ss, dss, &weights, j, omega)
+        .ok_or_else(singular)?;
+    let row = d_omega
+        .iter()
+        .zip(values)
+        .map(|(d, p)| d * p / std::f64::consts::TAU)
+        .collect();
+    Ok((f, row))
+}
+
 /// Runs the calibration of `targets` on `ps`, starting from the defaults with `base`
 /// applied (the starting values of the adjusted parameters are clamped into their bounds).
 pub fn calibrate(
@@ -186,25 +424,72 @@ pub fn calibrate(
     base: &ParamValues,
     targets: &Targets,
 ) -> Result<Calibration, CalibrateError> {
+    calibrate_with(ps, base, targets, None)
+}
+
+/// Checks that every name a target uses exists: modes, FRF signals, claims.
+fn check_names(
+    ps: &ParametricSystem,
+    targets: &Targets,
+    study: Option<&ClaimStudy>,
+) -> Result<(), CalibrateError> {
+    for t in &targets.target {
+        match t {
+            Quantity::RealPart { mode, .. }
+            | Quantity::Frequency { mode, .. }
+            | Quantity::DampingRatio { mode, .. }
+                if !ps.coordinates.contains(mode) =>
+            {
+                return Err(CalibrateError::UnknownMode(mode.clone()));
+            }
+            Quantity::FrfPeak { output, input, .. } => {
+                let is_output = ps
+                    .coordinates
+                    .iter()
+                    .any(|c| c == output || *output == format!("dot({c})"));
+                for (name, ok) in [(output, is_output), (input, ps.inputs.contains(input))] {
+                    if !ok {
+                        return Err(CalibrateError::UnknownSignal(name.clone()));
+                    }
+                }
+            }
+            Quantity::ClaimMargin { claim, .. } => {
+                let study = study.ok_or(CalibrateError::NoStudy)?;
+                let plan = crate::analysis::study::resolve(
+                    &study.file,
+                    study.source.clone(),
+                    &study.model,
+                )
+                .map_err(|e| CalibrateError::Start(AnalysisError::from(e).into()))?;
+                if find_claim(&plan, claim).is_none() {
+                    return Err(CalibrateError::UnknownClaim(claim.clone()));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// [`calibrate`], with the study that claim-margin targets are evaluated on.
+pub fn calibrate_with(
+    ps: &ParametricSystem,
+    base: &ParamValues,
+    targets: &Targets,
+    study: Option<&ClaimStudy>,
+) -> Result<Calibration, CalibrateError> {
     for a in &targets.adjust {
         if !ps.defaults.contains_key(&a.name) {
             return Err(CalibrateError::UnknownParameter(a.name.clone()));
         }
     }
-    for t in &targets.target {
-        if let Quantity::RealPart { mode, .. }
-        | Quantity::Frequency { mode, .. }
-        | Quantity::DampingRatio { mode, .. } = t
-            && !ps.coordinates.contains(mode)
-        {
-            return Err(CalibrateError::UnknownMode(mode.clone()));
-        }
-    }
+    check_names(ps, targets, study)?;
     let names = targets.adjust.iter().map(|a| a.name.clone()).collect();
     let start = ps
         .param_values(base)
-        .map_err(|e| CalibrateError::Start(e.into()))?;
+        .map_err(|e| CalibrateError::Start(SensitivityError::from(e).into()))?;
     let problem = Problem {
+        study,
         ps,
         derivs: ParameterDerivatives::new(&ps.lin, names),
         base: base.clone(),

@@ -26,6 +26,17 @@
 //! mode = "zt"
 //! value = 0.4
 //!
+//! [[target]]
+//! kind = "frf_peak"          # the frequency [Hz] of the largest |H| of `output` driven by
+//! output = "z1"              #   `input` alone (other inputs zero), on a log grid of
+//! input = "q1"               #   `points` frequencies over `band` [Hz], refined between
+//! value = 1.5                #   grid points; defaults band = [0.1, 100], points = 400
+//!
+//! [[target]]
+//! kind = "claim_margin"      # a claim of the study file (`--study`), named by its id or
+//! claim = "z2_exceeds_z1_pulse"  # its text, holds with a margin ≥ `margin`
+//! margin = 0.02              #   (`analysis::margins`: ln-ratios, e.g. 0.02 ≈ 2 % to spare)
+//!
 //! [options]                  # optional
 //! max_iterations = 100
 //! tolerance = 1e-9           # stop when every |value − target| ≤ tolerance·|target|
@@ -81,6 +92,37 @@ pub enum Quantity {
         /// The value to reach.
         value: f64,
     },
+    /// The peak frequency \[Hz\] of |H| from `input` to `output`.
+    FrfPeak {
+        /// The output (`z1`, `dot(z1)`).
+        output: String,
+        /// The input driving it alone.
+        input: String,
+        /// The frequency to reach \[Hz\].
+        value: f64,
+        /// The grid's range \[Hz\].
+        #[serde(default = "default_band")]
+        band: [f64; 2],
+        /// The grid's number of log-spaced points.
+        #[serde(default = "default_points")]
+        points: usize,
+    },
+    /// A study claim (by id or text) holds with at least this margin
+    /// ([`crate::analysis::margins`]); an inequality: met once margin ≥ `margin`.
+    ClaimMargin {
+        /// The claim's id or its `says` text.
+        claim: String,
+        /// The margin to reach.
+        margin: f64,
+    },
+}
+
+fn default_band() -> [f64; 2] {
+    [0.1, 100.0]
+}
+
+fn default_points() -> usize {
+    400
 }
 
 impl Quantity {
@@ -90,7 +132,9 @@ impl Quantity {
             Quantity::MaxRe { value }
             | Quantity::RealPart { value, .. }
             | Quantity::Frequency { value, .. }
-            | Quantity::DampingRatio { value, .. } => *value,
+            | Quantity::DampingRatio { value, .. }
+            | Quantity::FrfPeak { value, .. } => *value,
+            Quantity::ClaimMargin { margin, .. } => *margin,
         }
     }
 
@@ -106,6 +150,18 @@ impl Quantity {
             }
             Quantity::DampingRatio { mode, value } => {
                 format!("damping ratio of the `{mode}` mode = {value}")
+            }
+            Quantity::FrfPeak {
+                output,
+                input,
+                value,
+                ..
+            } => format!("FRF peak of `{output}` from `{input}` at {value} Hz"),
+            Quantity::ClaimMargin { claim, margin } => {
+                format!(
+                    "claim `{claim}` holds with margin ≥ {margin} (margin from the time-domain \
+                     analysis; its Jacobian by central differences)"
+                )
             }
         }
     }
@@ -170,6 +226,14 @@ pub enum TargetsError {
         /// max.
         max: f64,
     },
+    /// An FRF-peak target's grid is not a range of positive frequencies.
+    #[error("{path}: frf_peak target of `{output}`: band must satisfy 0 < lo < hi and points ≥ 3")]
+    Band {
+        /// The file.
+        path: String,
+        /// The target's output.
+        output: String,
+    },
     /// Nothing to adjust or nothing to reach.
     #[error("{path}: a targets file needs at least one [[adjust]] and one [[target]]")]
     Empty {
@@ -188,6 +252,21 @@ pub fn read_targets(path: &Path) -> Result<Targets, TargetsError> {
     })?;
     if t.adjust.is_empty() || t.target.is_empty() {
         return Err(TargetsError::Empty { path: shown });
+    }
+    for q in &t.target {
+        if let Quantity::FrfPeak {
+            output,
+            band: [lo, hi],
+            points,
+            ..
+        } = q
+            && !(*lo > 0.0 && lo < hi && hi.is_finite() && *points >= 3)
+        {
+            return Err(TargetsError::Band {
+                path: shown,
+                output: output.clone(),
+            });
+        }
     }
     for a in &t.adjust {
         if !(a.min > 0.0 && a.min <= a.max && a.max.is_finite()) {
