@@ -259,3 +259,36 @@ fn margins_have_the_sign_of_the_verdicts() {
     }
     assert!(signs.contains(&true) && signs.contains(&false));
 }
+
+/// `analyze --params models/shallot_planter.paper.toml` with the planter's study: which of
+/// the 10 claims hold (5), as `models/shallot_planter.paper.targets.toml` records it.
+#[test]
+fn the_paper_parameter_file_makes_five_of_ten_claims_hold() {
+    use symdyn::analysis::{Stages, analyze, cli::load_model, study};
+    let (model, _) = load_model(
+        Path::new("models/shallot_planter.sdm"),
+        Some(Path::new("models/shallot_planter.paper.toml")),
+    )
+    .unwrap();
+    let file = study::read_study(Path::new("models/shallot_planter.study.toml")).unwrap();
+    let plan = study::resolve(&file, None, &model).unwrap();
+    let mut quiet = |_: &str| {};
+    let r = analyze(&model, &plan, &mut Stages::new(&mut quiet)).unwrap();
+    let holding: Vec<&str> = r
+        .claims
+        .iter()
+        .filter(|c| c.holds == Some(true))
+        .map(|c| c.id.as_str())
+        .collect();
+    assert_eq!(r.claims.len(), 10);
+    assert_eq!(
+        holding,
+        [
+            "stable",
+            "max_re_value",
+            "free_response",
+            "body_resonance_band",
+            "head_frf_below_bodies"
+        ]
+    );
+}
