@@ -28,6 +28,8 @@ pub(super) struct Coefficients {
     pub names: Vec<Ident>,
     /// How many fields are coefficients `c{k}` (the rest are LDLᵀ factors).
     pub n_coefficients: usize,
+    /// Whether any field reads a parameter (else `Model::new` ignores its argument).
+    pub reads_params: bool,
 }
 
 impl Coefficients {
@@ -40,11 +42,16 @@ impl Coefficients {
                 shared.push(mass.numeric(i, j));
             }
         }
+        let mut reads_params = false;
+        for e in &shared {
+            e.for_each_symbol(&mut |_| reads_params = true);
+        }
         let mut out = Coefficients {
             stmts: cx.share(&shared, "t"),
             fields: Vec::new(),
             names: Vec::new(),
             n_coefficients: plan.fields.len(),
+            reads_params,
         };
         for (k, field) in plan.fields.iter().enumerate() {
             let name = format_ident!("c{k}");

@@ -125,8 +125,15 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
         fields,
         stmts,
         names,
+        reads_params,
         ..
     } = &pieces.coefficients;
+    // Without coefficients that read a parameter, `p` is only the construction input.
+    let ignore_p = if *reads_params {
+        quote!()
+    } else {
+        quote!(let _ = p;)
+    };
     let n_fields = Literal::usize_unsuffixed(pieces.coefficients.n_coefficients);
     let try_new = &pieces.try_new;
     let (rhs, output, acc) = (
@@ -137,10 +144,11 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
     let [rhs_doc, out_doc, acc_doc] = cost_docs(&pieces.costs);
     quote! {
         /// The linear model at fixed parameters: every quantity that depends on the
-        /// parameters only is computed once, in [`Model::new`].
+        /// parameters only is computed once, in [`Model::new`]. It holds only what the
+        /// hot functions read (the coefficients and M's factors), not the [`Params`] it
+        /// was built from: keep those where you need them.
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Model {
-            params: Params,
             #(#fields)*
         }
 
@@ -153,18 +161,14 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
             /// [`Model::try_new`] to check.
             #[must_use]
             pub fn new(p: &Params) -> Model {
+                #ignore_p
                 #(#stmts)*
-                Model { params: *p, #(#names),* }
+                Model { #(#names),* }
             }
 
             /// [`Model::new`], checking that M is positive definite.
             pub fn try_new(p: &Params) -> Result<Model, MassNotPositiveDefinite> {
                 #try_new
-            }
-
-            /// The parameters this model was built with.
-            pub fn params(&self) -> &Params {
-                &self.params
             }
 
             #rhs_doc
