@@ -94,6 +94,7 @@ pub mod numeric;
 pub mod output;
 #[cfg(feature = "numeric")]
 pub mod parametric;
+#[cfg(feature = "numeric")]
 pub mod params;
 pub mod reduce;
 #[cfg(feature = "numeric")]
@@ -109,4 +110,5 @@ pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
 #[cfg(feature = "numeric")]
 pub use numeric::{LinearSystem, NumericError, StateSpace};
+#[cfg(feature = "numeric")]
 pub use params::{ParamFile, parse_param_values};

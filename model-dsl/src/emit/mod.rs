@@ -53,7 +53,7 @@ pub use names::{Indexed, RESERVED_NAMES, index_constants};
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;
 use expr::ExprCx;
-use proc_macro2::TokenStream;
+use proc_macro2::{Delimiter, TokenStream, TokenTree};
 use quote::quote;
 use std::str::FromStr;
 
@@ -146,17 +146,36 @@ impl Runtime {
 /// `symdyn_codegen::rt::support` expands and what [`Runtime::Libm`] puts into a module.
 pub fn support_items() -> TokenStream {
     const SOURCE: &str = include_str!("support.rs");
-    match syn::parse_file(SOURCE) {
-        Ok(file) => {
-            let items = file.items;
-            quote!(#(#items)*)
-        }
+    match TokenStream::from_str(SOURCE) {
+        Ok(tokens) => without_inner_attributes(tokens),
         Err(e) => {
-            // Only reachable if support.rs stops parsing, which its own build excludes.
-            let msg = format!("symdyn: the support module does not parse: {e}");
+            // Only reachable if support.rs stops lexing, which its own build excludes.
+            let msg = format!("symdyn: the support module does not lex: {e}");
             quote!(compile_error!(#msg);)
         }
     }
+}
+
+/// The tokens after the leading inner attributes (`#![…]`; a `//!` comment lexes as
+/// `#![doc = …]`): a file's items, which fit into any module, also one a macro expands.
+/// Lexing and dropping them, instead of parsing the file as items, keeps syn's `full`
+/// feature out of the proc-macro's build.
+fn without_inner_attributes(tokens: TokenStream) -> TokenStream {
+    let tokens: Vec<TokenTree> = tokens.into_iter().collect();
+    let mut start = 0;
+    while let [
+        TokenTree::Punct(hash),
+        TokenTree::Punct(bang),
+        TokenTree::Group(g),
+        ..,
+    ] = &tokens[start..]
+        && hash.as_char() == '#'
+        && bang.as_char() == '!'
+        && g.delimiter() == Delimiter::Bracket
+    {
+        start += 3;
+    }
+    tokens[start..].iter().cloned().collect()
 }
 
 /// What to generate.
@@ -241,6 +260,17 @@ mod tests {
         assert_eq!(c.dense, 416);
         assert!(c.rhs.mul <= 60, "{c:?}");
         assert!(c.rhs.mul + c.rhs.add < 2 * c.sparse_floor, "{c:?}");
+    }
+
+    #[test]
+    fn support_items_are_the_items_of_the_parsed_file() {
+        let file = syn::parse_file(include_str!("support.rs")).unwrap();
+        assert!(!file.attrs.is_empty(), "support.rs has inner docs to drop");
+        let items = &file.items;
+        // Equal up to the spacing of punctuation (`|&d|`: lexed joint, printed alone).
+        let squeeze = |t: TokenStream| t.to_string().replace(' ', "");
+        assert_eq!(squeeze(support_items()), squeeze(quote!(#(#items)*)));
+        assert!(squeeze(support_items()).starts_with("usecore::ops::"));
     }
 
     #[test]

@@ -78,8 +78,9 @@ pub struct Coord {
 
 /// How an input enters the model; written `displacement` or `force` (the derive JSON's
 /// `model.inputs[].kind`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "numeric", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "numeric", serde(rename_all = "lowercase"))]
 pub enum InputKind {
     /// A prescribed displacement: enters V and D, its rate `dot(u)` enters D.
     Displacement,
