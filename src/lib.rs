@@ -6,6 +6,7 @@
 pub mod analysis;
 pub mod calibrate;
 pub mod diff;
+pub mod fmu;
 pub mod load;
 pub mod sweep;
 

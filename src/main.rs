@@ -29,6 +29,9 @@ enum CliError {
     Calibrate(#[from] symdyn::calibrate::CalibrateError),
     #[error(transparent)]
     Sweep(#[from] symdyn::sweep::cli::SweepError),
+    /// `symdyn fmu` could not build the FMU.
+    #[error("cannot build the FMU")]
+    Fmu(#[from] symdyn::fmu::FmuError),
     #[error("--runtime `{path}`")]
     Runtime {
         path: String,
@@ -39,6 +42,24 @@ enum CliError {
     #[error("the emitted module does not parse as Rust")]
     EmittedCode(#[source] syn::Error),
 }
+
+/// What `symdyn fmu --help` says after the options: the variables and how each
+/// interface advances the state.
+const FMU_HELP: &str = "\
+Variables: every parameter (causality parameter, variability tunable, with its unit and
+description), the inputs, the outputs y = [q ; dot(q)], the states x[...] and their
+derivatives der(x[...]).
+
+Stepping: Co-Simulation uses the exact zero-order-hold discretization of the state
+space, x+ = Phi x + Gamma u with [Phi Gamma; 0 I] = exp([A B; 0 0] h), the inputs held
+at their values at the start of each communication step (Phi and Gamma recomputed when
+h or a parameter changes). Model Exchange gives dx/dt = A x + B u to the importer's
+integrator. The state is symdyn's, x = [q ; dot(q) - inv(M) E1 u], so the inputs' rates
+(a terrain input's u') are never needed and the outputs equal symdyn's state space.
+
+Binary: binaries/linux64/<model>.so (darwin64, win64 on those hosts), compiled with
+rustc --crate-type cdylib -C opt-level=2; no crate is downloaded. Without a rustc the
+command fails with exit code 1.";
 
 /// The exit codes, shown by `--help`.
 const EXIT_CODES: &str = "\
@@ -153,6 +174,26 @@ enum Command {
     /// Eigenvalue metrics and FRF peaks over a grid or Monte Carlo sample of parameter
     /// values, on every core: DIR/sweep.csv (one row per sample) and DIR/figures/.
     Sweep(symdyn::sweep::cli::SweepArgs),
+    /// Build an FMI 2.0 FMU (Model Exchange and Co-Simulation) of the model: the generated
+    /// Rust compiled by the host's rustc ($RUSTC, else PATH) with an FMI C ABI, and a
+    /// modelDescription.xml with every parameter tunable.
+    #[command(after_help = FMU_HELP)]
+    Fmu {
+        model: PathBuf,
+        /// Parameter values (TOML or JSON): the FMU's start values of the parameters.
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Coordinates held at the operating point (as for `derive`).
+        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+        freeze: Vec<String>,
+        /// Linearize at the static equilibrium q* (as for `derive`); q*_i is the tunable
+        /// parameter `<coordinate>_eq`.
+        #[arg(long)]
+        equilibrium: bool,
+        /// The FMU to write (`NAME.fmu`).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
         model: PathBuf,
@@ -241,6 +282,24 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         }
         Command::Sweep(args) => {
             symdyn::sweep::cli::run(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Fmu {
+            model,
+            params,
+            freeze,
+            equilibrium,
+            out,
+        } => {
+            let loaded =
+                at_equilibrium(load(&model, params.as_deref())?, equilibrium)?.frozen(&freeze)?;
+            let built = symdyn::fmu::build(&loaded, &out)?;
+            eprintln!(
+                "{}: FMI 2.0 Model Exchange and Co-Simulation, {}, GUID {}",
+                out.display(),
+                built.library,
+                built.guid
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { model, params } => {

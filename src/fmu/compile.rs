@@ -1,0 +1,72 @@
+//! Compiling the library with the host's `rustc` (`$RUSTC`, else `rustc` on PATH) as a
+//! `cdylib` at opt-level 2: no cargo, no crates, nothing downloaded. Paths of the
+//! temporary directory are remapped so that they do not reach the binary.
+
+use super::FmuError;
+use std::path::Path;
+use std::process::Command;
+
+/// An FMI 2.0 platform: its `binaries/` folder and the library's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Platform {
+    /// `linux64`, `darwin64` or `win64`.
+    pub folder: &'static str,
+    /// `so`, `dylib` or `dll`.
+    pub extension: &'static str,
+}
+
+impl Platform {
+    /// The platform this symdyn runs on, if FMI 2.0 names it.
+    pub fn host() -> Option<Platform> {
+        if cfg!(not(target_pointer_width = "64")) {
+            return None;
+        }
+        let (folder, extension) = if cfg!(target_os = "linux") {
+            ("linux64", "so")
+        } else if cfg!(target_os = "macos") {
+            ("darwin64", "dylib")
+        } else if cfg!(target_os = "windows") {
+            ("win64", "dll")
+        } else {
+            return None;
+        };
+        Some(Platform { folder, extension })
+    }
+}
+
+/// The bytes of the shared library `name` compiled from `source`.
+pub fn cdylib(name: &str, source: &str, platform: Platform) -> Result<Vec<u8>, FmuError> {
+    let dir = tempfile::tempdir().map_err(|source| FmuError::Io {
+        path: std::env::temp_dir(),
+        source,
+    })?;
+    let src = dir.path().join("lib.rs");
+    std::fs::write(&src, source).map_err(|e| io(&src, e))?;
+    let lib = dir.path().join(format!("{name}.{}", platform.extension));
+    let program = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());
+    let output = Command::new(&program)
+        .args(["--crate-type", "cdylib", "--edition", "2024", "--crate-name", name])
+        .args(["-C", "opt-level=2", "-C", "debuginfo=0", "-C", "strip=symbols"])
+        .arg(format!("--remap-path-prefix={}=fmu", dir.path().display()))
+        .arg("-o")
+        .arg(&lib)
+        .arg(&src)
+        .output()
+        .map_err(|source| FmuError::NoCompiler {
+            program: program.clone(),
+            source,
+        })?;
+    if !output.status.success() {
+        return Err(FmuError::Compile {
+            stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+        });
+    }
+    std::fs::read(&lib).map_err(|e| io(&lib, e))
+}
+
+fn io(path: &Path, source: std::io::Error) -> FmuError {
+    FmuError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}

@@ -1,0 +1,176 @@
+//! `symdyn fmu`: a Functional Mock-up Unit (FMI 2.0, Model Exchange and Co-Simulation)
+//! of a derived model. The binary is the emitter's generated module (`model_dsl::emit`)
+//! with the FMI C ABI of `shim.rs` around it, compiled by the host's `rustc` as a
+//! `cdylib` (`binaries/<platform>/<modelIdentifier>.so`); `modelDescription.xml` comes
+//! from [`xml`]. The state is symdyn's state space, x = [q ; q̇ − M⁻¹E1 u], so the FMU's
+//! outputs equal `symdyn analyze`'s for the same inputs; how each interface advances it
+//! is [`xml::CO_SIMULATION_STEP`].
+//!
+//! The GUID is a name-based UUID (v5) of the library's source and the description
+//! without it, so equal models give equal GUIDs; the archive's entries carry a fixed
+//! timestamp.
+
+mod archive;
+mod compile;
+mod source;
+pub mod xml;
+
+#[cfg(test)]
+mod shim_tests;
+
+use crate::Loaded;
+use std::path::{Path, PathBuf};
+
+/// The FMI C ABI of a generated model (pasted after the generated module, see its header).
+pub const SHIM: &str = include_str!("shim.rs");
+
+/// Why no FMU was written.
+#[derive(Debug, thiserror::Error)]
+pub enum FmuError {
+    /// The parameter file names a parameter the model lacks, or similar.
+    #[error("the parameter values")]
+    Values(#[source] model_dsl::Error),
+    /// The model has no state space at these values (M not positive definite, …).
+    #[error("the model has no state-space form at these parameter values")]
+    Numeric(#[source] model_dsl::Error),
+    /// The emitter refused the model.
+    #[error("the code emitter")]
+    Emit(#[source] model_dsl::Error),
+    /// The emitter produced tokens that are not a Rust file (a bug of the emitter).
+    #[error("the emitted module does not parse as Rust")]
+    EmittedCode(#[source] syn::Error),
+    /// The model's name cannot be an FMI modelIdentifier (a C identifier).
+    #[error("the model name `{0}` is not a C identifier, which FMI needs as modelIdentifier")]
+    Identifier(String),
+    /// FMUs are only built for the platforms FMI 2.0 names.
+    #[error("building FMUs is supported on 64-bit Linux, macOS and Windows only")]
+    Platform,
+    /// No compiler could be started.
+    #[error("no Rust compiler: set RUSTC or put `rustc` on PATH (`{program}` could not be run)")]
+    NoCompiler {
+        /// What was tried.
+        program: String,
+        /// Why it did not start.
+        #[source]
+        source: std::io::Error,
+    },
+    /// rustc ran and failed.
+    #[error("rustc could not compile the FMU's library:\n{stderr}")]
+    Compile {
+        /// rustc's messages.
+        stderr: String,
+    },
+    /// A file could not be written or read.
+    #[error("cannot write or read {}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The archive could not be written.
+    #[error("cannot write the FMU archive {}", path.display())]
+    Zip {
+        /// The archive.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: zip::result::ZipError,
+    },
+}
+
+/// What was built.
+#[derive(Clone, Debug)]
+pub struct Built {
+    /// The GUID in modelDescription.xml and the library.
+    pub guid: String,
+    /// The library's path inside the archive.
+    pub library: String,
+}
+
+/// Builds the FMU of `loaded` (with its parameter values as start values) at `out`.
+pub fn build(loaded: &Loaded, out: &Path) -> Result<Built, FmuError> {
+    let der = &loaded.derivation;
+    let id = der.model.name.clone();
+    if !is_c_identifier(&id) {
+        return Err(FmuError::Identifier(id));
+    }
+    let values = der.param_values(&loaded.values).map_err(FmuError::Values)?;
+    der.linear_system(&loaded.values)
+        .and_then(|sys| {
+            sys.state_space()
+                .map(|_| ())
+                .map_err(|e| model_dsl::Error::message(e.to_string()))
+        })
+        .map_err(FmuError::Numeric)?;
+    let library_source = source::library(der, &values)?;
+    let unsigned = xml::model_description(&xml::Description {
+        derivation: der,
+        values: &values,
+        guid: "",
+    });
+    let guid = guid(&[&library_source, &unsigned]);
+    let library_source = format!("{library_source}\n/// This FMU's GUID.\nconst GUID: &str = \"{guid}\";\n");
+    let description = xml::model_description(&xml::Description {
+        derivation: der,
+        values: &values,
+        guid: &guid,
+    });
+    let platform = compile::Platform::host().ok_or(FmuError::Platform)?;
+    let library = compile::cdylib(&id, &library_source, platform)?;
+    let library_path = format!("binaries/{}/{id}.{}", platform.folder, platform.extension);
+    archive::write(
+        out,
+        &[
+            ("modelDescription.xml", description.as_bytes()),
+            (&library_path, &library),
+        ],
+    )?;
+    Ok(Built {
+        guid,
+        library: library_path,
+    })
+}
+
+/// `{…}`: the name-based UUID of the texts.
+fn guid(texts: &[&str]) -> String {
+    let mut bytes = Vec::new();
+    for t in texts {
+        bytes.extend_from_slice(t.as_bytes());
+        bytes.push(0);
+    }
+    let id = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, &bytes);
+    format!("{{{}}}", id.hyphenated())
+}
+
+fn is_c_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_guid_is_stable_and_depends_on_the_text() {
+        let a = guid(&["model a", "<xml/>"]);
+        assert_eq!(a, guid(&["model a", "<xml/>"]));
+        assert_ne!(a, guid(&["model b", "<xml/>"]));
+        assert_ne!(a, guid(&["model a<xml/>", ""]));
+        assert!(a.starts_with('{') && a.ends_with('}') && a.len() == 38, "{a}");
+    }
+
+    #[test]
+    fn model_identifiers_are_c_identifiers() {
+        assert!(is_c_identifier("quarter_car"));
+        assert!(is_c_identifier("_x1"));
+        assert!(!is_c_identifier("1x"));
+        assert!(!is_c_identifier("a-b"));
+        assert!(!is_c_identifier(""));
+    }
+}

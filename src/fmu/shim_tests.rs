@@ -1,0 +1,392 @@
+//! The shim's entry points called as an importer calls them, on the quarter car expanded
+//! by `include_model!`: every error path (null pointers, wrong modes, wrong interface,
+//! values that cannot be set), and the values against the generated model and an
+//! independent integration.
+
+#![allow(unsafe_code)]
+
+#[allow(dead_code, clippy::missing_safety_doc)]
+mod shim {
+    symdyn_codegen::include_model!("models/quarter_car.sdm", module = model);
+
+    /// A fixed GUID for the tests.
+    pub const GUID: &str = "{test}";
+
+    fn start_values() -> [f64; model::N_PARAMETERS] {
+        model::Params::DEFAULT.to_array()
+    }
+
+    include!("shim.rs");
+}
+
+use shim::*;
+use std::ffi::{CStr, c_char, c_int, c_void};
+use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+
+/// Messages the test logger received: (status, message).
+static LOG: Mutex<Vec<(c_int, String)>> = Mutex::new(Vec::new());
+
+/// A logger with the fixed arguments the shim passes ("%s" and one string). Defining a
+/// variadic function is not stable Rust; on x86-64 System V a variadic call passes these
+/// pointer and integer arguments exactly as this non-variadic function receives them.
+unsafe extern "C" fn record(
+    _env: *mut c_void,
+    _name: *const c_char,
+    status: c_int,
+    _category: *const c_char,
+    format: *const c_char,
+    text: *const c_char,
+) {
+    // SAFETY: the shim passes NUL-terminated strings.
+    let (format, text) = unsafe { (CStr::from_ptr(format), CStr::from_ptr(text)) };
+    assert_eq!(format.to_bytes(), b"%s");
+    LOG.lock()
+        .unwrap()
+        .push((status, text.to_string_lossy().into_owned()));
+}
+
+fn callbacks(with_logger: bool) -> Fmi2CallbackFunctions {
+    let logger = if with_logger && cfg!(all(target_arch = "x86_64", target_os = "linux")) {
+        // SAFETY: see `record`.
+        Some(unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(
+                    *mut c_void,
+                    *const c_char,
+                    c_int,
+                    *const c_char,
+                    *const c_char,
+                    *const c_char,
+                ),
+                Fmi2Logger,
+            >(record)
+        })
+    } else {
+        None
+    };
+    Fmi2CallbackFunctions {
+        logger,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: null_mut(),
+    }
+}
+
+const ME: c_int = 0;
+const CS: c_int = 1;
+
+fn instantiate(kind: c_int) -> Fmi2Component {
+    let f = callbacks(false);
+    let c = unsafe {
+        fmi2Instantiate(c"t".as_ptr(), kind, c"{test}".as_ptr(), null(), &f, 0, 0)
+    };
+    assert!(!c.is_null());
+    c
+}
+
+/// An instance after initialization: event mode (ME) or step complete (CS).
+fn initialized(kind: c_int) -> Fmi2Component {
+    let c = instantiate(kind);
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+    }
+    c
+}
+
+fn get(c: Fmi2Component, vr: usize) -> f64 {
+    let mut v = f64::NAN;
+    let r = vr as u32;
+    assert_eq!(unsafe { fmi2GetReal(c, &r, 1, &mut v) }, FMI2_OK);
+    v
+}
+
+fn set(c: Fmi2Component, vr: usize, v: f64) -> c_int {
+    let r = vr as u32;
+    unsafe { fmi2SetReal(c, &r, 1, &v) }
+}
+
+#[test]
+fn the_layout_is_the_descriptions() {
+    let l = crate::fmu::xml::Layout::new(model::N_PARAMETERS, model::N_INPUTS, model::N_STATES);
+    assert_eq!(
+        (l.inputs, l.outputs, l.states, l.derivatives, l.end),
+        (VR_INPUTS, VR_OUTPUTS, VR_STATES, VR_DERIVATIVES, VR_END)
+    );
+}
+
+#[test]
+fn platform_and_version() {
+    unsafe {
+        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_bytes(), b"default");
+        assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_bytes(), b"2.0");
+    }
+}
+
+#[test]
+fn instantiate_refuses_bad_arguments() {
+    let f = callbacks(false);
+    unsafe {
+        let guid = c"{test}".as_ptr();
+        assert!(fmi2Instantiate(null(), ME, guid, null(), &f, 0, 0).is_null());
+        assert!(fmi2Instantiate(c"t".as_ptr(), ME, guid, null(), null(), 0, 0).is_null());
+        assert!(fmi2Instantiate(c"t".as_ptr(), 2, guid, null(), &f, 0, 0).is_null());
+        assert!(fmi2Instantiate(c"t".as_ptr(), CS, null(), null(), &f, 0, 0).is_null());
+        assert!(fmi2Instantiate(c"t".as_ptr(), CS, c"{other}".as_ptr(), null(), &f, 0, 0).is_null());
+        fmi2FreeInstance(null_mut());
+    }
+}
+
+#[test]
+fn every_function_refuses_a_null_instance() {
+    let c = null_mut();
+    let mut v = 0.0;
+    let mut i = 0;
+    let mut b = 0;
+    let mut s: *const c_char = null();
+    let mut st = 0;
+    let mut info = std::mem::MaybeUninit::<Fmi2EventInfo>::uninit();
+    let results = unsafe {
+        [
+            fmi2SetDebugLogging(c, 1, 0, null()),
+            fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+            fmi2EnterInitializationMode(c),
+            fmi2ExitInitializationMode(c),
+            fmi2Terminate(c),
+            fmi2Reset(c),
+            fmi2GetReal(c, null(), 0, &mut v),
+            fmi2SetReal(c, null(), 0, null()),
+            fmi2GetInteger(c, null(), 0, &mut i),
+            fmi2SetInteger(c, null(), 0, null()),
+            fmi2GetBoolean(c, null(), 0, &mut b),
+            fmi2SetBoolean(c, null(), 0, null()),
+            fmi2GetString(c, null(), 0, &mut s),
+            fmi2SetString(c, null(), 0, null()),
+            fmi2GetFMUstate(c, null_mut()),
+            fmi2SetFMUstate(c, null_mut()),
+            fmi2FreeFMUstate(c, null_mut()),
+            fmi2SerializedFMUstateSize(c, null_mut(), null_mut()),
+            fmi2SerializeFMUstate(c, null_mut(), null_mut(), 0),
+            fmi2DeSerializeFMUstate(c, null(), 0, null_mut()),
+            fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()),
+            fmi2EnterEventMode(c),
+            fmi2NewDiscreteStates(c, info.as_mut_ptr()),
+            fmi2EnterContinuousTimeMode(c),
+            fmi2CompletedIntegratorStep(c, 0, &mut b, &mut b),
+            fmi2SetTime(c, 0.0),
+            fmi2SetContinuousStates(c, null(), 0),
+            fmi2GetDerivatives(c, null_mut(), 0),
+            fmi2GetEventIndicators(c, null_mut(), 0),
+            fmi2GetContinuousStates(c, null_mut(), 0),
+            fmi2GetNominalsOfContinuousStates(c, null_mut(), 0),
+            fmi2SetRealInputDerivatives(c, null(), 0, null(), null()),
+            fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut()),
+            fmi2DoStep(c, 0.0, 0.1, 0),
+            fmi2CancelStep(c),
+            fmi2GetStatus(c, 0, &mut st),
+            fmi2GetRealStatus(c, 2, &mut v),
+            fmi2GetIntegerStatus(c, 0, &mut i),
+            fmi2GetBooleanStatus(c, 3, &mut b),
+            fmi2GetStringStatus(c, 0, &mut s),
+        ]
+    };
+    for (k, r) in results.iter().enumerate() {
+        assert_eq!(*r, FMI2_ERROR, "function {k} of the list");
+    }
+}
+
+#[test]
+fn null_arrays_are_errors_unless_empty() {
+    let c = initialized(ME);
+    let r = VR_PARAMETERS as u32;
+    let mut v = 0.0;
+    let mut b = 0;
+    unsafe {
+        assert_eq!(fmi2GetReal(c, null(), 1, &mut v), FMI2_ERROR);
+        assert_eq!(fmi2GetReal(c, &r, 1, null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2GetReal(c, null(), 0, null_mut()), FMI2_OK);
+        assert_eq!(fmi2SetReal(c, &r, 1, null()), FMI2_ERROR);
+        assert_eq!(fmi2NewDiscreteStates(c, null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, null()), FMI2_ERROR);
+        assert_eq!(fmi2EnterContinuousTimeMode(c), FMI2_OK);
+        assert_eq!(fmi2CompletedIntegratorStep(c, 0, null_mut(), &mut b), FMI2_ERROR);
+        assert_eq!(fmi2CompletedIntegratorStep(c, 0, &mut b, null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2GetDerivatives(c, null_mut(), model::N_STATES), FMI2_ERROR);
+        assert_eq!(fmi2GetContinuousStates(c, null_mut(), model::N_STATES), FMI2_ERROR);
+        assert_eq!(fmi2SetContinuousStates(c, null(), model::N_STATES), FMI2_ERROR);
+        let mut x = [0.0; model::N_STATES];
+        assert_eq!(fmi2GetContinuousStates(c, x.as_mut_ptr(), 1), FMI2_ERROR, "wrong nx");
+        assert_eq!(fmi2GetEventIndicators(c, x.as_mut_ptr(), 1), FMI2_ERROR, "ni > 0");
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn functions_of_the_wrong_mode_or_interface_fail() {
+    let cs = instantiate(CS);
+    let me = instantiate(ME);
+    let mut dx = [0.0; model::N_STATES];
+    unsafe {
+        assert_eq!(fmi2DoStep(cs, 0.0, 0.1, 0), FMI2_ERROR, "before initialization");
+        assert_eq!(fmi2ExitInitializationMode(cs), FMI2_ERROR, "not entered");
+        assert_eq!(fmi2GetDerivatives(cs, dx.as_mut_ptr(), dx.len()), FMI2_ERROR, "ME on CS");
+        assert_eq!(fmi2DoStep(me, 0.0, 0.1, 0), FMI2_ERROR, "CS on ME");
+        assert_eq!(fmi2SetTime(me, 0.0), FMI2_ERROR, "before initialization");
+        assert_eq!(fmi2EnterInitializationMode(me), FMI2_OK);
+        assert_eq!(fmi2SetupExperiment(me, 0, 0.0, 0.0, 0, 0.0), FMI2_ERROR, "too late");
+        assert_eq!(fmi2ExitInitializationMode(me), FMI2_OK);
+        assert_eq!(fmi2SetContinuousStates(me, dx.as_ptr(), dx.len()), FMI2_ERROR, "event mode");
+        assert_eq!(fmi2CompletedIntegratorStep(me, 0, null_mut(), null_mut()), FMI2_ERROR);
+        assert_eq!(set(me, VR_STATES, 1.0), FMI2_ERROR, "a state after initialization");
+        assert_eq!(set(me, VR_OUTPUTS, 1.0), FMI2_ERROR, "an output");
+        assert_eq!(set(me, VR_DERIVATIVES, 1.0), FMI2_ERROR, "a derivative");
+        assert_eq!(set(me, VR_END, 1.0), FMI2_ERROR, "no such variable");
+        assert_eq!(set(me, VR_INPUTS, f64::NAN), FMI2_ERROR, "not finite");
+        assert_eq!(fmi2EnterContinuousTimeMode(me), FMI2_OK);
+        assert_eq!(set(me, VR_PARAMETERS, 1.0), FMI2_ERROR, "a parameter in continuous time");
+        assert_eq!(fmi2Terminate(me), FMI2_OK);
+        assert_eq!(fmi2Terminate(me), FMI2_ERROR, "twice");
+        assert_eq!(fmi2Reset(me), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(me), FMI2_OK, "instantiated again");
+        fmi2FreeInstance(cs);
+        fmi2FreeInstance(me);
+    }
+}
+
+#[test]
+fn errors_reach_the_logger() {
+    if !cfg!(all(target_arch = "x86_64", target_os = "linux")) {
+        return;
+    }
+    let f = callbacks(true);
+    unsafe {
+        let c = fmi2Instantiate(c"log".as_ptr(), CS, c"{test}".as_ptr(), null(), &f, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 0), FMI2_ERROR);
+        let log = LOG.lock().unwrap().clone();
+        assert!(
+            log.iter()
+                .any(|(s, m)| *s == FMI2_ERROR && m.contains("fmi2DoStep") && m.contains("Instantiated")),
+            "{log:?}"
+        );
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn types_without_variables_accept_only_empty_calls() {
+    let c = initialized(CS);
+    let r = 0u32;
+    let mut i = 0;
+    let mut s: *const c_char = null();
+    unsafe {
+        assert_eq!(fmi2GetInteger(c, null(), 0, &mut i), FMI2_OK);
+        assert_eq!(fmi2GetInteger(c, &r, 1, &mut i), FMI2_ERROR);
+        assert_eq!(fmi2SetBoolean(c, &r, 1, &i), FMI2_ERROR);
+        assert_eq!(fmi2GetString(c, &r, 1, &mut s), FMI2_ERROR);
+        assert_eq!(fmi2GetFMUstate(c, null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2SetRealInputDerivatives(c, &r, 1, &i, null()), FMI2_ERROR);
+        assert_eq!(fmi2CancelStep(c), FMI2_ERROR);
+        let mut st = 0;
+        assert_eq!(fmi2GetStatus(c, 0, &mut st), FMI2_DISCARD);
+        assert_eq!(fmi2GetStatus(c, 0, null_mut()), FMI2_ERROR);
+        let mut b = 1;
+        assert_eq!(fmi2GetBooleanStatus(c, 3, &mut b), FMI2_OK);
+        assert_eq!(b, 0);
+        assert_eq!(fmi2GetBooleanStatus(c, 0, &mut b), FMI2_DISCARD);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn model_exchange_returns_the_generated_models_values() {
+    let c = initialized(ME);
+    let x = [0.01, -0.02, 0.3, 0.4];
+    let u = [0.05];
+    let m = model::Model::new(&model::Params::DEFAULT);
+    let mut dx = [0.0; model::N_STATES];
+    unsafe {
+        assert_eq!(fmi2EnterContinuousTimeMode(c), FMI2_OK);
+        assert_eq!(set(c, VR_INPUTS, u[0]), FMI2_OK);
+        assert_eq!(fmi2SetTime(c, 0.5), FMI2_OK);
+        assert_eq!(fmi2SetContinuousStates(c, x.as_ptr(), x.len()), FMI2_OK);
+        assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), dx.len()), FMI2_OK);
+    }
+    assert_eq!(dx, m.rhs(&x, &u));
+    let y = m.output(&x, &u);
+    for i in 0..model::N_STATES {
+        assert_eq!(get(c, VR_OUTPUTS + i), y[i]);
+        assert_eq!(get(c, VR_DERIVATIVES + i), dx[i]);
+        assert_eq!(get(c, VR_STATES + i), x[i]);
+    }
+    // q̇ = x₂ + M⁻¹E1 u: with c_t the tyre damper feeds the road's rate into the rate.
+    assert_ne!(y[3], x[3]);
+    unsafe { fmi2FreeInstance(c) };
+}
+
+/// `steps` RK4 steps of the generated model with u held, an independent integration.
+fn rk4(m: &model::Model, x: [f64; 4], u: [f64; 1], h: f64, steps: usize) -> [f64; 4] {
+    (0..steps).fold(x, |x, _| m.step_rk4(&x, &u, h / steps as f64))
+}
+
+#[test]
+fn do_step_is_the_zero_order_hold_solution_and_follows_parameters() {
+    let c = instantiate(CS);
+    assert_eq!(set(c, VR_STATES, 0.01), FMI2_OK);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+    }
+    assert_eq!(set(c, VR_INPUTS, 0.02), FMI2_OK);
+    let mut p = model::Params::DEFAULT;
+    let mut x = [0.01, 0.0, 0.0, 0.0];
+    for (k, h) in [0.01, 0.01, 0.025].into_iter().enumerate() {
+        if k == 2 {
+            // k_s, changed between steps: the discretization is recomputed.
+            let i = model::PARAMETERS.iter().position(|n| *n == "k_s").unwrap();
+            assert_eq!(set(c, VR_PARAMETERS + i, 30e3), FMI2_OK);
+            p.k_s = 30e3;
+        }
+        assert_eq!(unsafe { fmi2DoStep(c, 0.0, h, 1) }, FMI2_OK);
+        x = rk4(&model::Model::new(&p), x, [0.02], h, 2000);
+        for (i, xi) in x.iter().enumerate() {
+            let got = get(c, VR_STATES + i);
+            assert!((got - xi).abs() <= 1e-11 * (1.0 + xi.abs()), "step {k}, x{i}: {got} vs {xi}");
+        }
+    }
+    let mut t = 0.0;
+    assert_eq!(unsafe { fmi2GetRealStatus(c, 2, &mut t) }, FMI2_OK);
+    assert_eq!(t, 0.025);
+    unsafe {
+        assert_eq!(fmi2DoStep(c, 0.0, 0.0, 0), FMI2_ERROR, "h = 0");
+        assert_eq!(fmi2DoStep(c, 0.0, f64::INFINITY, 0), FMI2_ERROR, "h = inf");
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn a_parameter_without_a_state_space_is_refused_and_kept() {
+    let c = initialized(CS);
+    let i = model::PARAMETERS.iter().position(|n| *n == "m_s").unwrap();
+    assert_eq!(set(c, VR_PARAMETERS + i, -1.0), FMI2_ERROR);
+    assert_eq!(get(c, VR_PARAMETERS + i), 300.0);
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn expm_matches_closed_forms() {
+    // exp([0 w; -w 0]) is a rotation by w; exp(diag) is elementwise.
+    let w: f64 = 7.5;
+    let e = expm(&[0.0, w, -w, 0.0], 2);
+    let r = [w.cos(), w.sin(), -w.sin(), w.cos()];
+    for (a, b) in e.iter().zip(r) {
+        assert!((a - b).abs() < 1e-13, "{e:?}");
+    }
+    let e = expm(&[-30.0, 0.0, 0.0, 0.25], 2);
+    assert!((e[0] / (-30f64).exp() - 1.0).abs() < 1e-12);
+    assert!((e[3] - 0.25f64.exp()).abs() < 1e-15);
+    assert!(expm(&[f64::NAN], 1)[0].is_nan());
+}

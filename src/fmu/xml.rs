@@ -1,0 +1,355 @@
+//! `modelDescription.xml` (FMI 2.0) of a derived model: every parameter tunable with its
+//! unit and description, the inputs, the outputs y = [q ; q̇], the states
+//! x = [q ; q̇ − M⁻¹E1 u] of symdyn's state space and their derivatives, in the value
+//! reference layout of the shim (`shim.rs`): parameters, inputs, outputs, states,
+//! derivatives. The variables' indices (1-based, in file order) are their value
+//! references + 1. The bytes depend only on the model, the values and the GUID.
+
+use model_dsl::{Derivation, ParamValues};
+use quick_xml::escape::escape;
+use std::collections::BTreeSet;
+use std::fmt::Write;
+
+/// The first value reference of each kind of variable (the shim's `VR_*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Number of parameters (they start at 0).
+    pub parameters: usize,
+    /// First input.
+    pub inputs: usize,
+    /// First output.
+    pub outputs: usize,
+    /// First state.
+    pub states: usize,
+    /// First derivative.
+    pub derivatives: usize,
+    /// One past the last.
+    pub end: usize,
+}
+
+impl Layout {
+    /// The layout for `p` parameters, `m` inputs and `ns` states.
+    pub fn new(p: usize, m: usize, ns: usize) -> Layout {
+        Layout {
+            parameters: p,
+            inputs: p,
+            outputs: p + m,
+            states: p + m + ns,
+            derivatives: p + m + 2 * ns,
+            end: p + m + 3 * ns,
+        }
+    }
+}
+
+/// One scalar variable of the description.
+struct Variable {
+    name: String,
+    description: String,
+    causality: &'static str,
+    variability: &'static str,
+    initial: Option<&'static str>,
+    unit: String,
+    start: Option<f64>,
+    derivative_of: Option<usize>,
+}
+
+/// What the description says about one FMU.
+pub struct Description<'a> {
+    /// The model and its linearization.
+    pub derivation: &'a Derivation,
+    /// Every parameter's value (defaults merged with the parameter file).
+    pub values: &'a ParamValues,
+    /// The GUID, `{…}`.
+    pub guid: &'a str,
+}
+
+/// How co-simulation steps, as the description and the CLI's help say it.
+pub const CO_SIMULATION_STEP: &str = "Co-Simulation steps with the exact zero-order-hold \
+discretization of the state space, x+ = Phi x + Gamma u with [Phi Gamma; 0 I] = \
+exp([A B; 0 0] h), the inputs held at their values at the start of each communication \
+step; Phi and Gamma are recomputed when h or a parameter changes. Model Exchange gives \
+dx/dt = A x + B u to the importer's integrator. The state is symdyn's, \
+x = [q; dq/dt - inv(M) E1 u], so the rates of the inputs are never needed.";
+
+/// The unit of the `k`-th time derivative of a quantity in `unit` (`m` → `m/s`).
+fn rate_unit(unit: &str, k: u32) -> String {
+    let per = if k == 1 { "s".to_string() } else { format!("s^{k}") };
+    match unit {
+        "" | "1" => format!("1/{per}"),
+        u if u.contains('/') || u.contains('*') => format!("({u})/{per}"),
+        u => format!("{u}/{per}"),
+    }
+}
+
+/// A unit attribute: none for a dimensionless quantity.
+fn unit(u: &str) -> String {
+    if u == "1" { String::new() } else { u.to_string() }
+}
+
+/// One line of a doc comment or the name.
+fn one_line(doc: &str, or: &str) -> String {
+    let text = doc.split_whitespace().collect::<Vec<_>>().join(" ");
+    if text.is_empty() { or.to_string() } else { text }
+}
+
+fn variables(d: &Description) -> Vec<Variable> {
+    let model = &d.derivation.model;
+    let mut vars = Vec::new();
+    for p in &model.params {
+        vars.push(Variable {
+            name: p.name.clone(),
+            description: one_line(&p.doc, &p.name),
+            causality: "parameter",
+            variability: "tunable",
+            initial: Some("exact"),
+            unit: unit(&p.unit),
+            start: Some(d.values.get(&p.name).copied().unwrap_or(p.value)),
+            derivative_of: None,
+        });
+    }
+    for u in &model.inputs {
+        vars.push(Variable {
+            name: u.name.clone(),
+            description: one_line(&u.doc, &u.name),
+            causality: "input",
+            variability: "continuous",
+            initial: None,
+            unit: unit(&u.unit),
+            start: Some(0.0),
+            derivative_of: None,
+        });
+    }
+    let coords = &model.coords;
+    let outputs = coords
+        .iter()
+        .map(|c| (c.name.clone(), one_line(&c.doc, &c.name), unit(&c.unit)))
+        .chain(coords.iter().map(|c| {
+            let doc = format!("rate of {}", one_line(&c.doc, &c.name));
+            (format!("dot({})", c.name), doc, rate_unit(&c.unit, 1))
+        }))
+        .collect::<Vec<_>>();
+    for (name, description, unit) in &outputs {
+        vars.push(Variable {
+            name: name.clone(),
+            description: description.clone(),
+            causality: "output",
+            variability: "continuous",
+            initial: Some("calculated"),
+            unit: unit.clone(),
+            start: None,
+            derivative_of: None,
+        });
+    }
+    let n = coords.len();
+    for (i, (name, description, unit)) in outputs.iter().enumerate() {
+        let description = if i < n {
+            format!("state: {description}")
+        } else {
+            format!(
+                "state: {description} minus (inv(M) E1 u)[{}]",
+                coords[i - n].name
+            )
+        };
+        vars.push(Variable {
+            name: format!("x[{name}]"),
+            description,
+            causality: "local",
+            variability: "continuous",
+            initial: Some("exact"),
+            unit: unit.clone(),
+            start: Some(0.0),
+            derivative_of: None,
+        });
+    }
+    let first_state = vars.len() - 2 * n;
+    for (i, (name, _, unit)) in outputs.iter().enumerate() {
+        vars.push(Variable {
+            name: format!("der(x[{name}])"),
+            description: format!("time derivative of x[{name}]"),
+            causality: "local",
+            variability: "continuous",
+            initial: Some("calculated"),
+            unit: rate_unit(unit, 1),
+            start: None,
+            derivative_of: Some(first_state + i + 1),
+        });
+    }
+    vars
+}
+
+fn attr(s: &str) -> std::borrow::Cow<'_, str> {
+    escape(s)
+}
+
+/// The `modelDescription.xml` text.
+pub fn model_description(d: &Description) -> String {
+    let model = &d.derivation.model;
+    let id = &model.name;
+    let vars = variables(d);
+    let mut x = String::new();
+    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let description = one_line(&model.doc.join(" "), id);
+    let _ = writeln!(
+        x,
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{}\" \
+         description=\"{}\" generationTool=\"symdyn {}\" \
+         variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
+        attr(id),
+        attr(d.guid),
+        attr(&format!("{description} {CO_SIMULATION_STEP}")),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(
+        x,
+        "  <ModelExchange modelIdentifier=\"{}\" completedIntegratorStepNotNeeded=\"true\" \
+         canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"false\" \
+         canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>",
+        attr(id)
+    );
+    let _ = writeln!(
+        x,
+        "  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"true\" \
+         canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" \
+         canRunAsynchronuously=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
+         canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" \
+         providesDirectionalDerivative=\"false\"/>",
+        attr(id)
+    );
+    let units: BTreeSet<&str> = vars
+        .iter()
+        .map(|v| v.unit.as_str())
+        .filter(|u| !u.is_empty())
+        .collect();
+    if !units.is_empty() {
+        x.push_str("  <UnitDefinitions>\n");
+        for u in &units {
+            let _ = writeln!(x, "    <Unit name=\"{}\"/>", attr(u));
+        }
+        x.push_str("  </UnitDefinitions>\n");
+    }
+    x.push_str(
+        "  <LogCategories>\n    <Category name=\"logStatusError\" description=\"errors (always logged)\"/>\n    <Category name=\"logAll\" description=\"everything else (with logging on)\"/>\n  </LogCategories>\n",
+    );
+    x.push_str("  <ModelVariables>\n");
+    for (i, v) in vars.iter().enumerate() {
+        write_variable(&mut x, i, v);
+    }
+    x.push_str("  </ModelVariables>\n");
+    write_structure(&mut x, &vars);
+    x.push_str("</fmiModelDescription>\n");
+    x
+}
+
+fn write_variable(x: &mut String, index: usize, v: &Variable) {
+    let _ = write!(
+        x,
+        "    <!-- {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{index}\" \
+         description=\"{}\" causality=\"{}\" variability=\"{}\"",
+        index + 1,
+        attr(&v.name),
+        attr(&v.description),
+        v.causality,
+        v.variability,
+    );
+    if let Some(initial) = v.initial {
+        let _ = write!(x, " initial=\"{initial}\"");
+    }
+    x.push_str(">\n      <Real");
+    if !v.unit.is_empty() {
+        let _ = write!(x, " unit=\"{}\"", attr(&v.unit));
+    }
+    if let Some(start) = v.start {
+        let _ = write!(x, " start=\"{start:?}\"");
+    }
+    if let Some(of) = v.derivative_of {
+        let _ = write!(x, " derivative=\"{of}\"");
+    }
+    x.push_str("/>\n    </ScalarVariable>\n");
+}
+
+/// Outputs, derivatives, and the initial unknowns (outputs and derivatives, all
+/// calculated; the states start exact), each by 1-based index in file order.
+fn write_structure(x: &mut String, vars: &[Variable]) {
+    let indices = |pred: &dyn Fn(&Variable) -> bool| -> Vec<usize> {
+        vars.iter()
+            .enumerate()
+            .filter(|(_, v)| pred(v))
+            .map(|(i, _)| i + 1)
+            .collect()
+    };
+    let outputs = indices(&|v| v.causality == "output");
+    let derivatives = indices(&|v| v.derivative_of.is_some());
+    let initial = indices(&|v| {
+        (v.causality == "output" || v.derivative_of.is_some())
+            && v.initial == Some("calculated")
+    });
+    x.push_str("  <ModelStructure>\n");
+    for (tag, list) in [
+        ("Outputs", &outputs),
+        ("Derivatives", &derivatives),
+        ("InitialUnknowns", &initial),
+    ] {
+        if list.is_empty() {
+            continue;
+        }
+        let _ = writeln!(x, "    <{tag}>");
+        for i in list {
+            let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+        }
+        let _ = writeln!(x, "    </{tag}>");
+    }
+    x.push_str("  </ModelStructure>\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quarter_car() -> Derivation {
+        let root = env!("CARGO_MANIFEST_DIR");
+        model_dsl::derive_file(std::path::Path::new(&format!(
+            "{root}/models/quarter_car.sdm"
+        )))
+        .unwrap()
+    }
+
+    #[test]
+    fn the_quarter_cars_description() {
+        let der = quarter_car();
+        let values = der.param_values(&ParamValues::new()).unwrap();
+        let xml = model_description(&Description {
+            derivation: &der,
+            values: &values,
+            guid: "{00000000-0000-0000-0000-000000000000}",
+        });
+        insta::assert_snapshot!(xml);
+    }
+
+    #[test]
+    fn indices_follow_the_shims_layout() {
+        let der = quarter_car();
+        let values = der.param_values(&ParamValues::new()).unwrap();
+        let vars = variables(&Description {
+            derivation: &der,
+            values: &values,
+            guid: "{x}",
+        });
+        let l = Layout::new(7, 1, 4);
+        assert_eq!(vars.len(), l.end);
+        assert_eq!(vars[l.inputs].causality, "input");
+        assert_eq!(vars[l.outputs].name, "zs");
+        assert_eq!(vars[l.outputs + 3].name, "dot(zu)");
+        assert_eq!(vars[l.states].name, "x[zs]");
+        assert_eq!(vars[l.derivatives + 1].derivative_of, Some(l.states + 2));
+    }
+
+    #[test]
+    fn text_is_escaped_and_units_are_rates() {
+        assert_eq!(attr("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+        assert_eq!(rate_unit("m", 1), "m/s");
+        assert_eq!(rate_unit("N*m", 2), "(N*m)/s^2");
+        assert_eq!(rate_unit("1", 1), "1/s");
+        assert_eq!(one_line("two\n lines", "x"), "two lines");
+        assert_eq!(one_line("", "x"), "x");
+    }
+}
