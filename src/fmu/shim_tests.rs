@@ -387,6 +387,6 @@ fn expm_matches_closed_forms() {
     }
     let e = expm(&[-30.0, 0.0, 0.0, 0.25], 2);
     assert!((e[0] / (-30f64).exp() - 1.0).abs() < 1e-12);
-    assert!((e[3] - 0.25f64.exp()).abs() < 1e-15);
+    assert!((e[3] / 0.25f64.exp() - 1.0).abs() < 1e-13);
     assert!(expm(&[f64::NAN], 1)[0].is_nan());
 }

@@ -120,28 +120,36 @@ fn variables(d: &Description) -> Vec<Variable> {
         });
     }
     let coords = &model.coords;
+    // y = [q ; q̇]: (name, description, the coordinate's unit, order of the derivative).
     let outputs = coords
         .iter()
-        .map(|c| (c.name.clone(), one_line(&c.doc, &c.name), unit(&c.unit)))
+        .map(|c| (c.name.clone(), one_line(&c.doc, &c.name), unit(&c.unit), 0))
         .chain(coords.iter().map(|c| {
             let doc = format!("rate of {}", one_line(&c.doc, &c.name));
-            (format!("dot({})", c.name), doc, rate_unit(&c.unit, 1))
+            (format!("dot({})", c.name), doc, unit(&c.unit), 1)
         }))
         .collect::<Vec<_>>();
-    for (name, description, unit) in &outputs {
+    let unit_of = |u: &str, order: u32| {
+        if order == 0 {
+            u.to_string()
+        } else {
+            rate_unit(u, order)
+        }
+    };
+    for (name, description, u, order) in &outputs {
         vars.push(Variable {
             name: name.clone(),
             description: description.clone(),
             causality: "output",
             variability: "continuous",
             initial: Some("calculated"),
-            unit: unit.clone(),
+            unit: unit_of(u, *order),
             start: None,
             derivative_of: None,
         });
     }
     let n = coords.len();
-    for (i, (name, description, unit)) in outputs.iter().enumerate() {
+    for (i, (name, description, u, order)) in outputs.iter().enumerate() {
         let description = if i < n {
             format!("state: {description}")
         } else {
@@ -156,20 +164,20 @@ fn variables(d: &Description) -> Vec<Variable> {
             causality: "local",
             variability: "continuous",
             initial: Some("exact"),
-            unit: unit.clone(),
+            unit: unit_of(u, *order),
             start: Some(0.0),
             derivative_of: None,
         });
     }
     let first_state = vars.len() - 2 * n;
-    for (i, (name, _, unit)) in outputs.iter().enumerate() {
+    for (i, (name, _, u, order)) in outputs.iter().enumerate() {
         vars.push(Variable {
             name: format!("der(x[{name}])"),
             description: format!("time derivative of x[{name}]"),
             causality: "local",
             variability: "continuous",
             initial: Some("calculated"),
-            unit: rate_unit(unit, 1),
+            unit: unit_of(u, order + 1),
             start: None,
             derivative_of: Some(first_state + i + 1),
         });
