@@ -45,8 +45,22 @@ pub fn cdylib(name: &str, source: &str, platform: Platform) -> Result<Vec<u8>, F
     let lib = dir.path().join(format!("{name}.{}", platform.extension));
     let program = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());
     let output = Command::new(&program)
-        .args(["--crate-type", "cdylib", "--edition", "2024", "--crate-name", name])
-        .args(["-C", "opt-level=2", "-C", "debuginfo=0", "-C", "strip=symbols"])
+        .args([
+            "--crate-type",
+            "cdylib",
+            "--edition",
+            "2024",
+            "--crate-name",
+            name,
+        ])
+        .args([
+            "-C",
+            "opt-level=2",
+            "-C",
+            "debuginfo=0",
+            "-C",
+            "strip=symbols",
+        ])
         .arg(format!("--remap-path-prefix={}=fmu", dir.path().display()))
         .arg("-o")
         .arg(&lib)

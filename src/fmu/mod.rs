@@ -111,7 +111,8 @@ pub fn build(loaded: &Loaded, out: &Path) -> Result<Built, FmuError> {
         guid: "",
     });
     let guid = guid(&[&library_source, &unsigned]);
-    let library_source = format!("{library_source}\n/// This FMU's GUID.\nconst GUID: &str = \"{guid}\";\n");
+    let library_source =
+        format!("{library_source}\n/// This FMU's GUID.\nconst GUID: &str = \"{guid}\";\n");
     let description = xml::model_description(&xml::Description {
         derivation: der,
         values: &values,
@@ -162,7 +163,10 @@ mod tests {
         assert_eq!(a, guid(&["model a", "<xml/>"]));
         assert_ne!(a, guid(&["model b", "<xml/>"]));
         assert_ne!(a, guid(&["model a<xml/>", ""]));
-        assert!(a.starts_with('{') && a.ends_with('}') && a.len() == 38, "{a}");
+        assert!(
+            a.starts_with('{') && a.ends_with('}') && a.len() == 38,
+            "{a}"
+        );
     }
 
     #[test]

@@ -79,9 +79,7 @@ const CS: c_int = 1;
 
 fn instantiate(kind: c_int) -> Fmi2Component {
     let f = callbacks(false);
-    let c = unsafe {
-        fmi2Instantiate(c"t".as_ptr(), kind, c"{test}".as_ptr(), null(), &f, 0, 0)
-    };
+    let c = unsafe { fmi2Instantiate(c"t".as_ptr(), kind, c"{test}".as_ptr(), null(), &f, 0, 0) };
     assert!(!c.is_null());
     c
 }
@@ -121,7 +119,10 @@ fn the_layout_is_the_descriptions() {
 #[test]
 fn platform_and_version() {
     unsafe {
-        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_bytes(), b"default");
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_bytes(),
+            b"default"
+        );
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_bytes(), b"2.0");
     }
 }
@@ -135,7 +136,9 @@ fn instantiate_refuses_bad_arguments() {
         assert!(fmi2Instantiate(c"t".as_ptr(), ME, guid, null(), null(), 0, 0).is_null());
         assert!(fmi2Instantiate(c"t".as_ptr(), 2, guid, null(), &f, 0, 0).is_null());
         assert!(fmi2Instantiate(c"t".as_ptr(), CS, null(), null(), &f, 0, 0).is_null());
-        assert!(fmi2Instantiate(c"t".as_ptr(), CS, c"{other}".as_ptr(), null(), &f, 0, 0).is_null());
+        assert!(
+            fmi2Instantiate(c"t".as_ptr(), CS, c"{other}".as_ptr(), null(), &f, 0, 0).is_null()
+        );
         fmi2FreeInstance(null_mut());
     }
 }
@@ -212,14 +215,37 @@ fn null_arrays_are_errors_unless_empty() {
         assert_eq!(fmi2NewDiscreteStates(c, null_mut()), FMI2_ERROR);
         assert_eq!(fmi2SetDebugLogging(c, 1, 1, null()), FMI2_ERROR);
         assert_eq!(fmi2EnterContinuousTimeMode(c), FMI2_OK);
-        assert_eq!(fmi2CompletedIntegratorStep(c, 0, null_mut(), &mut b), FMI2_ERROR);
-        assert_eq!(fmi2CompletedIntegratorStep(c, 0, &mut b, null_mut()), FMI2_ERROR);
-        assert_eq!(fmi2GetDerivatives(c, null_mut(), model::N_STATES), FMI2_ERROR);
-        assert_eq!(fmi2GetContinuousStates(c, null_mut(), model::N_STATES), FMI2_ERROR);
-        assert_eq!(fmi2SetContinuousStates(c, null(), model::N_STATES), FMI2_ERROR);
+        assert_eq!(
+            fmi2CompletedIntegratorStep(c, 0, null_mut(), &mut b),
+            FMI2_ERROR
+        );
+        assert_eq!(
+            fmi2CompletedIntegratorStep(c, 0, &mut b, null_mut()),
+            FMI2_ERROR
+        );
+        assert_eq!(
+            fmi2GetDerivatives(c, null_mut(), model::N_STATES),
+            FMI2_ERROR
+        );
+        assert_eq!(
+            fmi2GetContinuousStates(c, null_mut(), model::N_STATES),
+            FMI2_ERROR
+        );
+        assert_eq!(
+            fmi2SetContinuousStates(c, null(), model::N_STATES),
+            FMI2_ERROR
+        );
         let mut x = [0.0; model::N_STATES];
-        assert_eq!(fmi2GetContinuousStates(c, x.as_mut_ptr(), 1), FMI2_ERROR, "wrong nx");
-        assert_eq!(fmi2GetEventIndicators(c, x.as_mut_ptr(), 1), FMI2_ERROR, "ni > 0");
+        assert_eq!(
+            fmi2GetContinuousStates(c, x.as_mut_ptr(), 1),
+            FMI2_ERROR,
+            "wrong nx"
+        );
+        assert_eq!(
+            fmi2GetEventIndicators(c, x.as_mut_ptr(), 1),
+            FMI2_ERROR,
+            "ni > 0"
+        );
         fmi2FreeInstance(c);
     }
 }
@@ -230,27 +256,58 @@ fn functions_of_the_wrong_mode_or_interface_fail() {
     let me = instantiate(ME);
     let mut dx = [0.0; model::N_STATES];
     unsafe {
-        assert_eq!(fmi2DoStep(cs, 0.0, 0.1, 0), FMI2_ERROR, "before initialization");
+        assert_eq!(
+            fmi2DoStep(cs, 0.0, 0.1, 0),
+            FMI2_ERROR,
+            "before initialization"
+        );
         assert_eq!(fmi2ExitInitializationMode(cs), FMI2_ERROR, "not entered");
-        assert_eq!(fmi2GetDerivatives(cs, dx.as_mut_ptr(), dx.len()), FMI2_ERROR, "ME on CS");
+        assert_eq!(
+            fmi2GetDerivatives(cs, dx.as_mut_ptr(), dx.len()),
+            FMI2_ERROR,
+            "ME on CS"
+        );
         assert_eq!(fmi2DoStep(me, 0.0, 0.1, 0), FMI2_ERROR, "CS on ME");
         assert_eq!(fmi2SetTime(me, 0.0), FMI2_ERROR, "before initialization");
         assert_eq!(fmi2EnterInitializationMode(me), FMI2_OK);
-        assert_eq!(fmi2SetupExperiment(me, 0, 0.0, 0.0, 0, 0.0), FMI2_ERROR, "too late");
+        assert_eq!(
+            fmi2SetupExperiment(me, 0, 0.0, 0.0, 0, 0.0),
+            FMI2_ERROR,
+            "too late"
+        );
         assert_eq!(fmi2ExitInitializationMode(me), FMI2_OK);
-        assert_eq!(fmi2SetContinuousStates(me, dx.as_ptr(), dx.len()), FMI2_ERROR, "event mode");
-        assert_eq!(fmi2CompletedIntegratorStep(me, 0, null_mut(), null_mut()), FMI2_ERROR);
-        assert_eq!(set(me, VR_STATES, 1.0), FMI2_ERROR, "a state after initialization");
+        assert_eq!(
+            fmi2SetContinuousStates(me, dx.as_ptr(), dx.len()),
+            FMI2_ERROR,
+            "event mode"
+        );
+        assert_eq!(
+            fmi2CompletedIntegratorStep(me, 0, null_mut(), null_mut()),
+            FMI2_ERROR
+        );
+        assert_eq!(
+            set(me, VR_STATES, 1.0),
+            FMI2_ERROR,
+            "a state after initialization"
+        );
         assert_eq!(set(me, VR_OUTPUTS, 1.0), FMI2_ERROR, "an output");
         assert_eq!(set(me, VR_DERIVATIVES, 1.0), FMI2_ERROR, "a derivative");
         assert_eq!(set(me, VR_END, 1.0), FMI2_ERROR, "no such variable");
         assert_eq!(set(me, VR_INPUTS, f64::NAN), FMI2_ERROR, "not finite");
         assert_eq!(fmi2EnterContinuousTimeMode(me), FMI2_OK);
-        assert_eq!(set(me, VR_PARAMETERS, 1.0), FMI2_ERROR, "a parameter in continuous time");
+        assert_eq!(
+            set(me, VR_PARAMETERS, 1.0),
+            FMI2_ERROR,
+            "a parameter in continuous time"
+        );
         assert_eq!(fmi2Terminate(me), FMI2_OK);
         assert_eq!(fmi2Terminate(me), FMI2_ERROR, "twice");
         assert_eq!(fmi2Reset(me), FMI2_OK);
-        assert_eq!(fmi2EnterInitializationMode(me), FMI2_OK, "instantiated again");
+        assert_eq!(
+            fmi2EnterInitializationMode(me),
+            FMI2_OK,
+            "instantiated again"
+        );
         fmi2FreeInstance(cs);
         fmi2FreeInstance(me);
     }
@@ -268,8 +325,9 @@ fn errors_reach_the_logger() {
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 0), FMI2_ERROR);
         let log = LOG.lock().unwrap().clone();
         assert!(
-            log.iter()
-                .any(|(s, m)| *s == FMI2_ERROR && m.contains("fmi2DoStep") && m.contains("Instantiated")),
+            log.iter().any(|(s, m)| *s == FMI2_ERROR
+                && m.contains("fmi2DoStep")
+                && m.contains("Instantiated")),
             "{log:?}"
         );
         fmi2FreeInstance(c);
@@ -288,7 +346,10 @@ fn types_without_variables_accept_only_empty_calls() {
         assert_eq!(fmi2SetBoolean(c, &r, 1, &i), FMI2_ERROR);
         assert_eq!(fmi2GetString(c, &r, 1, &mut s), FMI2_ERROR);
         assert_eq!(fmi2GetFMUstate(c, null_mut()), FMI2_ERROR);
-        assert_eq!(fmi2SetRealInputDerivatives(c, &r, 1, &i, null()), FMI2_ERROR);
+        assert_eq!(
+            fmi2SetRealInputDerivatives(c, &r, 1, &i, null()),
+            FMI2_ERROR
+        );
         assert_eq!(fmi2CancelStep(c), FMI2_ERROR);
         let mut st = 0;
         assert_eq!(fmi2GetStatus(c, 0, &mut st), FMI2_DISCARD);
@@ -354,7 +415,10 @@ fn do_step_is_the_zero_order_hold_solution_and_follows_parameters() {
         x = rk4(&model::Model::new(&p), x, [0.02], h, 2000);
         for (i, xi) in x.iter().enumerate() {
             let got = get(c, VR_STATES + i);
-            assert!((got - xi).abs() <= 1e-11 * (1.0 + xi.abs()), "step {k}, x{i}: {got} vs {xi}");
+            assert!(
+                (got - xi).abs() <= 1e-11 * (1.0 + xi.abs()),
+                "step {k}, x{i}: {got} vs {xi}"
+            );
         }
     }
     let mut t = 0.0;

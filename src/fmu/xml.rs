@@ -73,7 +73,11 @@ x = [q; dq/dt - inv(M) E1 u], so the rates of the inputs are never needed.";
 
 /// The unit of the `k`-th time derivative of a quantity in `unit` (`m` → `m/s`).
 fn rate_unit(unit: &str, k: u32) -> String {
-    let per = if k == 1 { "s".to_string() } else { format!("s^{k}") };
+    let per = if k == 1 {
+        "s".to_string()
+    } else {
+        format!("s^{k}")
+    };
     match unit {
         "" | "1" => format!("1/{per}"),
         u if u.contains('/') || u.contains('*') => format!("({u})/{per}"),
@@ -83,13 +87,21 @@ fn rate_unit(unit: &str, k: u32) -> String {
 
 /// A unit attribute: none for a dimensionless quantity.
 fn unit(u: &str) -> String {
-    if u == "1" { String::new() } else { u.to_string() }
+    if u == "1" {
+        String::new()
+    } else {
+        u.to_string()
+    }
 }
 
 /// One line of a doc comment or the name.
 fn one_line(doc: &str, or: &str) -> String {
     let text = doc.split_whitespace().collect::<Vec<_>>().join(" ");
-    if text.is_empty() { or.to_string() } else { text }
+    if text.is_empty() {
+        or.to_string()
+    } else {
+        text
+    }
 }
 
 fn variables(d: &Description) -> Vec<Variable> {
@@ -288,8 +300,7 @@ fn write_structure(x: &mut String, vars: &[Variable]) {
     let outputs = indices(&|v| v.causality == "output");
     let derivatives = indices(&|v| v.derivative_of.is_some());
     let initial = indices(&|v| {
-        (v.causality == "output" || v.derivative_of.is_some())
-            && v.initial == Some("calculated")
+        (v.causality == "output" || v.derivative_of.is_some()) && v.initial == Some("calculated")
     });
     x.push_str("  <ModelStructure>\n");
     for (tag, list) in [
