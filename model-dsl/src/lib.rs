@@ -77,6 +77,8 @@ pub mod canned;
 pub mod derivation;
 pub mod derive;
 pub mod diagnostic;
+#[cfg(feature = "numeric")]
+pub mod eigen;
 pub mod emit;
 #[cfg(feature = "numeric")]
 pub mod equilibrium;
@@ -108,5 +110,5 @@ pub use derivation::{
 pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
 #[cfg(feature = "numeric")]
-pub use numeric::{LinearSystem, NumericError, StateSpace};
+pub use numeric::{EigenDecomposition, LinearSystem, NumericError, StateSpace};
 pub use params::{ParamFile, parse_param_values};

@@ -11,6 +11,7 @@
 //!
 //! Check: q̇ = x₂ + M⁻¹E1 u, and M ẋ₂ = M q̈ − E1 u̇ = E0 u − C q̇ − K q, so u̇ cancels.
 
+pub use crate::eigen::{EigenDecomposition, sort_eigenvalues};
 use crate::matrices::MatrixKind;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
@@ -258,31 +259,18 @@ impl LinearSystem {
 }
 
 impl StateSpace {
-    /// Eigenvalues of A in the order of [`sort_eigenvalues`]; an iteration that does not
-    /// converge (or a non-finite A) is an error, never a hang and never NaN.
+    /// Eigenvalues of A in the order of [`sort_eigenvalues`], computed with faer
+    /// ([`crate::eigen`]); an iteration that does not converge (or a non-finite A) is an
+    /// error, never a hang and never NaN.
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
-        if !self.a.iter().all(|x| x.is_finite()) {
-            return Err(NumericError::EigenvaluesDidNotConverge);
-        }
-        let max_iterations = 1000 * self.a.nrows().max(1);
-        let schur = nalgebra::linalg::Schur::try_new(self.a.clone(), f64::EPSILON, max_iterations)
-            .ok_or(NumericError::EigenvaluesDidNotConverge)?;
-        let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-        sort_eigenvalues(&mut eig);
-        Ok(eig)
+        crate::eigen::eigenvalues(&self.a)
     }
-}
 
-/// Deterministic order: by |λ| (natural frequency), then real part, then imaginary part
-/// descending (so a conjugate pair lists +im first).
-pub fn sort_eigenvalues(eig: &mut [Complex<f64>]) {
-    let key = |x: f64| (x * 1e9).round() / 1e9;
-    eig.sort_by(|a, b| {
-        key(a.norm())
-            .total_cmp(&key(b.norm()))
-            .then(key(a.re).total_cmp(&key(b.re)))
-            .then(key(b.im).total_cmp(&key(a.im)))
-    });
+    /// Eigenvalues of A (as [`StateSpace::eigenvalues`], same order) with a right
+    /// eigenvector each, normalized as [`crate::eigen`] says.
+    pub fn eigen_decomposition(&self) -> Result<EigenDecomposition, NumericError> {
+        crate::eigen::decomposition(&self.a)
+    }
 }
 
 #[cfg(test)]

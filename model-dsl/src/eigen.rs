@@ -1,0 +1,186 @@
+//! Eigenvalues and right eigenvectors of a dense real square matrix, computed with faer:
+//! reduction to upper Hessenberg form, then the implicit double-shift (Francis) QR
+//! iteration to the real Schur form T = Qᵀ A Q, blocked and parallel (rayon) for large n,
+//! then back-substitution in T for the eigenvectors (V = Q Y, T Y = Y Λ).
+//!
+//! nalgebra's `Schur` did the same unblocked and sequentially: O(n³) with a large
+//! constant, 2000 states took minutes. The results are returned in the deterministic order
+//! of [`sort_order`]: by |λ|, then Re λ, then Im λ descending (a conjugate pair lists +Im
+//! first), each key rounded to 1e-9 so that rounding noise does not reorder.
+//!
+//! Each eigenvector v is normalized to ‖v‖₂ = 1 with its largest-modulus component (the
+//! first of equal ones) real and positive, so the vectors do not depend on the solver's
+//! phase choice.
+
+use crate::numeric::NumericError;
+use faer::Mat;
+use nalgebra::{Complex, DMatrix};
+use std::cmp::Ordering;
+
+/// Eigenvalues of A with a right eigenvector each: `A · vectors.column(k) = values[k] ·
+/// vectors.column(k)`, in the order of [`sort_order`].
+#[derive(Clone, Debug)]
+pub struct EigenDecomposition {
+    /// The eigenvalues λₖ.
+    pub values: Vec<Complex<f64>>,
+    /// Column k is the right eigenvector of λₖ (unit 2-norm, phase as in the module docs).
+    pub vectors: DMatrix<Complex<f64>>,
+}
+
+/// The order of the module docs, as a comparison of two eigenvalues.
+fn compare(a: &Complex<f64>, b: &Complex<f64>) -> Ordering {
+    let key = |x: f64| (x * 1e9).round() / 1e9;
+    key(a.norm())
+        .total_cmp(&key(b.norm()))
+        .then(key(a.re).total_cmp(&key(b.re)))
+        .then(key(b.im).total_cmp(&key(a.im)))
+}
+
+/// Sorts eigenvalues in the order of the module docs (a stable sort).
+pub fn sort_eigenvalues(eig: &mut [Complex<f64>]) {
+    eig.sort_by(compare);
+}
+
+/// The indices of `eig` in the order of the module docs (stable: equal keys keep their
+/// order), so that eigenvectors can follow their eigenvalues.
+pub fn sort_order(eig: &[Complex<f64>]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..eig.len()).collect();
+    order.sort_by(|&i, &j| compare(&eig[i], &eig[j]));
+    order
+}
+
+/// A copy of `a` as a faer matrix; a non-finite entry is refused (the iteration would not
+/// converge on it).
+fn to_faer(a: &DMatrix<f64>) -> Result<Mat<f64>, NumericError> {
+    if !a.iter().all(|x| x.is_finite()) {
+        return Err(NumericError::EigenvaluesDidNotConverge);
+    }
+    Ok(Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]))
+}
+
+/// Eigenvalues of the square matrix `a`, sorted.
+pub(crate) fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericError> {
+    let mut eig: Vec<Complex<f64>> = to_faer(a)?
+        .eigenvalues()
+        .map_err(|_| NumericError::EigenvaluesDidNotConverge)?
+        .into_iter()
+        .map(|l| Complex::new(l.re, l.im))
+        .collect();
+    sort_eigenvalues(&mut eig);
+    Ok(eig)
+}
+
+/// Eigenvalues and right eigenvectors of the square matrix `a`, sorted.
+pub(crate) fn decomposition(a: &DMatrix<f64>) -> Result<EigenDecomposition, NumericError> {
+    let evd = to_faer(a)?
+        .eigen()
+        .map_err(|_| NumericError::EigenvaluesDidNotConverge)?;
+    let n = a.nrows();
+    let (s, u) = (evd.S().column_vector(), evd.U());
+    let raw: Vec<Complex<f64>> = (0..n).map(|k| Complex::new(s[k].re, s[k].im)).collect();
+    let order = sort_order(&raw);
+    let mut vectors = DMatrix::from_fn(n, n, |i, k| {
+        let z = u[(i, order[k])];
+        Complex::new(z.re, z.im)
+    });
+    for mut column in vectors.column_iter_mut() {
+        normalize(column.as_mut_slice());
+    }
+    if !vectors.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+        return Err(NumericError::EigenvaluesDidNotConverge);
+    }
+    Ok(EigenDecomposition {
+        values: order.iter().map(|&k| raw[k]).collect(),
+        vectors,
+    })
+}
+
+/// Scales `v` to unit 2-norm with its largest-modulus component real and positive.
+fn normalize(v: &mut [Complex<f64>]) {
+    let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    let pivot = v.iter().copied().fold(Complex::new(0.0, 0.0), |best, z| {
+        if z.norm() > best.norm() { z } else { best }
+    });
+    if norm > 0.0 && pivot.norm() > 0.0 {
+        let factor = pivot.conj() / (pivot.norm() * norm);
+        v.iter_mut().for_each(|z| *z *= factor);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// nalgebra's Schur eigenvalues: the solver used before faer, as the reference.
+    fn nalgebra_eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
+        let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 1000 * a.nrows())
+            .expect("converges");
+        let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+        sort_eigenvalues(&mut eig);
+        eig
+    }
+
+    /// A non-symmetric matrix with real and complex eigenvalues.
+    fn sample(n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| {
+            let (i, j) = (i as f64, j as f64);
+            (1.3 * i + 0.7 * j).sin() + if i == j { i } else { 0.0 }
+        })
+    }
+
+    #[test]
+    fn eigenvalues_match_nalgebra() {
+        for n in [1, 2, 5, 17, 40] {
+            let a = sample(n);
+            let ours = eigenvalues(&a).unwrap();
+            let reference = nalgebra_eigenvalues(&a);
+            for (x, y) in ours.iter().zip(&reference) {
+                assert!(
+                    (x - y).norm() <= 1e-10 * y.norm().max(1.0),
+                    "{n}: {x} vs {y}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn eigenvectors_satisfy_a_v_equals_lambda_v() {
+        let a = sample(30);
+        let ac = a.map(|x| Complex::new(x, 0.0));
+        let e = decomposition(&a).unwrap();
+        assert_eq!(e.values, eigenvalues(&a).unwrap());
+        for (k, &l) in e.values.iter().enumerate() {
+            let v = e.vectors.column(k);
+            let residual = (&ac * v - v * l).norm();
+            assert!(residual < 1e-10 * a.norm(), "{k}: {residual}");
+            assert!((v.norm() - 1.0).abs() < 1e-12);
+            let pivot = v
+                .iter()
+                .max_by(|x, y| x.norm().total_cmp(&y.norm()))
+                .unwrap();
+            assert!(pivot.im.abs() < 1e-15 && pivot.re > 0.0, "{pivot}");
+        }
+    }
+
+    #[test]
+    fn sort_order_sorts_as_sort_eigenvalues() {
+        let eig = eigenvalues(&sample(12)).unwrap();
+        let mut shuffled: Vec<_> = eig.iter().rev().copied().collect();
+        let order = sort_order(&shuffled);
+        let by_order: Vec<_> = order.iter().map(|&k| shuffled[k]).collect();
+        sort_eigenvalues(&mut shuffled);
+        assert_eq!(by_order, shuffled);
+        assert_eq!(by_order, eig);
+    }
+
+    #[test]
+    fn non_finite_entries_are_an_error() {
+        let mut a = sample(3);
+        a[(1, 2)] = f64::INFINITY;
+        assert_eq!(
+            eigenvalues(&a),
+            Err(NumericError::EigenvaluesDidNotConverge)
+        );
+        assert!(decomposition(&a).is_err());
+    }
+}
