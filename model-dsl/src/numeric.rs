@@ -207,13 +207,10 @@ impl LinearSystem {
         self.check_mass()?;
         let (n, m) = (self.n_coordinates(), self.n_inputs());
         let chol =
-            self.m
-                .clone()
-                .cholesky()
-                .ok_or_else(|| NumericError::MassNotPositiveDefinite {
-                    coordinate: 0,
-                    name: self.coordinates.first().cloned().unwrap_or_default(),
-                })?;
+            MassFactor::new(&self.m).ok_or_else(|| NumericError::MassNotPositiveDefinite {
+                coordinate: 0,
+                name: self.coordinates.first().cloned().unwrap_or_default(),
+            })?;
         let minv_k = chol.solve(&self.k);
         let minv_c = chol.solve(&self.c);
         let minv_e1 = chol.solve(&self.e1);
@@ -255,6 +252,44 @@ impl LinearSystem {
             c,
             d,
         })
+    }
+}
+
+/// Up to this many coordinates M⁻¹ is applied through nalgebra's unblocked Cholesky
+/// factor, whose rounding every snapshot pins bit for bit; above it through faer's blocked
+/// one (the same factorization, about 20× faster at n = 1000: O(n³) either way, but
+/// cache-blocked and vectorized).
+const SMALL_MASS: usize = 100;
+
+/// The Cholesky factor M = L Lᵀ, to solve M X = B.
+enum MassFactor {
+    Small(nalgebra::Cholesky<f64, nalgebra::Dyn>),
+    Large(faer::linalg::solvers::Llt<f64>),
+}
+
+impl MassFactor {
+    /// The factor of a symmetric positive definite `m`; `None` if it is not.
+    fn new(m: &DMatrix<f64>) -> Option<MassFactor> {
+        if m.nrows() <= SMALL_MASS {
+            return m.clone().cholesky().map(MassFactor::Small);
+        }
+        let mf = faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+        faer::linalg::solvers::Llt::new(mf.as_ref(), faer::Side::Lower)
+            .ok()
+            .map(MassFactor::Large)
+    }
+
+    /// M⁻¹ b.
+    fn solve(&self, b: &DMatrix<f64>) -> DMatrix<f64> {
+        use faer::linalg::solvers::Solve;
+        match self {
+            MassFactor::Small(chol) => chol.solve(b),
+            MassFactor::Large(llt) => {
+                let bf = faer::Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)]);
+                let x = llt.solve(&bf);
+                DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| x[(i, j)])
+            }
+        }
     }
 }
 

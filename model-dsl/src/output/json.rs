@@ -30,6 +30,21 @@
 //! }
 //! ```
 //!
+//! **Large models (added in issue 11).** The dense keys above are written only for models
+//! of at most [`DENSE_LIMIT`] coordinates. Above it, each of `M`, `C`, `K`, `E0`, `E1`
+//! drops `numeric`, `symbolic` and `units` and has instead
+//!
+//! ```text
+//!     "sparse": {"rows": r, "cols": c, "entries": [[i, j, value], …],   0-based, row-major
+//!                "symbolic": ["…", …], "units": ["N/m" | null, …]}     one per entry
+//! ```
+//!
+//! listing every entry whose value or symbolic form is nonzero (the others are 0), and
+//! `state_space` drops `A`, `B`, `C`, `D` for `"sparse": {"A": {"rows", "cols",
+//! "entries"}, "B": …, "C": …, "D": …}`. `G`, the names and the eigenvalues stay dense
+//! (they are linear in n). Readers ([`DeriveJson::linear_system`], so `symdyn analyze`)
+//! accept either form; an entry outside the stated shape is an error.
+//!
 //! Numbers are written in the shortest form that reads back to the same `f64`, `-0` as
 //! `0`. A unit is the text written in the model (`N*m/rad`), empty where the model
 //! declares none. `units` is the unit of each entry (energy per unit of the row's
@@ -85,18 +100,60 @@ pub struct EigenvalueJson {
     pub re: f64,
 }
 
+/// Models with more coordinates than this are written in the sparse form of the module
+/// docs, without the dense keys.
+pub const DENSE_LIMIT: usize = 100;
+
 /// A matrix: numeric rows and, when written by `derive`, the symbolic entries (the
-/// factored display form) in the same shape.
+/// factored display form) in the same shape; or, for a large model, the sparse form.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MatrixJson {
-    /// Values, one array per row.
+    /// Values, one array per row (empty, and not written, in the sparse form).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub numeric: Vec<Vec<f64>>,
+    /// The nonzero entries of a large model (instead of the dense keys).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sparse: Option<SparseJson>,
     /// Symbolic entries, one array per row.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub symbolic: Option<Vec<Vec<String>>>,
     /// The unit of each entry (`None` where unknown), in the same shape.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub units: Option<Vec<Vec<Option<String>>>>,
+}
+
+/// A matrix by its nonzero entries (the sparse form of the module docs).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SparseJson {
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// `[row, column, value]`, 0-based, in row-major order.
+    pub entries: Vec<(usize, usize, f64)>,
+    /// The symbolic form of each entry, in the order of `entries`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symbolic: Option<Vec<String>>,
+    /// The unit of each entry (`None` where unknown), in the order of `entries`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<Vec<Option<String>>>,
+}
+
+/// The state-space matrices of a large model, by their nonzero entries.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SparseStateSpaceJson {
+    /// State matrix.
+    #[serde(rename = "A")]
+    pub a: SparseJson,
+    /// Input matrix.
+    #[serde(rename = "B")]
+    pub b: SparseJson,
+    /// Output matrix.
+    #[serde(rename = "C")]
+    pub c: SparseJson,
+    /// Feedthrough matrix.
+    #[serde(rename = "D")]
+    pub d: SparseJson,
 }
 
 /// A vector (G), written flat.
@@ -139,17 +196,20 @@ pub struct MatricesJson {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StateSpaceJson {
     /// State matrix (2n × 2n).
-    #[serde(rename = "A")]
+    #[serde(rename = "A", default, skip_serializing_if = "Vec::is_empty")]
     pub a: Vec<Vec<f64>>,
     /// Input matrix (2n × m).
-    #[serde(rename = "B")]
+    #[serde(rename = "B", default, skip_serializing_if = "Vec::is_empty")]
     pub b: Vec<Vec<f64>>,
     /// Output matrix (2n × 2n, the identity).
-    #[serde(rename = "C")]
+    #[serde(rename = "C", default, skip_serializing_if = "Vec::is_empty")]
     pub c: Vec<Vec<f64>>,
     /// Feedthrough matrix (2n × m).
-    #[serde(rename = "D")]
+    #[serde(rename = "D", default, skip_serializing_if = "Vec::is_empty")]
     pub d: Vec<Vec<f64>>,
+    /// The four matrices of a large model, by their nonzero entries (instead of the rows).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sparse: Option<SparseStateSpaceJson>,
 }
 
 /// What a model declares besides its energies: names with units and doc strings, and each
@@ -209,6 +269,20 @@ pub enum DeriveJsonError {
         /// Columns expected.
         expected_cols: usize,
     },
+    /// An entry of a sparse matrix lies outside its stated shape.
+    #[error("`{key}` has an entry at ({row}, {col}), outside its {rows}×{cols}")]
+    EntryOutside {
+        /// The key, e.g. `matrices.K.sparse`.
+        key: String,
+        /// The entry's row.
+        row: usize,
+        /// The entry's column.
+        col: usize,
+        /// Rows stated.
+        rows: usize,
+        /// Columns stated.
+        cols: usize,
+    },
     /// `coordinates` or `inputs` differ from the names in `model`.
     #[error("`{key}` lists {found:?}, but `model.{key}` declares {declared:?}")]
     Names {
@@ -252,13 +326,26 @@ impl MatricesJson {
     /// The entries of every matrix of `sys`, with the symbolic entries and units of the
     /// derivation when given.
     fn new(sys: &LinearSystem, der: Option<(&Linearization, &Model)>) -> Self {
-        let matrix = |kind| MatrixJson {
+        let dense = |kind| MatrixJson {
             numeric: rows(sys.matrix(kind)),
+            sparse: None,
             symbolic: der.map(|(l, _)| symbolic_rows(l.matrix(kind))),
             units: der.map(|(_, model)| unit_rows(model, kind)),
         };
-        // G is one column: written flat.
-        let g = matrix(MatrixKind::G);
+        let matrix = |kind| {
+            if sys.n_coordinates() <= DENSE_LIMIT {
+                return dense(kind);
+            }
+            let der = der.map(|(l, model)| (l, model, kind));
+            MatrixJson {
+                numeric: Vec::new(),
+                sparse: Some(SparseJson::of(sys.matrix(kind), der)),
+                symbolic: None,
+                units: None,
+            }
+        };
+        // G is one column: written flat, always dense.
+        let g = dense(MatrixKind::G);
         MatricesJson {
             c: matrix(MatrixKind::C),
             e0: matrix(MatrixKind::E0),
@@ -273,7 +360,20 @@ impl MatricesJson {
         }
     }
 
-    /// The numeric rows of `kind` (G as one column).
+    /// The sparse form of `kind`, when the matrix is written so (never G).
+    pub fn sparse(&self, kind: MatrixKind) -> Option<&SparseJson> {
+        match kind {
+            MatrixKind::M => self.m.sparse.as_ref(),
+            MatrixKind::C => self.c.sparse.as_ref(),
+            MatrixKind::K => self.k.sparse.as_ref(),
+            MatrixKind::E0 => self.e0.sparse.as_ref(),
+            MatrixKind::E1 => self.e1.sparse.as_ref(),
+            MatrixKind::G => None,
+        }
+    }
+
+    /// The numeric rows of `kind` (G as one column); empty for a matrix in the sparse
+    /// form (see [`MatricesJson::sparse`]).
     pub fn numeric(&self, kind: MatrixKind) -> Vec<Vec<f64>> {
         match kind {
             MatrixKind::M => self.m.numeric.clone(),
@@ -331,11 +431,101 @@ fn eigenvalues(eig: &[Complex<f64>]) -> Vec<EigenvalueJson> {
 }
 
 fn state_space(ss: &StateSpace) -> StateSpaceJson {
+    if ss.a.nrows() > 2 * DENSE_LIMIT {
+        let sparse = |a: &DMatrix<f64>| SparseJson::of(a.as_view(), None);
+        return StateSpaceJson {
+            a: Vec::new(),
+            b: Vec::new(),
+            c: Vec::new(),
+            d: Vec::new(),
+            sparse: Some(SparseStateSpaceJson {
+                a: sparse(&ss.a),
+                b: sparse(&ss.b),
+                c: sparse(&ss.c),
+                d: sparse(&ss.d),
+            }),
+        };
+    }
     StateSpaceJson {
         a: rows(ss.a.as_view()),
         b: rows(ss.b.as_view()),
         c: rows(ss.c.as_view()),
         d: rows(ss.d.as_view()),
+        sparse: None,
+    }
+}
+
+impl SparseJson {
+    /// The entries of `a` that are nonzero, or whose symbolic form (when given) is.
+    fn of(a: DMatrixView<f64>, der: Option<(&Linearization, &Model, MatrixKind)>) -> Self {
+        let symbolic = der.map(|(l, _, kind)| l.matrix(kind));
+        let mut positions: Vec<(usize, usize)> = (0..a.nrows())
+            .flat_map(|i| (0..a.ncols()).map(move |j| (i, j)))
+            .filter(|&(i, j)| a[(i, j)] != 0.0)
+            .collect();
+        if let Some(mat) = symbolic {
+            positions.extend(mat.nonzeros().map(|(i, j, _)| (i, j)));
+            positions.sort_unstable();
+            positions.dedup();
+        }
+        let units = der.map(|(_, model, kind)| {
+            let spec = kind.spec();
+            positions
+                .iter()
+                .map(|&(i, j)| {
+                    let u = model.units.as_ref()?;
+                    u.entry(spec, i, j).map(|d| d.to_string())
+                })
+                .collect()
+        });
+        SparseJson {
+            rows: a.nrows(),
+            cols: a.ncols(),
+            entries: positions
+                .iter()
+                .map(|&(i, j)| (i, j, num(a[(i, j)])))
+                .collect(),
+            symbolic: symbolic.map(|mat| {
+                positions
+                    .iter()
+                    .map(|&(i, j)| display(&mat.get(i, j)).to_string())
+                    .collect()
+            }),
+            units,
+        }
+    }
+
+    /// The dense matrix, checking the stated shape against the expected one and every
+    /// entry against the shape.
+    fn to_dense(
+        &self,
+        key: &str,
+        expected_rows: usize,
+        expected_cols: usize,
+    ) -> Result<DMatrix<f64>, DeriveJsonError> {
+        if (self.rows, self.cols) != (expected_rows, expected_cols) {
+            return Err(DeriveJsonError::Shape {
+                key: key.to_string(),
+                rows: self.rows,
+                cols: self.cols,
+                expected_rows,
+                expected_cols,
+            });
+        }
+        let mut a = DMatrix::zeros(self.rows, self.cols);
+        for &(i, j, value) in &self.entries {
+            if i >= self.rows || j >= self.cols {
+                return Err(DeriveJsonError::EntryOutside {
+                    key: key.to_string(),
+                    row: i,
+                    col: j,
+                    rows: self.rows,
+                    cols: self.cols,
+                });
+            }
+            a[(i, j)] = value;
+        }
+        Ok(a)
     }
 }
 
@@ -417,13 +607,12 @@ impl DeriveJson {
         let (n, m) = (self.coordinates.len(), self.inputs.len());
         let get = |kind: MatrixKind| {
             let spec = kind.spec();
+            let (rows, cols) = (spec.rows.size(n, m), spec.cols.size(n, m));
+            if let Some(sparse) = self.matrices.sparse(kind) {
+                return sparse.to_dense(&format!("matrices.{}.sparse", spec.symbol), rows, cols);
+            }
             let key = format!("matrices.{}.numeric", spec.symbol);
-            dense(
-                &self.matrices.numeric(kind),
-                &key,
-                spec.rows.size(n, m),
-                spec.cols.size(n, m),
-            )
+            dense(&self.matrices.numeric(kind), &key, rows, cols)
         };
         let g = get(MatrixKind::G)?;
         Ok(LinearSystem {

@@ -20,8 +20,9 @@ use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
 pub use json::{
-    Declared, DeclaredInput, DeriveJson, DeriveJsonError, EigenvalueJson, MatricesJson, MatrixJson,
-    ModelDeclarations, StateSpaceJson, VectorJson,
+    DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, EigenvalueJson,
+    MatricesJson, MatrixJson, ModelDeclarations, SparseJson, SparseStateSpaceJson, StateSpaceJson,
+    VectorJson,
 };
 pub use sensitivity::{SensitivityJson, TOP_PARAMETERS};
 

@@ -1,0 +1,105 @@
+//! Large models (issue 11): above `DENSE_LIMIT` coordinates the derive JSON writes the
+//! matrices by their nonzero entries, `symdyn analyze` reads that form back to the same
+//! system, and the state space (M⁻¹ through faer's Cholesky factor above 100 coordinates)
+//! equals nalgebra's dense computation to 1e-12 relative.
+
+use model_dsl::matrices::MatrixKind;
+use model_dsl::output::{DENSE_LIMIT, DeriveJson, Format, render};
+use model_dsl::{Derivation, ParamValues, canned};
+use nalgebra::DMatrix;
+use symdyn::analysis::System;
+
+fn chain(n: usize) -> Derivation {
+    Derivation::from_model(canned::mass_spring_damper(n)).unwrap()
+}
+
+fn json(der: &Derivation) -> (String, DeriveJson) {
+    let text = render(der, &ParamValues::new(), Format::Json).unwrap();
+    let doc = serde_json::from_str(&text).unwrap();
+    (text, doc)
+}
+
+fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).norm() / b.norm().max(f64::MIN_POSITIVE)
+}
+
+#[test]
+fn a_small_model_keeps_the_dense_keys_only() {
+    let (text, doc) = json(&chain(DENSE_LIMIT));
+    assert!(!text.contains("\"sparse\""));
+    assert_eq!(doc.matrices.k.numeric.len(), DENSE_LIMIT);
+    assert_eq!(doc.state_space.a.len(), 2 * DENSE_LIMIT);
+}
+
+#[test]
+fn a_large_model_is_written_sparse_and_read_back_to_the_same_system() {
+    let n = DENSE_LIMIT + 1;
+    let der = chain(n);
+    let (text, doc) = json(&der);
+    assert!(
+        !text.contains("\"numeric\": [\n        ["),
+        "no dense matrix rows"
+    );
+    let k = doc.matrices.k.sparse.as_ref().unwrap();
+    assert_eq!((k.rows, k.cols), (n, n));
+    // A chain's K is tridiagonal: 3n − 2 entries, each with its symbolic form and unit.
+    assert_eq!(k.entries.len(), 3 * n - 2);
+    assert_eq!(k.symbolic.as_ref().unwrap().len(), k.entries.len());
+    // The canned chain is built without declared units: every unit is unknown, as the
+    // dense form writes it.
+    assert_eq!(k.units.as_ref().unwrap(), &vec![None; k.entries.len()]);
+    assert!(doc.matrices.k.symbolic.is_none() && doc.matrices.k.units.is_none());
+
+    let sys = der.linear_system(&ParamValues::new()).unwrap();
+    let back = doc.linear_system().unwrap();
+    for kind in [
+        MatrixKind::M,
+        MatrixKind::C,
+        MatrixKind::K,
+        MatrixKind::E0,
+        MatrixKind::E1,
+        MatrixKind::G,
+    ] {
+        assert_eq!(back.matrix(kind), sys.matrix(kind), "{kind:?}");
+    }
+    let ss = sys.state_space().unwrap();
+    let sparse = doc.state_space.sparse.as_ref().unwrap();
+    let mut a = DMatrix::zeros(sparse.a.rows, sparse.a.cols);
+    for &(i, j, v) in &sparse.a.entries {
+        a[(i, j)] = v;
+    }
+    assert_eq!(a, ss.a);
+    assert!(doc.state_space.a.is_empty());
+    // analyze reads it: the same system as from the model itself.
+    let from_json = System::from_derive_json(&doc, "chain").unwrap();
+    assert_eq!(from_json.ss.a, ss.a);
+}
+
+#[test]
+fn a_sparse_entry_outside_its_shape_is_an_error() {
+    let (_, mut doc) = json(&chain(DENSE_LIMIT + 1));
+    doc.matrices.m.sparse.as_mut().unwrap().entries[0].0 = 500;
+    assert_eq!(
+        doc.linear_system().unwrap_err().to_string(),
+        "`matrices.M.sparse` has an entry at (500, 0), outside its 101×101"
+    );
+    let (_, mut doc) = json(&chain(DENSE_LIMIT + 1));
+    doc.matrices.c.sparse.as_mut().unwrap().rows = 3;
+    assert!(doc.linear_system().is_err());
+}
+
+#[test]
+fn the_faer_state_space_equals_the_dense_nalgebra_one() {
+    // 150 coordinates: M⁻¹ through faer. The reference: nalgebra's Cholesky solve.
+    let sys = chain(150).linear_system(&ParamValues::new()).unwrap();
+    let ss = sys.state_space().unwrap();
+    let chol = sys.m.clone().cholesky().unwrap();
+    let n = 150;
+    let minv_k = chol.solve(&sys.k);
+    let minv_c = chol.solve(&sys.c);
+    let minv_e1 = chol.solve(&sys.e1);
+    let minv_e0 = chol.solve(&(&sys.e0 - &sys.c * &minv_e1));
+    assert!(rel(&ss.a.view((n, 0), (n, n)).into(), &(-minv_k)) < 1e-12);
+    assert!(rel(&ss.a.view((n, n), (n, n)).into(), &(-minv_c)) < 1e-12);
+    assert!(rel(&ss.b.view((n, 0), (n, 1)).into(), &minv_e0) < 1e-12);
+}
