@@ -11,6 +11,7 @@
 //!
 //! Check: q̇ = x₂ + M⁻¹E1 u, and M ẋ₂ = M q̈ − E1 u̇ = E0 u − C q̇ − K q, so u̇ cancels.
 
+pub use crate::eigen::{EigenDecomposition, sort_eigenvalues};
 use crate::matrices::MatrixKind;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
@@ -206,13 +207,10 @@ impl LinearSystem {
         self.check_mass()?;
         let (n, m) = (self.n_coordinates(), self.n_inputs());
         let chol =
-            self.m
-                .clone()
-                .cholesky()
-                .ok_or_else(|| NumericError::MassNotPositiveDefinite {
-                    coordinate: 0,
-                    name: self.coordinates.first().cloned().unwrap_or_default(),
-                })?;
+            MassFactor::new(&self.m).ok_or_else(|| NumericError::MassNotPositiveDefinite {
+                coordinate: 0,
+                name: self.coordinates.first().cloned().unwrap_or_default(),
+            })?;
         let minv_k = chol.solve(&self.k);
         let minv_c = chol.solve(&self.c);
         let minv_e1 = chol.solve(&self.e1);
@@ -257,32 +255,57 @@ impl LinearSystem {
     }
 }
 
-impl StateSpace {
-    /// Eigenvalues of A in the order of [`sort_eigenvalues`]; an iteration that does not
-    /// converge (or a non-finite A) is an error, never a hang and never NaN.
-    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
-        if !self.a.iter().all(|x| x.is_finite()) {
-            return Err(NumericError::EigenvaluesDidNotConverge);
+/// Up to this many coordinates M⁻¹ is applied through nalgebra's unblocked Cholesky
+/// factor, whose rounding every snapshot pins bit for bit; above it through faer's blocked
+/// one (the same factorization, about 20× faster at n = 1000: O(n³) either way, but
+/// cache-blocked and vectorized).
+const SMALL_MASS: usize = 100;
+
+/// The Cholesky factor M = L Lᵀ, to solve M X = B.
+enum MassFactor {
+    Small(nalgebra::Cholesky<f64, nalgebra::Dyn>),
+    Large(faer::linalg::solvers::Llt<f64>),
+}
+
+impl MassFactor {
+    /// The factor of a symmetric positive definite `m`; `None` if it is not.
+    fn new(m: &DMatrix<f64>) -> Option<MassFactor> {
+        if m.nrows() <= SMALL_MASS {
+            return m.clone().cholesky().map(MassFactor::Small);
         }
-        let max_iterations = 1000 * self.a.nrows().max(1);
-        let schur = nalgebra::linalg::Schur::try_new(self.a.clone(), f64::EPSILON, max_iterations)
-            .ok_or(NumericError::EigenvaluesDidNotConverge)?;
-        let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-        sort_eigenvalues(&mut eig);
-        Ok(eig)
+        let mf = faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+        faer::linalg::solvers::Llt::new(mf.as_ref(), faer::Side::Lower)
+            .ok()
+            .map(MassFactor::Large)
+    }
+
+    /// M⁻¹ b.
+    fn solve(&self, b: &DMatrix<f64>) -> DMatrix<f64> {
+        use faer::linalg::solvers::Solve;
+        match self {
+            MassFactor::Small(chol) => chol.solve(b),
+            MassFactor::Large(llt) => {
+                let bf = faer::Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)]);
+                let x = llt.solve(&bf);
+                DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| x[(i, j)])
+            }
+        }
     }
 }
 
-/// Deterministic order: by |λ| (natural frequency), then real part, then imaginary part
-/// descending (so a conjugate pair lists +im first).
-pub fn sort_eigenvalues(eig: &mut [Complex<f64>]) {
-    let key = |x: f64| (x * 1e9).round() / 1e9;
-    eig.sort_by(|a, b| {
-        key(a.norm())
-            .total_cmp(&key(b.norm()))
-            .then(key(a.re).total_cmp(&key(b.re)))
-            .then(key(b.im).total_cmp(&key(a.im)))
-    });
+impl StateSpace {
+    /// Eigenvalues of A in the order of [`sort_eigenvalues`], computed with faer
+    /// ([`crate::eigen`]); an iteration that does not converge (or a non-finite A) is an
+    /// error, never a hang and never NaN.
+    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
+        crate::eigen::eigenvalues(&self.a)
+    }
+
+    /// Eigenvalues of A (as [`StateSpace::eigenvalues`], same order) with a right
+    /// eigenvector each, normalized as [`crate::eigen`] says.
+    pub fn eigen_decomposition(&self) -> Result<EigenDecomposition, NumericError> {
+        crate::eigen::decomposition(&self.a)
+    }
 }
 
 #[cfg(test)]
