@@ -1,5 +1,7 @@
 //! `cargo bench --bench analyze`: the numerical stages of `symdyn analyze` on the shallot
-//! planter (derivation excluded; no files written).
+//! planter (derivation excluded; no files written), and the FRF of a 100-mass chain
+//! (200 states, 400 points): the Hessenberg path against a fresh dense solve per
+//! frequency, in the same run (`frf_chain100/hessenberg`, `frf_chain100/dense`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
@@ -48,5 +50,25 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+fn chain_frf(c: &mut Criterion) {
+    let ss = model_dsl::Derivation::from_model(model_dsl::canned::mass_spring_damper(100))
+        .expect("chain")
+        .linear_system(&model_dsl::ParamValues::new())
+        .expect("numbers")
+        .state_space()
+        .expect("state space");
+    let f = frf::log_space(0.01, 20.0, 400);
+    let w = DVector::from_element(ss.b.ncols(), 1.0);
+    let mut group = c.benchmark_group("frf_chain100");
+    group.sample_size(10);
+    group.bench_function("hessenberg", |b| {
+        b.iter(|| frf::response(&ss, &w, &f).expect("frf"))
+    });
+    group.bench_function("dense", |b| {
+        b.iter(|| frf::dense_response(&ss, &w, &f).expect("frf"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, chain_frf);
 criterion_main!(benches);

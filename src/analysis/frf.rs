@@ -1,4 +1,26 @@
-//! Frequency response H(jω) = C (jωI − A)⁻¹ B + D with a complex LU per frequency.
+//! Frequency response H(jω) = C (jωI − A)⁻¹ B + D, the way control libraries compute it
+//! (SLICOT's TB05AD, used by python-control).
+//!
+//! A is reduced once to upper Hessenberg form by an orthogonal similarity, A = Q H Qᵀ
+//! (Householder reflections, nalgebra's `Hessenberg`), and B and C follow it:
+//! b̃ = Qᵀ B w, C̃ = C Q. Then for every frequency
+//!
+//! ```text
+//! H(s) w = C̃ (sI − H)⁻¹ b̃ + D w,
+//! ```
+//!
+//! and (sI − H) x = b̃ is solved by Gaussian elimination with partial pivoting on a
+//! Hessenberg matrix ([`solve_hessenberg`]): each column has one entry below the
+//! diagonal, so a step compares two rows, and the solve costs O(n²) instead of the O(n³)
+//! of a fresh dense LU. The reduction is backward stable and so is the pivoted
+//! elimination, so the result agrees with the dense solve ([`dense_response`], kept as the
+//! reference) to round-off: the tests check 1e-10 relative on the planter, the quarter car
+//! and chains.
+//!
+//! States the input cannot reach through the nonzero pattern of A (no path from a nonzero
+//! entry of B w) have x = 0 exactly at every frequency; they are dropped before the
+//! reduction, so that an output that sees only them (the planter's roll under a heave
+//! input) stays exactly zero instead of picking up the reflections' round-off.
 //!
 //! Because the state space already contains the input-rate terms (x = [q ; q̇ − M⁻¹E1 u]),
 //! a displacement input u = U e^{jωt} automatically carries u̇ = jωU: no separate rate
@@ -6,6 +28,232 @@
 
 use model_dsl::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
+
+/// The system reduced to Hessenberg form for one input combination `w`: every frequency
+/// then costs O(n²) (module docs).
+#[derive(Clone, Debug)]
+pub struct HessenbergFrf {
+    n: usize,
+    /// H = Qᵀ A Q, upper Hessenberg, row-major (the elimination works on rows).
+    h_rows: Vec<f64>,
+    /// b̃ = Qᵀ B w.
+    b: DVector<f64>,
+    /// C̃ = C Q.
+    c: DMatrix<f64>,
+    /// D w.
+    d: DVector<f64>,
+}
+
+/// The buffers of one solve, reused across frequencies.
+struct Work {
+    m: Vec<Complex<f64>>,
+    x: Vec<Complex<f64>>,
+    re: DVector<f64>,
+    im: DVector<f64>,
+}
+
+impl HessenbergFrf {
+    /// Reduces A once and transforms B w and C with it.
+    pub fn new(ss: &StateSpace, weights: &DVector<f64>) -> Self {
+        let bw = &ss.b * weights;
+        let kept = reachable(&ss.a, &bw);
+        let n = kept.len();
+        let a = DMatrix::from_fn(n, n, |i, j| ss.a[(kept[i], kept[j])]);
+        let bw = DVector::from_fn(n, |i, _| bw[kept[i]]);
+        let c = DMatrix::from_fn(ss.c.nrows(), n, |i, j| ss.c[(i, kept[j])]);
+        // nalgebra refuses an empty matrix: with no state reached, H, Q are 0 × 0.
+        let (q, h) = if n == 0 {
+            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
+        } else {
+            a.hessenberg().unpack()
+        };
+        HessenbergFrf {
+            n,
+            // Row-major; `unpack` may leave round-off below the subdiagonal, which is
+            // never read (only j ≥ i − 1 is copied per row).
+            h_rows: (0..n)
+                .flat_map(|i| (0..n).map(move |j| (i, j)))
+                .map(|(i, j)| if j + 1 >= i { h[(i, j)] } else { 0.0 })
+                .collect(),
+            b: q.transpose() * bw,
+            c: c * &q,
+            d: &ss.d * weights,
+        }
+    }
+
+    /// Number of outputs.
+    pub fn outputs(&self) -> usize {
+        self.c.nrows()
+    }
+
+    fn work(&self) -> Work {
+        Work {
+            m: vec![Complex::new(0.0, 0.0); self.n * self.n],
+            x: vec![Complex::new(0.0, 0.0); self.n],
+            re: DVector::zeros(self.n),
+            im: DVector::zeros(self.n),
+        }
+    }
+
+    /// x̃ = (sI − H)⁻¹ b̃ into `w.x`; `false` if sI − H is singular.
+    fn state(&self, s: Complex<f64>, w: &mut Work) -> bool {
+        let n = self.n;
+        for i in 0..n {
+            let from = i.saturating_sub(1);
+            for j in from..n {
+                w.m[i * n + j] = Complex::new(-self.h_rows[i * n + j], 0.0);
+            }
+            w.m[i * n + i] += s;
+            w.x[i] = Complex::new(self.b[i], 0.0);
+        }
+        solve_hessenberg(&mut w.m, &mut w.x)
+    }
+
+    /// Every output's response at s (C̃ x̃ + D w, as two real products); `None` if
+    /// sI − A is singular.
+    fn outputs_into(&self, s: Complex<f64>, w: &mut Work) -> Option<DVector<Complex<f64>>> {
+        if !self.state(s, w) {
+            return None;
+        }
+        for (k, x) in w.x.iter().enumerate() {
+            w.re[k] = x.re;
+            w.im[k] = x.im;
+        }
+        let re = &self.c * &w.re + &self.d;
+        let im = &self.c * &w.im;
+        Some(DVector::from_fn(self.c.nrows(), |j, _| {
+            Complex::new(re[j], im[j])
+        }))
+    }
+
+    /// Every output's response at s; `None` if sI − A is singular.
+    pub fn at(&self, s: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+        self.outputs_into(s, &mut self.work())
+    }
+
+    /// Output `j`'s response at s; `None` if sI − A is singular.
+    pub fn output_at(&self, s: Complex<f64>, j: usize) -> Option<Complex<f64>> {
+        self.output_into(s, j, &mut self.work())
+    }
+
+    fn output_into(&self, s: Complex<f64>, j: usize, w: &mut Work) -> Option<Complex<f64>> {
+        if !self.state(s, w) {
+            return None;
+        }
+        let cx: Complex<f64> =
+            w.x.iter()
+                .enumerate()
+                .map(|(k, x)| x * self.c[(j, k)])
+                .sum();
+        Some(cx + self.d[j])
+    }
+
+    /// The response at every frequency of `freqs_hz` (row f, column output); `None` if
+    /// sI − A is singular at one of them.
+    pub fn response(&self, freqs_hz: &[f64]) -> Option<DMatrix<Complex<f64>>> {
+        let mut w = self.work();
+        let mut out = DMatrix::zeros(freqs_hz.len(), self.c.nrows());
+        for (row, &f) in freqs_hz.iter().enumerate() {
+            let s = Complex::new(0.0, std::f64::consts::TAU * f);
+            let y = self.outputs_into(s, &mut w)?;
+            out.set_row(row, &y.transpose());
+        }
+        Some(out)
+    }
+}
+
+/// The states reachable from the nonzero entries of `b` through the nonzero pattern of
+/// `a` (x_i is driven by x_j when a_ij ≠ 0), in increasing order. The others are zero in
+/// every solution of (sI − A) x = b.
+fn reachable(a: &DMatrix<f64>, b: &DVector<f64>) -> Vec<usize> {
+    let n = a.nrows();
+    let mut seen: Vec<bool> = b.iter().map(|x| *x != 0.0).collect();
+    let mut stack: Vec<usize> = (0..n).filter(|&i| seen[i]).collect();
+    while let Some(j) = stack.pop() {
+        for i in 0..n {
+            if !seen[i] && a[(i, j)] != 0.0 {
+                seen[i] = true;
+                stack.push(i);
+            }
+        }
+    }
+    (0..n).filter(|&i| seen[i]).collect()
+}
+
+/// Solves M x = b in place for an upper Hessenberg M (row-major, n × n; entries below the
+/// first subdiagonal are not read) by Gaussian elimination with partial pivoting: at step
+/// k only rows k and k + 1 hold a nonzero in column k, so the pivot is the larger of the
+/// two and one row update eliminates the column; then back substitution. O(n²), rows
+/// traversed contiguously. `m` is overwritten by U, `b` by x. Returns `false` (x
+/// undefined) if a pivot is exactly zero — M singular — as nalgebra's LU reports it.
+pub fn solve_hessenberg(m: &mut [Complex<f64>], b: &mut [Complex<f64>]) -> bool {
+    let n = b.len();
+    assert_eq!(m.len(), n * n, "solve_hessenberg: m must be n × n");
+    let zero = Complex::new(0.0, 0.0);
+    for k in 0..n.saturating_sub(1) {
+        let (upper, lower) = m.split_at_mut((k + 1) * n);
+        let (row_k, row_k1) = (&mut upper[k * n..], &mut lower[..n]);
+        if row_k1[k].norm_sqr() > row_k[k].norm_sqr() {
+            row_k[k..].swap_with_slice(&mut row_k1[k..]);
+            b.swap(k, k + 1);
+        }
+        if row_k[k] == zero {
+            return false;
+        }
+        let l = row_k1[k] / row_k[k];
+        if l != zero {
+            for (lo, up) in row_k1[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
+                *lo -= l * up;
+            }
+            let bk = b[k];
+            b[k + 1] -= l * bk;
+        }
+        row_k1[k] = zero;
+    }
+    for k in (0..n).rev() {
+        let row = &m[k * n..(k + 1) * n];
+        if row[k] == zero {
+            return false;
+        }
+        let acc = row[k + 1..]
+            .iter()
+            .zip(&b[k + 1..])
+            .fold(b[k], |acc, (u, x)| acc - u * x);
+        b[k] = acc / row[k];
+    }
+    true
+}
+
+/// The reference: H(jω) w with a fresh dense complex LU of (jωI − A) at every frequency,
+/// O(n³) each (what [`response`] computed before the Hessenberg reduction; tests and the
+/// `frf` benchmark compare the two).
+pub fn dense_response(
+    ss: &StateSpace,
+    weights: &DVector<f64>,
+    freqs_hz: &[f64],
+) -> Option<DMatrix<Complex<f64>>> {
+    let n = ss.a.nrows();
+    let p = ss.c.nrows();
+    let bw = (&ss.b * weights).map(|x| Complex::new(x, 0.0));
+    let dw = &ss.d * weights;
+    let cc = ss.c.map(|x| Complex::new(x, 0.0));
+    let neg_a = ss.a.map(|x| Complex::new(-x, 0.0));
+    let mut out = DMatrix::zeros(freqs_hz.len(), p);
+    let mut m = neg_a.clone();
+    for (row, &f) in freqs_hz.iter().enumerate() {
+        let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+        m.copy_from(&neg_a);
+        for i in 0..n {
+            m[(i, i)] += s;
+        }
+        let x = m.clone().lu().solve(&bw)?;
+        let y = &cc * x;
+        for j in 0..p {
+            out[(row, j)] = y[j] + Complex::new(dw[j], 0.0);
+        }
+    }
+    Some(out)
+}
 
 /// `n` log-spaced points from `a` to `b` inclusive.
 pub fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
@@ -36,33 +284,14 @@ pub fn static_gain(ss: &StateSpace) -> Option<DMatrix<f64>> {
 }
 
 /// Complex response of every output to the input combination `weights` (length m) at the
-/// frequencies `freqs_hz`: row f, column output.
+/// frequencies `freqs_hz`: row f, column output. Through [`HessenbergFrf`]: O(n³) once,
+/// O(n²) per frequency.
 pub fn response(
     ss: &StateSpace,
     weights: &DVector<f64>,
     freqs_hz: &[f64],
 ) -> Option<DMatrix<Complex<f64>>> {
-    let n = ss.a.nrows();
-    let p = ss.c.nrows();
-    let bw = (&ss.b * weights).map(|x| Complex::new(x, 0.0));
-    let dw = &ss.d * weights;
-    let cc = ss.c.map(|x| Complex::new(x, 0.0));
-    let neg_a = ss.a.map(|x| Complex::new(-x, 0.0));
-    let mut out = DMatrix::zeros(freqs_hz.len(), p);
-    let mut m = neg_a.clone();
-    for (row, &f) in freqs_hz.iter().enumerate() {
-        let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
-        m.copy_from(&neg_a);
-        for i in 0..n {
-            m[(i, i)] += s;
-        }
-        let x = m.clone().lu().solve(&bw)?;
-        let y = &cc * x;
-        for j in 0..p {
-            out[(row, j)] = y[j] + Complex::new(dw[j], 0.0);
-        }
-    }
-    Some(out)
+    HessenbergFrf::new(ss, weights).response(freqs_hz)
 }
 
 /// Frequency of the largest magnitude of each output column; `None` for an output whose
@@ -86,12 +315,8 @@ pub fn peaks(freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
 /// Refines each grid peak of [`peaks`] to the true maximum of |H(jω)| between the grid
 /// neighbours, by golden-section search in log-frequency (the magnitude near a resonance
 /// is unimodal on that bracket). Peaks at the ends of the grid stay as they are.
-pub fn refine_peaks(
-    ss: &StateSpace,
-    weights: &DVector<f64>,
-    freqs_hz: &[f64],
-    peaks: &mut [Option<(f64, f64)>],
-) {
+pub fn refine_peaks(frf: &HessenbergFrf, freqs_hz: &[f64], peaks: &mut [Option<(f64, f64)>]) {
+    let mut work = frf.work();
     for (j, peak) in peaks.iter_mut().enumerate() {
         let Some((f0, _)) = *peak else { continue };
         let Some(i) = freqs_hz.iter().position(|f| *f == f0) else {
@@ -100,8 +325,10 @@ pub fn refine_peaks(
         if i == 0 || i + 1 == freqs_hz.len() {
             continue;
         }
-        let mag = |log_f: f64| {
-            response(ss, weights, &[log_f.exp()]).map_or(f64::NEG_INFINITY, |h| h[(0, j)].norm())
+        let mut mag = |log_f: f64| {
+            let s = Complex::new(0.0, std::f64::consts::TAU * log_f.exp());
+            frf.output_into(s, j, &mut work)
+                .map_or(f64::NEG_INFINITY, |h| h.norm())
         };
         let (mut a, mut b) = (freqs_hz[i - 1].ln(), freqs_hz[i + 1].ln());
         let r = (5f64.sqrt() - 1.0) / 2.0;
@@ -155,7 +382,8 @@ mod tests {
         assert!((hp - 1.0 / (2.0 * z * (1.0 - z * z).sqrt())).abs() < 1e-3 * hp);
         // Refined between the grid points: the closed form to 1e-9.
         let mut refined = pk.clone();
-        refine_peaks(&ss, &DVector::from_element(1, 1.0), &f, &mut refined);
+        let frf = HessenbergFrf::new(&ss, &DVector::from_element(1, 1.0));
+        refine_peaks(&frf, &f, &mut refined);
         let (fr, hr) = refined[0].unwrap();
         assert!((fr - (1.0 - 2.0 * z * z).sqrt()).abs() < 1e-6, "{fr}");
         assert!(

@@ -283,11 +283,13 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     for &i in &plan.frf_inputs {
         weights[i] = 1.0;
     }
-    let h = frf::response(ss, &weights, &freqs)
+    let reduced = frf::HessenbergFrf::new(ss, &weights);
+    let h = reduced
+        .response(&freqs)
         .ok_or_else(|| frf_singular(ss, &eig, plan.frf_f_min, plan.frf_f_max))?;
     let mag = h.map(|c| c.norm());
     let mut peaks = frf::peaks(&freqs, &mag);
-    frf::refine_peaks(ss, &weights, &freqs, &mut peaks);
+    frf::refine_peaks(&reduced, &freqs, &mut peaks);
     let frf = FrfResult {
         freqs_hz: freqs,
         mag,

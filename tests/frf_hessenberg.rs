@@ -1,0 +1,111 @@
+//! The Hessenberg FRF (`frf::response`, `frf::HessenbergFrf`) against the dense solve of
+//! (jωI − A) x = B w at every frequency (`frf::dense_response`, the computation it
+//! replaced): the planter, the quarter car and chains of 10 and 30 masses, to 1e-10
+//! relative, over a grid that crosses every resonance.
+
+use model_dsl::{Derivation, ParamValues, StateSpace, canned};
+use nalgebra::{Complex, DVector};
+use symdyn::analysis::frf;
+
+fn sdm(name: &str) -> StateSpace {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    symdyn::analysis::cli::load_model(&root.join("models").join(name), None)
+        .expect("model")
+        .0
+        .ss
+}
+
+fn chain(n: usize) -> StateSpace {
+    Derivation::from_model(canned::mass_spring_damper(n))
+        .unwrap()
+        .linear_system(&ParamValues::new())
+        .unwrap()
+        .state_space()
+        .unwrap()
+}
+
+/// Largest |H − H_dense| over the grid, relative to the largest |H_dense| of the same
+/// output (a response that is zero must stay zero to that scale).
+fn worst_relative_difference(ss: &StateSpace, weights: &DVector<f64>, freqs: &[f64]) -> f64 {
+    let fast = frf::response(ss, weights, freqs).expect("hessenberg");
+    let dense = frf::dense_response(ss, weights, freqs).expect("dense");
+    let mut worst = 0.0_f64;
+    for j in 0..dense.ncols() {
+        let scale = dense.column(j).iter().map(|c| c.norm()).fold(0.0, f64::max);
+        if scale == 0.0 {
+            assert!(fast.column(j).iter().all(|c| c.norm() == 0.0), "output {j}");
+            continue;
+        }
+        for i in 0..dense.nrows() {
+            worst = worst.max((fast[(i, j)] - dense[(i, j)]).norm() / scale);
+        }
+    }
+    worst
+}
+
+fn check(ss: &StateSpace, weights: &DVector<f64>, f_max: f64) {
+    let freqs = frf::log_space(0.01, f_max, 300);
+    let worst = worst_relative_difference(ss, weights, &freqs);
+    assert!(worst < 1e-10, "relative difference {worst:e}");
+}
+
+fn all_inputs(ss: &StateSpace) -> DVector<f64> {
+    DVector::from_element(ss.b.ncols(), 1.0)
+}
+
+#[test]
+fn planter_matches_the_dense_solve() {
+    let ss = sdm("shallot_planter.sdm");
+    check(&ss, &all_inputs(&ss), 50.0);
+    // One input alone, as a study selects it.
+    let mut w = DVector::zeros(ss.b.ncols());
+    w[0] = 1.0;
+    check(&ss, &w, 50.0);
+}
+
+#[test]
+fn quarter_car_matches_the_dense_solve() {
+    let ss = sdm("quarter_car.sdm");
+    check(&ss, &all_inputs(&ss), 50.0);
+}
+
+#[test]
+fn chains_match_the_dense_solve() {
+    for n in [10, 30] {
+        let ss = chain(n);
+        // The chain's highest natural frequency is below 2·sqrt(k/m)/2π ≈ 10 Hz.
+        check(&ss, &all_inputs(&ss), 20.0);
+    }
+}
+
+#[test]
+fn one_output_and_every_output_agree() {
+    let ss = chain(10);
+    let reduced = frf::HessenbergFrf::new(&ss, &all_inputs(&ss));
+    let s = Complex::new(0.0, std::f64::consts::TAU * 1.7);
+    let all = reduced.at(s).unwrap();
+    for j in 0..reduced.outputs() {
+        let one = reduced.output_at(s, j).unwrap();
+        assert!(
+            (one - all[j]).norm() <= 1e-13 * all.iter().map(|c| c.norm()).fold(0.0, f64::max),
+            "{j}"
+        );
+    }
+}
+
+#[test]
+fn hessenberg_solve_pivots_and_reports_singular_systems() {
+    // [[0, 1], [1, 1]] needs the row swap (zero leading pivot); x = [1, 2] for b = [2, 3].
+    let c = |x: f64| Complex::new(x, 0.0);
+    let mut m = vec![c(0.0), c(1.0), c(1.0), c(1.0)];
+    let mut b = vec![c(2.0), c(3.0)];
+    assert!(frf::solve_hessenberg(&mut m, &mut b));
+    assert!(
+        (b[0] - c(1.0)).norm() < 1e-15 && (b[1] - c(2.0)).norm() < 1e-15,
+        "{b:?}"
+    );
+    // Singular: two equal rows.
+    let mut m = vec![c(1.0), c(2.0), c(1.0), c(2.0)];
+    let mut b = vec![c(1.0), c(1.0)];
+    assert!(!frf::solve_hessenberg(&mut m, &mut b));
+}
