@@ -7,6 +7,7 @@ pub mod analysis;
 pub mod calibrate;
 pub mod diff;
 pub mod load;
+pub mod progress;
 pub mod sweep;
 
 pub use load::{Loaded, load};

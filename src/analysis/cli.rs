@@ -48,6 +48,12 @@ pub struct AnalyzeArgs {
     /// derivatives of the matrix entries; needs a `.sdm` model).
     #[arg(long)]
     pub sensitivities: bool,
+    /// Show and write every output: above 40 outputs the report shows only the study's
+    /// free-response coordinates and the 10 largest peaks of each unit, and the
+    /// time-series and FRF CSV files hold only those (`rms_peak.csv` and `summary.json`
+    /// always hold every output).
+    #[arg(long)]
+    pub all_outputs: bool,
     /// No progress output on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -123,7 +129,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
             eprintln!("{msg}");
         }
     };
-    let mut stages = Stages::new(&mut progress);
+    let mut stages = Stages::new(&mut progress).with_spinner(crate::progress::spinner(quiet));
     stages.say(&format!("symdyn analyze {}", args.model.display()));
 
     // Check the output directory first: a bad --out should fail before any work.
@@ -156,6 +162,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     }
 
     let mut results = analyze(&model, &plan, &mut stages)?;
+    results.shown = super::selection::choose(&model, &plan, &results, args.all_outputs);
     if !args.freeze.is_empty() {
         stages.start("reduced model (--freeze)");
         results.reduction = Some(super::reduced::compare(
@@ -191,6 +198,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let dest = out.out.clone();
     out.commit().map_err(OutputError::from)?;
     stages.finish();
+    stages.clear();
     stages.say(&format!(
         "wrote {} in {} ms: max Re λ = {} 1/s{}",
         dest.join("report.md").display(),

@@ -484,13 +484,14 @@ fn draw_free<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
     let rows = r.free.len().div_ceil(cols).max(1);
     let panels = area.split_evenly((rows, cols));
     let p = model.ss.c.nrows();
-    let nq = model.coordinates.len();
-    let units = distinct((0..nq).map(|j| model.unit(j)));
+    let coords = shown_coordinates(model, r);
+    let units = distinct(coords.iter().map(|&j| model.unit(j)));
     let y_desc = axis_label("coordinate", &units, "legend");
     for (run, panel) in r.free.iter().zip(panels.iter()) {
         let t: Vec<f64> = (0..run.steps).map(|k| k as f64 * d.dt).collect();
-        let series: Vec<Series> = (0..nq)
-            .map(|j| {
+        let series: Vec<Series> = coords
+            .iter()
+            .map(|&j| {
                 let y: Vec<f64> = (0..run.steps).map(|k| run.y[k * p + j]).collect();
                 let name = if units.len() > 1 {
                     with_unit(&model.coordinates[j], &model.unit(j))
@@ -574,7 +575,8 @@ fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
         root,
         "Time responses of the coordinates under the three excitations",
     )?;
-    let nq = model.coordinates.len();
+    let coords = shown_coordinates(model, r);
+    let nq = coords.len();
     let cols = if nq > 1 { 2 } else { 1 };
     let panels = area.split_evenly((nq.div_ceil(cols), cols));
     let p = model.ss.c.nrows();
@@ -583,7 +585,7 @@ fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
         .first()
         .map(|c| c.excitation.time(c.excitation.steps - 1))
         .unwrap_or(1.0);
-    for (j, panel) in panels.iter().enumerate().take(nq) {
+    for (&j, panel) in coords.iter().zip(panels.iter()) {
         let series: Vec<Series> = r
             .cases
             .iter()
@@ -612,6 +614,12 @@ fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
     Ok(())
 }
 
+/// The coordinates among the shown outputs ([`Results::shown`]), ascending.
+fn shown_coordinates(model: &System, r: &Results) -> Vec<usize> {
+    let nq = model.coordinates.len();
+    r.shown.iter().copied().filter(|&j| j < nq).collect()
+}
+
 /// Log-axis limits for the positive values among `vals` (bars: a decade of room).
 fn bar_range(vals: &[f64]) -> (f64, f64) {
     let hi = vals.iter().copied().fold(1e-12, f64::max) * 3.0;
@@ -628,11 +636,12 @@ fn draw_bars<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
     let (model, r) = (d.model, d.results);
     let area = titled(root, "RMS and peak response of each coordinate (log scale)")?;
     let panels = area.split_evenly((2, 1));
-    let nq = model.coordinates.len();
-    let units = distinct((0..nq).map(|j| model.unit(j)));
+    let coords = shown_coordinates(model, r);
+    let units = distinct(coords.iter().map(|&j| model.unit(j)));
     // Tick labels carry the unit when the coordinates do not share one.
-    let names: Vec<String> = (0..nq)
-        .map(|j| match units.len() {
+    let names: Vec<String> = coords
+        .iter()
+        .map(|&j| match units.len() {
             1 => model.coordinates[j].clone(),
             _ => with_unit(&model.coordinates[j], &model.unit(j)),
         })
@@ -642,13 +651,13 @@ fn draw_bars<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
         let vals: Vec<f64> = r
             .cases
             .iter()
-            .flat_map(|c| (0..nq).map(move |j| get(&c.stats[j])))
+            .flat_map(|c| coords.iter().map(move |&j| get(&c.stats[j])))
             .filter(|v| *v > 0.0)
             .collect();
         let (lo, hi) = bar_range(&vals);
         let label = axis_label(what, &units, "coordinate labels");
         let title = format!("{what} by coordinate and case");
-        bar_panel(panel, (&title, &label), &names, (lo, hi), r, get)?;
+        bar_panel(panel, (&title, &label), (&coords, &names), (lo, hi), r, get)?;
     }
     Ok(())
 }
@@ -657,7 +666,7 @@ fn draw_bars<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
 fn bar_panel<DB: Backend>(
     panel: &DrawingArea<DB, Shift>,
     (title, label): (&str, &str),
-    names: &[String],
+    (ids, names): (&[usize], &[String]),
     (lo, hi): (f64, f64),
     r: &Results,
     get: Metric,
@@ -697,8 +706,8 @@ fn bar_panel<DB: Backend>(
     for (ci, case) in r.cases.iter().enumerate() {
         let c = case_color(case.kind);
         chart
-            .draw_series((0..nq).map(|j| {
-                let x0 = j as f64 - 0.4 + ci as f64 * width;
+            .draw_series(ids.iter().enumerate().map(|(slot, &j)| {
+                let x0 = slot as f64 - 0.4 + ci as f64 * width;
                 let v = get(&case.stats[j]).max(lo);
                 Rectangle::new([(x0 + 0.02, lo), (x0 + width - 0.02, v)], c.filled())
             }))
@@ -741,7 +750,17 @@ fn draw_frf<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> DrawR
         &format!("Frequency response magnitude, input: {}", d.frf_input),
     )?;
     let p = r.frf.mag.ncols();
-    let groups = frf_groups(model, p);
+    let groups: Vec<_> = frf_groups(model, p)
+        .into_iter()
+        .map(|(title, ids, units)| {
+            let (ids, units): (Vec<usize>, Vec<String>) = ids
+                .into_iter()
+                .zip(units)
+                .filter(|(j, _)| r.shown.binary_search(j).is_ok())
+                .unzip();
+            (title, ids, units)
+        })
+        .collect();
     // The input combination's unit (its inputs normally share one).
     let input_units = distinct(
         (0..r.frf.weights.len())

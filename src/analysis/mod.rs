@@ -14,6 +14,7 @@
 //! - [`metrics`]: RMS, peak, crest factor;
 //! - [`sensitivity`]: `--sensitivities`, what moves the modes and the FRF peaks;
 //! - `claims`: the study file's claims checked against our numbers;
+//! - [`selection`]: which outputs a large model's report shows and its CSV files hold;
 //! - [`reduced`]: a reduced model (coordinates frozen) against the full one;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
 //!   an [`outdir::OutDir`];
@@ -34,6 +35,7 @@ pub mod outdir;
 pub mod reduced;
 pub mod report;
 pub mod rng;
+pub mod selection;
 pub mod sensitivity;
 mod sensitivity_report;
 pub mod sim;
@@ -123,6 +125,9 @@ pub struct Results {
     pub timings: Vec<Timing>,
     /// `--sensitivities`: what moves the modes and the FRF peaks (filled in by the CLI).
     pub sensitivities: Option<sensitivity::SensitivityReport>,
+    /// The outputs the report shows and the time-series CSV files hold, ascending
+    /// ([`selection::choose`]; every output unless the CLI narrows it).
+    pub shown: Vec<usize>,
 }
 
 impl Results {
@@ -138,6 +143,7 @@ pub struct Stages<'a> {
     pub timings: Vec<Timing>,
     progress: &'a mut dyn FnMut(&str),
     current: Option<(String, Instant)>,
+    spinner: Option<indicatif::ProgressBar>,
 }
 
 impl<'a> Stages<'a> {
@@ -147,12 +153,23 @@ impl<'a> Stages<'a> {
             timings: Vec::new(),
             progress,
             current: None,
+            spinner: None,
         }
+    }
+
+    /// Also shows the running stage on `spinner` ([`crate::progress::spinner`]).
+    pub fn with_spinner(mut self, spinner: indicatif::ProgressBar) -> Self {
+        self.spinner = Some(spinner);
+        self
     }
 
     /// Finishes the current stage, if any, and starts `stage`.
     pub fn start(&mut self, stage: &str) {
         self.finish();
+        if let Some(s) = &self.spinner {
+            s.set_message(stage.to_string());
+            s.reset_elapsed();
+        }
         self.current = Some((stage.to_string(), Instant::now()));
     }
 
@@ -160,14 +177,31 @@ impl<'a> Stages<'a> {
     pub fn finish(&mut self) {
         if let Some((stage, t0)) = self.current.take() {
             let ms = t0.elapsed().as_secs_f64() * 1e3;
-            (self.progress)(&format!("  {stage:<28} {:>9} ms", Style::Fixed(1).of(ms)));
+            self.say(&format!("  {stage:<28} {:>9} ms", Style::Fixed(1).of(ms)));
             self.timings.push(Timing { stage, ms });
         }
     }
 
-    /// Reports a message.
+    /// Reports a message (above the spinner, if any).
     pub fn say(&mut self, msg: &str) {
-        (self.progress)(msg);
+        match &self.spinner {
+            Some(s) => s.suspend(|| (self.progress)(msg)),
+            None => (self.progress)(msg),
+        }
+    }
+
+    /// Removes the spinner (at the end of the run).
+    pub fn clear(&mut self) {
+        if let Some(s) = self.spinner.take() {
+            s.finish_and_clear();
+        }
+    }
+}
+
+impl Drop for Stages<'_> {
+    /// A run that fails leaves no spinner behind its error message.
+    fn drop(&mut self) {
+        self.clear();
     }
 }
 
@@ -309,6 +343,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         reduction: None,
         timings: Vec::new(),
         sensitivities: None,
+        shown: (0..p).collect(),
     };
     results.claims = claims::evaluate(model, plan, &results);
     stages.finish();

@@ -102,8 +102,8 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
                 for n in &ss.inputs {
                     write!(w, ",{n}")?;
                 }
-                for n in &ss.states {
-                    write!(w, ",{n}")?;
+                for &j in &r.shown {
+                    write!(w, ",{}", ss.states[j])?;
                 }
                 for &i in &driven {
                     write!(w, ",dot({})", ss.inputs[i])?;
@@ -114,7 +114,7 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
                     for i in 0..m {
                         write!(w, ",{}", e.input(k, i))?;
                     }
-                    for j in 0..p {
+                    for &j in &r.shown {
                         write!(w, ",{}", case.y[k * p + j])?;
                     }
                     for &i in &driven {
@@ -130,14 +130,14 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
         let name = &model.coordinates[run.coordinate];
         csv_write(&dir.join(format!("free_{name}.csv")), |w| {
             write!(w, "time_s")?;
-            for n in &ss.states {
-                write!(w, ",{n}")?;
+            for &j in &r.shown {
+                write!(w, ",{}", ss.states[j])?;
             }
             writeln!(w)?;
             let mut buf = CompactBuffer::new();
             for k in 0..run.steps {
                 w.write_all(buf.format(k as f64 * plan.dt()).as_bytes())?;
-                for j in 0..p {
+                for &j in &r.shown {
                     put(w, &mut buf, run.y[k * p + j])?;
                 }
                 w.write_all(b"\n")?;
@@ -164,13 +164,13 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
     })?;
     csv_write(&dir.join("frf.csv"), |w| {
         write!(w, "freq_hz")?;
-        for n in &ss.states {
-            write!(w, ",{n}")?;
+        for &j in &r.shown {
+            write!(w, ",{}", ss.states[j])?;
         }
         writeln!(w)?;
         for (i, f) in r.frf.freqs_hz.iter().enumerate() {
             write!(w, "{}", Style::Exact.of(*f))?;
-            for j in 0..p {
+            for &j in &r.shown {
                 write!(w, ",{}", Style::Exact.of(r.frf.mag[(i, j)]))?;
             }
             writeln!(w)?;
@@ -688,7 +688,7 @@ fn rms_peak_section(w: &mut String, model: &System, r: &Results) {
         let _ = write!(w, " RMS {0} | peak {0} | crest {0} |", c.kind.name());
     }
     let _ = writeln!(w, "\n|---|{}", "---|---|---|".repeat(r.cases.len()));
-    for j in 0..ss.c.nrows() {
+    for &j in &r.shown {
         let _ = write!(w, "| `{}` |", ss.states[j]);
         for c in &r.cases {
             let st = c.stats[j];
@@ -701,6 +701,9 @@ fn rms_peak_section(w: &mut String, model: &System, r: &Results) {
             );
         }
         let _ = writeln!(w);
+    }
+    if let Some(note) = super::selection::note(r.shown.len(), ss.c.nrows()) {
+        let _ = writeln!(w, "\n{note}");
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("rms_peak"));
 }
@@ -726,8 +729,8 @@ fn frf_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
         w,
         "| output | peak frequency [Hz] | peak \\|H\\| |\n|---|---|---|"
     );
-    for (j, pk) in r.frf.peaks.iter().enumerate() {
-        match pk {
+    for &j in &r.shown {
+        match &r.frf.peaks[j] {
             Some((f, m)) => {
                 let _ = writeln!(w, "| `{}` | {} | {} |", ss.states[j], num(*f), num(*m));
             }
@@ -735,6 +738,9 @@ fn frf_section(w: &mut String, model: &System, plan: &Plan, r: &Results) {
                 let _ = writeln!(w, "| `{}` | – (zero response) | 0 |", ss.states[j]);
             }
         }
+    }
+    if let Some(note) = super::selection::note(r.shown.len(), ss.c.nrows()) {
+        let _ = writeln!(w, "\n{note}");
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("frf"));
 }

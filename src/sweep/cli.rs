@@ -138,21 +138,11 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let out = OutDir::prepare(&args.out)?;
     let list = samples(&spec, n as usize);
     let plan = Plan::new(&spec, &ps);
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some(list.len() as u64),
-            indicatif::ProgressDrawTarget::stderr(),
-        );
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} samples, {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    };
+    let bar = crate::progress::bar(
+        list.len() as u64,
+        args.quiet,
+        "{bar:40} {pos}/{len} samples, {elapsed} (eta {eta})",
+    );
     let results = run_samples(&ps, &plan, &list, &|| bar.inc(1));
     bar.finish_and_clear();
     let names = swept_names(&spec);

@@ -1,0 +1,85 @@
+//! Which outputs a report shows and its time-series CSV files hold.
+//!
+//! A model with at most [`ALL_OUTPUTS_UP_TO`] outputs (the planter has 16) shows every
+//! output, as before. Above it, a report of every output is unreadable and its CSV files
+//! grow as outputs × samples (a 100-mass chain wrote 489 MB), so the report shows:
+//! - the outputs the study names (`free.coordinates`, or the free response's default
+//!   coordinates);
+//! - of each unit (m, rad, m/s, …; peaks of different units are not compared), the
+//!   [`LARGEST`] outputs with the largest peak in any excitation case, ties by the largest
+//!   FRF peak, then by index.
+//!
+//! `analyze --all-outputs` shows and writes every output. What is computed does not
+//! change: RMS, peaks and claims use every output, and `rms_peak.csv` and `summary.json`
+//! hold every output's metrics.
+
+use super::Results;
+use super::System;
+use super::study::Plan;
+
+/// Up to this many outputs, every output is shown.
+pub const ALL_OUTPUTS_UP_TO: usize = 40;
+/// Above it, how many outputs of each unit are shown (the largest peaks).
+pub const LARGEST: usize = 10;
+
+/// The outputs to show, ascending: every output for a small model or with `all`,
+/// otherwise the selection of the module docs.
+pub fn choose(model: &System, plan: &Plan, r: &Results, all: bool) -> Vec<usize> {
+    let p = model.ss.c.nrows();
+    if all || p <= ALL_OUTPUTS_UP_TO {
+        return (0..p).collect();
+    }
+    let peak = |j: usize| {
+        r.cases
+            .iter()
+            .map(|c| c.stats[j].peak)
+            .fold(0.0_f64, f64::max)
+    };
+    let frf = |j: usize| r.frf.peaks[j].map_or(0.0, |(_, m)| m);
+    let mut keep = vec![false; p];
+    for &c in &plan.free_coordinates {
+        keep[c] = true;
+    }
+    let mut units: Vec<String> = Vec::new();
+    for j in 0..p {
+        let u = output_unit(model, j);
+        if !units.contains(&u) {
+            units.push(u);
+        }
+    }
+    for u in &units {
+        let mut of_unit: Vec<usize> = (0..p).filter(|&j| output_unit(model, j) == *u).collect();
+        of_unit.sort_by(|&a, &b| {
+            peak(b)
+                .total_cmp(&peak(a))
+                .then(frf(b).total_cmp(&frf(a)))
+                .then(a.cmp(&b))
+        });
+        for &j in of_unit.iter().take(LARGEST) {
+            keep[j] = true;
+        }
+    }
+    (0..p).filter(|&j| keep[j]).collect()
+}
+
+/// The unit of output j: a coordinate's, or its rate's (`m/s` for `m`).
+fn output_unit(model: &System, j: usize) -> String {
+    let nq = model.coordinates.len();
+    if j < nq {
+        model.unit(j)
+    } else {
+        format!("rate of {}", model.unit(j - nq))
+    }
+}
+
+/// The sentence a report section adds when it shows fewer than all outputs.
+pub fn note(shown: usize, total: usize) -> Option<String> {
+    (shown < total).then(|| {
+        format!(
+            "Shown: {shown} of {total} outputs (above {ALL_OUTPUTS_UP_TO} outputs: the study's \
+             free-response coordinates and the {LARGEST} largest peaks of each unit; \
+             `symdyn analyze --all-outputs` shows and writes every output). `rms_peak.csv` \
+             and `summary.json` hold every output."
+        )
+    })
+}
