@@ -109,3 +109,39 @@ fn hessenberg_solve_pivots_and_reports_singular_systems() {
     let mut b = vec![c(1.0), c(1.0)];
     assert!(!frf::solve_hessenberg(&mut m, &mut b));
 }
+
+/// `refine_peaks` (shared bracket searches, cached magnitudes) against a golden-section
+/// search of each output alone through `output_at`, on a chain whose outputs share peaks.
+#[test]
+fn refined_peaks_match_a_search_per_output() {
+    let ss = chain(30);
+    let w = all_inputs(&ss);
+    let reduced = frf::HessenbergFrf::new(&ss, &w);
+    let freqs = frf::log_space(0.1, 20.0, 200);
+    let mag = reduced.response(&freqs).unwrap().map(|c| c.norm());
+    let grid = frf::peaks(&freqs, &mag);
+    let mut refined = grid.clone();
+    frf::refine_peaks(&reduced, &freqs, &mut refined);
+    let mut checked = 0;
+    for (j, pk) in grid.iter().enumerate() {
+        let Some((f0, _)) = *pk else { continue };
+        let i = freqs.iter().position(|f| *f == f0).unwrap();
+        if i == 0 || i + 1 == freqs.len() {
+            continue;
+        }
+        let h = |f: f64| {
+            let s = Complex::new(0.0, std::f64::consts::TAU * f);
+            reduced.output_at(s, j).unwrap().norm()
+        };
+        let (mut a, mut b) = (freqs[i - 1], freqs[i + 1]);
+        while b - a > 1e-12 * b {
+            let (x1, x2) = (a + (b - a) / 3.0, b - (b - a) / 3.0);
+            if h(x1) < h(x2) { a = x1 } else { b = x2 }
+        }
+        let (f, m) = refined[j].unwrap();
+        assert!((f - a).abs() < 1e-6 * a, "output {j}: {f} vs {a}");
+        assert!((m - h(a)).abs() < 1e-10 * m, "output {j}: {m} vs {}", h(a));
+        checked += 1;
+    }
+    assert!(checked > 10, "{checked}");
+}

@@ -28,6 +28,7 @@
 
 use model_dsl::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
+use std::collections::BTreeMap;
 
 /// The system reduced to Hessenberg form for one input combination `w`: every frequency
 /// then costs O(n²) (module docs).
@@ -315,46 +316,80 @@ pub fn peaks(freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
 /// Refines each grid peak of [`peaks`] to the true maximum of |H(jω)| between the grid
 /// neighbours, by golden-section search in log-frequency (the magnitude near a resonance
 /// is unimodal on that bracket). Peaks at the ends of the grid stay as they are.
+///
+/// Outputs whose grid peak is at the same grid point search the same bracket, and their
+/// searches visit the same frequencies for as long as their comparisons agree (often to
+/// the end: outputs that peak at one resonance). Each solve gives every output, so the
+/// magnitudes of all outputs at a visited frequency are kept for the outputs of that
+/// bracket (at most [`REFINE_CACHE_VALUES`] numbers).
 pub fn refine_peaks(frf: &HessenbergFrf, freqs_hz: &[f64], peaks: &mut [Option<(f64, f64)>]) {
     let mut work = frf.work();
-    for (j, peak) in peaks.iter_mut().enumerate() {
-        let Some((f0, _)) = *peak else { continue };
-        let Some(i) = freqs_hz.iter().position(|f| *f == f0) else {
-            continue;
-        };
-        if i == 0 || i + 1 == freqs_hz.len() {
-            continue;
+    let p = frf.outputs();
+    // (grid index, output) of every peak inside the grid, grouped by grid index.
+    let mut todo: Vec<(usize, usize)> = peaks
+        .iter()
+        .enumerate()
+        .filter_map(|(j, pk)| {
+            let (f0, _) = (*pk)?;
+            let i = freqs_hz.iter().position(|f| *f == f0)?;
+            (i > 0 && i + 1 < freqs_hz.len()).then_some((i, j))
+        })
+        .collect();
+    todo.sort_unstable();
+    let mut cache: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    let mut bracket = usize::MAX;
+    for (i, j) in todo {
+        if i != bracket {
+            cache.clear();
+            bracket = i;
         }
-        let mut mag = |log_f: f64| {
-            let s = Complex::new(0.0, std::f64::consts::TAU * log_f.exp());
-            frf.output_into(s, j, &mut work)
-                .map_or(f64::NEG_INFINITY, |h| h.norm())
-        };
-        let (mut a, mut b) = (freqs_hz[i - 1].ln(), freqs_hz[i + 1].ln());
-        let r = (5f64.sqrt() - 1.0) / 2.0;
-        let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
-        let (mut m1, mut m2) = (mag(x1), mag(x2));
-        for _ in 0..60 {
-            if m1 < m2 {
-                a = x1;
-                (x1, m1) = (x2, m2);
-                x2 = a + r * (b - a);
-                m2 = mag(x2);
-            } else {
-                b = x2;
-                (x2, m2) = (x1, m1);
-                x1 = b - r * (b - a);
-                m1 = mag(x1);
+        let mag = |log_f: f64| {
+            if let Some(all) = cache.get(&log_f.to_bits()) {
+                return all[j];
             }
-        }
-        let (x, m) = if m1 > m2 { (x1, m1) } else { (x2, m2) };
-        if let Some((_, grid_max)) = *peak
+            let s = Complex::new(0.0, std::f64::consts::TAU * log_f.exp());
+            let all: Vec<f64> = match frf.outputs_into(s, &mut work) {
+                Some(y) => y.iter().map(|h| h.norm()).collect(),
+                None => vec![f64::NEG_INFINITY; p],
+            };
+            let value = all[j];
+            if (cache.len() + 1) * p <= REFINE_CACHE_VALUES {
+                cache.insert(log_f.to_bits(), all);
+            }
+            value
+        };
+        let (x, m) = golden_max(freqs_hz[i - 1].ln(), freqs_hz[i + 1].ln(), mag);
+        if let Some((_, grid_max)) = peaks[j]
             && m.is_finite()
             && m >= grid_max
         {
-            *peak = Some((x.exp(), m));
+            peaks[j] = Some((x.exp(), m));
         }
     }
+}
+
+/// The most output magnitudes [`refine_peaks`] keeps for one bracket (8 MB).
+pub const REFINE_CACHE_VALUES: usize = 1 << 20;
+
+/// The maximum of a unimodal `f` on [a, b] by 60 golden-section steps: (argmax, max).
+fn golden_max(mut a: f64, mut b: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
+    let (mut m1, mut m2) = (f(x1), f(x2));
+    for _ in 0..60 {
+        if m1 < m2 {
+            a = x1;
+            (x1, m1) = (x2, m2);
+            x2 = a + r * (b - a);
+            m2 = f(x2);
+        } else {
+            b = x2;
+            (x2, m2) = (x1, m1);
+            x1 = b - r * (b - a);
+            m1 = f(x1);
+        }
+    }
+    if m1 > m2 { (x1, m1) } else { (x2, m2) }
 }
 
 #[cfg(test)]
