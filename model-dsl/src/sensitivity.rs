@@ -266,11 +266,24 @@ impl EigenPair {
 }
 
 /// Eigenvector of `a` for `lambda` by inverse iteration with a complex LU of
-/// (A − μI), μ a hair off λ (so that the LU does not break down at the exact eigenvalue).
+/// (A − μI), μ a hair off λ (so that the LU does not break down at the exact eigenvalue):
+/// [`inverse_iteration`] with a relative shift of 1e-10.
 pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+    inverse_iteration(a, lambda, 1e-10)
+}
+
+/// Right eigenvector of `a` for `lambda`: three steps of inverse iteration with a complex
+/// LU of (A − μI), μ = λ + (1 + j)·`relative_shift`·max(|λ|, 1), from a fixed start vector,
+/// each step normalized to unit 2-norm. The one implementation of the sensitivities' and
+/// the analysis's eigenvectors (each passes its shift).
+pub fn inverse_iteration(
+    a: &DMatrix<Complex<f64>>,
+    lambda: Complex<f64>,
+    relative_shift: f64,
+) -> DVector<Complex<f64>> {
     let n = a.nrows();
     let scale = lambda.norm().max(1.0);
-    let mu = lambda + Complex::new(1e-10 * scale, 1e-10 * scale);
+    let mu = lambda + Complex::new(relative_shift * scale, relative_shift * scale);
     let mut shifted = a.clone();
     for i in 0..n {
         shifted[(i, i)] -= mu;

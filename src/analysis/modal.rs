@@ -34,30 +34,11 @@ pub struct Mode {
 
 pub use model_dsl::modal::{Stability, stability};
 
-/// Right eigenvector of `a` for eigenvalue `lambda` by inverse iteration.
+/// Right eigenvector of `a` for eigenvalue `lambda` by inverse iteration
+/// ([`model_dsl::sensitivity::inverse_iteration`], the sensitivities' implementation) with a
+/// relative shift of 1e-9.
 pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
-    let n = a.nrows();
-    let scale = lambda.norm().max(1.0);
-    let mu = lambda + Complex::new(1e-9 * scale, 1e-9 * scale);
-    let mut shifted = a.clone();
-    for i in 0..n {
-        shifted[(i, i)] -= mu;
-    }
-    let lu = shifted.lu();
-    let mut v = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.05));
-    for _ in 0..3 {
-        match lu.solve(&v) {
-            Some(w) => {
-                let norm = w.norm();
-                if !(norm.is_finite() && norm > 0.0) {
-                    break;
-                }
-                v = w / Complex::new(norm, 0.0);
-            }
-            None => break,
-        }
-    }
-    v
+    model_dsl::sensitivity::inverse_iteration(a, lambda, 1e-9)
 }
 
 /// Modes in the order of `ss.eigenvalues()`. `coordinates` are the first
