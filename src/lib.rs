@@ -8,6 +8,7 @@ pub mod calibrate;
 pub mod diff;
 pub mod fmu;
 pub mod load;
+pub mod progress;
 pub mod sweep;
 
 pub use load::{Loaded, load};

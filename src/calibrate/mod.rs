@@ -400,11 +400,13 @@ fn frf_peak_row(
     let mut weights = DVector::zeros(ss.b.ncols());
     weights[i] = 1.0;
     let freqs = frf::log_space(band[0], band[1], *points);
-    let mag = frf::response(ss, &weights, &freqs)
+    let reduced = frf::HessenbergFrf::new(ss, &weights);
+    let mag = reduced
+        .response(&freqs)
         .ok_or_else(singular)?
         .map(|c| c.norm());
     let mut peaks = frf::peaks(&freqs, &mag);
-    frf::refine_peaks(ss, &weights, &freqs, &mut peaks);
+    frf::refine_peaks(&reduced, &freqs, &mut peaks);
     let (f, _) = peaks[j].ok_or_else(singular)?;
     let omega = std::f64::consts::TAU * f;
     let (_, d_omega) = crate::analysis::sensitivity::peak_derivatives(ss, dss, &weights, j, omega)
