@@ -1,4 +1,4 @@
-//! The eigenvalues of A come from faer (issue 11); nalgebra's Schur, the solver used
+//! Above 200 states the eigenvalues of A come from faer (issue 11); nalgebra's Schur, used
 //! before, is the independent reference: on the planter, the quarter car and chains of 10
 //! and 50 masses both give the same spectrum to 1e-10 relative, matched as sets, and faer's
 //! eigenvectors satisfy A v = λ v.
@@ -41,8 +41,10 @@ fn nalgebra_eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
 #[test]
 fn faer_eigenvalues_equal_nalgebra_schur_as_sets() {
     for (name, ss) in models() {
-        let ours = ss.eigenvalues().unwrap();
+        // faer's values (`eigenvalues()` itself uses nalgebra up to 200 states).
+        let ours = ss.eigen_decomposition().unwrap().values;
         let reference = nalgebra_eigenvalues(&ss.a);
+        assert_eq!(ss.eigenvalues().unwrap(), reference, "{name}");
         assert_eq!(ours.len(), reference.len(), "{name}");
         // Matched as sets: every reference eigenvalue takes the nearest unused one.
         let mut used = vec![false; ours.len()];
@@ -71,7 +73,6 @@ fn faer_eigenvalues_equal_nalgebra_schur_as_sets() {
 fn faer_eigenvectors_are_right_eigenvectors() {
     for (name, ss) in models() {
         let e = ss.eigen_decomposition().unwrap();
-        assert_eq!(e.values, ss.eigenvalues().unwrap(), "{name}");
         let a = ss.a.map(|x| Complex::new(x, 0.0));
         let scale = ss.a.norm();
         for (k, &l) in e.values.iter().enumerate() {

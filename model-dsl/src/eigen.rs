@@ -58,14 +58,42 @@ fn to_faer(a: &DMatrix<f64>) -> Result<Mat<f64>, NumericError> {
     Ok(Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]))
 }
 
+/// Up to this many states, [`eigenvalues`] uses nalgebra's `Schur`, the solver symdyn
+/// used before faer: small models keep their exact digits (the reports and snapshots pin
+/// them), and it resolves a tiny eigenvalue beside a huge one (−k/c = −1e−48 beside
+/// −c/m = −5e49 for a damper of 1e50 N·s/m), which faer's returns as 0. Above it, faer.
+pub const NALGEBRA_UP_TO: usize = 200;
+
 /// Eigenvalues of the square matrix `a`, sorted.
 pub(crate) fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericError> {
+    if a.nrows() <= NALGEBRA_UP_TO {
+        nalgebra_eigenvalues(a)
+    } else {
+        faer_eigenvalues(a)
+    }
+}
+
+/// faer's eigenvalues, sorted.
+fn faer_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericError> {
     let mut eig: Vec<Complex<f64>> = to_faer(a)?
         .eigenvalues()
         .map_err(|_| NumericError::EigenvaluesDidNotConverge)?
         .into_iter()
         .map(|l| Complex::new(l.re, l.im))
         .collect();
+    sort_eigenvalues(&mut eig);
+    Ok(eig)
+}
+
+/// nalgebra's Schur eigenvalues, sorted.
+fn nalgebra_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericError> {
+    if !a.iter().all(|x| x.is_finite()) {
+        return Err(NumericError::EigenvaluesDidNotConverge);
+    }
+    let max_iterations = 1000 * a.nrows().max(1);
+    let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, max_iterations)
+        .ok_or(NumericError::EigenvaluesDidNotConverge)?;
+    let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     sort_eigenvalues(&mut eig);
     Ok(eig)
 }
@@ -111,15 +139,6 @@ fn normalize(v: &mut [Complex<f64>]) {
 mod tests {
     use super::*;
 
-    /// nalgebra's Schur eigenvalues: the solver used before faer, as the reference.
-    fn nalgebra_eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
-        let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 1000 * a.nrows())
-            .expect("converges");
-        let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-        sort_eigenvalues(&mut eig);
-        eig
-    }
-
     /// A non-symmetric matrix with real and complex eigenvalues.
     fn sample(n: usize) -> DMatrix<f64> {
         DMatrix::from_fn(n, n, |i, j| {
@@ -132,8 +151,8 @@ mod tests {
     fn eigenvalues_match_nalgebra() {
         for n in [1, 2, 5, 17, 40] {
             let a = sample(n);
-            let ours = eigenvalues(&a).unwrap();
-            let reference = nalgebra_eigenvalues(&a);
+            let ours = faer_eigenvalues(&a).unwrap();
+            let reference = nalgebra_eigenvalues(&a).unwrap();
             for (x, y) in ours.iter().zip(&reference) {
                 assert!(
                     (x - y).norm() <= 1e-10 * y.norm().max(1.0),
@@ -148,7 +167,7 @@ mod tests {
         let a = sample(30);
         let ac = a.map(|x| Complex::new(x, 0.0));
         let e = decomposition(&a).unwrap();
-        assert_eq!(e.values, eigenvalues(&a).unwrap());
+        assert_eq!(e.values, faer_eigenvalues(&a).unwrap());
         for (k, &l) in e.values.iter().enumerate() {
             let v = e.vectors.column(k);
             let residual = (&ac * v - v * l).norm();
