@@ -313,29 +313,35 @@ fn max_re_equals(ctx: &Ctx, value: f64, rel_tol: f64) -> (Option<bool>, String) 
     (Some(rel <= rel_tol), evidence)
 }
 
-fn free_decay(ctx: &Ctx, peak_factor: f64, final_factor: f64) -> Verdict {
-    let (r, plan) = (ctx.r, ctx.plan);
+/// The free runs' extremes over the coordinates: (perturbation size, largest |q| in any
+/// run, largest |q| in the last second); `None` without free runs. The `free_decay`
+/// claim's verdict and its calibration margin ([`super::margins`]) both read these.
+pub(crate) fn free_extremes(model: &System, plan: &Plan, r: &Results) -> Option<(f64, f64, f64)> {
     if r.free.is_empty() {
-        return Err(NotApplicable::NoFreeRuns);
+        return None;
     }
-    let nq = ctx.model.coordinates.len();
-    let p = ctx.model.ss.c.nrows();
+    let (nq, p) = (model.coordinates.len(), model.ss.c.nrows());
     let tail = (plan.sample_rate as usize).max(1);
-    let mut worst_peak: f64 = 0.0;
-    let mut worst_final: f64 = 0.0;
-    let mut size = 0.0;
+    let (mut size, mut peak, mut last) = (0.0, 0.0_f64, 0.0_f64);
     for run in &r.free {
         size = run.size;
         for k in 0..run.steps {
             for j in 0..nq {
                 let v = run.y[k * p + j].abs();
-                worst_peak = worst_peak.max(v);
+                peak = peak.max(v);
                 if k + tail >= run.steps {
-                    worst_final = worst_final.max(v);
+                    last = last.max(v);
                 }
             }
         }
     }
+    Some((size, peak, last))
+}
+
+fn free_decay(ctx: &Ctx, peak_factor: f64, final_factor: f64) -> Verdict {
+    let plan = ctx.plan;
+    let (size, worst_peak, worst_final) =
+        free_extremes(ctx.model, plan, ctx.r).ok_or(NotApplicable::NoFreeRuns)?;
     let holds = worst_peak <= peak_factor * size && worst_final < final_factor * size;
     let evidence = format!(
         "perturbation {}; largest |q| in any run {}; largest |q| in the last second ({} s) {}",

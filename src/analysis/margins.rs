@@ -148,24 +148,7 @@ fn free_decay(
     peak_factor: f64,
     final_factor: f64,
 ) -> Option<f64> {
-    if r.free.is_empty() {
-        return None;
-    }
-    let (nq, p) = (model.coordinates.len(), model.ss.c.nrows());
-    let tail = (plan.sample_rate as usize).max(1);
-    let (mut peak, mut last, mut size) = (0.0_f64, 0.0_f64, 0.0);
-    for run in &r.free {
-        size = run.size;
-        for k in 0..run.steps {
-            for j in 0..nq {
-                let v = run.y[k * p + j].abs();
-                peak = peak.max(v);
-                if k + tail >= run.steps {
-                    last = last.max(v);
-                }
-            }
-        }
-    }
+    let (size, peak, last) = super::claims::free_extremes(model, plan, r)?;
     Some(
         (peak_factor * size / peak)
             .ln()
