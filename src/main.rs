@@ -123,14 +123,8 @@ enum Command {
         /// Parameter values overriding the model's defaults (TOML or JSON, name → number).
         #[arg(long)]
         params: Option<PathBuf>,
-        /// Coordinates held at the operating point: their rows and columns leave the
-        /// equations (exact for the linearization); names in the model stay valid.
-        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
-        freeze: Vec<String>,
-        /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
-        /// from q = 0) instead of q = 0; q* is reported, and G = 0 there.
-        #[arg(long)]
-        equilibrium: bool,
+        #[command(flatten)]
+        at: OperatingPoint,
         /// Also compute dλ/dp of every eigenvalue for every parameter, from the symbolic
         /// derivatives of the matrix entries (JSON key `sensitivities`; text and Markdown
         /// list per mode the parameters with the largest (p/|λ|)·dλ/dp).
@@ -149,15 +143,8 @@ enum Command {
         /// the support is emitted into the module.
         #[arg(long, default_value = "::symdyn_codegen::rt")]
         runtime: String,
-        /// Coordinates held at the operating point (as for `derive`): the generated model
-        /// has only the others.
-        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
-        freeze: Vec<String>,
-        /// Linearize at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton's method
-        /// from q = 0) instead of q = 0; q*_i is
-        /// the default of the generated `Params` field `<coordinate>_eq`.
-        #[arg(long)]
-        equilibrium: bool,
+        #[command(flatten)]
+        at: OperatingPoint,
     },
     /// Vibration analysis and report: stability, free and forced time responses, RMS/peak,
     /// frequency response, the study's claims (report.md, CSV, summary.json, figures).
@@ -183,13 +170,8 @@ enum Command {
         /// Parameter values (TOML or JSON): the FMU's start values of the parameters.
         #[arg(long)]
         params: Option<PathBuf>,
-        /// Coordinates held at the operating point (as for `derive`).
-        #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
-        freeze: Vec<String>,
-        /// Linearize at the static equilibrium q* (as for `derive`); q*_i is the tunable
-        /// parameter `<coordinate>_eq`.
-        #[arg(long)]
-        equilibrium: bool,
+        #[command(flatten)]
+        at: OperatingPoint,
         /// The FMU to write (`NAME.fmu`).
         #[arg(long)]
         out: PathBuf,
@@ -211,6 +193,28 @@ fn load(model: &Path, params: Option<&Path>) -> Result<Loaded, CliError> {
     Ok(loaded)
 }
 
+/// Where `derive`, `emit` and `fmu` linearize the model.
+#[derive(clap::Args)]
+struct OperatingPoint {
+    /// Coordinates held at the operating point: their rows and columns leave the
+    /// equations (exact for the linearization), so generated code and FMUs have only the
+    /// others; names in the model stay valid.
+    #[arg(long, value_delimiter = ',', value_name = "COORD[,COORD…]")]
+    freeze: Vec<String>,
+    /// Linearize at the static equilibrium q* instead of q = 0: G(q*) = 0 with the inputs
+    /// at zero, found by Newton's method from q = 0. `derive` reports q*; in `emit` and
+    /// `fmu` q*_i is the default of the parameter `<coordinate>_eq`.
+    #[arg(long)]
+    equilibrium: bool,
+}
+
+impl OperatingPoint {
+    /// `loaded` at this operating point: at equilibrium if asked, then frozen.
+    fn apply(&self, loaded: Loaded) -> Result<Loaded, CliError> {
+        Ok(at_equilibrium(loaded, self.equilibrium)?.frozen(&self.freeze)?)
+    }
+}
+
 /// The model at its static equilibrium if `equilibrium` is set.
 fn at_equilibrium(loaded: Loaded, equilibrium: bool) -> Result<Loaded, CliError> {
     Ok(if equilibrium {
@@ -226,12 +230,10 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             model,
             format,
             params,
-            freeze,
-            equilibrium,
+            at,
             sensitivities,
         } => {
-            let loaded =
-                at_equilibrium(load(&model, params.as_deref())?, equilibrium)?.frozen(&freeze)?;
+            let loaded = at.apply(load(&model, params.as_deref())?)?;
             let format = match format {
                 FormatArg::Text => Format::Text,
                 FormatArg::Latex => Format::Latex,
@@ -249,10 +251,9 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             model,
             scalar,
             runtime,
-            freeze,
-            equilibrium,
+            at,
         } => {
-            let loaded = at_equilibrium(load(&model, None)?, equilibrium)?.frozen(&freeze)?;
+            let loaded = at.apply(load(&model, None)?)?;
             let runtime =
                 syn::parse_str::<syn::Path>(&runtime).map_err(|source| CliError::Runtime {
                     path: runtime.clone(),
@@ -287,12 +288,10 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Fmu {
             model,
             params,
-            freeze,
-            equilibrium,
+            at,
             out,
         } => {
-            let loaded =
-                at_equilibrium(load(&model, params.as_deref())?, equilibrium)?.frozen(&freeze)?;
+            let loaded = at.apply(load(&model, params.as_deref())?)?;
             let built = symdyn::fmu::build(&loaded, &out)?;
             eprintln!(
                 "{}: FMI 2.0 Model Exchange and Co-Simulation, {}, GUID {}",

@@ -52,14 +52,7 @@ fn a_large_model_is_written_sparse_and_read_back_to_the_same_system() {
 
     let sys = der.linear_system(&ParamValues::new()).unwrap();
     let back = doc.linear_system().unwrap();
-    for kind in [
-        MatrixKind::M,
-        MatrixKind::C,
-        MatrixKind::K,
-        MatrixKind::E0,
-        MatrixKind::E1,
-        MatrixKind::G,
-    ] {
+    for kind in MatrixKind::ALL {
         assert_eq!(back.matrix(kind), sys.matrix(kind), "{kind:?}");
     }
     let ss = sys.state_space().unwrap();
