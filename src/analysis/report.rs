@@ -405,7 +405,7 @@ fn claims_finding(w: &mut String, plan: &Plan, r: &Results, section: Option<usiz
 }
 
 /// report.md: the header, the key findings, then the numbered sections in the order of
-/// [`sections::ORDER`], then the list of files.
+/// [`ORDER`](super::sections::ORDER), then the list of files.
 pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     let mut s = String::new();
     let w = &mut s;
