@@ -16,6 +16,7 @@
 //! depend on the number of threads. Normal draws use the Box–Muller transform.
 
 pub mod cli;
+pub mod export;
 mod figures;
 pub mod spec;
 

@@ -1,0 +1,92 @@
+//! A sweep's samples as plain numbers, for an independent computation of the same work
+//! (`tools/numpy_sweep_bench.py`, the NumPy side of `benches/sweep.rs`): the FRF's input
+//! weights, output indices and frequencies, and per sample the numeric M, C, K, E0, E1
+//! with symdyn's eigenvalues (sorted as `StateSpace::eigenvalues`) and FRF peaks.
+//!
+//! The other side builds A and B from the matrices as `LinearSystem::state_space` does:
+//!
+//! ```text
+//! A = [0, I; −M⁻¹K, −M⁻¹C],   B = [M⁻¹E1; M⁻¹(E0 − C M⁻¹E1)],   y = x (C = I, D = 0 on q)
+//! ```
+
+use model_dsl::numeric::LinearSystem;
+use model_dsl::parametric::{EvaluationError, ParametricSystem};
+use nalgebra::DMatrix;
+use serde_json::{Value, json};
+
+use super::{Metrics, Plan, Sample, evaluate};
+
+fn rows(m: &DMatrix<f64>) -> Value {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<f64>>())
+        .collect()
+}
+
+/// Why a sample cannot be exported.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// Its matrices cannot be evaluated.
+    #[error("sample {index}")]
+    Matrices {
+        /// The sample.
+        index: usize,
+        /// Why.
+        #[source]
+        source: EvaluationError,
+    },
+    /// Its metrics cannot be computed.
+    #[error("sample {index}: {message}")]
+    Metrics {
+        /// The sample.
+        index: usize,
+        /// Why.
+        message: String,
+    },
+}
+
+fn sample_json(
+    ps: &ParametricSystem,
+    plan: &Plan,
+    s: &Sample,
+    i: usize,
+) -> Result<Value, ExportError> {
+    let sys: LinearSystem = ps
+        .linear_system(&s.values)
+        .map_err(|source| ExportError::Matrices { index: i, source })?;
+    let eig = sys
+        .state_space()
+        .and_then(|ss| ss.eigenvalues())
+        .map_err(|e| ExportError::Metrics {
+            index: i,
+            message: e.to_string(),
+        })?;
+    let m: Metrics = evaluate(ps, plan, &s.values)
+        .map_err(|message| ExportError::Metrics { index: i, message })?;
+    Ok(json!({
+        "M": rows(&sys.m), "C": rows(&sys.c), "K": rows(&sys.k),
+        "E0": rows(&sys.e0), "E1": rows(&sys.e1),
+        "eigenvalues": eig.iter().map(|l| [l.re, l.im]).collect::<Vec<_>>(),
+        "peaks": m.peaks.iter().map(|(f, h)| [*f, *h]).collect::<Vec<_>>(),
+    }))
+}
+
+/// The plan and every sample's matrices and symdyn's results (module docs).
+pub fn samples_json(
+    ps: &ParametricSystem,
+    plan: &Plan,
+    samples: &[Sample],
+) -> Result<Value, ExportError> {
+    let list = samples
+        .iter()
+        .enumerate()
+        .map(|(i, s)| sample_json(ps, plan, s, i))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(json!({
+        "coordinates": ps.coordinates,
+        "inputs": ps.inputs,
+        "weights": plan.weights.iter().copied().collect::<Vec<f64>>(),
+        "outputs": plan.outputs,
+        "freqs_hz": plan.freqs,
+        "samples": list,
+    }))
+}
