@@ -150,8 +150,9 @@ enum Command {
     /// (Levenberg–Marquardt in log-parameters on the symbolic sensitivities); writes a
     /// parameter file that `derive`, `analyze` and `check` accept.
     Calibrate(symdyn::calibrate::cli::CalibrateArgs),
-    /// Eigenvalue metrics and FRF peaks over a grid or Monte Carlo sample of parameter
-    /// values, on every core: DIR/sweep.csv (one row per sample) and DIR/figures/.
+    /// Eigenvalue metrics, FRF peaks and (optionally) a study case's RMS and peaks over a
+    /// grid or Monte Carlo sample of parameter values, on every core: DIR/sweep.csv (one
+    /// row per sample) and DIR/figures/.
     Sweep(symdyn::sweep::cli::SweepArgs),
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {

@@ -158,3 +158,149 @@ fn the_cli_writes_the_csv_and_figures() {
     std::fs::remove_file(&bad).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `[time_domain]`: a sample's RMS and peak in the CSV equal those `symdyn analyze
+/// --params` reports (rms_peak.csv) at the same parameter values, to 1e-9 relative. The
+/// planter, two Monte Carlo samples, the random case of its study file (found beside the
+/// model, as analyze finds it).
+#[test]
+fn time_domain_metrics_equal_analyze_at_the_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("td.sweep.toml");
+    std::fs::write(
+        &spec_path,
+        "samples = 2\nseed = 7\n\
+         [[parameter]]\nname = \"kw2\"\ndistribution = \"uniform\"\nmin = 9600.0\nmax = 14400.0\n\
+         [[parameter]]\nname = \"klink\"\ndistribution = \"normal\"\nmean = 15000.0\nsd = 1500.0\n\
+         [time_domain]\ncase = \"random\"\noutputs = [\"zt\", \"dot(z2)\"]\n",
+    )
+    .unwrap();
+    let model = "models/shallot_planter.sdm";
+    let symdyn = |args: &[&std::ffi::OsStr]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let sweep_dir = dir.path().join("sweep");
+    symdyn(&[
+        "sweep".as_ref(),
+        model.as_ref(),
+        "--spec".as_ref(),
+        spec_path.as_os_str(),
+        "--out".as_ref(),
+        sweep_dir.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let csv = std::fs::read_to_string(sweep_dir.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "sample,kw2,klink,max_re,min_zeta,f1_hz,random_zt_rms,random_zt_peak,\
+         random_dot(z2)_rms,random_dot(z2)_peak,error"
+    );
+    for f in [
+        "random_zt_rms_histogram.png",
+        "random_zt_peak_histogram.png",
+        "random_dot(z2)_rms_vs_klink.png",
+    ] {
+        assert!(sweep_dir.join("figures").join(f).is_file(), "{f}");
+    }
+    // The sample's values as the CLI drew them (the same function, the same seed).
+    let spec = read_spec(&spec_path).unwrap();
+    let sample = &samples(&spec, 2)[1];
+    let row: Vec<f64> = lines[2]
+        .split(',')
+        .skip(1)
+        .take(9)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(row[0], sample.values["kw2"]);
+    assert_eq!(row[1], sample.values["klink"]);
+    let params = dir.path().join("sample1.toml");
+    let text: String = sample
+        .values
+        .iter()
+        .map(|(k, v)| format!("{k} = {v:?}\n"))
+        .collect();
+    std::fs::write(&params, text).unwrap();
+    let report = dir.path().join("report");
+    symdyn(&[
+        "analyze".as_ref(),
+        model.as_ref(),
+        "--params".as_ref(),
+        params.as_os_str(),
+        "--out".as_ref(),
+        report.as_os_str(),
+    ]);
+    let rms_peak = std::fs::read_to_string(report.join("rms_peak.csv")).unwrap();
+    let analyze = |output: &str| -> (f64, f64) {
+        let line = rms_peak
+            .lines()
+            .find(|l| l.starts_with(&format!("random,{output},")))
+            .unwrap();
+        let f: Vec<f64> = line
+            .split(',')
+            .skip(2)
+            .map(|x| x.parse().unwrap())
+            .collect();
+        (f[0], f[1])
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    for (k, output) in ["zt", "dot(z2)"].iter().enumerate() {
+        let (rms, peak) = analyze(output);
+        assert!(rms > 0.0 && peak > rms, "{output}: {rms} {peak}");
+        assert!(
+            close(row[5 + 2 * k], rms),
+            "{output} RMS {} vs {rms}",
+            row[5 + 2 * k]
+        );
+        assert!(
+            close(row[6 + 2 * k], peak),
+            "{output} peak {} vs {peak}",
+            row[6 + 2 * k]
+        );
+    }
+    // Sample 0 differs (another klink): the columns are per sample, not one constant.
+    let row0: Vec<f64> = lines[1]
+        .split(',')
+        .skip(1)
+        .take(9)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(!close(row0[5], row[5]));
+}
+
+/// A `[time_domain]` naming no case or no state of the model is refused before any work.
+#[test]
+fn time_domain_spec_errors_name_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    for (table, message) in [
+        (
+            "case = \"step\"\noutputs = [\"x\"]",
+            "time_domain: case `step` is not harmonic, random or pulse",
+        ),
+        (
+            "case = \"pulse\"\noutputs = [\"dot(y)\"]",
+            "time_domain: `dot(y)` is not a coordinate of the model or its rate",
+        ),
+    ] {
+        let spec = dir.path().join("bad.toml");
+        std::fs::write(&spec, format!("samples = 2\n[time_domain]\n{table}\n")).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args(["sweep", "tests/fixtures/sweep_oscillator.sdm", "--spec"])
+            .arg(&spec)
+            .arg("--out")
+            .arg(dir.path().join("out"))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(message), "{stderr}");
+    }
+}

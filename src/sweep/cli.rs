@@ -8,7 +8,9 @@ use model_dsl::format::Style;
 use thiserror::Error;
 
 use super::spec::{self, Design, MAX_SAMPLES, SpecError};
-use super::{Metrics, Plan, figures, grid_size, run as run_samples, samples, swept_names};
+use super::{
+    Metrics, Plan, figures, grid_size, run as run_samples, samples, swept_names, time_domain,
+};
 use crate::analysis::outdir::{OutDir, OutDirError};
 
 #[derive(clap::Args, Debug, Clone)]
@@ -16,7 +18,8 @@ use crate::analysis::outdir::{OutDir, OutDirError};
 pub struct SweepArgs {
     /// Model file (`.sdm`).
     pub model: PathBuf,
-    /// Sweep spec (TOML): design, seed, parameter distributions, sets, FRF outputs.
+    /// Sweep spec (TOML): design, seed, parameter distributions, sets, FRF outputs, and
+    /// optionally `[time_domain]`: RMS and peaks of outputs in a study case per sample.
     #[arg(long)]
     pub spec: PathBuf,
     /// Monte Carlo samples (overrides the spec's `samples`; a grid has its own count).
@@ -51,6 +54,9 @@ pub enum SweepError {
         #[source]
         source: std::io::Error,
     },
+    /// The time-domain case.
+    #[error(transparent)]
+    TimeDomain(#[from] super::time_domain::TimeDomainError),
     /// A figure.
     #[error("figure {path}: {message}")]
     Figure {
@@ -61,20 +67,43 @@ pub enum SweepError {
     },
 }
 
+/// The CSV's metric columns after the parameters: eigenvalue metrics, FRF peaks, then the
+/// time-domain columns `CASE_OUT_rms`, `CASE_OUT_peak`.
+fn metric_columns(outs: &[String], time: &[String]) -> Vec<String> {
+    let mut c: Vec<String> = ["max_re", "min_zeta", "f1_hz"].map(String::from).to_vec();
+    for out in outs {
+        c.push(format!("{out}_peak_hz"));
+        c.push(format!("{out}_peak_mag"));
+    }
+    c.extend(time.iter().cloned());
+    c
+}
+
+/// `CASE_OUT_rms`, `CASE_OUT_peak` for each time-domain output, in spec order.
+fn time_columns(spec: &spec::Spec) -> Vec<String> {
+    spec.time_domain.as_ref().map_or(Vec::new(), |t| {
+        t.outputs
+            .iter()
+            .flat_map(|o| {
+                [
+                    format!("{}_{o}_rms", t.case),
+                    format!("{}_{o}_peak", t.case),
+                ]
+            })
+            .collect()
+    })
+}
+
 fn csv(
     r: &[Result<Metrics, String>],
     s: &[super::Sample],
     names: &[String],
     sets: &[String],
-    outs: &[String],
+    columns: &[String],
 ) -> String {
     let mut o = String::from("sample");
-    for n in sets.iter().chain(names) {
+    for n in sets.iter().chain(names).chain(columns) {
         let _ = write!(o, ",{n}");
-    }
-    o.push_str(",max_re,min_zeta,f1_hz");
-    for out in outs {
-        let _ = write!(o, ",{out}_peak_hz,{out}_peak_mag");
     }
     o.push_str(",error\n");
     let num = |x: f64| Style::Exact.format(x);
@@ -93,18 +122,50 @@ fn csv(
         match res {
             Ok(m) => {
                 let _ = write!(o, ",{},{},{}", num(m.max_re), num(m.min_zeta), num(m.f1_hz));
-                for (f, h) in &m.peaks {
-                    let _ = write!(o, ",{},{}", num(*f), num(*h));
+                for (a, b) in m.peaks.iter().chain(&m.time) {
+                    let _ = write!(o, ",{},{}", num(*a), num(*b));
                 }
                 o.push_str(",\n");
             }
             Err(e) => {
-                o.push_str(&",".repeat(3 + 2 * outs.len()));
+                o.push_str(&",".repeat(columns.len()));
                 let _ = writeln!(o, ",\"{}\"", e.replace('"', "\"\"").replace('\n', " "));
             }
         }
     }
     o
+}
+
+/// Into `dir`: a histogram of each metric `(file stem, axis label, per-sample values)`, and
+/// each metric but the peaks against each swept parameter.
+fn write_figures(
+    dir: &std::path::Path,
+    list: &[super::Sample],
+    names: &[String],
+    metrics: &[(String, String, Vec<f64>)],
+) -> Result<(), SweepError> {
+    let fig = |p: PathBuf, r: Result<(), Box<dyn std::error::Error + Send + Sync>>| {
+        r.map_err(|e| SweepError::Figure {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        })
+    };
+    for (stem, label, values) in metrics {
+        let hist = dir.join(format!("{stem}_histogram.png"));
+        fig(hist.clone(), figures::histogram(&hist, label, values))?;
+        if stem.ends_with("_peak") {
+            continue;
+        }
+        for name in names {
+            let x: Vec<f64> = list
+                .iter()
+                .map(|s| s.values.get(name).copied().unwrap_or(f64::NAN))
+                .collect();
+            let p = dir.join(format!("{stem}_vs_{name}.png"));
+            fig(p.clone(), figures::scatter(&p, name, label, &x, values))?;
+        }
+    }
+    Ok(())
 }
 
 /// Runs the sweep and writes DIR/sweep.csv and DIR/figures/.
@@ -137,7 +198,11 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     }
     let out = OutDir::prepare(&args.out)?;
     let list = samples(&spec, n as usize);
-    let plan = Plan::new(&spec, &ps);
+    let mut plan = Plan::new(&spec, &ps);
+    if let Some(t) = &spec.time_domain {
+        let study = time_domain::study_path(t, &args.spec, &args.model);
+        plan = plan.with_time_domain(time_domain::TimeDomain::new(t, study, &loaded)?);
+    }
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -158,8 +223,10 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let names = swept_names(&spec);
     let sets: Vec<String> = spec.set.iter().map(|s| s.name.clone()).collect();
     let outs: Vec<String> = spec.frf.as_ref().map_or(Vec::new(), |f| f.outputs.clone());
+    let time = time_columns(&spec);
+    let columns = metric_columns(&outs, &time);
     let path = out.tmp.join("sweep.csv");
-    std::fs::write(&path, csv(&results, &list, &names, &sets, &outs)).map_err(|source| {
+    std::fs::write(&path, csv(&results, &list, &names, &sets, &columns)).map_err(|source| {
         SweepError::Write {
             path: path.display().to_string(),
             source,
@@ -169,31 +236,24 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
         .iter()
         .map(|r| r.as_ref().map_or(f64::NAN, |m| m.max_re))
         .collect();
-    let fig = |p: PathBuf, r: Result<(), Box<dyn std::error::Error + Send + Sync>>| {
-        r.map_err(|e| SweepError::Figure {
-            path: p.display().to_string(),
-            message: e.to_string(),
-        })
-    };
-    let hist = out.tmp.join("figures").join("max_re_histogram.png");
-    fig(
-        hist.clone(),
-        figures::histogram(&hist, "max Re λ [1/s]", &max_re),
-    )?;
-    for name in &names {
-        let x: Vec<f64> = list
+    let mut metrics = vec![(
+        "max_re".to_string(),
+        "max Re λ [1/s]".to_string(),
+        max_re.clone(),
+    )];
+    for (k, column) in time.iter().enumerate() {
+        let values = results
             .iter()
-            .map(|s| s.values.get(name).copied().unwrap_or(f64::NAN))
+            .map(|r| {
+                r.as_ref().map_or(f64::NAN, |m| {
+                    let (rms, peak) = m.time[k / 2];
+                    if k % 2 == 0 { rms } else { peak }
+                })
+            })
             .collect();
-        let p = out
-            .tmp
-            .join("figures")
-            .join(format!("max_re_vs_{name}.png"));
-        fig(
-            p.clone(),
-            figures::scatter(&p, name, "max Re λ [1/s]", &x, &max_re),
-        )?;
+        metrics.push((column.clone(), column.clone(), values));
     }
+    write_figures(&out.tmp.join("figures"), &list, &names, &metrics)?;
     out.commit()?;
     if !args.quiet {
         let failed = results.iter().filter(|r| r.is_err()).count();

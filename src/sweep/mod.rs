@@ -10,6 +10,8 @@
 //! f1_hz      = min over λ ≠ 0 of |λ| / 2π        [Hz]
 //! OUT_peak_hz, OUT_peak_mag: the largest |H| of output OUT on the spec's log grid, with
 //!              H = C (jωI − A)⁻¹ B w + D w for the inputs w (in phase, amplitude 1)
+//! CASE_OUT_rms, CASE_OUT_peak: optional, RMS and max |y| of output OUT in a study case,
+//!              as `symdyn analyze` computes them ([`time_domain`])
 //! ```
 //!
 //! Monte Carlo sample i draws from its own random stream (seed, i), so the numbers do not
@@ -19,6 +21,7 @@ pub mod cli;
 pub mod export;
 mod figures;
 pub mod spec;
+pub mod time_domain;
 
 use std::collections::BTreeMap;
 
@@ -51,6 +54,8 @@ pub struct Metrics {
     pub f1_hz: f64,
     /// (peak frequency, peak |H|) of each FRF output.
     pub peaks: Vec<(f64, f64)>,
+    /// (RMS, peak) of each time-domain output; empty without `[time_domain]`.
+    pub time: Vec<(f64, f64)>,
 }
 
 fn levels(d: &Distribution, n: usize) -> Vec<f64> {
@@ -165,11 +170,13 @@ pub fn grid_size(spec: &Spec) -> f64 {
         .product::<f64>()
 }
 
-/// What is fixed for every sample: the FRF's weights, output indices and grid.
+/// What is fixed for every sample: the FRF's weights, output indices and grid, and the
+/// time-domain case.
 pub struct Plan {
     weights: DVector<f64>,
     outputs: Vec<usize>,
     freqs: Vec<f64>,
+    time_domain: Option<time_domain::TimeDomain>,
 }
 
 impl Plan {
@@ -192,6 +199,15 @@ impl Plan {
             weights,
             outputs,
             freqs,
+            time_domain: None,
+        }
+    }
+
+    /// The plan with time-domain metrics per sample.
+    pub fn with_time_domain(self, time_domain: time_domain::TimeDomain) -> Plan {
+        Plan {
+            time_domain: Some(time_domain),
+            ..self
         }
     }
 }
@@ -225,11 +241,16 @@ pub fn evaluate(
             peaks.push((plan.freqs[i], m));
         }
     }
+    let time = match &plan.time_domain {
+        Some(t) => t.stats(&ss)?,
+        None => Vec::new(),
+    };
     Ok(Metrics {
         max_re,
         min_zeta,
         f1_hz,
         peaks,
+        time,
     })
 }
 

@@ -25,6 +25,12 @@
 //! f_min = 0.1
 //! f_max = 20.0
 //! points = 200
+//!
+//! [time_domain]            # optional: RMS and peak of these outputs in one study case
+//! case = "pulse"           # "harmonic", "random" or "pulse", as `symdyn analyze` runs it
+//! outputs = ["zt", "z2"]   # coordinates or their rates, e.g. "dot(zt)"
+//! study = "x.study.toml"   # relative to this file; default: STEM.study.toml beside the
+//!                          # model (as `analyze` finds it), else the study defaults
 //! ```
 
 use std::collections::BTreeMap;
@@ -132,6 +138,19 @@ pub struct FrfSpec {
     pub points: usize,
 }
 
+/// Time-domain metrics to compute per sample (`time_domain` module).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeDomainSpec {
+    /// The study case: `harmonic`, `random` or `pulse`.
+    pub case: String,
+    /// Outputs (states: coordinates or `dot(COORD)`) whose RMS and peak are recorded.
+    pub outputs: Vec<String>,
+    /// The study file, relative to the spec file.
+    #[serde(default)]
+    pub study: Option<std::path::PathBuf>,
+}
+
 /// The whole spec.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -153,6 +172,8 @@ pub struct Spec {
     pub set: Vec<Set>,
     /// FRF peaks.
     pub frf: Option<FrfSpec>,
+    /// Time-domain RMS and peaks.
+    pub time_domain: Option<TimeDomainSpec>,
 }
 
 fn thousand() -> usize {
@@ -247,6 +268,28 @@ impl Spec {
                 && (2..=100_000).contains(&f.points))
             {
                 return Err("frf: needs 0 < f_min < f_max and 2 ≤ points ≤ 100000".into());
+            }
+        }
+        if let Some(t) = &self.time_domain {
+            if super::time_domain::case_kind(&t.case).is_none() {
+                return Err(format!(
+                    "time_domain: case `{}` is not harmonic, random or pulse",
+                    t.case
+                ));
+            }
+            let is_state = |n: &String| {
+                coords.contains(n)
+                    || n.strip_prefix("dot(")
+                        .and_then(|r| r.strip_suffix(')'))
+                        .is_some_and(|c| coords.iter().any(|x| x == c))
+            };
+            if let Some(n) = t.outputs.iter().find(|n| !is_state(n)) {
+                return Err(format!(
+                    "time_domain: `{n}` is not a coordinate of the model or its rate"
+                ));
+            }
+            if t.outputs.is_empty() {
+                return Err("time_domain: `outputs` is empty".into());
             }
         }
         Ok(())

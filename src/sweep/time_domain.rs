@@ -1,0 +1,109 @@
+//! The optional time-domain metrics of a sweep: per sample, the RMS and peak of chosen
+//! outputs in one case of a study file, computed exactly as `symdyn analyze` does.
+//!
+//! The study is resolved once, against the model at its default values (the excitation
+//! does not depend on the swept parameters), and its case's inputs u(t_k) are generated
+//! once. Per sample the state space is discretized by the exact zero-order hold
+//! (Φ = e^{AΔt}, `sim::Discretization`), simulated from x = 0, and
+//!
+//! ```text
+//! RMS_j  = √( Σ_k y_j(t_k)² / steps ),    peak_j = max_k |y_j(t_k)|
+//! ```
+//!
+//! (`analysis::metrics::stats`), so a sample's numbers equal `analyze --params`' for the
+//! same values.
+
+use std::path::{Path, PathBuf};
+
+use model_dsl::StateSpace;
+use nalgebra::DVector;
+use thiserror::Error;
+
+use super::spec::TimeDomainSpec;
+use crate::Loaded;
+use crate::analysis::excitation::{self, CaseKind, Excitation};
+use crate::analysis::model::{SystemError, from_loaded};
+use crate::analysis::study::{self, StudyError, StudyFile};
+use crate::analysis::{metrics, sim};
+
+/// Why the time-domain metrics cannot be set up.
+#[derive(Debug, Error)]
+pub enum TimeDomainError {
+    /// The model as `analyze` sees it.
+    #[error("time_domain: the model")]
+    System(#[from] SystemError),
+    /// The study file.
+    #[error("time_domain: the study")]
+    Study(#[from] StudyError),
+}
+
+/// What every sample's time-domain metrics share: the case's inputs, the step and the
+/// output indices.
+#[derive(Clone, Debug)]
+pub struct TimeDomain {
+    excitation: Excitation,
+    dt: f64,
+    outputs: Vec<usize>,
+}
+
+/// The study file of `[time_domain]`: its `study` (relative to the spec file), else
+/// `STEM.study.toml` beside the model as `analyze` finds it, else none (the defaults).
+pub fn study_path(spec: &TimeDomainSpec, spec_path: &Path, model: &Path) -> Option<PathBuf> {
+    match &spec.study {
+        Some(p) => Some(spec_path.parent().unwrap_or(Path::new("")).join(p)),
+        None => crate::analysis::cli::sibling_study(model),
+    }
+}
+
+/// The case named in a spec (checked by `Spec::check`).
+pub fn case_kind(name: &str) -> Option<CaseKind> {
+    CaseKind::ALL.into_iter().find(|k| k.name() == name)
+}
+
+impl TimeDomain {
+    /// Resolves the study of `spec` against `loaded` and generates its case's inputs.
+    pub fn new(
+        spec: &TimeDomainSpec,
+        study: Option<PathBuf>,
+        loaded: &Loaded,
+    ) -> Result<TimeDomain, TimeDomainError> {
+        let system = from_loaded(loaded, None)?;
+        let file = match &study {
+            Some(p) => study::read_study(p)?,
+            None => StudyFile::default(),
+        };
+        let plan = study::resolve(&file, study, &system)?;
+        let kind = case_kind(&spec.case).unwrap_or(CaseKind::Harmonic);
+        let outputs = spec
+            .outputs
+            .iter()
+            .filter_map(|o| system.output_index(o))
+            .collect();
+        Ok(TimeDomain {
+            excitation: excitation::generate(&plan, kind),
+            dt: plan.dt(),
+            outputs,
+        })
+    }
+
+    /// (RMS, peak) of each output of the spec for the state space `ss` (module docs).
+    pub fn stats(&self, ss: &StateSpace) -> Result<Vec<(f64, f64)>, String> {
+        let disc = sim::Discretization::new(&ss.a, &ss.b, self.dt);
+        let e = &self.excitation;
+        let x0 = DVector::zeros(ss.a.nrows());
+        let y = sim::simulate(ss, &disc, &x0, Some(&e.u), e.steps);
+        let all = metrics::stats(&y, ss.c.nrows(), e.steps);
+        let out: Vec<(f64, f64)> = self
+            .outputs
+            .iter()
+            .map(|&j| (all[j].rms, all[j].peak))
+            .collect();
+        if out.iter().any(|(r, p)| !r.is_finite() || !p.is_finite()) {
+            return Err(format!(
+                "the {} case's response is not finite (an unstable sample?)",
+                e.kind.name()
+            ));
+        }
+        Ok(out)
+    }
+}
