@@ -138,11 +138,17 @@ fn the_cli_writes_the_csv_and_figures() {
         "sample,k,c,max_re,min_zeta,f1_hz,x_peak_hz,x_peak_mag,error"
     );
     assert_eq!(lines.len(), 7);
-    assert!(
-        lines[1].starts_with("0,50,0.5,-0.12499999999999999,0.025,"),
-        "{}",
-        lines[1]
-    );
+    // k = 50, c = 0.5, m = 2 (the fixture): max Re λ = −c/2m, ζ = c/(2√(km)), to round-off
+    // (the last digit depends on the eigenvalue solver).
+    assert!(lines[1].starts_with("0,50,0.5,"), "{}", lines[1]);
+    let row: Vec<f64> = lines[1]
+        .split(',')
+        .skip(3)
+        .take(2)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((row[0] + 0.125).abs() < 1e-14, "{}", lines[1]);
+    assert!((row[1] - 0.025).abs() < 1e-14, "{}", lines[1]);
     for f in ["max_re_histogram.png", "max_re_vs_k.png", "max_re_vs_c.png"] {
         assert!(dir.join("figures").join(f).is_file(), "{f}");
     }
