@@ -203,21 +203,11 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
         let study = time_domain::study_path(t, &args.spec, &args.model);
         plan = plan.with_time_domain(time_domain::TimeDomain::new(t, study, &loaded)?);
     }
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some(list.len() as u64),
-            indicatif::ProgressDrawTarget::stderr(),
-        );
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} samples, {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    };
+    let bar = crate::progress::bar(
+        list.len() as u64,
+        args.quiet,
+        "{bar:40} {pos}/{len} samples, {elapsed} (eta {eta})",
+    );
     let results = run_samples(&ps, &plan, &list, &|| bar.inc(1));
     bar.finish_and_clear();
     let names = swept_names(&spec);
