@@ -96,3 +96,57 @@ fn the_faer_state_space_equals_the_dense_nalgebra_one() {
     assert!(rel(&ss.a.view((n, n), (n, n)).into(), &(-minv_c)) < 1e-12);
     assert!(rel(&ss.b.view((n, 0), (n, 1)).into(), &minv_e0) < 1e-12);
 }
+
+/// The text `tools/chain_model.py N` writes: an N-mass chain on a moving base.
+fn chain_text(n: usize) -> String {
+    let mut s = format!("model chain_{n};\ninput u [m];\n");
+    for i in 1..=n {
+        s.push_str(&format!(
+            "param m{i} = {} [kg];\nparam k{i} = 1000 [N/m];\nparam c{i} = 2 [N*s/m];\ncoord x{i} [m];\n",
+            1.0 + 0.01 * i as f64
+        ));
+    }
+    for i in 1..=n {
+        let (prev, dprev) = if i == 1 {
+            ("u".to_string(), "dot(u)".to_string())
+        } else {
+            (format!("x{}", i - 1), format!("dot(x{})", i - 1))
+        };
+        let op = if i == 1 { "=" } else { "+=" };
+        s.push_str(&format!(
+            "T {op} 1/2*m{i}*dot(x{i})^2;\nV {op} 1/2*k{i}*(x{i} - {prev})^2;\n\
+             D {op} 1/2*c{i}*(dot(x{i}) - {dprev})^2;\n"
+        ));
+    }
+    s
+}
+
+/// Above 200 states the eigenvalues come from faer, whose blocked reductions sum in an
+/// order set by its task count: that count is fixed, so the derive JSON is the same bytes
+/// whatever the number of threads (here 1 and 3).
+#[test]
+fn a_large_derivation_is_the_same_bytes_on_any_number_of_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("chain.sdm");
+    std::fs::write(&model, chain_text(150)).unwrap();
+    let derive = |threads: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args(["derive", "--format", "json"])
+            .arg(&model)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let one = derive("1");
+    assert!(String::from_utf8_lossy(&one).contains("\"sparse\""));
+    assert!(
+        one == derive("3"),
+        "the JSON differs between 1 and 3 threads"
+    );
+}

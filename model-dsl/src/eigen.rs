@@ -49,9 +49,21 @@ pub fn sort_order(eig: &[Complex<f64>]) -> Vec<usize> {
     order
 }
 
+/// The number of parallel tasks faer splits its work into. faer's results depend on it
+/// (the blocked reductions sum in another order), so it is fixed rather than taken from
+/// the machine's cores: output is the same bytes on every machine. rayon runs the tasks
+/// on however many cores there are.
+const FAER_TASKS: usize = 4;
+
+/// Sets faer's parallelism to [`FAER_TASKS`]; every use of faer calls it first.
+pub(crate) fn fix_faer_parallelism() {
+    faer::set_global_parallelism(faer::Par::rayon(FAER_TASKS));
+}
+
 /// A copy of `a` as a faer matrix; a non-finite entry is refused (the iteration would not
 /// converge on it).
 fn to_faer(a: &DMatrix<f64>) -> Result<Mat<f64>, NumericError> {
+    fix_faer_parallelism();
     if !a.iter().all(|x| x.is_finite()) {
         return Err(NumericError::EigenvaluesDidNotConverge);
     }
@@ -60,8 +72,9 @@ fn to_faer(a: &DMatrix<f64>) -> Result<Mat<f64>, NumericError> {
 
 /// Up to this many states, [`StateSpace::eigenvalues`](crate::StateSpace::eigenvalues)
 /// uses nalgebra's `Schur`, the solver symdyn used before faer: small models keep their
-/// exact digits (the reports and snapshots pin them), and it resolves a tiny eigenvalue beside a huge one (−k/c = −1e−48 beside
-/// −c/m = −5e49 for a damper of 1e50 N·s/m), which faer's returns as 0. Above it, faer.
+/// exact digits (the reports and snapshots pin them), and it resolves a tiny eigenvalue
+/// beside a huge one (−k/c = −1e−48 beside −c/m = −5e49 for a damper of 1e50 N·s/m),
+/// which faer's returns as 0. Above it, faer.
 pub const NALGEBRA_UP_TO: usize = 200;
 
 /// Eigenvalues of the square matrix `a`, sorted.

@@ -273,6 +273,7 @@ impl MassFactor {
         if m.nrows() <= SMALL_MASS {
             return m.clone().cholesky().map(MassFactor::Small);
         }
+        crate::eigen::fix_faer_parallelism();
         let mf = faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
         faer::linalg::solvers::Llt::new(mf.as_ref(), faer::Side::Lower)
             .ok()
