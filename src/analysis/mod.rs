@@ -247,8 +247,8 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     let (max_re, stab) = modal::stability(&eig);
 
     stages.start("discretization (expm)");
-    let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());
-    if disc.phi.iter().any(|x| !x.is_finite()) {
+    let disc = sim::Propagator::new(ss, plan.dt());
+    if !disc.is_finite() {
         let norm =
             ss.a.row_iter()
                 .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
@@ -264,7 +264,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         let mut x0 = DVector::zeros(ss.a.nrows());
         x0[c] = plan.free_size;
         let steps = plan.free_steps();
-        let y = sim::simulate(ss, &disc, &x0, None, steps);
+        let y = disc.simulate(ss, &x0, None, steps);
         if y.iter().any(|v| !v.is_finite()) {
             return Err(NumericError::FreeResponseNotFinite {
                 coordinate: model.coordinates[c].clone(),
@@ -289,7 +289,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     let x0 = DVector::zeros(ss.a.nrows());
     let outputs: Vec<Vec<f64>> = excitations
         .iter()
-        .map(|e| sim::simulate(ss, &disc, &x0, Some(&e.u), e.steps))
+        .map(|e| disc.simulate(ss, &x0, Some(&e.u), e.steps))
         .collect();
 
     stages.start("metrics");

@@ -14,6 +14,14 @@
 //! limit on h, and costs one matrix exponential per step size (nalgebra's scaling-and-squaring
 //! Padé `exp`). The loop does two or three matrix–vector products per step and allocates
 //! nothing.
+//!
+//! Above [`DENSE_UP_TO`] states, [`Propagator`] runs the same recurrence in modal
+//! coordinates ([`modal`]) when A's eigenvector basis is well conditioned: O(n·m) per step
+//! and one blocked matrix product per block of samples for the outputs, and no Φ (the
+//! expm of a 2000-state A alone would take tens of seconds). Up to it, and when the basis
+//! is refused, the dense Φ of this module.
+
+pub mod modal;
 
 use model_dsl::StateSpace;
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
@@ -50,6 +58,55 @@ impl Discretization {
             phi,
             g0: &gamma1 - &gamma2,
             g1: gamma2,
+        }
+    }
+}
+
+/// Up to this many states, [`Propagator`] uses the dense Φ (the planter's 16 and the
+/// quarter car's 4 keep their exact digits); above, the modal recurrence when it applies.
+pub const DENSE_UP_TO: usize = 64;
+
+/// The time-stepping of one step size: dense Φ or modal (module docs).
+#[derive(Clone, Debug)]
+pub enum Propagator {
+    /// x_{k+1} = Φ x_k + Γ1 u_k + Γ2 (u_{k+1} − u_k).
+    Dense(Discretization),
+    /// The same recurrence mode by mode.
+    Modal(modal::ModalDiscretization),
+}
+
+impl Propagator {
+    /// The modal recurrence above [`DENSE_UP_TO`] states when A's eigenvectors are well
+    /// conditioned ([`modal::MAX_CONDITION`]), else the dense Φ.
+    pub fn new(ss: &StateSpace, h: f64) -> Self {
+        if ss.a.nrows() > DENSE_UP_TO
+            && let Ok(m) = modal::ModalDiscretization::new(ss, h)
+        {
+            return Propagator::Modal(m);
+        }
+        Propagator::Dense(Discretization::new(&ss.a, &ss.b, h))
+    }
+
+    /// Whether the step is finite (a dense Φ can overflow; a modal one that would is
+    /// refused in [`modal::ModalDiscretization::new`]).
+    pub fn is_finite(&self) -> bool {
+        match self {
+            Propagator::Dense(d) => d.phi.iter().all(|x| x.is_finite()),
+            Propagator::Modal(_) => true,
+        }
+    }
+
+    /// As [`simulate`].
+    pub fn simulate(
+        &self,
+        ss: &StateSpace,
+        x0: &DVector<f64>,
+        u: Option<&[f64]>,
+        steps: usize,
+    ) -> Vec<f64> {
+        match self {
+            Propagator::Dense(d) => simulate(ss, d, x0, u, steps),
+            Propagator::Modal(m) => m.simulate(x0, u, steps),
         }
     }
 }
