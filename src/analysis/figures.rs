@@ -171,7 +171,7 @@ pub const FIGURES: [Figure; 6] = [
         "Time responses",
         |d| Some((
             1600,
-            80 + 330 * d.model.coordinates.len().div_ceil(2) as u32
+            80 + 330 * shown_coordinates(d.model, d.results).len().div_ceil(2) as u32
         )),
         draw_time
     ),

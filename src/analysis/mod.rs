@@ -19,12 +19,13 @@
 //! - [`reduced`]: a reduced model (coordinates frozen) against the full one;
 //! - [`sections`]: the report's numbered sections, declared in one ordered list;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
-//!   an [`outdir::OutDir`];
+//!   an [`outdir::OutDir`]; [`decimal`]: the time-series CSV numbers, written fast;
 //! - [`error`]: the errors of every stage;
 //! - [`cli`]: the `analyze` subcommand.
 
 pub mod claims;
 pub mod cli;
+pub mod decimal;
 pub mod equilibrium;
 pub mod error;
 pub mod excitation;

@@ -22,6 +22,7 @@ use std::path::Path;
 use serde_json::{Map, Value, json};
 
 use super::claims::Claim;
+use super::decimal::DisplayBuffer;
 use super::error::OutputError;
 use super::excitation::iso_band_power;
 use super::figures;
@@ -56,6 +57,12 @@ fn csv_write(
 fn put(w: &mut impl Write, buf: &mut CompactBuffer, x: f64) -> std::io::Result<()> {
     w.write_all(b",")?;
     w.write_all(buf.format(x).as_bytes())
+}
+
+/// Writes `,x` as `write!(w, ",{x}")` does ([`DisplayBuffer`]).
+fn put_display(w: &mut impl Write, buf: &mut DisplayBuffer, x: f64) -> std::io::Result<()> {
+    w.write_all(b",")?;
+    w.write_all(buf.format(x))
 }
 
 fn driven_inputs(plan: &Plan) -> Vec<usize> {
@@ -110,18 +117,19 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
                     write!(w, ",dot({})", ss.inputs[i])?;
                 }
                 writeln!(w)?;
+                let mut buf = DisplayBuffer::new();
                 for k in 0..e.steps {
-                    write!(w, "{}", e.time(k))?;
+                    w.write_all(buf.format(e.time(k)))?;
                     for i in 0..m {
-                        write!(w, ",{}", e.input(k, i))?;
+                        put_display(w, &mut buf, e.input(k, i))?;
                     }
                     for &j in &r.shown {
-                        write!(w, ",{}", case.y[k * p + j])?;
+                        put_display(w, &mut buf, case.y[k * p + j])?;
                     }
                     for &i in &driven {
-                        write!(w, ",{}", e.rate(k, i))?;
+                        put_display(w, &mut buf, e.rate(k, i))?;
                     }
-                    writeln!(w)?;
+                    w.write_all(b"\n")?;
                 }
                 Ok(())
             },
