@@ -1,6 +1,9 @@
 //! Bad models get a rustc-style message (`error: …`, `--> file:line:col`, the line and a
 //! caret) and exit code 1, never a panic.
 
+mod cli_support;
+
+use cli_support::symdyn_ok;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -331,16 +334,7 @@ fn deep_and_long_input_is_handled_without_exhausting_the_stack() {
         ),
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .arg("derive")
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = symdyn_ok(["derive".as_ref(), path.as_os_str()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("K[x, x] = 200002*k"),

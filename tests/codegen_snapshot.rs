@@ -1,6 +1,10 @@
 //! The shallot planter's generated code, formatted as `symdyn emit` prints it, pinned by
 //! an insta snapshot (review the `.snap` when the emitter changes).
 
+mod cli_support;
+
+use cli_support::symdyn_ok;
+
 fn emitted(scalar: model_dsl::emit::Scalar) -> String {
     let root = env!("CARGO_MANIFEST_DIR");
     let der = model_dsl::derive_file(std::path::Path::new(&format!(
@@ -38,16 +42,7 @@ fn f32_differs_only_in_the_scalar_and_libm_names() {
 
 #[test]
 fn cli_emit_prints_the_same_code() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(["emit", "models/shallot_planter.sdm"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = symdyn_ok(["emit", "models/shallot_planter.sdm"]);
     assert_eq!(
         String::from_utf8(out.stdout).unwrap(),
         emitted(model_dsl::emit::Scalar::F64)
@@ -56,23 +51,14 @@ fn cli_emit_prints_the_same_code() {
 
 #[test]
 fn cli_emit_runtime_path_for_crates_without_the_macro() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args([
-            "emit",
-            "models/shallot_planter.sdm",
-            "--scalar",
-            "f32",
-            "--runtime",
-            "::libm",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = symdyn_ok([
+        "emit",
+        "models/shallot_planter.sdm",
+        "--scalar",
+        "f32",
+        "--runtime",
+        "::libm",
+    ]);
     let code = String::from_utf8(out.stdout).unwrap();
     assert!(code.contains("::libm::powf(p.s0, p.n - 1.0)"), "{code}");
     assert!(code.contains("pub type Scalar = f32;"));

@@ -3,8 +3,10 @@
 //! (a pendulum under a constant torque, a quartic spring under gravity) — the failures, each
 //! naming its coordinate, and the CLI (JSON `operating_point`, emitted defaults, report).
 
+mod cli_support;
+
+use cli_support::symdyn;
 use std::path::Path;
-use std::process::Command;
 
 use model_dsl::equilibrium::EquilibriumError;
 use model_dsl::{Derivation, ParamValues, Symbol, derive_file, derive_source};
@@ -183,14 +185,6 @@ fn failures_are_clear_and_name_the_coordinate() {
             .starts_with("no static equilibrium found: G cannot be lowered below 9.81"),
         "{e}"
     );
-}
-
-fn symdyn(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
 }
 
 #[test]

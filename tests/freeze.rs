@@ -2,8 +2,10 @@
 //! deleted by hand (exact for a linearization at the operating point; `model_dsl::reduce`
 //! states why), symbolically and in numbers, and the CLI of `derive` and `emit`.
 
+mod cli_support;
+
+use cli_support::symdyn;
 use std::path::Path;
-use std::process::Command;
 
 use model_dsl::matrices::{MATRICES, Space};
 use model_dsl::{ParamValues, derive_file};
@@ -88,14 +90,6 @@ fn a_frozen_coordinate_must_exist_and_one_must_stay() {
     let all: Vec<String> = full.model.coords.iter().map(|c| c.name.clone()).collect();
     let e = full.frozen(&all).unwrap_err().to_string();
     assert!(e.contains("at least one must stay free"), "{e}");
-}
-
-fn symdyn(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
 }
 
 #[test]

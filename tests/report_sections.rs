@@ -3,14 +3,9 @@
 //! headings `report.md` actually has, for the default report and with every optional
 //! section.
 
-use std::process::Command;
+mod cli_support;
 
-fn symdyn(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use cli_support::symdyn;
 
 /// The second-level headings of a report, in order.
 fn headings(report: &str) -> Vec<&str> {

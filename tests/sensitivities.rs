@@ -2,6 +2,9 @@
 //! eigenvalues, on the shallot planter: the symbolic dλ/dp = wᴴ (∂A/∂p) v / (wᴴ v) and
 //! (λ(p + h) − λ(p − h)) / 2h agree to 1e-6 relative.
 
+mod cli_support;
+
+use cli_support::symdyn;
 use model_dsl::sensitivity::state_space_derivative;
 use model_dsl::{ParamValues, derive_file};
 use nalgebra::Complex;
@@ -177,13 +180,6 @@ fn frf_peak_derivatives_match_central_differences_of_the_peak() {
         );
     }
     assert!(compared >= 10, "{compared}");
-}
-
-fn symdyn(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 /// `derive --sensitivities`: the JSON key holds every eigenvalue × parameter with the

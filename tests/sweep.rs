@@ -1,6 +1,9 @@
 //! `symdyn sweep` (issue 9.6): each sample's numbers against the closed form of a
 //! base-excited oscillator, and the sampling's reproducibility and distributions.
 
+mod cli_support;
+
+use cli_support::symdyn_ok;
 use std::path::Path;
 
 use model_dsl::ParamValues;
@@ -182,19 +185,8 @@ fn time_domain_metrics_equal_analyze_at_the_sample() {
     )
     .unwrap();
     let model = "models/shallot_planter.sdm";
-    let symdyn = |args: &[&std::ffi::OsStr]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
     let sweep_dir = dir.path().join("sweep");
-    symdyn(&[
+    symdyn_ok(&[
         "sweep".as_ref(),
         model.as_ref(),
         "--spec".as_ref(),
@@ -236,7 +228,7 @@ fn time_domain_metrics_equal_analyze_at_the_sample() {
         .collect();
     std::fs::write(&params, text).unwrap();
     let report = dir.path().join("report");
-    symdyn(&[
+    symdyn_ok(&[
         "analyze".as_ref(),
         model.as_ref(),
         "--params".as_ref(),
