@@ -334,7 +334,7 @@ fn deep_and_long_input_is_handled_without_exhausting_the_stack() {
         ),
     )
     .unwrap();
-    let out = symdyn_ok(["derive".as_ref(), path.as_os_str()]);
+    let out = symdyn_ok(&["derive".as_ref(), path.as_os_str()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("K[x, x] = 200002*k"),

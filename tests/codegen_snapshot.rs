@@ -42,7 +42,7 @@ fn f32_differs_only_in_the_scalar_and_libm_names() {
 
 #[test]
 fn cli_emit_prints_the_same_code() {
-    let out = symdyn_ok(["emit", "models/shallot_planter.sdm"]);
+    let out = symdyn_ok(&["emit", "models/shallot_planter.sdm"]);
     assert_eq!(
         String::from_utf8(out.stdout).unwrap(),
         emitted(model_dsl::emit::Scalar::F64)
@@ -51,7 +51,7 @@ fn cli_emit_prints_the_same_code() {
 
 #[test]
 fn cli_emit_runtime_path_for_crates_without_the_macro() {
-    let out = symdyn_ok([
+    let out = symdyn_ok(&[
         "emit",
         "models/shallot_planter.sdm",
         "--scalar",

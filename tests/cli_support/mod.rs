@@ -7,7 +7,7 @@ use std::ffi::OsStr;
 use std::process::{Command, Output};
 
 /// `symdyn ARGS…`, run to completion in the package root.
-pub fn symdyn<S: AsRef<OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
+pub fn symdyn<S: AsRef<OsStr>>(args: &[S]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_symdyn"))
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -16,7 +16,7 @@ pub fn symdyn<S: AsRef<OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
 }
 
 /// As [`symdyn`], failing the test with the command's stderr unless it exits 0.
-pub fn symdyn_ok<S: AsRef<OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
+pub fn symdyn_ok<S: AsRef<OsStr>>(args: &[S]) -> Output {
     let out = symdyn(args);
     assert!(
         out.status.success(),
