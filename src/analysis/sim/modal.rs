@@ -16,7 +16,7 @@
 //! (λ, λ̄) one complex ζ stored as (Re ζ, Im ζ), with x = Σ v ζ + Σ 2 Re(v ζ). So
 //! x = T w with the real basis T = [… v_real …, … 2 Re v, −2 Im v …] (n × n), w = T⁻¹ x.
 //! The outputs are y = (C T) w + D u, one matrix product (faer, blocked and parallel) per
-//! block of [`CHUNK`] samples rather than one matrix–vector product per sample.
+//! block of 256 samples rather than one matrix–vector product per sample.
 //!
 //! Used only when T is well conditioned: cond₁(T) = ‖T‖₁ ‖T⁻¹‖₁ ≤ [`MAX_CONDITION`]. The
 //! rounding error of the change of basis is about cond₁(T)·ε relative, so at most ~1e-8;
