@@ -9,6 +9,10 @@ use model_dsl::{Derivation, ParamValues, canned};
 use nalgebra::DMatrix;
 use symdyn::analysis::System;
 
+#[path = "common/chain.rs"]
+mod chain;
+use chain::chain_text;
+
 fn chain(n: usize) -> Derivation {
     Derivation::from_model(canned::mass_spring_damper(n)).unwrap()
 }
@@ -95,30 +99,6 @@ fn the_faer_state_space_equals_the_dense_nalgebra_one() {
     assert!(rel(&ss.a.view((n, 0), (n, n)).into(), &(-minv_k)) < 1e-12);
     assert!(rel(&ss.a.view((n, n), (n, n)).into(), &(-minv_c)) < 1e-12);
     assert!(rel(&ss.b.view((n, 0), (n, 1)).into(), &minv_e0) < 1e-12);
-}
-
-/// The text `tools/chain_model.py N` writes: an N-mass chain on a moving base.
-fn chain_text(n: usize) -> String {
-    let mut s = format!("model chain_{n};\ninput u [m];\n");
-    for i in 1..=n {
-        s.push_str(&format!(
-            "param m{i} = {} [kg];\nparam k{i} = 1000 [N/m];\nparam c{i} = 2 [N*s/m];\ncoord x{i} [m];\n",
-            1.0 + 0.01 * i as f64
-        ));
-    }
-    for i in 1..=n {
-        let (prev, dprev) = if i == 1 {
-            ("u".to_string(), "dot(u)".to_string())
-        } else {
-            (format!("x{}", i - 1), format!("dot(x{})", i - 1))
-        };
-        let op = if i == 1 { "=" } else { "+=" };
-        s.push_str(&format!(
-            "T {op} 1/2*m{i}*dot(x{i})^2;\nV {op} 1/2*k{i}*(x{i} - {prev})^2;\n\
-             D {op} 1/2*c{i}*(dot(x{i}) - {dprev})^2;\n"
-        ));
-    }
-    s
 }
 
 /// Above 200 states the eigenvalues come from faer, whose blocked reductions sum in an

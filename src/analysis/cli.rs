@@ -155,7 +155,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
             None => (StudyFile::default(), None),
         },
     };
-    let plan = study::resolve(&file, source, &model)?;
+    let plan = study::resolve_outputs(&file, source, &model, args.all_outputs)?;
     match &plan.source {
         Some(p) => stages.say(&format!("  study file {}", p.display())),
         None => stages.say("  no study file: using defaults derived from the model"),

@@ -40,14 +40,7 @@ pub fn choose(model: &System, plan: &Plan, r: &Results, all: bool) -> Vec<usize>
     for &c in &plan.free_coordinates {
         keep[c] = true;
     }
-    let mut units: Vec<String> = Vec::new();
-    for j in 0..p {
-        let u = output_unit(model, j);
-        if !units.contains(&u) {
-            units.push(u);
-        }
-    }
-    for u in &units {
+    for u in &units(model) {
         let mut of_unit: Vec<usize> = (0..p).filter(|&j| output_unit(model, j) == *u).collect();
         of_unit.sort_by(|&a, &b| {
             peak(b)
@@ -60,6 +53,29 @@ pub fn choose(model: &System, plan: &Plan, r: &Results, all: bool) -> Vec<usize>
         }
     }
     (0..p).filter(|&j| keep[j]).collect()
+}
+
+/// The most outputs [`choose`] can show, known before the run (the study's cost estimate,
+/// `study::cost`): every output for a small model or with `all`, otherwise `free_runs`
+/// (the study's free-response coordinates) plus [`LARGEST`] of each unit.
+pub fn shown_at_most(model: &System, free_runs: usize, all: bool) -> usize {
+    let p = model.ss.c.nrows();
+    if all || p <= ALL_OUTPUTS_UP_TO {
+        return p;
+    }
+    (free_runs + LARGEST * units(model).len()).min(p)
+}
+
+/// The distinct units of the outputs, in order of first appearance.
+fn units(model: &System) -> Vec<String> {
+    let mut units: Vec<String> = Vec::new();
+    for j in 0..model.ss.c.nrows() {
+        let u = output_unit(model, j);
+        if !units.contains(&u) {
+            units.push(u);
+        }
+    }
+    units
 }
 
 /// The unit of output j: a coordinate's, or its rate's (`m/s` for `m`).

@@ -661,7 +661,18 @@ pub fn resolve(
     source: Option<PathBuf>,
     model: &System,
 ) -> Result<Plan, StudyError> {
-    resolve_unlocated(study, source, model).map_err(|e| match &study.text {
+    resolve_outputs(study, source, model, false)
+}
+
+/// [`resolve`], with the CSV files' cost counted for every output if `all_outputs`
+/// (`analyze --all-outputs`; [`cost::check`]).
+pub fn resolve_outputs(
+    study: &StudyFile,
+    source: Option<PathBuf>,
+    model: &System,
+    all_outputs: bool,
+) -> Result<Plan, StudyError> {
+    resolve_unlocated(study, source, model, all_outputs).map_err(|e| match &study.text {
         Some(t) => locate::locate(e, &t.0, &t.1),
         None => e,
     })
@@ -671,9 +682,10 @@ fn resolve_unlocated(
     study: &StudyFile,
     source: Option<PathBuf>,
     model: &System,
+    all_outputs: bool,
 ) -> Result<Plan, StudyError> {
     let gd0 = check_numbers(study)?;
-    cost::check(study, model)?;
+    cost::check(study, model, all_outputs)?;
     let mut notes = Vec::new();
     harmonic_note(&study.harmonic, &mut notes);
     let roles = input_roles(study, model, &mut notes)?;

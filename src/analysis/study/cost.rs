@@ -1,10 +1,16 @@
 //! What a study will cost, checked before the run: a study must finish on a laptop. The
 //! limits (documented in `models/README.md`):
 //!
-//! - CSV output ≤ [`MAX_CSV_BYTES`] (1 GiB): each excitation case (harmonic, random, pulse)
-//!   writes `steps × (1 + 2m + p)` numbers (time, m inputs, p outputs, m input rates), each
-//!   free run `free_steps × (1 + p)`, estimated at [`BYTES_PER_CSV_VALUE`] bytes each;
-//! - memory ≤ [`MAX_MEMORY_BYTES`] (2 GiB): the same numbers held as f64 (8 bytes each);
+//! - CSV output ≤ [`MAX_CSV_BYTES`] (1 GiB), counting what the CSV files hold: with s the
+//!   outputs they show (every output up to 40 or with `--all-outputs`, otherwise at most
+//!   the free-response coordinates and 10 per unit, [`selection::shown_at_most`]), each
+//!   excitation case (harmonic, random, pulse) writes `steps × (1 + 2m + s)` numbers (time,
+//!   m inputs, s outputs, at most m input rates), each free run `free_steps × (1 + s)`,
+//!   `frf.csv` `points × (1 + s)`, `rms_peak.csv` `3p × 5` and `eigenvalues.csv` `n × 7`,
+//!   estimated at [`BYTES_PER_CSV_VALUE`] bytes each;
+//! - memory ≤ [`MAX_MEMORY_BYTES`] (2 GiB): the time series held as f64 (8 bytes each),
+//!   where every output is kept (the metrics and claims use all p): `steps × (1 + 2m + p)`
+//!   per case and `free_steps × (1 + p)` per free run;
 //! - at least [`MIN_STEPS`] samples per case and free run;
 //! - the excitation resolved by the sampling: `speed × random.n_max` and
 //!   `speed / harmonic.wavelength` below the Nyquist frequency `sample_rate / 2`, and the
@@ -13,7 +19,7 @@
 //!   response has long rolled off and the grid only hides the resonances.
 
 use super::{StudyError, StudyFile};
-use crate::analysis::System;
+use crate::analysis::{System, selection};
 use model_dsl::format::Style;
 
 /// Largest estimated size of the CSV files.
@@ -41,8 +47,9 @@ fn costly(key: &'static str, what: String, limit: impl Into<String>) -> StudyErr
     }
 }
 
-/// Checks the study's cost against the limits above; the error names the key to change.
-pub fn check(study: &StudyFile, model: &System) -> Result<(), StudyError> {
+/// Checks the study's cost against the limits above, the CSV files showing every output if
+/// `all_outputs` (`analyze --all-outputs`); the error names the key to change.
+pub fn check(study: &StudyFile, model: &System, all_outputs: bool) -> Result<(), StudyError> {
     let rate = study.sample_rate;
     let nyquist = rate / 2.0;
     for (key, d) in [
@@ -94,22 +101,54 @@ pub fn check(study: &StudyFile, model: &System) -> Result<(), StudyError> {
             "at least 4 samples across the pulse",
         ));
     }
-    check_size(study, model)?;
+    check_size(study, model, all_outputs)?;
     check_frf(study, model)
 }
 
-/// The CSV bytes and memory of the time series.
-fn check_size(study: &StudyFile, model: &System) -> Result<(), StudyError> {
+/// The numbers a study writes and holds (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// Numbers written to the CSV files.
+    pub csv_values: f64,
+    /// Numbers of the time series held in memory (f64 each).
+    pub memory_values: f64,
+}
+
+impl Estimate {
+    /// The estimated bytes of the CSV files.
+    pub fn csv_bytes(&self) -> f64 {
+        self.csv_values * BYTES_PER_CSV_VALUE
+    }
+}
+
+/// What `study` writes and holds for `model` (module docs); `all_outputs` as in [`check`].
+pub fn estimate(study: &StudyFile, model: &System, all_outputs: bool) -> Estimate {
     let m = model.ss.inputs.len() as f64;
     let p = model.ss.c.nrows() as f64;
+    let n = model.ss.a.nrows() as f64;
     let steps = study.duration * study.sample_rate + 1.0;
     let free_steps = study.free.duration * study.sample_rate + 1.0;
     let free_runs = match &study.free.coordinates {
         Some(c) => c.len(),
         None => model.coordinates.len().min(4),
-    } as f64;
-    let values = 3.0 * steps * (1.0 + 2.0 * m + p) + free_runs * free_steps * (1.0 + p);
-    let csv = values * BYTES_PER_CSV_VALUE;
+    };
+    let shown = selection::shown_at_most(model, free_runs, all_outputs) as f64;
+    let free_runs = free_runs as f64;
+    let points = study.frf.points as f64;
+    Estimate {
+        csv_values: 3.0 * steps * (1.0 + 2.0 * m + shown)
+            + free_runs * free_steps * (1.0 + shown)
+            + points * (1.0 + shown)
+            + 3.0 * p * 5.0
+            + n * 7.0,
+        memory_values: 3.0 * steps * (1.0 + 2.0 * m + p) + free_runs * free_steps * (1.0 + p),
+    }
+}
+
+/// The CSV bytes and memory of the time series.
+fn check_size(study: &StudyFile, model: &System, all_outputs: bool) -> Result<(), StudyError> {
+    let e = estimate(study, model, all_outputs);
+    let (values, csv) = (e.csv_values, e.csv_bytes());
     let key = if study.duration >= study.free.duration {
         "duration"
     } else {
@@ -127,12 +166,13 @@ fn check_size(study: &StudyFile, model: &System) -> Result<(), StudyError> {
             "1 GiB of CSV output",
         ));
     }
-    if values * 8.0 > MAX_MEMORY_BYTES {
+    let memory = e.memory_values * 8.0;
+    if memory > MAX_MEMORY_BYTES {
         return Err(costly(
             key,
             format!(
                 "the time series would take about {} GiB of memory",
-                Style::Fixed(1).of(gib(values * 8.0))
+                Style::Fixed(1).of(gib(memory))
             ),
             "2 GiB of memory",
         ));
