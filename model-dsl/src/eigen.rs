@@ -8,6 +8,10 @@
 //! of [`sort_order`]: by |λ|, then Re λ, then Im λ descending (a conjugate pair lists +Im
 //! first), each key rounded to 1e-9 so that rounding noise does not reorder.
 //!
+//! [`hessenberg`] gives the first step alone (a = Q H Qᵀ, for the frequency response), and
+//! [`EigenDecomposition::coordinates_of`] a vector's coordinates in the eigenvector basis
+//! (for the modal form of the frequency response).
+//!
 //! Each eigenvector v is normalized to ‖v‖₂ = 1 with its largest-modulus component (the
 //! first of equal ones) real and positive, so the vectors do not depend on the solver's
 //! phase choice.
@@ -25,6 +29,34 @@ pub struct EigenDecomposition {
     pub values: Vec<Complex<f64>>,
     /// Column k is the right eigenvector of λₖ (unit 2-norm, phase as in the module docs).
     pub vectors: DMatrix<Complex<f64>>,
+}
+
+impl EigenDecomposition {
+    /// The coordinates y of `b` in the eigenvector basis, V y = b, by faer's LU with
+    /// partial pivoting (O(n³) once); `None` if a coordinate is not finite (V singular: A
+    /// defective).
+    pub fn coordinates_of(&self, b: &[Complex<f64>]) -> Option<Vec<Complex<f64>>> {
+        use faer::linalg::solvers::Solve;
+        fix_faer_parallelism();
+        let n = self.values.len();
+        assert_eq!(
+            b.len(),
+            n,
+            "coordinates_of: b must have one entry per eigenvalue"
+        );
+        let v = Mat::from_fn(n, n, |i, j| {
+            let z = self.vectors[(i, j)];
+            faer::c64::new(z.re, z.im)
+        });
+        let rhs = Mat::from_fn(n, 1, |i, _| faer::c64::new(b[i].re, b[i].im));
+        let y = v.partial_piv_lu().solve(&rhs);
+        let y: Vec<Complex<f64>> = (0..n)
+            .map(|i| Complex::new(y[(i, 0)].re, y[(i, 0)].im))
+            .collect();
+        y.iter()
+            .all(|z| z.re.is_finite() && z.im.is_finite())
+            .then_some(y)
+    }
 }
 
 /// The order of the module docs, as a comparison of two eigenvalues.
@@ -136,6 +168,55 @@ pub(crate) fn decomposition(a: &DMatrix<f64>) -> Result<EigenDecomposition, Nume
     })
 }
 
+/// The orthogonal reduction of the square matrix `a` (at least 2 × 2) to upper Hessenberg
+/// form, a = Q H Qᵀ, by faer's blocked Householder reduction (the first step of
+/// [`decomposition`]): returns (Q, H), H with exact zeros below the subdiagonal. Parallel
+/// as [`FAER_TASKS`] says, so the same bytes on every machine.
+pub fn hessenberg(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
+    use faer::linalg::householder::{
+        apply_block_householder_sequence_on_the_right_in_place_scratch,
+        apply_block_householder_sequence_on_the_right_in_place_with_conj,
+    };
+    fix_faer_parallelism();
+    let n = a.nrows();
+    assert!(
+        n >= 2 && a.ncols() == n,
+        "hessenberg: a must be square, at least 2 × 2"
+    );
+    let par = faer::get_global_parallelism();
+    let bs = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
+    let mut h = Mat::from_fn(n, n, |i, j| a[(i, j)]);
+    let mut householder = Mat::<f64>::zeros(bs, n - 1);
+    let mut mem = MemBuffer::new(
+        hessenberg_in_place_scratch::<f64>(n, bs, par, Default::default()).or(
+            apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(n - 1, bs, n - 1),
+        ),
+    );
+    let stack = MemStack::new(&mut mem);
+    hessenberg_in_place(
+        h.as_mut(),
+        householder.as_mut(),
+        par,
+        stack,
+        Default::default(),
+    );
+    let mut q = Mat::<f64>::identity(n, n);
+    apply_block_householder_sequence_on_the_right_in_place_with_conj(
+        h.as_ref().submatrix(1, 0, n - 1, n - 1),
+        householder.as_ref(),
+        faer::Conj::No,
+        q.as_mut().submatrix_mut(1, 1, n - 1, n - 1),
+        par,
+        stack,
+    );
+    (
+        DMatrix::from_fn(n, n, |i, j| q[(i, j)]),
+        DMatrix::from_fn(n, n, |i, j| if i <= j + 1 { h[(i, j)] } else { 0.0 }),
+    )
+}
+
 /// Scales `v` to unit 2-norm with its largest-modulus component real and positive.
 fn normalize(v: &mut [Complex<f64>]) {
     let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
@@ -203,6 +284,22 @@ mod tests {
         sort_eigenvalues(&mut shuffled);
         assert_eq!(by_order, shuffled);
         assert_eq!(by_order, eig);
+    }
+
+    #[test]
+    fn hessenberg_is_an_orthogonal_similarity() {
+        for n in [2, 3, 30, 300] {
+            let a = sample(n);
+            let (q, h) = hessenberg(&a);
+            let scale = a.norm();
+            assert!((&q * &h * q.transpose() - &a).norm() < 1e-12 * scale * n as f64);
+            assert!((q.transpose() * &q - DMatrix::identity(n, n)).norm() < 1e-12 * n as f64);
+            for j in 0..n {
+                for i in j + 2..n {
+                    assert_eq!(h[(i, j)], 0.0);
+                }
+            }
+        }
     }
 
     #[test]

@@ -2,7 +2,9 @@
 //! (SLICOT's TB05AD, used by python-control).
 //!
 //! A is reduced once to upper Hessenberg form by an orthogonal similarity, A = Q H Qᵀ
-//! (Householder reflections, nalgebra's `Hessenberg`), and B and C follow it:
+//! (Householder reflections: nalgebra's `Hessenberg` up to [`NALGEBRA_UP_TO`] states, the
+//! digits small models' reports pin; faer's blocked reduction above,
+//! [`model_dsl::eigen::hessenberg`]), and B and C follow it:
 //! b̃ = Qᵀ B w, C̃ = C Q. Then for every frequency
 //!
 //! ```text
@@ -27,6 +29,7 @@
 //! input is needed.
 
 use model_dsl::StateSpace;
+use model_dsl::eigen::{EigenDecomposition, NALGEBRA_UP_TO};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::BTreeMap;
 
@@ -65,6 +68,8 @@ impl HessenbergFrf {
         // nalgebra refuses an empty matrix: with no state reached, H, Q are 0 × 0.
         let (q, h) = if n == 0 {
             (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
+        } else if n > NALGEBRA_UP_TO {
+            model_dsl::eigen::hessenberg(&a)
         } else {
             a.hessenberg().unpack()
         };
@@ -323,9 +328,12 @@ pub fn peaks(freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
 /// magnitudes of all outputs at a visited frequency are kept for the outputs of that
 /// bracket (at most [`REFINE_CACHE_VALUES`] numbers).
 pub fn refine_peaks(frf: &HessenbergFrf, freqs_hz: &[f64], peaks: &mut [Option<(f64, f64)>]) {
-    let mut work = frf.work();
-    let p = frf.outputs();
-    // (grid index, output) of every peak inside the grid, grouped by grid index.
+    let todo = interior_peaks(freqs_hz, peaks);
+    refine_by_solves(frf, freqs_hz, peaks, todo);
+}
+
+/// (grid index, output) of every peak inside the grid, sorted (grouped by grid index).
+fn interior_peaks(freqs_hz: &[f64], peaks: &[Option<(f64, f64)>]) -> Vec<(usize, usize)> {
     let mut todo: Vec<(usize, usize)> = peaks
         .iter()
         .enumerate()
@@ -336,6 +344,18 @@ pub fn refine_peaks(frf: &HessenbergFrf, freqs_hz: &[f64], peaks: &mut [Option<(
         })
         .collect();
     todo.sort_unstable();
+    todo
+}
+
+/// [`refine_peaks`] of the peaks `todo` (grid index, output), by Hessenberg solves.
+fn refine_by_solves(
+    frf: &HessenbergFrf,
+    freqs_hz: &[f64],
+    peaks: &mut [Option<(f64, f64)>],
+    todo: Vec<(usize, usize)>,
+) {
+    let mut work = frf.work();
+    let p = frf.outputs();
     let mut cache: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
     let mut bracket = usize::MAX;
     for (i, j) in todo {
@@ -359,12 +379,113 @@ pub fn refine_peaks(frf: &HessenbergFrf, freqs_hz: &[f64], peaks: &mut [Option<(
             value
         };
         let (x, m) = golden_max(freqs_hz[i - 1].ln(), freqs_hz[i + 1].ln(), mag);
-        if let Some((_, grid_max)) = peaks[j]
-            && m.is_finite()
-            && m >= grid_max
-        {
-            peaks[j] = Some((x.exp(), m));
+        keep_if_higher(&mut peaks[j], x, m);
+    }
+}
+
+/// The refined peak (e^x, m) replaces the grid's if it is at least as high.
+fn keep_if_higher(peak: &mut Option<(f64, f64)>, x: f64, m: f64) {
+    if let Some((_, grid_max)) = *peak
+        && m.is_finite()
+        && m >= grid_max
+    {
+        *peak = Some((x.exp(), m));
+    }
+}
+
+/// Above this many states, [`refine_peaks_modal`] refines the peaks in the analysis (a
+/// Hessenberg solve per search step costs O(n²), and there are 62 steps per output).
+pub const MODAL_REFINE_ABOVE: usize = 64;
+
+/// The relative agreement with the Hessenberg magnitudes that [`refine_peaks_modal`]
+/// requires of the modal form on a peak's bracket before it searches with it.
+pub const MODAL_TOLERANCE: f64 = 1e-10;
+
+/// [`refine_peaks`] through the modal form where it is accurate: for each peak, the modal
+/// magnitudes at the bracket's three grid points (`mag`, row frequency, column output, the
+/// Hessenberg ones) must agree to [`MODAL_TOLERANCE`] of the peak; then the same
+/// golden-section search runs on the modal form at O(n) per step. The other peaks (a
+/// badly conditioned eigenvector basis) are refined by Hessenberg solves.
+pub fn refine_peaks_modal(
+    frf: &HessenbergFrf,
+    modal: &ModalFrf,
+    freqs_hz: &[f64],
+    mag: &DMatrix<f64>,
+    peaks: &mut [Option<(f64, f64)>],
+) {
+    let at = |f: f64| Complex::new(0.0, std::f64::consts::TAU * f);
+    let mut by_solves = Vec::new();
+    for (i, j) in interior_peaks(freqs_hz, peaks) {
+        let agrees = (i - 1..=i + 1).all(|k| {
+            (modal.output_at(at(freqs_hz[k]), j).norm() - mag[(k, j)]).abs()
+                <= MODAL_TOLERANCE * mag[(i, j)]
+        });
+        if !agrees {
+            by_solves.push((i, j));
+            continue;
         }
+        let (x, m) = golden_max(freqs_hz[i - 1].ln(), freqs_hz[i + 1].ln(), |log_f| {
+            modal.output_at(at(log_f.exp()), j).norm()
+        });
+        keep_if_higher(&mut peaks[j], x, m);
+    }
+    refine_by_solves(frf, freqs_hz, peaks, by_solves);
+}
+
+/// The modal form of the response to one input combination w, from A's eigendecomposition
+/// A V = V Λ: with V y = B w and R = (C V) diag(y),
+///
+/// ```text
+/// H_j(s) w = Σ_k R_jk / (s − λ_k) + (D w)_j,
+/// ```
+///
+/// O(n) per output and frequency. Exact in exact arithmetic for a diagonalizable A; in
+/// floating point as accurate as V is well conditioned, which is why
+/// [`refine_peaks_modal`] checks it against the Hessenberg solves.
+#[derive(Clone, Debug)]
+pub struct ModalFrf {
+    poles: Vec<Complex<f64>>,
+    /// R, row-major (row j: output j's residues).
+    residues: Vec<Complex<f64>>,
+    d: DVector<f64>,
+}
+
+impl ModalFrf {
+    /// The modal form of `ss` for the weights `weights`; `None` if V is singular.
+    pub fn new(ss: &StateSpace, weights: &DVector<f64>, dec: &EigenDecomposition) -> Option<Self> {
+        let n = dec.values.len();
+        let bw: Vec<Complex<f64>> = (&ss.b * weights)
+            .iter()
+            .map(|x| Complex::new(*x, 0.0))
+            .collect();
+        let y = dec.coordinates_of(&bw)?;
+        let p = ss.c.nrows();
+        let mut residues = vec![Complex::new(0.0, 0.0); p * n];
+        // C V over the nonzero entries of C (outputs are mostly states: one entry a row).
+        for (j, row) in residues.chunks_mut(n.max(1)).enumerate().take(p) {
+            for i in (0..n).filter(|&i| ss.c[(j, i)] != 0.0) {
+                let c = ss.c[(j, i)];
+                for (k, r) in row.iter_mut().enumerate() {
+                    *r += dec.vectors[(i, k)] * c;
+                }
+            }
+            for (r, yk) in row.iter_mut().zip(&y) {
+                *r *= yk;
+            }
+        }
+        Some(ModalFrf {
+            poles: dec.values.clone(),
+            residues,
+            d: &ss.d * weights,
+        })
+    }
+
+    /// Output `j`'s response at s (infinite at a pole).
+    pub fn output_at(&self, s: Complex<f64>, j: usize) -> Complex<f64> {
+        let n = self.poles.len();
+        let row = &self.residues[j * n..(j + 1) * n];
+        let sum: Complex<f64> = row.iter().zip(&self.poles).map(|(r, l)| r / (s - l)).sum();
+        sum + self.d[j]
     }
 }
 

@@ -241,8 +241,16 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     let p = ss.c.nrows();
 
     stages.start("modal analysis");
-    let modes =
-        modal::modes(ss, &model.coordinates, model.mass()).map_err(NumericError::Eigenvalues)?;
+    // Above NALGEBRA_UP_TO states, one eigendecomposition serves the modes and the FRF.
+    let decomposition = (ss.a.nrows() > modal::NALGEBRA_UP_TO)
+        .then(|| ss.eigen_decomposition())
+        .transpose()
+        .map_err(NumericError::Eigenvalues)?;
+    let modes = match &decomposition {
+        Some(d) => modal::modes_of(d, &model.coordinates, model.mass()),
+        None => modal::modes_by_inverse_iteration(ss, &model.coordinates, model.mass())
+            .map_err(NumericError::Eigenvalues)?,
+    };
     let eig: Vec<_> = modes.iter().map(|m| m.lambda).collect();
     let (max_re, stab) = modal::stability(&eig);
 
@@ -327,7 +335,14 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         .ok_or_else(|| frf_singular(ss, &eig, plan.frf_f_min, plan.frf_f_max))?;
     let mag = h.map(|c| c.norm());
     let mut peaks = frf::peaks(&freqs, &mag);
-    frf::refine_peaks(&reduced, &freqs, &mut peaks);
+    let decomposition = match decomposition {
+        None if ss.a.nrows() > frf::MODAL_REFINE_ABOVE => ss.eigen_decomposition().ok(),
+        d => d,
+    };
+    match decomposition.and_then(|d| frf::ModalFrf::new(ss, &weights, &d)) {
+        Some(m) => frf::refine_peaks_modal(&reduced, &m, &freqs, &mag, &mut peaks),
+        None => frf::refine_peaks(&reduced, &freqs, &mut peaks),
+    }
     let frf = FrfResult {
         freqs_hz: freqs,
         mag,

@@ -3,14 +3,24 @@
 //!
 //! Natural frequency f_n = |λ| / 2π, damped frequency f_d = |ω_d| / 2π, damping ratio
 //! ζ = −σ / |λ| (λ = σ + jω_d) and the stability verdict (one tolerance) come from
-//! [`model_dsl::modal`], shared with `symdyn derive`'s printers. Eigenvectors come from inverse iteration with a complex LU of
-//! (A − μI), μ a hair off λ. The dominant coordinate is the one with the largest share of the
-//! mode's kinetic energy, share_i ∝ |v̄_i (M v)_i| over the coordinate part v of the
-//! eigenvector, when the mass matrix is known; otherwise the largest |v_i| (then units of
-//! different coordinates are compared as they are).
+//! [`model_dsl::modal`], shared with `symdyn derive`'s printers. The dominant coordinate is
+//! the one with the largest share of the mode's kinetic energy, share_i ∝ |v̄_i (M v)_i|
+//! over the coordinate part v of the eigenvector, when the mass matrix is known; otherwise
+//! the largest |v_i| (then units of different coordinates are compared as they are).
+//!
+//! Two ways to the eigenvectors, with the same modes (`tests/modal_paths.rs`: frequencies,
+//! damping, dominant coordinate, shares to 1e-10 relative):
+//! - up to [`NALGEBRA_UP_TO`] states ([`modes_by_inverse_iteration`]): nalgebra's
+//!   eigenvalues, then one inverse iteration per mode with a complex LU of (A − μI), μ a
+//!   hair off λ, and the shares per mode: O(n³) per mode, the digits small models' reports
+//!   pin;
+//! - above ([`modes_by_decomposition`]): faer's eigenvalues and eigenvectors at once
+//!   ([`StateSpace::eigen_decomposition`], O(n³) for all modes), and the shares of every mode
+//!   from one product M · V_q (V_q the coordinate rows of the eigenvectors).
 
+pub use model_dsl::eigen::NALGEBRA_UP_TO;
 use model_dsl::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
-use model_dsl::{NumericError, StateSpace};
+use model_dsl::{EigenDecomposition, NumericError, StateSpace};
 use nalgebra::{Complex, DMatrix, DVector};
 
 #[derive(Clone, Debug)]
@@ -42,8 +52,23 @@ pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<C
 }
 
 /// Modes in the order of `ss.eigenvalues()`. `coordinates` are the first
-/// `coordinates.len()` states; `mass` (if known) weights the energy shares.
+/// `coordinates.len()` states; `mass` (if known) weights the energy shares. Up to
+/// [`NALGEBRA_UP_TO`] states by inverse iteration, above by the eigendecomposition (module
+/// docs).
 pub fn modes(
+    ss: &StateSpace,
+    coordinates: &[String],
+    mass: Option<&DMatrix<f64>>,
+) -> Result<Vec<Mode>, NumericError> {
+    if ss.a.nrows() <= NALGEBRA_UP_TO {
+        modes_by_inverse_iteration(ss, coordinates, mass)
+    } else {
+        modes_by_decomposition(ss, coordinates, mass)
+    }
+}
+
+/// The modes from `ss.eigenvalues()` and one inverse iteration per mode (module docs).
+pub fn modes_by_inverse_iteration(
     ss: &StateSpace,
     coordinates: &[String],
     mass: Option<&DMatrix<f64>>,
@@ -56,7 +81,7 @@ pub fn modes(
         .map(|&lambda| {
             let v = eigenvector(&ac, lambda);
             let q: Vec<Complex<f64>> = (0..nq).map(|i| v[i]).collect();
-            let mut shares: Vec<f64> = match mass {
+            let shares: Vec<f64> = match mass {
                 Some(mm) if mm.nrows() == nq => (0..nq)
                     .map(|i| {
                         let mv: Complex<f64> =
@@ -66,31 +91,77 @@ pub fn modes(
                     .collect(),
                 _ => q.iter().map(|c| c.norm_sqr()).collect(),
             };
-            let total: f64 = shares.iter().sum();
-            if total > 0.0 && total.is_finite() {
-                shares.iter_mut().for_each(|s| *s /= total);
-            }
-            let (dom, share) =
-                shares
-                    .iter()
-                    .enumerate()
-                    .fold(
-                        (0, f64::NEG_INFINITY),
-                        |acc, (i, &s)| {
-                            if s > acc.1 { (i, s) } else { acc }
-                        },
-                    );
-            Mode {
-                lambda,
-                freq_hz: natural_frequency_hz(lambda),
-                damped_freq_hz: damped_frequency_hz(lambda),
-                damping_ratio: damping_ratio(lambda).unwrap_or(f64::NAN),
-                dominant: coordinates.get(dom).cloned().unwrap_or_default(),
-                dominant_share: share.max(0.0),
-                shares,
-            }
+            mode(lambda, shares, coordinates)
         })
         .collect())
+}
+
+/// The modes from `ss.eigen_decomposition()` ([`modes_of`]).
+pub fn modes_by_decomposition(
+    ss: &StateSpace,
+    coordinates: &[String],
+    mass: Option<&DMatrix<f64>>,
+) -> Result<Vec<Mode>, NumericError> {
+    Ok(modes_of(&ss.eigen_decomposition()?, coordinates, mass))
+}
+
+/// The modes of the eigendecomposition `dec` of A, every mode's shares from one product
+/// M · V_q (module docs).
+pub fn modes_of(
+    dec: &EigenDecomposition,
+    coordinates: &[String],
+    mass: Option<&DMatrix<f64>>,
+) -> Vec<Mode> {
+    let nq = coordinates.len().min(dec.values.len());
+    let vq = dec.vectors.rows(0, nq);
+    // |v̄_i (M v)_i| per entry; M real, so M·V as two real products.
+    let shares: DMatrix<f64> = match mass {
+        Some(mm) if mm.nrows() == nq => {
+            let (re, im) = (vq.map(|z| z.re), vq.map(|z| z.im));
+            let (mre, mim) = (mm * &re, mm * &im);
+            DMatrix::from_fn(nq, vq.ncols(), |i, k| {
+                (vq[(i, k)].conj() * Complex::new(mre[(i, k)], mim[(i, k)])).norm()
+            })
+        }
+        _ => vq.map(|z| z.norm_sqr()),
+    };
+    dec.values
+        .iter()
+        .enumerate()
+        .map(|(k, &lambda)| {
+            mode(
+                lambda,
+                shares.column(k).iter().copied().collect(),
+                coordinates,
+            )
+        })
+        .collect()
+}
+
+/// The mode of eigenvalue `lambda` with the unnormalized coordinate shares `shares`.
+fn mode(lambda: Complex<f64>, mut shares: Vec<f64>, coordinates: &[String]) -> Mode {
+    let total: f64 = shares.iter().sum();
+    if total > 0.0 && total.is_finite() {
+        shares.iter_mut().for_each(|s| *s /= total);
+    }
+    let (dom, share) = shares
+        .iter()
+        .enumerate()
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |acc, (i, &s)| {
+                if s > acc.1 { (i, s) } else { acc }
+            },
+        );
+    Mode {
+        lambda,
+        freq_hz: natural_frequency_hz(lambda),
+        damped_freq_hz: damped_frequency_hz(lambda),
+        damping_ratio: damping_ratio(lambda).unwrap_or(f64::NAN),
+        dominant: coordinates.get(dom).cloned().unwrap_or_default(),
+        dominant_share: share.max(0.0),
+        shares,
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,73 @@
+//! The two ways of `analysis::modal` to the modes (issue 11): inverse iteration per mode
+//! (up to `NALGEBRA_UP_TO` states) and faer's eigendecomposition with the shares of every
+//! mode from one product M · V (above). On chains of 10 to 100 masses both give the same
+//! modes: eigenvalues and frequencies to 1e-10 relative, damping ratios to 1e-10, the same
+//! dominant coordinate, and the energy shares to 1e-9 of the mode's largest (`SHARES` says
+//! why not 1e-10).
+
+use model_dsl::{Derivation, ParamValues, canned};
+use symdyn::analysis::modal::{self, Mode};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Asserts that the modes agree; returns the shares' largest difference relative to the
+/// mode's largest share.
+fn same_mode(n: usize, k: usize, a: &Mode, b: &Mode) -> f64 {
+    let at = format!("chain {n}, mode {k}: {} vs {}", a.lambda, b.lambda);
+    assert!(
+        (a.lambda - b.lambda).norm() <= 1e-10 * b.lambda.norm(),
+        "{at}"
+    );
+    assert!(rel(a.freq_hz, b.freq_hz) <= 1e-10, "{at}");
+    assert!(rel(a.damped_freq_hz, b.damped_freq_hz) <= 1e-10, "{at}");
+    // ζ = −Re λ/|λ| on [0, 1]: the two eigenvalue solvers agree on Re λ to round-off of ‖A‖
+    // (1e-13 here), which is 1e-10 of a lightly damped mode's own Re λ, so ζ is compared
+    // on its scale, 1.
+    assert!((a.damping_ratio - b.damping_ratio).abs() <= 1e-10, "{at}");
+    assert_eq!(a.dominant, b.dominant, "{at}");
+    let top = b.shares.iter().copied().fold(0.0, f64::max);
+    let mut worst = 0.0_f64;
+    for (x, y) in a.shares.iter().zip(&b.shares) {
+        worst = worst.max((x - y).abs() / top);
+        assert!((x - y).abs() <= SHARES * top, "{at}: share {x} vs {y}");
+    }
+    worst
+}
+
+/// The shares' tolerance, relative to the mode's largest share. The inverse iteration
+/// shifts λ by 1e-9 relative, which leaves neighbouring modes' components in its
+/// eigenvector at about 1e-9 × |λ| / gap: the reference itself is good to about 1e-10 on
+/// the 100-mass chain (the worst difference measured there is 1.4e-10), so 1e-9.
+const SHARES: f64 = 1e-9;
+
+#[test]
+fn decomposition_and_inverse_iteration_give_the_same_modes() {
+    let mut worst = 0.0_f64;
+    for n in [10, 40, 100] {
+        let sys = Derivation::from_model(canned::mass_spring_damper(n))
+            .unwrap()
+            .linear_system(&ParamValues::new())
+            .unwrap();
+        let ss = sys.state_space().unwrap();
+        // Without a mass matrix (the largest |v_i|) on the small chain only: debug builds are slow.
+        let masses = if n <= 10 {
+            vec![Some(&sys.m), None]
+        } else {
+            vec![Some(&sys.m)]
+        };
+        for mass in masses {
+            let by_iteration =
+                modal::modes_by_inverse_iteration(&ss, &sys.coordinates, mass).unwrap();
+            let by_decomposition =
+                modal::modes_by_decomposition(&ss, &sys.coordinates, mass).unwrap();
+            assert_eq!(by_iteration.len(), 2 * n);
+            assert_eq!(by_decomposition.len(), 2 * n);
+            for (k, (a, b)) in by_decomposition.iter().zip(&by_iteration).enumerate() {
+                worst = worst.max(same_mode(n, k, a, b));
+            }
+        }
+    }
+    eprintln!("largest difference of the shares: {worst:e} of the mode's largest share");
+}
