@@ -3,12 +3,13 @@
 //! 1000-mass chain runs, while asking for every output of a long study is still refused at
 //! the key's line; and the estimate is within 2× of the bytes a run writes.
 
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::Command;
 use symdyn::analysis::study::{self, StudyFile, cost};
 
 #[path = "common/chain.rs"]
 mod chain;
+mod cli_support;
 
 fn load(path: &Path) -> symdyn::analysis::System {
     symdyn::analysis::cli::load_model(path, None)
@@ -37,17 +38,17 @@ fn the_default_study_of_a_1000_mass_chain_passes_and_all_outputs_do_not() {
 
 /// Runs `symdyn analyze` and returns (exit code, stderr).
 fn analyze(model: &Path, study: &Path, out: &Path, extra: &[&str]) -> (i32, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .arg("analyze")
-        .arg(model)
-        .arg("--study")
-        .arg(study)
-        .arg("--out")
-        .arg(out)
-        .arg("-q")
-        .args(extra)
-        .output()
-        .expect("run symdyn");
+    let mut args: Vec<&OsStr> = vec![
+        "analyze".as_ref(),
+        model.as_os_str(),
+        "--study".as_ref(),
+        study.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "-q".as_ref(),
+    ];
+    args.extend(extra.iter().map(|a| OsStr::new(*a)));
+    let o = cli_support::symdyn(&args);
     (
         o.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&o.stderr).into_owned(),

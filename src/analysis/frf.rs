@@ -155,14 +155,21 @@ impl HessenbergFrf {
     }
 
     /// The response at every frequency of `freqs_hz` (row f, column output); `None` if
-    /// sI − A is singular at one of them.
+    /// sI − A is singular at one of them. The frequencies are independent solves, run on
+    /// rayon's threads; each is computed the same way on any thread, so the result is the
+    /// same bytes.
     pub fn response(&self, freqs_hz: &[f64]) -> Option<DMatrix<Complex<f64>>> {
-        let mut w = self.work();
+        use rayon::prelude::*;
+        let rows: Vec<Option<DVector<Complex<f64>>>> = freqs_hz
+            .par_iter()
+            .map_init(
+                || self.work(),
+                |w, &f| self.outputs_into(Complex::new(0.0, std::f64::consts::TAU * f), w),
+            )
+            .collect();
         let mut out = DMatrix::zeros(freqs_hz.len(), self.c.nrows());
-        for (row, &f) in freqs_hz.iter().enumerate() {
-            let s = Complex::new(0.0, std::f64::consts::TAU * f);
-            let y = self.outputs_into(s, &mut w)?;
-            out.set_row(row, &y.transpose());
+        for (row, y) in rows.into_iter().enumerate() {
+            out.set_row(row, &y?.transpose());
         }
         Some(out)
     }
