@@ -170,8 +170,9 @@ pub(crate) fn decomposition(a: &DMatrix<f64>) -> Result<EigenDecomposition, Nume
 
 /// The orthogonal reduction of the square matrix `a` (at least 2 × 2) to upper Hessenberg
 /// form, a = Q H Qᵀ, by faer's blocked Householder reduction (the first step of
-/// [`decomposition`]): returns (Q, H), H with exact zeros below the subdiagonal. Parallel
-/// as [`FAER_TASKS`] says, so the same bytes on every machine.
+/// [`StateSpace::eigen_decomposition`](crate::StateSpace::eigen_decomposition)): returns
+/// (Q, H), H with exact zeros below the subdiagonal. Parallel with faer's fixed task
+/// count, so the same bytes on every machine.
 pub fn hessenberg(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
     use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
