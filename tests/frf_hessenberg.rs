@@ -145,3 +145,51 @@ fn refined_peaks_match_a_search_per_output() {
     }
     assert!(checked > 10, "{checked}");
 }
+
+/// Above `NALGEBRA_UP_TO` states A is reduced by faer's blocked Hessenberg reduction: a
+/// 101-mass chain (202 states) against the dense solve, on a grid of 40 frequencies (the
+/// dense solve is slow in debug builds).
+#[test]
+fn a_chain_above_nalgebra_up_to_matches_the_dense_solve() {
+    let ss = chain(101);
+    assert!(ss.a.nrows() > model_dsl::eigen::NALGEBRA_UP_TO);
+    let freqs = frf::log_space(0.01, 20.0, 40);
+    let worst = worst_relative_difference(&ss, &all_inputs(&ss), &freqs);
+    assert!(worst < 1e-10, "relative difference {worst:e}");
+}
+
+/// The modal form (`ModalFrf`, H(s) = Σ R/(s − λ) + D) equals the Hessenberg solve to
+/// 1e-10 on a chain, and the peaks refined on it (`refine_peaks_modal`) equal those of
+/// `refine_peaks`: heights to 1e-10, frequencies to 1e-6 (the top of a peak is flat, so
+/// round-off moves its argmax by about the square root of the magnitudes' round-off).
+#[test]
+fn peaks_refined_on_the_modal_form_match_the_hessenberg_ones() {
+    let ss = chain(30);
+    let w = all_inputs(&ss);
+    let reduced = frf::HessenbergFrf::new(&ss, &w);
+    let dec = ss.eigen_decomposition().unwrap();
+    let modal = frf::ModalFrf::new(&ss, &w, &dec).expect("diagonalizable");
+    let freqs = frf::log_space(0.1, 20.0, 200);
+    let h = reduced.response(&freqs).unwrap();
+    for (i, f) in freqs.iter().enumerate() {
+        let s = Complex::new(0.0, std::f64::consts::TAU * f);
+        for j in 0..h.ncols() {
+            let scale = h.column(j).iter().map(|c| c.norm()).fold(0.0, f64::max);
+            let d = (modal.output_at(s, j) - h[(i, j)]).norm();
+            assert!(d <= 1e-10 * scale, "{f} Hz, output {j}: {d:e}");
+        }
+    }
+    let mag = h.map(|c| c.norm());
+    let grid = frf::peaks(&freqs, &mag);
+    let (mut by_solves, mut by_modes) = (grid.clone(), grid.clone());
+    frf::refine_peaks(&reduced, &freqs, &mut by_solves);
+    frf::refine_peaks_modal(&reduced, &modal, &freqs, &mag, &mut by_modes);
+    let mut moved = 0;
+    for (j, (a, b)) in by_modes.iter().zip(&by_solves).enumerate() {
+        let ((fa, ma), (fb, mb)) = (a.unwrap(), b.unwrap());
+        assert!((ma - mb).abs() <= 1e-10 * mb, "output {j}: {ma} vs {mb}");
+        assert!((fa - fb).abs() <= 1e-6 * fb, "output {j}: {fa} vs {fb} Hz");
+        moved += usize::from(Some((fb, mb)) != grid[j]);
+    }
+    assert!(moved > 10, "{moved} peaks refined");
+}
