@@ -12,10 +12,6 @@ use model_dsl::{Derivation, ParamValues, canned};
 use nalgebra::DMatrix;
 use symdyn::analysis::System;
 
-#[path = "common/chain.rs"]
-mod chain;
-use chain::chain_text;
-
 fn chain(n: usize) -> Derivation {
     Derivation::from_model(canned::mass_spring_damper(n)).unwrap()
 }

@@ -402,7 +402,7 @@ fn keep_if_higher(peak: &mut Option<(f64, f64)>, x: f64, m: f64) {
 
 /// Above this many states, [`refine_peaks_modal`] refines the peaks in the analysis (a
 /// Hessenberg solve per search step costs O(n²), and there are 62 steps per output).
-pub const MODAL_REFINE_ABOVE: usize = 64;
+pub const MODAL_REFINE_ABOVE: usize = super::SMALL_MODEL_STATES;
 
 /// The relative agreement with the Hessenberg magnitudes that [`refine_peaks_modal`]
 /// requires of the modal form on a peak's bracket before it searches with it.

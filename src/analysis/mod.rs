@@ -236,14 +236,21 @@ fn frf_singular(
     }
 }
 
+/// Up to this many states every stage keeps its small-model path, whose digits the small
+/// models' reports pin: nalgebra's eigenvalues and one inverse iteration per mode, the dense
+/// Φ = e^{Ah}, Hessenberg solves for the FRF peaks. Above, one eigendecomposition of A
+/// (faer) serves the modes, the modal time stepping and the FRF peaks' refinement.
+pub const SMALL_MODEL_STATES: usize = 64;
+
 /// Runs every numerical stage of the analysis (everything but writing files).
 pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Results, NumericError> {
     let ss = &model.ss;
     let p = ss.c.nrows();
 
     stages.start("modal analysis");
-    // Above NALGEBRA_UP_TO states, one eigendecomposition serves the modes and the FRF.
-    let decomposition = (ss.a.nrows() > modal::NALGEBRA_UP_TO)
+    // Above SMALL_MODEL_STATES, one eigendecomposition serves the modes, the time
+    // responses and the FRF peaks.
+    let decomposition = (ss.a.nrows() > SMALL_MODEL_STATES)
         .then(|| ss.eigen_decomposition())
         .transpose()
         .map_err(NumericError::Eigenvalues)?;
@@ -256,7 +263,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     let (max_re, stab) = modal::stability(&eig);
 
     stages.start("discretization (expm)");
-    let disc = sim::Propagator::new(ss, plan.dt());
+    let disc = sim::Propagator::with_decomposition(ss, plan.dt(), decomposition.as_ref());
     if !disc.is_finite() {
         let norm =
             ss.a.row_iter()
@@ -336,10 +343,6 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         .ok_or_else(|| frf_singular(ss, &eig, plan.frf_f_min, plan.frf_f_max))?;
     let mag = h.map(|c| c.norm());
     let mut peaks = frf::peaks(&freqs, &mag);
-    let decomposition = match decomposition {
-        None if ss.a.nrows() > frf::MODAL_REFINE_ABOVE => ss.eigen_decomposition().ok(),
-        d => d,
-    };
     match decomposition.and_then(|d| frf::ModalFrf::new(ss, &weights, &d)) {
         Some(m) => frf::refine_peaks_modal(&reduced, &m, &freqs, &mag, &mut peaks),
         None => frf::refine_peaks(&reduced, &freqs, &mut peaks),

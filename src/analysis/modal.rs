@@ -10,7 +10,7 @@
 //!
 //! Two ways to the eigenvectors, with the same modes (`tests/modal_paths.rs`: frequencies,
 //! damping, dominant coordinate, shares to 1e-10 relative):
-//! - up to [`NALGEBRA_UP_TO`] states ([`modes_by_inverse_iteration`]): nalgebra's
+//! - up to [`SMALL_MODEL_STATES`] states ([`modes_by_inverse_iteration`]): nalgebra's
 //!   eigenvalues, then one inverse iteration per mode with a complex LU of (A − μI), μ a
 //!   hair off λ, and the shares per mode: O(n³) per mode, the digits small models' reports
 //!   pin;
@@ -18,7 +18,7 @@
 //!   ([`StateSpace::eigen_decomposition`], O(n³) for all modes), and the shares of every mode
 //!   from one product M · V_q (V_q the coordinate rows of the eigenvectors).
 
-pub use model_dsl::eigen::NALGEBRA_UP_TO;
+pub use super::SMALL_MODEL_STATES;
 use model_dsl::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
 use model_dsl::{EigenDecomposition, NumericError, StateSpace};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -53,14 +53,14 @@ pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<C
 
 /// Modes in the order of `ss.eigenvalues()`. `coordinates` are the first
 /// `coordinates.len()` states; `mass` (if known) weights the energy shares. Up to
-/// [`NALGEBRA_UP_TO`] states by inverse iteration, above by the eigendecomposition (module
+/// [`SMALL_MODEL_STATES`] states by inverse iteration, above by the eigendecomposition (module
 /// docs).
 pub fn modes(
     ss: &StateSpace,
     coordinates: &[String],
     mass: Option<&DMatrix<f64>>,
 ) -> Result<Vec<Mode>, NumericError> {
-    if ss.a.nrows() <= NALGEBRA_UP_TO {
+    if ss.a.nrows() <= SMALL_MODEL_STATES {
         modes_by_inverse_iteration(ss, coordinates, mass)
     } else {
         modes_by_decomposition(ss, coordinates, mass)

@@ -1,10 +1,15 @@
 //! An independent numeric assembly of the shallot planter's matrices straight from the
 //! spec (`shared/spec/shallot-planter.md`): wheel deformation vectors, coupling
 //! differences and the linearized Bekker stiffness, written by hand without the symbolic
-//! engine. Shared by the tests that check the derivation against it.
+//! engine. Shared by the tests that check the derivation against it; `chain.rs` is the
+//! N-mass chain model text of the large-model tests.
 
 #![allow(dead_code)]
 
+mod chain;
+
+#[allow(unused_imports)] // used by the large-model tests only
+pub use chain::chain_text;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
 
@@ -144,28 +149,4 @@ pub fn rel_err(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     assert_eq!(a.shape(), b.shape());
     let scale = b.amax().max(f64::MIN_POSITIVE);
     (a - b).amax() / scale
-}
-
-/// The text `tools/chain_model.py N` writes: an N-mass chain on a moving base.
-pub fn chain_text(n: usize) -> String {
-    let mut s = format!("model chain_{n};\ninput u [m];\n");
-    for i in 1..=n {
-        s.push_str(&format!(
-            "param m{i} = {} [kg];\nparam k{i} = 1000 [N/m];\nparam c{i} = 2 [N*s/m];\ncoord x{i} [m];\n",
-            1.0 + 0.01 * i as f64
-        ));
-    }
-    for i in 1..=n {
-        let (prev, dprev) = if i == 1 {
-            ("u".to_string(), "dot(u)".to_string())
-        } else {
-            (format!("x{}", i - 1), format!("dot(x{})", i - 1))
-        };
-        let op = if i == 1 { "=" } else { "+=" };
-        s.push_str(&format!(
-            "T {op} 1/2*m{i}*dot(x{i})^2;\nV {op} 1/2*k{i}*(x{i} - {prev})^2;\n\
-             D {op} 1/2*c{i}*(dot(x{i}) - {dprev})^2;\n"
-        ));
-    }
-    s
 }

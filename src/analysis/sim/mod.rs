@@ -23,7 +23,7 @@
 
 pub mod modal;
 
-use model_dsl::StateSpace;
+use model_dsl::{EigenDecomposition, StateSpace};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// Φ and the input matrices of one step size.
@@ -64,7 +64,7 @@ impl Discretization {
 
 /// Up to this many states, [`Propagator`] uses the dense Φ (the planter's 16 and the
 /// quarter car's 4 keep their exact digits); above, the modal recurrence when it applies.
-pub const DENSE_UP_TO: usize = 64;
+pub const DENSE_UP_TO: usize = super::SMALL_MODEL_STATES;
 
 /// The time-stepping of one step size: dense Φ or modal (module docs).
 #[derive(Clone, Debug)]
@@ -79,8 +79,18 @@ impl Propagator {
     /// The modal recurrence above [`DENSE_UP_TO`] states when A's eigenvectors are well
     /// conditioned ([`modal::MAX_CONDITION`]), else the dense Φ.
     pub fn new(ss: &StateSpace, h: f64) -> Self {
+        let evd = (ss.a.nrows() > DENSE_UP_TO)
+            .then(|| ss.eigen_decomposition().ok())
+            .flatten();
+        Self::with_decomposition(ss, h, evd.as_ref())
+    }
+
+    /// As [`Propagator::new`], with A's eigendecomposition if computed already (the
+    /// analysis computes it once for the modes, this and the FRF).
+    pub fn with_decomposition(ss: &StateSpace, h: f64, evd: Option<&EigenDecomposition>) -> Self {
         if ss.a.nrows() > DENSE_UP_TO
-            && let Ok(m) = modal::ModalDiscretization::new(ss, h)
+            && let Some(evd) = evd
+            && let Ok(m) = modal::ModalDiscretization::from_decomposition(ss, h, evd)
         {
             return Propagator::Modal(m);
         }

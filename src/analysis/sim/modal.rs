@@ -26,7 +26,7 @@
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{DenseSolveCore, PartialPivLu};
 use faer::{Accum, Mat, MatMut, MatRef, Par};
-use model_dsl::StateSpace;
+use model_dsl::{EigenDecomposition, StateSpace};
 use nalgebra::{Complex, DVector};
 
 /// Above this cond₁(T), the modal basis is refused (module docs).
@@ -93,10 +93,19 @@ pub struct ModalDiscretization {
 impl ModalDiscretization {
     /// The modal recurrence of `ss` with step `h`, or why it is not used.
     pub fn new(ss: &StateSpace, h: f64) -> Result<Self, NotModal> {
+        let evd = ss.eigen_decomposition().map_err(NotModal::Eigen)?;
+        Self::from_decomposition(ss, h, &evd)
+    }
+
+    /// As [`ModalDiscretization::new`], from A's eigendecomposition `evd` computed already.
+    pub fn from_decomposition(
+        ss: &StateSpace,
+        h: f64,
+        evd: &EigenDecomposition,
+    ) -> Result<Self, NotModal> {
         let n = ss.a.nrows();
         let m = ss.b.ncols();
-        let evd = ss.eigen_decomposition().map_err(NotModal::Eigen)?;
-        let (modes, basis) = real_basis(&evd)?;
+        let (modes, basis) = real_basis(evd)?;
         let lu = PartialPivLu::new(basis.as_ref());
         let basis_inv = lu.inverse();
         let cond = norm1(basis.as_ref()) * norm1(basis_inv.as_ref());
