@@ -7,7 +7,11 @@
 //! the reference axle, and its rate is u̇(t) = v·h'(v·t − p), computed analytically from the
 //! same profile (not by differencing). Force inputs get a signal of the case's type:
 //! harmonic `a·sin(2π v t / λ)`, random `a·h_f(v t) / (√2 σ)` (an independent ISO profile
-//! scaled to RMS a/√2, the RMS of the harmonic signal of amplitude a), pulse `a·sin(π (v t − start) / length)` while the reference axle is on the bump.
+//! scaled to RMS a/√2, the RMS of the harmonic signal of amplitude a), pulse `f·a·sin(π (v t − start) / length)` while the reference axle is on the bump (f the pulse's `force_factor`, 1 by default).
+//!
+//! With `random.right_coherence` ρ > 0 the right track is ρ·h_left + √(1 − ρ²)·h_own:
+//! the same expected variance, correlation ρ with the left track, and the difference
+//! h_left − h_right (what rolls the bodies) has variance 2(1 − ρ)σ².
 //!
 //! Sampling: every track is evaluated once on the grid x_k = k·v·Δt; an input whose delay is
 //! not a whole number of samples is linearly interpolated between grid points, which is
@@ -241,13 +245,26 @@ fn track_grid(plan: &Plan, kind: CaseKind, track: Track, len: usize, dx: f64) ->
             let rp = &plan.random;
             let prof = random_profile(plan, track.index() as u64);
             prof.sample(0.0, dx, len, &mut h, &mut dh);
+            let rho = rp.right_coherence;
+            if track == Track::Right && rho > 0.0 {
+                // right = ρ·left + √(1 − ρ²)·own: the same variance, correlation ρ.
+                let (mut hl, mut dhl) = (vec![0.0; len], vec![0.0; len]);
+                random_profile(plan, Track::Left.index() as u64)
+                    .sample(0.0, dx, len, &mut hl, &mut dhl);
+                let own = (1.0 - rho * rho).sqrt();
+                for j in 0..len {
+                    h[j] = rho * hl[j] + own * h[j];
+                    dh[j] = rho * dhl[j] + own * dh[j];
+                }
+            }
             apply_fade(&mut h, &mut dh, dx, rp.fade_in);
         }
         CaseKind::Pulse => {
             let pp = &plan.pulse;
-            if pp.tracks.contains(&track) {
+            let height = pp.height_on(track);
+            if height != 0.0 {
                 for j in 0..len {
-                    let (a, b) = half_sine(j as f64 * dx, pp.height, pp.start, pp.length);
+                    let (a, b) = half_sine(j as f64 * dx, height, pp.start, pp.length);
                     h[j] = a;
                     dh[j] = b;
                 }
@@ -317,7 +334,7 @@ fn force_grid(plan: &Plan, kind: CaseKind, input: usize, len: usize, dx: f64) ->
             let mut h = vec![0.0; len];
             let mut dh = vec![0.0; len];
             for j in 0..len {
-                let (a, b) = half_sine(j as f64 * dx, 1.0, pp.start, pp.length);
+                let (a, b) = half_sine(j as f64 * dx, pp.force_factor, pp.start, pp.length);
                 h[j] = a;
                 dh[j] = b;
             }

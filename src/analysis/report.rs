@@ -27,7 +27,7 @@ use super::excitation::iso_band_power;
 use super::figures;
 use super::sections::{Numbering, Section};
 use super::study::claims::capitalized;
-use super::study::{InputRole, Plan};
+use super::study::{InputRole, Plan, Track};
 use super::{Results, System};
 use model_dsl::format::{CompactBuffer, Style};
 
@@ -638,15 +638,17 @@ fn profiles(plan: &Plan) -> String {
     if plan.harmonic.fade_in > 0.0 {
         harmonic_extra += &format!(", faded in over {} m", num(plan.harmonic.fade_in));
     }
+    let (tracks_random, pulse_extra, force_pulse) = departures(plan);
     format!(
         "- **Harmonic**: h(x) = {} m · sin(2π x / {} m), i.e. f = v/λ = {} Hz{}.\n\
          - **Random**: ISO 8608 class {} (Gd(n0) = {} m³ at n0 = 0.1 cycles/m, waviness {}), \
          {} random-phase cosines between {} and {} cycles/m (temporal {}–{} Hz), seed {}; \
-         left, right and center tracks are independent. Theoretical RMS {} m; fade-in over {} m.\n\
+         {tracks_random}. Theoretical RMS {} m; fade-in over {} m.\n\
          - **Pulse**: half-sine bump of height {} m and length {} m ({} s), starting {} m ahead \
-         of the reference axle, on the {} track(s).\n\
+         of the reference axle, on the {} track(s){pulse_extra}.\n\
          - Force inputs receive a signal of the same type: a sine at f, an independent ISO \
-         profile scaled to the sine's RMS (amplitude/√2), or a half-sine of the bump's duration.\n",
+         profile scaled to the sine's RMS (amplitude/√2), or a half-sine of the bump's \
+         duration{force_pulse}.\n",
         num(plan.harmonic.amplitude),
         num(plan.harmonic.wavelength),
         num(f_h),
@@ -673,6 +675,38 @@ fn profiles(plan: &Plan) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     )
+}
+
+/// The profile sentences that change with the study's optional keys (right-track
+/// coherence, right-track bump height, force pulse factor); the defaults' wording otherwise.
+fn departures(plan: &Plan) -> (String, String, String) {
+    let rho = plan.random.right_coherence;
+    let tracks = if rho > 0.0 {
+        format!(
+            "the right track is {} · left + {} · its own stream (correlation {} with the left, \
+             left − right RMS √(2(1 − ρ)) σ), the center track is independent",
+            num(rho),
+            num((1.0 - rho * rho).sqrt()),
+            num(rho)
+        )
+    } else {
+        "left, right and center tracks are independent".to_string()
+    };
+    let pulse = match plan.pulse.right_height {
+        Some(h) if h != plan.pulse.height && plan.pulse.tracks.contains(&Track::Right) => {
+            format!(", {} m high on the right track", num(h))
+        }
+        _ => String::new(),
+    };
+    let force = if plan.pulse.force_factor != 1.0 {
+        format!(
+            " peaking at {} × the amplitude",
+            num(plan.pulse.force_factor)
+        )
+    } else {
+        String::new()
+    };
+    (tracks, pulse, force)
 }
 
 /// How the time responses are computed.

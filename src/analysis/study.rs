@@ -37,12 +37,16 @@
 //! components = 300     # log-spaced cosines, each carrying its band's exact power
 //! waviness = 2.0       # w in Gd(n) = Gd(n0)·(n/n0)^-w, n0 = 0.1 cycles/m
 //! fade_in = 1.0        # [m]
+//! right_coherence = 0.0 # ρ in [0, 1]: right = ρ·left + √(1 − ρ²)·(its own stream), so
+//!                      #   the tracks' difference has variance 2(1 − ρ)σ² (0: independent)
 //!
 //! [pulse]              # half-sine bump h(x) = height·sin(π (x − start) / length)
 //! height = 0.05        # [m]
 //! length = 0.5         # [m] (duration length / v)
 //! start = 1.0          # distance of the bump ahead of the reference axle at t = 0 [m]
 //! tracks = ["left", "right", "center"]  # tracks that carry the bump
+//! right_height = 0.05  # the bump's height on the right track [m] (default: height)
+//! force_factor = 1.0   # a force input's pulse peaks at force_factor × its amplitude
 //!
 //! [free]               # free response to initial perturbations, one run per coordinate
 //! coordinates = ["z1", "phi1", "z2", "zt"]  # default: the first four coordinates
@@ -120,6 +124,9 @@ pub enum StudyError {
     /// `random.class` is not an ISO 8608 class.
     #[error("study: `random.class` must be one of A..H (ISO 8608), got {0:?}")]
     RoughnessClass(String),
+    /// `random.right_coherence` is not in [0, 1].
+    #[error("study: `random.right_coherence` must be in [0, 1], got {0}")]
+    Coherence(f64),
     /// An upper bound that does not exceed its lower bound.
     #[error("study: `{upper}` must exceed `{lower}`")]
     EmptyRange {
@@ -415,6 +422,8 @@ pub struct Random {
     pub waviness: f64,
     /// Fade-in length \[m\].
     pub fade_in: f64,
+    /// ρ: the right track is ρ·left + √(1 − ρ²)·its own stream (0: independent).
+    pub right_coherence: f64,
 }
 
 impl Default for Random {
@@ -427,6 +436,7 @@ impl Default for Random {
             components: 300,
             waviness: 2.0,
             fade_in: 1.0,
+            right_coherence: 0.0,
         }
     }
 }
@@ -443,6 +453,21 @@ pub struct Pulse {
     pub start: f64,
     /// The tracks that carry the bump.
     pub tracks: Vec<Track>,
+    /// The bump's height on the right track \[m\] (`None`: `height`).
+    pub right_height: Option<f64>,
+    /// A force input's pulse peaks at this multiple of its amplitude.
+    pub force_factor: f64,
+}
+
+impl Pulse {
+    /// The bump's height on `track` \[m\] (0 off the bump's tracks).
+    pub fn height_on(&self, track: Track) -> f64 {
+        match track {
+            _ if !self.tracks.contains(&track) => 0.0,
+            Track::Right => self.right_height.unwrap_or(self.height),
+            _ => self.height,
+        }
+    }
 }
 
 impl Default for Pulse {
@@ -452,6 +477,8 @@ impl Default for Pulse {
             length: 0.5,
             start: 1.0,
             tracks: Track::ALL.to_vec(),
+            right_height: None,
+            force_factor: 1.0,
         }
     }
 }
@@ -754,7 +781,12 @@ fn check_numbers(study: &StudyFile) -> Result<f64, StudyError> {
     count_in("random.components", rnd.components, 1, 100_000)?;
     finite("random.waviness", rnd.waviness)?;
     non_negative("random.fade_in", rnd.fade_in)?;
+    if !(0.0..=1.0).contains(&rnd.right_coherence) {
+        return Err(StudyError::Coherence(rnd.right_coherence));
+    }
     finite("pulse.height", pulse.height)?;
+    finite("pulse.right_height", pulse.right_height.unwrap_or(0.0))?;
+    finite("pulse.force_factor", pulse.force_factor)?;
     positive("pulse.length", pulse.length)?;
     non_negative("pulse.start", pulse.start)?;
     positive("free.size", study.free.size)?;

@@ -82,6 +82,7 @@ fn subject(e: &StudyError) -> Option<(&str, Option<&str>)> {
         | StudyError::TooManySamples { key, .. } => (key, None),
         StudyError::Negative(key) => (key, None),
         StudyError::RoughnessClass(_) => ("random.class", None),
+        StudyError::Coherence(_) => ("random.right_coherence", None),
         StudyError::EmptyRange { upper, .. } => (upper, None),
         StudyError::UnknownInput { key, name, .. } => (key, Some(name.as_str())),
         StudyError::AssignedTwice { key, name, .. } | StudyError::WrongKind { key, name, .. } => {
