@@ -195,7 +195,10 @@ impl Problem<'_> {
         v
     }
 
-    fn evaluate(&self, x: &DVector<f64>) -> Result<Evaluation, EvaluationError> {
+    /// The targets at x and (with `jacobian`) their derivatives; without it the claim
+    /// margins' rows are left zero, which saves the 2 analyses per parameter of a trial
+    /// step that is then rejected.
+    fn evaluate(&self, x: &DVector<f64>, jacobian: bool) -> Result<Evaluation, EvaluationError> {
         let over = self.overrides(x);
         let s = self.ps.sensitivities_with(&self.derivs, &over)?;
         let sys = self
@@ -217,7 +220,7 @@ impl Problem<'_> {
             Vec::new()
         };
         let margins = if has(|q| matches!(q, Quantity::ClaimMargin { .. })) {
-            self.margin_rows(x)?
+            self.margin_rows(x, jacobian)?
         } else {
             Vec::new()
         };
@@ -242,19 +245,37 @@ impl Problem<'_> {
         Ok(Evaluation { y, jac })
     }
 
-    /// Every claim margin at x, in target order, and at x ± h in each ln p_j.
-    fn margin_rows(&self, x: &DVector<f64>) -> Result<Vec<Row>, EvaluationError> {
+    /// Every claim margin at x, in target order, and (with `jacobian`) its central
+    /// differences at x ± h in each ln p_j. The 2·n perturbed analyses are independent and
+    /// run in parallel (rayon); each is deterministic, so the result does not depend on the
+    /// number of threads.
+    fn margin_rows(&self, x: &DVector<f64>, jacobian: bool) -> Result<Vec<Row>, EvaluationError> {
+        use rayon::prelude::*;
         let at = self.margins(x)?;
-        let mut rows: Vec<Row> = at.into_iter().map(|v| (v, Vec::new())).collect();
-        for j in 0..x.len() {
-            let step = |sign: f64| {
-                let mut xs = x.clone();
-                xs[j] += sign * MARGIN_STEP;
-                self.margins(&xs)
-            };
-            let (plus, minus) = (step(1.0)?, step(-1.0)?);
-            for (row, (p, m)) in rows.iter_mut().zip(plus.iter().zip(&minus)) {
-                row.1.push((p - m) / (2.0 * MARGIN_STEP));
+        let n = x.len();
+        let mut rows: Vec<Row> = at.into_iter().map(|v| (v, vec![0.0; n])).collect();
+        if !jacobian {
+            return Ok(rows);
+        }
+        let points: Vec<(usize, f64)> = (0..n).flat_map(|j| [(j, 1.0), (j, -1.0)]).collect();
+        let at_point = |&(j, sign): &(usize, f64)| {
+            let mut xs = x.clone();
+            xs[j] += sign * MARGIN_STEP;
+            self.margins(&xs)
+        };
+        // The errors (with their sources) are not `Send`: a failed point is evaluated
+        // again on this thread for its error.
+        let found: Vec<Option<Vec<f64>>> = points.par_iter().map(|p| at_point(p).ok()).collect();
+        let mut values = Vec::with_capacity(found.len());
+        for (p, v) in points.iter().zip(found) {
+            values.push(match v {
+                Some(v) => v,
+                None => at_point(p)?,
+            });
+        }
+        for (j, pair) in values.chunks(2).enumerate() {
+            for (row, (p, m)) in rows.iter_mut().zip(pair[0].iter().zip(&pair[1])) {
+                row.1[j] = (p - m) / (2.0 * MARGIN_STEP);
             }
         }
         Ok(rows)
@@ -510,11 +531,16 @@ pub fn calibrate_with(
         targets.adjust.iter().map(|a| start[&a.name].ln()),
     );
     let mut x = problem.clamp(x0);
-    let mut eval = problem.evaluate(&x).map_err(CalibrateError::Start)?;
+    let mut eval = problem.evaluate(&x, true).map_err(CalibrateError::Start)?;
     let (mut r, mut jac) = problem.residuals(&eval);
     let tol = targets.options.tolerance;
     let mut mu = 1e-3;
     let mut iterations = Vec::new();
+    // Claim margins' Jacobians cost 2 analyses per parameter: trial steps go without.
+    let needs_second_pass = targets
+        .target
+        .iter()
+        .any(|q| matches!(q, Quantity::ClaimMargin { .. }));
     while r.amax() > tol && iterations.len() < targets.options.max_iterations {
         let h = jac.transpose() * &jac;
         let g = jac.transpose() * &r;
@@ -530,10 +556,19 @@ pub fn calibrate_with(
                 continue;
             };
             let trial = problem.clamp(&x + step);
-            // A trial point that cannot be evaluated counts as a rejected step.
-            if let Ok(e) = problem.evaluate(&trial) {
-                let (rt, jt) = problem.residuals(&e);
-                if 0.5 * rt.norm_squared() < cost {
+            // A trial point that cannot be evaluated counts as a rejected step; an accepted
+            // one is evaluated again with the Jacobian.
+            let better = |e: &Evaluation| 0.5 * problem.residuals(e).0.norm_squared() < cost;
+            if let Ok(e) = problem.evaluate(&trial, !needs_second_pass)
+                && better(&e)
+            {
+                let e = if needs_second_pass {
+                    problem.evaluate(&trial, true)
+                } else {
+                    Ok(e)
+                };
+                if let Ok(e) = e {
+                    let (rt, jt) = problem.residuals(&e);
                     (x, eval, r, jac) = (trial, e, rt, jt);
                     accepted = true;
                     break;
