@@ -190,7 +190,7 @@ impl Problem<'_> {
     fn overrides(&self, x: &DVector<f64>) -> ParamValues {
         let mut v = self.base.clone();
         for (a, xi) in self.targets.adjust.iter().zip(x.iter()) {
-            v.insert(a.name.clone(), xi.exp());
+            v.insert(a.name.clone(), bounded(a, *xi));
         }
         v
     }
@@ -342,6 +342,11 @@ impl Problem<'_> {
     fn clamp(&self, x: DVector<f64>) -> DVector<f64> {
         x.zip_zip_map(&self.lo, &self.hi, |v, lo, hi| v.clamp(lo, hi))
     }
+}
+
+/// p = exp(x) within [min, max]: exp(ln min) can round below min.
+fn bounded(a: &targets::Adjust, x: f64) -> f64 {
+    x.exp().clamp(a.min, a.max)
 }
 
 /// The claim of the study named `name` (its id, else its text).
@@ -602,7 +607,7 @@ pub fn calibrate_with(
             .adjust
             .iter()
             .zip(x.iter())
-            .map(|(a, v)| (a.name.clone(), v.exp()))
+            .map(|(a, v)| (a.name.clone(), bounded(a, *v)))
             .collect(),
         reached: eval.y.iter().copied().collect(),
         iterations,
