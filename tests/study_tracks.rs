@@ -75,13 +75,25 @@ fn right_coherence_correlates_the_tracks_and_shrinks_their_difference() {
 
 #[test]
 fn the_pulse_has_its_right_height_and_the_force_its_factor() {
+    // The grid (0.02 m) misses the crest by 0.01 m: peaks are within 0.2 % of the height,
+    // and exactly in the heights' ratios (the same samples).
     let (_, nominal) = inputs("");
-    assert!((peak(&column(&nominal, 1)) - 0.05).abs() < 1e-4);
-    assert!((peak(&column(&nominal, 9)) - 50.0).abs() < 0.1);
+    let (left, right, force) = (
+        peak(&column(&nominal, 0)),
+        peak(&column(&nominal, 1)),
+        peak(&column(&nominal, 9)),
+    );
+    assert!(
+        (left - 0.05).abs() < 0.002 * 0.05 && right == left,
+        "{left} {right}"
+    );
+    assert!((force - 50.0).abs() < 0.002 * 50.0, "{force}");
     let (_, pulse) = inputs("[pulse]\nright_height = 0.02\nforce_factor = 2.0\n");
-    assert!((peak(&column(&pulse, 0)) - 0.05).abs() < 1e-4);
-    assert!((peak(&column(&pulse, 1)) - 0.02).abs() < 1e-4);
-    assert!((peak(&column(&pulse, 9)) - 100.0).abs() < 0.1);
+    assert_eq!(peak(&column(&pulse, 0)), left);
+    let r = peak(&column(&pulse, 1)) / left;
+    assert!((r - 0.4).abs() < 1e-12, "{r}");
+    let f = peak(&column(&pulse, 9)) / force;
+    assert!((f - 2.0).abs() < 1e-12, "{f}");
 }
 
 #[test]
