@@ -227,24 +227,38 @@ impl Derivation {
     pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
         self.parametric()
             .linear_system(overrides)
-            .map_err(|e| match e {
-                EvaluationError::Mass(e) => self.mass_error(e),
-                EvaluationError::Entry { kind, row, col, .. } => {
-                    let message = e.to_string();
-                    let values = self.param_values(overrides).unwrap_or_default();
-                    match crate::blame::non_finite_entry(
-                        &self.model,
-                        (kind, row, col),
-                        &values,
-                        message.clone(),
-                    ) {
-                        Some(d) => Error::single(d),
-                        None => Error::message(message),
-                    }
+            .map_err(|e| self.evaluation_error(e, overrides))
+    }
+
+    /// What [`Derivation::linear_system`] checks, with the same errors, without building
+    /// the dense matrices ([`ParametricSystem::check`]): `symdyn check`'s cost follows the
+    /// nonzero entries.
+    pub fn check_numbers(&self, overrides: &ParamValues) -> Result<(), Error> {
+        self.parametric()
+            .check(overrides)
+            .map_err(|e| self.evaluation_error(e, overrides))
+    }
+
+    /// An evaluation failure located in the source.
+    fn evaluation_error(&self, e: EvaluationError, overrides: &ParamValues) -> Error {
+        let error = match e {
+            EvaluationError::Mass(e) => self.mass_error(e),
+            EvaluationError::Entry { kind, row, col, .. } => {
+                let message = e.to_string();
+                let values = self.param_values(overrides).unwrap_or_default();
+                match crate::blame::non_finite_entry(
+                    &self.model,
+                    (kind, row, col),
+                    &values,
+                    message.clone(),
+                ) {
+                    Some(d) => Error::single(d),
+                    None => Error::message(message),
                 }
-                other => Error::message(other.to_string()),
-            })
-            .map_err(|e| self.located(e))
+            }
+            other => Error::message(other.to_string()),
+        };
+        self.located(error)
     }
 
     fn mass_error(&self, e: NumericError) -> Error {

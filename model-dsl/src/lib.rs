@@ -85,6 +85,8 @@ pub mod expr;
 pub mod format;
 pub mod input;
 pub mod jet;
+#[cfg(feature = "numeric")]
+mod mass;
 pub mod matrices;
 #[cfg(feature = "numeric")]
 pub mod modal;

@@ -160,46 +160,16 @@ impl LinearSystem {
         names
     }
 
-    /// Checks that M is symmetric positive definite; on failure names the first row that fails.
+    /// Checks that M is symmetric positive definite; on failure names the first row that
+    /// fails ([`crate::mass`], on M's nonzero entries: no copy of M).
     pub(crate) fn check_mass(&self) -> Result<(), NumericError> {
         let n = self.n_coordinates();
-        for i in 0..n {
-            for j in 0..i {
-                let (a, b) = (self.m[(i, j)], self.m[(j, i)]);
-                if (a - b).abs() > 1e-12 * (a.abs() + b.abs()).max(f64::MIN_POSITIVE) {
-                    return Err(NumericError::MassNotSymmetric {
-                        row: i,
-                        col: j,
-                        row_name: self.coordinates[i].clone(),
-                        col_name: self.coordinates[j].clone(),
-                    });
-                }
-            }
-        }
-        // Leading principal minors through an LDLᵀ sweep: the first non-positive pivot
-        // names the coordinate whose row fails.
-        let mut l = self.m.clone();
-        for k in 0..n {
-            let pivot = l[(k, k)];
-            if pivot.is_nan() || pivot <= 0.0 || !pivot.is_finite() {
-                return Err(NumericError::MassNotPositiveDefinite {
-                    coordinate: k,
-                    name: self.coordinates[k].clone(),
-                });
-            }
-            for i in k + 1..n {
-                let factor = l[(i, k)] / pivot;
-                // A zero below the pivot changes nothing in its row: skipping it makes a
-                // sparse (diagonal, banded) M cost O(n²) instead of O(n³).
-                if factor == 0.0 {
-                    continue;
-                }
-                for j in k + 1..n {
-                    l[(i, j)] -= factor * l[(k, j)];
-                }
-            }
-        }
-        Ok(())
+        let entries: Vec<(usize, usize, f64)> = (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .filter(|&(i, j)| self.m[(i, j)] != 0.0)
+            .map(|(i, j)| (i, j, self.m[(i, j)]))
+            .collect();
+        crate::mass::check(&self.coordinates, &entries)
     }
 
     /// The state-space form of the module docs.
@@ -211,15 +181,18 @@ impl LinearSystem {
                 coordinate: 0,
                 name: self.coordinates.first().cloned().unwrap_or_default(),
             })?;
-        let minv_k = chol.solve(&self.k);
-        let minv_c = chol.solve(&self.c);
+        let mut minus_minv_k = chol.solve(&self.k);
+        minus_minv_k.neg_mut();
+        let mut minus_minv_c = chol.solve(&self.c);
+        minus_minv_c.neg_mut();
         let minv_e1 = chol.solve(&self.e1);
         let minv_e0_eff = chol.solve(&(&self.e0 - &self.c * &minv_e1));
 
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         a.view_mut((0, n), (n, n)).fill_with_identity();
-        a.view_mut((n, 0), (n, n)).copy_from(&(-minv_k));
-        a.view_mut((n, n), (n, n)).copy_from(&(-minv_c));
+        a.view_mut((n, 0), (n, n)).copy_from(&minus_minv_k);
+        a.view_mut((n, n), (n, n)).copy_from(&minus_minv_c);
+        drop((minus_minv_k, minus_minv_c));
         let mut b = DMatrix::zeros(2 * n, m);
         b.view_mut((0, 0), (n, m)).copy_from(&minv_e1);
         b.view_mut((n, 0), (n, m)).copy_from(&minv_e0_eff);
@@ -255,16 +228,17 @@ impl LinearSystem {
     }
 }
 
-/// Up to this many coordinates M⁻¹ is applied through nalgebra's unblocked Cholesky
-/// factor, whose rounding every snapshot pins bit for bit; above it through faer's blocked
-/// one (the same factorization, about 20× faster at n = 1000: O(n³) either way, but
-/// cache-blocked and vectorized).
+/// Up to this many coordinates M⁻¹ is applied through nalgebra's unblocked dense
+/// Cholesky factor, whose rounding every snapshot pins bit for bit; above it through
+/// faer's sparse one (fill-reducing order), whose solves cost what the factor's nonzeros
+/// cost: O(n) per column for a diagonal or banded M instead of O(n²), so M⁻¹K is O(n²),
+/// not O(n³) (issue 11).
 const SMALL_MASS: usize = 100;
 
 /// The Cholesky factor M = L Lᵀ, to solve M X = B.
 enum MassFactor {
     Small(nalgebra::Cholesky<f64, nalgebra::Dyn>),
-    Large(faer::linalg::solvers::Llt<f64>),
+    Large(faer::sparse::linalg::solvers::Llt<usize, f64>),
 }
 
 impl MassFactor {
@@ -274,21 +248,32 @@ impl MassFactor {
             return m.clone().cholesky().map(MassFactor::Small);
         }
         crate::eigen::fix_faer_parallelism();
-        let mf = faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
-        faer::linalg::solvers::Llt::new(mf.as_ref(), faer::Side::Lower)
+        let n = m.nrows();
+        let lower: Vec<faer::sparse::Triplet<usize, usize, f64>> = (0..n)
+            .flat_map(|j| (j..n).map(move |i| (i, j)))
+            .filter(|&(i, j)| m[(i, j)] != 0.0)
+            .map(|(i, j)| faer::sparse::Triplet::new(i, j, m[(i, j)]))
+            .collect();
+        let sparse =
+            faer::sparse::SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &lower).ok()?;
+        sparse
+            .sp_cholesky(faer::Side::Lower)
             .ok()
             .map(MassFactor::Large)
     }
 
     /// M⁻¹ b.
     fn solve(&self, b: &DMatrix<f64>) -> DMatrix<f64> {
-        use faer::linalg::solvers::Solve;
+        use faer::linalg::solvers::SolveCore;
         match self {
             MassFactor::Small(chol) => chol.solve(b),
             MassFactor::Large(llt) => {
-                let bf = faer::Mat::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)]);
-                let x = llt.solve(&bf);
-                DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| x[(i, j)])
+                // In place on nalgebra's column-major storage: no copy of b but the result.
+                let mut x = b.clone();
+                let (rows, cols) = x.shape();
+                let view = faer::MatMut::from_column_major_slice_mut(x.as_mut_slice(), rows, cols);
+                llt.solve_in_place_with_conj(faer::Conj::No, view);
+                x
             }
         }
     }

@@ -124,15 +124,53 @@ impl ParametricSystem {
         }
     }
 
+    /// What [`ParametricSystem::linear_system`] checks, without the dense matrices: every
+    /// entry evaluates (in the same order, so the same entry is reported) and M is
+    /// symmetric positive definite, at a cost that follows the nonzero entries, not n².
+    pub fn check(&self, overrides: &ParamValues) -> Result<(), EvaluationError> {
+        let values = self.param_values(overrides)?;
+        let mut mass = Vec::new();
+        for kind in [
+            MatrixKind::G,
+            MatrixKind::M,
+            MatrixKind::C,
+            MatrixKind::K,
+            MatrixKind::E0,
+            MatrixKind::E1,
+        ] {
+            let entries = self.entries(kind, &values)?;
+            if kind == MatrixKind::M {
+                mass = entries;
+            }
+        }
+        crate::mass::check(&self.coordinates, &mass)?;
+        Ok(())
+    }
+
     /// The matrix of `kind` at `values`; a failing entry is named by its label.
     fn numeric_matrix(
         &self,
         kind: MatrixKind,
         values: &ParamValues,
     ) -> Result<DMatrix<f64>, EvaluationError> {
-        let spec = kind.spec();
         let mat = self.lin.matrix(kind);
         let mut out = DMatrix::zeros(mat.rows, mat.cols);
+        for (i, j, x) in self.entries(kind, values)? {
+            out[(i, j)] = x;
+        }
+        Ok(out)
+    }
+
+    /// The symbolic nonzero entries of `kind` at `values`, `(row, col, value)`; a failing
+    /// entry is named by its label.
+    fn entries(
+        &self,
+        kind: MatrixKind,
+        values: &ParamValues,
+    ) -> Result<Vec<(usize, usize, f64)>, EvaluationError> {
+        let spec = kind.spec();
+        let mat = self.lin.matrix(kind);
+        let mut out = Vec::new();
         for (i, j, e) in mat.nonzeros() {
             let value = |s: &crate::Symbol| {
                 if s.order == 0 {
@@ -142,17 +180,18 @@ impl ParametricSystem {
                 }
             };
             // The evaluation form, not the expanded one: it does not cancel.
-            out[(i, j)] =
-                mat.numeric(i, j)
-                    .eval(&value)
-                    .map_err(|cause| EvaluationError::Entry {
-                        kind,
-                        row: i,
-                        col: j,
-                        label: spec.entry_label(self.name(spec.rows, i), self.name(spec.cols, j)),
-                        entry: e.clone(),
-                        cause,
-                    })?;
+            let x = mat
+                .numeric(i, j)
+                .eval(&value)
+                .map_err(|cause| EvaluationError::Entry {
+                    kind,
+                    row: i,
+                    col: j,
+                    label: spec.entry_label(self.name(spec.rows, i), self.name(spec.cols, j)),
+                    entry: e.clone(),
+                    cause,
+                })?;
+            out.push((i, j, x));
         }
         Ok(out)
     }
