@@ -1,7 +1,7 @@
 //! The `symdyn` command line.
 
-use clap::{Parser, Subcommand, ValueEnum};
-use model_dsl::output::{Format, RenderOptions, count, render_with};
+use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
+use model_dsl::output::{Eigenvalues, Format, RenderOptions, count, render_with};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -96,6 +96,18 @@ enum FormatArg {
     Python,
 }
 
+/// `derive --eigenvalues[=WHEN]`, as `--color[=WHEN]` of other tools: one option that
+/// forces either way.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EigenvaluesArg {
+    /// Up to 400 states (always with `--sensitivities`).
+    Auto,
+    /// At any size.
+    Always,
+    /// Never (not with `--sensitivities`, which needs them).
+    Never,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum ScalarArg {
     F64,
@@ -130,6 +142,21 @@ enum Command {
         /// list per mode the parameters with the largest (p/|λ|)·dλ/dp).
         #[arg(long)]
         sensitivities: bool,
+        /// The eigenvalues of A, and the modal table and stability verdict made from them.
+        /// `auto`: up to 400 states (their cost grows with the cube of the states: 0.05 s
+        /// at 400, 5 s at 2000), and above that a line (JSON: `"eigenvalues": null` and
+        /// `eigenvalues_omitted`) says they are omitted and how to get them. `--eigenvalues`
+        /// alone is `always`; `--eigenvalues=never` omits them at any size.
+        #[arg(
+            long,
+            value_enum,
+            value_name = "WHEN",
+            default_value = "auto",
+            num_args = 0..=1,
+            require_equals = true,
+            default_missing_value = "always"
+        )]
+        eigenvalues: EigenvaluesArg,
     },
     /// Print the generated `no_std` Rust module (what `symdyn_codegen::include_model!` expands to).
     Emit {
@@ -233,7 +260,16 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             params,
             at,
             sensitivities,
+            eigenvalues,
         } => {
+            if sensitivities && eigenvalues == EigenvaluesArg::Never {
+                Cli::command()
+                    .error(
+                        clap::error::ErrorKind::ArgumentConflict,
+                        "`--sensitivities` needs the eigenvalues: it cannot be used with `--eigenvalues=never`",
+                    )
+                    .exit();
+            }
             let loaded = at.apply(load(&model, params.as_deref())?)?;
             let format = match format {
                 FormatArg::Text => Format::Text,
@@ -243,7 +279,15 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 FormatArg::Matlab => Format::Matlab,
                 FormatArg::Python => Format::Python,
             };
-            let options = RenderOptions { sensitivities };
+            let eigenvalues = match eigenvalues {
+                EigenvaluesArg::Auto => Eigenvalues::Auto,
+                EigenvaluesArg::Always => Eigenvalues::Always,
+                EigenvaluesArg::Never => Eigenvalues::Never,
+            };
+            let options = RenderOptions {
+                sensitivities,
+                eigenvalues,
+            };
             let out = render_with(&loaded.derivation, &loaded.values, format, options)?;
             print!("{out}");
             Ok(ExitCode::SUCCESS)
@@ -304,14 +348,15 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         }
         Command::Check { model, params } => {
             let loaded = load(&model, params.as_deref())?;
-            let sys = loaded.derivation.linear_system(&loaded.values)?;
+            // The checks of the numeric matrices, on their nonzero entries (no dense n×n).
+            loaded.derivation.check_numbers(&loaded.values)?;
             let m = &loaded.derivation.model;
             eprintln!(
                 "{}: ok: model `{}`, {}, {}, {}; M is positive definite",
                 model.display(),
                 m.name,
-                count(sys.coordinates.len(), "coordinate"),
-                count(sys.inputs.len(), "input"),
+                count(m.coords.len(), "coordinate"),
+                count(m.inputs.len(), "input"),
                 count(m.params.len(), "parameter")
             );
             if let Some(u) = &m.units {

@@ -77,7 +77,7 @@ fn analyze_of_the_derive_json_is_analyze_of_the_model_file() {
     assert_eq!(eig.len(), 16);
     // The numbers round-trip exactly through the JSON, so the eigenvalues are equal.
     assert_eq!(a["eigenvalues"], b["eigenvalues"]);
-    for (l, d) in eig.iter().zip(&json.eigenvalues) {
+    for (l, d) in eig.iter().zip(json.eigenvalues.as_ref().unwrap()) {
         assert_eq!(
             (l["re"].as_f64(), l["im"].as_f64()),
             (Some(d.re), Some(d.im))

@@ -150,3 +150,145 @@ fn a_large_derivation_is_the_same_bytes_on_any_number_of_threads() {
         "the JSON differs between 1 and 3 threads"
     );
 }
+
+/// Runs `symdyn derive` on `model` with `args`; the output, checked for success.
+fn derive_cli(model: &std::path::Path, args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .arg("derive")
+        .arg(model)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Above `EIGENVALUE_LIMIT` states `derive` omits the eigenvalues and says so in every
+/// format; `--eigenvalues` gives them, equal to the state space's own.
+#[test]
+fn derive_omits_the_eigenvalues_of_a_300_mass_chain_unless_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("chain.sdm");
+    std::fs::write(&model, chain_text(300)).unwrap();
+
+    let doc: DeriveJson = serde_json::from_str(&derive_cli(&model, &["--format", "json"])).unwrap();
+    assert_eq!(doc.eigenvalues, None);
+    let why = doc.eigenvalues_omitted.unwrap();
+    assert!(
+        why.contains("600 states") && why.contains("`symdyn derive --eigenvalues`"),
+        "{why}"
+    );
+    let raw: serde_json::Value =
+        serde_json::from_str(&derive_cli(&model, &["--format", "json"])).unwrap();
+    assert!(raw["eigenvalues"].is_null(), "written as null");
+    for format in ["text", "markdown", "latex"] {
+        let out = derive_cli(&model, &["--format", format]);
+        assert_eq!(out.matches("omitted: 600 states").count(), 1, "{format}");
+        assert!(
+            !out.contains("max Re") && !out.contains("lambda_{1}"),
+            "{format}"
+        );
+    }
+}
+
+/// `--eigenvalues` gives the 300-mass chain's 600 eigenvalues, equal to the state space's
+/// own. Ignored by default: faer is unoptimized in the test profile, where this takes
+/// minutes (`cargo test --release --test large_models -- --ignored`).
+#[test]
+#[ignore]
+fn derive_gives_the_eigenvalues_of_a_300_mass_chain_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("chain.sdm");
+    std::fs::write(&model, chain_text(300)).unwrap();
+    let forced: DeriveJson =
+        serde_json::from_str(&derive_cli(&model, &["--format", "json", "--eigenvalues"])).unwrap();
+    assert_eq!(forced.eigenvalues_omitted, None);
+    let sys = model_dsl::derive_file(&model)
+        .unwrap()
+        .linear_system(&ParamValues::new())
+        .unwrap();
+    let reference = sys.state_space().unwrap().eigenvalues().unwrap();
+    let got = forced.eigenvalues.unwrap();
+    assert_eq!(got.len(), 600);
+    for (g, l) in got.iter().zip(&reference) {
+        assert_eq!((g.re, g.im), (l.re, l.im));
+    }
+    let text = derive_cli(&model, &["--eigenvalues=always"]);
+    assert!(text.contains("max Re(lambda) = ") && !text.contains("omitted"));
+}
+
+/// The limit is on the states: 400 get their eigenvalues, 402 do not. Ignored by default,
+/// as the test above (400 states' eigenvalues in the unoptimized test profile).
+#[test]
+#[ignore]
+fn the_eigenvalue_limit_is_400_states() {
+    use model_dsl::output::{EIGENVALUE_LIMIT, RenderOptions, render_with};
+    assert_eq!(EIGENVALUE_LIMIT, 400);
+    let doc = |n: usize| -> DeriveJson {
+        let text = render_with(
+            &chain(n),
+            &ParamValues::new(),
+            Format::Json,
+            RenderOptions::default(),
+        )
+        .unwrap();
+        serde_json::from_str(&text).unwrap()
+    };
+    let at = doc(EIGENVALUE_LIMIT / 2);
+    assert_eq!(at.eigenvalues.map(|l| l.len()), Some(EIGENVALUE_LIMIT));
+    assert_eq!(at.eigenvalues_omitted, None);
+    let above = doc(EIGENVALUE_LIMIT / 2 + 1);
+    assert_eq!(above.eigenvalues, None);
+    assert!(above.eigenvalues_omitted.unwrap().contains("402 states"));
+}
+
+/// `--eigenvalues=never` omits them for a small model too, with nothing else changed; it
+/// conflicts with `--sensitivities`, which needs them.
+#[test]
+fn never_omits_the_eigenvalues_of_a_small_model() {
+    let model = std::path::Path::new("models/quarter_car.sdm");
+    let json = |args: &[&str]| -> serde_json::Value {
+        serde_json::from_str(&derive_cli(model, &[&["--format", "json"], args].concat())).unwrap()
+    };
+    let (default, never) = (json(&[]), json(&["--eigenvalues=never"]));
+    assert!(default.get("eigenvalues_omitted").is_none());
+    assert_eq!(default["eigenvalues"].as_array().unwrap().len(), 4);
+    assert!(never["eigenvalues"].is_null());
+    assert!(
+        never["eigenvalues_omitted"]
+            .as_str()
+            .unwrap()
+            .contains("--eigenvalues=never")
+    );
+    let mut rest = never.as_object().unwrap().clone();
+    rest.remove("eigenvalues_omitted");
+    rest.insert("eigenvalues".into(), default["eigenvalues"].clone());
+    assert_eq!(&rest, default.as_object().unwrap());
+    assert_eq!(json(&["--eigenvalues"]), default);
+
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args([
+            "derive",
+            "models/quarter_car.sdm",
+            "--sensitivities",
+            "--eigenvalues=never",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--sensitivities"));
+}
+
+/// Just above the limit (402 states) the eigenvalues are omitted by default.
+#[test]
+fn just_above_the_eigenvalue_limit_they_are_omitted() {
+    use model_dsl::output::EIGENVALUE_LIMIT;
+    assert_eq!(EIGENVALUE_LIMIT, 400);
+    let (_, doc) = json(&chain(EIGENVALUE_LIMIT / 2 + 1));
+    assert_eq!(doc.eigenvalues, None);
+    assert!(doc.eigenvalues_omitted.unwrap().contains("402 states"));
+}

@@ -132,6 +132,8 @@ fn check_model(python: &str, dir: &Path, model: &str) {
     let poles: Vec<Complex<f64>> = poles.iter().map(|p| Complex::new(p[0], p[1])).collect();
     let ours: Vec<Complex<f64>> = json
         .eigenvalues
+        .as_ref()
+        .unwrap()
         .iter()
         .map(|l| Complex::new(l.re, l.im))
         .collect();

@@ -6,7 +6,9 @@
 //! ```text
 //! {
 //!   "coordinates": ["z1", …],                 names, in model order (n)
-//!   "eigenvalues": [{"im": …, "re": …}, …],   of A, sorted as `sort_eigenvalues` (2n)
+//!   "eigenvalues": [{"im": …, "re": …}, …],   of A, sorted as `sort_eigenvalues` (2n);
+//!                                             null when omitted (issue 11, below)
+//!   "eigenvalues_omitted": "…",               only when omitted: why, and how to get them
 //!   "inputs": ["q1", …],                      names, in model order (m)
 //!   "matrices": {                             the matrix table's symbols
 //!     "C" | "E0" | "E1" | "K" | "M": {"numeric": [[…]], "symbolic": [["…"]],
@@ -45,6 +47,13 @@
 //! (they are linear in n). Readers ([`DeriveJson::linear_system`], so `symdyn analyze`)
 //! accept either form; an entry outside the stated shape is an error.
 //!
+//! **Eigenvalues of large models (added in issue 11).** Above
+//! [`EIGENVALUE_LIMIT`](super::EIGENVALUE_LIMIT) states, or with `--eigenvalues=never`,
+//! `derive` does not compute the eigenvalues (their cost grows with the cube of the
+//! states): `eigenvalues` is `null`, and `eigenvalues_omitted` says why and that
+//! `--eigenvalues` computes them. Below the limit the key set is unchanged (no
+//! `eigenvalues_omitted`).
+//!
 //! Numbers are written in the shortest form that reads back to the same `f64`, `-0` as
 //! `0`. A unit is the text written in the model (`N*m/rad`), empty where the model
 //! declares none. `units` is the unit of each entry (energy per unit of the row's
@@ -53,7 +62,7 @@
 //! `derive` (e.g. a
 //! hand-assembled system, [`DeriveJson::from_numeric`]).
 
-use super::{Report, SensitivityJson, display};
+use super::{Report, SensitivityJson, Spectrum, display};
 use crate::derive::Linearization;
 use crate::format::zero_unsigned as num;
 use crate::matrices::{ExprMatrix, MatrixKind};
@@ -68,8 +77,12 @@ use std::collections::BTreeMap;
 pub struct DeriveJson {
     /// Coordinate names, in model order.
     pub coordinates: Vec<String>,
-    /// Eigenvalues of A.
-    pub eigenvalues: Vec<EigenvalueJson>,
+    /// Eigenvalues of A; `None` (written `null`) when `derive` omitted them.
+    #[serde(default)]
+    pub eigenvalues: Option<Vec<EigenvalueJson>>,
+    /// Why the eigenvalues are omitted and how to get them (written only then).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eigenvalues_omitted: Option<String>,
     /// Input names, in model order.
     pub inputs: Vec<String>,
     /// The matrices of the table.
@@ -535,7 +548,14 @@ impl DeriveJson {
         let lin = &r.der.lin;
         DeriveJson {
             coordinates: r.sys.coordinates.clone(),
-            eigenvalues: eigenvalues(&r.eigenvalues),
+            eigenvalues: match &r.spectrum {
+                Spectrum::Computed(l) => Some(eigenvalues(l)),
+                Spectrum::Omitted(_) => None,
+            },
+            eigenvalues_omitted: match &r.spectrum {
+                Spectrum::Computed(_) => None,
+                Spectrum::Omitted(reason) => Some(reason.clone()),
+            },
             inputs: r.sys.inputs.clone(),
             matrices: MatricesJson::new(&r.sys, Some((lin, &r.der.model))),
             model: ModelDeclarations::of(&r.der.model),
@@ -563,7 +583,8 @@ impl DeriveJson {
         let eig = ss.eigenvalues()?;
         Ok(DeriveJson {
             coordinates: sys.coordinates.clone(),
-            eigenvalues: eigenvalues(&eig),
+            eigenvalues: Some(eigenvalues(&eig)),
+            eigenvalues_omitted: None,
             inputs: sys.inputs.clone(),
             matrices: MatricesJson::new(sys, None),
             model,

@@ -2,7 +2,7 @@
 //! A fragment: `\input` it into a document that loads amsmath.
 
 use super::text::equation_sides;
-use super::{Report, display, modal};
+use super::{Report, Spectrum, capitalized, display, modal};
 use crate::expr::print::{latex, latex_symbol};
 use crate::expr::{Expr, Node, Symbol};
 use crate::format::Style::{Fixed, Signed};
@@ -92,12 +92,23 @@ pub(super) fn render(r: &Report) -> String {
             bmatrix(r.der.lin.matrix(spec.kind))
         );
     }
+    let eigenvalues = match &r.spectrum {
+        Spectrum::Computed(l) => l,
+        Spectrum::Omitted(reason) => {
+            let _ = writeln!(
+                o,
+                "\n% Eigenvalues of A\n\\noindent {}.",
+                latex_text(reason)
+            );
+            return o;
+        }
+    };
     let _ = writeln!(
         o,
         "\n% Eigenvalues of A at the parameter values\n\\begin{{align*}}"
     );
-    let n = r.eigenvalues.len();
-    for (k, l) in r.eigenvalues.iter().enumerate() {
+    let n = eigenvalues.len();
+    for (k, l) in eigenvalues.iter().enumerate() {
         let (f, zeta) = modal(*l);
         let end = if k + 1 < n { " \\\\" } else { "" };
         let _ = writeln!(
@@ -112,4 +123,19 @@ pub(super) fn render(r: &Report) -> String {
     }
     let _ = writeln!(o, "\\end{{align*}}");
     o
+}
+
+/// A sentence of the printers as LaTeX text: `code` in `\texttt` (`--` kept two
+/// hyphens), `_` escaped.
+fn latex_text(sentence: &str) -> String {
+    let mut out = String::new();
+    for (k, part) in capitalized(sentence).split('`').enumerate() {
+        let part = part.replace('_', "\\_").replace("--", "-{}-");
+        if k % 2 == 1 {
+            out.push_str(&format!("\\texttt{{{part}}}"));
+        } else {
+            out.push_str(&part);
+        }
+    }
+    out
 }

@@ -2,7 +2,7 @@
 //! matrix with every nonzero entry, and the eigenvalues.
 
 use super::text::{equation_sides, join_terms};
-use super::{Report, count, fmt_parameter, fmt_value, modal, verdict};
+use super::{Report, Spectrum, capitalized, count, fmt_parameter, fmt_value, modal, verdict};
 use crate::format::Style::Fixed;
 use crate::matrices::{MATRICES, equation_ascii};
 use std::fmt::Write;
@@ -90,24 +90,7 @@ pub(super) fn render(r: &Report) -> String {
             let _ = writeln!(o, "| `{label}` | `{e}` | {} | {unit} |", fmt_value(value));
         }
     }
-    let _ = writeln!(
-        o,
-        "\n## Eigenvalues of `A`\n\n| # | Re | Im | f (Hz) | ζ |\n|---|---|---|---|---|"
-    );
-    for (k, l) in r.eigenvalues.iter().enumerate() {
-        let (f, zeta) = modal(*l);
-        let _ = writeln!(
-            o,
-            "| {} | {} | {} | {} | {} |",
-            k + 1,
-            Fixed(6).of(l.re),
-            Fixed(6).of(l.im),
-            Fixed(4).of(f),
-            Fixed(4).of(zeta)
-        );
-    }
-    let (max_re, verdict) = verdict(&r.eigenvalues);
-    let _ = writeln!(o, "\nmax Re(λ) = {}: {verdict}.", Fixed(6).of(max_re));
+    eigenvalues(&mut o, &r.spectrum);
     let _ = writeln!(
         o,
         "\n## Parameters\n\n| name | value | unit | description |\n|---|---|---|---|"
@@ -124,4 +107,33 @@ pub(super) fn render(r: &Report) -> String {
     }
     super::sensitivity::markdown(&mut o, r);
     o
+}
+
+/// The eigenvalue table with the verdict, or the line that says they are omitted.
+fn eigenvalues(o: &mut String, spectrum: &Spectrum) {
+    let eigenvalues = match spectrum {
+        Spectrum::Computed(l) => l,
+        Spectrum::Omitted(reason) => {
+            let _ = writeln!(o, "\n## Eigenvalues of `A`\n\n{}.", capitalized(reason));
+            return;
+        }
+    };
+    let _ = writeln!(
+        o,
+        "\n## Eigenvalues of `A`\n\n| # | Re | Im | f (Hz) | ζ |\n|---|---|---|---|---|"
+    );
+    for (k, l) in eigenvalues.iter().enumerate() {
+        let (f, zeta) = modal(*l);
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} | {} |",
+            k + 1,
+            Fixed(6).of(l.re),
+            Fixed(6).of(l.im),
+            Fixed(4).of(f),
+            Fixed(4).of(zeta)
+        );
+    }
+    let (max_re, verdict) = verdict(eigenvalues);
+    let _ = writeln!(o, "\nmax Re(λ) = {}: {verdict}.", Fixed(6).of(max_re));
 }

@@ -53,8 +53,9 @@ pub(crate) struct Report<'a> {
     pub sys: LinearSystem,
     /// The state-space form of `sys`.
     pub ss: StateSpace,
-    /// Eigenvalues of A, sorted by [`crate::numeric::sort_eigenvalues`].
-    pub eigenvalues: Vec<Complex<f64>>,
+    /// Eigenvalues of A, sorted by [`crate::numeric::sort_eigenvalues`], or why they are
+    /// left out ([`Eigenvalues`]).
+    pub spectrum: Spectrum,
     /// dλ/dp of every eigenvalue and parameter, when asked for (`--sensitivities`).
     pub sensitivities: Option<crate::sensitivity::Sensitivities>,
 }
@@ -64,27 +65,91 @@ pub(crate) struct Report<'a> {
 pub struct RenderOptions {
     /// Eigenvalue sensitivities ([`crate::sensitivity`]): the JSON key `sensitivities`, and
     /// per mode the parameters with the largest normalized sensitivity in text and
-    /// Markdown.
+    /// Markdown. They need the eigenvalues: with them, [`Eigenvalues::Auto`] computes
+    /// the eigenvalues at any size.
     pub sensitivities: bool,
+    /// Whether the eigenvalues of A (and what follows from them: the modal table and the
+    /// stability verdict) are computed.
+    pub eigenvalues: Eigenvalues,
+}
+
+/// Models with more states than this get no eigenvalues from `derive` unless asked
+/// ([`Eigenvalues::Auto`]). The dense eigensolver is O(n³) in the states: measured in
+/// release on the N-mass chains, 400 states take 0.05 s of a 0.1 s derive, 600 states
+/// 0.2 s, 2000 states 5.4 s of 6.4 s (85 %). `symdyn analyze` computes the modes of any
+/// size.
+pub const EIGENVALUE_LIMIT: usize = 400;
+
+/// When the printers compute the eigenvalues of A (`symdyn derive --eigenvalues[=WHEN]`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Eigenvalues {
+    /// Up to [`EIGENVALUE_LIMIT`] states (or with sensitivities); above it they are
+    /// omitted, and every format says so.
+    #[default]
+    Auto,
+    /// At any size.
+    Always,
+    /// Never: omitted, and every format says so.
+    Never,
+}
+
+/// The eigenvalues a report carries, or the sentence that says why they are omitted and
+/// how to get them (printed by every format; the JSON key `eigenvalues_omitted`).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum Spectrum {
+    /// Computed, in the order of [`crate::numeric::sort_eigenvalues`].
+    Computed(Vec<Complex<f64>>),
+    /// Left out, with the reason.
+    Omitted(String),
+}
+
+impl Eigenvalues {
+    /// Why a model of `states` states gets no eigenvalues, or `None` if it gets them.
+    fn omission(self, states: usize, sensitivities: bool) -> Option<String> {
+        match self {
+            Eigenvalues::Always => None,
+            Eigenvalues::Auto if sensitivities || states <= EIGENVALUE_LIMIT => None,
+            Eigenvalues::Auto => Some(format!(
+                "eigenvalues of A omitted: {states} states, more than the {EIGENVALUE_LIMIT} up \
+                 to which `derive` computes them (their cost grows with the cube of the \
+                 states); `symdyn derive --eigenvalues` computes them, `symdyn analyze` \
+                 reports the modes"
+            )),
+            Eigenvalues::Never => Some(
+                "eigenvalues of A omitted (`--eigenvalues=never`); `symdyn derive --eigenvalues` \
+                 computes them"
+                    .to_string(),
+            ),
+        }
+    }
 }
 
 impl<'a> Report<'a> {
-    /// Evaluates the derivation at its defaults with `overrides` applied.
-    pub fn new(der: &'a Derivation, overrides: &ParamValues) -> Result<Report<'a>, Error> {
+    /// Evaluates the derivation at its defaults with `overrides` applied; the eigenvalues
+    /// only unless `omission` says why not.
+    pub fn new(
+        der: &'a Derivation,
+        overrides: &ParamValues,
+        omission: impl FnOnce(usize) -> Option<String>,
+    ) -> Result<Report<'a>, Error> {
         let values = der.param_values(overrides)?;
         let sys = der.linear_system(overrides)?;
         let ss = sys
             .state_space()
             .map_err(|e| Error::message(format!("no state-space form: {e}")))?;
-        let eigenvalues = ss
-            .eigenvalues()
-            .map_err(|e| Error::message(e.to_string()))?;
+        let spectrum = match omission(ss.a.nrows()) {
+            Some(reason) => Spectrum::Omitted(reason),
+            None => Spectrum::Computed(
+                ss.eigenvalues()
+                    .map_err(|e| Error::message(e.to_string()))?,
+            ),
+        };
         Ok(Report {
             der,
             values,
             sys,
             ss,
-            eigenvalues,
+            spectrum,
             sensitivities: None,
         })
     }
@@ -137,7 +202,12 @@ pub fn render_with(
     format: Format,
     options: RenderOptions,
 ) -> Result<String, Error> {
-    let mut report = Report::new(der, overrides)?;
+    // The script exports print no eigenvalues: they are never computed for them.
+    let omission = |states| match format {
+        Format::Matlab | Format::Python => Some(String::new()),
+        _ => options.eigenvalues.omission(states, options.sensitivities),
+    };
+    let mut report = Report::new(der, overrides, omission)?;
     if options.sensitivities {
         report = report.with_sensitivities(overrides)?;
     }
@@ -202,6 +272,14 @@ fn operating_point_lines(r: &Report) -> Option<(String, Vec<String>)> {
         .map(|(i, (name, x))| format!("{name}* = {} [{}]", fmt_parameter(*x), unit(i)))
         .collect();
     Some((head, lines))
+}
+
+/// `sentence` with its first letter upper-cased.
+fn capitalized(sentence: &str) -> String {
+    let mut chars = sentence.chars();
+    chars
+        .next()
+        .map_or_else(String::new, |c| c.to_uppercase().chain(chars).collect())
 }
 
 /// `1 input`, `10 inputs`.

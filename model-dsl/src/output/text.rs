@@ -1,6 +1,8 @@
 //! Terminal text: equations of motion per coordinate, then every nonzero entry.
 
-use super::{Report, count, fmt_parameter, fmt_value, modal, needs_parens, row_terms, verdict};
+use super::{
+    Report, Spectrum, count, fmt_parameter, fmt_value, modal, needs_parens, row_terms, verdict,
+};
 use crate::expr::{Expr, Symbol};
 use crate::format::Style::{Fixed, Signed};
 use crate::matrices::{MATRICES, Side, equation_ascii};
@@ -168,23 +170,7 @@ pub(super) fn render(r: &Report) -> String {
         ss.d.ncols(),
         nnz(&ss.d)
     );
-    let _ = writeln!(
-        o,
-        "\nEigenvalues of A  (frequency |lambda|/2pi, damping ratio -Re/|lambda|)"
-    );
-    for l in &r.eigenvalues {
-        let (f, zeta) = modal(*l);
-        let _ = writeln!(
-            o,
-            "  {:>12} {}i   {:>9} Hz   zeta = {}",
-            Fixed(6).of(l.re),
-            Signed(6).of(l.im),
-            Fixed(4).of(f),
-            Fixed(4).of(zeta)
-        );
-    }
-    let (max_re, verdict) = verdict(&r.eigenvalues);
-    let _ = writeln!(o, "  max Re(lambda) = {}: {verdict}", Fixed(6).of(max_re));
+    eigenvalues(&mut o, &r.spectrum);
     let _ = writeln!(o, "\nParameter values");
     for p in &m.params {
         let _ = writeln!(
@@ -197,4 +183,32 @@ pub(super) fn render(r: &Report) -> String {
     }
     super::sensitivity::text(&mut o, r);
     o
+}
+
+/// The eigenvalue table with the verdict, or the line that says they are omitted.
+fn eigenvalues(o: &mut String, spectrum: &Spectrum) {
+    let eigenvalues = match spectrum {
+        Spectrum::Computed(l) => l,
+        Spectrum::Omitted(reason) => {
+            let _ = writeln!(o, "\nEigenvalues of A\n  {reason}");
+            return;
+        }
+    };
+    let _ = writeln!(
+        o,
+        "\nEigenvalues of A  (frequency |lambda|/2pi, damping ratio -Re/|lambda|)"
+    );
+    for l in eigenvalues {
+        let (f, zeta) = modal(*l);
+        let _ = writeln!(
+            o,
+            "  {:>12} {}i   {:>9} Hz   zeta = {}",
+            Fixed(6).of(l.re),
+            Signed(6).of(l.im),
+            Fixed(4).of(f),
+            Fixed(4).of(zeta)
+        );
+    }
+    let (max_re, verdict) = verdict(eigenvalues);
+    let _ = writeln!(o, "  max Re(lambda) = {}: {verdict}", Fixed(6).of(max_re));
 }
