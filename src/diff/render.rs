@@ -8,7 +8,7 @@ use std::fmt::Write;
 
 use model_dsl::format::Style::{self, Display, Exact, Fixed, Signed};
 
-use super::modes::{MAC_MATCH, ModeSummary};
+use super::modes::{MAC_MATCH, ModePair, ModeSummary};
 use super::{Declaration, Declarations, EntryChange, EntryForm, ModelDiff};
 
 /// The output formats of `symdyn diff`.
@@ -173,6 +173,20 @@ fn text(d: &ModelDiff) -> String {
     o
 }
 
+/// The cells of a matched mode's row, the same in both formats: f old, f new, its shift,
+/// ζ old, ζ new, its shift, MAC.
+fn matched_cells(p: &ModePair) -> [String; 7] {
+    [
+        Fixed(4).format(p.old.freq_hz),
+        Fixed(4).format(p.new.freq_hz),
+        Signed(4).format(p.new.freq_hz - p.old.freq_hz),
+        Fixed(4).format(p.old.damping_ratio),
+        Fixed(4).format(p.new.damping_ratio),
+        Signed(4).format(p.new.damping_ratio - p.old.damping_ratio),
+        Fixed(4).format(p.mac),
+    ]
+}
+
 fn text_modes(o: &mut String, d: &ModelDiff) {
     let m = &d.modes;
     let _ = writeln!(
@@ -191,16 +205,10 @@ fn text_modes(o: &mut String, d: &ModelDiff) {
         } else {
             format!("{} -> {}", p.old.dominant, p.new.dominant)
         };
+        let [f_old, f_new, f_shift, z_old, z_new, z_shift, mac] = matched_cells(p);
         let _ = writeln!(
             o,
-            "  {:>9} {:>9} {:>9}   {:>8} {:>8} {:>8}   {:>6}  {dominant}",
-            Fixed(4).of(p.old.freq_hz),
-            Fixed(4).of(p.new.freq_hz),
-            Signed(4).of(p.new.freq_hz - p.old.freq_hz),
-            Fixed(4).of(p.old.damping_ratio),
-            Fixed(4).of(p.new.damping_ratio),
-            Signed(4).of(p.new.damping_ratio - p.old.damping_ratio),
-            Fixed(4).of(p.mac),
+            "  {f_old:>9} {f_new:>9} {f_shift:>9}   {z_old:>8} {z_new:>8} {z_shift:>8}   {mac:>6}  {dominant}",
         );
     }
     for v in &m.vanished {
@@ -322,17 +330,7 @@ fn markdown_modes(o: &mut String, d: &ModelDiff) {
         } else {
             format!("`{}` → `{}`", p.old.dominant, p.new.dominant)
         };
-        let _ = writeln!(
-            o,
-            "| {} | {} | {} | {} | {} | {} | {} | {dominant} |",
-            Fixed(4).of(p.old.freq_hz),
-            Fixed(4).of(p.new.freq_hz),
-            Signed(4).of(p.new.freq_hz - p.old.freq_hz),
-            Fixed(4).of(p.old.damping_ratio),
-            Fixed(4).of(p.new.damping_ratio),
-            Signed(4).of(p.new.damping_ratio - p.old.damping_ratio),
-            Fixed(4).of(p.mac),
-        );
+        let _ = writeln!(o, "| {} | {dominant} |", matched_cells(p).join(" | "));
     }
     for (what, list) in [("vanished", &m.vanished), ("appeared", &m.appeared)] {
         for x in list {
