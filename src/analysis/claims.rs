@@ -158,7 +158,9 @@ fn evaluate_one(ctx: &Ctx, spec: &ClaimSpec) -> Claim {
         .and_then(|_| check(ctx, &spec.kind));
     let (holds, evidence) = match verdict {
         Ok((holds, evidence)) => match &spec.remark {
-            Some(remark) => (holds, format!("{evidence} {remark}")),
+            // The evidence is a phrase, or ends with a sentence: the remark starts a new one.
+            Some(remark) if evidence.ends_with('.') => (holds, format!("{evidence} {remark}")),
+            Some(remark) => (holds, format!("{evidence}. {remark}")),
             None => (holds, evidence),
         },
         Err(na) => (None, format!("not applicable: {}", na.reason())),
