@@ -3,8 +3,10 @@
 //! system, and the state space (M⁻¹ through faer's Cholesky factor above 100 coordinates)
 //! equals nalgebra's dense computation to 1e-12 relative.
 
+mod cli_support;
 mod common;
 
+use cli_support::symdyn_ok;
 use common::chain_text;
 use model_dsl::matrices::MatrixKind;
 use model_dsl::output::{DENSE_LIMIT, DeriveJson, Format, render};
@@ -132,18 +134,9 @@ fn a_large_derivation_is_the_same_bytes_on_any_number_of_threads() {
 
 /// Runs `symdyn derive` on `model` with `args`; the output, checked for success.
 fn derive_cli(model: &std::path::Path, args: &[&str]) -> String {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .arg("derive")
-        .arg(model)
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    let mut all: Vec<&std::ffi::OsStr> = vec!["derive".as_ref(), model.as_os_str()];
+    all.extend(args.iter().map(std::ffi::OsStr::new));
+    String::from_utf8(symdyn_ok(&all).stdout).unwrap()
 }
 
 /// Above `EIGENVALUE_LIMIT` states `derive` omits the eigenvalues and says so in every
