@@ -318,32 +318,21 @@ fn max_re_equals(ctx: &Ctx, value: f64, rel_tol: f64) -> (Option<bool>, String) 
 /// The free runs' extremes over the coordinates: (perturbation size, largest |q| in any
 /// run, largest |q| in the last second); `None` without free runs. The `free_decay`
 /// claim's verdict and its calibration margin ([`super::margins`]) both read these.
-pub(crate) fn free_extremes(model: &System, plan: &Plan, r: &Results) -> Option<(f64, f64, f64)> {
-    if r.free.is_empty() {
-        return None;
-    }
-    let (nq, p) = (model.coordinates.len(), model.ss.c.nrows());
-    let tail = (plan.sample_rate as usize).max(1);
-    let (mut size, mut peak, mut last) = (0.0, 0.0_f64, 0.0_f64);
-    for run in &r.free {
-        size = run.size;
-        for k in 0..run.steps {
-            for j in 0..nq {
-                let v = run.y[k * p + j].abs();
-                peak = peak.max(v);
-                if k + tail >= run.steps {
-                    last = last.max(v);
-                }
-            }
-        }
-    }
+pub(crate) fn free_extremes(r: &Results) -> Option<(f64, f64, f64)> {
+    let size = r.free.last()?.size;
+    let (peak, last) = r
+        .free
+        .iter()
+        .flat_map(|run| &run.extremes)
+        .fold((0.0_f64, 0.0_f64), |(p, l), e| {
+            (p.max(e.peak), l.max(e.last))
+        });
     Some((size, peak, last))
 }
 
 fn free_decay(ctx: &Ctx, peak_factor: f64, final_factor: f64) -> Verdict {
     let plan = ctx.plan;
-    let (size, worst_peak, worst_final) =
-        free_extremes(ctx.model, plan, ctx.r).ok_or(NotApplicable::NoFreeRuns)?;
+    let (size, worst_peak, worst_final) = free_extremes(ctx.r).ok_or(NotApplicable::NoFreeRuns)?;
     let holds = worst_peak <= peak_factor * size && worst_final < final_factor * size;
     let evidence = format!(
         "perturbation {}; largest |q| in any run {}; largest |q| in the last second ({} s) {}",

@@ -162,7 +162,6 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     }
 
     let mut results = analyze(&model, &plan, &mut stages)?;
-    results.shown = super::selection::choose(&model, &plan, &results, args.all_outputs);
     if !args.freeze.is_empty() {
         stages.start("reduced model (--freeze)");
         results.reduction = Some(super::reduced::compare(

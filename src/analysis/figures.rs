@@ -483,7 +483,6 @@ fn draw_free<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
     let cols = if r.free.len() > 1 { 2 } else { 1 };
     let rows = r.free.len().div_ceil(cols).max(1);
     let panels = area.split_evenly((rows, cols));
-    let p = model.ss.c.nrows();
     let coords = shown_coordinates(model, r);
     let units = distinct(coords.iter().map(|&j| model.unit(j)));
     let y_desc = axis_label("coordinate", &units, "legend");
@@ -491,8 +490,9 @@ fn draw_free<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
         let t: Vec<f64> = (0..run.steps).map(|k| k as f64 * d.dt).collect();
         let series: Vec<Series> = coords
             .iter()
-            .map(|&j| {
-                let y: Vec<f64> = (0..run.steps).map(|k| run.y[k * p + j]).collect();
+            .enumerate()
+            .map(|(col, &j)| {
+                let y: Vec<f64> = run.samples.column(col).collect();
                 let name = if units.len() > 1 {
                     with_unit(&model.coordinates[j], &model.unit(j))
                 } else {
@@ -579,20 +579,19 @@ fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
     let nq = coords.len();
     let cols = if nq > 1 { 2 } else { 1 };
     let panels = area.split_evenly((nq.div_ceil(cols), cols));
-    let p = model.ss.c.nrows();
     let tmax = r
         .cases
         .first()
         .map(|c| c.excitation.time(c.excitation.steps - 1))
         .unwrap_or(1.0);
-    for (&j, panel) in coords.iter().zip(panels.iter()) {
+    for ((col, &j), panel) in coords.iter().enumerate().zip(panels.iter()) {
         let series: Vec<Series> = r
             .cases
             .iter()
             .map(|c| {
                 let e = &c.excitation;
                 let t: Vec<f64> = (0..e.steps).map(|k| e.time(k)).collect();
-                let y: Vec<f64> = (0..e.steps).map(|k| c.y[k * p + j]).collect();
+                let y: Vec<f64> = c.samples.column(col).collect();
                 (
                     c.kind.name().to_string(),
                     case_color(c.kind),
@@ -614,7 +613,9 @@ fn draw_time<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &FigureData) -> Draw
     Ok(())
 }
 
-/// The coordinates among the shown outputs ([`Results::shown`]), ascending.
+/// The coordinates among the shown outputs ([`Results::shown`]), ascending. They are the
+/// first columns of every run's samples: `shown` is ascending and the coordinates are the
+/// first outputs.
 fn shown_coordinates(model: &System, r: &Results) -> Vec<usize> {
     let nq = model.coordinates.len();
     r.shown.iter().copied().filter(|&j| j < nq).collect()

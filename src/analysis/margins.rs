@@ -46,7 +46,7 @@ pub fn margin(model: &System, plan: &Plan, r: &Results, spec: &ClaimSpec) -> Opt
         ClaimKind::FreeDecay {
             peak_factor,
             final_factor,
-        } => free_decay(model, plan, r, *peak_factor, *final_factor),
+        } => free_decay(r, *peak_factor, *final_factor),
         ClaimKind::LargestPeaks { case, coordinates } => {
             let ours = stats(case.kind())?;
             let others: Vec<&[OutputStats]> = super::excitation::CaseKind::ALL
@@ -141,14 +141,8 @@ fn measure(s: &OutputStats, m: Measure) -> f64 {
     }
 }
 
-fn free_decay(
-    model: &System,
-    plan: &Plan,
-    r: &Results,
-    peak_factor: f64,
-    final_factor: f64,
-) -> Option<f64> {
-    let (size, peak, last) = super::claims::free_extremes(model, plan, r)?;
+fn free_decay(r: &Results, peak_factor: f64, final_factor: f64) -> Option<f64> {
+    let (size, peak, last) = super::claims::free_extremes(r)?;
     Some(
         (peak_factor * size / peak)
             .ln()

@@ -57,6 +57,7 @@ pub use model::{InputKind, System};
 use excitation::{CaseKind, Excitation};
 use metrics::OutputStats;
 use modal::{Mode, Stability};
+use sim::{Outputs, Propagator};
 use study::Plan;
 
 /// Free response to one initial perturbation.
@@ -68,8 +69,10 @@ pub struct FreeRun {
     pub size: f64,
     /// Number of samples.
     pub steps: usize,
-    /// `steps × p`, row-major.
-    pub y: Vec<f64>,
+    /// Largest |q| of each coordinate over the run and over its last second.
+    pub extremes: Vec<metrics::Extremes>,
+    /// The shown outputs' samples.
+    pub samples: Samples,
 }
 
 /// One excitation case: its inputs, outputs and their metrics.
@@ -79,10 +82,51 @@ pub struct CaseResult {
     pub kind: CaseKind,
     /// Its inputs.
     pub excitation: Excitation,
-    /// `steps × p`, row-major.
-    pub y: Vec<f64>,
+    /// The shown outputs' samples.
+    pub samples: Samples,
     /// Metrics of each output.
     pub stats: Vec<OutputStats>,
+}
+
+/// The samples of one run's shown outputs ([`Results::shown`], in that order): what the
+/// CSV files and figures draw. The metrics are taken from every output as it is computed
+/// (`metrics`' accumulators), so a large model's run is never held whole.
+#[derive(Clone, Debug, Default)]
+pub struct Samples {
+    /// Outputs per sample.
+    width: usize,
+    /// `steps × width`, row-major.
+    values: Vec<f64>,
+}
+
+impl Samples {
+    /// No samples yet, `width` outputs each.
+    fn new(width: usize) -> Self {
+        Samples {
+            width,
+            values: Vec::new(),
+        }
+    }
+
+    /// Appends consecutive samples (`len × width`, row-major).
+    fn push(&mut self, block: &[f64]) {
+        self.values.extend_from_slice(block);
+    }
+
+    /// Sample k: one value per shown output.
+    pub fn row(&self, k: usize) -> &[f64] {
+        &self.values[k * self.width..(k + 1) * self.width]
+    }
+
+    /// The series of the shown output at position `col` of [`Results::shown`].
+    pub fn column(&self, col: usize) -> impl Iterator<Item = f64> + '_ {
+        self.values
+            .get(col..)
+            .unwrap_or_default()
+            .iter()
+            .step_by(self.width.max(1))
+            .copied()
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -131,7 +175,7 @@ pub struct Results {
     /// `--sensitivities`: what moves the modes and the FRF peaks (filled in by the CLI).
     pub sensitivities: Option<sensitivity::SensitivityReport>,
     /// The outputs the report shows and the time-series CSV files hold, ascending
-    /// ([`selection::choose`]; every output unless the CLI narrows it).
+    /// ([`selection::choose`]); the columns of every run's [`Samples`].
     pub shown: Vec<usize>,
 }
 
@@ -274,26 +318,11 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         });
     }
 
+    // A report that shows every output keeps them while they are computed; otherwise
+    // only the metrics are taken, and the shown outputs are run again once chosen.
+    let keep_all = selection::shows_every_output(p, plan.all_outputs);
     stages.start("free response");
-    let mut free = Vec::new();
-    for &c in &plan.free_coordinates {
-        let mut x0 = DVector::zeros(ss.a.nrows());
-        x0[c] = plan.free_size;
-        let steps = plan.free_steps();
-        let y = disc.simulate(ss, &x0, None, steps);
-        if y.iter().any(|v| !v.is_finite()) {
-            return Err(NumericError::FreeResponseNotFinite {
-                coordinate: model.coordinates[c].clone(),
-                max_re,
-            });
-        }
-        free.push(FreeRun {
-            coordinate: c,
-            size: plan.free_size,
-            steps,
-            y,
-        });
-    }
+    let free = free_runs(model, plan, &disc, max_re, keep_all)?;
 
     stages.start("excitation profiles");
     let excitations: Vec<Excitation> = CaseKind::ALL
@@ -303,23 +332,30 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
 
     stages.start("simulation (3 cases)");
     let x0 = DVector::zeros(ss.a.nrows());
-    let outputs: Vec<Vec<f64>> = excitations
+    let runs: Vec<(metrics::StatsAccumulator, Samples)> = excitations
         .iter()
-        .map(|e| disc.simulate(ss, &x0, Some(&e.u), e.steps))
+        .map(|e| {
+            let mut acc = metrics::StatsAccumulator::new(p);
+            let mut samples = Samples::new(if keep_all { p } else { 0 });
+            disc.simulate_blocks(ss, &x0, Some(&e.u), e.steps, Outputs::All, &mut |b| {
+                acc.add(b);
+                if keep_all {
+                    samples.push(b);
+                }
+            });
+            (acc, samples)
+        })
         .collect();
 
     stages.start("metrics");
     let cases: Vec<CaseResult> = excitations
         .into_iter()
-        .zip(outputs)
-        .map(|(e, y)| {
-            let stats = metrics::stats(&y, p, e.steps);
-            CaseResult {
-                kind: e.kind,
-                excitation: e,
-                y,
-                stats,
-            }
+        .zip(runs)
+        .map(|(e, (acc, samples))| CaseResult {
+            kind: e.kind,
+            stats: acc.stats(e.steps),
+            excitation: e,
+            samples,
         })
         .collect();
     for c in &cases {
@@ -354,7 +390,6 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         weights,
     };
 
-    stages.start("claims");
     let mut results = Results {
         modes,
         max_re,
@@ -368,7 +403,97 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         sensitivities: None,
         shown: (0..p).collect(),
     };
+    results.shown = selection::choose(model, plan, &results);
+    if !keep_all {
+        stages.start("shown outputs' time series");
+        record_shown(model, plan, &disc, &mut results);
+    }
+    stages.start("claims");
     results.claims = claims::evaluate(model, plan, &results);
     stages.finish();
     Ok(results)
+}
+
+/// The free runs of the study: each coordinate's extremes (outputs 0..nq are the
+/// coordinates), and the samples of every output if `keep_all` (else none yet:
+/// [`record_shown`]).
+fn free_runs(
+    model: &System,
+    plan: &Plan,
+    disc: &Propagator,
+    max_re: f64,
+    keep_all: bool,
+) -> Result<Vec<FreeRun>, NumericError> {
+    let ss = &model.ss;
+    let p = ss.c.nrows();
+    let nq = model.coordinates.len();
+    let steps = plan.free_steps();
+    let coordinates: Vec<usize> = (0..nq.min(p)).collect();
+    plan.free_coordinates
+        .iter()
+        .map(|&c| {
+            // Only the coordinates' extremes are reported: without every output to keep,
+            // the rates (half the outputs) are not computed.
+            let (outputs, width) = if keep_all {
+                (Outputs::All, p)
+            } else {
+                (Outputs::Rows(&coordinates), coordinates.len())
+            };
+            let mut acc = metrics::ExtremesAccumulator::new(nq, width, steps, free_tail(plan));
+            let mut samples = Samples::new(if keep_all { p } else { 0 });
+            let x0 = free_start(ss.a.nrows(), c, plan.free_size);
+            disc.simulate_blocks(ss, &x0, None, steps, outputs, &mut |b| {
+                acc.add(b);
+                if keep_all {
+                    samples.push(b);
+                }
+            });
+            if !acc.finite() {
+                return Err(NumericError::FreeResponseNotFinite {
+                    coordinate: model.coordinates[c].clone(),
+                    max_re,
+                });
+            }
+            Ok(FreeRun {
+                coordinate: c,
+                size: plan.free_size,
+                steps,
+                extremes: acc.extremes(),
+                samples,
+            })
+        })
+        .collect()
+}
+
+/// The samples in a free run's "last second" (at least one).
+pub fn free_tail(plan: &Plan) -> usize {
+    (plan.sample_rate as usize).max(1)
+}
+
+/// The state of a free run: coordinate `c` displaced by `size`, the rest at rest.
+fn free_start(n: usize, c: usize, size: f64) -> DVector<f64> {
+    let mut x0 = DVector::zeros(n);
+    x0[c] = size;
+    x0
+}
+
+/// Runs every free run and case again, keeping the samples of the shown outputs only
+/// (a large model, whose metrics were taken as its outputs were computed).
+fn record_shown(model: &System, plan: &Plan, disc: &Propagator, r: &mut Results) {
+    let ss = &model.ss;
+    let shown = Outputs::Rows(&r.shown);
+    let width = r.shown.len();
+    let record = |x0: &DVector<f64>, u: Option<&[f64]>, steps: usize| {
+        let mut samples = Samples::new(width);
+        disc.simulate_blocks(ss, x0, u, steps, shown, &mut |b| samples.push(b));
+        samples
+    };
+    for run in &mut r.free {
+        let x0 = free_start(ss.a.nrows(), run.coordinate, run.size);
+        run.samples = record(&x0, None, plan.free_steps());
+    }
+    let x0 = DVector::zeros(ss.a.nrows());
+    for case in &mut r.cases {
+        case.samples = record(&x0, Some(&case.excitation.u), case.excitation.steps);
+    }
 }

@@ -74,7 +74,6 @@ fn driven_inputs(plan: &Plan) -> Vec<usize> {
 /// All CSV files.
 pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Result<(), OutputError> {
     let ss = &model.ss;
-    let p = ss.c.nrows();
     let m = ss.b.ncols();
     csv_write(&dir.join("eigenvalues.csv"), |w| {
         writeln!(
@@ -123,8 +122,8 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
                     for i in 0..m {
                         put_display(w, &mut buf, e.input(k, i))?;
                     }
-                    for &j in &r.shown {
-                        put_display(w, &mut buf, case.y[k * p + j])?;
+                    for &v in case.samples.row(k) {
+                        put_display(w, &mut buf, v)?;
                     }
                     for &i in &driven {
                         put_display(w, &mut buf, e.rate(k, i))?;
@@ -146,8 +145,8 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
             let mut buf = CompactBuffer::new();
             for k in 0..run.steps {
                 w.write_all(buf.format(k as f64 * plan.dt()).as_bytes())?;
-                for &j in &r.shown {
-                    put(w, &mut buf, run.y[k * p + j])?;
+                for &v in run.samples.row(k) {
+                    put(w, &mut buf, v)?;
                 }
                 w.write_all(b"\n")?;
             }
@@ -560,13 +559,14 @@ fn stability_section(w: &mut String, n: usize, r: &Results) {
     let _ = writeln!(w, "\n{}\n", figures::embed("eigenvalues"));
 }
 
-/// The largest |q| of every coordinate in each free run, overall and in its last second.
+/// The largest |q| of every shown coordinate in each free run, overall, and of every
+/// coordinate in its last second.
 fn free_response_section(w: &mut String, n: usize, model: &System, plan: &Plan, r: &Results) {
     if r.free.is_empty() {
         return;
     }
-    let p = model.ss.c.nrows();
     let nq = model.coordinates.len();
+    let coords: Vec<usize> = r.shown.iter().copied().filter(|&j| j < nq).collect();
     let _ = writeln!(w, "## {n}. Free response to initial perturbations\n");
     let _ = writeln!(
         w,
@@ -576,27 +576,26 @@ fn free_response_section(w: &mut String, n: usize, model: &System, plan: &Plan, 
         num(plan.free_size),
         num(plan.free_duration)
     );
+    if coords.len() < nq {
+        let _ = writeln!(
+            w,
+            "Shown: {} of {nq} coordinates, those among the shown outputs (`symdyn analyze \
+             --all-outputs` shows every one); the last column is over every coordinate.\n",
+            coords.len()
+        );
+    }
     let _ = write!(w, "| perturbed | ");
-    for c in &model.coordinates {
-        let _ = write!(w, "max \\|{c}\\| | ");
+    for &j in &coords {
+        let _ = write!(w, "max \\|{}\\| | ", model.coordinates[j]);
     }
     let _ = writeln!(w, "max \\|q\\| in last second |");
-    let _ = writeln!(w, "|---|{}---|", "---|".repeat(nq));
-    let tail = plan.sample_rate as usize;
+    let _ = writeln!(w, "|---|{}---|", "---|".repeat(coords.len()));
     for run in &r.free {
         let _ = write!(w, "| `{}` | ", model.coordinates[run.coordinate]);
-        let mut last: f64 = 0.0;
-        for j in 0..nq {
-            let mut mx: f64 = 0.0;
-            for k in 0..run.steps {
-                let v = run.y[k * p + j].abs();
-                mx = mx.max(v);
-                if k + tail >= run.steps {
-                    last = last.max(v);
-                }
-            }
-            let _ = write!(w, "{} | ", num(mx));
+        for &j in &coords {
+            let _ = write!(w, "{} | ", num(run.extremes[j].peak));
         }
+        let last = run.extremes.iter().map(|e| e.last).fold(0.0, f64::max);
         let _ = writeln!(w, "{} |", num(last));
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("free_response"));

@@ -22,11 +22,12 @@ pub const ALL_OUTPUTS_UP_TO: usize = 40;
 /// Above it, how many outputs of each unit are shown (the largest peaks).
 pub const LARGEST: usize = 10;
 
-/// The outputs to show, ascending: every output for a small model or with `all`,
+/// The outputs to show, ascending: every output for a small model or with
+/// `plan.all_outputs`,
 /// otherwise the selection of the module docs.
-pub fn choose(model: &System, plan: &Plan, r: &Results, all: bool) -> Vec<usize> {
+pub fn choose(model: &System, plan: &Plan, r: &Results) -> Vec<usize> {
     let p = model.ss.c.nrows();
-    if all || p <= ALL_OUTPUTS_UP_TO {
+    if shows_every_output(p, plan.all_outputs) {
         return (0..p).collect();
     }
     let peak = |j: usize| {
@@ -55,12 +56,18 @@ pub fn choose(model: &System, plan: &Plan, r: &Results, all: bool) -> Vec<usize>
     (0..p).filter(|&j| keep[j]).collect()
 }
 
+/// Whether a model of `p` outputs shows every one: at most [`ALL_OUTPUTS_UP_TO`], or
+/// `all` (`analyze --all-outputs`).
+pub fn shows_every_output(p: usize, all: bool) -> bool {
+    all || p <= ALL_OUTPUTS_UP_TO
+}
+
 /// The most outputs [`choose`] can show, known before the run (the study's cost estimate,
 /// `study::cost`): every output for a small model or with `all`, otherwise `free_runs`
 /// (the study's free-response coordinates) plus [`LARGEST`] of each unit.
 pub fn shown_at_most(model: &System, free_runs: usize, all: bool) -> usize {
     let p = model.ss.c.nrows();
-    if all || p <= ALL_OUTPUTS_UP_TO {
+    if shows_every_output(p, all) {
         return p;
     }
     (free_runs + LARGEST * units(model).len()).min(p)

@@ -619,6 +619,9 @@ pub struct Plan {
     pub notes: Vec<String>,
     /// The source's wording and its claims, in file order.
     pub claims: claims::Claims,
+    /// `analyze --all-outputs`: the report shows, and the CSV files hold, every output
+    /// ([`super::selection`]).
+    pub all_outputs: bool,
 }
 
 impl Plan {
@@ -741,6 +744,7 @@ fn resolve_unlocated(
             source: study.claims_source.clone(),
             list: study.claims.clone(),
         },
+        all_outputs,
     })
 }
 

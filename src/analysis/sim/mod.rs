@@ -114,12 +114,53 @@ impl Propagator {
         u: Option<&[f64]>,
         steps: usize,
     ) -> Vec<f64> {
+        let mut y = Vec::with_capacity(steps * ss.c.nrows());
+        self.simulate_blocks(ss, x0, u, steps, Outputs::All, &mut |block| {
+            y.extend_from_slice(block)
+        });
+        y
+    }
+
+    /// As [`simulate`], computing only `outputs` and handing them to `sink` a block of
+    /// consecutive samples at a time (`len × outputs`, row-major, in sample order), so
+    /// that a long run of a large model need not be held.
+    pub fn simulate_blocks(
+        &self,
+        ss: &StateSpace,
+        x0: &DVector<f64>,
+        u: Option<&[f64]>,
+        steps: usize,
+        outputs: Outputs,
+        sink: &mut dyn FnMut(&[f64]),
+    ) {
         match self {
-            Propagator::Dense(d) => simulate(ss, d, x0, u, steps),
-            Propagator::Modal(m) => m.simulate(x0, u, steps),
+            Propagator::Dense(d) => simulate_blocks(ss, d, x0, u, steps, outputs, sink),
+            Propagator::Modal(m) => m.simulate_blocks(x0, u, steps, outputs, sink),
         }
     }
 }
+
+/// Which outputs a simulation computes.
+#[derive(Clone, Copy, Debug)]
+pub enum Outputs<'a> {
+    /// Every row of C (and D).
+    All,
+    /// These rows, in this order.
+    Rows(&'a [usize]),
+}
+
+impl Outputs<'_> {
+    /// How many outputs of `p` are computed.
+    pub fn count(&self, p: usize) -> usize {
+        match self {
+            Outputs::All => p,
+            Outputs::Rows(rows) => rows.len(),
+        }
+    }
+}
+
+/// Samples per block handed to a simulation's sink.
+pub const BLOCK: usize = 256;
 
 /// The 1-norm above which [`expm`] scales before calling nalgebra's `exp`. Below it
 /// nalgebra's own scaling is used unchanged.
@@ -159,25 +200,52 @@ pub fn simulate(
     u: Option<&[f64]>,
     steps: usize,
 ) -> Vec<f64> {
+    let mut y = Vec::with_capacity(steps * ss.c.nrows());
+    simulate_blocks(ss, disc, x0, u, steps, Outputs::All, &mut |block| {
+        y.extend_from_slice(block)
+    });
+    y
+}
+
+/// As [`simulate`], computing only `outputs` and handing them to `sink` [`BLOCK`] samples
+/// at a time ([`Propagator::simulate_blocks`]).
+pub fn simulate_blocks(
+    ss: &StateSpace,
+    disc: &Discretization,
+    x0: &DVector<f64>,
+    u: Option<&[f64]>,
+    steps: usize,
+    outputs: Outputs,
+    sink: &mut dyn FnMut(&[f64]),
+) {
     let n = ss.a.nrows();
     let m = ss.b.ncols();
-    let p = ss.c.nrows();
-    let mut y = vec![0.0; steps * p];
+    let (c, d) = match outputs {
+        Outputs::All => (None, None),
+        Outputs::Rows(rows) => (Some(ss.c.select_rows(rows)), Some(ss.d.select_rows(rows))),
+    };
+    let (c, d) = (c.as_ref().unwrap_or(&ss.c), d.as_ref().unwrap_or(&ss.d));
+    let p = c.nrows();
+    let c_is_identity = p == n && *c == DMatrix::identity(n, n);
+    let mut y = vec![0.0; BLOCK.min(steps) * p];
     let mut x = x0.clone();
     let mut next = DVector::zeros(n);
-    let c_is_identity = p == n && ss.c == DMatrix::identity(n, n);
     for k in 0..steps {
+        let row = k % BLOCK;
         {
-            let mut yk = DVectorViewMut::from_slice(&mut y[k * p..(k + 1) * p], p);
+            let mut yk = DVectorViewMut::from_slice(&mut y[row * p..(row + 1) * p], p);
             if c_is_identity {
                 yk.copy_from(&x);
             } else {
-                yk.gemv(1.0, &ss.c, &x, 0.0);
+                yk.gemv(1.0, c, &x, 0.0);
             }
             if let Some(u) = u {
                 let uk = DVectorView::from_slice(&u[k * m..(k + 1) * m], m);
-                yk.gemv(1.0, &ss.d, &uk, 1.0);
+                yk.gemv(1.0, d, &uk, 1.0);
             }
+        }
+        if row + 1 == BLOCK || k + 1 == steps {
+            sink(&y[..(row + 1) * p]);
         }
         if k + 1 == steps {
             break;
@@ -191,7 +259,6 @@ pub fn simulate(
         }
         std::mem::swap(&mut x, &mut next);
     }
-    y
 }
 
 #[cfg(test)]

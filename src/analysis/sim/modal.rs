@@ -29,11 +29,13 @@ use faer::{Accum, Mat, MatMut, MatRef, Par};
 use model_dsl::{EigenDecomposition, StateSpace};
 use nalgebra::{Complex, DVector};
 
+use super::Outputs;
+
 /// Above this cond₁(T), the modal basis is refused (module docs).
 pub const MAX_CONDITION: f64 = 1e8;
 
 /// Samples per output block: one (p × n)·(n × CHUNK) product each.
-const CHUNK: usize = 256;
+const CHUNK: usize = super::BLOCK;
 
 /// faer's task count for the output products, fixed so that the sums' order, and so the
 /// bytes written, do not depend on the number of cores (as `model_dsl::eigen` does).
@@ -134,8 +136,13 @@ impl ModalDiscretization {
         if !(modes.iter().all(|md| finite(&md.decay)) && g0.iter().chain(&g1).all(finite)) {
             return Err(NotModal::NotFinite);
         }
-        let c = Mat::from_fn(ss.c.nrows(), n, |i, j| ss.c[(i, j)]);
-        let output = &c * &basis;
+        // C T; y = x (C = I, every model from a `.sdm` file) needs no product.
+        let output = if ss.c.nrows() == n && ss.c == nalgebra::DMatrix::identity(n, n) {
+            basis
+        } else {
+            let c = Mat::from_fn(ss.c.nrows(), n, |i, j| ss.c[(i, j)]);
+            &c * &basis
+        };
         let feedthrough = (ss.d.iter().any(|&x| x != 0.0))
             .then(|| Mat::from_fn(ss.d.nrows(), m, |i, j| ss.d[(i, j)]));
         Ok(ModalDiscretization {
@@ -152,20 +159,31 @@ impl ModalDiscretization {
     /// As [`super::simulate`]: y (`steps × p`, row-major) from x0 with inputs `u`
     /// (`steps × m`, row-major; `None` for zero input).
     pub fn simulate(&self, x0: &DVector<f64>, u: Option<&[f64]>, steps: usize) -> Vec<f64> {
+        let mut y = Vec::with_capacity(steps * self.output.nrows());
+        self.simulate_blocks(x0, u, steps, Outputs::All, &mut |block| {
+            y.extend_from_slice(block)
+        });
+        y
+    }
+
+    /// As [`super::Propagator::simulate_blocks`]: only `outputs`, to `sink` a block of
+    /// [`CHUNK`] samples at a time.
+    pub fn simulate_blocks(
+        &self,
+        x0: &DVector<f64>,
+        u: Option<&[f64]>,
+        steps: usize,
+        outputs: Outputs,
+        sink: &mut dyn FnMut(&[f64]),
+    ) {
         let n = self.basis_inv.nrows();
-        let p = self.output.nrows();
         let m = self.inputs;
-        let x0 = MatRef::from_column_major_slice(x0.as_slice(), n, 1);
-        let w0 = &self.basis_inv * x0;
-        let mut zeta: Vec<Complex<f64>> = self
-            .modes
-            .iter()
-            .map(|md| {
-                let im = if md.pair { w0[(md.at + 1, 0)] } else { 0.0 };
-                Complex::new(w0[(md.at, 0)], im)
-            })
-            .collect();
-        let mut y = vec![0.0; steps * p];
+        let (output, feedthrough) = self.output_rows(outputs);
+        let output = output.as_ref().unwrap_or(&self.output);
+        let feedthrough = feedthrough.as_ref().or(self.feedthrough.as_ref());
+        let p = output.nrows();
+        let mut zeta = self.initial(x0);
+        let mut y = vec![0.0; p * CHUNK.min(steps)];
         let mut w = vec![0.0; n * CHUNK.min(steps)];
         for k0 in (0..steps).step_by(CHUNK) {
             let len = CHUNK.min(steps - k0);
@@ -177,22 +195,40 @@ impl ModalDiscretization {
                 }
             }
             let wk = MatRef::from_column_major_slice(&w[..len * n], n, len);
-            let mut yk =
-                MatMut::from_column_major_slice_mut(&mut y[k0 * p..(k0 + len) * p], p, len);
-            matmul(
-                yk.as_mut(),
-                Accum::Replace,
-                self.output.as_ref(),
-                wk,
-                1.0,
-                PAR,
-            );
-            if let (Some(d), Some(u)) = (&self.feedthrough, u) {
+            let mut yk = MatMut::from_column_major_slice_mut(&mut y[..len * p], p, len);
+            matmul(yk.as_mut(), Accum::Replace, output.as_ref(), wk, 1.0, PAR);
+            if let (Some(d), Some(u)) = (feedthrough, u) {
                 let uk = MatRef::from_column_major_slice(&u[k0 * m..(k0 + len) * m], m, len);
                 matmul(yk, Accum::Add, d.as_ref(), uk, 1.0, PAR);
             }
+            sink(&y[..len * p]);
         }
-        y
+    }
+
+    /// C T and D restricted to `outputs`' rows (`None` for every row: the stored ones).
+    fn output_rows(&self, outputs: Outputs) -> (Option<Mat<f64>>, Option<Mat<f64>>) {
+        let Outputs::Rows(rows) = outputs else {
+            return (None, None);
+        };
+        let select = |a: &Mat<f64>| Mat::from_fn(rows.len(), a.ncols(), |i, j| a[(rows[i], j)]);
+        (
+            Some(select(&self.output)),
+            self.feedthrough.as_ref().map(select),
+        )
+    }
+
+    /// The modal coordinates ζ of the initial state x0 (w = T⁻¹ x0, paired).
+    fn initial(&self, x0: &DVector<f64>) -> Vec<Complex<f64>> {
+        let n = self.basis_inv.nrows();
+        let x0 = MatRef::from_column_major_slice(x0.as_slice(), n, 1);
+        let w0 = &self.basis_inv * x0;
+        self.modes
+            .iter()
+            .map(|md| {
+                let im = if md.pair { w0[(md.at + 1, 0)] } else { 0.0 };
+                Complex::new(w0[(md.at, 0)], im)
+            })
+            .collect()
     }
 
     /// Writes the modal state as the real coordinates w.

@@ -9,8 +9,9 @@
 //!   `frf.csv` `points × (1 + s)`, `rms_peak.csv` `3p × 5` and `eigenvalues.csv` `n × 7`,
 //!   estimated at [`BYTES_PER_CSV_VALUE`] bytes each;
 //! - memory ≤ [`MAX_MEMORY_BYTES`] (2 GiB): the time series held as f64 (8 bytes each),
-//!   where every output is kept (the metrics and claims use all p): `steps × (1 + 2m + p)`
-//!   per case and `free_steps × (1 + p)` per free run;
+//!   where only the s shown outputs are kept (the metrics and claims of all p outputs are
+//!   taken as they are computed, `analysis::metrics`' accumulators): `steps × (1 + 2m + s)`
+//!   per case and `free_steps × (1 + s)` per free run;
 //! - at least [`MIN_STEPS`] samples per case and free run;
 //! - the excitation resolved by the sampling: `speed × random.n_max` and
 //!   `speed / harmonic.wavelength` below the Nyquist frequency `sample_rate / 2`, and the
@@ -141,7 +142,8 @@ pub fn estimate(study: &StudyFile, model: &System, all_outputs: bool) -> Estimat
             + points * (1.0 + shown)
             + 3.0 * p * 5.0
             + n * 7.0,
-        memory_values: 3.0 * steps * (1.0 + 2.0 * m + p) + free_runs * free_steps * (1.0 + p),
+        memory_values: 3.0 * steps * (1.0 + 2.0 * m + shown)
+            + free_runs * free_steps * (1.0 + shown),
     }
 }
 
