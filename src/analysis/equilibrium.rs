@@ -11,13 +11,26 @@ use model_dsl::format::Style::Display;
 use super::System;
 use super::study::{EquilibriumQuantity, Plan};
 
+/// Why a study's `[[equilibrium]]` expression has no value (the report says so in its row).
+#[derive(Debug, thiserror::Error)]
+enum QuantityError {
+    /// The text is not an expression: the parser's first message.
+    #[error("{0}")]
+    Parse(String),
+    /// A name without a value, or a value that is not finite.
+    #[error(transparent)]
+    Eval(#[from] model_dsl::expr::EvalError),
+}
+
 /// An expression of the model's names at q* (parameters at their values, coordinates at
 /// q*, inputs and rates at zero), or why it cannot be evaluated.
-fn evaluate(model: &System, point: &OperatingPoint, text: &str) -> Result<f64, String> {
+fn evaluate(model: &System, point: &OperatingPoint, text: &str) -> Result<f64, QuantityError> {
     let e = model_dsl::parse_expr_str(text).map_err(|e| {
-        e.diagnostics
-            .first()
-            .map_or_else(|| "cannot parse".to_string(), |d| d.message.clone())
+        QuantityError::Parse(
+            e.diagnostics
+                .first()
+                .map_or_else(|| "cannot parse".to_string(), |d| d.message.clone()),
+        )
     })?;
     let value = |s: &model_dsl::Symbol| {
         if s.order > 0 || model.ss.inputs.iter().any(|u| **u == *s.name) {
@@ -26,11 +39,11 @@ fn evaluate(model: &System, point: &OperatingPoint, text: &str) -> Result<f64, S
         let find = |list: &[(String, f64)]| list.iter().find(|(n, _)| **n == *s.name).map(|p| p.1);
         find(&point.coordinates).or_else(|| find(&model.parameters))
     };
-    e.eval(&value).map_err(|e| e.to_string())
+    Ok(e.eval(&value)?)
 }
 
 fn quantity_row(model: &System, point: &OperatingPoint, q: &EquilibriumQuantity) -> String {
-    let show = |r: Result<f64, String>| match r {
+    let show = |r: Result<f64, QuantityError>| match r {
         Ok(x) => Display.format(x),
         Err(why) => format!("cannot be evaluated: {why}"),
     };
