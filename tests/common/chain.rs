@@ -1,4 +1,4 @@
-//! The model text `tools/chain_model.py N` writes: an N-mass spring–damper chain on a
+//! The model `tools/chain_model.py N` writes (the same statements, without its comments): an
 //! moving base (the issue-11 scaling models), for tests that load it from a file.
 
 #![allow(dead_code)]
