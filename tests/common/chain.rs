@@ -1,5 +1,5 @@
-//! The model `tools/chain_model.py N` writes (the same statements, without its comments): an
-//! moving base (the issue-11 scaling models), for tests that load it from a file.
+//! The model `tools/chain_model.py N` writes (the same statements, without its comments):
+//! an N-mass spring–damper chain on a moving base (the issue-11 scaling models), for tests that load it from a file.
 
 #![allow(dead_code)]
 
