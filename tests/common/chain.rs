@@ -1,5 +1,6 @@
 //! The model `tools/chain_model.py N` writes (the same statements, without its comments):
-//! an N-mass spring–damper chain on a moving base (the issue-11 scaling models), for tests that load it from a file.
+//! an N-mass spring–damper chain on a moving base (the issue-11 scaling models), for the
+//! tests and benches that load it from a file.
 
 #![allow(dead_code)]
 
