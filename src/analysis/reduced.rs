@@ -140,15 +140,19 @@ pub fn compare(
     let (max_re_reduced, _) = model_dsl::modal::stability(&eig);
 
     let ss = &reduced.ss;
-    let disc = sim::Discretization::new(&ss.a, &ss.b, plan.dt());
+    // As the full model's: the modal recurrence above SMALL_MODEL_STATES, and the
+    // metrics taken as the outputs are computed.
+    let disc = sim::Propagator::new(ss, plan.dt());
     let x0 = nalgebra::DVector::zeros(ss.a.nrows());
     let p = ss.c.nrows();
     let names = &reduced.ss.states;
     let mut cases = Vec::new();
     for case in &r.cases {
         let e = &case.excitation;
-        let y = sim::simulate(ss, &disc, &x0, Some(&e.u), e.steps);
-        let stats = metrics::stats(&y, p, e.steps);
+        let mut acc = metrics::StatsAccumulator::new(p);
+        let all = sim::Outputs::All;
+        disc.simulate_blocks(ss, &x0, Some(&e.u), e.steps, all, &mut |b| acc.add(b));
+        let stats = acc.stats(e.steps);
         if stats
             .iter()
             .any(|s| !s.rms.is_finite() || !s.peak.is_finite())
