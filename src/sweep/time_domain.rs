@@ -10,8 +10,8 @@
 //! RMS_j  = √( Σ_k y_j(t_k)² / steps ),    peak_j = max_k |y_j(t_k)|
 //! ```
 //!
-//! (`analysis::metrics::stats`), so a sample's numbers equal `analyze --params`' for the
-//! same values.
+//! (`analysis::metrics`), so a sample's numbers equal `analyze --params`' for the same
+//! values. Only the spec's outputs are computed (`sim::Outputs::Rows`).
 
 use std::path::{Path, PathBuf};
 
@@ -91,12 +91,14 @@ impl TimeDomain {
         let disc = sim::Discretization::new(&ss.a, &ss.b, self.dt);
         let e = &self.excitation;
         let x0 = DVector::zeros(ss.a.nrows());
-        let y = sim::simulate(ss, &disc, &x0, Some(&e.u), e.steps);
-        let all = metrics::stats(&y, ss.c.nrows(), e.steps);
-        let out: Vec<(f64, f64)> = self
-            .outputs
+        // Only the spec's outputs are computed and their metrics taken as they come.
+        let rows = sim::Outputs::Rows(&self.outputs);
+        let mut acc = metrics::StatsAccumulator::new(self.outputs.len());
+        sim::simulate_blocks(ss, &disc, &x0, Some(&e.u), e.steps, rows, &mut |b| acc.add(b));
+        let out: Vec<(f64, f64)> = acc
+            .stats(e.steps)
             .iter()
-            .map(|&j| (all[j].rms, all[j].peak))
+            .map(|s| (s.rms, s.peak))
             .collect();
         if out.iter().any(|(r, p)| !r.is_finite() || !p.is_finite()) {
             return Err(format!(
