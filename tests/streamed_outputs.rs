@@ -94,7 +94,8 @@ fn modal_path_keeps_the_shown_outputs_of_the_whole_run() {
 }
 
 /// The CSV columns of a default run equal those of `--all-outputs` (which keeps every
-/// output in one pass), and the free-response table shows the shown coordinates only.
+/// output in one pass), the free-response table shows the shown coordinates only, and the
+/// header's long lists are shortened.
 #[test]
 fn csv_columns_equal_those_of_all_outputs() {
     let dir = tempfile::tempdir().unwrap();
@@ -138,6 +139,12 @@ fn csv_columns_equal_those_of_all_outputs() {
     }
     let report = std::fs::read_to_string(shown.join("report.md")).unwrap();
     assert!(report.contains("coordinates, those among the shown outputs"));
+    // 75 parameters: the header lists 12 and says where all of them are.
+    assert!(report.contains(", …, m8 = 1.08, m9 = 1.09 (all 75 in `summary.json`, `parameters`)"));
+    let summary = std::fs::read_to_string(shown.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    assert_eq!(summary["parameters"].as_object().unwrap().len(), 75);
+    assert_eq!(summary["parameters"]["k25"], 1000.0);
     let all_report = std::fs::read_to_string(all.join("report.md")).unwrap();
     assert!(!all_report.contains("coordinates, those among the shown outputs"));
 }

@@ -6,7 +6,7 @@
 //! | file | content |
 //! |------|---------|
 //! | `report.md` | the report, figures embedded |
-//! | `summary.json` | `max_re_eigenvalue`, `eigenvalues`, `rms`, `peak`, `crest`, `frf_peak_hz`, `claims`, `timings_ms`, … |
+//! | `summary.json` | `states`, `inputs`, `parameters` (the values used), `max_re_eigenvalue`, `eigenvalues`, `rms`, `peak`, `crest`, `frf_peak_hz`, `claims`, `timings_ms`, … |
 //! | `eigenvalues.csv` | re, im, freq_hz, damped_freq_hz, damping_ratio, dominant, dominant_share |
 //! | `timeseries_{harmonic,random,pulse}.csv` | `time_s`, the inputs, the outputs (`states`), then the rates `dot(input)` of the driven inputs |
 //! | `free_{coordinate}.csv` | `time_s`, the outputs, for each initial perturbation |
@@ -27,6 +27,7 @@ use super::error::OutputError;
 use super::excitation::iso_band_power;
 use super::figures;
 use super::sections::{Numbering, Section};
+use super::selection;
 use super::study::claims::capitalized;
 use super::study::{InputRole, Plan, Track};
 use super::{Results, System};
@@ -229,6 +230,7 @@ pub fn summary(model: &System, plan: &Plan, r: &Results) -> Value {
         "model": model.name,
         "states": ss.states,
         "inputs": ss.inputs,
+        "parameters": model.parameters.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<Map<_, _>>(),
         "max_re_eigenvalue": r.max_re,
         "stability": r.stability.describe(),
         "eigenvalues": r.modes.iter().map(|m| json!({
@@ -358,6 +360,7 @@ fn key_findings(w: &mut String, model: &System, r: &Results) {
         );
     }
     let peaks: Vec<String> = (0..nq)
+        .filter(|j| r.shown.binary_search(j).is_ok())
         .filter_map(|j| {
             r.frf.peaks[j]
                 .map(|(f, m)| format!("`{}` {} Hz (|H| {})", model.coordinates[j], num(f), num(m)))
@@ -452,12 +455,31 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
 }
 
 /// The items in backticks, joined by ", ".
-fn code_list<'a>(items: impl IntoIterator<Item = &'a String>) -> String {
-    items
-        .into_iter()
-        .map(|c| format!("`{c}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
+/// Up to this many, the header lists every coordinate and parameter value; above, the
+/// first and last few, and where the whole list is.
+const LISTED_UP_TO: usize = selection::ALL_OUTPUTS_UP_TO;
+
+/// `items` joined, or for more than [`LISTED_UP_TO`] the first 10, `…` and the last 2,
+/// saying which key of `summary.json` holds them all.
+fn listed(items: &[String], key: &str) -> String {
+    if items.len() <= LISTED_UP_TO {
+        return items.join(", ");
+    }
+    format!(
+        "{}, …, {} (all {} in `summary.json`, `{key}`)",
+        items[..10].join(", "),
+        items[items.len() - 2..].join(", "),
+        items.len()
+    )
+}
+
+/// A mode's dominant share in percent: whole percents, and two decimals below 1 % (a
+/// large model's modes spread over many coordinates).
+fn share_percent(share: f64) -> String {
+    let percent = 100.0 * share;
+    Style::Fixed(if percent < 1.0 { 2 } else { 0 })
+        .of(percent)
+        .to_string()
 }
 
 /// Title, what the report is, the model's coordinates and inputs, the study, the parameter
@@ -476,7 +498,14 @@ fn header(w: &mut String, model: &System, plan: &Plan, r: &Results) {
         w,
         "- Coordinates ({}): {}\n- Inputs ({}): {}\n- States/outputs: {}",
         model.coordinates.len(),
-        code_list(&model.coordinates),
+        listed(
+            &model
+                .coordinates
+                .iter()
+                .map(|c| format!("`{c}`"))
+                .collect::<Vec<_>>(),
+            "states"
+        ),
         ss.inputs.len(),
         ss.inputs
             .iter()
@@ -498,12 +527,14 @@ fn header(w: &mut String, model: &System, plan: &Plan, r: &Results) {
         let _ = writeln!(
             w,
             "- Parameter values used: {}",
-            model
-                .parameters
-                .iter()
-                .map(|(k, v)| format!("{k} = {}", Style::Exact.of(*v)))
-                .collect::<Vec<_>>()
-                .join(", ")
+            listed(
+                &model
+                    .parameters
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {}", Style::Exact.of(*v)))
+                    .collect::<Vec<_>>(),
+                "parameters"
+            )
         );
     }
     let notes: Vec<&String> = model.notes.iter().chain(plan.notes.iter()).collect();
@@ -553,7 +584,7 @@ fn stability_section(w: &mut String, n: usize, r: &Results) {
             num(m.damped_freq_hz),
             num(m.damping_ratio),
             m.dominant,
-            Style::Fixed(0).of(100.0 * m.dominant_share)
+            share_percent(m.dominant_share)
         );
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("eigenvalues"));
