@@ -167,7 +167,7 @@ impl ModalDiscretization {
     }
 
     /// As [`super::Propagator::simulate_blocks`]: only `outputs`, to `sink` a block of
-    /// [`CHUNK`] samples at a time.
+    /// `CHUNK` samples at a time.
     pub fn simulate_blocks(
         &self,
         x0: &DVector<f64>,
