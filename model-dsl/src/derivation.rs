@@ -9,6 +9,8 @@ use crate::model::{Model, lower, lower_free};
 use crate::numeric::{LinearSystem, NumericError};
 #[cfg(feature = "numeric")]
 use crate::parametric::{EvaluationError, ParametricSystem};
+#[cfg(feature = "numeric")]
+use crate::sparse::SparseMatrix;
 use crate::syntax::{ast::ModelAst, parse_tokens};
 use crate::validate::validate;
 use proc_macro2::TokenStream;
@@ -227,6 +229,17 @@ impl Derivation {
     pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
         self.parametric()
             .linear_system(overrides)
+            .map_err(|e| self.evaluation_error(e, overrides))
+    }
+
+    /// As [`Derivation::linear_system`], the matrices by their entries
+    /// ([`ParametricSystem::sparse_linear_system`]): what `derive` prints.
+    pub fn sparse_linear_system(
+        &self,
+        overrides: &ParamValues,
+    ) -> Result<LinearSystem<SparseMatrix>, Error> {
+        self.parametric()
+            .sparse_linear_system(overrides)
             .map_err(|e| self.evaluation_error(e, overrides))
     }
 

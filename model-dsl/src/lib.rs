@@ -102,6 +102,8 @@ pub mod params;
 pub mod reduce;
 #[cfg(feature = "numeric")]
 pub mod sensitivity;
+#[cfg(feature = "numeric")]
+pub mod sparse;
 pub mod syntax;
 pub mod units;
 pub mod validate;

@@ -352,6 +352,14 @@ impl ExprMatrix {
             .map(|((i, j), e)| (*i, *j, e))
     }
 
+    /// The nonzero entries of row `i` as `(column, entry)`, in column order.
+    pub fn row(&self, i: usize) -> impl Iterator<Item = (usize, &Expr)> {
+        self.entries
+            .range((i, 0)..=(i, usize::MAX))
+            .filter(|(_, e)| !e.is_zero())
+            .map(|((_, j), e)| (*j, e))
+    }
+
     /// Number of nonzero entries.
     pub fn nnz(&self) -> usize {
         self.nonzeros().count()

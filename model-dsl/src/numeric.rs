@@ -16,42 +16,44 @@ use crate::matrices::MatrixKind;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 /// Numeric matrices of a linearized model, rows in coordinate order, columns in
-/// coordinate or input order.
+/// coordinate or input order. `Mat` is how a matrix is stored: dense (the default, what
+/// the analysis computes with) or by its entries ([`SparseMatrix`](crate::sparse::SparseMatrix),
+/// what `derive` and `check` use, [`crate::sparse`]).
 #[derive(Clone, Debug)]
-pub struct LinearSystem {
+pub struct LinearSystem<Mat = DMatrix<f64>> {
     /// Coordinate names q, in row order.
     pub coordinates: Vec<String>,
     /// Input names u, in column order of E0 and E1.
     pub inputs: Vec<String>,
     /// Mass matrix M (n×n), symmetric positive definite.
-    pub m: DMatrix<f64>,
+    pub m: Mat,
     /// Damping matrix C (n×n).
-    pub c: DMatrix<f64>,
+    pub c: Mat,
     /// Stiffness matrix K (n×n).
-    pub k: DMatrix<f64>,
+    pub k: Mat,
     /// Input stiffness E0 (n×m).
-    pub e0: DMatrix<f64>,
+    pub e0: Mat,
     /// Input damping E1 (n×m), multiplies u̇.
-    pub e1: DMatrix<f64>,
+    pub e1: Mat,
     /// Static generalized load G = ∂V/∂q − Q at the operating point (n).
     pub g: DVector<f64>,
 }
 
-/// `ẋ = A x + B u`, `y = C x + D u`.
+/// `ẋ = A x + B u`, `y = C x + D u`; `Mat` as for [`LinearSystem`].
 #[derive(Clone, Debug)]
-pub struct StateSpace {
+pub struct StateSpace<Mat = DMatrix<f64>> {
     /// Names of y (and x's physical meaning): the coordinates, then `dot(coordinate)`.
     pub states: Vec<String>,
     /// Input names u, in column order of B and D.
     pub inputs: Vec<String>,
     /// State matrix A (2n × 2n).
-    pub a: DMatrix<f64>,
+    pub a: Mat,
     /// Input matrix B (2n × m).
-    pub b: DMatrix<f64>,
+    pub b: Mat,
     /// Output matrix C (2n × 2n): the identity, y = [q ; q̇].
-    pub c: DMatrix<f64>,
+    pub c: Mat,
     /// Feedthrough D (2n × m): q̇ = x₂ + M⁻¹E1 u.
-    pub d: DMatrix<f64>,
+    pub d: Mat,
 }
 
 /// Why a numeric linear system has no state-space form. Each failure names the
@@ -126,23 +128,7 @@ impl std::fmt::Display for NumericError {
 
 impl std::error::Error for NumericError {}
 
-impl LinearSystem {
-    /// The numeric matrix of `kind` (G as one column), shaped as the
-    /// [matrix table](crate::matrices) says.
-    pub fn matrix(&self, kind: MatrixKind) -> DMatrixView<'_, f64> {
-        fn whole(a: &DMatrix<f64>) -> DMatrixView<'_, f64> {
-            a.view((0, 0), a.shape())
-        }
-        match kind {
-            MatrixKind::M => whole(&self.m),
-            MatrixKind::C => whole(&self.c),
-            MatrixKind::K => whole(&self.k),
-            MatrixKind::E0 => whole(&self.e0),
-            MatrixKind::E1 => whole(&self.e1),
-            MatrixKind::G => self.g.view((0, 0), (self.g.len(), 1)),
-        }
-    }
-
+impl<Mat> LinearSystem<Mat> {
     /// Number of coordinates n.
     pub fn n_coordinates(&self) -> usize {
         self.coordinates.len()
@@ -158,6 +144,24 @@ impl LinearSystem {
         let mut names = self.coordinates.clone();
         names.extend(self.coordinates.iter().map(|c| format!("dot({c})")));
         names
+    }
+}
+
+impl LinearSystem {
+    /// The numeric matrix of `kind` (G as one column), shaped as the
+    /// [matrix table](crate::matrices) says.
+    pub fn matrix(&self, kind: MatrixKind) -> DMatrixView<'_, f64> {
+        fn whole(a: &DMatrix<f64>) -> DMatrixView<'_, f64> {
+            a.view((0, 0), a.shape())
+        }
+        match kind {
+            MatrixKind::M => whole(&self.m),
+            MatrixKind::C => whole(&self.c),
+            MatrixKind::K => whole(&self.k),
+            MatrixKind::E0 => whole(&self.e0),
+            MatrixKind::E1 => whole(&self.e1),
+            MatrixKind::G => self.g.view((0, 0), (self.g.len(), 1)),
+        }
     }
 
     /// Checks that M is symmetric positive definite; on failure names the first row that
@@ -206,8 +210,7 @@ impl LinearSystem {
             ("B", &b, &self.inputs),
             ("D", &d, &self.inputs),
         ] {
-            if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-                let (row, col) = (k % x.nrows(), k / x.nrows());
+            if let Some((row, col)) = crate::sparse::first_not_finite(x) {
                 return Err(NumericError::NotFinite {
                     matrix,
                     row,
@@ -232,11 +235,11 @@ impl LinearSystem {
 /// Cholesky factor, whose rounding every snapshot pins bit for bit; above it through
 /// faer's sparse one (fill-reducing order), whose solves cost what the factor's nonzeros
 /// cost: O(n) per column for a diagonal or banded M instead of O(n²), so M⁻¹K is O(n²),
-/// not O(n³) (issue 11).
-const SMALL_MASS: usize = 100;
+/// not O(n³) (issue 11). Also the size up to which [`crate::sparse`] runs the dense path.
+pub(crate) const SMALL_MASS: usize = 100;
 
 /// The Cholesky factor M = L Lᵀ, to solve M X = B.
-enum MassFactor {
+pub(crate) enum MassFactor {
     Small(nalgebra::Cholesky<f64, nalgebra::Dyn>),
     Large(faer::sparse::linalg::solvers::Llt<usize, f64>),
 }
@@ -247,12 +250,23 @@ impl MassFactor {
         if m.nrows() <= SMALL_MASS {
             return m.clone().cholesky().map(MassFactor::Small);
         }
-        crate::eigen::fix_faer_parallelism();
         let n = m.nrows();
-        let lower: Vec<faer::sparse::Triplet<usize, usize, f64>> = (0..n)
+        let lower = (0..n)
             .flat_map(|j| (j..n).map(move |i| (i, j)))
             .filter(|&(i, j)| m[(i, j)] != 0.0)
-            .map(|(i, j)| faer::sparse::Triplet::new(i, j, m[(i, j)]))
+            .map(|(i, j)| (i, j, m[(i, j)]));
+        MassFactor::sparse(n, lower)
+    }
+
+    /// faer's sparse factor of the n×n matrix whose lower triangle has the nonzero
+    /// entries `lower` `(row ≥ col, col, value)`; `None` if it is not positive definite.
+    pub(crate) fn sparse(
+        n: usize,
+        lower: impl Iterator<Item = (usize, usize, f64)>,
+    ) -> Option<MassFactor> {
+        crate::eigen::fix_faer_parallelism();
+        let lower: Vec<faer::sparse::Triplet<usize, usize, f64>> = lower
+            .map(|(i, j, x)| faer::sparse::Triplet::new(i, j, x))
             .collect();
         let sparse =
             faer::sparse::SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &lower).ok()?;
@@ -263,7 +277,7 @@ impl MassFactor {
     }
 
     /// M⁻¹ b.
-    fn solve(&self, b: &DMatrix<f64>) -> DMatrix<f64> {
+    pub(crate) fn solve(&self, b: &DMatrix<f64>) -> DMatrix<f64> {
         use faer::linalg::solvers::SolveCore;
         match self {
             MassFactor::Small(chol) => chol.solve(b),

@@ -14,7 +14,7 @@ use crate::derive::Linearization;
 use crate::expr::{EvalError, Expr};
 use crate::matrices::{MatrixKind, Space};
 use crate::numeric::{LinearSystem, NumericError};
-use nalgebra::DMatrix;
+use crate::sparse::SparseMatrix;
 
 /// A derivation's matrices with the names they are labelled by and the default
 /// parameter values; `Send + Sync`.
@@ -98,10 +98,23 @@ impl ParametricSystem {
     /// The numeric matrices at the defaults with `overrides` applied; M is checked to be
     /// symmetric positive definite.
     pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, EvaluationError> {
+        Ok(self.sparse_linear_system(overrides)?.to_dense())
+    }
+
+    /// As [`ParametricSystem::linear_system`], the matrices by their symbolic nonzero
+    /// entries ([`crate::sparse`]): the cost follows the entries, not n².
+    pub fn sparse_linear_system(
+        &self,
+        overrides: &ParamValues,
+    ) -> Result<LinearSystem<SparseMatrix>, EvaluationError> {
         let values = self.param_values(overrides)?;
-        let num = |kind| self.numeric_matrix(kind, &values);
+        let num = |kind: MatrixKind| -> Result<SparseMatrix, EvaluationError> {
+            let mat = self.lin.matrix(kind);
+            let entries = self.entries(kind, &values)?;
+            Ok(SparseMatrix::new(mat.rows, mat.cols, entries))
+        };
         // G first: the order in which the CLI has always reported a failing entry.
-        let g = num(MatrixKind::G)?.column(0).into_owned();
+        let g = num(MatrixKind::G)?;
         let sys = LinearSystem {
             coordinates: self.coordinates.clone(),
             inputs: self.inputs.clone(),
@@ -110,9 +123,9 @@ impl ParametricSystem {
             k: num(MatrixKind::K)?,
             e0: num(MatrixKind::E0)?,
             e1: num(MatrixKind::E1)?,
-            g,
+            g: g.to_dense().column(0).into_owned(),
         };
-        sys.check_mass()?;
+        crate::mass::check(&self.coordinates, sys.m.entries())?;
         Ok(sys)
     }
 
@@ -128,37 +141,7 @@ impl ParametricSystem {
     /// entry evaluates (in the same order, so the same entry is reported) and M is
     /// symmetric positive definite, at a cost that follows the nonzero entries, not n².
     pub fn check(&self, overrides: &ParamValues) -> Result<(), EvaluationError> {
-        let values = self.param_values(overrides)?;
-        let mut mass = Vec::new();
-        for kind in [
-            MatrixKind::G,
-            MatrixKind::M,
-            MatrixKind::C,
-            MatrixKind::K,
-            MatrixKind::E0,
-            MatrixKind::E1,
-        ] {
-            let entries = self.entries(kind, &values)?;
-            if kind == MatrixKind::M {
-                mass = entries;
-            }
-        }
-        crate::mass::check(&self.coordinates, &mass)?;
-        Ok(())
-    }
-
-    /// The matrix of `kind` at `values`; a failing entry is named by its label.
-    fn numeric_matrix(
-        &self,
-        kind: MatrixKind,
-        values: &ParamValues,
-    ) -> Result<DMatrix<f64>, EvaluationError> {
-        let mat = self.lin.matrix(kind);
-        let mut out = DMatrix::zeros(mat.rows, mat.cols);
-        for (i, j, x) in self.entries(kind, values)? {
-            out[(i, j)] = x;
-        }
-        Ok(out)
+        self.sparse_linear_system(overrides).map(drop)
     }
 
     /// The symbolic nonzero entries of `kind` at `values`, `(row, col, value)`; a failing

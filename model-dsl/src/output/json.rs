@@ -68,6 +68,7 @@ use crate::format::zero_unsigned as num;
 use crate::matrices::{ExprMatrix, MatrixKind};
 use crate::model::{InputKind, Model};
 use crate::numeric::{LinearSystem, NumericError, StateSpace};
+use crate::sparse::SparseMatrix;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -338,27 +339,30 @@ fn unit_rows(model: &Model, kind: MatrixKind) -> Vec<Vec<Option<String>>> {
 impl MatricesJson {
     /// The entries of every matrix of `sys`, with the symbolic entries and units of the
     /// derivation when given.
-    fn new(sys: &LinearSystem, der: Option<(&Linearization, &Model)>) -> Self {
-        let dense = |kind| MatrixJson {
-            numeric: rows(sys.matrix(kind)),
+    fn new(sys: &LinearSystem<SparseMatrix>, der: Option<(&Linearization, &Model)>) -> Self {
+        // Dense only where the dense keys are written (and G, one column).
+        let small = (sys.n_coordinates() <= DENSE_LIMIT).then(|| sys.to_dense());
+        let dense = |kind, numeric| MatrixJson {
+            numeric,
             sparse: None,
             symbolic: der.map(|(l, _)| symbolic_rows(l.matrix(kind))),
             units: der.map(|(_, model)| unit_rows(model, kind)),
         };
         let matrix = |kind| {
-            if sys.n_coordinates() <= DENSE_LIMIT {
-                return dense(kind);
+            if let Some(small) = &small {
+                return dense(kind, rows(small.matrix(kind)));
             }
             let der = der.map(|(l, model)| (l, model, kind));
+            let entries = sys.sparse(kind).expect("a matrix, not G");
             MatrixJson {
                 numeric: Vec::new(),
-                sparse: Some(SparseJson::of(sys.matrix(kind), der)),
+                sparse: Some(SparseJson::of(entries, der)),
                 symbolic: None,
                 units: None,
             }
         };
         // G is one column: written flat, always dense.
-        let g = dense(MatrixKind::G);
+        let g = dense(MatrixKind::G, sys.g.iter().map(|x| vec![num(*x)]).collect());
         MatricesJson {
             c: matrix(MatrixKind::C),
             e0: matrix(MatrixKind::E0),
@@ -443,9 +447,9 @@ fn eigenvalues(eig: &[Complex<f64>]) -> Vec<EigenvalueJson> {
         .collect()
 }
 
-fn state_space(ss: &StateSpace) -> StateSpaceJson {
+fn state_space(ss: &StateSpace<SparseMatrix>) -> StateSpaceJson {
     if ss.a.nrows() > 2 * DENSE_LIMIT {
-        let sparse = |a: &DMatrix<f64>| SparseJson::of(a.as_view(), None);
+        let sparse = |a: &SparseMatrix| SparseJson::of(a, None);
         return StateSpaceJson {
             a: Vec::new(),
             b: Vec::new(),
@@ -459,22 +463,25 @@ fn state_space(ss: &StateSpace) -> StateSpaceJson {
             }),
         };
     }
+    let rows = |a: &SparseMatrix| rows(a.to_dense().as_view());
     StateSpaceJson {
-        a: rows(ss.a.as_view()),
-        b: rows(ss.b.as_view()),
-        c: rows(ss.c.as_view()),
-        d: rows(ss.d.as_view()),
+        a: rows(&ss.a),
+        b: rows(&ss.b),
+        c: rows(&ss.c),
+        d: rows(&ss.d),
         sparse: None,
     }
 }
 
 impl SparseJson {
     /// The entries of `a` that are nonzero, or whose symbolic form (when given) is.
-    fn of(a: DMatrixView<f64>, der: Option<(&Linearization, &Model, MatrixKind)>) -> Self {
+    fn of(a: &SparseMatrix, der: Option<(&Linearization, &Model, MatrixKind)>) -> Self {
         let symbolic = der.map(|(l, _, kind)| l.matrix(kind));
-        let mut positions: Vec<(usize, usize)> = (0..a.nrows())
-            .flat_map(|i| (0..a.ncols()).map(move |j| (i, j)))
-            .filter(|&(i, j)| a[(i, j)] != 0.0)
+        let mut positions: Vec<(usize, usize)> = a
+            .entries()
+            .iter()
+            .filter(|e| e.2 != 0.0)
+            .map(|&(i, j, _)| (i, j))
             .collect();
         if let Some(mat) = symbolic {
             positions.extend(mat.nonzeros().map(|(i, j, _)| (i, j)));
@@ -496,7 +503,7 @@ impl SparseJson {
             cols: a.ncols(),
             entries: positions
                 .iter()
-                .map(|&(i, j)| (i, j, num(a[(i, j)])))
+                .map(|&(i, j)| (i, j, num(a.get(i, j))))
                 .collect(),
             symbolic: symbolic.map(|mat| {
                 positions
@@ -581,12 +588,13 @@ impl DeriveJson {
     ) -> Result<DeriveJson, NumericError> {
         let ss = sys.state_space()?;
         let eig = ss.eigenvalues()?;
+        let ss = ss.to_sparse();
         Ok(DeriveJson {
             coordinates: sys.coordinates.clone(),
             eigenvalues: Some(eigenvalues(&eig)),
             eigenvalues_omitted: None,
             inputs: sys.inputs.clone(),
-            matrices: MatricesJson::new(sys, None),
+            matrices: MatricesJson::new(&sys.to_sparse(), None),
             model,
             operating_point: None,
             parameters,

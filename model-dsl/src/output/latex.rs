@@ -39,10 +39,13 @@ fn latex_terms(terms: &[(Expr, Option<Symbol>)]) -> String {
 
 fn bmatrix(mat: &ExprMatrix) -> String {
     let mut o = String::from("\\begin{bmatrix}\n");
+    // Most entries of a large model are 0: its form is made once.
+    let zero = latex(&display(&Expr::zero()));
     for i in 0..mat.rows {
-        let row: Vec<String> = (0..mat.cols)
-            .map(|j| latex(&display(&mat.get(i, j))))
-            .collect();
+        let mut row = vec![zero.clone(); mat.cols];
+        for (j, e) in mat.row(i) {
+            row[j] = latex(&display(e));
+        }
         let end = if i + 1 < mat.rows { " \\\\" } else { "" };
         let _ = writeln!(o, "  {}{end}", row.join(" & "));
     }

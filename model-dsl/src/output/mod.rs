@@ -17,6 +17,7 @@ use crate::diagnostic::Error;
 use crate::expr::{Expr, Node, Symbol};
 use crate::matrices::{ExprMatrix, MatrixSpec};
 use crate::numeric::{LinearSystem, StateSpace};
+use crate::sparse::SparseMatrix;
 use nalgebra::Complex;
 
 pub use json::{
@@ -49,10 +50,11 @@ pub(crate) struct Report<'a> {
     pub der: &'a Derivation,
     /// Every parameter's value (defaults with the overrides applied).
     pub values: ParamValues,
-    /// The numeric M, C, K, E0, E1, G at `values`.
-    pub sys: LinearSystem,
-    /// The state-space form of `sys`.
-    pub ss: StateSpace,
+    /// The numeric M, C, K, E0, E1, G at `values`, by their entries: no printer needs a
+    /// dense n×n matrix ([`crate::sparse`]).
+    pub sys: LinearSystem<SparseMatrix>,
+    /// The state-space form of `sys`, by entries.
+    pub ss: StateSpace<SparseMatrix>,
     /// Eigenvalues of A, sorted by [`crate::numeric::sort_eigenvalues`], or why they are
     /// left out ([`Eigenvalues`]).
     pub spectrum: Spectrum,
@@ -133,7 +135,7 @@ impl<'a> Report<'a> {
         omission: impl FnOnce(usize) -> Option<String>,
     ) -> Result<Report<'a>, Error> {
         let values = der.param_values(overrides)?;
-        let sys = der.linear_system(overrides)?;
+        let sys = der.sparse_linear_system(overrides)?;
         let ss = sys
             .state_space()
             .map_err(|e| Error::message(format!("no state-space form: {e}")))?;
@@ -169,14 +171,18 @@ impl<'a> Report<'a> {
     /// `("K[z1, phi1]", 2*l1*(kwf - kwr), -25500.0)`.
     /// and the unit (empty if a coordinate or input has none).
     fn entries(&self, spec: &MatrixSpec) -> Vec<(String, Expr, f64, String)> {
-        let numeric = self.sys.matrix(spec.kind);
         self.der
             .lin
             .matrix(spec.kind)
             .nonzeros()
             .map(|(i, j, e)| {
                 let label = spec.model_entry_label(&self.der.model, i, j);
-                (label, display(e), numeric[(i, j)], self.unit(spec, i, j))
+                (
+                    label,
+                    display(e),
+                    self.sys.entry(spec.kind, i, j),
+                    self.unit(spec, i, j),
+                )
             })
             .collect()
     }
@@ -233,11 +239,7 @@ fn row_terms(
     i: usize,
     var: impl Fn(usize) -> Option<Symbol>,
 ) -> Vec<(Expr, Option<Symbol>)> {
-    (0..mat.cols)
-        .map(|j| (mat.get(i, j), j))
-        .filter(|(e, _)| !e.is_zero())
-        .map(|(e, j)| (display(&e), var(j)))
-        .collect()
+    mat.row(i).map(|(j, e)| (display(e), var(j))).collect()
 }
 
 /// Whether a coefficient must be parenthesized before `*variable`.

@@ -154,21 +154,20 @@ pub(super) fn render(r: &Report) -> String {
         o,
         "\nState space  x = [q ; q' - M^-1 E1 u], y = [q ; q'] = C x + D u"
     );
-    let nnz = |a: &nalgebra::DMatrix<f64>| a.iter().filter(|x| **x != 0.0).count();
     let ss = &r.ss;
     let _ = writeln!(
         o,
         "  A {}x{} ({} nonzero), B {}x{} ({} nonzero), C = I{}, D {}x{} ({} nonzero)",
         ss.a.nrows(),
         ss.a.ncols(),
-        nnz(&ss.a),
+        ss.a.nnz(),
         ss.b.nrows(),
         ss.b.ncols(),
-        nnz(&ss.b),
+        ss.b.nnz(),
         ss.c.nrows(),
         ss.d.nrows(),
         ss.d.ncols(),
-        nnz(&ss.d)
+        ss.d.nnz()
     );
     eigenvalues(&mut o, &r.spectrum);
     let _ = writeln!(o, "\nParameter values");
