@@ -10,8 +10,9 @@
 //! ```
 //!
 //! and so are the operations, to give the same numbers bit for bit:
-//! - up to [`SMALL_MASS`] coordinates the dense path itself is run (nalgebra's Cholesky, whose
-//!   rounding the snapshots pin), and its result is stored by entries;
+//! - up to 100 coordinates (`SMALL_MASS` of `numeric.rs`) the dense path itself is run
+//!   (nalgebra's Cholesky, whose rounding the snapshots pin), and its result is stored by
+//!   entries: a dense A of at most 200 × 200;
 //! - above it, M⁻¹K and M⁻¹C are solved with the same sparse Cholesky factor, [`SOLVE_BLOCK`]
 //!   columns at a time (each column of the solution depends only on its own column of the
 //!   right-hand side), keeping only the nonzero results: O(n · [`SOLVE_BLOCK`]) memory
