@@ -37,20 +37,26 @@ fn latex_terms(terms: &[(Expr, Option<Symbol>)]) -> String {
     if out.is_empty() { "0".into() } else { out }
 }
 
-fn bmatrix(mat: &ExprMatrix) -> String {
-    let mut o = String::from("\\begin{bmatrix}\n");
-    // Most entries of a large model are 0: its form is made once.
+/// Appends `mat` as a `bmatrix` to `o`, written in place: a large model's matrices are
+/// most of the output, and most of their entries are 0 (its form is made once).
+fn bmatrix(o: &mut String, mat: &ExprMatrix) {
+    o.push_str("\\begin{bmatrix}\n");
     let zero = latex(&display(&Expr::zero()));
     for i in 0..mat.rows {
-        let mut row = vec![zero.clone(); mat.cols];
-        for (j, e) in mat.row(i) {
-            row[j] = latex(&display(e));
+        o.push_str("  ");
+        let mut nonzeros = mat.row(i).peekable();
+        for j in 0..mat.cols {
+            if j > 0 {
+                o.push_str(" & ");
+            }
+            match nonzeros.next_if(|&(col, _)| col == j) {
+                Some((_, e)) => o.push_str(&latex(&display(e))),
+                None => o.push_str(&zero),
+            }
         }
-        let end = if i + 1 < mat.rows { " \\\\" } else { "" };
-        let _ = writeln!(o, "  {}{end}", row.join(" & "));
+        o.push_str(if i + 1 < mat.rows { " \\\\\n" } else { "\n" });
     }
     o.push_str("\\end{bmatrix}");
-    o
 }
 
 pub(super) fn render(r: &Report) -> String {
@@ -87,13 +93,9 @@ pub(super) fn render(r: &Report) -> String {
         vec(u)
     );
     for spec in &MATRICES {
-        let _ = writeln!(
-            o,
-            "\n% {}\n\\[\n{} = {}\n\\]",
-            spec.title,
-            spec.latex,
-            bmatrix(r.der.lin.matrix(spec.kind))
-        );
+        let _ = write!(o, "\n% {}\n\\[\n{} = ", spec.title, spec.latex);
+        bmatrix(&mut o, r.der.lin.matrix(spec.kind));
+        o.push_str("\n\\]\n");
     }
     let eigenvalues = match &r.spectrum {
         Spectrum::Computed(l) => l,
