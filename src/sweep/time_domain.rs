@@ -94,12 +94,10 @@ impl TimeDomain {
         // Only the spec's outputs are computed and their metrics taken as they come.
         let rows = sim::Outputs::Rows(&self.outputs);
         let mut acc = metrics::StatsAccumulator::new(self.outputs.len());
-        sim::simulate_blocks(ss, &disc, &x0, Some(&e.u), e.steps, rows, &mut |b| acc.add(b));
-        let out: Vec<(f64, f64)> = acc
-            .stats(e.steps)
-            .iter()
-            .map(|s| (s.rms, s.peak))
-            .collect();
+        sim::simulate_blocks(ss, &disc, &x0, Some(&e.u), e.steps, rows, &mut |b| {
+            acc.add(b)
+        });
+        let out: Vec<(f64, f64)> = acc.stats(e.steps).iter().map(|s| (s.rms, s.peak)).collect();
         if out.iter().any(|(r, p)| !r.is_finite() || !p.is_finite()) {
             return Err(format!(
                 "the {} case's response is not finite (an unstable sample?)",
