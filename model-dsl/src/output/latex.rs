@@ -37,17 +37,26 @@ fn latex_terms(terms: &[(Expr, Option<Symbol>)]) -> String {
     if out.is_empty() { "0".into() } else { out }
 }
 
-fn bmatrix(mat: &ExprMatrix) -> String {
-    let mut o = String::from("\\begin{bmatrix}\n");
+/// Appends `mat` as a `bmatrix` to `o`, written in place: a large model's matrices are
+/// most of the output, and most of their entries are 0 (its form is made once).
+fn bmatrix(o: &mut String, mat: &ExprMatrix) {
+    o.push_str("\\begin{bmatrix}\n");
+    let zero = latex(&display(&Expr::zero()));
     for i in 0..mat.rows {
-        let row: Vec<String> = (0..mat.cols)
-            .map(|j| latex(&display(&mat.get(i, j))))
-            .collect();
-        let end = if i + 1 < mat.rows { " \\\\" } else { "" };
-        let _ = writeln!(o, "  {}{end}", row.join(" & "));
+        o.push_str("  ");
+        let mut nonzeros = mat.row(i).peekable();
+        for j in 0..mat.cols {
+            if j > 0 {
+                o.push_str(" & ");
+            }
+            match nonzeros.next_if(|&(col, _)| col == j) {
+                Some((_, e)) => o.push_str(&latex(&display(e))),
+                None => o.push_str(&zero),
+            }
+        }
+        o.push_str(if i + 1 < mat.rows { " \\\\\n" } else { "\n" });
     }
     o.push_str("\\end{bmatrix}");
-    o
 }
 
 pub(super) fn render(r: &Report) -> String {
@@ -84,13 +93,9 @@ pub(super) fn render(r: &Report) -> String {
         vec(u)
     );
     for spec in &MATRICES {
-        let _ = writeln!(
-            o,
-            "\n% {}\n\\[\n{} = {}\n\\]",
-            spec.title,
-            spec.latex,
-            bmatrix(r.der.lin.matrix(spec.kind))
-        );
+        let _ = write!(o, "\n% {}\n\\[\n{} = ", spec.title, spec.latex);
+        bmatrix(&mut o, r.der.lin.matrix(spec.kind));
+        o.push_str("\n\\]\n");
     }
     let eigenvalues = match &r.spectrum {
         Spectrum::Computed(l) => l,
