@@ -270,7 +270,9 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                     )
                     .exit();
             }
+            let progress = symdyn::progress::Transient::new("derive: parse and derive", false);
             let loaded = at.apply(load(&model, params.as_deref())?)?;
+            progress.stage("derive: numbers and output");
             let format = match format {
                 FormatArg::Text => Format::Text,
                 FormatArg::Latex => Format::Latex,
@@ -289,6 +291,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 eigenvalues,
             };
             let out = render_with(&loaded.derivation, &loaded.values, format, options)?;
+            drop(progress);
             print!("{out}");
             Ok(ExitCode::SUCCESS)
         }
@@ -347,9 +350,12 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { model, params } => {
+            let progress = symdyn::progress::Transient::new("check: parse and derive", false);
             let loaded = load(&model, params.as_deref())?;
             // The checks of the numeric matrices, on their nonzero entries (no dense n×n).
+            progress.stage("check: the numeric matrices");
             loaded.derivation.check_numbers(&loaded.values)?;
+            drop(progress);
             let m = &loaded.derivation.model;
             eprintln!(
                 "{}: ok: model `{}`, {}, {}, {}; M is positive definite",

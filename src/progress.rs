@@ -1,4 +1,4 @@
-//! Progress on stderr (indicatif), shared by `symdyn sweep` and `symdyn analyze`.
+//! Progress on stderr (indicatif), shared by `symdyn sweep`, `analyze`, `derive` and `check`.
 //!
 //! indicatif draws only when stderr is a terminal, so a redirected or piped stderr gets no
 //! bars; `--quiet` hides them too.
@@ -31,4 +31,29 @@ pub fn spinner(quiet: bool) -> ProgressBar {
     );
     b.enable_steady_tick(Duration::from_millis(120));
     b
+}
+
+/// A [`spinner`] that clears itself when dropped, so that an early return (an error) leaves
+/// no spinner line above the error message.
+pub struct Transient(pub ProgressBar);
+
+impl Transient {
+    /// A spinner showing `stage`; hidden if `quiet`.
+    pub fn new(stage: &str, quiet: bool) -> Self {
+        let s = spinner(quiet);
+        s.set_message(stage.to_string());
+        Transient(s)
+    }
+
+    /// Shows `stage` instead, its time counted from now.
+    pub fn stage(&self, stage: &str) {
+        self.0.set_message(stage.to_string());
+        self.0.reset_elapsed();
+    }
+}
+
+impl Drop for Transient {
+    fn drop(&mut self) {
+        self.0.finish_and_clear();
+    }
 }
