@@ -28,6 +28,9 @@
 //! a displacement input u = U e^{jωt} automatically carries u̇ = jωU: no separate rate
 //! input is needed.
 
+use super::SMALL_MODEL_STATES;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use model_dsl::StateSpace;
 use model_dsl::eigen::{EigenDecomposition, NALGEBRA_UP_TO};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -48,9 +51,16 @@ pub struct HessenbergFrf {
     d: DVector<f64>,
 }
 
-/// The buffers of one solve, reused across frequencies.
+/// The buffers of one solve, reused across frequencies (no allocation per frequency).
 struct Work {
-    m: Vec<Complex<f64>>,
+    /// U of the elimination, the packed upper triangle: row k (columns k..n) at offset
+    /// k n − k (k − 1) / 2, written once per frequency and read once by the back
+    /// substitution.
+    u: Vec<Complex<f64>>,
+    /// The row being eliminated (row k of sI − H after the steps before k).
+    row: Vec<Complex<f64>>,
+    /// Row k + 1 of sI − H as loaded from H.
+    fresh: Vec<Complex<f64>>,
     x: Vec<Complex<f64>>,
     re: DVector<f64>,
     im: DVector<f64>,
@@ -82,7 +92,7 @@ impl HessenbergFrf {
                 .map(|(i, j)| if j + 1 >= i { h[(i, j)] } else { 0.0 })
                 .collect(),
             b: q.transpose() * bw,
-            c: c * &q,
+            c: output_map(&c, &q),
             d: &ss.d * weights,
         }
     }
@@ -93,26 +103,71 @@ impl HessenbergFrf {
     }
 
     fn work(&self) -> Work {
+        let zero = Complex::new(0.0, 0.0);
         Work {
-            m: vec![Complex::new(0.0, 0.0); self.n * self.n],
-            x: vec![Complex::new(0.0, 0.0); self.n],
+            u: vec![zero; self.n * (self.n + 1) / 2],
+            row: vec![zero; self.n],
+            fresh: vec![zero; self.n],
+            x: vec![zero; self.n],
             re: DVector::zeros(self.n),
             im: DVector::zeros(self.n),
         }
     }
 
+    /// Row `i` of sI − H from column `from` on, into `out[from..]`.
+    fn load_row(&self, i: usize, from: usize, s: Complex<f64>, out: &mut [Complex<f64>]) {
+        let n = self.n;
+        for (o, h) in out[from..]
+            .iter_mut()
+            .zip(&self.h_rows[i * n + from..(i + 1) * n])
+        {
+            *o = Complex::new(-h, 0.0);
+        }
+        out[i] += s;
+    }
+
     /// x̃ = (sI − H)⁻¹ b̃ into `w.x`; `false` if sI − H is singular.
+    ///
+    /// The elimination of [`solve_hessenberg`], step for step the same arithmetic, without
+    /// first copying sI − H into an n × n buffer: at step k only row k (already eliminated,
+    /// `w.row`) and row k + 1 (still as in H, loaded into `w.fresh`) take part, so the
+    /// working rows stay in cache, and each pivot row goes once into the packed U.
     fn state(&self, s: Complex<f64>, w: &mut Work) -> bool {
         let n = self.n;
-        for i in 0..n {
-            let from = i.saturating_sub(1);
-            for j in from..n {
-                w.m[i * n + j] = Complex::new(-self.h_rows[i * n + j], 0.0);
-            }
-            w.m[i * n + i] += s;
-            w.x[i] = Complex::new(self.b[i], 0.0);
+        let zero = Complex::new(0.0, 0.0);
+        for (x, b) in w.x.iter_mut().zip(self.b.iter()) {
+            *x = Complex::new(*b, 0.0);
         }
-        solve_hessenberg(&mut w.m, &mut w.x)
+        if n == 0 {
+            return true;
+        }
+        let (mut row, mut fresh) = (&mut w.row, &mut w.fresh);
+        self.load_row(0, 0, s, row);
+        let mut offset = 0;
+        for k in 0..n - 1 {
+            self.load_row(k + 1, k, s, fresh);
+            if fresh[k].norm_sqr() > row[k].norm_sqr() {
+                std::mem::swap(&mut row, &mut fresh);
+                w.x.swap(k, k + 1);
+            }
+            // `row` is U's row k (the pivot), `fresh` the row eliminated below it.
+            if row[k] == zero {
+                return false;
+            }
+            let l = fresh[k] / row[k];
+            if l != zero {
+                for (lo, up) in fresh[k + 1..].iter_mut().zip(&row[k + 1..]) {
+                    *lo -= l * up;
+                }
+                let xk = w.x[k];
+                w.x[k + 1] -= l * xk;
+            }
+            w.u[offset..offset + n - k].copy_from_slice(&row[k..]);
+            offset += n - k;
+            std::mem::swap(&mut row, &mut fresh);
+        }
+        w.u[offset] = row[n - 1];
+        back_substitute(&w.u, &mut w.x)
     }
 
     /// Every output's response at s (C̃ x̃ + D w, as two real products); `None` if
@@ -155,24 +210,120 @@ impl HessenbergFrf {
     }
 
     /// The response at every frequency of `freqs_hz` (row f, column output); `None` if
-    /// sI − A is singular at one of them. The frequencies are independent solves, run on
-    /// rayon's threads; each is computed the same way on any thread, so the result is the
-    /// same bytes.
+    /// sI − A is singular at one of them. The grid is cut into [`TASKS`] contiguous parts
+    /// run on rayon's threads, one set of buffers each. Up to [`SMALL_MODEL_STATES`] states
+    /// each frequency's outputs are one product C̃ x̃ (the digits small models' reports
+    /// pin); above, the states of [`BLOCK`] frequencies at a time are multiplied by C̃ in one
+    /// matrix product. Every number is computed the same way on any thread and the parts
+    /// depend only on the grid's length, so the result is the same bytes on any number of
+    /// cores.
     pub fn response(&self, freqs_hz: &[f64]) -> Option<DMatrix<Complex<f64>>> {
         use rayon::prelude::*;
-        let rows: Vec<Option<DVector<Complex<f64>>>> = freqs_hz
-            .par_iter()
-            .map_init(
-                || self.work(),
-                |w, &f| self.outputs_into(Complex::new(0.0, std::f64::consts::TAU * f), w),
-            )
+        let part = freqs_hz.len().div_ceil(TASKS).max(1);
+        let parts: Vec<Option<Vec<DVector<Complex<f64>>>>> = freqs_hz
+            .par_chunks(part)
+            .map(|chunk| {
+                let mut w = self.work();
+                if self.n <= SMALL_MODEL_STATES {
+                    chunk
+                        .iter()
+                        .map(|&f| self.outputs_into(at(f), &mut w))
+                        .collect()
+                } else {
+                    let blocks: Option<Vec<_>> = chunk
+                        .chunks(BLOCK)
+                        .map(|b| self.block_outputs(b, &mut w))
+                        .collect();
+                    blocks.map(|b| b.into_iter().flatten().collect())
+                }
+            })
             .collect();
         let mut out = DMatrix::zeros(freqs_hz.len(), self.c.nrows());
-        for (row, y) in rows.into_iter().enumerate() {
-            out.set_row(row, &y?.transpose());
+        let rows = parts.into_iter().collect::<Option<Vec<_>>>()?;
+        for (row, y) in rows.into_iter().flatten().enumerate() {
+            out.set_row(row, &y.transpose());
         }
         Some(out)
     }
+
+    /// Every output's response at each frequency of `freqs_hz`: the states x̃ of all of
+    /// them as the columns [Re X̃ | Im X̃], then one product C̃ [Re X̃ | Im X̃] (faer, on this
+    /// thread) and D w added to the real part; `None` if sI − A is singular at one.
+    fn block_outputs(&self, freqs_hz: &[f64], w: &mut Work) -> Option<Vec<DVector<Complex<f64>>>> {
+        let (n, p, m) = (self.n, self.c.nrows(), freqs_hz.len());
+        let mut x = Mat::<f64>::zeros(n, 2 * m);
+        for (i, &f) in freqs_hz.iter().enumerate() {
+            if !self.state(at(f), w) {
+                return None;
+            }
+            for (k, z) in w.x.iter().enumerate() {
+                x[(k, i)] = z.re;
+                x[(k, m + i)] = z.im;
+            }
+        }
+        let c = MatRef::from_column_major_slice(self.c.as_slice(), p, n);
+        let mut y = Mat::<f64>::zeros(p, 2 * m);
+        matmul(y.as_mut(), Accum::Replace, c, x.as_ref(), 1.0, Par::Seq);
+        Some(
+            (0..m)
+                .map(|i| {
+                    DVector::from_fn(p, |j, _| Complex::new(y[(j, i)] + self.d[j], y[(j, m + i)]))
+                })
+                .collect(),
+        )
+    }
+}
+
+/// s = jω at `f` Hz.
+fn at(f: f64) -> Complex<f64> {
+    Complex::new(0.0, std::f64::consts::TAU * f)
+}
+
+/// The parts [`HessenbergFrf::response`] cuts the grid into (fixed: the bytes must not
+/// depend on the number of cores).
+const TASKS: usize = 4;
+
+/// Frequencies per output product in [`HessenbergFrf::response`] above
+/// [`SMALL_MODEL_STATES`]: C̃ (p × n) is read once per block instead of twice per
+/// frequency.
+const BLOCK: usize = 32;
+
+/// faer's task count for C Q, fixed so that the sums' order, and so the bytes, do not
+/// depend on the number of cores (as `model_dsl::eigen` does).
+const PAR: Par = Par::Rayon(match std::num::NonZeroUsize::new(4) {
+    Some(n) => n,
+    None => unreachable!(),
+});
+
+/// C̃ = C Q. Up to [`SMALL_MODEL_STATES`] states nalgebra's product (the digits small
+/// models' reports pin). Above, over C's nonzero entries when at most one in 16 is
+/// nonzero (outputs are mostly states: O(nnz · n) instead of O(p n²)), else faer's blocked
+/// product.
+fn output_map(c: &DMatrix<f64>, q: &DMatrix<f64>) -> DMatrix<f64> {
+    let (p, n) = (c.nrows(), q.ncols());
+    if n <= SMALL_MODEL_STATES {
+        return c * q;
+    }
+    let nonzeros: Vec<(usize, usize, f64)> = (0..c.ncols())
+        .flat_map(|i| (0..p).map(move |j| (j, i)))
+        .filter_map(|(j, i)| (c[(j, i)] != 0.0).then(|| (j, i, c[(j, i)])))
+        .collect();
+    let mut out = DMatrix::zeros(p, n);
+    if nonzeros.len() * 16 <= p * c.ncols() {
+        for (mut column, q_column) in out.column_iter_mut().zip(q.column_iter()) {
+            for &(j, i, cji) in &nonzeros {
+                column[j] += cji * q_column[i];
+            }
+        }
+    } else {
+        let (cf, qf) = (
+            MatRef::from_column_major_slice(c.as_slice(), p, c.ncols()),
+            MatRef::from_column_major_slice(q.as_slice(), q.nrows(), n),
+        );
+        let of = MatMut::from_column_major_slice_mut(out.as_mut_slice(), p, n);
+        matmul(of, Accum::Replace, cf, qf, 1.0, PAR);
+    }
+    out
 }
 
 /// The states reachable from the nonzero entries of `b` through the nonzero pattern of
@@ -233,6 +384,29 @@ pub fn solve_hessenberg(m: &mut [Complex<f64>], b: &mut [Complex<f64>]) -> bool 
             .zip(&b[k + 1..])
             .fold(b[k], |acc, (u, x)| acc - u * x);
         b[k] = acc / row[k];
+    }
+    true
+}
+
+/// Solves U x = b in place for U upper triangular, packed by rows (row k, columns k..n,
+/// at offset k n − k (k − 1) / 2), as [`solve_hessenberg`]'s back substitution does;
+/// `false` if a diagonal entry is exactly zero.
+fn back_substitute(u: &[Complex<f64>], b: &mut [Complex<f64>]) -> bool {
+    let n = b.len();
+    let zero = Complex::new(0.0, 0.0);
+    let mut end = n * (n + 1) / 2;
+    for k in (0..n).rev() {
+        let start = end - (n - k);
+        let row = &u[start..end];
+        end = start;
+        if row[0] == zero {
+            return false;
+        }
+        let acc = row[1..]
+            .iter()
+            .zip(&b[k + 1..])
+            .fold(b[k], |acc, (u, x)| acc - u * x);
+        b[k] = acc / row[0];
     }
     true
 }

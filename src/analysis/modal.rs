@@ -21,7 +21,7 @@
 pub use super::SMALL_MODEL_STATES;
 use model_dsl::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
 use model_dsl::{EigenDecomposition, NumericError, StateSpace};
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 #[derive(Clone, Debug)]
 /// One eigenvalue of A and what it means physically.
@@ -114,13 +114,12 @@ pub fn modes_of(
 ) -> Vec<Mode> {
     let nq = coordinates.len().min(dec.values.len());
     let vq = dec.vectors.rows(0, nq);
-    // |v̄_i (M v)_i| per entry; M real, so M·V as two real products.
+    // |v̄_i (M v)_i| per entry.
     let shares: DMatrix<f64> = match mass {
         Some(mm) if mm.nrows() == nq => {
-            let (re, im) = (vq.map(|z| z.re), vq.map(|z| z.im));
-            let (mre, mim) = (mm * &re, mm * &im);
+            let mv = mass_times(mm, &vq);
             DMatrix::from_fn(nq, vq.ncols(), |i, k| {
-                (vq[(i, k)].conj() * Complex::new(mre[(i, k)], mim[(i, k)])).norm()
+                (vq[(i, k)].conj() * mv[(i, k)]).norm()
             })
         }
         _ => vq.map(|z| z.norm_sqr()),
@@ -136,6 +135,31 @@ pub fn modes_of(
             )
         })
         .collect()
+}
+
+/// M · V_q. Over M's nonzero entries when at most one in 16 is nonzero (a lumped or
+/// banded mass matrix: O(nnz · n) instead of O(n_q² n)); else, M being real, as two real
+/// products of nalgebra.
+fn mass_times(mm: &DMatrix<f64>, vq: &DMatrixView<Complex<f64>>) -> DMatrix<Complex<f64>> {
+    let nq = mm.nrows();
+    let nonzeros: Vec<(usize, usize, f64)> = (0..nq)
+        .flat_map(|j| (0..nq).map(move |i| (i, j)))
+        .filter_map(|(i, j)| (mm[(i, j)] != 0.0).then(|| (i, j, mm[(i, j)])))
+        .collect();
+    if nonzeros.len() * 16 > nq * nq {
+        let (re, im) = (vq.map(|z| z.re), vq.map(|z| z.im));
+        let (mre, mim) = (mm * &re, mm * &im);
+        return DMatrix::from_fn(nq, vq.ncols(), |i, k| {
+            Complex::new(mre[(i, k)], mim[(i, k)])
+        });
+    }
+    let mut mv = DMatrix::zeros(nq, vq.ncols());
+    for (mut out, v) in mv.column_iter_mut().zip(vq.column_iter()) {
+        for &(i, j, m) in &nonzeros {
+            out[i] += v[j] * m;
+        }
+    }
+    mv
 }
 
 /// The mode of eigenvalue `lambda` with the unnormalized coordinate shares `shares`.
