@@ -193,3 +193,40 @@ fn peaks_refined_on_the_modal_form_match_the_hessenberg_ones() {
     }
     assert!(moved > 10, "{moved} peaks refined");
 }
+
+/// Above `SMALL_MODEL_STATES` the outputs of a block of frequencies are one faer product
+/// with C̃ = C Q; with a dense C, C Q itself is faer's product (a sparse C takes its
+/// nonzeros). A 41-mass chain (82 states) with a dense C of 7 outputs, on a grid of 70
+/// frequencies (not a multiple of the blocks), against the dense solve.
+#[test]
+fn a_dense_output_matrix_above_the_small_models_matches_the_dense_solve() {
+    let mut ss = chain(41);
+    let n = ss.a.nrows();
+    assert!(n > symdyn::analysis::SMALL_MODEL_STATES);
+    ss.c = nalgebra::DMatrix::from_fn(7, n, |i, j| ((i * n + j) as f64 * 0.37).sin());
+    ss.d = nalgebra::DMatrix::from_fn(7, ss.b.ncols(), |i, _| i as f64 * 0.1);
+    let freqs = frf::log_space(0.01, 20.0, 70);
+    let worst = worst_relative_difference(&ss, &all_inputs(&ss), &freqs);
+    assert!(worst < 1e-10, "relative difference {worst:e}");
+}
+
+/// The grid's parts and blocks depend on its length only: the same bytes on 1 and 3
+/// threads, for a small model (per-frequency products) and a large one (block products).
+#[test]
+fn the_response_is_the_same_bytes_on_any_number_of_threads() {
+    for ss in [sdm("shallot_planter.sdm"), chain(41)] {
+        let (w, freqs) = (all_inputs(&ss), frf::log_space(0.01, 20.0, 70));
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| frf::response(&ss, &w, &freqs).unwrap())
+        };
+        let (one, three) = (on(1), on(3));
+        let bits = |h: &nalgebra::DMatrix<Complex<f64>>| -> Vec<(u64, u64)> {
+            h.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect()
+        };
+        assert_eq!(bits(&one), bits(&three));
+    }
+}

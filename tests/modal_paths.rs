@@ -71,3 +71,29 @@ fn decomposition_and_inverse_iteration_give_the_same_modes() {
     }
     eprintln!("largest difference of the shares: {worst:e} of the mode's largest share");
 }
+
+/// A banded mass matrix (0.05 beside the diagonal) weights the shares: on 40 masses more
+/// than one entry in 16 is nonzero, so M · V is nalgebra's dense product; on 70 it is
+/// summed over M's nonzeros. Both against inverse iteration with the same M.
+#[test]
+fn a_banded_mass_matrix_gives_the_same_shares_on_both_paths() {
+    for n in [40, 70] {
+        let sys = Derivation::from_model(canned::mass_spring_damper(n))
+            .unwrap()
+            .linear_system(&ParamValues::new())
+            .unwrap();
+        let ss = sys.state_space().unwrap();
+        let banded = nalgebra::DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+            0 => sys.m[(i, i)],
+            1 => 0.05,
+            _ => 0.0,
+        });
+        let by_iteration =
+            modal::modes_by_inverse_iteration(&ss, &sys.coordinates, Some(&banded)).unwrap();
+        let by_decomposition =
+            modal::modes_by_decomposition(&ss, &sys.coordinates, Some(&banded)).unwrap();
+        for (k, (a, b)) in by_decomposition.iter().zip(&by_iteration).enumerate() {
+            same_mode(n, k, a, b);
+        }
+    }
+}

@@ -56,14 +56,34 @@ struct Work {
     /// U of the elimination, the packed upper triangle: row k (columns k..n) at offset
     /// k n − k (k − 1) / 2, written once per frequency and read once by the back
     /// substitution.
-    u: Vec<Complex<f64>>,
+    u: Split,
     /// The row being eliminated (row k of sI − H after the steps before k).
-    row: Vec<Complex<f64>>,
+    row: Split,
     /// Row k + 1 of sI − H as loaded from H.
-    fresh: Vec<Complex<f64>>,
+    fresh: Split,
     x: Vec<Complex<f64>>,
     re: DVector<f64>,
     im: DVector<f64>,
+}
+
+/// Complex numbers as separate real and imaginary parts, so that the elimination's row
+/// update runs on SIMD lanes (the same operations as `Complex`'s, in the same order).
+struct Split {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Split {
+    fn zeros(len: usize) -> Self {
+        Split {
+            re: vec![0.0; len],
+            im: vec![0.0; len],
+        }
+    }
+
+    fn at(&self, i: usize) -> Complex<f64> {
+        Complex::new(self.re[i], self.im[i])
+    }
 }
 
 impl HessenbergFrf {
@@ -103,27 +123,26 @@ impl HessenbergFrf {
     }
 
     fn work(&self) -> Work {
-        let zero = Complex::new(0.0, 0.0);
         Work {
-            u: vec![zero; self.n * (self.n + 1) / 2],
-            row: vec![zero; self.n],
-            fresh: vec![zero; self.n],
-            x: vec![zero; self.n],
+            u: Split::zeros(self.n * (self.n + 1) / 2),
+            row: Split::zeros(self.n),
+            fresh: Split::zeros(self.n),
+            x: vec![Complex::new(0.0, 0.0); self.n],
             re: DVector::zeros(self.n),
             im: DVector::zeros(self.n),
         }
     }
 
     /// Row `i` of sI − H from column `from` on, into `out[from..]`.
-    fn load_row(&self, i: usize, from: usize, s: Complex<f64>, out: &mut [Complex<f64>]) {
+    fn load_row(&self, i: usize, from: usize, s: Complex<f64>, out: &mut Split) {
         let n = self.n;
-        for (o, h) in out[from..]
-            .iter_mut()
-            .zip(&self.h_rows[i * n + from..(i + 1) * n])
-        {
-            *o = Complex::new(-h, 0.0);
+        let h = &self.h_rows[i * n + from..(i + 1) * n];
+        for (o, h) in out.re[from..].iter_mut().zip(h) {
+            *o = -h;
         }
-        out[i] += s;
+        out.im[from..].fill(0.0);
+        out.re[i] += s.re;
+        out.im[i] += s.im;
     }
 
     /// x̃ = (sI − H)⁻¹ b̃ into `w.x`; `false` if sI − H is singular.
@@ -146,27 +165,27 @@ impl HessenbergFrf {
         let mut offset = 0;
         for k in 0..n - 1 {
             self.load_row(k + 1, k, s, fresh);
-            if fresh[k].norm_sqr() > row[k].norm_sqr() {
+            if fresh.at(k).norm_sqr() > row.at(k).norm_sqr() {
                 std::mem::swap(&mut row, &mut fresh);
                 w.x.swap(k, k + 1);
             }
             // `row` is U's row k (the pivot), `fresh` the row eliminated below it.
-            if row[k] == zero {
+            if row.at(k) == zero {
                 return false;
             }
-            let l = fresh[k] / row[k];
+            let l = fresh.at(k) / row.at(k);
             if l != zero {
-                for (lo, up) in fresh[k + 1..].iter_mut().zip(&row[k + 1..]) {
-                    *lo -= l * up;
-                }
+                eliminate(l, row, fresh, k + 1);
                 let xk = w.x[k];
                 w.x[k + 1] -= l * xk;
             }
-            w.u[offset..offset + n - k].copy_from_slice(&row[k..]);
+            w.u.re[offset..offset + n - k].copy_from_slice(&row.re[k..]);
+            w.u.im[offset..offset + n - k].copy_from_slice(&row.im[k..]);
             offset += n - k;
             std::mem::swap(&mut row, &mut fresh);
         }
-        w.u[offset] = row[n - 1];
+        w.u.re[offset] = row.re[n - 1];
+        w.u.im[offset] = row.im[n - 1];
         back_substitute(&w.u, &mut w.x)
     }
 
@@ -388,25 +407,35 @@ pub fn solve_hessenberg(m: &mut [Complex<f64>], b: &mut [Complex<f64>]) -> bool 
     true
 }
 
+/// `lower[from..] −= l · upper[from..]`, as `Complex`'s `-=` and `*` compute it.
+fn eliminate(l: Complex<f64>, upper: &Split, lower: &mut Split, from: usize) {
+    let up = upper.re[from..].iter().zip(&upper.im[from..]);
+    let lo = lower.re[from..].iter_mut().zip(&mut lower.im[from..]);
+    for ((lo_re, lo_im), (up_re, up_im)) in lo.zip(up) {
+        *lo_re -= l.re * up_re - l.im * up_im;
+        *lo_im -= l.re * up_im + l.im * up_re;
+    }
+}
+
 /// Solves U x = b in place for U upper triangular, packed by rows (row k, columns k..n,
 /// at offset k n − k (k − 1) / 2), as [`solve_hessenberg`]'s back substitution does;
 /// `false` if a diagonal entry is exactly zero.
-fn back_substitute(u: &[Complex<f64>], b: &mut [Complex<f64>]) -> bool {
+fn back_substitute(u: &Split, b: &mut [Complex<f64>]) -> bool {
     let n = b.len();
     let zero = Complex::new(0.0, 0.0);
     let mut end = n * (n + 1) / 2;
     for k in (0..n).rev() {
         let start = end - (n - k);
-        let row = &u[start..end];
-        end = start;
-        if row[0] == zero {
+        let diagonal = u.at(start);
+        if diagonal == zero {
             return false;
         }
-        let acc = row[1..]
-            .iter()
+        let row = u.re[start + 1..end].iter().zip(&u.im[start + 1..end]);
+        let acc = row
             .zip(&b[k + 1..])
-            .fold(b[k], |acc, (u, x)| acc - u * x);
-        b[k] = acc / row[0];
+            .fold(b[k], |acc, ((re, im), x)| acc - Complex::new(*re, *im) * x);
+        b[k] = acc / diagonal;
+        end = start;
     }
     true
 }
