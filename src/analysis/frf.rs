@@ -19,6 +19,10 @@
 //! reference) to round-off: the tests check 1e-10 relative on the planter, the quarter car
 //! and chains.
 //!
+//! Per frequency the solve streams H once and writes U once (two working rows, U packed);
+//! above [`SMALL_MODEL_STATES`] the outputs C̃ x̃ of a block of frequencies are one matrix
+//! product, C̃ [Re X̃ | Im X̃], instead of two matrix–vector products per frequency.
+//!
 //! States the input cannot reach through the nonzero pattern of A (no path from a nonzero
 //! entry of B w) have x = 0 exactly at every frequency; they are dropped before the
 //! reduction, so that an output that sees only them (the planter's roll under a heave
