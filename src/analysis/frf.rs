@@ -329,7 +329,8 @@ fn output_map(c: &DMatrix<f64>, q: &DMatrix<f64>) -> DMatrix<f64> {
     }
     let nonzeros: Vec<(usize, usize, f64)> = (0..c.ncols())
         .flat_map(|i| (0..p).map(move |j| (j, i)))
-        .filter_map(|(j, i)| (c[(j, i)] != 0.0).then(|| (j, i, c[(j, i)])))
+        .filter(|&(j, i)| c[(j, i)] != 0.0)
+        .map(|(j, i)| (j, i, c[(j, i)]))
         .collect();
     let mut out = DMatrix::zeros(p, n);
     if nonzeros.len() * 16 <= p * c.ncols() {

@@ -144,7 +144,8 @@ fn mass_times(mm: &DMatrix<f64>, vq: &DMatrixView<Complex<f64>>) -> DMatrix<Comp
     let nq = mm.nrows();
     let nonzeros: Vec<(usize, usize, f64)> = (0..nq)
         .flat_map(|j| (0..nq).map(move |i| (i, j)))
-        .filter_map(|(i, j)| (mm[(i, j)] != 0.0).then(|| (i, j, mm[(i, j)])))
+        .filter(|&(i, j)| mm[(i, j)] != 0.0)
+        .map(|(i, j)| (i, j, mm[(i, j)]))
         .collect();
     if nonzeros.len() * 16 > nq * nq {
         let (re, im) = (vq.map(|z| z.re), vq.map(|z| z.im));
