@@ -233,10 +233,10 @@ impl HessenbergFrf {
     }
 
     /// The response at every frequency of `freqs_hz` (row f, column output); `None` if
-    /// sI − A is singular at one of them. The grid is cut into [`TASKS`] contiguous parts
+    /// sI − A is singular at one of them. The grid is cut into `TASKS` (4) contiguous parts
     /// run on rayon's threads, one set of buffers each. Up to [`SMALL_MODEL_STATES`] states
     /// each frequency's outputs are one product C̃ x̃ (the digits small models' reports
-    /// pin); above, the states of [`BLOCK`] frequencies at a time are multiplied by C̃ in one
+    /// pin); above, the states of `BLOCK` (32) frequencies at a time are multiplied by C̃ in one
     /// matrix product. Every number is computed the same way on any thread and the parts
     /// depend only on the grid's length, so the result is the same bytes on any number of
     /// cores.
