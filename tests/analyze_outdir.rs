@@ -270,11 +270,17 @@ fn leftovers_of_an_interrupted_run_are_cleaned_and_a_swapped_report_restored() {
     let dead = d.path().join(".report.partial-4000000000");
     write(&dead.join(MARKER), "symdyn analyze output, format 1\n");
     write(&dead.join("report.md"), "half");
+    // Runs killed before their marker was in place: an empty directory, and one holding
+    // only the marker being written.
+    let unstarted = d.path().join(".report.partial-4000000002");
+    std::fs::create_dir(&unstarted).unwrap();
+    let half_marker = d.path().join(".report.partial-4000000003");
+    write(&half_marker.join(".symdyn-report.new"), "symdyn ana");
     // Something that merely looks like one is not ours: left alone.
     let foreign = d.path().join(".report.partial-4000000001");
     write(&foreign.join("mine.txt"), "keep");
     assert!(run(&out).status.success());
-    assert!(!dead.exists());
+    assert!(!dead.exists() && !unstarted.exists() && !half_marker.exists());
     assert_eq!(
         std::fs::read_to_string(foreign.join("mine.txt")).unwrap(),
         "keep"

@@ -18,7 +18,8 @@
 //! Leftovers of an interrupted run (a `.NAME.partial-PID` whose process is gone, or the
 //! `.NAME.partial-PID.old` of a run interrupted while swapping) are recognised by the same
 //! marker and cleaned up by the next run; a previous report caught in the swap is put
-//! back first.
+//! back first. The marker is written beside and renamed into place, so it is whole or
+//! absent; a leftover killed before it existed is empty and removed too.
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -110,10 +111,12 @@ impl OutDir {
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).map_err(io_err("remove", &tmp))?;
         }
-        std::fs::create_dir_all(tmp.join("figures")).map_err(io_err("create", &tmp))?;
-        // The marker goes in first, so that a leftover of this run is recognisable.
-        let marker = tmp.join(MARKER);
-        std::fs::write(&marker, format!("{MARKER_HEADER}\n")).map_err(io_err("write", &marker))?;
+        std::fs::create_dir_all(&tmp).map_err(io_err("create", &tmp))?;
+        // The marker goes in first, so that a leftover of this run is recognisable; a run
+        // killed before it leaves an empty directory (or a partial `MARKER_NEW`), which
+        // `recover_leftovers` removes.
+        write_marker(&tmp, format!("{MARKER_HEADER}\n"))?;
+        std::fs::create_dir(tmp.join("figures")).map_err(io_err("create", &tmp))?;
         Ok(OutDir {
             out: out.to_path_buf(),
             tmp,
@@ -299,8 +302,32 @@ fn write_manifest(dir: &Path) -> Result<(), OutDirError> {
         text.push_str(&e.manifest_line());
         text.push('\n');
     }
+    write_marker(dir, text)
+}
+
+/// Where the marker is written before it is renamed into place.
+const MARKER_NEW: &str = ".symdyn-report.new";
+
+/// Writes the marker whole or not at all (written beside, then renamed): a run killed
+/// while writing it never leaves a marker that is neither the old nor the new one.
+fn write_marker(dir: &Path, text: String) -> Result<(), OutDirError> {
+    let new = dir.join(MARKER_NEW);
+    std::fs::write(&new, text).map_err(io_err("write", &new))?;
     let marker = dir.join(MARKER);
-    std::fs::write(&marker, text).map_err(io_err("write", &marker))
+    std::fs::rename(&new, &marker).map_err(io_err("write", &marker))
+}
+
+/// Removes a dead run's directory that it left before its marker was in place: empty, or
+/// holding only a partial [`MARKER_NEW`]. Anything else in it is not known to be ours.
+fn remove_unstarted(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let names: Vec<_> = entries.flatten().map(|e| e.file_name()).collect();
+    if names.iter().all(|n| n == MARKER_NEW) {
+        let _ = std::fs::remove_file(dir.join(MARKER_NEW));
+        let _ = std::fs::remove_dir(dir);
+    }
 }
 
 /// Swaps two directories atomically (Linux `renameat2(RENAME_EXCHANGE)`), so that no
@@ -354,7 +381,11 @@ fn recover_leftovers(parent: &Path, name: &str, target: &Path) {
         let Ok(pid) = pid.parse::<u32>() else {
             continue;
         };
-        if process_alive(pid) || read_manifest(&path).is_none() {
+        if process_alive(pid) {
+            continue;
+        }
+        if read_manifest(&path).is_none() {
+            remove_unstarted(&path);
             continue;
         }
         if is_old && !target.exists() && std::fs::rename(&path, target).is_ok() {
