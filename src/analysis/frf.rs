@@ -735,14 +735,7 @@ mod tests {
     #[test]
     fn oscillator_resonance() {
         let (w, z) = (2.0 * std::f64::consts::PI, 0.05);
-        let ss = StateSpace {
-            states: vec!["x".into(), "dot(x)".into()],
-            inputs: vec!["u".into()],
-            a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]),
-            b: DMatrix::from_row_slice(2, 1, &[0.0, w * w]),
-            c: DMatrix::identity(2, 2),
-            d: DMatrix::zeros(2, 1),
-        };
+        let ss = crate::analysis::sim::tests::oscillator(w, z);
         let f = log_space(0.1, 10.0, 2001);
         let r = response(&ss, &DVector::from_element(1, 1.0), &f).unwrap();
         let mag = r.map(|c| c.norm());

@@ -114,11 +114,9 @@ impl Propagator {
         u: Option<&[f64]>,
         steps: usize,
     ) -> Vec<f64> {
-        let mut y = Vec::with_capacity(steps * ss.c.nrows());
-        self.simulate_blocks(ss, x0, u, steps, Outputs::All, &mut |block| {
-            y.extend_from_slice(block)
-        });
-        y
+        gathered(steps, ss.c.nrows(), |sink| {
+            self.simulate_blocks(ss, x0, u, steps, Outputs::All, sink)
+        })
     }
 
     /// As [`simulate`], computing only `outputs` and handing them to `sink` a block of
@@ -149,14 +147,11 @@ pub enum Outputs<'a> {
     Rows(&'a [usize]),
 }
 
-impl Outputs<'_> {
-    /// How many outputs of `p` are computed.
-    pub fn count(&self, p: usize) -> usize {
-        match self {
-            Outputs::All => p,
-            Outputs::Rows(rows) => rows.len(),
-        }
-    }
+/// The blocks a simulation hands its sink, gathered into one `steps × p` vector.
+fn gathered(steps: usize, p: usize, run: impl FnOnce(&mut dyn FnMut(&[f64]))) -> Vec<f64> {
+    let mut y = Vec::with_capacity(steps * p);
+    run(&mut |block| y.extend_from_slice(block));
+    y
 }
 
 /// Samples per block handed to a simulation's sink.
@@ -200,11 +195,9 @@ pub fn simulate(
     u: Option<&[f64]>,
     steps: usize,
 ) -> Vec<f64> {
-    let mut y = Vec::with_capacity(steps * ss.c.nrows());
-    simulate_blocks(ss, disc, x0, u, steps, Outputs::All, &mut |block| {
-        y.extend_from_slice(block)
-    });
-    y
+    gathered(steps, ss.c.nrows(), |sink| {
+        simulate_blocks(ss, disc, x0, u, steps, Outputs::All, sink)
+    })
 }
 
 /// As [`simulate`], computing only `outputs` and handing them to `sink` [`BLOCK`] samples
@@ -262,11 +255,12 @@ pub fn simulate_blocks(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    /// 1-DOF oscillator x'' + 2ζω x' + ω² x = ω² u as a state space with y = x.
-    fn oscillator(w: f64, z: f64) -> StateSpace {
+    /// 1-DOF oscillator x'' + 2ζω x' + ω² x = ω² u as a state space with y = x (also the
+    /// FRF's unit tests).
+    pub(crate) fn oscillator(w: f64, z: f64) -> StateSpace {
         StateSpace {
             states: vec!["x".into(), "dot(x)".into()],
             inputs: vec!["u".into()],

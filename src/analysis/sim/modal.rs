@@ -159,11 +159,9 @@ impl ModalDiscretization {
     /// As [`super::simulate`]: y (`steps × p`, row-major) from x0 with inputs `u`
     /// (`steps × m`, row-major; `None` for zero input).
     pub fn simulate(&self, x0: &DVector<f64>, u: Option<&[f64]>, steps: usize) -> Vec<f64> {
-        let mut y = Vec::with_capacity(steps * self.output.nrows());
-        self.simulate_blocks(x0, u, steps, Outputs::All, &mut |block| {
-            y.extend_from_slice(block)
-        });
-        y
+        super::gathered(steps, self.output.nrows(), |sink| {
+            self.simulate_blocks(x0, u, steps, Outputs::All, sink)
+        })
     }
 
     /// As [`super::Propagator::simulate_blocks`]: only `outputs`, to `sink` a block of
