@@ -327,13 +327,8 @@ fn output_map(c: &DMatrix<f64>, q: &DMatrix<f64>) -> DMatrix<f64> {
     if n <= SMALL_MODEL_STATES {
         return c * q;
     }
-    let nonzeros: Vec<(usize, usize, f64)> = (0..c.ncols())
-        .flat_map(|i| (0..p).map(move |j| (j, i)))
-        .filter(|&(j, i)| c[(j, i)] != 0.0)
-        .map(|(j, i)| (j, i, c[(j, i)]))
-        .collect();
     let mut out = DMatrix::zeros(p, n);
-    if nonzeros.len() * 16 <= p * c.ncols() {
+    if let Some(nonzeros) = super::sparse_entries(c) {
         for (mut column, q_column) in out.column_iter_mut().zip(q.column_iter()) {
             for &(j, i, cji) in &nonzeros {
                 column[j] += cji * q_column[i];

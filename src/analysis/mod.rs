@@ -280,6 +280,18 @@ fn frf_singular(
     }
 }
 
+/// The nonzero entries `(row, column, value)` of `m` in column-major order, if at most one
+/// in 16 entries is nonzero (a lumped or banded mass matrix, an output matrix of selected
+/// states): then a product over them beats the dense one. `None` for a denser `m`.
+pub(crate) fn sparse_entries(m: &DMatrix<f64>) -> Option<Vec<(usize, usize, f64)>> {
+    let nonzeros: Vec<(usize, usize, f64)> = (0..m.ncols())
+        .flat_map(|j| (0..m.nrows()).map(move |i| (i, j)))
+        .filter(|&(i, j)| m[(i, j)] != 0.0)
+        .map(|(i, j)| (i, j, m[(i, j)]))
+        .collect();
+    (nonzeros.len() * 16 <= m.nrows() * m.ncols()).then_some(nonzeros)
+}
+
 /// Up to this many states every stage keeps its small-model path, whose digits the small
 /// models' reports pin: nalgebra's eigenvalues and one inverse iteration per mode, the dense
 /// Φ = e^{Ah}, Hessenberg solves for the FRF peaks. Above, one eigendecomposition of A

@@ -142,18 +142,13 @@ pub fn modes_of(
 /// products of nalgebra.
 fn mass_times(mm: &DMatrix<f64>, vq: &DMatrixView<Complex<f64>>) -> DMatrix<Complex<f64>> {
     let nq = mm.nrows();
-    let nonzeros: Vec<(usize, usize, f64)> = (0..nq)
-        .flat_map(|j| (0..nq).map(move |i| (i, j)))
-        .filter(|&(i, j)| mm[(i, j)] != 0.0)
-        .map(|(i, j)| (i, j, mm[(i, j)]))
-        .collect();
-    if nonzeros.len() * 16 > nq * nq {
+    let Some(nonzeros) = super::sparse_entries(mm) else {
         let (re, im) = (vq.map(|z| z.re), vq.map(|z| z.im));
         let (mre, mim) = (mm * &re, mm * &im);
         return DMatrix::from_fn(nq, vq.ncols(), |i, k| {
             Complex::new(mre[(i, k)], mim[(i, k)])
         });
-    }
+    };
     let mut mv = DMatrix::zeros(nq, vq.ncols());
     for (mut out, v) in mv.column_iter_mut().zip(vq.column_iter()) {
         for &(i, j, m) in &nonzeros {
