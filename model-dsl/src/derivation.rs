@@ -65,8 +65,13 @@ pub fn lex(text: &str) -> Result<TokenStream, Error> {
     TokenStream::from_str(text).map_err(|e| {
         let span = e.span();
         let at = span.start();
-        let ch = text.lines().nth(at.line.wrapping_sub(1)).and_then(|l| l.chars().nth(at.column));
+        let line = text.lines().nth(at.line.wrapping_sub(1));
+        let ch = line.and_then(|l| l.chars().nth(at.column));
+        let bare_cr = line.is_some_and(|l| l.contains('\r'));
         let message = match ch {
+            _ if bare_cr => "this line holds a carriage return (U+000D) that ends no line, \
+                which Rust's lexer refuses in a doc comment: end lines with LF or CR LF"
+                .to_string(),
             Some(c @ ('(' | '[' | '{')) => format!("this `{c}` is never closed"),
             Some(c @ (')' | ']' | '}')) => format!("unexpected closing `{c}`"),
             Some('"') => "this string literal is never closed".to_string(),

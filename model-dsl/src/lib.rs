@@ -78,6 +78,7 @@ pub mod derive;
 pub mod diagnostic;
 #[cfg(feature = "numeric")]
 pub mod eigen;
+pub mod embed;
 pub mod emit;
 #[cfg(feature = "numeric")]
 pub mod equilibrium;

@@ -52,7 +52,8 @@ fn declaration_text(d: &Declaration) -> String {
     let value = d
         .value
         .map_or_else(String::new, |v| format!(" = {}", Exact.format(v)));
-    format!("{}{value} [{}]{kind}  {}", d.name, d.unit, d.doc)
+    let doc = model_dsl::embed::one_line(&d.doc);
+    format!("{}{value} [{}]{kind}  {}", d.name, d.unit, doc)
 }
 
 /// The style of an entry's values: the display form, unless it would show a changed value
@@ -221,7 +222,7 @@ fn text_modes(o: &mut String, d: &ModelDiff) {
 
 /// `|` in a table cell would end it.
 fn cell(s: &str) -> String {
-    s.replace('|', "\\|")
+    model_dsl::embed::markdown_cell(s)
 }
 
 fn markdown_declarations(o: &mut String, title: &str, d: &Declarations) {

@@ -5,8 +5,8 @@
 //! derivatives. The variables' indices (1-based, in file order) are their value
 //! references + 1. The bytes depend only on the model, the values and the GUID.
 
+use model_dsl::embed;
 use model_dsl::{Derivation, ParamValues};
-use quick_xml::escape::escape;
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
@@ -94,9 +94,12 @@ fn unit(u: &str) -> String {
     }
 }
 
-/// One line of a doc comment or the name.
+/// One line of a doc comment (blanks collapsed) or the name.
 fn one_line(doc: &str, or: &str) -> String {
-    let text = doc.split_whitespace().collect::<Vec<_>>().join(" ");
+    let text = embed::one_line(doc)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
     if text.is_empty() {
         or.to_string()
     } else {
@@ -197,8 +200,10 @@ fn variables(d: &Description) -> Vec<Variable> {
     vars
 }
 
-fn attr(s: &str) -> std::borrow::Cow<'_, str> {
-    escape(s)
+/// An attribute value: model text on one line, markup escaped, no control character
+/// (which XML 1.0 does not allow).
+fn attr(s: &str) -> String {
+    embed::xml(s)
 }
 
 /// The `modelDescription.xml` text.

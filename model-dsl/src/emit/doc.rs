@@ -1,4 +1,5 @@
-//! Doc comments of the generated code.
+//! Doc comments of the generated code. Their text comes from the model, so it goes
+//! through [`crate::embed`]: no line break or control reaches a `///` line.
 
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -6,7 +7,7 @@ use quote::quote;
 /// Doc attributes for `text`, long lines wrapped at 92 columns.
 pub(super) fn doc(text: &str) -> TokenStream {
     let mut wrapped: Vec<String> = Vec::new();
-    for line in text.lines() {
+    for line in crate::embed::lines(text) {
         let mut cur = String::new();
         for word in line.split(' ') {
             if !cur.is_empty() && cur.chars().count() + 1 + word.chars().count() > 92 {

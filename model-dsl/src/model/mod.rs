@@ -211,11 +211,29 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     statements::force_targets(&mut lw, &decls, &mut body);
     statements::lower_all(&mut lw, ast, &mut body);
     statements::check_kinetic_stated(&mut lw, &decls, &body);
-    let warnings = declarations::unused_warnings(&lw);
+    let mut warnings = declarations::unused_warnings(&lw);
+    warnings.extend(unsafe_doc_warnings(ast));
+    warnings.sort_by_key(|w| (w.span.start().line, w.span.start().column));
     if !lw.errors.is_empty() {
         return Err(Error::new(lw.errors));
     }
     Ok(assemble(ast, decls, body, warnings))
+}
+
+/// A warning for each doc line holding a character that the outputs drop: printed as it
+/// is, it would end a comment in Python or MATLAB, or hide text from a reader.
+fn unsafe_doc_warnings(ast: &ModelAst) -> impl Iterator<Item = Diagnostic> + '_ {
+    ast.unsafe_doc.iter().map(|&(span, c)| {
+        let c_name = crate::embed::describe(c);
+        let message = if crate::embed::is_line_break(c) {
+            format!(
+                "this doc comment holds {c_name} inside a line: the outputs start a new line there or write a space"
+            )
+        } else {
+            format!("this doc comment holds {c_name}, which every output leaves out")
+        };
+        Diagnostic::warning(span, message)
+    })
 }
 
 /// The model from its lowered parts (no error was found).

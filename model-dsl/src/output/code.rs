@@ -108,11 +108,6 @@ pub(super) fn check(report: &Report, lang: &Language) -> Result<(), Error> {
     Ok(())
 }
 
-/// A doc comment on one line (lines joined by a space).
-pub(super) fn one_line(doc: &str) -> String {
-    doc.split('\n').map(str::trim).collect::<Vec<_>>().join(" ")
-}
-
 /// A parameter's unit and doc as a comment body: `[kg] sprung mass`, and which
 /// parameter a renamed variable stands for (`parameter A: [m^2] …`).
 pub(super) fn param_comment(name: &str, var: &str, unit: &str, doc: &str) -> String {
@@ -125,7 +120,7 @@ pub(super) fn param_comment(name: &str, var: &str, unit: &str, doc: &str) -> Str
 }
 
 fn unit_and_doc(unit: &str, doc: &str) -> String {
-    let doc = one_line(doc);
+    let doc = crate::embed::one_line(doc);
     match (unit.is_empty(), doc.is_empty()) {
         (true, true) => String::new(),
         (true, false) => doc,

@@ -606,7 +606,8 @@ impl DeriveJson {
 
     /// The document as written: pretty-printed, with a final newline.
     pub fn to_pretty_string(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("JSON of numbers and strings");
+        let s = serde_json::to_string_pretty(self).expect("JSON of numbers and strings");
+        let mut s = crate::embed::json_escape_separators(s);
         s.push('\n');
         s
     }

@@ -3,6 +3,7 @@
 
 use super::text::{equation_sides, join_terms};
 use super::{Report, Spectrum, capitalized, count, fmt_parameter, fmt_value, modal, verdict};
+use crate::embed;
 use crate::format::Style::Fixed;
 use crate::matrices::{MATRICES, equation_ascii};
 use std::fmt::Write;
@@ -11,8 +12,8 @@ pub(super) fn render(r: &Report) -> String {
     let m = &r.der.model;
     let mut o = String::new();
     let _ = writeln!(o, "# `{}`: linearized equations\n", m.name);
-    for line in &m.doc {
-        let _ = writeln!(o, "{line}");
+    for line in embed::doc_lines(&m.doc) {
+        let _ = writeln!(o, "{}", embed::markdown_line(&line));
     }
     let _ = writeln!(
         o,
@@ -27,8 +28,8 @@ pub(super) fn render(r: &Report) -> String {
             o,
             "| `{}` | {} | {} |",
             c.name,
-            c.unit,
-            c.doc.replace('\n', " ")
+            embed::markdown_cell(&c.unit),
+            embed::markdown_cell(&c.doc)
         );
     }
     if let Some((head, lines)) = super::operating_point_lines(r) {
@@ -47,8 +48,8 @@ pub(super) fn render(r: &Report) -> String {
             o,
             "| `{}` | {kind} | {} | {} |",
             u.name,
-            u.unit,
-            u.doc.replace('\n', " ")
+            embed::markdown_cell(&u.unit),
+            embed::markdown_cell(&u.doc)
         );
     }
     let _ = writeln!(
@@ -101,8 +102,8 @@ pub(super) fn render(r: &Report) -> String {
             "| `{}` | {} | {} | {} |",
             p.name,
             fmt_parameter(r.values[&p.name]),
-            p.unit,
-            p.doc.replace('\n', " ")
+            embed::markdown_cell(&p.unit),
+            embed::markdown_cell(&p.doc)
         );
     }
     super::sensitivity::markdown(&mut o, r);

@@ -17,7 +17,7 @@
 //! script runs in Octave so that MATLAB runs it unchanged.
 
 use super::Report;
-use super::code::{Entry, Language, check, entries, one_line, param_comment, variables};
+use super::code::{Entry, Language, check, entries, param_comment, variables};
 use crate::diagnostic::Error;
 use crate::expr::print::matlab;
 use crate::format::Style;
@@ -102,8 +102,8 @@ fn header(report: &Report) -> String {
         "% {}: linearized equations of motion, written by `symdyn derive --format matlab`.\n",
         model.name
     );
-    for line in &model.doc {
-        let _ = writeln!(out, "%{}", prefixed(line));
+    for line in crate::embed::doc_lines(&model.doc) {
+        let _ = writeln!(out, "%{}", prefixed(&line));
     }
     let _ = write!(
         out,
@@ -183,7 +183,7 @@ pub(super) fn describe(spec: &MatrixSpec) -> String {
         let _ = write!(s, ", multiplies {}", spec.operand.ascii());
     }
     if let Some(note) = spec.note.filter(|n| n.is_ascii()) {
-        let _ = write!(s, " ({})", one_line(note));
+        let _ = write!(s, " ({})", crate::embed::one_line(note));
     }
     s
 }

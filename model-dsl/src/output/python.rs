@@ -108,7 +108,7 @@ fn header(report: &Report) -> String {
         "\"\"\"{}: linearized equations of motion, written by `symdyn derive --format python`.\n\n",
         model.name
     );
-    for line in &model.doc {
+    for line in crate::embed::doc_lines(&model.doc) {
         let _ = writeln!(
             out,
             "{}",

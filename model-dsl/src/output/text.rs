@@ -69,7 +69,7 @@ pub(super) fn render(r: &Report) -> String {
         count(m.inputs.len(), "input"),
         count(2 * m.coords.len(), "state")
     );
-    for line in &m.doc {
+    for line in crate::embed::doc_lines(&m.doc) {
         let _ = if line.is_empty() {
             writeln!(o)
         } else {
@@ -90,7 +90,7 @@ pub(super) fn render(r: &Report) -> String {
             "  {:width$}  {:10}  {}",
             c.name,
             format!("[{}]", c.unit),
-            c.doc.replace('\n', " ")
+            crate::embed::one_line(&c.doc)
         );
     }
     if let Some((head, lines)) = super::operating_point_lines(r) {
@@ -107,7 +107,7 @@ pub(super) fn render(r: &Report) -> String {
             "  {:width$}  {:10}  {kind:12}  {}",
             u.name,
             format!("[{}]", u.unit),
-            u.doc.replace('\n', " ")
+            crate::embed::one_line(&u.doc)
         );
     }
     let _ = writeln!(o, "\nEquations of motion  ({})", equation_ascii());

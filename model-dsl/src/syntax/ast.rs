@@ -13,6 +13,9 @@ pub struct ModelAst {
     pub name: Option<Ident>,
     /// The declarations and statements, in file order.
     pub items: Vec<Item>,
+    /// Doc lines holding a character that the outputs drop (a line break inside one
+    /// line, a control or bidirectional character): the line's span and the character.
+    pub unsafe_doc: Vec<(Span, char)>,
 }
 
 /// One declaration or statement with its doc comments.

@@ -22,7 +22,7 @@
 
 use super::ast::*;
 use crate::expr::Num;
-use proc_macro2::{Delimiter, Ident, TokenStream, TokenTree};
+use proc_macro2::{Delimiter, Ident, Span, TokenStream, TokenTree};
 use syn::parse::{Parse, ParseStream, Parser};
 use syn::{Attribute, Expr as SynExpr, Lit, Meta, Token, bracketed, parenthesized};
 
@@ -56,11 +56,12 @@ pub fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
 
 impl Parse for ModelAst {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        let doc = docs(input.call(Attribute::parse_inner)?)?;
+        let mut unsafe_doc = Vec::new();
+        let doc = checked(docs(input.call(Attribute::parse_inner)?)?, &mut unsafe_doc);
         let mut name = None;
         let mut items = Vec::new();
         while !input.is_empty() {
-            let doc = outer_docs(input)?;
+            let doc = checked(outer_docs(input)?, &mut unsafe_doc);
             if input.is_empty() {
                 return Err(input.error("expected an item after the doc comment"));
             }
@@ -165,7 +166,12 @@ impl Parse for ModelAst {
             }
             items.push(Item { doc, kind });
         }
-        Ok(ModelAst { doc, name, items })
+        Ok(ModelAst {
+            doc,
+            name,
+            items,
+            unsafe_doc,
+        })
     }
 }
 
@@ -528,7 +534,7 @@ fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
 
 /// Outer doc comments, read straight off the tokens (`#[doc = "…"]`); anything else that
 /// starts with `#` goes to the general attribute path (and its error).
-fn outer_docs(input: ParseStream) -> syn::Result<Vec<String>> {
+fn outer_docs(input: ParseStream) -> syn::Result<Vec<(String, Span)>> {
     let mut lines = Vec::new();
     loop {
         let fast = input.step(|cursor| {
@@ -560,12 +566,7 @@ fn outer_docs(input: ParseStream) -> syn::Result<Vec<String>> {
                 let Some(text) = unescape_string(&lit.to_string()) else {
                     return Err(syn::Error::new(lit.span(), "expected a doc comment"));
                 };
-                lines.push(
-                    text.strip_prefix(' ')
-                        .unwrap_or(&text)
-                        .trim_end()
-                        .to_string(),
-                );
+                lines.push((doc_line(&text), lit.span()));
             }
             Err(_) if input.peek(Token![#]) => {
                 lines.extend(docs(input.call(Attribute::parse_outer)?)?);
@@ -691,8 +692,31 @@ fn unit_text(e: &ExprAst, out: &mut String) {
     }
 }
 
+/// A doc comment's text without the one space after `///` and the trailing blanks.
+fn doc_line(text: &str) -> String {
+    text.strip_prefix(' ')
+        .unwrap_or(text)
+        .trim_end()
+        .to_string()
+}
+
+/// The text of doc lines; each line holding a character that symdyn's outputs drop
+/// ([`crate::embed::is_unsafe`]) is noted in `unsafe_doc` with its span, for `check`'s
+/// warning.
+fn checked(lines: Vec<(String, Span)>, unsafe_doc: &mut Vec<(Span, char)>) -> Vec<String> {
+    lines
+        .into_iter()
+        .map(|(text, span)| {
+            if let Some((_, c)) = crate::embed::first_unsafe(&text) {
+                unsafe_doc.push((span, c));
+            }
+            text
+        })
+        .collect()
+}
+
 /// Doc comment lines from `#[doc = "…"]` attributes; any other attribute is an error.
-fn docs(attrs: Vec<Attribute>) -> syn::Result<Vec<String>> {
+fn docs(attrs: Vec<Attribute>) -> syn::Result<Vec<(String, Span)>> {
     let mut lines = Vec::new();
     for attr in attrs {
         if let Meta::NameValue(nv) = &attr.meta
@@ -701,13 +725,7 @@ fn docs(attrs: Vec<Attribute>) -> syn::Result<Vec<String>> {
                 lit: Lit::Str(s), ..
             }) = &nv.value
         {
-            let text = s.value();
-            lines.push(
-                text.strip_prefix(' ')
-                    .unwrap_or(&text)
-                    .trim_end()
-                    .to_string(),
-            );
+            lines.push((doc_line(&s.value()), s.span()));
             continue;
         }
         return Err(syn::Error::new_spanned(
