@@ -5,8 +5,10 @@
 //! instructions. The inputs are the `rhs` bench's (`generated/benches/rhs.rs`);
 //! `black_box` keeps the call and its result.
 //!
-//!     cargo build --release -p rhs-once
-//!     valgrind --tool=callgrind --toggle-collect='rhs_once::call_rhs' target/release/rhs-once [CALLS]
+//! ```text
+//! cargo build --release -p rhs-once
+//! valgrind --tool=callgrind --toggle-collect='rhs_once::call_rhs' target/release/rhs-once [CALLS]
+//! ```
 //!
 //! CALLS (default 1) repeats the call, to check that the count is per call.
 
