@@ -139,7 +139,7 @@ pub fn one_line(text: &str) -> String {
 /// the same data, and no character that ends a line in JavaScript or reorders the text.
 /// Such a character can only stand inside a string, so escaping it anywhere is exact.
 pub fn json_escape_separators(json: String) -> String {
-    if !json.chars().any(is_unsafe) {
+    if !has_unsafe_above_ascii_controls(&json) {
         return json;
     }
     let mut out = String::with_capacity(json.len() + 16);
@@ -151,6 +151,38 @@ pub fn json_escape_separators(json: String) -> String {
         }
     }
     out
+}
+
+/// Whether `s` holds DEL or an unsafe non-ASCII character (serde already escaped every
+/// control below U+0020). Word-wise ASCII scans of 64-byte blocks; only a block with a
+/// non-ASCII byte is read as characters, so a file of numbers costs a few instructions per
+/// block.
+fn has_unsafe_above_ascii_controls(s: &str) -> bool {
+    const BLOCK: usize = 64;
+    let bytes = s.as_bytes();
+    if bytes.contains(&0x7F) {
+        return true;
+    }
+    let mut at = 0;
+    while at < bytes.len() {
+        let end = (at + BLOCK).min(bytes.len());
+        if bytes[at..end].is_ascii() {
+            at = end;
+            continue;
+        }
+        let start = (0..=at).rev().find(|&k| s.is_char_boundary(k)).unwrap_or(0);
+        let stop = (end..=bytes.len())
+            .find(|&k| s.is_char_boundary(k))
+            .unwrap_or(bytes.len());
+        if s[start..stop]
+            .chars()
+            .any(|c| c >= '\u{7F}' && is_unsafe(c))
+        {
+            return true;
+        }
+        at = stop;
+    }
+    false
 }
 
 /// A Python string literal (`"…"`) holding `text` on one line.
@@ -293,6 +325,15 @@ mod tests {
         assert!(first_unsafe(&escaped).is_none(), "{escaped}");
         let back: String = serde_json::from_str(&escaped).unwrap();
         assert_eq!(back, HOSTILE);
+        // Each unsafe character is found wherever it stands among blocks of ASCII.
+        for c in ['\u{7F}', '\u{85}', '\u{2028}', '\u{202E}'] {
+            for at in [0, 63, 64, 65, 200] {
+                let text = format!("{}{c}{}", "x".repeat(at), "y".repeat(70));
+                assert!(has_unsafe_above_ascii_controls(&text), "{c:?} at {at}");
+                let safe = format!("{}é\n{}", "x".repeat(at), "y".repeat(70));
+                assert!(!has_unsafe_above_ascii_controls(&safe));
+            }
+        }
     }
 
     #[test]
