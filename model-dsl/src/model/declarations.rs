@@ -1,6 +1,7 @@
 //! Lowering's declaration stages: every `param`, `coord`, `input`, `force` and `table`
 //! declared before any statement is lowered (their order in the file does not matter),
-//! the checks on the declarations as a whole, and the unused-name warnings at the end.
+//! the checks on the declarations as a whole, and the unused-name warnings at the end
+//! (which `#[allow(unused)]` on a declaration silences for it).
 
 use super::lowerer::{Kind, Lowerer, Table};
 use super::{Coord, Input, InputKind, Param};
@@ -31,6 +32,9 @@ pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declar
         force_targets: Vec::new(),
     };
     for item in &ast.items {
+        if item.allow_unused.is_some() {
+            allow_unused(lw, &item.kind);
+        }
         let doc = item.doc.join("\n");
         match &item.kind {
             ItemKind::Param { name, value, unit } => {
@@ -89,6 +93,22 @@ pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declar
         }
     }
     decls
+}
+
+/// `#[allow(unused)]` on a declaration: its name counts as used, which silences its
+/// never-used warning (`used` serves that warning only) and nothing else.
+fn allow_unused(lw: &mut Lowerer<'_>, kind: &ItemKind) {
+    let name = match kind {
+        ItemKind::Param { name, .. }
+        | ItemKind::Coord { name, .. }
+        | ItemKind::Input { name, .. }
+        | ItemKind::Force { name, .. }
+        | ItemKind::Table { name, .. } => name,
+        ItemKind::Let(l) => &l.name,
+        // The parser accepts the attribute on declarations only.
+        ItemKind::Energy { .. } | ItemKind::GeneralizedForce { .. } => return,
+    };
+    lw.used.insert(name.to_string());
 }
 
 /// Declares a table, reporting a column (or table `let`) named twice.

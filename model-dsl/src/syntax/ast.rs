@@ -20,6 +20,9 @@ pub struct ModelAst {
 pub struct Item {
     /// Outer doc comments (`/// …`) before the item, one string per line.
     pub doc: Vec<String>,
+    /// Where `#[allow(unused)]` is written before the item, if it is: the declaration's
+    /// never-used warning is not given (only declarations accept it).
+    pub allow_unused: Option<Span>,
     /// What the item is.
     pub kind: ItemKind,
 }

@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! model    := inner-doc* item*
-//! item     := outer-doc* ( "model" NAME
+//! item     := (outer-doc | "#[allow(unused)]")* ( "model" NAME
 //!           | "param" NAME "=" expr unit?        | "coord" NAME unit?
 //!           | "input" NAME unit?                  | "force" NAME unit? ("on" NAME)?
 //!           | "table" NAME "(" NAME,* ")" "{" ( "(" expr,* ")" ","? | let )* "}"
@@ -19,10 +19,13 @@
 //! power    := atom ("^" unary)?                   (right associative)
 //! atom     := NUMBER | NAME | NAME "(" expr,* ")" | "(" expr ")"
 //! ```
+//!
+//! `#[allow(unused)]` is accepted before a declaration (`param`, `coord`, `input`,
+//! `force`, `table`, `let`) only.
 
 use super::ast::*;
 use crate::expr::Num;
-use proc_macro2::{Delimiter, Ident, TokenStream, TokenTree};
+use proc_macro2::{Delimiter, Ident, Span, TokenStream, TokenTree};
 use syn::parse::{Parse, ParseStream, Parser};
 use syn::{Attribute, Expr as SynExpr, Lit, Meta, Token, bracketed, parenthesized};
 
@@ -60,13 +63,14 @@ impl Parse for ModelAst {
         let mut name = None;
         let mut items = Vec::new();
         while !input.is_empty() {
-            let doc = outer_docs(input)?;
+            let (doc, allow_unused) = outer_docs(input)?;
             if input.is_empty() {
                 return Err(input.error("expected an item after the doc comment"));
             }
             if input.peek(Token![let]) {
                 items.push(Item {
                     doc,
+                    allow_unused,
                     kind: ItemKind::Let(parse_let(input)?),
                 });
                 continue;
@@ -79,6 +83,7 @@ impl Parse for ModelAst {
             })?;
             let kind = match keyword.to_string().as_str() {
                 "model" => {
+                    not_a_declaration(allow_unused)?;
                     if name.is_some() {
                         return Err(syn::Error::new(keyword.span(), "duplicate `model` name"));
                     }
@@ -159,13 +164,34 @@ impl Parse for ModelAst {
                     ));
                 }
             };
+            if matches!(
+                kind,
+                ItemKind::Energy { .. } | ItemKind::GeneralizedForce { .. }
+            ) {
+                not_a_declaration(allow_unused)?;
+            }
             let needs_semicolon = !matches!(kind, ItemKind::Table { .. });
             if needs_semicolon {
                 expect_semicolon(input)?;
             }
-            items.push(Item { doc, kind });
+            items.push(Item {
+                doc,
+                allow_unused,
+                kind,
+            });
         }
         Ok(ModelAst { doc, name, items })
+    }
+}
+
+/// `#[allow(unused)]` before an item that declares nothing is an error at the attribute.
+fn not_a_declaration(allow_unused: Option<Span>) -> syn::Result<()> {
+    match allow_unused {
+        Some(span) => Err(syn::Error::new(
+            span,
+            "`#[allow(unused)]` applies to a declaration: `param`, `coord`, `input`, `force`, `table` or `let`",
+        )),
+        None => Ok(()),
     }
 }
 
@@ -527,8 +553,9 @@ fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
 }
 
 /// Outer doc comments, read straight off the tokens (`#[doc = "…"]`); anything else that
-/// starts with `#` goes to the general attribute path (and its error).
-fn outer_docs(input: ParseStream) -> syn::Result<Vec<String>> {
+/// starts with `#` goes to the general attribute path (`#[allow(unused)]`, whose span is
+/// returned, or the error).
+fn outer_docs(input: ParseStream) -> syn::Result<(Vec<String>, Option<Span>)> {
     let mut lines = Vec::new();
     loop {
         let fast = input.step(|cursor| {
@@ -568,10 +595,20 @@ fn outer_docs(input: ParseStream) -> syn::Result<Vec<String>> {
                 );
             }
             Err(_) if input.peek(Token![#]) => {
-                lines.extend(docs(input.call(Attribute::parse_outer)?)?);
-                return Ok(lines);
+                let mut allow_unused = None;
+                let mut rest = Vec::new();
+                for attr in input.call(Attribute::parse_outer)? {
+                    if is_allow_unused(&attr) {
+                        let (open, close) = (attr.pound_token.span, attr.bracket_token.span);
+                        allow_unused = Some(open.join(close.close()).unwrap_or(open));
+                    } else {
+                        rest.push(attr);
+                    }
+                }
+                lines.extend(docs(rest)?);
+                return Ok((lines, allow_unused));
             }
-            Err(_) => return Ok(lines),
+            Err(_) => return Ok((lines, None)),
         }
     }
 }
@@ -689,6 +726,17 @@ fn unit_text(e: &ExprAst, out: &mut String) {
             out.push(')');
         }
     }
+}
+
+/// Whether an attribute is exactly `#[allow(unused)]`.
+fn is_allow_unused(attr: &Attribute) -> bool {
+    let Meta::List(list) = &attr.meta else {
+        return false;
+    };
+    let args: Vec<TokenTree> = list.tokens.clone().into_iter().collect();
+    list.path.is_ident("allow")
+        && matches!(list.delimiter, syn::MacroDelimiter::Paren(_))
+        && matches!(args.as_slice(), [TokenTree::Ident(id)] if id == "unused")
 }
 
 /// Doc comment lines from `#[doc = "…"]` attributes; any other attribute is an error.
