@@ -390,15 +390,33 @@ fn params_file_changes_the_numbers() {
     assert_eq!(v["parameters"]["kwf"], 31000.0);
 }
 
-/// The planter's two unused parameters, as `check` renders them.
-const PLANTER_WARNINGS: [&str; 2] = [
-    "warning: parameter `h1` is never used\n  --> models/shallot_planter.sdm:29:7\n",
-    "warning: parameter `h2` is never used\n  --> models/shallot_planter.sdm:31:7\n",
-];
+/// The planter without its two `#[allow(unused)]` attributes, beside a copy of its study
+/// file (so `analyze` runs it as it runs the planter): its parameters `h1` and `h2` are
+/// never used, and every command warns about them.
+fn planter_without_allow(dir: &std::path::Path) -> PathBuf {
+    let text = std::fs::read_to_string("models/shallot_planter.sdm").unwrap();
+    assert_eq!(text.matches("#[allow(unused)]\n").count(), 2);
+    let path = dir.join("shallot_planter.sdm");
+    std::fs::write(&path, text.replace("#[allow(unused)]\n", "")).unwrap();
+    std::fs::copy(
+        "models/shallot_planter.study.toml",
+        dir.join("shallot_planter.study.toml"),
+    )
+    .unwrap();
+    path
+}
 
 #[test]
 fn every_command_prints_the_models_warnings() {
     let out_dir = tempfile::tempdir().unwrap();
+    let model = planter_without_allow(out_dir.path());
+    // The two unused parameters, as `check` renders them.
+    let warnings = [("h1", 29), ("h2", 31)].map(|(name, line)| {
+        format!(
+            "warning: parameter `{name}` is never used\n  --> {}:{line}:7\n",
+            model.display()
+        )
+    });
     let report = out_dir.path().join("report");
     let commands: [Vec<&str>; 4] = [
         vec!["check"],
@@ -409,18 +427,34 @@ fn every_command_prints_the_models_warnings() {
     for args in commands {
         let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
             .arg(args[0])
+            .arg(&model)
+            .args(&args[1..])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        for w in &warnings {
+            assert_eq!(stderr.matches(w).count(), 1, "{args:?}: {w:?} in\n{stderr}");
+        }
+        // Rendered warnings go to stderr only: stdout stays the command's output.
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(!stdout.contains("warning: parameter"), "{args:?}");
+    }
+}
+
+/// With its `#[allow(unused)]` attributes the planter itself warns about nothing.
+#[test]
+fn the_planter_prints_no_warning() {
+    for args in [vec!["check"], vec!["derive", "--format", "json"], vec!["emit"]] {
+        let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .arg(args[0])
             .arg("models/shallot_planter.sdm")
             .args(&args[1..])
             .output()
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{args:?}: {stderr}");
-        for w in PLANTER_WARNINGS {
-            assert_eq!(stderr.matches(w).count(), 1, "{args:?}: {w:?} in\n{stderr}");
-        }
-        // Rendered warnings go to stderr only: stdout stays the command's output.
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        assert!(!stdout.contains("warning: parameter"), "{args:?}");
+        assert!(!stderr.to_lowercase().contains("warn"), "{args:?}: {stderr}");
     }
 }
 

@@ -1,6 +1,6 @@
 //! Hand-checked entries of the shallot planter's derivation, by their printed form.
 
-use model_dsl::{Derivation, derive_file, parse_expr_str};
+use model_dsl::{Derivation, derive_file, derive_source, parse_expr_str};
 use std::path::Path;
 
 fn planter() -> Derivation {
@@ -78,10 +78,18 @@ fn mass_and_damping_entries() {
     assert!(d.lin.damping.is_symmetric());
 }
 
+/// `h1` and `h2` (the centres of gravity's heights) are parameters the energies do not
+/// use: `#[allow(unused)]` keeps them without a warning; without it each is a warning,
+/// not an error.
 #[test]
-fn unused_parameters_are_warnings_not_errors() {
+fn unused_parameters_are_allowed_and_otherwise_warnings_not_errors() {
     let d = planter();
-    let warnings: Vec<&str> = d
+    assert!(d.model.warnings.is_empty());
+    assert_eq!(d.model.param("h1").unwrap().value, 0.9);
+    assert_eq!(d.model.param("h2").unwrap().value, 0.6);
+    let text = std::fs::read_to_string("models/shallot_planter.sdm").unwrap();
+    let bare = derive_source("m.sdm", &text.replace("#[allow(unused)]\n", "")).unwrap();
+    let warnings: Vec<&str> = bare
         .model
         .warnings
         .iter()
