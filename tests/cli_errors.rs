@@ -445,7 +445,11 @@ fn every_command_prints_the_models_warnings() {
 /// With its `#[allow(unused)]` attributes the planter itself warns about nothing.
 #[test]
 fn the_planter_prints_no_warning() {
-    for args in [vec!["check"], vec!["derive", "--format", "json"], vec!["emit"]] {
+    for args in [
+        vec!["check"],
+        vec!["derive", "--format", "json"],
+        vec!["emit"],
+    ] {
         let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
             .arg(args[0])
             .arg("models/shallot_planter.sdm")
@@ -454,7 +458,10 @@ fn the_planter_prints_no_warning() {
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{args:?}: {stderr}");
-        assert!(!stderr.to_lowercase().contains("warn"), "{args:?}: {stderr}");
+        assert!(
+            !stderr.to_lowercase().contains("warn"),
+            "{args:?}: {stderr}"
+        );
     }
 }
 

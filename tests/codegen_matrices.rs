@@ -286,6 +286,31 @@ mod pendulum {
     }
 }
 
+/// `#[allow(unused)]` reaches the parser through the proc-macro's tokens as well: the
+/// model compiles (any other attribute would be a `compile_error!`), and the unused
+/// parameter stays a documented field of `Params`.
+mod allow_unused {
+    symdyn_codegen::model! {
+        model spare;
+        param m = 2 [kg];
+        param k = 8 [N/m];
+        /// kept for the record, used by no energy
+        #[allow(unused)]
+        param h = 0.9 [m];
+        coord x [m];
+        T = 1/2*m*dot(x)^2;
+        V = 1/2*k*x^2;
+    }
+
+    #[test]
+    fn an_allowed_unused_parameter_is_still_a_parameter() {
+        let p = spare::Params::default();
+        assert_eq!(p.h, 0.9);
+        assert_eq!(spare::stiffness(&p)[0][0], 8.0);
+        assert_eq!(spare::mass(&p)[0][0], 2.0);
+    }
+}
+
 // Numeric coefficients: M = 1 and K = 1 (no multiplication), E0 = 2 and C = 3/10
 // (literals), alongside a parameter.
 both! { NUMERIC_SOURCE:
