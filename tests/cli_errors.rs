@@ -395,9 +395,9 @@ fn params_file_changes_the_numbers() {
 /// never used, and every command warns about them.
 fn planter_without_allow(dir: &std::path::Path) -> PathBuf {
     let text = std::fs::read_to_string("models/shallot_planter.sdm").unwrap();
-    assert_eq!(text.matches("#[allow(unused)]\n").count(), 2);
+    assert_eq!(text.matches("#[allow(unused)] ").count(), 2);
     let path = dir.join("shallot_planter.sdm");
-    std::fs::write(&path, text.replace("#[allow(unused)]\n", "")).unwrap();
+    std::fs::write(&path, text.replace("#[allow(unused)] ", "")).unwrap();
     std::fs::copy(
         "models/shallot_planter.study.toml",
         dir.join("shallot_planter.study.toml"),
