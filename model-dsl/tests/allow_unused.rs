@@ -148,6 +148,8 @@ fn tokens_take_it_too() {
     let der = derive_tokens(tokens).unwrap_or_else(|e| panic!("{e}"));
     assert!(warnings(&der).is_empty(), "{:?}", warnings(&der));
     let tokens = proc_macro2::TokenStream::from_str(&model("#[allow(unsued)]", "")).unwrap();
-    let e = derive_tokens(tokens).err().expect("a misspelt attribute");
+    let Err(e) = derive_tokens(tokens) else {
+        panic!("no error for a misspelt attribute")
+    };
     assert!(e.to_string().contains("only doc comments"), "{e}");
 }
