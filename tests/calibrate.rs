@@ -127,7 +127,7 @@ fn the_paper_parameter_file_reaches_the_papers_max_re() {
         .unwrap()
         .state_space()
         .unwrap();
-    let (max_re, _) = model_dsl::modal::stability(&ss.eigenvalues().unwrap());
+    let (max_re, _) = model_dsl::numeric::modal::stability(&ss.eigenvalues().unwrap());
     assert_eq!(format!("{max_re:.4}"), "-2.8782");
     let table1 = [
         "m1", "m2", "mt", "Ix1", "Iy1", "Ix2", "Iy2", "Iz3", "h1", "h2", "l1", "l2",

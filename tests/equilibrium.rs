@@ -8,7 +8,7 @@ mod cli_support;
 use cli_support::symdyn;
 use std::path::Path;
 
-use model_dsl::equilibrium::EquilibriumError;
+use model_dsl::numeric::equilibrium::EquilibriumError;
 use model_dsl::{Derivation, ParamValues, Symbol, derive_file, derive_source};
 
 const PLANTER: &str = "models/shallot_planter.sdm";

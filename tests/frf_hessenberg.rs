@@ -152,7 +152,7 @@ fn refined_peaks_match_a_search_per_output() {
 #[test]
 fn a_chain_above_nalgebra_up_to_matches_the_dense_solve() {
     let ss = chain(101);
-    assert!(ss.a.nrows() > model_dsl::eigen::NALGEBRA_UP_TO);
+    assert!(ss.a.nrows() > model_dsl::numeric::eigen::NALGEBRA_UP_TO);
     let freqs = frf::log_space(0.01, 20.0, 40);
     let worst = worst_relative_difference(&ss, &all_inputs(&ss), &freqs);
     assert!(worst < 1e-10, "relative difference {worst:e}");

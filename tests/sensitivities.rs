@@ -5,18 +5,18 @@
 mod cli_support;
 
 use cli_support::symdyn;
-use model_dsl::sensitivity::state_space_derivative;
+use model_dsl::numeric::sensitivity::state_space_derivative;
 use model_dsl::{ParamValues, derive_file};
 use nalgebra::Complex;
 use std::path::Path;
 
-fn planter() -> model_dsl::parametric::ParametricSystem {
+fn planter() -> model_dsl::numeric::parametric::ParametricSystem {
     derive_file(Path::new("models/shallot_planter.sdm"))
         .unwrap()
         .parametric()
 }
 
-fn eigenvalues(ps: &model_dsl::parametric::ParametricSystem, v: &ParamValues) -> Vec<Complex<f64>> {
+fn eigenvalues(ps: &model_dsl::numeric::parametric::ParametricSystem, v: &ParamValues) -> Vec<Complex<f64>> {
     let sys = ps.linear_system(v).unwrap();
     sys.state_space().unwrap().eigenvalues().unwrap()
 }

@@ -1,4 +1,4 @@
-//! The state space by entries (`model_dsl::sparse`, what `derive` prints) against the dense
+//! The state space by entries (`model_dsl::numeric::sparse`, what `derive` prints) against the dense
 //! one (`LinearSystem::state_space`, what `analyze` computes with): every entry of M, C, K,
 //! E0, E1, G and of A, B, C, D, bit for bit. The chains of 50 and 150 masses take the
 //! dense path below 100 coordinates and the blocked sparse solves above it; the coupled
@@ -8,7 +8,7 @@
 mod common;
 
 use common::chain_text;
-use model_dsl::sparse::SparseMatrix;
+use model_dsl::numeric::sparse::SparseMatrix;
 use model_dsl::{LinearSystem, NumericError, ParamValues, StateSpace, derive_source};
 use nalgebra::DMatrix;
 

@@ -9,7 +9,7 @@
 //! linearizing a model that holds that term alone. Only the error path pays for this.
 
 #[cfg(feature = "numeric")]
-use crate::derivation::ParamValues;
+use crate::model::ParamValues;
 #[cfg(feature = "numeric")]
 use crate::derive::linearize;
 use crate::derive::{EntryTooLarge, linearize_within};

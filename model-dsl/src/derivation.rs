@@ -4,24 +4,15 @@
 use crate::derive::{Linearization, linearize};
 use crate::diagnostic::{Diagnostic, Error, SourceFile};
 use crate::expr::Expr;
-use crate::model::{Model, lower, lower_free};
-#[cfg(feature = "numeric")]
-use crate::numeric::{LinearSystem, NumericError};
-#[cfg(feature = "numeric")]
-use crate::parametric::{EvaluationError, ParametricSystem};
-#[cfg(feature = "numeric")]
-use crate::sparse::SparseMatrix;
+use crate::model::{Model, ParamValues, lower, lower_free};
 use crate::syntax::{ast::ModelAst, parse_tokens};
 use crate::validate::validate;
 use proc_macro2::TokenStream;
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::str::FromStr;
 use std::sync::Arc;
 use syn::parse::{ParseStream, Parser};
 
-/// Parameter values by name.
-pub type ParamValues = BTreeMap<String, f64>;
 
 /// A model and its symbolic linearization.
 #[derive(Clone, Debug)]
@@ -33,7 +24,7 @@ pub struct Derivation {
     /// The source, when derived from text: later (numeric) errors point into it.
     pub file: Option<Arc<SourceFile>>,
     /// Where it is linearized, when not at q = 0: the static equilibrium
-    /// (`crate::equilibrium`, feature `numeric`).
+    /// (`crate::numeric::equilibrium`, feature `numeric`).
     pub operating_point: Option<OperatingPoint>,
 }
 
@@ -197,107 +188,11 @@ impl Derivation {
         Ok(values)
     }
 
-    fn defaults(&self) -> ParamValues {
+    pub(crate) fn defaults(&self) -> ParamValues {
         self.model
             .params
             .iter()
             .map(|p| (p.name.clone(), p.value))
             .collect()
-    }
-}
-
-/// Numeric evaluation (feature `numeric`, on by default; the proc-macro builds without
-/// it, which keeps nalgebra out of its dependencies).
-#[cfg(feature = "numeric")]
-impl Derivation {
-    fn located(&self, e: Error) -> Error {
-        match &self.file {
-            Some(f) => e.with_file(f.clone()),
-            None => e,
-        }
-    }
-
-    /// The `Send + Sync` form for parameter sweeps ([`crate::parametric`]): the matrices,
-    /// the names and the defaults, without the source positions.
-    pub fn parametric(&self) -> ParametricSystem {
-        ParametricSystem {
-            coordinates: self.model.coords.iter().map(|c| c.name.clone()).collect(),
-            inputs: self.model.inputs.iter().map(|c| c.name.clone()).collect(),
-            defaults: self.defaults(),
-            lin: self.lin.clone(),
-        }
-    }
-
-    /// The numeric matrices at the defaults with `overrides` applied; checks that M is
-    /// symmetric positive definite and names the coordinate whose row fails (evaluated by
-    /// [`ParametricSystem::linear_system`], errors located in the source).
-    pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
-        self.parametric()
-            .linear_system(overrides)
-            .map_err(|e| self.evaluation_error(e, overrides))
-    }
-
-    /// As [`Derivation::linear_system`], the matrices by their entries
-    /// ([`ParametricSystem::sparse_linear_system`]): what `derive` prints.
-    pub fn sparse_linear_system(
-        &self,
-        overrides: &ParamValues,
-    ) -> Result<LinearSystem<SparseMatrix>, Error> {
-        self.parametric()
-            .sparse_linear_system(overrides)
-            .map_err(|e| self.evaluation_error(e, overrides))
-    }
-
-    /// What [`Derivation::linear_system`] checks, with the same errors, without building
-    /// the dense matrices ([`ParametricSystem::check`]): `symdyn check`'s cost follows the
-    /// nonzero entries.
-    pub fn check_numbers(&self, overrides: &ParamValues) -> Result<(), Error> {
-        self.parametric()
-            .check(overrides)
-            .map_err(|e| self.evaluation_error(e, overrides))
-    }
-
-    /// An evaluation failure located in the source.
-    fn evaluation_error(&self, e: EvaluationError, overrides: &ParamValues) -> Error {
-        let error = match e {
-            EvaluationError::Mass(e) => self.mass_error(e),
-            EvaluationError::Entry { kind, row, col, .. } => {
-                let message = e.to_string();
-                let values = self.param_values(overrides).unwrap_or_default();
-                match crate::blame::non_finite_entry(
-                    &self.model,
-                    (kind, row, col),
-                    &values,
-                    message.clone(),
-                ) {
-                    Some(d) => Error::single(d),
-                    None => Error::message(message),
-                }
-            }
-            other => Error::message(other.to_string()),
-        };
-        self.located(error)
-    }
-
-    fn mass_error(&self, e: NumericError) -> Error {
-        let coords = &self.model.coords;
-        match e {
-            NumericError::MassNotPositiveDefinite { coordinate, .. } => {
-                let c = &coords[coordinate];
-                let diag = self.lin.mass.get(coordinate, coordinate);
-                Error::single(
-                    Diagnostic::error(
-                        c.span,
-                        format!(
-                            "the mass matrix is not positive definite at these parameter values: the row of coordinate `{}` fails",
-                            c.name
-                        ),
-                    )
-                    .note(format!("M[{0}, {0}] = {diag}", c.name), None)
-                    .note("every coordinate needs inertia in `T`, independent of the others", None),
-                )
-            }
-            other => Error::message(other.to_string()),
-        }
     }
 }

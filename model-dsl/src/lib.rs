@@ -15,7 +15,8 @@
 //!
 //! ```
 //! use model_dsl::output::{Format, render};
-//! use model_dsl::{ParamValues, derive_source, emit, modal};
+//! use model_dsl::numeric::modal;
+//! use model_dsl::{ParamValues, derive_source, emit};
 //!
 //! let source = "
 //!     model base_excited;
@@ -70,51 +71,45 @@
 
 #![warn(missing_docs)]
 
-mod blame;
-pub(crate) mod builder;
-pub mod canned;
-pub mod derivation;
-pub mod derive;
+// Layers, lowest first (`.ci/layers` checks that a module imports only from its own
+// layer or lower ones): base → sym → lang → linear → numeric → print / emit.
+// base
 pub mod diagnostic;
-#[cfg(feature = "numeric")]
-pub mod eigen;
 pub mod embed;
-pub mod emit;
-#[cfg(feature = "numeric")]
-pub mod equilibrium;
-pub mod expr;
 pub mod format;
 pub mod input;
+pub mod names;
+// sym
+pub mod expr;
 pub mod jet;
-#[cfg(feature = "numeric")]
-mod mass;
-pub mod matrices;
-#[cfg(feature = "numeric")]
-pub mod modal;
+// lang
+pub(crate) mod builder;
+pub mod canned;
 pub mod model;
-#[cfg(feature = "numeric")]
-pub mod numeric;
-#[cfg(feature = "numeric")]
-pub mod output;
-#[cfg(feature = "numeric")]
-pub mod parametric;
-#[cfg(feature = "numeric")]
-pub mod params;
-pub mod reduce;
-#[cfg(feature = "numeric")]
-pub mod sensitivity;
-#[cfg(feature = "numeric")]
-pub mod sparse;
 pub mod syntax;
 pub mod units;
 pub mod validate;
+// linear
+mod blame;
+pub mod derivation;
+pub mod derive;
+pub mod matrices;
+pub mod reduce;
+// numeric
+#[cfg(feature = "numeric")]
+pub mod numeric;
+// print and emit
+pub mod emit;
+#[cfg(feature = "numeric")]
+pub mod output;
 
 pub use derivation::{
-    Derivation, ParamValues, derive_file, derive_source, derive_tokens, lex, parse_expr_str,
+    Derivation, derive_file, derive_source, derive_tokens, lex, parse_expr_str,
 };
+pub use model::ParamValues;
 pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
 #[cfg(feature = "numeric")]
 pub use numeric::{EigenDecomposition, LinearSystem, NumericError, StateSpace};
 #[cfg(feature = "numeric")]
-pub use params::{ParamFile, parse_param_values};
+pub use numeric::params::{ParamFile, parse_param_values};

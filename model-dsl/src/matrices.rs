@@ -23,6 +23,8 @@
 
 use crate::expr::{Budget, Expr, Symbol, TooLarge};
 use crate::model::Model;
+use crate::units::{Dim, ModelUnits};
+use std::collections::HashMap;
 use std::collections::BTreeMap;
 
 /// One matrix of the linearized equations, in equation order.
@@ -401,6 +403,74 @@ impl ExprMatrix {
     /// Whether the entry pattern and values are symmetric.
     pub fn is_symmetric(&self) -> bool {
         self.nonzeros().all(|(i, j, e)| self.get(j, i) == *e)
+    }
+}
+
+
+/// The units of the matrix entries: what a unit of a coordinate and an input make of each
+/// matrix's row and column (the table's [`Operand`]).
+impl ModelUnits {
+    /// The unit of entry `(i, j)` of a matrix (see the module docs), if every unit it
+    /// depends on is known.
+    pub fn entry(&self, spec: &MatrixSpec, i: usize, j: usize) -> Option<Dim> {
+        let known = |d: Option<&Option<Dim>>| d.cloned().flatten();
+        let row = Dim::energy().div(&known(self.coords.get(i))?).without_rad();
+        let s = Dim::second();
+        let column = match spec.operand {
+            Operand::Acceleration => known(self.coords.get(j))?.div(&s.mul(&s)).without_rad(),
+            Operand::Rate => known(self.coords.get(j))?.div(&s),
+            Operand::Coordinate => known(self.coords.get(j))?,
+            Operand::Input => known(self.inputs.get(j))?,
+            Operand::InputRate => known(self.inputs.get(j))?.div(&s),
+            Operand::One => Dim::one(),
+        };
+        Some(row.div(&column))
+    }
+
+    /// The unit of every entry of a `rows × cols` matrix as text (`None` where unknown):
+    /// [`entry`](Self::entry) computed once per distinct pair of row and column units, not
+    /// once per entry (a chain of 1000 masses in metres has one pair, and 10⁶ entries).
+    pub fn entry_texts(
+        &self,
+        spec: &MatrixSpec,
+        rows: usize,
+        cols: usize,
+    ) -> Vec<Vec<Option<String>>> {
+        // Entry (i, j) depends only on coordinate i's unit and on the unit of what column
+        // j multiplies: classes of equal units, by exact equality of their dimensions.
+        fn class<'u>(distinct: &mut Vec<Option<&'u Dim>>, d: Option<&'u Option<Dim>>) -> usize {
+            let d = d.and_then(Option::as_ref);
+            distinct.iter().position(|x| *x == d).unwrap_or_else(|| {
+                distinct.push(d);
+                distinct.len() - 1
+            })
+        }
+        let mut distinct = Vec::new();
+        let row_class: Vec<usize> = (0..rows)
+            .map(|i| class(&mut distinct, self.coords.get(i)))
+            .collect();
+        let col_class: Vec<usize> = (0..cols)
+            .map(|j| {
+                let unit = match spec.operand {
+                    Operand::Input | Operand::InputRate => self.inputs.get(j),
+                    Operand::One => None,
+                    _ => self.coords.get(j),
+                };
+                class(&mut distinct, unit)
+            })
+            .collect();
+        let mut memo: HashMap<(usize, usize), Option<String>> = HashMap::new();
+        (0..rows)
+            .map(|i| {
+                (0..cols)
+                    .map(|j| {
+                        memo.entry((row_class[i], col_class[j]))
+                            .or_insert_with(|| self.entry(spec, i, j).map(|d| d.to_string()))
+                            .clone()
+                    })
+                    .collect()
+            })
+            .collect()
     }
 }
 

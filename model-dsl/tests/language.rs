@@ -40,7 +40,7 @@ fn dot_of_a_table_column_holding_a_coordinate_is_its_rate() {
 /// location, and never with a panic.
 #[test]
 fn names_the_generated_code_uses_are_rejected_at_their_token() {
-    let mut names: Vec<String> = model_dsl::emit::RESERVED_NAMES
+    let mut names: Vec<String> = model_dsl::names::RESERVED_NAMES
         .iter()
         .map(|s| s.to_string())
         .collect();

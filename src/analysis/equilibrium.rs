@@ -1,6 +1,6 @@
 //! The report's section on the static equilibrium (`analyze --equilibrium`): the rest
 //! position q* (the static deflections from q = 0), how Newton's method found it
-//! (`model_dsl::equilibrium`), and the study's `[[equilibrium]]` quantities evaluated at
+//! (`model_dsl::numeric::equilibrium`), and the study's `[[equilibrium]]` quantities evaluated at
 //! q* with the inputs at zero (for the planter: the head's sinkage against `s0`).
 
 use std::fmt::Write;
@@ -80,7 +80,7 @@ pub fn section(w: &mut String, n: usize, model: &System, plan: &Plan, point: &Op
         point.iterations,
         Display.format(point.residual.0),
         Display.format(point.residual.1),
-        Display.format(model_dsl::equilibrium::TOLERANCE)
+        Display.format(model_dsl::numeric::equilibrium::TOLERANCE)
     );
     let _ = writeln!(
         w,

@@ -41,7 +41,7 @@ pub enum NumericError {
     StateSpace(model_dsl::NumericError),
     /// `--sensitivities`: dλ/dp or the FRF derivatives cannot be computed.
     #[error("the sensitivities cannot be computed")]
-    Sensitivities(#[source] model_dsl::sensitivity::SensitivityError),
+    Sensitivities(#[source] model_dsl::numeric::sensitivity::SensitivityError),
     /// The eigenvalues of A cannot be computed (the iteration failed).
     #[error("the eigenvalues of A cannot be computed: check the model's parameters")]
     Eigenvalues(#[source] model_dsl::NumericError),

@@ -3,7 +3,7 @@
 //!
 //! Natural frequency f_n = |λ| / 2π, damped frequency f_d = |ω_d| / 2π, damping ratio
 //! ζ = −σ / |λ| (λ = σ + jω_d) and the stability verdict (one tolerance) come from
-//! [`model_dsl::modal`], shared with `symdyn derive`'s printers. The dominant coordinate is
+//! [`model_dsl::numeric::modal`], shared with `symdyn derive`'s printers. The dominant coordinate is
 //! the one with the largest share of the mode's kinetic energy, share_i ∝ |v̄_i (M v)_i|
 //! over the coordinate part v of the eigenvector, when the mass matrix is known; otherwise
 //! the largest |v_i| (then units of different coordinates are compared as they are).
@@ -19,7 +19,7 @@
 //!   from one product M · V_q (V_q the coordinate rows of the eigenvectors).
 
 pub use super::SMALL_MODEL_STATES;
-use model_dsl::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
+use model_dsl::numeric::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
 use model_dsl::{EigenDecomposition, NumericError, StateSpace};
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
@@ -42,13 +42,13 @@ pub struct Mode {
     pub shares: Vec<f64>,
 }
 
-pub use model_dsl::modal::{Stability, stability};
+pub use model_dsl::numeric::modal::{Stability, stability};
 
 /// Right eigenvector of `a` for eigenvalue `lambda` by inverse iteration
-/// ([`model_dsl::sensitivity::inverse_iteration`], the sensitivities' implementation) with a
+/// ([`model_dsl::numeric::sensitivity::inverse_iteration`], the sensitivities' implementation) with a
 /// relative shift of 1e-9.
 pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
-    model_dsl::sensitivity::inverse_iteration(a, lambda, 1e-9)
+    model_dsl::numeric::sensitivity::inverse_iteration(a, lambda, 1e-9)
 }
 
 /// Modes in the order of `ss.eigenvalues()`. `coordinates` are the first

@@ -142,7 +142,7 @@ pub enum SystemError {
     Freeze(#[from] model_dsl::reduce::FreezeError),
     /// `--equilibrium` found no rest position.
     #[error(transparent)]
-    Equilibrium(#[from] model_dsl::equilibrium::EquilibriumError),
+    Equilibrium(#[from] model_dsl::numeric::equilibrium::EquilibriumError),
     /// `--equilibrium` with a derived JSON file.
     #[error("--equilibrium needs a `.sdm` model: a derived JSON file has numeric matrices only")]
     EquilibriumNeedsSdm,

@@ -137,7 +137,7 @@ pub fn compare(
             frozen: frozen.to_vec(),
             source,
         })?;
-    let (max_re_reduced, _) = model_dsl::modal::stability(&eig);
+    let (max_re_reduced, _) = model_dsl::numeric::modal::stability(&eig);
 
     let ss = &reduced.ss;
     // As the full model's: the modal recurrence above SMALL_MODEL_STATES, and the

@@ -4,7 +4,7 @@
 //! Unknowns x_j = ln p_j (so every p_j stays positive; a step is projected back into
 //! [ln min_j, ln max_j]). Residuals r_k = (y_k(p) − t_k)/s_k with s_k = max(|t_k|, 1e-12).
 //! The Jacobian is exact to first order: ∂y_k/∂x_j = p_j ∂y_k/∂p_j, with ∂y/∂p from dλ/dp
-//! ([`model_dsl::sensitivity`]):
+//! ([`model_dsl::numeric::sensitivity`]):
 //!
 //! ```text
 //! max Re λ:        ∂/∂p = Re dλ/dp                     (λ the eigenvalue with largest Re)
@@ -39,8 +39,8 @@ pub mod targets;
 use std::path::PathBuf;
 
 use model_dsl::ParamValues;
-use model_dsl::parametric::ParametricSystem;
-use model_dsl::sensitivity::{ParameterDerivatives, SensitivityError};
+use model_dsl::numeric::parametric::ParametricSystem;
+use model_dsl::numeric::sensitivity::{ParameterDerivatives, SensitivityError};
 use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
@@ -360,7 +360,7 @@ fn find_claim<'p>(plan: &'p Plan, name: &str) -> Option<&'p ClaimSpec> {
 /// An eigenvalue target's value and ∂/∂ln p (the mode as the module docs say).
 fn eigen_row(
     q: &Quantity,
-    s: &model_dsl::sensitivity::Sensitivities,
+    s: &model_dsl::numeric::sensitivity::Sensitivities,
     modes: &[crate::analysis::modal::Mode],
     coordinates: &[String],
 ) -> Row {
@@ -397,7 +397,7 @@ fn eigen_row(
 fn frf_peak_row(
     q: &Quantity,
     ss: &model_dsl::StateSpace,
-    dss: &[model_dsl::sensitivity::StateSpaceDerivative],
+    dss: &[model_dsl::numeric::sensitivity::StateSpaceDerivative],
     inputs: &[String],
     values: &[f64],
 ) -> Result<Row, EvaluationError> {

@@ -17,7 +17,7 @@
 //! paired with themselves.
 
 use model_dsl::StateSpace;
-use model_dsl::modal::{damping_ratio, natural_frequency_hz};
+use model_dsl::numeric::modal::{damping_ratio, natural_frequency_hz};
 use nalgebra::{Complex, DMatrix};
 
 use crate::analysis::modal::{eigenvector, modes};

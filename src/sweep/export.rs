@@ -10,7 +10,7 @@
 //! ```
 
 use model_dsl::numeric::LinearSystem;
-use model_dsl::parametric::{EvaluationError, ParametricSystem};
+use model_dsl::numeric::parametric::{EvaluationError, ParametricSystem};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
 

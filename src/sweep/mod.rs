@@ -26,7 +26,7 @@ pub mod time_domain;
 use std::collections::BTreeMap;
 
 use model_dsl::ParamValues;
-use model_dsl::parametric::ParametricSystem;
+use model_dsl::numeric::parametric::ParametricSystem;
 use nalgebra::DVector;
 use rayon::prelude::*;
 
@@ -221,14 +221,14 @@ pub fn evaluate(
     let sys = ps.linear_system(values).map_err(|e| e.to_string())?;
     let ss = sys.state_space().map_err(|e| e.to_string())?;
     let eig = ss.eigenvalues().map_err(|e| e.to_string())?;
-    let (max_re, _) = model_dsl::modal::stability(&eig);
+    let (max_re, _) = model_dsl::numeric::modal::stability(&eig);
     let nonzero = eig.iter().filter(|l| l.norm() > 0.0);
     let min_zeta = nonzero
         .clone()
-        .filter_map(|l| model_dsl::modal::damping_ratio(*l))
+        .filter_map(|l| model_dsl::numeric::modal::damping_ratio(*l))
         .fold(f64::INFINITY, f64::min);
     let f1_hz = nonzero
-        .map(|l| model_dsl::modal::natural_frequency_hz(*l))
+        .map(|l| model_dsl::numeric::modal::natural_frequency_hz(*l))
         .fold(f64::INFINITY, f64::min);
     let mut peaks = Vec::new();
     if !plan.outputs.is_empty() {

@@ -2,13 +2,21 @@
 //! sums, the unrolled LDLᵀ solve; every operation counted ([`Cost`]) and every variable
 //! read recorded ([`Body::used`]) while it is emitted.
 
-use super::cost::Cost;
 use super::expr::float_lit;
 use super::plan::{Combo, Group, Plan, Scale, Var};
 use crate::derivation::Derivation;
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::{BTreeMap, BTreeSet};
+
+/// Arithmetic cost of a generated function.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Cost {
+    /// Multiplications.
+    pub mul: usize,
+    /// Additions and subtractions.
+    pub add: usize,
+}
 
 /// `± tokens`, a term or a sum of terms.
 struct Part {

@@ -2,19 +2,11 @@
 //! by [`Body`](super::body::Body) while it writes them), against two references computed
 //! from the symbolic sparsity alone: a sparse `A x + B u` and the dense product.
 
+use super::body::Cost;
 use super::hot::Hot;
 use super::plan::Plan;
 use crate::derivation::Derivation;
 use crate::matrices::ExprMatrix;
-
-/// Arithmetic cost of a generated function.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Cost {
-    /// Multiplications.
-    pub mul: usize,
-    /// Additions and subtractions.
-    pub add: usize,
-}
 
 /// The costs of the generated hot functions.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

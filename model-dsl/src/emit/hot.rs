@@ -6,8 +6,7 @@
 //! accelerations:  q̈ = M⁻¹(E0 u + E1 u̇ − C q̇ − K q)
 //! ```
 
-use super::body::Body;
-use super::cost::Cost;
+use super::body::{Body, Cost};
 use super::plan::{Plan, Var};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};

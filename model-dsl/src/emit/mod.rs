@@ -47,8 +47,8 @@ mod support;
 #[cfg(test)]
 mod support_tests;
 
-pub use cost::{Cost, Costs, costs};
-pub use names::{Indexed, RESERVED_NAMES, index_constants};
+pub use body::Cost;
+pub use cost::{Costs, costs};
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;

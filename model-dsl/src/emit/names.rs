@@ -4,14 +4,10 @@
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;
+use crate::names::{Indexed, RESERVED_NAMES, index_constants};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::BTreeMap;
-
-/// Names that cannot be identifiers, or that the generated code uses itself (`p`, the
-/// parameters read by the matrix functions). Lowering rejects a model name in this list
-/// at its token, so `emit` never meets one; this check stays as the emitter's own guard.
-pub const RESERVED_NAMES: [&str; 6] = ["self", "Self", "super", "crate", "_", "p"];
 
 /// A field/parameter identifier (raw for keywords).
 pub(super) fn name_ident(name: &str) -> Result<Ident, Error> {
@@ -54,30 +50,6 @@ impl ParamNames {
                 quote!(compile_error!(#msg))
             }
         }
-    }
-}
-
-/// What a generated index constant indexes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Indexed {
-    /// A coordinate: an index into q (`coord::X`) and two into x (`state::X`, `state::DOT_X`).
-    Coordinate,
-    /// An input: an index into u (`input::X`).
-    Input,
-}
-
-/// The index constants the generated module declares for a coordinate or an input, as
-/// `(module, constant)`: the name upper-cased (ASCII), and `DOT_` before it for a rate.
-/// Two names with the same constant in the same module are refused by lowering.
-pub fn index_constants(name: &str, indexed: Indexed) -> Vec<(&'static str, String)> {
-    let upper = name.to_ascii_uppercase();
-    match indexed {
-        Indexed::Coordinate => vec![
-            ("coord", upper.clone()),
-            ("state", upper.clone()),
-            ("state", format!("DOT_{upper}")),
-        ],
-        Indexed::Input => vec![("input", upper)],
     }
 }
 

@@ -1,7 +1,7 @@
 //! The expression language of the symbolic engine, declared in one place.
 //!
 //! An [`Expr`] is an immutable, atomically reference-counted (`Arc`) tree of [`Node`]s, so
-//! expressions are `Send + Sync` (see [`parametric`](crate::parametric) for why). Every `Expr` is built
+//! expressions are `Send + Sync` (see [`parametric`](crate::numeric::parametric) for why). Every `Expr` is built
 //! through the smart constructors ([`Expr::add`], [`Expr::mul`], [`Expr::pow`],
 //! [`Expr::func`]), which keep it in *canonical form*. The invariants:
 //!

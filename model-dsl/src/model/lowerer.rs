@@ -146,7 +146,7 @@ impl<'a> Lowerer<'a> {
             ));
             return;
         }
-        if crate::emit::RESERVED_NAMES.contains(&s.as_str()) {
+        if crate::names::RESERVED_NAMES.contains(&s.as_str()) {
             self.errors.push(Diagnostic::error(
                 name.span(),
                 format!(
@@ -177,10 +177,10 @@ impl<'a> Lowerer<'a> {
     }
 
     /// Records the index constants the generated code will give `name`
-    /// ([`emit::index_constants`](crate::emit::index_constants)); a constant an earlier
+    /// ([`names::index_constants`](crate::names::index_constants)); a constant an earlier
     /// name already took is an error here, at the later declaration.
     fn claim_index_consts(&mut self, name: &Ident, kind: Kind) {
-        use crate::emit::{Indexed, index_constants};
+        use crate::names::{Indexed, index_constants};
         let indexed = match kind {
             Kind::Coord => Indexed::Coordinate,
             Kind::Input => Indexed::Input,

@@ -21,7 +21,7 @@
 //!
 //! What a lowered model guarantees (later stages rely on it):
 //! - names are unique, none is reserved by the language (`T`, `sum`, `dot`, …) or by the
-//!   generated code ([`emit::RESERVED_NAMES`](crate::emit::RESERVED_NAMES)), none is a raw
+//!   generated code ([`names::RESERVED_NAMES`](crate::names::RESERVED_NAMES)), none is a raw
 //!   identifier;
 //! - there is at least one coordinate, and `T` was stated;
 //! - every parameter's default is a finite number;
@@ -40,6 +40,9 @@
 mod declarations;
 mod lowerer;
 mod statements;
+
+/// Parameter values by name.
+pub type ParamValues = std::collections::BTreeMap<String, f64>;
 
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Expr, Symbol};

@@ -68,7 +68,7 @@ use crate::format::zero_unsigned as num;
 use crate::matrices::{ExprMatrix, MatrixKind};
 use crate::model::{InputKind, Model};
 use crate::numeric::{LinearSystem, NumericError, StateSpace};
-use crate::sparse::SparseMatrix;
+use crate::numeric::sparse::SparseMatrix;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -12,12 +12,13 @@ mod python;
 mod sensitivity;
 mod text;
 
-use crate::derivation::{Derivation, ParamValues};
+use crate::derivation::Derivation;
+use crate::model::ParamValues;
 use crate::diagnostic::Error;
 use crate::expr::{Expr, Node, Symbol};
 use crate::matrices::{ExprMatrix, MatrixSpec};
 use crate::numeric::{LinearSystem, StateSpace};
-use crate::sparse::SparseMatrix;
+use crate::numeric::sparse::SparseMatrix;
 use nalgebra::Complex;
 
 pub use json::{
@@ -51,7 +52,7 @@ pub(crate) struct Report<'a> {
     /// Every parameter's value (defaults with the overrides applied).
     pub values: ParamValues,
     /// The numeric M, C, K, E0, E1, G at `values`, by their entries: no printer needs a
-    /// dense n×n matrix ([`crate::sparse`]).
+    /// dense n×n matrix ([`crate::numeric::sparse`]).
     pub sys: LinearSystem<SparseMatrix>,
     /// The state-space form of `sys`, by entries.
     pub ss: StateSpace<SparseMatrix>,
@@ -59,13 +60,13 @@ pub(crate) struct Report<'a> {
     /// left out ([`Eigenvalues`]).
     pub spectrum: Spectrum,
     /// dλ/dp of every eigenvalue and parameter, when asked for (`--sensitivities`).
-    pub sensitivities: Option<crate::sensitivity::Sensitivities>,
+    pub sensitivities: Option<crate::numeric::sensitivity::Sensitivities>,
 }
 
 /// What the printers add to the derivation on request.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RenderOptions {
-    /// Eigenvalue sensitivities ([`crate::sensitivity`]): the JSON key `sensitivities`, and
+    /// Eigenvalue sensitivities ([`crate::numeric::sensitivity`]): the JSON key `sensitivities`, and
     /// per mode the parameters with the largest normalized sensitivity in text and
     /// Markdown. They need the eigenvalues: with them, [`Eigenvalues::Auto`] computes
     /// the eigenvalues at any size.
@@ -306,16 +307,16 @@ pub(crate) fn fmt_parameter(x: f64) -> String {
 }
 
 /// Natural frequency (Hz) and damping ratio of an eigenvalue as the printers show them
-/// ([`crate::modal`]; ζ is undefined for λ = 0 and shown as 0 there).
+/// ([`crate::numeric::modal`]; ζ is undefined for λ = 0 and shown as 0 there).
 fn modal(l: Complex<f64>) -> (f64, f64) {
     (
-        crate::modal::natural_frequency_hz(l),
-        crate::modal::damping_ratio(l).unwrap_or(0.0),
+        crate::numeric::modal::natural_frequency_hz(l),
+        crate::numeric::modal::damping_ratio(l).unwrap_or(0.0),
     )
 }
 
-/// `max Re(λ)` and the words the printers use for the verdict of [`crate::modal::stability`].
+/// `max Re(λ)` and the words the printers use for the verdict of [`crate::numeric::modal::stability`].
 fn verdict(eigenvalues: &[Complex<f64>]) -> (f64, &'static str) {
-    let (max_re, stability) = crate::modal::stability(eigenvalues);
+    let (max_re, stability) = crate::numeric::modal::stability(eigenvalues);
     (max_re, stability.asymptotic())
 }

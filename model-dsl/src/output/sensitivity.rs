@@ -1,4 +1,4 @@
-//! The printers' part of the eigenvalue sensitivities ([`crate::sensitivity`]): the JSON
+//! The printers' part of the eigenvalue sensitivities ([`crate::numeric::sensitivity`]): the JSON
 //! key `sensitivities`, and per mode (one line per conjugate pair, Im λ ≥ 0) the
 //! parameters with the largest normalized sensitivity (p/|λ|)·dλ/dp in text and Markdown.
 
@@ -6,7 +6,7 @@ use super::Report;
 use super::json::EigenvalueJson;
 use crate::format::Style::{Fixed, Signed};
 use crate::format::zero_unsigned as num;
-use crate::sensitivity::Sensitivities;
+use crate::numeric::sensitivity::Sensitivities;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 

@@ -38,7 +38,7 @@ pub const MAX_CONDITION: f64 = 1e8;
 const CHUNK: usize = super::BLOCK;
 
 /// faer's task count for the output products, fixed so that the sums' order, and so the
-/// bytes written, do not depend on the number of cores (as `model_dsl::eigen` does).
+/// bytes written, do not depend on the number of cores (as `model_dsl::numeric::eigen` does).
 const PAR: Par = Par::Rayon(match std::num::NonZeroUsize::new(4) {
     Some(n) => n,
     None => unreachable!(),

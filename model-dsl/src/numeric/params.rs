@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use crate::derivation::ParamValues;
+use crate::model::ParamValues;
 use crate::diagnostic::{Diagnostic, Error, SourceFile, TextPos};
 use crate::model::Model;
 

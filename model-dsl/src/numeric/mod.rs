@@ -11,14 +11,23 @@
 //!
 //! Check: q̇ = x₂ + M⁻¹E1 u, and M ẋ₂ = M q̈ − E1 u̇ = E0 u − C q̇ − K q, so u̇ cancels.
 
-pub use crate::eigen::{EigenDecomposition, sort_eigenvalues};
+pub mod eigen;
+pub mod equilibrium;
+mod mass;
+pub mod modal;
+pub mod parametric;
+pub mod params;
+pub mod sensitivity;
+pub mod sparse;
+
+pub use crate::numeric::eigen::{EigenDecomposition, sort_eigenvalues};
 use crate::matrices::MatrixKind;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 /// Numeric matrices of a linearized model, rows in coordinate order, columns in
 /// coordinate or input order. `Mat` is how a matrix is stored: dense (the default, what
-/// the analysis computes with) or by its entries ([`SparseMatrix`](crate::sparse::SparseMatrix),
-/// what `derive` and `check` use, [`crate::sparse`]).
+/// the analysis computes with) or by its entries ([`SparseMatrix`](crate::numeric::sparse::SparseMatrix),
+/// what `derive` and `check` use, [`crate::numeric::sparse`]).
 #[derive(Clone, Debug)]
 pub struct LinearSystem<Mat = DMatrix<f64>> {
     /// Coordinate names q, in row order.
@@ -165,7 +174,7 @@ impl LinearSystem {
     }
 
     /// Checks that M is symmetric positive definite; on failure names the first row that
-    /// fails ([`crate::mass`], on M's nonzero entries: no copy of M).
+    /// fails ([`crate::numeric::mass`], on M's nonzero entries: no copy of M).
     pub(crate) fn check_mass(&self) -> Result<(), NumericError> {
         let n = self.n_coordinates();
         let entries: Vec<(usize, usize, f64)> = (0..n)
@@ -173,7 +182,7 @@ impl LinearSystem {
             .filter(|&(i, j)| self.m[(i, j)] != 0.0)
             .map(|(i, j)| (i, j, self.m[(i, j)]))
             .collect();
-        crate::mass::check(&self.coordinates, &entries)
+        crate::numeric::mass::check(&self.coordinates, &entries)
     }
 
     /// The state-space form of the module docs.
@@ -210,7 +219,7 @@ impl LinearSystem {
             ("B", &b, &self.inputs),
             ("D", &d, &self.inputs),
         ] {
-            if let Some((row, col)) = crate::sparse::first_not_finite(x) {
+            if let Some((row, col)) = crate::numeric::sparse::first_not_finite(x) {
                 return Err(NumericError::NotFinite {
                     matrix,
                     row,
@@ -235,7 +244,7 @@ impl LinearSystem {
 /// Cholesky factor, whose rounding every snapshot pins bit for bit; above it through
 /// faer's sparse one (fill-reducing order), whose solves cost what the factor's nonzeros
 /// cost: O(n) per column for a diagonal or banded M instead of O(n²), so M⁻¹K is O(n²),
-/// not O(n³) (issue 11). Also the size up to which [`crate::sparse`] runs the dense path.
+/// not O(n³) (issue 11). Also the size up to which [`crate::numeric::sparse`] runs the dense path.
 pub(crate) const SMALL_MASS: usize = 100;
 
 /// The Cholesky factor M = L Lᵀ, to solve M X = B.
@@ -264,7 +273,7 @@ impl MassFactor {
         n: usize,
         lower: impl Iterator<Item = (usize, usize, f64)>,
     ) -> Option<MassFactor> {
-        crate::eigen::fix_faer_parallelism();
+        crate::numeric::eigen::fix_faer_parallelism();
         let lower: Vec<faer::sparse::Triplet<usize, usize, f64>> = lower
             .map(|(i, j, x)| faer::sparse::Triplet::new(i, j, x))
             .collect();
@@ -295,16 +304,52 @@ impl MassFactor {
 
 impl StateSpace {
     /// Eigenvalues of A in the order of [`sort_eigenvalues`], computed with faer
-    /// ([`crate::eigen`]); an iteration that does not converge (or a non-finite A) is an
+    /// ([`crate::numeric::eigen`]); an iteration that does not converge (or a non-finite A) is an
     /// error, never a hang and never NaN.
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
-        crate::eigen::eigenvalues(&self.a)
+        crate::numeric::eigen::eigenvalues(&self.a)
     }
 
     /// Eigenvalues of A (as [`StateSpace::eigenvalues`], same order) with a right
-    /// eigenvector each, normalized as [`crate::eigen`] says.
+    /// eigenvector each, normalized as [`crate::numeric::eigen`] says.
     pub fn eigen_decomposition(&self) -> Result<EigenDecomposition, NumericError> {
-        crate::eigen::decomposition(&self.a)
+        crate::numeric::eigen::decomposition(&self.a)
+    }
+}
+
+/// The numeric form of the same reduction, for a system known only by its numbers (a
+/// derive JSON): the frozen coordinates' rows and columns deleted, which the module docs
+/// show is the same.
+impl LinearSystem {
+    /// The system with the coordinates `names` frozen at the operating point.
+    pub fn frozen(&self, names: &[String]) -> Result<LinearSystem, crate::reduce::FreezeError> {
+        let coords = &self.coordinates;
+        for name in names {
+            if !coords.contains(name) {
+                return Err(crate::reduce::FreezeError::UnknownCoordinate {
+                    name: name.clone(),
+                    known: coords.clone(),
+                });
+            }
+        }
+        let keep: Vec<usize> = (0..coords.len())
+            .filter(|&i| !names.contains(&coords[i]))
+            .collect();
+        if keep.is_empty() {
+            return Err(crate::reduce::FreezeError::NothingLeft);
+        }
+        let rows = |a: &nalgebra::DMatrix<f64>| a.select_rows(keep.iter());
+        let square = |a: &nalgebra::DMatrix<f64>| rows(a).select_columns(keep.iter());
+        Ok(LinearSystem {
+            coordinates: keep.iter().map(|&i| coords[i].clone()).collect(),
+            inputs: self.inputs.clone(),
+            m: square(&self.m),
+            c: square(&self.c),
+            k: square(&self.k),
+            e0: rows(&self.e0),
+            e1: rows(&self.e1),
+            g: self.g.select_rows(keep.iter()),
+        })
     }
 }
 

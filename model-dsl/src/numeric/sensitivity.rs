@@ -39,7 +39,7 @@ use crate::derive::Linearization;
 use crate::expr::{EvalError, Expr, Symbol};
 use crate::matrices::MatrixKind;
 use crate::numeric::{LinearSystem, NumericError, StateSpace};
-use crate::parametric::{EvaluationError, ParametricSystem};
+use crate::numeric::parametric::{EvaluationError, ParametricSystem};
 use crate::{ParamValues, matrices::ExprMatrix};
 use nalgebra::{Complex, DMatrix, DVector};
 

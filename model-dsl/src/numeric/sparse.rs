@@ -196,7 +196,7 @@ impl LinearSystem<SparseMatrix> {
         if n <= SMALL_MASS {
             return Ok(self.to_dense().state_space()?.to_sparse());
         }
-        crate::mass::check(&self.coordinates, self.m.entries())?;
+        crate::numeric::mass::check(&self.coordinates, self.m.entries())?;
         let not_pd = || NumericError::MassNotPositiveDefinite {
             coordinate: 0,
             name: self.coordinates.first().cloned().unwrap_or_default(),
@@ -284,7 +284,7 @@ impl StateSpace<SparseMatrix> {
     /// Eigenvalues of A as [`StateSpace::eigenvalues`] gives them (A made dense for the
     /// dense eigensolver: O(n²) memory, only when they are asked for).
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
-        crate::eigen::eigenvalues(&self.a.to_dense())
+        crate::numeric::eigen::eigenvalues(&self.a.to_dense())
     }
 
     /// The dense state space (same numbers).

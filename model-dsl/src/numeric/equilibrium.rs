@@ -19,7 +19,8 @@
 //! with the parameters `q_i_eq = q_i*`, M, C, K, E0, E1 at q*, and G = 0: the residual is
 //! below the tolerance and the equilibrium's definition is G = 0.
 
-use crate::derivation::{Derivation, OperatingPoint, ParamValues};
+use crate::derivation::{Derivation, OperatingPoint};
+use crate::model::ParamValues;
 use crate::expr::{Expr, Symbol};
 use crate::matrices::ExprMatrix;
 use crate::model::Param;
@@ -73,7 +74,7 @@ pub enum EquilibriumError {
     },
     /// The matrices cannot be evaluated at the start (q = 0).
     #[error("the static load cannot be evaluated at the operating point")]
-    Evaluation(#[source] crate::parametric::EvaluationError),
+    Evaluation(#[source] crate::numeric::parametric::EvaluationError),
     /// The shifted model does not derive.
     #[error("the model at a shifted point does not derive")]
     Derivation(#[source] crate::Error),

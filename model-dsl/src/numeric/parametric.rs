@@ -9,12 +9,14 @@
 //! messages. `Derivation::parametric()` drops them; `Derivation::linear_system` evaluates
 //! through the same code and only adds the source positions to its errors.
 
-use crate::derivation::ParamValues;
+use crate::derivation::Derivation;
+use crate::diagnostic::{Diagnostic, Error};
+use crate::model::ParamValues;
 use crate::derive::Linearization;
 use crate::expr::{EvalError, Expr};
 use crate::matrices::{MatrixKind, Space};
 use crate::numeric::{LinearSystem, NumericError};
-use crate::sparse::SparseMatrix;
+use crate::numeric::sparse::SparseMatrix;
 
 /// A derivation's matrices with the names they are labelled by and the default
 /// parameter values; `Send + Sync`.
@@ -102,7 +104,7 @@ impl ParametricSystem {
     }
 
     /// As [`ParametricSystem::linear_system`], the matrices by their symbolic nonzero
-    /// entries ([`crate::sparse`]): the cost follows the entries, not n².
+    /// entries ([`crate::numeric::sparse`]): the cost follows the entries, not n².
     pub fn sparse_linear_system(
         &self,
         overrides: &ParamValues,
@@ -125,7 +127,7 @@ impl ParametricSystem {
             e1: num(MatrixKind::E1)?,
             g: g.to_dense().column(0).into_owned(),
         };
-        crate::mass::check(&self.coordinates, sys.m.entries())?;
+        crate::numeric::mass::check(&self.coordinates, sys.m.entries())?;
         Ok(sys)
     }
 
@@ -177,6 +179,101 @@ impl ParametricSystem {
             out.push((i, j, x));
         }
         Ok(out)
+    }
+}
+
+/// Numeric evaluation (feature `numeric`, on by default; the proc-macro builds without
+/// it, which keeps nalgebra out of its dependencies).
+impl Derivation {
+    fn located(&self, e: Error) -> Error {
+        match &self.file {
+            Some(f) => e.with_file(f.clone()),
+            None => e,
+        }
+    }
+
+    /// The `Send + Sync` form for parameter sweeps ([`crate::numeric::parametric`]): the matrices,
+    /// the names and the defaults, without the source positions.
+    pub fn parametric(&self) -> ParametricSystem {
+        ParametricSystem {
+            coordinates: self.model.coords.iter().map(|c| c.name.clone()).collect(),
+            inputs: self.model.inputs.iter().map(|c| c.name.clone()).collect(),
+            defaults: self.defaults(),
+            lin: self.lin.clone(),
+        }
+    }
+
+    /// The numeric matrices at the defaults with `overrides` applied; checks that M is
+    /// symmetric positive definite and names the coordinate whose row fails (evaluated by
+    /// [`ParametricSystem::linear_system`], errors located in the source).
+    pub fn linear_system(&self, overrides: &ParamValues) -> Result<LinearSystem, Error> {
+        self.parametric()
+            .linear_system(overrides)
+            .map_err(|e| self.evaluation_error(e, overrides))
+    }
+
+    /// As [`Derivation::linear_system`], the matrices by their entries
+    /// ([`ParametricSystem::sparse_linear_system`]): what `derive` prints.
+    pub fn sparse_linear_system(
+        &self,
+        overrides: &ParamValues,
+    ) -> Result<LinearSystem<SparseMatrix>, Error> {
+        self.parametric()
+            .sparse_linear_system(overrides)
+            .map_err(|e| self.evaluation_error(e, overrides))
+    }
+
+    /// What [`Derivation::linear_system`] checks, with the same errors, without building
+    /// the dense matrices ([`ParametricSystem::check`]): `symdyn check`'s cost follows the
+    /// nonzero entries.
+    pub fn check_numbers(&self, overrides: &ParamValues) -> Result<(), Error> {
+        self.parametric()
+            .check(overrides)
+            .map_err(|e| self.evaluation_error(e, overrides))
+    }
+
+    /// An evaluation failure located in the source.
+    fn evaluation_error(&self, e: EvaluationError, overrides: &ParamValues) -> Error {
+        let error = match e {
+            EvaluationError::Mass(e) => self.mass_error(e),
+            EvaluationError::Entry { kind, row, col, .. } => {
+                let message = e.to_string();
+                let values = self.param_values(overrides).unwrap_or_default();
+                match crate::blame::non_finite_entry(
+                    &self.model,
+                    (kind, row, col),
+                    &values,
+                    message.clone(),
+                ) {
+                    Some(d) => Error::single(d),
+                    None => Error::message(message),
+                }
+            }
+            other => Error::message(other.to_string()),
+        };
+        self.located(error)
+    }
+
+    fn mass_error(&self, e: NumericError) -> Error {
+        let coords = &self.model.coords;
+        match e {
+            NumericError::MassNotPositiveDefinite { coordinate, .. } => {
+                let c = &coords[coordinate];
+                let diag = self.lin.mass.get(coordinate, coordinate);
+                Error::single(
+                    Diagnostic::error(
+                        c.span,
+                        format!(
+                            "the mass matrix is not positive definite at these parameter values: the row of coordinate `{}` fails",
+                            c.name
+                        ),
+                    )
+                    .note(format!("M[{0}, {0}] = {diag}", c.name), None)
+                    .note("every coordinate needs inertia in `T`, independent of the others", None),
+                )
+            }
+            other => Error::message(other.to_string()),
+        }
     }
 }
 
