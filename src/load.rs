@@ -20,7 +20,9 @@ pub struct Loaded {
 impl Loaded {
     /// The same model linearized at its static equilibrium q* at these parameter values
     /// ([`model_dsl::numeric::equilibrium`]).
-    pub fn at_equilibrium(mut self) -> Result<Loaded, model_dsl::numeric::equilibrium::EquilibriumError> {
+    pub fn at_equilibrium(
+        mut self,
+    ) -> Result<Loaded, model_dsl::numeric::equilibrium::EquilibriumError> {
         self.derivation = self.derivation.at_equilibrium(&self.values)?.0;
         Ok(self)
     }

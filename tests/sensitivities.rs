@@ -16,7 +16,10 @@ fn planter() -> model_dsl::numeric::parametric::ParametricSystem {
         .parametric()
 }
 
-fn eigenvalues(ps: &model_dsl::numeric::parametric::ParametricSystem, v: &ParamValues) -> Vec<Complex<f64>> {
+fn eigenvalues(
+    ps: &model_dsl::numeric::parametric::ParametricSystem,
+    v: &ParamValues,
+) -> Vec<Complex<f64>> {
     let sys = ps.linear_system(v).unwrap();
     sys.state_space().unwrap().eigenvalues().unwrap()
 }

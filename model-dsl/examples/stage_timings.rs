@@ -22,7 +22,7 @@ fn main() {
         model_dsl::validate::validate(&model).unwrap();
         t[3] += s.elapsed().as_secs_f64();
         let s = Instant::now();
-        let lin = model_dsl::derive::linearize(&model).unwrap();
+        let lin = model_dsl::linearize::linearize(&model).unwrap();
         t[4] += s.elapsed().as_secs_f64();
         let s = Instant::now();
         for kind in model_dsl::matrices::MatrixKind::ALL {

@@ -8,21 +8,21 @@
 //! terms' contributions, ∂²(Σ tᵢ)/∂a∂b = Σ ∂²tᵢ/∂a∂b; a term's contribution is found by
 //! linearizing a model that holds that term alone. Only the error path pays for this.
 
-#[cfg(feature = "numeric")]
-use crate::model::ParamValues;
-#[cfg(feature = "numeric")]
-use crate::derive::linearize;
-use crate::derive::{EntryTooLarge, linearize_within};
 use crate::diagnostic::Diagnostic;
 use crate::expr::Budget;
 use crate::expr::Expr;
 #[cfg(feature = "numeric")]
 use crate::expr::Symbol;
 #[cfg(feature = "numeric")]
-use crate::format::Style;
+use crate::linearize::linearize;
+use crate::linearize::{EntryTooLarge, linearize_within};
 #[cfg(feature = "numeric")]
 use crate::matrices::MatrixKind;
+#[cfg(feature = "numeric")]
+use crate::model::ParamValues;
 use crate::model::{Model, StatedTerm, TermOf};
+#[cfg(feature = "numeric")]
+use crate::number_style::Style;
 
 /// At most this many terms are linearized one by one to find the culprit.
 const MAX_TERMS: usize = 2000;

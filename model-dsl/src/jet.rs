@@ -20,7 +20,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 /// The index of a state variable vᵢ (a coordinate, rate, input or input rate).
-pub type Var = u32;
+pub type VarIndex = u32;
 
 /// Truncated Taylor polynomial of order 2 at v = 0.
 #[derive(Clone, Debug)]
@@ -28,9 +28,9 @@ pub struct Jet {
     /// f(0).
     pub value: Expr,
     /// `(i, ∂f/∂v_i)`, sorted by `i`, no zeros.
-    pub grad: Vec<(Var, Expr)>,
+    pub grad: Vec<(VarIndex, Expr)>,
     /// `((i, j), ∂²f/∂v_i∂v_j)` with `i ≤ j`, sorted, no zeros.
-    pub hess: Vec<((Var, Var), Expr)>,
+    pub hess: Vec<((VarIndex, VarIndex), Expr)>,
 }
 
 /// Sums the terms of equal keys; drops zeros.
@@ -55,7 +55,7 @@ fn collect<K: Ord + Copy>(mut terms: Vec<(K, Expr)>) -> Vec<(K, Expr)> {
     out
 }
 
-fn key(i: Var, j: Var) -> (Var, Var) {
+fn key(i: VarIndex, j: VarIndex) -> (VarIndex, VarIndex) {
     if i <= j { (i, j) } else { (j, i) }
 }
 
@@ -70,7 +70,7 @@ impl Jet {
     }
 
     /// The jet of the variable vᵢ: value 0, gradient eᵢ, no Hessian.
-    pub fn variable(i: Var) -> Jet {
+    pub fn variable(i: VarIndex) -> Jet {
         Jet {
             value: Expr::zero(),
             grad: vec![(i, Expr::one())],
@@ -201,7 +201,7 @@ impl Jet {
 
     /// `φ(self)` from `φ(a₀)`, `φ'(a₀)`, `φ''(a₀)`.
     fn compose(self, f0: Expr, f1: Expr, f2: Expr) -> Jet {
-        let mut hess: Vec<((Var, Var), Expr)> = self
+        let mut hess: Vec<((VarIndex, VarIndex), Expr)> = self
             .hess
             .iter()
             .map(|(k, e)| (*k, Expr::mul([f1.clone(), e.clone()])))
@@ -278,7 +278,7 @@ impl Jet {
 
 /// Maps the state symbols to jet variables.
 pub struct Vars {
-    index: HashMap<(Arc<str>, u8), Var>,
+    index: HashMap<(Arc<str>, u8), VarIndex>,
 }
 
 impl Vars {
@@ -290,11 +290,11 @@ impl Vars {
     }
 
     /// Makes `s` (with its derivative order) the variable `v`.
-    pub fn insert(&mut self, s: &Symbol, v: Var) {
+    pub fn insert(&mut self, s: &Symbol, v: VarIndex) {
         self.index.insert((s.name.clone(), s.order), v);
     }
 
-    fn get(&self, s: &Symbol) -> Option<Var> {
+    fn get(&self, s: &Symbol) -> Option<VarIndex> {
         self.index.get(&(s.name.clone(), s.order)).copied()
     }
 

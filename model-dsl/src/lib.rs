@@ -1,7 +1,7 @@
 //! symdyn's model language, symbolic engine, derivation and printers.
 //!
 //! Data flow: text → tokens (`proc_macro2`) → AST ([`syntax`]) → symbolic model
-//! ([`model`], checked by [`validate`]) → linearized matrices ([`derive`](mod@derive), via [`jet`])
+//! ([`model`], checked by [`validate`]) → linearized matrices ([`linearize`], via [`jet`])
 //! → numeric matrices and state space ([`numeric`]) → printers ([`output`]).
 //!
 //! Architecture invariant: this crate never depends on `proc_macro`; it works on
@@ -76,9 +76,9 @@
 // base
 pub mod diagnostic;
 pub mod embed;
-pub mod format;
 pub mod input;
 pub mod names;
+pub mod number_style;
 // sym
 pub mod expr;
 pub mod jet;
@@ -92,7 +92,7 @@ pub mod validate;
 // linear
 mod blame;
 pub mod derivation;
-pub mod derive;
+pub mod linearize;
 pub mod matrices;
 pub mod reduce;
 // numeric
@@ -103,13 +103,12 @@ pub mod emit;
 #[cfg(feature = "numeric")]
 pub mod output;
 
-pub use derivation::{
-    Derivation, derive_file, derive_source, derive_tokens, lex, parse_expr_str,
-};
-pub use model::ParamValues;
+pub use derivation::{Derivation, derive_file, derive_source, derive_tokens, parse_expr_str};
 pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
 pub use expr::{Expr, Func, Num, Symbol};
-#[cfg(feature = "numeric")]
-pub use numeric::{EigenDecomposition, LinearSystem, NumericError, StateSpace};
+pub use model::ParamValues;
 #[cfg(feature = "numeric")]
 pub use numeric::params::{ParamFile, parse_param_values};
+#[cfg(feature = "numeric")]
+pub use numeric::{EigenDecomposition, LinearSystem, NumericError, StateSpace};
+pub use syntax::lex;

@@ -6,7 +6,7 @@
 //! M q̈ + C q̇ + K q + G = E0 u + E1 u̇
 //! ```
 //!
-//! | kind | defining formula (what [`derive`](mod@crate::derive) implements) | rows × columns |
+//! | kind | defining formula (what [`linearize`](mod@crate::linearize) implements) | rows × columns |
 //! |---|---|---|
 //! | M  | ∂²T/∂q̇∂q̇                | coordinates × coordinates |
 //! | C  | ∂²D/∂q̇∂q̇ − ∂Q/∂q̇        | coordinates × coordinates |
@@ -18,14 +18,14 @@
 //! all at the operating point q = q̇ = u = u̇ = 0. The printers, the error labels of the
 //! numeric evaluation, the emitter's matrix functions and their docs, and the benchmarks
 //! iterate [`MATRICES`] instead of naming the matrices again. Symbolic entries are an
-//! [`ExprMatrix`] ([`Linearization::matrix`](crate::derive::Linearization::matrix)); numeric
+//! [`ExprMatrix`] ([`Linearization::matrix`](crate::linearize::Linearization::matrix)); numeric
 //! ones a `DMatrixView` (`LinearSystem::matrix`, feature `numeric`).
 
 use crate::expr::{Budget, Expr, Symbol, TooLarge};
 use crate::model::Model;
 use crate::units::{Dim, ModelUnits};
-use std::collections::HashMap;
 use std::collections::BTreeMap;
+use std::collections::HashMap;
 
 /// One matrix of the linearized equations, in equation order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -163,7 +163,7 @@ pub struct MatrixSpec {
     /// part of K`).
     pub note: Option<&'static str>,
     /// The right-hand side of its definition in plain text (Unicode), as
-    /// [`derive`](mod@crate::derive) computes it, e.g. `∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
+    /// [`linearize`](mod@crate::linearize) computes it, e.g. `∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
     pub formula: &'static str,
     /// What its rows run over.
     pub rows: Space,
@@ -174,7 +174,7 @@ pub struct MatrixSpec {
     /// What it multiplies there.
     pub operand: Operand,
     /// The name of the generated function that returns it (`input_stiffness`), which is
-    /// also the field of [`Linearization`](crate::derive::Linearization) that holds it.
+    /// also the field of [`Linearization`](crate::linearize::Linearization) that holds it.
     pub function: &'static str,
 }
 
@@ -406,7 +406,6 @@ impl ExprMatrix {
     }
 }
 
-
 /// The units of the matrix entries: what a unit of a coordinate and an input make of each
 /// matrix's row and column (the table's [`Operand`]).
 impl ModelUnits {
@@ -486,14 +485,14 @@ mod tests {
         }
     }
 
-    /// The formulas are the ones `derive.rs` states (and implements) in its module docs.
+    /// The formulas are the ones `linearize.rs` states (and implements) in its module docs.
     #[test]
     fn formulas_match_the_derivation_docs() {
         let squash = |s: &str| s.split_whitespace().collect::<String>();
-        let docs = squash(include_str!("derive.rs"));
+        let docs = squash(include_str!("linearize.rs"));
         for m in &MATRICES {
             let line = squash(&m.definition());
-            assert!(docs.contains(&line), "derive.rs does not state {line}");
+            assert!(docs.contains(&line), "linearize.rs does not state {line}");
         }
     }
 

@@ -31,4 +31,3 @@ pub fn index_constants(name: &str, indexed: Indexed) -> Vec<(&'static str, Strin
         Indexed::Input => vec![("input", upper)],
     }
 }
-

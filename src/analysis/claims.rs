@@ -28,7 +28,7 @@ use super::modal::Stability;
 use super::study::Plan;
 use super::study::claims::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
 use super::{Results, System};
-use model_dsl::format::Style;
+use model_dsl::number_style::Style;
 
 /// One claim with its verdict.
 #[derive(Clone, Debug)]

@@ -6,7 +6,7 @@
 //! `models/shallot_planter.sdm`); otherwise every study key takes its default and the
 //! model-derived defaults are listed in the report. `--no-study` forces the defaults.
 
-use model_dsl::format::Style;
+use model_dsl::number_style::Style;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -5,7 +5,7 @@
 //! same shortest digits in `{:?}` notation (`1e-7`, `1370.0`). Only the notation is
 //! rewritten here.
 
-use model_dsl::format::CompactBuffer;
+use model_dsl::number_style::CompactBuffer;
 
 /// Reusable buffers of [`DisplayBuffer::format`].
 #[derive(Default)]

@@ -6,7 +6,7 @@
 use std::fmt::Write;
 
 use model_dsl::derivation::OperatingPoint;
-use model_dsl::format::Style::Display;
+use model_dsl::number_style::Style::Display;
 
 use super::System;
 use super::study::{EquilibriumQuantity, Plan};

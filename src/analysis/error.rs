@@ -2,7 +2,7 @@
 //! [`AnalysisError`]. Each keeps its cause as `source()`; [`crate::error_chain`] renders an
 //! error with its causes (`outer: cause: root cause`), which is what the CLI prints.
 
-use model_dsl::format::Style;
+use model_dsl::number_style::Style;
 use std::error::Error as StdError;
 use std::path::PathBuf;
 

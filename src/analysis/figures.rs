@@ -15,7 +15,7 @@ use std::error::Error as StdError;
 use std::path::Path;
 use std::sync::Once;
 
-use model_dsl::format::Style;
+use model_dsl::number_style::Style;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;

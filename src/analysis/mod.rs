@@ -48,7 +48,7 @@ pub mod study;
 
 use std::time::Instant;
 
-use model_dsl::format::Style;
+use model_dsl::number_style::Style;
 use nalgebra::{DMatrix, DVector};
 
 pub use error::{AnalysisError, NumericError};

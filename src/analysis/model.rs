@@ -13,8 +13,8 @@
 
 use std::path::{Path, PathBuf};
 
-use model_dsl::format::Style;
 use model_dsl::matrices::{MATRICES, Space};
+use model_dsl::number_style::Style;
 use model_dsl::output::{DeriveJson, DeriveJsonError, ModelDeclarations};
 use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::DMatrix;

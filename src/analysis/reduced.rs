@@ -11,7 +11,7 @@
 
 use std::fmt::Write;
 
-use model_dsl::format::Style::{Display, Fixed};
+use model_dsl::number_style::Style::{Display, Fixed};
 
 use super::error::NumericError;
 use super::excitation::CaseKind;

@@ -31,7 +31,7 @@ use super::selection;
 use super::study::claims::capitalized;
 use super::study::{InputRole, Plan, Track};
 use super::{Results, System};
-use model_dsl::format::{CompactBuffer, Style};
+use model_dsl::number_style::{CompactBuffer, Style};
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Write {

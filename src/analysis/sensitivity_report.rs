@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use model_dsl::format::Style::{Display, Signed};
+use model_dsl::number_style::Style::{Display, Signed};
 
 use super::sensitivity::{ModeSensitivity, PeakSensitivity, SensitivityReport, TOP};
 

@@ -6,7 +6,7 @@
 
 use std::fmt::Write;
 
-use model_dsl::format::Style::{self, Display, Exact, Fixed, Signed};
+use model_dsl::number_style::Style::{self, Display, Exact, Fixed, Signed};
 
 use super::modes::{MAC_MATCH, ModePair, ModeSummary};
 use super::{Declaration, Declarations, EntryChange, EntryForm, ModelDiff};

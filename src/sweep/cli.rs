@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use model_dsl::format::Style;
+use model_dsl::number_style::Style;
 use thiserror::Error;
 
 use super::spec::{self, Design, MAX_SAMPLES, SpecError};

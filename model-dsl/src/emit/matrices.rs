@@ -3,7 +3,7 @@
 //! `input_stiffness`, `input_damping`, `static_load`): each matrix as a fixed-size array
 //! at the parameters, its structural nonzeros only, common subexpressions shared. Their
 //! names and the definitions in their docs come from the table, which states the formulas
-//! `derive.rs` implements.
+//! `linearize.rs` implements.
 
 use super::ExprCx;
 use super::doc::doc;

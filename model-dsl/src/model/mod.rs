@@ -4,7 +4,7 @@
 //! with their default values, coordinates q, inputs u) in file order, and the energies
 //! T(q, q̇), V(q, u), D(q̇, u̇) and the generalized forces Q_i as symbolic expressions
 //! ([`Expr`]) over the declared names and their rates. It is what the physical checks
-//! ([`validate`](crate::validate)) and the linearization ([`derive`](mod@crate::derive))
+//! ([`validate`](crate::validate)) and the linearization ([`linearize`](mod@crate::linearize))
 //! read.
 //!
 //! Lowering runs in stages, one function each ([`lower`]):
@@ -210,7 +210,7 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     let mut lw = Lowerer::new(false);
     let decls = declarations::declare_all(&mut lw, ast);
     declarations::check(&mut lw, &decls);
-    let mut body = statements::Body::new(decls.coords.len());
+    let mut body = statements::Statements::new(decls.coords.len());
     statements::force_targets(&mut lw, &decls, &mut body);
     statements::lower_all(&mut lw, ast, &mut body);
     statements::check_kinetic_stated(&mut lw, &decls, &body);
@@ -243,7 +243,7 @@ fn unsafe_doc_warnings(ast: &ModelAst) -> impl Iterator<Item = Diagnostic> + '_ 
 fn assemble(
     ast: &ModelAst,
     decls: declarations::Declarations,
-    body: statements::Body,
+    body: statements::Statements,
     warnings: Vec<Diagnostic>,
 ) -> Model {
     let [kinetic, potential, dissipation] =

@@ -12,7 +12,7 @@ use proc_macro2::{Ident, Span};
 use std::collections::HashMap;
 
 /// The energies and forces being built.
-pub(super) struct Body {
+pub(super) struct Statements {
     /// The statements of T, V and D (indexed by `Energy as usize`), `None` until stated;
     /// summed once at the end, since adding statement by statement re-sorts the whole sum
     /// each time (quadratic in a long model).
@@ -27,9 +27,9 @@ pub(super) struct Body {
     pub terms: Vec<StatedTerm>,
 }
 
-impl Body {
-    pub fn new(n_coords: usize) -> Body {
-        Body {
+impl Statements {
+    pub fn new(n_coords: usize) -> Statements {
+        Statements {
             energies: [None, None, None],
             stated: HashMap::new(),
             forces: vec![Expr::zero(); n_coords],
@@ -40,7 +40,7 @@ impl Body {
 }
 
 /// `force F on x` adds `F` to `Q[x]`.
-pub(super) fn force_targets(lw: &mut Lowerer<'_>, decls: &Declarations<'_>, body: &mut Body) {
+pub(super) fn force_targets(lw: &mut Lowerer<'_>, decls: &Declarations<'_>, body: &mut Statements) {
     for (k, on) in &decls.force_targets {
         match lw.coord_index(on) {
             Some(i) => {
@@ -58,7 +58,7 @@ pub(super) fn force_targets(lw: &mut Lowerer<'_>, decls: &Declarations<'_>, body
 }
 
 /// The statements in file order: a `let` must come before its uses.
-pub(super) fn lower_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst, body: &mut Body) {
+pub(super) fn lower_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst, body: &mut Statements) {
     for item in &ast.items {
         match &item.kind {
             ItemKind::Let(l) => let_binding(lw, l),
@@ -89,7 +89,7 @@ fn let_binding(lw: &mut Lowerer<'_>, l: &Let) {
 /// `T = …`, `V += …`, …: `=` states an energy once, `+=` adds to it.
 fn energy(
     lw: &mut Lowerer<'_>,
-    body: &mut Body,
+    body: &mut Statements,
     which: Energy,
     keyword: &Ident,
     accumulate: bool,
@@ -117,7 +117,7 @@ fn energy(
 /// `Q[x] = …` or `Q[x] += …`: `=` states Q once, `+=` adds to it, as for the energies.
 fn generalized_force(
     lw: &mut Lowerer<'_>,
-    body: &mut Body,
+    body: &mut Statements,
     keyword: &Ident,
     coord: &Ident,
     accumulate: bool,
@@ -204,7 +204,11 @@ fn lower_sum(
 }
 
 /// A model with coordinates must state `T`.
-pub(super) fn check_kinetic_stated(lw: &mut Lowerer<'_>, decls: &Declarations<'_>, body: &Body) {
+pub(super) fn check_kinetic_stated(
+    lw: &mut Lowerer<'_>,
+    decls: &Declarations<'_>,
+    body: &Statements,
+) {
     if body.energies[0].is_none() && !decls.coords.is_empty() && !body.stated.contains_key("T") {
         lw.errors.push(Diagnostic::whole_model(
             "the model has no kinetic energy; add `T = …;`",

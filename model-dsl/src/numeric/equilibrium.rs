@@ -20,10 +20,10 @@
 //! below the tolerance and the equilibrium's definition is G = 0.
 
 use crate::derivation::{Derivation, OperatingPoint};
-use crate::model::ParamValues;
 use crate::expr::{Expr, Symbol};
 use crate::matrices::ExprMatrix;
 use crate::model::Param;
+use crate::model::ParamValues;
 use nalgebra::{DMatrix, DVector};
 
 /// The relative residual at which Newton's method stops (module docs).

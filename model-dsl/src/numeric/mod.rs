@@ -20,8 +20,8 @@ pub mod params;
 pub mod sensitivity;
 pub mod sparse;
 
-pub use crate::numeric::eigen::{EigenDecomposition, sort_eigenvalues};
 use crate::matrices::MatrixKind;
+pub use crate::numeric::eigen::{EigenDecomposition, sort_eigenvalues};
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 /// Numeric matrices of a linearized model, rows in coordinate order, columns in

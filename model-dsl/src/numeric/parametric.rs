@@ -11,12 +11,12 @@
 
 use crate::derivation::Derivation;
 use crate::diagnostic::{Diagnostic, Error};
-use crate::model::ParamValues;
-use crate::derive::Linearization;
 use crate::expr::{EvalError, Expr};
+use crate::linearize::Linearization;
 use crate::matrices::{MatrixKind, Space};
-use crate::numeric::{LinearSystem, NumericError};
+use crate::model::ParamValues;
 use crate::numeric::sparse::SparseMatrix;
+use crate::numeric::{LinearSystem, NumericError};
 
 /// A derivation's matrices with the names they are labelled by and the default
 /// parameter values; `Send + Sync`.

@@ -8,9 +8,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use crate::model::ParamValues;
 use crate::diagnostic::{Diagnostic, Error, SourceFile, TextPos};
 use crate::model::Model;
+use crate::model::ParamValues;
 
 /// A parameter file's values and where each name is written.
 #[derive(Clone, Debug)]

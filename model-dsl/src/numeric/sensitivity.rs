@@ -35,11 +35,11 @@
 //! The normalized sensitivity (p/|λ|)·dλ/dp is the relative change of λ (in units of |λ|)
 //! per relative change of p; it ranks parameters of different units against each other.
 
-use crate::derive::Linearization;
 use crate::expr::{EvalError, Expr, Symbol};
+use crate::linearize::Linearization;
 use crate::matrices::MatrixKind;
-use crate::numeric::{LinearSystem, NumericError, StateSpace};
 use crate::numeric::parametric::{EvaluationError, ParametricSystem};
+use crate::numeric::{LinearSystem, NumericError, StateSpace};
 use crate::{ParamValues, matrices::ExprMatrix};
 use nalgebra::{Complex, DMatrix, DVector};
 

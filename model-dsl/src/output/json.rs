@@ -63,12 +63,12 @@
 //! hand-assembled system, [`DeriveJson::from_numeric`]).
 
 use super::{Report, SensitivityJson, Spectrum, display};
-use crate::derive::Linearization;
-use crate::format::zero_unsigned as num;
+use crate::linearize::Linearization;
 use crate::matrices::{ExprMatrix, MatrixKind};
 use crate::model::{InputKind, Model};
-use crate::numeric::{LinearSystem, NumericError, StateSpace};
+use crate::number_style::zero_unsigned as num;
 use crate::numeric::sparse::SparseMatrix;
+use crate::numeric::{LinearSystem, NumericError, StateSpace};
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

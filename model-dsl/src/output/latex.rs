@@ -5,8 +5,8 @@ use super::text::equation_sides;
 use super::{Report, Spectrum, capitalized, display, modal};
 use crate::expr::print::{latex, latex_symbol};
 use crate::expr::{Expr, Node, Symbol};
-use crate::format::Style::{Fixed, Signed};
 use crate::matrices::{ExprMatrix, MATRICES};
+use crate::number_style::Style::{Fixed, Signed};
 use std::fmt::Write;
 
 fn latex_terms(terms: &[(Expr, Option<Symbol>)]) -> String {

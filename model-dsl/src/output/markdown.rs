@@ -4,8 +4,8 @@
 use super::text::{equation_sides, join_terms};
 use super::{Report, Spectrum, capitalized, count, fmt_parameter, fmt_value, modal, verdict};
 use crate::embed;
-use crate::format::Style::Fixed;
 use crate::matrices::{MATRICES, equation_ascii};
+use crate::number_style::Style::Fixed;
 use std::fmt::Write;
 
 pub(super) fn render(r: &Report) -> String {

@@ -20,8 +20,8 @@ use super::Report;
 use super::code::{Entry, Language, check, entries, param_comment, variables};
 use crate::diagnostic::Error;
 use crate::expr::print::matlab;
-use crate::format::Style;
 use crate::matrices::{MATRICES, MatrixSpec, equation_ascii};
+use crate::number_style::Style;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 

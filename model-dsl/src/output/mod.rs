@@ -13,12 +13,12 @@ mod sensitivity;
 mod text;
 
 use crate::derivation::Derivation;
-use crate::model::ParamValues;
 use crate::diagnostic::Error;
 use crate::expr::{Expr, Node, Symbol};
 use crate::matrices::{ExprMatrix, MatrixSpec};
-use crate::numeric::{LinearSystem, StateSpace};
+use crate::model::ParamValues;
 use crate::numeric::sparse::SparseMatrix;
+use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
 pub use json::{
@@ -259,8 +259,8 @@ fn operating_point_lines(r: &Report) -> Option<(String, Vec<String>)> {
     let head = format!(
         "Linearized at the static equilibrium q* (G(q*) = 0, inputs at zero; Newton, {}, ‖G‖∞ = {} against {} at q = 0); q is measured from q*, and each q*_i is a parameter named after its coordinate, like `{}`:",
         count(p.iterations, "step"),
-        crate::format::Style::Display.format(p.residual.0),
-        crate::format::Style::Display.format(p.residual.1),
+        crate::number_style::Style::Display.format(p.residual.0),
+        crate::number_style::Style::Display.format(p.residual.1),
         p.parameters.first().map_or("", String::as_str)
     );
     // Units from the q*_i parameters: a frozen coordinate has left the model's list.
@@ -295,15 +295,15 @@ pub fn count(n: usize, noun: &str) -> String {
 }
 
 /// A matrix entry's value in the text and Markdown printers: rounded for reading
-/// ([`Style::Display`](crate::format::Style::Display), `5657.5000` rather than
+/// ([`Style::Display`](crate::number_style::Style::Display), `5657.5000` rather than
 /// `5657.499999999999`); the JSON keeps the exact number.
 pub(crate) fn fmt_value(x: f64) -> String {
-    crate::format::Style::Display.format(x)
+    crate::number_style::Style::Display.format(x)
 }
 
 /// A parameter's value, exactly (it is an input: the text reads back to the same number).
 pub(crate) fn fmt_parameter(x: f64) -> String {
-    crate::format::Style::Exact.format(x)
+    crate::number_style::Style::Exact.format(x)
 }
 
 /// Natural frequency (Hz) and damping ratio of an eigenvalue as the printers show them

@@ -21,8 +21,8 @@ use super::code::{Entry, Language, check, entries, param_comment, variables};
 use super::matlab::describe;
 use crate::diagnostic::Error;
 use crate::expr::print::python;
-use crate::format::Style;
 use crate::matrices::{MATRICES, equation_ascii};
+use crate::number_style::Style;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 

@@ -4,8 +4,8 @@
 
 use super::Report;
 use super::json::EigenvalueJson;
-use crate::format::Style::{Fixed, Signed};
-use crate::format::zero_unsigned as num;
+use crate::number_style::Style::{Fixed, Signed};
+use crate::number_style::zero_unsigned as num;
 use crate::numeric::sensitivity::Sensitivities;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;

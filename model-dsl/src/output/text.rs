@@ -4,8 +4,8 @@ use super::{
     Report, Spectrum, count, fmt_parameter, fmt_value, modal, needs_parens, row_terms, verdict,
 };
 use crate::expr::{Expr, Symbol};
-use crate::format::Style::{Fixed, Signed};
 use crate::matrices::{MATRICES, Side, equation_ascii};
+use crate::number_style::Style::{Fixed, Signed};
 use std::fmt::Write;
 
 /// One side of an equation from `coef*var` terms (a term without a variable is its

@@ -13,7 +13,9 @@
 //!   so deep input is an error and never a stack overflow.
 
 pub mod ast;
+mod lex;
 mod parse;
 
+pub use lex::lex;
 pub use parse::{MAX_DEPTH, parse_tokens};
 pub(crate) use parse::{check_group_depth, deep_delimiters, parse_expr};

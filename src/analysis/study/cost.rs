@@ -21,7 +21,7 @@
 
 use super::{StudyError, StudyFile};
 use crate::analysis::{System, selection};
-use model_dsl::format::Style;
+use model_dsl::number_style::Style;
 
 /// Largest estimated size of the CSV files.
 pub const MAX_CSV_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;

@@ -32,7 +32,7 @@
 //! cannot recover `(d - Ls)^3` once it is expanded.
 
 use crate::expr::{Budget, Expr};
-use crate::jet::{Jet, Var, Vars};
+use crate::jet::{Jet, VarIndex, Vars};
 use crate::matrices::{ExprMatrix, MatrixKind};
 use crate::model::Model;
 
@@ -102,21 +102,21 @@ struct Layout {
 }
 
 impl Layout {
-    fn q(&self, i: usize) -> Var {
-        i as Var
+    fn q(&self, i: usize) -> VarIndex {
+        i as VarIndex
     }
-    fn qd(&self, i: usize) -> Var {
-        (self.n + i) as Var
+    fn qd(&self, i: usize) -> VarIndex {
+        (self.n + i) as VarIndex
     }
-    fn u(&self, k: usize) -> Var {
-        (2 * self.n + k) as Var
+    fn u(&self, k: usize) -> VarIndex {
+        (2 * self.n + k) as VarIndex
     }
-    fn ud(&self, k: usize) -> Var {
-        (2 * self.n + self.m + k) as Var
+    fn ud(&self, k: usize) -> VarIndex {
+        (2 * self.n + self.m + k) as VarIndex
     }
 
     /// What a jet variable is: `(block, index)` with block 0 = q, 1 = q̇, 2 = u, 3 = u̇.
-    fn classify(&self, v: Var) -> (u8, usize) {
+    fn classify(&self, v: VarIndex) -> (u8, usize) {
         let v = v as usize;
         let (n, m) = (self.n, self.m);
         if v < n {
