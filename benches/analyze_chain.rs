@@ -14,7 +14,7 @@ use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use std::time::Duration;
 use symdyn::analysis::cli::{AnalyzeArgs, run};
 
-#[path = "../tests/common/chain.rs"]
+#[path = "../tests/support/chain.rs"]
 mod chain;
 
 fn args(model: std::path::PathBuf, out: std::path::PathBuf) -> AnalyzeArgs {

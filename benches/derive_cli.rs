@@ -2,12 +2,12 @@
 //! json`, in process: the model's text → parse, lower, derive (`symdyn::load_source`) →
 //! the JSON string (`render_with`). The models are the N-mass chains of
 //! `tools/chain_model.py` (issue 11), from the text the tests and `analyze_chain` share
-//! (`tests/common/chain.rs`).
+//! (`tests/support/chain.rs`).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use model_dsl::output::{Format, RenderOptions, render_with};
 
-#[path = "../tests/common/chain.rs"]
+#[path = "../tests/support/chain.rs"]
 mod chain;
 
 fn derive_json(text: &str) -> String {

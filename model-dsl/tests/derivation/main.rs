@@ -1,0 +1,11 @@
+//! The derivation's numbers (model-dsl alone): eigenvalues (faer against nalgebra), the
+//! planter's hand-checked entries, the sparse state space against the dense one, and the
+//! printers' stability verdict.
+
+#[path = "../../../tests/support/chain.rs"]
+mod chain;
+
+mod eigen;
+mod modal;
+mod planter_entries;
+mod sparse;

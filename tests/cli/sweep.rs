@@ -1,0 +1,302 @@
+//! `symdyn sweep` (issue 9.6): each sample's numbers against the closed form of a
+//! base-excited oscillator, and the sampling's reproducibility and distributions.
+
+use crate::support::cli::symdyn_ok;
+use std::path::Path;
+
+use model_dsl::ParamValues;
+use symdyn::sweep::spec::{Spec, read_spec};
+use symdyn::sweep::{Plan, evaluate, run, samples};
+
+fn oscillator() -> model_dsl::parametric::ParametricSystem {
+    model_dsl::derive_file(Path::new("tests/fixtures/sweep_oscillator.sdm"))
+        .unwrap()
+        .parametric()
+}
+
+/// m λ² + c λ + k = 0: max Re λ = −c/2m (underdamped), f_n = √(k/m)/2π, ζ = c/(2√(km));
+/// |H(jω)| = |k + jcω| / |k − mω² + jcω|, its largest value on the same log grid.
+#[test]
+fn grid_samples_match_the_closed_form() {
+    let spec = read_spec(Path::new("tests/fixtures/sweep_oscillator.grid.toml")).unwrap();
+    let ps = oscillator();
+    let list = samples(&spec, 0);
+    assert_eq!(list.len(), 6);
+    let plan = Plan::new(&spec, &ps);
+    let results = run(&ps, &plan, &list, &|| {});
+    let m = 2.0f64;
+    for (s, r) in list.iter().zip(&results) {
+        let (k, c) = (s.values["k"], s.values["c"]);
+        let r = r.as_ref().unwrap();
+        assert!((r.max_re + c / (2.0 * m)).abs() < 1e-12, "{s:?}");
+        let fn_ = (k / m).sqrt() / std::f64::consts::TAU;
+        assert!((r.f1_hz - fn_).abs() < 1e-12 * fn_);
+        let zeta = c / (2.0 * (k * m).sqrt());
+        assert!((r.min_zeta - zeta).abs() < 1e-12);
+        let grid: Vec<f64> = (0..300)
+            .map(|i| (0.1f64.ln() + (10.0f64.ln() - 0.1f64.ln()) * i as f64 / 299.0).exp())
+            .collect();
+        let mag = |f: f64| {
+            let w = std::f64::consts::TAU * f;
+            (k * k + c * c * w * w).sqrt() / ((k - m * w * w).powi(2) + c * c * w * w).sqrt()
+        };
+        let (fp, hp) = grid
+            .iter()
+            .map(|&f| (f, mag(f)))
+            .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        assert!(
+            (r.peaks[0].0 - fp).abs() < 1e-12 * fp,
+            "{} vs {fp}",
+            r.peaks[0].0
+        );
+        assert!((r.peaks[0].1 - hp).abs() < 1e-9 * hp);
+    }
+    // Grid order: the first parameter slowest.
+    let ks: Vec<f64> = list.iter().map(|s| s.values["k"]).collect();
+    assert_eq!(ks, [50.0, 50.0, 50.0, 200.0, 200.0, 200.0]);
+    let cs: Vec<f64> = list.iter().map(|s| s.values["c"]).collect();
+    assert_eq!(cs[..3], [0.5, 2.25, 4.0]);
+}
+
+/// Monte Carlo: the same seed gives the same samples (also in parallel); uniform and
+/// log-uniform draws stay in range; the normal draws have about the stated mean and sd.
+#[test]
+fn monte_carlo_is_reproducible_and_follows_the_distributions() {
+    let spec: Spec = toml::from_str(
+        r#"
+        seed = 7
+        [[parameter]]
+        name = "k"
+        distribution = "log_uniform"
+        min = 10.0
+        max = 1000.0
+        [[parameter]]
+        name = "c"
+        distribution = "normal"
+        mean = 1.0
+        sd = 0.1
+        [[parameter]]
+        name = "m"
+        distribution = "uniform"
+        min = 1.0
+        max = 3.0
+        "#,
+    )
+    .unwrap();
+    let a = samples(&spec, 4000);
+    assert_eq!(a, samples(&spec, 4000));
+    assert_eq!(a[..10], samples(&spec, 10)[..]);
+    let col = |n: &str| a.iter().map(|s| s.values[n]).collect::<Vec<f64>>();
+    assert!(col("k").iter().all(|k| (10.0..=1000.0).contains(k)));
+    assert!(col("m").iter().all(|m| (1.0..=3.0).contains(m)));
+    // ln k uniform on [ln 10, ln 1000]: its mean is ln 100 (sd of the mean 0.02).
+    let mean_ln_k = col("k").iter().map(|k| k.ln()).sum::<f64>() / 4000.0;
+    assert!((mean_ln_k - 100f64.ln()).abs() < 0.08, "{mean_ln_k}");
+    let c = col("c");
+    let mean = c.iter().sum::<f64>() / 4000.0;
+    let sd = (c.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 3999.0).sqrt();
+    assert!(
+        (mean - 1.0).abs() < 0.01 && (sd - 0.1).abs() < 0.01,
+        "{mean} {sd}"
+    );
+    // The parallel run equals one sample evaluated alone.
+    let ps = oscillator();
+    let plan = Plan::new(&spec, &ps);
+    let r = run(&ps, &plan, &a[..64], &|| {});
+    let alone = evaluate(&ps, &plan, &ParamValues::from_iter(a[17].values.clone())).unwrap();
+    assert_eq!(r[17].as_ref().unwrap(), &alone);
+}
+
+/// The CLI: sweep.csv with a header and one row per sample, the figures, bad specs refused.
+#[test]
+fn the_cli_writes_the_csv_and_figures() {
+    let dir = std::env::temp_dir().join(format!("symdyn-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |spec: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args([
+                "sweep",
+                "tests/fixtures/sweep_oscillator.sdm",
+                "--spec",
+                spec,
+                "--out",
+            ])
+            .arg(&dir)
+            .arg("-q")
+            .output()
+            .unwrap()
+    };
+    let out = run("tests/fixtures/sweep_oscillator.grid.toml");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "sample,k,c,max_re,min_zeta,f1_hz,x_peak_hz,x_peak_mag,error"
+    );
+    assert_eq!(lines.len(), 7);
+    // k = 50, c = 0.5, m = 2 (the fixture): max Re λ = −c/2m, ζ = c/(2√(km)), to round-off
+    // (the last digit depends on the eigenvalue solver).
+    assert!(lines[1].starts_with("0,50,0.5,"), "{}", lines[1]);
+    let row: Vec<f64> = lines[1]
+        .split(',')
+        .skip(3)
+        .take(2)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((row[0] + 0.125).abs() < 1e-14, "{}", lines[1]);
+    assert!((row[1] - 0.025).abs() < 1e-14, "{}", lines[1]);
+    for f in ["max_re_histogram.png", "max_re_vs_k.png", "max_re_vs_c.png"] {
+        assert!(dir.join("figures").join(f).is_file(), "{f}");
+    }
+    let bad = dir.with_extension("toml");
+    std::fs::write(
+        &bad,
+        "[[parameter]]\nname = \"q\"\ndistribution = \"uniform\"\nmin = 1.0\nmax = 2.0\n",
+    )
+    .unwrap();
+    let out = run(bad.to_str().unwrap());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`q` is not a parameter of the model"));
+    std::fs::remove_file(&bad).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `[time_domain]`: a sample's RMS and peak in the CSV equal those `symdyn analyze
+/// --params` reports (rms_peak.csv) at the same parameter values, to 1e-9 relative. The
+/// planter, two Monte Carlo samples, the random case of its study file (found beside the
+/// model, as analyze finds it).
+#[test]
+fn time_domain_metrics_equal_analyze_at_the_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("td.sweep.toml");
+    std::fs::write(
+        &spec_path,
+        "samples = 2\nseed = 7\n\
+         [[parameter]]\nname = \"kw2\"\ndistribution = \"uniform\"\nmin = 9600.0\nmax = 14400.0\n\
+         [[parameter]]\nname = \"klink\"\ndistribution = \"normal\"\nmean = 15000.0\nsd = 1500.0\n\
+         [time_domain]\ncase = \"random\"\noutputs = [\"zt\", \"dot(z2)\"]\n",
+    )
+    .unwrap();
+    let model = "models/shallot_planter.sdm";
+    let sweep_dir = dir.path().join("sweep");
+    symdyn_ok(&[
+        "sweep".as_ref(),
+        model.as_ref(),
+        "--spec".as_ref(),
+        spec_path.as_os_str(),
+        "--out".as_ref(),
+        sweep_dir.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let csv = std::fs::read_to_string(sweep_dir.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "sample,kw2,klink,max_re,min_zeta,f1_hz,random_zt_rms,random_zt_peak,\
+         random_dot(z2)_rms,random_dot(z2)_peak,error"
+    );
+    for f in [
+        "random_zt_rms_histogram.png",
+        "random_zt_peak_histogram.png",
+        "random_dot(z2)_rms_vs_klink.png",
+    ] {
+        assert!(sweep_dir.join("figures").join(f).is_file(), "{f}");
+    }
+    // The sample's values as the CLI drew them (the same function, the same seed).
+    let spec = read_spec(&spec_path).unwrap();
+    let sample = &samples(&spec, 2)[1];
+    let row: Vec<f64> = lines[2]
+        .split(',')
+        .skip(1)
+        .take(9)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(row[0], sample.values["kw2"]);
+    assert_eq!(row[1], sample.values["klink"]);
+    let params = dir.path().join("sample1.toml");
+    let text: String = sample
+        .values
+        .iter()
+        .map(|(k, v)| format!("{k} = {v:?}\n"))
+        .collect();
+    std::fs::write(&params, text).unwrap();
+    let report = dir.path().join("report");
+    symdyn_ok(&[
+        "analyze".as_ref(),
+        model.as_ref(),
+        "--params".as_ref(),
+        params.as_os_str(),
+        "--out".as_ref(),
+        report.as_os_str(),
+    ]);
+    let rms_peak = std::fs::read_to_string(report.join("rms_peak.csv")).unwrap();
+    let analyze = |output: &str| -> (f64, f64) {
+        let line = rms_peak
+            .lines()
+            .find(|l| l.starts_with(&format!("random,{output},")))
+            .unwrap();
+        let f: Vec<f64> = line
+            .split(',')
+            .skip(2)
+            .map(|x| x.parse().unwrap())
+            .collect();
+        (f[0], f[1])
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    for (k, output) in ["zt", "dot(z2)"].iter().enumerate() {
+        let (rms, peak) = analyze(output);
+        assert!(rms > 0.0 && peak > rms, "{output}: {rms} {peak}");
+        assert!(
+            close(row[5 + 2 * k], rms),
+            "{output} RMS {} vs {rms}",
+            row[5 + 2 * k]
+        );
+        assert!(
+            close(row[6 + 2 * k], peak),
+            "{output} peak {} vs {peak}",
+            row[6 + 2 * k]
+        );
+    }
+    // Sample 0 differs (another klink): the columns are per sample, not one constant.
+    let row0: Vec<f64> = lines[1]
+        .split(',')
+        .skip(1)
+        .take(9)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(!close(row0[5], row[5]));
+}
+
+/// A `[time_domain]` naming no case or no state of the model is refused before any work.
+#[test]
+fn time_domain_spec_errors_name_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    for (table, message) in [
+        (
+            "case = \"step\"\noutputs = [\"x\"]",
+            "time_domain: case `step` is not harmonic, random or pulse",
+        ),
+        (
+            "case = \"pulse\"\noutputs = [\"dot(y)\"]",
+            "time_domain: `dot(y)` is not a coordinate of the model or its rate",
+        ),
+    ] {
+        let spec = dir.path().join("bad.toml");
+        std::fs::write(&spec, format!("samples = 2\n[time_domain]\n{table}\n")).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args(["sweep", "tests/fixtures/sweep_oscillator.sdm", "--spec"])
+            .arg(&spec)
+            .arg("--out")
+            .arg(dir.path().join("out"))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(message), "{stderr}");
+    }
+}

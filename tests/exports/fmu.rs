@@ -1,0 +1,270 @@
+//! `symdyn fmu` checked by its real consumer, FMPy, in the interpreter `SYMDYN_PYTHON`
+//! (`.ci/run` sets it to a virtual environment with `requirements-ci.txt`), else
+//! `python3`. For the quarter car and the planter: `validate_fmu` reports nothing, and
+//! FMPy's simulations of a step and of a sine on the terrain input with the largest E1
+//! column agree with symdyn's exact discretization (`symdyn::analysis::sim`) to 1e-6 of
+//! each output's largest value (floored at 1e-3 of the run's largest). FMPy sets inputs
+//! at communication points only, in Model Exchange too, so both references hold the input
+//! over each interval (the FMU's Co-Simulation step is that zero-order hold, exactly):
+//! Model Exchange with CVode (rtol 1e-9; 1e-10 fails in CVode on the sine) and
+//! Co-Simulation, where FMPy records y after a step with the step's input still set.
+//! A tunable parameter set through FMPy changes
+//! the result as symdyn's does. Without FMPy the test fails under CI and is skipped
+//! (loudly) elsewhere.
+
+use crate::support::export::{MODELS, consumer_missing, derivation, state_space};
+use model_dsl::ParamValues;
+use nalgebra::{DMatrix, DVector};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use symdyn::analysis::sim::{Discretization, simulate};
+
+const DRIVER: &str = "tests/support/fmpy_driver.py";
+/// Communication and output interval [s], and number of samples (1 s).
+const H: f64 = 2e-3;
+const STEPS: usize = 501;
+
+fn interpreter() -> String {
+    std::env::var("SYMDYN_PYTHON").unwrap_or_else(|_| "python3".to_string())
+}
+
+fn fmpy_present(python: &str) -> bool {
+    match Command::new(python).args(["-c", "import fmpy"]).output() {
+        Err(e) => consumer_missing(&format!("Python ({python})"), &e.to_string()),
+        Ok(out) if !out.status.success() => {
+            consumer_missing("fmpy", String::from_utf8_lossy(&out.stderr).trim())
+        }
+        Ok(_) => return true,
+    }
+    false
+}
+
+fn build_fmu(model: &str, out: &Path) {
+    let status = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["fmu", &format!("models/{model}.sdm"), "--out"])
+        .arg(out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "symdyn fmu {model}");
+}
+
+/// One FMPy run and its reference.
+struct Run {
+    kind: &'static str,
+    u: Vec<f64>,
+    overrides: ParamValues,
+}
+
+/// y by symdyn, as FMPy records it for `kind` (row k = sample k, columns the outputs).
+fn reference(model: &str, run: &Run) -> DMatrix<f64> {
+    let ss = state_space(model, &run.overrides);
+    let (n, m) = (ss.a.nrows(), ss.b.ncols());
+    let disc = Discretization::new(&ss.a, &ss.b, H);
+    let x0 = DVector::zeros(n);
+    // FMPy sets the inputs at the communication points only, in both interfaces (its
+    // CVode right-hand side does not interpolate them): a zero-order hold, Γ = Γ1
+    // (g0 + g1 multiply u_k when u_{k+1} = u_k).
+    let hold = Discretization {
+        h: H,
+        phi: disc.phi.clone(),
+        g0: &disc.g0 + &disc.g1,
+        g1: DMatrix::zeros(n, m),
+    };
+    let mut y = simulate(&ss, &hold, &x0, Some(&run.u), STEPS);
+    if run.kind == "CoSimulation" {
+        // FMPy records y_k after the step, with the input of step k − 1 still set.
+        for k in 1..STEPS {
+            let now = DVector::from_column_slice(&run.u[k * m..(k + 1) * m]);
+            let held = DVector::from_column_slice(&run.u[(k - 1) * m..k * m]);
+            let fix = &ss.d * (held - now);
+            for (i, f) in fix.iter().enumerate() {
+                y[k * n + i] += f;
+            }
+        }
+    }
+    DMatrix::from_row_slice(STEPS, n, &y)
+}
+
+/// FMPy's recorded outputs of every run.
+fn fmpy_runs(python: &str, fmu: &Path, model: &str, runs: &[Run]) -> Vec<DMatrix<f64>> {
+    let ss = state_space(model, &ParamValues::new());
+    let time: Vec<f64> = (0..STEPS).map(|k| k as f64 * H).collect();
+    let spec = json!({
+        "fmu": fmu,
+        "inputs": ss.inputs,
+        "outputs": ss.states,
+        "runs": runs.iter().map(|r| json!({
+            "type": r.kind,
+            "time": time,
+            "u": r.u,
+            "interval": H,
+            "rtol": 1e-11,
+            // A varying input is given as steps (see the driver) to Model Exchange, where
+            // FMPy would otherwise change it between the integrator's evaluations.
+            "held": r.kind == "ModelExchange" && r.u.windows(2).any(|w| w[0] != w[1]),
+            "start_values": r.overrides,
+        })).collect::<Vec<_>>(),
+    });
+    let spec_path = fmu.with_extension("json");
+    std::fs::write(&spec_path, spec.to_string()).unwrap();
+    let out = Command::new(python)
+        .arg(DRIVER)
+        .arg(&spec_path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "FMPy failed on {model}:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["problems"], json!([]), "validate_fmu on {model}");
+    v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let t: Vec<f64> = serde_json::from_value(r["time"].clone()).unwrap();
+            assert_eq!(t.len(), STEPS, "{model}: samples");
+            for (k, tk) in t.iter().enumerate() {
+                assert!(
+                    (tk - k as f64 * H).abs() < 1e-9,
+                    "{model}: time {k} is {tk}"
+                );
+            }
+            let cols: Vec<Vec<f64>> = serde_json::from_value(r["y"].clone()).unwrap();
+            DMatrix::from_fn(STEPS, cols.len(), |k, i| cols[i][k])
+        })
+        .collect()
+}
+
+/// |theirs − ours| ≤ 1e-6 · scale per output, scale its largest |ours|, floored at 1e-3 of
+/// the run's largest. Returns the worst relative error and its output.
+fn assert_agree(
+    theirs: &DMatrix<f64>,
+    ours: &DMatrix<f64>,
+    names: &[String],
+    what: &str,
+) -> (f64, String) {
+    let floor = 1e-3 * ours.amax();
+    let mut worst = (0.0f64, String::new());
+    for (i, name) in names.iter().enumerate() {
+        let scale = ours.column(i).amax().max(floor);
+        let err = (theirs.column(i) - ours.column(i)).amax() / scale;
+        if err > worst.0 {
+            worst = (err, name.clone());
+        }
+        assert!(
+            err <= 1e-6,
+            "{what}: output {name} differs by {err:e} relative"
+        );
+    }
+    worst
+}
+
+/// The input whose E1 column is largest: the terrain input whose rate matters.
+fn terrain_input(model: &str) -> usize {
+    let sys = derivation(model)
+        .linear_system(&ParamValues::new())
+        .unwrap();
+    (0..sys.e1.ncols())
+        .max_by(|&a, &b| sys.e1.column(a).amax().total_cmp(&sys.e1.column(b).amax()))
+        .unwrap()
+}
+
+/// The first parameter whose unit is `N/m` and a value 1.5 times its default.
+fn stiffness(model: &str) -> ParamValues {
+    let der = derivation(model);
+    let p = der.model.params.iter().find(|p| p.unit == "N/m").unwrap();
+    ParamValues::from([(p.name.clone(), 1.5 * p.value)])
+}
+
+fn check_model(python: &str, dir: &Path, model: &str) {
+    let fmu: PathBuf = dir.join(format!("{model}.fmu"));
+    build_fmu(model, &fmu);
+    let ss = state_space(model, &ParamValues::new());
+    let m = ss.b.ncols();
+    let j = terrain_input(model);
+    let signal = |f: &dyn Fn(f64) -> f64| {
+        let mut u = vec![0.0; STEPS * m];
+        for k in 0..STEPS {
+            u[k * m + j] = f(k as f64 * H);
+        }
+        u
+    };
+    let step = signal(&|_| 0.01);
+    let sine = signal(&|t| 0.01 * (2.0 * std::f64::consts::PI * 3.0 * t).sin());
+    let run = |kind, u: &Vec<f64>, overrides: ParamValues| Run {
+        kind,
+        u: u.clone(),
+        overrides,
+    };
+    let runs = [
+        run("ModelExchange", &step, ParamValues::new()),
+        run("CoSimulation", &step, ParamValues::new()),
+        run("ModelExchange", &sine, ParamValues::new()),
+        run("CoSimulation", &sine, ParamValues::new()),
+        run("CoSimulation", &step, stiffness(model)),
+        run("ModelExchange", &sine, stiffness(model)),
+    ];
+    let results = fmpy_runs(python, &fmu, model, &runs);
+    for (k, (r, theirs)) in runs.iter().zip(&results).enumerate() {
+        let ours = reference(model, r);
+        let worst = assert_agree(
+            theirs,
+            &ours,
+            &ss.states,
+            &format!("{model} run {k} ({})", r.kind),
+        );
+        eprintln!(
+            "{model} run {k} ({}): worst relative error {:.2e} ({})",
+            r.kind, worst.0, worst.1
+        );
+    }
+    // The changed stiffness changes the response, in FMPy as in symdyn.
+    let changed = (&results[4] - &results[1]).amax() / results[1].amax();
+    assert!(
+        changed > 1e-3,
+        "{model}: the stiffness changed the step response by {changed:e}"
+    );
+}
+
+#[test]
+fn fmpy_validates_and_simulates_the_fmus_as_symdyn_does() {
+    let python = interpreter();
+    if !fmpy_present(&python) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for model in MODELS {
+        check_model(&python, dir.path(), model);
+    }
+}
+
+#[test]
+fn the_fmu_is_the_same_bytes_each_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.fmu"), dir.path().join("b.fmu"));
+    build_fmu("quarter_car", &a);
+    build_fmu("quarter_car", &b);
+    assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn a_missing_compiler_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["fmu", "models/quarter_car.sdm", "--out"])
+        .arg(dir.path().join("q.fmu"))
+        .env("RUSTC", "/nonexistent/rustc")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no Rust compiler") && err.contains("/nonexistent/rustc"),
+        "{err}"
+    );
+    assert!(!dir.path().join("q.fmu").exists());
+}

@@ -1,0 +1,13 @@
+//! The exports checked by their real consumers: the Python module (NumPy,
+//! python-control), the MATLAB script in GNU Octave, the FMU in FMPy, the sweep's NumPy
+//! file, and the LaTeX compiled by pdflatex. Under `CI` a missing consumer fails its test;
+//! elsewhere it is skipped, loudly.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod fmu;
+mod latex;
+mod octave;
+mod python;
+mod sweep_numpy;
