@@ -8,7 +8,7 @@
 //! over the coordinate part v of the eigenvector, when the mass matrix is known; otherwise
 //! the largest |v_i| (then units of different coordinates are compared as they are).
 //!
-//! Two ways to the eigenvectors, with the same modes (`tests/modal_paths.rs`: frequencies,
+//! Two ways to the eigenvectors, with the same modes (`tests/numerics/modal.rs`: frequencies,
 //! damping, dominant coordinate, shares to 1e-10 relative):
 //! - up to [`SMALL_MODEL_STATES`] states ([`modes_by_inverse_iteration`]): nalgebra's
 //!   eigenvalues, then one inverse iteration per mode with a complex LU of (A − μI), μ a
