@@ -4,7 +4,7 @@
 //! 101) or a hang. Edits go through `check` in process (the library's `derive_source` and
 //! `linear_system`, what `symdyn check` runs), and a sample through the binary's `check`,
 //! `derive`, `emit` and `analyze` (a short study); the JSON edits through `analyze`.
-//! The counts by outcome are printed (`cargo test --test mutation -- --nocapture`).
+//! The counts by outcome are printed (`cargo test --test cli mutation -- --nocapture`).
 
 use std::collections::BTreeMap;
 use std::io::Read;

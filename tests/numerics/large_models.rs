@@ -166,7 +166,7 @@ fn derive_omits_the_eigenvalues_of_a_300_mass_chain_unless_asked() {
 
 /// `--eigenvalues` gives the 300-mass chain's 600 eigenvalues, equal to the state space's
 /// own. Ignored by default: faer is unoptimized in the test profile, where this takes
-/// minutes (`cargo test --release --test large_models -- --ignored`).
+/// minutes (`cargo test --release --test numerics large_models -- --ignored`).
 #[test]
 #[ignore]
 fn derive_gives_the_eigenvalues_of_a_300_mass_chain_when_asked() {
