@@ -10,7 +10,7 @@
 //! the frozen rows and columns of M, C, K, E0, E1 and G: every entry is a derivative at
 //! q = q̇ = u = u̇ = 0, and setting q_f = 0 before differentiating with respect to the
 //! other variables changes no derivative taken at q_f = 0. The frozen rows, which would
-//! carry the constraint forces that hold q_f, are dropped. (`tests/freeze.rs` checks the
+//! carry the constraint forces that hold q_f, are dropped. (`tests/numerics/freeze.rs` checks the
 //! identity on the planter.)
 
 use crate::derivation::Derivation;

@@ -1,0 +1,11 @@
+//! The model language: what a model means (`meaning`), its units, parameter files, the
+//! cost of nested `let`s, no panic on any input, the README's model, and
+//! `#[allow(unused)]` (`allow_unused`).
+
+mod allow_unused;
+mod meaning;
+mod no_panic;
+mod params;
+mod readme;
+mod shared_lets;
+mod units;
