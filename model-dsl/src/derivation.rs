@@ -57,7 +57,7 @@ pub fn parse_expr_str(text: &str) -> Result<Expr, Error> {
 }
 
 /// Parses tokens into the syntax tree.
-pub fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
+pub(crate) fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
     Ok(parse_tokens(tokens)?)
 }
 

@@ -93,7 +93,7 @@ fn floor_char_boundary(text: &str, mut i: usize) -> usize {
 
 impl Diagnostic {
     /// An error at one token.
-    pub fn error(span: Span, message: impl Into<String>) -> Diagnostic {
+    pub(crate) fn error(span: Span, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             severity: Severity::Error,
             message: message.into(),
@@ -106,7 +106,7 @@ impl Diagnostic {
     }
 
     /// A warning at one token.
-    pub fn warning(span: Span, message: impl Into<String>) -> Diagnostic {
+    pub(crate) fn warning(span: Span, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             severity: Severity::Warning,
             ..Diagnostic::error(span, message)
@@ -132,13 +132,13 @@ impl Diagnostic {
     }
 
     /// Extends the highlighted range to the token `end` (inclusive).
-    pub fn to(mut self, end: Span) -> Diagnostic {
+    pub(crate) fn to(mut self, end: Span) -> Diagnostic {
         self.end = end;
         self
     }
 
     /// Adds a note (`= note: …`), optionally pointing at a place of its own.
-    pub fn note(mut self, note: impl Into<String>, span: Option<Span>) -> Diagnostic {
+    pub(crate) fn note(mut self, note: impl Into<String>, span: Option<Span>) -> Diagnostic {
         self.notes.push((note.into(), span));
         self
     }
@@ -246,7 +246,7 @@ impl SourceFile {
     }
 
     /// Line `line_no` (1-based) without its line terminator, if the file has it.
-    pub fn line(&self, line_no: usize) -> Option<&str> {
+    pub(crate) fn line(&self, line_no: usize) -> Option<&str> {
         let start = *self.line_starts.get(line_no.checked_sub(1)?)?;
         let end = self
             .line_starts
@@ -273,7 +273,7 @@ pub struct Error {
 
 impl Error {
     /// The diagnostics, with no source file attached yet.
-    pub fn new(diagnostics: Vec<Diagnostic>) -> Error {
+    pub(crate) fn new(diagnostics: Vec<Diagnostic>) -> Error {
         Error {
             diagnostics,
             file: None,

@@ -24,7 +24,7 @@ use std::borrow::Cow;
 
 /// Whether `c` ends a line in some target language (Python's and MATLAB's comments,
 /// Rust's `///`, JavaScript, Unicode's own separators).
-pub fn is_line_break(c: char) -> bool {
+pub(crate) fn is_line_break(c: char) -> bool {
     matches!(
         c,
         '\n' | '\r' | '\u{0B}' | '\u{0C}' | '\u{85}' | '\u{2028}' | '\u{2029}'
@@ -32,7 +32,7 @@ pub fn is_line_break(c: char) -> bool {
 }
 
 /// Whether `c` is a bidirectional control: it reorders what a reader sees.
-pub fn is_bidi_control(c: char) -> bool {
+pub(crate) fn is_bidi_control(c: char) -> bool {
     matches!(
         c,
         '\u{061C}' | '\u{200E}' | '\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}'
@@ -41,7 +41,7 @@ pub fn is_bidi_control(c: char) -> bool {
 
 /// Whether `c` may not reach an output as it is: a line break, another control
 /// character (TAB aside) or a bidirectional control.
-pub fn is_unsafe(c: char) -> bool {
+pub(crate) fn is_unsafe(c: char) -> bool {
     is_line_break(c) || (c.is_control() && c != '\t') || is_bidi_control(c)
 }
 
@@ -51,7 +51,7 @@ pub fn first_unsafe(text: &str) -> Option<(usize, char)> {
 }
 
 /// A character's name in a message: `U+000D (carriage return)`.
-pub fn describe(c: char) -> String {
+pub(crate) fn describe(c: char) -> String {
     let name = match c {
         '\n' => " (line feed)",
         '\r' => " (carriage return)",
@@ -86,7 +86,7 @@ fn clean(line: &str) -> Cow<'_, str> {
 /// The lines of `text`, split at every line break of any target (CR LF is one), each
 /// cleaned. Like [`str::lines`], an empty text has no line and a final break ends the
 /// last line rather than starting an empty one.
-pub fn lines(text: &str) -> impl Iterator<Item = Cow<'_, str>> {
+pub(crate) fn lines(text: &str) -> impl Iterator<Item = Cow<'_, str>> {
     let mut rest = (!text.is_empty()).then_some(text);
     std::iter::from_fn(move || {
         let t = rest?;
@@ -106,7 +106,7 @@ pub fn lines(text: &str) -> impl Iterator<Item = Cow<'_, str>> {
 }
 
 /// The lines of a doc given as lines (a model's `//!` block), split and cleaned as
-/// [`lines`] does: a line that held a line break becomes two.
+/// `lines` does: a line that held a line break becomes two.
 pub fn doc_lines(doc: &[String]) -> Vec<String> {
     let mut out = Vec::new();
     for line in doc {

@@ -61,7 +61,7 @@ fn key(i: VarIndex, j: VarIndex) -> (VarIndex, VarIndex) {
 
 impl Jet {
     /// The jet of a constant c: value c, no gradient, no Hessian.
-    pub fn constant(value: Expr) -> Jet {
+    pub(crate) fn constant(value: Expr) -> Jet {
         Jet {
             value,
             grad: Vec::new(),
@@ -70,7 +70,7 @@ impl Jet {
     }
 
     /// The jet of the variable vᵢ: value 0, gradient eᵢ, no Hessian.
-    pub fn variable(i: VarIndex) -> Jet {
+    pub(crate) fn variable(i: VarIndex) -> Jet {
         Jet {
             value: Expr::zero(),
             grad: vec![(i, Expr::one())],
@@ -84,7 +84,7 @@ impl Jet {
     }
 
     /// The jet of a sum: values, gradients and Hessians added componentwise.
-    pub fn sum(jets: Vec<Jet>) -> Jet {
+    pub(crate) fn sum(jets: Vec<Jet>) -> Jet {
         let mut values = Vec::with_capacity(jets.len());
         let mut grad = Vec::new();
         let mut hess = Vec::new();
@@ -115,7 +115,7 @@ impl Jet {
     /// The jet of a product a · b (the product rule in the module docs; a constant factor
     /// only scales).
     #[allow(clippy::should_implement_trait)] // two owned jets, not `self`
-    pub fn mul(a: Jet, b: Jet) -> Jet {
+    pub(crate) fn mul(a: Jet, b: Jet) -> Jet {
         if a.is_constant() {
             return b.scale(&a.value);
         }
@@ -226,7 +226,7 @@ impl Jet {
     }
 
     /// `self^p` for `p` free of the state variables.
-    pub fn pow(self, p: &Expr) -> Jet {
+    pub(crate) fn pow(self, p: &Expr) -> Jet {
         if self.is_constant() {
             return Jet::constant(Expr::pow(self.value, p.clone()));
         }
@@ -243,7 +243,7 @@ impl Jet {
     }
 
     /// The jet of f(self) for an elementary function, by the chain rule with f′ and f″.
-    pub fn func(self, f: Func) -> Jet {
+    pub(crate) fn func(self, f: Func) -> Jet {
         if self.is_constant() {
             return Jet::constant(Expr::func(f, self.value));
         }

@@ -26,7 +26,7 @@
 //! (`d - Ls`, `L0^2 + h^2`) as factors, while the normal form multiplies their powers out,
 //! and `k3*d^3 - 3*k3*d^2*Ls + 3*k3*d*Ls^2 - k3*Ls^3` at `d ≈ Ls` cancels (every digit
 //! at `d - Ls = 1e-8·d`). So each entry also keeps the jet's sum, factored
-//! ([`ExprMatrix::numeric`]); `Derivation::linear_system` and the generated code evaluate
+//! (`ExprMatrix::numeric`); `Derivation::linear_system` and the generated code evaluate
 //! that. Factoring (`a*b + a*c = a*(b + c)`) never introduces a cancellation, and keeping
 //! the jet's form rather than a re-factored normal form is the choice because factoring
 //! cannot recover `(d - Ls)^3` once it is expanded.
@@ -145,7 +145,7 @@ pub struct EntryTooLarge {
 }
 
 /// Linearizes a validated model (module docs give the equations), expanding the entries
-/// within [`Budget::DERIVATION`].
+/// within `Budget::DERIVATION`.
 pub fn linearize(model: &Model) -> Result<Linearization, EntryTooLarge> {
     linearize_within(model, &mut Budget::new(Budget::DERIVATION))
 }

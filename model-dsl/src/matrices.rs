@@ -180,7 +180,7 @@ pub struct MatrixSpec {
 
 impl MatrixSpec {
     /// The definition as one line of plain text: `C = ∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
-    pub fn definition(&self) -> String {
+    pub(crate) fn definition(&self) -> String {
         format!("{} = {}", self.symbol, self.formula)
     }
 
@@ -323,7 +323,7 @@ pub struct ExprMatrix {
 
 impl ExprMatrix {
     /// The `rows × cols` zero matrix.
-    pub fn zeros(rows: usize, cols: usize) -> ExprMatrix {
+    pub(crate) fn zeros(rows: usize, cols: usize) -> ExprMatrix {
         ExprMatrix {
             rows,
             cols,
@@ -333,7 +333,7 @@ impl ExprMatrix {
     }
 
     /// Adds `e` to entry `(i, j)`.
-    pub fn add(&mut self, i: usize, j: usize, e: Expr) {
+    pub(crate) fn add(&mut self, i: usize, j: usize, e: Expr) {
         let entry = self.entries.entry((i, j)).or_insert_with(Expr::zero);
         *entry = Expr::add([entry.clone(), e]);
     }
@@ -374,7 +374,7 @@ impl ExprMatrix {
     /// evaluating `k3*d^3 - 3*k3*d^2*Ls + …` at `d ≈ Ls` cancels catastrophically (2 %
     /// error at `d - Ls = 1e-5·d`); `k3*(d - Ls)^3` is exact to a few ulp. Numbers
     /// (`Derivation::linear_system`, the generated code) come from this form.
-    pub fn numeric(&self, i: usize, j: usize) -> Expr {
+    pub(crate) fn numeric(&self, i: usize, j: usize) -> Expr {
         self.numeric
             .get(&(i, j))
             .cloned()

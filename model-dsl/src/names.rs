@@ -10,7 +10,7 @@ pub const RESERVED_NAMES: [&str; 6] = ["self", "Self", "super", "crate", "_", "p
 
 /// What a generated index constant indexes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Indexed {
+pub(crate) enum Indexed {
     /// A coordinate: an index into q (`coord::X`) and two into x (`state::X`, `state::DOT_X`).
     Coordinate,
     /// An input: an index into u (`input::X`).
@@ -20,7 +20,7 @@ pub enum Indexed {
 /// The index constants the generated module declares for a coordinate or an input, as
 /// `(module, constant)`: the name upper-cased (ASCII), and `DOT_` before it for a rate.
 /// Two names with the same constant in the same module are refused by lowering.
-pub fn index_constants(name: &str, indexed: Indexed) -> Vec<(&'static str, String)> {
+pub(crate) fn index_constants(name: &str, indexed: Indexed) -> Vec<(&'static str, String)> {
     let upper = name.to_ascii_uppercase();
     match indexed {
         Indexed::Coordinate => vec![

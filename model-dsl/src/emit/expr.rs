@@ -13,7 +13,7 @@ use std::str::FromStr;
 
 /// A float literal token for a finite, non-negative value (`{:?}` keeps it a float:
 /// `1370.0`, `0.5`, `1e-7`).
-pub fn float_lit(x: f64) -> TokenStream {
+pub(crate) fn float_lit(x: f64) -> TokenStream {
     debug_assert!(x.is_finite() && x >= 0.0);
     let mut s = format!("{x:?}");
     if !s.contains(['.', 'e', 'E']) {
@@ -24,7 +24,7 @@ pub fn float_lit(x: f64) -> TokenStream {
 }
 
 /// A float literal for any finite value; a negative one as `-lit`.
-pub fn signed_lit(x: f64) -> TokenStream {
+pub(crate) fn signed_lit(x: f64) -> TokenStream {
     if x < 0.0 || (x == 0.0 && x.is_sign_negative()) {
         let lit = float_lit(-x);
         quote!(-#lit)
@@ -34,7 +34,7 @@ pub fn signed_lit(x: f64) -> TokenStream {
 }
 
 /// How symbols (parameters) are read, and which subexpressions are bound to temporaries.
-pub struct ExprCx<'a> {
+pub(crate) struct ExprCx<'a> {
     pub scalar: Scalar,
     pub runtime: &'a TokenStream,
     /// Tokens that read parameter `name`, e.g. `p.kwf`.
@@ -343,7 +343,7 @@ fn paren_if(t: TokenStream, cond: bool) -> TokenStream {
 }
 
 /// `(negative, |e|)` for the sign a sum shows before a term.
-pub fn split_sign(e: &Expr) -> (bool, Expr) {
+pub(crate) fn split_sign(e: &Expr) -> (bool, Expr) {
     let (c, rest) = e.split_coefficient();
     if c.is_negative() {
         (true, Expr::mul([Expr::num(c.neg()), rest]))
@@ -354,7 +354,7 @@ pub fn split_sign(e: &Expr) -> (bool, Expr) {
 
 /// Sign normalization for grouping equal coefficients: `e = ±abs` where `abs` is expanded
 /// and its leading coefficient (of the first term, for a sum) is positive.
-pub fn normalize_sign(e: &Expr) -> (bool, Expr) {
+pub(crate) fn normalize_sign(e: &Expr) -> (bool, Expr) {
     let e = e.expand();
     let lead = match e.node() {
         Node::Add(ts) => {

@@ -1,13 +1,13 @@
 //! The expression language of the symbolic engine, declared in one place.
 //!
-//! An [`Expr`] is an immutable, atomically reference-counted (`Arc`) tree of [`Node`]s, so
+//! An [`Expr`] is an immutable, atomically reference-counted (`Arc`) tree of `Node`s, so
 //! expressions are `Send + Sync` (see [`parametric`](crate::numeric::parametric) for why). Every `Expr` is built
 //! through the smart constructors ([`Expr::add`], [`Expr::mul`], [`Expr::pow`],
 //! [`Expr::func`]), which keep it in *canonical form*. The invariants:
 //!
 //! 1. `Add` has ≥ 2 terms, none of them an `Add`; at most one number, first, never 0;
 //!    like terms (equal up to a numeric coefficient) are merged; the other terms are
-//!    sorted by [`term_order`].
+//!    sorted by `term_order`.
 //! 2. `Mul` has ≥ 2 factors, none of them a `Mul`; at most one number, first, never 0 or 1;
 //!    factors with equal bases are merged (`x^a * x^b = x^(a+b)`); factors are sorted by
 //!    base, then exponent.
@@ -108,7 +108,7 @@ pub enum Func {
 
 impl Func {
     /// The name in the model language (`sin`).
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Func::Sin => "sin",
             Func::Cos => "cos",
@@ -145,7 +145,7 @@ impl Func {
 /// One node of an expression tree, as the smart constructors leave it (the invariants
 /// are in the [module docs](self)).
 #[derive(Debug)]
-pub enum Node {
+pub(crate) enum Node {
     /// A number.
     Num(Num),
     /// A symbol (a parameter, coordinate, input or one of their rates).
@@ -197,12 +197,12 @@ fn small_index(n: Num) -> Option<usize> {
 
 impl Expr {
     /// The root node, for matching on the expression's shape.
-    pub fn node(&self) -> &Node {
+    pub(crate) fn node(&self) -> &Node {
         &self.0
     }
 
     /// The number `n`; the small ones share one node per thread.
-    pub fn num(n: Num) -> Expr {
+    pub(crate) fn num(n: Num) -> Expr {
         if let Some(i) = small_index(n) {
             return match n.as_rational() {
                 Some((0, _)) => Expr::zero(),
@@ -234,7 +234,7 @@ impl Expr {
     }
 
     /// The number 1.
-    pub fn one() -> Expr {
+    pub(crate) fn one() -> Expr {
         ONE.with(Clone::clone)
     }
 
@@ -257,7 +257,7 @@ impl Expr {
     }
 
     /// The symbol, if this expression is one.
-    pub fn as_sym(&self) -> Option<&Symbol> {
+    pub(crate) fn as_sym(&self) -> Option<&Symbol> {
         match self.node() {
             Node::Sym(s) => Some(s),
             _ => None,
@@ -270,22 +270,22 @@ impl Expr {
     }
 
     /// Whether this is the number 1.
-    pub fn is_one(&self) -> bool {
+    pub(crate) fn is_one(&self) -> bool {
         self.as_num().is_some_and(Num::is_one)
     }
 
     /// −self.
-    pub fn neg(&self) -> Expr {
+    pub(crate) fn neg(&self) -> Expr {
         Expr::mul([Expr::int(-1), self.clone()])
     }
 
     /// self − other.
-    pub fn sub(&self, other: &Expr) -> Expr {
+    pub(crate) fn sub(&self, other: &Expr) -> Expr {
         Expr::add([self.clone(), other.neg()])
     }
 
     /// self / other, as self · other⁻¹.
-    pub fn div(&self, other: &Expr) -> Expr {
+    pub(crate) fn div(&self, other: &Expr) -> Expr {
         Expr::mul([self.clone(), Expr::pow(other.clone(), Expr::int(-1))])
     }
 
@@ -295,7 +295,7 @@ impl Expr {
     }
 
     /// √self, as self^(1/2).
-    pub fn sqrt(&self) -> Expr {
+    pub(crate) fn sqrt(&self) -> Expr {
         Expr::pow(self.clone(), Expr::rational(1, 2))
     }
 
@@ -373,7 +373,7 @@ impl Expr {
     }
 
     /// The numeric coefficient (1 when there is none).
-    pub fn coefficient(&self) -> Num {
+    pub(crate) fn coefficient(&self) -> Num {
         match self.node() {
             Node::Num(n) => *n,
             Node::Mul(fs) => fs[0].as_num().unwrap_or(Num::ONE),
@@ -560,7 +560,7 @@ impl Expr {
     }
 
     /// Whether `s` occurs in this expression.
-    pub fn contains(&self, s: &Symbol) -> bool {
+    pub(crate) fn contains(&self, s: &Symbol) -> bool {
         let mut found = false;
         self.walk_symbols(&mut |t| {
             found = t == s;
@@ -625,7 +625,7 @@ impl Expr {
 
 /// Order of the terms of a sum, ignoring numeric coefficients: fewer factors first, then
 /// the factors lexicographically by [`Ord`]. Equal means "like terms".
-pub fn term_order(a: &Expr, b: &Expr) -> Ordering {
+pub(crate) fn term_order(a: &Expr, b: &Expr) -> Ordering {
     let (x, y) = (a.rest_factors(), b.rest_factors());
     x.len().cmp(&y.len()).then_with(|| x.cmp(y))
 }

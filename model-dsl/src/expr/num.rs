@@ -14,11 +14,11 @@ use std::fmt;
 ///
 /// The representation is private so that its invariant cannot be broken from outside:
 /// a rational is always reduced with a positive denominator (`2/4` is `1/2`, `1/-2` is
-/// `-1/2`), so equal rationals have one representation: [`Num::as_integer`] recognises
+/// `-1/2`), so equal rationals have one representation: `Num::as_integer` recognises
 /// every integer (which the canonical form of [`Expr`](super::Expr) relies on to fold
 /// powers), the printers write `1/2` and never `2/4`, and the shared nodes of small
-/// numbers are found. Build one with [`Num::int`], [`Num::rational`] or [`Num::float`];
-/// read it with [`Num::as_rational`] or [`Num::as_float`].
+/// numbers are found. Build one with `Num::int`, `Num::rational` or `Num::float`;
+/// read it with `Num::as_rational` or [`Num::as_float`].
 ///
 /// ```compile_fail
 /// // The variants are not reachable: a non-reduced `2/4` cannot be built.
@@ -62,24 +62,24 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
 
 impl Num {
     /// Exact 0.
-    pub const ZERO: Num = Num(Rat(0, 1));
+    pub(crate) const ZERO: Num = Num(Rat(0, 1));
     /// Exact 1.
-    pub const ONE: Num = Num(Rat(1, 1));
+    pub(crate) const ONE: Num = Num(Rat(1, 1));
     /// Exact −1.
-    pub const MINUS_ONE: Num = Num(Rat(-1, 1));
+    pub(crate) const MINUS_ONE: Num = Num(Rat(-1, 1));
 
     /// The integer `n`, exact.
-    pub fn int(n: i64) -> Num {
+    pub(crate) fn int(n: i64) -> Num {
         Num(Rat(n, 1))
     }
 
     /// A float (a decimal literal such as `0.7`, or a value that left the rationals).
-    pub fn float(x: f64) -> Num {
+    pub(crate) fn float(x: f64) -> Num {
         Num(Float(x))
     }
 
     /// `(numerator, denominator)` of an exact number, reduced with denominator > 0.
-    pub fn as_rational(self) -> Option<(i64, i64)> {
+    pub(crate) fn as_rational(self) -> Option<(i64, i64)> {
         match self.0 {
             Rat(n, d) => Some((n, d)),
             Float(_) => None,
@@ -112,7 +112,7 @@ impl Num {
     }
 
     /// `n/d` reduced; a zero denominator gives a float infinity or NaN.
-    pub fn rational(n: i128, d: i128) -> Num {
+    pub(crate) fn rational(n: i128, d: i128) -> Num {
         if d == 0 {
             return Num(Float(n as f64 / 0.0));
         }
@@ -137,7 +137,7 @@ impl Num {
     }
 
     /// Whether the value is 0.
-    pub fn is_zero(self) -> bool {
+    pub(crate) fn is_zero(self) -> bool {
         match self {
             Num(Rat(n, _)) => n == 0,
             Num(Float(x)) => x == 0.0,
@@ -145,7 +145,7 @@ impl Num {
     }
 
     /// Whether the value is 1.
-    pub fn is_one(self) -> bool {
+    pub(crate) fn is_one(self) -> bool {
         match self {
             Num(Rat(n, d)) => n == 1 && d == 1,
             Num(Float(x)) => x == 1.0,
@@ -153,7 +153,7 @@ impl Num {
     }
 
     /// Whether the value is below 0.
-    pub fn is_negative(self) -> bool {
+    pub(crate) fn is_negative(self) -> bool {
         match self {
             Num(Rat(n, _)) => n < 0,
             Num(Float(x)) => x < 0.0,
@@ -161,7 +161,7 @@ impl Num {
     }
 
     /// The integer value, if this is an exact integer.
-    pub fn as_integer(self) -> Option<i64> {
+    pub(crate) fn as_integer(self) -> Option<i64> {
         match self {
             Num(Rat(n, 1)) => Some(n),
             _ => None,
@@ -169,12 +169,12 @@ impl Num {
     }
 
     /// Whether this is an exact rational (not a float).
-    pub fn is_exact(self) -> bool {
+    pub(crate) fn is_exact(self) -> bool {
         matches!(self, Num(Rat(..)))
     }
 
     /// self + other: exact for two rationals whose result fits `i64`, else a float.
-    pub fn add(self, other: Num) -> Num {
+    pub(crate) fn add(self, other: Num) -> Num {
         match (self, other) {
             (Num(Rat(a, b)), Num(Rat(c, d))) => Num::rational(
                 a as i128 * d as i128 + c as i128 * b as i128,
@@ -185,7 +185,7 @@ impl Num {
     }
 
     /// self · other: exact for two rationals whose result fits `i64`, else a float.
-    pub fn mul(self, other: Num) -> Num {
+    pub(crate) fn mul(self, other: Num) -> Num {
         match (self, other) {
             (Num(Rat(a, 1)), Num(Rat(c, 1))) if a.checked_mul(c).is_some() => Num(Rat(a * c, 1)),
             (Num(Rat(a, b)), Num(Rat(c, d)))
@@ -201,17 +201,17 @@ impl Num {
     }
 
     /// −self.
-    pub fn neg(self) -> Num {
+    pub(crate) fn neg(self) -> Num {
         self.mul(Num::MINUS_ONE)
     }
 
     /// |self|.
-    pub fn abs(self) -> Num {
+    pub(crate) fn abs(self) -> Num {
         if self.is_negative() { self.neg() } else { self }
     }
 
     /// 1/self (a zero gives a float infinity).
-    pub fn recip(self) -> Num {
+    pub(crate) fn recip(self) -> Num {
         match self {
             Num(Rat(n, d)) => Num::rational(d as i128, n as i128),
             Num(Float(x)) => Num(Float(1.0 / x)),
@@ -219,7 +219,7 @@ impl Num {
     }
 
     /// `self^e` for an integer exponent, exact when possible.
-    pub fn powi(self, e: i64) -> Num {
+    pub(crate) fn powi(self, e: i64) -> Num {
         match self {
             Num(Rat(n, d)) => {
                 let (base, e) = if e < 0 {
@@ -244,7 +244,7 @@ impl Num {
 
     /// Greatest common divisor of two exact rationals (`gcd(a/b, c/d) = gcd(a,c)/lcm(b,d)`),
     /// positive; `None` for floats.
-    pub fn gcd(self, other: Num) -> Option<Num> {
+    pub(crate) fn gcd(self, other: Num) -> Option<Num> {
         match (self, other) {
             (Num(Rat(a, b)), Num(Rat(c, d))) => {
                 let g = gcd(a as i128, c as i128);
@@ -256,7 +256,7 @@ impl Num {
     }
 
     /// Total order by value; at equal value an exact number sorts before a float.
-    pub fn total_cmp(self, other: Num) -> Ordering {
+    pub(crate) fn total_cmp(self, other: Num) -> Ordering {
         match (self, other) {
             (Num(Rat(a, b)), Num(Rat(c, d))) => {
                 (a as i128 * d as i128).cmp(&(c as i128 * b as i128))

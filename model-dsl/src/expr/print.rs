@@ -19,7 +19,7 @@ enum Style {
 }
 
 /// Plain text: `2*l1*(kwf - kwr)`, `s0^(n - 1)`, `kc/b`, `sqrt(x)`, `dot(z1)`.
-pub fn text(e: &Expr) -> String {
+pub(crate) fn text(e: &Expr) -> String {
     let mut out = String::new();
     write(e, Style::Text, 0, &mut out);
     out

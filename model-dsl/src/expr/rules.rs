@@ -7,7 +7,7 @@
 //! | `add-zero` | `a + 0 → a` | [`Expr::add`](super::Expr::add) |
 //! | `add-collect` | `2*a + 3*a → 5*a` | [`Expr::add`](super::Expr::add) |
 //! | `add-cancel` | `a - a → 0` | [`Expr::add`](super::Expr::add) |
-//! | `add-sort` | terms in [`term_order`](super::term_order) | [`Expr::add`](super::Expr::add) |
+//! | `add-sort` | terms in `term_order` | [`Expr::add`](super::Expr::add) |
 //! | `mul-flatten` | `(a*b)*c → a*b*c` | [`Expr::mul`](super::Expr::mul) |
 //! | `mul-fold` | `2*3 → 6`, `1/2*2 → 1` | [`Expr::mul`](super::Expr::mul) |
 //! | `mul-one` | `1*a → a` | [`Expr::mul`](super::Expr::mul) |

@@ -3,7 +3,7 @@
 use super::{Expr, Node, Num};
 use std::collections::HashMap;
 
-/// A bound on the work of [`Expr::try_expand`]: the number of terms its products of sums
+/// A bound on the work of `Expr::try_expand`: the number of terms its products of sums
 /// may still create. Expanding multiplies sums out, so its result can be exponentially
 /// larger than the tree (`let a1 = a0*a0 + a0; …` with a parameter in `a0` doubles the
 /// degree in that parameter at every line); the budget turns that into an error in
@@ -13,7 +13,7 @@ pub struct Budget {
     left: u64,
 }
 
-/// [`Expr::try_expand`] ran out of its [`Budget`].
+/// `Expr::try_expand` ran out of its [`Budget`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("expanding creates more than {limit} terms")]
 pub struct TooLarge {
@@ -24,10 +24,10 @@ pub struct TooLarge {
 impl Budget {
     /// Terms one derivation's expansions may create. The planter creates 62, an N = 2000
     /// chain 8 000; a million take seconds.
-    pub const DERIVATION: u64 = 1_000_000;
+    pub(crate) const DERIVATION: u64 = 1_000_000;
 
     /// A budget of `terms` created terms.
-    pub fn new(terms: u64) -> Budget {
+    pub(crate) fn new(terms: u64) -> Budget {
         Budget { left: terms }
     }
 
@@ -124,7 +124,7 @@ impl Expr {
     /// sums multiplied out (rules `expand-*`). Negative and symbolic powers of sums stay
     /// atoms with expanded insides. Equal polynomials over these atoms expand to equal trees.
     ///
-    /// Unbounded: for expressions the user wrote, use [`Expr::try_expand`].
+    /// Unbounded: for expressions the user wrote, use `Expr::try_expand`.
     pub fn expand(&self) -> Expr {
         let mut unlimited = Budget::new(u64::MAX);
         self.try_expand(&mut unlimited)
@@ -133,7 +133,7 @@ impl Expr {
 
     /// [`Expr::expand`], spending at most `budget` created terms (what is left stays in
     /// `budget`, so several expansions can share one).
-    pub fn try_expand(&self, budget: &mut Budget) -> Result<Expr, TooLarge> {
+    pub(crate) fn try_expand(&self, budget: &mut Budget) -> Result<Expr, TooLarge> {
         let limit = budget.left;
         Expander {
             budget,

@@ -24,7 +24,7 @@ pub(super) enum Kind {
 }
 
 impl Kind {
-    pub fn noun(self) -> &'static str {
+    pub(crate) fn noun(self) -> &'static str {
         match self {
             Kind::Param => "parameter",
             Kind::Coord => "coordinate",
@@ -35,7 +35,7 @@ impl Kind {
     }
 
     /// The noun with its article: "a parameter", "an input".
-    pub fn a_noun(self) -> String {
+    pub(crate) fn a_noun(self) -> String {
         let noun = self.noun();
         let article = if noun.starts_with(['a', 'e', 'i', 'o', 'u']) {
             "an"
@@ -115,7 +115,7 @@ fn distance(a: &str, b: &str) -> usize {
 }
 
 impl<'a> Lowerer<'a> {
-    pub fn new(free_names: bool) -> Lowerer<'a> {
+    pub(crate) fn new(free_names: bool) -> Lowerer<'a> {
         Lowerer {
             decls: HashMap::new(),
             tables: Vec::new(),
@@ -130,7 +130,7 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    pub fn declare(&mut self, name: &Ident, kind: Kind, index: usize) {
+    pub(crate) fn declare(&mut self, name: &Ident, kind: Kind, index: usize) {
         let s = name.to_string();
         if RESERVED.contains(&s.as_str()) {
             self.errors.push(Diagnostic::error(
@@ -205,14 +205,14 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    pub fn coord_index(&self, id: &Ident) -> Option<usize> {
+    pub(crate) fn coord_index(&self, id: &Ident) -> Option<usize> {
         self.decls
             .get(&id.to_string())
             .filter(|d| d.kind == Kind::Coord)
             .map(|d| d.index)
     }
 
-    pub fn not_a_coordinate(&self, id: &Ident) -> Diagnostic {
+    pub(crate) fn not_a_coordinate(&self, id: &Ident) -> Diagnostic {
         match self.decls.get(&id.to_string()) {
             Some(d) => Diagnostic::error(
                 id.span(),
@@ -238,7 +238,7 @@ impl<'a> Lowerer<'a> {
     }
 
     /// A parameter default: a constant expression.
-    pub fn constant(&mut self, e: &ExprAst) -> Result<f64, Diagnostic> {
+    pub(crate) fn constant(&mut self, e: &ExprAst) -> Result<f64, Diagnostic> {
         let value = self.lower_const(e)?;
         value.eval(&|_| None).map_err(|_| {
             Diagnostic::error(e.span(), "a parameter's value must be a finite number")
@@ -257,7 +257,11 @@ impl<'a> Lowerer<'a> {
         self.lower(e, &[])
     }
 
-    pub fn lower(&mut self, e: &ExprAst, locals: &[(String, Expr)]) -> Result<Expr, Diagnostic> {
+    pub(crate) fn lower(
+        &mut self,
+        e: &ExprAst,
+        locals: &[(String, Expr)],
+    ) -> Result<Expr, Diagnostic> {
         Ok(match e {
             ExprAst::Num { value, .. } => Expr::num(*value),
             ExprAst::Name(id) => self.name(id, locals)?,

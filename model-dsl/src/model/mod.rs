@@ -185,7 +185,7 @@ pub struct Model {
 
 impl Model {
     /// The symbol of coordinate `i`.
-    pub fn coord_symbol(&self, i: usize) -> Symbol {
+    pub(crate) fn coord_symbol(&self, i: usize) -> Symbol {
         Symbol::new(&self.coords[i].name)
     }
 
@@ -270,7 +270,7 @@ fn assemble(
 
 /// Lowers an expression outside any model: every name is a free symbol, `dot(x)` is the
 /// rate of `x`; `sum` and `dt` are not available.
-pub fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
+pub(crate) fn lower_free(e: &ExprAst) -> Result<Expr, Diagnostic> {
     let mut lw = Lowerer::new(true);
     lw.lower(e, &[])
 }

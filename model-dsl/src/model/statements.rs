@@ -28,7 +28,7 @@ pub(super) struct Statements {
 }
 
 impl Statements {
-    pub fn new(n_coords: usize) -> Statements {
+    pub(crate) fn new(n_coords: usize) -> Statements {
         Statements {
             energies: [None, None, None],
             stated: HashMap::new(),

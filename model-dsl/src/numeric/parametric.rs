@@ -4,7 +4,7 @@
 //!
 //! Decision (issue 7, point 11): [`Expr`] is `Arc`-based (atomic reference
 //! counts), so expressions and a [`Linearization`] are `Send + Sync`. A
-//! [`Derivation`](crate::Derivation) itself stays neither: its model keeps the source
+//! [`Derivation`] itself stays neither: its model keeps the source
 //! positions of the declarations (`proc_macro2::Span`, deliberately `!Send`) for error
 //! messages. `Derivation::parametric()` drops them; `Derivation::linear_system` evaluates
 //! through the same code and only adds the source positions to its errors.

@@ -36,7 +36,7 @@ impl ParamFile {
     }
 
     /// Parses a parameter file's text; `origin` names it in messages.
-    pub fn parse(text: &str, origin: &str) -> Result<ParamFile, Error> {
+    pub(crate) fn parse(text: &str, origin: &str) -> Result<ParamFile, Error> {
         let file = Arc::new(SourceFile::new(origin, text));
         let at = |pos: TextPos, msg: String| {
             Error::single(Diagnostic::error_at(pos, msg)).with_file(file.clone())

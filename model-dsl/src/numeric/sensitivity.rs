@@ -1,7 +1,7 @@
 //! Eigenvalue sensitivities dλ/dp from the symbolic derivatives of the matrix entries.
 //!
 //! Every nonzero entry of M, C, K, E0 and E1 is differentiated symbolically with respect
-//! to each parameter p (its evaluation form, [`ExprMatrix::numeric`]); the derivatives
+//! to each parameter p (its evaluation form, `ExprMatrix::numeric`); the derivatives
 //! are evaluated at the parameter values, and carried through the state-space form of
 //! [`crate::numeric`]:
 //!

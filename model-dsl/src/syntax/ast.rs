@@ -133,7 +133,7 @@ pub enum Energy {
 
 impl Energy {
     /// The energy's letter in the language (`T`, `V`, `D`).
-    pub fn symbol(self) -> &'static str {
+    pub(crate) fn symbol(self) -> &'static str {
         match self {
             Energy::Kinetic => "T",
             Energy::Potential => "V",
@@ -227,7 +227,7 @@ pub enum ExprAst {
 
 impl ExprAst {
     /// First token's span.
-    pub fn span(&self) -> Span {
+    pub(crate) fn span(&self) -> Span {
         match self {
             ExprAst::Num { span, .. } => *span,
             ExprAst::Name(id) => id.span(),

@@ -37,7 +37,7 @@ pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
 /// Rejects groups nested deeper than `MAX_DEPTH`, before syn (which recurses per group)
 /// sees them, for tokens that were not lexed from text (lexed text is scanned by
 /// `deep_delimiters` first). It walks (and so copies) the whole tree.
-pub fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
+pub(crate) fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
     let mut stack = vec![(tokens.clone().into_iter(), 0usize)];
     while let Some((mut iter, depth)) = stack.pop() {
         while let Some(tt) = iter.next() {
@@ -306,7 +306,7 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
 /// skipping comments and string literals. It runs on the text before lexing, so that
 /// deeply nested input is refused in one pass over its bytes, before proc-macro2 builds
 /// a token tree (which costs over a hundred bytes of memory per byte of such input).
-pub fn deep_delimiters(text: &str) -> Option<usize> {
+pub(crate) fn deep_delimiters(text: &str) -> Option<usize> {
     let (mut depth, mut chars) = (0usize, text.char_indices().peekable());
     while let Some((at, c)) = chars.next() {
         let next = chars.peek().map(|&(_, c)| c);
@@ -395,7 +395,7 @@ impl Drop for DepthGuard {
 }
 
 /// Parses one expression with mathematical precedence.
-pub fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
+pub(crate) fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
     let _depth = DepthGuard::enter(input)?;
     let first = parse_term(input)?;
     let mut rest = Vec::new();
@@ -559,10 +559,13 @@ fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
     }
 }
 
+/// Doc comment lines with the span of each (for `check`'s located warnings).
+type DocLines = Vec<(String, Span)>;
+
 /// Outer doc comments, read straight off the tokens (`#[doc = "…"]`); anything else that
 /// starts with `#` goes to the general attribute path (`#[allow(unused)]`, whose span is
 /// returned, or the error).
-fn outer_docs(input: ParseStream) -> syn::Result<(Vec<(String, Span)>, Option<Span>)> {
+fn outer_docs(input: ParseStream) -> syn::Result<(DocLines, Option<Span>)> {
     let mut lines = Vec::new();
     loop {
         let fast = input.step(|cursor| {
@@ -741,7 +744,7 @@ fn doc_line(text: &str) -> String {
 /// The text of doc lines; each line holding a character that symdyn's outputs drop
 /// ([`crate::embed::is_unsafe`]) is noted in `unsafe_doc` with its span, for `check`'s
 /// warning.
-fn checked(lines: Vec<(String, Span)>, unsafe_doc: &mut Vec<(Span, char)>) -> Vec<String> {
+fn checked(lines: DocLines, unsafe_doc: &mut Vec<(Span, char)>) -> Vec<String> {
     lines
         .into_iter()
         .map(|(text, span)| {
@@ -765,7 +768,7 @@ fn is_allow_unused(attr: &Attribute) -> bool {
 }
 
 /// Doc comment lines from `#[doc = "…"]` attributes; any other attribute is an error.
-fn docs(attrs: Vec<Attribute>) -> syn::Result<Vec<(String, Span)>> {
+fn docs(attrs: Vec<Attribute>) -> syn::Result<DocLines> {
     let mut lines = Vec::new();
     for attr in attrs {
         if let Meta::NameValue(nv) = &attr.meta

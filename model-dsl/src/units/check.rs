@@ -35,7 +35,7 @@ pub(super) struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    pub fn new(ast: &'a ModelAst) -> Checker<'a> {
+    pub(crate) fn new(ast: &'a ModelAst) -> Checker<'a> {
         let params = ast
             .items
             .iter()
@@ -55,7 +55,7 @@ impl<'a> Checker<'a> {
     }
 
     /// The dimension of a declaration's bracket, recording it under `name`.
-    pub fn declare(&mut self, name: &Ident, unit: &Option<Unit>) -> Known {
+    pub(crate) fn declare(&mut self, name: &Ident, unit: &Option<Unit>) -> Known {
         let params = &self.params;
         let d = match unit {
             None => None,
@@ -67,7 +67,7 @@ impl<'a> Checker<'a> {
         d
     }
 
-    pub fn declare_table(
+    pub(crate) fn declare_table(
         &mut self,
         name: &Ident,
         columns: &'a [Ident],
@@ -83,7 +83,7 @@ impl<'a> Checker<'a> {
     }
 
     /// A top-level `let`: its value's dimension, for the terms that use it.
-    pub fn define(&mut self, l: &Let) {
+    pub(crate) fn define(&mut self, l: &Let) {
         let d = self
             .dim(&l.value, &Vec::new())
             .map_err(|e| self.errors.push(e))
@@ -93,12 +93,12 @@ impl<'a> Checker<'a> {
     }
 
     /// The dimension of name `name`, if it has one.
-    pub fn name_dim(&self, name: &str) -> Known {
+    pub(crate) fn name_dim(&self, name: &str) -> Known {
         self.names.get(name).cloned().flatten()
     }
 
     /// Checks every additive term of `e` against `expected` (`what` names it in messages).
-    pub fn terms(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+    pub(crate) fn terms(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
         match e {
             ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
                 self.terms(first, expected, what, locals);
@@ -212,7 +212,7 @@ impl<'a> Checker<'a> {
     /// The dimension of an expression, `None` if a symbol in it has no unit; an error
     /// where its parts disagree (a sum of different units, a function of a quantity
     /// with a unit).
-    pub fn dim(&mut self, e: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
+    pub(crate) fn dim(&mut self, e: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
         self.dim_expecting(e, locals, None)
     }
 

@@ -6,7 +6,7 @@ use std::fmt;
 
 /// The bases, in display order. The radian is last: it is dimensionless for every
 /// comparison ([`Dim::same`]) and kept only so that printed units read `N*m/rad`.
-pub const BASES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+pub(crate) const BASES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
 const RAD: usize = 7;
 
 /// Exponents of `BASES`, each in the symbolic engine's normal form (`Expr::expand`),
@@ -18,14 +18,14 @@ pub struct Dim {
 
 impl Dim {
     /// A dimensionless quantity.
-    pub fn one() -> Dim {
+    pub(crate) fn one() -> Dim {
         Dim {
             exps: std::array::from_fn(|_| Expr::zero()),
         }
     }
 
     /// One base (an index of `BASES`) to the first power.
-    pub fn base(i: usize) -> Dim {
+    pub(crate) fn base(i: usize) -> Dim {
         let mut d = Dim::one();
         d.exps[i] = Expr::one();
         d
@@ -41,22 +41,22 @@ impl Dim {
     }
 
     /// The unit of energy, J = kg*m^2/s^2.
-    pub fn energy() -> Dim {
+    pub(crate) fn energy() -> Dim {
         Dim::mks(1, 2, -2)
     }
 
     /// The unit of power, W = J/s.
-    pub fn power() -> Dim {
+    pub(crate) fn power() -> Dim {
         Dim::mks(1, 2, -3)
     }
 
     /// The unit of time, s.
-    pub fn second() -> Dim {
+    pub(crate) fn second() -> Dim {
         Dim::base(2)
     }
 
     /// The product's dimension (exponents add).
-    pub fn mul(&self, other: &Dim) -> Dim {
+    pub(crate) fn mul(&self, other: &Dim) -> Dim {
         Dim {
             exps: std::array::from_fn(|i| {
                 let (a, b) = (&self.exps[i], &other.exps[i]);
@@ -87,7 +87,7 @@ impl Dim {
     }
 
     /// Equal up to the radian (which is dimensionless).
-    pub fn same(&self, other: &Dim) -> bool {
+    pub(crate) fn same(&self, other: &Dim) -> bool {
         self.exps[..RAD] == other.exps[..RAD]
     }
 

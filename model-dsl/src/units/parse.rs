@@ -18,11 +18,11 @@ const DERIVED: [(&str, [i64; 3]); 5] = [
 ];
 
 /// What a bracket may hold, for messages.
-pub const ALLOWED: &str = "a unit is a product of unit names (kg, m, s, A, K, mol, cd, rad, \
+pub(crate) const ALLOWED: &str = "a unit is a product of unit names (kg, m, s, A, K, mol, cd, rad, \
      N, J, W, Pa, Hz) with `*`, `/` and `^`, or `1` for none";
 
 /// The dimension of a unit name.
-pub fn unit_name(name: &str) -> Option<Dim> {
+pub(crate) fn unit_name(name: &str) -> Option<Dim> {
     if let Some(i) = BASES.iter().position(|b| *b == name) {
         return Some(Dim::base(i));
     }
@@ -33,7 +33,7 @@ pub fn unit_name(name: &str) -> Option<Dim> {
 }
 
 /// The dimension of a unit bracket; `is_param` tells which names may appear in exponents.
-pub fn unit_dim(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<Dim, Diagnostic> {
+pub(crate) fn unit_dim(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<Dim, Diagnostic> {
     match e {
         ExprAst::Num { value, .. } if value.is_one() => Ok(Dim::one()),
         ExprAst::Name(id) => name_dim(id, is_param),
@@ -75,7 +75,7 @@ fn name_dim(id: &Ident, is_param: &dyn Fn(&str) -> bool) -> Result<Dim, Diagnost
 }
 
 /// An exponent: numbers and parameters with `+ - * / ^`, in normal form.
-pub fn exponent(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<Expr, Diagnostic> {
+pub(crate) fn exponent(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<Expr, Diagnostic> {
     let bad = |msg: &str| Diagnostic::error(e.span(), msg.to_string()).to(e.end_span());
     let x = match e {
         ExprAst::Num { value, .. } => {

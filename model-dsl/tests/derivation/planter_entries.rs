@@ -91,7 +91,11 @@ fn unused_parameters_are_allowed_and_otherwise_warnings_not_errors() {
     assert!(d.model.warnings.is_empty());
     assert_eq!(d.model.param("h1").unwrap().value, 0.9);
     assert_eq!(d.model.param("h2").unwrap().value, 0.6);
-    let text = std::fs::read_to_string("models/shallot_planter.sdm").unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/shallot_planter.sdm"
+    ))
+    .unwrap();
     let bare = derive_source("m.sdm", &text.replace("#[allow(unused)] ", "")).unwrap();
     let warnings: Vec<&str> = bare
         .model

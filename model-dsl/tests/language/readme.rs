@@ -39,11 +39,14 @@ fn blocks(markdown: &str) -> Vec<Block> {
     out
 }
 
-/// README.md and every `docs/*.md`, sorted.
+/// The repository's root (this crate is `model-dsl/`).
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+
+/// README.md and every `docs/*.md`, sorted, as paths relative to the root.
 fn documents() -> Vec<PathBuf> {
-    let mut docs: Vec<PathBuf> = std::fs::read_dir("docs")
+    let mut docs: Vec<PathBuf> = std::fs::read_dir(Path::new(ROOT).join("docs"))
         .unwrap()
-        .map(|e| e.unwrap().path())
+        .map(|e| Path::new("docs").join(e.unwrap().file_name()))
         .filter(|p| p.extension().is_some_and(|e| e == "md"))
         .collect();
     docs.sort();
@@ -64,7 +67,7 @@ fn declares_a_model(text: &str) -> bool {
 fn every_model_block_of_the_readme_and_the_guide_derives() {
     let mut derived = Vec::new();
     for doc in documents() {
-        let text = std::fs::read_to_string(&doc).unwrap();
+        let text = std::fs::read_to_string(Path::new(ROOT).join(&doc)).unwrap();
         for b in blocks(&text) {
             let place = format!("{} (block at line {})", doc.display(), b.line);
             if b.info != "sdm" {
