@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent check of `symdyn derive models/shallot_planter.sdm --format json` with SymPy.
 
-Builds T, V, D of the spec (shared/spec/shallot-planter.md) in SymPy, applies the full
+Builds T, V, D of the spec (docs/shallot-planter.md) in SymPy, applies the full
 Euler–Lagrange equations, linearizes them by Jacobians at q = q' = u = u' = 0, and compares
 M, C, K, E0, E1, G and the state-space A, B, D with symdyn's JSON (relative 1e-9), plus the
 symbolic K[zt, zt].

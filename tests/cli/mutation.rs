@@ -257,10 +257,24 @@ fn single_token_edits_through_check_in_process() {
     );
 }
 
+/// A run that ended in a way no input may cause: a panic, a hang, an unlocated or empty
+/// error message.
+struct Unacceptable(String);
+
+impl std::fmt::Display for Unacceptable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
 /// How a run of the binary ended.
 /// `model` is the model text's file, whose errors must be located (not a JSON's: its
 /// errors name the key).
-fn classify(code: Option<i32>, stderr: &str, model: Option<&str>) -> Result<&'static str, String> {
+fn classify(
+    code: Option<i32>,
+    stderr: &str,
+    model: Option<&str>,
+) -> Result<&'static str, Unacceptable> {
     // The location must be the error's, not a warning's printed before it.
     let error: String = stderr
         .split("\n\n")
@@ -269,12 +283,16 @@ fn classify(code: Option<i32>, stderr: &str, model: Option<&str>) -> Result<&'st
     match code {
         Some(0) => Ok("exit 0"),
         // `error:` on every message is point 6's; here a message is enough.
-        Some(1) if stderr.trim().is_empty() => Err("exit 1 without a message".to_string()),
-        Some(1) if model.is_some_and(|f| error.contains(f) && !located(&error, f)) => Err(format!(
-            "exit 1 naming the model without a location: {stderr}"
-        )),
+        Some(1) if stderr.trim().is_empty() => {
+            Err(Unacceptable("exit 1 without a message".to_string()))
+        }
+        Some(1) if model.is_some_and(|f| error.contains(f) && !located(&error, f)) => {
+            Err(Unacceptable(format!(
+                "exit 1 naming the model without a location: {stderr}"
+            )))
+        }
         Some(1) => Ok("exit 1, message"),
-        other => Err(format!("exit {other:?}: {stderr}")),
+        other => Err(Unacceptable(format!("exit {other:?}: {stderr}"))),
     }
 }
 

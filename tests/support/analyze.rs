@@ -1,5 +1,5 @@
 //! Hand-assembled models for the analysis tests, built numerically from the formulas of
-//! `shared/spec/shallot-planter.md` (independently of model-dsl's derivation), and a
+//! `docs/shallot-planter.md` (independently of model-dsl's derivation), and a
 //! 2-DOF quarter car.
 
 #![allow(dead_code)]

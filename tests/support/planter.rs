@@ -1,5 +1,5 @@
 //! An independent numeric assembly of the shallot planter's matrices straight from the
-//! spec (`shared/spec/shallot-planter.md`): wheel deformation vectors, coupling
+//! spec (`docs/shallot-planter.md`): wheel deformation vectors, coupling
 //! differences and the linearized Bekker stiffness, written by hand without the symbolic
 //! engine. Shared by the tests that check the derivation against it; `chain.rs` is the
 //! N-mass chain model text of the large-model tests.
