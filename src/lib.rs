@@ -5,6 +5,7 @@
 
 pub mod analysis;
 pub mod calibrate;
+pub mod calibration_note;
 pub mod diff;
 pub mod fmu;
 pub mod load;

@@ -20,32 +20,8 @@
 use std::f64::consts::PI;
 
 use super::rng::Rng;
+pub use super::study::CaseKind;
 use super::study::{ISO_N0, InputRole, Plan, Track};
-
-/// The three terrain cases of the paper's Section 3.2.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CaseKind {
-    /// Sinusoidal terrain (and force) profile.
-    Harmonic,
-    /// ISO 8608 random profile.
-    Random,
-    /// Half-sine bump.
-    Pulse,
-}
-
-impl CaseKind {
-    /// The cases in report order.
-    pub const ALL: [CaseKind; 3] = [CaseKind::Harmonic, CaseKind::Random, CaseKind::Pulse];
-
-    /// The case's name in files and the report (`harmonic`, `random`, `pulse`).
-    pub fn name(self) -> &'static str {
-        match self {
-            CaseKind::Harmonic => "harmonic",
-            CaseKind::Random => "random",
-            CaseKind::Pulse => "pulse",
-        }
-    }
-}
 
 /// Sampled inputs of one case: `u[k*m + i]` is input i at t_k = k·Δt, `udot` its rate.
 #[derive(Clone, Debug)]

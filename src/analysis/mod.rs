@@ -34,6 +34,7 @@ pub mod frf;
 pub mod margins;
 pub mod metrics;
 pub mod modal;
+pub mod mode_match;
 pub mod model;
 pub mod outdir;
 pub mod reduced;

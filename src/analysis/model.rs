@@ -310,8 +310,8 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
         .collect();
     let all = der.param_values(values)?;
     let mut notes = Vec::new();
-    if let Some(note) = params.and_then(|p| Some((p, crate::calibrate::note::read(p)?))) {
-        notes.push(crate::calibrate::note::describe(note.0, &note.1));
+    if let Some(note) = params.and_then(|p| Some((p, crate::calibration_note::read(p)?))) {
+        notes.push(crate::calibration_note::describe(note.0, &note.1));
     }
     if let Some(p) = params {
         notes.push(format!(

@@ -7,7 +7,7 @@
 //! the very same input samples u as the full system in every case, so its outputs differ
 //! from the full model's only by the frozen coordinates' motion. For each remaining output
 //! (coordinates and their rates, by name) the RMS and peak |y| of both are compared; modes
-//! are matched by MAC over the remaining coordinates ([`crate::diff::modes`]).
+//! are matched by MAC over the remaining coordinates ([`super::mode_match`]).
 
 use std::fmt::Write;
 
@@ -16,9 +16,9 @@ use model_dsl::format::Style::{Display, Fixed};
 use super::error::NumericError;
 use super::excitation::CaseKind;
 use super::metrics::{self, OutputStats};
+use super::mode_match::{self, ModalSide, ModeComparison};
 use super::model::SystemError;
 use super::{Results, System, sim, study::Plan};
-use crate::diff::modes::{self, ModalSide, ModeComparison};
 
 /// One output of both models in one case.
 #[derive(Clone, Debug)]
@@ -129,7 +129,7 @@ pub fn compare(
     let (Some(full_side), Some(reduced_side)) = (side(model), side(&reduced)) else {
         return Err(SystemError::FreezeNeedsMatrices.into());
     };
-    let modes = modes::compare(full_side, reduced_side).map_err(modes_error)?;
+    let modes = mode_match::compare(full_side, reduced_side).map_err(modes_error)?;
     let eig = reduced
         .ss
         .eigenvalues()
@@ -230,7 +230,7 @@ pub fn section(w: &mut String, n: usize, model: &System, red: &Reduction) {
         w,
         "Modes matched by MAC over the {} remaining coordinates (MAC ≥ {}):\n",
         m.shared.len(),
-        crate::diff::modes::MAC_MATCH
+        mode_match::MAC_MATCH
     );
     let _ = writeln!(
         w,

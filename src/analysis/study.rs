@@ -73,6 +73,7 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use super::{InputKind, System};
+pub use case::CaseKind;
 
 /// What is wrong with a study file, or with it against the model.
 #[derive(Debug, Error)]
@@ -229,6 +230,7 @@ pub enum StudyError {
     NoFrfInput,
 }
 
+mod case;
 pub mod claims;
 pub mod cost;
 pub mod locate;

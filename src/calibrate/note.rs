@@ -1,30 +1,18 @@
 //! The parameter file `symdyn calibrate` writes: `name = value` lines (what `--params`
 //! and the generated code's `Params` names accept), each calibrated value with its bounds
 //! and their reason as a comment, and a `[calibration]` table that says which values are
-//! calibrated and against which targets (parameter files skip that table; the report of
+//! calibrated and against which targets ([`CalibrationNote`], in
+//! [`crate::calibration_note`]: parameter files skip that table; the report of
 //! `analyze --params` quotes it).
 
 use std::fmt::Write;
 use std::path::Path;
 
 use model_dsl::ParamValues;
-use serde::{Deserialize, Serialize};
 
 use super::Calibration;
 use super::targets::Targets;
-
-/// The `[calibration]` table.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct CalibrationNote {
-    /// The targets file it was calibrated against.
-    pub targets_file: String,
-    /// The calibrated parameters.
-    pub calibrated: Vec<String>,
-    /// Each target and the value reached.
-    pub targets: Vec<String>,
-    /// Iterations and whether every target was met.
-    pub outcome: String,
-}
+use crate::calibration_note::CalibrationNote;
 
 /// A TOML string literal.
 fn quoted(s: &str) -> String {
@@ -97,31 +85,4 @@ pub fn parameter_file(
     let _ = writeln!(o, "targets = [{}]", list(&note.targets));
     let _ = writeln!(o, "outcome = {}", quoted(&note.outcome));
     o
-}
-
-/// The `[calibration]` table of a parameter file, if it has one.
-pub fn read(path: &Path) -> Option<CalibrationNote> {
-    #[derive(Deserialize)]
-    struct File {
-        calibration: Option<CalibrationNote>,
-    }
-    let text = model_dsl::input::read_text(path, "parameter file").ok()?;
-    toml::from_str::<File>(&text).ok()?.calibration
-}
-
-/// The report's note on a calibrated parameter file.
-pub fn describe(path: &Path, note: &CalibrationNote) -> String {
-    format!(
-        "`{}` is a calibrated parameter set (`symdyn calibrate`, targets file `{}`): {} \
-         calibrated against {}; {}",
-        path.display(),
-        note.targets_file,
-        note.calibrated
-            .iter()
-            .map(|c| format!("`{c}`"))
-            .collect::<Vec<_>>()
-            .join(", "),
-        note.targets.join("; "),
-        note.outcome
-    )
 }

@@ -9,13 +9,12 @@
 //!   names of its row and column (`K[z1, phi1]`). An entry *appeared* (zero before),
 //!   *disappeared* (zero after) or *changed*: its normal form differs (the engine's
 //!   canonical form, so equal expressions are equal trees) or its value does;
-//! - modes: matched by the modal assurance criterion ([`modes`]).
+//! - modes: matched by the modal assurance criterion ([`crate::analysis::mode_match`]).
 //!
 //! The derived equations are *equal* when nothing of the above differs: the exit code 0 of
 //! `symdyn diff`. Mode shifts follow from entry changes, so they never differ alone.
 
 pub mod cli;
-pub mod modes;
 pub mod render;
 pub mod revision;
 
@@ -26,7 +25,8 @@ use model_dsl::output::display;
 use model_dsl::{Derivation, LinearSystem, ParamValues, StateSpace};
 
 use crate::Loaded;
-pub use modes::{ModeComparison, ModeSummary};
+use crate::analysis::mode_match::{self, ModalSide};
+pub use crate::analysis::mode_match::{ModeComparison, ModeSummary};
 pub use revision::RevisionError;
 
 /// Why `symdyn diff` could not compare (exit code 2).
@@ -183,6 +183,15 @@ impl<'a> Side<'a> {
             ss,
         })
     }
+
+    /// The side's modes as [`mode_match`] compares them.
+    pub fn modal(&self) -> ModalSide<'_> {
+        ModalSide {
+            ss: &self.ss,
+            coordinates: &self.sys.coordinates,
+            mass: &self.sys.m,
+        }
+    }
 }
 
 /// Compares two loaded models; `old_label` and `new_label` name them in the output.
@@ -227,8 +236,8 @@ pub fn compare(
             })
         })
         .collect();
-    let modes = modes::compare(modes::ModalSide::of_side(&a), modes::ModalSide::of_side(&b))
-        .map_err(|(side, source)| DiffError::Modes {
+    let modes =
+        mode_match::compare(a.modal(), b.modal()).map_err(|(side, source)| DiffError::Modes {
             model: if side == 0 { old_label } else { new_label }.to_string(),
             source,
         })?;

@@ -8,8 +8,8 @@ use std::fmt::Write;
 
 use model_dsl::format::Style::{self, Display, Exact, Fixed, Signed};
 
-use super::modes::{MAC_MATCH, ModePair, ModeSummary};
 use super::{Declaration, Declarations, EntryChange, EntryForm, ModelDiff};
+use crate::analysis::mode_match::{MAC_MATCH, ModePair, ModeSummary};
 
 /// The output formats of `symdyn diff`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -39,6 +39,8 @@ use std::path::Path;
 use serde::Deserialize;
 use thiserror::Error;
 
+use crate::analysis::study::CaseKind;
+
 /// Grid or Monte Carlo.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -271,7 +273,7 @@ impl Spec {
             }
         }
         if let Some(t) = &self.time_domain {
-            if super::time_domain::case_kind(&t.case).is_none() {
+            if CaseKind::from_name(&t.case).is_none() {
                 return Err(format!(
                     "time_domain: case `{}` is not harmonic, random or pulse",
                     t.case

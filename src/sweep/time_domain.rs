@@ -55,11 +55,6 @@ pub fn study_path(spec: &TimeDomainSpec, spec_path: &Path, model: &Path) -> Opti
     }
 }
 
-/// The case named in a spec (checked by `Spec::check`).
-pub fn case_kind(name: &str) -> Option<CaseKind> {
-    CaseKind::ALL.into_iter().find(|k| k.name() == name)
-}
-
 impl TimeDomain {
     /// Resolves the study of `spec` against `loaded` and generates its case's inputs.
     pub fn new(
@@ -73,7 +68,7 @@ impl TimeDomain {
             None => StudyFile::default(),
         };
         let plan = study::resolve(&file, study, &system)?;
-        let kind = case_kind(&spec.case).unwrap_or(CaseKind::Harmonic);
+        let kind = CaseKind::from_name(&spec.case).unwrap_or(CaseKind::Harmonic);
         let outputs = spec
             .outputs
             .iter()

@@ -27,8 +27,8 @@ use std::fmt;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, Unexpected, Visitor};
 
+use super::CaseKind;
 use super::StudyError;
-use crate::analysis::excitation::CaseKind;
 
 /// The `[source]` table: where the claims come from, and how the report refers to it.
 #[derive(Clone, Debug, Deserialize, PartialEq)]

@@ -2,7 +2,7 @@
 //!
 //! A mode is an eigenvalue λ of A with Im λ ≥ 0 (one per conjugate pair; a real
 //! eigenvalue is a mode of its own) and its shape φ, the coordinate part of A's right
-//! eigenvector ([`crate::analysis::modal::eigenvector`]). Two models need not have the
+//! eigenvector ([`super::modal::eigenvector`]). Two models need not have the
 //! same coordinates, so shapes are compared over the coordinates both have (by name):
 //!
 //! ```text
@@ -20,7 +20,7 @@ use model_dsl::StateSpace;
 use model_dsl::modal::{damping_ratio, natural_frequency_hz};
 use nalgebra::{Complex, DMatrix};
 
-use crate::analysis::modal::{eigenvector, modes};
+use super::modal::{eigenvector, modes};
 
 /// The smallest MAC of a matched pair: above it a shape is more alike than unlike its
 /// partner (the shared coordinates' part of the shape).
@@ -131,17 +131,6 @@ pub struct ModalSide<'a> {
     pub coordinates: &'a [String],
     /// M.
     pub mass: &'a DMatrix<f64>,
-}
-
-impl<'a> ModalSide<'a> {
-    /// The side of a diff (the derivation at its values).
-    pub fn of_side(r: &'a super::Side) -> ModalSide<'a> {
-        ModalSide {
-            ss: &r.ss,
-            coordinates: &r.sys.coordinates,
-            mass: &r.sys.m,
-        }
-    }
 }
 
 /// A side's modes and their shapes over `shared` (coordinate names).
