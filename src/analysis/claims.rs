@@ -517,7 +517,7 @@ fn peak_in_band(ctx: &Ctx, names: &[String], [lo, hi]: [f64; 2]) -> Verdict {
         .collect();
     let evidence = format!(
         "FRF peaks (input {}): {}",
-        super::report::frf_input_desc(ctx.model, ctx.plan),
+        super::frf::input_description(ctx.model, ctx.plan),
         found.join(", ")
     );
     Ok((Some(holds), evidence))

@@ -32,7 +32,8 @@
 //! a displacement input u = U e^{jωt} automatically carries u̇ = jωU: no separate rate
 //! input is needed.
 
-use super::SMALL_MODEL_STATES;
+use super::study::Plan;
+use super::{SMALL_MODEL_STATES, System};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use model_dsl::StateSpace;
@@ -721,6 +722,22 @@ fn golden_max(mut a: f64, mut b: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f6
         }
     }
     if m1 > m2 { (x1, m1) } else { (x2, m2) }
+}
+
+/// What drives the FRF, in words ("input q1 = q2 = … in phase").
+pub fn input_description(model: &System, plan: &Plan) -> String {
+    let names: Vec<&str> = plan
+        .frf_inputs
+        .iter()
+        .map(|&i| model.ss.inputs[i].as_str())
+        .collect();
+    if names.is_empty() {
+        "none (the model has no inputs)".to_string()
+    } else if names.len() == 1 {
+        names[0].to_string()
+    } else {
+        format!("{} in phase", names.join(" = "))
+    }
 }
 
 #[cfg(test)]

@@ -36,6 +36,7 @@ pub mod metrics;
 pub mod modal;
 pub mod mode_match;
 pub mod model;
+pub mod numeric_error;
 pub mod outdir;
 pub mod reduced;
 pub mod report;
@@ -416,7 +417,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         sensitivities: None,
         shown: (0..p).collect(),
     };
-    results.shown = selection::choose(model, plan, &results);
+    results.shown = selection::choose(model, &plan.free_coordinates, plan.all_outputs, &results);
     if !keep_all {
         stages.start("shown outputs' time series");
         record_shown(model, plan, &disc, &mut results);

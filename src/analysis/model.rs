@@ -20,7 +20,7 @@ use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::DMatrix;
 use thiserror::Error;
 
-use super::error::NumericError;
+use super::numeric_error::NumericError;
 use crate::Loaded;
 
 pub use model_dsl::model::InputKind;

@@ -189,22 +189,6 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
     Ok(())
 }
 
-/// What drives the FRF, in words ("input q1 = q2 = … in phase").
-pub fn frf_input_desc(model: &System, plan: &Plan) -> String {
-    let names: Vec<&str> = plan
-        .frf_inputs
-        .iter()
-        .map(|&i| model.ss.inputs[i].as_str())
-        .collect();
-    if names.is_empty() {
-        "none (the model has no inputs)".to_string()
-    } else if names.len() == 1 {
-        names[0].to_string()
-    } else {
-        format!("{} in phase", names.join(" = "))
-    }
-}
-
 /// summary.json.
 pub fn summary(model: &System, plan: &Plan, r: &Results) -> Value {
     let ss = &model.ss;
@@ -245,7 +229,7 @@ pub fn summary(model: &System, plan: &Plan, r: &Results) -> Value {
         "rms": per_case(&|s| s.rms),
         "peak": per_case(&|s| s.peak),
         "crest": per_case(&|s| s.crest),
-        "frf_input": frf_input_desc(model, plan),
+        "frf_input": super::frf::input_description(model, plan),
         "frf_peak_hz": Value::Object(peaks),
         "claims": r.claims.iter().map(claim_json).collect::<Vec<_>>(),
         "study": {
@@ -804,7 +788,7 @@ fn frf_section(w: &mut String, n: usize, model: &System, plan: &Plan, r: &Result
          other inputs zero; the rates u̇ = jωu are contained in the state-space form), on {} \
          log-spaced points from {} to {} Hz (grid step {} %). Peak frequencies are refined \
          between the grid points to the true maximum of |H| (golden-section search).\n",
-        frf_input_desc(model, plan),
+        super::frf::input_description(model, plan),
         r.frf.freqs_hz.len(),
         num(plan.frf_f_min),
         num(plan.frf_f_max),
@@ -918,7 +902,7 @@ pub fn write_figures_and_csvs(
     r: &Results,
 ) -> Result<(f64, f64), OutputError> {
     let figs = dir.join("figures");
-    let desc = frf_input_desc(model, plan);
+    let desc = super::frf::input_description(model, plan);
     let timed = |f: &dyn Fn() -> Result<(), OutputError>| -> Result<f64, OutputError> {
         let t0 = std::time::Instant::now();
         f()?;

@@ -15,19 +15,18 @@
 
 use super::Results;
 use super::System;
-use super::study::Plan;
 
 /// Up to this many outputs, every output is shown.
 pub const ALL_OUTPUTS_UP_TO: usize = 40;
 /// Above it, how many outputs of each unit are shown (the largest peaks).
 pub const LARGEST: usize = 10;
 
-/// The outputs to show, ascending: every output for a small model or with
-/// `plan.all_outputs`,
-/// otherwise the selection of the module docs.
-pub fn choose(model: &System, plan: &Plan, r: &Results) -> Vec<usize> {
+/// The outputs to show, ascending: every output for a small model or with `all`
+/// (the study plan's `all_outputs`), otherwise the selection of the module docs, with
+/// `free_coordinates` the plan's free-response coordinates.
+pub fn choose(model: &System, free_coordinates: &[usize], all: bool, r: &Results) -> Vec<usize> {
     let p = model.ss.c.nrows();
-    if shows_every_output(p, plan.all_outputs) {
+    if shows_every_output(p, all) {
         return (0..p).collect();
     }
     let peak = |j: usize| {
@@ -38,7 +37,7 @@ pub fn choose(model: &System, plan: &Plan, r: &Results) -> Vec<usize> {
     };
     let frf = |j: usize| r.frf.peaks[j].map_or(0.0, |(_, m)| m);
     let mut keep = vec![false; p];
-    for &c in &plan.free_coordinates {
+    for &c in free_coordinates {
         keep[c] = true;
     }
     for u in &units(model) {
