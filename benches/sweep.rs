@@ -15,7 +15,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use symdyn::sweep::spec::{FrfSpec, read_spec};
-use symdyn::sweep::{Plan, evaluate, export, run, samples};
+use symdyn::sweep::{SweepPlan as Plan, evaluate, export, run, samples};
 
 fn bench(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

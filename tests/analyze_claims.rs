@@ -8,7 +8,7 @@ use analyze_support::*;
 use model_dsl::LinearSystem;
 use model_dsl::model::InputKind;
 use nalgebra::{DMatrix, DVector};
-use symdyn::analysis::claims::Claim;
+use symdyn::analysis::claim_verdicts::Claim;
 use symdyn::analysis::study::{self, Plan};
 use symdyn::analysis::{Results, Stages, System as Model, analyze, report};
 

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use model_dsl::ParamValues;
 use symdyn::sweep::spec::{Spec, read_spec};
-use symdyn::sweep::{Plan, evaluate, run, samples};
+use symdyn::sweep::{SweepPlan as Plan, evaluate, run, samples};
 
 fn oscillator() -> model_dsl::parametric::ParametricSystem {
     model_dsl::derive_file(Path::new("tests/fixtures/sweep_oscillator.sdm"))

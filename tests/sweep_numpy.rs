@@ -12,7 +12,7 @@ use std::path::Path;
 use std::process::Command;
 
 use symdyn::sweep::spec::read_spec;
-use symdyn::sweep::{Plan, export, samples};
+use symdyn::sweep::{SweepPlan as Plan, export, samples};
 
 #[test]
 fn numpy_recomputes_the_planter_sweep_samples() {

@@ -99,7 +99,7 @@ pub fn load_model_at(
             if equilibrium {
                 loaded = loaded.at_equilibrium()?;
             }
-            let model = super::model::from_loaded(&loaded, params)?;
+            let model = super::system::from_loaded(&loaded, params)?;
             Ok((model, loaded.rendered_warnings()))
         }
     }
@@ -209,7 +209,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
 }
 
 /// `, 4 of 9 claims hold` for the last line; nothing for a study without claims.
-fn claims_tally(claims: &[super::claims::Claim]) -> String {
+fn claims_tally(claims: &[super::claim_verdicts::Claim]) -> String {
     if claims.is_empty() {
         return String::new();
     }

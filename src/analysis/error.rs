@@ -8,9 +8,9 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
-pub use super::model::SystemError;
 pub use super::numeric_error::NumericError;
 pub use super::study::StudyError;
+pub use super::system::SystemError;
 
 /// Any failure of `symdyn analyze`.
 #[derive(Debug, Error)]

@@ -23,7 +23,7 @@
 
 use super::metrics::OutputStats;
 use super::study::Plan;
-use super::study::claims::{ClaimKind, ClaimSpec, Measure, Top};
+use super::study::claim_specs::{ClaimKind, ClaimSpec, Measure, Top};
 use super::{Results, System};
 
 /// The margin of `spec` on `model` analysed into `r` under `plan` (module docs); `None`
@@ -142,7 +142,7 @@ fn measure(s: &OutputStats, m: Measure) -> f64 {
 }
 
 fn free_decay(r: &Results, peak_factor: f64, final_factor: f64) -> Option<f64> {
-    let (size, peak, last) = super::claims::free_extremes(r)?;
+    let (size, peak, last) = super::claim_verdicts::free_extremes(r)?;
     Some(
         (peak_factor * size / peak)
             .ln()

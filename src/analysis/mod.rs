@@ -3,7 +3,7 @@
 //! Section 3.2 of the shallot-planter paper) come from its study file.
 //!
 //! Stages, one module each:
-//! - [`model`]: load a model (a `.sdm` file through `model-dsl`, or the JSON of
+//! - [`system`]: load a model (a `.sdm` file through `model-dsl`, or the JSON of
 //!   `symdyn derive --format json`) into a [`System`] (state space, mass matrix, input kinds);
 //! - [`study`]: the study file (which inputs are terrain and where, speeds, profiles) and its
 //!   resolution against the model into a [`study::Plan`];
@@ -13,17 +13,18 @@
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
 //! - [`sensitivity`]: `--sensitivities`, what moves the modes and the FRF peaks;
-//! - `claims`: the study file's claims checked against our numbers; [`margins`]: by how
-//!   much each holds or fails (the targets of `symdyn calibrate`);
+//! - [`claim_verdicts`]: the study file's claims checked against our numbers; [`margins`]:
+//!   by how much each holds or fails (the targets of `symdyn calibrate`);
 //! - [`selection`]: which outputs a large model's report shows and its CSV files hold;
-//! - [`reduced`]: a reduced model (coordinates frozen) against the full one;
+//! - [`reduced`]: a reduced model (coordinates frozen) against the full one, its modes
+//!   matched by [`mode_match`] (the MAC matching `symdyn diff` uses too);
 //! - [`sections`]: the report's numbered sections, declared in one ordered list;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
 //!   an [`outdir::OutDir`]; [`decimal`]: the time-series CSV numbers, written fast;
-//! - [`error`]: the errors of every stage;
+//! - [`error`]: the errors of every stage ([`numeric_error`]: the numeric ones);
 //! - [`cli`]: the `analyze` subcommand.
 
-pub mod claims;
+pub mod claim_verdicts;
 pub mod cli;
 pub mod decimal;
 pub mod equilibrium;
@@ -35,7 +36,6 @@ pub mod margins;
 pub mod metrics;
 pub mod modal;
 pub mod mode_match;
-pub mod model;
 pub mod numeric_error;
 pub mod outdir;
 pub mod reduced;
@@ -47,6 +47,7 @@ pub mod sensitivity;
 mod sensitivity_report;
 pub mod sim;
 pub mod study;
+pub mod system;
 
 use std::time::Instant;
 
@@ -54,7 +55,7 @@ use model_dsl::format::Style;
 use nalgebra::{DMatrix, DVector};
 
 pub use error::{AnalysisError, NumericError};
-pub use model::{InputKind, System};
+pub use system::{InputKind, System};
 
 use excitation::{CaseKind, Excitation};
 use metrics::OutputStats;
@@ -169,7 +170,7 @@ pub struct Results {
     /// The frequency response.
     pub frf: FrfResult,
     /// The claims checked against the numbers.
-    pub claims: Vec<claims::Claim>,
+    pub claims: Vec<claim_verdicts::Claim>,
     /// The reduced model against this one (`analyze --freeze`).
     pub reduction: Option<reduced::Reduction>,
     /// Stage timings (filled in by the CLI).
@@ -423,7 +424,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         record_shown(model, plan, &disc, &mut results);
     }
     stages.start("claims");
-    results.claims = claims::evaluate(model, plan, &results);
+    results.claims = claim_verdicts::evaluate(model, plan, &results);
     stages.finish();
     Ok(results)
 }

@@ -16,8 +16,8 @@ use model_dsl::format::Style::{Display, Fixed};
 use super::excitation::CaseKind;
 use super::metrics::{self, OutputStats};
 use super::mode_match::{self, ModalSide, ModeComparison};
-use super::model::SystemError;
 use super::numeric_error::NumericError;
+use super::system::SystemError;
 use super::{Results, System, sim, study::Plan};
 
 /// One output of both models in one case.

@@ -21,14 +21,14 @@ use std::path::Path;
 
 use serde_json::{Map, Value, json};
 
-use super::claims::Claim;
+use super::claim_verdicts::Claim;
 use super::decimal::DisplayBuffer;
 use super::error::OutputError;
 use super::excitation::iso_band_power;
 use super::figures;
 use super::sections::{Numbering, Section};
 use super::selection;
-use super::study::claims::capitalized;
+use super::study::claim_specs::capitalized;
 use super::study::{InputRole, Plan, Track};
 use super::{Results, System};
 use model_dsl::format::{CompactBuffer, Style};

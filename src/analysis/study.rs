@@ -60,7 +60,7 @@
 //! points = 400         # log-spaced
 //! ```
 //!
-//! The claims of a source (`[source]`, `[[claim]]`) are documented in [`claims`].
+//! The claims of a source (`[source]`, `[[claim]]`) are documented in [`claim_specs`].
 //!
 //! Terrain convention: a track's profile is zero for x < 0 and starts at the reference
 //! axle's position at t = 0, so an input at `position` p sees `h(v·t − p)` and meets every
@@ -231,7 +231,7 @@ pub enum StudyError {
 }
 
 mod case;
-pub mod claims;
+pub mod claim_specs;
 pub mod cost;
 pub mod locate;
 
@@ -267,12 +267,12 @@ pub struct StudyFile {
     #[serde(default)]
     /// The frequency response.
     pub frf: Frf,
-    /// `[source]`: where the claims come from (the report's wording); see [`claims`].
+    /// `[source]`: where the claims come from (the report's wording); see [`claim_specs`].
     #[serde(rename = "source")]
-    pub claims_source: Option<claims::Source>,
-    /// What the source claims, checked against our numbers; see [`claims`].
+    pub claims_source: Option<claim_specs::Source>,
+    /// What the source claims, checked against our numbers; see [`claim_specs`].
     #[serde(default, rename = "claim")]
-    pub claims: Vec<claims::ClaimSpec>,
+    pub claims: Vec<claim_specs::ClaimSpec>,
     /// `[[equilibrium]]`: quantities the report evaluates at the static equilibrium
     /// (`analyze --equilibrium`).
     #[serde(default)]
@@ -620,7 +620,7 @@ pub struct Plan {
     /// Human-readable notes on every default that was derived from the model.
     pub notes: Vec<String>,
     /// The source's wording and its claims, in file order.
-    pub claims: claims::Claims,
+    pub claims: claim_specs::Claims,
     /// `analyze --all-outputs`: the report shows, and the CSV files hold, every output
     /// ([`super::selection`]).
     pub all_outputs: bool,
@@ -662,7 +662,7 @@ pub fn read_study(path: &Path) -> Result<StudyFile, StudyError> {
 /// Parses a study file's text.
 pub fn parse_study(text: &str) -> Result<StudyFile, StudyError> {
     let file = toml::from_str::<StudyFile>(text)?;
-    claims::check_unique_ids(&file.claims)?;
+    claim_specs::check_unique_ids(&file.claims)?;
     Ok(file)
 }
 
@@ -742,7 +742,7 @@ fn resolve_unlocated(
         frf_f_max: study.frf.f_max,
         frf_points: study.frf.points,
         notes,
-        claims: claims::Claims {
+        claims: claim_specs::Claims {
             source: study.claims_source.clone(),
             list: study.claims.clone(),
         },

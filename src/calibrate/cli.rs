@@ -97,7 +97,7 @@ fn claim_study(
         .ok_or(CalibrateError::NoStudy)?;
     let analysis = |e: AnalysisError| CalibrateError::Start(e.into());
     let file = study::read_study(&source).map_err(|e| analysis(e.into()))?;
-    let model = crate::analysis::model::from_loaded(loaded, args.params.as_deref())
+    let model = crate::analysis::system::from_loaded(loaded, args.params.as_deref())
         .map_err(|e| analysis(e.into()))?;
     Ok(Some(ClaimStudy {
         model,

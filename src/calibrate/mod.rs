@@ -44,7 +44,7 @@ use model_dsl::sensitivity::{ParameterDerivatives, SensitivityError};
 use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
-use crate::analysis::study::{Plan, StudyFile, claims::ClaimSpec};
+use crate::analysis::study::{Plan, StudyFile, claim_specs::ClaimSpec};
 use crate::analysis::{AnalysisError, Stages, System};
 use targets::{Quantity, Targets};
 

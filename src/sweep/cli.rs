@@ -9,7 +9,7 @@ use thiserror::Error;
 
 use super::spec::{self, Design, MAX_SAMPLES, SpecError};
 use super::{
-    Metrics, Plan, figures, grid_size, run as run_samples, samples, swept_names, time_domain,
+    Metrics, SweepPlan, figures, grid_size, run as run_samples, samples, swept_names, time_domain,
 };
 use crate::analysis::outdir::{OutDir, OutDirError};
 
@@ -198,7 +198,7 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     }
     let out = OutDir::prepare(&args.out)?;
     let list = samples(&spec, n as usize);
-    let mut plan = Plan::new(&spec, &ps);
+    let mut plan = SweepPlan::new(&spec, &ps);
     if let Some(t) = &spec.time_domain {
         let study = time_domain::study_path(t, &args.spec, &args.model);
         plan = plan.with_time_domain(time_domain::TimeDomain::new(t, study, &loaded)?);

@@ -14,7 +14,7 @@ use model_dsl::parametric::{EvaluationError, ParametricSystem};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
 
-use super::{Metrics, Plan, Sample, evaluate};
+use super::{Metrics, Sample, SweepPlan, evaluate};
 
 fn rows(m: &DMatrix<f64>) -> Value {
     (0..m.nrows())
@@ -46,7 +46,7 @@ pub enum ExportError {
 
 fn sample_json(
     ps: &ParametricSystem,
-    plan: &Plan,
+    plan: &SweepPlan,
     s: &Sample,
     i: usize,
 ) -> Result<Value, ExportError> {
@@ -73,7 +73,7 @@ fn sample_json(
 /// The plan and every sample's matrices and symdyn's results (module docs).
 pub fn samples_json(
     ps: &ParametricSystem,
-    plan: &Plan,
+    plan: &SweepPlan,
     samples: &[Sample],
 ) -> Result<Value, ExportError> {
     let list = samples

@@ -172,16 +172,16 @@ pub fn grid_size(spec: &Spec) -> f64 {
 
 /// What is fixed for every sample: the FRF's weights, output indices and grid, and the
 /// time-domain case.
-pub struct Plan {
+pub struct SweepPlan {
     weights: DVector<f64>,
     outputs: Vec<usize>,
     freqs: Vec<f64>,
     time_domain: Option<time_domain::TimeDomain>,
 }
 
-impl Plan {
+impl SweepPlan {
     /// The plan of `spec` for `ps`'s names (checked by [`Spec::check`] before).
-    pub fn new(spec: &Spec, ps: &ParametricSystem) -> Plan {
+    pub fn new(spec: &Spec, ps: &ParametricSystem) -> SweepPlan {
         let mut weights = DVector::zeros(ps.inputs.len());
         let (mut outputs, mut freqs) = (Vec::new(), Vec::new());
         if let Some(f) = &spec.frf {
@@ -195,7 +195,7 @@ impl Plan {
                 .collect();
             freqs = frf::log_space(f.f_min, f.f_max, f.points);
         }
-        Plan {
+        SweepPlan {
             weights,
             outputs,
             freqs,
@@ -204,8 +204,8 @@ impl Plan {
     }
 
     /// The plan with time-domain metrics per sample.
-    pub fn with_time_domain(self, time_domain: time_domain::TimeDomain) -> Plan {
-        Plan {
+    pub fn with_time_domain(self, time_domain: time_domain::TimeDomain) -> SweepPlan {
+        SweepPlan {
             time_domain: Some(time_domain),
             ..self
         }
@@ -215,7 +215,7 @@ impl Plan {
 /// The metrics of one sample (module docs), or why it has none.
 pub fn evaluate(
     ps: &ParametricSystem,
-    plan: &Plan,
+    plan: &SweepPlan,
     values: &ParamValues,
 ) -> Result<Metrics, String> {
     let sys = ps.linear_system(values).map_err(|e| e.to_string())?;
@@ -258,7 +258,7 @@ pub fn evaluate(
 /// called once per finished sample (the progress bar).
 pub fn run(
     ps: &ParametricSystem,
-    plan: &Plan,
+    plan: &SweepPlan,
     samples: &[Sample],
     tick: &(dyn Fn() + Sync),
 ) -> Vec<Result<Metrics, String>> {

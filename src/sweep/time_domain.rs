@@ -22,8 +22,8 @@ use thiserror::Error;
 use super::spec::TimeDomainSpec;
 use crate::Loaded;
 use crate::analysis::excitation::{self, CaseKind, Excitation};
-use crate::analysis::model::{SystemError, from_loaded};
 use crate::analysis::study::{self, StudyError, StudyFile};
+use crate::analysis::system::{SystemError, from_loaded};
 use crate::analysis::{metrics, sim};
 
 /// Why the time-domain metrics cannot be set up.

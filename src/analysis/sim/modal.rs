@@ -63,7 +63,7 @@ pub enum NotModal {
 
 /// One real coordinate (real λ) or two (a conjugate pair, stored as Re ζ, Im ζ).
 #[derive(Clone, Copy, Debug)]
-struct Mode {
+struct ModalBlock {
     /// Position of its first coordinate in w.
     at: usize,
     /// A conjugate pair.
@@ -77,7 +77,7 @@ struct Mode {
 /// The modal recurrence of one step size.
 #[derive(Clone, Debug)]
 pub struct ModalDiscretization {
-    modes: Vec<Mode>,
+    modes: Vec<ModalBlock>,
     /// m, the number of inputs.
     inputs: usize,
     /// h (φ1 − φ2)(λh) β, `modes × m` row-major: multiplies u_k.
@@ -256,7 +256,9 @@ impl ModalDiscretization {
 }
 
 /// The modes (real λ, and +Im λ of each pair) and the real basis T of the module docs.
-fn real_basis(evd: &model_dsl::EigenDecomposition) -> Result<(Vec<Mode>, Mat<f64>), NotModal> {
+fn real_basis(
+    evd: &model_dsl::EigenDecomposition,
+) -> Result<(Vec<ModalBlock>, Mat<f64>), NotModal> {
     let n = evd.values.len();
     let above = evd.values.iter().filter(|l| l.im > 0.0).count();
     let below = evd.values.iter().filter(|l| l.im < 0.0).count();
@@ -286,7 +288,7 @@ fn real_basis(evd: &model_dsl::EigenDecomposition) -> Result<(Vec<Mode>, Mat<f64
             continue;
         }
         let pair = l.im > 0.0;
-        modes.push(Mode {
+        modes.push(ModalBlock {
             at,
             pair,
             lambda: *l,

@@ -26,7 +26,7 @@ use super::excitation::CaseKind;
 use super::metrics::OutputStats;
 use super::modal::Stability;
 use super::study::Plan;
-use super::study::claims::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
+use super::study::claim_specs::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
 use super::{Results, System};
 use model_dsl::format::Style;
 
