@@ -7,9 +7,10 @@ use std::time::Instant;
 use model_dsl::format::Style;
 use thiserror::Error;
 
-use super::spec::{self, Design, MAX_SAMPLES, SpecError};
+use super::spec::{self, Design, MAX_SAMPLES, SpecError, SpecProblem};
 use super::{
-    Metrics, SweepPlan, figures, grid_size, run as run_samples, samples, swept_names, time_domain,
+    Metrics, SampleError, SweepPlan, figures, grid_size, run as run_samples, samples, swept_names,
+    time_domain,
 };
 use crate::analysis::outdir::{OutDir, OutDirError};
 
@@ -95,7 +96,7 @@ fn time_columns(spec: &spec::Spec) -> Vec<String> {
 }
 
 fn csv(
-    r: &[Result<Metrics, String>],
+    r: &[Result<Metrics, SampleError>],
     s: &[super::Sample],
     names: &[String],
     sets: &[String],
@@ -129,6 +130,7 @@ fn csv(
             }
             Err(e) => {
                 o.push_str(&",".repeat(columns.len()));
+                let e = e.to_string();
                 let _ = writeln!(o, ",\"{}\"", e.replace('"', "\"\"").replace('\n', " "));
             }
         }
@@ -180,7 +182,7 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let spec = spec::read_spec(&args.spec)?;
     let ps = loaded.derivation.parametric();
     let params: Vec<String> = ps.defaults.keys().cloned().collect();
-    let invalid = |what: String| SpecError::Invalid {
+    let invalid = |what: SpecProblem| SpecError::Invalid {
         path: args.spec.display().to_string(),
         what,
     };
@@ -191,10 +193,7 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
         Design::Grid => grid_size(&spec),
     };
     if !(1.0..=MAX_SAMPLES as f64).contains(&n) {
-        return Err(invalid(format!(
-            "{n} samples: between 1 and {MAX_SAMPLES} are allowed"
-        ))
-        .into());
+        return Err(invalid(SpecProblem::SampleCount(n)).into());
     }
     let out = OutDir::prepare(&args.out)?;
     let list = samples(&spec, n as usize);

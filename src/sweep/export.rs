@@ -14,7 +14,7 @@ use model_dsl::parametric::{EvaluationError, ParametricSystem};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
 
-use super::{Metrics, Sample, SweepPlan, evaluate};
+use super::{Metrics, Sample, SampleError, SweepPlan, evaluate};
 
 fn rows(m: &DMatrix<f64>) -> Value {
     (0..m.nrows())
@@ -35,12 +35,12 @@ pub enum ExportError {
         source: EvaluationError,
     },
     /// Its metrics cannot be computed.
-    #[error("sample {index}: {message}")]
+    #[error("sample {index}: {why}")]
     Metrics {
         /// The sample.
         index: usize,
         /// Why.
-        message: String,
+        why: SampleError,
     },
 }
 
@@ -58,10 +58,10 @@ fn sample_json(
         .and_then(|ss| ss.eigenvalues())
         .map_err(|e| ExportError::Metrics {
             index: i,
-            message: e.to_string(),
+            why: e.into(),
         })?;
-    let m: Metrics = evaluate(ps, plan, &s.values)
-        .map_err(|message| ExportError::Metrics { index: i, message })?;
+    let m: Metrics =
+        evaluate(ps, plan, &s.values).map_err(|why| ExportError::Metrics { index: i, why })?;
     Ok(json!({
         "M": rows(&sys.m), "C": rows(&sys.c), "K": rows(&sys.k),
         "E0": rows(&sys.e0), "E1": rows(&sys.e1),

@@ -30,6 +30,9 @@ use model_dsl::parametric::ParametricSystem;
 use nalgebra::DVector;
 use rayon::prelude::*;
 
+use model_dsl::parametric::EvaluationError;
+use thiserror::Error;
+
 use crate::analysis::frf;
 use crate::analysis::rng::Rng;
 use spec::{Design, Distribution, Spec};
@@ -212,15 +215,32 @@ impl SweepPlan {
     }
 }
 
+/// Why a sample has no metrics: the text of its CSV row's `error` column.
+#[derive(Debug, Error)]
+pub enum SampleError {
+    /// The matrices cannot be evaluated at the sample's values.
+    #[error("{0}")]
+    Matrices(#[from] EvaluationError),
+    /// The state-space form or the eigenvalues cannot be computed.
+    #[error("{0}")]
+    Numeric(#[from] model_dsl::NumericError),
+    /// jωI − A is singular at a frequency of the FRF grid.
+    #[error("jωI − A is singular on the FRF grid")]
+    FrfSingular,
+    /// The time-domain response is not finite.
+    #[error("{0}")]
+    TimeDomain(#[from] time_domain::ResponseNotFinite),
+}
+
 /// The metrics of one sample (module docs), or why it has none.
 pub fn evaluate(
     ps: &ParametricSystem,
     plan: &SweepPlan,
     values: &ParamValues,
-) -> Result<Metrics, String> {
-    let sys = ps.linear_system(values).map_err(|e| e.to_string())?;
-    let ss = sys.state_space().map_err(|e| e.to_string())?;
-    let eig = ss.eigenvalues().map_err(|e| e.to_string())?;
+) -> Result<Metrics, SampleError> {
+    let sys = ps.linear_system(values)?;
+    let ss = sys.state_space()?;
+    let eig = ss.eigenvalues()?;
     let (max_re, _) = model_dsl::modal::stability(&eig);
     let nonzero = eig.iter().filter(|l| l.norm() > 0.0);
     let min_zeta = nonzero
@@ -232,8 +252,7 @@ pub fn evaluate(
         .fold(f64::INFINITY, f64::min);
     let mut peaks = Vec::new();
     if !plan.outputs.is_empty() {
-        let h = frf::response(&ss, &plan.weights, &plan.freqs)
-            .ok_or("jωI − A is singular on the FRF grid")?;
+        let h = frf::response(&ss, &plan.weights, &plan.freqs).ok_or(SampleError::FrfSingular)?;
         for &j in &plan.outputs {
             let (i, m) = (0..h.nrows())
                 .map(|i| (i, h[(i, j)].norm()))
@@ -261,7 +280,7 @@ pub fn run(
     plan: &SweepPlan,
     samples: &[Sample],
     tick: &(dyn Fn() + Sync),
-) -> Vec<Result<Metrics, String>> {
+) -> Vec<Result<Metrics, SampleError>> {
     samples
         .par_iter()
         .map(|s| {

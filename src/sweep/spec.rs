@@ -203,8 +203,51 @@ pub enum SpecError {
         /// The file.
         path: String,
         /// What is wrong.
-        what: String,
+        what: SpecProblem,
     },
+}
+
+/// What is wrong with a readable spec ([`Spec::check`], and the sample count).
+#[derive(Debug, Error)]
+pub enum SpecProblem {
+    /// A `[[parameter]]` the model does not have.
+    #[error("`{0}` is not a parameter of the model")]
+    UnknownParameter(String),
+    /// A parameter's distribution or levels are out of range.
+    #[error("parameter `{0}`: invalid distribution or levels")]
+    InvalidDistribution(String),
+    /// A `[[set]]` without options.
+    #[error("set `{0}` has no option")]
+    EmptySet(String),
+    /// A set's option names a parameter the model does not have.
+    #[error("set `{set}`: `{name}` is not a parameter of the model")]
+    SetUnknownParameter {
+        /// The set.
+        set: String,
+        /// The name.
+        name: String,
+    },
+    /// `[frf] inputs` names no input of the model.
+    #[error("frf: `{0}` is not an input of the model")]
+    FrfUnknownInput(String),
+    /// `[frf] outputs` names no coordinate of the model.
+    #[error("frf: `{0}` is not a coordinate of the model")]
+    FrfUnknownOutput(String),
+    /// The FRF grid is out of range.
+    #[error("frf: needs 0 < f_min < f_max and 2 ≤ points ≤ 100000")]
+    FrfRange,
+    /// `[time_domain] case` is not a case.
+    #[error("time_domain: case `{0}` is not harmonic, random or pulse")]
+    UnknownCase(String),
+    /// `[time_domain] outputs` names no coordinate or rate of the model.
+    #[error("time_domain: `{0}` is not a coordinate of the model or its rate")]
+    TimeDomainUnknownOutput(String),
+    /// `[time_domain] outputs = []`.
+    #[error("time_domain: `outputs` is empty")]
+    TimeDomainNoOutputs,
+    /// The number of samples (Monte Carlo `samples`, or a grid's size) is out of range.
+    #[error("{0} samples: between 1 and {max} are allowed", max = MAX_SAMPLES)]
+    SampleCount(f64),
 }
 
 /// The largest number of samples a run takes (the CSV and the memory stay bounded).
@@ -217,11 +260,11 @@ impl Spec {
         params: &[String],
         coords: &[String],
         inputs: &[String],
-    ) -> Result<(), String> {
+    ) -> Result<(), SpecProblem> {
         let known = |n: &String| params.contains(n);
         for p in &self.parameter {
             if !known(&p.name) {
-                return Err(format!("`{}` is not a parameter of the model", p.name));
+                return Err(SpecProblem::UnknownParameter(p.name.clone()));
             }
             let ok = match &p.distribution {
                 Distribution::Uniform { min, max } => {
@@ -238,46 +281,40 @@ impl Spec {
                 }
             };
             if !ok || p.levels == 0 {
-                return Err(format!(
-                    "parameter `{}`: invalid distribution or levels",
-                    p.name
-                ));
+                return Err(SpecProblem::InvalidDistribution(p.name.clone()));
             }
         }
         for s in &self.set {
             if s.option.is_empty() {
-                return Err(format!("set `{}` has no option", s.name));
+                return Err(SpecProblem::EmptySet(s.name.clone()));
             }
             for o in &s.option {
                 if let Some(n) = o.values.keys().find(|n| !known(n)) {
-                    return Err(format!(
-                        "set `{}`: `{n}` is not a parameter of the model",
-                        s.name
-                    ));
+                    return Err(SpecProblem::SetUnknownParameter {
+                        set: s.name.clone(),
+                        name: n.clone(),
+                    });
                 }
             }
         }
         if let Some(f) = &self.frf {
             if let Some(n) = f.inputs.iter().find(|n| !inputs.contains(n)) {
-                return Err(format!("frf: `{n}` is not an input of the model"));
+                return Err(SpecProblem::FrfUnknownInput(n.clone()));
             }
             if let Some(n) = f.outputs.iter().find(|n| !coords.contains(n)) {
-                return Err(format!("frf: `{n}` is not a coordinate of the model"));
+                return Err(SpecProblem::FrfUnknownOutput(n.clone()));
             }
             if !(f.f_min > 0.0
                 && f.f_min < f.f_max
                 && f.f_max.is_finite()
                 && (2..=100_000).contains(&f.points))
             {
-                return Err("frf: needs 0 < f_min < f_max and 2 ≤ points ≤ 100000".into());
+                return Err(SpecProblem::FrfRange);
             }
         }
         if let Some(t) = &self.time_domain {
             if CaseKind::from_name(&t.case).is_none() {
-                return Err(format!(
-                    "time_domain: case `{}` is not harmonic, random or pulse",
-                    t.case
-                ));
+                return Err(SpecProblem::UnknownCase(t.case.clone()));
             }
             let is_state = |n: &String| {
                 coords.contains(n)
@@ -286,12 +323,10 @@ impl Spec {
                         .is_some_and(|c| coords.iter().any(|x| x == c))
             };
             if let Some(n) = t.outputs.iter().find(|n| !is_state(n)) {
-                return Err(format!(
-                    "time_domain: `{n}` is not a coordinate of the model or its rate"
-                ));
+                return Err(SpecProblem::TimeDomainUnknownOutput(n.clone()));
             }
             if t.outputs.is_empty() {
-                return Err("time_domain: `outputs` is empty".into());
+                return Err(SpecProblem::TimeDomainNoOutputs);
             }
         }
         Ok(())

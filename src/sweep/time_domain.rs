@@ -37,6 +37,14 @@ pub enum TimeDomainError {
     Study(#[from] StudyError),
 }
 
+/// A sample's response to the case is not finite.
+#[derive(Debug, Error)]
+#[error("the {case} case's response is not finite (an unstable sample?)")]
+pub struct ResponseNotFinite {
+    /// The case's name.
+    pub case: &'static str,
+}
+
 /// What every sample's time-domain metrics share: the case's inputs, the step and the
 /// output indices.
 #[derive(Clone, Debug)]
@@ -82,7 +90,7 @@ impl TimeDomain {
     }
 
     /// (RMS, peak) of each output of the spec for the state space `ss` (module docs).
-    pub fn stats(&self, ss: &StateSpace) -> Result<Vec<(f64, f64)>, String> {
+    pub fn stats(&self, ss: &StateSpace) -> Result<Vec<(f64, f64)>, ResponseNotFinite> {
         let disc = sim::Discretization::new(&ss.a, &ss.b, self.dt);
         let e = &self.excitation;
         let x0 = DVector::zeros(ss.a.nrows());
@@ -94,10 +102,9 @@ impl TimeDomain {
         });
         let out: Vec<(f64, f64)> = acc.stats(e.steps).iter().map(|s| (s.rms, s.peak)).collect();
         if out.iter().any(|(r, p)| !r.is_finite() || !p.is_finite()) {
-            return Err(format!(
-                "the {} case's response is not finite (an unstable sample?)",
-                e.kind.name()
-            ));
+            return Err(ResponseNotFinite {
+                case: e.kind.name(),
+            });
         }
         Ok(out)
     }
