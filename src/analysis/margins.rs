@@ -2,7 +2,7 @@
 //! negative when it fails, zero on the edge (the verdict's own comparison). `symdyn
 //! calibrate` drives margins to a wanted value (`kind = "claim_margin"` targets).
 //!
-//! Each margin uses the same numbers as the verdict in [`super::claims`]; ratios are taken
+//! Each margin uses the same numbers as the verdict in [`super::claim_verdicts`]; ratios are taken
 //! in logarithms so that a margin of 0.1 means "about 10 % to spare" whatever the unit:
 //!
 //! ```text
