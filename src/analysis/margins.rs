@@ -2,7 +2,7 @@
 //! negative when it fails, zero on the edge (the verdict's own comparison). `symdyn
 //! calibrate` drives margins to a wanted value (`kind = "claim_margin"` targets).
 //!
-//! Each margin uses the same numbers as the verdict in [`super::claims`]; ratios are taken
+//! Each margin uses the same numbers as the verdict in [`super::claim_verdicts`]; ratios are taken
 //! in logarithms so that a margin of 0.1 means "about 10 % to spare" whatever the unit:
 //!
 //! ```text
@@ -23,7 +23,7 @@
 
 use super::metrics::OutputStats;
 use super::study::Plan;
-use super::study::claims::{ClaimKind, ClaimSpec, Measure, Top};
+use super::study::claim_specs::{ClaimKind, ClaimSpec, Measure, Top};
 use super::{Results, System};
 
 /// The margin of `spec` on `model` analysed into `r` under `plan` (module docs); `None`
@@ -142,7 +142,7 @@ fn measure(s: &OutputStats, m: Measure) -> f64 {
 }
 
 fn free_decay(r: &Results, peak_factor: f64, final_factor: f64) -> Option<f64> {
-    let (size, peak, last) = super::claims::free_extremes(r)?;
+    let (size, peak, last) = super::claim_verdicts::free_extremes(r)?;
     Some(
         (peak_factor * size / peak)
             .ln()

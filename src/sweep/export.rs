@@ -14,7 +14,7 @@ use model_dsl::numeric::parametric::{EvaluationError, ParametricSystem};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
 
-use super::{Metrics, Plan, Sample, evaluate};
+use super::{Metrics, Sample, SampleError, SweepPlan, evaluate};
 
 fn rows(m: &DMatrix<f64>) -> Value {
     (0..m.nrows())
@@ -35,18 +35,18 @@ pub enum ExportError {
         source: EvaluationError,
     },
     /// Its metrics cannot be computed.
-    #[error("sample {index}: {message}")]
+    #[error("sample {index}: {why}")]
     Metrics {
         /// The sample.
         index: usize,
         /// Why.
-        message: String,
+        why: SampleError,
     },
 }
 
 fn sample_json(
     ps: &ParametricSystem,
-    plan: &Plan,
+    plan: &SweepPlan,
     s: &Sample,
     i: usize,
 ) -> Result<Value, ExportError> {
@@ -58,10 +58,10 @@ fn sample_json(
         .and_then(|ss| ss.eigenvalues())
         .map_err(|e| ExportError::Metrics {
             index: i,
-            message: e.to_string(),
+            why: e.into(),
         })?;
-    let m: Metrics = evaluate(ps, plan, &s.values)
-        .map_err(|message| ExportError::Metrics { index: i, message })?;
+    let m: Metrics =
+        evaluate(ps, plan, &s.values).map_err(|why| ExportError::Metrics { index: i, why })?;
     Ok(json!({
         "M": rows(&sys.m), "C": rows(&sys.c), "K": rows(&sys.k),
         "E0": rows(&sys.e0), "E1": rows(&sys.e1),
@@ -73,7 +73,7 @@ fn sample_json(
 /// The plan and every sample's matrices and symdyn's results (module docs).
 pub fn samples_json(
     ps: &ParametricSystem,
-    plan: &Plan,
+    plan: &SweepPlan,
     samples: &[Sample],
 ) -> Result<Value, ExportError> {
     let list = samples

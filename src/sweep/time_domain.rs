@@ -22,8 +22,8 @@ use thiserror::Error;
 use super::spec::TimeDomainSpec;
 use crate::Loaded;
 use crate::analysis::excitation::{self, CaseKind, Excitation};
-use crate::analysis::model::{SystemError, from_loaded};
 use crate::analysis::study::{self, StudyError, StudyFile};
+use crate::analysis::system::{SystemError, from_loaded};
 use crate::analysis::{metrics, sim};
 
 /// Why the time-domain metrics cannot be set up.
@@ -35,6 +35,14 @@ pub enum TimeDomainError {
     /// The study file.
     #[error("time_domain: the study")]
     Study(#[from] StudyError),
+}
+
+/// A sample's response to the case is not finite.
+#[derive(Debug, Error)]
+#[error("the {case} case's response is not finite (an unstable sample?)")]
+pub struct ResponseNotFinite {
+    /// The case's name.
+    pub case: &'static str,
 }
 
 /// What every sample's time-domain metrics share: the case's inputs, the step and the
@@ -55,11 +63,6 @@ pub fn study_path(spec: &TimeDomainSpec, spec_path: &Path, model: &Path) -> Opti
     }
 }
 
-/// The case named in a spec (checked by `Spec::check`).
-pub fn case_kind(name: &str) -> Option<CaseKind> {
-    CaseKind::ALL.into_iter().find(|k| k.name() == name)
-}
-
 impl TimeDomain {
     /// Resolves the study of `spec` against `loaded` and generates its case's inputs.
     pub fn new(
@@ -73,7 +76,7 @@ impl TimeDomain {
             None => StudyFile::default(),
         };
         let plan = study::resolve(&file, study, &system)?;
-        let kind = case_kind(&spec.case).unwrap_or(CaseKind::Harmonic);
+        let kind = CaseKind::from_name(&spec.case).unwrap_or(CaseKind::Harmonic);
         let outputs = spec
             .outputs
             .iter()
@@ -87,7 +90,7 @@ impl TimeDomain {
     }
 
     /// (RMS, peak) of each output of the spec for the state space `ss` (module docs).
-    pub fn stats(&self, ss: &StateSpace) -> Result<Vec<(f64, f64)>, String> {
+    pub fn stats(&self, ss: &StateSpace) -> Result<Vec<(f64, f64)>, ResponseNotFinite> {
         let disc = sim::Discretization::new(&ss.a, &ss.b, self.dt);
         let e = &self.excitation;
         let x0 = DVector::zeros(ss.a.nrows());
@@ -99,10 +102,9 @@ impl TimeDomain {
         });
         let out: Vec<(f64, f64)> = acc.stats(e.steps).iter().map(|s| (s.rms, s.peak)).collect();
         if out.iter().any(|(r, p)| !r.is_finite() || !p.is_finite()) {
-            return Err(format!(
-                "the {} case's response is not finite (an unstable sample?)",
-                e.kind.name()
-            ));
+            return Err(ResponseNotFinite {
+                case: e.kind.name(),
+            });
         }
         Ok(out)
     }

@@ -1,5 +1,5 @@
 //! The claims section of the study file: what a source (a paper, a spec) says about the
-//! model, in a small vocabulary that `analysis::claims` checks against our numbers.
+//! model, in a small vocabulary that `analysis::claim_verdicts` checks against our numbers.
 //!
 //! ```toml
 //! [source]                       # optional: the report's wording
@@ -27,8 +27,8 @@ use std::fmt;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, Unexpected, Visitor};
 
+use super::CaseKind;
 use super::StudyError;
-use crate::analysis::excitation::CaseKind;
 
 /// The `[source]` table: where the claims come from, and how the report refers to it.
 #[derive(Clone, Debug, Deserialize, PartialEq)]

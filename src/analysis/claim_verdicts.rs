@@ -26,7 +26,7 @@ use super::excitation::CaseKind;
 use super::metrics::OutputStats;
 use super::modal::Stability;
 use super::study::Plan;
-use super::study::claims::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
+use super::study::claim_specs::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
 use super::{Results, System};
 use model_dsl::number_style::Style;
 
@@ -517,7 +517,7 @@ fn peak_in_band(ctx: &Ctx, names: &[String], [lo, hi]: [f64; 2]) -> Verdict {
         .collect();
     let evidence = format!(
         "FRF peaks (input {}): {}",
-        super::report::frf_input_desc(ctx.model, ctx.plan),
+        super::frf::input_description(ctx.model, ctx.plan),
         found.join(", ")
     );
     Ok((Some(holds), evidence))
