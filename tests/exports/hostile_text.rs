@@ -6,10 +6,12 @@
 //! the generated Rust inside the FMU, an XML parser reads modelDescription.xml), and no
 //! file appears there: the docs' `touch pwned_…` never runs.
 
+use crate::support::cli::symdyn_ok;
 use crate::support::export::consumer_missing;
 use model_dsl::embed::first_unsafe;
 use model_dsl::output::{Format, render};
 use model_dsl::{ParamValues, derive_file};
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -151,16 +153,12 @@ fn octave_runs_the_script_and_nothing_of_the_docs() {
 fn fmu_compiles_and_its_model_description_is_well_formed() {
     let dir = scratch("fmu");
     let fmu = dir.join("hostile.fmu");
-    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(["fmu", MODEL, "--out"])
-        .arg(&fmu)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    symdyn_ok(&[
+        OsStr::new("fmu"),
+        OsStr::new(MODEL),
+        OsStr::new("--out"),
+        fmu.as_os_str(),
+    ]);
     let file = std::fs::File::open(&fmu).unwrap();
     let mut zip = zip::ZipArchive::new(file).unwrap();
     let mut xml = String::new();
