@@ -9,7 +9,7 @@
 //! | `summary.json` | `states`, `inputs`, `parameters` (the values used), `max_re_eigenvalue`, `eigenvalues`, `rms`, `peak`, `crest`, `frf_peak_hz`, `claims`, `timings_ms`, … |
 //! | `eigenvalues.csv` | re, im, freq_hz, damped_freq_hz, damping_ratio, dominant, dominant_share |
 //! | `timeseries_{harmonic,random,pulse}.csv` | `time_s`, the inputs, the outputs (`states`), then the rates `dot(input)` of the driven inputs |
-//! | `free_{coordinate}.csv` | `time_s`, the outputs, for each initial perturbation |
+//! | `free_{coordinate}.csv` | `time_s`, the outputs, for each initial perturbation (the file stem through `model_dsl::names::file_stem`: bounded, ASCII) |
 //! | `rms_peak.csv` | case, output, rms, peak, crest_factor |
 //! | `frf.csv` | `freq_hz`, then \|H\| per output named as in `states` |
 //! | `figures/*.png`, `figures/*.svg` | the figures |
@@ -137,7 +137,8 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
     }
     for run in &r.free {
         let name = &model.coordinates[run.coordinate];
-        csv_write(&dir.join(format!("free_{name}.csv")), |w| {
+        let stem = model_dsl::names::file_stem(&format!("free_{name}"));
+        csv_write(&dir.join(format!("{stem}.csv")), |w| {
             write!(w, "time_s")?;
             for &j in &r.shown {
                 write!(w, ",{}", ss.states[j])?;

@@ -153,7 +153,8 @@ fn write_figures(
         })
     };
     for (stem, label, values) in metrics {
-        let hist = dir.join(format!("{stem}_histogram.png"));
+        let file = |text: String| dir.join(format!("{}.png", model_dsl::names::file_stem(&text)));
+        let hist = file(format!("{stem}_histogram"));
         fig(hist.clone(), figures::histogram(&hist, label, values))?;
         if stem.ends_with("_peak") {
             continue;
@@ -163,7 +164,7 @@ fn write_figures(
                 .iter()
                 .map(|s| s.values.get(name).copied().unwrap_or(f64::NAN))
                 .collect();
-            let p = dir.join(format!("{stem}_vs_{name}.png"));
+            let p = file(format!("{stem}_vs_{name}"));
             fig(p.clone(), figures::scatter(&p, name, label, &x, values))?;
         }
     }

@@ -8,6 +8,7 @@
 mod support;
 
 mod fmu;
+mod hostile_names;
 mod hostile_text;
 mod latex;
 mod octave;

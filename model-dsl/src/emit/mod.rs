@@ -205,6 +205,7 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     let mut plan = plan::Plan::new(der);
     let hot = hot::Hot::new(&mut plan);
     let pieces = shell::Pieces {
+        module: names::name_ident(opts.module.as_deref().unwrap_or(&der.model.name))?,
         constants: names::constants(der),
         params,
         matrices: matrices::matrix_functions(der, &cx),

@@ -1,22 +1,31 @@
-//! Names in the generated code: parameter identifiers (raw for Rust keywords, an error
-//! for names Rust cannot take), how expressions read a parameter (`p.kwf`), and the
+//! Names in the generated code: parameter identifiers (raw for the Rust keywords of
+//! every edition, an error for names Rust cannot take), how expressions read a parameter (`p.kwf`), and the
 //! module's name and size constants.
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;
-use crate::names::{Indexed, RESERVED_NAMES, index_constants};
+use crate::names::{Indexed, RESERVED_NAMES, index_constants, is_rust_keyword};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::BTreeMap;
 
-/// A field/parameter identifier (raw for keywords).
+/// A model name as a Rust identifier: raw (`r#gen`) where it is a keyword of any
+/// edition ([`is_rust_keyword`]), so that the module compiles in each; an error for a name
+/// Rust has no identifier for (lowering refuses those at their token first).
 pub(super) fn name_ident(name: &str) -> Result<Ident, Error> {
-    if RESERVED_NAMES.contains(&name) {
-        return Err(Error::message(format!(
+    let refused = || {
+        Error::message(format!(
             "the name `{name}` cannot be used in generated Rust code; rename it in the model"
-        )));
+        ))
+    };
+    if RESERVED_NAMES.contains(&name) {
+        return Err(refused());
     }
-    Ok(syn::parse_str::<Ident>(name).unwrap_or_else(|_| Ident::new_raw(name, Span::call_site())))
+    if is_rust_keyword(name) {
+        return Ok(Ident::new_raw(name, Span::call_site()));
+    }
+    // A name from the builder API is not checked by the lexer: refuse, never panic.
+    syn::parse_str::<Ident>(name).map_err(|_| refused())
 }
 
 /// The parameters' identifiers, in the model's order.
@@ -145,6 +154,16 @@ mod tests {
     #[test]
     fn rust_keywords_become_raw_identifiers_and_reserved_names_errors() {
         assert_eq!(name_ident("type").unwrap().to_string(), "r#type");
+        // Keywords of editions syn's parser does not know (2024's `gen`) are raw too.
+        for keyword in ["gen", "try", "async", "dyn", "abstract", "become", "yield"] {
+            assert_eq!(
+                name_ident(keyword).unwrap().to_string(),
+                format!("r#{keyword}")
+            );
+        }
+        assert_eq!(name_ident("union").unwrap().to_string(), "union");
+        assert_eq!(name_ident("é").unwrap().to_string(), "é");
+        assert!(name_ident("1x").is_err());
         assert_eq!(name_ident("m1").unwrap().to_string(), "m1");
         assert!(name_ident("self").is_err());
     }

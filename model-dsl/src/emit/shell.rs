@@ -8,11 +8,13 @@ use super::doc::doc;
 use super::hot::Hot;
 use super::{Options, Scalar};
 use crate::derivation::Derivation;
-use proc_macro2::{Literal, TokenStream};
-use quote::{format_ident, quote};
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::quote;
 
 /// The pieces of a generated module.
 pub(super) struct Pieces {
+    /// The module's name (raw where it is a Rust keyword: `r#gen`).
+    pub module: Ident,
     pub constants: TokenStream,
     pub params: TokenStream,
     pub matrices: TokenStream,
@@ -25,7 +27,7 @@ pub(super) struct Pieces {
 /// The generated module.
 pub(super) fn module(der: &Derivation, opts: &Options, pieces: Pieces) -> TokenStream {
     let model = &der.model;
-    let module = format_ident!("{}", opts.module.as_deref().unwrap_or(&model.name));
+    let module = &pieces.module;
     let mut model_doc = model.doc.join("\n");
     if !model.warnings.is_empty() {
         // A proc-macro cannot emit warnings on stable: they go into the docs.

@@ -23,6 +23,23 @@ fn unit_text(u: &Option<Unit>) -> String {
     u.as_ref().map(|u| u.text.clone()).unwrap_or_default()
 }
 
+/// `model NAME;`: the generated module's name, so a name Rust has no identifier for
+/// (`self`) or a raw identifier is refused at its token. Keywords are fine: the module is
+/// `r#gen`.
+pub(super) fn check_model_name(lw: &mut Lowerer<'_>, name: &Ident) {
+    let s = name.to_string();
+    let message = if crate::names::RESERVED_NAMES.contains(&s.as_str()) {
+        format!(
+            "`{s}` is not an identifier in Rust (not even as `r#{s}`) and cannot name the model; rename it"
+        )
+    } else if let Some(plain) = s.strip_prefix("r#") {
+        format!("a model name cannot be a raw identifier; rename `{s}` (e.g. `{plain}_`)")
+    } else {
+        return;
+    };
+    lw.errors.push(Diagnostic::error(name.span(), message));
+}
+
 /// Declares every name of the model in `lw`, collecting the declarations.
 pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declarations<'a> {
     let mut decls = Declarations {
@@ -120,19 +137,25 @@ fn declare_table<'a>(
     lets: &'a [crate::syntax::ast::Let],
 ) {
     lw.declare(name, Kind::Table, lw.tables.len());
-    let mut seen: HashMap<String, Span> = HashMap::new();
+    // Keyed by the NFKC form: `ﬁ` after `fi` is the same column.
+    let mut seen: HashMap<String, (String, Span)> = HashMap::new();
     for c in columns.iter().chain(lets.iter().map(|l| &l.name)) {
         let s = c.to_string();
-        if let Some(first) = seen.get(&s) {
-            lw.errors.push(
-                Diagnostic::error(
-                    c.span(),
-                    format!("duplicate column `{s}` in table `{name}`"),
+        let key = crate::names::collision_key(&s);
+        if let Some((first, span)) = seen.get(&key) {
+            let message = if *first == s {
+                format!("duplicate column `{s}` in table `{name}`")
+            } else {
+                format!(
+                    "columns `{s}` and `{first}` of table `{name}` are one name under Unicode \
+                     compatibility normalization (NFKC); rename one"
                 )
-                .note("first defined here", Some(*first)),
-            );
+            };
+            lw.errors
+                .push(Diagnostic::error(c.span(), message).note("first defined here", Some(*span)));
+            continue;
         }
-        seen.insert(s, c.span());
+        seen.insert(key, (s, c.span()));
     }
     lw.tables.push(Table {
         columns,
@@ -153,11 +176,16 @@ pub(super) fn check(lw: &mut Lowerer<'_>, decls: &Declarations<'_>) {
     let mut errors = Vec::new();
     for t in &lw.tables {
         for c in t.columns.iter().chain(t.lets.iter().map(|l| &l.name)) {
-            if let Some(d) = lw.decls.get(&c.to_string()) {
+            if let Some((declared, d)) = lw.same_name(&c.to_string()) {
+                let same = if declared == c.to_string() {
+                    String::new()
+                } else {
+                    format!(" (`{declared}`, under NFKC)")
+                };
                 errors.push(
                     Diagnostic::error(
                         c.span(),
-                        format!("column `{c}` has the name of a {}", d.kind.noun()),
+                        format!("column `{c}` has the name of a {}{same}", d.kind.noun()),
                     )
                     .note("declared here", Some(d.span)),
                 );

@@ -80,6 +80,9 @@ pub(super) struct Lowerer<'a> {
     /// One symbol node per declared name, shared by its uses: a long model allocates a
     /// name once, not once per occurrence.
     symbols: HashMap<String, Expr>,
+    /// Each declared name's NFKC form ([`names::collision_key`](crate::names::collision_key)),
+    /// with the name and where it is declared: `ﬁ` after `fi` is refused.
+    nfkc: HashMap<String, (String, Span)>,
 }
 
 /// The first name in an expression (function names aside).
@@ -127,45 +130,32 @@ impl<'a> Lowerer<'a> {
             index_consts: BTreeMap::new(),
             free_names,
             symbols: HashMap::new(),
+            nfkc: HashMap::new(),
         }
     }
 
+    /// Declares `name`. A name refused here (reserved, raw, taken, or one name with an
+    /// earlier one under NFKC) is reported at its token and still declared, when it is not
+    /// taken, so that its uses resolve: one error per refused name, never one more at
+    /// each use.
     pub(crate) fn declare(&mut self, name: &Ident, kind: Kind, index: usize) {
         let s = name.to_string();
-        if RESERVED.contains(&s.as_str()) {
-            self.errors.push(Diagnostic::error(
-                name.span(),
-                format!("`{s}` is reserved and cannot name {}", kind.a_noun()),
-            ));
+        let refusal = self.refusal(name, &s, kind);
+        let refused = refusal.is_some();
+        if let Some(d) = refusal {
+            self.errors.push(d);
+            // Its uses are not "unused" noise either.
+            self.used.insert(s.clone());
+        }
+        if self.decls.contains_key(&s) {
             return;
         }
-        if let Some(plain) = s.strip_prefix("r#") {
-            self.errors.push(Diagnostic::error(
-                name.span(),
-                format!("a model name cannot be a raw identifier; rename `{s}` (e.g. `{plain}_`)"),
-            ));
-            return;
+        if !refused {
+            self.claim_index_consts(name, kind);
         }
-        if crate::names::RESERVED_NAMES.contains(&s.as_str()) {
-            self.errors.push(Diagnostic::error(
-                name.span(),
-                format!(
-                    "`{s}` is used by the generated code and cannot name {}; rename it",
-                    kind.a_noun()
-                ),
-            ));
-            return;
-        }
-        if let Some(first) = self.decls.get(&s) {
-            self.errors.push(
-                Diagnostic::error(name.span(), format!("duplicate name `{s}`")).note(
-                    format!("first declared here as a {}", first.kind.noun()),
-                    Some(first.span),
-                ),
-            );
-            return;
-        }
-        self.claim_index_consts(name, kind);
+        self.nfkc
+            .entry(crate::names::collision_key(&s))
+            .or_insert_with(|| (s.clone(), name.span()));
         self.decls.insert(
             s,
             Decl {
@@ -174,6 +164,57 @@ impl<'a> Lowerer<'a> {
                 span: name.span(),
             },
         );
+    }
+
+    /// The declared name that `s` is, exactly or under NFKC, with its declaration.
+    pub(super) fn same_name(&self, s: &str) -> Option<(&str, &Decl)> {
+        if let Some((k, d)) = self.decls.get_key_value(s) {
+            return Some((k.as_str(), d));
+        }
+        let (first, _) = self.nfkc.get(&crate::names::collision_key(s))?;
+        let (k, d) = self.decls.get_key_value(first)?;
+        Some((k.as_str(), d))
+    }
+
+    /// Why `name` (its text `s`) cannot be declared as a `kind`, if it cannot.
+    fn refusal(&self, name: &Ident, s: &str, kind: Kind) -> Option<Diagnostic> {
+        let at = |message: String| Some(Diagnostic::error(name.span(), message));
+        if RESERVED.contains(&s) {
+            return at(format!(
+                "`{s}` is reserved and cannot name {}",
+                kind.a_noun()
+            ));
+        }
+        if let Some(plain) = s.strip_prefix("r#") {
+            return at(format!(
+                "a model name cannot be a raw identifier; rename `{s}` (e.g. `{plain}_`)"
+            ));
+        }
+        if crate::names::RESERVED_NAMES.contains(&s) {
+            return at(format!(
+                "`{s}` is not an identifier in Rust (not even as `r#{s}`) and cannot name {}; rename it",
+                kind.a_noun()
+            ));
+        }
+        if let Some(first) = self.decls.get(s) {
+            return Some(
+                Diagnostic::error(name.span(), format!("duplicate name `{s}`")).note(
+                    format!("first declared here as a {}", first.kind.noun()),
+                    Some(first.span),
+                ),
+            );
+        }
+        let (first, span) = self.nfkc.get(&crate::names::collision_key(s))?;
+        Some(
+            Diagnostic::error(
+                name.span(),
+                format!(
+                    "`{s}` and `{first}` are one name under Unicode compatibility \
+                     normalization (NFKC), as Python reads identifiers; rename one"
+                ),
+            )
+            .note(format!("`{first}` is declared here"), Some(*span)),
+        )
     }
 
     /// Records the index constants the generated code will give `name`

@@ -21,8 +21,10 @@
 //!
 //! What a lowered model guarantees (later stages rely on it):
 //! - names are unique, none is reserved by the language (`T`, `sum`, `dot`, …) or by the
-//!   generated code ([`names::RESERVED_NAMES`](crate::names::RESERVED_NAMES)), none is a raw
-//!   identifier;
+//!   generated code ([`names::RESERVED_NAMES`](crate::names::RESERVED_NAMES): the names Rust
+//!   has no identifier for), none is a raw identifier, each is in NFC and no two are one
+//!   under NFKC ([`names::collision_key`](crate::names::collision_key)); the model's name
+//!   too is no reserved name and no raw identifier;
 //! - there is at least one coordinate, and `T` was stated;
 //! - every parameter's default is a finite number;
 //! - the energies and forces contain only parameters, coordinates and inputs, and the
@@ -208,6 +210,9 @@ impl Model {
 /// Lowers a parsed model, returning it with its warnings, or every error found.
 pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     let mut lw = Lowerer::new(false);
+    if let Some(name) = &ast.name {
+        declarations::check_model_name(&mut lw, name);
+    }
     let decls = declarations::declare_all(&mut lw, ast);
     declarations::check(&mut lw, &decls);
     let mut body = statements::Statements::new(decls.coords.len());

@@ -3,9 +3,11 @@
 //! evaluation form the numbers come from.
 //!
 //! A script binds each parameter to a variable of its own name, except where the name is
-//! a keyword of the language or one of the script's own variables (`A`, `eom`, `np`, …):
-//! that parameter's variable gets a `_` appended (`A` → `A_`, said in its comment), so a
-//! name never changes what the script computes. Entries are written in the evaluation form
+//! a keyword of the language or one of the script's own variables (`A`, `eom`, `np`, …),
+//! is not ASCII (`é`, which Octave cannot parse and Python would read under NFKC) or is
+//! longer than the language allows (MATLAB: 63): that parameter's variable is made from
+//! the name ([`variables`]: `A` → `A_`, `é` → `e`, said in its comment), so a name never
+//! changes what the script computes. Entries are written in the evaluation form
 //! ([`ExprMatrix::numeric`](crate::matrices::ExprMatrix::numeric)), which is what
 //! [`Derivation::linear_system`](crate::derivation::Derivation::linear_system) evaluates,
 //! so the script's numbers agree with symdyn's to rounding.
@@ -23,6 +25,10 @@ pub(super) struct Language {
     pub name: &'static str,
     /// Keywords and the script's own names.
     pub reserved: &'static [&'static str],
+    /// The longest identifier (MATLAB's `namelengthmax` is 63).
+    pub max_len: usize,
+    /// Whether an identifier starts with a letter (MATLAB: not with `_`).
+    pub letter_first: bool,
 }
 
 /// One nonzero entry of a matrix: row, column, expression (evaluation form), label.
@@ -58,23 +64,58 @@ pub(super) fn entries(
     out
 }
 
-/// The script's variable for each parameter: its own name, or with `_` appended (as
-/// often as needed) where the name is reserved in `lang` or taken (`A` → `A_`).
+/// The script's variable for each parameter: its own name where that is a valid and free
+/// identifier of `lang` (ASCII, at most `lang.max_len` characters, starting as `lang`
+/// requires, not reserved); otherwise the name in ASCII
+/// ([`names::ascii_identifier`](crate::names::ascii_identifier): `é` → `e`, `λ` → `u3bb`),
+/// prefixed with `v` where it does not start with a letter and `lang` needs one, cut to
+/// `lang.max_len`, with `_` appended (as often as needed) while it is reserved or taken
+/// (`A` → `A_`). Deterministic, in the model's order; the names kept as they are are
+/// taken first, so a made variable never takes one. [`param_comment`] says which
+/// parameter a made variable stands for.
 pub(super) fn variables(report: &Report, lang: &Language) -> BTreeMap<String, String> {
     let params = &report.der.model.params;
-    let mut taken: BTreeSet<String> = params.iter().map(|p| p.name.clone()).collect();
+    let kept = |name: &str| valid(name, lang) && !lang.reserved.contains(&name);
+    let mut taken: BTreeSet<String> = params
+        .iter()
+        .filter(|p| kept(&p.name))
+        .map(|p| p.name.clone())
+        .collect();
     let mut out = BTreeMap::new();
     for p in params {
-        let mut name = p.name.clone();
-        if lang.reserved.contains(&name.as_str()) {
-            while lang.reserved.contains(&name.as_str()) || taken.contains(&name) {
-                name.push('_');
-            }
-            taken.insert(name.clone());
+        if kept(&p.name) {
+            out.insert(p.name.clone(), p.name.clone());
+            continue;
         }
+        let mut base = crate::names::ascii_identifier(&p.name);
+        if base.is_empty()
+            || (lang.letter_first && !base.starts_with(|c: char| c.is_ascii_alphabetic()))
+        {
+            base.insert(0, 'v');
+        }
+        let mut suffix = usize::from(lang.reserved.contains(&base.as_str()));
+        let name = loop {
+            let cut = lang.max_len.saturating_sub(suffix).max(1);
+            let candidate = format!("{}{}", &base[..base.len().min(cut)], "_".repeat(suffix));
+            if !lang.reserved.contains(&candidate.as_str()) && !taken.contains(&candidate) {
+                break candidate;
+            }
+            suffix += 1;
+        };
+        taken.insert(name.clone());
         out.insert(p.name.clone(), name);
     }
     out
+}
+
+/// Whether `name` is an identifier of `lang` as it is: ASCII letters, digits and `_`, a
+/// letter first where `lang` needs one (MATLAB), at most `lang.max_len` characters.
+fn valid(name: &str, lang: &Language) -> bool {
+    let first_ok =
+        name.starts_with(|c: char| c.is_ascii_alphabetic() || (c == '_' && !lang.letter_first));
+    first_ok
+        && name.len() <= lang.max_len
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// Checks that the entries read only parameters (a linearization at q = q̇ = u = 0 has no
@@ -112,6 +153,8 @@ pub(super) fn check(report: &Report, lang: &Language) -> Result<(), Error> {
 /// parameter a renamed variable stands for (`parameter A: [m^2] …`).
 pub(super) fn param_comment(name: &str, var: &str, unit: &str, doc: &str) -> String {
     let body = unit_and_doc(unit, doc);
+    // A model name is an identifier, but it is model text all the same.
+    let name = crate::embed::one_line(name);
     match (name == var, body.is_empty()) {
         (true, _) => body,
         (false, true) => format!("parameter {name}"),
@@ -158,13 +201,46 @@ mod tests {
         assert!(m.contains("eom.K(1, 1) = end_ + lambda;"), "{m}");
         let p = export(Format::Python);
         assert!(
-            p.contains("    A__ = p[\"A\"]\n    A_ = p[\"A_\"]\n"),
+            p.contains("    A__ = p[\"A\"]  # parameter A\n    A_ = p[\"A_\"]\n"),
             "{p}"
         );
         assert!(
-            p.contains("    lambda_ = p[\"lambda\"]\n    end = p[\"end\"]\n"),
+            p.contains("    lambda_ = p[\"lambda\"]  # parameter lambda\n    end = p[\"end\"]\n"),
             "{p}"
         );
         assert!(p.contains("eom.K[0, 0] = end + lambda_"), "{p}");
+    }
+
+    /// Non-ASCII names become ASCII variables (`é` → `e`, and `e_` where `e` is taken),
+    /// MATLAB's are at most 63 characters and start with a letter; each distinct.
+    #[test]
+    fn variables_are_ascii_bounded_and_distinct() {
+        let long = "k".repeat(70);
+        let model = format!(
+            "model names;\nparam e = 1 [kg];\nparam \u{e9} = 2 [kg];\nparam \u{3bb} = 3 [N/m];\n\
+             param _k = 4 [N/m];\nparam {long}a = 5 [N/m];\nparam {long}b = 6 [N/m];\ncoord x [m];\n\
+             T = 1/2*(e + \u{e9})*dot(x)^2;\nV = 1/2*(\u{3bb} + _k + {long}a + {long}b)*x^2;\n"
+        );
+        let der = derive_source("names.sdm", &model).unwrap();
+        let m = render(&der, &ParamValues::new(), Format::Matlab).unwrap();
+        assert!(m.contains("\ne = 1.0;  % [kg]\n"), "{m}");
+        assert!(m.contains("\ne_ = 2.0;  % parameter \u{e9}: [kg]\n"), "{m}");
+        assert!(
+            m.contains("\nu3bb = 3.0;  % parameter \u{3bb}: [N/m]\n"),
+            "{m}"
+        );
+        assert!(m.contains("\nv_k = 4.0;  % parameter _k: [N/m]\n"), "{m}");
+        let (a, b) = (
+            format!("\n{} = 5.0;", &long[..63]),
+            format!("\n{}_ = 6.0;", &long[..62]),
+        );
+        assert!(m.contains(&a) && m.contains(&b), "{m}");
+        let p = render(&der, &ParamValues::new(), Format::Python).unwrap();
+        assert!(
+            p.contains("    e_ = p[\"\u{e9}\"]  # parameter \u{e9}\n"),
+            "{p}"
+        );
+        assert!(p.contains("    _k = p[\"_k\"]\n"), "{p}");
+        assert!(p.contains(&format!("    {long}b = p[")), "{p}");
     }
 }

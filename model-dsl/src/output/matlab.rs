@@ -83,6 +83,8 @@ const RESERVED: &[&str] = &[
 const MATLAB: Language = Language {
     name: "MATLAB",
     reserved: RESERVED,
+    max_len: 63,
+    letter_first: true,
 };
 
 /// The script for `report`'s derivation at its parameter values.

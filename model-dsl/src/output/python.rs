@@ -89,6 +89,8 @@ const RESERVED: &[&str] = &[
 const PYTHON: Language = Language {
     name: "Python",
     reserved: RESERVED,
+    max_len: usize::MAX,
+    letter_first: false,
 };
 
 /// The module for `report`'s derivation at its parameter values.
@@ -181,7 +183,13 @@ fn build(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
          \x20   p = {**PARAMETERS, **params}\n",
     );
     for p in &model.params {
-        let _ = writeln!(out, "    {} = p[{}]", vars[&p.name], string(&p.name));
+        let var = &vars[&p.name];
+        let _ = write!(out, "    {var} = p[{}]", string(&p.name));
+        if *var != p.name {
+            // Which parameter a made variable stands for (`e = p["é"]  # parameter é`).
+            let _ = write!(out, "  # parameter {}", crate::embed::one_line(&p.name));
+        }
+        out.push('\n');
     }
     out.push_str("    eom = SimpleNamespace()\n");
     for spec in &MATRICES {

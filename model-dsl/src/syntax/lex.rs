@@ -2,10 +2,11 @@
 //! model's author can act on.
 
 use crate::diagnostic::{Diagnostic, Error};
-use proc_macro2::TokenStream;
+use proc_macro2::{Group, Ident, TokenStream, TokenTree};
 use std::str::FromStr;
 
-/// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column).
+/// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column), its
+/// identifiers in NFC ([`normalize_idents`]).
 pub fn lex(text: &str) -> Result<TokenStream, Error> {
     // Too deep nesting is refused before lexing: memory stays proportional to the text.
     if let Some(at) = super::deep_delimiters(text) {
@@ -17,7 +18,7 @@ pub fn lex(text: &str) -> Result<TokenStream, Error> {
             ),
         )));
     }
-    TokenStream::from_str(text).map_err(|e| {
+    let tokens = TokenStream::from_str(text).map_err(|e| {
         let span = e.span();
         let at = span.start();
         let line = text.lines().nth(at.line.wrapping_sub(1));
@@ -36,7 +37,60 @@ pub fn lex(text: &str) -> Result<TokenStream, Error> {
             _ => format!("cannot read the model: {e}"),
         };
         Error::single(Diagnostic::error(span, message))
-    })
+    })?;
+    Ok(normalize_idents(tokens))
+}
+
+/// The tokens with every identifier in Unicode normalization form C
+/// ([`names::normalized`](crate::names::normalized)), as rustc reads identifiers: `é` as
+/// one code point and as `e` + U+0301 is one name, here as in the proc-macro (whose
+/// tokens the compiler has normalized already). The tokens are returned as they are when
+/// no identifier changes, which is every ASCII model; nesting is bounded before this is
+/// called (by the text scan or `check_group_depth`).
+pub(crate) fn normalize_idents(tokens: TokenStream) -> TokenStream {
+    fn changes(tokens: &TokenStream) -> bool {
+        tokens.clone().into_iter().any(|tt| match tt {
+            TokenTree::Ident(id) => {
+                let s = id.to_string();
+                !s.is_ascii() && crate::names::normalized(&s) != s
+            }
+            TokenTree::Group(g) => changes(&g.stream()),
+            _ => false,
+        })
+    }
+    if !changes(&tokens) {
+        return tokens;
+    }
+    tokens
+        .into_iter()
+        .map(|tt| match tt {
+            TokenTree::Ident(id) => TokenTree::Ident(normalized_ident(id)),
+            TokenTree::Group(g) => {
+                let mut out = Group::new(g.delimiter(), normalize_idents(g.stream()));
+                out.set_span(g.span());
+                TokenTree::Group(out)
+            }
+            other => other,
+        })
+        .collect()
+}
+
+/// `id` in NFC, at its span. The normalized text is lexed again, never trusted to be an
+/// identifier (`Ident::new` would panic): if it were not one, `id` stays as it is.
+fn normalized_ident(id: Ident) -> Ident {
+    let s = id.to_string();
+    let n = crate::names::normalized(&s);
+    if n == s {
+        return id;
+    }
+    let mut lexed = TokenStream::from_str(&n).ok().into_iter().flatten();
+    match (lexed.next(), lexed.next()) {
+        (Some(TokenTree::Ident(mut new)), None) if new == n => {
+            new.set_span(id.span());
+            new
+        }
+        _ => id,
+    }
 }
 
 /// A span at byte offset `at` of `text`, for an error found before lexing: the lexer's

@@ -17,5 +17,6 @@ mod lex;
 mod parse;
 
 pub use lex::lex;
+pub(crate) use lex::normalize_idents;
 pub use parse::{MAX_DEPTH, parse_tokens};
 pub(crate) use parse::{check_group_depth, deep_delimiters, parse_expr};

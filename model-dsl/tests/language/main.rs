@@ -1,9 +1,10 @@
 //! The model language: what a model means (`meaning`), its units, parameter files, the
 //! cost of nested `let`s, no panic on any input, the README's model, and
-//! `#[allow(unused)]` (`allow_unused`).
+//! `#[allow(unused)]` (`allow_unused`), names under Unicode normalization (`names`).
 
 mod allow_unused;
 mod meaning;
+mod names;
 mod no_panic;
 mod params;
 mod readme;

@@ -35,16 +35,17 @@ fn dot_of_a_table_column_holding_a_coordinate_is_its_rate() {
     );
 }
 
-/// Every name the generated code reserves, and raw identifiers, are rejected at their
-/// token in the model (or by the parser, for Rust keywords), never by `emit` without a
-/// location, and never with a panic.
+/// Every name Rust has no identifier for, the language's own names, and raw identifiers
+/// are rejected at their token in the model (or by the parser, for Rust keywords), never
+/// by `emit` without a location, and never with a panic.
 #[test]
 fn names_the_generated_code_uses_are_rejected_at_their_token() {
     let mut names: Vec<String> = model_dsl::names::RESERVED_NAMES
         .iter()
         .map(|s| s.to_string())
         .collect();
-    names.extend(["r#type", "r#p", "r#x"].map(String::from));
+    // Raw identifiers, and names the language keeps (`dt`, `on`).
+    names.extend(["r#type", "r#p", "r#x", "dt", "on"].map(String::from));
     let mut inputs_named = 0;
     for kind in ["param NAME = 1 [kg];", "input NAME [m];"] {
         for name in &names {
