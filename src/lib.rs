@@ -8,6 +8,7 @@ pub mod calibrate;
 pub mod calibration_note;
 pub mod diff;
 pub mod fmu;
+pub mod limits;
 pub mod load;
 pub mod progress;
 pub mod sweep;

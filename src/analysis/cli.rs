@@ -10,7 +10,7 @@ use model_dsl::number_style::Style;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::error::{AnalysisError, OutputError, SystemError};
+use super::error::{AnalysisError, OutputError, StudyError, SystemError};
 use super::outdir::OutDir;
 use super::report;
 use super::study::{self, StudyFile};
@@ -81,28 +81,85 @@ pub fn load_model_at(
     params: Option<&Path>,
     equilibrium: bool,
 ) -> Result<(System, Vec<String>), SystemError> {
+    load_model_checked(path, params, equilibrium, |_| Ok(()))
+}
+
+/// [`load_model_at`], calling `check` with the model's sizes before its dense matrices are
+/// built (the cost estimate of [`study::cost::check_sizes`]).
+pub fn load_model_checked<E: From<SystemError>>(
+    path: &Path,
+    params: Option<&Path>,
+    equilibrium: bool,
+    check: impl FnOnce(study::cost::Sizes) -> Result<(), E>,
+) -> Result<(System, Vec<String>), E> {
     if !path.exists() {
-        return Err(SystemError::Missing(path.to_path_buf()));
+        return Err(SystemError::Missing(path.to_path_buf()).into());
     }
     match path.extension().and_then(|e| e.to_str()) {
         Some("json") => {
             if params.is_some() {
-                return Err(SystemError::ParamsNeedSdm);
+                return Err(SystemError::ParamsNeedSdm.into());
             }
             if equilibrium {
-                return Err(SystemError::EquilibriumNeedsSdm);
+                return Err(SystemError::EquilibriumNeedsSdm.into());
             }
-            Ok((System::from_json_file(path)?, Vec::new()))
+            let json = System::read_derive_json(path)?;
+            check(study::cost::Sizes {
+                coordinates: json.coordinates.len(),
+                inputs: json.inputs.len(),
+                parameters: json.parameters.len(),
+            })?;
+            Ok((System::from_json_document(path, &json)?, Vec::new()))
         }
         _ => {
-            let mut loaded = crate::load(path, params)?;
+            let mut loaded = crate::load(path, params).map_err(SystemError::from)?;
+            let m = &loaded.derivation.model;
+            check(study::cost::Sizes {
+                coordinates: m.coords.len(),
+                inputs: m.inputs.len(),
+                parameters: m.params.len(),
+            })?;
             if equilibrium {
-                loaded = loaded.at_equilibrium()?;
+                loaded = loaded.at_equilibrium().map_err(SystemError::from)?;
             }
             let model = super::system::from_loaded(&loaded, params)?;
             Ok((model, loaded.rendered_warnings()))
         }
     }
+}
+
+/// The study of `args`: `--study`, the file beside the model, or the defaults.
+fn study_of(args: &AnalyzeArgs) -> Result<(StudyFile, Option<PathBuf>), StudyError> {
+    Ok(match (&args.study, args.no_study) {
+        (Some(p), _) => (study::read_study(p)?, Some(p.clone())),
+        (None, true) => (StudyFile::default(), None),
+        (None, false) => match sibling_study(&args.model) {
+            Some(p) => (study::read_study(&p)?, Some(p)),
+            None => (StudyFile::default(), None),
+        },
+    })
+}
+
+/// The model of `args`, refused before its dense matrices are built when the run's
+/// estimate is over a limit ([`study::cost::check_sizes`]): at the study key that sets the
+/// cost, or with the model's size.
+fn load_within_limits(
+    args: &AnalyzeArgs,
+    file: &StudyFile,
+) -> Result<(System, Vec<String>), AnalysisError> {
+    let check = |sizes| {
+        study::cost::check_sizes(file, sizes, args.sensitivities).map_err(|e| match e {
+            study::cost::TooLarge::Study(e) => AnalysisError::from(match &file.text {
+                Some(t) => study::locate::locate(e, &t.0, &t.1),
+                None => e,
+            }),
+            model => AnalysisError::from(SystemError::TooLarge {
+                path: args.model.clone(),
+                source: model,
+            }),
+        })
+    };
+    load_model_checked(&args.model, args.params.as_deref(), args.equilibrium, check)
 }
 
 /// The sensitivity section's numbers: the `.sdm` model's symbolic form at `--params`.
@@ -135,8 +192,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     // Check the output directory first: a bad --out should fail before any work.
     let out = OutDir::prepare(&args.out).map_err(OutputError::from)?;
 
+    // The study first: the run's estimate needs it before the model's matrices exist.
+    let (file, source) = study_of(args)?;
     stages.start("load model");
-    let (model, warnings) = load_model_at(&args.model, args.params.as_deref(), args.equilibrium)?;
+    let (model, warnings) = load_within_limits(args, &file)?;
     // Warnings are not progress: printed even with --quiet, like `check` does.
     for w in &warnings {
         eprintln!("{w}");
@@ -147,14 +206,6 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     }
 
     stages.start("study");
-    let (file, source): (StudyFile, Option<PathBuf>) = match (&args.study, args.no_study) {
-        (Some(p), _) => (study::read_study(p)?, Some(p.clone())),
-        (None, true) => (StudyFile::default(), None),
-        (None, false) => match sibling_study(&args.model) {
-            Some(p) => (study::read_study(&p)?, Some(p)),
-            None => (StudyFile::default(), None),
-        },
-    };
     let plan = study::resolve_outputs(&file, source, &model, args.all_outputs)?;
     match &plan.source {
         Some(p) => stages.say(&format!("  study file {}", p.display())),

@@ -113,6 +113,15 @@ pub enum SystemError {
         /// The system's inputs.
         inputs: Vec<String>,
     },
+    /// The model is too large for the analysis (its estimate is over a limit).
+    #[error("{}", path.display())]
+    TooLarge {
+        /// The model file.
+        path: PathBuf,
+        /// The estimate and the limit.
+        #[source]
+        source: super::study::cost::TooLarge,
+    },
     /// The model has no coordinates.
     #[error("the model has no coordinates")]
     NoCoordinates,
@@ -227,18 +236,27 @@ impl System {
     /// Loads the JSON written by `symdyn derive --format json`; the file's stem (without
     /// `.derive`) names the model.
     pub fn from_json_file(path: &Path) -> Result<System, SystemError> {
+        System::from_json_document(path, &System::read_derive_json(path)?)
+    }
+
+    /// The document of a derive JSON file, not yet checked.
+    pub fn read_derive_json(path: &Path) -> Result<DeriveJson, SystemError> {
         let text = model_dsl::input::read_text(path, "derive JSON file")
             .map_err(|e| SystemError::Dsl(e.into()))?;
-        let json: DeriveJson = serde_json::from_str(&text).map_err(|source| SystemError::Json {
+        serde_json::from_str(&text).map_err(|source| SystemError::Json {
             path: path.to_path_buf(),
             source,
-        })?;
+        })
+    }
+
+    /// The system of the derive JSON document `json` read from `path` (which names it).
+    pub fn from_json_document(path: &Path, json: &DeriveJson) -> Result<System, SystemError> {
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("model")
             .trim_end_matches(".derive");
-        System::from_derive_json(&json, name).map_err(|e| SystemError::InFile {
+        System::from_derive_json(json, name).map_err(|e| SystemError::InFile {
             path: path.to_path_buf(),
             source: Box::new(e),
         })

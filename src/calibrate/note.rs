@@ -9,6 +9,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use model_dsl::ParamValues;
+use model_dsl::embed::one_line;
 
 use super::Calibration;
 use super::targets::Targets;
@@ -38,11 +39,15 @@ pub fn parameter_file(
             "NOT every target met (see the targets below)".to_string()
         }
     );
+    // Text from the model and the targets file goes into comments on one line
+    // (`model_dsl::embed::one_line`: no CR, LF or other control), so no reason or name can
+    // end a comment and become TOML of the file.
     let _ = writeln!(
         o,
-        "# Parameter values for `{model}` written by `symdyn calibrate` against the targets of\n\
+        "# Parameter values for `{}` written by `symdyn calibrate` against the targets of\n\
          # `{}`: {outcome}.\n# Use with `symdyn derive|analyze|check --params THIS_FILE`.\n",
-        targets_path.display()
+        one_line(model),
+        one_line(&targets_path.display().to_string())
     );
     for ((name, v), a) in result.values.iter().zip(&targets.adjust) {
         let _ = writeln!(
@@ -50,9 +55,9 @@ pub fn parameter_file(
             "# calibrated within [{}, {}]{}\n{name} = {v:?}",
             a.min,
             a.max,
-            match a.reason.trim() {
+            match one_line(&a.reason).as_str() {
                 "" => String::new(),
-                r => format!(": {}", r.replace('\n', " ")),
+                r => format!(": {r}"),
             }
         );
     }

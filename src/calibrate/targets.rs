@@ -47,6 +47,9 @@ use std::path::Path;
 use serde::Deserialize;
 use thiserror::Error;
 
+use crate::analysis::study::locate;
+use crate::limits;
+
 /// A parameter the calibration may change, with its bounds and why they are what they are.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -214,25 +217,14 @@ pub enum TargetsError {
         #[source]
         source: toml::de::Error,
     },
-    /// A bound is not positive, or min > max.
-    #[error("{path}: parameter `{name}`: bounds must satisfy 0 < min ≤ max, found [{min}, {max}]")]
-    Bounds {
-        /// The file.
-        path: String,
-        /// The parameter.
-        name: String,
-        /// min.
-        min: f64,
-        /// max.
-        max: f64,
-    },
-    /// An FRF-peak target's grid is not a range of positive frequencies.
-    #[error("{path}: frf_peak target of `{output}`: band must satisfy 0 < lo < hi and points ≥ 3")]
-    Band {
-        /// The file.
-        path: String,
-        /// The target's output.
-        output: String,
+    /// A value out of range, at its place in the file (rendered rustc-style: `error: …`,
+    /// `--> file:line:col`, the line, a caret).
+    #[error("{rendered}")]
+    Invalid {
+        /// The rendering.
+        rendered: String,
+        /// What is wrong.
+        problem: TargetProblem,
     },
     /// Nothing to adjust or nothing to reach.
     #[error("{path}: a targets file needs at least one [[adjust]] and one [[target]]")]
@@ -240,6 +232,126 @@ pub enum TargetsError {
         /// The file.
         path: String,
     },
+}
+
+/// What is wrong with a value of a readable targets file.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum TargetProblem {
+    /// A bound is not positive, or min > max.
+    #[error("parameter `{name}`: bounds must satisfy 0 < min ≤ max, found [{min}, {max}]")]
+    Bounds {
+        /// The parameter.
+        name: String,
+        /// min.
+        min: f64,
+        /// max.
+        max: f64,
+    },
+    /// Two `[[adjust]]` of one parameter.
+    #[error("parameter `{0}` is adjusted twice: each [[adjust]] names another parameter")]
+    AdjustedTwice(String),
+    /// An FRF-peak target's grid is not a range of positive frequencies.
+    #[error("frf_peak target of `{output}`: band must satisfy 0 < lo < hi")]
+    Band {
+        /// The target's output.
+        output: String,
+    },
+    /// An FRF-peak target's grid has too few or too many points.
+    #[error(
+        "frf_peak target of `{output}`: points = {points}; between 3 and {max} are allowed \
+         (a grid of {max} points is evaluated once per parameter and iteration)",
+        max = limits::MAX_FRF_POINTS
+    )]
+    Points {
+        /// The target's output.
+        output: String,
+        /// The points asked for.
+        points: usize,
+    },
+    /// A target value (or a claim's margin) is NaN or infinite.
+    #[error("target {index} ({kind}): `{key}` must be a finite number, found {value}")]
+    NotFinite {
+        /// The target's number, from 1.
+        index: usize,
+        /// Its kind.
+        kind: &'static str,
+        /// `value` or `margin`.
+        key: &'static str,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl Quantity {
+    /// The kind as the file writes it.
+    fn kind(&self) -> &'static str {
+        match self {
+            Quantity::MaxRe { .. } => "max_re",
+            Quantity::RealPart { .. } => "real_part",
+            Quantity::Frequency { .. } => "frequency",
+            Quantity::DampingRatio { .. } => "damping_ratio",
+            Quantity::FrfPeak { .. } => "frf_peak",
+            Quantity::ClaimMargin { .. } => "claim_margin",
+        }
+    }
+}
+
+/// The first problem of the targets `t`, with where it is: the array (`adjust`,
+/// `target`), the entry's index and the field.
+fn problem(t: &Targets) -> Option<(TargetProblem, &'static str, usize, &'static str)> {
+    for (i, q) in t.target.iter().enumerate() {
+        let key = match q {
+            Quantity::ClaimMargin { .. } => "margin",
+            _ => "value",
+        };
+        if !q.value().is_finite() {
+            let p = TargetProblem::NotFinite {
+                index: i + 1,
+                kind: q.kind(),
+                key,
+                value: q.value(),
+            };
+            return Some((p, "target", i, key));
+        }
+        if let Quantity::FrfPeak {
+            output,
+            band: [lo, hi],
+            points,
+            ..
+        } = q
+        {
+            let output = output.clone();
+            if !(*lo > 0.0 && lo < hi && hi.is_finite()) {
+                return Some((TargetProblem::Band { output }, "target", i, "band"));
+            }
+            if !(3..=limits::MAX_FRF_POINTS).contains(points) {
+                let p = TargetProblem::Points {
+                    output,
+                    points: *points,
+                };
+                return Some((p, "target", i, "points"));
+            }
+        }
+    }
+    for (i, a) in t.adjust.iter().enumerate() {
+        if !(a.min > 0.0 && a.min <= a.max && a.max.is_finite()) {
+            let p = TargetProblem::Bounds {
+                name: a.name.clone(),
+                min: a.min,
+                max: a.max,
+            };
+            let field = if a.min > 0.0 && a.min.is_finite() {
+                "max"
+            } else {
+                "min"
+            };
+            return Some((p, "adjust", i, field));
+        }
+        if t.adjust[..i].iter().any(|b| b.name == a.name) {
+            return Some((TargetProblem::AdjustedTwice(a.name.clone()), "adjust", i, "name"));
+        }
+    }
+    None
 }
 
 /// Reads and checks a targets file.
@@ -253,30 +365,12 @@ pub fn read_targets(path: &Path) -> Result<Targets, TargetsError> {
     if t.adjust.is_empty() || t.target.is_empty() {
         return Err(TargetsError::Empty { path: shown });
     }
-    for q in &t.target {
-        if let Quantity::FrfPeak {
-            output,
-            band: [lo, hi],
-            points,
-            ..
-        } = q
-            && !(*lo > 0.0 && lo < hi && hi.is_finite() && *points >= 3)
-        {
-            return Err(TargetsError::Band {
-                path: shown,
-                output: output.clone(),
-            });
-        }
-    }
-    for a in &t.adjust {
-        if !(a.min > 0.0 && a.min <= a.max && a.max.is_finite()) {
-            return Err(TargetsError::Bounds {
-                path: shown,
-                name: a.name.clone(),
-                min: a.min,
-                max: a.max,
-            });
-        }
+    if let Some((problem, array, index, field)) = problem(&t) {
+        let span = locate::entry_span(&text, array, index, field).unwrap_or(0..0);
+        return Err(TargetsError::Invalid {
+            rendered: locate::rendered_at(span, problem.to_string(), path, &text),
+            problem,
+        });
     }
     Ok(t)
 }

@@ -173,9 +173,7 @@ impl<'a> Side<'a> {
         let der = &loaded.derivation;
         let values = der.param_values(&loaded.values)?;
         let sys = der.linear_system(&loaded.values)?;
-        let ss = sys
-            .state_space()
-            .map_err(|e| model_dsl::Error::message(format!("no state-space form: {e}")))?;
+        let ss = sys.state_space().map_err(|e| der.state_space_error(e))?;
         Ok(Side {
             der,
             values,

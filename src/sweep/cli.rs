@@ -182,10 +182,7 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let spec = spec::read_spec(&args.spec)?;
     let ps = loaded.derivation.parametric();
     let params: Vec<String> = ps.defaults.keys().cloned().collect();
-    let invalid = |what: SpecProblem| SpecError::Invalid {
-        path: args.spec.display().to_string(),
-        what,
-    };
+    let invalid = |what: SpecProblem| what.locate(&spec, &args.spec);
     spec.check(&params, &ps.coordinates, &ps.inputs)
         .map_err(invalid)?;
     let n = match spec.design {
@@ -195,13 +192,18 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     if !(1.0..=MAX_SAMPLES as f64).contains(&n) {
         return Err(invalid(SpecProblem::SampleCount(n)).into());
     }
-    let out = OutDir::prepare(&args.out)?;
-    let list = samples(&spec, n as usize);
     let mut plan = SweepPlan::new(&spec, &ps);
+    let mut time_steps = None;
     if let Some(t) = &spec.time_domain {
         let study = time_domain::study_path(t, &args.spec, &args.model);
-        plan = plan.with_time_domain(time_domain::TimeDomain::new(t, study, &loaded)?);
+        let case = time_domain::TimeDomain::new(t, study, &loaded)?;
+        time_steps = Some(case.steps());
+        plan = plan.with_time_domain(case);
     }
+    // The estimate before any sample is drawn or the output directory made.
+    spec::check_cost(&spec, n, 2 * ps.coordinates.len(), time_steps).map_err(invalid)?;
+    let out = OutDir::prepare(&args.out)?;
+    let list = samples(&spec, n as usize);
     let bar = crate::progress::bar(
         list.len() as u64,
         args.quiet,

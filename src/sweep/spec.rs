@@ -39,7 +39,8 @@ use std::path::Path;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::analysis::study::CaseKind;
+use crate::analysis::study::{CaseKind, locate};
+use crate::limits;
 
 /// Grid or Monte Carlo.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -176,6 +177,9 @@ pub struct Spec {
     pub frf: Option<FrfSpec>,
     /// Time-domain RMS and peaks.
     pub time_domain: Option<TimeDomainSpec>,
+    /// The file and its text, when read from a file (to locate errors).
+    #[serde(skip)]
+    pub text: Option<std::sync::Arc<(std::path::PathBuf, String)>>,
 }
 
 fn thousand() -> usize {
@@ -202,6 +206,15 @@ pub enum SpecError {
     Invalid {
         /// The file.
         path: String,
+        /// What is wrong.
+        what: SpecProblem,
+    },
+    /// A value is out of range, at its key in the file (rendered rustc-style: `error: …`,
+    /// `--> file:line:col`, the line, a caret).
+    #[error("{rendered}")]
+    Located {
+        /// The rendering.
+        rendered: String,
         /// What is wrong.
         what: SpecProblem,
     },
@@ -248,10 +261,123 @@ pub enum SpecProblem {
     /// The number of samples (Monte Carlo `samples`, or a grid's size) is out of range.
     #[error("{0} samples: between 1 and {max} are allowed", max = MAX_SAMPLES)]
     SampleCount(f64),
+    /// The sweep's estimated work or output is over a limit ([`check_cost`]).
+    #[error("{what}; the limit is {limit} (`docs/commands.md`, \"Limits\")")]
+    TooCostly {
+        /// The key that sets the largest share.
+        key: &'static str,
+        /// The estimate, in words and numbers.
+        what: String,
+        /// The limit, in words.
+        limit: String,
+    },
 }
 
-/// The largest number of samples a run takes (the CSV and the memory stay bounded).
-pub const MAX_SAMPLES: usize = 1_000_000;
+impl SpecProblem {
+    /// The key of the spec file the problem is about, to locate it.
+    pub fn key(&self) -> &'static str {
+        match self {
+            SpecProblem::UnknownParameter(_) | SpecProblem::InvalidDistribution(_) => "parameter",
+            SpecProblem::EmptySet(_) | SpecProblem::SetUnknownParameter { .. } => "set",
+            SpecProblem::FrfUnknownInput(_) => "frf.inputs",
+            SpecProblem::FrfUnknownOutput(_) => "frf.outputs",
+            SpecProblem::FrfRange => "frf.points",
+            SpecProblem::UnknownCase(_) => "time_domain.case",
+            SpecProblem::TimeDomainUnknownOutput(_) | SpecProblem::TimeDomainNoOutputs => {
+                "time_domain.outputs"
+            }
+            SpecProblem::SampleCount(_) => "samples",
+            SpecProblem::TooCostly { key, .. } => key,
+        }
+    }
+
+    /// The problem located at its key in the spec file `spec` was read from (else named
+    /// with `path`).
+    pub fn locate(self, spec: &Spec, path: &Path) -> SpecError {
+        let Some(t) = &spec.text else {
+            return SpecError::Invalid {
+                path: path.display().to_string(),
+                what: self,
+            };
+        };
+        let key = self.key();
+        let parent = key.split_once('.').map(|(p, _)| p);
+        let span = std::iter::once(key)
+            .chain(parent)
+            .find_map(|k| locate::key_span(&t.1, k, None, false))
+            .unwrap_or(0..0);
+        SpecError::Located {
+            rendered: locate::rendered_at(span, self.to_string(), &t.0, &t.1),
+            what: self,
+        }
+    }
+}
+
+/// The largest number of samples a run takes ([`limits::MAX_SAMPLES`]).
+pub const MAX_SAMPLES: usize = limits::MAX_SAMPLES;
+
+/// What a sweep of `samples` samples of a model of `states` states costs, each sample's
+/// time-domain case `time_steps` long (when the spec has one): per sample the eigenvalues
+/// (≈ 10 N³), the FRF grid ([`limits::frf_work`], one combined input) and the case's
+/// simulation (≈ 25 N³ for the propagator and 2 N² per step); and `sweep.csv`, one row per
+/// sample. Refused over [`limits::MAX_WORK`] or [`limits::MAX_CSV_BYTES`], at the key with
+/// the largest share (`samples`, or `frf.points`, or the `[time_domain]` case).
+pub fn check_cost(
+    spec: &Spec,
+    samples: f64,
+    states: usize,
+    time_steps: Option<usize>,
+) -> Result<(), SpecProblem> {
+    let n = states as f64;
+    let eigen = 10.0 * n.powi(3);
+    let frf = spec.frf.as_ref().map_or(0.0, |f| {
+        limits::frf_work(n, 1.0, f.points as f64) * f.outputs.len().max(1) as f64
+    });
+    let time = time_steps.map_or(0.0, |k| 25.0 * n.powi(3) + 2.0 * n * n * k as f64);
+    let work = samples * (eigen + frf + time);
+    let columns = spec.parameter.len()
+        + spec.set.len()
+        + 2
+        + spec.frf.as_ref().map_or(0, |f| 2 * f.outputs.len())
+        + spec.time_domain.as_ref().map_or(0, |t| 2 * t.outputs.len());
+    let csv = samples * columns as f64 * 20.0;
+    let key = if frf >= eigen.max(time) {
+        "frf.points"
+    } else if time >= eigen {
+        "time_domain.case"
+    } else {
+        "samples"
+    };
+    if work > limits::MAX_WORK {
+        return Err(SpecProblem::TooCostly {
+            key,
+            what: format!(
+                "the sweep would take about {} operations: {samples} samples × ({} for the \
+                 eigenvalues + {} for the FRF + {} for the time domain) of a model of \
+                 {states} states",
+                limits::operations(work),
+                limits::operations(eigen),
+                limits::operations(frf),
+                limits::operations(time)
+            ),
+            limit: format!(
+                "{} operations (about a minute)",
+                limits::operations(limits::MAX_WORK)
+            ),
+        });
+    }
+    if csv > limits::MAX_CSV_BYTES {
+        return Err(SpecProblem::TooCostly {
+            key: "samples",
+            what: format!(
+                "sweep.csv would hold about {} ({samples} rows of {columns} columns)",
+                limits::bytes(csv)
+            ),
+            limit: format!("{} of CSV", limits::bytes(limits::MAX_CSV_BYTES)),
+        });
+    }
+    Ok(())
+}
 
 impl Spec {
     /// Checks ranges; `names`/`coords`/`inputs` are the model's.
@@ -307,7 +433,7 @@ impl Spec {
             if !(f.f_min > 0.0
                 && f.f_min < f.f_max
                 && f.f_max.is_finite()
-                && (2..=100_000).contains(&f.points))
+                && (2..=limits::MAX_FRF_POINTS).contains(&f.points))
             {
                 return Err(SpecProblem::FrfRange);
             }
@@ -336,8 +462,10 @@ impl Spec {
 /// Reads a spec file.
 pub fn read_spec(path: &Path) -> Result<Spec, SpecError> {
     let text = model_dsl::input::read_text(path, "sweep spec")?;
-    toml::from_str(&text).map_err(|source| SpecError::Toml {
+    let mut spec: Spec = toml::from_str(&text).map_err(|source| SpecError::Toml {
         path: path.display().to_string(),
         source,
-    })
+    })?;
+    spec.text = Some(std::sync::Arc::new((path.to_path_buf(), text)));
+    Ok(spec)
 }

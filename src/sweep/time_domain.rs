@@ -89,6 +89,11 @@ impl TimeDomain {
         })
     }
 
+    /// The samples of the case.
+    pub fn steps(&self) -> usize {
+        self.excitation.steps
+    }
+
     /// (RMS, peak) of each output of the spec for the state space `ss` (module docs).
     pub fn stats(&self, ss: &StateSpace) -> Result<Vec<(f64, f64)>, ResponseNotFinite> {
         let disc = sim::Discretization::new(&ss.a, &ss.b, self.dt);

@@ -107,3 +107,87 @@ fn the_estimate_is_within_two_times_of_the_bytes_written() {
         );
     }
 }
+
+/// A wavelength too short to sample is reported about the wavelength, at its key.
+#[test]
+fn a_wavelength_too_short_is_located_at_the_wavelength() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("h.toml");
+    std::fs::write(&study, "[harmonic]\nwavelength = 1e-300\n").unwrap();
+    let (code, err) = analyze(
+        Path::new("models/quarter_car.sdm"),
+        &study,
+        &dir.path().join("out"),
+        &[],
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("study: `harmonic.wavelength`: a wavelength of 1e-300 m is too short to sample"),
+        "{err}"
+    );
+    assert!(err.contains("h.toml:2:14\n"), "{err}");
+}
+
+/// A 5000-mass chain (10 000 states) is refused from its size before its dense matrices
+/// are built: the estimate, the limit, and the model's size, in seconds.
+#[test]
+fn a_model_too_large_for_a_dense_analysis_is_refused_before_it_is_built() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = crate::support::chain::write_chain(dir.path(), 5000);
+    let study = dir.path().join("s.toml");
+    std::fs::write(&study, "duration = 20.0\n").unwrap();
+    let t0 = std::time::Instant::now();
+    let (code, err) = analyze(&model, &study, &dir.path().join("out"), &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains(
+            "the model has 10000 states (5000 coordinates): `analyze` would hold about \
+             17.9 GiB of dense 10000 × 10000 matrices"
+        ),
+        "{err}"
+    );
+    assert!(err.contains("the limit is 2.0 GiB of memory"), "{err}");
+    assert!(err.contains(&model.display().to_string()), "{err}");
+    assert!(t0.elapsed().as_secs() < 60, "{:?}", t0.elapsed());
+}
+
+/// A study too long for a model that fits: refused at `duration` with the operations.
+#[test]
+fn a_study_too_long_for_the_model_is_refused_at_its_duration() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = crate::support::chain::write_chain(dir.path(), 1000);
+    let study = dir.path().join("long.toml");
+    std::fs::write(&study, "speed = 1.0\nduration = 100\n").unwrap();
+    let (code, err) = analyze(&model, &study, &dir.path().join("out"), &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("study: `duration`: `analyze` would take about"), "{err}");
+    assert!(err.contains("the limit is 2.0e12 operations (about a minute)"), "{err}");
+    assert!(err.contains("long.toml:2:12\n"), "{err}");
+}
+
+/// A derive JSON whose `state_space.A` has 3 rows of 4 is refused, naming the key.
+#[test]
+fn a_derive_json_state_space_of_the_wrong_shape_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = crate::support::cli::symdyn_ok(&["derive", "models/quarter_car.sdm", "--format", "json"]);
+    let mut doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (key, shape) in [("A", "3×4, expected 4×4"), ("D", "3×1, expected 4×1")] {
+        let mut d = doc.clone();
+        d["state_space"][key].as_array_mut().unwrap().pop();
+        let path = dir.path().join(format!("bad_{key}.json"));
+        std::fs::write(&path, serde_json::to_string(&d).unwrap()).unwrap();
+        let study = dir.path().join("s.toml");
+        std::fs::write(&study, "duration = 1.0\n").unwrap();
+        let (code, err) = analyze(&path, &study, &dir.path().join("out"), &[]);
+        assert_eq!(code, 1, "{err}");
+        assert!(
+            err.contains(&format!("bad_{key}.json: `state_space.{key}` is {shape}")),
+            "{err}"
+        );
+    }
+    // The document as written still reads.
+    doc["state_space"]["B"][0][0] = serde_json::Value::from(0.0);
+    let path = dir.path().join("good.json");
+    std::fs::write(&path, serde_json::to_string(&doc).unwrap()).unwrap();
+    assert!(symdyn::analysis::System::from_json_file(&path).is_ok());
+}

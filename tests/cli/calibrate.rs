@@ -316,3 +316,107 @@ fn the_paper_files_make_nine_of_ten_claims_hold() {
     }
     assert_eq!(rolls, 6);
 }
+
+/// Runs `calibrate` of the oscillator against targets `text`; (exit code, stderr, out).
+fn calibrate_with(dir: &Path, text: &str) -> (Option<i32>, String, std::path::PathBuf) {
+    let t = dir.join("t.toml");
+    std::fs::write(&t, text).unwrap();
+    let out = dir.join("out.toml");
+    let run = symdyn(&[
+        "calibrate",
+        "tests/fixtures/calibrate_oscillator.sdm",
+        "--targets",
+        t.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr).into_owned();
+    (run.status.code(), err, out)
+}
+
+const ADJUST_K: &str = "[[adjust]]\nname = \"k\"\nmin = 1.0\nmax = 1e4\n";
+
+/// An FRF grid of 10⁸ points (3.7 GB before) or 2⁶⁴ − 1 (a capacity-overflow panic) is
+/// refused before anything is allocated, at its `points` key.
+#[test]
+fn an_frf_grid_too_large_is_refused_at_its_points() {
+    let dir = tempfile::tempdir().unwrap();
+    for points in ["100000000", "18446744073709551615"] {
+        let text = format!(
+            "{ADJUST_K}[[target]]\nkind = \"frf_peak\"\noutput = \"x\"\ninput = \"u\"\n\
+             value = 1.0\npoints = {points}\n"
+        );
+        let (code, err, out) = calibrate_with(dir.path(), &text);
+        assert_eq!(code, Some(1), "{points}: {err}");
+        assert!(err.starts_with("error:") && !err.contains("panicked"), "{err}");
+        assert!(!out.exists());
+        if points == "100000000" {
+            assert!(
+                err.contains("points = 100000000; between 3 and 100000 are allowed"),
+                "{err}"
+            );
+            assert!(err.contains("t.toml:10:10\n"), "{err}");
+        }
+    }
+}
+
+/// A NaN or infinite target value, or a margin, is refused at its key; so is a parameter
+/// adjusted twice, at the second `name`.
+#[test]
+fn non_finite_targets_and_a_parameter_adjusted_twice_are_refused_located() {
+    let dir = tempfile::tempdir().unwrap();
+    for (value, shown) in [("nan", "NaN"), ("inf", "inf"), ("-inf", "-inf")] {
+        let text = format!("{ADJUST_K}[[target]]\nkind = \"max_re\"\nvalue = {value}\n");
+        let (code, err, out) = calibrate_with(dir.path(), &text);
+        assert_eq!(code, Some(1), "{err}");
+        assert!(
+            err.contains(&format!(
+                "target 1 (max_re): `value` must be a finite number, found {shown}"
+            )),
+            "{err}"
+        );
+        assert!(err.contains("t.toml:7:9\n"), "{err}");
+        assert!(!out.exists());
+    }
+    let text = format!(
+        "{ADJUST_K}{}[[target]]\nkind = \"max_re\"\nvalue = -1.0\n",
+        ADJUST_K.replace("1e4", "2e4")
+    );
+    let (code, err, _) = calibrate_with(dir.path(), &text);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("parameter `k` is adjusted twice"), "{err}");
+    assert!(err.contains("t.toml:6:8\n"), "{err}");
+}
+
+/// A reason holding a carriage return, a newline and a Unicode line separator is written
+/// on one comment line: `--params` reads the file back, with the calibrated values.
+#[test]
+fn a_reason_with_line_breaks_writes_a_parameter_file_that_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("tests/fixtures/calibrate_oscillator.targets.toml")
+        .unwrap()
+        .replace(
+            "reason = \"any positive stiffness\"",
+            "reason = \"soft\\rk = 1.0\\nc = 2.0\\u2028[calibration]\"",
+        );
+    let (code, err, out) = calibrate_with(dir.path(), &text);
+    assert_eq!(code, Some(0), "{err}");
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(!written.contains('\r') && !written.contains('\u{2028}'), "{written:?}");
+    assert!(
+        written.contains("# calibrated within [1, 10000]: soft k = 1.0 c = 2.0 [calibration]\n"),
+        "{written}"
+    );
+    let file = ParamFile::read(&out).unwrap();
+    assert_eq!(file.values.keys().collect::<Vec<_>>(), ["c", "k"]);
+    assert!((file.values["k"] - 2.0 * (std::f64::consts::TAU * 3.0).powi(2)).abs() < 1e-6);
+    let derive = symdyn(&[
+        "derive",
+        "tests/fixtures/calibrate_oscillator.sdm",
+        "--params",
+        out.to_str().unwrap(),
+    ]);
+    assert!(derive.status.success(), "{}", String::from_utf8_lossy(&derive.stderr));
+    let shown = String::from_utf8(derive.stdout).unwrap();
+    assert!(shown.contains("3.0000 Hz   zeta = 0.1000"), "{shown}");
+}

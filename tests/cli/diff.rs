@@ -236,11 +236,20 @@ fn a_revision_of_the_same_file_is_read_from_git() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
 
     // A revision that does not exist, and one that would be an option of git.
-    for rev in ["--rev=nosuchrev", "--rev=--output=x"] {
+    for (rev, expect) in [
+        (
+            "--rev=nosuchrev",
+            "error: cannot read `nosuchrev:models/planter.sdm` from git: no such commit",
+        ),
+        (
+            "--rev=--output=x",
+            "error: `--rev \"--output=x\"` is not a revision: a revision cannot start with `-`",
+        ),
+    ] {
         let o = symdyn(&["diff", rev, "models/planter.sdm"], repo.path());
         assert_eq!(o.status.code(), Some(2), "{rev}: {}", stdout(&o));
         let err = stderr(&o);
-        assert!(err.starts_with("error: `git show "), "{err}");
+        assert!(err.starts_with(expect), "{err}");
     }
     assert!(!repo.path().join("x").exists());
 }
@@ -289,4 +298,78 @@ fn a_small_change_of_a_value_is_shown_exactly() {
         "{out}"
     );
     assert!(out.contains("kw2: 12000 -> 12000.1 [N/m]"), "{out}");
+}
+
+/// A repository whose `core.fsmonitor` (and pager, and hooks) would run a script: no form
+/// of `--rev` runs it, the empty revision (which names the index) and an index stage are
+/// refused, and a blob over 16 MiB is refused by its size before it is read.
+#[test]
+fn a_revision_runs_nothing_the_repository_configures() {
+    let repo = tempfile::tempdir().unwrap();
+    let file = repo.path().join("planter.sdm");
+    std::fs::copy(root().join(PLANTER), &file).unwrap();
+    git(repo.path(), &["init", "-q"]);
+    git(repo.path(), &["add", "."]);
+    git(repo.path(), &["commit", "-q", "-m", "planter"]);
+    let ran = repo.path().join("ran");
+    let script = repo.path().join("hook.sh");
+    std::fs::write(
+        &script,
+        format!("#!/bin/sh\ntouch '{}'\ncat\n", ran.display()),
+    )
+    .unwrap();
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let s = script.display().to_string();
+    for (key, value) in [
+        ("core.fsmonitor", s.as_str()),
+        ("core.pager", s.as_str()),
+        ("pager.show", s.as_str()),
+        ("pager.cat-file", s.as_str()),
+    ] {
+        git(repo.path(), &["config", key, value]);
+    }
+    // The script itself runs when git reads the index with the fsmonitor set.
+    git(repo.path(), &["status", "--short"]);
+    assert!(ran.exists(), "the fsmonitor script does not run: the test proves nothing");
+    std::fs::remove_file(&ran).unwrap();
+
+    for rev in ["HEAD", "HEAD~0", "nosuchrev", "HEAD:planter.sdm", "@{0}"] {
+        let o = symdyn(&["diff", "--rev", rev, "planter.sdm"], repo.path());
+        assert!(!ran.exists(), "`--rev {rev}` ran the repository's script");
+        assert!(matches!(o.status.code(), Some(0 | 2)), "{rev}: {}", stderr(&o));
+    }
+    for (rev, why) in [
+        ("", "an empty revision would read the index"),
+        ("  ", "an empty revision would read the index"),
+        (":0", "a revision cannot start with `:`"),
+    ] {
+        let o = symdyn(&["diff", "--rev", rev, "planter.sdm"], repo.path());
+        assert_eq!(o.status.code(), Some(2), "{rev:?}: {}", stdout(&o));
+        let err = stderr(&o);
+        assert!(
+            err.starts_with(&format!("error: `--rev {rev:?}` is not a revision: {why}")),
+            "{err}"
+        );
+        assert!(!ran.exists(), "`--rev {rev:?}` ran the repository's script");
+    }
+
+    // 17 MiB of text at HEAD: refused by the size git reports, before reading it.
+    std::fs::write(&file, " ".repeat(17 << 20)).unwrap();
+    git(repo.path(), &["commit", "-q", "-am", "large"]);
+    std::fs::copy(root().join(PLANTER), &file).unwrap();
+    let _ = std::fs::remove_file(&ran);
+    let o = symdyn(&["diff", "--rev", "HEAD", "planter.sdm"], repo.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains(
+            "`HEAD:planter.sdm` is 17825792 bytes, larger than the limit of 16 MiB \
+             (refused before reading it)"
+        ),
+        "{err}"
+    );
+    assert!(!ran.exists());
 }

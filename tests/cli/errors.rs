@@ -525,3 +525,36 @@ fn check_reports_units() {
         "error: this term of V is in kg*m, expected N*m (an energy)\n --> DIR/units.sdm:5:17\n  |\n5 | V = 1/2*k*x^2 + m*x;\n  |                 ^^^\n  = note: `m` is in kg, `x` is in m\n"
     );
 }
+
+/// A mass of 1e-320 (subnormal) makes M⁻¹K overflow: `check` refuses it as `derive` does,
+/// with the same message, located at the coordinate whose row overflows.
+#[test]
+fn check_refuses_what_derive_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("tiny.sdm");
+    std::fs::write(
+        &model,
+        "model tiny;\nparam m = 1e-320 [kg];\nparam k = 1000 [N/m];\ncoord x [m];\n\
+         T = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\n",
+    )
+    .unwrap();
+    let mut messages = Vec::new();
+    for command in ["check", "derive"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .arg(command)
+            .arg(&model)
+            .output()
+            .unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(1), "{command}: {err}");
+        assert!(
+            err.contains(
+                "error: no state-space form: the state-space entry A[dot(x), x] is not finite"
+            ),
+            "{command}: {err}"
+        );
+        assert!(err.contains("tiny.sdm:4:"), "{command}: {err}");
+        messages.push(err.lines().filter(|l| !l.contains("ok:")).collect::<Vec<_>>().join("\n"));
+    }
+    assert_eq!(messages[0], messages[1]);
+}

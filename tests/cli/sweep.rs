@@ -300,3 +300,37 @@ fn time_domain_spec_errors_name_the_key() {
         assert!(stderr.contains(message), "{stderr}");
     }
 }
+
+/// 10⁶ samples × 10⁵ FRF points is estimated before any sample is drawn or the output
+/// directory made, and refused at `frf.points` with the estimate and the limit.
+#[test]
+fn a_sweep_too_costly_is_refused_at_the_key_that_sets_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("big.toml");
+    std::fs::write(
+        &spec,
+        "design = \"monte_carlo\"\nsamples = 1000000\n[[parameter]]\nname = \"k\"\n\
+         distribution = \"uniform\"\nmin = 40.0\nmax = 60.0\n[frf]\ninputs = [\"u\"]\n\
+         outputs = [\"x\"]\nf_min = 0.1\nf_max = 10.0\npoints = 100000\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = crate::support::cli::symdyn(&[
+        "sweep".as_ref(),
+        "tests/fixtures/sweep_oscillator.sdm".as_ref(),
+        "--spec".as_ref(),
+        spec.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("the sweep would take about 5.1e13 operations: 1000000 samples × "),
+        "{err}"
+    );
+    assert!(err.contains("the limit is 2.0e12 operations"), "{err}");
+    assert!(err.contains("big.toml:13:10\n"), "{err}");
+    assert!(!out.exists());
+}

@@ -16,7 +16,7 @@ use crate::linearize::Linearization;
 use crate::matrices::{MatrixKind, Space};
 use crate::model::ParamValues;
 use crate::numeric::sparse::SparseMatrix;
-use crate::numeric::{LinearSystem, NumericError};
+use crate::numeric::{LinearSystem, NumericError, StateSpace};
 
 /// A derivation's matrices with the names they are labelled by and the default
 /// parameter values; `Send + Sync`.
@@ -223,13 +223,50 @@ impl Derivation {
             .map_err(|e| self.evaluation_error(e, overrides))
     }
 
-    /// What [`Derivation::linear_system`] checks, with the same errors, without building
-    /// the dense matrices ([`ParametricSystem::check`]): `symdyn check`'s cost follows the
-    /// nonzero entries.
+    /// What `derive` checks before it prints, with the same errors, without building the
+    /// dense matrices: every entry evaluates, M is symmetric positive definite and the
+    /// state-space form is finite ([`Derivation::sparse_state_space`]). `symdyn check`
+    /// calls it, so `check` accepts a model exactly when `derive` does.
     pub fn check_numbers(&self, overrides: &ParamValues) -> Result<(), Error> {
-        self.parametric()
-            .check(overrides)
-            .map_err(|e| self.evaluation_error(e, overrides))
+        self.sparse_state_space(overrides).map(drop)
+    }
+
+    /// The matrices by their entries ([`Derivation::sparse_linear_system`]) and their
+    /// state-space form: the one set of numeric checks of a model at its values, shared
+    /// by `check` ([`Derivation::check_numbers`]) and `derive` (its printers' report).
+    pub fn sparse_state_space(
+        &self,
+        overrides: &ParamValues,
+    ) -> Result<(LinearSystem<SparseMatrix>, StateSpace<SparseMatrix>), Error> {
+        let sys = self.sparse_linear_system(overrides)?;
+        let ss = sys
+            .state_space()
+            .map_err(|e| self.state_space_error(e))?;
+        Ok((sys, ss))
+    }
+
+    /// A failed state-space form, located at the coordinate whose row fails (M's row, or
+    /// the row of M⁻¹K, M⁻¹C or M⁻¹E that overflows).
+    pub fn state_space_error(&self, e: NumericError) -> Error {
+        let error = match e {
+            NumericError::MassNotPositiveDefinite { .. } => self.mass_error(e),
+            NumericError::NotFinite { row, .. } if !self.model.coords.is_empty() => {
+                let c = &self.model.coords[row % self.model.coords.len()];
+                Error::single(
+                    Diagnostic::error(c.span, format!("no state-space form: {e}"))
+                        .note(
+                            format!(
+                                "the row of `{}` in M⁻¹K, M⁻¹C or M⁻¹E is beyond f64 at these \
+                                 values: its mass is too small for the forces on it",
+                                c.name
+                            ),
+                            None,
+                        ),
+                )
+            }
+            other => Error::message(format!("no state-space form: {other}")),
+        };
+        self.located(error)
     }
 
     /// An evaluation failure located in the source.

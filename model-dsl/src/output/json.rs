@@ -473,7 +473,80 @@ fn state_space(ss: &StateSpace<SparseMatrix>) -> StateSpaceJson {
     }
 }
 
+impl StateSpaceJson {
+    /// Checks that A, B, C and D (dense rows or the sparse form) have the shapes of a model
+    /// of `n` coordinates and `m` inputs: A and C 2n × 2n, B and D 2n × m. Readers compute
+    /// the state space from the matrices, but a file whose own state space disagrees with
+    /// its sizes is not what `derive` wrote.
+    pub fn check_shapes(&self, n: usize, m: usize) -> Result<(), DeriveJsonError> {
+        let shapes = [("A", 2 * n), ("B", m), ("C", 2 * n), ("D", m)];
+        if let Some(sparse) = &self.sparse {
+            let parts = [&sparse.a, &sparse.b, &sparse.c, &sparse.d];
+            for ((symbol, cols), part) in shapes.into_iter().zip(parts) {
+                part.check_shape(&format!("state_space.sparse.{symbol}"), 2 * n, cols)?;
+            }
+            return Ok(());
+        }
+        let parts = [&self.a, &self.b, &self.c, &self.d];
+        for ((symbol, cols), rows) in shapes.into_iter().zip(parts) {
+            // A matrix of no columns (B, D of a model without inputs) is written as rows
+            // of nothing.
+            check_rows(rows, &format!("state_space.{symbol}"), 2 * n, cols)?;
+        }
+        Ok(())
+    }
+}
+
+/// Rows of a matrix, checked against its shape without building it.
+fn check_rows(
+    rows: &[Vec<f64>],
+    key: &str,
+    expected_rows: usize,
+    expected_cols: usize,
+) -> Result<(), DeriveJsonError> {
+    let bad_row = rows.iter().find(|r| r.len() != expected_cols);
+    if rows.len() != expected_rows || bad_row.is_some() {
+        return Err(DeriveJsonError::Shape {
+            key: key.to_string(),
+            rows: rows.len(),
+            cols: bad_row.or(rows.first()).map_or(0, Vec::len),
+            expected_rows,
+            expected_cols,
+        });
+    }
+    Ok(())
+}
+
 impl SparseJson {
+    /// Checks the stated shape against the expected one and every entry against the
+    /// shape, without building the matrix.
+    fn check_shape(
+        &self,
+        key: &str,
+        expected_rows: usize,
+        expected_cols: usize,
+    ) -> Result<(), DeriveJsonError> {
+        if (self.rows, self.cols) != (expected_rows, expected_cols) {
+            return Err(DeriveJsonError::Shape {
+                key: key.to_string(),
+                rows: self.rows,
+                cols: self.cols,
+                expected_rows,
+                expected_cols,
+            });
+        }
+        match self.entries.iter().find(|e| e.0 >= self.rows || e.1 >= self.cols) {
+            Some(&(row, col, _)) => Err(DeriveJsonError::EntryOutside {
+                key: key.to_string(),
+                row,
+                col,
+                rows: self.rows,
+                cols: self.cols,
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// The entries of `a` that are nonzero, or whose symbolic form (when given) is.
     fn of(a: &SparseMatrix, der: Option<(&Linearization, &Model, MatrixKind)>) -> Self {
         let symbolic = der.map(|(l, _, kind)| l.matrix(kind));
@@ -523,26 +596,9 @@ impl SparseJson {
         expected_rows: usize,
         expected_cols: usize,
     ) -> Result<DMatrix<f64>, DeriveJsonError> {
-        if (self.rows, self.cols) != (expected_rows, expected_cols) {
-            return Err(DeriveJsonError::Shape {
-                key: key.to_string(),
-                rows: self.rows,
-                cols: self.cols,
-                expected_rows,
-                expected_cols,
-            });
-        }
+        self.check_shape(key, expected_rows, expected_cols)?;
         let mut a = DMatrix::zeros(self.rows, self.cols);
         for &(i, j, value) in &self.entries {
-            if i >= self.rows || j >= self.cols {
-                return Err(DeriveJsonError::EntryOutside {
-                    key: key.to_string(),
-                    row: i,
-                    col: j,
-                    rows: self.rows,
-                    cols: self.cols,
-                });
-            }
             a[(i, j)] = value;
         }
         Ok(a)
@@ -645,6 +701,7 @@ impl DeriveJson {
             dense(&self.matrices.numeric(kind), &key, rows, cols)
         };
         let g = get(MatrixKind::G)?;
+        self.state_space.check_shapes(n, m)?;
         Ok(LinearSystem {
             coordinates: self.coordinates.clone(),
             inputs: self.inputs.clone(),
@@ -679,16 +736,7 @@ fn dense(
     expected_rows: usize,
     expected_cols: usize,
 ) -> Result<DMatrix<f64>, DeriveJsonError> {
-    let bad_row = rows.iter().find(|r| r.len() != expected_cols);
-    if rows.len() != expected_rows || bad_row.is_some() {
-        return Err(DeriveJsonError::Shape {
-            key: key.to_string(),
-            rows: rows.len(),
-            cols: bad_row.or(rows.first()).map_or(0, Vec::len),
-            expected_rows,
-            expected_cols,
-        });
-    }
+    check_rows(rows, key, expected_rows, expected_cols)?;
     Ok(DMatrix::from_fn(expected_rows, expected_cols, |i, j| {
         rows[i][j]
     }))

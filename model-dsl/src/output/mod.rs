@@ -136,10 +136,7 @@ impl<'a> Report<'a> {
         omission: impl FnOnce(usize) -> Option<String>,
     ) -> Result<Report<'a>, Error> {
         let values = der.param_values(overrides)?;
-        let sys = der.sparse_linear_system(overrides)?;
-        let ss = sys
-            .state_space()
-            .map_err(|e| Error::message(format!("no state-space form: {e}")))?;
+        let (sys, ss) = der.sparse_state_space(overrides)?;
         let spectrum = match omission(ss.a.nrows()) {
             Some(reason) => Spectrum::Omitted(reason),
             None => Spectrum::Computed(

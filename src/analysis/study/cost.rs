@@ -19,14 +19,21 @@
 //! - `frf.f_max` ≤ max(1 kHz, 100 × ‖A‖∞ / 2π): ‖A‖∞ bounds every |λ| of A, so beyond it the
 //!   response has long rolled off and the grid only hides the resonances.
 
+//!
+//! Before the model's dense matrices exist, [`check_sizes`] estimates from the sizes alone
+//! (states, inputs, time steps, FRF points, parameters) the memory and work of the whole
+//! run against [`crate::limits`]: a model too large for a dense analysis is refused with
+//! its size, a study too long for the model at the key that sets it.
+
 use super::{StudyError, StudyFile};
 use crate::analysis::{System, selection};
+use crate::limits;
 use model_dsl::number_style::Style;
 
-/// Largest estimated size of the CSV files.
-pub const MAX_CSV_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
-/// Largest estimated memory of the time series.
-pub const MAX_MEMORY_BYTES: f64 = 2.0 * 1024.0 * 1024.0 * 1024.0;
+/// Largest estimated size of the CSV files ([`limits::MAX_CSV_BYTES`]).
+pub const MAX_CSV_BYTES: f64 = limits::MAX_CSV_BYTES;
+/// Largest estimated memory of the time series ([`limits::MAX_MEMORY_BYTES`]).
+pub const MAX_MEMORY_BYTES: f64 = limits::MAX_MEMORY_BYTES;
 /// Bytes of one number in a CSV file (shortest round-trip form and a comma), an estimate.
 pub const BYTES_PER_CSV_VALUE: f64 = 20.0;
 /// Fewest samples of a case or free run.
@@ -80,16 +87,7 @@ pub fn check(study: &StudyFile, model: &System, all_outputs: bool) -> Result<(),
     }
     let harmonic = study.speed / study.harmonic.wavelength;
     if harmonic > nyquist {
-        return Err(costly(
-            "speed",
-            format!(
-                "the harmonic case's frequency speed / harmonic.wavelength = {} Hz is \
-                 above the Nyquist frequency sample_rate / 2 = {} Hz",
-                show(harmonic),
-                show(nyquist)
-            ),
-            "the Nyquist frequency (raise `sample_rate` or lower `speed`)",
-        ));
+        return Err(harmonic_too_fast(study, harmonic, nyquist));
     }
     let pulse = study.pulse.length / study.speed * rate;
     if pulse < MIN_PULSE_SAMPLES {
@@ -104,6 +102,190 @@ pub fn check(study: &StudyFile, model: &System, all_outputs: bool) -> Result<(),
     }
     check_size(study, model, all_outputs)?;
     check_frf(study, model)
+}
+
+/// Whether the study file writes `key` (a key left out takes its default).
+fn written(study: &StudyFile, key: &str) -> bool {
+    study
+        .text
+        .as_ref()
+        .is_some_and(|t| super::locate::key_span(&t.1, key, None, false).is_some())
+}
+
+/// The harmonic case above the Nyquist frequency: about the wavelength, and located at it,
+/// when the file writes it; else about the speed.
+fn harmonic_too_fast(study: &StudyFile, harmonic: f64, nyquist: f64) -> StudyError {
+    let frequency = format!(
+        "the harmonic case's frequency speed / harmonic.wavelength = {} Hz is above the \
+         Nyquist frequency sample_rate / 2 = {} Hz",
+        show(harmonic),
+        show(nyquist)
+    );
+    if written(study, "harmonic.wavelength") || !written(study, "speed") {
+        return costly(
+            "harmonic.wavelength",
+            format!(
+                "a wavelength of {} m is too short to sample: {frequency}",
+                show(study.harmonic.wavelength)
+            ),
+            format!(
+                "the Nyquist frequency: a wavelength of at least speed / (sample_rate / 2) \
+                 = {} m (lengthen `harmonic.wavelength`, raise `sample_rate` or lower `speed`)",
+                show(study.speed / nyquist)
+            ),
+        );
+    }
+    costly(
+        "speed",
+        frequency,
+        "the Nyquist frequency (raise `sample_rate` or lower `speed`)",
+    )
+}
+
+/// The sizes of a model that set the cost of its analysis, known before its matrices are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sizes {
+    /// Coordinates (the states are twice as many).
+    pub coordinates: usize,
+    /// Inputs.
+    pub inputs: usize,
+    /// Parameters (for `--sensitivities`).
+    pub parameters: usize,
+}
+
+/// The memory and work of a whole `analyze` run, estimated from the sizes ([`crate::limits`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunEstimate {
+    /// Bytes of the dense matrices held.
+    pub memory: f64,
+    /// Operations of the eigendecomposition (the model's share).
+    pub eigen: f64,
+    /// Operations of the free runs and the three cases (the durations' share).
+    pub simulation: f64,
+    /// Operations of the FRF (`frf.points`' share).
+    pub frf: f64,
+    /// Operations of the sensitivities (`--sensitivities`).
+    pub sensitivities: f64,
+}
+
+impl RunEstimate {
+    /// All the operations.
+    pub fn work(&self) -> f64 {
+        self.eigen + self.simulation + self.frf + self.sensitivities
+    }
+}
+
+/// The estimate of `analyze` of a model of `sizes` with `study` (module docs).
+pub fn run_estimate(study: &StudyFile, sizes: Sizes, sensitivities: bool) -> RunEstimate {
+    let n = 2.0 * sizes.coordinates as f64;
+    let coordinates = sizes.coordinates as f64;
+    let steps = study.duration * study.sample_rate + 1.0;
+    let free_steps = study.free.duration * study.sample_rate + 1.0;
+    let free_runs = match &study.free.coordinates {
+        Some(c) => c.len(),
+        None => sizes.coordinates.min(4),
+    } as f64;
+    let frf_inputs = match &study.frf.inputs {
+        Some(i) => i.len(),
+        None => sizes.inputs,
+    } as f64;
+    RunEstimate {
+        memory: limits::analyze_memory(n),
+        eigen: limits::eigen_work(n),
+        // Every output (the states) of every sample of the three cases, the coordinates
+        // of every sample of the free runs.
+        simulation: 2.0 * n * (3.0 * steps * n + free_runs * free_steps * coordinates),
+        frf: limits::frf_work(n, frf_inputs, study.frf.points as f64),
+        // dλ/dp of every eigenvalue: a dense product per parameter.
+        sensitivities: if sensitivities {
+            2.0 * sizes.parameters as f64 * n.powi(3)
+        } else {
+            0.0
+        },
+    }
+}
+
+/// Checks the whole run's estimate ([`run_estimate`]) against [`crate::limits`] before the
+/// model's dense matrices are built. The refusal names what set the cost: the model's size
+/// ([`TooLarge::Model`]) or a study key ([`TooLarge::Study`], located by the caller).
+pub fn check_sizes(study: &StudyFile, sizes: Sizes, sensitivities: bool) -> Result<(), TooLarge> {
+    super::check_numbers(study).map_err(TooLarge::Study)?;
+    let e = run_estimate(study, sizes, sensitivities);
+    let states = 2 * sizes.coordinates;
+    let model = |what: String, limit: String| TooLarge::Model {
+        states,
+        coordinates: sizes.coordinates,
+        what,
+        limit,
+    };
+    if e.memory > limits::MAX_MEMORY_BYTES {
+        return Err(model(
+            format!(
+                "`analyze` would hold about {} of dense {states} × {states} matrices \
+                 ({} of them: the eigendecomposition, its inverse, the FRF's Hessenberg form)",
+                limits::bytes(e.memory),
+                limits::ANALYZE_DENSE_MATRICES
+            ),
+            format!("{} of memory", limits::bytes(limits::MAX_MEMORY_BYTES)),
+        ));
+    }
+    let work = e.work();
+    if work <= limits::MAX_WORK {
+        return Ok(());
+    }
+    let what = format!(
+        "`analyze` would take about {} operations (eigendecomposition {}, simulation {}, \
+         FRF {}, sensitivities {})",
+        limits::operations(work),
+        limits::operations(e.eigen),
+        limits::operations(e.simulation),
+        limits::operations(e.frf),
+        limits::operations(e.sensitivities)
+    );
+    let limit = format!(
+        "{} operations (about a minute)",
+        limits::operations(limits::MAX_WORK)
+    );
+    // The largest share names what to change.
+    let shares = [
+        (e.eigen, None),
+        (e.simulation, Some("duration")),
+        (e.frf, Some("frf.points")),
+        (e.sensitivities, None),
+    ];
+    let top = shares
+        .iter()
+        .copied()
+        .fold((f64::NEG_INFINITY, None), |a, b| if b.0 > a.0 { b } else { a });
+    match top.1 {
+        Some(key) if e.eigen <= limits::MAX_WORK => {
+            Err(TooLarge::Study(costly(key, what, limit)))
+        }
+        _ => Err(model(what, limit)),
+    }
+}
+
+/// A run too large to start ([`check_sizes`]).
+#[derive(Debug, thiserror::Error)]
+pub enum TooLarge {
+    /// The model's size alone is over a limit.
+    #[error(
+        "the model has {states} states ({coordinates} coordinates): {what}; the limit is \
+         {limit} (`docs/commands.md`, \"Limits\")"
+    )]
+    Model {
+        /// The states.
+        states: usize,
+        /// The coordinates.
+        coordinates: usize,
+        /// The estimate, in words and numbers.
+        what: String,
+        /// The limit, in words.
+        limit: String,
+    },
+    /// A study key sets a cost over a limit (or a number of the study is invalid).
+    #[error(transparent)]
+    Study(StudyError),
 }
 
 /// The numbers a study writes and holds (module docs).

@@ -53,7 +53,7 @@ fn names_input(t: &DeTable, name: &str) -> bool {
 
 /// The byte range of `field` in entry number `index` (0-based) of the array of tables
 /// `array` (`[[claim]]`), or of the entry itself when it has no such field.
-fn entry_span(text: &str, array: &str, index: usize, field: &str) -> Option<Range<usize>> {
+pub fn entry_span(text: &str, array: &str, index: usize, field: &str) -> Option<Range<usize>> {
     let doc = DeTable::parse(text).ok()?;
     let (_, value) = doc
         .get_ref()
@@ -133,13 +133,24 @@ fn located(
     text: &str,
     e: StudyError,
 ) -> StudyError {
-    let pos = model_dsl::diagnostic::TextPos::of_range(text, span);
-    let file = Arc::new(model_dsl::SourceFile::new(path.display().to_string(), text));
-    let rendered = model_dsl::Error::single(model_dsl::Diagnostic::error_at(pos, message))
-        .with_file(file)
-        .to_string();
     StudyError::Located {
-        rendered,
+        rendered: rendered_at(span, message, path, text),
         cause: Box::new(e),
     }
+}
+
+/// `message` as an error at `span` of the TOML file `path` with text `text`, rendered
+/// rustc-style (`error: …`, `--> file:line:col`, the line, a caret): how every TOML input
+/// (study, targets file, sweep spec) locates its errors.
+pub fn rendered_at(
+    span: Range<usize>,
+    message: String,
+    path: &std::path::Path,
+    text: &str,
+) -> String {
+    let pos = model_dsl::diagnostic::TextPos::of_range(text, span);
+    let file = Arc::new(model_dsl::SourceFile::new(path.display().to_string(), text));
+    model_dsl::Error::single(model_dsl::Diagnostic::error_at(pos, message))
+        .with_file(file)
+        .to_string()
 }
