@@ -117,6 +117,9 @@ pub enum Mode {
     StepComplete,
     /// After fmi2Terminate.
     Terminated,
+    /// After a result that is not finite (fmi2Error): only fmi2Reset and fmi2FreeInstance
+    /// lead on.
+    Failed,
 }
 
 use Mode::*;
@@ -130,7 +133,15 @@ const SET_STATE: &[Mode] = &[Instantiated, Initialization];
 /// Modes where values may be read.
 const GET: &[Mode] = &[Initialization, Event, ContinuousTime, StepComplete, Terminated];
 /// Every mode.
-const ANY: &[Mode] = &[Instantiated, Initialization, Event, ContinuousTime, StepComplete, Terminated];
+const ANY: &[Mode] = &[
+    Instantiated,
+    Initialization,
+    Event,
+    ContinuousTime,
+    StepComplete,
+    Terminated,
+    Failed,
+];
 
 /// A variable, by value reference.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -245,21 +256,40 @@ impl Instance {
         self.zoh = None;
     }
 
+    /// Sets parameter `i` if the model at the new values passes symdyn's checks of a
+    /// state-space form (those of `derive`): M positive definite and every entry of A,
+    /// B, C and D finite. A refused value leaves the parameters as they were.
     fn set_parameter(&mut self, i: usize, value: f64) -> Result<(), Failure> {
         let mut p = self.params;
         p.set(model::PARAMETERS[i], value);
-        match model::Model::try_new(&p) {
-            Ok(m) => {
-                self.params = p;
-                self.model = m;
-                self.zoh = None;
-                Ok(())
-            }
-            Err(e) => Err(error(format!(
-                "{} = {value} is refused: {e}",
-                model::PARAMETERS[i]
-            ))),
+        let refused = |why: &dyn std::fmt::Display| {
+            error(format!("{} = {value:?} is refused: {why}", model::PARAMETERS[i]))
+        };
+        let m = model::Model::try_new(&p).map_err(|e| refused(&e))?;
+        if let Some(entry) = non_finite_entry(&m.state_space()) {
+            return Err(refused(&format_args!(
+                "the state-space entry {entry} is not finite: the parameter values overflow"
+            )));
         }
+        self.params = p;
+        self.model = m;
+        self.zoh = None;
+        Ok(())
+    }
+
+    /// Fails, and enters the error state, unless every value is finite; `name(i)` names
+    /// value `i`.
+    fn finite(&mut self, values: &[f64], name: impl Fn(usize) -> String) -> Result<(), Failure> {
+        let Some(i) = values.iter().position(|v| !v.is_finite()) else {
+            return Ok(());
+        };
+        self.mode = Failed;
+        Err(error(format!(
+            "{} = {} is not finite at these states and inputs (the values overflow); the \
+             instance is in the error state: fmi2Reset or fmi2FreeInstance it",
+            name(i),
+            values[i]
+        )))
     }
 
     fn set_real(&mut self, vr: Fmi2ValueReference, value: f64) -> Result<(), Failure> {
@@ -300,7 +330,7 @@ impl Instance {
         }
     }
 
-    fn get_real(&self, vr: &[Fmi2ValueReference], value: &mut [f64]) -> Result<(), Failure> {
+    fn get_real(&mut self, vr: &[Fmi2ValueReference], value: &mut [f64]) -> Result<(), Failure> {
         let params = self.params.to_array();
         let y = self.model.output(&self.x, &self.u);
         let dx = self.model.rhs(&self.x, &self.u);
@@ -314,7 +344,7 @@ impl Instance {
                 None => return Err(error(format!("no Real variable has value reference {r}"))),
             };
         }
-        Ok(())
+        self.finite(value, |i| variable_name(vr[i]))
     }
 
     /// x ← Φ x + Γ u over `h`, recomputing Φ and Γ if `h` or the parameters changed.
@@ -332,9 +362,40 @@ impl Instance {
             *n = phi.iter().zip(&self.x).map(|(a, b)| a * b).sum::<f64>()
                 + gamma.iter().zip(&self.u).map(|(a, b)| a * b).sum::<f64>();
         }
+        self.finite(&next, |i| format!("x[{}] after the step", model::STATES[i]))?;
         self.x = next;
         Ok(())
     }
+}
+
+/// The name of a Real variable in modelDescription.xml.
+fn variable_name(vr: Fmi2ValueReference) -> String {
+    match variable(vr) {
+        Some(Var::Parameter(i)) => model::PARAMETERS[i].to_string(),
+        Some(Var::Input(i)) => model::INPUTS[i].to_string(),
+        Some(Var::Output(i)) => model::STATES[i].to_string(),
+        Some(Var::State(i)) => format!("x[{}]", model::STATES[i]),
+        Some(Var::Derivative(i)) => format!("der(x[{}])", model::STATES[i]),
+        None => format!("value reference {vr}"),
+    }
+}
+
+/// The first entry of A, B, C or D that is not finite, as `A[row, column]` with the
+/// states' (and inputs') names.
+fn non_finite_entry(ss: &model::StateSpace) -> Option<String> {
+    fn first<const N: usize>(rows: &[[f64; N]; NS]) -> Option<(usize, usize)> {
+        rows.iter().enumerate().find_map(|(i, row)| {
+            row.iter().position(|v| !v.is_finite()).map(|j| (i, j))
+        })
+    }
+    let states = |(i, j): (usize, usize)| (model::STATES[i], model::STATES[j]);
+    let inputs = |(i, j): (usize, usize)| (model::STATES[i], model::INPUTS[j]);
+    let (matrix, (row, column)) = None
+        .or_else(|| first(&ss.a).map(|e| ("A", states(e))))
+        .or_else(|| first(&ss.b).map(|e| ("B", inputs(e))))
+        .or_else(|| first(&ss.c).map(|e| ("C", states(e))))
+        .or_else(|| first(&ss.d).map(|e| ("D", inputs(e))))?;
+    Some(format!("{matrix}[{row}, {column}]"))
 }
 
 /// Φ and Γ of `exp([A B ; 0 0] h)`.
@@ -500,9 +561,14 @@ unsafe fn call(
     }
     if !modes.contains(&inst.mode) {
         let mode = inst.mode;
+        let after = if mode == Failed {
+            " (after an error: fmi2Reset or fmi2FreeInstance the instance)"
+        } else {
+            ""
+        };
         inst.log(
             FMI2_ERROR,
-            &format!("{function} may not be called in mode {mode:?}"),
+            &format!("{function} may not be called in mode {mode:?}{after}"),
         );
         return FMI2_ERROR;
     }
@@ -1125,6 +1191,7 @@ pub unsafe extern "C" fn fmi2GetDerivatives(
             states_length(nx, "nx")?;
             let dx = slice_mut(derivatives, nx, "derivatives")?;
             dx.copy_from_slice(&inst.model.rhs(&inst.x, &inst.u));
+            inst.finite(dx, |i| format!("der(x[{}])", model::STATES[i]))?;
             Ok(FMI2_OK)
         })
     }

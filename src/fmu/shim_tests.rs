@@ -454,3 +454,161 @@ fn expm_matches_closed_forms() {
     assert!((e[3] / 0.25f64.exp() - 1.0).abs() < 1e-13);
     assert!(expm(&[f64::NAN], 1)[0].is_nan());
 }
+
+/// The logged error messages that contain `part`.
+fn logged_errors(part: &str) -> Vec<String> {
+    LOG.lock()
+        .unwrap()
+        .iter()
+        .filter(|(s, m)| *s == FMI2_ERROR && m.contains(part))
+        .map(|(_, m)| m.clone())
+        .collect()
+}
+
+fn with_logger(kind: c_int) -> Fmi2Component {
+    let f = callbacks(true);
+    let c = unsafe { fmi2Instantiate(c"t".as_ptr(), kind, c"{test}".as_ptr(), null(), &f, 0, 0) };
+    assert!(!c.is_null());
+    c
+}
+
+fn parameter(name: &str) -> usize {
+    VR_PARAMETERS + model::PARAMETERS.iter().position(|n| *n == name).unwrap()
+}
+
+#[test]
+fn parameters_that_make_the_results_not_finite_are_refused_logged_and_kept() {
+    // derive refuses all three: a mass of 1e-320 makes M⁻¹K infinite, a damping of 1e308
+    // overflows B = M⁻¹(E0 − C M⁻¹E1) (C and E1 both hold it), a mass of 0 leaves M
+    // singular.
+    let bad = [("m_s", 1e-320), ("c_t", 1e308), ("m_u", 0.0)];
+    for kind in [ME, CS] {
+        let c = with_logger(kind);
+        for (name, value) in bad {
+            assert_eq!(
+                set(c, parameter(name), value),
+                FMI2_ERROR,
+                "{name} = {value:?}"
+            );
+        }
+        unsafe {
+            assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        }
+        for (name, value) in bad {
+            let before = model::Params::DEFAULT.to_array()[parameter(name) - VR_PARAMETERS];
+            assert_eq!(get(c, parameter(name)), before, "{name} is kept");
+            assert_eq!(
+                set(c, parameter(name), value),
+                FMI2_ERROR,
+                "{name} = {value:?}"
+            );
+            assert_eq!(get(c, parameter(name)), before, "{name} is kept");
+        }
+        assert_eq!(set(c, parameter("k_s"), 25e3), FMI2_OK, "a normal value");
+        assert_eq!(get(c, parameter("k_s")), 25e3);
+        unsafe {
+            assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        }
+        for i in 0..model::N_STATES {
+            assert!(get(c, VR_DERIVATIVES + i).is_finite());
+        }
+        unsafe { fmi2FreeInstance(c) };
+    }
+    if cfg!(all(target_arch = "x86_64", target_os = "linux")) {
+        let small = logged_errors("m_s = 1e-320 is refused");
+        assert!(
+            small
+                .iter()
+                .any(|m| m.starts_with("fmi2SetReal: ")
+                    && m.contains("A[dot(zs), zs] is not finite")),
+            "{small:?}"
+        );
+        let large = logged_errors("c_t = 1e308 is refused");
+        assert!(
+            large
+                .iter()
+                .any(|m| m.contains("the state-space entry B[") && m.contains("is not finite")),
+            "{large:?}"
+        );
+        let zero = logged_errors("m_u = 0.0 is refused");
+        assert!(
+            zero.iter().any(|m| m.contains("not positive definite")),
+            "{zero:?}"
+        );
+    }
+}
+
+#[test]
+fn results_that_overflow_are_errors_and_the_error_state() {
+    let big = [1e308, -1e308, 0.0, 0.0];
+    // Model Exchange: the derivatives, through both getters.
+    let c = with_logger(ME);
+    for (i, v) in big.iter().enumerate() {
+        assert_eq!(set(c, VR_STATES + i, *v), FMI2_OK);
+    }
+    let mut dx = [0.0; model::N_STATES];
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), dx.len()), FMI2_ERROR);
+        assert_eq!(
+            fmi2GetDerivatives(c, dx.as_mut_ptr(), dx.len()),
+            FMI2_ERROR,
+            "the error state"
+        );
+        let r = VR_PARAMETERS as u32;
+        let mut v = 0.0;
+        assert_eq!(fmi2GetReal(c, &r, 1, &mut v), FMI2_ERROR, "the error state");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), dx.len()), FMI2_OK);
+        assert_eq!(dx, [0.0; model::N_STATES], "reset to rest");
+    }
+    for (i, v) in big.iter().enumerate() {
+        assert_eq!(
+            set(c, VR_STATES + i, *v),
+            FMI2_ERROR,
+            "after initialization"
+        );
+    }
+    unsafe { fmi2FreeInstance(c) };
+    let c = with_logger(ME);
+    for (i, v) in big.iter().enumerate() {
+        assert_eq!(set(c, VR_STATES + i, *v), FMI2_OK);
+    }
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+    }
+    assert_eq!(get(c, VR_STATES), 1e308, "a finite value is read");
+    let r = VR_DERIVATIVES as u32 + 2;
+    let mut v = 0.0;
+    assert_eq!(unsafe { fmi2GetReal(c, &r, 1, &mut v) }, FMI2_ERROR);
+    unsafe { fmi2FreeInstance(c) };
+    // Co-Simulation: the state after a step.
+    let c = with_logger(CS);
+    for (i, v) in big.iter().enumerate() {
+        assert_eq!(set(c, VR_STATES + i, *v), FMI2_OK);
+    }
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 0), FMI2_ERROR);
+        assert_eq!(fmi2DoStep(c, 0.1, 0.1, 0), FMI2_ERROR, "the error state");
+        fmi2FreeInstance(c);
+    }
+    if cfg!(all(target_arch = "x86_64", target_os = "linux")) {
+        for part in [
+            "fmi2GetDerivatives: der(x[dot(zs)]) = -inf is not finite",
+            "fmi2GetDerivatives may not be called in mode Failed (after an error",
+            "fmi2GetReal: der(x[dot(zs)]) = -inf is not finite",
+            "after the step",
+        ] {
+            assert!(
+                !logged_errors(part).is_empty(),
+                "{part}: {:?}",
+                LOG.lock().unwrap()
+            );
+        }
+    }
+}

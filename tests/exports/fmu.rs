@@ -268,3 +268,58 @@ fn a_missing_compiler_is_a_clear_error() {
     );
     assert!(!dir.path().join("q.fmu").exists());
 }
+
+/// Values that leave the planter without a finite state space (issue 19; `derive` refuses
+/// them: a body mass of 1e-320 makes M⁻¹K infinite, a tyre stiffness of 1e308 overflows
+/// K): fmi2SetReal returns fmi2Error through FMPy, logs through FMPy's logger a message
+/// that names the parameter, and keeps the old value, so the derivatives stay finite; a
+/// normal value is still set.
+#[test]
+fn fmpy_sees_parameters_without_a_finite_result_refused_and_named() {
+    let python = interpreter();
+    if !fmpy_present(&python) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("shallot_planter.fmu");
+    build_fmu("shallot_planter", &fmu);
+    let values = [("m1", 1e-320), ("kwf", 1e308), ("kwf", 36e3)];
+    let spec = json!({ "fmu": fmu, "values": values });
+    let spec_path = dir.path().join("refusals.json");
+    std::fs::write(&spec_path, spec.to_string()).unwrap();
+    let out = Command::new(&python)
+        .arg("tests/support/fmpy_refusals.py")
+        .arg(&spec_path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "FMPy failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = v.as_array().unwrap();
+    for (run, (name, value)) in runs.iter().zip(values) {
+        let log = run["log"].to_string();
+        let finite = run["derivatives"]
+            .as_array()
+            .is_some_and(|d| d.iter().all(|x| x.as_f64().is_some_and(f64::is_finite)));
+        assert!(
+            finite,
+            "{name} = {value:e}: derivatives {}",
+            run["derivatives"]
+        );
+        if value == 36e3 {
+            assert_eq!(run["status"], 0, "{name} = {value:e}: {log}");
+            assert_eq!(run["value"], 36e3);
+            continue;
+        }
+        assert_eq!(run["status"], 3, "{name} = {value:e}: fmi2Error");
+        let refused = format!("fmi2SetReal: {name} = {value:?} is refused");
+        assert!(
+            log.contains(&refused) && log.contains("is not finite"),
+            "{name} = {value:e}: {log}"
+        );
+        assert_ne!(run["value"], value, "{name} is kept");
+    }
+}
