@@ -76,12 +76,32 @@ pub(crate) fn too_large_entry(model: &Model, too_large: EntryTooLarge) -> Option
         spec.rows.name(model, too_large.row),
         spec.cols.name(model, too_large.col),
     );
-    let message = format!(
-        "{label} is too large to expand: its normal form would need more than {} terms",
-        too_large.limit
-    );
+    let (message, hint) = match too_large.printed_nodes {
+        None => (
+            format!(
+                "{label} is too large to expand: its normal form would need more than {} terms",
+                too_large.limit
+            ),
+            "expanding multiplies products of sums out; a `let` that multiplies a sum \
+             by itself (`let a1 = a0*a0 + a0;`) doubles the size at every line",
+        ),
+        Some(nodes) => (
+            format!(
+                "{label} is too large to write out: it would print as {} nodes, more than \
+                 the limit of {}",
+                readable_count(nodes),
+                too_large.limit
+            ),
+            "a `let` used twice is stored once, but every printed form, the generated code \
+             and evaluation write it out at each use; a `let` that uses the one \
+             before it twice (`let l1 = sin(l0) + cos(l0);`) doubles the size at every line",
+        ),
+    };
     let blank = without_energies(model);
-    let mut budget = Budget::new(too_large.limit);
+    let mut budget = Budget::new(match too_large.printed_nodes {
+        None => too_large.limit,
+        Some(_) => Budget::DERIVATION,
+    });
     let term = model
         .terms
         .iter()
@@ -95,12 +115,17 @@ pub(crate) fn too_large_entry(model: &Model, too_large: EntryTooLarge) -> Option
                 format!("from this term of {}", statement(model, term.of)),
                 None,
             )
-            .note(
-                "expanding multiplies products of sums out; a `let` that multiplies a sum \
-                 by itself (`let a1 = a0*a0 + a0;`) doubles the size at every line",
-                None,
-            ),
+            .note(hint, None),
     )
+}
+
+/// A node count for a message: exact, or `more than 10^19` where the count saturated.
+fn readable_count(n: u64) -> String {
+    if n == u64::MAX {
+        "more than 10^19".to_string()
+    } else {
+        n.to_string()
+    }
 }
 
 /// The error at `term`, noting its contribution and the parameters in it.

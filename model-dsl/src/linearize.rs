@@ -33,7 +33,7 @@
 
 use crate::expr::{Budget, Expr};
 use crate::jet::{Jet, VarIndex, Vars};
-use crate::matrices::{ExprMatrix, MatrixKind};
+use crate::matrices::{Excess, ExprMatrix, MatrixKind};
 use crate::model::Model;
 
 /// The linearized symbolic equations of a model: one field per row of the
@@ -131,7 +131,8 @@ impl Layout {
     }
 }
 
-/// A matrix entry whose expanded normal form would exceed the expansion [`Budget`].
+/// A matrix entry whose expanded normal form would exceed the expansion [`Budget`], or
+/// whose printed tree would exceed `Budget::PRINTED_NODES` nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EntryTooLarge {
     /// The matrix.
@@ -140,8 +141,10 @@ pub struct EntryTooLarge {
     pub row: usize,
     /// The entry's column (0 in G).
     pub col: usize,
-    /// The budget of created terms that was exhausted.
+    /// The budget of created terms that was exhausted, or the limit on printed nodes.
     pub limit: u64,
+    /// For a printed tree over its limit, the estimated number of nodes.
+    pub printed_nodes: Option<u64>,
 }
 
 /// Linearizes a validated model (module docs give the equations), expanding the entries
@@ -221,11 +224,18 @@ pub(crate) fn linearize_within(
     for kind in MatrixKind::ALL {
         lin.matrix_mut(kind)
             .normalize(budget)
-            .map_err(|((row, col), too_large)| EntryTooLarge {
+            .map_err(|((row, col), excess)| EntryTooLarge {
                 kind,
                 row,
                 col,
-                limit: too_large.limit,
+                limit: match excess {
+                    Excess::Terms(too_large) => too_large.limit,
+                    Excess::Printed { .. } => Budget::PRINTED_NODES,
+                },
+                printed_nodes: match excess {
+                    Excess::Printed { nodes } => Some(nodes),
+                    Excess::Terms(_) => None,
+                },
             })?;
     }
     Ok(lin)

@@ -383,15 +383,27 @@ impl ExprMatrix {
 
     /// Brings every entry to expanded normal form and drops the zeros; the unexpanded
     /// sums, factored, are kept as the evaluation form of the nonzero entries. Fails with
-    /// the first entry (row-major) whose expansion exhausts `budget`.
+    /// the first entry (row-major) whose evaluation form or normal form would print as a tree of more than `Budget::PRINTED_NODES` nodes
+    /// (estimated on the DAG before anything walks the tree), or whose expansion exhausts
+    /// `budget`.
     pub(crate) fn normalize(
         &mut self,
         budget: &mut Budget,
-    ) -> Result<(), ((usize, usize), TooLarge)> {
+    ) -> Result<(), ((usize, usize), Excess)> {
         self.numeric.clear();
+        let printable = |e: &Expr| match e.tree_size() {
+            nodes if nodes > Budget::PRINTED_NODES => Err(Excess::Printed { nodes }),
+            _ => Ok(()),
+        };
         for (k, e) in self.entries.iter_mut() {
-            let expanded = e.try_expand(budget).map_err(|too_large| (*k, too_large))?;
+            // The evaluation form first: expanding an entry too large to write out would
+            // spend the whole budget on terms of thousands of nodes each.
+            printable(e).map_err(|excess| (*k, excess))?;
+            let expanded = e
+                .try_expand(budget)
+                .map_err(|too_large| (*k, Excess::Terms(too_large)))?;
             if !expanded.is_zero() {
+                printable(&expanded).map_err(|excess| (*k, excess))?;
                 self.numeric.insert(*k, e.factor());
             }
             *e = expanded;
@@ -404,6 +416,19 @@ impl ExprMatrix {
     pub fn is_symmetric(&self) -> bool {
         self.nonzeros().all(|(i, j, e)| self.get(j, i) == *e)
     }
+}
+
+/// Why an entry was refused: its expansion exhausted the budget of created terms, or its
+/// printed tree would have `nodes` nodes, more than `Budget::PRINTED_NODES`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Excess {
+    /// The expansion created more terms than the budget allowed.
+    Terms(TooLarge),
+    /// The tree the entry prints as: its estimated number of nodes.
+    Printed {
+        /// The estimate ([`Expr::tree_size`]), saturating at `u64::MAX`.
+        nodes: u64,
+    },
 }
 
 /// The units of the matrix entries: what a unit of a coordinate and an input make of each

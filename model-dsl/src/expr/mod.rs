@@ -35,7 +35,7 @@ pub use simplify::{Budget, TooLarge};
 
 use smallvec::SmallVec;
 use std::cmp::Ordering;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::sync::Arc;
 
@@ -559,6 +559,35 @@ impl Expr {
         Arc::as_ptr(&self.0) as usize
     }
 
+    /// The number of nodes of the tree this expression prints as (a shared node counted
+    /// at each of its uses), saturating at `u64::MAX`; computed over the DAG, each shared
+    /// node once, so it costs the DAG's size even where the tree is exponential (`let
+    /// l1 = sin(l0) + cos(l0); …`). The printers, the emitter, `factor` and evaluation walk
+    /// the tree: this is their work, estimated before they start.
+    pub(crate) fn tree_size(&self) -> u64 {
+        fn size(e: &Expr, memo: &mut HashMap<usize, u64>) -> u64 {
+            let shared = e.is_shared();
+            if shared && let Some(&n) = memo.get(&e.addr()) {
+                return n;
+            }
+            let n = match e.node() {
+                Node::Num(_) | Node::Sym(_) => 1,
+                Node::Add(xs) | Node::Mul(xs) => xs
+                    .iter()
+                    .fold(1u64, |acc, x| acc.saturating_add(size(x, memo))),
+                Node::Pow(b, x) => 1u64
+                    .saturating_add(size(b, memo))
+                    .saturating_add(size(x, memo)),
+                Node::Fn(_, a) => 1u64.saturating_add(size(a, memo)),
+            };
+            if shared {
+                memo.insert(e.addr(), n);
+            }
+            n
+        }
+        size(self, &mut HashMap::new())
+    }
+
     /// Whether `s` occurs in this expression.
     pub(crate) fn contains(&self, s: &Symbol) -> bool {
         let mut found = false;
@@ -632,30 +661,52 @@ pub(crate) fn term_order(a: &Expr, b: &Expr) -> Ordering {
 
 impl Ord for Expr {
     /// Structural total order. Powers compare by base first so that `s0^(n-1)` sorts with
-    /// `s0`, giving factor order by base.
+    /// `s0`, giving factor order by base. Two distinct shared nodes found equal are
+    /// remembered for the rest of the comparison, so comparing two equal DAGs (a `let`
+    /// inside a function, `sin(l) + cos(l)`, rebuilt by two passes) costs their DAG size,
+    /// not their tree size.
     fn cmp(&self, other: &Expr) -> Ordering {
-        if Arc::ptr_eq(&self.0, &other.0) {
-            return Ordering::Equal;
-        }
-        match (self.node(), other.node()) {
-            (Node::Num(a), Node::Num(b)) => a.total_cmp(*b),
-            (Node::Sym(a), Node::Sym(b)) => a.order_cmp(b),
-            (Node::Pow(b1, e1), Node::Pow(b2, e2)) => b1.cmp(b2).then_with(|| e1.cmp(e2)),
-            (Node::Pow(b1, _), _) if other.rank() < 2 => b1.cmp(other).then(Ordering::Greater),
-            (_, Node::Pow(b2, _)) if self.rank() < 2 => self.cmp(b2).then(Ordering::Less),
-            (Node::Fn(f1, a1), Node::Fn(f2, a2)) => f1.cmp(f2).then_with(|| a1.cmp(a2)),
-            (Node::Add(xs), Node::Add(ys)) | (Node::Mul(xs), Node::Mul(ys)) => {
-                for (x, y) in xs.iter().zip(ys.iter()) {
-                    match x.cmp(y) {
-                        Ordering::Equal => {}
-                        o => return o,
-                    }
-                }
-                xs.len().cmp(&ys.len())
-            }
-            _ => self.rank().cmp(&other.rank()),
-        }
+        cmp_dag(self, other, &mut None)
     }
+}
+
+/// The pairs of distinct shared nodes one comparison has found equal (allocated at the
+/// first such pair).
+type EqualPairs = Option<HashSet<(usize, usize)>>;
+
+fn cmp_dag(a: &Expr, b: &Expr, equal: &mut EqualPairs) -> Ordering {
+    if Arc::ptr_eq(&a.0, &b.0) {
+        return Ordering::Equal;
+    }
+    let pair = (a.is_shared() && b.is_shared()).then(|| (a.addr(), b.addr()));
+    if let (Some(pair), Some(known)) = (pair, equal.as_ref())
+        && known.contains(&pair)
+    {
+        return Ordering::Equal;
+    }
+    let order = match (a.node(), b.node()) {
+        (Node::Num(x), Node::Num(y)) => x.total_cmp(*y),
+        (Node::Sym(x), Node::Sym(y)) => x.order_cmp(y),
+        (Node::Pow(b1, e1), Node::Pow(b2, e2)) => {
+            cmp_dag(b1, b2, equal).then_with(|| cmp_dag(e1, e2, equal))
+        }
+        (Node::Pow(b1, _), _) if b.rank() < 2 => cmp_dag(b1, b, equal).then(Ordering::Greater),
+        (_, Node::Pow(b2, _)) if a.rank() < 2 => cmp_dag(a, b2, equal).then(Ordering::Less),
+        (Node::Fn(f1, a1), Node::Fn(f2, a2)) => f1.cmp(f2).then_with(|| cmp_dag(a1, a2, equal)),
+        (Node::Add(xs), Node::Add(ys)) | (Node::Mul(xs), Node::Mul(ys)) => {
+            let mut first = xs.iter().zip(ys.iter()).map(|(x, y)| cmp_dag(x, y, equal));
+            first
+                .find(|o| *o != Ordering::Equal)
+                .unwrap_or_else(|| xs.len().cmp(&ys.len()))
+        }
+        _ => a.rank().cmp(&b.rank()),
+    };
+    if let Some(pair) = pair
+        && order == Ordering::Equal
+    {
+        equal.get_or_insert_with(HashSet::new).insert(pair);
+    }
+    order
 }
 
 impl PartialOrd for Expr {

@@ -26,6 +26,11 @@ impl Budget {
     /// chain 8 000; a million take seconds.
     pub(crate) const DERIVATION: u64 = 1_000_000;
 
+    /// Nodes an entry of a derivation may have as a printed tree ([`Expr::tree_size`]):
+    /// a shared `let` is one node in memory but written out at each use by every printer,
+    /// the emitter and evaluation. A million nodes print as about 10 MB.
+    pub(crate) const PRINTED_NODES: u64 = 1_000_000;
+
     /// A budget of `terms` created terms.
     pub(crate) fn new(terms: u64) -> Budget {
         Budget { left: terms }
