@@ -42,50 +42,81 @@ pub fn costs(der: &Derivation) -> Costs {
     Costs::of(der, &hot)
 }
 
-/// A structural (boolean) pattern.
-type Pattern = Vec<Vec<bool>>;
+/// A structural pattern: the columns of each row's nonzeros, sorted.
+type Rows = Vec<Vec<usize>>;
 
-fn pattern(mat: &ExprMatrix) -> Pattern {
-    let mut p = vec![vec![false; mat.cols]; mat.rows];
+fn rows(mat: &ExprMatrix) -> Rows {
+    let mut rows = vec![Vec::new(); mat.rows];
     for (i, j, _) in mat.nonzeros() {
-        p[i][j] = true;
+        rows[i].push(j);
     }
-    p
+    rows
 }
 
-fn product(a: &[Vec<bool>], b: &[Vec<bool>], cols: usize) -> Pattern {
-    a.iter()
-        .map(|row| {
-            (0..cols)
-                .map(|j| row.iter().enumerate().any(|(k, &x)| x && b[k][j]))
-                .collect()
-        })
-        .collect()
+/// The union of some rows, sorted.
+fn union<'a>(parts: impl Iterator<Item = &'a Vec<usize>>) -> Vec<usize> {
+    let mut out: Vec<usize> = parts.flatten().copied().collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
-fn count(p: &[Vec<bool>]) -> usize {
-    p.iter().flatten().filter(|x| **x).count()
+/// The connected blocks of M (union-find over its off-diagonal entries): M⁻¹ is full
+/// within each block and zero outside, so every row of a block of M⁻¹·P has one pattern,
+/// the union of P's rows in the block. Products with M⁻¹ are computed per block, in
+/// O(nnz) instead of the n³ of dense boolean products (a 5 000-mass chain).
+struct Blocks {
+    /// The block of each coordinate.
+    of: Vec<usize>,
+    /// The coordinates of each block.
+    members: Vec<Vec<usize>>,
 }
 
-/// The pattern of M⁻¹: full within each connected block of M (union-find over its
-/// off-diagonal entries).
-fn inverse_mass_pattern(mass: &ExprMatrix) -> Pattern {
-    let n = mass.rows;
-    let mut block: Vec<usize> = (0..n).collect();
-    let find = |block: &[usize], mut i: usize| {
-        while block[i] != i {
-            i = block[i];
+impl Blocks {
+    fn of_mass(mass: &ExprMatrix) -> Blocks {
+        let n = mass.rows;
+        let mut parent: Vec<usize> = (0..n).collect();
+        let find = |parent: &mut [usize], mut i: usize| {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        };
+        for (i, j, _) in mass.nonzeros() {
+            let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+            parent[a] = b;
         }
-        i
-    };
-    for (i, j, _) in mass.nonzeros() {
-        let (a, b) = (find(&block, i), find(&block, j));
-        block[a] = b;
+        let mut index = vec![usize::MAX; n];
+        let (mut of, mut members) = (Vec::with_capacity(n), Vec::<Vec<usize>>::new());
+        for i in 0..n {
+            let root = find(&mut parent, i);
+            if index[root] == usize::MAX {
+                index[root] = members.len();
+                members.push(Vec::new());
+            }
+            of.push(index[root]);
+            members[index[root]].push(i);
+        }
+        Blocks { of, members }
     }
-    let roots: Vec<usize> = (0..n).map(|i| find(&block, i)).collect();
-    (0..n)
-        .map(|i| (0..n).map(|j| roots[i] == roots[j]).collect())
-        .collect()
+
+    /// The pattern of M⁻¹·P, one row per block.
+    fn times(&self, p: &Rows) -> Rows {
+        self.members
+            .iter()
+            .map(|block| union(block.iter().map(|&k| &p[k])))
+            .collect()
+    }
+
+    /// The nonzeros of M⁻¹·P from its rows per block.
+    fn count(&self, per_block: &Rows) -> usize {
+        self.members
+            .iter()
+            .zip(per_block)
+            .map(|(block, row)| block.len() * row.len())
+            .sum()
+    }
 }
 
 /// Structural nonzeros of A and B, less A's identity block: the multiply-adds of a
@@ -94,16 +125,21 @@ fn inverse_mass_pattern(mass: &ExprMatrix) -> Pattern {
 /// B = [M⁻¹E1; M⁻¹(E0 − C M⁻¹E1)].
 fn sparse_floor(der: &Derivation) -> usize {
     let l = &der.lin;
-    let (n, m) = (l.mass.rows, l.input_stiffness.cols);
-    let minv = inverse_mass_pattern(&l.mass);
-    let minv_k = product(&minv, &pattern(&l.stiffness), n);
-    let minv_c = product(&minv, &pattern(&l.damping), n);
-    let minv_e1 = product(&minv, &pattern(&l.input_damping), m);
-    let c_minv_e1 = product(&pattern(&l.damping), &minv_e1, m);
-    let lower: Pattern = pattern(&l.input_stiffness)
+    let blocks = Blocks::of_mass(&l.mass);
+    let damping = rows(&l.damping);
+    let minv_e1 = blocks.times(&rows(&l.input_damping));
+    let lower: Rows = rows(&l.input_stiffness)
         .iter()
-        .zip(&c_minv_e1)
-        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| *x || *y).collect())
+        .zip(&damping)
+        .map(|(e0, c)| union(std::iter::once(e0).chain(c.iter().map(|&k| &minv_e1[blocks.of[k]]))))
         .collect();
-    count(&minv_k) + count(&minv_c) + count(&minv_e1) + count(&product(&minv, &lower, m))
+    [
+        blocks.times(&rows(&l.stiffness)),
+        blocks.times(&damping),
+        minv_e1,
+        blocks.times(&lower),
+    ]
+    .iter()
+    .map(|per_block| blocks.count(per_block))
+    .sum()
 }

@@ -84,7 +84,8 @@ pub(super) struct Plan<'a> {
     pub m: usize,
     /// Rows whose M row has off-diagonal entries: solved with LDLᵀ.
     pub coupled: Vec<bool>,
-    /// Structural pattern of L (strictly lower), over coupled rows.
+    /// Structural pattern of L (strictly lower), over coupled rows (an uncoupled row's
+    /// is empty).
     pub lpat: Vec<Vec<bool>>,
     /// Coefficient fields of `Model`: expressions in the parameters.
     pub fields: Vec<Field>,
@@ -96,21 +97,32 @@ impl<'a> Plan<'a> {
         let n = der.model.coords.len();
         let m = der.model.inputs.len();
         let mut coupled = vec![false; n];
-        let mut lpat = vec![vec![false; n]; n];
+        for (i, j, _) in der.lin.mass.nonzeros() {
+            coupled[i] |= i != j;
+            coupled[j] |= i != j;
+        }
+        // Rows of L only for the coupled rows: an uncoupled row is never read.
+        let mut lpat: Vec<Vec<bool>> = coupled
+            .iter()
+            .map(|&c| if c { vec![false; n] } else { Vec::new() })
+            .collect();
         for (i, j, _) in der.lin.mass.nonzeros() {
             if i != j {
-                coupled[i] = true;
-                coupled[j] = true;
                 lpat[i.max(j)][i.min(j)] = true;
             }
         }
-        // Symbolic fill-in of the elimination.
-        for k in 0..n {
-            for i in k + 1..n {
-                for j in k + 1..i {
-                    if lpat[i][k] && lpat[j][k] {
-                        lpat[i][j] = true;
-                    }
+        // Symbolic fill-in of the elimination: the rows below k that column k reaches
+        // are joined pairwise (the cost of the fill, not n³).
+        let rows: Vec<usize> = (0..n).filter(|&i| coupled[i]).collect();
+        for (at, &k) in rows.iter().enumerate() {
+            let below: Vec<usize> = rows[at + 1..]
+                .iter()
+                .copied()
+                .filter(|&i| lpat[i][k])
+                .collect();
+            for (b, &i) in below.iter().enumerate() {
+                for &j in &below[..b] {
+                    lpat[i][j] = true;
                 }
             }
         }
@@ -190,9 +202,8 @@ impl<'a> Plan<'a> {
 
     fn entries(mat: &ExprMatrix, i: usize, var: impl Fn(usize) -> Var, sign: bool) -> Vec<Term> {
         let signed = |e: Expr| if sign { e.neg() } else { e };
-        mat.nonzeros()
-            .filter(|(r, _, _)| *r == i)
-            .map(|(_, j, e)| (signed(e.clone()), signed(mat.numeric(i, j)), var(j)))
+        mat.row(i)
+            .map(|(j, e)| (signed(e.clone()), signed(mat.numeric(i, j)), var(j)))
             .collect()
     }
 
