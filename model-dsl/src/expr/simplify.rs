@@ -181,24 +181,50 @@ fn join_term(t: &Term) -> Expr {
     Expr::mul(std::iter::once(Expr::num(t.coeff)).chain(t.factors.iter().cloned()))
 }
 
-/// Greedy factoring: the factor shared by the most terms (at least two) is pulled out of
-/// those terms together with everything else they all share, including a numeric gcd;
-/// the inner sum and the remaining terms are factored the same way.
-fn factor_sum(terms: Vec<Expr>) -> Expr {
-    let terms: Vec<Term> = terms.iter().map(split_term).collect();
+/// Sums up to this many terms are scanned pairwise for their most shared factor; longer
+/// ones count the factors in a map (a sum of 10⁵ parameters, quadratic in a scan).
+const PAIRWISE_TERMS: usize = 32;
+
+/// The factor in the most terms (at least two), the smallest of those in most.
+fn most_shared_factor(terms: &[Term]) -> Option<&Expr> {
+    let better = |count: usize, f: &Expr, best: Option<(usize, &Expr)>| {
+        count >= 2 && best.is_none_or(|(c, b)| count > c || (count == c && f < b))
+    };
     let mut best: Option<(usize, &Expr)> = None;
+    if terms.len() > PAIRWISE_TERMS {
+        // A term's factors are distinct (equal bases are merged), so a factor's count is
+        // the number of terms holding it.
+        let mut counts: std::collections::BTreeMap<&Expr, usize> = Default::default();
+        for f in terms.iter().flat_map(|t| &t.factors) {
+            *counts.entry(f).or_default() += 1;
+        }
+        for (f, count) in counts {
+            if better(count, f, best) {
+                best = Some((count, f));
+            }
+        }
+        return best.map(|(_, f)| f);
+    }
     for (i, t) in terms.iter().enumerate() {
         for f in &t.factors {
             if terms[..i].iter().any(|u| u.factors.contains(f)) {
                 continue; // counted already
             }
             let count = terms[i..].iter().filter(|u| u.factors.contains(f)).count();
-            if count >= 2 && best.is_none_or(|(c, b)| count > c || (count == c && f < b)) {
+            if better(count, f, best) {
                 best = Some((count, f));
             }
         }
     }
-    let Some((_, pivot)) = best else {
+    best.map(|(_, f)| f)
+}
+
+/// Greedy factoring: the factor shared by the most terms (at least two) is pulled out of
+/// those terms together with everything else they all share, including a numeric gcd;
+/// the inner sum and the remaining terms are factored the same way.
+fn factor_sum(terms: Vec<Expr>) -> Expr {
+    let terms: Vec<Term> = terms.iter().map(split_term).collect();
+    let Some(pivot) = most_shared_factor(&terms) else {
         return Expr::add(terms.iter().map(join_term));
     };
     let pivot = pivot.clone();

@@ -167,18 +167,35 @@ pub(super) fn check(lw: &mut Lowerer<'_>, decls: &Declarations<'_>) {
     lw.errors.extend(errors);
 }
 
-/// A warning for every declared name never used, in file order.
+/// At most this many unused names are warned about one by one; the rest are counted in
+/// one more warning (700 000 unused parameters are one screen, not 140 MB of warnings).
+const MAX_UNUSED_WARNINGS: usize = 100;
+
+/// A warning for every declared name never used, in file order (the first
+/// `MAX_UNUSED_WARNINGS`, then one that counts the others).
 pub(super) fn unused_warnings(lw: &Lowerer<'_>) -> Vec<Diagnostic> {
     let mut unused: Vec<_> = lw
         .decls
         .iter()
         .filter(|(name, _)| !lw.used.contains(*name))
         .collect();
-    unused.sort_by_key(|(_, d)| (d.span.start().line, d.span.start().column));
-    unused
-        .into_iter()
+    unused.sort_by_cached_key(|(_, d)| {
+        let start = d.span.start();
+        (start.line, start.column)
+    });
+    let more = unused.len().saturating_sub(MAX_UNUSED_WARNINGS);
+    let mut warnings: Vec<Diagnostic> = unused
+        .iter()
+        .take(MAX_UNUSED_WARNINGS)
         .map(|(name, d)| {
             Diagnostic::warning(d.span, format!("{} `{name}` is never used", d.kind.noun()))
         })
-        .collect()
+        .collect();
+    if let Some((name, d)) = unused.get(MAX_UNUSED_WARNINGS) {
+        warnings.push(Diagnostic::warning(
+            d.span,
+            format!("{more} more declared names are never used, from `{name}` on"),
+        ));
+    }
+    warnings
 }
