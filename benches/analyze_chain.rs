@@ -21,6 +21,7 @@ fn args(model: std::path::PathBuf, out: std::path::PathBuf) -> AnalyzeArgs {
     AnalyzeArgs {
         model,
         out,
+        force: false,
         study: None,
         no_study: true,
         params: None,

@@ -9,6 +9,7 @@ pub mod calibration_note;
 pub mod diff;
 pub mod fmu;
 pub mod load;
+pub mod output_files;
 pub mod progress;
 pub mod sweep;
 

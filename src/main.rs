@@ -103,9 +103,13 @@ enum Command {
         params: Option<PathBuf>,
         #[command(flatten)]
         at: OperatingPoint,
-        /// The FMU to write (`NAME.fmu`).
+        /// The FMU to write (`NAME.fmu`); replaced only if symdyn wrote it, never the
+        /// model or the parameter file.
         #[arg(long)]
         out: PathBuf,
+        /// Replace any regular file at --out (never an input or a symbolic link).
+        #[arg(long)]
+        force: bool,
     },
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
@@ -153,7 +157,8 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             params,
             at,
             out,
-        } => command::fmu::run(&model, params.as_deref(), &at, &out)?,
+            force,
+        } => command::fmu::run(&model, params.as_deref(), &at, &out, force)?,
         Command::Check { model, params } => command::check::run(&model, params.as_deref())?,
     }
     Ok(ExitCode::SUCCESS)

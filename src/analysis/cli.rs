@@ -11,20 +11,24 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::error::{AnalysisError, OutputError, SystemError};
-use super::outdir::OutDir;
 use super::report;
 use super::study::{self, StudyFile};
 use super::{Stages, System, analyze};
+use crate::output_files::{self, DirKind, OutDir};
 
 #[derive(clap::Args, Debug, Clone)]
 /// The arguments of `symdyn analyze`.
 pub struct AnalyzeArgs {
     /// Model file: `.sdm` source, or the JSON of `symdyn derive --format json`.
     pub model: PathBuf,
-    /// Output directory: created, or replaced if it holds a previous symdyn report and
-    /// nothing else (a directory with other files is refused).
+    /// Output directory: created, or replaced if it holds a previous symdyn report,
+    /// unchanged, and nothing else (a directory with other files is refused).
     #[arg(long, short = 'o')]
     pub out: PathBuf,
+    /// Replace the previous report at --out even if a file in it was changed since, or it
+    /// is another command's output (files symdyn did not write are never removed).
+    #[arg(long)]
+    pub force: bool,
     /// Study file (TOML); default: `STEM.study.toml` beside the model, if present.
     #[arg(long)]
     pub study: Option<PathBuf>,
@@ -132,8 +136,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let mut stages = Stages::new(&mut progress).with_spinner(crate::progress::spinner(quiet));
     stages.say(&format!("symdyn analyze {}", args.model.display()));
 
-    // Check the output directory first: a bad --out should fail before any work.
-    let out = OutDir::prepare(&args.out).map_err(OutputError::from)?;
+    // Check the output directory first: a bad --out should fail before any work; it is
+    // created only once the inputs are read.
+    let out_opts = output_files::Options::new(args.force);
+    output_files::check_dir(&args.out, DirKind::Report, &out_opts).map_err(OutputError::from)?;
 
     stages.start("load model");
     let (model, warnings) = load_model_at(&args.model, args.params.as_deref(), args.equilibrium)?;
@@ -161,6 +167,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
         None => stages.say("  no study file: using defaults derived from the model"),
     }
 
+    let out = OutDir::prepare(&args.out, DirKind::Report, &out_opts).map_err(OutputError::from)?;
     let mut results = analyze(&model, &plan, &mut stages)?;
     if !args.freeze.is_empty() {
         stages.start("reduced model (--freeze)");

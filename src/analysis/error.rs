@@ -61,5 +61,5 @@ pub enum OutputError {
     FigureThreadPanicked,
     /// Preparing or replacing the output directory failed.
     #[error(transparent)]
-    OutDir(#[from] super::outdir::OutDirError),
+    OutDir(#[from] crate::output_files::OutputError),
 }

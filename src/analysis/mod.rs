@@ -20,7 +20,7 @@
 //!   matched by [`mode_match`] (the MAC matching `symdyn diff` uses too);
 //! - [`sections`]: the report's numbered sections, declared in one ordered list;
 //! - [`figures`], `report`: PNG/SVG figures, report.md, CSV and summary.json, written into
-//!   an [`outdir::OutDir`]; [`decimal`]: the time-series CSV numbers, written fast;
+//!   an [`OutDir`](crate::output_files::OutDir); [`decimal`]: the time-series CSV numbers, written fast;
 //! - [`error`]: the errors of every stage ([`numeric_error`]: the numeric ones);
 //! - [`cli`]: the `analyze` subcommand.
 
@@ -37,7 +37,6 @@ pub mod metrics;
 pub mod modal;
 pub mod mode_match;
 pub mod numeric_error;
-pub mod outdir;
 pub mod reduced;
 pub mod report;
 pub mod rng;

@@ -1,5 +1,5 @@
 //! Writing the results: `report.md`, CSV files, `summary.json` and the figures, into the
-//! temporary directory of an [`OutDir`](super::outdir::OutDir).
+//! temporary directory of an [`OutDir`](crate::output_files::OutDir).
 //!
 //! Layout of the output directory:
 //!
@@ -48,7 +48,7 @@ fn csv_write(
     path: &Path,
     f: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> Result<(), OutputError> {
-    let file = File::create(path).map_err(io(path))?;
+    let file = crate::output_files::create_new(path).map_err(io(path))?;
     let mut w = BufWriter::with_capacity(1 << 20, file);
     f(&mut w).map_err(io(path))?;
     w.flush().map_err(io(path))
@@ -933,9 +933,9 @@ pub fn write_report(
 ) -> Result<(), OutputError> {
     let md = report_markdown(model, plan, r);
     let path = dir.join("report.md");
-    std::fs::write(&path, md).map_err(io(&path))?;
+    crate::output_files::write_new(&path, md).map_err(io(&path))?;
     let path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&summary(model, plan, r))?;
-    std::fs::write(&path, text).map_err(io(&path))?;
+    crate::output_files::write_new(&path, text).map_err(io(&path))?;
     Ok(())
 }

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use super::{CalibrateError, ClaimStudy, calibrate_with, note, targets};
 use crate::analysis::{AnalysisError, study};
+use crate::output_files::{self, FileKind, OutFile};
 
 #[derive(clap::Args, Debug, Clone)]
 /// The arguments of `symdyn calibrate`.
@@ -24,8 +25,13 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub params: Option<PathBuf>,
     /// The parameter file to write (TOML; `derive`, `analyze`, `check` accept it).
+    /// Replaced only if symdyn calibrate wrote it and it is unchanged (its last line is
+    /// the seal); never the model, the targets or the study file.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace any regular file at --out (never an input or a symbolic link).
+    #[arg(long)]
+    pub force: bool,
     /// No iteration log on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -33,6 +39,8 @@ pub struct CalibrateArgs {
 
 /// Runs the calibration and writes the parameter file.
 pub fn run(args: &CalibrateArgs) -> Result<(), CalibrateError> {
+    let out_opts = output_options(args);
+    output_files::check_file(&args.out, FileKind::Parameters, &out_opts)?;
     let loaded = crate::load(&args.model, args.params.as_deref())?;
     let t = targets::read_targets(&args.targets)?;
     let ps = loaded.derivation.parametric();
@@ -63,10 +71,8 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CalibrateError> {
         &loaded.values,
         &result,
     );
-    std::fs::write(&args.out, text).map_err(|source| CalibrateError::Write {
-        path: args.out.display().to_string(),
-        source,
-    })?;
+    OutFile::prepare(&args.out, FileKind::Parameters, &out_opts)?
+        .write_all(output_files::seal(&text).as_bytes())?;
     if !result.converged {
         eprintln!(
             "warning: not every target was met within the bounds; {} written with the best values found",
@@ -74,6 +80,16 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CalibrateError> {
         );
     }
     Ok(())
+}
+
+/// What `--out` may replace: never the model, the targets or the study file (the
+/// starting `--params` file may be replaced by its calibration when symdyn wrote it).
+fn output_options(args: &CalibrateArgs) -> output_files::Options {
+    let beside = crate::analysis::cli::sibling_study(&args.model);
+    output_files::Options::new(args.force)
+        .input("model", Some(&args.model))
+        .input("targets file", Some(&args.targets))
+        .input("study file", args.study.as_deref().or(beside.as_deref()))
 }
 
 /// The study that claim-margin targets need (none without such targets): `--study`, or the

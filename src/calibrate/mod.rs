@@ -114,15 +114,9 @@ pub enum CalibrateError {
     /// A target names no coordinate.
     #[error("target mode `{0}` is not a coordinate of the model")]
     UnknownMode(String),
-    /// Writing the parameter file.
-    #[error("cannot write {path}")]
-    Write {
-        /// The file.
-        path: String,
-        /// Why.
-        #[source]
-        source: std::io::Error,
-    },
+    /// Where the parameter file goes (`--out`).
+    #[error(transparent)]
+    Out(#[from] crate::output_files::OutputError),
 }
 
 /// One Levenberg–Marquardt iteration, for the log.

@@ -4,6 +4,8 @@ use std::path::Path;
 
 use super::error::CliError;
 use super::loading::{OperatingPoint, load};
+use symdyn::fmu::FmuError;
+use symdyn::output_files;
 
 /// Builds the FMU `out` and says what it holds on stderr.
 pub fn run(
@@ -11,9 +13,14 @@ pub fn run(
     params: Option<&Path>,
     at: &OperatingPoint,
     out: &Path,
+    force: bool,
 ) -> Result<(), CliError> {
+    let opts = output_files::Options::new(force)
+        .input("model", Some(model))
+        .input("parameter file", params);
+    output_files::check_file(out, output_files::FileKind::Fmu, &opts).map_err(FmuError::from)?;
     let loaded = at.apply(load(model, params)?)?;
-    let built = symdyn::fmu::build(&loaded, out)?;
+    let built = symdyn::fmu::build(&loaded, out, &opts)?;
     eprintln!(
         "{}: FMI 2.0 Model Exchange and Co-Simulation, {}, GUID {}",
         out.display(),

@@ -19,6 +19,7 @@ pub mod xml;
 mod shim_tests;
 
 use crate::Loaded;
+use crate::output_files::Options;
 use std::path::{Path, PathBuf};
 
 /// The FMI C ABI of a generated model (pasted after the generated module, see its header).
@@ -69,6 +70,9 @@ pub enum FmuError {
         #[source]
         source: std::io::Error,
     },
+    /// Where the FMU goes (`--out`).
+    #[error(transparent)]
+    Out(#[from] crate::output_files::OutputError),
     /// The archive could not be written.
     #[error("cannot write the FMU archive {}", path.display())]
     Zip {
@@ -89,8 +93,9 @@ pub struct Built {
     pub library: String,
 }
 
-/// Builds the FMU of `loaded` (with its parameter values as start values) at `out`.
-pub fn build(loaded: &Loaded, out: &Path) -> Result<Built, FmuError> {
+/// Builds the FMU of `loaded` (with its parameter values as start values) at `out`,
+/// replacing only what `opts` allows (see [`crate::output_files`]).
+pub fn build(loaded: &Loaded, out: &Path, opts: &Options) -> Result<Built, FmuError> {
     let der = &loaded.derivation;
     let id = der.model.name.clone();
     if !is_c_identifier(&id) {
@@ -123,6 +128,7 @@ pub fn build(loaded: &Loaded, out: &Path) -> Result<Built, FmuError> {
     let library_path = format!("binaries/{}/{id}.{}", platform.folder, platform.extension);
     archive::write(
         out,
+        opts,
         &[
             ("modelDescription.xml", description.as_bytes()),
             (&library_path, &library),

@@ -12,7 +12,7 @@ use super::{
     Metrics, SampleError, SweepPlan, figures, grid_size, run as run_samples, samples, swept_names,
     time_domain,
 };
-use crate::analysis::outdir::{OutDir, OutDirError};
+use crate::output_files::{self, DirKind, OutDir, OutputError};
 
 #[derive(clap::Args, Debug, Clone)]
 /// The arguments of `symdyn sweep`.
@@ -29,6 +29,10 @@ pub struct SweepArgs {
     /// Output directory (sweep.csv, figures/); replaced only if symdyn wrote it.
     #[arg(long, short = 'o')]
     pub out: PathBuf,
+    /// Replace the previous sweep at --out even if a file in it was changed since, or it
+    /// is another command's output (files symdyn did not write are never removed).
+    #[arg(long)]
+    pub force: bool,
     /// No progress bar or summary on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -45,7 +49,7 @@ pub enum SweepError {
     Spec(#[from] SpecError),
     /// The output directory.
     #[error(transparent)]
-    Out(#[from] OutDirError),
+    Out(#[from] OutputError),
     /// Writing a file.
     #[error("cannot write {path}")]
     Write {
@@ -173,6 +177,8 @@ fn write_figures(
 /// Runs the sweep and writes DIR/sweep.csv and DIR/figures/.
 pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let t0 = Instant::now();
+    let out_opts = output_files::Options::new(args.force);
+    output_files::check_dir(&args.out, DirKind::Sweep, &out_opts)?;
     let loaded = crate::load(&args.model, None)?;
     if !args.quiet {
         for w in loaded.rendered_warnings() {
@@ -195,7 +201,7 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     if !(1.0..=MAX_SAMPLES as f64).contains(&n) {
         return Err(invalid(SpecProblem::SampleCount(n)).into());
     }
-    let out = OutDir::prepare(&args.out)?;
+    let out = OutDir::prepare(&args.out, DirKind::Sweep, &out_opts)?;
     let list = samples(&spec, n as usize);
     let mut plan = SweepPlan::new(&spec, &ps);
     if let Some(t) = &spec.time_domain {
@@ -215,11 +221,10 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let time = time_columns(&spec);
     let columns = metric_columns(&outs, &time);
     let path = out.tmp.join("sweep.csv");
-    std::fs::write(&path, csv(&results, &list, &names, &sets, &columns)).map_err(|source| {
-        SweepError::Write {
-            path: path.display().to_string(),
-            source,
-        }
+    let text = csv(&results, &list, &names, &sets, &columns);
+    output_files::write_new(&path, text).map_err(|source| SweepError::Write {
+        path: path.display().to_string(),
+        source,
     })?;
     let max_re: Vec<f64> = results
         .iter()
