@@ -212,6 +212,14 @@ pub enum OutputError {
     },
 }
 
+/// What the temporaries of an output named `name` start with: `.sd-HASH-`, HASH the first
+/// 16 hexadecimal digits of the name's SHA-256 (then the process id, `.partial` or `.old`).
+pub fn temporary_prefix(name: &std::ffi::OsStr) -> String {
+    use sha2::{Digest, Sha256};
+    let hash = place::hex(&Sha256::digest(name.as_encoded_bytes()));
+    format!(".sd-{}-", &hash[..16])
+}
+
 /// Creates `path` for writing, failing if anything is there (a file, a link: it is not
 /// followed). For the files a command writes inside its own temporary directory.
 pub fn create_new(path: &Path) -> io::Result<std::fs::File> {

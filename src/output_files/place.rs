@@ -48,8 +48,7 @@ impl Place {
 
     /// What every temporary of this output starts with: `.sd-HASH-`.
     pub fn prefix(&self) -> String {
-        let hash = hex(&Sha256::digest(self.name.as_encoded_bytes()));
-        format!(".sd-{}-", &hash[..16])
+        super::temporary_prefix(&self.name)
     }
 
     /// The temporaries of dead runs writing this output: (path, is a `.old` swap).

@@ -1,12 +1,20 @@
 //! `symdyn analyze --out DIR` never destroys a file it did not write: it replaces only a
-//! directory holding symdyn's marker and nothing outside its manifest, refuses everything
-//! else (naming the directory and a file in the way, exit 1), and an interrupted run
-//! leaves the previous report intact and no temporary directory behind on the next run.
+//! directory holding symdyn's marker (naming `analyze`) and nothing outside its manifest,
+//! each file with the hash the manifest gives, refuses everything else (naming the
+//! directory and a file in the way, exit 1), and an interrupted run leaves the previous
+//! report intact and no temporary directory behind on the next run (`src/output_files`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const MARKER: &str = ".symdyn-report";
+const MARKER: &str = symdyn::output_files::MARKER;
+const HEADER: &str = "symdyn analyze output, format 2";
+
+/// The temporary `.sd-HASH-PID.partial` (or `.old`) of `out` for process `pid`.
+fn temporary(out: &Path, pid: u32, suffix: &str) -> PathBuf {
+    let prefix = symdyn::output_files::temporary_prefix(out.file_name().unwrap());
+    out.with_file_name(format!("{prefix}{pid}{suffix}"))
+}
 
 fn quarter_car() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/quarter_car.sdm")
@@ -88,7 +96,7 @@ fn no_partials(parent: &Path) {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert!(names.iter().all(|n| !n.contains(".partial-")), "{names:?}");
+    assert!(names.iter().all(|n| !n.starts_with(".sd-")), "{names:?}");
 }
 
 #[test]
@@ -131,9 +139,16 @@ fn a_previous_report_is_replaced_but_not_once_a_user_file_is_added() {
     let out = d.path().join("report");
     assert!(run(&out).status.success());
     let marker = std::fs::read_to_string(out.join(MARKER)).unwrap();
-    assert!(marker.lines().any(|l| l == "report.md"), "{marker}");
+    assert!(marker.starts_with(&format!("{HEADER}\n")), "{marker}");
+    assert!(
+        marker.lines().any(|l| l.ends_with("  report.md")),
+        "{marker}"
+    );
     assert!(marker.lines().any(|l| l == "figures/"), "{marker}");
-    assert!(marker.lines().any(|l| l == "figures/frf.png"), "{marker}");
+    assert!(
+        marker.lines().any(|l| l.ends_with("  figures/frf.png")),
+        "{marker}"
+    );
 
     // Our own report (even with a file removed) is replaced.
     std::fs::remove_file(out.join("frf.csv")).unwrap();
@@ -162,10 +177,7 @@ fn a_previous_report_is_replaced_but_not_once_a_user_file_is_added() {
 fn a_forged_marker_does_not_cover_unlisted_files() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("report");
-    write(
-        &out.join(MARKER),
-        "symdyn analyze output, format 1\nreport.md\n",
-    );
+    write(&out.join(MARKER), &format!("{HEADER}\nreport.md\n"));
     write(&out.join("report.md"), "x");
     write(&out.join("thesis.tex"), "keep");
     assert_refused(&run(&out), "report", "thesis.tex");
@@ -267,17 +279,17 @@ fn leftovers_of_an_interrupted_run_are_cleaned_and_a_swapped_report_restored() {
     let before = snapshot(&out);
 
     // A run killed while writing: its temporary directory holds the marker only.
-    let dead = d.path().join(".report.partial-4000000000");
-    write(&dead.join(MARKER), "symdyn analyze output, format 1\n");
+    let dead = temporary(&out, 4000000000, ".partial");
+    write(&dead.join(MARKER), &format!("{HEADER}\n"));
     write(&dead.join("report.md"), "half");
     // Runs killed before their marker was in place: an empty directory, and one holding
     // only the marker being written.
-    let unstarted = d.path().join(".report.partial-4000000002");
+    let unstarted = temporary(&out, 4000000002, ".partial");
     std::fs::create_dir(&unstarted).unwrap();
-    let half_marker = d.path().join(".report.partial-4000000003");
-    write(&half_marker.join(".symdyn-report.new"), "symdyn ana");
+    let half_marker = temporary(&out, 4000000003, ".partial");
+    write(&half_marker.join(".symdyn-output.new"), "symdyn ana");
     // Something that merely looks like one is not ours: left alone.
-    let foreign = d.path().join(".report.partial-4000000001");
+    let foreign = temporary(&out, 4000000001, ".partial");
     write(&foreign.join("mine.txt"), "keep");
     assert!(run(&out).status.success());
     assert!(!dead.exists() && !unstarted.exists() && !half_marker.exists());
@@ -290,7 +302,7 @@ fn leftovers_of_an_interrupted_run_are_cleaned_and_a_swapped_report_restored() {
 
     // A run killed between the two renames of the swap: the previous report is in `.old`
     // and `out` is missing; the next run puts it back before deciding anything.
-    let old = d.path().join(".report.partial-4000000000.old");
+    let old = temporary(&out, 4000000000, ".old");
     std::fs::rename(&out, &old).unwrap();
     write(&out.with_file_name("unrelated.txt"), "x");
     let o = run(&out);
@@ -319,4 +331,124 @@ fn a_killed_run_leaves_the_previous_report_whole() {
     }
     assert!(run(&out).status.success());
     no_partials(d.path());
+}
+
+/// The issue's example: a report.md edited after symdyn wrote it is named and refused (the
+/// manifest holds content hashes, not only names); `--force` replaces it.
+#[test]
+fn an_edited_report_md_is_refused_and_force_replaces_it() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("report");
+    assert!(run(&out).status.success());
+    let report = out.join("report.md");
+    let mut text = std::fs::read_to_string(&report).unwrap();
+    text.push_str("\nMy conclusions, written by hand.\n");
+    std::fs::write(&report, &text).unwrap();
+    let before = snapshot(&out);
+    let o = run(&out);
+    assert_refused(&o, "report", "report.md");
+    assert!(
+        stderr(&o).contains("changed since symdyn wrote it"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(snapshot(&out), before);
+    no_partials(d.path());
+
+    let o = analyze_command()
+        .args(["--force", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !std::fs::read_to_string(&report)
+            .unwrap()
+            .contains("by hand")
+    );
+    no_partials(d.path());
+    // --force never covers a file symdyn did not write.
+    write(&out.join("thesis.tex"), "keep");
+    let o = analyze_command()
+        .args(["--force", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_refused(&o, "report", "thesis.tex");
+    assert_eq!(
+        std::fs::read_to_string(out.join("thesis.tex")).unwrap(),
+        "keep"
+    );
+}
+
+/// A read-only `figures/` in the previous report. Without root, the run makes its own
+/// directory writable and replaces the report; as root (where permissions do not stop
+/// it), an immutable `figures/` (chattr +i) cannot be removed by anyone, so the run
+/// refuses before writing, naming it. Either way, no temporary directory is left.
+#[test]
+fn a_read_only_figures_folder_is_replaced_or_refused_without_an_orphan() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("rep");
+    assert!(run(&out).status.success());
+    let before = snapshot(&out);
+    let figures = out.join("figures");
+    let o = {
+        let _guard = ReadOnly::new(&figures);
+        run(&out)
+    };
+    let err = stderr(&o);
+    if is_root() {
+        assert_refused(&o, "rep", "figures");
+        assert!(err.contains("cannot be removed"), "{err}");
+        assert_eq!(snapshot(&out), before);
+    } else {
+        assert!(o.status.success(), "{err}");
+    }
+    no_partials(d.path());
+}
+
+/// An invalid model fails before anything is created: not the missing parents of `--out`.
+#[test]
+fn an_invalid_model_creates_no_parent_of_out() {
+    let d = tempfile::tempdir().unwrap();
+    let model = d.path().join("bad.sdm");
+    write(
+        &model,
+        "model m;\nparam m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\nV = y;\n",
+    );
+    let out = d.path().join("a/b/report");
+    let o = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["analyze", "--quiet"])
+        .arg(&model)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bad.sdm"), "{}", stderr(&o));
+    assert!(!d.path().join("a").exists());
+}
+
+/// A 250-character `--out` (the file system takes 255): the temporary's name is bounded,
+/// not the name with a suffix.
+#[test]
+fn a_250_character_out_name_works() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("r".repeat(250));
+    let o = run(&out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("report.md").is_file());
+    assert!(run(&out).status.success());
+    no_partials(d.path());
+}
+
+/// `--out` on a mount point named what is wrong, not "Device or resource busy".
+#[test]
+fn a_mount_point_as_out_is_named() {
+    let o = run(Path::new("/proc"));
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("--out /proc: is a mount point"), "{err}");
+    assert!(err.contains("/proc/report"), "{err}");
 }

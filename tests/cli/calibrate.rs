@@ -316,3 +316,99 @@ fn the_paper_files_make_nine_of_ten_claims_hold() {
     }
     assert_eq!(rolls, 6);
 }
+
+/// `calibrate --out` replaces only a parameter file it wrote, unchanged (its seal line):
+/// never the model or the targets file (even with --force), nothing through a symbolic
+/// link, not a file edited since or another file unless --force; a 250-character name
+/// works; an invalid model creates no parent of --out.
+#[test]
+fn calibrate_out_replaces_only_its_own_parameter_file() {
+    let d = tempfile::tempdir().unwrap();
+    let model = d.path().join("osc.sdm");
+    let targets = d.path().join("osc.targets.toml");
+    std::fs::copy("tests/fixtures/calibrate_oscillator.sdm", &model).unwrap();
+    std::fs::copy("tests/fixtures/calibrate_oscillator.targets.toml", &targets).unwrap();
+    let (m, t) = (model.to_str().unwrap(), targets.to_str().unwrap());
+    let run = |out: &Path, extra: &[&str]| {
+        let o = symdyn(
+            &[
+                &[
+                    "calibrate",
+                    m,
+                    "--targets",
+                    t,
+                    "-q",
+                    "--out",
+                    out.to_str().unwrap(),
+                ],
+                extra,
+            ]
+            .concat(),
+        );
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let model_text = std::fs::read(&model).unwrap();
+    let targets_text = std::fs::read(&targets).unwrap();
+    for (input, what) in [(&model, "the model"), (&targets, "the targets file")] {
+        for force in [&[][..], &["--force"]] {
+            let (code, err) = run(input, force);
+            assert_eq!(code, Some(1), "{err}");
+            assert!(
+                err.contains(&format!("is {what} this command reads")),
+                "{err}"
+            );
+        }
+    }
+    assert_eq!(std::fs::read(&model).unwrap(), model_text);
+    assert_eq!(std::fs::read(&targets).unwrap(), targets_text);
+
+    // Through a symbolic link: refused, the file it points to untouched.
+    let notes = d.path().join("notes.txt");
+    std::fs::write(&notes, "mine").unwrap();
+    let link = d.path().join("link.toml");
+    std::os::unix::fs::symlink(&notes, &link).unwrap();
+    let (code, err) = run(&link, &["--force"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("is a symbolic link"), "{err}");
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
+
+    // Another file: refused, --force replaces it. Its own output: replaced.
+    let (code, err) = run(&notes, &[]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("not a parameter file written by symdyn calibrate"),
+        "{err}"
+    );
+    let out = d.path().join("p".repeat(250));
+    assert_eq!(run(&out, &[]).0, Some(0));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.lines()
+            .last()
+            .unwrap()
+            .starts_with("# Written by symdyn calibrate"),
+        "{text}"
+    );
+    ParamFile::read(&out).unwrap();
+    assert_eq!(run(&out, &[]).0, Some(0));
+    std::fs::write(&out, text.replace("k = ", "k = 1")).unwrap();
+    let (code, err) = run(&out, &[]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("changed since"), "{err}");
+    assert_eq!(run(&out, &["--force"]).0, Some(0));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    let names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.starts_with(".sd-")), "{names:?}");
+
+    // An invalid model: no parent of --out is created.
+    std::fs::write(&model, "model m;\nV = y;\n").unwrap();
+    let (code, err) = run(&d.path().join("new/dir/p.toml"), &[]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(!d.path().join("new").exists());
+}

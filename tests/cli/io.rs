@@ -388,3 +388,84 @@ fn a_huge_damper_does_not_hang_analyze() {
     let max_re = summary["max_re_eigenvalue"].as_f64().unwrap();
     assert!((max_re / -1e-48 - 1.0).abs() < 1e-9, "{max_re}");
 }
+
+/// `symdyn fmu --out` replaces only an FMU symdyn wrote: the model itself is refused
+/// (even with --force), so is any other file (unless --force), a directory (`--out .`,
+/// named as such, not "Device or resource busy") and a symbolic link; a link planted at
+/// the old temporary name `out.fmu.partial` is neither followed nor replaced. An invalid
+/// model creates no parent of --out.
+#[test]
+fn fmu_out_replaces_only_an_fmu_symdyn_wrote() {
+    let d = dir();
+    let model = write(d.path(), "m.sdm", MODEL);
+    let fmu = |out: &Path, extra: &[&str]| {
+        let mut args = vec![os("fmu"), model.as_os_str(), os("--out"), out.as_os_str()];
+        args.extend(extra.iter().map(|s| os(s)));
+        symdyn(&args)
+    };
+    for force in [&[][..], &["--force"]] {
+        let o = fmu(&model, force);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("is the model this command reads"), "{err}");
+    }
+    assert_eq!(std::fs::read_to_string(&model).unwrap(), MODEL);
+    let notes = write(d.path(), "notes.txt", "mine");
+    let err = fails(
+        1,
+        &[os("fmu"), model.as_os_str(), os("--out"), notes.as_os_str()],
+        d.path(),
+    );
+    assert!(
+        err.contains("refusing to replace this file: it is not an FMU written by symdyn"),
+        "{err}"
+    );
+    let err = fails(
+        1,
+        &[os("fmu"), model.as_os_str(), os("--out"), os(".")],
+        d.path(),
+    );
+    assert!(err.contains("--out .: is a directory"), "{err}");
+    assert!(
+        err.contains("give a file name (e.g. --out ./model.fmu)"),
+        "{err}"
+    );
+    let link = d.path().join("link.fmu");
+    std::os::unix::fs::symlink(&notes, &link).unwrap();
+    let err = fails(
+        1,
+        &[os("fmu"), model.as_os_str(), os("--out"), link.as_os_str()],
+        d.path(),
+    );
+    assert!(err.contains("is a symbolic link"), "{err}");
+
+    let out = d.path().join("out.fmu");
+    std::os::unix::fs::symlink(&notes, d.path().join("out.fmu.partial")).unwrap();
+    for _ in 0..2 {
+        // Written, then replaced: it is symdyn's.
+        let o = fmu(&out, &[]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(&std::fs::read(&out).unwrap()[..2], b"PK");
+    }
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
+    let names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.starts_with(".sd-")), "{names:?}");
+    assert!(
+        std::fs::symlink_metadata(d.path().join("out.fmu.partial"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+
+    let bad = write(d.path(), "bad.sdm", "model m;\nV = y;\n");
+    let deep = d.path().join("new/dir/m.fmu");
+    fails(
+        1,
+        &[os("fmu"), bad.as_os_str(), os("--out"), deep.as_os_str()],
+        d.path(),
+    );
+    assert!(!d.path().join("new").exists());
+}

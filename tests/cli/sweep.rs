@@ -300,3 +300,63 @@ fn time_domain_spec_errors_name_the_key() {
         assert!(stderr.contains(message), "{stderr}");
     }
 }
+
+/// `sweep --out` and `analyze --out` each replace only their own output (the marker names
+/// the command): a sweep refuses an analyze report and analyze a sweep directory, each
+/// untouched; `--force` replaces symdyn's output of the other command.
+#[test]
+fn sweep_and_analyze_refuse_each_others_output() {
+    let d = tempfile::tempdir().unwrap();
+    let (sweep, report) = (d.path().join("sweep"), d.path().join("report"));
+    let model = "tests/fixtures/sweep_oscillator.sdm";
+    let spec = "tests/fixtures/sweep_oscillator.grid.toml";
+    let run_sweep = |out: &Path, extra: &[&str]| {
+        crate::support::cli::symdyn(
+            &[
+                &["sweep", model, "--spec", spec, "-q", "--out"],
+                &[out.to_str().unwrap()][..],
+                extra,
+            ]
+            .concat(),
+        )
+    };
+    let run_analyze = |out: &Path| {
+        crate::support::cli::symdyn(&[
+            "analyze",
+            model,
+            "--no-study",
+            "-q",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    assert!(run_sweep(&sweep, &[]).status.success());
+    let o = run_analyze(&report);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read(sweep.join("sweep.csv")).unwrap();
+    let md = std::fs::read(report.join("report.md")).unwrap();
+
+    let o = run_sweep(&report, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("it holds a report of symdyn analyze, not the output of symdyn sweep"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(report.join("report.md")).unwrap(), md);
+    assert!(!report.join("sweep.csv").exists());
+
+    let o = run_analyze(&sweep);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("it holds the output of symdyn sweep, not a report of symdyn analyze"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(sweep.join("sweep.csv")).unwrap(), csv);
+    assert!(!sweep.join("report.md").exists());
+
+    let o = run_sweep(&report, &["--force"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(report.join("sweep.csv").is_file() && !report.join("report.md").exists());
+}
