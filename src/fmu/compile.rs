@@ -41,7 +41,7 @@ pub fn cdylib(name: &str, source: &str, platform: Platform) -> Result<Vec<u8>, F
         source,
     })?;
     let src = dir.path().join("lib.rs");
-    std::fs::write(&src, source).map_err(|e| io(&src, e))?;
+    crate::output_files::write_new(&src, source).map_err(|e| io(&src, e))?;
     let lib = dir.path().join(format!("{name}.{}", platform.extension));
     let program = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());
     let output = Command::new(&program)
