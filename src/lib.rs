@@ -10,6 +10,7 @@ pub mod diff;
 pub mod fmu;
 pub mod limits;
 pub mod load;
+pub mod output_files;
 pub mod progress;
 pub mod sweep;
 
