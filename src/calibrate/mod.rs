@@ -114,6 +114,26 @@ pub enum CalibrateError {
     /// A target names no coordinate.
     #[error("target mode `{0}` is not a coordinate of the model")]
     UnknownMode(String),
+    /// The calibration's estimated work is over [`crate::limits::MAX_WORK`].
+    #[error(
+        "the calibration would take about {work} operations: up to {evaluations} evaluations \
+         (`options.max_iterations` + 1) of a model of {states} states, each {per} operations \
+         (its eigendecomposition and the FRF grids of its frf_peak targets); the limit is \
+         {limit} operations (`docs/commands.md`, \"Limits\"): lower `options.max_iterations` \
+         or a target's `points`"
+    )]
+    TooCostly {
+        /// The estimated operations.
+        work: String,
+        /// The evaluations counted.
+        evaluations: usize,
+        /// The model's states.
+        states: usize,
+        /// Operations per evaluation.
+        per: String,
+        /// The limit.
+        limit: String,
+    },
     /// Writing the parameter file.
     #[error("cannot write {path}")]
     Write {
@@ -499,6 +519,37 @@ fn check_names(
     Ok(())
 }
 
+/// The calibration's work, estimated before it starts ([`crate::limits`]): every
+/// evaluation an eigendecomposition and each frf_peak target's grid, at most
+/// `max_iterations + 1` evaluations (claim margins are analyses, whose study checks its own
+/// cost).
+fn check_cost(ps: &ParametricSystem, targets: &Targets) -> Result<(), CalibrateError> {
+    use crate::limits;
+    let states = 2 * ps.coordinates.len();
+    let n = states as f64;
+    let frf: f64 = targets
+        .target
+        .iter()
+        .map(|t| match t {
+            Quantity::FrfPeak { points, .. } => limits::frf_work(n, 1.0, *points as f64),
+            _ => 0.0,
+        })
+        .sum();
+    let per = limits::eigen_work(n) + frf;
+    let evaluations = targets.options.max_iterations.saturating_add(1);
+    let work = per * evaluations as f64;
+    if work > limits::MAX_WORK {
+        return Err(CalibrateError::TooCostly {
+            work: limits::operations(work),
+            evaluations,
+            states,
+            per: limits::operations(per),
+            limit: limits::operations(limits::MAX_WORK),
+        });
+    }
+    Ok(())
+}
+
 /// [`calibrate`], with the study that claim-margin targets are evaluated on.
 pub fn calibrate_with(
     ps: &ParametricSystem,
@@ -512,6 +563,7 @@ pub fn calibrate_with(
         }
     }
     check_names(ps, targets, study)?;
+    check_cost(ps, targets)?;
     let names = targets.adjust.iter().map(|a| a.name.clone()).collect();
     let start = ps
         .param_values(base)

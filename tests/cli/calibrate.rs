@@ -420,3 +420,22 @@ fn a_reason_with_line_breaks_writes_a_parameter_file_that_reads_back() {
     let shown = String::from_utf8(derive.stdout).unwrap();
     assert!(shown.contains("3.0000 Hz   zeta = 0.1000"), "{shown}");
 }
+
+/// A calibration whose iterations would take more than the work limit is refused before
+/// the first one, naming the key to lower.
+#[test]
+fn a_calibration_too_long_is_refused_before_it_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{ADJUST_K}[[target]]\nkind = \"max_re\"\nvalue = -1.0\n[options]\n\
+         max_iterations = 100000000000\n"
+    );
+    let (code, err, out) = calibrate_with(dir.path(), &text);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("the calibration would take about 2.0e13 operations"),
+        "{err}"
+    );
+    assert!(err.contains("lower `options.max_iterations`"), "{err}");
+    assert!(!out.exists());
+}
