@@ -72,6 +72,5 @@ pub const FRF_POINT_OVERHEAD: f64 = 500.0;
 /// one Hessenberg reduction (≈ 10 N³) and 2 N² + [`FRF_POINT_OVERHEAD`] per frequency and
 /// input.
 pub fn frf_work(states: f64, inputs: f64, points: f64) -> f64 {
-    10.0 * states.powi(3)
-        + (2.0 * states * states + FRF_POINT_OVERHEAD) * inputs.max(1.0) * points
+    10.0 * states.powi(3) + (2.0 * states * states + FRF_POINT_OVERHEAD) * inputs.max(1.0) * points
 }

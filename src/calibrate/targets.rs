@@ -348,7 +348,12 @@ fn problem(t: &Targets) -> Option<(TargetProblem, &'static str, usize, &'static 
             return Some((p, "adjust", i, field));
         }
         if t.adjust[..i].iter().any(|b| b.name == a.name) {
-            return Some((TargetProblem::AdjustedTwice(a.name.clone()), "adjust", i, "name"));
+            return Some((
+                TargetProblem::AdjustedTwice(a.name.clone()),
+                "adjust",
+                i,
+                "name",
+            ));
         }
     }
     None

@@ -103,7 +103,9 @@ pub fn read_at_revision(rev: &str, file: &Path) -> Result<(String, String), Revi
         why,
     };
     if rev.trim().is_empty() {
-        return Err(invalid("an empty revision would read the index; name a commit"));
+        return Err(invalid(
+            "an empty revision would read the index; name a commit",
+        ));
     }
     if rev.starts_with('-') {
         return Err(invalid("a revision cannot start with `-`"));

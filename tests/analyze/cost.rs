@@ -122,7 +122,9 @@ fn a_wavelength_too_short_is_located_at_the_wavelength() {
     );
     assert_eq!(code, 1, "{err}");
     assert!(
-        err.contains("study: `harmonic.wavelength`: a wavelength of 1e-300 m is too short to sample"),
+        err.contains(
+            "study: `harmonic.wavelength`: a wavelength of 1e-300 m is too short to sample"
+        ),
         "{err}"
     );
     assert!(err.contains("h.toml:2:14\n"), "{err}");
@@ -160,8 +162,14 @@ fn a_study_too_long_for_the_model_is_refused_at_its_duration() {
     std::fs::write(&study, "speed = 1.0\nduration = 100\n").unwrap();
     let (code, err) = analyze(&model, &study, &dir.path().join("out"), &[]);
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("study: `duration`: `analyze` would take about"), "{err}");
-    assert!(err.contains("the limit is 2.0e12 operations (about a minute)"), "{err}");
+    assert!(
+        err.contains("study: `duration`: `analyze` would take about"),
+        "{err}"
+    );
+    assert!(
+        err.contains("the limit is 2.0e12 operations (about a minute)"),
+        "{err}"
+    );
     assert!(err.contains("long.toml:2:12\n"), "{err}");
 }
 
@@ -169,7 +177,8 @@ fn a_study_too_long_for_the_model_is_refused_at_its_duration() {
 #[test]
 fn a_derive_json_state_space_of_the_wrong_shape_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let out = crate::support::cli::symdyn_ok(&["derive", "models/quarter_car.sdm", "--format", "json"]);
+    let out =
+        crate::support::cli::symdyn_ok(&["derive", "models/quarter_car.sdm", "--format", "json"]);
     let mut doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for (key, shape) in [("A", "3×4, expected 4×4"), ("D", "3×1, expected 4×1")] {
         let mut d = doc.clone();

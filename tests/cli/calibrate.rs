@@ -348,7 +348,10 @@ fn an_frf_grid_too_large_is_refused_at_its_points() {
         );
         let (code, err, out) = calibrate_with(dir.path(), &text);
         assert_eq!(code, Some(1), "{points}: {err}");
-        assert!(err.starts_with("error:") && !err.contains("panicked"), "{err}");
+        assert!(
+            err.starts_with("error:") && !err.contains("panicked"),
+            "{err}"
+        );
         assert!(!out.exists());
         if points == "100000000" {
             assert!(
@@ -402,7 +405,10 @@ fn a_reason_with_line_breaks_writes_a_parameter_file_that_reads_back() {
     let (code, err, out) = calibrate_with(dir.path(), &text);
     assert_eq!(code, Some(0), "{err}");
     let written = std::fs::read_to_string(&out).unwrap();
-    assert!(!written.contains('\r') && !written.contains('\u{2028}'), "{written:?}");
+    assert!(
+        !written.contains('\r') && !written.contains('\u{2028}'),
+        "{written:?}"
+    );
     assert!(
         written.contains("# calibrated within [1, 10000]: soft k = 1.0 c = 2.0 [calibration]\n"),
         "{written}"
@@ -416,7 +422,11 @@ fn a_reason_with_line_breaks_writes_a_parameter_file_that_reads_back() {
         "--params",
         out.to_str().unwrap(),
     ]);
-    assert!(derive.status.success(), "{}", String::from_utf8_lossy(&derive.stderr));
+    assert!(
+        derive.status.success(),
+        "{}",
+        String::from_utf8_lossy(&derive.stderr)
+    );
     let shown = String::from_utf8(derive.stdout).unwrap();
     assert!(shown.contains("3.0000 Hz   zeta = 0.1000"), "{shown}");
 }

@@ -333,13 +333,20 @@ fn a_revision_runs_nothing_the_repository_configures() {
     }
     // The script itself runs when git reads the index with the fsmonitor set.
     git(repo.path(), &["status", "--short"]);
-    assert!(ran.exists(), "the fsmonitor script does not run: the test proves nothing");
+    assert!(
+        ran.exists(),
+        "the fsmonitor script does not run: the test proves nothing"
+    );
     std::fs::remove_file(&ran).unwrap();
 
     for rev in ["HEAD", "HEAD~0", "nosuchrev", "HEAD:planter.sdm", "@{0}"] {
         let o = symdyn(&["diff", "--rev", rev, "planter.sdm"], repo.path());
         assert!(!ran.exists(), "`--rev {rev}` ran the repository's script");
-        assert!(matches!(o.status.code(), Some(0 | 2)), "{rev}: {}", stderr(&o));
+        assert!(
+            matches!(o.status.code(), Some(0 | 2)),
+            "{rev}: {}",
+            stderr(&o)
+        );
     }
     for (rev, why) in [
         ("", "an empty revision would read the index"),

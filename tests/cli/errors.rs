@@ -554,7 +554,12 @@ fn check_refuses_what_derive_refuses() {
             "{command}: {err}"
         );
         assert!(err.contains("tiny.sdm:4:"), "{command}: {err}");
-        messages.push(err.lines().filter(|l| !l.contains("ok:")).collect::<Vec<_>>().join("\n"));
+        messages.push(
+            err.lines()
+                .filter(|l| !l.contains("ok:"))
+                .collect::<Vec<_>>()
+                .join("\n"),
+        );
     }
     assert_eq!(messages[0], messages[1]);
 }

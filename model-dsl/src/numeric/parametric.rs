@@ -239,9 +239,7 @@ impl Derivation {
         overrides: &ParamValues,
     ) -> Result<(LinearSystem<SparseMatrix>, StateSpace<SparseMatrix>), Error> {
         let sys = self.sparse_linear_system(overrides)?;
-        let ss = sys
-            .state_space()
-            .map_err(|e| self.state_space_error(e))?;
+        let ss = sys.state_space().map_err(|e| self.state_space_error(e))?;
         Ok((sys, ss))
     }
 
@@ -253,15 +251,14 @@ impl Derivation {
             NumericError::NotFinite { row, .. } if !self.model.coords.is_empty() => {
                 let c = &self.model.coords[row % self.model.coords.len()];
                 Error::single(
-                    Diagnostic::error(c.span, format!("no state-space form: {e}"))
-                        .note(
-                            format!(
-                                "the row of `{}` in M⁻¹K, M⁻¹C or M⁻¹E is beyond f64 at these \
+                    Diagnostic::error(c.span, format!("no state-space form: {e}")).note(
+                        format!(
+                            "the row of `{}` in M⁻¹K, M⁻¹C or M⁻¹E is beyond f64 at these \
                                  values: its mass is too small for the forces on it",
-                                c.name
-                            ),
-                            None,
+                            c.name
                         ),
+                        None,
+                    ),
                 )
             }
             other => Error::message(format!("no state-space form: {other}")),

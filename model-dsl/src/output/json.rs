@@ -535,7 +535,11 @@ impl SparseJson {
                 expected_cols,
             });
         }
-        match self.entries.iter().find(|e| e.0 >= self.rows || e.1 >= self.cols) {
+        match self
+            .entries
+            .iter()
+            .find(|e| e.0 >= self.rows || e.1 >= self.cols)
+        {
             Some(&(row, col, _)) => Err(DeriveJsonError::EntryOutside {
                 key: key.to_string(),
                 row,

@@ -253,14 +253,12 @@ pub fn check_sizes(study: &StudyFile, sizes: Sizes, sensitivities: bool) -> Resu
         (e.frf, Some("frf.points")),
         (e.sensitivities, None),
     ];
-    let top = shares
-        .iter()
-        .copied()
-        .fold((f64::NEG_INFINITY, None), |a, b| if b.0 > a.0 { b } else { a });
+    let top = shares.iter().copied().fold(
+        (f64::NEG_INFINITY, None),
+        |a, b| if b.0 > a.0 { b } else { a },
+    );
     match top.1 {
-        Some(key) if e.eigen <= limits::MAX_WORK => {
-            Err(TooLarge::Study(costly(key, what, limit)))
-        }
+        Some(key) if e.eigen <= limits::MAX_WORK => Err(TooLarge::Study(costly(key, what, limit))),
         _ => Err(model(what, limit)),
     }
 }
