@@ -155,7 +155,7 @@ fn load_within_limits(
             }),
             model => AnalysisError::from(SystemError::TooLarge {
                 path: args.model.clone(),
-                source: model,
+                source: Box::new(model),
             }),
         })
     };

@@ -120,7 +120,7 @@ pub enum SystemError {
         path: PathBuf,
         /// The estimate and the limit.
         #[source]
-        source: super::study::cost::TooLarge,
+        source: Box<super::study::cost::TooLarge>,
     },
     /// The model has no coordinates.
     #[error("the model has no coordinates")]

@@ -115,25 +115,8 @@ pub enum CalibrateError {
     #[error("target mode `{0}` is not a coordinate of the model")]
     UnknownMode(String),
     /// The calibration's estimated work is over [`crate::limits::MAX_WORK`].
-    #[error(
-        "the calibration would take about {work} operations: up to {evaluations} evaluations \
-         (`options.max_iterations` + 1) of a model of {states} states, each {per} operations \
-         (its eigendecomposition and the FRF grids of its frf_peak targets); the limit is \
-         {limit} operations (`docs/commands.md`, \"Limits\"): lower `options.max_iterations` \
-         or a target's `points`"
-    )]
-    TooCostly {
-        /// The estimated operations.
-        work: String,
-        /// The evaluations counted.
-        evaluations: usize,
-        /// The model's states.
-        states: usize,
-        /// Operations per evaluation.
-        per: String,
-        /// The limit.
-        limit: String,
-    },
+    #[error(transparent)]
+    TooCostly(Box<CalibrationCost>),
     /// Writing the parameter file.
     #[error("cannot write {path}")]
     Write {
@@ -143,6 +126,28 @@ pub enum CalibrateError {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// The estimate of a calibration over the work limit ([`CalibrateError::TooCostly`]).
+#[derive(Debug, Error)]
+#[error(
+    "the calibration would take about {work} operations: up to {evaluations} evaluations \
+     (`options.max_iterations` + 1) of a model of {states} states, each {per} operations \
+     (its eigendecomposition and the FRF grids of its frf_peak targets); the limit is \
+     {limit} operations (`docs/commands.md`, \"Limits\"): lower `options.max_iterations` \
+     or a target's `points`"
+)]
+pub struct CalibrationCost {
+    /// The estimated operations.
+    pub work: String,
+    /// The evaluations counted.
+    pub evaluations: usize,
+    /// The model's states.
+    pub states: usize,
+    /// Operations per evaluation.
+    pub per: String,
+    /// The limit.
+    pub limit: String,
 }
 
 /// One Levenberg–Marquardt iteration, for the log.
@@ -539,13 +544,13 @@ fn check_cost(ps: &ParametricSystem, targets: &Targets) -> Result<(), CalibrateE
     let evaluations = targets.options.max_iterations.saturating_add(1);
     let work = per * evaluations as f64;
     if work > limits::MAX_WORK {
-        return Err(CalibrateError::TooCostly {
+        return Err(CalibrateError::TooCostly(Box::new(CalibrationCost {
             work: limits::operations(work),
             evaluations,
             states,
             per: limits::operations(per),
             limit: limits::operations(limits::MAX_WORK),
-        });
+        })));
     }
     Ok(())
 }

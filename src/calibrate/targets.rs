@@ -224,7 +224,7 @@ pub enum TargetsError {
         /// The rendering.
         rendered: String,
         /// What is wrong.
-        problem: TargetProblem,
+        problem: Box<TargetProblem>,
     },
     /// Nothing to adjust or nothing to reach.
     #[error("{path}: a targets file needs at least one [[adjust]] and one [[target]]")]
@@ -374,7 +374,7 @@ pub fn read_targets(path: &Path) -> Result<Targets, TargetsError> {
         let span = locate::entry_span(&text, array, index, field).unwrap_or(0..0);
         return Err(TargetsError::Invalid {
             rendered: locate::rendered_at(span, problem.to_string(), path, &text),
-            problem,
+            problem: Box::new(problem),
         });
     }
     Ok(t)
