@@ -348,7 +348,10 @@ fn an_frf_grid_too_large_is_refused_at_its_points() {
         );
         let (code, err, out) = calibrate_with(dir.path(), &text);
         assert_eq!(code, Some(1), "{points}: {err}");
-        assert!(err.starts_with("error:") && !err.contains("panicked"), "{err}");
+        assert!(
+            err.starts_with("error:") && !err.contains("panicked"),
+            "{err}"
+        );
         assert!(!out.exists());
         if points == "100000000" {
             assert!(
@@ -402,7 +405,10 @@ fn a_reason_with_line_breaks_writes_a_parameter_file_that_reads_back() {
     let (code, err, out) = calibrate_with(dir.path(), &text);
     assert_eq!(code, Some(0), "{err}");
     let written = std::fs::read_to_string(&out).unwrap();
-    assert!(!written.contains('\r') && !written.contains('\u{2028}'), "{written:?}");
+    assert!(
+        !written.contains('\r') && !written.contains('\u{2028}'),
+        "{written:?}"
+    );
     assert!(
         written.contains("# calibrated within [1, 10000]: soft k = 1.0 c = 2.0 [calibration]\n"),
         "{written}"
@@ -416,7 +422,11 @@ fn a_reason_with_line_breaks_writes_a_parameter_file_that_reads_back() {
         "--params",
         out.to_str().unwrap(),
     ]);
-    assert!(derive.status.success(), "{}", String::from_utf8_lossy(&derive.stderr));
+    assert!(
+        derive.status.success(),
+        "{}",
+        String::from_utf8_lossy(&derive.stderr)
+    );
     let shown = String::from_utf8(derive.stdout).unwrap();
     assert!(shown.contains("3.0000 Hz   zeta = 0.1000"), "{shown}");
 
@@ -514,4 +524,23 @@ fn calibrate_out_replaces_only_its_own_parameter_file() {
     let (code, err) = run(&d.path().join("new/dir/p.toml"), &[]);
     assert_eq!(code, Some(1), "{err}");
     assert!(!d.path().join("new").exists());
+}
+
+/// A calibration whose iterations would take more than the work limit is refused before
+/// the first one, naming the key to lower.
+#[test]
+fn a_calibration_too_long_is_refused_before_it_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{ADJUST_K}[[target]]\nkind = \"max_re\"\nvalue = -1.0\n[options]\n\
+         max_iterations = 100000000000\n"
+    );
+    let (code, err, out) = calibrate_with(dir.path(), &text);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("the calibration would take about 2.0e13 operations"),
+        "{err}"
+    );
+    assert!(err.contains("lower `options.max_iterations`"), "{err}");
+    assert!(!out.exists());
 }
