@@ -196,9 +196,8 @@ fn the_fmu_compiles_in_edition_2024() {
         OsStr::new("--out"),
         fmu.as_os_str(),
     ]);
-    let zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
-    let names: Vec<&str> = zip.file_names().collect();
-    assert!(names.contains(&"modelDescription.xml"), "{names:?}");
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    assert!(zip.by_name("modelDescription.xml").is_ok());
 }
 
 /// `analyze` writes a free-response file per coordinate: the 300-character one and `φ`

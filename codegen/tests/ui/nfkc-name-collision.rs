@@ -1,3 +1,5 @@
+// rustc's own lints on `ﬁ` are not what this test checks: symdyn's error is.
+#![allow(uncommon_codepoints, confusable_idents)]
 symdyn_codegen::model! {
     model oscillator;
     param fi = 1 [kg];

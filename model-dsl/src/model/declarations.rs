@@ -177,7 +177,7 @@ pub(super) fn check(lw: &mut Lowerer<'_>, decls: &Declarations<'_>) {
     for t in &lw.tables {
         for c in t.columns.iter().chain(t.lets.iter().map(|l| &l.name)) {
             if let Some((declared, d)) = lw.same_name(&c.to_string()) {
-                let same = if declared == c.to_string() {
+                let same = if *c == declared {
                     String::new()
                 } else {
                     format!(" (`{declared}`, under NFKC)")
