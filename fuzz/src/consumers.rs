@@ -202,4 +202,34 @@ mod tests {
         let text = "% doc\rsystem('x');\n%{\nhidden\n%}\na = b'; % c\ns = 'it''s'; ... more\n";
         assert_eq!(matlab_code(text), ["system('');", "a = b';", "s = '';"]);
     }
+
+    #[test]
+    fn text_that_leaves_its_comment_or_string_is_code() {
+        let python = |t: &str| python_code(t);
+        assert_ne!(
+            python("x = 1  # doc\r__import__('os')\n"),
+            python("x = 1  #\n")
+        );
+        assert_ne!(
+            python("\"\"\"doc \"\"\" + evil() + \"\"\" rest\"\"\"\n"),
+            python("\"\"\"doc rest\"\"\"\n")
+        );
+        assert_ne!(
+            matlab_code("%{\nx = 1;\n%}\n"),
+            matlab_code("% {\nx = 1;\n%}\n")
+        );
+        assert_ne!(matlab_code("% a\rsystem('x');\n"), matlab_code("% a\n"));
+    }
+
+    #[test]
+    fn unsafe_characters_are_those_embed_leaves_out() {
+        for c in [
+            '\r', '\0', '\u{1}', '\u{85}', '\u{2028}', '\u{202E}', '\u{2066}',
+        ] {
+            assert!(is_unsafe(c), "{c:?}");
+        }
+        for c in ['\n', '\t', 'a', 'é'] {
+            assert!(!is_unsafe(c), "{c:?}");
+        }
+    }
 }
