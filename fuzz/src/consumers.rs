@@ -130,8 +130,8 @@ fn skip_string(mut rest: &str, quote: char, escapes: bool) -> &str {
 /// The text after the next `end` (past backslash escapes), or "" without one.
 fn skip_past<'a>(mut rest: &'a str, end: &str) -> &'a str {
     while let Some(c) = rest.chars().next() {
-        if rest.starts_with(end) {
-            return &rest[end.len()..];
+        if let Some(after) = rest.strip_prefix(end) {
+            return after;
         }
         let after = &rest[c.len_utf8()..];
         rest = if c == '\\' {
