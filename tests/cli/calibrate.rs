@@ -429,6 +429,7 @@ fn a_reason_with_line_breaks_writes_a_parameter_file_that_reads_back() {
     );
     let shown = String::from_utf8(derive.stdout).unwrap();
     assert!(shown.contains("3.0000 Hz   zeta = 0.1000"), "{shown}");
+}
 
 /// `calibrate --out` replaces only a parameter file it wrote, unchanged (its seal line):
 /// never the model or the targets file (even with --force), nothing through a symbolic

@@ -333,6 +333,7 @@ fn a_sweep_too_costly_is_refused_at_the_key_that_sets_it() {
     assert!(err.contains("the limit is 2.0e12 operations"), "{err}");
     assert!(err.contains("big.toml:13:10\n"), "{err}");
     assert!(!out.exists());
+}
 
 /// `sweep --out` and `analyze --out` each replace only their own output (the marker names
 /// the command): a sweep refuses an analyze report and analyze a sweep directory, each
