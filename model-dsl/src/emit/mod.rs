@@ -42,6 +42,7 @@ mod names;
 mod params;
 mod plan;
 mod shell;
+mod size;
 #[cfg(test)]
 mod support;
 #[cfg(test)]
@@ -196,6 +197,7 @@ pub struct Options {
 
 /// The generated module for a derived model.
 pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
+    size::check(der)?;
     let names = names::ParamNames::new(der)?;
     let params = params::params(der, &names, opts.serde)?;
     let libm = opts.runtime.libm();
