@@ -314,4 +314,26 @@ mod tests {
             );
         }
     }
+
+    /// A model of 120 000 parameters would generate about 34 MiB of code: refused before
+    /// anything is generated, at the parameter past which the parameters alone exceed the
+    /// limit, with the estimate and the limit.
+    #[test]
+    fn a_module_over_the_size_limit_is_refused_with_the_estimate() {
+        let mut text = String::from("model big;\ncoord x [m];\nparam m = 1 [kg];\n");
+        text.push_str("param k = 1 [N/m];\nT = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\n");
+        for i in 0..120_000 {
+            text.push_str(&format!("param p{i} = 1;\n"));
+        }
+        let der = crate::derive_source("big.sdm", &text).unwrap();
+        assert!(size::estimate(&der) > size::LIMIT);
+        let e = emit(&der, &Options::default()).unwrap_err().to_string();
+        assert!(
+            e.contains("the generated module would be about 34 MiB, more than the limit of 32 MiB"),
+            "{e}"
+        );
+        let line = 5 + (size::LIMIT / 300) as usize; // p0 on line 7 is parameter 2
+        assert!(e.contains(&format!("big.sdm:{line}:7")), "{e}");
+        assert!(e.contains("parameters: 120002"), "{e}");
+    }
 }

@@ -63,7 +63,10 @@ pub(crate) fn check(der: &Derivation) -> Result<(), Error> {
                 + ((m.coords.len() + m.inputs.len()) as u64) * PER_VARIABLE
         )
     );
-    let crossing = m.params.get((LIMIT / PER_PARAM) as usize).or(m.params.first());
+    let crossing = m
+        .params
+        .get((LIMIT / PER_PARAM) as usize)
+        .or(m.params.first());
     let d = match crossing {
         Some(p) => Diagnostic::error(p.span, message),
         None => Diagnostic::whole_model(message),

@@ -307,4 +307,29 @@ mod tests {
         }
         assert_eq!(spent(&e, 50_000).unwrap_err(), TooLarge { limit: 50_000 });
     }
+
+    /// `l_{i+1} = sin(l_i) + cos(l_i)`, 40 levels, built from its own `x`.
+    fn through_functions() -> Expr {
+        (0..40).fold(Expr::var("x"), |l, _| {
+            Expr::add([Expr::func(Func::Sin, l.clone()), Expr::func(Func::Cos, l)])
+        })
+    }
+
+    /// Two equal DAGs built apart (no node in common) compare equal at the cost of their
+    /// DAG: a tree walk would compare 2^40 pairs and never finish.
+    #[test]
+    fn equal_dags_built_apart_compare_in_their_dag_size() {
+        let (a, b) = (through_functions(), through_functions());
+        assert!(!std::sync::Arc::ptr_eq(&a.0, &b.0));
+        assert_eq!(a, b);
+        let c = Expr::add([b.clone(), Expr::var("y")]);
+        assert_ne!(Expr::add([a, Expr::var("z")]), c);
+    }
+
+    /// The printed tree's size is counted on the DAG: each level doubles it, plus the sum
+    /// and the two functions (n(l_{i+1}) = 2 n(l_i) + 3, n(x) = 1, so 2^42 - 3).
+    #[test]
+    fn the_tree_size_of_forty_levels_is_counted_on_the_dag() {
+        assert_eq!(through_functions().tree_size(), (1u64 << 42) - 3);
+    }
 }

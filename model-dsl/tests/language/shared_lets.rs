@@ -188,16 +188,71 @@ fn a_short_chain_with_an_offset_matches_the_chain_rule() {
     );
 }
 
-/// 40 lines would expand to entries of degree 2^40 in `c`: a located error, in bounded
-/// time (the expansion budget), not a hang.
+/// 40 lines would expand to entries of degree 2^40 in `c`, whose evaluation form is a tree
+/// of more than 2^40 nodes: a located error, in bounded time (the printed-size estimate,
+/// made on the DAG before anything walks the tree), not a hang. 12 lines are within the
+/// printed limit and run out of the expansion budget instead.
 #[test]
 fn a_long_chain_with_an_offset_is_a_located_error_not_a_hang() {
     let n = 40;
     let text = nested_with_offset(n, 0.1);
     let e = derive_source("lets.sdm", &text).unwrap_err().to_string();
     let line = text.lines().count();
-    assert!(e.contains("is too large to expand"), "{e}");
+    assert!(e.contains("is too large to write out"), "{e}");
+    let short = nested_with_offset(12, 0.1);
+    let e12 = derive_source("lets.sdm", &short).unwrap_err().to_string();
+    assert!(e12.contains("is too large to expand"), "{e12}");
     assert!(e.contains(&format!("--> lets.sdm:{line}:5\n")), "{e}");
     assert!(e.contains("= note: from this term of V"), "{e}");
     assert!(e.len() < 2000, "the message is {} bytes", e.len());
+}
+
+/// `let l{i} = sin(l{i-1}) + cos(l{i-1});`: each line uses the one before twice, inside
+/// functions. With `V = 1/2*k*x^2*l_n`, K = k·l_n(0), a constant whose tree has about
+/// 2^n nodes and whose DAG has 2n.
+fn through_functions(n: usize, energy: &str) -> String {
+    let mut s = declarations();
+    s.push_str("let l0 = x/L;\n");
+    for i in 1..=n {
+        s.push_str(&format!("let l{i} = sin(l{p}) + cos(l{p});\n", p = i - 1));
+    }
+    s.push_str("T = 1/2*m*dot(x)^2;\n");
+    s.push_str(&energy.replace("LN", &format!("l{n}")));
+    s
+}
+
+/// 40 levels through functions (issue 19): the entries' printed size is estimated on the
+/// DAG (2^40 nodes would never finish if anything walked the tree) and refused, located
+/// at the term, with the estimate and the limit.
+#[test]
+fn forty_lets_through_functions_are_refused_with_the_estimate() {
+    for energy in ["V = 1/2*k*x^2*LN;\n", "V = 1/2*k*L^2*LN^2;\n"] {
+        let text = through_functions(40, energy);
+        let e = derive_source("lets.sdm", &text).unwrap_err().to_string();
+        let line = text.lines().count();
+        assert!(e.contains("K[x, x] is too large to write out"), "{e}");
+        assert!(e.contains("more than the limit of 1000000"), "{e}");
+        let nodes: u64 = e
+            .split("would print as ")
+            .nth(1)
+            .and_then(|rest| rest.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no estimate in {e}"));
+        assert!(nodes > 1 << 40, "{nodes} nodes");
+        assert!(e.contains(&format!("--> lets.sdm:{line}:5\n")), "{e}");
+    }
+}
+
+/// Below the limit the same model derives, and its K is k·l_n(0) by the recursion.
+#[test]
+fn a_few_lets_through_functions_derive_exactly() {
+    let n = 8;
+    let der = derive(&through_functions(n, "V = 1/2*k*x^2*LN;\n"));
+    let l = (0..n).fold(0.0f64, |l, _| l.sin() + l.cos());
+    let k = entry(&der, MatrixKind::K);
+    assert!(
+        (k - K * l).abs() <= 1e-12 * k,
+        "K = {k}, recursion {}",
+        K * l
+    );
 }
