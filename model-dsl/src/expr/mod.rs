@@ -585,7 +585,23 @@ impl Expr {
             }
             n
         }
-        size(self, &mut HashMap::new())
+        // Small entries (nearly all) are counted as a tree, without a memo table.
+        fn small(e: &Expr, left: &mut u32) -> Option<u64> {
+            *left = left.checked_sub(1)?;
+            Some(match e.node() {
+                Node::Num(_) | Node::Sym(_) => 1,
+                Node::Add(xs) | Node::Mul(xs) => {
+                    let mut n = 1;
+                    for x in xs {
+                        n += small(x, left)?;
+                    }
+                    n
+                }
+                Node::Pow(b, x) => 1 + small(b, left)? + small(x, left)?,
+                Node::Fn(_, a) => 1 + small(a, left)?,
+            })
+        }
+        small(self, &mut 4096).unwrap_or_else(|| size(self, &mut HashMap::new()))
     }
 
     /// Whether `s` occurs in this expression.
@@ -666,20 +682,29 @@ impl Ord for Expr {
     /// inside a function, `sin(l) + cos(l)`, rebuilt by two passes) costs their DAG size,
     /// not their tree size.
     fn cmp(&self, other: &Expr) -> Ordering {
-        cmp_dag(self, other, &mut None)
+        cmp_dag(self, other, &mut EqualPairs::default())
     }
 }
 
-/// The pairs of distinct shared nodes one comparison has found equal (allocated at the
-/// first such pair).
-type EqualPairs = Option<HashSet<(usize, usize)>>;
+/// The pairs of distinct shared nodes one comparison has found equal: remembered only
+/// past the first `MEMO_AFTER` nodes compared, so that the short comparisons (nearly all)
+/// allocate nothing.
+#[derive(Default)]
+struct EqualPairs {
+    visited: u32,
+    known: Option<HashSet<(usize, usize)>>,
+}
+
+const MEMO_AFTER: u32 = 256;
 
 fn cmp_dag(a: &Expr, b: &Expr, equal: &mut EqualPairs) -> Ordering {
     if Arc::ptr_eq(&a.0, &b.0) {
         return Ordering::Equal;
     }
-    let pair = (a.is_shared() && b.is_shared()).then(|| (a.addr(), b.addr()));
-    if let (Some(pair), Some(known)) = (pair, equal.as_ref())
+    equal.visited = equal.visited.saturating_add(1);
+    let pair = (equal.visited > MEMO_AFTER && a.is_shared() && b.is_shared())
+        .then(|| (a.addr(), b.addr()));
+    if let (Some(pair), Some(known)) = (pair, equal.known.as_ref())
         && known.contains(&pair)
     {
         return Ordering::Equal;
@@ -704,7 +729,7 @@ fn cmp_dag(a: &Expr, b: &Expr, equal: &mut EqualPairs) -> Ordering {
     if let Some(pair) = pair
         && order == Ordering::Equal
     {
-        equal.get_or_insert_with(HashSet::new).insert(pair);
+        equal.known.get_or_insert_with(HashSet::new).insert(pair);
     }
     order
 }
