@@ -426,7 +426,7 @@ pub enum Excess {
     Terms(TooLarge),
     /// The tree the entry prints as: its estimated number of nodes.
     Printed {
-        /// The estimate ([`Expr::tree_size`]), saturating at `u64::MAX`.
+        /// The estimate (`Expr::tree_size`), saturating at `u64::MAX`.
         nodes: u64,
     },
 }

@@ -24,7 +24,7 @@ const SAFE_CONFIG: &[&str] = &[
     "core.untrackedCache=false",
 ];
 
-/// The one builder of git commands: `git --no-pager -c …` ([`SAFE_CONFIG`]) in `dir`, with
+/// The one builder of git commands: `git --no-pager -c …` (`SAFE_CONFIG`) in `dir`, with
 /// no system configuration, no terminal prompt and no optional locks.
 pub fn git(dir: &Path) -> Command {
     let mut c = Command::new("git");

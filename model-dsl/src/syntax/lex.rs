@@ -6,7 +6,7 @@ use proc_macro2::{Group, Ident, TokenStream, TokenTree};
 use std::str::FromStr;
 
 /// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column), its
-/// identifiers in NFC ([`normalize_idents`]).
+/// identifiers in NFC (`normalize_idents`).
 pub fn lex(text: &str) -> Result<TokenStream, Error> {
     // Too deep nesting is refused before lexing: memory stays proportional to the text.
     if let Some(at) = super::deep_delimiters(text) {
