@@ -25,9 +25,7 @@ const DRIVER: &str = "tests/support/fmpy_driver.py";
 const H: f64 = 2e-3;
 const STEPS: usize = 501;
 
-fn interpreter() -> String {
-    std::env::var("SYMDYN_PYTHON").unwrap_or_else(|_| "python3".to_string())
-}
+use crate::support::export::python_interpreter as interpreter;
 
 fn fmpy_present(python: &str) -> bool {
     match Command::new(python).args(["-c", "import fmpy"]).output() {

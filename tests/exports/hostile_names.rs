@@ -9,7 +9,7 @@
 
 use crate::support::cli::symdyn_ok;
 use crate::support::export::consumer_missing;
-use model_dsl::output::{Format, render};
+use model_dsl::output::Format;
 use model_dsl::{ParamValues, derive_file};
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
@@ -18,19 +18,11 @@ use std::process::Command;
 const MODEL: &str = "tests/fixtures/hostile_names.sdm";
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("symdyn-names-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::support::export::scratch("names", name)
 }
 
 fn export(format: Format) -> String {
-    render(
-        &derive_file(Path::new(MODEL)).unwrap(),
-        &ParamValues::new(),
-        format,
-    )
-    .unwrap()
+    crate::support::export::render_model(MODEL, format)
 }
 
 /// symdyn's A, row-major.
@@ -128,7 +120,7 @@ fn python_imports_the_module_and_computes_symdyns_a() {
         "{module}"
     );
     std::fs::write(dir.join("names.py"), &module).unwrap();
-    let python = std::env::var("SYMDYN_PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let python = crate::support::export::python_interpreter();
     let out = Command::new(&python)
         .current_dir(&dir)
         .args(["-c", "import json, names; print(json.dumps({'A': names.A.tolist(), 'P': sorted(names.PARAMETERS), 'B': names.build(**{'λ': 500.0, 'é': 3.0}).A.tolist()}))"])

@@ -8,9 +8,9 @@
 
 use crate::support::cli::symdyn_ok;
 use crate::support::export::consumer_missing;
+use model_dsl::derive_file;
 use model_dsl::embed::first_unsafe;
-use model_dsl::output::{Format, render};
-use model_dsl::{ParamValues, derive_file};
+use model_dsl::output::Format;
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -18,19 +18,11 @@ use std::process::Command;
 const MODEL: &str = "tests/fixtures/hostile_text.sdm";
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("symdyn-hostile-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::support::export::scratch("hostile", name)
 }
 
 fn export(format: Format) -> String {
-    render(
-        &derive_file(Path::new(MODEL)).unwrap(),
-        &ParamValues::new(),
-        format,
-    )
-    .unwrap()
+    crate::support::export::render_model(MODEL, format)
 }
 
 /// Nothing but the files the test wrote is in `dir`: no `pwned_…` file was created.
@@ -108,7 +100,7 @@ fn json_keeps_each_doc_exactly() {
 fn python_imports_the_module_and_runs_nothing_of_the_docs() {
     let dir = scratch("python");
     std::fs::write(dir.join("hostile.py"), export(Format::Python)).unwrap();
-    let python = std::env::var("SYMDYN_PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let python = crate::support::export::python_interpreter();
     let out = Command::new(&python)
         .current_dir(&dir)
         .args(["-c", "import hostile; print(sorted(hostile.PARAMETERS))"])

@@ -16,9 +16,7 @@ use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
 
-fn interpreter() -> String {
-    std::env::var("SYMDYN_PYTHON").unwrap_or_else(|_| "python3".to_string())
-}
+use crate::support::export::python_interpreter as interpreter;
 
 /// Imports the module and prints, as JSON, its arrays, names, python-control's poles, and
 /// `build(NAME=value).A`.

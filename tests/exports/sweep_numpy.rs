@@ -14,7 +14,7 @@ use symdyn::sweep::{SweepPlan as Plan, export, samples};
 
 #[test]
 fn numpy_recomputes_the_planter_sweep_samples() {
-    let python = std::env::var("SYMDYN_PYTHON").unwrap_or_else(|_| "python3".to_string());
+    let python = crate::support::export::python_interpreter();
     match Command::new(&python).args(["-c", "import numpy"]).output() {
         Err(e) => return crate::support::export::consumer_missing("Python", &e.to_string()),
         Ok(o) if !o.status.success() => {

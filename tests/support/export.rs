@@ -75,3 +75,27 @@ pub fn consumer_missing(what: &str, why: &str) {
     );
     eprintln!("\n!!! SKIPPED: {what} not available ({why}); this test checks nothing here !!!\n");
 }
+
+/// The Python that runs the exports: `SYMDYN_PYTHON` (`.ci/run`'s venv), else `python3`.
+pub fn python_interpreter() -> String {
+    std::env::var("SYMDYN_PYTHON").unwrap_or_else(|_| "python3".to_string())
+}
+
+/// A fresh, empty scratch directory `symdyn-PREFIX-NAME-PID` under the system's temporary
+/// directory: a consumer runs there, so that any file it creates is seen.
+pub fn scratch(prefix: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("symdyn-{prefix}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The model file at `path` printed in `format`, at its declared parameter values.
+pub fn render_model(path: &str, format: Format) -> String {
+    render(
+        &derive_file(Path::new(path)).unwrap(),
+        &ParamValues::new(),
+        format,
+    )
+    .unwrap()
+}
