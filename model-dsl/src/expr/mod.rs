@@ -625,11 +625,7 @@ impl Expr {
 
     /// Visits the symbols until `visit` returns true; shared nodes once.
     fn walk_symbols(&self, visit: &mut impl FnMut(&Symbol) -> bool) -> bool {
-        fn walk(
-            e: &Expr,
-            visit: &mut impl FnMut(&Symbol) -> bool,
-            seen: &mut HashSet<usize>,
-        ) -> bool {
+        fn walk(e: &Expr, visit: &mut impl FnMut(&Symbol) -> bool, seen: &mut SeenNodes) -> bool {
             if e.is_shared() && !seen.insert(e.addr()) {
                 return false;
             }
@@ -641,7 +637,7 @@ impl Expr {
                 Node::Fn(_, a) => walk(a, visit, seen),
             }
         }
-        walk(self, visit, &mut HashSet::new())
+        walk(self, visit, &mut SeenNodes::default())
     }
 
     /// Rebuilds the tree bottom-up, replacing symbols by `f(symbol)` where it returns `Some`.
@@ -747,3 +743,31 @@ impl PartialEq for Expr {
 }
 
 impl Eq for Expr {}
+
+/// The shared nodes a walk has met: a short list while there are few (most expressions of
+/// a model share a handful of `let`s, and hashing each would cost more than the walk), a
+/// hash set past that.
+#[derive(Default)]
+struct SeenNodes {
+    few: Vec<usize>,
+    many: HashSet<usize>,
+}
+
+impl SeenNodes {
+    const FEW: usize = 32;
+
+    /// Whether `addr` was not seen before (and is now).
+    fn insert(&mut self, addr: usize) -> bool {
+        if self.many.is_empty() {
+            if self.few.contains(&addr) {
+                return false;
+            }
+            if self.few.len() < Self::FEW {
+                self.few.push(addr);
+                return true;
+            }
+            self.many.extend(self.few.drain(..));
+        }
+        self.many.insert(addr)
+    }
+}

@@ -38,6 +38,11 @@ pub fn lex(text: &str) -> Result<TokenStream, Error> {
         };
         Error::single(Diagnostic::error(span, message))
     })?;
+    // Every identifier of a text in NFC (every ASCII text) is in NFC already: one scan of
+    // the text instead of a walk over every token.
+    if text.is_ascii() || unicode_normalization::is_nfc(text) {
+        return Ok(tokens);
+    }
     Ok(normalize_idents(tokens))
 }
 
