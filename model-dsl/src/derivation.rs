@@ -38,6 +38,12 @@ pub struct OperatingPoint {
     pub iterations: usize,
     /// ‖G(q*)‖∞ at the end, and ‖G(0)‖∞.
     pub residual: (f64, f64),
+    /// G of the whole model (before any `--freeze`) at the shifted point, symbolic in the
+    /// model's parameters and [`parameters`](Self::parameters) (q*): what re-solves q* when
+    /// a parameter changes (G(q*) = 0). The derivation's own G is exactly 0.
+    pub static_load: crate::matrices::ExprMatrix,
+    /// K of the whole model at the shifted point, ∂G/∂q*: Newton's Jacobian.
+    pub stiffness: crate::matrices::ExprMatrix,
 }
 
 /// Parses one expression with free symbols, e.g. `"2*l1*(kwf - kwr)"`.

@@ -149,7 +149,7 @@ impl Derivation {
             p.value = *x;
         }
         let n = der.model.coords.len();
-        der.lin.static_load = ExprMatrix::zeros(n, 1);
+        let static_load = std::mem::replace(&mut der.lin.static_load, ExprMatrix::zeros(n, 1));
         let point = OperatingPoint {
             coordinates: der
                 .model
@@ -161,6 +161,8 @@ impl Derivation {
             parameters: names,
             iterations,
             residual,
+            static_load,
+            stiffness: der.lin.stiffness.clone(),
         };
         der.operating_point = Some(point.clone());
         Ok((der, point))
