@@ -8,7 +8,7 @@ use proc_macro2::Span;
 use std::collections::{HashMap, HashSet};
 
 /// Declares names and adds energy terms; [`ModelBuilder::build`] checks the names.
-pub struct ModelBuilder {
+pub(crate) struct ModelBuilder {
     model: Model,
     names: HashSet<String>,
     duplicates: Vec<String>,
@@ -19,7 +19,7 @@ pub struct ModelBuilder {
 
 impl ModelBuilder {
     /// An empty model called `name`.
-    pub fn new(name: &str) -> ModelBuilder {
+    pub(crate) fn new(name: &str) -> ModelBuilder {
         ModelBuilder {
             model: Model {
                 name: name.to_string(),
@@ -49,13 +49,13 @@ impl ModelBuilder {
     }
 
     /// Appends a line to the model's doc string.
-    pub fn doc(&mut self, line: &str) -> &mut Self {
+    pub(crate) fn doc(&mut self, line: &str) -> &mut Self {
         self.model.doc.push(line.to_string());
         self
     }
 
     /// A parameter with its default; returns its symbol.
-    pub fn param(&mut self, name: &str, value: f64, unit: &str, doc: &str) -> Expr {
+    pub(crate) fn param(&mut self, name: &str, value: f64, unit: &str, doc: &str) -> Expr {
         self.claim(name);
         self.model.params.push(Param {
             name: name.into(),
@@ -68,7 +68,7 @@ impl ModelBuilder {
     }
 
     /// A generalized coordinate; returns `(q, dot(q))`.
-    pub fn coord(&mut self, name: &str, unit: &str, doc: &str) -> (Expr, Expr) {
+    pub(crate) fn coord(&mut self, name: &str, unit: &str, doc: &str) -> (Expr, Expr) {
         self.claim(name);
         self.model.coords.push(Coord {
             name: name.into(),
@@ -81,7 +81,7 @@ impl ModelBuilder {
     }
 
     /// A kinematic input; returns `(u, dot(u))`.
-    pub fn input(&mut self, name: &str, unit: &str, doc: &str) -> (Expr, Expr) {
+    pub(crate) fn input(&mut self, name: &str, unit: &str, doc: &str) -> (Expr, Expr) {
         self.claim(name);
         self.model.inputs.push(Input {
             name: name.into(),
@@ -94,25 +94,25 @@ impl ModelBuilder {
     }
 
     /// Adds `term` to the kinetic energy T.
-    pub fn kinetic(&mut self, term: Expr) -> &mut Self {
+    pub(crate) fn kinetic(&mut self, term: Expr) -> &mut Self {
         self.terms[0].push(term);
         self
     }
 
     /// Adds `term` to the potential energy V.
-    pub fn potential(&mut self, term: Expr) -> &mut Self {
+    pub(crate) fn potential(&mut self, term: Expr) -> &mut Self {
         self.terms[1].push(term);
         self
     }
 
     /// Adds `term` to the Rayleigh dissipation D.
-    pub fn dissipation(&mut self, term: Expr) -> &mut Self {
+    pub(crate) fn dissipation(&mut self, term: Expr) -> &mut Self {
         self.terms[2].push(term);
         self
     }
 
     /// The model, or an error naming duplicate names and unknown symbols.
-    pub fn build(mut self) -> Result<Model, Error> {
+    pub(crate) fn build(mut self) -> Result<Model, Error> {
         let [t, v, d] = std::mem::take(&mut self.terms);
         self.model.kinetic = Expr::add(t);
         self.model.potential = Expr::add(v);

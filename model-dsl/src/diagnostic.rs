@@ -144,7 +144,7 @@ impl Diagnostic {
     }
 
     /// The compiler's form, for the proc-macro: the message at the span, notes appended.
-    pub fn to_syn_error(&self) -> syn::Error {
+    pub(crate) fn to_syn_error(&self) -> syn::Error {
         let mut message = self.message.clone();
         for (note, _) in &self.notes {
             message.push_str("\n= note: ");

@@ -107,7 +107,7 @@ pub(crate) fn lines(text: &str) -> impl Iterator<Item = Cow<'_, str>> {
 
 /// The lines of a doc given as lines (a model's `//!` block), split and cleaned as
 /// `lines` does: a line that held a line break becomes two.
-pub fn doc_lines(doc: &[String]) -> Vec<String> {
+pub(crate) fn doc_lines(doc: &[String]) -> Vec<String> {
     let mut out = Vec::new();
     for line in doc {
         if line.is_empty() {
@@ -138,7 +138,7 @@ pub fn one_line(text: &str) -> String {
 /// leaves raw (DEL, the C1 controls, U+2028, U+2029, the bidi controls) written as a `\uXXXX` escape:
 /// the same data, and no character that ends a line in JavaScript or reorders the text.
 /// Such a character can only stand inside a string, so escaping it anywhere is exact.
-pub fn json_escape_separators(json: String) -> String {
+pub(crate) fn json_escape_separators(json: String) -> String {
     if !has_unsafe_above_ascii_controls(&json) {
         return json;
     }
@@ -186,7 +186,9 @@ fn has_unsafe_above_ascii_controls(s: &str) -> bool {
 }
 
 /// A Python string literal (`"…"`) holding `text` on one line.
-pub fn python_string(text: &str) -> String {
+// Not called by the printers yet (they quote their own way); tested below.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn python_string(text: &str) -> String {
     let mut out = String::from('"');
     for c in one_line(text).chars() {
         match c {
@@ -200,7 +202,9 @@ pub fn python_string(text: &str) -> String {
 }
 
 /// A MATLAB/Octave character vector (`'…'`) holding `text` on one line.
-pub fn matlab_string(text: &str) -> String {
+// Not called by the printers yet (they quote their own way); tested below.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn matlab_string(text: &str) -> String {
     format!("'{}'", one_line(text).replace('\'', "''"))
 }
 
@@ -223,7 +227,7 @@ pub fn xml(text: &str) -> String {
 
 /// A line of Markdown prose: cleaned, with `<` and `&` escaped so that the text opens no
 /// HTML comment or tag (which could hide the rest of the page).
-pub fn markdown_line(line: &str) -> String {
+pub(crate) fn markdown_line(line: &str) -> String {
     let mut out = String::new();
     for c in clean(line).chars() {
         match c {
@@ -241,7 +245,9 @@ pub fn markdown_cell(text: &str) -> String {
 }
 
 /// `text` on one line as LaTeX text: the ten special characters written as text.
-pub fn latex_text(text: &str) -> String {
+// Not called by the printers yet (they quote their own way); tested below.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn latex_text(text: &str) -> String {
     let mut out = String::new();
     for c in one_line(text).chars() {
         match c {

@@ -70,6 +70,12 @@
 //! ```
 
 #![warn(missing_docs)]
+// A `pub` item is one the crate root reaches: the rest is `pub(crate)`, so that the `pub`
+// items in the text are the crate's surface (`.ci/public-items` counts them).
+#![deny(unreachable_pub)]
+// Without `numeric` (the proc-macro's build) the helpers only the printers and the
+// numeric layer call are unused; the default build, a superset, still reports dead code.
+#![cfg_attr(not(feature = "numeric"), allow(dead_code))]
 
 // Layers, lowest first (`.ci/layers` checks that a module imports only from its own
 // layer or lower ones): base → sym → lang → linear → numeric → print / emit.
@@ -104,8 +110,8 @@ pub mod emit;
 pub mod output;
 
 pub use derivation::{Derivation, derive_file, derive_source, derive_tokens, parse_expr_str};
-pub use diagnostic::{Diagnostic, Error, Severity, SourceFile};
-pub use expr::{Expr, Func, Num, Symbol};
+pub use diagnostic::{Diagnostic, Error, SourceFile};
+pub use expr::{Expr, Func, Symbol};
 pub use model::ParamValues;
 #[cfg(feature = "numeric")]
 pub use numeric::params::{ParamFile, parse_param_values};

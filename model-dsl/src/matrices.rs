@@ -421,7 +421,7 @@ impl ExprMatrix {
 /// Why an entry was refused: its expansion exhausted the budget of created terms, or its
 /// printed tree would have `nodes` nodes, more than `Budget::PRINTED_NODES`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Excess {
+pub(crate) enum Excess {
     /// The expansion created more terms than the budget allowed.
     Terms(TooLarge),
     /// The tree the entry prints as: its estimated number of nodes.
@@ -454,7 +454,7 @@ impl ModelUnits {
     /// The unit of every entry of a `rows × cols` matrix as text (`None` where unknown):
     /// [`entry`](Self::entry) computed once per distinct pair of row and column units, not
     /// once per entry (a chain of 1000 masses in metres has one pair, and 10⁶ entries).
-    pub fn entry_texts(
+    pub(crate) fn entry_texts(
         &self,
         spec: &MatrixSpec,
         rows: usize,

@@ -23,7 +23,7 @@ pub const RESERVED_NAMES: [&str; 5] = ["self", "Self", "super", "crate", "_"];
 /// The weak keywords (`union`, `macro_rules`, `raw`, `safe`) are identifiers where a
 /// name goes, and stay as they are; `self`, `Self`, `super` and `crate` have no raw form
 /// and are refused ([`RESERVED_NAMES`]).
-pub const RUST_KEYWORDS: [&str; 52] = [
+pub(crate) const RUST_KEYWORDS: [&str; 52] = [
     "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for",
     "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return",
     "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where",
@@ -33,13 +33,13 @@ pub const RUST_KEYWORDS: [&str; 52] = [
 
 /// Whether `name` is a keyword of some edition of Rust ([`RUST_KEYWORDS`]), so that the
 /// generated code writes it `r#name`.
-pub fn is_rust_keyword(name: &str) -> bool {
+pub(crate) fn is_rust_keyword(name: &str) -> bool {
     RUST_KEYWORDS.contains(&name)
 }
 
 /// A model name as symdyn keeps it: in Unicode normalization form C, as Rust normalizes
 /// identifiers, so `é` written as one code point or as `e` + U+0301 is one name.
-pub fn normalized(name: &str) -> String {
+pub(crate) fn normalized(name: &str) -> String {
     if name.is_ascii() {
         return name.to_string();
     }
@@ -49,7 +49,7 @@ pub fn normalized(name: &str) -> String {
 /// The form under which two names are one (NFKC, compatibility normalization): Python
 /// reads identifiers this way, so `ﬁ` and `fi` are one variable there. Two model names
 /// with one key are refused (at the second).
-pub fn collision_key(name: &str) -> String {
+pub(crate) fn collision_key(name: &str) -> String {
     if name.is_ascii() {
         return name.to_string();
     }
@@ -86,7 +86,7 @@ pub(crate) fn index_constants(name: &str, indexed: Indexed) -> Vec<(&'static str
 /// character written as `u` and its code point in hex (`λ` → `u3bb`). The result may
 /// collide with another name or be a keyword: the printer resolves that
 /// (`output/code.rs`), and says in a comment which name a variable stands for.
-pub fn ascii_identifier(name: &str) -> String {
+pub(crate) fn ascii_identifier(name: &str) -> String {
     if name.is_ascii() {
         return name.to_string();
     }
@@ -104,7 +104,7 @@ pub fn ascii_identifier(name: &str) -> String {
 /// The longest file stem [`file_stem`] makes, in bytes: with a prefix and an extension
 /// (`free_….csv`, `…_vs_….png`) a file name stays far below the 255 bytes of common file
 /// systems.
-pub const MAX_FILE_STEM: usize = 96;
+pub(crate) const MAX_FILE_STEM: usize = 96;
 
 /// A file stem made from model names (`free_x1`, `random_dot(z2)_rms_vs_klink`), the one
 /// way every command names a file after the model: the text itself when it is ASCII

@@ -4,13 +4,12 @@
 
 use super::body::Cost;
 use super::hot::Hot;
-use super::plan::Plan;
 use crate::derivation::Derivation;
 use crate::matrices::ExprMatrix;
 
 /// The costs of the generated hot functions.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Costs {
+pub(crate) struct Costs {
     /// `Model::rhs`.
     pub rhs: Cost,
     /// `Model::output`.
@@ -37,8 +36,9 @@ impl Costs {
 }
 
 /// The costs of the hot functions of a model (also written into their doc comments).
-pub fn costs(der: &Derivation) -> Costs {
-    let hot = Hot::new(&mut Plan::new(der));
+#[cfg(test)]
+pub(crate) fn costs(der: &Derivation) -> Costs {
+    let hot = Hot::new(&mut super::plan::Plan::new(der));
     Costs::of(der, &hot)
 }
 

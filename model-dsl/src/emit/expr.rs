@@ -52,7 +52,7 @@ enum Prec {
 
 impl<'a> ExprCx<'a> {
     /// No temporaries yet.
-    pub fn new(
+    pub(super) fn new(
         scalar: Scalar,
         runtime: &'a TokenStream,
         param: &'a dyn Fn(&str) -> TokenStream,
@@ -69,7 +69,7 @@ impl<'a> ExprCx<'a> {
     /// subtree once, not its insides again) and returns `let` bindings for them, children
     /// first; afterwards [`ExprCx::tokens`] refers to the temporaries. Names are
     /// `{prefix}0`, `{prefix}1`, …
-    pub fn share(&mut self, exprs: &[Expr], prefix: &str) -> Vec<TokenStream> {
+    pub(super) fn share(&mut self, exprs: &[Expr], prefix: &str) -> Vec<TokenStream> {
         let mut count: BTreeMap<Expr, usize> = BTreeMap::new();
         let mut order: Vec<Expr> = Vec::new();
         fn visit(e: &Expr, count: &mut BTreeMap<Expr, usize>, order: &mut Vec<Expr>) {
@@ -117,7 +117,7 @@ impl<'a> ExprCx<'a> {
     }
 
     /// The Rust expression for `e`.
-    pub fn tokens(&self, e: &Expr) -> TokenStream {
+    pub(super) fn tokens(&self, e: &Expr) -> TokenStream {
         self.emit(e).0
     }
 

@@ -43,13 +43,16 @@ mod params;
 mod plan;
 mod shell;
 mod size;
+// The generated code's support: its items are `pub` there, compiled here for its tests.
 #[cfg(test)]
+#[allow(unreachable_pub)]
 mod support;
 #[cfg(test)]
 mod support_tests;
 
-pub use body::Cost;
-pub use cost::{Costs, costs};
+#[cfg(test)]
+use cost::costs;
+use cost::Costs;
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;

@@ -26,12 +26,12 @@ mod diff;
 mod eval;
 mod num;
 pub mod print;
-pub mod rules;
+pub(crate) mod rules;
 mod simplify;
 
 pub use eval::EvalError;
 pub use num::Num;
-pub use simplify::{Budget, TooLarge};
+pub(crate) use simplify::{Budget, TooLarge};
 
 use smallvec::SmallVec;
 use std::cmp::Ordering;
@@ -219,7 +219,7 @@ impl Expr {
     }
 
     /// The rational `n/d`, reduced.
-    pub fn rational(n: i64, d: i64) -> Expr {
+    pub(crate) fn rational(n: i64, d: i64) -> Expr {
         Expr::num(Num::rational(n as i128, d as i128))
     }
 
@@ -239,7 +239,7 @@ impl Expr {
     }
 
     /// The symbol `s`.
-    pub fn sym(s: Symbol) -> Expr {
+    pub(crate) fn sym(s: Symbol) -> Expr {
         Expr(Arc::new(Node::Sym(s)))
     }
 

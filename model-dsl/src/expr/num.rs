@@ -18,11 +18,11 @@ use std::fmt;
 /// every integer (which the canonical form of [`Expr`](super::Expr) relies on to fold
 /// powers), the printers write `1/2` and never `2/4`, and the shared nodes of small
 /// numbers are found. Build one with `Num::int`, `Num::rational` or `Num::float`;
-/// read it with `Num::as_rational` or [`Num::as_float`].
+/// read it with `Num::as_rational` or `Num::as_float`.
 ///
 /// ```compile_fail
 /// // The variants are not reachable: a non-reduced `2/4` cannot be built.
-/// let half = model_dsl::Num::Rat(2, 4);
+/// let half = model_dsl::expr::Num::Rat(2, 4);
 /// ```
 #[derive(Clone, Copy)]
 pub struct Num(Repr);
@@ -87,7 +87,8 @@ impl Num {
     }
 
     /// The value of a float; `None` for an exact number (use [`Num::to_f64`] for either).
-    pub fn as_float(self) -> Option<f64> {
+    #[cfg(test)]
+    pub(crate) fn as_float(self) -> Option<f64> {
         match self.0 {
             Float(x) => Some(x),
             Rat(..) => None,

@@ -28,7 +28,7 @@ pub(crate) fn text(e: &Expr) -> String {
 /// A MATLAB / GNU Octave expression over scalars: `2*l1*(kwf - kwr)`, `s0^(n - 1)`,
 /// `sqrt(x)`, `log(x)`. Symbols print by name: the caller checks they are variables of its
 /// script (rates such as `dot(z1)` have no MATLAB form).
-pub fn matlab(e: &Expr) -> String {
+pub(crate) fn matlab(e: &Expr) -> String {
     let mut out = String::new();
     write(e, Style::Matlab, 0, &mut out);
     out
@@ -37,7 +37,7 @@ pub fn matlab(e: &Expr) -> String {
 /// A Python expression with NumPy imported as `np`: `s0**(n - 1)`, `np.sqrt(x)`,
 /// `np.log(x)`. Rationals print as `1/2`, which is true division in Python 3. Symbols print
 /// by name, as for [`matlab`].
-pub fn python(e: &Expr) -> String {
+pub(crate) fn python(e: &Expr) -> String {
     let mut out = String::new();
     write(e, Style::Python, 0, &mut out);
     out

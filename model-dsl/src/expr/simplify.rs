@@ -9,14 +9,14 @@ use std::collections::HashMap;
 /// degree in that parameter at every line); the budget turns that into an error in
 /// bounded time instead of a hang.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Budget {
+pub(crate) struct Budget {
     left: u64,
 }
 
 /// `Expr::try_expand` ran out of its [`Budget`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("expanding creates more than {limit} terms")]
-pub struct TooLarge {
+pub(crate) struct TooLarge {
     /// The budget the expansion started with.
     pub limit: u64,
 }

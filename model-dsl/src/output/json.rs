@@ -378,7 +378,7 @@ impl MatricesJson {
     }
 
     /// The sparse form of `kind`, when the matrix is written so (never G).
-    pub fn sparse(&self, kind: MatrixKind) -> Option<&SparseJson> {
+    pub(crate) fn sparse(&self, kind: MatrixKind) -> Option<&SparseJson> {
         match kind {
             MatrixKind::M => self.m.sparse.as_ref(),
             MatrixKind::C => self.c.sparse.as_ref(),
@@ -391,7 +391,7 @@ impl MatricesJson {
 
     /// The numeric rows of `kind` (G as one column); empty for a matrix in the sparse
     /// form (see [`MatricesJson::sparse`]).
-    pub fn numeric(&self, kind: MatrixKind) -> Vec<Vec<f64>> {
+    pub(crate) fn numeric(&self, kind: MatrixKind) -> Vec<Vec<f64>> {
         match kind {
             MatrixKind::M => self.m.numeric.clone(),
             MatrixKind::C => self.c.numeric.clone(),
@@ -405,7 +405,7 @@ impl MatricesJson {
 
 impl ModelDeclarations {
     /// The declarations of a symbolic model.
-    pub fn of(model: &Model) -> ModelDeclarations {
+    pub(crate) fn of(model: &Model) -> ModelDeclarations {
         let declared = |name: &str, unit: &str, doc: &str| Declared {
             name: name.to_string(),
             unit: unit.to_string(),
@@ -478,7 +478,7 @@ impl StateSpaceJson {
     /// of `n` coordinates and `m` inputs: A and C 2n × 2n, B and D 2n × m. Readers compute
     /// the state space from the matrices, but a file whose own state space disagrees with
     /// its sizes is not what `derive` wrote.
-    pub fn check_shapes(&self, n: usize, m: usize) -> Result<(), DeriveJsonError> {
+    pub(crate) fn check_shapes(&self, n: usize, m: usize) -> Result<(), DeriveJsonError> {
         let shapes = [("A", 2 * n), ("B", m), ("C", 2 * n), ("D", m)];
         if let Some(sparse) = &self.sparse {
             let parts = [&sparse.a, &sparse.b, &sparse.c, &sparse.d];

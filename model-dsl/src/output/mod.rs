@@ -7,8 +7,13 @@ mod code;
 mod json;
 mod latex;
 mod markdown;
+// Issue 20's helpers edit these three files at the same time: their `pub` items that
+// the crate root does not reach are still to be written `pub(crate)` (then drop this).
+#[allow(unreachable_pub)]
 mod matlab;
+#[allow(unreachable_pub)]
 mod python;
+#[allow(unreachable_pub)]
 mod sensitivity;
 mod text;
 
@@ -21,12 +26,8 @@ use crate::numeric::sparse::SparseMatrix;
 use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
-pub use json::{
-    DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, EigenvalueJson,
-    MatricesJson, MatrixJson, ModelDeclarations, SparseJson, SparseStateSpaceJson, StateSpaceJson,
-    VectorJson,
-};
-pub use sensitivity::{SensitivityJson, TOP_PARAMETERS};
+pub use json::{DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, ModelDeclarations};
+use sensitivity::SensitivityJson;
 
 /// A printer (the CLI maps its `--format` values onto it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,7 +131,7 @@ impl Eigenvalues {
 impl<'a> Report<'a> {
     /// Evaluates the derivation at its defaults with `overrides` applied; the eigenvalues
     /// only unless `omission` says why not.
-    pub fn new(
+    pub(crate) fn new(
         der: &'a Derivation,
         overrides: &ParamValues,
         omission: impl FnOnce(usize) -> Option<String>,
@@ -155,7 +156,7 @@ impl<'a> Report<'a> {
     }
 
     /// Adds the eigenvalue sensitivities at the same parameter values.
-    pub fn with_sensitivities(mut self, overrides: &ParamValues) -> Result<Report<'a>, Error> {
+    pub(crate) fn with_sensitivities(mut self, overrides: &ParamValues) -> Result<Report<'a>, Error> {
         let s = self
             .der
             .parametric()
