@@ -111,10 +111,9 @@ pub mod output;
 
 pub use derivation::{Derivation, derive_file, derive_source, derive_tokens, parse_expr_str};
 pub use diagnostic::{Diagnostic, Error, SourceFile};
-pub use expr::{Expr, Func, Symbol};
+pub use expr::{Expr, Symbol};
 pub use model::ParamValues;
 #[cfg(feature = "numeric")]
-pub use numeric::params::{ParamFile, parse_param_values};
+pub use numeric::params::ParamFile;
 #[cfg(feature = "numeric")]
 pub use numeric::{EigenDecomposition, LinearSystem, NumericError, StateSpace};
-pub use syntax::lex;

@@ -135,7 +135,7 @@ impl Operand {
 
     /// The symbol that column `j` multiplies (`dot(dot(z1))`, `dot(zr)`, …); `None` for
     /// [`Operand::One`].
-    pub fn symbol(self, model: &Model, j: usize) -> Option<Symbol> {
+    pub(crate) fn symbol(self, model: &Model, j: usize) -> Option<Symbol> {
         Some(match self {
             Operand::Acceleration => model.coord_symbol(j).dot().dot(),
             Operand::Rate => model.coord_symbol(j).dot(),

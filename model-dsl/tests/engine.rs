@@ -4,7 +4,8 @@
 
 use model_dsl::expr::print::latex;
 use model_dsl::jet::Vars;
-use model_dsl::{Expr, Func, Symbol, parse_expr_str};
+use model_dsl::expr::Func;
+use model_dsl::{Expr, Symbol, parse_expr_str};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 

@@ -1,6 +1,6 @@
 //! `--params FILE`: TOML or JSON, name → number.
 
-use model_dsl::parse_param_values;
+use model_dsl::numeric::params::parse_param_values;
 
 #[test]
 fn toml_and_json_parameter_files() {
