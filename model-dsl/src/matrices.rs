@@ -355,7 +355,7 @@ impl ExprMatrix {
     }
 
     /// The nonzero entries of row `i` as `(column, entry)`, in column order.
-    pub fn row(&self, i: usize) -> impl Iterator<Item = (usize, &Expr)> {
+    pub(crate) fn row(&self, i: usize) -> impl Iterator<Item = (usize, &Expr)> {
         self.entries
             .range((i, 0)..=(i, usize::MAX))
             .filter(|(_, e)| !e.is_zero())

@@ -2,9 +2,9 @@
 //! equalities, printing/parsing round trips, and properties (proptest) against plain f64
 //! evaluation of the same tree.
 
+use model_dsl::expr::Func;
 use model_dsl::expr::print::latex;
 use model_dsl::jet::Vars;
-use model_dsl::expr::Func;
 use model_dsl::{Expr, Symbol, parse_expr_str};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;

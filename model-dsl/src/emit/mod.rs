@@ -50,9 +50,9 @@ mod support;
 #[cfg(test)]
 mod support_tests;
 
+use cost::Costs;
 #[cfg(test)]
 use cost::costs;
-use cost::Costs;
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;

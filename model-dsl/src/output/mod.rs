@@ -26,7 +26,9 @@ use crate::numeric::sparse::SparseMatrix;
 use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
-pub use json::{DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, ModelDeclarations};
+pub use json::{
+    DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, ModelDeclarations,
+};
 use sensitivity::SensitivityJson;
 
 /// A printer (the CLI maps its `--format` values onto it).
@@ -156,7 +158,10 @@ impl<'a> Report<'a> {
     }
 
     /// Adds the eigenvalue sensitivities at the same parameter values.
-    pub(crate) fn with_sensitivities(mut self, overrides: &ParamValues) -> Result<Report<'a>, Error> {
+    pub(crate) fn with_sensitivities(
+        mut self,
+        overrides: &ParamValues,
+    ) -> Result<Report<'a>, Error> {
         let s = self
             .der
             .parametric()
