@@ -17,7 +17,7 @@
 //!   string literal, `|` in a table cell, `<` and `&` in Markdown and XML).
 //!
 //! JSON is the exception: the derive JSON keeps each doc exactly, as data. `serde_json`
-//! escapes the control characters inside its strings; [`json_escape_separators`] escapes
+//! escapes the control characters inside its strings; `json_escape_separators` escapes
 //! the rest (line separators, bidirectional controls), so the file still reads the same.
 
 use std::borrow::Cow;
@@ -239,7 +239,7 @@ pub(crate) fn markdown_line(line: &str) -> String {
     out
 }
 
-/// `text` on one line in a Markdown table cell: as [`markdown_line`], and `|` escaped.
+/// `text` on one line in a Markdown table cell: as `markdown_line`, and `|` escaped.
 pub fn markdown_cell(text: &str) -> String {
     markdown_line(&one_line(text)).replace('|', "\\|")
 }

@@ -117,3 +117,4 @@ pub use model::ParamValues;
 pub use numeric::params::ParamFile;
 #[cfg(feature = "numeric")]
 pub use numeric::{EigenDecomposition, LinearSystem, NumericError, StateSpace};
+pub use syntax::lex;

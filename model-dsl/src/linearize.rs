@@ -131,7 +131,7 @@ impl Layout {
     }
 }
 
-/// A matrix entry whose expanded normal form would exceed the expansion [`Budget`], or
+/// A matrix entry whose expanded normal form would exceed the expansion `Budget`, or
 /// whose printed tree would exceed `Budget::PRINTED_NODES` nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EntryTooLarge {

@@ -49,7 +49,7 @@ pub(crate) fn normalized(name: &str) -> String {
 /// The form under which two names are one (NFKC, compatibility normalization): Python
 /// reads identifiers this way, so `ﬁ` and `fi` are one variable there. Two model names
 /// with one key are refused (at the second).
-pub(crate) fn collision_key(name: &str) -> String {
+pub fn collision_key(name: &str) -> String {
     if name.is_ascii() {
         return name.to_string();
     }
@@ -108,7 +108,7 @@ pub(crate) const MAX_FILE_STEM: usize = 96;
 
 /// A file stem made from model names (`free_x1`, `random_dot(z2)_rms_vs_klink`), the one
 /// way every command names a file after the model: the text itself when it is ASCII
-/// letters, digits, `_`, `(` and `)` and at most [`MAX_FILE_STEM`] bytes; otherwise
+/// letters, digits, `_`, `(` and `)` and at most `MAX_FILE_STEM` bytes; otherwise
 /// each other character replaced by `_`, cut to fit, and `-` with a hash of the whole text
 /// appended (`free_u_-3f2a…`). Deterministic; a stem kept as it is never holds a `-`, so it
 /// never equals a made one, and two made ones differ by their hashes.

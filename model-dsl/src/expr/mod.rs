@@ -20,7 +20,7 @@
 //! The constructors do not distribute products over sums: that is [`Expr::expand`], the
 //! normal form used for comparing derived entries. Two canonical expressions are equal
 //! iff their trees are equal, so equal expressions print identically. The rewrite rules
-//! that the constructors, `expand` and `factor` apply are listed in [`rules`].
+//! that the constructors, `expand` and `factor` apply are listed in `rules.rs`.
 
 mod diff;
 mod eval;
