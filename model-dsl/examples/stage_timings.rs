@@ -10,7 +10,7 @@ fn main() {
     let mut t = [0f64; 7];
     for _ in 0..n {
         let s = Instant::now();
-        let toks = model_dsl::syntax::lex(text).unwrap();
+        let toks = model_dsl::lex(text).unwrap();
         t[0] += s.elapsed().as_secs_f64();
         let s = Instant::now();
         let ast = model_dsl::syntax::parse_tokens(toks).unwrap();
