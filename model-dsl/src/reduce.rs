@@ -12,6 +12,11 @@
 //! other variables changes no derivative taken at q_f = 0. The frozen rows, which would
 //! carry the constraint forces that hold q_f, are dropped. (`tests/numerics/freeze.rs` checks the
 //! identity on the planter.)
+//!
+//! Frozen at a static equilibrium q* (`--equilibrium`), the reduced model keeps the
+//! operating point (q* of every coordinate, and the whole model's G and K there, which
+//! move q* when a parameter changes) and its G is exactly 0, the equilibrium's definition
+//! (re-derived, it would be Newton's residual at q*).
 
 use crate::derivation::Derivation;
 use crate::expr::Expr;
@@ -85,7 +90,12 @@ impl Derivation {
             source,
         })?;
         der.file = self.file.clone();
-        // Frozen at the operating point: after `--equilibrium`, at q*.
+        // Frozen at the operating point: after `--equilibrium`, at q*, where G = 0 by
+        // definition (the reduced model's G re-derived at q* would be Newton's residual).
+        if self.operating_point.is_some() {
+            let n = der.model.coords.len();
+            der.lin.static_load = crate::matrices::ExprMatrix::zeros(n, 1);
+        }
         der.operating_point = self.operating_point.clone();
         Ok(der)
     }

@@ -166,18 +166,16 @@ fn load_within_limits(
     load_model_checked(&args.model, args.params.as_deref(), args.equilibrium, check)
 }
 
-/// The sensitivity section's numbers: the `.sdm` model's symbolic form at `--params`.
+/// The sensitivity section's numbers: the `.sdm` model's symbolic form at `--params`, at
+/// the operating point the model was analysed at (the same [`System`], never reloaded).
 fn sensitivities(
-    args: &AnalyzeArgs,
     model: &System,
     results: &super::Results,
 ) -> Result<super::sensitivity::SensitivityReport, AnalysisError> {
-    if args.model.extension().and_then(|e| e.to_str()) == Some("json") {
+    let Some(symbolic) = &model.symbolic else {
         return Err(SystemError::SensitivitiesNeedSdm.into());
-    }
-    let loaded = crate::load(&args.model, args.params.as_deref()).map_err(SystemError::from)?;
-    let ps = loaded.derivation.parametric();
-    super::sensitivity::compute(&ps, &loaded.values, model, results)
+    };
+    super::sensitivity::compute(&symbolic.system, &symbolic.values, model, results)
         .map_err(|e| super::NumericError::Sensitivities(e).into())
 }
 
@@ -231,7 +229,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     }
     if args.sensitivities {
         stages.start("sensitivities");
-        results.sensitivities = Some(sensitivities(args, &model, &results)?);
+        results.sensitivities = Some(sensitivities(&model, &results)?);
     }
 
     stages.start("figures + CSV (2 threads)");

@@ -176,11 +176,10 @@ pub fn state_space_derivatives(
 ) -> Result<Vec<StateSpaceDerivative>, SensitivityError> {
     let values = ps.param_values(overrides)?;
     let labels = |k, i, j| ps.entry_label(k, i, j);
-    (0..derivs.parameters.len())
-        .map(|index| {
-            let d = derivs.evaluate(index, &values, &labels)?;
-            Ok(state_space_derivative(sys, &d)?)
-        })
+    derivs
+        .evaluate_all(&values, &labels)?
+        .iter()
+        .map(|d| Ok(state_space_derivative(sys, d)?))
         .collect()
 }
 

@@ -51,6 +51,19 @@ pub struct System {
     pub notes: Vec<String>,
     /// The static equilibrium it is linearized at (`--equilibrium`); `None` at q = 0.
     pub operating_point: Option<model_dsl::derivation::OperatingPoint>,
+    /// The symbolic form it was evaluated from (a `.sdm` model), at the same operating
+    /// point: what the sensitivities differentiate.
+    pub symbolic: Option<std::sync::Arc<Symbolic>>,
+}
+
+/// A [`System`]'s symbolic form: the parametric system (with its operating point) and
+/// the parameter values overriding its defaults.
+#[derive(Clone, Debug)]
+pub struct Symbolic {
+    /// The symbolic matrices and the operating point.
+    pub system: model_dsl::numeric::parametric::ParametricSystem,
+    /// The values from the parameter file (without q*).
+    pub values: model_dsl::ParamValues,
 }
 
 /// Why a model could not be loaded for analysis.
@@ -205,6 +218,7 @@ impl System {
             parameters: Vec::new(),
             notes: Vec::new(),
             operating_point: None,
+            symbolic: None,
         })
     }
 
@@ -353,5 +367,9 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
         parameters: all.into_iter().collect(),
         notes,
         operating_point: der.operating_point.clone(),
+        symbolic: Some(std::sync::Arc::new(Symbolic {
+            system: loaded.parametric(),
+            values: values.clone(),
+        })),
     })
 }

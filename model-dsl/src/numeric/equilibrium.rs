@@ -21,9 +21,10 @@
 
 use crate::derivation::{Derivation, OperatingPoint};
 use crate::expr::{Expr, Symbol};
-use crate::matrices::ExprMatrix;
+use crate::matrices::{ExprMatrix, MatrixKind, Space};
 use crate::model::Param;
 use crate::model::ParamValues;
+use crate::numeric::parametric::{EvaluationError, ParametricSystem};
 use nalgebra::{DMatrix, DVector};
 
 /// The relative residual at which Newton's method stops (module docs).
@@ -74,7 +75,7 @@ pub enum EquilibriumError {
     },
     /// The matrices cannot be evaluated at the start (q = 0).
     #[error("the static load cannot be evaluated at the operating point")]
-    Evaluation(#[source] crate::numeric::parametric::EvaluationError),
+    Evaluation(#[source] EvaluationError),
     /// The shifted model does not derive.
     #[error("the model at a shifted point does not derive")]
     Derivation(#[source] crate::Error),
@@ -144,20 +145,25 @@ impl Derivation {
         overrides: &ParamValues,
     ) -> Result<(Derivation, OperatingPoint), EquilibriumError> {
         let (mut der, names) = self.shifted()?;
-        let (q, iterations, residual) = newton(&der, &names, overrides)?;
+        let coordinates: Vec<String> = der.model.coords.iter().map(|c| c.name.clone()).collect();
+        let values = der
+            .parametric()
+            .param_values(overrides)
+            .map_err(EquilibriumError::Evaluation)?;
+        let statics = Statics {
+            load: &der.lin.static_load,
+            stiffness: &der.lin.stiffness,
+            names: &names,
+            coordinates: &coordinates,
+        };
+        let (q, iterations, residual) = statics.newton(&values, DVector::zeros(names.len()))?;
         for (p, x) in der.model.params.iter_mut().rev().zip(q.iter().rev()) {
             p.value = *x;
         }
-        let n = der.model.coords.len();
+        let n = coordinates.len();
         let static_load = std::mem::replace(&mut der.lin.static_load, ExprMatrix::zeros(n, 1));
         let point = OperatingPoint {
-            coordinates: der
-                .model
-                .coords
-                .iter()
-                .zip(q.iter())
-                .map(|(c, x)| (c.name.clone(), *x))
-                .collect(),
+            coordinates: coordinates.into_iter().zip(q.iter().copied()).collect(),
             parameters: names,
             iterations,
             residual,
@@ -167,15 +173,58 @@ impl Derivation {
         der.operating_point = Some(point.clone());
         Ok((der, point))
     }
+
+    /// [`ParametricSystem::operating_values`] of this derivation.
+    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, EquilibriumError> {
+        self.parametric().operating_values(overrides)
+    }
+}
+
+impl OperatingPoint {
+    /// q* re-solved at `values` (every parameter's value) by Newton's method on
+    /// [`static_load`](Self::static_load) and [`stiffness`](Self::stiffness), warm
+    /// started at the stored q*, with the stopping rule of the module docs.
+    pub fn resolve(&self, values: &ParamValues) -> Result<DVector<f64>, EquilibriumError> {
+        let coordinates: Vec<String> = self.coordinates.iter().map(|c| c.0.clone()).collect();
+        let statics = Statics {
+            load: &self.static_load,
+            stiffness: &self.stiffness,
+            names: &self.parameters,
+            coordinates: &coordinates,
+        };
+        let start = DVector::from_iterator(coordinates.len(), self.coordinates.iter().map(|c| c.1));
+        Ok(statics.newton(values, start)?.0)
+    }
+}
+
+impl ParametricSystem {
+    /// The values to evaluate this system at for the user's `overrides`: with an
+    /// operating point (`--equilibrium`), `overrides` with q* re-solved for them
+    /// ([`OperatingPoint::resolve`]) in the parameters `<coordinate>_eq`; without one,
+    /// `overrides` unchanged. What a sweep or a calibration evaluates each sample at.
+    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, EquilibriumError> {
+        let Some(point) = &self.operating_point else {
+            return Ok(overrides.clone());
+        };
+        let mut user = overrides.clone();
+        user.retain(|k, _| !point.parameters.contains(k));
+        let values = self
+            .param_values(&user)
+            .map_err(EquilibriumError::Evaluation)?;
+        let q = point.resolve(&values)?;
+        for (name, x) in point.parameters.iter().zip(q.iter()) {
+            user.insert(name.clone(), *x);
+        }
+        Ok(user)
+    }
 }
 
 /// `name = value, …` of the coordinates at `q`.
-fn where_(der: &Derivation, q: &DVector<f64>) -> String {
-    der.model
-        .coords
+fn where_(coordinates: &[String], q: &DVector<f64>) -> String {
+    coordinates
         .iter()
         .zip(q.iter())
-        .map(|(c, x)| format!("{} = {x:.6e}", c.name))
+        .map(|(c, x)| format!("{c} = {x:.6e}"))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -183,66 +232,142 @@ fn where_(der: &Derivation, q: &DVector<f64>) -> String {
 /// What Newton's method found: q*, the steps taken, and ‖G(q*)‖∞, ‖G(0)‖∞.
 type Found = (DVector<f64>, usize, (f64, f64));
 
-/// Newton's method of the module docs on the shifted derivation.
-fn newton(
-    der: &Derivation,
-    names: &[String],
-    overrides: &ParamValues,
-) -> Result<Found, EquilibriumError> {
-    let par = der.parametric();
-    let coordinate = |i: usize| der.model.coords[i].name.clone();
-    let eval = |q: &DVector<f64>| {
-        let mut values = overrides.clone();
-        for (name, x) in names.iter().zip(q.iter()) {
+/// The static part of a shifted model: G and K as functions of the parameters and the
+/// shifts `names` (q*), what Newton's method evaluates.
+struct Statics<'a> {
+    /// G at the shifted point (n × 1).
+    load: &'a ExprMatrix,
+    /// K at the shifted point (n × n), ∂G/∂q*.
+    stiffness: &'a ExprMatrix,
+    /// The parameter of each q*_i.
+    names: &'a [String],
+    /// The coordinates' names.
+    coordinates: &'a [String],
+}
+
+impl Statics<'_> {
+    /// The entries of `m` (of kind `kind`) at `values`, a failing one named by its label.
+    fn matrix(
+        &self,
+        m: &ExprMatrix,
+        kind: MatrixKind,
+        values: &ParamValues,
+    ) -> Result<DMatrix<f64>, EvaluationError> {
+        let spec = kind.spec();
+        let name = |space, k: usize| match space {
+            Space::Coordinates => self.coordinates[k].as_str(),
+            _ => "",
+        };
+        let value = |s: &Symbol| (s.order == 0).then(|| values.get(&*s.name).copied())?;
+        let mut out = DMatrix::zeros(m.rows, m.cols);
+        for (i, j, e) in m.nonzeros() {
+            out[(i, j)] = m
+                .numeric(i, j)
+                .eval(&value)
+                .map_err(|cause| EvaluationError::Entry {
+                    kind,
+                    row: i,
+                    col: j,
+                    label: spec.entry_label(name(spec.rows, i), name(spec.cols, j)),
+                    entry: e.clone(),
+                    cause,
+                })?;
+        }
+        Ok(out)
+    }
+
+    /// G(q) and K(q) at the parameter values `values` (every parameter's).
+    fn eval(
+        &self,
+        values: &ParamValues,
+        q: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DMatrix<f64>), EvaluationError> {
+        let mut values = values.clone();
+        for (name, x) in self.names.iter().zip(q.iter()) {
             values.insert(name.clone(), *x);
         }
-        par.linear_system(&values).map(|s| (s.g, s.k))
-    };
-    let norm = |g: &DVector<f64>| g.amax();
-    let largest = |g: &DVector<f64>| g.iamax();
-    let n = names.len();
-    let mut q = DVector::zeros(n);
-    let (mut g, mut k) = eval(&q).map_err(EquilibriumError::Evaluation)?;
-    let g0 = norm(&g);
-    let tol = TOLERANCE * g0;
-    for iteration in 0..=MAX_ITERATIONS {
-        let r = norm(&g);
-        if r <= tol {
-            return Ok((q, iteration, (r, g0)));
-        }
-        if iteration == MAX_ITERATIONS {
-            break;
-        }
-        let dq = solve(&k, &g).ok_or_else(|| EquilibriumError::SingularStiffness {
-            coordinate: coordinate(null_coordinate(&k)),
-            at: where_(der, &q),
-            iteration,
-        })?;
-        let mut alpha = 1.0;
-        loop {
-            let trial = &q - alpha * &dq;
-            if let Ok((gt, kt)) = eval(&trial)
-                && norm(&gt) < r
-            {
-                (q, g, k) = (trial, gt, kt);
+        let g = self.matrix(self.load, MatrixKind::G, &values)?;
+        let k = self.matrix(self.stiffness, MatrixKind::K, &values)?;
+        Ok((g.column(0).into_owned(), k))
+    }
+
+    /// Newton's method of the module docs from `start`, at `values` (every parameter's
+    /// value); the tolerance is relative to ‖G(0)‖∞.
+    fn newton(&self, values: &ParamValues, start: DVector<f64>) -> Result<Found, EquilibriumError> {
+        let coordinate = |i: usize| self.coordinates[i].clone();
+        let norm = |g: &DVector<f64>| g.amax();
+        let n = self.names.len();
+        let (g_zero, _) = self
+            .eval(values, &DVector::zeros(n))
+            .map_err(EquilibriumError::Evaluation)?;
+        let g0 = norm(&g_zero);
+        let tol = TOLERANCE * g0;
+        let mut q = start;
+        let (mut g, mut k) = self.eval(values, &q).map_err(EquilibriumError::Evaluation)?;
+        // ‖Δq‖∞ of the last step taken once the tolerance was met.
+        let mut refined: Option<f64> = None;
+        for iteration in 0..=MAX_ITERATIONS {
+            let r = norm(&g);
+            let converged = r <= tol;
+            let done = Ok((q.clone(), iteration, (r, g0)));
+            if iteration == MAX_ITERATIONS {
+                if converged {
+                    return done;
+                }
                 break;
             }
-            alpha /= 2.0;
-            if alpha < 1.0 / f64::from(1u32 << 30) {
-                return Err(EquilibriumError::NoEquilibrium {
-                    coordinate: coordinate(largest(&g)),
-                    residual: r,
-                    at: where_(der, &q),
+            let Some(dq) = solve(&k, &g) else {
+                if converged {
+                    return done;
+                }
+                return Err(EquilibriumError::SingularStiffness {
+                    coordinate: coordinate(null_coordinate(&k)),
+                    at: where_(self.coordinates, &q),
+                    iteration,
                 });
+            };
+            if converged {
+                // To the rounding floor: one more step, then on while the steps shrink.
+                let size = norm(&dq);
+                if size == 0.0 || refined.is_some_and(|last| size >= last) {
+                    return done;
+                }
+                let trial = &q - &dq;
+                match self.eval(values, &trial) {
+                    Ok((gt, kt)) if gt.iter().all(|x| x.is_finite()) => {
+                        (q, g, k) = (trial, gt, kt);
+                        refined = Some(size);
+                        continue;
+                    }
+                    _ => return done,
+                }
+            }
+            let mut alpha = 1.0;
+            loop {
+                let trial = &q - alpha * &dq;
+                if let Ok((gt, kt)) = self.eval(values, &trial)
+                    && norm(&gt) < r
+                {
+                    (q, g, k) = (trial, gt, kt);
+                    break;
+                }
+                alpha /= 2.0;
+                if alpha < 1.0 / f64::from(1u32 << 30) {
+                    return Err(EquilibriumError::NoEquilibrium {
+                        coordinate: coordinate(g.iamax()),
+                        residual: r,
+                        at: where_(self.coordinates, &q),
+                    });
+                }
             }
         }
+        Err(EquilibriumError::NoConvergence {
+            iterations: MAX_ITERATIONS,
+            residual: norm(&g),
+            coordinate: coordinate(g.iamax()),
+            tolerance: tol,
+        })
     }
-    Err(EquilibriumError::NoConvergence {
-        iterations: MAX_ITERATIONS,
-        residual: norm(&g),
-        coordinate: coordinate(largest(&g)),
-        tolerance: tol,
-    })
 }
 
 /// K⁻¹ g, or `None` when K is singular (a pivot below 1e-13 of K's largest entry).

@@ -30,6 +30,10 @@ pub struct ParametricSystem {
     pub defaults: ParamValues,
     /// The symbolic matrices.
     pub lin: Linearization,
+    /// Where it is linearized, when not at q = 0 (the derivation's): with it, q* follows
+    /// the parameters ([`ParametricSystem::operating_values`]) and the sensitivities are
+    /// total derivatives ([`crate::numeric::sensitivity`]).
+    pub operating_point: Option<crate::derivation::OperatingPoint>,
 }
 
 /// Why a parametric system has no numeric form at some parameter values.
@@ -200,6 +204,7 @@ impl Derivation {
             inputs: self.model.inputs.iter().map(|c| c.name.clone()).collect(),
             defaults: self.defaults(),
             lin: self.lin.clone(),
+            operating_point: self.operating_point.clone(),
         }
     }
 

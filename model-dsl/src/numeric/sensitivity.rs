@@ -32,9 +32,22 @@
 //! [`EigenSensitivity::derivative`] `None` ("not differentiable") instead of given a
 //! number that would mean nothing.
 //!
+//! **At an operating point** (`--equilibrium`) the entries are functions of the
+//! parameters p and of q*, which itself moves with p: G(q*(p), p) = 0 gives, by the
+//! implicit function theorem, with the whole model's G and K at q* (before any
+//! `--freeze`; frozen coordinates keep their q*, which moves too),
+//!
+//! ```text
+//! K(q*) dq*/dp = −∂G/∂p,     dX/dp = ∂X/∂p + Σ_i ∂X/∂q*_i · dq*_i/dp   (X = M, C, K, E0, E1)
+//! ```
+//!
+//! so every derivative is the total one. The parameters `<coordinate>_eq` holding q* are
+//! not the user's: they are not listed (`ParametricSystem::user_parameters`).
+//!
 //! The normalized sensitivity (p/|λ|)·dλ/dp is the relative change of λ (in units of |λ|)
 //! per relative change of p; it ranks parameters of different units against each other.
 
+use crate::derivation::OperatingPoint;
 use crate::expr::{EvalError, Expr, Symbol};
 use crate::linearize::Linearization;
 use crate::matrices::MatrixKind;
@@ -65,6 +78,22 @@ pub enum SensitivityError {
     /// No state-space form or no eigenvalues.
     #[error("no state-space form: {0}")]
     Numeric(#[from] NumericError),
+    /// The stiffness at the operating point cannot be evaluated.
+    #[error("{label} = {entry} at the operating point: {cause}")]
+    Stiffness {
+        /// The entry's label, e.g. `K[x, th]`.
+        label: String,
+        /// The symbolic entry.
+        entry: Expr,
+        /// Why.
+        #[source]
+        cause: EvalError,
+    },
+    /// K(q*) is singular: q* does not follow the parameters.
+    #[error(
+        "the stiffness K(q*) at the operating point is singular: the equilibrium does not move smoothly with the parameters (no total derivative)"
+    )]
+    SingularStiffness,
     /// A derivative entry cannot be evaluated.
     #[error("∂{label}/∂{parameter} = {entry}: {cause}")]
     Derivative {
@@ -82,6 +111,7 @@ pub enum SensitivityError {
 
 /// The symbolic derivatives of M, C, K, E0, E1 with respect to every parameter: computed
 /// once, evaluated at any parameter values (`Send + Sync`, for calibration and sweeps).
+/// At an operating point they are total derivatives (module docs).
 #[derive(Clone, Debug)]
 pub struct ParameterDerivatives {
     /// Parameter names, in the order of the defaults (sorted).
@@ -89,6 +119,23 @@ pub struct ParameterDerivatives {
     /// Per parameter, per kind of [`KINDS`]: the nonzero `(i, j, ∂entry/∂p)`.
     entries: Vec<[Vec<(usize, usize, Expr)>; 5]>,
     shapes: [(usize, usize); 5],
+    /// How the entries move with q*, when linearized at one.
+    point: Option<PointDerivatives>,
+}
+
+/// The part of the total derivatives that goes through q* (module docs).
+#[derive(Clone, Debug)]
+struct PointDerivatives {
+    /// The whole model's coordinates (of G and K at the operating point).
+    coordinates: Vec<String>,
+    /// The parameters holding q*, in the coordinates' order.
+    names: Vec<String>,
+    /// Per q*_i, per kind of [`KINDS`]: the nonzero `(i, j, ∂entry/∂q*_i)`.
+    shifts: Vec<[Vec<(usize, usize, Expr)>; 5]>,
+    /// Per parameter: the nonzero `(i, ∂G_i/∂p)` of the whole model's G at q*.
+    load: Vec<Vec<(usize, Expr)>>,
+    /// The whole model's K at q*, ∂G/∂q*.
+    stiffness: ExprMatrix,
 }
 
 /// ∂M/∂p, ∂C/∂p, ∂K/∂p, ∂E0/∂p, ∂E1/∂p evaluated at some parameter values.
@@ -141,9 +188,107 @@ fn entry_list(m: &ExprMatrix, p: &Symbol) -> Vec<(usize, usize, Expr)> {
         .collect()
 }
 
+/// The value of a symbol: a parameter's (rates have none).
+fn lookup(values: &ParamValues) -> impl Fn(&Symbol) -> Option<f64> + '_ {
+    |s: &Symbol| (s.order == 0).then(|| values.get(&*s.name).copied())?
+}
+
+impl PointDerivatives {
+    fn new(lin: &Linearization, point: &OperatingPoint, parameters: &[String]) -> Self {
+        let shifts = point
+            .parameters
+            .iter()
+            .map(|q| {
+                let s = Symbol::new(q);
+                KINDS.map(|kind| entry_list(lin.matrix(kind), &s))
+            })
+            .collect();
+        let load = parameters
+            .iter()
+            .map(|p| {
+                let s = Symbol::new(p);
+                entry_list(&point.static_load, &s)
+                    .into_iter()
+                    .map(|(i, _, e)| (i, e))
+                    .collect()
+            })
+            .collect();
+        PointDerivatives {
+            coordinates: point.coordinates.iter().map(|c| c.0.clone()).collect(),
+            names: point.parameters.clone(),
+            shifts,
+            load,
+            stiffness: point.stiffness.clone(),
+        }
+    }
+
+    /// K(q*) at `values`, factored; an error if an entry fails or K is singular.
+    fn stiffness_lu(
+        &self,
+        values: &ParamValues,
+    ) -> Result<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>, SensitivityError> {
+        let n = self.coordinates.len();
+        let mut k = DMatrix::zeros(n, n);
+        for (i, j, _) in self.stiffness.nonzeros() {
+            let e = self.stiffness.numeric(i, j);
+            k[(i, j)] = e
+                .eval(&lookup(values))
+                .map_err(|cause| SensitivityError::Stiffness {
+                    label: format!("K[{}, {}]", self.coordinates[i], self.coordinates[j]),
+                    entry: e.clone(),
+                    cause,
+                })?;
+        }
+        let lu = k.clone().lu();
+        let svd = k.svd(false, false).singular_values;
+        let max = svd.max();
+        if !(max > 0.0 && svd.min() > 1e-13 * max) {
+            return Err(SensitivityError::SingularStiffness);
+        }
+        Ok(lu)
+    }
+
+    /// dq*/dp for parameter number `index`: K(q*) dq*/dp = −∂G/∂p.
+    fn shift_rate(
+        &self,
+        index: usize,
+        parameter: &str,
+        lu: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+        values: &ParamValues,
+    ) -> Result<DVector<f64>, SensitivityError> {
+        let mut dg = DVector::zeros(self.coordinates.len());
+        for (i, e) in &self.load[index] {
+            dg[*i] = e
+                .eval(&lookup(values))
+                .map_err(|cause| SensitivityError::Derivative {
+                    label: format!("G[{}]", self.coordinates[*i]),
+                    parameter: parameter.to_string(),
+                    entry: e.clone(),
+                    cause,
+                })?;
+        }
+        Ok(-lu.solve(&dg).unwrap_or_else(|| DVector::zeros(dg.len())))
+    }
+}
+
+/// The nonzero `(i, j, ∂entry)` of every kind evaluated at `values`.
+type Evaluated = [Vec<(usize, usize, f64)>; 5];
+
 impl ParameterDerivatives {
-    /// Differentiates every entry of `lin` with respect to each of `parameters`.
+    /// Differentiates every entry of `lin` with respect to each of `parameters` (partial
+    /// derivatives: linearized at q = 0, or q* held fixed).
     pub fn new(lin: &Linearization, parameters: Vec<String>) -> ParameterDerivatives {
+        Self::at(lin, None, parameters)
+    }
+
+    /// As [`ParameterDerivatives::new`], total derivatives when `point` is given: q*
+    /// follows each parameter (module docs). The parameters of `point` (q*) are not
+    /// among `parameters`.
+    pub fn at(
+        lin: &Linearization,
+        point: Option<&OperatingPoint>,
+        parameters: Vec<String>,
+    ) -> ParameterDerivatives {
         let entries = parameters
             .iter()
             .map(|p| {
@@ -156,10 +301,35 @@ impl ParameterDerivatives {
             (m.rows, m.cols)
         });
         ParameterDerivatives {
+            point: point.map(|pt| PointDerivatives::new(lin, pt, &parameters)),
             parameters,
             entries,
             shapes,
         }
+    }
+
+    /// The entries `list` (of parameter or shift `parameter`) evaluated at `values`.
+    fn evaluate_list(
+        list: &[Vec<(usize, usize, Expr)>; 5],
+        parameter: &str,
+        values: &ParamValues,
+        labels: &dyn Fn(MatrixKind, usize, usize) -> String,
+    ) -> Result<Evaluated, SensitivityError> {
+        let mut out: Evaluated = Default::default();
+        for (k, kind) in KINDS.iter().enumerate() {
+            for (i, j, e) in &list[k] {
+                let x = e
+                    .eval(&lookup(values))
+                    .map_err(|cause| SensitivityError::Derivative {
+                        label: labels(*kind, *i, *j),
+                        parameter: parameter.to_string(),
+                        entry: e.clone(),
+                        cause,
+                    })?;
+                out[k].push((*i, *j, x));
+            }
+        }
+        Ok(out)
     }
 
     /// The derivatives with respect to parameter number `index` at `values` (every
@@ -170,39 +340,86 @@ impl ParameterDerivatives {
         values: &ParamValues,
         labels: &dyn Fn(MatrixKind, usize, usize) -> String,
     ) -> Result<SystemDerivative, SensitivityError> {
-        let parameter = &self.parameters[index];
-        let value = |s: &Symbol| {
-            if s.order == 0 {
-                values.get(&*s.name).copied()
-            } else {
-                None
-            }
+        let through_point = self.through_point(values, labels)?;
+        self.evaluate_with(index, values, labels, through_point.as_ref())
+    }
+
+    /// The derivatives with respect to every parameter at `values`, in
+    /// [`parameters`](Self::parameters) order.
+    pub fn evaluate_all(
+        &self,
+        values: &ParamValues,
+        labels: &dyn Fn(MatrixKind, usize, usize) -> String,
+    ) -> Result<Vec<SystemDerivative>, SensitivityError> {
+        let through_point = self.through_point(values, labels)?;
+        (0..self.parameters.len())
+            .map(|i| self.evaluate_with(i, values, labels, through_point.as_ref()))
+            .collect()
+    }
+
+    /// K(q*) factored and ∂X/∂q*_i evaluated, at an operating point.
+    #[allow(clippy::type_complexity)]
+    fn through_point(
+        &self,
+        values: &ParamValues,
+        labels: &dyn Fn(MatrixKind, usize, usize) -> String,
+    ) -> Result<
+        Option<(
+            nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+            Vec<Evaluated>,
+        )>,
+        SensitivityError,
+    > {
+        let Some(point) = &self.point else {
+            return Ok(None);
         };
-        let mut out: Vec<DMatrix<f64>> = Vec::with_capacity(5);
-        for (k, kind) in KINDS.iter().enumerate() {
-            let (r, c) = self.shapes[k];
-            let mut x = DMatrix::zeros(r, c);
-            for (i, j, e) in &self.entries[index][k] {
-                x[(*i, *j)] = e
-                    .eval(&value)
-                    .map_err(|cause| SensitivityError::Derivative {
-                        label: labels(*kind, *i, *j),
-                        parameter: parameter.clone(),
-                        entry: e.clone(),
-                        cause,
-                    })?;
+        let lu = point.stiffness_lu(values)?;
+        let shifts = point
+            .shifts
+            .iter()
+            .zip(&point.names)
+            .map(|(list, name)| Self::evaluate_list(list, name, values, labels))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Some((lu, shifts)))
+    }
+
+    fn evaluate_with(
+        &self,
+        index: usize,
+        values: &ParamValues,
+        labels: &dyn Fn(MatrixKind, usize, usize) -> String,
+        through_point: Option<&(
+            nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+            Vec<Evaluated>,
+        )>,
+    ) -> Result<SystemDerivative, SensitivityError> {
+        let parameter = &self.parameters[index];
+        let mut out: [DMatrix<f64>; 5] = self.shapes.map(|(r, c)| DMatrix::zeros(r, c));
+        let partial = Self::evaluate_list(&self.entries[index], parameter, values, labels)?;
+        for (k, list) in partial.iter().enumerate() {
+            for (i, j, x) in list {
+                out[k][(*i, *j)] += x;
             }
-            out.push(x);
         }
-        let mut it = out.into_iter();
-        let mut next = || it.next().expect("five matrices");
+        if let (Some(point), Some((lu, shifts))) = (&self.point, through_point) {
+            // dX/dp = ∂X/∂p + Σ_i ∂X/∂q*_i · dq*_i/dp
+            let rate = point.shift_rate(index, parameter, lu, values)?;
+            for (shift, dq) in shifts.iter().zip(rate.iter()) {
+                for (k, list) in shift.iter().enumerate() {
+                    for (i, j, x) in list {
+                        out[k][(*i, *j)] += x * dq;
+                    }
+                }
+            }
+        }
+        let [m, c, k, e0, e1] = out;
         Ok(SystemDerivative {
             parameter: parameter.clone(),
-            m: next(),
-            c: next(),
-            k: next(),
-            e0: next(),
-            e1: next(),
+            m,
+            c,
+            k,
+            e0,
+            e1,
         })
     }
 }
@@ -394,9 +611,27 @@ impl Sensitivities {
 }
 
 impl ParametricSystem {
-    /// The symbolic parameter derivatives of every parameter (sorted by name).
+    /// The user's parameters (sorted by name): every parameter but those holding q*
+    /// (`<coordinate>_eq`), which are not the user's but follow the others.
+    pub fn user_parameters(&self) -> Vec<String> {
+        let point = self.operating_point.as_ref();
+        self.defaults
+            .keys()
+            .filter(|k| !point.is_some_and(|p| p.parameters.contains(k)))
+            .cloned()
+            .collect()
+    }
+
+    /// The symbolic derivatives of every user parameter ([`Self::user_parameters`]); at an
+    /// operating point they are total derivatives (module docs).
     pub fn parameter_derivatives(&self) -> ParameterDerivatives {
-        ParameterDerivatives::new(&self.lin, self.defaults.keys().cloned().collect())
+        self.derivatives_of(self.user_parameters())
+    }
+
+    /// The symbolic derivatives of `parameters` (user parameters), total at an operating
+    /// point.
+    pub fn derivatives_of(&self, parameters: Vec<String>) -> ParameterDerivatives {
+        ParameterDerivatives::at(&self.lin, self.operating_point.as_ref(), parameters)
     }
 
     /// The label of entry `(i, j)` of `kind`, e.g. `K[z1, phi1]`.
@@ -431,8 +666,7 @@ impl ParametricSystem {
         let pairs = eigen_pairs(&ss)?;
         let labels = |k, i, j| self.entry_label(k, i, j);
         let mut das = Vec::with_capacity(derivs.parameters.len());
-        for index in 0..derivs.parameters.len() {
-            let d = derivs.evaluate(index, &values, &labels)?;
+        for d in derivs.evaluate_all(&values, &labels)? {
             das.push(state_space_derivative(&sys, &d)?.a);
         }
         let mut entries = Vec::with_capacity(pairs.len() * das.len());
