@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use model_dsl::numeric::equilibrium::EquilibriumError;
+use model_dsl::numeric::equilibrium::NewtonError;
 use model_dsl::numeric::parametric::ParametricSystem;
 use model_dsl::{Derivation, Diagnostic, ParamValues};
 
@@ -71,7 +71,7 @@ impl Loaded {
     /// The values to evaluate the model at for the user's `overrides` (of every
     /// parameter but q*): at an operating point with q* re-solved for them
     /// ([`ParametricSystem::operating_values`]), else `overrides` unchanged.
-    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, EquilibriumError> {
+    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, NewtonError> {
         self.derivation.operating_values(overrides)
     }
 

@@ -24,6 +24,11 @@ pub struct CalibrateArgs {
     /// Starting parameter values (TOML or JSON); they are kept in the output file.
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Calibrate the model linearized at its static equilibrium q*, re-solved at every
+    /// iterate (Newton's method, as `derive --equilibrium`); the targets' derivatives are
+    /// total (q* moves with the parameters).
+    #[arg(long)]
+    pub equilibrium: bool,
     /// The parameter file to write (TOML; `derive`, `analyze`, `check` accept it).
     /// Replaced only if symdyn calibrate wrote it and it is unchanged (its last line is
     /// the seal); never the model, the targets or the study file.
@@ -41,7 +46,10 @@ pub struct CalibrateArgs {
 pub fn run(args: &CalibrateArgs) -> Result<(), CalibrateError> {
     let out_opts = output_options(args);
     output_files::check_file(&args.out, FileKind::Parameters, &out_opts)?;
-    let loaded = crate::load(&args.model, args.params.as_deref())?;
+    let mut loaded = crate::load(&args.model, args.params.as_deref())?;
+    if args.equilibrium {
+        loaded = loaded.at_equilibrium()?;
+    }
     let t = targets::read_targets(&args.targets)?;
     let ps = loaded.derivation.parametric();
     let study = claim_study(args, &loaded, &t)?;

@@ -72,6 +72,9 @@ pub enum EvaluationError {
     /// The analysis behind a claim margin.
     #[error("the analysis for a claim margin")]
     Analysis(#[from] AnalysisError),
+    /// The static equilibrium q* at these values (`--equilibrium`).
+    #[error("the static equilibrium at these parameter values")]
+    Equilibrium(#[from] model_dsl::numeric::equilibrium::NewtonError),
     /// jωI − A is singular on an FRF-peak target's grid.
     #[error("the FRF of `{0}` is singular on its grid")]
     FrfSingular(String),
@@ -97,6 +100,9 @@ pub enum CalibrateError {
     /// The targets at the starting point.
     #[error("at the starting parameter values")]
     Start(#[source] EvaluationError),
+    /// No static equilibrium at the starting values (`--equilibrium`).
+    #[error(transparent)]
+    Equilibrium(#[from] model_dsl::numeric::equilibrium::EquilibriumError),
     /// A claim-margin target without a study file.
     #[error(
         "a claim_margin target needs a study file (--study, or STEM.study.toml beside the model)"
@@ -206,19 +212,21 @@ struct Problem<'a> {
 type Row = (f64, Vec<f64>);
 
 impl Problem<'_> {
-    fn overrides(&self, x: &DVector<f64>) -> ParamValues {
+    /// The values at x: the adjusted parameters over the base, and at an operating point
+    /// (`--equilibrium`) q* re-solved for them.
+    fn overrides(&self, x: &DVector<f64>) -> Result<ParamValues, EvaluationError> {
         let mut v = self.base.clone();
         for (a, xi) in self.targets.adjust.iter().zip(x.iter()) {
             v.insert(a.name.clone(), bounded(a, *xi));
         }
-        v
+        Ok(self.ps.operating_values(&v)?)
     }
 
     /// The targets at x and (with `jacobian`) their derivatives; without it the claim
     /// margins' rows are left zero, which saves the 2 analyses per parameter of a trial
     /// step that is then rejected.
     fn evaluate(&self, x: &DVector<f64>, jacobian: bool) -> Result<Evaluation, EvaluationError> {
-        let over = self.overrides(x);
+        let over = self.overrides(x)?;
         let s = self.ps.sensitivities_with(&self.derivs, &over)?;
         let sys = self
             .ps
@@ -305,7 +313,7 @@ impl Problem<'_> {
         let study = self
             .study
             .expect("claim-margin targets are checked to have a study");
-        let over = self.overrides(x);
+        let over = self.overrides(x)?;
         let sys = self
             .ps
             .linear_system(&over)
@@ -557,7 +565,7 @@ pub fn calibrate_with(
     study: Option<&ClaimStudy>,
 ) -> Result<Calibration, CalibrateError> {
     for a in &targets.adjust {
-        if !ps.defaults.contains_key(&a.name) {
+        if !ps.user_parameters().contains(&a.name) {
             return Err(CalibrateError::UnknownParameter(a.name.clone()));
         }
     }
@@ -570,7 +578,7 @@ pub fn calibrate_with(
     let problem = Problem {
         study,
         ps,
-        derivs: ParameterDerivatives::new(&ps.lin, names),
+        derivs: ps.derivatives_of(names),
         base: base.clone(),
         targets,
         lo: DVector::from_iterator(

@@ -26,6 +26,10 @@ pub struct SweepArgs {
     /// Monte Carlo samples (overrides the spec's `samples`; a grid has its own count).
     #[arg(long)]
     pub samples: Option<usize>,
+    /// Linearize every sample at its static equilibrium q*, re-solved for the sample's
+    /// values (Newton's method, as `derive --equilibrium`, warm started at the defaults' q*).
+    #[arg(long)]
+    pub equilibrium: bool,
     /// Output directory (sweep.csv, figures/); replaced only if symdyn wrote it.
     #[arg(long, short = 'o')]
     pub out: PathBuf,
@@ -47,6 +51,9 @@ pub enum SweepError {
     /// The spec file.
     #[error(transparent)]
     Spec(#[from] SpecError),
+    /// No static equilibrium at the defaults (`--equilibrium`).
+    #[error(transparent)]
+    Equilibrium(#[from] model_dsl::numeric::equilibrium::EquilibriumError),
     /// The output directory.
     #[error(transparent)]
     Out(#[from] OutputError),
@@ -180,7 +187,10 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let t0 = Instant::now();
     let out_opts = output_files::Options::new(args.force);
     output_files::check_dir(&args.out, DirKind::Sweep, &out_opts)?;
-    let loaded = crate::load(&args.model, None)?;
+    let mut loaded = crate::load(&args.model, None)?;
+    if args.equilibrium {
+        loaded = loaded.at_equilibrium()?;
+    }
     if !args.quiet {
         for w in loaded.rendered_warnings() {
             eprintln!("{w}");
@@ -188,7 +198,7 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     }
     let spec = spec::read_spec(&args.spec)?;
     let ps = loaded.derivation.parametric();
-    let params: Vec<String> = ps.defaults.keys().cloned().collect();
+    let params: Vec<String> = ps.user_parameters();
     let invalid = |what: SpecProblem| what.locate(&spec, &args.spec);
     spec.check(&params, &ps.coordinates, &ps.inputs)
         .map_err(invalid)?;

@@ -50,8 +50,14 @@ fn sample_json(
     s: &Sample,
     i: usize,
 ) -> Result<Value, ExportError> {
+    let values = ps
+        .operating_values(&s.values)
+        .map_err(|e| ExportError::Metrics {
+            index: i,
+            why: e.into(),
+        })?;
     let sys: LinearSystem = ps
-        .linear_system(&s.values)
+        .linear_system(&values)
         .map_err(|source| ExportError::Matrices { index: i, source })?;
     let eig = sys
         .state_space()

@@ -230,6 +230,9 @@ pub enum SampleError {
     /// The time-domain response is not finite.
     #[error("{0}")]
     TimeDomain(#[from] time_domain::ResponseNotFinite),
+    /// No static equilibrium at the sample's values (`--equilibrium`).
+    #[error("{0}")]
+    Equilibrium(#[from] model_dsl::numeric::equilibrium::NewtonError),
 }
 
 /// The metrics of one sample (module docs), or why it has none.
@@ -238,7 +241,8 @@ pub fn evaluate(
     plan: &SweepPlan,
     values: &ParamValues,
 ) -> Result<Metrics, SampleError> {
-    let sys = ps.linear_system(values)?;
+    // At an operating point, q* re-solved for the sample's values.
+    let sys = ps.linear_system(&ps.operating_values(values)?)?;
     let ss = sys.state_space()?;
     let eig = ss.eigenvalues()?;
     let (max_re, _) = model_dsl::numeric::modal::stability(&eig);

@@ -6,10 +6,91 @@
 use crate::support::cli::symdyn;
 use std::path::Path;
 
-use model_dsl::numeric::equilibrium::EquilibriumError;
+use model_dsl::numeric::equilibrium::{EquilibriumError, NewtonError};
 use model_dsl::{Derivation, ParamValues, Symbol, derive_file, derive_source};
 
 const PLANTER: &str = "models/shallot_planter.sdm";
+const CARRIER: &str = "tests/fixtures/operating_point/hanging_carrier.sdm";
+
+/// A pendulum under a constant torque.
+const PENDULUM: &str = "model p;\nparam m = 2 [kg];\nparam l = 0.5 [m];\nparam g = 9.81 [m/s^2];\n\
+                        param tau = 4 [N*m];\ncoord th [rad];\nT = 1/2*m*l^2*dot(th)^2;\n\
+                        V = m*g*l*(1 - cos(th)) - tau*th;\n";
+/// A preloaded quartic spring under gravity.
+const QUARTIC: &str = "model q;\nparam m = 3 [kg];\nparam g = 9.81 [m/s^2];\nparam k = 5e4 [N/m^3];\n\
+                       param d = 0.02 [m];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\n\
+                       V = m*g*x + 1/4*k*(x + d)^4;\n";
+
+/// q* of every model here that has one, to 30 digits: `python3 tools/equilibrium_references.py`
+/// (mpmath's Newton at 40 digits on SymPy's exact gradient of the model's V).
+const REFERENCES: &[(&str, &[&str])] = &[
+    // hardening_spring: x
+    ("hardening_spring", &["1.98528492193639834009549741953e-2"]),
+    // hanging_carrier: x, th
+    ("hanging_carrier", &["3.66658993140036020530253416563e-2", "3.05213047850067787789172036148e-1"]),
+    // half_car: z, th, zf, zr
+    ("half_car", &["-2.35422698412698412698412698413e-1", "-1.43665788579164712430136690069e-2", "-3.4662e-2", "-2.70164285714285714285714285714e-2"]),
+    // pendulum: th
+    ("pendulum", &["4.19985481941582781123507233943e-1"]),
+    // quartic: x
+    ("quartic", &["-1.03805673237428956312250617078e-1"]),
+    // planter: z1, phi1, theta1, z2, phi2, theta2, zt, psi3
+    ("planter", &["-8.87059539766583414134870056802e-2", "-1.94322141069093110398139460354e-2", "0.0", "-5.72395358152865304388767670863e-2", "-9.02983926900990289954179648485e-3", "0.0", "1.08291737909589867895312296958e-2", "0.0"]),
+];
+
+/// Issue 20, point 4: Newton iterates to the rounding floor, q* within 1e-14 of the
+/// 30-digit root (relative; a coordinate whose root is 0 within 1e-14 of the largest |q*|).
+#[test]
+fn equilibria_reach_the_30_digit_roots() {
+    let model = |name: &str| match name {
+        "pendulum" => derive_source("p.sdm", PENDULUM).unwrap(),
+        "quartic" => derive_source("q.sdm", QUARTIC).unwrap(),
+        "planter" => derive_file(Path::new(PLANTER)).unwrap(),
+        other => derive_file(&Path::new("tests/fixtures/operating_point").join(format!("{other}.sdm")))
+            .unwrap(),
+    };
+    for (name, digits) in REFERENCES {
+        let (_, point) = model(name).at_equilibrium(&ParamValues::new()).unwrap();
+        let reference: Vec<f64> = digits.iter().map(|d| d.parse().unwrap()).collect();
+        let largest = reference.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        for ((c, x), r) in point.coordinates.iter().zip(&reference) {
+            let scale = if *r == 0.0 { largest } else { r.abs() };
+            assert!(
+                (x - r).abs() <= 1e-14 * scale,
+                "{name}: {c}* = {x:e} against {r:e}: {:.2e} relative ({} steps)",
+                (x - r).abs() / scale,
+                point.iterations
+            );
+        }
+    }
+}
+
+/// Issue 20, point 6: G at q* is exactly 0 in `derive --equilibrium`, frozen or not (the
+/// reduced model keeps the point and its G = 0, not Newton's residual).
+#[test]
+fn g_is_zero_at_the_equilibrium_frozen_or_not() {
+    for extra in [&[][..], &["--freeze", "th"][..]] {
+        let mut args = vec!["derive", CARRIER, "--equilibrium", "--format", "json"];
+        args.extend_from_slice(extra);
+        let o = symdyn(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let json: model_dsl::output::DeriveJson = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(json.operating_point.is_some(), "{extra:?}");
+        assert!(!json.matrices.g.numeric.is_empty());
+        assert!(json.matrices.g.numeric.iter().all(|g| *g == 0.0), "{extra:?}: {:?}", json.matrices.g.numeric);
+        args.truncate(3);
+        args.extend_from_slice(extra);
+        let text = String::from_utf8(symdyn(&args).stdout).unwrap();
+        let g = text.lines().filter(|l| l.trim_start().starts_with("G[")).collect::<Vec<_>>();
+        assert!(g.iter().all(|l| !l.contains('e')), "{extra:?}: {g:?}\n{text}");
+    }
+    // The library's: the frozen derivation keeps the point, G = 0.
+    let der = derive_file(Path::new(CARRIER)).unwrap();
+    let (eq, point) = der.at_equilibrium(&ParamValues::new()).unwrap();
+    let frozen = eq.frozen(&["th".to_string()]).unwrap();
+    assert_eq!(frozen.operating_point.as_ref(), Some(&point));
+    assert!(frozen.lin.static_load.nonzeros().next().is_none());
+}
 
 /// An expression of the model at q (coordinates), inputs and rates at zero, parameters at
 /// their defaults.
@@ -94,10 +175,7 @@ fn the_planter_rests_where_the_energy_is_stationary() {
 #[test]
 fn closed_forms_of_a_pendulum_and_a_quartic_spring() {
     // sin θ* = τ / (m g l), K* = m g l cos θ*, M = m l² unchanged.
-    let pendulum = "model p;\nparam m = 2 [kg];\nparam l = 0.5 [m];\nparam g = 9.81 [m/s^2];\n\
-                    param tau = 4 [N*m];\ncoord th [rad];\nT = 1/2*m*l^2*dot(th)^2;\n\
-                    V = m*g*l*(1 - cos(th)) - tau*th;\n";
-    let der = derive_source("p.sdm", pendulum).unwrap();
+    let der = derive_source("p.sdm", PENDULUM).unwrap();
     let (eq, point) = der.at_equilibrium(&ParamValues::new()).unwrap();
     let (mgl, tau): (f64, f64) = (2.0 * 9.81 * 0.5, 4.0);
     let th = (tau / mgl).asin();
@@ -113,10 +191,7 @@ fn closed_forms_of_a_pendulum_and_a_quartic_spring() {
 
     // A preloaded quartic spring, G = m g + k (x + d)³: x* = −d − (m g / k)^(1/3),
     // K* = 3 k (x* + d)².
-    let quartic = "model q;\nparam m = 3 [kg];\nparam g = 9.81 [m/s^2];\nparam k = 5e4 [N/m^3];\n\
-                   param d = 0.02 [m];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\n\
-                   V = m*g*x + 1/4*k*(x + d)^4;\n";
-    let der = derive_source("q.sdm", quartic).unwrap();
+    let der = derive_source("q.sdm", QUARTIC).unwrap();
     let (eq, point) = der.at_equilibrium(&ParamValues::new()).unwrap();
     let c = (3.0f64 * 9.81 / 5e4).cbrt();
     let x = -0.02 - c;
@@ -145,7 +220,7 @@ fn failures_are_clear_and_name_the_coordinate() {
          coord x [m];\ncoord y [m];\nT = 1/2*m*(dot(x)^2 + dot(y)^2);\nV = 1/2*k*x^2 + m*g*(x + y);\n",
     );
     assert!(
-        matches!(&e, EquilibriumError::SingularStiffness { coordinate, .. } if coordinate == "y"),
+        matches!(&e, EquilibriumError::Newton(NewtonError::SingularStiffness { coordinate, .. }) if coordinate == "y"),
         "{e}"
     );
     assert!(
@@ -159,7 +234,7 @@ fn failures_are_clear_and_name_the_coordinate() {
          coord x [m];\nT = 1/2*m*dot(x)^2;\nV = m*g*x + 1/4*k*x^4;\n",
     );
     assert!(
-        matches!(&e, EquilibriumError::SingularStiffness { iteration: 0, .. }),
+        matches!(&e, EquilibriumError::Newton(NewtonError::SingularStiffness { iteration: 0, .. })),
         "{e}"
     );
     // ∂V/∂x = m g + k (x + a)² > 0 everywhere: no rest position; Newton stalls at x = −a.
@@ -168,11 +243,11 @@ fn failures_are_clear_and_name_the_coordinate() {
          coord x [m];\nT = 1/2*m*dot(x)^2;\nV = m*g*x + 1/3*k*(x + a)^3;\n",
     );
     match &e {
-        EquilibriumError::NoEquilibrium {
+        EquilibriumError::Newton(NewtonError::NoEquilibrium {
             coordinate,
             residual,
             ..
-        } => {
+        }) => {
             assert_eq!(coordinate, "x");
             assert!(*residual >= 9.81 - 1e-9, "{e}");
         }

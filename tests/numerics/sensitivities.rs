@@ -4,7 +4,7 @@
 
 use crate::support::cli::symdyn;
 use model_dsl::numeric::sensitivity::state_space_derivative;
-use model_dsl::{ParamValues, derive_file};
+use model_dsl::{Derivation, ParamValues, derive_file};
 use nalgebra::Complex;
 use std::path::Path;
 
@@ -268,4 +268,129 @@ fn analyze_reports_the_sensitivities() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--sensitivities needs a `.sdm` model"));
     std::fs::remove_file(&json).unwrap();
+}
+
+const CARRIER: &str = "tests/fixtures/operating_point/hanging_carrier.sdm";
+const HALF_CAR: &str = "tests/fixtures/operating_point/half_car.sdm";
+const SPRING: &str = "tests/fixtures/operating_point/hardening_spring.sdm";
+
+/// The eigenvalues of `der` linearized at its equilibrium re-solved with `p = x`, with
+/// `freeze` frozen there: what a user gets from `derive --equilibrium --params` after
+/// changing one value.
+fn re_solved(der: &Derivation, freeze: &[String], p: &str, x: f64) -> Vec<Complex<f64>> {
+    let values = ParamValues::from([(p.to_string(), x)]);
+    let (eq, _) = der.at_equilibrium(&values).unwrap();
+    let eq = eq.frozen(freeze).unwrap();
+    eigenvalues(&eq.parametric(), &values)
+}
+
+/// dλ/dp at q* against central differences of re-solved equilibria, Richardson-extrapolated
+/// (h = 1e-3·p and h/2: truncation O(h⁴) ≈ 1e-12 relative), to 1e-7 of
+/// max(|dλ/dp|, |λ|/p) (the scale on which a parameter moves λ). Returns the symbolic ones.
+fn check_total(path: &str, freeze: &[&str]) -> model_dsl::numeric::sensitivity::Sensitivities {
+    let der = derive_file(Path::new(path)).unwrap();
+    let freeze: Vec<String> = freeze.iter().map(|s| s.to_string()).collect();
+    let (eq, point) = der.at_equilibrium(&ParamValues::new()).unwrap();
+    let eq = eq.frozen(&freeze).unwrap();
+    let s = eq.parametric().sensitivities(&ParamValues::new()).unwrap();
+    // q* is not a parameter of the user's: it follows the others.
+    let user: Vec<String> = der.model.params.iter().map(|p| p.name.clone()).collect();
+    let mut sorted = user.clone();
+    sorted.sort();
+    assert_eq!(s.parameters, sorted);
+    assert!(point.parameters.iter().all(|q| !s.parameters.contains(q)));
+    for p in &s.parameters {
+        let p0 = der.model.param(p).unwrap().value;
+        let quotient = |h: f64| {
+            let (plus, minus) = (
+                re_solved(&der, &freeze, p, p0 + h),
+                re_solved(&der, &freeze, p, p0 - h),
+            );
+            move |l: Complex<f64>| (nearest(&plus, l) - nearest(&minus, l)) / (2.0 * h)
+        };
+        let h = 1e-3 * p0.abs();
+        let (d1, d2) = (quotient(h), quotient(h / 2.0));
+        for (i, &l) in s.eigenvalues.iter().enumerate() {
+            let e = s.of_eigenvalue(i).iter().find(|e| &e.parameter == p).unwrap();
+            let d = e.derivative.unwrap();
+            let fd = (d2(l) * 4.0 - d1(l)) / 3.0;
+            let scale = fd.norm().max(l.norm() / p0.abs());
+            assert!(
+                (d - fd).norm() <= 1e-7 * scale,
+                "{path} {freeze:?}: dλ{i}/d{p}: total {d}, re-solved differences {fd} (λ = {l})"
+            );
+        }
+    }
+    s
+}
+
+/// The derivative of the mode nearest `hz` (Im λ > 0) with respect to `p`.
+fn of_mode(s: &model_dsl::numeric::sensitivity::Sensitivities, hz: f64, p: &str) -> Complex<f64> {
+    let i = (0..s.eigenvalues.len())
+        .filter(|&i| s.eigenvalues[i].im > 0.0)
+        .min_by(|&a, &b| {
+            let f = |i: usize| (s.eigenvalues[i].im / std::f64::consts::TAU - hz).abs();
+            f(a).total_cmp(&f(b))
+        })
+        .unwrap();
+    let e = s.of_eigenvalue(i).iter().find(|e| e.parameter == p).unwrap();
+    e.derivative.unwrap()
+}
+
+/// Issue 20, point 2: the hanging carrier's 3.52 Hz mode moves with g by 0.817j (not
+/// 8.9e-4j with q* held), with th0 by 0.54j (not 0), and every derivative is the total one.
+#[test]
+fn total_derivatives_at_the_equilibrium_follow_the_re_solved_equilibrium() {
+    let s = check_total(CARRIER, &[]);
+    let dg = of_mode(&s, 3.52, "g");
+    let dth0 = of_mode(&s, 3.52, "th0");
+    assert!((dg.im - 0.817).abs() < 1e-3 && dg.re.abs() < 0.05, "{dg}");
+    assert!((dth0.im - 0.54).abs() < 0.01, "{dth0}");
+    check_total(HALF_CAR, &[]);
+    // Frozen coordinates keep their q*, which moves with the parameters (the whole
+    // model's G and K): the reduced models' derivatives are total too.
+    check_total(CARRIER, &["th"]);
+    check_total(HALF_CAR, &["zf", "zr"]);
+}
+
+/// `derive --equilibrium --sensitivities`: no `<coordinate>_eq` among the parameters, in
+/// the JSON and in the text's top three.
+#[test]
+fn derive_lists_no_equilibrium_shift_as_a_parameter() {
+    let o = symdyn(&["derive", CARRIER, "--equilibrium", "--sensitivities", "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: model_dsl::output::DeriveJson = serde_json::from_slice(&o.stdout).unwrap();
+    let list = doc.sensitivities.unwrap();
+    assert!(list.iter().all(|e| !e.parameter.ends_with("_eq")));
+    assert!(list.iter().any(|e| e.parameter == "th0" && e.d_im.unwrap().abs() > 0.1));
+    let o = symdyn(&["derive", CARRIER, "--equilibrium", "--sensitivities"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    let section = &text[text.find("ensitivities").unwrap()..];
+    assert!(!section.contains("x_eq") && !section.contains("th_eq"), "{section}");
+}
+
+/// Issue 20, point 1: `analyze --equilibrium --sensitivities` differentiates the system it
+/// analysed: the hardening spring's mode at x* (λ ≈ −0.25 + 35.81j, not 9.9969j at x = 0),
+/// and k3 (12× k1's stiffness there) moves its FRF peak.
+#[test]
+fn analyze_differentiates_at_the_equilibrium() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let o = symdyn(&[
+        "analyze",
+        SPRING,
+        "--equilibrium",
+        "--sensitivities",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let section = &report[report.find(". Sensitivities").unwrap()..];
+    assert!(section.contains("-0.2500+35.81"), "{section}");
+    assert!(!section.contains("9.9969"), "{section}");
+    let peaks = &section[section.find("FRF peak").unwrap()..];
+    assert!(peaks.contains("`k3`") || peaks.contains("| k3 "), "{peaks}");
+    assert!(!section.contains("x_eq"), "{section}");
 }

@@ -10,14 +10,22 @@
 //! K(q_k) Δq = −G(q_k),   q_{k+1} = q_k + α Δq
 //! ```
 //!
-//! with α = 1, halved (down to 2⁻³⁰) until ‖G‖∞ decreases. It starts at q = 0 and stops
-//! when ‖G(q)‖∞ ≤ [`TOLERANCE`]·‖G(0)‖∞ (the static load at the operating point sets the
-//! scale); at most [`MAX_ITERATIONS`] steps. Failures, each naming a coordinate:
+//! with α = 1, halved (down to 2⁻³⁰) until ‖G‖∞ decreases. It starts at q = 0 and
+//! converges when ‖G(q)‖∞ ≤ [`TOLERANCE`]·‖G(0)‖∞ (the static load at the operating point
+//! sets the scale). Then it goes on to the rounding floor: one more full step, and further
+//! full steps while the correction shrinks (‖Δq_{k+1}‖∞ < ‖Δq_k‖∞); it stops at the first
+//! correction that does not (not taken), or that is exactly 0. At most
+//! [`MAX_ITERATIONS`] steps in all. Failures, each naming a coordinate:
 //! singular stiffness (K has no inverse at q_k: the coordinate with the largest share of
 //! its null vector), no equilibrium (no step along Δq lowers ‖G‖: the coordinate with the
 //! largest |G_i|), no convergence (the step limit). The result is the shifted derivation
 //! with the parameters `q_i_eq = q_i*`, M, C, K, E0, E1 at q*, and G = 0: the residual is
-//! below the tolerance and the equilibrium's definition is G = 0.
+//! at the rounding floor and the equilibrium's definition is G = 0.
+//!
+//! The [`OperatingPoint`] keeps the whole model's symbolic G and K at the shifted point:
+//! [`OperatingPoint::resolve`] re-solves q* for other parameter values by the same
+//! iteration, warm started at the stored q* ([`ParametricSystem::operating_values`], what
+//! a sweep or a calibration evaluates each sample at).
 
 use crate::derivation::{Derivation, OperatingPoint};
 use crate::expr::{Expr, Symbol};
@@ -32,9 +40,10 @@ pub const TOLERANCE: f64 = 1e-10;
 /// The most Newton steps taken.
 pub const MAX_ITERATIONS: usize = 50;
 
-/// Why no equilibrium was found.
-#[derive(Debug, thiserror::Error)]
-pub enum EquilibriumError {
+/// Why Newton's method found no equilibrium (`Send + Sync`: a sweep's samples and a
+/// calibration's iterates re-solve q* on other threads).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NewtonError {
     /// K(q) is singular.
     #[error(
         "no static equilibrium: the stiffness K is singular at {at} (after {iteration} Newton steps); coordinate `{coordinate}` has no restoring force there"
@@ -76,6 +85,14 @@ pub enum EquilibriumError {
     /// The matrices cannot be evaluated at the start (q = 0).
     #[error("the static load cannot be evaluated at the operating point")]
     Evaluation(#[source] EvaluationError),
+}
+
+/// Why no equilibrium was found.
+#[derive(Debug, thiserror::Error)]
+pub enum EquilibriumError {
+    /// Newton's method failed.
+    #[error(transparent)]
+    Newton(#[from] NewtonError),
     /// The shifted model does not derive.
     #[error("the model at a shifted point does not derive")]
     Derivation(#[source] crate::Error),
@@ -149,7 +166,7 @@ impl Derivation {
         let values = der
             .parametric()
             .param_values(overrides)
-            .map_err(EquilibriumError::Evaluation)?;
+            .map_err(NewtonError::Evaluation)?;
         let statics = Statics {
             load: &der.lin.static_load,
             stiffness: &der.lin.stiffness,
@@ -175,7 +192,7 @@ impl Derivation {
     }
 
     /// [`ParametricSystem::operating_values`] of this derivation.
-    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, EquilibriumError> {
+    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, NewtonError> {
         self.parametric().operating_values(overrides)
     }
 }
@@ -184,7 +201,7 @@ impl OperatingPoint {
     /// q* re-solved at `values` (every parameter's value) by Newton's method on
     /// [`static_load`](Self::static_load) and [`stiffness`](Self::stiffness), warm
     /// started at the stored q*, with the stopping rule of the module docs.
-    pub fn resolve(&self, values: &ParamValues) -> Result<DVector<f64>, EquilibriumError> {
+    pub fn resolve(&self, values: &ParamValues) -> Result<DVector<f64>, NewtonError> {
         let coordinates: Vec<String> = self.coordinates.iter().map(|c| c.0.clone()).collect();
         let statics = Statics {
             load: &self.static_load,
@@ -202,7 +219,7 @@ impl ParametricSystem {
     /// operating point (`--equilibrium`), `overrides` with q* re-solved for them
     /// ([`OperatingPoint::resolve`]) in the parameters `<coordinate>_eq`; without one,
     /// `overrides` unchanged. What a sweep or a calibration evaluates each sample at.
-    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, EquilibriumError> {
+    pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, NewtonError> {
         let Some(point) = &self.operating_point else {
             return Ok(overrides.clone());
         };
@@ -210,7 +227,7 @@ impl ParametricSystem {
         user.retain(|k, _| !point.parameters.contains(k));
         let values = self
             .param_values(&user)
-            .map_err(EquilibriumError::Evaluation)?;
+            .map_err(NewtonError::Evaluation)?;
         let q = point.resolve(&values)?;
         for (name, x) in point.parameters.iter().zip(q.iter()) {
             user.insert(name.clone(), *x);
@@ -293,17 +310,17 @@ impl Statics<'_> {
 
     /// Newton's method of the module docs from `start`, at `values` (every parameter's
     /// value); the tolerance is relative to ‖G(0)‖∞.
-    fn newton(&self, values: &ParamValues, start: DVector<f64>) -> Result<Found, EquilibriumError> {
+    fn newton(&self, values: &ParamValues, start: DVector<f64>) -> Result<Found, NewtonError> {
         let coordinate = |i: usize| self.coordinates[i].clone();
         let norm = |g: &DVector<f64>| g.amax();
         let n = self.names.len();
         let (g_zero, _) = self
             .eval(values, &DVector::zeros(n))
-            .map_err(EquilibriumError::Evaluation)?;
+            .map_err(NewtonError::Evaluation)?;
         let g0 = norm(&g_zero);
         let tol = TOLERANCE * g0;
         let mut q = start;
-        let (mut g, mut k) = self.eval(values, &q).map_err(EquilibriumError::Evaluation)?;
+        let (mut g, mut k) = self.eval(values, &q).map_err(NewtonError::Evaluation)?;
         // ‖Δq‖∞ of the last step taken once the tolerance was met.
         let mut refined: Option<f64> = None;
         for iteration in 0..=MAX_ITERATIONS {
@@ -320,7 +337,7 @@ impl Statics<'_> {
                 if converged {
                     return done;
                 }
-                return Err(EquilibriumError::SingularStiffness {
+                return Err(NewtonError::SingularStiffness {
                     coordinate: coordinate(null_coordinate(&k)),
                     at: where_(self.coordinates, &q),
                     iteration,
@@ -353,7 +370,7 @@ impl Statics<'_> {
                 }
                 alpha /= 2.0;
                 if alpha < 1.0 / f64::from(1u32 << 30) {
-                    return Err(EquilibriumError::NoEquilibrium {
+                    return Err(NewtonError::NoEquilibrium {
                         coordinate: coordinate(g.iamax()),
                         residual: r,
                         at: where_(self.coordinates, &q),
@@ -361,7 +378,7 @@ impl Statics<'_> {
                 }
             }
         }
-        Err(EquilibriumError::NoConvergence {
+        Err(NewtonError::NoConvergence {
             iterations: MAX_ITERATIONS,
             residual: norm(&g),
             coordinate: coordinate(g.iamax()),
