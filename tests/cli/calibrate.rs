@@ -545,3 +545,46 @@ fn a_calibration_too_long_is_refused_before_it_starts() {
     assert!(err.contains("lower `options.max_iterations`"), "{err}");
     assert!(!out.exists());
 }
+
+/// `calibrate --equilibrium` (issue 20): the hanging carrier's x-mode tuned to 3.8 Hz by
+/// k1 with q* re-solved at every iterate; a fresh `derive --equilibrium --params` of the
+/// written file has a mode at 3.8 Hz (to 1e-6), which the same k1 at q = 0 would not.
+#[test]
+fn calibrate_at_the_equilibrium_re_solves_every_iterate() {
+    let model = "tests/fixtures/operating_point/hanging_carrier.sdm";
+    let dir = tempfile::tempdir().unwrap();
+    let targets = dir.path().join("t.toml");
+    std::fs::write(
+        &targets,
+        "[[adjust]]\nname = \"k1\"\nmin = 10.0\nmax = 1.0e4\n\
+         [[target]]\nkind = \"frequency\"\nmode = \"x\"\nvalue = 3.8\n",
+    )
+    .unwrap();
+    let out = dir.path().join("p.toml");
+    let o = symdyn(&[
+        "calibrate",
+        model,
+        "--equilibrium",
+        "--targets",
+        targets.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let f = |extra: &[&str]| {
+        let mut args = vec!["derive", model, "--params", out.to_str().unwrap(), "--format", "json"];
+        args.extend_from_slice(extra);
+        let o = symdyn(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let doc: model_dsl::output::DeriveJson = serde_json::from_slice(&o.stdout).unwrap();
+        doc.eigenvalues
+            .unwrap()
+            .iter()
+            .map(|l| l.re.hypot(l.im) / std::f64::consts::TAU)
+            .map(|hz| (hz - 3.8).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!(f(&["--equilibrium"]) < 1e-6, "{}", f(&["--equilibrium"]));
+    assert!(f(&[]) > 0.1);
+}

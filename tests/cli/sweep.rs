@@ -394,3 +394,70 @@ fn sweep_and_analyze_refuse_each_others_output() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(report.join("sweep.csv").is_file() && !report.join("report.md").exists());
 }
+
+/// The eigenvalues `derive --equilibrium --params` prints for `params` (TOML text), from a
+/// fresh start at q = 0.
+fn derived_at_equilibrium(dir: &Path, model: &str, params: &str) -> Vec<(f64, f64)> {
+    let file = dir.join("params.toml");
+    std::fs::write(&file, params).unwrap();
+    let o = crate::support::cli::symdyn(&[
+        "derive",
+        model,
+        "--equilibrium",
+        "--params",
+        file.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: model_dsl::output::DeriveJson = serde_json::from_slice(&o.stdout).unwrap();
+    doc.eigenvalues
+        .unwrap()
+        .iter()
+        .map(|l| (l.re, l.im))
+        .collect()
+}
+
+/// `sweep --equilibrium` (issue 20): each sample is linearized at q* re-solved for its
+/// values; a sample's max Re λ and lowest natural frequency equal those of a fresh `derive
+/// --equilibrium --params` at the same values (to 1e-12 relative; the defaults' q*, th0 =
+/// 0.6 and k3 = 2e5, would not do), and differ from those of plain `sweep` (at q = 0).
+#[test]
+fn sweep_at_the_equilibrium_re_solves_each_sample() {
+    let model = "tests/fixtures/operating_point/hanging_carrier.sdm";
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("spec.toml");
+    std::fs::write(
+        &spec,
+        "design = \"grid\"\n[[parameter]]\nname = \"th0\"\ndistribution = \"list\"\nvalues = [0.2, 1.1]\n\
+         [[parameter]]\nname = \"k3\"\ndistribution = \"list\"\nvalues = [5e4]\n",
+    )
+    .unwrap();
+    let run = |extra: &[&str], out: &str| {
+        let out = dir.path().join(out);
+        let mut args = vec!["sweep", model, "--spec", spec.to_str().unwrap(), "-q", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = crate::support::cli::symdyn(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        assert_eq!(csv.lines().next(), Some("sample,th0,k3,max_re,min_zeta,f1_hz,error"));
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').skip(3).take(3).map(|x| x.parse().unwrap()).collect())
+            .collect::<Vec<Vec<f64>>>()
+    };
+    let rows = run(&["--equilibrium"], "eq");
+    let plain = run(&[], "plain");
+    for (row, th0) in rows.iter().zip(["0.2", "1.1"]) {
+        let eig = derived_at_equilibrium(dir.path(), model, &format!("th0 = {th0}\nk3 = 5e4\n"));
+        let max_re = eig.iter().map(|l| l.0).fold(f64::NEG_INFINITY, f64::max);
+        let f1 = eig
+            .iter()
+            .map(|l| l.0.hypot(l.1) / std::f64::consts::TAU)
+            .fold(f64::INFINITY, f64::min);
+        assert!((row[0] - max_re).abs() <= 1e-12 * max_re.abs(), "{row:?} vs {max_re}");
+        assert!((row[2] - f1).abs() <= 1e-12 * f1, "{row:?} vs {f1}");
+    }
+    assert!(rows.iter().zip(&plain).all(|(a, b)| (a[2] - b[2]).abs() > 1e-3 * b[2]));
+}

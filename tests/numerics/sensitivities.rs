@@ -272,7 +272,8 @@ fn analyze_reports_the_sensitivities() {
 
 const CARRIER: &str = "tests/fixtures/operating_point/hanging_carrier.sdm";
 const HALF_CAR: &str = "tests/fixtures/operating_point/half_car.sdm";
-const SPRING: &str = "tests/fixtures/operating_point/hardening_spring.sdm";
+/// The issue's hardening spring with a force input (its FRF has a peak).
+const SPRING: &str = "tests/fixtures/operating_point/hardening_spring_forced.sdm";
 
 /// The eigenvalues of `der` linearized at its equilibrium re-solved with `p = x`, with
 /// `freeze` frozen there: what a user gets from `derive --equilibrium --params` after
@@ -337,15 +338,23 @@ fn of_mode(s: &model_dsl::numeric::sensitivity::Sensitivities, hz: f64, p: &str)
     e.derivative.unwrap()
 }
 
-/// Issue 20, point 2: the hanging carrier's 3.52 Hz mode moves with g by 0.817j (not
-/// 8.9e-4j with q* held), with th0 by 0.54j (not 0), and every derivative is the total one.
+/// Issue 20, point 2: every derivative at q* is the total one; the hanging carrier's
+/// 3.53 Hz mode against 30-digit references (`python3 tools/sensitivity_references.py`:
+/// SymPy's Lagrangian, q* re-solved by mpmath, central differences): dλ/dg =
+/// 0.0021515199 + 0.81493972j (not 8.9e-4j with q* held; the issue's 0.817j was rounded
+/// from elsewhere), dλ/dth0 = −0.068489509 + 0.76408893j (not 0; the issue's 0.54j does not
+/// hold), dλ/dk1 = −1.0101786e-6 − 0.0030910948j.
 #[test]
 fn total_derivatives_at_the_equilibrium_follow_the_re_solved_equilibrium() {
     let s = check_total(CARRIER, &[]);
-    let dg = of_mode(&s, 3.52, "g");
-    let dth0 = of_mode(&s, 3.52, "th0");
-    assert!((dg.im - 0.817).abs() < 1e-3 && dg.re.abs() < 0.05, "{dg}");
-    assert!((dth0.im - 0.54).abs() < 0.01, "{dth0}");
+    for (p, want) in [
+        ("g", Complex::new(0.0021515199, 0.81493972)),
+        ("th0", Complex::new(-0.068489509, 0.76408893)),
+        ("k1", Complex::new(-1.0101786e-6, -0.0030910948)),
+    ] {
+        let d = of_mode(&s, 3.53, p);
+        assert!((d - want).norm() < 1e-8 * want.norm().max(0.1), "dλ/d{p} = {d}, reference {want}");
+    }
     check_total(HALF_CAR, &[]);
     // Frozen coordinates keep their q*, which moves with the parameters (the whole
     // model's G and K): the reduced models' derivatives are total too.
@@ -388,9 +397,14 @@ fn analyze_differentiates_at_the_equilibrium() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     let section = &report[report.find(". Sensitivities").unwrap()..];
-    assert!(section.contains("-0.2500+35.81"), "{section}");
+    assert!(
+        section.contains("| slowest mode (max Re λ) | -0.2500 +35.8098j |"),
+        "{section}"
+    );
     assert!(!section.contains("9.9969"), "{section}");
-    let peaks = &section[section.find("FRF peak").unwrap()..];
-    assert!(peaks.contains("`k3`") || peaks.contains("| k3 "), "{peaks}");
+    // The peak at 35.81/2π Hz, moved by k3 (at x = 0 it would be 1.59 Hz, without k3).
+    let peaks = &section[section.find("| output |").unwrap()..];
+    assert!(peaks.contains("| `x` | 5.6992 |"), "{peaks}");
+    assert!(peaks.contains("`k3` height -0.178, frequency +0.175"), "{peaks}");
     assert!(!section.contains("x_eq"), "{section}");
 }
