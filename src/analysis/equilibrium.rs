@@ -75,7 +75,8 @@ pub fn section(w: &mut String, n: usize, model: &System, plan: &Plan, point: &Op
         w,
         "`--equilibrium`: the model is linearized at its rest position q*, where G(q*) = ∂V/∂q − Q = 0 \
          with the inputs at zero, found by Newton's method on the symbolic stiffness from q = 0 in {} \
-         steps (‖G(q*)‖∞ = {} against ‖G(0)‖∞ = {}; tolerance {} relative). Every result below is \
+         steps (‖G(q*)‖∞ = {} against ‖G(0)‖∞ = {}; tolerance {} relative, then on to the rounding \
+         floor while the steps shrink). Every result below is \
          about motions from q*; G = 0 there.\n",
         point.iterations,
         Display.format(point.residual.0),

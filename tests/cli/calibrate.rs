@@ -573,7 +573,14 @@ fn calibrate_at_the_equilibrium_re_solves_every_iterate() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let f = |extra: &[&str]| {
-        let mut args = vec!["derive", model, "--params", out.to_str().unwrap(), "--format", "json"];
+        let mut args = vec![
+            "derive",
+            model,
+            "--params",
+            out.to_str().unwrap(),
+            "--format",
+            "json",
+        ];
         args.extend_from_slice(extra);
         let o = symdyn(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -435,16 +435,32 @@ fn sweep_at_the_equilibrium_re_solves_each_sample() {
     .unwrap();
     let run = |extra: &[&str], out: &str| {
         let out = dir.path().join(out);
-        let mut args = vec!["sweep", model, "--spec", spec.to_str().unwrap(), "-q", "--out"];
+        let mut args = vec![
+            "sweep",
+            model,
+            "--spec",
+            spec.to_str().unwrap(),
+            "-q",
+            "--out",
+        ];
         args.push(out.to_str().unwrap());
         args.extend_from_slice(extra);
         let o = crate::support::cli::symdyn(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
-        assert_eq!(csv.lines().next(), Some("sample,th0,k3,max_re,min_zeta,f1_hz,error"));
+        assert_eq!(
+            csv.lines().next(),
+            Some("sample,th0,k3,max_re,min_zeta,f1_hz,error")
+        );
         csv.lines()
             .skip(1)
-            .map(|l| l.split(',').skip(3).take(3).map(|x| x.parse().unwrap()).collect())
+            .map(|l| {
+                l.split(',')
+                    .skip(3)
+                    .take(3)
+                    .map(|x| x.parse().unwrap())
+                    .collect()
+            })
             .collect::<Vec<Vec<f64>>>()
     };
     let rows = run(&["--equilibrium"], "eq");
@@ -456,8 +472,15 @@ fn sweep_at_the_equilibrium_re_solves_each_sample() {
             .iter()
             .map(|l| l.0.hypot(l.1) / std::f64::consts::TAU)
             .fold(f64::INFINITY, f64::min);
-        assert!((row[0] - max_re).abs() <= 1e-12 * max_re.abs(), "{row:?} vs {max_re}");
+        assert!(
+            (row[0] - max_re).abs() <= 1e-12 * max_re.abs(),
+            "{row:?} vs {max_re}"
+        );
         assert!((row[2] - f1).abs() <= 1e-12 * f1, "{row:?} vs {f1}");
     }
-    assert!(rows.iter().zip(&plain).all(|(a, b)| (a[2] - b[2]).abs() > 1e-3 * b[2]));
+    assert!(
+        rows.iter()
+            .zip(&plain)
+            .all(|(a, b)| (a[2] - b[2]).abs() > 1e-3 * b[2])
+    );
 }

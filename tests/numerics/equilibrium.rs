@@ -27,15 +27,41 @@ const REFERENCES: &[(&str, &[&str])] = &[
     // hardening_spring: x
     ("hardening_spring", &["1.98528492193639834009549741953e-2"]),
     // hanging_carrier: x, th
-    ("hanging_carrier", &["3.66658993140036020530253416563e-2", "3.05213047850067787789172036148e-1"]),
+    (
+        "hanging_carrier",
+        &[
+            "3.66658993140036020530253416563e-2",
+            "3.05213047850067787789172036148e-1",
+        ],
+    ),
     // half_car: z, th, zf, zr
-    ("half_car", &["-2.35422698412698412698412698413e-1", "-1.43665788579164712430136690069e-2", "-3.4662e-2", "-2.70164285714285714285714285714e-2"]),
+    (
+        "half_car",
+        &[
+            "-2.35422698412698412698412698413e-1",
+            "-1.43665788579164712430136690069e-2",
+            "-3.4662e-2",
+            "-2.70164285714285714285714285714e-2",
+        ],
+    ),
     // pendulum: th
     ("pendulum", &["4.19985481941582781123507233943e-1"]),
     // quartic: x
     ("quartic", &["-1.03805673237428956312250617078e-1"]),
     // planter: z1, phi1, theta1, z2, phi2, theta2, zt, psi3
-    ("planter", &["-8.87059539766583414134870056802e-2", "-1.94322141069093110398139460354e-2", "0.0", "-5.72395358152865304388767670863e-2", "-9.02983926900990289954179648485e-3", "0.0", "1.08291737909589867895312296958e-2", "0.0"]),
+    (
+        "planter",
+        &[
+            "-8.87059539766583414134870056802e-2",
+            "-1.94322141069093110398139460354e-2",
+            "0.0",
+            "-5.72395358152865304388767670863e-2",
+            "-9.02983926900990289954179648485e-3",
+            "0.0",
+            "1.08291737909589867895312296958e-2",
+            "0.0",
+        ],
+    ),
 ];
 
 /// Issue 20, point 4: Newton iterates to the rounding floor, q* within 1e-14 of the
@@ -46,8 +72,10 @@ fn equilibria_reach_the_30_digit_roots() {
         "pendulum" => derive_source("p.sdm", PENDULUM).unwrap(),
         "quartic" => derive_source("q.sdm", QUARTIC).unwrap(),
         "planter" => derive_file(Path::new(PLANTER)).unwrap(),
-        other => derive_file(&Path::new("tests/fixtures/operating_point").join(format!("{other}.sdm")))
-            .unwrap(),
+        other => {
+            derive_file(&Path::new("tests/fixtures/operating_point").join(format!("{other}.sdm")))
+                .unwrap()
+        }
     };
     for (name, digits) in REFERENCES {
         let (_, point) = model(name).at_equilibrium(&ParamValues::new()).unwrap();
@@ -77,12 +105,22 @@ fn g_is_zero_at_the_equilibrium_frozen_or_not() {
         let json: model_dsl::output::DeriveJson = serde_json::from_slice(&o.stdout).unwrap();
         assert!(json.operating_point.is_some(), "{extra:?}");
         assert!(!json.matrices.g.numeric.is_empty());
-        assert!(json.matrices.g.numeric.iter().all(|g| *g == 0.0), "{extra:?}: {:?}", json.matrices.g.numeric);
+        assert!(
+            json.matrices.g.numeric.iter().all(|g| *g == 0.0),
+            "{extra:?}: {:?}",
+            json.matrices.g.numeric
+        );
         args.truncate(3);
         args.extend_from_slice(extra);
         let text = String::from_utf8(symdyn(&args).stdout).unwrap();
-        let g = text.lines().filter(|l| l.trim_start().starts_with("G[")).collect::<Vec<_>>();
-        assert!(g.iter().all(|l| !l.contains('e')), "{extra:?}: {g:?}\n{text}");
+        let g = text
+            .lines()
+            .filter(|l| l.trim_start().starts_with("G["))
+            .collect::<Vec<_>>();
+        assert!(
+            g.iter().all(|l| !l.contains('e')),
+            "{extra:?}: {g:?}\n{text}"
+        );
     }
     // The library's: the frozen derivation keeps the point, G = 0.
     let der = derive_file(Path::new(CARRIER)).unwrap();
@@ -234,7 +272,10 @@ fn failures_are_clear_and_name_the_coordinate() {
          coord x [m];\nT = 1/2*m*dot(x)^2;\nV = m*g*x + 1/4*k*x^4;\n",
     );
     assert!(
-        matches!(&e, EquilibriumError::Newton(NewtonError::SingularStiffness { iteration: 0, .. })),
+        matches!(
+            &e,
+            EquilibriumError::Newton(NewtonError::SingularStiffness { iteration: 0, .. })
+        ),
         "{e}"
     );
     // ∂V/∂x = m g + k (x + a)² > 0 everywhere: no rest position; Newton stalls at x = −a.

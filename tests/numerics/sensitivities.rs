@@ -312,7 +312,11 @@ fn check_total(path: &str, freeze: &[&str]) -> model_dsl::numeric::sensitivity::
         let h = 1e-3 * p0.abs();
         let (d1, d2) = (quotient(h), quotient(h / 2.0));
         for (i, &l) in s.eigenvalues.iter().enumerate() {
-            let e = s.of_eigenvalue(i).iter().find(|e| &e.parameter == p).unwrap();
+            let e = s
+                .of_eigenvalue(i)
+                .iter()
+                .find(|e| &e.parameter == p)
+                .unwrap();
             let d = e.derivative.unwrap();
             let fd = (d2(l) * 4.0 - d1(l)) / 3.0;
             let scale = fd.norm().max(l.norm() / p0.abs());
@@ -334,7 +338,11 @@ fn of_mode(s: &model_dsl::numeric::sensitivity::Sensitivities, hz: f64, p: &str)
             f(a).total_cmp(&f(b))
         })
         .unwrap();
-    let e = s.of_eigenvalue(i).iter().find(|e| e.parameter == p).unwrap();
+    let e = s
+        .of_eigenvalue(i)
+        .iter()
+        .find(|e| e.parameter == p)
+        .unwrap();
     e.derivative.unwrap()
 }
 
@@ -353,7 +361,10 @@ fn total_derivatives_at_the_equilibrium_follow_the_re_solved_equilibrium() {
         ("k1", Complex::new(-1.0101786e-6, -0.0030910948)),
     ] {
         let d = of_mode(&s, 3.53, p);
-        assert!((d - want).norm() < 1e-8 * want.norm().max(0.1), "dλ/d{p} = {d}, reference {want}");
+        assert!(
+            (d - want).norm() < 1e-8 * want.norm().max(0.1),
+            "dλ/d{p} = {d}, reference {want}"
+        );
     }
     check_total(HALF_CAR, &[]);
     // Frozen coordinates keep their q*, which moves with the parameters (the whole
@@ -366,16 +377,29 @@ fn total_derivatives_at_the_equilibrium_follow_the_re_solved_equilibrium() {
 /// the JSON and in the text's top three.
 #[test]
 fn derive_lists_no_equilibrium_shift_as_a_parameter() {
-    let o = symdyn(&["derive", CARRIER, "--equilibrium", "--sensitivities", "--format", "json"]);
+    let o = symdyn(&[
+        "derive",
+        CARRIER,
+        "--equilibrium",
+        "--sensitivities",
+        "--format",
+        "json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let doc: model_dsl::output::DeriveJson = serde_json::from_slice(&o.stdout).unwrap();
     let list = doc.sensitivities.unwrap();
     assert!(list.iter().all(|e| !e.parameter.ends_with("_eq")));
-    assert!(list.iter().any(|e| e.parameter == "th0" && e.d_im.unwrap().abs() > 0.1));
+    assert!(
+        list.iter()
+            .any(|e| e.parameter == "th0" && e.d_im.unwrap().abs() > 0.1)
+    );
     let o = symdyn(&["derive", CARRIER, "--equilibrium", "--sensitivities"]);
     let text = String::from_utf8(o.stdout).unwrap();
     let section = &text[text.find("ensitivities").unwrap()..];
-    assert!(!section.contains("x_eq") && !section.contains("th_eq"), "{section}");
+    assert!(
+        !section.contains("x_eq") && !section.contains("th_eq"),
+        "{section}"
+    );
 }
 
 /// Issue 20, point 1: `analyze --equilibrium --sensitivities` differentiates the system it
@@ -405,6 +429,9 @@ fn analyze_differentiates_at_the_equilibrium() {
     // The peak at 35.81/2π Hz, moved by k3 (at x = 0 it would be 1.59 Hz, without k3).
     let peaks = &section[section.find("| output |").unwrap()..];
     assert!(peaks.contains("| `x` | 5.6992 |"), "{peaks}");
-    assert!(peaks.contains("`k3` height -0.178, frequency +0.175"), "{peaks}");
+    assert!(
+        peaks.contains("`k3` height -0.178, frequency +0.175"),
+        "{peaks}"
+    );
     assert!(!section.contains("x_eq"), "{section}");
 }

@@ -225,9 +225,7 @@ impl ParametricSystem {
         };
         let mut user = overrides.clone();
         user.retain(|k, _| !point.parameters.contains(k));
-        let values = self
-            .param_values(&user)
-            .map_err(NewtonError::Evaluation)?;
+        let values = self.param_values(&user).map_err(NewtonError::Evaluation)?;
         let q = point.resolve(&values)?;
         for (name, x) in point.parameters.iter().zip(q.iter()) {
             user.insert(name.clone(), *x);
