@@ -274,6 +274,13 @@ impl PointDerivatives {
 /// The nonzero `(i, j, ∂entry)` of every kind evaluated at `values`.
 type Evaluated = [Vec<(usize, usize, f64)>; 5];
 
+/// K(q*) factored, and ∂X/∂q*_i evaluated for every i: what every parameter's total
+/// derivative shares.
+type ThroughPoint = (
+    nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    Vec<Evaluated>,
+);
+
 impl ParameterDerivatives {
     /// Differentiates every entry of `lin` with respect to each of `parameters` (partial
     /// derivatives: linearized at q = 0, or q* held fixed).
@@ -358,18 +365,11 @@ impl ParameterDerivatives {
     }
 
     /// K(q*) factored and ∂X/∂q*_i evaluated, at an operating point.
-    #[allow(clippy::type_complexity)]
     fn through_point(
         &self,
         values: &ParamValues,
         labels: &dyn Fn(MatrixKind, usize, usize) -> String,
-    ) -> Result<
-        Option<(
-            nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-            Vec<Evaluated>,
-        )>,
-        SensitivityError,
-    > {
+    ) -> Result<Option<ThroughPoint>, SensitivityError> {
         let Some(point) = &self.point else {
             return Ok(None);
         };
@@ -388,10 +388,7 @@ impl ParameterDerivatives {
         index: usize,
         values: &ParamValues,
         labels: &dyn Fn(MatrixKind, usize, usize) -> String,
-        through_point: Option<&(
-            nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-            Vec<Evaluated>,
-        )>,
+        through_point: Option<&ThroughPoint>,
     ) -> Result<SystemDerivative, SensitivityError> {
         let parameter = &self.parameters[index];
         let mut out: [DMatrix<f64>; 5] = self.shapes.map(|(r, c)| DMatrix::zeros(r, c));
