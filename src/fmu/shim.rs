@@ -1,9 +1,10 @@
 // The FMI 2.0 C ABI of one generated symdyn model, for Model Exchange and Co-Simulation.
 //
 // This file is not a module of symdyn: `symdyn fmu` pastes it (include_str!) into the
-// FMU's crate after the generated module `model` (the emitter's source) and two items the
-// builder writes: `GUID` and `start_values()`. The unit tests include it the same way
-// around a model expanded by `include_model!` (src/fmu/shim_tests.rs).
+// FMU's crate after the generated module `model` (the emitter's source) and what the
+// builder writes: `GUID`, `start_values()` and the module `equilibrium`. The unit tests
+// include it the same way around a model expanded by `include_model!`
+// (src/fmu/shim_tests.rs).
 //
 // The state is the state space's: x = [q ; q̇ − M⁻¹E1 u], so that u̇ never appears
 // (model-dsl's numeric.rs). Model Exchange hands ẋ = A x + B u (`Model::rhs`) to the
@@ -14,6 +15,11 @@
 //
 // Value references (the same layout as modelDescription.xml, see src/fmu/xml.rs):
 // parameters, inputs, outputs y = [q ; q̇], states x, derivatives ẋ, in that order.
+//
+// At the static equilibrium (`symdyn fmu --equilibrium`) the module `equilibrium` (the
+// builder writes it beside `model`; empty otherwise) has the whole model's G and K as
+// functions of the parameters: setting a parameter solves q* again (`solve_equilibrium`)
+// and sets the parameters holding it, which the importer cannot set.
 //
 // Every entry point checks its pointers and the instance's mode, reports errors through
 // the logger (errors always, other messages only with logging on) and never unwinds into
@@ -259,12 +265,23 @@ impl Instance {
     /// Sets parameter `i` if the model at the new values passes symdyn's checks of a
     /// state-space form (those of `derive`): M positive definite and every entry of A,
     /// B, C and D finite. A refused value leaves the parameters as they were.
+    ///
+    /// At the static equilibrium (`symdyn fmu --equilibrium`) q* is solved again first
+    /// ([`solve_equilibrium`]); a parameter holding q* is calculated, never set.
     fn set_parameter(&mut self, i: usize, value: f64) -> Result<(), Failure> {
+        let name = model::PARAMETERS[i];
+        if let Some(k) = equilibrium::PARAMETERS.iter().position(|h| *h == name) {
+            return Err(error(format!(
+                "{name} is the static equilibrium q* of `{}`, calculated from the other \
+                 parameters (causality calculatedParameter): it cannot be set",
+                equilibrium::COORDINATES[k]
+            )));
+        }
         let mut p = self.params;
-        p.set(model::PARAMETERS[i], value);
-        let refused = |why: &dyn std::fmt::Display| {
-            error(format!("{} = {value:?} is refused: {why}", model::PARAMETERS[i]))
-        };
+        p.set(name, value);
+        let refused =
+            |why: &dyn std::fmt::Display| error(format!("{name} = {value:?} is refused: {why}"));
+        solve_equilibrium(&mut p).map_err(|why| refused(&why))?;
         let m = model::Model::try_new(&p).map_err(|e| refused(&e))?;
         if let Some(entry) = non_finite_entry(&m.state_space()) {
             return Err(refused(&format_args!(
@@ -366,6 +383,157 @@ impl Instance {
         self.x = next;
         Ok(())
     }
+}
+
+/// The infinity norm, a NaN counted as infinite.
+fn norm(v: &[f64]) -> f64 {
+    v.iter()
+        .map(|x| if x.is_nan() { f64::INFINITY } else { x.abs() })
+        .fold(0.0, f64::max)
+}
+
+/// The index of the entry of largest magnitude.
+fn largest(v: &[f64]) -> usize {
+    (0..v.len())
+        .max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()))
+        .unwrap_or(0)
+}
+
+/// Sets the parameters holding q* to `q`.
+fn set_equilibrium(p: &mut model::Params, q: &[f64; equilibrium::N]) {
+    for (name, x) in equilibrium::PARAMETERS.iter().zip(q) {
+        p.set(name, *x);
+    }
+}
+
+/// `x = …, th = …` of the coordinates at `q`.
+fn at(q: &[f64; equilibrium::N]) -> String {
+    let pairs: Vec<String> = equilibrium::COORDINATES
+        .iter()
+        .zip(q)
+        .map(|(c, x)| format!("{c} = {x:.6e}"))
+        .collect();
+    pairs.join(", ")
+}
+
+/// Solves q* again at the parameters `p` and sets the parameters holding it; the Newton
+/// steps taken, or why there is no equilibrium. The same method as symdyn's
+/// `--equilibrium` (docs/commands.md): Newton's method on the whole model's static load G
+/// and stiffness K (before any `--freeze`, so a frozen coordinate gets its new q* too),
+/// from q = 0, each step halved (down to 2⁻³⁰) until ‖G‖∞ decreases, until ‖G‖∞ ≤
+/// 1e-10·‖G(0)‖∞; then one more full step, and more while they shrink ‖Δq‖∞; at most 50
+/// steps. K counts as singular when an elimination pivot is at most 1e-13 of its largest
+/// entry (symdyn: its smallest singular value against its largest).
+fn solve_equilibrium(p: &mut model::Params) -> Result<usize, String> {
+    const N: usize = equilibrium::N;
+    if N == 0 {
+        return Ok(0);
+    }
+    let mut q = [0.0; N];
+    set_equilibrium(p, &q);
+    let (mut g, mut k) = (equilibrium::static_load(p), equilibrium::stiffness(p));
+    let g0 = norm(&g);
+    if !g0.is_finite() {
+        return Err("the static load G is not finite at q = 0".to_string());
+    }
+    let tol = 1e-10 * g0;
+    let (mut converged, mut last, mut steps) = (g0 == 0.0, f64::INFINITY, 0);
+    while steps < 50 && g0 > 0.0 {
+        let r = norm(&g);
+        converged = converged || r <= tol;
+        let dq = solve_stiffness(&k, &g).map_err(|i| {
+            format!(
+                "no static equilibrium: the stiffness K is singular at {} (after {steps} Newton \
+                 steps); coordinate `{}` has no restoring force there",
+                at(&q),
+                equilibrium::COORDINATES[i]
+            )
+        })?;
+        let size = norm(&dq);
+        if converged {
+            // At the tolerance: full steps while they still shrink (the rounding floor).
+            if size.is_nan() || size >= last {
+                break;
+            }
+            q.iter_mut().zip(&dq).for_each(|(x, d)| *x -= d);
+            last = size;
+        } else {
+            let mut alpha = 1.0;
+            loop {
+                let mut trial = q;
+                trial.iter_mut().zip(&dq).for_each(|(x, d)| *x -= alpha * d);
+                let mut pt = *p;
+                set_equilibrium(&mut pt, &trial);
+                if norm(&equilibrium::static_load(&pt)) < r {
+                    q = trial;
+                    break;
+                }
+                alpha /= 2.0;
+                if alpha < 1.0 / f64::from(1u32 << 30) {
+                    return Err(format!(
+                        "no static equilibrium found: G cannot be lowered below {r:.6e} (largest \
+                         at `{}`) near {}",
+                        equilibrium::COORDINATES[largest(&g)],
+                        at(&q)
+                    ));
+                }
+            }
+        }
+        set_equilibrium(p, &q);
+        (g, k) = (equilibrium::static_load(p), equilibrium::stiffness(p));
+        steps += 1;
+    }
+    if !(converged || norm(&g) <= tol) {
+        return Err(format!(
+            "Newton's method did not converge in 50 steps: ‖G‖∞ = {:.6e} (largest at `{}`), \
+             tolerance {tol:.3e}",
+            norm(&g),
+            equilibrium::COORDINATES[largest(&g)]
+        ));
+    }
+    Ok(steps)
+}
+
+/// K⁻¹ g by Gaussian elimination with partial pivoting; `Err(i)` when K is singular (a
+/// pivot at most 1e-13 of K's largest entry, or an entry not finite), `i` the coordinate
+/// with the largest share of the null vector found at that pivot.
+fn solve_stiffness<const N: usize>(k: &[[f64; N]; N], g: &[f64; N]) -> Result<[f64; N], usize> {
+    let scale = k.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !scale.is_finite() || k.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(0);
+    }
+    let (mut a, mut b) = (*k, *g);
+    for c in 0..N {
+        let pivot = (c..N)
+            .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
+            .unwrap_or(c);
+        let magnitude = a[pivot][c].abs();
+        if magnitude.is_nan() || magnitude <= 1e-13 * scale {
+            // A null vector: x_c = 1, the columns before c solved back, the rest zero.
+            let mut x = [0.0; N];
+            x[c] = 1.0;
+            for i in (0..c).rev() {
+                let s: f64 = (i + 1..=c).map(|j| a[i][j] * x[j]).sum();
+                x[i] = -s / a[i][i];
+            }
+            return Err(largest(&x));
+        }
+        a.swap(c, pivot);
+        b.swap(c, pivot);
+        for i in c + 1..N {
+            let f = a[i][c] / a[c][c];
+            for j in c..N {
+                a[i][j] -= f * a[c][j];
+            }
+            b[i] -= f * b[c];
+        }
+    }
+    let mut x = [0.0; N];
+    for i in (0..N).rev() {
+        let s: f64 = (i + 1..N).map(|j| a[i][j] * x[j]).sum();
+        x[i] = (b[i] - s) / a[i][i];
+    }
+    Ok(x)
 }
 
 /// The name of a Real variable in modelDescription.xml.

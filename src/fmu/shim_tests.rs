@@ -16,6 +16,20 @@ mod shim {
         model::Params::DEFAULT.to_array()
     }
 
+    /// No static equilibrium: the quarter car is linearized at q = 0.
+    mod equilibrium {
+        use super::model::{Params, Scalar};
+        pub const N: usize = 0;
+        pub const COORDINATES: [&str; N] = [];
+        pub const PARAMETERS: [&str; N] = [];
+        pub fn static_load(_: &Params) -> [Scalar; N] {
+            []
+        }
+        pub fn stiffness(_: &Params) -> [[Scalar; N]; N] {
+            []
+        }
+    }
+
     include!("shim.rs");
 }
 

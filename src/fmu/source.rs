@@ -1,9 +1,10 @@
 //! The FMU library's one source file: `math` (the elementary functions the generated code
 //! calls, from `std`), the emitter's module named `model` with its support inlined, the
-//! parameters' start values, and the FMI shim.
+//! module `equilibrium` (the whole model's G and K at the static equilibrium, for the
+//! shim's Newton; empty at q = 0), the parameters' start values, and the FMI shim.
 
 use super::{FmuError, SHIM};
-use model_dsl::emit::{Options, Runtime, emit};
+use model_dsl::emit::{Options, Runtime, emit, equilibrium_items};
 use model_dsl::{Derivation, ParamValues};
 use quote::quote;
 
@@ -31,6 +32,17 @@ pub fn library(der: &Derivation, values: &ParamValues) -> Result<String, FmuErro
         ..Default::default()
     };
     let tokens = emit(der, &opts).map_err(FmuError::Emit)?;
+    let equilibrium = equilibrium_items(der, &opts).map_err(FmuError::Emit)?;
+    let tokens = quote! {
+        #tokens
+        /// The static equilibrium (`symdyn fmu --equilibrium`; empty without it): the
+        /// whole model's G and K, from which the shim solves q* again when a parameter
+        /// changes.
+        mod equilibrium {
+            use super::model::{Params, Scalar};
+            #equilibrium
+        }
+    };
     let file = syn::parse2::<syn::File>(tokens).map_err(FmuError::EmittedCode)?;
     let module = prettyplease::unparse(&file);
     let starts = der

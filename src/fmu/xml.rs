@@ -1,5 +1,6 @@
 //! `modelDescription.xml` (FMI 2.0) of a derived model: every parameter tunable with its
-//! unit and description, the inputs, the outputs y = [q ; q̇], the states
+//! unit and description (at the static equilibrium, those holding q* are
+//! `calculatedParameter`s: the FMU solves them again when a parameter changes), the inputs, the outputs y = [q ; q̇], the states
 //! x = [q ; q̇ − M⁻¹E1 u] of symdyn's state space and their derivatives, in the value
 //! reference layout of the shim (`shim.rs`): parameters, inputs, outputs, states,
 //! derivatives. The variables' indices (1-based, in file order) are their value
@@ -110,15 +111,24 @@ fn one_line(doc: &str, or: &str) -> String {
 fn variables(d: &Description) -> Vec<Variable> {
     let model = &d.derivation.model;
     let mut vars = Vec::new();
+    let point = d.derivation.operating_point.as_ref();
+    let held = |name: &str| point.is_some_and(|o| o.parameters.iter().any(|h| h == name));
     for p in &model.params {
+        // q*, which the FMU solves again from the others: calculated, no start value.
+        let (causality, initial, start) = if held(&p.name) {
+            ("calculatedParameter", "calculated", None)
+        } else {
+            let start = d.values.get(&p.name).copied().unwrap_or(p.value);
+            ("parameter", "exact", Some(start))
+        };
         vars.push(Variable {
             name: p.name.clone(),
             description: one_line(&p.doc, &p.name),
-            causality: "parameter",
+            causality,
             variability: "tunable",
-            initial: Some("exact"),
+            initial: Some(initial),
             unit: unit(&p.unit),
-            start: Some(d.values.get(&p.name).copied().unwrap_or(p.value)),
+            start,
             derivative_of: None,
         });
     }
@@ -292,8 +302,9 @@ fn write_variable(x: &mut String, index: usize, v: &Variable) {
     x.push_str("/>\n    </ScalarVariable>\n");
 }
 
-/// Outputs, derivatives, and the initial unknowns (outputs and derivatives, all
-/// calculated; the states start exact), each by 1-based index in file order.
+/// Outputs, derivatives, and the initial unknowns (outputs, derivatives and the
+/// calculated parameters holding q*, all calculated; the states start exact), each by
+/// 1-based index in file order.
 fn write_structure(x: &mut String, vars: &[Variable]) {
     let indices = |pred: &dyn Fn(&Variable) -> bool| -> Vec<usize> {
         vars.iter()
@@ -305,7 +316,10 @@ fn write_structure(x: &mut String, vars: &[Variable]) {
     let outputs = indices(&|v| v.causality == "output");
     let derivatives = indices(&|v| v.derivative_of.is_some());
     let initial = indices(&|v| {
-        (v.causality == "output" || v.derivative_of.is_some()) && v.initial == Some("calculated")
+        let kind = v.causality == "output"
+            || v.causality == "calculatedParameter"
+            || v.derivative_of.is_some();
+        kind && v.initial == Some("calculated")
     });
     x.push_str("  <ModelStructure>\n");
     for (tag, list) in [

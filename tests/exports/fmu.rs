@@ -12,7 +12,7 @@
 //! the result as symdyn's does. Without FMPy the test fails under CI and is skipped
 //! (loudly) elsewhere.
 
-use crate::support::export::{MODELS, consumer_missing, derivation, state_space};
+use crate::support::export::{MODELS, consumer_missing, derivation, equilibrium_json, state_space};
 use model_dsl::ParamValues;
 use nalgebra::{DMatrix, DVector};
 use serde_json::{Value, json};
@@ -320,4 +320,103 @@ fn fmpy_sees_parameters_without_a_finite_result_refused_and_named() {
         );
         assert_ne!(run["value"], value, "{name} is kept");
     }
+}
+
+/// Issue 20, point 3: an FMU built with `--equilibrium` solves q* again when a parameter is
+/// set through FMI (here after initialization, in event mode, a tunable change). FMPy
+/// validates it (the parameters holding q* are calculatedParameters); setting th0 = 0.7
+/// moves q* to `symdyn derive --equilibrium --params`'s there (1e-9) and the derivatives
+/// at a state x are that derive's A·x (1e-9 relative); setting a q* parameter, or values
+/// with no equilibrium (k1 = k3 = 0: no restoring force on x), is fmi2Error with a log line
+/// that says why, and q* stays.
+#[test]
+fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
+    let python = interpreter();
+    if !fmpy_present(&python) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let model = "hanging_carrier";
+    let fmu = dir.path().join(format!("{model}.fmu"));
+    let source = crate::support::export::operating_point_model(model);
+    let status = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args(["fmu", &source, "--equilibrium", "--out"])
+        .arg(&fmu)
+        .status()
+        .unwrap();
+    assert!(status.success(), "symdyn fmu --equilibrium {model}");
+    let changed = equilibrium_json(dir.path(), model, None, Some(("th0", 0.7)));
+    let base = equilibrium_json(dir.path(), model, None, None);
+    let point = changed.operating_point.clone().unwrap();
+    let held: Vec<String> = point.keys().map(|c| format!("{c}_eq")).collect();
+    let x = [1e-3, 2e-2, -5e-3, 0.1];
+    let runs = json!([
+        [["th0", 0.7]],
+        [["x_eq", 0.1]],
+        [["k1", 0.0], ["k3", 0.0]],
+    ]);
+    let spec = json!({ "fmu": fmu, "held": held, "x": x, "runs": runs });
+    let spec_path = dir.path().join("equilibrium.json");
+    std::fs::write(&spec_path, spec.to_string()).unwrap();
+    let out = Command::new(&python)
+        .arg("tests/support/fmpy_equilibrium.py")
+        .arg(&spec_path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "FMPy failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["problems"], json!([]), "validate_fmu");
+    let runs = v["runs"].as_array().unwrap();
+    let numbers = |v: &Value| -> Vec<f64> { serde_json::from_value(v.clone()).unwrap() };
+    let q_base: Vec<f64> = base.operating_point.clone().unwrap().values().copied().collect();
+
+    // th0 = 0.7: q* and ẋ = A x there.
+    let th0 = &runs[0];
+    assert_eq!(th0["statuses"], json!([0]), "{}", th0["log"]);
+    for ((h, theirs), ours) in held.iter().zip(numbers(&th0["held"])).zip(point.values()) {
+        assert!(
+            (theirs - ours).abs() <= 1e-9 * ours.abs(),
+            "{h} = {theirs} in the FMU, {ours} in symdyn"
+        );
+    }
+    let a = DMatrix::from_fn(4, 4, |i, j| changed.state_space.a[i][j]);
+    let want = &a * DVector::from_column_slice(&x);
+    let got = DVector::from_vec(numbers(&th0["derivatives"]));
+    let d = (&got - &want).amax();
+    assert!(d <= 1e-9 * want.amax(), "ẋ = {got} in the FMU, A x = {want}");
+    let old = DMatrix::from_fn(4, 4, |i, j| base.state_space.a[i][j]);
+    let moved = (&old * DVector::from_column_slice(&x) - &want).amax();
+    assert!(moved > 1e3 * d, "the old q*'s A gives other derivatives");
+
+    // A q* parameter is calculated.
+    let set_q = &runs[1];
+    assert_eq!(set_q["statuses"], json!([3]));
+    let log = set_q["log"].to_string();
+    assert!(
+        log.contains("x_eq is the static equilibrium q* of `x`") && log.contains("cannot be set"),
+        "{log}"
+    );
+    assert_eq!(numbers(&set_q["held"]), numbers(&set_q["before"]));
+
+    // k1 = 0 still has an equilibrium (k3 holds it); k3 = 0 then leaves none.
+    let none = &runs[2];
+    assert_eq!(none["statuses"], json!([0, 3]), "{}", none["log"]);
+    let log = none["log"].to_string();
+    assert!(
+        log.contains("fmi2SetReal: k3 = 0.0 is refused: no static equilibrium")
+            && log.contains("singular")
+            && log.contains("coordinate `x`"),
+        "{log}"
+    );
+    let ix = held.iter().position(|h| h == "x_eq").unwrap();
+    let kept = numbers(&none["held"]);
+    assert!(kept[ix] != q_base[ix], "k1 = 0 moved x*: {kept:?}");
+    assert!(
+        none["derivatives"].as_array().is_some(),
+        "the refused value leaves a model"
+    );
 }

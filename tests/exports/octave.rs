@@ -5,7 +5,9 @@
 //! Without Octave the test fails under CI and is skipped (loudly) elsewhere.
 
 use crate::support::export::{
-    MODELS, assert_same_eigenvalues, consumer_missing, frf_magnitudes, state_space, write_export,
+    EQUILIBRIUM_MODELS, MODELS, assert_same_eigenvalues, consumer_missing,
+    derive_at_equilibrium, equilibrium_json, frf_magnitudes, json_eigenvalues, state_space,
+    write_export,
 };
 use model_dsl::ParamValues;
 use model_dsl::output::Format;
@@ -104,6 +106,106 @@ fn octave_runs_the_matlab_export_and_agrees_with_symdyn() {
             ss.states.len() * ss.inputs.len(),
             "{model}: bode channels"
         );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The script `derive --equilibrium` writes for `model`, with `name = value;` edited as a
+/// user edits it, run in Octave: the eigenvalues of sys.a, eom.G and the variables
+/// holding q* (`x_eq`), one `eig`, `G` or `q NAME` line each.
+fn run_edited_script(dir: &Path, model: &str, name: &str, value: f64, held: &[String]) -> Option<String> {
+    let text = derive_at_equilibrium(dir, model, None, None, "matlab");
+    let prefix = format!("{name} = ");
+    let edited: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with(&prefix) {
+                format!("{name} = {value:?};")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert_ne!(edited.join("\n") + "\n", text, "{model}: `{name} = …;` is a line of the script");
+    let script = dir.join(format!("{model}.m"));
+    std::fs::write(&script, edited.join("\n") + "\n").unwrap();
+    let prints: Vec<String> = held
+        .iter()
+        .map(|h| format!("printf('q {h} %.17g\\n', {h});\n"))
+        .collect();
+    let driver = format!(
+        "source('{}');\n\
+         e = eig(sys.a);\n\
+         printf('eig %.17g %.17g\\n', [real(e) imag(e)]');\n\
+         printf('G %.17g\\n', eom.G);\n{}",
+        script.display(),
+        prints.concat()
+    );
+    let out = match Command::new("octave-cli")
+        .args(["--no-gui", "--norc", "--quiet", "--eval", &driver])
+        .output()
+    {
+        Ok(out) => out,
+        Err(e) => {
+            consumer_missing("octave-cli", &e.to_string());
+            return None;
+        }
+    };
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if stderr.contains("package control is not installed") || stderr.contains("pkg: ") {
+        consumer_missing("Octave's control package", stderr.trim());
+        return None;
+    }
+    assert!(out.status.success(), "octave failed on {model}:\n{stderr}");
+    Some(String::from_utf8(out.stdout).unwrap())
+}
+
+/// Issue 20, point 3: the script of a model at its static equilibrium, with a parameter
+/// edited (the hanging carrier's th0 = 0.7, …), solves q* again: Octave's eigenvalues,
+/// eom.G and q* equal `symdyn derive --equilibrium --params` at that value (1e-9; G is 0
+/// there, not the old q*'s), and the eigenvalues differ from the old q*'s.
+#[test]
+fn octave_solves_the_static_equilibrium_again_for_an_edited_parameter() {
+    let dir = crate::support::export::scratch("octave-equilibrium", "all");
+    for (model, name, value) in EQUILIBRIUM_MODELS {
+        let changed = equilibrium_json(&dir, model, None, Some((name, value)));
+        let point = changed.operating_point.clone().expect("operating_point");
+        let held: Vec<String> = point.keys().map(|c| format!("{c}_eq")).collect();
+        let Some(out) = run_edited_script(&dir, model, name, value, &held) else {
+            return;
+        };
+        let (mut eig, mut g) = (Vec::new(), Vec::new());
+        for line in out.lines() {
+            let mut words = line.split_whitespace();
+            match words.next() {
+                Some("eig") => {
+                    let v = numbers(words);
+                    eig.push(Complex::new(v[0], v[1]));
+                }
+                Some("G") => g.push(numbers(words)[0]),
+                Some("q") => {
+                    let h = words.next().unwrap().to_string();
+                    let theirs = numbers(words)[0];
+                    let c = h.strip_suffix("_eq").unwrap();
+                    let x = point[c];
+                    assert!(
+                        (theirs - x).abs() <= 1e-12 * x.abs().max(1e-3),
+                        "{model}: {h} = {theirs} in Octave, {x} in symdyn"
+                    );
+                }
+                _ => {}
+            }
+        }
+        let what = format!("{model}: {name} = {value}");
+        assert_same_eigenvalues(&json_eigenvalues(&changed), &eig, 1e-9, &what);
+        let base = equilibrium_json(&dir, model, None, None);
+        let moved = (json_eigenvalues(&base)[0] - json_eigenvalues(&changed)[0]).norm();
+        assert!(moved > 1e-6, "{what}: the old q* gives other eigenvalues");
+        let zero = &changed.matrices.g.numeric;
+        assert_eq!(g.len(), zero.len(), "{what}: G");
+        for (theirs, ours) in g.iter().zip(zero) {
+            assert!((theirs - ours).abs() <= 1e-9, "{what}: G = {g:?}");
+        }
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

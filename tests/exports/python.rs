@@ -7,9 +7,11 @@
 //! packages the test fails under CI and is skipped (loudly) elsewhere.
 
 use crate::support::export::{
-    MODELS, assert_same_eigenvalues, consumer_missing, derivation, state_space, write_export,
+    EQUILIBRIUM_MODELS, MODELS, assert_same_eigenvalues, consumer_missing, derivation,
+    derive_at_equilibrium, equilibrium_json, json_eigenvalues, operating_point_model,
+    state_space, write_export,
 };
-use model_dsl::ParamValues;
+use model_dsl::{ParamValues, derive_file};
 use model_dsl::output::{DeriveJson, Format, render};
 use nalgebra::{Complex, DMatrix};
 use serde_json::Value;
@@ -165,6 +167,147 @@ fn numpy_and_python_control_read_the_python_export_as_symdyn_does() {
     std::fs::create_dir_all(&dir).unwrap();
     for model in MODELS {
         check_model(&python, &dir, model);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Imports the module and prints, as JSON, `build(NAME=value)`'s eigenvalues, eom.G, A
+/// and q*, the module's own q*, its PARAMETERS, and what `build()` says to a q*.
+const EQUILIBRIUM_DRIVER: &str = r#"
+import importlib.util, json, sys
+import numpy as np
+spec = importlib.util.spec_from_file_location("exported", sys.argv[1])
+m = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(m)
+s = m.build(**{sys.argv[2]: float(sys.argv[3])})
+out = {
+    "eig": [[l.real, l.imag] for l in np.linalg.eigvals(s.A)],
+    "G": s.eom.G.tolist(),
+    "A": s.A.tolist(),
+    "q": s.equilibrium,
+    "default_q": {k: v.value for k, v in m.EQUILIBRIUM.items()},
+    "parameters": {k: list(v) for k, v in m.PARAMETERS.items()},
+}
+try:
+    m.build(**{next(iter(m.EQUILIBRIUM)): 0.0})
+    out["held"] = None
+except TypeError as e:
+    out["held"] = str(e)
+print(json.dumps(out))
+"#;
+
+/// `|theirs − ours| ≤ tol · max(1, max|ours|)` entry by entry.
+fn assert_near(theirs: &DMatrix<f64>, ours: &DMatrix<f64>, tol: f64, what: &str) {
+    assert_eq!(theirs.shape(), ours.shape(), "{what}: shape");
+    let scale = ours.amax().max(1.0);
+    let d = (theirs - ours).amax();
+    assert!(d <= tol * scale, "{what}: differs by {d:e}\n{theirs}\n{ours}");
+}
+
+/// The module `derive --equilibrium [--freeze F]` writes, run at a changed parameter.
+fn run_equilibrium_module(python: &str, dir: &Path, model: &str, freeze: Option<&str>) -> Value {
+    let (_, name, value) = EQUILIBRIUM_MODELS.iter().find(|m| m.0 == model).unwrap();
+    let module = dir.join(format!("{model}_{}.py", freeze.unwrap_or("all")));
+    let text = derive_at_equilibrium(dir, model, freeze, None, "python");
+    std::fs::write(&module, text).unwrap();
+    let out = Command::new(python)
+        .arg("-c")
+        .arg(EQUILIBRIUM_DRIVER)
+        .arg(&module)
+        .arg(name)
+        .arg(format!("{value:?}"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{model}: python failed:\n{stderr}");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// q* of a derive JSON as the module names it (`x` → `x_eq`).
+fn held(json: &DeriveJson) -> Vec<(String, f64)> {
+    let point = json.operating_point.as_ref().expect("operating_point");
+    point.iter().map(|(c, x)| (format!("{c}_eq"), *x)).collect()
+}
+
+/// Issue 20, point 3: `build(th0=0.7)` of the hanging carrier's module (and a changed
+/// parameter of each operating-point model) solves q* again: its eigenvalues, A, G and q*
+/// equal `symdyn derive --equilibrium --params` at that value (1e-9; G there is 0, not the
+/// old q*'s −0.15 N·m), and differ from the old q*'s. `PARAMETERS` holds value, unit and
+/// description; the parameters holding q* are not build()'s.
+#[test]
+fn build_solves_the_static_equilibrium_again_for_a_changed_parameter() {
+    let python = interpreter();
+    if !consumers_present(&python) {
+        return;
+    }
+    let dir = crate::support::export::scratch("python-equilibrium", "all");
+    for (model, name, value) in EQUILIBRIUM_MODELS {
+        let got = run_equilibrium_module(&python, &dir, model, None);
+        let base = equilibrium_json(&dir, model, None, None);
+        let changed = equilibrium_json(&dir, model, None, Some((name, value)));
+        let eig: Vec<Vec<f64>> = serde_json::from_value(got["eig"].clone()).unwrap();
+        let eig: Vec<Complex<f64>> = eig.iter().map(|l| Complex::new(l[0], l[1])).collect();
+        let what = format!("{model}: build({name}={value})");
+        assert_same_eigenvalues(&json_eigenvalues(&changed), &eig, 1e-9, &what);
+        let moved = json_eigenvalues(&base)
+            .iter()
+            .zip(json_eigenvalues(&changed))
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(moved > 1e-6, "{what}: the old q* gives other eigenvalues ({moved:e})");
+        assert_near(&matrix(&got["A"]), &rows(&changed.state_space.a), 1e-9, &what);
+        let g = rows(std::slice::from_ref(&changed.matrices.g.numeric));
+        assert_near(&matrix(&got["G"]), &g, 1e-9, &format!("{what}: G"));
+        for (key, reference) in [("q", &changed), ("default_q", &base)] {
+            for (p, x) in held(reference) {
+                let theirs = got[key][&p].as_f64().unwrap();
+                assert!(
+                    (theirs - x).abs() <= 1e-12 * x.abs().max(1e-3),
+                    "{what}: {key} {p} = {theirs}, symdyn {x}"
+                );
+            }
+        }
+        let refused = got["held"].as_str().unwrap_or_default();
+        assert!(
+            refused.contains("hold the static equilibrium q*"),
+            "{what}: {refused}"
+        );
+        let params = got["parameters"].as_object().unwrap();
+        assert!(params.keys().all(|k| !k.ends_with("_eq")), "{what}: {params:?}");
+        let der = derive_file(Path::new(&operating_point_model(model))).unwrap();
+        assert_eq!(params.len(), der.model.params.len(), "{what}: PARAMETERS");
+        for p in &der.model.params {
+            assert_eq!(
+                params[&p.name],
+                serde_json::json!([p.value, p.unit, p.doc]),
+                "{what}: PARAMETERS[{}]",
+                p.name
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// With `--freeze th`, build(th0=0.7) still solves the whole model's q*: th* moves as in
+/// the unfrozen model, and the reduced model's eigenvalues equal `derive --equilibrium
+/// --freeze th --params` there (1e-9).
+#[test]
+fn build_of_a_frozen_module_solves_the_whole_models_equilibrium() {
+    let python = interpreter();
+    if !consumers_present(&python) {
+        return;
+    }
+    let dir = crate::support::export::scratch("python-equilibrium", "frozen");
+    let change = Some(("th0", 0.7));
+    let got = run_equilibrium_module(&python, &dir, "hanging_carrier", Some("th"));
+    let frozen = equilibrium_json(&dir, "hanging_carrier", Some("th"), change);
+    let whole = equilibrium_json(&dir, "hanging_carrier", None, change);
+    let eig: Vec<Vec<f64>> = serde_json::from_value(got["eig"].clone()).unwrap();
+    let eig: Vec<Complex<f64>> = eig.iter().map(|l| Complex::new(l[0], l[1])).collect();
+    assert_same_eigenvalues(&json_eigenvalues(&frozen), &eig, 1e-9, "frozen th");
+    for (p, x) in held(&whole) {
+        let theirs = got["q"][&p].as_f64().unwrap();
+        assert!((theirs - x).abs() <= 1e-12, "frozen th: {p} = {theirs}, symdyn {x}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -99,3 +99,60 @@ pub fn render_model(path: &str, format: Format) -> String {
     )
     .unwrap()
 }
+
+/// The models of issue 20 that rest away from q = 0 (`tests/fixtures/operating_point/`),
+/// each with a parameter and a value of it that moves q*.
+pub const EQUILIBRIUM_MODELS: [(&str, &str, f64); 3] = [
+    ("hanging_carrier", "th0", 0.7),
+    ("hardening_spring", "k3", 2e6),
+    ("half_car", "a", 1.3),
+];
+
+/// The path of an operating-point fixture.
+pub fn operating_point_model(model: &str) -> String {
+    format!("tests/fixtures/operating_point/{model}.sdm")
+}
+
+/// `symdyn derive MODEL --equilibrium [--freeze F] [--params FILE] --format FORMAT`'s
+/// output, the parameter file (`NAME = value`) written into `dir` when `change` is given.
+pub fn derive_at_equilibrium(
+    dir: &Path,
+    model: &str,
+    freeze: Option<&str>,
+    change: Option<(&str, f64)>,
+    format: &str,
+) -> String {
+    let mut args = vec![
+        "derive".to_string(),
+        operating_point_model(model),
+        "--equilibrium".to_string(),
+        "--format".to_string(),
+        format.to_string(),
+    ];
+    if let Some(f) = freeze {
+        args.extend(["--freeze".to_string(), f.to_string()]);
+    }
+    if let Some((name, value)) = change {
+        let file = dir.join(format!("{model}-{name}.toml"));
+        std::fs::write(&file, format!("{name} = {value:?}\n")).unwrap();
+        args.extend(["--params".to_string(), file.display().to_string()]);
+    }
+    let out = crate::support::cli::symdyn_ok(&args);
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The derive JSON of [`derive_at_equilibrium`].
+pub fn equilibrium_json(
+    dir: &Path,
+    model: &str,
+    freeze: Option<&str>,
+    change: Option<(&str, f64)>,
+) -> model_dsl::output::DeriveJson {
+    serde_json::from_str(&derive_at_equilibrium(dir, model, freeze, change, "json")).unwrap()
+}
+
+/// The eigenvalues of a derive JSON.
+pub fn json_eigenvalues(json: &model_dsl::output::DeriveJson) -> Vec<Complex<f64>> {
+    let eig = json.eigenvalues.as_ref().expect("eigenvalues");
+    eig.iter().map(|l| Complex::new(l.re, l.im)).collect()
+}

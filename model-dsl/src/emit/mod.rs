@@ -35,6 +35,7 @@ mod body;
 mod coefficients;
 mod cost;
 mod doc;
+mod equilibrium;
 mod expr;
 mod hot;
 mod matrices;
@@ -49,6 +50,7 @@ mod support;
 mod support_tests;
 
 pub use body::Cost;
+pub use equilibrium::equilibrium_items;
 pub use cost::{Costs, costs};
 
 use crate::derivation::Derivation;

@@ -24,6 +24,23 @@ pub(super) struct Pieces {
     pub try_new: TokenStream,
 }
 
+/// What the module docs say of a module linearized at the static equilibrium: the fields
+/// holding q* stay as found, and why this module does not solve q* again.
+fn equilibrium_doc(held: &[String]) -> String {
+    let fields: Vec<String> = held.iter().map(|h| format!("`{h}`")).collect();
+    format!(
+        "\n\nLinearized at the static equilibrium q* (`--equilibrium`): G(q*) = 0, and the \
+         `Params` fields {} hold q* as symdyn found it at the values this module was generated \
+         at. This module does not solve q* again: q* is found by Newton's method, an iterative \
+         solve that can fail, which has no place in allocation-free code of a fixed cost that \
+         never panics. After setting a field that moves q* (a load, a preload, a stiffness of a \
+         nonlinear spring) the matrices are those of the old q*, with its static load left out; \
+         generate the module again at the new values, or use the FMU of `symdyn fmu \
+         --equilibrium`, which solves q* again whenever a parameter is set.",
+        fields.join(", ")
+    )
+}
+
 /// The generated module.
 pub(super) fn module(der: &Derivation, opts: &Options, pieces: Pieces) -> TokenStream {
     let model = &der.model;
@@ -35,6 +52,9 @@ pub(super) fn module(der: &Derivation, opts: &Options, pieces: Pieces) -> TokenS
         for w in &model.warnings {
             model_doc.push_str(&format!("\n- {}", w.message));
         }
+    }
+    if let Some(point) = &der.operating_point {
+        model_doc.push_str(&equilibrium_doc(&point.parameters));
     }
     let model_doc = doc(&model_doc);
     let track = match &opts.track {

@@ -15,7 +15,7 @@
 use super::Report;
 use crate::diagnostic::Error;
 use crate::expr::{Expr, Symbol};
-use crate::matrices::{MATRICES, MatrixSpec};
+use crate::matrices::{ExprMatrix, MATRICES, MatrixKind, MatrixSpec};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// A target language of an export: its name in messages and the names a parameter may
@@ -46,22 +46,68 @@ pub(super) fn entries(
     spec: &MatrixSpec,
     variables: &BTreeMap<String, String>,
 ) -> Vec<Entry> {
+    let label = |row, col| spec.model_entry_label(&report.der.model, row, col);
+    matrix_entries(report.der.lin.matrix(spec.kind), &label, variables)
+}
+
+/// The nonzero entries of `mat` in row-major order, labelled by `label(row, col)`,
+/// parameters renamed to their script `variables`.
+fn matrix_entries(
+    mat: &ExprMatrix,
+    label: &dyn Fn(usize, usize) -> String,
+    variables: &BTreeMap<String, String>,
+) -> Vec<Entry> {
     let rename = |s: &Symbol| {
         let to = variables.get(&s.name[..])?;
         (s.order == 0 && to[..] != s.name[..]).then(|| Expr::var(to))
     };
-    let mat = report.der.lin.matrix(spec.kind);
     let mut out: Vec<Entry> = mat
         .nonzeros()
         .map(|(row, col, _)| Entry {
             row,
             col,
             expr: mat.numeric(row, col).subs(&rename),
-            label: spec.model_entry_label(&report.der.model, row, col),
+            label: label(row, col),
         })
         .collect();
     out.sort_by_key(|e| (e.row, e.col));
     out
+}
+
+/// What a script needs to solve the static equilibrium q* again at other parameter
+/// values: the whole model's G and K at the shifted point (before any `--freeze`:
+/// [`OperatingPoint::static_load`](crate::derivation::OperatingPoint::static_load)), as
+/// functions of the parameters and of the parameters holding q*.
+pub(super) struct Equilibrium<'a> {
+    /// Each coordinate of the whole model and the parameter holding its q*, in model order.
+    pub coordinates: Vec<(&'a str, &'a str)>,
+    /// G's nonzero entries (`G[th]`).
+    pub load: Vec<Entry>,
+    /// K's nonzero entries (`K[x, th]`), ∂G/∂q*.
+    pub stiffness: Vec<Entry>,
+}
+
+/// The [`Equilibrium`] of a derivation linearized at its static equilibrium, else `None`.
+pub(super) fn equilibrium<'a>(
+    report: &'a Report,
+    variables: &BTreeMap<String, String>,
+) -> Option<Equilibrium<'a>> {
+    let point = report.der.operating_point.as_ref()?;
+    let coordinates: Vec<(&str, &str)> = point
+        .coordinates
+        .iter()
+        .zip(&point.parameters)
+        .map(|((c, _), p)| (c.as_str(), p.as_str()))
+        .collect();
+    let name = |i: usize| coordinates.get(i).map_or("", |c| c.0);
+    let load = |row: usize, _| MatrixKind::G.spec().entry_label(name(row), "");
+    let stiffness =
+        |row: usize, col: usize| MatrixKind::K.spec().entry_label(name(row), name(col));
+    Some(Equilibrium {
+        load: matrix_entries(&point.static_load, &load, variables),
+        stiffness: matrix_entries(&point.stiffness, &stiffness, variables),
+        coordinates,
+    })
 }
 
 /// The script's variable for each parameter: its own name where that is a valid and free
@@ -128,8 +174,27 @@ pub(super) fn check(report: &Report, lang: &Language) -> Result<(), Error> {
         .iter()
         .map(|p| p.name.as_str())
         .collect();
-    for spec in &MATRICES {
-        let mat = report.der.lin.matrix(spec.kind);
+    // The whole model's G and K at the operating point, labelled by its coordinates (a
+    // frozen one has left the derivation's).
+    let whole = report.der.operating_point.as_ref().into_iter().flat_map(|p| {
+        let name = move |i: usize| p.coordinates.get(i).map_or("", |c| c.0.as_str());
+        [
+            (MatrixKind::G.spec(), &p.static_load),
+            (MatrixKind::K.spec(), &p.stiffness),
+        ]
+        .map(move |(spec, mat)| {
+            let label = move |i: usize, j: usize| spec.entry_label(name(i), name(j));
+            (mat, Box::new(label) as Box<dyn Fn(usize, usize) -> String>)
+        })
+    });
+    let own = MATRICES.iter().map(|spec| {
+        let label = move |i: usize, j: usize| spec.model_entry_label(&report.der.model, i, j);
+        (
+            report.der.lin.matrix(spec.kind),
+            Box::new(label) as Box<dyn Fn(usize, usize) -> String>,
+        )
+    });
+    for (mat, label) in own.chain(whole) {
         for (row, col, _) in mat.nonzeros() {
             let mut stray = None;
             mat.numeric(row, col).for_each_symbol(&mut |s| {
@@ -138,9 +203,9 @@ pub(super) fn check(report: &Report, lang: &Language) -> Result<(), Error> {
                 }
             });
             if let Some(s) = stray {
-                let label = spec.model_entry_label(&report.der.model, row, col);
                 return Err(Error::message(format!(
-                    "{label} reads `{s}`, which is not a parameter: it has no {} form",
+                    "{} reads `{s}`, which is not a parameter: it has no {} form",
+                    label(row, col),
                     lang.name
                 )));
             }

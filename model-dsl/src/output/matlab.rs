@@ -17,7 +17,7 @@
 //! script runs in Octave so that MATLAB runs it unchanged.
 
 use super::Report;
-use super::code::{Entry, Language, check, entries, param_comment, variables};
+use super::code::{Entry, Equilibrium, Language, check, entries, equilibrium, param_comment, variables};
 use crate::diagnostic::Error;
 use crate::expr::print::matlab;
 use crate::matrices::{MATRICES, MatrixSpec, equation_ascii};
@@ -78,6 +78,20 @@ const RESERVED: &[&str] = &[
     "tan",
     "exp",
     "log",
+    "equilibrium",
+    "sparse",
+    "full",
+    "num2cell",
+    "svd",
+    "max",
+    "abs",
+    "all",
+    "isfinite",
+    "error",
+    "sprintf",
+    "true",
+    "Inf",
+    "isempty",
 ];
 
 const MATLAB: Language = Language {
@@ -93,6 +107,9 @@ pub fn render(report: &Report) -> Result<String, Error> {
     let vars = variables(report, &MATLAB);
     let mut out = header(report);
     parameters(report, &vars, &mut out);
+    if let Some(eq) = equilibrium(report, &vars) {
+        static_equilibrium(report, &vars, &eq, &mut out);
+    }
     equations_of_motion(report, &vars, &mut out);
     state_space(report, &mut out);
     Ok(out)
@@ -129,7 +146,13 @@ fn prefixed(line: &str) -> String {
 
 fn parameters(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
     out.push_str("\n%% Parameters\n");
+    let point = report.der.operating_point.as_ref();
+    let held = |name: &str| point.is_some_and(|p| p.parameters.iter().any(|h| h == name));
     for p in &report.der.model.params {
+        if held(&p.name) {
+            // q*: solved by the next section, not a parameter.
+            continue;
+        }
         let value = report.values.get(&p.name).copied().unwrap_or(p.value);
         let var = &vars[&p.name];
         let comment = param_comment(&p.name, var, &p.unit, &p.doc);
@@ -139,6 +162,144 @@ fn parameters(report: &Report, vars: &BTreeMap<String, String>, out: &mut String
         }
         out.push('\n');
     }
+}
+
+/// The script's Newton's method (the same steps as symdyn's,
+/// `model_dsl::numeric::equilibrium`), on `equilibrium.load(q{:})` and
+/// `equilibrium.stiffness(q{:})`; `{n}` is the number of coordinates.
+const NEWTON: &str = "\
+equilibrium.q = zeros({n}, 1);
+equilibrium.args = num2cell(equilibrium.q);
+equilibrium.g = equilibrium.load(equilibrium.args{:});
+equilibrium.k = equilibrium.stiffness(equilibrium.args{:});
+equilibrium.g0 = max(abs(equilibrium.g));
+if ~isfinite(equilibrium.g0)
+  error('symdyn:equilibrium', 'the static load G is not finite at q = 0');
+end
+equilibrium.tol = 1e-10 * equilibrium.g0;
+equilibrium.converged = equilibrium.g0 == 0;
+equilibrium.last = Inf;
+equilibrium.steps = 0;
+while equilibrium.steps < 50 && equilibrium.g0 > 0
+  equilibrium.r = max(abs(equilibrium.g));
+  equilibrium.converged = equilibrium.converged || equilibrium.r <= equilibrium.tol;
+  equilibrium.pairs = [equilibrium.coordinates; num2cell(equilibrium.q')];
+  equilibrium.where = sprintf(', %s = %.6e', equilibrium.pairs{:});
+  equilibrium.sv = [];
+  if all(isfinite(equilibrium.k(:)))
+    equilibrium.sv = svd(equilibrium.k);
+  end
+  if isempty(equilibrium.sv) || ~(equilibrium.sv(1) > 0 && equilibrium.sv(end) > 1e-13 * equilibrium.sv(1))
+    equilibrium.i = 1;
+    if ~isempty(equilibrium.sv)
+      [~, ~, equilibrium.v] = svd(equilibrium.k);
+      [~, equilibrium.i] = max(abs(equilibrium.v(:, end)));
+    end
+    error('symdyn:equilibrium', 'no static equilibrium: the stiffness K is singular at %s (after %d Newton steps); coordinate `%s` has no restoring force there', equilibrium.where(3:end), equilibrium.steps, equilibrium.coordinates{equilibrium.i});
+  end
+  equilibrium.dq = equilibrium.k \\ equilibrium.g;
+  equilibrium.size = max(abs(equilibrium.dq));
+  if equilibrium.converged
+    % At the tolerance: full steps while they still shrink (the rounding floor).
+    if ~(equilibrium.size < equilibrium.last)
+      break;
+    end
+    equilibrium.q = equilibrium.q - equilibrium.dq;
+    equilibrium.last = equilibrium.size;
+  else
+    equilibrium.alpha = 1;
+    while true
+      equilibrium.trial = equilibrium.q - equilibrium.alpha * equilibrium.dq;
+      equilibrium.args = num2cell(equilibrium.trial);
+      if max(abs(equilibrium.load(equilibrium.args{:}))) < equilibrium.r
+        break;
+      end
+      equilibrium.alpha = equilibrium.alpha / 2;
+      if equilibrium.alpha < 2^-30
+        [~, equilibrium.i] = max(abs(equilibrium.g));
+        error('symdyn:equilibrium', 'no static equilibrium found: G cannot be lowered below %.6e (largest at `%s`) near %s', equilibrium.r, equilibrium.coordinates{equilibrium.i}, equilibrium.where(3:end));
+      end
+    end
+    equilibrium.q = equilibrium.trial;
+  end
+  equilibrium.args = num2cell(equilibrium.q);
+  equilibrium.g = equilibrium.load(equilibrium.args{:});
+  equilibrium.k = equilibrium.stiffness(equilibrium.args{:});
+  equilibrium.steps = equilibrium.steps + 1;
+end
+if ~(equilibrium.converged || max(abs(equilibrium.g)) <= equilibrium.tol)
+  [~, equilibrium.i] = max(abs(equilibrium.g));
+  error('symdyn:equilibrium', 'Newton''s method did not converge in 50 steps: ||G||_inf = %.6e (largest at `%s`), tolerance %.3e', max(abs(equilibrium.g)), equilibrium.coordinates{equilibrium.i}, equilibrium.tol);
+end
+";
+
+/// The section that solves q* again for the parameters above: the whole model's G and
+/// K as functions of q* (`equilibrium.load`, `equilibrium.stiffness`), Newton's method,
+/// then the variables holding q* (`x_eq = equilibrium.q(1);`).
+fn static_equilibrium(
+    report: &Report,
+    vars: &BTreeMap<String, String>,
+    eq: &Equilibrium,
+    out: &mut String,
+) {
+    let n = eq.coordinates.len();
+    let held: Vec<&str> = eq.coordinates.iter().map(|c| vars[c.1].as_str()).collect();
+    let found: Vec<String> = eq
+        .coordinates
+        .iter()
+        .map(|(_, p)| {
+            let value = report.values.get(*p).copied().unwrap_or(0.0);
+            format!("{} = {}", vars[*p], Style::ExactCompact.format(value))
+        })
+        .collect();
+    let _ = write!(
+        out,
+        "\n%% Static equilibrium q*, solved again for the parameters above\n\
+         % The matrices are those at q* (`symdyn derive --equilibrium`): G(q*) = 0 with the inputs\n\
+         % at zero, q measured from q*. symdyn found {} at the values it was\n\
+         % given; the script finds q* again as symdyn does: Newton's method on the whole model's\n\
+         % static load G and stiffness K (before any --freeze: a frozen coordinate keeps its new\n\
+         % q* too), from q = 0, each step halved until ||G||_inf decreases, until\n\
+         % ||G||_inf <= 1e-10 ||G(0)||_inf; then one more full step, and more while they shrink\n\
+         % ||dq||_inf; at most 50 steps. A singular K or no convergence is an error naming the\n\
+         % coordinate. The variables holding q* are set at the end: they are not parameters.\n\
+         equilibrium.coordinates = {{{}}};\n",
+        found.join(", "),
+        eq.coordinates
+            .iter()
+            .map(|c| crate::embed::matlab_string(c.0))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let args = held.join(", ");
+    let _ = writeln!(
+        out,
+        "equilibrium.load = @({args}) {};  % G of the whole model",
+        sparse(&eq.load, n, 1)
+    );
+    let _ = writeln!(
+        out,
+        "equilibrium.stiffness = @({args}) {};  % K = dG/dq*",
+        sparse(&eq.stiffness, n, n)
+    );
+    out.push_str(&NEWTON.replace("{n}", &n.to_string()));
+    for (i, var) in held.iter().enumerate() {
+        let _ = writeln!(out, "{var} = equilibrium.q({});", i + 1);
+    }
+}
+
+/// `full(sparse([rows], [cols], [(entry), …], rows, cols))`: a matrix from its nonzero
+/// entries, one expression each.
+fn sparse(entries: &[Entry], rows: usize, cols: usize) -> String {
+    let list = |f: &dyn Fn(&Entry) -> String| {
+        entries.iter().map(f).collect::<Vec<_>>().join(", ")
+    };
+    format!(
+        "full(sparse([{}], [{}], [{}], {rows}, {cols}))",
+        list(&|e| (e.row + 1).to_string()),
+        list(&|e| (e.col + 1).to_string()),
+        list(&|e| format!("({})", matlab(&e.expr)))
+    )
 }
 
 fn equations_of_motion(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {

@@ -17,7 +17,7 @@
 //! returns a python-control `StateSpace` when the package `control` is installed.
 
 use super::Report;
-use super::code::{Entry, Language, check, entries, param_comment, variables};
+use super::code::{Entry, Equilibrium, Language, check, entries, equilibrium, variables};
 use super::matlab::describe;
 use crate::diagnostic::Error;
 use crate::expr::print::python;
@@ -84,6 +84,11 @@ const RESERVED: &[&str] = &[
     "_default",
     "p",
     "unknown",
+    "Parameter",
+    "EQUILIBRIUM",
+    "_values",
+    "_static",
+    "_equilibrium",
 ];
 
 const PYTHON: Language = Language {
@@ -97,14 +102,19 @@ const PYTHON: Language = Language {
 pub fn render(report: &Report) -> Result<String, Error> {
     check(report, &PYTHON)?;
     let vars = variables(report, &PYTHON);
-    let mut out = header(report);
+    let eq = equilibrium(report, &vars);
+    let mut out = header(report, eq.is_some());
     names(report, &mut out);
+    if let Some(eq) = &eq {
+        equilibrium_items(report, &vars, eq, &mut out);
+    }
+    values(eq.is_some(), &mut out);
     build(report, &vars, &mut out);
     footer(&mut out);
     Ok(out)
 }
 
-fn header(report: &Report) -> String {
+fn header(report: &Report, at_equilibrium: bool) -> String {
     let model = &report.der.model;
     let mut out = format!(
         "\"\"\"{}: linearized equations of motion, written by `symdyn derive --format python`.\n\n",
@@ -125,16 +135,35 @@ fn header(report: &Report) -> String {
          eom.E1, eom.G) and the state space A, B, C, D, where x = [q; q' - M^-1 E1 u] and\n\
          y = [q; q']: C is the output matrix, the damping matrix is eom.C. The module's\n\
          `eom`, `A`, `B`, `C`, `D` are `build()`. `state_space(**params)` returns a\n\
-         python-control StateSpace (package `control`).\n\"\"\"\n\n\
-         from types import SimpleNamespace\n\nimport numpy as np\n",
+         python-control StateSpace (package `control`).\n",
         equation_ascii()
+    );
+    if at_equilibrium {
+        out.push_str(EQUILIBRIUM_DOC);
+    }
+    out.push_str(
+        "\"\"\"\n\nfrom collections import namedtuple\nfrom types import SimpleNamespace\n\n\
+         import numpy as np\n",
     );
     out
 }
 
-/// Python's repr of a string (names are identifiers and `dot(…)`; quotes escaped anyway).
+/// The module docs of a module linearized at the static equilibrium.
+const EQUILIBRIUM_DOC: &str = "
+The matrices are those at the static equilibrium q* (`symdyn derive --equilibrium`):
+G(q*) = 0 with the inputs at zero, q measured from q*. build() solves q* again for the
+parameters it is given, as symdyn does: Newton's method on the whole model's static load
+G and stiffness K (before any --freeze: a frozen coordinate keeps its new q* too), from
+q = 0, each step halved until ||G||_inf decreases, until ||G||_inf <= 1e-10 ||G(0)||_inf;
+then one more full step, and more while they shrink ||dq||_inf; at most 50 steps. A
+singular K or no convergence raises ValueError naming the coordinate. EQUILIBRIUM holds
+the parameters q* is kept in (`x_eq`, ...) at the values above, build(...).equilibrium
+at its parameters; they are not parameters of build(), which refuses them.
+";
+
+/// A Python string literal of a name (model text: [`crate::embed::python_string`]).
 fn string(s: &str) -> String {
-    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+    crate::embed::python_string(s)
 }
 
 fn tuple(names: &[String]) -> String {
@@ -150,20 +179,200 @@ fn names(report: &Report, out: &mut String) {
         out,
         "\n# Names of the states x (and outputs y), and of the inputs u.\n\
          STATES = {}\nINPUTS = {}\nOUTPUTS = STATES\n\
-         \n# Parameter values the module's arrays are computed at: value, unit, doc.\nPARAMETERS = {{\n",
+         \n# Value, unit (empty: dimensionless or none given) and description of a parameter.\n\
+         Parameter = namedtuple(\"Parameter\", (\"value\", \"unit\", \"description\"))\n\
+         \n# The parameters the module's arrays are computed at (build()'s defaults).\n\
+         PARAMETERS = {{\n",
         tuple(&report.ss.states),
         tuple(&report.ss.inputs)
     );
+    let held = held_parameters(report);
     for p in &report.der.model.params {
-        let value = report.values.get(&p.name).copied().unwrap_or(p.value);
-        let _ = write!(out, "    {}: {},", string(&p.name), float(value));
-        let comment = param_comment(&p.name, &p.name, &p.unit, &p.doc);
-        if !comment.is_empty() {
-            let _ = write!(out, "  # {comment}");
+        if !held.contains(&p.name.as_str()) {
+            parameter(report, p, out);
+        }
+    }
+    out.push_str("}\n");
+}
+
+/// The parameters that hold q* (`x_eq`): not parameters of `build()`.
+fn held_parameters<'a>(report: &'a Report) -> Vec<&'a str> {
+    let point = report.der.operating_point.as_ref();
+    point.map_or_else(Vec::new, |p| p.parameters.iter().map(String::as_str).collect())
+}
+
+/// `    "name": Parameter(value, "unit", "description"),`: model text as string literals
+/// ([`crate::embed::python_string`]).
+fn parameter(report: &Report, p: &crate::model::Param, out: &mut String) {
+    let value = report.values.get(&p.name).copied().unwrap_or(p.value);
+    let unit = if p.unit == "1" { "" } else { p.unit.as_str() };
+    let _ = writeln!(
+        out,
+        "    {}: Parameter({}, {}, {}),",
+        crate::embed::python_string(&p.name),
+        float(value),
+        crate::embed::python_string(unit),
+        crate::embed::python_string(&p.doc)
+    );
+}
+
+/// `EQUILIBRIUM`, `_static(p)` (the whole model's G and K at q* = the held parameters)
+/// and `_equilibrium(p)` (Newton's method, as symdyn's: [`EQUILIBRIUM_DOC`]).
+fn equilibrium_items(
+    report: &Report,
+    vars: &BTreeMap<String, String>,
+    eq: &Equilibrium,
+    out: &mut String,
+) {
+    out.push_str(
+        "\n# The parameters that hold the static equilibrium q*, at the values above; build() solves\n\
+         # them again for its parameters (module docs).\nEQUILIBRIUM = {\n",
+    );
+    for (_, held) in &eq.coordinates {
+        if let Some(p) = report.der.model.param(held) {
+            parameter(report, p, out);
+        }
+    }
+    let coordinates: Vec<String> = eq.coordinates.iter().map(|c| c.0.to_string()).collect();
+    let n = eq.coordinates.len();
+    let _ = write!(
+        out,
+        "}}\n# The coordinate of each, in the same order.\n_COORDINATES = {}\n\n\n\
+         def _static(p):\n\
+         \x20   \"\"\"The whole model's static load G and stiffness K = dG/dq* at q* = the EQUILIBRIUM entries of p.\"\"\"\n",
+        tuple(&coordinates)
+    );
+    bind_parameters(report, vars, out);
+    let _ = writeln!(
+        out,
+        "    eom = SimpleNamespace()\n    eom.G = np.zeros({n})\n    eom.K = np.zeros(({n}, {n}))"
+    );
+    for e in &eq.load {
+        let _ = writeln!(out, "    eom.G[{}] = {}  # {}", e.row, python(&e.expr), e.label);
+    }
+    for e in &eq.stiffness {
+        let _ = writeln!(
+            out,
+            "    eom.K[{}, {}] = {}  # {}",
+            e.row,
+            e.col,
+            python(&e.expr),
+            e.label
+        );
+    }
+    out.push_str("    return eom.G, eom.K\n");
+    out.push_str(NEWTON);
+}
+
+/// Newton's method of [`EQUILIBRIUM_DOC`] in NumPy: the same steps as symdyn's
+/// (`model_dsl::numeric::equilibrium`).
+const NEWTON: &str = r#"
+
+def _equilibrium(p):
+    """q* at the parameter values p, by Newton's method as symdyn's (module docs)."""
+    names = tuple(EQUILIBRIUM)
+
+    def at(q):
+        return _static({**p, **dict(zip(names, q.tolist()))})
+
+    def where(q):
+        return ", ".join(f"{c} = {x:.6e}" for c, x in zip(_COORDINATES, q))
+
+    def step(q, g, k, steps):
+        s = np.linalg.svd(k, compute_uv=False) if np.all(np.isfinite(k)) else np.array([np.nan])
+        if not (np.all(np.isfinite(s)) and s[0] > 0.0 and s[-1] > 1e-13 * s[0]):
+            v = np.linalg.svd(k)[2][-1] if np.all(np.isfinite(k)) else np.ones(len(names))
+            raise ValueError(
+                f"no static equilibrium: the stiffness K is singular at {where(q)} (after {steps} "
+                f"Newton steps); coordinate `{_COORDINATES[int(np.argmax(np.abs(v)))]}` has no "
+                "restoring force there"
+            )
+        return np.linalg.solve(k, g)
+
+    q = np.zeros(len(names))
+    g, k = at(q)
+    g0 = np.max(np.abs(g), initial=0.0)
+    if not np.isfinite(g0):
+        raise ValueError(f"the static load G is not finite at {where(q)}")
+    tol = 1e-10 * g0
+    converged, last, steps = g0 == 0.0, np.inf, 0
+    while steps < 50 and g0 > 0.0:
+        r = np.max(np.abs(g))
+        converged = converged or r <= tol
+        dq = step(q, g, k, steps)
+        size = np.max(np.abs(dq))
+        if converged:
+            # At the tolerance: full steps while they still shrink (the rounding floor).
+            if not size < last:
+                break
+            q, last = q - dq, size
+        else:
+            alpha = 1.0
+            while True:
+                trial = q - alpha * dq
+                try:
+                    gt, kt = at(trial)
+                except (ArithmeticError, ValueError):
+                    gt = np.array([np.nan])
+                if np.max(np.abs(gt)) < r:
+                    break
+                alpha /= 2.0
+                if alpha < 2.0 ** -30:
+                    raise ValueError(
+                        f"no static equilibrium found: G cannot be lowered below {r:.6e} (largest "
+                        f"at `{_COORDINATES[int(np.argmax(np.abs(g)))]}`) near {where(q)}"
+                    )
+            q = trial
+        g, k = at(q)
+        steps += 1
+    if not (converged or np.max(np.abs(g)) <= tol):
+        raise ValueError(
+            f"Newton's method did not converge in 50 steps: ||G||_inf = {np.max(np.abs(g)):.6e} "
+            f"(largest at `{_COORDINATES[int(np.argmax(np.abs(g)))]}`), tolerance {tol:.3e}"
+        )
+    return dict(zip(names, q.tolist()))
+"#;
+
+/// `_values(params)`: `build()`'s parameter values, checked (and q* solved for them).
+fn values(at_equilibrium: bool, out: &mut String) {
+    out.push_str(
+        "\n\ndef _values(params):\n\
+         \x20   \"\"\"PARAMETERS' values with `params` applied (a name the model lacks is a TypeError).\"\"\"\n",
+    );
+    if at_equilibrium {
+        out.push_str(
+            "    held = sorted(set(params) & set(EQUILIBRIUM))\n\
+             \x20   if held:\n\
+             \x20       raise TypeError(\n\
+             \x20           f\"{held} hold the static equilibrium q*, which build() solves for the parameters \"\n\
+             \x20           \"it is given: they are not parameters\"\n\
+             \x20       )\n",
+        );
+    }
+    out.push_str(
+        "    unknown = sorted(set(params) - set(PARAMETERS))\n\
+         \x20   if unknown:\n\
+         \x20       raise TypeError(f\"unknown parameters {unknown}; the model has {sorted(PARAMETERS)}\")\n\
+         \x20   p = {name: v.value for name, v in PARAMETERS.items()}\n\
+         \x20   p.update(params)\n",
+    );
+    if at_equilibrium {
+        out.push_str("    p.update(_equilibrium(p))\n");
+    }
+    out.push_str("    return p\n");
+}
+
+/// `var = p["name"]` for every parameter (a made variable says which parameter it is).
+fn bind_parameters(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
+    for p in &report.der.model.params {
+        let var = &vars[&p.name];
+        let _ = write!(out, "    {var} = p[{}]", string(&p.name));
+        if *var != p.name {
+            // Which parameter a made variable stands for (`e = p["é"]  # parameter é`).
+            let _ = write!(out, "  # parameter {}", crate::embed::one_line(&p.name));
         }
         out.push('\n');
     }
-    out.push_str("}\n");
 }
 
 /// A value as a Python float literal that reads back to the same `f64`.
@@ -177,20 +386,9 @@ fn build(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
     out.push_str(
         "\n\ndef build(**params):\n\
          \x20   \"\"\"The matrices at these parameters (keywords by the model's names; defaults in PARAMETERS).\"\"\"\n\
-         \x20   unknown = sorted(set(params) - set(PARAMETERS))\n\
-         \x20   if unknown:\n\
-         \x20       raise TypeError(f\"unknown parameters {unknown}; the model has {sorted(PARAMETERS)}\")\n\
-         \x20   p = {**PARAMETERS, **params}\n",
+         \x20   p = _values(params)\n",
     );
-    for p in &model.params {
-        let var = &vars[&p.name];
-        let _ = write!(out, "    {var} = p[{}]", string(&p.name));
-        if *var != p.name {
-            // Which parameter a made variable stands for (`e = p["é"]  # parameter é`).
-            let _ = write!(out, "  # parameter {}", crate::embed::one_line(&p.name));
-        }
-        out.push('\n');
-    }
+    bind_parameters(report, vars, out);
     out.push_str("    eom = SimpleNamespace()\n");
     for spec in &MATRICES {
         let shape = if spec.is_vector() {
@@ -229,9 +427,13 @@ fn build(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
          \x20   A = np.block([[np.zeros((n, n)), np.eye(n)], [-solve(eom.K), -solve(eom.C)]])\n\
          \x20   B = np.vstack([minv_e1, solve(eom.E0 - eom.C @ minv_e1)])\n\
          \x20   C = np.eye(2 * n)\n\
-         \x20   D = np.vstack([np.zeros((n, {m})), minv_e1])\n\
-         \x20   return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D)\n"
+         \x20   D = np.vstack([np.zeros((n, {m})), minv_e1])\n"
     );
+    out.push_str(if report.der.operating_point.is_some() {
+        "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D, equilibrium={k: p[k] for k in EQUILIBRIUM})\n"
+    } else {
+        "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D)\n"
+    });
 }
 
 fn footer(out: &mut String) {
