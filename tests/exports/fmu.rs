@@ -327,7 +327,7 @@ fn fmpy_sees_parameters_without_a_finite_result_refused_and_named() {
 /// validates it (the parameters holding q* are calculatedParameters); setting th0 = 0.7
 /// moves q* to `symdyn derive --equilibrium --params`'s there (1e-9) and the derivatives
 /// at a state x are that derive's A·x (1e-9 relative); setting a q* parameter, or values
-/// with no equilibrium (k1 = k3 = 0: no restoring force on x), is fmi2Error with a log line
+/// that Newton's method cannot start from (k1 = 0: no restoring force on x at q = 0), is fmi2Error with a log line
 /// that says why, and q* stays.
 #[test]
 fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
@@ -350,11 +350,7 @@ fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
     let point = changed.operating_point.clone().unwrap();
     let held: Vec<String> = point.keys().map(|c| format!("{c}_eq")).collect();
     let x = [1e-3, 2e-2, -5e-3, 0.1];
-    let runs = json!([
-        [["th0", 0.7]],
-        [["x_eq", 0.1]],
-        [["k1", 0.0], ["k3", 0.0]],
-    ]);
+    let runs = json!([[["th0", 0.7]], [["x_eq", 0.1]], [["k1", 0.0], ["k3", 1e5]],]);
     let spec = json!({ "fmu": fmu, "held": held, "x": x, "runs": runs });
     let spec_path = dir.path().join("equilibrium.json");
     std::fs::write(&spec_path, spec.to_string()).unwrap();
@@ -372,7 +368,13 @@ fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
     assert_eq!(v["problems"], json!([]), "validate_fmu");
     let runs = v["runs"].as_array().unwrap();
     let numbers = |v: &Value| -> Vec<f64> { serde_json::from_value(v.clone()).unwrap() };
-    let q_base: Vec<f64> = base.operating_point.clone().unwrap().values().copied().collect();
+    let q_base: Vec<f64> = base
+        .operating_point
+        .clone()
+        .unwrap()
+        .values()
+        .copied()
+        .collect();
 
     // th0 = 0.7: q* and ẋ = A x there.
     let th0 = &runs[0];
@@ -387,7 +389,10 @@ fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
     let want = &a * DVector::from_column_slice(&x);
     let got = DVector::from_vec(numbers(&th0["derivatives"]));
     let d = (&got - &want).amax();
-    assert!(d <= 1e-9 * want.amax(), "ẋ = {got} in the FMU, A x = {want}");
+    assert!(
+        d <= 1e-9 * want.amax(),
+        "ẋ = {got} in the FMU, A x = {want}"
+    );
     let old = DMatrix::from_fn(4, 4, |i, j| base.state_space.a[i][j]);
     let moved = (&old * DVector::from_column_slice(&x) - &want).amax();
     assert!(moved > 1e3 * d, "the old q*'s A gives other derivatives");
@@ -402,19 +407,23 @@ fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
     );
     assert_eq!(numbers(&set_q["held"]), numbers(&set_q["before"]));
 
-    // k1 = 0 still has an equilibrium (k3 holds it); k3 = 0 then leaves none.
+    // k1 = 0 leaves x no restoring force at q = 0, where Newton's method starts (as
+    // symdyn's does): refused, the old values kept; k3 = 1e5 is then set, and moves x*.
     let none = &runs[2];
-    assert_eq!(none["statuses"], json!([0, 3]), "{}", none["log"]);
+    assert_eq!(none["statuses"], json!([3, 0]), "{}", none["log"]);
     let log = none["log"].to_string();
     assert!(
-        log.contains("fmi2SetReal: k3 = 0.0 is refused: no static equilibrium")
-            && log.contains("singular")
-            && log.contains("coordinate `x`"),
+        log.contains("fmi2SetReal: k1 = 0.0 is refused: no static equilibrium")
+            && log.contains("the stiffness K is singular at x = 0.000000e0")
+            && log.contains("coordinate `x` has no restoring force there"),
         "{log}"
     );
     let ix = held.iter().position(|h| h == "x_eq").unwrap();
     let kept = numbers(&none["held"]);
-    assert!(kept[ix] != q_base[ix], "k1 = 0 moved x*: {kept:?}");
+    assert!(
+        kept[ix] > q_base[ix],
+        "k3 = 1e5 lowers the carrier: {kept:?}"
+    );
     assert!(
         none["derivatives"].as_array().is_some(),
         "the refused value leaves a model"

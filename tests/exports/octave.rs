@@ -5,9 +5,8 @@
 //! Without Octave the test fails under CI and is skipped (loudly) elsewhere.
 
 use crate::support::export::{
-    EQUILIBRIUM_MODELS, MODELS, assert_same_eigenvalues, consumer_missing,
-    derive_at_equilibrium, equilibrium_json, frf_magnitudes, json_eigenvalues, state_space,
-    write_export,
+    EQUILIBRIUM_MODELS, MODELS, assert_same_eigenvalues, consumer_missing, derive_at_equilibrium,
+    equilibrium_json, frf_magnitudes, json_eigenvalues, state_space, write_export,
 };
 use model_dsl::ParamValues;
 use model_dsl::output::Format;
@@ -113,7 +112,13 @@ fn octave_runs_the_matlab_export_and_agrees_with_symdyn() {
 /// The script `derive --equilibrium` writes for `model`, with `name = value;` edited as a
 /// user edits it, run in Octave: the eigenvalues of sys.a, eom.G and the variables
 /// holding q* (`x_eq`), one `eig`, `G` or `q NAME` line each.
-fn run_edited_script(dir: &Path, model: &str, name: &str, value: f64, held: &[String]) -> Option<String> {
+fn run_edited_script(
+    dir: &Path,
+    model: &str,
+    name: &str,
+    value: f64,
+    held: &[String],
+) -> Option<String> {
     let text = derive_at_equilibrium(dir, model, None, None, "matlab");
     let prefix = format!("{name} = ");
     let edited: Vec<String> = text
@@ -126,7 +131,11 @@ fn run_edited_script(dir: &Path, model: &str, name: &str, value: f64, held: &[St
             }
         })
         .collect();
-    assert_ne!(edited.join("\n") + "\n", text, "{model}: `{name} = …;` is a line of the script");
+    assert_ne!(
+        edited.join("\n") + "\n",
+        text,
+        "{model}: `{name} = …;` is a line of the script"
+    );
     let script = dir.join(format!("{model}.m"));
     std::fs::write(&script, edited.join("\n") + "\n").unwrap();
     let prints: Vec<String> = held

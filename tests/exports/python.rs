@@ -8,11 +8,11 @@
 
 use crate::support::export::{
     EQUILIBRIUM_MODELS, MODELS, assert_same_eigenvalues, consumer_missing, derivation,
-    derive_at_equilibrium, equilibrium_json, json_eigenvalues, operating_point_model,
-    state_space, write_export,
+    derive_at_equilibrium, equilibrium_json, json_eigenvalues, operating_point_model, state_space,
+    write_export,
 };
-use model_dsl::{ParamValues, derive_file};
 use model_dsl::output::{DeriveJson, Format, render};
+use model_dsl::{ParamValues, derive_file};
 use nalgebra::{Complex, DMatrix};
 use serde_json::Value;
 use std::path::Path;
@@ -201,7 +201,10 @@ fn assert_near(theirs: &DMatrix<f64>, ours: &DMatrix<f64>, tol: f64, what: &str)
     assert_eq!(theirs.shape(), ours.shape(), "{what}: shape");
     let scale = ours.amax().max(1.0);
     let d = (theirs - ours).amax();
-    assert!(d <= tol * scale, "{what}: differs by {d:e}\n{theirs}\n{ours}");
+    assert!(
+        d <= tol * scale,
+        "{what}: differs by {d:e}\n{theirs}\n{ours}"
+    );
 }
 
 /// The module `derive --equilibrium [--freeze F]` writes, run at a changed parameter.
@@ -254,8 +257,16 @@ fn build_solves_the_static_equilibrium_again_for_a_changed_parameter() {
             .zip(json_eigenvalues(&changed))
             .map(|(a, b)| (a - b).norm())
             .fold(0.0, f64::max);
-        assert!(moved > 1e-6, "{what}: the old q* gives other eigenvalues ({moved:e})");
-        assert_near(&matrix(&got["A"]), &rows(&changed.state_space.a), 1e-9, &what);
+        assert!(
+            moved > 1e-6,
+            "{what}: the old q* gives other eigenvalues ({moved:e})"
+        );
+        assert_near(
+            &matrix(&got["A"]),
+            &rows(&changed.state_space.a),
+            1e-9,
+            &what,
+        );
         let g = rows(std::slice::from_ref(&changed.matrices.g.numeric));
         assert_near(&matrix(&got["G"]), &g, 1e-9, &format!("{what}: G"));
         for (key, reference) in [("q", &changed), ("default_q", &base)] {
@@ -273,7 +284,10 @@ fn build_solves_the_static_equilibrium_again_for_a_changed_parameter() {
             "{what}: {refused}"
         );
         let params = got["parameters"].as_object().unwrap();
-        assert!(params.keys().all(|k| !k.ends_with("_eq")), "{what}: {params:?}");
+        assert!(
+            params.keys().all(|k| !k.ends_with("_eq")),
+            "{what}: {params:?}"
+        );
         let der = derive_file(Path::new(&operating_point_model(model))).unwrap();
         assert_eq!(params.len(), der.model.params.len(), "{what}: PARAMETERS");
         for p in &der.model.params {
@@ -307,7 +321,10 @@ fn build_of_a_frozen_module_solves_the_whole_models_equilibrium() {
     assert_same_eigenvalues(&json_eigenvalues(&frozen), &eig, 1e-9, "frozen th");
     for (p, x) in held(&whole) {
         let theirs = got["q"][&p].as_f64().unwrap();
-        assert!((theirs - x).abs() <= 1e-12, "frozen th: {p} = {theirs}, symdyn {x}");
+        assert!(
+            (theirs - x).abs() <= 1e-12,
+            "frozen th: {p} = {theirs}, symdyn {x}"
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

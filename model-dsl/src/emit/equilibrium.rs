@@ -48,9 +48,8 @@ pub fn equilibrium_items(der: &Derivation, opts: &Options) -> Result<TokenStream
          parameters `p`, whose fields named in [`PARAMETERS`] hold q*: zero at the static \
          equilibrium.",
     );
-    let stiffness_doc = doc(
-        "The whole model's stiffness K = ∂G/∂q* at the parameters `p` (Newton's Jacobian).",
-    );
+    let stiffness_doc =
+        doc("The whole model's stiffness K = ∂G/∂q* at the parameters `p` (Newton's Jacobian).");
     Ok(quote! {
         /// Coordinates of the whole model (before any `--freeze`).
         pub const N: usize = #n;

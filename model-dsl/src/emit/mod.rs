@@ -27,6 +27,7 @@
 //! (the statements of one hot function, operations counted and variables recorded while
 //! they are written), `hot` (`rhs`, `output`, `accelerations`), `cost` (the cost model),
 //! `coefficients` (`Model`'s fields and `Model::new`), `matrices` (the matrix functions),
+//! `equilibrium` (the whole model's G and K at q*, for the FMU's Newton; not in the module),
 //! `params` (`Params`), `names` (identifiers and constants), `shell` (the module and
 //! `Model`'s API), `expr` (expressions → Rust), and `support.rs`: the model-independent
 //! code (RK4, state packing, probing), written once (see [`Runtime`]).
@@ -50,8 +51,8 @@ mod support;
 mod support_tests;
 
 pub use body::Cost;
-pub use equilibrium::equilibrium_items;
 pub use cost::{Costs, costs};
+pub use equilibrium::equilibrium_items;
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;

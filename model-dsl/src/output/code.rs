@@ -101,8 +101,7 @@ pub(super) fn equilibrium<'a>(
         .collect();
     let name = |i: usize| coordinates.get(i).map_or("", |c| c.0);
     let load = |row: usize, _| MatrixKind::G.spec().entry_label(name(row), "");
-    let stiffness =
-        |row: usize, col: usize| MatrixKind::K.spec().entry_label(name(row), name(col));
+    let stiffness = |row: usize, col: usize| MatrixKind::K.spec().entry_label(name(row), name(col));
     Some(Equilibrium {
         load: matrix_entries(&point.static_load, &load, variables),
         stiffness: matrix_entries(&point.stiffness, &stiffness, variables),
@@ -176,17 +175,22 @@ pub(super) fn check(report: &Report, lang: &Language) -> Result<(), Error> {
         .collect();
     // The whole model's G and K at the operating point, labelled by its coordinates (a
     // frozen one has left the derivation's).
-    let whole = report.der.operating_point.as_ref().into_iter().flat_map(|p| {
-        let name = move |i: usize| p.coordinates.get(i).map_or("", |c| c.0.as_str());
-        [
-            (MatrixKind::G.spec(), &p.static_load),
-            (MatrixKind::K.spec(), &p.stiffness),
-        ]
-        .map(move |(spec, mat)| {
-            let label = move |i: usize, j: usize| spec.entry_label(name(i), name(j));
-            (mat, Box::new(label) as Box<dyn Fn(usize, usize) -> String>)
-        })
-    });
+    let whole = report
+        .der
+        .operating_point
+        .as_ref()
+        .into_iter()
+        .flat_map(|p| {
+            let name = move |i: usize| p.coordinates.get(i).map_or("", |c| c.0.as_str());
+            [
+                (MatrixKind::G.spec(), &p.static_load),
+                (MatrixKind::K.spec(), &p.stiffness),
+            ]
+            .map(move |(spec, mat)| {
+                let label = move |i: usize, j: usize| spec.entry_label(name(i), name(j));
+                (mat, Box::new(label) as Box<dyn Fn(usize, usize) -> String>)
+            })
+        });
     let own = MATRICES.iter().map(|spec| {
         let label = move |i: usize, j: usize| spec.model_entry_label(&report.der.model, i, j);
         (

@@ -17,7 +17,9 @@
 //! script runs in Octave so that MATLAB runs it unchanged.
 
 use super::Report;
-use super::code::{Entry, Equilibrium, Language, check, entries, equilibrium, param_comment, variables};
+use super::code::{
+    Entry, Equilibrium, Language, check, entries, equilibrium, param_comment, variables,
+};
 use crate::diagnostic::Error;
 use crate::expr::print::matlab;
 use crate::matrices::{MATRICES, MatrixSpec, equation_ascii};
@@ -249,22 +251,23 @@ fn static_equilibrium(
         .iter()
         .map(|(_, p)| {
             let value = report.values.get(*p).copied().unwrap_or(0.0);
-            format!("{} = {}", vars[*p], Style::ExactCompact.format(value))
+            format!("%   {} = {}\n", vars[*p], Style::ExactCompact.format(value))
         })
         .collect();
     let _ = write!(
         out,
         "\n%% Static equilibrium q*, solved again for the parameters above\n\
          % The matrices are those at q* (`symdyn derive --equilibrium`): G(q*) = 0 with the inputs\n\
-         % at zero, q measured from q*. symdyn found {} at the values it was\n\
-         % given; the script finds q* again as symdyn does: Newton's method on the whole model's\n\
+         % at zero, q measured from q*. symdyn found, at the values it was given:\n\
+         {}\
+         % The script finds q* again as symdyn does: Newton's method on the whole model's\n\
          % static load G and stiffness K (before any --freeze: a frozen coordinate keeps its new\n\
          % q* too), from q = 0, each step halved until ||G||_inf decreases, until\n\
          % ||G||_inf <= 1e-10 ||G(0)||_inf; then one more full step, and more while they shrink\n\
          % ||dq||_inf; at most 50 steps. A singular K or no convergence is an error naming the\n\
          % coordinate. The variables holding q* are set at the end: they are not parameters.\n\
          equilibrium.coordinates = {{{}}};\n",
-        found.join(", "),
+        found.concat(),
         eq.coordinates
             .iter()
             .map(|c| crate::embed::matlab_string(c.0))
@@ -291,9 +294,7 @@ fn static_equilibrium(
 /// `full(sparse([rows], [cols], [(entry), …], rows, cols))`: a matrix from its nonzero
 /// entries, one expression each.
 fn sparse(entries: &[Entry], rows: usize, cols: usize) -> String {
-    let list = |f: &dyn Fn(&Entry) -> String| {
-        entries.iter().map(f).collect::<Vec<_>>().join(", ")
-    };
+    let list = |f: &dyn Fn(&Entry) -> String| entries.iter().map(f).collect::<Vec<_>>().join(", ");
     format!(
         "full(sparse([{}], [{}], [{}], {rows}, {cols}))",
         list(&|e| (e.row + 1).to_string()),

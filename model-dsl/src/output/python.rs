@@ -198,7 +198,9 @@ fn names(report: &Report, out: &mut String) {
 /// The parameters that hold q* (`x_eq`): not parameters of `build()`.
 fn held_parameters<'a>(report: &'a Report) -> Vec<&'a str> {
     let point = report.der.operating_point.as_ref();
-    point.map_or_else(Vec::new, |p| p.parameters.iter().map(String::as_str).collect())
+    point.map_or_else(Vec::new, |p| {
+        p.parameters.iter().map(String::as_str).collect()
+    })
 }
 
 /// `    "name": Parameter(value, "unit", "description"),`: model text as string literals
@@ -248,7 +250,13 @@ fn equilibrium_items(
         "    eom = SimpleNamespace()\n    eom.G = np.zeros({n})\n    eom.K = np.zeros(({n}, {n}))"
     );
     for e in &eq.load {
-        let _ = writeln!(out, "    eom.G[{}] = {}  # {}", e.row, python(&e.expr), e.label);
+        let _ = writeln!(
+            out,
+            "    eom.G[{}] = {}  # {}",
+            e.row,
+            python(&e.expr),
+            e.label
+        );
     }
     for e in &eq.stiffness {
         let _ = writeln!(
