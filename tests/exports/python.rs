@@ -326,5 +326,27 @@ fn build_of_a_frozen_module_solves_the_whole_models_equilibrium() {
             "frozen th: {p} = {theirs}, symdyn {x}"
         );
     }
+    // k1 = 0 leaves x no restoring force at q = 0, where Newton's method starts: a
+    // ValueError that names the coordinate, as symdyn's error does.
+    let module = dir.join("hanging_carrier_th.py");
+    let out = Command::new(&python)
+        .arg("-c")
+        .arg(format!(
+            "import importlib.util\n\
+             spec = importlib.util.spec_from_file_location('m', {:?})\n\
+             m = importlib.util.module_from_spec(spec)\nspec.loader.exec_module(m)\n\
+             m.build(k1=0.0)\n",
+            module.display().to_string()
+        ))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "build(k1=0.0) succeeded");
+    assert!(
+        stderr.contains(
+            "ValueError: no static equilibrium: the stiffness K is singular at x = 0.000000e+00"
+        ) && stderr.contains("coordinate `x` has no restoring force there"),
+        "{stderr}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
