@@ -520,10 +520,11 @@ fn solve_stiffness<const N: usize>(k: &[[f64; N]; N], g: &[f64; N]) -> Result<[f
         }
         a.swap(c, pivot);
         b.swap(c, pivot);
+        let row = a[c];
         for i in c + 1..N {
-            let f = a[i][c] / a[c][c];
-            for j in c..N {
-                a[i][j] -= f * a[c][j];
+            let f = a[i][c] / row[c];
+            for (x, r) in a[i][c..].iter_mut().zip(&row[c..]) {
+                *x -= f * r;
             }
             b[i] -= f * b[c];
         }
