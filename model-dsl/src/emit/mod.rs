@@ -27,6 +27,7 @@
 //! (the statements of one hot function, operations counted and variables recorded while
 //! they are written), `hot` (`rhs`, `output`, `accelerations`), `cost` (the cost model),
 //! `coefficients` (`Model`'s fields and `Model::new`), `matrices` (the matrix functions),
+//! `equilibrium` (the whole model's G and K at q*, for the FMU's Newton; not in the module),
 //! `params` (`Params`), `names` (identifiers and constants), `shell` (the module and
 //! `Model`'s API), `expr` (expressions → Rust), and `support.rs`: the model-independent
 //! code (RK4, state packing, probing), written once (see [`Runtime`]).
@@ -35,6 +36,7 @@ mod body;
 mod coefficients;
 mod cost;
 mod doc;
+mod equilibrium;
 mod expr;
 mod hot;
 mod matrices;
@@ -53,6 +55,7 @@ mod support_tests;
 use cost::Costs;
 #[cfg(test)]
 use cost::costs;
+pub use equilibrium::equilibrium_items;
 
 use crate::derivation::Derivation;
 use crate::diagnostic::Error;
