@@ -7,10 +7,13 @@ symdyn's eigenvalues and FRF peaks) and does the same work per sample in NumPy:
 
     A = [0, I; -M^-1 K, -M^-1 C],  B = [M^-1 E1; M^-1 (E0 - C M^-1 E1)]
     eigenvalues: numpy.linalg.eigvals(A)
-    FRF: x = numpy.linalg.solve(j w I - A, B w) per frequency, H = x[output]; its peak
+    FRF: x = numpy.linalg.solve(j w I - A, B w) per frequency, H = x[output]; its peak:
+    the grid's largest |H|, refined between its grid neighbours by golden-section search in
+    log-frequency (60 steps, as symdyn's peak finder; an end of the grid stays)
 
 It first checks its numbers against symdyn's (eigenvalues 1e-8 relative to |lambda|max,
-peak frequency equal, peak magnitude 1e-9 relative), then times the whole loop over the
+peak frequency 1e-6 relative (the top of a resonance is flat: |H| there moves by 1e-16
+over 1e-8 of the frequency), peak magnitude 1e-9 relative), then times the whole loop over the
 samples `--repeat` times and prints the best and the median in ms. `--batched` also
 times a variant that stacks the frequencies into one numpy.linalg.solve call.
 
@@ -38,14 +41,47 @@ def state_space(s):
     return a, b
 
 
+def golden_max(lo, hi, f):
+    """The maximum of a unimodal f on [lo, hi] by 60 golden-section steps: (argmax, max)."""
+    r = (5 ** 0.5 - 1) / 2
+    x1, x2 = hi - r * (hi - lo), lo + r * (hi - lo)
+    m1, m2 = f(x1), f(x2)
+    for _ in range(60):
+        if m1 < m2:
+            lo, x1, m1 = x1, x2, m2
+            x2 = lo + r * (hi - lo)
+            m2 = f(x2)
+        else:
+            hi, x2, m2 = x2, x1, m1
+            x1 = hi - r * (hi - lo)
+            m1 = f(x1)
+    return (x1, m1) if m1 > m2 else (x2, m2)
+
+
+def refined(a, bw, outputs, freqs, mag, best):
+    """Each output's grid peak refined between its grid neighbours (module docs)."""
+    eye = np.eye(a.shape[0])
+    peaks = []
+    for j, i in enumerate(best):
+        f, m = freqs[i], mag[i, j]
+        if 0 < i < len(freqs) - 1:
+            def at(log_f):
+                w = 2 * np.pi * np.exp(log_f)
+                return abs(np.linalg.solve(1j * w * eye - a, bw)[outputs[j]])
+            x, top = golden_max(np.log(freqs[i - 1]), np.log(freqs[i + 1]), at)
+            if top >= m:
+                f, m = np.exp(x), top
+        peaks.append((f, m))
+    return peaks
+
+
 def frf_peaks(a, bw, omegas, outputs, freqs):
     eye = np.eye(a.shape[0])
     h = np.empty((len(omegas), len(outputs)), dtype=complex)
     for i, w in enumerate(omegas):
         h[i] = np.linalg.solve(1j * w * eye - a, bw)[outputs]
     mag = np.abs(h)
-    best = mag.argmax(axis=0)
-    return [(freqs[i], mag[i, j]) for j, i in enumerate(best)]
+    return refined(a, bw, outputs, freqs, mag, mag.argmax(axis=0))
 
 
 def frf_peaks_batched(a, bw, omegas, outputs, freqs):
@@ -53,8 +89,7 @@ def frf_peaks_batched(a, bw, omegas, outputs, freqs):
     lhs = 1j * omegas[:, None, None] * eye - a
     x = np.linalg.solve(lhs, np.broadcast_to(bw, (len(omegas), len(bw)))[..., None])[..., 0]
     mag = np.abs(x[:, outputs])
-    best = mag.argmax(axis=0)
-    return [(freqs[i], mag[i, j]) for j, i in enumerate(best)]
+    return refined(a, bw, outputs, freqs, mag, mag.argmax(axis=0))
 
 
 def one_sample(s, plan, frf):
@@ -75,7 +110,7 @@ def check(data, plan, frf):
         err = max(np.abs(eig - l).min() for l in theirs) / scale
         worst_eig = max(worst_eig, err)
         for (f, mag), (tf, tmag) in zip(peaks, s["peaks"]):
-            if f != tf:
+            if abs(f - tf) > 1e-6 * tf:
                 sys.exit(f"sample {index}: NumPy's peak at {f} Hz, symdyn's at {tf} Hz")
             worst_peak = max(worst_peak, abs(mag - tmag) / abs(tmag))
         if worst_eig > 1e-8 or worst_peak > 1e-9:

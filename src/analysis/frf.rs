@@ -529,6 +529,36 @@ pub fn peaks(freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
         .collect()
 }
 
+/// The FRF peak (frequency, |H|) of each output in `outputs` (columns of `mag`, the
+/// magnitudes of `frf`'s response on the grid `freqs_hz`): the grid's largest magnitude
+/// ([`peaks`]), refined between its grid neighbours by golden-section search, on the modal
+/// form where `modal` is given and accurate ([`refine_peaks_modal`]), else by Hessenberg
+/// solves ([`refine_peaks`]). `None` for an output whose response is zero.
+///
+/// The one peak finder of `analyze`, `sweep` and `calibrate`, so that a model's FRF peak is
+/// the same number in each: outputs left out of `outputs` are not refined, and the others
+/// are refined exactly as if every output were (the searches of one output do not depend
+/// on another's).
+pub fn find_peaks(
+    frf: &HessenbergFrf,
+    modal: Option<&ModalFrf>,
+    freqs_hz: &[f64],
+    mag: &DMatrix<f64>,
+    outputs: &[usize],
+) -> Vec<Option<(f64, f64)>> {
+    let mut all = peaks(freqs_hz, mag);
+    for (j, peak) in all.iter_mut().enumerate() {
+        if !outputs.contains(&j) {
+            *peak = None;
+        }
+    }
+    match modal {
+        Some(m) => refine_peaks_modal(frf, m, freqs_hz, mag, &mut all),
+        None => refine_peaks(frf, freqs_hz, &mut all),
+    }
+    outputs.iter().map(|&j| all[j]).collect()
+}
+
 /// Refines each grid peak of [`peaks`] to the true maximum of |H(jω)| between the grid
 /// neighbours, by golden-section search in log-frequency (the magnitude near a resonance
 /// is unimodal on that bracket). Peaks at the ends of the grid stay as they are.

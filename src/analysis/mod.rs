@@ -392,11 +392,9 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         .response(&freqs)
         .ok_or_else(|| frf_singular(ss, &eig, plan.frf_f_min, plan.frf_f_max))?;
     let mag = h.map(|c| c.norm());
-    let mut peaks = frf::peaks(&freqs, &mag);
-    match decomposition.and_then(|d| frf::ModalFrf::new(ss, &weights, &d)) {
-        Some(m) => frf::refine_peaks_modal(&reduced, &m, &freqs, &mag, &mut peaks),
-        None => frf::refine_peaks(&reduced, &freqs, &mut peaks),
-    }
+    let modal = decomposition.and_then(|d| frf::ModalFrf::new(ss, &weights, &d));
+    let all: Vec<usize> = (0..mag.ncols()).collect();
+    let peaks = frf::find_peaks(&reduced, modal.as_ref(), &freqs, &mag, &all);
     let frf = FrfResult {
         freqs_hz: freqs,
         mag,

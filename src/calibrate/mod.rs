@@ -450,9 +450,7 @@ fn frf_peak_row(
         .response(&freqs)
         .ok_or_else(singular)?
         .map(|c| c.norm());
-    let mut peaks = frf::peaks(&freqs, &mag);
-    frf::refine_peaks(&reduced, &freqs, &mut peaks);
-    let (f, _) = peaks[j].ok_or_else(singular)?;
+    let (f, _) = frf::find_peaks(&reduced, None, &freqs, &mag, &[j])[0].ok_or_else(singular)?;
     let omega = std::f64::consts::TAU * f;
     let (_, d_omega) = crate::analysis::sensitivity::peak_derivatives(ss, dss, &weights, j, omega)
         .ok_or_else(singular)?;

@@ -8,8 +8,10 @@
 //! max_re     = max Re λ                          [1/s]
 //! min_zeta   = min over λ ≠ 0 of −Re λ / |λ|
 //! f1_hz      = min over λ ≠ 0 of |λ| / 2π        [Hz]
-//! OUT_peak_hz, OUT_peak_mag: the largest |H| of output OUT on the spec's log grid, with
-//!              H = C (jωI − A)⁻¹ B w + D w for the inputs w (in phase, amplitude 1)
+//! OUT_peak_hz, OUT_peak_mag: the largest |H| of output OUT, with
+//!              H = C (jωI − A)⁻¹ B w + D w for the inputs w (in phase, amplitude 1): the
+//!              spec's log grid's largest, refined between its neighbours by the peak
+//!              finder `analyze` uses (`frf::find_peaks`), so the two report one number
 //! CASE_OUT_rms, CASE_OUT_peak: optional, RMS and max |y| of output OUT in a study case,
 //!              as `symdyn analyze` computes them ([`time_domain`])
 //! ```
@@ -252,12 +254,15 @@ pub fn evaluate(
         .fold(f64::INFINITY, f64::min);
     let mut peaks = Vec::new();
     if !plan.outputs.is_empty() {
-        let h = frf::response(&ss, &plan.weights, &plan.freqs).ok_or(SampleError::FrfSingular)?;
-        for &j in &plan.outputs {
-            let (i, m) = (0..h.nrows())
-                .map(|i| (i, h[(i, j)].norm()))
-                .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
-            peaks.push((plan.freqs[i], m));
+        let reduced = frf::HessenbergFrf::new(&ss, &plan.weights);
+        let mag = reduced
+            .response(&plan.freqs)
+            .ok_or(SampleError::FrfSingular)?
+            .map(|h| h.norm());
+        let found = frf::find_peaks(&reduced, None, &plan.freqs, &mag, &plan.outputs);
+        for (&j, peak) in plan.outputs.iter().zip(found) {
+            // A zero response has no peak: the CSV keeps the grid's first frequency and 0.
+            peaks.push(peak.unwrap_or_else(|| grid_max(&plan.freqs, &mag, j)));
         }
     }
     let time = match &plan.time_domain {
@@ -271,6 +276,14 @@ pub fn evaluate(
         peaks,
         time,
     })
+}
+
+/// The grid point of the largest magnitude of output `j` (the first of equal ones).
+fn grid_max(freqs: &[f64], mag: &nalgebra::DMatrix<f64>, j: usize) -> (f64, f64) {
+    let (i, m) = (0..mag.nrows())
+        .map(|i| (i, mag[(i, j)]))
+        .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+    (freqs[i], m)
 }
 
 /// Every sample's metrics, in sample order, on rayon's threads (all cores); `tick` is

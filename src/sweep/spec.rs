@@ -19,7 +19,7 @@
 //! label = "clayey soil (Thailand), 55 %"
 //! values = { kc = 16.03e3, kphi = 1262.53e3, n = 0.7 }
 //!
-//! [frf]                    # optional: FRF peaks of these outputs
+//! [frf]                    # optional: FRF peaks of these outputs (refined as analyze does)
 //! inputs = ["q1", "q2"]    # driven together, in phase, amplitude 1
 //! outputs = ["zt"]
 //! f_min = 0.1

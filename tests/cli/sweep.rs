@@ -15,7 +15,9 @@ fn oscillator() -> model_dsl::numeric::parametric::ParametricSystem {
 }
 
 /// m λ² + c λ + k = 0: max Re λ = −c/2m (underdamped), f_n = √(k/m)/2π, ζ = c/(2√(km));
-/// |H(jω)| = |k + jcω| / |k − mω² + jcω|, its largest value on the same log grid.
+/// |H(jω)| = |k + jcω| / |k − mω² + jcω|, whose maximum is at ω/ω_n = √((√(1 + 8ζ²) − 1)
+/// / (4ζ²)) (the transmissibility's peak): the sweep's peak is that maximum, not the largest
+/// value on its grid (the frequency to 1e-7: the top is flat; the height to 1e-12).
 #[test]
 fn grid_samples_match_the_closed_form() {
     let spec = read_spec(Path::new("tests/fixtures/sweep_oscillator.grid.toml")).unwrap();
@@ -33,23 +35,19 @@ fn grid_samples_match_the_closed_form() {
         assert!((r.f1_hz - fn_).abs() < 1e-12 * fn_);
         let zeta = c / (2.0 * (k * m).sqrt());
         assert!((r.min_zeta - zeta).abs() < 1e-12);
-        let grid: Vec<f64> = (0..300)
-            .map(|i| (0.1f64.ln() + (10.0f64.ln() - 0.1f64.ln()) * i as f64 / 299.0).exp())
-            .collect();
         let mag = |f: f64| {
             let w = std::f64::consts::TAU * f;
             (k * k + c * c * w * w).sqrt() / ((k - m * w * w).powi(2) + c * c * w * w).sqrt()
         };
-        let (fp, hp) = grid
-            .iter()
-            .map(|&f| (f, mag(f)))
-            .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-        assert!(
-            (r.peaks[0].0 - fp).abs() < 1e-12 * fp,
-            "{} vs {fp}",
-            r.peaks[0].0
-        );
-        assert!((r.peaks[0].1 - hp).abs() < 1e-9 * hp);
+        let fp = fn_ * (((1.0 + 8.0 * zeta * zeta).sqrt() - 1.0) / (4.0 * zeta * zeta)).sqrt();
+        let hp = mag(fp);
+        let (f, h) = r.peaks[0];
+        assert!((f - fp).abs() < 1e-7 * fp, "{f} vs {fp}");
+        assert!((h - hp).abs() < 1e-12 * hp, "{h} vs {hp}");
+        // Between grid points: the grid's largest value is lower.
+        let grid = symdyn::analysis::frf::log_space(0.1, 10.0, 300);
+        let on_grid = grid.iter().map(|&f| mag(f)).fold(0.0, f64::max);
+        assert!(on_grid < hp * (1.0 - 1e-9), "{on_grid} vs {hp}");
     }
     // Grid order: the first parameter slowest.
     let ks: Vec<f64> = list.iter().map(|s| s.values["k"]).collect();

@@ -2,7 +2,8 @@
 //! planter's worked example (`models/shallot_planter.sweep.toml`, FRF of zt, z1, z2 to
 //! q1..q4), exported by `sweep::export` and recomputed by `tools/numpy_sweep_bench.py
 //! --check-only` (A and B built in NumPy, `numpy.linalg.eigvals`, `numpy.linalg.solve` per
-//! frequency): eigenvalues to 1e-8 of |λ|max, peak frequencies equal, peak magnitudes to
+//! frequency, each peak refined by golden-section search between its grid neighbours):
+//! eigenvalues to 1e-8 of |λ|max, peak frequencies to 1e-6, peak magnitudes to
 //! 1e-9 relative. The interpreter is `SYMDYN_PYTHON` (`.ci/run`'s venv), else `python3`;
 //! without NumPy the test fails under CI and is skipped (loudly) elsewhere.
 

@@ -230,3 +230,116 @@ fn the_response_is_the_same_bytes_on_any_number_of_threads() {
         assert_eq!(bits(&one), bits(&three));
     }
 }
+
+/// |H_j(jω)| for the input weights `w` from A and B as `derive --format json` prints them
+/// (C = I, D = 0 on the states), by a fresh dense complex LU of (jωI − A) (nalgebra's, not
+/// symdyn's Hessenberg solve).
+fn dense_magnitude(a: &nalgebra::DMatrix<f64>, bw: &DVector<f64>, j: usize, f: f64) -> f64 {
+    let s = Complex::new(0.0, std::f64::consts::TAU * f);
+    let mut m = a.map(|x| Complex::new(-x, 0.0));
+    for i in 0..a.nrows() {
+        m[(i, i)] += s;
+    }
+    m.lu().solve(&bw.map(|x| Complex::new(x, 0.0))).unwrap()[j].norm()
+}
+
+/// The maximum of |H_j| near `f0` by an independent golden-section search: a scan of 4000
+/// log-spaced points from 0.1 to 20 Hz brackets the largest, then 200 golden steps on the
+/// frequency itself (not its logarithm, as symdyn searches).
+fn golden_peak(a: &nalgebra::DMatrix<f64>, bw: &DVector<f64>, j: usize) -> (f64, f64) {
+    let h = |f: f64| dense_magnitude(a, bw, j, f);
+    let scan: Vec<f64> = (0..4000)
+        .map(|i| 0.1 * (200f64).powf(i as f64 / 3999.0))
+        .collect();
+    let i = (0..scan.len())
+        .max_by(|&x, &y| h(scan[x]).total_cmp(&h(scan[y])))
+        .unwrap();
+    let (mut lo, mut hi) = (scan[i.max(1) - 1], scan[(i + 1).min(scan.len() - 1)]);
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..200 {
+        let (x1, x2) = (hi - r * (hi - lo), lo + r * (hi - lo));
+        if h(x1) < h(x2) { lo = x1 } else { hi = x2 }
+    }
+    let f = (lo + hi) / 2.0;
+    (f, h(f))
+}
+
+/// Issue 20, point 7: `sweep` and `analyze` report the same FRF peak of every coordinate
+/// of the half car (sample 0 of `half_car.peaks.sweep.toml` is the defaults, its grid that
+/// of `half_car.peaks.study.toml`): the same number to the last digit (the CSV and
+/// summary.json print every digit, report.md its display digits), and both the maximum that an
+/// independent golden-section search finds on |H(jω)| from `derive --format json`'s A and
+/// B, to 1e-9 relative.
+#[test]
+fn sweep_and_analyze_report_one_peak_the_independent_search_finds() {
+    use crate::support::cli::symdyn_ok;
+    let model = "tests/fixtures/operating_point/half_car.sdm";
+    let dir = tempfile::tempdir().unwrap();
+    let (sweep, report) = (dir.path().join("sweep"), dir.path().join("report"));
+    let spec = "tests/fixtures/operating_point/half_car.peaks.sweep.toml";
+    symdyn_ok(&[
+        "sweep".as_ref(),
+        model.as_ref(),
+        "--spec".as_ref(),
+        spec.as_ref(),
+        "--out".as_ref(),
+        sweep.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let study = "tests/fixtures/operating_point/half_car.peaks.study.toml";
+    symdyn_ok(&[
+        "analyze".as_ref(),
+        model.as_ref(),
+        "--study".as_ref(),
+        study.as_ref(),
+        "--out".as_ref(),
+        report.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let csv = std::fs::read_to_string(sweep.join("sweep.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row0: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("summary.json")).unwrap())
+            .unwrap();
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    let derived = crate::support::cli::symdyn_ok(&["derive", model, "--format", "json"]);
+    let json: model_dsl::output::DeriveJson = serde_json::from_slice(&derived.stdout).unwrap();
+    let rows = |m: &Vec<Vec<f64>>| nalgebra::DMatrix::from_fn(m.len(), m[0].len(), |i, j| m[i][j]);
+    let (a, b) = (rows(&json.state_space.a), rows(&json.state_space.b));
+    let bw = &b * DVector::from_element(b.ncols(), 1.0);
+    for (j, name) in ["z", "th", "zf", "zr"].iter().enumerate() {
+        let column = |suffix: &str| {
+            let k = header
+                .iter()
+                .position(|h| *h == format!("{name}_{suffix}"))
+                .unwrap();
+            row0[k].parse::<f64>().unwrap()
+        };
+        let (f_sweep, h_sweep) = (column("peak_hz"), column("peak_mag"));
+        let f_analyze = summary["frf_peak_hz"][name].as_f64().unwrap();
+        assert_eq!(
+            f_sweep, f_analyze,
+            "{name}: sweep {f_sweep} Hz, analyze {f_analyze} Hz"
+        );
+        let printed = format!(
+            "| `{name}` | {} |",
+            model_dsl::number_style::Style::Display.format(f_sweep)
+        );
+        assert!(md.contains(&printed), "{printed}\n{md}");
+        let (f_ref, h_ref) = golden_peak(&a, &bw, j);
+        eprintln!(
+            "{name}: sweep {f_sweep} {h_sweep}, reference {f_ref} {h_ref}, {:e} {:e}",
+            (f_sweep - f_ref) / f_ref,
+            (h_sweep - h_ref) / h_ref
+        );
+        assert!(
+            (f_sweep - f_ref).abs() <= 1e-9 * f_ref,
+            "{name}: {f_sweep} vs {f_ref} Hz"
+        );
+        assert!(
+            (h_sweep - h_ref).abs() <= 1e-9 * h_ref,
+            "{name}: |H| {h_sweep} vs {h_ref}"
+        );
+    }
+}

@@ -365,6 +365,11 @@ impl Expr {
                 term
             });
         }
+        if out.len() >= 2
+            && let Some(fewer) = pythagoras(&out)
+        {
+            return Expr::add(fewer);
+        }
         match out.len() {
             0 => Expr::zero(),
             1 => out.pop().unwrap(),
@@ -662,6 +667,79 @@ impl Expr {
             Node::Add(_) => 5,
         }
     }
+}
+
+/// A factor `sin(x)^2` or `cos(x)^2` of a term of a sum: where, which, and x.
+struct Square<'a> {
+    term: usize,
+    factor: usize,
+    func: Func,
+    arg: &'a Expr,
+}
+
+/// The squares `sin(x)^2`, `cos(x)^2` among the factors of `terms`.
+fn squares(terms: &[Expr]) -> SmallVec<[Square<'_>; 4]> {
+    let mut found = SmallVec::new();
+    for (term, t) in terms.iter().enumerate() {
+        for (factor, f) in t.rest_factors().iter().enumerate() {
+            if let Node::Pow(b, e) = f.node()
+                && let Node::Fn(func @ (Func::Sin | Func::Cos), arg) = b.node()
+                && e.as_num().and_then(Num::as_integer) == Some(2)
+            {
+                found.push(Square {
+                    term,
+                    factor,
+                    func: *func,
+                    arg,
+                });
+            }
+        }
+    }
+    found
+}
+
+/// The factors of `t` but its coefficient and its factor at `skip` (of `rest_factors`).
+fn factors_but(t: &Expr, skip: usize) -> impl Iterator<Item = &Expr> + Clone {
+    let fs = t.rest_factors();
+    fs[..skip].iter().chain(&fs[skip + 1..])
+}
+
+/// Rule `add-pythagoras`: the terms of a canonical sum with each pair
+/// `c*r*sin(x)^2 + c*r*cos(x)^2` (the same coefficient c and other factors r) replaced by
+/// `c*r`; `None` if there is no such pair (the sum is kept as it is).
+fn pythagoras(terms: &[Expr]) -> Option<Vec<Expr>> {
+    let found = squares(terms);
+    if !found.iter().any(|s| s.func == Func::Sin) || !found.iter().any(|s| s.func == Func::Cos) {
+        return None;
+    }
+    let mut used = vec![false; terms.len()];
+    let mut joined = Vec::new();
+    for s in found.iter().filter(|s| s.func == Func::Sin) {
+        if used[s.term] {
+            continue;
+        }
+        let (t, rest) = (&terms[s.term], factors_but(&terms[s.term], s.factor));
+        let partner = found.iter().find(|c| {
+            c.func == Func::Cos
+                && !used[c.term]
+                && c.term != s.term
+                && c.arg == s.arg
+                && terms[c.term].coefficient() == t.coefficient()
+                && factors_but(&terms[c.term], c.factor).eq(rest.clone())
+        });
+        if let Some(c) = partner {
+            used[s.term] = true;
+            used[c.term] = true;
+            joined.push(Expr::mul(
+                std::iter::once(Expr::num(t.coefficient())).chain(rest.cloned()),
+            ));
+        }
+    }
+    if joined.is_empty() {
+        return None;
+    }
+    joined.extend((0..terms.len()).filter(|&i| !used[i]).map(|i| terms[i].clone()));
+    Some(joined)
 }
 
 /// Order of the terms of a sum, ignoring numeric coefficients: fewer factors first, then

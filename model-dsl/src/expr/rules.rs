@@ -8,6 +8,7 @@
 //! | `add-collect` | `2*a + 3*a → 5*a` | [`Expr::add`](super::Expr::add) |
 //! | `add-cancel` | `a - a → 0` | [`Expr::add`](super::Expr::add) |
 //! | `add-sort` | terms in `term_order` | [`Expr::add`](super::Expr::add) |
+//! | `add-pythagoras` | `a*sin(x)^2 + a*cos(x)^2 + b → a + b` (the same coefficient and other factors) | [`Expr::add`](super::Expr::add) |
 //! | `mul-flatten` | `(a*b)*c → a*b*c` | [`Expr::mul`](super::Expr::mul) |
 //! | `mul-fold` | `2*3 → 6`, `1/2*2 → 1` | [`Expr::mul`](super::Expr::mul) |
 //! | `mul-one` | `1*a → a` | [`Expr::mul`](super::Expr::mul) |
@@ -80,6 +81,28 @@ mod tests {
             t(Expr::add([Expr::mul([v("a"), v("b")]), v("c"), i(1)])),
             "c + a*b + 1"
         );
+    }
+    #[test]
+    fn add_pythagoras() {
+        let sq = |f: Func, x: Expr| Expr::func(f, x).powi(2);
+        assert!(Expr::add([sq(Func::Sin, v("x")), sq(Func::Cos, v("x"))]).is_one());
+        // With a common factor, inside a sum; the like terms it makes are then collected.
+        let a_sin = Expr::mul([i(3), v("a"), sq(Func::Sin, v("x"))]);
+        let a_cos = Expr::mul([i(3), v("a"), sq(Func::Cos, v("x"))]);
+        assert_eq!(t(Expr::add([a_sin.clone(), a_cos.clone(), v("b")])), "3*a + b");
+        assert_eq!(t(Expr::add([a_sin.clone(), a_cos.clone(), v("a")])), "4*a");
+        // Not an identity: other arguments, coefficients or factors, or other powers.
+        let y_cos = Expr::mul([i(3), v("a"), sq(Func::Cos, v("y"))]);
+        let b_cos = Expr::mul([i(3), v("b"), sq(Func::Cos, v("x"))]);
+        let two_cos = Expr::mul([i(2), v("a"), sq(Func::Cos, v("x"))]);
+        for other in [y_cos, b_cos, two_cos] {
+            assert_eq!(t(Expr::add([a_sin.clone(), other])).matches(" + ").count(), 1);
+        }
+        let cubes = Expr::add([
+            Expr::func(Func::Sin, v("x")).powi(3),
+            Expr::func(Func::Cos, v("x")).powi(3),
+        ]);
+        assert_eq!(t(cubes).matches(" + ").count(), 1);
     }
     #[test]
     fn mul_flatten() {

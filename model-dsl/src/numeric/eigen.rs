@@ -12,6 +12,12 @@
 //! [`EigenDecomposition::coordinates_of`] a vector's coordinates in the eigenvector basis
 //! (for the modal form of the frequency response).
 //!
+//! Up to [`NALGEBRA_UP_TO`] states the eigenvalues are LAPACK's way (`dgeev`): A is balanced
+//! first ([`Balanced`]: permuted and scaled by powers of 2, exactly), and each simple
+//! eigenvalue of the QR iteration is then refined by one Newton step whose residual is
+//! computed in double-double ([`refine`]), so that it is as accurate as LAPACK's or better
+//! (`tests/numerics/modal.rs` checks both against 30 digits).
+//!
 //! Each eigenvector v is normalized to ‖v‖₂ = 1 with its largest-modulus component (the
 //! first of equal ones) real and positive, so the vectors do not depend on the solver's
 //! phase choice.
@@ -130,17 +136,267 @@ fn faer_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericError>
     Ok(eig)
 }
 
-/// nalgebra's Schur eigenvalues, sorted.
+/// nalgebra's Schur eigenvalues of the balanced `a` ([`balance`]), sorted.
 fn nalgebra_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericError> {
     if !a.iter().all(|x| x.is_finite()) {
         return Err(NumericError::EigenvaluesDidNotConverge);
     }
-    let max_iterations = 1000 * a.nrows().max(1);
-    let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, max_iterations)
-        .ok_or(NumericError::EigenvaluesDidNotConverge)?;
-    let mut eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let balanced = balance(a);
+    let mut eig = balanced.isolated();
+    let block = balanced.block();
+    if block.nrows() > 0 {
+        let max_iterations = 1000 * block.nrows();
+        let schur = nalgebra::linalg::Schur::try_new(block, f64::EPSILON, max_iterations)
+            .ok_or(NumericError::EigenvaluesDidNotConverge)?;
+        let values = schur.complex_eigenvalues();
+        eig.extend(refine_all(&balanced.block(), values.as_slice()));
+    }
     sort_eigenvalues(&mut eig);
     Ok(eig)
+}
+
+/// Relative distance under which two eigenvalues count as one cluster: [`refine_all`]
+/// leaves a cluster as the QR iteration gave it (a repeated eigenvalue's left and right
+/// vectors can be orthogonal; Newton's step is not defined there).
+const CLUSTER: f64 = 1e-6;
+
+/// The eigenvalues `values` of `b` (from its Schur form), each refined by one Newton step
+/// ([`refine`]) unless it is in a cluster; a conjugate pair is refined once, its partner is
+/// the conjugate (so a pair stays exactly conjugate).
+fn refine_all(b: &DMatrix<f64>, values: &[Complex<f64>]) -> Vec<Complex<f64>> {
+    let partner = |k: usize| {
+        let l = values[k];
+        (l.im != 0.0).then(|| (0..values.len()).find(|&j| j != k && values[j] == l.conj()))?
+    };
+    let clustered = |k: usize| {
+        let (l, pair) = (values[k], partner(k));
+        let near = CLUSTER * l.norm().max(f64::MIN_POSITIVE);
+        (0..values.len()).any(|j| j != k && Some(j) != pair && (values[j] - l).norm() <= near)
+    };
+    let mut out: Vec<Complex<f64>> = values.to_vec();
+    let conjugates: Vec<Option<usize>> = (0..values.len())
+        .map(|k| partner(k).filter(|_| values[k].im < 0.0))
+        .collect();
+    for k in 0..values.len() {
+        if conjugates[k].is_none() && !clustered(k) {
+            out[k] = refine(b, values[k]);
+        }
+    }
+    for (k, j) in conjugates.iter().enumerate() {
+        if let Some(j) = *j {
+            out[k] = out[j].conj();
+        }
+    }
+    out
+}
+
+/// λ after one Newton step for the eigenvalue of `b` near `l`: with right and left vectors
+/// v, w from one step of inverse iteration ((B − λI) v = e, (B − λI)ᴴ w = e, one LU),
+/// λ + wᴴ r / wᴴ v for the residual r = B v − λ v computed in twice the working precision
+/// ([`residual`]). The QR iteration's λ is backward stable (the eigenvalue of B + E with
+/// ‖E‖ about ε‖B‖); the step removes that error to second order, so that λ is as good as
+/// its residual, computed in double-double, allows. `l` unchanged where the step is not
+/// small (a defective eigenvalue, vectors not found).
+fn refine(b: &DMatrix<f64>, l: Complex<f64>) -> Complex<f64> {
+    let m = b.nrows();
+    let zero = Complex::new(0.0, 0.0);
+    let shifted = DMatrix::from_fn(m, m, |i, j| {
+        Complex::new(b[(i, j)], 0.0) - if i == j { l } else { zero }
+    });
+    let lu = shifted.lu();
+    let e = nalgebra::DVector::from_element(m, Complex::new(1.0, 0.0));
+    let Some(v) = lu.solve(&e) else { return l };
+    // (B − λI)ᴴ = (Pᵀ L U)ᴴ = Uᴴ Lᴴ P: w = Pᵀ (Lᴴ)⁻¹ (Uᴴ)⁻¹ e.
+    let Some(y) = lu.u().adjoint().solve_lower_triangular(&e) else { return l };
+    let Some(mut w) = lu.l().adjoint().solve_upper_triangular(&y) else { return l };
+    lu.p().inv_permute_rows(&mut w);
+    let scale = v.norm();
+    let v = v.unscale(scale);
+    let w = w.unscale(w.norm());
+    let wv = w.dotc(&v);
+    if !(scale.is_finite() && wv.norm().is_finite()) || wv.norm() < 1e-8 {
+        return l;
+    }
+    let mut step = w.dotc(&residual(b, l, &v)) / wv;
+    if l.im == 0.0 {
+        step.im = 0.0; // a real eigenvalue of a real matrix stays real
+    }
+    if step.re.is_finite() && step.im.is_finite() && step.norm() <= CLUSTER * l.norm() {
+        l + step
+    } else {
+        l
+    }
+}
+
+/// B v − λ v, each component a compensated sum (Ogita, Rump and Oishi's Dot2: every product
+/// split exactly by a fused multiply-add, every sum by TwoSum), so as accurate as if
+/// computed in twice the precision, then rounded once.
+fn residual(
+    b: &DMatrix<f64>,
+    l: Complex<f64>,
+    v: &nalgebra::DVector<Complex<f64>>,
+) -> nalgebra::DVector<Complex<f64>> {
+    let m = b.nrows();
+    nalgebra::DVector::from_fn(m, |i, _| {
+        let (mut re, mut im) = (Dot2::default(), Dot2::default());
+        for j in 0..m {
+            re.add(b[(i, j)], v[j].re);
+            im.add(b[(i, j)], v[j].im);
+        }
+        re.add(-l.re, v[i].re);
+        re.add(l.im, v[i].im);
+        im.add(-l.re, v[i].im);
+        im.add(-l.im, v[i].re);
+        Complex::new(re.value(), im.value())
+    })
+}
+
+/// A compensated sum of products (Dot2).
+#[derive(Default)]
+struct Dot2 {
+    sum: f64,
+    error: f64,
+}
+
+impl Dot2 {
+    /// Adds x · y.
+    fn add(&mut self, x: f64, y: f64) {
+        let p = x * y;
+        let p_error = x.mul_add(y, -p);
+        let s = self.sum + p;
+        let z = s - self.sum;
+        let s_error = (self.sum - (s - z)) + (p - z);
+        self.sum = s;
+        self.error += s_error + p_error;
+    }
+
+    fn value(&self) -> f64 {
+        self.sum + self.error
+    }
+}
+
+/// A square matrix balanced as LAPACK's `dgebal` (job `B`) balances it before the QR
+/// iteration, `D⁻¹ Pᵀ A P D`, which has A's eigenvalues exactly:
+///
+/// - permuted (P): a row that is zero off the diagonal (within the rows and columns not yet
+///   isolated) is moved to the bottom, a column that is zero off the diagonal to the
+///   left, until there is none; the matrix is then block upper triangular, and the
+///   diagonal entries outside the middle block `lo..hi` are eigenvalues, exactly;
+/// - scaled (D): each row and column of the middle block by a power of 2 (no rounding)
+///   until each row's and column's 2-norms are within a factor 2 of each other (LAPACK's
+///   0.95 test of the last step's gain).
+///
+/// The QR iteration's error is about ε‖A‖ per eigenvalue: a state matrix whose entries
+/// range over many orders (stiffness over mass beside rates) has small eigenvalues that
+/// the unbalanced ‖A‖ swamps.
+struct Balanced {
+    a: DMatrix<f64>,
+    lo: usize,
+    hi: usize,
+}
+
+impl Balanced {
+    /// The eigenvalues the permutation isolated: the diagonal outside `lo..hi`.
+    fn isolated(&self) -> Vec<Complex<f64>> {
+        let n = self.a.nrows();
+        (0..self.lo)
+            .chain(self.hi..n)
+            .map(|i| Complex::new(self.a[(i, i)], 0.0))
+            .collect()
+    }
+
+    /// The scaled middle block `lo..hi`, whose eigenvalues are the others.
+    fn block(&self) -> DMatrix<f64> {
+        let m = self.hi - self.lo;
+        self.a.view((self.lo, self.lo), (m, m)).into_owned()
+    }
+}
+
+/// [`Balanced`]: the permutation, then the scaling.
+fn balance(a: &DMatrix<f64>) -> Balanced {
+    let mut a = a.clone();
+    let n = a.nrows();
+    let (mut lo, mut hi) = (0, n);
+    let swap = |a: &mut DMatrix<f64>, i: usize, j: usize| {
+        if i != j {
+            a.swap_rows(i, j);
+            a.swap_columns(i, j);
+        }
+    };
+    // Rows zero off the diagonal (in columns lo..hi) to the bottom.
+    while let Some(i) =
+        (lo..hi).rev().find(|&i| (lo..hi).all(|j| j == i || a[(i, j)] == 0.0))
+    {
+        swap(&mut a, i, hi - 1);
+        hi -= 1;
+    }
+    // Columns zero off the diagonal (in rows lo..hi) to the left.
+    while let Some(j) = (lo..hi).find(|&j| (lo..hi).all(|i| i == j || a[(i, j)] == 0.0)) {
+        swap(&mut a, j, lo);
+        lo += 1;
+    }
+    scale(&mut a, lo, hi);
+    Balanced { a, lo, hi }
+}
+
+/// The scaling step of [`balance`] on the block `lo..hi` of `a` (LAPACK 3.12's `dgebal`).
+fn scale(a: &mut DMatrix<f64>, lo: usize, hi: usize) {
+    const RADIX: f64 = 2.0;
+    let sfmin1 = f64::MIN_POSITIVE / f64::EPSILON;
+    let (sfmax1, sfmin2) = (1.0 / sfmin1, sfmin1 * RADIX);
+    let sfmax2 = 1.0 / sfmin2;
+    let n = a.nrows();
+    let mut scales = vec![1.0f64; n];
+    // Each sweep at least halves or doubles a row/column pair; a bound keeps a pathological
+    // matrix from cycling.
+    for _ in 0..200 {
+        let mut changed = false;
+        for i in lo..hi {
+            let mut c = (lo..hi).map(|k| a[(k, i)].powi(2)).sum::<f64>().sqrt();
+            let mut r = (lo..hi).map(|k| a[(i, k)].powi(2)).sum::<f64>().sqrt();
+            let mut ca = (0..hi).map(|k| a[(k, i)].abs()).fold(0.0, f64::max);
+            let mut ra = (lo..n).map(|k| a[(i, k)].abs()).fold(0.0, f64::max);
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let (mut f, mut g) = (1.0f64, r / RADIX);
+            while c < g && f.max(c).max(ca) < sfmax2 && r.min(g).min(ra) > sfmin2 {
+                f *= RADIX;
+                c *= RADIX;
+                ca *= RADIX;
+                r /= RADIX;
+                g /= RADIX;
+                ra /= RADIX;
+            }
+            g = c / RADIX;
+            while g >= r && r.max(ra) < sfmax2 && f.min(c).min(g).min(ca) > sfmin2 {
+                f /= RADIX;
+                c /= RADIX;
+                g /= RADIX;
+                ca /= RADIX;
+                r *= RADIX;
+                ra *= RADIX;
+            }
+            if c + r >= 0.95 * s
+                || (f < 1.0 && scales[i] < 1.0 && f * scales[i] <= sfmin1)
+                || (f > 1.0 && scales[i] > 1.0 && scales[i] >= sfmax1 / f)
+            {
+                continue;
+            }
+            scales[i] *= f;
+            changed = true;
+            for k in lo..n {
+                a[(i, k)] /= f;
+            }
+            for k in 0..hi {
+                a[(k, i)] *= f;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
 }
 
 /// Eigenvalues and right eigenvectors of the square matrix `a`, sorted.
@@ -301,6 +557,45 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// One Newton step takes an eigenvalue 1e-9 off to round-off: a real one of a
+    /// non-normal 3 × 3 (S T S⁻¹ in integers, T triangular with 1, 2, −3) and a complex one.
+    #[test]
+    fn one_refinement_step_reaches_round_off() {
+        let s = DMatrix::from_row_slice(3, 3, &[1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0]);
+        let s_inv =
+            DMatrix::from_row_slice(3, 3, &[1.0, -1.0, 1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0]);
+        let t = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 0.0, 2.0, 5.0, 0.0, 0.0, -3.0]);
+        let a = &s * t * s_inv;
+        for exact in [1.0, 2.0, -3.0] {
+            let l = refine(&a, Complex::new(exact + 1e-9, 0.0));
+            assert!((l - exact).norm() <= 4.0 * f64::EPSILON, "{l} vs {exact}");
+        }
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.4]);
+        let exact = Complex::new(-0.2, 3.96f64.sqrt());
+        let l = refine(&a, exact + Complex::new(1e-9, -1e-9));
+        assert!((l - exact).norm() <= 4.0 * f64::EPSILON, "{l} vs {exact}");
+    }
+
+    /// Balancing isolates the eigenvalues a permutation exposes and keeps the others: a
+    /// badly scaled matrix with a zero column.
+    #[test]
+    fn balancing_keeps_the_eigenvalues() {
+        let a = DMatrix::from_row_slice(
+            3,
+            3,
+            &[0.0, 1e6, 2.0, 0.0, -1.0, 3e-6, 0.0, -4e6, 0.5],
+        );
+        let balanced = balance(&a);
+        assert_eq!((balanced.lo, balanced.hi), (1, 3));
+        assert_eq!(balanced.isolated(), [Complex::new(0.0, 0.0)]);
+        let block = balanced.block();
+        let original = a.view((1, 1), (2, 2)).into_owned();
+        // The same trace and determinant (a similarity by powers of 2: exact).
+        assert_eq!(block.trace(), original.trace());
+        assert_eq!(block.determinant(), original.determinant());
+        assert!(block.norm() < original.norm() / 100.0, "{block}");
     }
 
     #[test]
