@@ -336,3 +336,26 @@ proptest! {
         prop_assert!((hxx - jxx).abs() <= 1e-3 * jxx.abs().max(1.0), "{e}: {jxx} vs {hxx}");
     }
 }
+
+/// Rule `add-pythagoras` where a derivation meets it (issue 20, point 8): the hanging
+/// carrier's pendulum `mp*((L*cos(th)*dot(th))^2 + (dot(x) - L*sin(th)*dot(th))^2)` at its
+/// equilibrium gives M[th, th] = L^2*mp, not `L^2*mp*(sin(th_eq)^2 + cos(th_eq)^2)`; and
+/// the identity with a common factor inside a longer sum.
+#[test]
+fn sin_squared_plus_cos_squared_is_one_in_a_derivation() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/fixtures/operating_point/hanging_carrier.sdm"
+    );
+    let der = model_dsl::derive_file(std::path::Path::new(path)).unwrap();
+    let (at, _) = der.at_equilibrium(&model_dsl::ParamValues::new()).unwrap();
+    let m = at.lin.matrix(model_dsl::matrices::MatrixKind::M);
+    assert_eq!(m.get(1, 1).to_string(), "L^2*mp");
+    assert_eq!(p("a*sin(x)^2 + a*cos(x)^2 + b").to_string(), "a + b");
+    assert_eq!(
+        p("2*a*n*sin(x + 1)^2 + b + 2*n*a*cos(1 + x)^2")
+            .expand()
+            .to_string(),
+        "b + 2*a*n"
+    );
+}

@@ -738,7 +738,11 @@ fn pythagoras(terms: &[Expr]) -> Option<Vec<Expr>> {
     if joined.is_empty() {
         return None;
     }
-    joined.extend((0..terms.len()).filter(|&i| !used[i]).map(|i| terms[i].clone()));
+    joined.extend(
+        (0..terms.len())
+            .filter(|&i| !used[i])
+            .map(|i| terms[i].clone()),
+    );
     Some(joined)
 }
 

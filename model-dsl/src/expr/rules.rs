@@ -89,14 +89,20 @@ mod tests {
         // With a common factor, inside a sum; the like terms it makes are then collected.
         let a_sin = Expr::mul([i(3), v("a"), sq(Func::Sin, v("x"))]);
         let a_cos = Expr::mul([i(3), v("a"), sq(Func::Cos, v("x"))]);
-        assert_eq!(t(Expr::add([a_sin.clone(), a_cos.clone(), v("b")])), "3*a + b");
+        assert_eq!(
+            t(Expr::add([a_sin.clone(), a_cos.clone(), v("b")])),
+            "3*a + b"
+        );
         assert_eq!(t(Expr::add([a_sin.clone(), a_cos.clone(), v("a")])), "4*a");
         // Not an identity: other arguments, coefficients or factors, or other powers.
         let y_cos = Expr::mul([i(3), v("a"), sq(Func::Cos, v("y"))]);
         let b_cos = Expr::mul([i(3), v("b"), sq(Func::Cos, v("x"))]);
         let two_cos = Expr::mul([i(2), v("a"), sq(Func::Cos, v("x"))]);
         for other in [y_cos, b_cos, two_cos] {
-            assert_eq!(t(Expr::add([a_sin.clone(), other])).matches(" + ").count(), 1);
+            assert_eq!(
+                t(Expr::add([a_sin.clone(), other])).matches(" + ").count(),
+                1
+            );
         }
         let cubes = Expr::add([
             Expr::func(Func::Sin, v("x")).powi(3),

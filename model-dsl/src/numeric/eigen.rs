@@ -207,8 +207,12 @@ fn refine(b: &DMatrix<f64>, l: Complex<f64>) -> Complex<f64> {
     let e = nalgebra::DVector::from_element(m, Complex::new(1.0, 0.0));
     let Some(v) = lu.solve(&e) else { return l };
     // (B − λI)ᴴ = (Pᵀ L U)ᴴ = Uᴴ Lᴴ P: w = Pᵀ (Lᴴ)⁻¹ (Uᴴ)⁻¹ e.
-    let Some(y) = lu.u().adjoint().solve_lower_triangular(&e) else { return l };
-    let Some(mut w) = lu.l().adjoint().solve_upper_triangular(&y) else { return l };
+    let Some(y) = lu.u().adjoint().solve_lower_triangular(&e) else {
+        return l;
+    };
+    let Some(mut w) = lu.l().adjoint().solve_upper_triangular(&y) else {
+        return l;
+    };
     lu.p().inv_permute_rows(&mut w);
     let scale = v.norm();
     let v = v.unscale(scale);
@@ -324,8 +328,9 @@ fn balance(a: &DMatrix<f64>) -> Balanced {
         }
     };
     // Rows zero off the diagonal (in columns lo..hi) to the bottom.
-    while let Some(i) =
-        (lo..hi).rev().find(|&i| (lo..hi).all(|j| j == i || a[(i, j)] == 0.0))
+    while let Some(i) = (lo..hi)
+        .rev()
+        .find(|&i| (lo..hi).all(|j| j == i || a[(i, j)] == 0.0))
     {
         swap(&mut a, i, hi - 1);
         hi -= 1;
@@ -564,8 +569,7 @@ mod tests {
     #[test]
     fn one_refinement_step_reaches_round_off() {
         let s = DMatrix::from_row_slice(3, 3, &[1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0]);
-        let s_inv =
-            DMatrix::from_row_slice(3, 3, &[1.0, -1.0, 1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0]);
+        let s_inv = DMatrix::from_row_slice(3, 3, &[1.0, -1.0, 1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0]);
         let t = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 0.0, 2.0, 5.0, 0.0, 0.0, -3.0]);
         let a = &s * t * s_inv;
         for exact in [1.0, 2.0, -3.0] {
@@ -582,11 +586,7 @@ mod tests {
     /// badly scaled matrix with a zero column.
     #[test]
     fn balancing_keeps_the_eigenvalues() {
-        let a = DMatrix::from_row_slice(
-            3,
-            3,
-            &[0.0, 1e6, 2.0, 0.0, -1.0, 3e-6, 0.0, -4e6, 0.5],
-        );
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 1e6, 2.0, 0.0, -1.0, 3e-6, 0.0, -4e6, 0.5]);
         let balanced = balance(&a);
         assert_eq!((balanced.lo, balanced.hi), (1, 3));
         assert_eq!(balanced.isolated(), [Complex::new(0.0, 0.0)]);
