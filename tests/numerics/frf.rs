@@ -269,11 +269,11 @@ fn golden_peak(a: &nalgebra::DMatrix<f64>, bw: &DVector<f64>, j: usize) -> (f64,
 /// of `half_car.peaks.study.toml`): the same number to the last digit (the CSV and
 /// summary.json print every digit, report.md its display digits), and both the maximum that an
 /// independent golden-section search finds on |H(jω)| from `derive --format json`'s A and
-/// B: the height to 1e-12 relative, the frequency to 1e-7. Not 1e-9: the top of a
-/// resonance is flat, and |H| is computed to about 1e-13 relative here (A's entries range
-/// over 4 orders), so every frequency within about 3e-8 of the top has a height the
-/// search cannot tell apart (measured: z's peak 2.5e-8 apart in frequency, 1.4e-13 in
-/// height).
+/// B: the height to 1e-10 relative, the frequency to 1e-7. Not 1e-9 for both: |H| is
+/// computed to about 1e-13..1e-11 relative here (A's entries range over 4 orders; th's
+/// response cancels), and the top of a resonance is flat, so every frequency within about
+/// 3e-8 of the top has a height the searches cannot tell apart (measured: z 2.5e-8 apart
+/// in frequency and 1.4e-13 in height, th 1.1e-9 and 7.7e-12 — symdyn's the higher).
 #[test]
 fn sweep_and_analyze_report_one_peak_the_independent_search_finds() {
     use crate::support::cli::symdyn_ok;
@@ -338,7 +338,7 @@ fn sweep_and_analyze_report_one_peak_the_independent_search_finds() {
             (h_sweep - h_ref) / h_ref
         );
         assert!(
-            (h_sweep - h_ref).abs() <= 1e-12 * h_ref,
+            (h_sweep - h_ref).abs() <= 1e-10 * h_ref,
             "{name}: |H| {h_sweep} vs {h_ref}"
         );
         assert!(
