@@ -49,6 +49,7 @@ def eigenvalues(a):
 
 def rust(name, values):
     lines = [f"/// `{name}`: eigenvalues of A (derive --format json), mpmath.eig at 40 digits.",
+             "#[allow(clippy::excessive_precision)] // 30 digits, as computed",
              f"const {const_name(name)}: &[(f64, f64)] = &["]
     for v in values:
         re = mpmath.nstr(v.real, 30, min_fixed=1, max_fixed=0)
