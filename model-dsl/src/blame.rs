@@ -198,6 +198,7 @@ fn without_energies(model: &Model) -> Model {
         terms: Vec::new(),
         warnings: Vec::new(),
         units: None,
+        operating_point: None,
     }
 }
 

@@ -35,6 +35,7 @@ impl ModelBuilder {
                 terms: Vec::new(),
                 warnings: Vec::new(),
                 units: None,
+                operating_point: None,
             },
             names: HashSet::new(),
             duplicates: Vec::new(),

@@ -13,6 +13,7 @@ use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Budget, Expr, Node, Symbol};
 use crate::model::{InputKind, Model, TermOf};
 use crate::syntax::ast::Energy;
+use proc_macro2::Span;
 use std::collections::{HashMap, HashSet};
 
 /// Degree of a monomial in the symbols selected by `is_var`; `None` if the term is not a
@@ -21,14 +22,29 @@ use std::collections::{HashMap, HashSet};
 fn degree(term: &Expr, is_var: &impl Fn(&Symbol) -> bool) -> Option<u32> {
     Degrees {
         is_var,
+        highest: false,
         memo: HashMap::new(),
     }
     .of(term)
 }
 
+/// The highest degree of any monomial of `e` in the symbols selected by `is_var` (a sum
+/// takes its terms' highest, where [`degree`] wants them all equal); `None` if `e` is
+/// not a polynomial in them. Terms that would cancel when expanded are counted.
+fn highest_degree(e: &Expr, is_var: &impl Fn(&Symbol) -> bool) -> Option<u32> {
+    Degrees {
+        is_var,
+        highest: true,
+        memo: HashMap::new(),
+    }
+    .of(e)
+}
+
 /// The degrees of the shared nodes seen so far, by node address.
 struct Degrees<'a, F> {
     is_var: &'a F,
+    /// A sum's degree is its terms' highest ([`highest_degree`]), not their common one.
+    highest: bool,
     memo: HashMap<usize, Option<u32>>,
 }
 
@@ -52,6 +68,9 @@ impl<F: Fn(&Symbol) -> bool> Degrees<'_, F> {
             Node::Mul(fs) => fs
                 .iter()
                 .try_fold(0u32, |acc, f| acc.checked_add(self.of(f)?)),
+            Node::Add(ts) if self.highest => ts
+                .iter()
+                .try_fold(0u32, |acc, t| Some(acc.max(self.of(t)?))),
             Node::Add(ts) => {
                 let d = self.of(&ts[0])?;
                 ts[1..].iter().all(|t| self.of(t) == Some(d)).then_some(d)
@@ -166,6 +185,58 @@ impl Locator<'_> {
             None => self.statement(of, msg(t.as_ref(), d)),
         })
     }
+}
+
+/// The statement whose value makes a matrix of the linearization change with the
+/// coordinates, so that it differs between q = 0 and another rest position: `V` when it
+/// is not a polynomial of degree ≤ 2 in q (K), `T` when it holds a coordinate (M), `D`
+/// when it does (C), `Q[x]` when it is not of degree ≤ 1 in q and q̇ together (K, C, E0).
+/// With the first stated term that does it, when the model was lowered from a file.
+#[derive(Clone, Copy, Debug)]
+pub struct CoordinateDependence {
+    /// The statement.
+    pub of: TermOf,
+    /// Its first term that does it (first and last token), if the model keeps its terms.
+    pub term: Option<(Span, Span)>,
+}
+
+/// The first statement (`T`, `V`, `D`, then each `Q[x]`) whose value makes a matrix of
+/// the linearization depend on where the coordinates are, read from the symbolic model
+/// alone: `None` when M, C, K and E0 are the same at every q.
+pub fn coordinate_dependence(model: &Model) -> Option<CoordinateDependence> {
+    let coords: HashSet<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
+    let position = |s: &Symbol| s.order == 0 && coords.contains(&*s.name);
+    let coordinate = |s: &Symbol| coords.contains(&*s.name);
+    let energies = [
+        (Energy::Kinetic, &model.kinetic, 0),
+        (Energy::Potential, &model.potential, 2),
+        (Energy::Dissipation, &model.dissipation, 0),
+    ];
+    let beyond = |e: &Expr, most: u32, of: TermOf| match of {
+        TermOf::Force(_) => highest_degree(e, &coordinate).is_none_or(|d| d > most),
+        TermOf::Energy(_) => highest_degree(e, &position).is_none_or(|d| d > most),
+    };
+    let statements = energies
+        .into_iter()
+        .map(|(e, value, most)| (TermOf::Energy(e), value, most))
+        .chain(
+            model
+                .forces
+                .iter()
+                .enumerate()
+                .map(|(i, q)| (TermOf::Force(i), q, 1)),
+        );
+    for (of, value, most) in statements {
+        if !beyond(value, most, of) {
+            continue;
+        }
+        let term = model
+            .terms_of(of)
+            .find(|t| beyond(&t.expr, most, of))
+            .map(|t| (t.span, t.end));
+        return Some(CoordinateDependence { of, term });
+    }
+    None
 }
 
 /// Checks a model against the language's rules; every violation found is reported in

@@ -127,7 +127,12 @@ pub fn load_model_checked<E: From<SystemError>>(
                 loaded = loaded.at_equilibrium().map_err(SystemError::from)?;
             }
             let model = super::system::from_loaded(&loaded, params)?;
-            Ok((model, loaded.rendered_warnings()))
+            let mut warnings = loaded.rendered_warnings();
+            let file = loaded.derivation.file.as_deref();
+            warnings.extend(
+                (loaded.derivation.unbalanced_warning(&loaded.values)).map(|w| w.render(file)),
+            );
+            Ok((model, warnings))
         }
     }
 }

@@ -364,8 +364,12 @@ fn what_it_follows(plan: &Plan, r: &Results) -> String {
         format!(", {}", plan.claims.label())
     };
     let contents = format!(
-        "stability, free response, three terrain excitations, RMS/peak, frequency \
-         response{claims}"
+        "stability, free response, three {}, RMS/peak, frequency response{claims}",
+        match Excited::of(plan) {
+            Excited::Terrain => "terrain excitations",
+            Excited::Forces => "force excitations",
+            Excited::Nothing => "excitation cases",
+        }
     );
     match plan.claims.follows() {
         Some(source) => format!(". It follows {source} ({contents})"),
@@ -479,6 +483,14 @@ fn header(w: &mut String, model: &System, plan: &Plan, r: &Results) {
          `y = C x + D u` with x = [q ; q̇ − M⁻¹E1 u] and y = [q ; q̇].\n",
         what_it_follows(plan, r)
     );
+    if let Some(u) = &model.unbalanced {
+        let _ = writeln!(
+            w,
+            "**Linearized at q = 0, which is not a static equilibrium**: {}. {};              `symdyn analyze --equilibrium` linearizes at q* (a model linearized at q = 0              on purpose says so with `operating_point zero;`).\n",
+            u.load_text(),
+            u.consequence()
+        );
+    }
     let _ = writeln!(
         w,
         "- Coordinates ({}): {}\n- Inputs ({}): {}\n- States/outputs: {}",
@@ -617,8 +629,34 @@ fn free_response_section(w: &mut String, n: usize, model: &System, plan: &Plan, 
     let _ = writeln!(w, "\n{}\n", figures::embed("free_response"));
 }
 
-/// The three excitation cases and the role of every input.
+/// What the study's cases drive: the terrain (some input follows a track), else the
+/// force inputs alone, else nothing (every input held at zero, or none).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Excited {
+    Terrain,
+    Forces,
+    Nothing,
+}
+
+impl Excited {
+    fn of(plan: &Plan) -> Excited {
+        let has = |f: fn(&InputRole) -> bool| plan.roles.iter().any(f);
+        if has(|r| matches!(r, InputRole::Terrain { .. })) {
+            Excited::Terrain
+        } else if has(|r| matches!(r, InputRole::Force { .. })) {
+            Excited::Forces
+        } else {
+            Excited::Nothing
+        }
+    }
+}
+
+/// The three excitation cases and the role of every input: the terrain's tracks, speed
+/// and delays when an input follows the terrain, else the force signals in time.
 fn excitation_section(w: &mut String, n: usize, model: &System, plan: &Plan) {
+    if Excited::of(plan) != Excited::Terrain {
+        return force_excitation_section(w, n, model, plan);
+    }
     let _ = writeln!(w, "## {n}. Terrain excitation\n");
     let _ = writeln!(
         w,
@@ -639,6 +677,92 @@ fn excitation_section(w: &mut String, n: usize, model: &System, plan: &Plan) {
         let _ = writeln!(w, "{}", role_row(model, plan, i));
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("inputs"));
+}
+
+/// The excitation of a model that no terrain drives: which force inputs each case
+/// drives and the signal in time (the study's lengths over its speed v: f = v/λ, the
+/// pulse's start and length in seconds), or that every input is held at zero.
+fn force_excitation_section(w: &mut String, n: usize, model: &System, plan: &Plan) {
+    let driven: Vec<String> = (0..model.ss.inputs.len())
+        .filter(|&i| matches!(plan.roles[i], InputRole::Force { .. }))
+        .map(|i| format!("`{}`", model.ss.inputs[i]))
+        .collect();
+    let timing = format!(
+        "each case lasts {} s, sampled at {} Hz",
+        num(plan.duration),
+        num(plan.sample_rate)
+    );
+    if driven.is_empty() {
+        let _ = writeln!(w, "## {n}. Excitation\n");
+        let _ = writeln!(
+            w,
+            "No input is driven: every input is held at zero, so the harmonic, random and \
+             pulse cases are responses to nothing; {timing}.\n"
+        );
+    } else {
+        let _ = writeln!(w, "## {n}. Force excitation\n");
+        let _ = writeln!(
+            w,
+            "No input follows a terrain: the cases drive the force input(s) {} with a signal \
+             of the case's type, F(t) = a · s(t) with a each input's amplitude; {timing}.\n",
+            driven.join(", ")
+        );
+        let _ = writeln!(w, "{}", force_signals(plan));
+    }
+    let _ = writeln!(w, "| input | kind | role | amplitude |\n|---|---|---|---|");
+    for i in 0..model.ss.inputs.len() {
+        let name = &model.ss.inputs[i];
+        let kind = model.input_kinds[i].name();
+        let _ = match &plan.roles[i] {
+            InputRole::Force { amplitude } => writeln!(
+                w,
+                "| `{name}` | {kind} | force signal of the case's type | {} |",
+                num(*amplitude)
+            ),
+            _ => writeln!(w, "| `{name}` | {kind} | held at zero | – |"),
+        };
+    }
+    let _ = writeln!(w, "\n{}\n", figures::embed("inputs"));
+}
+
+/// The bullet list of the force signals s(t) of the three cases, in time
+/// ([`super::excitation`]'s force signals, x = v·t).
+fn force_signals(plan: &Plan) -> String {
+    let v = plan.speed;
+    let faded = |x: f64| {
+        if x > 0.0 {
+            format!(", faded in over {} s", num(x / v))
+        } else {
+            String::new()
+        }
+    };
+    let peak = if plan.pulse.force_factor != 1.0 {
+        format!("{} · ", num(plan.pulse.force_factor))
+    } else {
+        String::new()
+    };
+    let (start, length) = (plan.pulse.start / v, plan.pulse.length / v);
+    format!(
+        "- **Harmonic**: s(t) = sin(2π f t), f = {} Hz{}.\n\
+         - **Random**: s(t) with the spectral shape of an ISO 8608 road profile \
+         (waviness {}) between {} and {} Hz, {} random-phase cosines, an independent stream \
+         per input (seed {}), scaled to RMS 1/√2, the sine's{}.\n\
+         - **Pulse**: s(t) = {peak}sin(π (t − {}) / {}) for {} s ≤ t ≤ {} s (a half-sine of {} s), \
+         zero otherwise.\n",
+        num(v / plan.harmonic.wavelength),
+        faded(plan.harmonic.fade_in),
+        num(plan.random.waviness),
+        num(plan.random.n_min * v),
+        num(plan.random.n_max * v),
+        plan.random.components,
+        plan.random.seed,
+        faded(plan.random.fade_in),
+        num(start),
+        num(length),
+        num(start),
+        num(start + length),
+        num(length),
+    )
 }
 
 /// The bullet list describing the harmonic, random and pulse profiles.

@@ -908,15 +908,14 @@ fn terrain_roles(
                 position: 0.0,
             });
         }
-        notes.push(format!(
-            "no `[[terrain]]` entries: every displacement input ({}) follows one track \
-             (left) with no delay",
-            if ids.is_empty() {
-                "none".to_string()
-            } else {
+        // A model without displacement inputs has no terrain to describe.
+        if !ids.is_empty() {
+            notes.push(format!(
+                "no `[[terrain]]` entries: every displacement input ({}) follows one track \
+                 (left) with no delay",
                 input_names(model, ids)
-            }
-        ));
+            ));
+        }
         return Ok(());
     };
     for e in entries {

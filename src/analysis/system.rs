@@ -51,6 +51,9 @@ pub struct System {
     pub notes: Vec<String>,
     /// The static equilibrium it is linearized at (`--equilibrium`); `None` at q = 0.
     pub operating_point: Option<model_dsl::derivation::OperatingPoint>,
+    /// Linearized at q = 0, which is not a static equilibrium, with matrices that depend
+    /// on q (`.sdm` models only; the report's header says so).
+    pub unbalanced: Option<model_dsl::numeric::unbalanced::Unbalanced>,
 }
 
 /// Why a model could not be loaded for analysis.
@@ -205,6 +208,7 @@ impl System {
             parameters: Vec::new(),
             notes: Vec::new(),
             operating_point: None,
+            unbalanced: None,
         })
     }
 
@@ -353,5 +357,6 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
         parameters: all.into_iter().collect(),
         notes,
         operating_point: der.operating_point.clone(),
+        unbalanced: der.unbalanced(values),
     })
 }

@@ -5,7 +5,7 @@ use model_dsl::output::count;
 use std::path::Path;
 
 use super::error::CliError;
-use super::loading::load;
+use super::loading::{load, warn_unbalanced};
 
 /// Checks `model` at the values of `params`.
 pub fn run(model: &Path, params: Option<&Path>) -> Result<(), CliError> {
@@ -15,6 +15,7 @@ pub fn run(model: &Path, params: Option<&Path>) -> Result<(), CliError> {
     progress.stage("check: the numeric matrices");
     loaded.derivation.check_numbers(&loaded.values)?;
     drop(progress);
+    warn_unbalanced(&loaded);
     let m = &loaded.derivation.model;
     eprintln!(
         "{}: ok: model `{}`, {}, {}, {}; M is positive definite",

@@ -33,8 +33,20 @@ pub struct OperatingPoint {
 
 impl OperatingPoint {
     /// `loaded` at this operating point: at equilibrium if asked, then frozen.
+    /// Warns when that point is q = 0 and not a static equilibrium ([`warn_unbalanced`]).
     pub fn apply(&self, loaded: Loaded) -> Result<Loaded, CliError> {
-        Ok(at_equilibrium(loaded, self.equilibrium)?.frozen(&self.freeze)?)
+        let loaded = at_equilibrium(loaded, self.equilibrium)?.frozen(&self.freeze)?;
+        warn_unbalanced(&loaded);
+        Ok(loaded)
+    }
+}
+
+/// Prints on stderr the warning that the model is linearized at q = 0, which is not a
+/// static equilibrium, when its matrices depend on q
+/// ([`model_dsl::numeric::unbalanced`]).
+pub fn warn_unbalanced(loaded: &Loaded) {
+    if let Some(w) = loaded.derivation.unbalanced_warning(&loaded.values) {
+        eprintln!("{}", w.render(loaded.derivation.file.as_deref()));
     }
 }
 

@@ -10,6 +10,7 @@ mod claims;
 mod cost;
 mod dump;
 mod end_to_end;
+mod force_excitation;
 mod library;
 mod outdir;
 mod sections;

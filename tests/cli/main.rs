@@ -13,4 +13,5 @@ mod emit;
 mod errors;
 mod io;
 mod mutation;
+mod operating_point;
 mod sweep;

@@ -4,7 +4,7 @@
 //! (which `#[allow(unused)]` on a declaration silences for it).
 
 use super::lowerer::{Kind, Lowerer, Table};
-use super::{Coord, Input, InputKind, Param};
+use super::{Coord, Input, InputKind, Param, StatedOperatingPoint};
 use crate::diagnostic::Diagnostic;
 use crate::syntax::ast::{ItemKind, ModelAst, Unit};
 use proc_macro2::{Ident, Span};
@@ -123,7 +123,9 @@ fn allow_unused(lw: &mut Lowerer<'_>, kind: &ItemKind) {
         | ItemKind::Table { name, .. } => name,
         ItemKind::Let(l) => &l.name,
         // The parser accepts the attribute on declarations only.
-        ItemKind::Energy { .. } | ItemKind::GeneralizedForce { .. } => return,
+        ItemKind::Energy { .. }
+        | ItemKind::GeneralizedForce { .. }
+        | ItemKind::OperatingPoint { .. } => return,
     };
     lw.used.insert(name.to_string());
 }
@@ -193,6 +195,55 @@ pub(super) fn check(lw: &mut Lowerer<'_>, decls: &Declarations<'_>) {
         }
     }
     lw.errors.extend(errors);
+}
+
+/// `operating_point zero;`, stated at most once, with a `///` doc comment saying why: the
+/// only point a model can state is `zero` (q = 0); the static equilibrium is a command's
+/// `--equilibrium`, not a declaration.
+pub(super) fn operating_point(
+    lw: &mut Lowerer<'_>,
+    ast: &ModelAst,
+) -> Option<StatedOperatingPoint> {
+    let (mut stated, mut first) = (None, None::<Span>);
+    for item in &ast.items {
+        let ItemKind::OperatingPoint { keyword, point } = &item.kind else {
+            continue;
+        };
+        if let Some(first) = first {
+            lw.errors.push(
+                Diagnostic::error(keyword.span(), "the operating point is stated twice")
+                    .to(point.span())
+                    .note("first stated here", Some(first)),
+            );
+            continue;
+        }
+        first = Some(keyword.span());
+        if *point != "zero" {
+            lw.errors.push(Diagnostic::error(
+                point.span(),
+                format!(
+                    "unknown operating point `{point}`: a model states `operating_point zero;` (q = 0, chosen on purpose); the static equilibrium q* is the commands' `--equilibrium`"
+                ),
+            ));
+            continue;
+        }
+        let reason = item.doc.join("\n").trim().to_string();
+        if reason.is_empty() {
+            lw.errors.push(
+                Diagnostic::error(
+                    keyword.span(),
+                    "say why q = 0 is the operating point: a `///` doc comment before `operating_point zero;`",
+                )
+                .to(point.span()),
+            );
+            continue;
+        }
+        stated = Some(StatedOperatingPoint {
+            reason,
+            span: keyword.span(),
+        });
+    }
+    stated
 }
 
 /// At most this many unused names are warned about one by one; the rest are counted in

@@ -16,8 +16,9 @@
 //! 4. statements in file order (`statements.rs`) — `let`s (each before its uses), `T`,
 //!    `V`, `D` (`=` once, `+=` to add), `Q[x]`; expressions are lowered by
 //!    `Lowerer` (`lowerer.rs`) (names, `sum` over tables, `dt(…)`);
-//! 5. unused-name warnings;
-//! 6. assembly of the [`Model`], or every error found.
+//! 5. the stated operating point (`operating_point zero;`, once, with its reason);
+//! 6. unused-name warnings;
+//! 7. assembly of the [`Model`], or every error found.
 //!
 //! What a lowered model guarantees (later stages rely on it):
 //! - names are unique, none is reserved by the language (`T`, `sum`, `dot`, …) or by the
@@ -183,6 +184,19 @@ pub struct Model {
     pub warnings: Vec<Diagnostic>,
     /// The units' check (`None` for a model built without a model file).
     pub units: Option<crate::units::ModelUnits>,
+    /// `operating_point zero;`: q = 0 is the operating point on purpose, though it need
+    /// not be a static equilibrium (no warning that it is not one).
+    pub operating_point: Option<StatedOperatingPoint>,
+}
+
+/// The operating point a model states (`operating_point zero;`): q = 0, where every
+/// command linearizes it without `--equilibrium`, chosen on purpose.
+#[derive(Clone, Debug)]
+pub struct StatedOperatingPoint {
+    /// Why, from its doc comment: lines joined by `\n`, never empty.
+    pub reason: String,
+    /// The `operating_point` token.
+    pub span: Span,
 }
 
 impl Model {
@@ -219,13 +233,16 @@ pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
     statements::force_targets(&mut lw, &decls, &mut body);
     statements::lower_all(&mut lw, ast, &mut body);
     statements::check_kinetic_stated(&mut lw, &decls, &body);
+    let operating_point = declarations::operating_point(&mut lw, ast);
     let mut warnings = declarations::unused_warnings(&lw);
     warnings.extend(unsafe_doc_warnings(ast));
     warnings.sort_by_key(|w| (w.span.start().line, w.span.start().column));
     if !lw.errors.is_empty() {
         return Err(Error::new(lw.errors));
     }
-    Ok(assemble(ast, decls, body, warnings))
+    let mut model = assemble(ast, decls, body, warnings);
+    model.operating_point = operating_point;
+    Ok(model)
 }
 
 /// A warning for each doc line holding a character that the outputs drop: printed as it
@@ -270,6 +287,7 @@ fn assemble(
         terms: body.terms,
         warnings,
         units: None,
+        operating_point: None,
     }
 }
 

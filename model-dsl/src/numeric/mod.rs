@@ -19,6 +19,7 @@ pub mod parametric;
 pub mod params;
 pub mod sensitivity;
 pub mod sparse;
+pub mod unbalanced;
 
 use crate::matrices::MatrixKind;
 pub use crate::numeric::eigen::{EigenDecomposition, sort_eigenvalues};

@@ -100,6 +100,14 @@ pub enum ItemKind {
         /// The right-hand side.
         value: ExprAst,
     },
+    /// `operating_point NAME;`: the operating point the model is linearized at, chosen on
+    /// purpose (its doc comment says why); `zero` is q = 0.
+    OperatingPoint {
+        /// The `operating_point` token, for diagnostics.
+        keyword: Ident,
+        /// The point's name (`zero`).
+        point: Ident,
+    },
 }
 
 /// `let NAME = EXPR;`: a name for an expression, inlined where it is used.

@@ -10,7 +10,8 @@
 //!           | "input" NAME unit?                  | "force" NAME unit? ("on" NAME)?
 //!           | "table" NAME "(" NAME,* ")" "{" ( "(" expr,* ")" ","? | let )* "}"
 //!           | let | ("T" | "V" | "D") ("=" | "+=") expr
-//!           | "Q" "[" NAME "]" ("=" | "+=") expr ) ";"
+//!           | "Q" "[" NAME "]" ("=" | "+=") expr
+//!           | "operating_point" NAME ) ";"
 //! let      := "let" NAME "=" expr ";"
 //! unit     := "[" expr "]"
 //! expr     := term (("+" | "-") term)*
@@ -156,6 +157,16 @@ impl Parse for ModelAst {
                         accumulate,
                         value: parse_expr(input)?,
                     }
+                }
+                "operating_point" => {
+                    not_a_declaration(allow_unused)?;
+                    let point = input.parse().map_err(|e| {
+                        syn::Error::new(
+                            e.span(),
+                            "expected the operating point's name: `operating_point zero;`",
+                        )
+                    })?;
+                    ItemKind::OperatingPoint { keyword, point }
                 }
                 other => {
                     return Err(syn::Error::new(

@@ -1,0 +1,63 @@
+//! A model whose inputs are all forces gets a "Force excitation" section that names the
+//! driven inputs and their signals in time, not a terrain with a forward speed, an ISO
+//! road and a bump ahead of an axle; the planter, driven by its terrain, keeps its words.
+
+use crate::support::cli::symdyn;
+
+/// report.md of `analyze MODEL --no-study` (the defaults derived from the model).
+fn report(tag: &str, model: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("symdyn-force-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = symdyn(&["analyze", model, "--out", dir.to_str().unwrap(), "-q", "--no-study"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    md
+}
+
+/// The section from its heading to the next one.
+fn section<'a>(md: &'a str, heading: &str) -> &'a str {
+    let start = md.find(heading).unwrap_or_else(|| panic!("no {heading:?} in\n{md}"));
+    let rest = &md[start + heading.len()..];
+    &md[start..start + heading.len() + rest.find("\n## ").unwrap_or(rest.len())]
+}
+
+/// The hanging carrier of issue 20 with its vertical force `f` declared a force input.
+fn force_carrier() -> std::path::PathBuf {
+    let text = std::fs::read_to_string("tests/fixtures/operating_point/hanging_carrier.sdm")
+        .unwrap()
+        .replacen("input f [N];", "force f [N] on x;", 1)
+        .replacen("Q[x] = f;", "", 1);
+    assert!(text.contains("force f [N] on x;"));
+    let path = std::env::temp_dir().join(format!("symdyn-force-carrier-{}.sdm", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_force_driven_model_names_its_forces_and_their_signals() {
+    let path = force_carrier();
+    let md = report("carrier", path.to_str().unwrap());
+    std::fs::remove_file(&path).unwrap();
+    let s = section(&md, "## 3. Force excitation\n");
+    assert!(s.contains("the cases drive the force input(s) `f`"), "{s}");
+    // The study's defaults in time: f = v/λ = 10/5 Hz, the bump 1 m ahead at 10 m/s for 0.5 m.
+    assert!(s.contains("s(t) = sin(2π f t), f = 2.0000 Hz"), "{s}");
+    assert!(s.contains("between 0.1000 and 100.0000 Hz"), "{s}");
+    assert!(s.contains("for 0.1000 s ≤ t ≤ 0.1500 s (a half-sine of 0.0500 s)"), "{s}");
+    assert!(s.contains("| `f` | force | force signal of the case's type | 1.0000 |"), "{s}");
+    for terrain in ["Forward speed", "ISO 8608 class", "reference axle", "track", "Terrain"] {
+        assert!(!s.contains(terrain), "{terrain:?} in\n{s}");
+    }
+    assert!(md.contains("three force excitations"), "{md}");
+    assert!(!md.contains("displacement input (none)"), "{md}");
+}
+
+#[test]
+fn the_planter_keeps_its_terrain_excitation() {
+    let md = report("planter", "models/shallot_planter.sdm");
+    let s = section(&md, "## 3. Terrain excitation\n");
+    assert!(s.contains("Forward speed v = "), "{s}");
+    assert!(s.contains("ahead of the reference axle"), "{s}");
+    assert!(md.contains("three terrain excitations"), "{md}");
+}
