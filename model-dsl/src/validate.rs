@@ -200,32 +200,25 @@ pub struct CoordinateDependence {
     pub term: Option<(Span, Span)>,
 }
 
-/// The first statement (`T`, `V`, `D`, then each `Q[x]`) whose value makes a matrix of
+/// The first statement (`V`, each `Q[x]`, then `T` and `D`) whose value makes a matrix of
 /// the linearization depend on where the coordinates are, read from the symbolic model
 /// alone: `None` when M, C, K and E0 are the same at every q.
 pub fn coordinate_dependence(model: &Model) -> Option<CoordinateDependence> {
     let coords: HashSet<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
     let position = |s: &Symbol| s.order == 0 && coords.contains(&*s.name);
     let coordinate = |s: &Symbol| coords.contains(&*s.name);
-    let energies = [
-        (Energy::Kinetic, &model.kinetic, 0),
-        (Energy::Potential, &model.potential, 2),
-        (Energy::Dissipation, &model.dissipation, 0),
-    ];
     let beyond = |e: &Expr, most: u32, of: TermOf| match of {
         TermOf::Force(_) => highest_degree(e, &coordinate).is_none_or(|d| d > most),
         TermOf::Energy(_) => highest_degree(e, &position).is_none_or(|d| d > most),
     };
-    let statements = energies
-        .into_iter()
-        .map(|(e, value, most)| (TermOf::Energy(e), value, most))
-        .chain(
-            model
-                .forces
-                .iter()
-                .enumerate()
-                .map(|(i, q)| (TermOf::Force(i), q, 1)),
-        );
+    // K first (V, then the forces), the matrix a static load moves most, then M and C.
+    let potential = (TermOf::Energy(Energy::Potential), &model.potential, 2);
+    let forces = (model.forces.iter().enumerate()).map(|(i, q)| (TermOf::Force(i), q, 1));
+    let others = [
+        (TermOf::Energy(Energy::Kinetic), &model.kinetic, 0),
+        (TermOf::Energy(Energy::Dissipation), &model.dissipation, 0),
+    ];
+    let statements = std::iter::once(potential).chain(forces).chain(others);
     for (of, value, most) in statements {
         if !beyond(value, most, of) {
             continue;

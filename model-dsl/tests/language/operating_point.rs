@@ -3,6 +3,7 @@
 //! whose static load G at q = 0 is not zero and whose matrices depend on q is warned
 //! (`Derivation::unbalanced_warning`), with G's entries and units.
 
+use model_dsl::matrices::MatrixKind;
 use model_dsl::model::TermOf;
 use model_dsl::syntax::ast::Energy;
 use model_dsl::{Derivation, ParamValues, derive_source};
@@ -80,19 +81,21 @@ fn a_model_whose_matrices_do_not_depend_on_q_is_not_warned() {
         .replace("coord x", "param k3 = 1e6 [N/m^3];\ncoord x");
     let der = derive(&cubic);
     let w = der.unbalanced_warning(&ParamValues::new()).unwrap();
-    assert!(w.render(der.file.as_deref()).contains("1/4*k3*x^4\n"), "{}", w.render(der.file.as_deref()));
-    // M depending on q is as good a reason (T holds a coordinate), and a force not
+    let text = w.render(der.file.as_deref());
+    assert!(text.contains("--> m.sdm:8:26\n"), "{text}");
+    assert!(text.contains("^^^^^^^^^^\n"), "{text}");
+    // M depending on q is as good a reason (T holds a coordinate), and so is a force not
     // affine in q.
-    let mass = linear.replace("T = 1/2*m*dot(x)^2;", "T = 1/2*m*(1 + x^2)*dot(x)^2;");
+    let mass = "model hang;\nparam m = 2;\nparam k = 800;\nparam g = 9.81;\ncoord x;\n\
+                T = 1/2*m*(1 + x^2)*dot(x)^2;\nV = -m*g*x + 1/2*k*x^2;\n";
     let u = derive(&mass).unbalanced(&ParamValues::new()).unwrap();
     assert_eq!((u.matrices(), u.statement.as_str()), ("M", "T"));
-    let force = linear.replace("V = -m*g*x + 1/2*k*x^2;", "V = 1/2*k*x^2;\nQ[x] = m*g - k*x^3/1 [m^2];");
-    let force = force.replace(" [m^2];", ";").replace("k*x^3/1", "k*x^3");
-    let der = derive_source("m.sdm", &force);
-    if let Ok(der) = der {
-        let u = der.unbalanced(&ParamValues::new()).unwrap();
-        assert_eq!(u.statement, "Q[x]");
-    }
+    let force = cubic.replace("V = -m*g*x + 1/2*k*x^2 + 1/4*k3*x^4;", "V = 1/2*k*x^2;\nQ[x] = m*g - k3*x^3;");
+    let u = derive(&force).unbalanced(&ParamValues::new()).unwrap();
+    assert_eq!((u.matrices(), u.statement.as_str()), ("K, C or E0", "Q[x]"));
+    // A force affine in q is not: K = k + c, constant.
+    let affine = force.replace("k3*x^3", "k*x");
+    assert_eq!(derive(&affine).unbalanced(&ParamValues::new()), None);
 }
 
 #[test]
@@ -104,7 +107,10 @@ fn the_declaration_silences_the_warning_and_keeps_its_reason() {
     let stated = der.model.operating_point.as_ref().unwrap();
     assert_eq!(stated.reason, "Deviations from the unloaded position, on purpose.");
     // Nothing else changes: the same matrices as without it.
-    assert_eq!(der.lin, derive(CARRIER).lin);
+    let plain = derive(CARRIER);
+    for kind in MatrixKind::ALL {
+        assert_eq!(der.lin.matrix(kind), plain.lin.matrix(kind), "{kind:?}");
+    }
     // The static equilibrium is still there to be asked for.
     let (at, _) = der.at_equilibrium(&ParamValues::new()).unwrap();
     assert_eq!(at.unbalanced(&ParamValues::new()), None);
