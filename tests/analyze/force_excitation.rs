@@ -8,8 +8,19 @@ use crate::support::cli::symdyn;
 fn report(tag: &str, model: &str) -> String {
     let dir = std::env::temp_dir().join(format!("symdyn-force-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let out = symdyn(&["analyze", model, "--out", dir.to_str().unwrap(), "-q", "--no-study"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = symdyn(&[
+        "analyze",
+        model,
+        "--out",
+        dir.to_str().unwrap(),
+        "-q",
+        "--no-study",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     md
@@ -17,7 +28,9 @@ fn report(tag: &str, model: &str) -> String {
 
 /// The section from its heading to the next one.
 fn section<'a>(md: &'a str, heading: &str) -> &'a str {
-    let start = md.find(heading).unwrap_or_else(|| panic!("no {heading:?} in\n{md}"));
+    let start = md
+        .find(heading)
+        .unwrap_or_else(|| panic!("no {heading:?} in\n{md}"));
     let rest = &md[start + heading.len()..];
     &md[start..start + heading.len() + rest.find("\n## ").unwrap_or(rest.len())]
 }
@@ -29,7 +42,8 @@ fn force_carrier() -> std::path::PathBuf {
         .replacen("input f [N];", "force f [N] on x;", 1)
         .replacen("Q[x] = f;", "", 1);
     assert!(text.contains("force f [N] on x;"));
-    let path = std::env::temp_dir().join(format!("symdyn-force-carrier-{}.sdm", std::process::id()));
+    let path =
+        std::env::temp_dir().join(format!("symdyn-force-carrier-{}.sdm", std::process::id()));
     std::fs::write(&path, text).unwrap();
     path
 }
@@ -41,12 +55,26 @@ fn a_force_driven_model_names_its_forces_and_their_signals() {
     std::fs::remove_file(&path).unwrap();
     let s = section(&md, "## 3. Force excitation\n");
     assert!(s.contains("the cases drive the force input(s) `f`"), "{s}");
-    // The study's defaults in time: f = v/λ = 10/5 Hz, the bump 1 m ahead at 10 m/s for 0.5 m.
-    assert!(s.contains("s(t) = sin(2π f t), f = 2.0000 Hz"), "{s}");
-    assert!(s.contains("between 0.1000 and 100.0000 Hz"), "{s}");
-    assert!(s.contains("for 0.1000 s ≤ t ≤ 0.1500 s (a half-sine of 0.0500 s)"), "{s}");
-    assert!(s.contains("| `f` | force | force signal of the case's type | 1.0000 |"), "{s}");
-    for terrain in ["Forward speed", "ISO 8608 class", "reference axle", "track", "Terrain"] {
+    // The study's defaults in time: v = 1 m/s, so f = v/λ = 1/2 Hz, the band
+    // 0.05–2.83 cycles/m is 0.05–2.83 Hz, and the bump 1 m ahead, 0.5 m long, is a pulse
+    // from 1 s to 1.5 s.
+    assert!(s.contains("s(t) = sin(2π f t), f = 0.5000 Hz."), "{s}");
+    assert!(s.contains("between 0.0500 and 2.8300 Hz"), "{s}");
+    assert!(
+        s.contains("for 1.0000 s ≤ t ≤ 1.5000 s (a half-sine of 0.5000 s)"),
+        "{s}"
+    );
+    assert!(
+        s.contains("| `f` | force | force signal of the case's type | 1.0000 |"),
+        "{s}"
+    );
+    for terrain in [
+        "Forward speed",
+        "ISO 8608 class",
+        "reference axle",
+        "track",
+        "Terrain",
+    ] {
         assert!(!s.contains(terrain), "{terrain:?} in\n{s}");
     }
     assert!(md.contains("three force excitations"), "{md}");

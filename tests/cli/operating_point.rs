@@ -19,8 +19,11 @@ fn assert_warned(err: &str) {
         "warning: the model is linearized at q = 0, which is not a static equilibrium: {LOAD}\n"
     );
     assert_eq!(err.matches(&head).count(), 1, "{err}");
-    assert!(err.contains(&format!("--> {CARRIER}:37:16")), "{err}");
-    assert!(err.contains("`--equilibrium` linearizes at the static equilibrium q*"), "{err}");
+    assert!(err.contains(&format!("--> {CARRIER}:37:15")), "{err}");
+    assert!(
+        err.contains("`--equilibrium` linearizes at the static equilibrium q*"),
+        "{err}"
+    );
     assert!(err.contains("`operating_point zero;`"), "{err}");
 }
 
@@ -48,8 +51,17 @@ fn check_and_derive_warn_at_q_0_and_not_at_the_equilibrium() {
     assert_silent(&stderr(&["derive", CARRIER, "--equilibrium"]));
     // Frozen, still at q = 0: the carrier alone, G[x] = −(mc + mp)·g, K from k3·x⁴.
     let err = stderr(&["derive", CARRIER, "--freeze", "th"]);
-    assert!(err.contains("not a static equilibrium: G[x] = -24.5250 N\n"), "{err}");
-    assert_silent(&stderr(&["derive", CARRIER, "--freeze", "th", "--equilibrium"]));
+    assert!(
+        err.contains("not a static equilibrium: G[x] = -24.5250 N\n"),
+        "{err}"
+    );
+    assert_silent(&stderr(&[
+        "derive",
+        CARRIER,
+        "--freeze",
+        "th",
+        "--equilibrium",
+    ]));
 }
 
 #[test]
@@ -60,7 +72,10 @@ fn the_parameter_values_give_the_size_of_g() {
     std::fs::write(&params, "th0 = 0.0\n").unwrap();
     let p = params.to_str().unwrap();
     let err = stderr(&["check", CARRIER, "--params", p]);
-    assert!(err.contains("not a static equilibrium: G[x] = -24.5250 N\n"), "{err}");
+    assert!(
+        err.contains("not a static equilibrium: G[x] = -24.5250 N\n"),
+        "{err}"
+    );
     std::fs::write(&params, "th0 = 0.0\ng = 0.0\n").unwrap();
     assert_silent(&stderr(&["check", CARRIER, "--params", p]));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -95,8 +110,20 @@ fn analyze_warns_and_its_report_says_so() {
         )),
         "{md}"
     );
-    assert!(md.contains("`symdyn analyze --equilibrium` linearizes at q*"), "{md}");
-    let out = symdyn(&["analyze", CARRIER, "--out", d, "-q", "--no-study", "--equilibrium", "--force"]);
+    assert!(
+        md.contains("`symdyn analyze --equilibrium` linearizes at q*"),
+        "{md}"
+    );
+    let out = symdyn(&[
+        "analyze",
+        CARRIER,
+        "--out",
+        d,
+        "-q",
+        "--no-study",
+        "--equilibrium",
+        "--force",
+    ]);
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(out.status.success(), "{err}");
     assert_silent(&err);

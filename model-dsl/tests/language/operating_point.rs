@@ -52,7 +52,10 @@ fn the_hanging_carrier_at_q_0_is_warned_with_its_static_load_and_units() {
     // At the first term of `V` that is not quadratic in q: −mp·g·(x + L·cos(th)).
     assert!(text.contains("--> m.sdm:37:"), "{text}");
     assert!(text.contains("^^^^"), "{text}");
-    assert!(text.contains("this term of `V` makes K depend on the coordinates"), "{text}");
+    assert!(
+        text.contains("this term of `V` makes K depend on the coordinates"),
+        "{text}"
+    );
     assert!(text.contains("`--equilibrium`"), "{text}");
     assert!(text.contains("`operating_point zero;`"), "{text}");
 }
@@ -77,7 +80,8 @@ fn a_model_whose_matrices_do_not_depend_on_q_is_not_warned() {
                   coord x [m];\nT = 1/2*m*dot(x)^2;\nV = -m*g*x + 1/2*k*x^2;\n";
     assert_eq!(derive(linear).unbalanced(&ParamValues::new()), None);
     // The same with a cubic term: warned, at the term `1/4*k3*x^4`.
-    let cubic = linear.replace("1/2*k*x^2;", "1/2*k*x^2 + 1/4*k3*x^4;")
+    let cubic = linear
+        .replace("1/2*k*x^2;", "1/2*k*x^2 + 1/4*k3*x^4;")
         .replace("coord x", "param k3 = 1e6 [N/m^3];\ncoord x");
     let der = derive(&cubic);
     let w = der.unbalanced_warning(&ParamValues::new()).unwrap();
@@ -90,7 +94,10 @@ fn a_model_whose_matrices_do_not_depend_on_q_is_not_warned() {
                 T = 1/2*m*(1 + x^2)*dot(x)^2;\nV = -m*g*x + 1/2*k*x^2;\n";
     let u = derive(&mass).unbalanced(&ParamValues::new()).unwrap();
     assert_eq!((u.matrices(), u.statement.as_str()), ("M", "T"));
-    let force = cubic.replace("V = -m*g*x + 1/2*k*x^2 + 1/4*k3*x^4;", "V = 1/2*k*x^2;\nQ[x] = m*g - k3*x^3;");
+    let force = cubic.replace(
+        "V = -m*g*x + 1/2*k*x^2 + 1/4*k3*x^4;",
+        "V = 1/2*k*x^2;\nQ[x] = m*g - k3*x^3;",
+    );
     let u = derive(&force).unbalanced(&ParamValues::new()).unwrap();
     assert_eq!((u.matrices(), u.statement.as_str()), ("K, C or E0", "Q[x]"));
     // A force affine in q is not: K = k + c, constant.
@@ -105,7 +112,10 @@ fn the_declaration_silences_the_warning_and_keeps_its_reason() {
     ));
     assert_eq!(der.unbalanced(&ParamValues::new()), None);
     let stated = der.model.operating_point.as_ref().unwrap();
-    assert_eq!(stated.reason, "Deviations from the unloaded position, on purpose.");
+    assert_eq!(
+        stated.reason,
+        "Deviations from the unloaded position, on purpose."
+    );
     // Nothing else changes: the same matrices as without it.
     let plain = derive(CARRIER);
     for kind in MatrixKind::ALL {
@@ -131,7 +141,11 @@ fn the_planter_states_its_operating_point_and_is_not_warned() {
     let gzt: f64 = g * mt - a * f64::powf(s0, n) * (kphi + kc / b);
     assert!((gzt + 1445.0).abs() < 1.0, "{gzt}");
     let zt = u.load.iter().find(|(c, _, _)| c == "zt").unwrap();
-    assert!((zt.1 - gzt).abs() < 1e-9 * gzt.abs(), "{:?} against {gzt}", u.load);
+    assert!(
+        (zt.1 - gzt).abs() < 1e-9 * gzt.abs(),
+        "{:?} against {gzt}",
+        u.load
+    );
     assert_eq!(zt.2, "N");
 }
 
@@ -141,16 +155,27 @@ fn a_wrong_declaration_is_an_error_at_its_token() {
     assert!(e.contains("error: unknown operating point `rest`"), "{e}");
     assert!(e.contains("--> m.sdm:37:17"), "{e}");
     let e = error(&carrier_with("operating_point zero;"));
-    assert!(e.contains("error: say why q = 0 is the operating point"), "{e}");
+    assert!(
+        e.contains("error: say why q = 0 is the operating point"),
+        "{e}"
+    );
     assert!(e.contains("--> m.sdm:36:1"), "{e}");
     let e = error(&carrier_with(
         "/// why\noperating_point zero;\n/// again\noperating_point zero;",
     ));
-    assert!(e.contains("error: the operating point is stated twice"), "{e}");
+    assert!(
+        e.contains("error: the operating point is stated twice"),
+        "{e}"
+    );
     assert!(e.contains("--> m.sdm:39:1"), "{e}");
     assert!(e.contains("first stated here (at m.sdm:37:1)"), "{e}");
-    let e = error(&carrier_with("/// why\n#[allow(unused)]\noperating_point zero;"));
-    assert!(e.contains("`#[allow(unused)]` applies to a declaration"), "{e}");
+    let e = error(&carrier_with(
+        "/// why\n#[allow(unused)]\noperating_point zero;",
+    ));
+    assert!(
+        e.contains("`#[allow(unused)]` applies to a declaration"),
+        "{e}"
+    );
     let e = error(&carrier_with("/// why\noperating_point;"));
     assert!(e.contains("expected the operating point's name"), "{e}");
 }
