@@ -92,7 +92,7 @@ fn a_model_whose_matrices_do_not_depend_on_q_is_not_warned() {
     // affine in q.
     let mass = "model hang;\nparam m = 2;\nparam k = 800;\nparam g = 9.81;\ncoord x;\n\
                 T = 1/2*m*(1 + x^2)*dot(x)^2;\nV = -m*g*x + 1/2*k*x^2;\n";
-    let u = derive(&mass).unbalanced(&ParamValues::new()).unwrap();
+    let u = derive(mass).unbalanced(&ParamValues::new()).unwrap();
     assert_eq!((u.matrices(), u.statement.as_str()), ("M", "T"));
     let force = cubic.replace(
         "V = -m*g*x + 1/2*k*x^2 + 1/4*k3*x^4;",
