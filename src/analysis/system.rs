@@ -54,6 +54,9 @@ pub struct System {
     /// The symbolic form it was evaluated from (a `.sdm` model), at the same operating
     /// point: what the sensitivities differentiate.
     pub symbolic: Option<std::sync::Arc<Symbolic>>,
+    /// Linearized at q = 0, which is not a static equilibrium, with matrices that depend
+    /// on q (`.sdm` models only; the report's header says so).
+    pub unbalanced: Option<model_dsl::numeric::unbalanced::Unbalanced>,
 }
 
 /// A [`System`]'s symbolic form: the parametric system (with its operating point) and
@@ -219,6 +222,7 @@ impl System {
             notes: Vec::new(),
             operating_point: None,
             symbolic: None,
+            unbalanced: None,
         })
     }
 
@@ -371,5 +375,6 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
             system: loaded.parametric(),
             values: values.clone(),
         })),
+        unbalanced: der.unbalanced(values),
     })
 }
