@@ -486,7 +486,9 @@ fn header(w: &mut String, model: &System, plan: &Plan, r: &Results) {
     if let Some(u) = &model.unbalanced {
         let _ = writeln!(
             w,
-            "**Linearized at q = 0, which is not a static equilibrium**: {}. {};              `symdyn analyze --equilibrium` linearizes at q* (a model linearized at q = 0              on purpose says so with `operating_point zero;`).\n",
+            "**Linearized at q = 0, which is not a static equilibrium**: {}. {}; \
+             `symdyn analyze --equilibrium` linearizes at q* (a model linearized at q = 0 \
+             on purpose says so with `operating_point zero;`).\n",
             u.load_text(),
             u.consequence()
         );

@@ -111,7 +111,10 @@ fn analyze_warns_and_its_report_says_so() {
         "{md}"
     );
     assert!(
-        md.contains("`symdyn analyze --equilibrium` linearizes at q*"),
+        md.contains(
+            "so do the modes; `symdyn analyze --equilibrium` linearizes at q* (a model \
+             linearized at q = 0 on purpose says so with `operating_point zero;`).\n"
+        ),
         "{md}"
     );
     let out = symdyn(&[
