@@ -35,24 +35,12 @@ fn section<'a>(md: &'a str, heading: &str) -> &'a str {
     &md[start..start + heading.len() + rest.find("\n## ").unwrap_or(rest.len())]
 }
 
-/// The hanging carrier of issue 20 with its vertical force `f` declared a force input.
-fn force_carrier() -> std::path::PathBuf {
-    let text = std::fs::read_to_string("tests/fixtures/operating_point/hanging_carrier.sdm")
-        .unwrap()
-        .replacen("input f [N];", "force f [N] on x;", 1)
-        .replacen("Q[x] = f;", "", 1);
-    assert!(text.contains("force f [N] on x;"));
-    let path =
-        std::env::temp_dir().join(format!("symdyn-force-carrier-{}.sdm", std::process::id()));
-    std::fs::write(&path, text).unwrap();
-    path
-}
+/// The hanging carrier of issue 20: its vertical force `f` is a force input on `x`.
+const CARRIER: &str = "tests/fixtures/operating_point/hanging_carrier.sdm";
 
 #[test]
 fn a_force_driven_model_names_its_forces_and_their_signals() {
-    let path = force_carrier();
-    let md = report("carrier", path.to_str().unwrap());
-    std::fs::remove_file(&path).unwrap();
+    let md = report("carrier", CARRIER);
     let s = section(&md, "## 3. Force excitation\n");
     assert!(s.contains("the cases drive the force input(s) `f`"), "{s}");
     // The study's defaults in time: v = 1 m/s, so f = v/λ = 1/2 Hz, the band
