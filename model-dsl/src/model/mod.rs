@@ -206,12 +206,12 @@ impl Model {
     }
 
     /// The symbol of input `k`.
-    pub fn input_symbol(&self, k: usize) -> Symbol {
+    pub(crate) fn input_symbol(&self, k: usize) -> Symbol {
         Symbol::new(&self.inputs[k].name)
     }
 
     /// The stated terms of `of`, in file order.
-    pub fn terms_of(&self, of: TermOf) -> impl Iterator<Item = &StatedTerm> {
+    pub(crate) fn terms_of(&self, of: TermOf) -> impl Iterator<Item = &StatedTerm> {
         self.terms.iter().filter(move |t| t.of == of)
     }
 

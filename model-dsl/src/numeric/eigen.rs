@@ -81,7 +81,7 @@ pub fn sort_eigenvalues(eig: &mut [Complex<f64>]) {
 
 /// The indices of `eig` in the order of the module docs (stable: equal keys keep their
 /// order), so that eigenvectors can follow their eigenvalues.
-pub fn sort_order(eig: &[Complex<f64>]) -> Vec<usize> {
+pub(crate) fn sort_order(eig: &[Complex<f64>]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..eig.len()).collect();
     order.sort_by(|&i, &j| compare(&eig[i], &eig[j]));
     order

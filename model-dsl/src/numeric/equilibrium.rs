@@ -38,7 +38,7 @@ use nalgebra::{DMatrix, DVector};
 /// The relative residual at which Newton's method stops (module docs).
 pub const TOLERANCE: f64 = 1e-10;
 /// The most Newton steps taken.
-pub const MAX_ITERATIONS: usize = 50;
+pub(crate) const MAX_ITERATIONS: usize = 50;
 
 /// Why Newton's method found no equilibrium (`Send + Sync`: a sweep's samples and a
 /// calibration's iterates re-solve q* on other threads).

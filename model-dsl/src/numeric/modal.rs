@@ -21,7 +21,7 @@ use nalgebra::Complex;
 use std::f64::consts::PI;
 
 /// The relative tolerance of the stability verdict (see the module docs).
-pub const STABILITY_TOLERANCE: f64 = 1e-9;
+pub(crate) const STABILITY_TOLERANCE: f64 = 1e-9;
 
 /// Natural frequency f_n = |λ| / 2π in Hz.
 pub fn natural_frequency_hz(l: Complex<f64>) -> f64 {

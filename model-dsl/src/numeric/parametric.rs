@@ -239,7 +239,7 @@ impl Derivation {
     /// The matrices by their entries ([`Derivation::sparse_linear_system`]) and their
     /// state-space form: the one set of numeric checks of a model at its values, shared
     /// by `check` ([`Derivation::check_numbers`]) and `derive` (its printers' report).
-    pub fn sparse_state_space(
+    pub(crate) fn sparse_state_space(
         &self,
         overrides: &ParamValues,
     ) -> Result<(LinearSystem<SparseMatrix>, StateSpace<SparseMatrix>), Error> {

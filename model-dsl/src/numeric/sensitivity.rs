@@ -58,7 +58,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 /// Two eigenvalues closer than this (relative to max(1, |λ|)) count as repeated; also the
 /// smallest |wᴴ v| / (|w| |v|) of a simple one.
-pub const REPEATED_TOLERANCE: f64 = 1e-6;
+pub(crate) const REPEATED_TOLERANCE: f64 = 1e-6;
 
 /// The five matrices whose entries A, B and D depend on (G does not enter them).
 const KINDS: [MatrixKind; 5] = [
@@ -457,7 +457,7 @@ pub fn state_space_derivative(
 /// One eigenvalue with its right eigenvector v and the conjugate w̄ of its left one
 /// (Aᵀ w̄ = λ w̄), and whether it is repeated (module docs).
 #[derive(Clone, Debug)]
-pub struct EigenPair {
+pub(crate) struct EigenPair {
     /// λ.
     pub lambda: Complex<f64>,
     /// A v = λ v, |v| = 1.
@@ -470,7 +470,7 @@ pub struct EigenPair {
 
 impl EigenPair {
     /// dλ/dp = w̄ᵀ (∂A/∂p) v (w̄ is normalized so that w̄ᵀ v = 1); `None` if repeated.
-    pub fn derivative(&self, da: &DMatrix<f64>) -> Option<Complex<f64>> {
+    pub(crate) fn derivative(&self, da: &DMatrix<f64>) -> Option<Complex<f64>> {
         if self.repeated {
             return None;
         }
@@ -516,7 +516,7 @@ pub fn inverse_iteration(
 }
 
 /// Every eigenvalue of `ss.a` (in `eigenvalues()` order) with its eigenvectors.
-pub fn eigen_pairs(ss: &StateSpace) -> Result<Vec<EigenPair>, NumericError> {
+pub(crate) fn eigen_pairs(ss: &StateSpace) -> Result<Vec<EigenPair>, NumericError> {
     let eig = ss.eigenvalues()?;
     let a = ss.a.map(|x| Complex::new(x, 0.0));
     let at = a.transpose();

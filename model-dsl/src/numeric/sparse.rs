@@ -35,12 +35,12 @@ pub struct SparseMatrix {
 }
 
 /// Columns of M⁻¹K and M⁻¹C solved at once (the dense right-hand side is n × this).
-pub const SOLVE_BLOCK: usize = 64;
+pub(crate) const SOLVE_BLOCK: usize = 64;
 
 /// Rows of C densified at once for C M⁻¹E1 (a dense block of this × n). More than the
 /// 5 up to which nalgebra multiplies by columns, so every block takes the path of the
 /// whole product.
-pub const PRODUCT_ROWS: usize = 64;
+pub(crate) const PRODUCT_ROWS: usize = 64;
 
 impl SparseMatrix {
     /// The `rows × cols` matrix of `entries` (any order; each position at most once).
@@ -62,7 +62,7 @@ impl SparseMatrix {
     }
 
     /// The nonzero entries of `a`.
-    pub fn from_dense(a: DMatrixView<'_, f64>) -> SparseMatrix {
+    pub(crate) fn from_dense(a: DMatrixView<'_, f64>) -> SparseMatrix {
         let entries = (0..a.nrows())
             .flat_map(|i| (0..a.ncols()).map(move |j| (i, j, a[(i, j)])))
             .filter(|&(_, _, x)| x != 0.0)
@@ -302,7 +302,7 @@ impl StateSpace<SparseMatrix> {
 
 impl StateSpace {
     /// The state space by its nonzero entries (same numbers).
-    pub fn to_sparse(&self) -> StateSpace<SparseMatrix> {
+    pub(crate) fn to_sparse(&self) -> StateSpace<SparseMatrix> {
         let sparse = |a: &DMatrix<f64>| SparseMatrix::from_dense(a.as_view());
         StateSpace {
             states: self.states.clone(),
@@ -317,7 +317,7 @@ impl StateSpace {
 
 impl LinearSystem {
     /// The system by its nonzero entries (same numbers).
-    pub fn to_sparse(&self) -> LinearSystem<SparseMatrix> {
+    pub(crate) fn to_sparse(&self) -> LinearSystem<SparseMatrix> {
         let sparse = |a: &DMatrix<f64>| SparseMatrix::from_dense(a.as_view());
         LinearSystem {
             coordinates: self.coordinates.clone(),

@@ -91,7 +91,7 @@ impl Unbalanced {
 }
 
 /// What fixes it, for the warning's note and the report.
-pub const REMEDY: &str = "`--equilibrium` linearizes at the static equilibrium q* (`derive`, \
+pub(crate) const REMEDY: &str = "`--equilibrium` linearizes at the static equilibrium q* (`derive`, \
     `analyze`, `emit`, `fmu`); a model linearized at q = 0 on purpose says so once, with \
     `operating_point zero;` after a `///` line saying why";
 

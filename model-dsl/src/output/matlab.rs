@@ -104,7 +104,7 @@ const MATLAB: Language = Language {
 };
 
 /// The script for `report`'s derivation at its parameter values.
-pub fn render(report: &Report) -> Result<String, Error> {
+pub(crate) fn render(report: &Report) -> Result<String, Error> {
     check(report, &MATLAB)?;
     let vars = variables(report, &MATLAB);
     let mut out = header(report);

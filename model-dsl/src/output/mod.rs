@@ -7,13 +7,8 @@ mod code;
 mod json;
 mod latex;
 mod markdown;
-// Issue 20's helpers edit these three files at the same time: their `pub` items that
-// the crate root does not reach are still to be written `pub(crate)` (then drop this).
-#[allow(unreachable_pub)]
 mod matlab;
-#[allow(unreachable_pub)]
 mod python;
-#[allow(unreachable_pub)]
 mod sensitivity;
 mod text;
 

@@ -99,7 +99,7 @@ const PYTHON: Language = Language {
 };
 
 /// The module for `report`'s derivation at its parameter values.
-pub fn render(report: &Report) -> Result<String, Error> {
+pub(crate) fn render(report: &Report) -> Result<String, Error> {
     check(report, &PYTHON)?;
     let vars = variables(report, &PYTHON);
     let eq = equilibrium(report, &vars);

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 
 /// How many parameters text and Markdown list per mode.
-pub const TOP_PARAMETERS: usize = 3;
+pub(crate) const TOP_PARAMETERS: usize = 3;
 
 /// One entry of the JSON key `sensitivities`: dλ/dp for one eigenvalue and parameter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
