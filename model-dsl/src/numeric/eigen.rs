@@ -5,7 +5,7 @@
 //!
 //! nalgebra's `Schur` did the same unblocked and sequentially: O(n³) with a large
 //! constant, 2000 states took minutes. The results are returned in the deterministic order
-//! of [`sort_order`]: by |λ|, then Re λ, then Im λ descending (a conjugate pair lists +Im
+//! of `sort_order`: by |λ|, then Re λ, then Im λ descending (a conjugate pair lists +Im
 //! first), each key rounded to 1e-9 so that rounding noise does not reorder.
 //!
 //! [`hessenberg`] gives the first step alone (a = Q H Qᵀ, for the frequency response), and
@@ -13,9 +13,9 @@
 //! (for the modal form of the frequency response).
 //!
 //! Up to [`NALGEBRA_UP_TO`] states the eigenvalues are LAPACK's way (`dgeev`): A is balanced
-//! first ([`Balanced`]: permuted and scaled by powers of 2, exactly), and each simple
+//! first (`Balanced`: permuted and scaled by powers of 2, exactly), and each simple
 //! eigenvalue of the QR iteration is then refined by one Newton step whose residual is
-//! computed in double-double ([`refine`]), so that it is as accurate as LAPACK's or better
+//! computed in double-double (`refine`), so that it is as accurate as LAPACK's or better
 //! (`tests/numerics/modal.rs` checks both against 30 digits).
 //!
 //! Each eigenvector v is normalized to ‖v‖₂ = 1 with its largest-modulus component (the
@@ -28,7 +28,7 @@ use nalgebra::{Complex, DMatrix};
 use std::cmp::Ordering;
 
 /// Eigenvalues of A with a right eigenvector each: `A · vectors.column(k) = values[k] ·
-/// vectors.column(k)`, in the order of [`sort_order`].
+/// vectors.column(k)`, in the order of `sort_order`.
 #[derive(Clone, Debug)]
 pub struct EigenDecomposition {
     /// The eigenvalues λₖ.
@@ -161,7 +161,7 @@ fn nalgebra_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericEr
 const CLUSTER: f64 = 1e-6;
 
 /// The eigenvalues `values` of `b` (from its Schur form), each refined by one Newton step
-/// ([`refine`]) unless it is in a cluster; a conjugate pair is refined once, its partner is
+/// (`refine`) unless it is in a cluster; a conjugate pair is refined once, its partner is
 /// the conjugate (so a pair stays exactly conjugate).
 fn refine_all(b: &DMatrix<f64>, values: &[Complex<f64>]) -> Vec<Complex<f64>> {
     let partner = |k: usize| {
@@ -316,7 +316,7 @@ impl Balanced {
     }
 }
 
-/// [`Balanced`]: the permutation, then the scaling.
+/// `Balanced`: the permutation, then the scaling.
 fn balance(a: &DMatrix<f64>) -> Balanced {
     let mut a = a.clone();
     let n = a.nrows();

@@ -15,7 +15,7 @@
 //! sets the scale). Then it goes on to the rounding floor: one more full step, and further
 //! full steps while the correction shrinks (‖Δq_{k+1}‖∞ < ‖Δq_k‖∞); it stops at the first
 //! correction that does not (not taken), or that is exactly 0. At most
-//! [`MAX_ITERATIONS`] steps in all. Failures, each naming a coordinate:
+//! `MAX_ITERATIONS` steps in all. Failures, each naming a coordinate:
 //! singular stiffness (K has no inverse at q_k: the coordinate with the largest share of
 //! its null vector), no equilibrium (no step along Δq lowers ‖G‖: the coordinate with the
 //! largest |G_i|), no convergence (the step limit). The result is the shifted derivation

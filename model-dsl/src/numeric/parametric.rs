@@ -230,7 +230,7 @@ impl Derivation {
 
     /// What `derive` checks before it prints, with the same errors, without building the
     /// dense matrices: every entry evaluates, M is symmetric positive definite and the
-    /// state-space form is finite ([`Derivation::sparse_state_space`]). `symdyn check`
+    /// state-space form is finite (`Derivation::sparse_state_space`). `symdyn check`
     /// calls it, so `check` accepts a model exactly when `derive` does.
     pub fn check_numbers(&self, overrides: &ParamValues) -> Result<(), Error> {
         self.sparse_state_space(overrides).map(drop)

@@ -13,10 +13,10 @@
 //! - up to 100 coordinates (`SMALL_MASS` of `numeric.rs`) the dense path itself is run
 //!   (nalgebra's Cholesky, whose rounding the snapshots pin), and its result is stored by
 //!   entries: a dense A of at most 200 × 200;
-//! - above it, M⁻¹K and M⁻¹C are solved with the same sparse Cholesky factor, [`SOLVE_BLOCK`]
+//! - above it, M⁻¹K and M⁻¹C are solved with the same sparse Cholesky factor, `SOLVE_BLOCK`
 //!   columns at a time (each column of the solution depends only on its own column of the
-//!   right-hand side), keeping only the nonzero results: O(n · [`SOLVE_BLOCK`]) memory
-//!   besides the result. C M⁻¹E1 (n × m) is the dense product taken [`PRODUCT_ROWS`] rows of
+//!   right-hand side), keeping only the nonzero results: O(n · `SOLVE_BLOCK`) memory
+//!   besides the result. C M⁻¹E1 (n × m) is the dense product taken `PRODUCT_ROWS` rows of
 //!   C at a time (each entry of a product is its own row times the column, in the same
 //!   order). B and D are n × m, linear in n: dense, then stored by entries.
 

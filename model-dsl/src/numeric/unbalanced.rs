@@ -53,7 +53,7 @@ impl Unbalanced {
         }
     }
 
-    /// `G[x] = -24.5250 N, G[th] = -0.9000 N*m`: the first [`LISTED_ENTRIES`] nonzero
+    /// `G[x] = -24.5250 N, G[th] = -0.9000 N*m`: the first `LISTED_ENTRIES` nonzero
     /// entries in the report's display form, then how many more.
     pub fn load_text(&self) -> String {
         let mut parts: Vec<String> = self
