@@ -48,7 +48,15 @@ fn faer_eigenvalues_equal_nalgebra_schur_as_sets() {
         // faer's values (`eigenvalues()` itself uses nalgebra up to 200 states).
         let ours = ss.eigen_decomposition().unwrap().values;
         let reference = nalgebra_eigenvalues(&ss.a);
-        assert_eq!(ss.eigenvalues().unwrap(), reference, "{name}");
+        // `eigenvalues()` balances A and refines each eigenvalue (issue 20): the same
+        // spectrum to 1e-10, more accurate than the plain Schur form's
+        // (tests/numerics/modal.rs measures both against 30 digits).
+        for (l, r) in ss.eigenvalues().unwrap().iter().zip(&reference) {
+            assert!(
+                (l - r).norm() <= 1e-10 * r.norm().max(1.0),
+                "{name}: {l} vs {r}"
+            );
+        }
         assert_eq!(ours.len(), reference.len(), "{name}");
         // Matched as sets: every reference eigenvalue takes the nearest unused one.
         let mut used = vec![false; ours.len()];
