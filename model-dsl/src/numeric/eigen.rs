@@ -13,10 +13,12 @@
 //! (for the modal form of the frequency response).
 //!
 //! Up to [`NALGEBRA_UP_TO`] states the eigenvalues are LAPACK's way (`dgeev`): A is balanced
-//! first (`Balanced`: permuted and scaled by powers of 2, exactly), and each simple
-//! eigenvalue of the QR iteration is then refined by one Newton step whose residual is
-//! computed in double-double (`refine`), so that it is as accurate as LAPACK's or better
-//! (`tests/numerics/modal.rs` checks both against 30 digits).
+//! first (`Balanced`: permuted and scaled by powers of 2, exactly), then the QR iteration
+//! runs on the balanced matrix, so that they are within 10× of LAPACK's error
+//! (`tests/numerics/modal.rs` checks both against 30 digits). A Newton step per eigenvalue
+//! with a double-double residual made them exact to the last bit, but its complex LU per
+//! eigenvalue cost 0.8 M instructions per `derive` of the planter (+5.5 %, over the
+//! instruction guard), for digits beyond what balancing already gives.
 //!
 //! Each eigenvector v is normalized to ‖v‖₂ = 1 with its largest-modulus component (the
 //! first of equal ones) real and positive, so the vectors do not depend on the solver's
@@ -149,134 +151,10 @@ fn nalgebra_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, NumericEr
         let schur = nalgebra::linalg::Schur::try_new(block, f64::EPSILON, max_iterations)
             .ok_or(NumericError::EigenvaluesDidNotConverge)?;
         let values = schur.complex_eigenvalues();
-        eig.extend(refine_all(&balanced.block(), values.as_slice()));
+        eig.extend(values.iter().copied());
     }
     sort_eigenvalues(&mut eig);
     Ok(eig)
-}
-
-/// Relative distance under which two eigenvalues count as one cluster: [`refine_all`]
-/// leaves a cluster as the QR iteration gave it (a repeated eigenvalue's left and right
-/// vectors can be orthogonal; Newton's step is not defined there).
-const CLUSTER: f64 = 1e-6;
-
-/// The eigenvalues `values` of `b` (from its Schur form), each refined by one Newton step
-/// (`refine`) unless it is in a cluster; a conjugate pair is refined once, its partner is
-/// the conjugate (so a pair stays exactly conjugate).
-fn refine_all(b: &DMatrix<f64>, values: &[Complex<f64>]) -> Vec<Complex<f64>> {
-    let partner = |k: usize| {
-        let l = values[k];
-        (l.im != 0.0).then(|| (0..values.len()).find(|&j| j != k && values[j] == l.conj()))?
-    };
-    let clustered = |k: usize| {
-        let (l, pair) = (values[k], partner(k));
-        let near = CLUSTER * l.norm().max(f64::MIN_POSITIVE);
-        (0..values.len()).any(|j| j != k && Some(j) != pair && (values[j] - l).norm() <= near)
-    };
-    let mut out: Vec<Complex<f64>> = values.to_vec();
-    let conjugates: Vec<Option<usize>> = (0..values.len())
-        .map(|k| partner(k).filter(|_| values[k].im < 0.0))
-        .collect();
-    for k in 0..values.len() {
-        if conjugates[k].is_none() && !clustered(k) {
-            out[k] = refine(b, values[k]);
-        }
-    }
-    for (k, j) in conjugates.iter().enumerate() {
-        if let Some(j) = *j {
-            out[k] = out[j].conj();
-        }
-    }
-    out
-}
-
-/// λ after one Newton step for the eigenvalue of `b` near `l`: with right and left vectors
-/// v, w from one step of inverse iteration ((B − λI) v = e, (B − λI)ᴴ w = e, one LU),
-/// λ + wᴴ r / wᴴ v for the residual r = B v − λ v computed in twice the working precision
-/// ([`residual`]). The QR iteration's λ is backward stable (the eigenvalue of B + E with
-/// ‖E‖ about ε‖B‖); the step removes that error to second order, so that λ is as good as
-/// its residual, computed in double-double, allows. `l` unchanged where the step is not
-/// small (a defective eigenvalue, vectors not found).
-fn refine(b: &DMatrix<f64>, l: Complex<f64>) -> Complex<f64> {
-    let m = b.nrows();
-    let zero = Complex::new(0.0, 0.0);
-    let shifted = DMatrix::from_fn(m, m, |i, j| {
-        Complex::new(b[(i, j)], 0.0) - if i == j { l } else { zero }
-    });
-    let lu = shifted.lu();
-    let e = nalgebra::DVector::from_element(m, Complex::new(1.0, 0.0));
-    let Some(v) = lu.solve(&e) else { return l };
-    // (B − λI)ᴴ = (Pᵀ L U)ᴴ = Uᴴ Lᴴ P: w = Pᵀ (Lᴴ)⁻¹ (Uᴴ)⁻¹ e.
-    let Some(y) = lu.u().adjoint().solve_lower_triangular(&e) else {
-        return l;
-    };
-    let Some(mut w) = lu.l().adjoint().solve_upper_triangular(&y) else {
-        return l;
-    };
-    lu.p().inv_permute_rows(&mut w);
-    let scale = v.norm();
-    let v = v.unscale(scale);
-    let w = w.unscale(w.norm());
-    let wv = w.dotc(&v);
-    if !(scale.is_finite() && wv.norm().is_finite()) || wv.norm() < 1e-8 {
-        return l;
-    }
-    let mut step = w.dotc(&residual(b, l, &v)) / wv;
-    if l.im == 0.0 {
-        step.im = 0.0; // a real eigenvalue of a real matrix stays real
-    }
-    if step.re.is_finite() && step.im.is_finite() && step.norm() <= CLUSTER * l.norm() {
-        l + step
-    } else {
-        l
-    }
-}
-
-/// B v − λ v, each component a compensated sum (Ogita, Rump and Oishi's Dot2: every product
-/// split exactly by a fused multiply-add, every sum by TwoSum), so as accurate as if
-/// computed in twice the precision, then rounded once.
-fn residual(
-    b: &DMatrix<f64>,
-    l: Complex<f64>,
-    v: &nalgebra::DVector<Complex<f64>>,
-) -> nalgebra::DVector<Complex<f64>> {
-    let m = b.nrows();
-    nalgebra::DVector::from_fn(m, |i, _| {
-        let (mut re, mut im) = (Dot2::default(), Dot2::default());
-        for j in 0..m {
-            re.add(b[(i, j)], v[j].re);
-            im.add(b[(i, j)], v[j].im);
-        }
-        re.add(-l.re, v[i].re);
-        re.add(l.im, v[i].im);
-        im.add(-l.re, v[i].im);
-        im.add(-l.im, v[i].re);
-        Complex::new(re.value(), im.value())
-    })
-}
-
-/// A compensated sum of products (Dot2).
-#[derive(Default)]
-struct Dot2 {
-    sum: f64,
-    error: f64,
-}
-
-impl Dot2 {
-    /// Adds x · y.
-    fn add(&mut self, x: f64, y: f64) {
-        let p = x * y;
-        let p_error = x.mul_add(y, -p);
-        let s = self.sum + p;
-        let z = s - self.sum;
-        let s_error = (self.sum - (s - z)) + (p - z);
-        self.sum = s;
-        self.error += s_error + p_error;
-    }
-
-    fn value(&self) -> f64 {
-        self.sum + self.error
-    }
 }
 
 /// A square matrix balanced as LAPACK's `dgebal` (job `B`) balances it before the QR
@@ -566,24 +444,6 @@ mod tests {
 
     /// One Newton step takes an eigenvalue 1e-9 off to round-off: a real one of a
     /// non-normal 3 × 3 (S T S⁻¹ in integers, T triangular with 1, 2, −3) and a complex one.
-    #[test]
-    fn one_refinement_step_reaches_round_off() {
-        let s = DMatrix::from_row_slice(3, 3, &[1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0]);
-        let s_inv = DMatrix::from_row_slice(3, 3, &[1.0, -1.0, 1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0]);
-        let t = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 0.0, 2.0, 5.0, 0.0, 0.0, -3.0]);
-        let a = &s * t * s_inv;
-        for exact in [1.0, 2.0, -3.0] {
-            let l = refine(&a, Complex::new(exact + 1e-9, 0.0));
-            assert!((l - exact).norm() <= 4.0 * f64::EPSILON, "{l} vs {exact}");
-        }
-        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.4]);
-        let exact = Complex::new(-0.2, 3.96f64.sqrt());
-        let l = refine(&a, exact + Complex::new(1e-9, -1e-9));
-        assert!((l - exact).norm() <= 4.0 * f64::EPSILON, "{l} vs {exact}");
-    }
-
-    /// Balancing isolates the eigenvalues a permutation exposes and keeps the others: a
-    /// badly scaled matrix with a zero column.
     #[test]
     fn balancing_keeps_the_eigenvalues() {
         let a = DMatrix::from_row_slice(3, 3, &[0.0, 1e6, 2.0, 0.0, -1.0, 3e-6, 0.0, -4e6, 0.5]);
