@@ -100,19 +100,63 @@ pub fn derive_file(path: &Path) -> Result<Derivation, Error> {
     derive_source(&path.display().to_string(), &text)
 }
 
+/// Mean seconds per stage of deriving `text`, over `runs` runs: lex, parse, lower, validate,
+/// linearize, factor (every entry's factored form), units. A diagnostic for
+/// BENCHMARKS.md's stage table (`examples/stage_timings.rs`), not a benchmark: `Instant`
+/// around each stage.
+pub fn stage_timings(text: &str, runs: usize) -> Result<Vec<(&'static str, f64)>, Error> {
+    use std::time::Instant;
+    let mut t = [0f64; 7];
+    let runs = runs.max(1);
+    for _ in 0..runs {
+        let s = Instant::now();
+        let tokens = lex(text)?;
+        t[0] += s.elapsed().as_secs_f64();
+        let s = Instant::now();
+        let ast = parse_tokens(tokens)?;
+        t[1] += s.elapsed().as_secs_f64();
+        let s = Instant::now();
+        let model = lower(&ast)?;
+        t[2] += s.elapsed().as_secs_f64();
+        let s = Instant::now();
+        validate(&model)?;
+        t[3] += s.elapsed().as_secs_f64();
+        let s = Instant::now();
+        let lin = linearize(&model).map_err(|e| too_large(&model, e))?;
+        t[4] += s.elapsed().as_secs_f64();
+        let s = Instant::now();
+        for kind in crate::matrices::MatrixKind::ALL {
+            for (_, _, e) in lin.matrix(kind).nonzeros() {
+                std::hint::black_box(e.factor());
+            }
+        }
+        t[5] += s.elapsed().as_secs_f64();
+        let s = Instant::now();
+        std::hint::black_box(crate::units::check(&ast)?);
+        t[6] += s.elapsed().as_secs_f64();
+    }
+    let names = ["lex", "parse", "lower", "validate", "linearize", "factor", "units"];
+    Ok(names.into_iter().zip(t.map(|x| x / runs as f64)).collect())
+}
+
+/// The error of an entry too large to expand, located at the terms that make it where
+/// blame finds them.
+fn too_large(model: &Model, e: crate::linearize::EntryTooLarge) -> Error {
+    match crate::blame::too_large_entry(model, e) {
+        Some(d) => Error::single(d),
+        None => Error::message(format!(
+            "{:?} entry ({}, {}) is too large to expand (more than {} terms)",
+            e.kind, e.row, e.col, e.limit
+        )),
+    }
+}
+
 impl Derivation {
     /// Validates and linearizes a model built by [`lower`] or by the crate's model builder
     /// (the [`canned`](crate::canned) models).
     pub fn from_model(model: Model) -> Result<Derivation, Error> {
         validate(&model)?;
-        let lin =
-            linearize(&model).map_err(|e| match crate::blame::too_large_entry(&model, e) {
-                Some(d) => Error::single(d),
-                None => Error::message(format!(
-                    "{:?} entry ({}, {}) is too large to expand (more than {} terms)",
-                    e.kind, e.row, e.col, e.limit
-                )),
-            })?;
+        let lin = linearize(&model).map_err(|e| too_large(&model, e))?;
         Ok(Derivation {
             model,
             lin,

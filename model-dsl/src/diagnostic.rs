@@ -23,7 +23,7 @@ use std::sync::Arc;
 
 /// Whether a diagnostic stops the stage (`Error`) or is only reported (`Warning`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Severity {
+pub(crate) enum Severity {
     /// The stage fails.
     Error,
     /// The stage goes on; the message is printed.
@@ -34,7 +34,7 @@ pub enum Severity {
 #[derive(Clone, Debug)]
 pub struct Diagnostic {
     /// Error or warning.
-    pub severity: Severity,
+    pub(crate) severity: Severity,
     /// The one-line message (`unknown symbol `kw``), without location.
     pub message: String,
     /// First token of the highlighted range.

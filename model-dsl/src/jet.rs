@@ -20,7 +20,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 /// The index of a state variable vᵢ (a coordinate, rate, input or input rate).
-pub type VarIndex = u32;
+pub(crate) type VarIndex = u32;
 
 /// Truncated Taylor polynomial of order 2 at v = 0.
 #[derive(Clone, Debug)]

@@ -92,7 +92,7 @@ pub mod jet;
 pub(crate) mod builder;
 pub mod canned;
 pub mod model;
-pub mod syntax;
+mod syntax;
 pub mod units;
 pub mod validate;
 // linear

@@ -49,7 +49,7 @@ pub(crate) fn normalized(name: &str) -> String {
 /// The form under which two names are one (NFKC, compatibility normalization): Python
 /// reads identifiers this way, so `ﬁ` and `fi` are one variable there. Two model names
 /// with one key are refused (at the second).
-pub fn collision_key(name: &str) -> String {
+pub(crate) fn collision_key(name: &str) -> String {
     if name.is_ascii() {
         return name.to_string();
     }

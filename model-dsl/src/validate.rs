@@ -193,7 +193,7 @@ impl Locator<'_> {
 /// when it does (C), `Q[x]` when it is not of degree ≤ 1 in q and q̇ together (K, C, E0).
 /// With the first stated term that does it, when the model was lowered from a file.
 #[derive(Clone, Copy, Debug)]
-pub struct CoordinateDependence {
+pub(crate) struct CoordinateDependence {
     /// The statement.
     pub of: TermOf,
     /// Its first term that does it (first and last token), if the model keeps its terms.
@@ -203,7 +203,7 @@ pub struct CoordinateDependence {
 /// The first statement (`V`, each `Q[x]`, then `T` and `D`) whose value makes a matrix of
 /// the linearization depend on where the coordinates are, read from the symbolic model
 /// alone: `None` when M, C, K and E0 are the same at every q.
-pub fn coordinate_dependence(model: &Model) -> Option<CoordinateDependence> {
+pub(crate) fn coordinate_dependence(model: &Model) -> Option<CoordinateDependence> {
     let coords: HashSet<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
     let position = |s: &Symbol| s.order == 0 && coords.contains(&*s.name);
     let coordinate = |s: &Symbol| coords.contains(&*s.name);

@@ -49,7 +49,8 @@ pub type ParamValues = std::collections::BTreeMap<String, f64>;
 
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Expr, Symbol};
-use crate::syntax::ast::{Energy, ExprAst, ModelAst};
+pub use crate::syntax::ast::Energy;
+use crate::syntax::ast::{ExprAst, ModelAst};
 use lowerer::Lowerer;
 use proc_macro2::{Ident, Span};
 use std::collections::HashMap;
@@ -142,7 +143,7 @@ impl std::fmt::Display for TermOf {
 /// term an error comes from. The terms of a statement add up to what the statement
 /// contributes (a subtracted term is kept negated).
 #[derive(Clone, Debug)]
-pub struct StatedTerm {
+pub(crate) struct StatedTerm {
     /// The statement it belongs to.
     pub of: TermOf,
     /// The term, lowered.
@@ -179,7 +180,7 @@ pub struct Model {
     pub stated: HashMap<&'static str, Span>,
     /// Every additive term of the statements, in file order (empty for a model built
     /// without a model file).
-    pub terms: Vec<StatedTerm>,
+    pub(crate) terms: Vec<StatedTerm>,
     /// The warnings of lowering (unused names), sorted by position.
     pub warnings: Vec<Diagnostic>,
     /// The units' check (`None` for a model built without a model file).
@@ -222,7 +223,7 @@ impl Model {
 }
 
 /// Lowers a parsed model, returning it with its warnings, or every error found.
-pub fn lower(ast: &ModelAst) -> Result<Model, Error> {
+pub(crate) fn lower(ast: &ModelAst) -> Result<Model, Error> {
     let mut lw = Lowerer::new(false);
     if let Some(name) = &ast.name {
         declarations::check_model_name(&mut lw, name);

@@ -155,15 +155,6 @@ pub struct SystemDerivative {
     pub e1: DMatrix<f64>,
 }
 
-impl SystemDerivative {
-    /// Whether every derivative is zero (p does not enter A, B or D).
-    pub fn is_zero(&self) -> bool {
-        [&self.m, &self.c, &self.k, &self.e0, &self.e1]
-            .iter()
-            .all(|x| x.iter().all(|v| *v == 0.0))
-    }
-}
-
 /// ∂A/∂p, ∂B/∂p, ∂D/∂p (∂C/∂p = 0: C = I).
 #[derive(Clone, Debug)]
 pub struct StateSpaceDerivative {

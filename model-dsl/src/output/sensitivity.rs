@@ -29,7 +29,7 @@ pub struct SensitivityJson {
 
 impl SensitivityJson {
     /// Every entry of `s`, eigenvalue-major, parameters sorted.
-    pub fn list(s: &Sensitivities) -> Vec<SensitivityJson> {
+    pub(crate) fn list(s: &Sensitivities) -> Vec<SensitivityJson> {
         s.entries
             .iter()
             .map(|e| SensitivityJson {

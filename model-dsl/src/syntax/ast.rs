@@ -6,7 +6,7 @@ use proc_macro2::{Ident, Span};
 
 /// A whole model file (or `model! { … }` input).
 #[derive(Debug)]
-pub struct ModelAst {
+pub(crate) struct ModelAst {
     /// Inner doc comments (`//! …`) at the top.
     pub doc: Vec<String>,
     /// `model NAME;`, if present.
@@ -20,7 +20,7 @@ pub struct ModelAst {
 
 /// One declaration or statement with its doc comments.
 #[derive(Debug)]
-pub struct Item {
+pub(crate) struct Item {
     /// Outer doc comments (`/// …`) before the item, one string per line.
     pub doc: Vec<String>,
     /// Where `#[allow(unused)]` is written before the item, if it is: the declaration's
@@ -32,7 +32,7 @@ pub struct Item {
 
 /// The kinds of item of the model language.
 #[derive(Debug)]
-pub enum ItemKind {
+pub(crate) enum ItemKind {
     /// `param NAME = VALUE [UNIT];`
     Param {
         /// The parameter's name.
@@ -112,7 +112,7 @@ pub enum ItemKind {
 
 /// `let NAME = EXPR;`: a name for an expression, inlined where it is used.
 #[derive(Debug)]
-pub struct Let {
+pub(crate) struct Let {
     /// The name.
     pub name: Ident,
     /// The expression it stands for.
@@ -121,7 +121,7 @@ pub struct Let {
 
 /// One row of a table: `(cell, …)`.
 #[derive(Debug)]
-pub struct Row {
+pub(crate) struct Row {
     /// The row's opening parenthesis, for diagnostics.
     pub span: Span,
     /// The cells, one per column.
@@ -162,7 +162,7 @@ impl Energy {
 /// A unit in brackets, e.g. `[N*m/rad]`, kept as written (without spaces) and parsed as
 /// an expression over unit names, for dimensional analysis later.
 #[derive(Debug)]
-pub struct Unit {
+pub(crate) struct Unit {
     /// The unit as written, spaces removed (`N*m/rad`).
     pub text: String,
     /// The unit parsed as an expression over unit names.
@@ -171,7 +171,7 @@ pub struct Unit {
 
 /// A binary operator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BinOp {
+pub(crate) enum BinOp {
     /// `+`
     Add,
     /// `-`
@@ -186,7 +186,7 @@ pub enum BinOp {
 
 /// An expression as written, with spans (lowered to [`Expr`](crate::Expr) by `model`).
 #[derive(Debug)]
-pub enum ExprAst {
+pub(crate) enum ExprAst {
     /// A number literal.
     Num {
         /// Its value (exact for an integer literal, a float for a decimal one).

@@ -12,11 +12,12 @@
 //!   `check_group_depth` before syn sees them, and the parser counts its own recursion,
 //!   so deep input is an error and never a stack overflow.
 
-pub mod ast;
+pub(crate) mod ast;
 mod lex;
 mod parse;
 
 pub use lex::lex;
 pub(crate) use lex::normalize_idents;
-pub use parse::{MAX_DEPTH, parse_tokens};
+pub(crate) use parse::parse_tokens;
+pub(crate) use parse::MAX_DEPTH;
 pub(crate) use parse::{check_group_depth, deep_delimiters, parse_expr};

@@ -31,7 +31,7 @@ use syn::parse::{Parse, ParseStream, Parser};
 use syn::{Attribute, Expr as SynExpr, Lit, Meta, Token, bracketed, parenthesized};
 
 /// Parses a token stream into the syntax tree.
-pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
+pub(crate) fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
     Parser::parse2(ModelAst::parse, tokens)
 }
 
@@ -374,7 +374,7 @@ pub(crate) fn deep_delimiters(text: &str) -> Option<usize> {
 
 /// How deeply expressions may nest (parentheses, unary minus, powers, calls): deeper
 /// input gets an error instead of exhausting the stack.
-pub const MAX_DEPTH: usize = 128;
+pub(crate) const MAX_DEPTH: usize = 128;
 
 thread_local! {
     static DEPTH: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };

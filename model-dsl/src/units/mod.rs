@@ -49,7 +49,7 @@ pub struct ModelUnits {
 
 /// Checks the units of a parsed model (see the module docs); every mismatch is an error
 /// at its term.
-pub fn check(ast: &ModelAst) -> Result<ModelUnits, Error> {
+pub(crate) fn check(ast: &ModelAst) -> Result<ModelUnits, Error> {
     let mut c = Checker::new(ast);
     let mut units = ModelUnits::default();
     let mut forces = Vec::new();

@@ -5,7 +5,7 @@
 
 use model_dsl::matrices::MatrixKind;
 use model_dsl::model::TermOf;
-use model_dsl::syntax::ast::Energy;
+use model_dsl::model::Energy;
 use model_dsl::{Derivation, ParamValues, derive_source};
 
 const CARRIER: &str = include_str!("../../../tests/fixtures/operating_point/hanging_carrier.sdm");
