@@ -273,16 +273,11 @@ type ThroughPoint = (
 );
 
 impl ParameterDerivatives {
-    /// Differentiates every entry of `lin` with respect to each of `parameters` (partial
-    /// derivatives: linearized at q = 0, or q* held fixed).
-    pub fn new(lin: &Linearization, parameters: Vec<String>) -> ParameterDerivatives {
-        Self::at(lin, None, parameters)
-    }
-
-    /// As [`ParameterDerivatives::new`], total derivatives when `point` is given: q*
-    /// follows each parameter (module docs). The parameters of `point` (q*) are not
-    /// among `parameters`.
-    pub fn at(
+    /// Differentiates every entry of `lin` with respect to each of `parameters`: partial
+    /// derivatives without `point` (linearized at q = 0), total ones with it, q* following
+    /// each parameter (module docs). The parameters of `point` (q*) are not among
+    /// `parameters`.
+    pub(crate) fn at(
         lin: &Linearization,
         point: Option<&OperatingPoint>,
         parameters: Vec<String>,
@@ -473,7 +468,7 @@ impl EigenPair {
 /// Eigenvector of `a` for `lambda` by inverse iteration with a complex LU of
 /// (A − μI), μ a hair off λ (so that the LU does not break down at the exact eigenvalue):
 /// [`inverse_iteration`] with a relative shift of 1e-10.
-pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+pub(crate) fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
     inverse_iteration(a, lambda, 1e-10)
 }
 
