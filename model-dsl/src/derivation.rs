@@ -135,7 +135,15 @@ pub fn stage_timings(text: &str, runs: usize) -> Result<Vec<(&'static str, f64)>
         std::hint::black_box(crate::units::check(&ast)?);
         t[6] += s.elapsed().as_secs_f64();
     }
-    let names = ["lex", "parse", "lower", "validate", "linearize", "factor", "units"];
+    let names = [
+        "lex",
+        "parse",
+        "lower",
+        "validate",
+        "linearize",
+        "factor",
+        "units",
+    ];
     Ok(names.into_iter().zip(t.map(|x| x / runs as f64)).collect())
 }
 
@@ -152,7 +160,7 @@ fn too_large(model: &Model, e: crate::linearize::EntryTooLarge) -> Error {
 }
 
 impl Derivation {
-    /// Validates and linearizes a model built by [`lower`] or by the crate's model builder
+    /// Validates and linearizes a model built by `lower` or by the crate's model builder
     /// (the [`canned`](crate::canned) models).
     pub fn from_model(model: Model) -> Result<Derivation, Error> {
         validate(&model)?;

@@ -1,7 +1,7 @@
 //! symdyn's model language, symbolic engine, derivation and printers.
 //!
-//! Data flow: text → tokens (`proc_macro2`) → AST ([`syntax`]) → symbolic model
-//! ([`model`], checked by [`validate`]) → linearized matrices ([`linearize`], via [`jet`])
+//! Data flow: text → tokens (`proc_macro2`) → AST (`syntax`) → symbolic model
+//! ([`model`], checked by `validate`) → linearized matrices (`linearize`, via [`jet`])
 //! → numeric matrices and state space ([`numeric`]) → printers ([`output`]).
 //!
 //! Architecture invariant: this crate never depends on `proc_macro`; it works on
@@ -93,12 +93,12 @@ pub(crate) mod builder;
 pub mod canned;
 pub mod model;
 mod syntax;
-pub mod units;
-pub mod validate;
+pub(crate) mod units;
+pub(crate) mod validate;
 // linear
 mod blame;
 pub mod derivation;
-pub mod linearize;
+pub(crate) mod linearize;
 pub mod matrices;
 pub mod reduce;
 // numeric

@@ -134,7 +134,7 @@ impl Layout {
 /// A matrix entry whose expanded normal form would exceed the expansion `Budget`, or
 /// whose printed tree would exceed `Budget::PRINTED_NODES` nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct EntryTooLarge {
+pub(crate) struct EntryTooLarge {
     /// The matrix.
     pub kind: MatrixKind,
     /// The entry's row.
@@ -149,7 +149,7 @@ pub struct EntryTooLarge {
 
 /// Linearizes a validated model (module docs give the equations), expanding the entries
 /// within `Budget::DERIVATION`.
-pub fn linearize(model: &Model) -> Result<Linearization, EntryTooLarge> {
+pub(crate) fn linearize(model: &Model) -> Result<Linearization, EntryTooLarge> {
     linearize_within(model, &mut Budget::new(Budget::DERIVATION))
 }
 

@@ -6,7 +6,7 @@
 //! M q̈ + C q̇ + K q + G = E0 u + E1 u̇
 //! ```
 //!
-//! | kind | defining formula (what [`linearize`](mod@crate::linearize) implements) | rows × columns |
+//! | kind | defining formula (what `linearize` implements) | rows × columns |
 //! |---|---|---|
 //! | M  | ∂²T/∂q̇∂q̇                | coordinates × coordinates |
 //! | C  | ∂²D/∂q̇∂q̇ − ∂Q/∂q̇        | coordinates × coordinates |
@@ -18,7 +18,7 @@
 //! all at the operating point q = q̇ = u = u̇ = 0. The printers, the error labels of the
 //! numeric evaluation, the emitter's matrix functions and their docs, and the benchmarks
 //! iterate [`MATRICES`] instead of naming the matrices again. Symbolic entries are an
-//! [`ExprMatrix`] ([`Linearization::matrix`](crate::linearize::Linearization::matrix)); numeric
+//! [`ExprMatrix`] (`Linearization::matrix`); numeric
 //! ones a `DMatrixView` (`LinearSystem::matrix`, feature `numeric`).
 
 use crate::expr::{Budget, Expr, Symbol, TooLarge};
@@ -163,7 +163,7 @@ pub struct MatrixSpec {
     /// part of K`).
     pub note: Option<&'static str>,
     /// The right-hand side of its definition in plain text (Unicode), as
-    /// [`linearize`](mod@crate::linearize) computes it, e.g. `∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
+    /// `linearize` computes it, e.g. `∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
     pub formula: &'static str,
     /// What its rows run over.
     pub rows: Space,
@@ -174,7 +174,7 @@ pub struct MatrixSpec {
     /// What it multiplies there.
     pub operand: Operand,
     /// The name of the generated function that returns it (`input_stiffness`), which is
-    /// also the field of [`Linearization`](crate::linearize::Linearization) that holds it.
+    /// also the field of `Linearization` that holds it.
     pub function: &'static str,
 }
 

@@ -234,7 +234,7 @@ pub(crate) fn coordinate_dependence(model: &Model) -> Option<CoordinateDependenc
 
 /// Checks a model against the language's rules; every violation found is reported in
 /// the error, located at the stated term it comes from.
-pub fn validate(model: &Model) -> Result<(), Error> {
+pub(crate) fn validate(model: &Model) -> Result<(), Error> {
     let mut errors = Vec::new();
     let coords: HashSet<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
     let inputs: HashSet<&str> = model.inputs.iter().map(|c| c.name.as_str()).collect();

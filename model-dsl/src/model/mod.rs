@@ -4,10 +4,10 @@
 //! with their default values, coordinates q, inputs u) in file order, and the energies
 //! T(q, q̇), V(q, u), D(q̇, u̇) and the generalized forces Q_i as symbolic expressions
 //! ([`Expr`]) over the declared names and their rates. It is what the physical checks
-//! ([`validate`](crate::validate)) and the linearization ([`linearize`](mod@crate::linearize))
+//! (`validate`) and the linearization (`linearize`)
 //! read.
 //!
-//! Lowering runs in stages, one function each ([`lower`]):
+//! Lowering runs in stages, one function each (`lower`):
 //! 1. declarations (`declarations.rs`) — every `param`, `coord`, `input`, `force` and
 //!    `table`, in any order relative to their uses;
 //! 2. declaration checks — at least one coordinate, no table column named like a model
@@ -24,7 +24,7 @@
 //! - names are unique, none is reserved by the language (`T`, `sum`, `dot`, …) or by the
 //!   generated code ([`names::RESERVED_NAMES`](crate::names::RESERVED_NAMES): the names Rust
 //!   has no identifier for), none is a raw identifier, each is in NFC and no two are one
-//!   under NFKC ([`names::collision_key`](crate::names::collision_key)); the model's name
+//!   under NFKC (`names::collision_key`); the model's name
 //!   too is no reserved name and no raw identifier;
 //! - there is at least one coordinate, and `T` was stated;
 //! - every parameter's default is a finite number;
@@ -38,7 +38,7 @@
 //!   force inputs of `force F on x` aside).
 //!
 //! It does not guarantee the physical forms (T and D quadratic in the rates, V free of
-//! rates: [`validate`](crate::validate)) nor the units ([`units`](crate::units)).
+//! rates: `validate`) nor the units (`units`).
 
 mod declarations;
 mod lowerer;

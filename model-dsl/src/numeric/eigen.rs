@@ -110,7 +110,7 @@ fn to_faer(a: &DMatrix<f64>) -> Result<Mat<f64>, NumericError> {
     Ok(Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]))
 }
 
-/// Up to this many states, [`StateSpace::eigenvalues`](crate::StateSpace::eigenvalues)
+/// Up to this many states, `StateSpace::eigenvalues`
 /// uses nalgebra's `Schur`, the solver symdyn used before faer: small models keep their
 /// exact digits (the reports and snapshots pin them), and it resolves a tiny eigenvalue
 /// beside a huge one (−k/c = −1e−48 beside −c/m = −5e49 for a damper of 1e50 N·s/m),

@@ -23,7 +23,7 @@
 //! at the rounding floor and the equilibrium's definition is G = 0.
 //!
 //! The [`OperatingPoint`] keeps the whole model's symbolic G and K at the shifted point:
-//! [`OperatingPoint::resolve`] re-solves q* for other parameter values by the same
+//! `OperatingPoint::resolve` re-solves q* for other parameter values by the same
 //! iteration, warm started at the stored q* ([`ParametricSystem::operating_values`], what
 //! a sweep or a calibration evaluates each sample at).
 
@@ -201,7 +201,7 @@ impl OperatingPoint {
     /// q* re-solved at `values` (every parameter's value) by Newton's method on
     /// [`static_load`](Self::static_load) and [`stiffness`](Self::stiffness), warm
     /// started at the stored q*, with the stopping rule of the module docs.
-    pub fn resolve(&self, values: &ParamValues) -> Result<DVector<f64>, NewtonError> {
+    pub(crate) fn resolve(&self, values: &ParamValues) -> Result<DVector<f64>, NewtonError> {
         let coordinates: Vec<String> = self.coordinates.iter().map(|c| c.0.clone()).collect();
         let statics = Statics {
             load: &self.static_load,
@@ -217,7 +217,7 @@ impl OperatingPoint {
 impl ParametricSystem {
     /// The values to evaluate this system at for the user's `overrides`: with an
     /// operating point (`--equilibrium`), `overrides` with q* re-solved for them
-    /// ([`OperatingPoint::resolve`]) in the parameters `<coordinate>_eq`; without one,
+    /// (`OperatingPoint::resolve`) in the parameters `<coordinate>_eq`; without one,
     /// `overrides` unchanged. What a sweep or a calibration evaluates each sample at.
     pub fn operating_values(&self, overrides: &ParamValues) -> Result<ParamValues, NewtonError> {
         let Some(point) = &self.operating_point else {

@@ -311,7 +311,7 @@ impl StateSpace {
         crate::numeric::eigen::eigenvalues(&self.a)
     }
 
-    /// Eigenvalues of A (as [`StateSpace::eigenvalues`], same order) with a right
+    /// Eigenvalues of A (as `StateSpace::eigenvalues`, same order) with a right
     /// eigenvector each, normalized as [`crate::numeric::eigen`] says.
     pub fn eigen_decomposition(&self) -> Result<EigenDecomposition, NumericError> {
         crate::numeric::eigen::decomposition(&self.a)

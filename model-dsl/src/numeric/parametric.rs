@@ -3,7 +3,7 @@
 //! can evaluate one shared instance on every core.
 //!
 //! Decision (issue 7, point 11): [`Expr`] is `Arc`-based (atomic reference
-//! counts), so expressions and a [`Linearization`] are `Send + Sync`. A
+//! counts), so expressions and a `Linearization` are `Send + Sync`. A
 //! [`Derivation`] itself stays neither: its model keeps the source
 //! positions of the declarations (`proc_macro2::Span`, deliberately `!Send`) for error
 //! messages. `Derivation::parametric()` drops them; `Derivation::linear_system` evaluates
@@ -109,7 +109,7 @@ impl ParametricSystem {
 
     /// As [`ParametricSystem::linear_system`], the matrices by their symbolic nonzero
     /// entries ([`crate::numeric::sparse`]): the cost follows the entries, not n².
-    pub fn sparse_linear_system(
+    pub(crate) fn sparse_linear_system(
         &self,
         overrides: &ParamValues,
     ) -> Result<LinearSystem<SparseMatrix>, EvaluationError> {
@@ -141,13 +141,6 @@ impl ParametricSystem {
             Space::Inputs => &self.inputs[j],
             Space::One => "",
         }
-    }
-
-    /// What [`ParametricSystem::linear_system`] checks, without the dense matrices: every
-    /// entry evaluates (in the same order, so the same entry is reported) and M is
-    /// symmetric positive definite, at a cost that follows the nonzero entries, not n².
-    pub fn check(&self, overrides: &ParamValues) -> Result<(), EvaluationError> {
-        self.sparse_linear_system(overrides).map(drop)
     }
 
     /// The symbolic nonzero entries of `kind` at `values`, `(row, col, value)`; a failing
@@ -218,7 +211,7 @@ impl Derivation {
     }
 
     /// As [`Derivation::linear_system`], the matrices by their entries
-    /// ([`ParametricSystem::sparse_linear_system`]): what `derive` prints.
+    /// (`ParametricSystem::sparse_linear_system`): what `derive` prints.
     pub fn sparse_linear_system(
         &self,
         overrides: &ParamValues,

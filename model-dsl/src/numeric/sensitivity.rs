@@ -468,7 +468,10 @@ impl EigenPair {
 /// Eigenvector of `a` for `lambda` by inverse iteration with a complex LU of
 /// (A − μI), μ a hair off λ (so that the LU does not break down at the exact eigenvalue):
 /// [`inverse_iteration`] with a relative shift of 1e-10.
-pub(crate) fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+pub(crate) fn eigenvector(
+    a: &DMatrix<Complex<f64>>,
+    lambda: Complex<f64>,
+) -> DVector<Complex<f64>> {
     inverse_iteration(a, lambda, 1e-10)
 }
 

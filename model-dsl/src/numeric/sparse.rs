@@ -48,7 +48,11 @@ impl SparseMatrix {
     /// # Panics
     /// If an entry lies outside the shape (a bug of the caller: entries come from the
     /// derivation, whose shape is the matrix table's).
-    pub fn new(rows: usize, cols: usize, mut entries: Vec<(usize, usize, f64)>) -> SparseMatrix {
+    pub(crate) fn new(
+        rows: usize,
+        cols: usize,
+        mut entries: Vec<(usize, usize, f64)>,
+    ) -> SparseMatrix {
         assert!(
             entries.iter().all(|&(i, j, _)| i < rows && j < cols),
             "an entry outside {rows}×{cols}"
@@ -75,7 +79,7 @@ impl SparseMatrix {
     }
 
     /// The `n × n` identity.
-    pub fn identity(n: usize) -> SparseMatrix {
+    pub(crate) fn identity(n: usize) -> SparseMatrix {
         SparseMatrix::new(n, n, (0..n).map(|i| (i, i, 1.0)).collect())
     }
 
@@ -104,7 +108,7 @@ impl SparseMatrix {
     }
 
     /// Entry `(i, j)` (0 when not listed).
-    pub fn get(&self, i: usize, j: usize) -> f64 {
+    pub(crate) fn get(&self, i: usize, j: usize) -> f64 {
         self.entries
             .binary_search_by_key(&(i, j), |&(r, c, _)| (r, c))
             .map_or(0.0, |k| self.entries[k].2)
@@ -152,7 +156,7 @@ impl SparseMatrix {
 
 impl LinearSystem<SparseMatrix> {
     /// The value of entry `(i, j)` of `kind` (G's column is 0).
-    pub fn entry(&self, kind: MatrixKind, i: usize, j: usize) -> f64 {
+    pub(crate) fn entry(&self, kind: MatrixKind, i: usize, j: usize) -> f64 {
         match kind {
             MatrixKind::M => self.m.get(i, j),
             MatrixKind::C => self.c.get(i, j),
@@ -164,7 +168,7 @@ impl LinearSystem<SparseMatrix> {
     }
 
     /// The matrix of `kind` by its entries (`None` for G, a dense vector).
-    pub fn sparse(&self, kind: MatrixKind) -> Option<&SparseMatrix> {
+    pub(crate) fn sparse(&self, kind: MatrixKind) -> Option<&SparseMatrix> {
         match kind {
             MatrixKind::M => Some(&self.m),
             MatrixKind::C => Some(&self.c),
@@ -176,7 +180,7 @@ impl LinearSystem<SparseMatrix> {
     }
 
     /// The dense system (same numbers).
-    pub fn to_dense(&self) -> LinearSystem {
+    pub(crate) fn to_dense(&self) -> LinearSystem {
         LinearSystem {
             coordinates: self.coordinates.clone(),
             inputs: self.inputs.clone(),
@@ -283,20 +287,8 @@ pub(crate) fn first_not_finite(x: &DMatrix<f64>) -> Option<(usize, usize)> {
 impl StateSpace<SparseMatrix> {
     /// Eigenvalues of A as [`StateSpace::eigenvalues`] gives them (A made dense for the
     /// dense eigensolver: O(n²) memory, only when they are asked for).
-    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
+    pub(crate) fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
         crate::numeric::eigen::eigenvalues(&self.a.to_dense())
-    }
-
-    /// The dense state space (same numbers).
-    pub fn to_dense(&self) -> StateSpace {
-        StateSpace {
-            states: self.states.clone(),
-            inputs: self.inputs.clone(),
-            a: self.a.to_dense(),
-            b: self.b.to_dense(),
-            c: self.c.to_dense(),
-            d: self.d.to_dense(),
-        }
     }
 }
 

@@ -3,7 +3,7 @@
 //! Without `--equilibrium` a model is linearized at q = 0. When its static load there,
 //! G = ∂V/∂q − Q at q = 0 and u = 0, is not zero, q = 0 is not a rest position: the
 //! model would move away from it. That matters when a matrix of the linearization
-//! depends on q (the symbolic part, [`crate::validate::coordinate_dependence`]: `V` not
+//! depends on q (the symbolic part, `crate::validate::coordinate_dependence`: `V` not
 //! quadratic in q, `T` or `D` holding a coordinate, `Q[x]` not affine): then M, C or K at
 //! the rest position q* differ from those at q = 0, and so do the modes. A model whose
 //! matrices are the same at every q (a linear model under gravity) has the same

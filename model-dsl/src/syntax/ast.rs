@@ -148,15 +148,6 @@ impl Energy {
             Energy::Dissipation => "D",
         }
     }
-
-    /// The energy's name in prose, for messages.
-    pub fn description(self) -> &'static str {
-        match self {
-            Energy::Kinetic => "kinetic energy",
-            Energy::Potential => "potential energy",
-            Energy::Dissipation => "dissipation function",
-        }
-    }
 }
 
 /// A unit in brackets, e.g. `[N*m/rad]`, kept as written (without spaces) and parsed as

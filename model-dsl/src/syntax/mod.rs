@@ -18,6 +18,6 @@ mod parse;
 
 pub use lex::lex;
 pub(crate) use lex::normalize_idents;
-pub(crate) use parse::parse_tokens;
 pub(crate) use parse::MAX_DEPTH;
+pub(crate) use parse::parse_tokens;
 pub(crate) use parse::{check_group_depth, deep_delimiters, parse_expr};

@@ -27,7 +27,7 @@ mod check;
 mod dim;
 mod parse;
 
-pub use dim::Dim;
+pub(crate) use dim::Dim;
 
 use crate::diagnostic::Error;
 use crate::syntax::ast::{Energy, ExprAst, ItemKind, ModelAst};

@@ -4,8 +4,8 @@
 //! (`Derivation::unbalanced_warning`), with G's entries and units.
 
 use model_dsl::matrices::MatrixKind;
-use model_dsl::model::TermOf;
 use model_dsl::model::Energy;
+use model_dsl::model::TermOf;
 use model_dsl::{Derivation, ParamValues, derive_source};
 
 const CARRIER: &str = include_str!("../../../tests/fixtures/operating_point/hanging_carrier.sdm");
