@@ -114,7 +114,9 @@ pub use diagnostic::{Diagnostic, Error, SourceFile};
 pub use expr::{Expr, Symbol};
 pub use model::ParamValues;
 #[cfg(feature = "numeric")]
+pub use numeric::eigen::EigenDecomposition;
+#[cfg(feature = "numeric")]
 pub use numeric::params::ParamFile;
 #[cfg(feature = "numeric")]
-pub use numeric::{EigenDecomposition, LinearSystem, NumericError, StateSpace};
+pub use numeric::{LinearSystem, NumericError, StateSpace};
 pub use syntax::lex;

@@ -22,7 +22,7 @@ pub mod sparse;
 pub mod unbalanced;
 
 use crate::matrices::MatrixKind;
-pub use crate::numeric::eigen::{EigenDecomposition, sort_eigenvalues};
+use crate::numeric::eigen::EigenDecomposition;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 /// Numeric matrices of a linearized model, rows in coordinate order, columns in
@@ -304,7 +304,7 @@ impl MassFactor {
 }
 
 impl StateSpace {
-    /// Eigenvalues of A in the order of [`sort_eigenvalues`], computed with faer
+    /// Eigenvalues of A in the order of [`sort_eigenvalues`](eigen::sort_eigenvalues), computed with faer
     /// ([`crate::numeric::eigen`]); an iteration that does not converge (or a non-finite A) is an
     /// error, never a hang and never NaN.
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {

@@ -54,7 +54,7 @@ pub(crate) struct Report<'a> {
     pub sys: LinearSystem<SparseMatrix>,
     /// The state-space form of `sys`, by entries.
     pub ss: StateSpace<SparseMatrix>,
-    /// Eigenvalues of A, sorted by [`crate::numeric::sort_eigenvalues`], or why they are
+    /// Eigenvalues of A, sorted by [`crate::numeric::eigen::sort_eigenvalues`], or why they are
     /// left out ([`Eigenvalues`]).
     pub spectrum: Spectrum,
     /// dλ/dp of every eigenvalue and parameter, when asked for (`--sensitivities`).
@@ -98,7 +98,7 @@ pub enum Eigenvalues {
 /// how to get them (printed by every format; the JSON key `eigenvalues_omitted`).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum Spectrum {
-    /// Computed, in the order of [`crate::numeric::sort_eigenvalues`].
+    /// Computed, in the order of [`crate::numeric::eigen::sort_eigenvalues`].
     Computed(Vec<Complex<f64>>),
     /// Left out, with the reason.
     Omitted(String),
