@@ -194,6 +194,7 @@ fn check_replaceable(p: &Place, kind: DirKind, opts: &Options) -> Result<(), Out
     if !meta.is_dir() {
         return Err(OutputError::NotADirectory(out.clone()));
     }
+    p.check_inputs(opts)?;
     if place::is_mount_point(&p.target, &p.parent) {
         return Err(OutputError::MountPoint {
             path: out.clone(),

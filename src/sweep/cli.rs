@@ -7,22 +7,28 @@ use std::time::Instant;
 use model_dsl::number_style::Style;
 use thiserror::Error;
 
+use super::shard::{self, Shard, ShardRecord};
 use super::spec::{self, Design, MAX_SAMPLES, SpecError, SpecProblem};
 use super::{
-    Metrics, SampleError, SweepPlan, figures, grid_size, run as run_samples, samples, swept_names,
+    Metrics, SampleError, SweepPlan, figures, grid_size, run as run_samples, swept_names,
     time_domain,
 };
 use crate::output_files::{self, DirKind, OutDir, OutputError};
 
 #[derive(clap::Args, Debug, Clone)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 /// The arguments of `symdyn sweep`.
 pub struct SweepArgs {
+    /// `merge`: join the shards of a sweep.
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
     /// Model file (`.sdm`).
-    pub model: PathBuf,
+    #[arg(required = true)]
+    pub model: Option<PathBuf>,
     /// Sweep spec (TOML): design, seed, parameter distributions, sets, FRF outputs, and
     /// optionally `[time_domain]`: RMS and peaks of outputs in a study case per sample.
-    #[arg(long)]
-    pub spec: PathBuf,
+    #[arg(long, required = true)]
+    pub spec: Option<PathBuf>,
     /// Monte Carlo samples (overrides the spec's `samples`; a grid has its own count).
     #[arg(long)]
     pub samples: Option<usize>,
@@ -30,9 +36,14 @@ pub struct SweepArgs {
     /// values (Newton's method, as `derive --equilibrium`, warm started at the defaults' q*).
     #[arg(long)]
     pub equilibrium: bool,
+    /// Only part K of N of the samples (1 ≤ K ≤ N; samples ⌊(K−1)S/N⌋ to ⌊KS/N⌋ − 1 of S):
+    /// DIR/sweep.csv holds their rows as one run numbers them, DIR/shard.toml records the
+    /// part; `symdyn sweep merge` joins the N directories into the output of one run.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
     /// Output directory (sweep.csv, figures/); replaced only if symdyn wrote it.
-    #[arg(long, short = 'o')]
-    pub out: PathBuf,
+    #[arg(long, short = 'o', required = true)]
+    pub out: Option<PathBuf>,
     /// Replace the previous sweep at --out even if a file in it was changed since, or it
     /// is another command's output (files symdyn did not write are never removed).
     #[arg(long)]
@@ -40,6 +51,15 @@ pub struct SweepArgs {
     /// No progress bar or summary on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+}
+
+/// The subcommands of `symdyn sweep`.
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum SweepCommand {
+    /// Join the output directories of `symdyn sweep --shard K/N` (every K of one N, of the
+    /// same model, spec and options) into the output one run gives: the same sweep.csv and
+    /// figures, byte for byte.
+    Merge(super::merge::MergeArgs),
 }
 
 /// Why a sweep failed.
@@ -77,6 +97,12 @@ pub enum SweepError {
         /// Why.
         message: String,
     },
+    /// Arguments clap requires were missing (not reached: clap checks them first).
+    #[error("sweep: MODEL, --spec and --out are required")]
+    Usage,
+    /// `sweep merge`.
+    #[error(transparent)]
+    Merge(#[from] super::merge::MergeError),
 }
 
 /// The CSV's metric columns after the parameters: eigenvalue metrics, FRF peaks, then the
@@ -106,21 +132,28 @@ fn time_columns(spec: &spec::Spec) -> Vec<String> {
     })
 }
 
-fn csv(
-    r: &[Result<Metrics, SampleError>],
-    s: &[super::Sample],
-    names: &[String],
-    sets: &[String],
-    columns: &[String],
-) -> String {
+/// The CSV's header line: `sample`, the sets, the swept parameters, the metrics, `error`.
+fn csv_header(names: &[String], sets: &[String], columns: &[String]) -> String {
     let mut o = String::from("sample");
     for n in sets.iter().chain(names).chain(columns) {
         let _ = write!(o, ",{n}");
     }
     o.push_str(",error\n");
+    o
+}
+
+/// The CSV's rows, the first numbered `first` (a shard's first sample).
+fn csv_rows(
+    r: &[Result<Metrics, SampleError>],
+    s: &[super::Sample],
+    names: &[String],
+    columns: &[String],
+    first: usize,
+) -> String {
+    let mut o = String::new();
     let num = |x: f64| Style::Exact.format(x);
     for (i, (res, sample)) in r.iter().zip(s).enumerate() {
-        let _ = write!(o, "{i}");
+        let _ = write!(o, "{}", first + i);
         for label in &sample.options {
             let _ = write!(o, ",\"{}\"", label.replace('"', "\"\""));
         }
@@ -149,45 +182,128 @@ fn csv(
     o
 }
 
-/// Into `dir`: a histogram of each metric `(file stem, axis label, per-sample values)`, and
-/// each metric but the peaks against each swept parameter.
-fn write_figures(
-    dir: &std::path::Path,
-    list: &[super::Sample],
-    names: &[String],
-    metrics: &[(String, String, Vec<f64>)],
-) -> Result<(), SweepError> {
-    let fig = |p: PathBuf, r: Result<(), Box<dyn std::error::Error + Send + Sync>>| {
-        r.map_err(|e| SweepError::Figure {
-            path: p.display().to_string(),
-            message: e.to_string(),
-        })
-    };
-    for (stem, label, values) in metrics {
-        let file = |text: String| dir.join(format!("{}.png", model_dsl::names::file_stem(&text)));
-        let hist = file(format!("{stem}_histogram"));
-        fig(hist.clone(), figures::histogram(&hist, label, values))?;
-        if stem.ends_with("_peak") {
-            continue;
-        }
-        for name in names {
-            let x: Vec<f64> = list
-                .iter()
-                .map(|s| s.values.get(name).copied().unwrap_or(f64::NAN))
-                .collect();
-            let p = file(format!("{stem}_vs_{name}"));
-            fig(p.clone(), figures::scatter(&p, name, label, &x, values))?;
-        }
-    }
-    Ok(())
+/// What the figures and the summary are made of: per sample (NaN where none) each swept
+/// parameter's value and each plotted metric `(file stem, axis label, values)`.
+pub(super) struct FigureData {
+    /// `(name, per-sample values)` of each swept parameter.
+    pub params: Vec<(String, Vec<f64>)>,
+    /// max Re λ, then each time-domain column.
+    pub metrics: Vec<(String, String, Vec<f64>)>,
+    /// The samples that failed.
+    pub failed: usize,
 }
 
-/// Runs the sweep and writes DIR/sweep.csv and DIR/figures/.
+impl FigureData {
+    /// The metrics as plotted: max Re λ's histogram, then each time-domain column's.
+    pub fn new(params: Vec<(String, Vec<f64>)>, max_re: Vec<f64>, failed: usize) -> FigureData {
+        FigureData {
+            params,
+            metrics: vec![("max_re".to_string(), "max Re λ [1/s]".to_string(), max_re)],
+            failed,
+        }
+    }
+
+    fn of_results(
+        results: &[Result<Metrics, SampleError>],
+        list: &[super::Sample],
+        names: &[String],
+        time: &[String],
+    ) -> FigureData {
+        let params = names
+            .iter()
+            .map(|name| {
+                let x = list.iter();
+                let x = x.map(|s| s.values.get(name).copied().unwrap_or(f64::NAN));
+                (name.clone(), x.collect())
+            })
+            .collect();
+        let max_re = results.iter();
+        let max_re = max_re.map(|r| r.as_ref().map_or(f64::NAN, |m| m.max_re));
+        let failed = results.iter().filter(|r| r.is_err()).count();
+        let mut data = FigureData::new(params, max_re.collect(), failed);
+        for (k, column) in time.iter().enumerate() {
+            let values = results
+                .iter()
+                .map(|r| {
+                    r.as_ref().map_or(f64::NAN, |m| {
+                        let (rms, peak) = m.time[k / 2];
+                        if k % 2 == 0 { rms } else { peak }
+                    })
+                })
+                .collect();
+            data.metrics.push((column.clone(), column.clone(), values));
+        }
+        data
+    }
+
+    /// Into `dir`: a histogram of each metric, and each metric but the peaks against each
+    /// swept parameter.
+    pub fn write(&self, dir: &std::path::Path) -> Result<(), SweepError> {
+        let fig = |p: PathBuf, r: Result<(), Box<dyn std::error::Error + Send + Sync>>| {
+            r.map_err(|e| SweepError::Figure {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            })
+        };
+        for (stem, label, values) in &self.metrics {
+            let file =
+                |text: String| dir.join(format!("{}.png", model_dsl::names::file_stem(&text)));
+            let hist = file(format!("{stem}_histogram"));
+            fig(hist.clone(), figures::histogram(&hist, label, values))?;
+            if stem.ends_with("_peak") {
+                continue;
+            }
+            for (name, x) in &self.params {
+                let p = file(format!("{stem}_vs_{name}"));
+                fig(p.clone(), figures::scatter(&p, name, label, x, values))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The line on stderr after a run (or a merge) of `samples` samples into `out`.
+    pub fn summary(&self, out: &std::path::Path, t0: Instant) -> String {
+        let ok = self.metrics[0].2.iter().copied().filter(|x| x.is_finite());
+        let (lo, hi) = ok.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        format!(
+            "wrote {} ({} samples, {} failed) in {:.0} ms: max Re λ from {lo:.4} to {hi:.4} 1/s",
+            out.join("sweep.csv").display(),
+            self.metrics[0].2.len(),
+            self.failed,
+            t0.elapsed().as_secs_f64() * 1e3
+        )
+    }
+}
+
+/// Writes `text` to `path` (new).
+pub(super) fn write_file(path: &std::path::Path, text: String) -> Result<(), SweepError> {
+    output_files::write_new(path, text).map_err(|source| SweepError::Write {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// The paths `clap` requires when there is no subcommand.
+fn paths(args: &SweepArgs) -> Result<(&PathBuf, &PathBuf, &PathBuf), SweepError> {
+    match (&args.model, &args.spec, &args.out) {
+        (Some(m), Some(s), Some(o)) => Ok((m, s, o)),
+        _ => Err(SweepError::Usage),
+    }
+}
+
+/// Runs the sweep (or `merge`) and writes DIR/sweep.csv and DIR/figures/ (a shard:
+/// DIR/sweep.csv of its rows and DIR/shard.toml).
 pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
+    if let Some(SweepCommand::Merge(m)) = &args.command {
+        return super::merge::run(m);
+    }
     let t0 = Instant::now();
+    let (model, spec_path, out_path) = paths(args)?;
     let out_opts = output_files::Options::new(args.force);
-    output_files::check_dir(&args.out, DirKind::Sweep, &out_opts)?;
-    let mut loaded = crate::load(&args.model, None)?;
+    output_files::check_dir(out_path, DirKind::Sweep, &out_opts)?;
+    let mut loaded = crate::load(model, None)?;
     if args.equilibrium {
         loaded = loaded.at_equilibrium()?;
     }
@@ -196,10 +312,10 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
             eprintln!("{w}");
         }
     }
-    let spec = spec::read_spec(&args.spec)?;
+    let spec = spec::read_spec(spec_path)?;
     let ps = loaded.derivation.parametric();
     let params: Vec<String> = ps.user_parameters();
-    let invalid = |what: SpecProblem| what.locate(&spec, &args.spec);
+    let invalid = |what: SpecProblem| what.locate(&spec, spec_path);
     spec.check(&params, &ps.coordinates, &ps.inputs)
         .map_err(invalid)?;
     let n = match spec.design {
@@ -210,17 +326,24 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
         return Err(invalid(SpecProblem::SampleCount(n)).into());
     }
     let mut plan = SweepPlan::new(&spec, &ps);
-    let mut time_steps = None;
+    let (mut time_steps, mut study) = (None, None);
     if let Some(t) = &spec.time_domain {
-        let study = time_domain::study_path(t, &args.spec, &args.model);
-        let case = time_domain::TimeDomain::new(t, study, &loaded)?;
+        study = time_domain::study_path(t, spec_path, model);
+        let case = time_domain::TimeDomain::new(t, study.clone(), &loaded)?;
         time_steps = Some(case.steps());
         plan = plan.with_time_domain(case);
     }
+    let range = args.shard.map_or(0..n as usize, |s| s.range(n as usize));
     // The estimate before any sample is drawn or the output directory made.
-    spec::check_cost(&spec, n, 2 * ps.coordinates.len(), time_steps).map_err(invalid)?;
-    let out = OutDir::prepare(&args.out, DirKind::Sweep, &out_opts)?;
-    let list = samples(&spec, n as usize);
+    spec::check_cost(
+        &spec,
+        range.len() as f64,
+        2 * ps.coordinates.len(),
+        time_steps,
+    )
+    .map_err(invalid)?;
+    let out = OutDir::prepare(out_path, DirKind::Sweep, &out_opts)?;
+    let list = super::samples_in(&spec, n as usize, range.clone());
     let bar = crate::progress::bar(
         list.len() as u64,
         args.quiet,
@@ -233,48 +356,46 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let outs: Vec<String> = spec.frf.as_ref().map_or(Vec::new(), |f| f.outputs.clone());
     let time = time_columns(&spec);
     let columns = metric_columns(&outs, &time);
-    let path = out.tmp.join("sweep.csv");
-    let text = csv(&results, &list, &names, &sets, &columns);
-    output_files::write_new(&path, text).map_err(|source| SweepError::Write {
-        path: path.display().to_string(),
-        source,
-    })?;
-    let max_re: Vec<f64> = results
-        .iter()
-        .map(|r| r.as_ref().map_or(f64::NAN, |m| m.max_re))
-        .collect();
-    let mut metrics = vec![(
-        "max_re".to_string(),
-        "max Re λ [1/s]".to_string(),
-        max_re.clone(),
-    )];
-    for (k, column) in time.iter().enumerate() {
-        let values = results
-            .iter()
-            .map(|r| {
-                r.as_ref().map_or(f64::NAN, |m| {
-                    let (rms, peak) = m.time[k / 2];
-                    if k % 2 == 0 { rms } else { peak }
-                })
-            })
-            .collect();
-        metrics.push((column.clone(), column.clone(), values));
-    }
-    write_figures(&out.tmp.join("figures"), &list, &names, &metrics)?;
+    let mut text = csv_header(&names, &sets, &columns);
+    text.push_str(&csv_rows(&results, &list, &names, &columns, range.start));
+    write_file(&out.tmp.join("sweep.csv"), text)?;
+    let data = FigureData::of_results(&results, &list, &names, &time);
+    let Some(part) = args.shard else {
+        data.write(&out.tmp.join("figures"))?;
+        out.commit()?;
+        if !args.quiet {
+            eprintln!("{}", data.summary(out_path, t0));
+        }
+        return Ok(());
+    };
+    let record = ShardRecord {
+        shard: part.index,
+        shards: part.count,
+        first_sample: range.start,
+        end_sample: range.end,
+        samples: n as usize,
+        symdyn: env!("CARGO_PKG_VERSION").to_string(),
+        model_sha256: shard::sha256(&[&shard::file_bytes(Some(model))]),
+        spec_sha256: shard::sha256(&[
+            spec.text.as_ref().map_or(&[][..], |t| t.1.as_bytes()),
+            &shard::file_bytes(study.as_deref()),
+        ]),
+        equilibrium: args.equilibrium,
+        sets: sets.len(),
+        parameters: names,
+        time_columns: time,
+    };
+    write_file(&out.tmp.join(shard::RECORD), record.text())?;
     out.commit()?;
     if !args.quiet {
-        let failed = results.iter().filter(|r| r.is_err()).count();
-        let ok: Vec<f64> = max_re.iter().copied().filter(|x| x.is_finite()).collect();
-        let (lo, hi) = ok
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
         eprintln!(
-            "wrote {} ({} samples, {failed} failed) in {:.0} ms: max Re λ from {lo:.4} to {hi:.4} 1/s",
-            args.out.join("sweep.csv").display(),
-            list.len(),
-            t0.elapsed().as_secs_f64() * 1e3
+            "shard {}/{}, samples {} to {} of {}: {}",
+            part.index,
+            part.count,
+            range.start,
+            range.end.saturating_sub(1),
+            n,
+            data.summary(out_path, t0)
         );
     }
     Ok(())

@@ -22,6 +22,8 @@
 pub mod cli;
 pub mod export;
 mod figures;
+pub mod merge;
+pub mod shard;
 pub mod spec;
 pub mod time_domain;
 
@@ -104,8 +106,14 @@ fn pick(n: usize, rng: &mut Rng) -> usize {
 /// The samples of `spec`: the grid's combinations (last parameter fastest, then the sets),
 /// or `samples` Monte Carlo draws.
 pub fn samples(spec: &Spec, samples: usize) -> Vec<Sample> {
+    samples_in(spec, samples, 0..usize::MAX)
+}
+
+/// The samples of [`samples`] whose index is in `range` (a shard's): each the same as in
+/// the whole list, Monte Carlo sample i drawn from its own stream (seed, i).
+pub fn samples_in(spec: &Spec, samples: usize, range: std::ops::Range<usize>) -> Vec<Sample> {
     match spec.design {
-        Design::MonteCarlo => (0..samples)
+        Design::MonteCarlo => (range.start.min(samples)..range.end.min(samples))
             .map(|i| {
                 let mut rng = Rng::new(spec.seed, i as u64);
                 let mut values = ParamValues::new();
@@ -153,7 +161,8 @@ pub fn samples(spec: &Spec, samples: usize) -> Vec<Sample> {
                     })
                     .collect();
             }
-            all
+            let end = range.end.min(all.len());
+            all.drain(range.start.min(end)..end).collect()
         }
     }
 }
