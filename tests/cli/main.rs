@@ -15,3 +15,4 @@ mod io;
 mod mutation;
 mod operating_point;
 mod sweep;
+mod sweep_shard;
