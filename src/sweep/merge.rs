@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use thiserror::Error;
 
-use super::cli::{FigureData, SweepError, write_file};
+use super::output::{FigureData, WriteError, write_file};
 use super::shard::{RECORD, Shard, ShardRecord};
 use crate::analysis::study::locate;
 use crate::output_files::{self, DirKind, OutDir};
@@ -60,6 +60,12 @@ pub enum MergeError {
     /// What is wrong, at its place in a shard's file (rendered rustc-style).
     #[error("{0}")]
     Located(String),
+    /// The output directory.
+    #[error(transparent)]
+    Out(#[from] crate::output_files::OutputError),
+    /// Writing sweep.csv or a figure.
+    #[error(transparent)]
+    Output(#[from] WriteError),
     /// Shards are missing.
     #[error(
         "shard{} {} of {count} missing: the merge needs every shard of the sweep (run it with \
@@ -341,7 +347,7 @@ fn merge_csv(parts: &[Part]) -> Result<(String, FigureData), MergeError> {
 }
 
 /// Merges the shards into `--out` (module docs).
-pub fn run(args: &MergeArgs) -> Result<(), SweepError> {
+pub fn run(args: &MergeArgs) -> Result<(), MergeError> {
     let t0 = Instant::now();
     let mut opts = output_files::Options::new(args.force);
     for d in &args.dirs {

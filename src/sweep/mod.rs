@@ -23,6 +23,7 @@ pub mod cli;
 pub mod export;
 mod figures;
 pub mod merge;
+pub mod output;
 pub mod shard;
 pub mod spec;
 pub mod time_domain;

@@ -121,7 +121,10 @@ fn merging_shards_of_different_sweeps_or_not_all_of_them_is_refused() {
     sweep(MODEL, spec.to_str().unwrap(), Some("2/3"), &d("other_spec"));
     refused(
         &[&s1, &d("other_spec"), &s3],
-        &["the spec (or its study file) differs", "other_spec/shard.toml:9:"],
+        &[
+            "the spec (or its study file) differs",
+            "other_spec/shard.toml:9:",
+        ],
     );
     // Another model (one comment more).
     let model = d("model.sdm");
@@ -134,7 +137,10 @@ fn merging_shards_of_different_sweeps_or_not_all_of_them_is_refused() {
     );
     // Another N.
     sweep(MODEL, MC, Some("2/4"), &d("quarter"));
-    refused(&[&s1, &d("quarter"), &s3], &["the number of shards differs"]);
+    refused(
+        &[&s1, &d("quarter"), &s3],
+        &["the number of shards differs"],
+    );
     // A whole run is not a shard.
     sweep(MODEL, MC, None, &d("whole"));
     refused(&[&d("whole")], &["not a shard of a sweep (no shard.toml)"]);
@@ -143,24 +149,41 @@ fn merging_shards_of_different_sweeps_or_not_all_of_them_is_refused() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = text.split_inclusive('\n').collect();
     std::fs::write(&csv, lines[..lines.len() - 1].concat()).unwrap();
-    refused(&[&s1, &s2, &s3], &["rows, but shard 3/3 has", "s3/sweep.csv:1:1"]);
+    refused(
+        &[&s1, &s2, &s3],
+        &["rows, but shard 3/3 has", "s3/sweep.csv:1:1"],
+    );
     std::fs::write(&csv, text.replacen("\n14,", "\n41,", 1)).unwrap();
-    refused(&[&s1, &s2, &s3], &["not row 14 of the sweep", "s3/sweep.csv:"]);
+    refused(
+        &[&s1, &s2, &s3],
+        &["not row 14 of the sweep", "s3/sweep.csv:"],
+    );
     std::fs::write(&csv, &text).unwrap();
     let record = s3.join("shard.toml");
     let good = std::fs::read_to_string(&record).unwrap();
-    std::fs::write(&record, good.replace("first_sample = 13", "first_sample = 12")).unwrap();
+    std::fs::write(
+        &record,
+        good.replace("first_sample = 13", "first_sample = 12"),
+    )
+    .unwrap();
     refused(
         &[&s1, &s2, &s3],
         &["are not shard 3/3 of 20 samples", "s3/shard.toml:4:"],
     );
     std::fs::write(&record, good.replace("shards = 3", "shards = \"3\"")).unwrap();
-    refused(&[&s1, &s2, &s3], &["not a shard record", "s3/shard.toml:3:"]);
+    refused(
+        &[&s1, &s2, &s3],
+        &["not a shard record", "s3/shard.toml:3:"],
+    );
     std::fs::write(&record, &good).unwrap();
     // The restored shards merge; not onto one of them.
     let out = merge(&[&s1, &s2, &s3], &s2);
     assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("refusing to replace an input"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("refusing to replace an input"),
+        "{}",
+        stderr(&out)
+    );
     assert!(merge(&[&s1, &s2, &s3], &d("merged")).status.success());
     for bad in ["0/3", "4/3", "x"] {
         let out = symdyn(&["sweep", MODEL, "--spec", MC, "--shard", bad, "--out", "x"]);
