@@ -271,13 +271,14 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     write_file(&out.tmp.join(shard::RECORD), record.text())?;
     out.commit()?;
     if !args.quiet {
+        let which = match range.len() {
+            0 => "no samples".to_string(),
+            _ => format!("samples {} to {}", range.start, range.end - 1),
+        };
         eprintln!(
-            "shard {}/{}, samples {} to {} of {}: {}",
+            "shard {}/{}, {which} of {n}: {}",
             part.index,
             part.count,
-            range.start,
-            range.end.saturating_sub(1),
-            n,
             data.summary(out_path, t0)
         );
     }
