@@ -4,6 +4,12 @@
 
 mod command;
 
+/// mimalloc instead of glibc's malloc: the symbolic engine allocates a node per
+/// expression, and glibc's malloc and free were a quarter of the instructions of
+/// `symdyn check` (BENCHMARKS.md, "Instruction counts").
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -17,6 +17,7 @@
 
 use crate::expr::{Expr, Func, Node, Symbol};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::Arc;
 
 /// The index of a state variable vᵢ (a coordinate, rate, input or input rate).
@@ -33,6 +34,66 @@ pub struct Jet {
     pub hess: Vec<((VarIndex, VarIndex), Expr)>,
 }
 
+/// The products one jet pass has formed, by the addresses of their factors: the same
+/// factors give the same product, built once. A Hessian's outer products `g gᵀ` repeat
+/// the same few gradient entries (`l` in every link of an n-link pendulum, whose kinetic
+/// energy has ~n³ such products), so most products are found here instead of being
+/// built, and equal products are one node, which `collect` then sums by counting. The
+/// factors are kept alive with the product, so an address is never reused while the
+/// pass lives.
+#[derive(Default)]
+pub(crate) struct Products {
+    memo: HashMap<[usize; 3], (Expr, Expr, Option<Expr>, Expr), BuildHasherDefault<AddrHasher>>,
+}
+
+impl Products {
+    /// `Expr::mul([a, b])`.
+    fn mul2(&mut self, a: &Expr, b: &Expr) -> Expr {
+        self.product(a, b, None)
+    }
+
+    /// `Expr::mul([a, b, c])`.
+    fn mul3(&mut self, a: &Expr, b: &Expr, c: &Expr) -> Expr {
+        self.product(a, b, Some(c))
+    }
+
+    fn product(&mut self, a: &Expr, b: &Expr, c: Option<&Expr>) -> Expr {
+        let key = [a.addr(), b.addr(), c.map_or(0, Expr::addr)];
+        if let Some((.., p)) = self.memo.get(&key) {
+            return p.clone();
+        }
+        let p = match c {
+            None => Expr::mul([a.clone(), b.clone()]),
+            Some(c) => Expr::mul([a.clone(), b.clone(), c.clone()]),
+        };
+        self.memo
+            .insert(key, (a.clone(), b.clone(), c.cloned(), p.clone()));
+        p
+    }
+}
+
+/// A hasher for node addresses (`[usize; 3]` keys): a multiply-rotate mix, much cheaper
+/// than SipHash for keys no user chooses.
+#[derive(Default)]
+pub(crate) struct AddrHasher(u64);
+
+impl Hasher for AddrHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+}
+
 /// Sums the terms of equal keys; drops zeros.
 fn collect<K: Ord + Copy>(mut terms: Vec<(K, Expr)>) -> Vec<(K, Expr)> {
     terms.sort_by_key(|a| a.0);
@@ -45,6 +106,8 @@ fn collect<K: Ord + Copy>(mut terms: Vec<(K, Expr)>) -> Vec<(K, Expr)> {
         }
         let sum = if group.len() == 1 {
             group.pop().unwrap()
+        } else if group.iter().all(|g| g.addr() == group[0].addr()) {
+            group[0].times(group.len())
         } else {
             Expr::add(group)
         };
@@ -100,64 +163,56 @@ impl Jet {
         }
     }
 
-    fn scale(self, s: &Expr) -> Jet {
+    fn scale(self, s: &Expr, p: &mut Products) -> Jet {
         if s.is_one() {
             return self;
         }
-        let m = |e: Expr| Expr::mul([s.clone(), e]);
+        // The keys stay sorted and distinct: only zeros are dropped (what `collect` of
+        // the scaled entries leaves).
+        fn scaled<K>(entries: Vec<(K, Expr)>, s: &Expr, p: &mut Products) -> Vec<(K, Expr)> {
+            entries
+                .into_iter()
+                .map(|(k, e)| (k, p.mul2(s, &e)))
+                .filter(|(_, e)| !e.is_zero())
+                .collect()
+        }
         Jet {
-            value: m(self.value),
-            grad: collect(self.grad.into_iter().map(|(i, e)| (i, m(e))).collect()),
-            hess: collect(self.hess.into_iter().map(|(k, e)| (k, m(e))).collect()),
+            value: p.mul2(s, &self.value),
+            grad: scaled(self.grad, s, p),
+            hess: scaled(self.hess, s, p),
         }
     }
 
     /// The jet of a product a · b (the product rule in the module docs; a constant factor
     /// only scales).
     #[allow(clippy::should_implement_trait)] // two owned jets, not `self`
-    pub(crate) fn mul(a: Jet, b: Jet) -> Jet {
+    pub(crate) fn mul(a: Jet, b: Jet, p: &mut Products) -> Jet {
         if a.is_constant() {
-            return b.scale(&a.value);
+            return b.scale(&a.value, p);
         }
         if b.is_constant() {
-            return a.scale(&b.value);
+            return a.scale(&b.value, p);
         }
         let (a0, b0) = (&a.value, &b.value);
         let mut grad = Vec::with_capacity(a.grad.len() + b.grad.len());
         let mut hess = Vec::new();
         if !a0.is_zero() {
-            grad.extend(
-                b.grad
-                    .iter()
-                    .map(|(i, e)| (*i, Expr::mul([a0.clone(), e.clone()]))),
-            );
-            hess.extend(
-                b.hess
-                    .iter()
-                    .map(|(k, e)| (*k, Expr::mul([a0.clone(), e.clone()]))),
-            );
+            grad.extend(b.grad.iter().map(|(i, e)| (*i, p.mul2(a0, e))));
+            hess.extend(b.hess.iter().map(|(k, e)| (*k, p.mul2(a0, e))));
         }
         if !b0.is_zero() {
-            grad.extend(
-                a.grad
-                    .iter()
-                    .map(|(i, e)| (*i, Expr::mul([b0.clone(), e.clone()]))),
-            );
-            hess.extend(
-                a.hess
-                    .iter()
-                    .map(|(k, e)| (*k, Expr::mul([b0.clone(), e.clone()]))),
-            );
+            grad.extend(a.grad.iter().map(|(i, e)| (*i, p.mul2(b0, e))));
+            hess.extend(a.hess.iter().map(|(k, e)| (*k, p.mul2(b0, e))));
         }
         for (i, ga) in &a.grad {
             for (j, gb) in &b.grad {
-                let p = Expr::mul([ga.clone(), gb.clone()]);
-                let p = if i == j {
-                    Expr::mul([Expr::int(2), p])
+                let gab = p.mul2(ga, gb);
+                let gab = if i == j {
+                    p.mul2(&Expr::int(2), &gab)
                 } else {
-                    p
+                    gab
                 };
-                hess.push((key(*i, *j), p));
+                hess.push((key(*i, *j), gab));
             }
         }
         Jet {
@@ -168,7 +223,7 @@ impl Jet {
     }
 
     /// `self²`: c = a₀², g = 2a₀g, H = 2a₀H + 2ggᵀ (half the products of `mul(a, a)`).
-    fn square(self) -> Jet {
+    fn square(self, p: &mut Products) -> Jet {
         let two = Expr::int(2);
         let a0 = &self.value;
         let mut grad = Vec::with_capacity(self.grad.len());
@@ -176,20 +231,12 @@ impl Jet {
             Vec::with_capacity(self.grad.len() * (self.grad.len() + 1) / 2 + self.hess.len());
         if !a0.is_zero() {
             let two_a0 = Expr::mul([two.clone(), a0.clone()]);
-            grad.extend(
-                self.grad
-                    .iter()
-                    .map(|(i, e)| (*i, Expr::mul([two_a0.clone(), e.clone()]))),
-            );
-            hess.extend(
-                self.hess
-                    .iter()
-                    .map(|(k, e)| (*k, Expr::mul([two_a0.clone(), e.clone()]))),
-            );
+            grad.extend(self.grad.iter().map(|(i, e)| (*i, p.mul2(&two_a0, e))));
+            hess.extend(self.hess.iter().map(|(k, e)| (*k, p.mul2(&two_a0, e))));
         }
         for (x, (i, gi)) in self.grad.iter().enumerate() {
             for (j, gj) in &self.grad[x..] {
-                hess.push(((*i, *j), Expr::mul([two.clone(), gi.clone(), gj.clone()])));
+                hess.push(((*i, *j), p.mul3(&two, gi, gj)));
             }
         }
         Jet {
@@ -200,16 +247,16 @@ impl Jet {
     }
 
     /// `φ(self)` from `φ(a₀)`, `φ'(a₀)`, `φ''(a₀)`.
-    fn compose(self, f0: Expr, f1: Expr, f2: Expr) -> Jet {
+    fn compose(self, f0: Expr, f1: Expr, f2: Expr, p: &mut Products) -> Jet {
         let mut hess: Vec<((VarIndex, VarIndex), Expr)> = self
             .hess
             .iter()
-            .map(|(k, e)| (*k, Expr::mul([f1.clone(), e.clone()])))
+            .map(|(k, e)| (*k, p.mul2(&f1, e)))
             .collect();
         if !f2.is_zero() {
             for (x, (i, gi)) in self.grad.iter().enumerate() {
                 for (j, gj) in &self.grad[x..] {
-                    hess.push(((*i, *j), Expr::mul([f2.clone(), gi.clone(), gj.clone()])));
+                    hess.push(((*i, *j), p.mul3(&f2, gi, gj)));
                 }
             }
         }
@@ -218,7 +265,7 @@ impl Jet {
             grad: collect(
                 self.grad
                     .into_iter()
-                    .map(|(i, e)| (i, Expr::mul([f1.clone(), e])))
+                    .map(|(i, e)| (i, p.mul2(&f1, &e)))
                     .collect(),
             ),
             hess: collect(hess),
@@ -226,12 +273,12 @@ impl Jet {
     }
 
     /// `self^p` for `p` free of the state variables.
-    pub(crate) fn pow(self, p: &Expr) -> Jet {
+    pub(crate) fn pow(self, p: &Expr, products: &mut Products) -> Jet {
         if self.is_constant() {
             return Jet::constant(Expr::pow(self.value, p.clone()));
         }
         if p.as_num().and_then(|n| n.as_integer()) == Some(2) {
-            return self.square();
+            return self.square(products);
         }
         let a0 = self.value.clone();
         let p_1 = Expr::add([p.clone(), Expr::int(-1)]);
@@ -239,11 +286,11 @@ impl Jet {
         let f0 = Expr::pow(a0.clone(), p.clone());
         let f1 = Expr::mul([p.clone(), Expr::pow(a0.clone(), p_1.clone())]);
         let f2 = Expr::mul([p.clone(), p_1, Expr::pow(a0, p_2)]);
-        self.compose(f0, f1, f2)
+        self.compose(f0, f1, f2, products)
     }
 
     /// The jet of f(self) for an elementary function, by the chain rule with f′ and f″.
-    pub(crate) fn func(self, f: Func) -> Jet {
+    pub(crate) fn func(self, f: Func, p: &mut Products) -> Jet {
         if self.is_constant() {
             return Jet::constant(Expr::func(f, self.value));
         }
@@ -272,7 +319,7 @@ impl Jet {
                 a.powi(-2).neg(),
             ),
         };
-        self.compose(f0, f1, f2)
+        self.compose(f0, f1, f2, p)
     }
 }
 
@@ -309,6 +356,7 @@ impl Vars {
         let mut pass = JetPass {
             vars: self,
             memo: HashMap::new(),
+            products: Products::default(),
             work: 0,
         };
         let jet = pass.jet(e);
@@ -321,6 +369,7 @@ impl Vars {
 struct JetPass<'a> {
     vars: &'a Vars,
     memo: HashMap<usize, Jet>,
+    products: Products,
     work: usize,
 }
 
@@ -350,20 +399,22 @@ impl JetPass<'_> {
             Node::Mul(fs) => {
                 let mut acc = self.jet(&fs[0]);
                 for f in &fs[1..] {
-                    acc = Jet::mul(acc, self.jet(f));
+                    let f = self.jet(f);
+                    acc = Jet::mul(acc, f, &mut self.products);
                 }
                 acc
             }
             Node::Pow(b, p) => {
                 let pj = self.jet(p);
                 if pj.is_constant() {
-                    self.jet(b).pow(&pj.value)
+                    self.jet(b).pow(&pj.value, &mut self.products)
                 } else {
                     // a^b = exp(b ln a)
-                    Jet::mul(pj, self.jet(b).func(Func::Ln)).func(Func::Exp)
+                    let ln = self.jet(b).func(Func::Ln, &mut self.products);
+                    Jet::mul(pj, ln, &mut self.products).func(Func::Exp, &mut self.products)
                 }
             }
-            Node::Fn(f, a) => self.jet(a).func(*f),
+            Node::Fn(f, a) => self.jet(a).func(*f, &mut self.products),
         }
     }
 }

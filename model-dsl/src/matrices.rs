@@ -460,6 +460,22 @@ impl ModelUnits {
         rows: usize,
         cols: usize,
     ) -> Vec<Vec<Option<String>>> {
+        let all = (0..rows).flat_map(|i| (0..cols).map(move |j| (i, j)));
+        let mut texts = self.entry_texts_at(spec, rows, cols, all).into_iter();
+        (0..rows)
+            .map(|_| texts.by_ref().take(cols).collect())
+            .collect()
+    }
+
+    /// [`entry_texts`](Self::entry_texts) of the given `positions` only (a sparse
+    /// matrix's entries), in their order.
+    pub(crate) fn entry_texts_at(
+        &self,
+        spec: &MatrixSpec,
+        rows: usize,
+        cols: usize,
+        positions: impl IntoIterator<Item = (usize, usize)>,
+    ) -> Vec<Option<String>> {
         // Entry (i, j) depends only on coordinate i's unit and on the unit of what column
         // j multiplies: classes of equal units, by exact equality of their dimensions.
         fn class<'u>(distinct: &mut Vec<Option<&'u Dim>>, d: Option<&'u Option<Dim>>) -> usize {
@@ -484,15 +500,12 @@ impl ModelUnits {
             })
             .collect();
         let mut memo: HashMap<(usize, usize), Option<String>> = HashMap::new();
-        (0..rows)
-            .map(|i| {
-                (0..cols)
-                    .map(|j| {
-                        memo.entry((row_class[i], col_class[j]))
-                            .or_insert_with(|| self.entry(spec, i, j).map(|d| d.to_string()))
-                            .clone()
-                    })
-                    .collect()
+        positions
+            .into_iter()
+            .map(|(i, j)| {
+                memo.entry((row_class[i], col_class[j]))
+                    .or_insert_with(|| self.entry(spec, i, j).map(|d| d.to_string()))
+                    .clone()
             })
             .collect()
     }

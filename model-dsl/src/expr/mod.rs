@@ -377,6 +377,32 @@ impl Expr {
         }
     }
 
+    /// `Expr::add` of `k` copies of `self`, without sorting them: the same sum (a number's
+    /// copies added one by one, a term's coefficients likewise, as `add` merges them).
+    pub(crate) fn times(&self, k: usize) -> Expr {
+        match self.node() {
+            _ if k < 2 => Expr::add(std::iter::repeat_n(self.clone(), k)),
+            Node::Add(_) => Expr::add(std::iter::repeat_n(self.clone(), k)),
+            Node::Num(n) => {
+                let sum = (1..k).fold(*n, |acc, _| acc.add(*n));
+                if sum.is_zero() {
+                    Expr::zero()
+                } else {
+                    Expr::num(sum)
+                }
+            }
+            _ => {
+                let c = self.coefficient();
+                let sum = (1..k).fold(c, |acc, _| acc.add(c));
+                if sum.is_zero() {
+                    Expr::zero()
+                } else {
+                    Expr::scaled(sum, self.split_coefficient().1)
+                }
+            }
+        }
+    }
+
     /// The numeric coefficient (1 when there is none).
     pub(crate) fn coefficient(&self) -> Num {
         match self.node() {

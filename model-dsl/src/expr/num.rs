@@ -177,6 +177,16 @@ impl Num {
     /// self + other: exact for two rationals whose result fits `i64`, else a float.
     pub(crate) fn add(self, other: Num) -> Num {
         match (self, other) {
+            // The same number as below, in i64 arithmetic when nothing overflows (the
+            // 128-bit divisions of the general case dominate long sums of integers).
+            (Num(Rat(a, 1)), Num(Rat(c, 1))) if a.checked_add(c).is_some() => Num(Rat(a + c, 1)),
+            (Num(Rat(a, b)), Num(Rat(c, d)))
+                if let (Some(ad), Some(cb), Some(bd)) =
+                    (a.checked_mul(d), c.checked_mul(b), b.checked_mul(d))
+                    && ad.checked_add(cb).is_some() =>
+            {
+                Num::rational64(ad + cb, bd)
+            }
             (Num(Rat(a, b)), Num(Rat(c, d))) => Num::rational(
                 a as i128 * d as i128 + c as i128 * b as i128,
                 b as i128 * d as i128,

@@ -565,15 +565,9 @@ impl SparseJson {
             positions.sort_unstable();
             positions.dedup();
         }
-        let units = der.map(|(_, model, kind)| {
-            let spec = kind.spec();
-            positions
-                .iter()
-                .map(|&(i, j)| {
-                    let u = model.units.as_ref()?;
-                    u.entry(spec, i, j).map(|d| d.to_string())
-                })
-                .collect()
+        let units = der.map(|(_, model, kind)| match model.units.as_ref() {
+            Some(u) => u.entry_texts_at(kind.spec(), a.nrows(), a.ncols(), positions.clone()),
+            None => vec![None; positions.len()],
         });
         SparseJson {
             rows: a.nrows(),
