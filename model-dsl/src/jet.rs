@@ -43,8 +43,11 @@ pub struct Jet {
 /// pass lives.
 #[derive(Default)]
 pub(crate) struct Products {
-    memo: HashMap<[usize; 3], (Expr, Expr, Option<Expr>, Expr), BuildHasherDefault<AddrHasher>>,
+    memo: HashMap<[usize; 3], Formed, BuildHasherDefault<AddrHasher>>,
 }
+
+/// A product's factors (kept alive, so that their addresses stay theirs) and the product.
+type Formed = (Expr, Expr, Option<Expr>, Expr);
 
 impl Products {
     /// `Expr::mul([a, b])`.
