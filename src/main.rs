@@ -92,9 +92,9 @@ enum Command {
     /// grid or Monte Carlo sample of parameter values, on every core: DIR/sweep.csv (one
     /// row per sample) and DIR/figures/.
     Sweep(symdyn::sweep::cli::SweepArgs),
-    /// Build an FMI 2.0 FMU (Model Exchange and Co-Simulation) of the model: the generated
-    /// Rust compiled by the host's rustc ($RUSTC, else PATH) with an FMI C ABI, and a
-    /// modelDescription.xml with every parameter tunable.
+    /// Build an FMI 2.0 or 3.0 FMU (Model Exchange and Co-Simulation) of the model: the
+    /// generated Rust compiled by the host's rustc ($RUSTC, else PATH) with an FMI C ABI,
+    /// and a modelDescription.xml with every parameter tunable.
     #[command(after_help = FMU_HELP)]
     Fmu {
         model: PathBuf,
@@ -110,6 +110,9 @@ enum Command {
         /// Replace any regular file at --out (never an input or a symbolic link).
         #[arg(long)]
         force: bool,
+        /// The FMI version: 2 (FMI 2.0) or 3 (FMI 3.0).
+        #[arg(long, value_enum, default_value = "2")]
+        fmi_version: symdyn::fmu::FmiVersion,
     },
     /// Check a model: parse, validate and derive it; print warnings; print nothing else.
     Check {
@@ -158,7 +161,8 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             at,
             out,
             force,
-        } => command::fmu::run(&model, params.as_deref(), &at, &out, force)?,
+            fmi_version,
+        } => command::fmu::run(&model, params.as_deref(), &at, &out, force, fmi_version)?,
         Command::Check { model, params } => command::check::run(&model, params.as_deref())?,
     }
     Ok(ExitCode::SUCCESS)

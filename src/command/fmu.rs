@@ -1,10 +1,10 @@
-//! `symdyn fmu`: an FMI 2.0 FMU of the model (the library's `symdyn::fmu`).
+//! `symdyn fmu`: an FMI 2.0 or 3.0 FMU of the model (the library's `symdyn::fmu`).
 
 use std::path::Path;
 
 use super::error::CliError;
 use super::loading::{OperatingPoint, load};
-use symdyn::fmu::FmuError;
+use symdyn::fmu::{FmiVersion, FmuError};
 use symdyn::output_files;
 
 /// Builds the FMU `out` and says what it holds on stderr.
@@ -14,16 +14,18 @@ pub fn run(
     at: &OperatingPoint,
     out: &Path,
     force: bool,
+    version: FmiVersion,
 ) -> Result<(), CliError> {
     let opts = output_files::Options::new(force)
         .input("model", Some(model))
         .input("parameter file", params);
     output_files::check_file(out, output_files::FileKind::Fmu, &opts).map_err(FmuError::from)?;
     let loaded = at.apply(load(model, params)?)?;
-    let built = symdyn::fmu::build(&loaded, out, &opts)?;
+    let built = symdyn::fmu::build(&loaded, out, &opts, version)?;
     eprintln!(
-        "{}: FMI 2.0 Model Exchange and Co-Simulation, {}, GUID {}",
+        "{}: FMI {} Model Exchange and Co-Simulation, {}, GUID {}",
         out.display(),
+        version.number(),
         built.library,
         built.guid
     );

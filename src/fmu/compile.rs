@@ -6,17 +6,19 @@ use super::FmuError;
 use std::path::Path;
 use std::process::Command;
 
-/// An FMI 2.0 platform: its `binaries/` folder and the library's extension.
+/// A platform: its `binaries/` folders (FMI 2.0's, FMI 3.0's) and the library's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Platform {
     /// `linux64`, `darwin64` or `win64`.
     pub folder: &'static str,
+    /// FMI 3.0's platform tuple: `x86_64-linux`, `aarch64-darwin`, `x86_64-windows`, ….
+    pub fmi3_folder: &'static str,
     /// `so`, `dylib` or `dll`.
     pub extension: &'static str,
 }
 
 impl Platform {
-    /// The platform this symdyn runs on, if FMI 2.0 names it.
+    /// The platform this symdyn runs on, if FMI 2.0 and 3.0 name it.
     pub fn host() -> Option<Platform> {
         if cfg!(not(target_pointer_width = "64")) {
             return None;
@@ -30,7 +32,26 @@ impl Platform {
         } else {
             return None;
         };
-        Some(Platform { folder, extension })
+        let arch = if cfg!(target_arch = "x86_64") {
+            "x86_64"
+        } else if cfg!(target_arch = "aarch64") {
+            "aarch64"
+        } else {
+            return None;
+        };
+        let fmi3_folder = match (arch, folder) {
+            ("x86_64", "linux64") => "x86_64-linux",
+            ("x86_64", "darwin64") => "x86_64-darwin",
+            ("x86_64", _) => "x86_64-windows",
+            ("aarch64", "linux64") => "aarch64-linux",
+            ("aarch64", "darwin64") => "aarch64-darwin",
+            _ => "aarch64-windows",
+        };
+        Some(Platform {
+            folder,
+            fmi3_folder,
+            extension,
+        })
     }
 }
 

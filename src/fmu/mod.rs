@@ -1,8 +1,11 @@
-//! `symdyn fmu`: a Functional Mock-up Unit (FMI 2.0, Model Exchange and Co-Simulation)
-//! of a derived model. The binary is the emitter's generated module (`model_dsl::emit`)
-//! with the FMI C ABI of `shim.rs` around it, compiled by the host's `rustc` as a
-//! `cdylib` (`binaries/<platform>/<modelIdentifier>.so`); `modelDescription.xml` comes
-//! from [`xml`]. The state is symdyn's state space, x = [q ; q̇ − M⁻¹E1 u], so the FMU's
+//! `symdyn fmu`: a Functional Mock-up Unit (FMI 2.0 or 3.0, Model Exchange and
+//! Co-Simulation in one archive) of a derived model. The binary is the emitter's generated
+//! module (`model_dsl::emit`) with the FMI C ABI around it: `shim_core.rs`, what does
+//! not depend on the FMI version (instance, state, parameters, stepping, derivatives, FMU
+//! state, the guard of every entry point), and the version's entry points
+//! (`shim_fmi2.rs` or `shim_fmi3.rs`), compiled by the host's `rustc` as a `cdylib`
+//! (`binaries/<platform>/<modelIdentifier>.so`); `modelDescription.xml` comes from
+//! [`xml`], its dependencies and the states' nominal values from [`structure`]. The state is symdyn's state space, x = [q ; q̇ − M⁻¹E1 u], so the FMU's
 //! outputs equal `symdyn analyze`'s for the same inputs; how each interface advances it
 //! is [`xml::CO_SIMULATION_STEP`].
 //!
@@ -13,6 +16,7 @@
 mod archive;
 mod compile;
 mod source;
+pub mod structure;
 pub mod xml;
 
 #[cfg(test)]
@@ -22,8 +26,35 @@ use crate::Loaded;
 use crate::output_files::Options;
 use std::path::{Path, PathBuf};
 
-/// The FMI C ABI of a generated model (pasted after the generated module, see its header).
-pub const SHIM: &str = include_str!("shim.rs");
+/// The FMI C ABI's version-independent core (pasted after the generated module, see its
+/// header).
+pub const SHIM_CORE: &str = include_str!("shim_core.rs");
+/// The FMI 2.0 entry points on the core.
+pub const SHIM_FMI2: &str = include_str!("shim_fmi2.rs");
+/// The FMI 3.0 entry points on the core.
+pub const SHIM_FMI3: &str = include_str!("shim_fmi3.rs");
+
+/// The FMI version of an FMU (`symdyn fmu --fmi-version`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum FmiVersion {
+    /// FMI 2.0 (the default: every importer of FMI 3.0 imports 2.0 too).
+    #[default]
+    #[value(name = "2")]
+    Fmi2,
+    /// FMI 3.0.
+    #[value(name = "3")]
+    Fmi3,
+}
+
+impl FmiVersion {
+    /// `2.0` or `3.0`.
+    pub fn number(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "2.0",
+            FmiVersion::Fmi3 => "3.0",
+        }
+    }
+}
 
 /// Why no FMU was written.
 #[derive(Debug, thiserror::Error)]
@@ -43,7 +74,7 @@ pub enum FmuError {
     /// The model's name cannot be an FMI modelIdentifier (a C identifier).
     #[error("the model name `{0}` is not a C identifier, which FMI needs as modelIdentifier")]
     Identifier(String),
-    /// FMUs are only built for the platforms FMI 2.0 names.
+    /// FMUs are only built for the platforms FMI names.
     #[error("building FMUs is supported on 64-bit Linux, macOS and Windows only")]
     Platform,
     /// No compiler could be started.
@@ -93,39 +124,52 @@ pub struct Built {
     pub library: String,
 }
 
-/// Builds the FMU of `loaded` (with its parameter values as start values) at `out`,
-/// replacing only what `opts` allows (see [`crate::output_files`]).
-pub fn build(loaded: &Loaded, out: &Path, opts: &Options) -> Result<Built, FmuError> {
+/// Builds the FMU of `loaded` (with its parameter values as start values) of FMI
+/// `version` at `out`, replacing only what `opts` allows (see [`crate::output_files`]).
+pub fn build(
+    loaded: &Loaded,
+    out: &Path,
+    opts: &Options,
+    version: FmiVersion,
+) -> Result<Built, FmuError> {
     let der = &loaded.derivation;
     let id = der.model.name.clone();
     if !is_c_identifier(&id) {
         return Err(FmuError::Identifier(id));
     }
     let values = der.param_values(&loaded.values).map_err(FmuError::Values)?;
-    der.linear_system(&loaded.values)
+    let ss = der
+        .linear_system(&loaded.values)
         .and_then(|sys| {
             sys.state_space()
-                .map(|_| ())
                 .map_err(|e| model_dsl::Error::message(e.to_string()))
         })
         .map_err(FmuError::Numeric)?;
-    let library_source = source::library(der, &values)?;
-    let unsigned = xml::model_description(&xml::Description {
-        derivation: der,
-        values: &values,
-        guid: "",
-    });
+    let nominals = structure::nominals(&ss);
+    let sparsity = structure::Sparsity::of(der);
+    let library_source = source::library(der, &values, &nominals, version)?;
+    let describe = |guid| {
+        xml::model_description(&xml::Description {
+            derivation: der,
+            values: &values,
+            guid,
+            version,
+            sparsity: &sparsity,
+            nominals: &nominals,
+        })
+    };
+    let unsigned = describe("");
     let guid = guid(&[&library_source, &unsigned]);
     let library_source =
         format!("{library_source}\n/// This FMU's GUID.\nconst GUID: &str = \"{guid}\";\n");
-    let description = xml::model_description(&xml::Description {
-        derivation: der,
-        values: &values,
-        guid: &guid,
-    });
+    let description = describe(&guid);
     let platform = compile::Platform::host().ok_or(FmuError::Platform)?;
     let library = compile::cdylib(&id, &library_source, platform)?;
-    let library_path = format!("binaries/{}/{id}.{}", platform.folder, platform.extension);
+    let folder = match version {
+        FmiVersion::Fmi2 => platform.folder,
+        FmiVersion::Fmi3 => platform.fmi3_folder,
+    };
+    let library_path = format!("binaries/{folder}/{id}.{}", platform.extension);
     archive::write(
         out,
         opts,

@@ -16,6 +16,11 @@ mod shim {
         model::Params::DEFAULT.to_array()
     }
 
+    /// Nominal values that are not all 1, to see them passed through.
+    fn nominal_values() -> [f64; model::N_STATES] {
+        [1e-2, 1e-3, 1e-1, 1.0]
+    }
+
     /// No static equilibrium: the quarter car is linearized at q = 0.
     mod equilibrium {
         use super::model::{Params, Scalar};
@@ -30,7 +35,9 @@ mod shim {
         }
     }
 
-    include!("shim.rs");
+    include!("shim_core.rs");
+    include!("shim_fmi2.rs");
+    include!("shim_fmi3.rs");
 }
 
 use shim::*;

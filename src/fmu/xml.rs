@@ -1,11 +1,16 @@
-//! `modelDescription.xml` (FMI 2.0) of a derived model: every parameter tunable with its
+//! `modelDescription.xml` (FMI 2.0 or 3.0) of a derived model: every parameter tunable with its
 //! unit and description (at the static equilibrium, those holding q* are
 //! `calculatedParameter`s: the FMU solves them again when a parameter changes), the inputs, the outputs y = [q ; q̇], the states
 //! x = [q ; q̇ − M⁻¹E1 u] of symdyn's state space and their derivatives, in the value
 //! reference layout of the shim (`shim.rs`): parameters, inputs, outputs, states,
 //! derivatives. The variables' indices (1-based, in file order) are their value
-//! references + 1. The bytes depend only on the model, the values and the GUID.
+//! references + 1; FMI 3.0 adds the independent variable `time` after them. The outputs'
+//! and derivatives' `dependencies` are the structural nonzeros of C, D and A, B
+//! ([`Sparsity`]); the states carry their nominal values. The bytes depend only on the
+//! model, the values, the version and the GUID.
 
+use super::FmiVersion;
+use super::structure::Sparsity;
 use model_dsl::embed;
 use model_dsl::{Derivation, ParamValues};
 use std::collections::BTreeSet;
@@ -52,6 +57,7 @@ struct Variable {
     unit: String,
     start: Option<f64>,
     derivative_of: Option<usize>,
+    nominal: Option<f64>,
 }
 
 /// What the description says about one FMU.
@@ -60,8 +66,14 @@ pub struct Description<'a> {
     pub derivation: &'a Derivation,
     /// Every parameter's value (defaults merged with the parameter file).
     pub values: &'a ParamValues,
-    /// The GUID, `{…}`.
+    /// The GUID, `{…}` (FMI 3.0's instantiationToken).
     pub guid: &'a str,
+    /// The FMI version.
+    pub version: FmiVersion,
+    /// Which entries of A, B, C, D can be nonzero.
+    pub sparsity: &'a Sparsity,
+    /// The states' nominal values.
+    pub nominals: &'a [f64],
 }
 
 /// How co-simulation steps, as the description and the CLI's help say it.
@@ -130,6 +142,7 @@ fn variables(d: &Description) -> Vec<Variable> {
             unit: unit(&p.unit),
             start,
             derivative_of: None,
+            nominal: None,
         });
     }
     for u in &model.inputs {
@@ -142,6 +155,7 @@ fn variables(d: &Description) -> Vec<Variable> {
             unit: unit(&u.unit),
             start: Some(0.0),
             derivative_of: None,
+            nominal: None,
         });
     }
     let coords = &model.coords;
@@ -171,6 +185,7 @@ fn variables(d: &Description) -> Vec<Variable> {
             unit: unit_of(u, *order),
             start: None,
             derivative_of: None,
+            nominal: None,
         });
     }
     let n = coords.len();
@@ -192,6 +207,7 @@ fn variables(d: &Description) -> Vec<Variable> {
             unit: unit_of(u, *order),
             start: Some(0.0),
             derivative_of: None,
+            nominal: d.nominals.get(i).copied(),
         });
     }
     let first_state = vars.len() - 2 * n;
@@ -205,6 +221,7 @@ fn variables(d: &Description) -> Vec<Variable> {
             unit: unit_of(u, order + 1),
             start: None,
             derivative_of: Some(first_state + i + 1),
+            nominal: None,
         });
     }
     vars
@@ -218,38 +235,13 @@ fn attr(s: &str) -> String {
 
 /// The `modelDescription.xml` text.
 pub fn model_description(d: &Description) -> String {
-    let model = &d.derivation.model;
-    let id = &model.name;
     let vars = variables(d);
     let mut x = String::new();
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let description = one_line(&model.doc.join(" "), id);
-    let _ = writeln!(
-        x,
-        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{}\" \
-         description=\"{}\" generationTool=\"symdyn {}\" \
-         variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
-        attr(id),
-        attr(d.guid),
-        attr(&format!("{description} {CO_SIMULATION_STEP}")),
-        env!("CARGO_PKG_VERSION"),
-    );
-    let _ = writeln!(
-        x,
-        "  <ModelExchange modelIdentifier=\"{}\" completedIntegratorStepNotNeeded=\"true\" \
-         canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"false\" \
-         canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>",
-        attr(id)
-    );
-    let _ = writeln!(
-        x,
-        "  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"true\" \
-         canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" \
-         canRunAsynchronuously=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
-         canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" \
-         providesDirectionalDerivative=\"false\"/>",
-        attr(id)
-    );
+    match d.version {
+        FmiVersion::Fmi2 => fmi2_header(&mut x, d),
+        FmiVersion::Fmi3 => fmi3_header(&mut x, d),
+    }
     let units: BTreeSet<&str> = vars
         .iter()
         .map(|v| v.unit.as_str())
@@ -267,12 +259,83 @@ pub fn model_description(d: &Description) -> String {
     );
     x.push_str("  <ModelVariables>\n");
     for (i, v) in vars.iter().enumerate() {
-        write_variable(&mut x, i, v);
+        match d.version {
+            FmiVersion::Fmi2 => write_variable(&mut x, i, v),
+            FmiVersion::Fmi3 => write_float64(&mut x, i, v),
+        }
+    }
+    if d.version == FmiVersion::Fmi3 {
+        let _ = writeln!(
+            x,
+            "    <Float64 name=\"time\" valueReference=\"{}\" description=\"time\" \
+             causality=\"independent\" variability=\"continuous\" unit=\"s\"/>",
+            vars.len()
+        );
     }
     x.push_str("  </ModelVariables>\n");
-    write_structure(&mut x, &vars);
+    write_structure(&mut x, d, &vars);
     x.push_str("</fmiModelDescription>\n");
     x
+}
+
+fn fmi2_header(x: &mut String, d: &Description) {
+    let id = &d.derivation.model.name;
+    let description = one_line(&d.derivation.model.doc.join(" "), id);
+    let _ = writeln!(
+        x,
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{}\" \
+         description=\"{}\" generationTool=\"symdyn {}\" \
+         variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
+        attr(id),
+        attr(d.guid),
+        attr(&format!("{description} {CO_SIMULATION_STEP}")),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(
+        x,
+        "  <ModelExchange modelIdentifier=\"{}\" completedIntegratorStepNotNeeded=\"true\" \
+         canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
+         canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"true\"/>",
+        attr(id)
+    );
+    let _ = writeln!(
+        x,
+        "  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"true\" \
+         canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" \
+         canRunAsynchronuously=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" \
+         providesDirectionalDerivative=\"true\"/>",
+        attr(id)
+    );
+}
+
+fn fmi3_header(x: &mut String, d: &Description) {
+    let id = &d.derivation.model.name;
+    let description = one_line(&d.derivation.model.doc.join(" "), id);
+    let _ = writeln!(
+        x,
+        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{}\" instantiationToken=\"{}\" \
+         description=\"{}\" generationTool=\"symdyn {}\" variableNamingConvention=\"flat\">",
+        attr(id),
+        attr(d.guid),
+        attr(&format!("{description} {CO_SIMULATION_STEP}")),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let capabilities = "canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" \
+                        providesDirectionalDerivatives=\"true\" \
+                        providesAdjointDerivatives=\"true\"";
+    let _ = writeln!(
+        x,
+        "  <ModelExchange modelIdentifier=\"{}\" needsCompletedIntegratorStep=\"false\" \
+         {capabilities}/>",
+        attr(id)
+    );
+    let _ = writeln!(
+        x,
+        "  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"true\" \
+         {capabilities} hasEventMode=\"false\"/>",
+        attr(id)
+    );
 }
 
 fn write_variable(x: &mut String, index: usize, v: &Variable) {
@@ -290,27 +353,73 @@ fn write_variable(x: &mut String, index: usize, v: &Variable) {
         let _ = write!(x, " initial=\"{initial}\"");
     }
     x.push_str(">\n      <Real");
+    write_numbers(x, v, v.derivative_of);
+    x.push_str("/>\n    </ScalarVariable>\n");
+}
+
+/// A variable of FMI 3.0: `<Float64 …/>`, `derivative` a value reference.
+fn write_float64(x: &mut String, vr: usize, v: &Variable) {
+    let _ = write!(
+        x,
+        "    <Float64 name=\"{}\" valueReference=\"{vr}\" description=\"{}\" causality=\"{}\" \
+         variability=\"{}\"",
+        attr(&v.name),
+        attr(&v.description),
+        v.causality,
+        v.variability,
+    );
+    if let Some(initial) = v.initial {
+        let _ = write!(x, " initial=\"{initial}\"");
+    }
+    write_numbers(x, v, v.derivative_of.map(|index| index - 1));
+    x.push_str("/>\n");
+}
+
+/// unit, nominal, start and derivative (as `derivative` refers to it in the version).
+fn write_numbers(x: &mut String, v: &Variable, derivative: Option<usize>) {
     if !v.unit.is_empty() {
         let _ = write!(x, " unit=\"{}\"", attr(&v.unit));
+    }
+    if let Some(nominal) = v.nominal {
+        let _ = write!(x, " nominal=\"{nominal:?}\"");
     }
     if let Some(start) = v.start {
         let _ = write!(x, " start=\"{start:?}\"");
     }
-    if let Some(of) = v.derivative_of {
+    if let Some(of) = derivative {
         let _ = write!(x, " derivative=\"{of}\"");
     }
-    x.push_str("/>\n    </ScalarVariable>\n");
+}
+
+/// The value references of the knowns (inputs, states) the variable at value reference
+/// `vr` depends on, if it is an output or a derivative: the structural nonzeros of its
+/// row of [C D] or [A B].
+fn dependencies(d: &Description, vr: usize) -> Option<Vec<usize>> {
+    let (p, m) = (d.derivation.model.params.len(), d.derivation.model.inputs.len());
+    let l = Layout::new(p, m, d.derivation.model.coords.len() * 2);
+    let s = d.sparsity;
+    let (states, inputs, row) = if (l.outputs..l.states).contains(&vr) {
+        (&s.c, &s.d, vr - l.outputs)
+    } else if (l.derivatives..l.end).contains(&vr) {
+        (&s.a, &s.b, vr - l.derivatives)
+    } else {
+        return None;
+    };
+    let on_inputs = (0..m).filter(|&j| inputs.get(row, j)).map(|j| l.inputs + j);
+    let on_states = (0..states.cols).filter(|&j| states.get(row, j)).map(|j| l.states + j);
+    Some(on_inputs.chain(on_states).collect())
 }
 
 /// Outputs, derivatives, and the initial unknowns (outputs, derivatives and the
-/// calculated parameters holding q*, all calculated; the states start exact), each by
-/// 1-based index in file order.
-fn write_structure(x: &mut String, vars: &[Variable]) {
+/// calculated parameters holding q*, all calculated; the states start exact), by 1-based
+/// index in file order (FMI 2.0) or by value reference (FMI 3.0); the outputs and
+/// derivatives with their [`dependencies`].
+fn write_structure(x: &mut String, d: &Description, vars: &[Variable]) {
     let indices = |pred: &dyn Fn(&Variable) -> bool| -> Vec<usize> {
         vars.iter()
             .enumerate()
             .filter(|(_, v)| pred(v))
-            .map(|(i, _)| i + 1)
+            .map(|(i, _)| i)
             .collect()
     };
     let outputs = indices(&|v| v.causality == "output");
@@ -321,20 +430,41 @@ fn write_structure(x: &mut String, vars: &[Variable]) {
             || v.derivative_of.is_some();
         kind && v.initial == Some("calculated")
     });
+    let listed = |list: &[usize], base: usize| {
+        list.iter()
+            .map(|i| (i + base).to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     x.push_str("  <ModelStructure>\n");
-    for (tag, list) in [
-        ("Outputs", &outputs),
-        ("Derivatives", &derivatives),
-        ("InitialUnknowns", &initial),
+    for (tag, list, with_dependencies) in [
+        ("Outputs", &outputs, true),
+        ("Derivatives", &derivatives, true),
+        ("InitialUnknowns", &initial, false),
     ] {
         if list.is_empty() {
             continue;
         }
-        let _ = writeln!(x, "    <{tag}>");
-        for i in list {
-            let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+        let (base, open, element, close) = match d.version {
+            FmiVersion::Fmi2 => (1, format!("    <{tag}>\n"), "      <Unknown index", format!("    </{tag}>\n")),
+            FmiVersion::Fmi3 => {
+                let element = match tag {
+                    "Outputs" => "    <Output valueReference",
+                    "Derivatives" => "    <ContinuousStateDerivative valueReference",
+                    _ => "    <InitialUnknown valueReference",
+                };
+                (0, String::new(), element, String::new())
+            }
+        };
+        x.push_str(&open);
+        for &i in list {
+            let _ = write!(x, "{element}=\"{}\"", i + base);
+            if let Some(deps) = dependencies(d, i).filter(|_| with_dependencies) {
+                let _ = write!(x, " dependencies=\"{}\"", listed(&deps, base));
+            }
+            x.push_str("/>\n");
         }
-        let _ = writeln!(x, "    </{tag}>");
+        x.push_str(&close);
     }
     x.push_str("  </ModelStructure>\n");
 }
@@ -351,16 +481,28 @@ mod tests {
         .unwrap()
     }
 
-    #[test]
-    fn the_quarter_cars_description() {
+    /// The quarter car's description in `version`, nominal values 1e-3, 1e-2, ….
+    fn quarter_car_description(version: FmiVersion) -> String {
         let der = quarter_car();
         let values = der.param_values(&ParamValues::new()).unwrap();
-        let xml = model_description(&Description {
+        model_description(&Description {
             derivation: &der,
             values: &values,
             guid: "{00000000-0000-0000-0000-000000000000}",
-        });
-        insta::assert_snapshot!(xml);
+            version,
+            sparsity: &Sparsity::of(&der),
+            nominals: &[1e-3, 1e-2, 1e-1, 1.0],
+        })
+    }
+
+    #[test]
+    fn the_quarter_cars_description() {
+        insta::assert_snapshot!(quarter_car_description(FmiVersion::Fmi2));
+    }
+
+    #[test]
+    fn the_quarter_cars_fmi3_description() {
+        insta::assert_snapshot!(quarter_car_description(FmiVersion::Fmi3));
     }
 
     #[test]
@@ -371,6 +513,9 @@ mod tests {
             derivation: &der,
             values: &values,
             guid: "{x}",
+            version: FmiVersion::Fmi2,
+            sparsity: &Sparsity::of(&der),
+            nominals: &[],
         });
         let l = Layout::new(7, 1, 4);
         assert_eq!(vars.len(), l.end);

@@ -1,0 +1,199 @@
+//! What the FMU's description says about its numbers beyond the variables: which
+//! entries of A, B, C and D can be nonzero (ModelStructure's `dependencies`), from the
+//! symbolic matrices, and the states' nominal values (which importers scale their
+//! absolute tolerances by), from the model's own scales.
+//!
+//! The pattern is structural: M⁻¹ is nonzero wherever M's graph connects two
+//! coordinates, and a product is nonzero where a path through nonzero factors exists, so
+//! an entry outside it is zero at every parameter value (the directional derivatives of
+//! the FMU only ever see zeros there).
+
+use model_dsl::Derivation;
+use model_dsl::StateSpace;
+use model_dsl::matrices::ExprMatrix;
+use crate::analysis::sim::Discretization;
+
+/// A boolean pattern, row-major.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Pattern {
+    /// Rows.
+    pub rows: usize,
+    /// Columns.
+    pub cols: usize,
+    cells: Vec<bool>,
+}
+
+impl Pattern {
+    fn zeros(rows: usize, cols: usize) -> Pattern {
+        Pattern {
+            rows,
+            cols,
+            cells: vec![false; rows * cols],
+        }
+    }
+
+    fn of(m: &ExprMatrix) -> Pattern {
+        let mut p = Pattern::zeros(m.rows, m.cols);
+        for (i, j, _) in m.nonzeros() {
+            p.set(i, j);
+        }
+        p
+    }
+
+    fn set(&mut self, i: usize, j: usize) {
+        self.cells[i * self.cols + j] = true;
+    }
+
+    /// Whether entry (i, j) can be nonzero.
+    pub fn get(&self, i: usize, j: usize) -> bool {
+        self.cells[i * self.cols + j]
+    }
+
+    fn product(&self, other: &Pattern) -> Pattern {
+        let mut p = Pattern::zeros(self.rows, other.cols);
+        for i in 0..self.rows {
+            for k in (0..self.cols).filter(|&k| self.get(i, k)) {
+                for j in (0..other.cols).filter(|&j| other.get(k, j)) {
+                    p.set(i, j);
+                }
+            }
+        }
+        p
+    }
+
+    fn union(&self, other: &Pattern) -> Pattern {
+        let mut p = self.clone();
+        for (c, o) in p.cells.iter_mut().zip(&other.cells) {
+            *c |= *o;
+        }
+        p
+    }
+
+    /// The pattern of the inverse of a matrix with this (square) pattern and a nonzero
+    /// diagonal: the transitive closure of its graph, both directions (M is symmetric).
+    fn inverse(&self) -> Pattern {
+        let n = self.rows;
+        let mut p = self.clone();
+        for i in 0..n {
+            p.set(i, i);
+        }
+        for k in 0..n {
+            for i in 0..n {
+                if p.get(i, k) || p.get(k, i) {
+                    for j in 0..n {
+                        if p.get(k, j) || p.get(j, k) {
+                            p.set(i, j);
+                            p.set(j, i);
+                        }
+                    }
+                }
+            }
+        }
+        p
+    }
+
+    /// `[top ; bottom]`.
+    fn stack(top: &Pattern, bottom: &Pattern) -> Pattern {
+        let mut p = Pattern::zeros(top.rows + bottom.rows, top.cols);
+        p.cells[..top.cells.len()].copy_from_slice(&top.cells);
+        p.cells[top.cells.len()..].copy_from_slice(&bottom.cells);
+        p
+    }
+
+    /// `[left right]`.
+    fn beside(left: &Pattern, right: &Pattern) -> Pattern {
+        let mut p = Pattern::zeros(left.rows, left.cols + right.cols);
+        for i in 0..left.rows {
+            for j in 0..left.cols {
+                if left.get(i, j) {
+                    p.set(i, j);
+                }
+            }
+            for j in 0..right.cols {
+                if right.get(i, j) {
+                    p.set(i, left.cols + j);
+                }
+            }
+        }
+        p
+    }
+
+    fn identity(n: usize) -> Pattern {
+        let mut p = Pattern::zeros(n, n);
+        for i in 0..n {
+            p.set(i, i);
+        }
+        p
+    }
+}
+
+/// Which entries of the state space can be nonzero.
+#[derive(Clone, Debug)]
+pub struct Sparsity {
+    /// A = [0 I ; −M⁻¹K −M⁻¹C].
+    pub a: Pattern,
+    /// B = [M⁻¹E1 ; M⁻¹(E0 − C M⁻¹E1)].
+    pub b: Pattern,
+    /// C = I.
+    pub c: Pattern,
+    /// D = [0 ; M⁻¹E1].
+    pub d: Pattern,
+}
+
+impl Sparsity {
+    /// The pattern of the derivation's state space (model-dsl's `LinearSystem::state_space`).
+    pub fn of(der: &Derivation) -> Sparsity {
+        let lin = &der.lin;
+        let (n, m) = (lin.mass.rows, lin.input_damping.cols);
+        let minv = Pattern::of(&lin.mass).inverse();
+        let damping = Pattern::of(&lin.damping);
+        let minv_e1 = minv.product(&Pattern::of(&lin.input_damping));
+        let e0_eff = Pattern::of(&lin.input_stiffness).union(&damping.product(&minv_e1));
+        let a = Pattern::stack(
+            &Pattern::beside(&Pattern::zeros(n, n), &Pattern::identity(n)),
+            &Pattern::beside(
+                &minv.product(&Pattern::of(&lin.stiffness)),
+                &minv.product(&damping),
+            ),
+        );
+        Sparsity {
+            a,
+            b: Pattern::stack(&minv_e1, &minv.product(&e0_eff)),
+            c: Pattern::identity(2 * n),
+            d: Pattern::stack(&Pattern::zeros(n, m), &minv_e1),
+        }
+    }
+}
+
+/// The states' nominal values: each state's largest magnitude in the responses to a unit
+/// step of each input (from rest, exact zero-order hold, over 4000 steps of 0.05/‖A‖∞),
+/// rounded down to a power of ten; 1 for a state no input moves. An importer's absolute
+/// tolerance, its relative tolerance times the nominal, is then that fraction of a state's
+/// response to one unit of input, not of 1 in the state's unit.
+pub fn nominals(ss: &StateSpace) -> Vec<f64> {
+    let (n, m) = (ss.a.nrows(), ss.b.ncols());
+    let norm = ss.a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+    let mut peak = vec![0.0f64; n];
+    if norm > 0.0 && norm.is_finite() {
+        let d = Discretization::new(&ss.a, &ss.b, 0.05 / norm);
+        let gamma = &d.g0 + &d.g1;
+        for j in 0..m {
+            let mut x = nalgebra::DVector::zeros(n);
+            for _ in 0..4000 {
+                x = &d.phi * &x + gamma.column(j);
+                for (p, v) in peak.iter_mut().zip(x.iter()) {
+                    *p = p.max(v.abs());
+                }
+            }
+        }
+    }
+    peak.iter()
+        .map(|&p| {
+            if p > 0.0 && p.is_finite() {
+                10f64.powf(p.log10().floor())
+            } else {
+                1.0
+            }
+        })
+        .collect()
+}
