@@ -14,9 +14,14 @@ h or a parameter changes). Model Exchange gives dx/dt = A x + B u to the importe
 integrator. The state is symdyn's, x = [q ; dot(q) - inv(M) E1 u], so the inputs' rates
 (a terrain input's u') are never needed and the outputs equal symdyn's state space.
 
-Binary: binaries/linux64/<model>.so (darwin64, win64 on those hosts), compiled with
-rustc --crate-type cdylib -C opt-level=2; no crate is downloaded. Without a rustc the
-command fails with exit code 1.";
+Derivatives and state: directional derivatives (and FMI 3.0's adjoint derivatives) are
+A, B, C, D at the current parameter values; the FMU state can be got, set and
+serialized. --fmi-version 2 (default) or 3.
+
+Binary: binaries/linux64/<model>.so for FMI 2.0, binaries/x86_64-linux/<model>.so for
+FMI 3.0 (the platform's folder on macOS and Windows), compiled with rustc --crate-type
+cdylib -C opt-level=2; no crate is downloaded. Without a rustc the command fails with
+exit code 1.";
 
 /// The exit codes, shown by `--help`.
 pub const EXIT_CODES: &str = "\

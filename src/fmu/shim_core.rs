@@ -1149,14 +1149,14 @@ unsafe fn deserialize_state(bytes: *const u8, size: usize, state: *mut *mut c_vo
 /// Modes where directional and adjoint derivatives may be taken.
 const DERIVATIVES: &[Mode] = &[Initialization, Event, ContinuousTime, StepComplete, Terminated];
 
-/// A capability this FMU does not have (its flag is false in modelDescription.xml).
+/// A function this FMU does not support; `why` says what in modelDescription.xml says so.
 ///
 /// # Safety
 /// `c` as for [`call`].
-unsafe fn unsupported(c: *mut c_void, function: &str, flag: &str) -> Status {
+unsafe fn unsupported(c: *mut c_void, function: &str, why: &str) -> Status {
     unsafe {
         call(c, function, Interface::Both, ANY, |_| {
-            Err(error(format!("not supported ({flag}=\"false\")")))
+            Err(error(format!("not supported ({why})")))
         })
     }
 }

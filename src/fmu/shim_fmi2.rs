@@ -690,7 +690,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const c_int,
     _value: *const f64,
 ) -> Fmi2Status {
-    unsafe { unsupported(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs") }
+    unsafe { unsupported(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs=\"false\"") }
 }
 
 /// fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder="0").
@@ -705,7 +705,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const c_int,
     _value: *mut f64,
 ) -> Fmi2Status {
-    unsafe { unsupported(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder") }
+    unsafe { unsupported(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder=\"0\"") }
 }
 
 /// fmi2DoStep: the exact zero-order-hold step from `current` to `current + h`.

@@ -411,7 +411,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     _n: *mut usize,
 ) -> Status {
     unsafe {
-        unsupported(c, "fmi3GetNumberOfVariableDependencies", "ModelStructure's dependencies")
+        unsupported(c, "fmi3GetNumberOfVariableDependencies", "the dependencies are in ModelStructure")
     }
 }
 
@@ -429,7 +429,7 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
     _kinds: *mut c_int,
     _n: usize,
 ) -> Status {
-    unsafe { unsupported(c, "fmi3GetVariableDependencies", "ModelStructure's dependencies") }
+    unsafe { unsupported(c, "fmi3GetVariableDependencies", "the dependencies are in ModelStructure") }
 }
 
 /// fmi3GetFMUState: the instance's state (its mode, time, parameters, inputs, states).
@@ -602,7 +602,7 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
 /// FMI 3.0's contract for the arguments.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: Fmi3Instance) -> Status {
-    unsafe { unsupported(c, "fmi3EnterConfigurationMode", "structural parameters") }
+    unsafe { unsupported(c, "fmi3EnterConfigurationMode", "there are no structural parameters") }
 }
 
 /// fmi3ExitConfigurationMode: there are no structural parameters.
@@ -611,7 +611,7 @@ pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: Fmi3Instance) -> Status {
 /// FMI 3.0's contract for the arguments.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: Fmi3Instance) -> Status {
-    unsafe { unsupported(c, "fmi3ExitConfigurationMode", "structural parameters") }
+    unsafe { unsupported(c, "fmi3ExitConfigurationMode", "there are no structural parameters") }
 }
 
 /// fmi3EvaluateDiscreteStates: there are none.
@@ -837,7 +837,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: Fmi3Instance, n: *mu
 /// FMI 3.0's contract for the arguments.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterStepMode(c: Fmi3Instance) -> Status {
-    unsafe { unsupported(c, "fmi3EnterStepMode", "hasEventMode") }
+    unsafe { unsupported(c, "fmi3EnterStepMode", "hasEventMode=\"false\": step mode follows initialization") }
 }
 
 /// fmi3GetOutputDerivatives: not supported (maxOutputDerivativeOrder="0").
@@ -853,7 +853,7 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     _values: *mut f64,
     _n_values: usize,
 ) -> Status {
-    unsafe { unsupported(c, "fmi3GetOutputDerivatives", "maxOutputDerivativeOrder") }
+    unsafe { unsupported(c, "fmi3GetOutputDerivatives", "maxOutputDerivativeOrder=\"0\"") }
 }
 
 /// fmi3DoStep: the exact zero-order-hold step from `current` to `current + h`; never an
@@ -899,5 +899,5 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
     _clock: ValueReference,
     _time: f64,
 ) -> Status {
-    unsafe { unsupported(c, "fmi3ActivateModelPartition", "ScheduledExecution") }
+    unsafe { unsupported(c, "fmi3ActivateModelPartition", "no ScheduledExecution interface") }
 }

@@ -633,3 +633,217 @@ fn results_that_overflow_are_errors_and_the_error_state() {
         }
     }
 }
+
+/// [A B ; C D] of the generated model at the instance's parameters, row (unknown) i =
+/// ẋ then y, column (known) j = x then u.
+fn jacobian_of(p: &model::Params) -> Vec<Vec<f64>> {
+    let ss = model::Model::new(p).state_space();
+    let (ns, nu) = (model::N_STATES, model::N_INPUTS);
+    (0..2 * ns)
+        .map(|i| {
+            (0..ns + nu)
+                .map(|j| match (i < ns, j < ns) {
+                    (true, true) => ss.a[i][j],
+                    (true, false) => ss.b[i][j - ns],
+                    (false, true) => ss.c[i - ns][j],
+                    (false, false) => ss.d[i - ns][j - ns],
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The unknowns [ẋ ; y] and knowns [x ; u] by value reference.
+fn unknowns_and_knowns() -> (Vec<u32>, Vec<u32>) {
+    let ns = model::N_STATES as u32;
+    let unknowns = (0..ns)
+        .map(|i| VR_DERIVATIVES as u32 + i)
+        .chain((0..ns).map(|i| VR_OUTPUTS as u32 + i))
+        .collect();
+    let knowns = (0..ns)
+        .map(|j| VR_STATES as u32 + j)
+        .chain((0..model::N_INPUTS as u32).map(|j| VR_INPUTS as u32 + j))
+        .collect();
+    (unknowns, knowns)
+}
+
+#[test]
+fn directional_derivatives_are_the_state_space_at_the_current_parameters() {
+    let (unknowns, knowns) = unknowns_and_knowns();
+    for kind in [ME, CS] {
+        let c = initialized(kind);
+        let mut p = model::Params::DEFAULT;
+        for change in [None, Some(("k_s", 31e3))] {
+            if let Some((name, value)) = change {
+                assert_eq!(set(c, parameter(name), value), FMI2_OK);
+                p.set(name, value);
+            }
+            let want = jacobian_of(&p);
+            for j in 0..knowns.len() {
+                let seed: Vec<f64> = (0..knowns.len()).map(|k| f64::from(u8::from(k == j))).collect();
+                let mut got = vec![f64::NAN; unknowns.len()];
+                let status = unsafe {
+                    fmi2GetDirectionalDerivative(
+                        c,
+                        unknowns.as_ptr(),
+                        unknowns.len(),
+                        knowns.as_ptr(),
+                        knowns.len(),
+                        seed.as_ptr(),
+                        got.as_mut_ptr(),
+                    )
+                };
+                assert_eq!(status, FMI2_OK);
+                for (i, g) in got.iter().enumerate() {
+                    assert_eq!(*g, want[i][j], "∂{}/∂{} at {change:?}", unknowns[i], knowns[j]);
+                }
+            }
+        }
+        // A parameter is not a known; an input is not an unknown of ẋ's kind either way.
+        let (pv, mut out) = (VR_PARAMETERS as u32, 0.0);
+        let status = unsafe {
+            fmi2GetDirectionalDerivative(c, unknowns.as_ptr(), 1, &pv, 1, &1.0, &mut out)
+        };
+        assert_eq!(status, FMI2_ERROR);
+        unsafe { fmi2FreeInstance(c) };
+    }
+}
+
+#[test]
+fn the_fmu_state_round_trips_and_bad_bytes_are_refused() {
+    let c = initialized(CS);
+    let u = VR_INPUTS;
+    assert_eq!(set(c, u, 0.02), FMI2_OK);
+    assert_eq!(set(c, parameter("k_s"), 25e3), FMI2_OK);
+    unsafe { assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), FMI2_OK) };
+    let mut state = null_mut();
+    unsafe { assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK) };
+    assert!(!state.is_null());
+    let before: Vec<f64> = (VR_OUTPUTS..VR_STATES).map(|vr| get(c, vr)).collect();
+    unsafe { assert_eq!(fmi2DoStep(c, 0.01, 0.01, 1), FMI2_OK) };
+    assert_eq!(set(c, u, -0.5), FMI2_OK);
+    unsafe { assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK) };
+    let after: Vec<f64> = (VR_OUTPUTS..VR_STATES).map(|vr| get(c, vr)).collect();
+    assert_eq!(before, after);
+    assert_eq!(get(c, u), 0.02);
+    assert_eq!(get(c, parameter("k_s")), 25e3);
+
+    let mut size = 0;
+    unsafe { assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK) };
+    let mut bytes = vec![0u8; size];
+    let ptr = bytes.as_mut_ptr().cast::<c_char>();
+    unsafe {
+        assert_eq!(fmi2SerializeFMUstate(c, state, ptr, size - 1), FMI2_ERROR, "short");
+        assert_eq!(fmi2SerializeFMUstate(c, state, ptr, size), FMI2_OK);
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), FMI2_OK);
+    }
+    assert!(state.is_null());
+    let deserialize = |bytes: &[u8], state: &mut *mut c_void| unsafe {
+        fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), bytes.len(), state)
+    };
+    let mut restored = null_mut();
+    assert_eq!(deserialize(&bytes, &mut restored), FMI2_OK);
+    assert_eq!(set(c, u, 0.7), FMI2_OK);
+    unsafe { assert_eq!(fmi2SetFMUstate(c, restored), FMI2_OK) };
+    assert_eq!(get(c, u), 0.02);
+    let again: Vec<f64> = (VR_OUTPUTS..VR_STATES).map(|vr| get(c, vr)).collect();
+    assert_eq!(before, again);
+
+    // Other bytes: shorter, another tag, a mode that is none, a NaN.
+    let n = bytes.len();
+    let mut nan = bytes.clone();
+    nan[n - 8..].copy_from_slice(&f64::NAN.to_le_bytes());
+    let mut tag = bytes.clone();
+    tag[0] ^= 1;
+    let mut mode = bytes.clone();
+    mode[STATE_TAG.len() + GUID.len() + 1] = 200;
+    for bad in [&bytes[..n - 1], &tag[..], &mode[..], &nan[..]] {
+        let mut s = null_mut();
+        assert_eq!(deserialize(bad, &mut s), FMI2_ERROR);
+        assert!(s.is_null());
+    }
+    unsafe {
+        assert_eq!(fmi2SetFMUstate(c, null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2FreeFMUstate(c, &mut restored), FMI2_OK);
+        assert_eq!(fmi2FreeFMUstate(c, &mut restored), FMI2_OK, "null is ignored");
+        fmi2FreeInstance(c);
+    }
+}
+
+/// An FMI 3.0 logger (not variadic).
+unsafe extern "C" fn record3(_env: *mut c_void, status: c_int, _cat: *const c_char, text: *const c_char) {
+    // SAFETY: the shim passes NUL-terminated strings.
+    let text = unsafe { CStr::from_ptr(text) };
+    LOG.lock()
+        .unwrap()
+        .push((status, text.to_string_lossy().into_owned()));
+}
+
+#[test]
+fn fmi3_instances_step_exactly_and_give_adjoint_derivatives() {
+    unsafe {
+        let bad = fmi3InstantiateModelExchange(
+            c"t3".as_ptr(),
+            c"{other}".as_ptr(),
+            null(),
+            false,
+            false,
+            null_mut(),
+            Some(record3),
+        );
+        assert!(bad.is_null());
+        assert!(!logged_errors("the instantiation token is not this FMU's").is_empty());
+        let cs = fmi3InstantiateCoSimulation(
+            c"t3".as_ptr(),
+            c"{test}".as_ptr(),
+            null(),
+            false,
+            false,
+            false,
+            false,
+            null(),
+            0,
+            null_mut(),
+            Some(record3),
+            null_mut(),
+        );
+        assert!(!cs.is_null());
+        assert_eq!(fmi3EnterInitializationMode(cs, false, 0.0, 1.5, false, 0.0), OK);
+        assert_eq!(fmi3ExitInitializationMode(cs), OK);
+        let (u, one) = (VR_INPUTS as u32, 0.01);
+        assert_eq!(fmi3SetFloat64(cs, &u, 1, &one, 1), OK);
+        let (mut event, mut stop, mut early, mut last) = (true, true, true, 0.0);
+        assert_eq!(
+            fmi3DoStep(cs, 1.5, 0.01, false, &mut event, &mut stop, &mut early, &mut last),
+            OK
+        );
+        assert!(!event && !stop && !early);
+        assert_eq!(last, 1.51);
+        let (t, mut time) = (VR_TIME as u32, 0.0);
+        assert_eq!(fmi3GetFloat64(cs, &t, 1, &mut time, 1), OK);
+        assert_eq!(time, 1.51);
+        assert_eq!(fmi3GetFloat64(cs, &t, 1, &mut time, 2), ERROR, "nValues");
+        let (unknowns, knowns) = unknowns_and_knowns();
+        let want = jacobian_of(&model::Params::DEFAULT);
+        for i in 0..unknowns.len() {
+            let seed: Vec<f64> = (0..unknowns.len()).map(|k| f64::from(u8::from(k == i))).collect();
+            let mut got = vec![f64::NAN; knowns.len()];
+            let status = fmi3GetAdjointDerivative(
+                cs,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                seed.len(),
+                got.as_mut_ptr(),
+                got.len(),
+            );
+            assert_eq!(status, OK);
+            assert_eq!(got, want[i], "row {i}");
+        }
+        assert_eq!(fmi3EnterEventMode(cs), ERROR, "no event mode in Co-Simulation");
+        assert_eq!(fmi3Terminate(cs), OK);
+        fmi3FreeInstance(cs);
+    }
+}

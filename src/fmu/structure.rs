@@ -165,11 +165,15 @@ impl Sparsity {
     }
 }
 
-/// The states' nominal values: each state's largest magnitude in the responses to a unit
-/// step of each input (from rest, exact zero-order hold, over 4000 steps of 0.05/‖A‖∞),
-/// rounded down to a power of ten; 1 for a state no input moves. An importer's absolute
-/// tolerance, its relative tolerance times the nominal, is then that fraction of a state's
-/// response to one unit of input, not of 1 in the state's unit.
+/// A step of this size in an input's unit (0.1 mm of terrain) sets the nominal values.
+const NOMINAL_INPUT: f64 = 1e-4;
+
+/// The states' nominal values: each state's largest magnitude in the responses to a step
+/// of [`NOMINAL_INPUT`] in each input (from rest, exact zero-order hold, over 4000 steps
+/// of 0.05/‖A‖∞), rounded down to a power of ten; 1 for a state no input moves. An
+/// importer's absolute tolerance, its relative tolerance times the nominal, then stays
+/// below its relative tolerance for every response to inputs of 0.1 mm and more, instead
+/// of 1 m or 1 rad times the relative tolerance.
 pub fn nominals(ss: &StateSpace) -> Vec<f64> {
     let (n, m) = (ss.a.nrows(), ss.b.ncols());
     let norm = ss.a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
@@ -190,7 +194,7 @@ pub fn nominals(ss: &StateSpace) -> Vec<f64> {
     peak.iter()
         .map(|&p| {
             if p > 0.0 && p.is_finite() {
-                10f64.powf(p.log10().floor())
+                10f64.powf((p * NOMINAL_INPUT).log10().floor())
             } else {
                 1.0
             }

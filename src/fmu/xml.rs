@@ -268,7 +268,7 @@ pub fn model_description(d: &Description) -> String {
         let _ = writeln!(
             x,
             "    <Float64 name=\"time\" valueReference=\"{}\" description=\"time\" \
-             causality=\"independent\" variability=\"continuous\" unit=\"s\"/>",
+             causality=\"independent\" variability=\"continuous\"/>",
             vars.len()
         );
     }

@@ -1,13 +1,15 @@
 //! `symdyn fmu` checked by its real consumer, FMPy, in the interpreter `SYMDYN_PYTHON`
 //! (`.ci/run` sets it to a virtual environment with `requirements-ci.txt`), else
-//! `python3`. For the quarter car and the planter: `validate_fmu` reports nothing, and
-//! FMPy's simulations of a step and of a sine on the terrain input with the largest E1
-//! column agree with symdyn's exact discretization (`symdyn::analysis::sim`) to 1e-6 of
-//! each output's largest value (floored at 1e-3 of the run's largest). FMPy sets inputs
+//! `python3`. For the quarter car and the planter, as FMI 2.0 and as FMI 3.0 FMUs:
+//! `validate_fmu` reports nothing, and FMPy's simulations of a step and of a sine on the
+//! terrain input with the largest E1 column agree with symdyn's exact discretization
+//! (`symdyn::analysis::sim`) relative to each output's largest value (floored at 1e-3 of
+//! the run's largest): Co-Simulation to 1e-9, Model Exchange with CVode to 1e-8 (rtol
+//! 1e-10 for the step, 1e-11 for the sine, see [`rtol`]; the states' nominal values scale
+//! CVode's absolute tolerance). FMPy sets inputs
 //! at communication points only, in Model Exchange too, so both references hold the input
-//! over each interval (the FMU's Co-Simulation step is that zero-order hold, exactly):
-//! Model Exchange with CVode (rtol 1e-9; 1e-10 fails in CVode on the sine) and
-//! Co-Simulation, where FMPy records y after a step with the step's input still set.
+//! over each interval (the FMU's Co-Simulation step is that zero-order hold, exactly);
+//! in Co-Simulation FMPy records y after a step with the step's input still set.
 //! A tunable parameter set through FMPy changes
 //! the result as symdyn's does. Without FMPy the test fails under CI and is skipped
 //! (loudly) elsewhere.
@@ -39,12 +41,17 @@ fn fmpy_present(python: &str) -> bool {
 }
 
 fn build_fmu(model: &str, out: &Path) {
+    build_fmu_version(model, out, "2");
+}
+
+/// `symdyn fmu models/MODEL.sdm --fmi-version VERSION --out OUT`.
+fn build_fmu_version(model: &str, out: &Path, version: &str) {
     let status = Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(["fmu", &format!("models/{model}.sdm"), "--out"])
+        .args(["fmu", &format!("models/{model}.sdm"), "--fmi-version", version, "--out"])
         .arg(out)
         .status()
         .unwrap();
-    assert!(status.success(), "symdyn fmu {model}");
+    assert!(status.success(), "symdyn fmu {model} --fmi-version {version}");
 }
 
 /// One FMPy run and its reference.
@@ -84,6 +91,17 @@ fn reference(model: &str, run: &Run) -> DMatrix<f64> {
     DMatrix::from_row_slice(STEPS, n, &y)
 }
 
+/// CVode's relative tolerance for a run: 1e-10, and 1e-11 for a varying input, which
+/// FMPy gives Model Exchange as 500 input events (CVode restarts at order 1 after each:
+/// the sine's error is 2.8e-8 at 1e-10).
+fn rtol(r: &Run) -> f64 {
+    if r.u.windows(2).any(|w| w[0] != w[1]) {
+        1e-11
+    } else {
+        1e-10
+    }
+}
+
 /// FMPy's recorded outputs of every run.
 fn fmpy_runs(python: &str, fmu: &Path, model: &str, runs: &[Run]) -> Vec<DMatrix<f64>> {
     let ss = state_space(model, &ParamValues::new());
@@ -97,7 +115,7 @@ fn fmpy_runs(python: &str, fmu: &Path, model: &str, runs: &[Run]) -> Vec<DMatrix
             "time": time,
             "u": r.u,
             "interval": H,
-            "rtol": 1e-11,
+            "rtol": rtol(r),
             // A varying input is given as steps (see the driver) to Model Exchange, where
             // FMPy would otherwise change it between the integrator's evaluations.
             "held": r.kind == "ModelExchange" && r.u.windows(2).any(|w| w[0] != w[1]),
@@ -137,13 +155,14 @@ fn fmpy_runs(python: &str, fmu: &Path, model: &str, runs: &[Run]) -> Vec<DMatrix
         .collect()
 }
 
-/// |theirs − ours| ≤ 1e-6 · scale per output, scale its largest |ours|, floored at 1e-3 of
+/// |theirs − ours| ≤ tol · scale per output, scale its largest |ours|, floored at 1e-3 of
 /// the run's largest. Returns the worst relative error and its output.
 fn assert_agree(
     theirs: &DMatrix<f64>,
     ours: &DMatrix<f64>,
     names: &[String],
     what: &str,
+    tol: f64,
 ) -> (f64, String) {
     let floor = 1e-3 * ours.amax();
     let mut worst = (0.0f64, String::new());
@@ -154,8 +173,8 @@ fn assert_agree(
             worst = (err, name.clone());
         }
         assert!(
-            err <= 1e-6,
-            "{what}: output {name} differs by {err:e} relative"
+            err <= tol,
+            "{what}: output {name} differs by {err:e} relative (tolerance {tol:e})"
         );
     }
     worst
@@ -178,9 +197,9 @@ fn stiffness(model: &str) -> ParamValues {
     ParamValues::from([(p.name.clone(), 1.5 * p.value)])
 }
 
-fn check_model(python: &str, dir: &Path, model: &str) {
-    let fmu: PathBuf = dir.join(format!("{model}.fmu"));
-    build_fmu(model, &fmu);
+fn check_model(python: &str, dir: &Path, model: &str, version: &str) {
+    let fmu: PathBuf = dir.join(format!("{model}-{version}.fmu"));
+    build_fmu_version(model, &fmu, version);
     let ss = state_space(model, &ParamValues::new());
     let m = ss.b.ncols();
     let j = terrain_input(model);
@@ -209,14 +228,16 @@ fn check_model(python: &str, dir: &Path, model: &str) {
     let results = fmpy_runs(python, &fmu, model, &runs);
     for (k, (r, theirs)) in runs.iter().zip(&results).enumerate() {
         let ours = reference(model, r);
+        let tol = if r.kind == "CoSimulation" { 1e-9 } else { 1e-8 };
         let worst = assert_agree(
             theirs,
             &ours,
             &ss.states,
-            &format!("{model} run {k} ({})", r.kind),
+            &format!("{model} FMI {version} run {k} ({})", r.kind),
+            tol,
         );
         eprintln!(
-            "{model} run {k} ({}): worst relative error {:.2e} ({})",
+            "{model} FMI {version} run {k} ({}): worst relative error {:.2e} ({})",
             r.kind, worst.0, worst.1
         );
     }
@@ -235,8 +256,10 @@ fn fmpy_validates_and_simulates_the_fmus_as_symdyn_does() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    for model in MODELS {
-        check_model(&python, dir.path(), model);
+    for version in ["2", "3"] {
+        for model in MODELS {
+            check_model(&python, dir.path(), model, version);
+        }
     }
 }
 
@@ -428,4 +451,105 @@ fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
         none["derivatives"].as_array().is_some(),
         "the refused value leaves a model"
     );
+}
+
+/// `symdyn derive models/MODEL.sdm --format json [--params FILE]`'s state space, the
+/// parameter file (`NAME = value`) written into `dir` when `change` is given.
+fn derive_state_space(dir: &Path, model: &str, change: Option<(&str, f64)>) -> DMatrix<f64> {
+    let mut args = vec![
+        "derive".to_string(),
+        format!("models/{model}.sdm"),
+        "--format".to_string(),
+        "json".to_string(),
+    ];
+    if let Some((name, value)) = change {
+        let file = dir.join(format!("{model}-{name}.toml"));
+        std::fs::write(&file, format!("{name} = {value:?}\n")).unwrap();
+        args.extend(["--params".to_string(), file.display().to_string()]);
+    }
+    let out = crate::support::cli::symdyn_ok(&args);
+    let json: model_dsl::output::DeriveJson = serde_json::from_slice(&out.stdout).unwrap();
+    let ss = &json.state_space;
+    // [A B ; C D]: the unknowns [ẋ ; y] by the knowns [x ; u].
+    let (n, m) = (ss.a.len(), ss.b.first().map_or(0, Vec::len));
+    DMatrix::from_fn(2 * n, n + m, |i, j| match (i < n, j < n) {
+        (true, true) => ss.a[i][j],
+        (true, false) => ss.b[i][j - n],
+        (false, true) => ss.c[i - n][j],
+        (false, false) => ss.d[i - n][j - n],
+    })
+}
+
+/// The largest |theirs − ours| relative to ours' largest entry.
+fn matrix_error(theirs: &Value, ours: &DMatrix<f64>) -> f64 {
+    let rows: Vec<Vec<f64>> = serde_json::from_value(theirs.clone()).unwrap();
+    assert_eq!(rows.len(), ours.nrows(), "rows");
+    let theirs = DMatrix::from_fn(ours.nrows(), ours.ncols(), |i, j| rows[i][j]);
+    (theirs - ours).amax() / ours.amax()
+}
+
+/// Point 2 and 3 of issue 22, through FMPy, for the quarter car and the planter as FMI 2.0
+/// and 3.0 FMUs: the directional derivatives of [ẋ ; y] by [x ; u] (one unit seed per
+/// known) are `derive --format json`'s [A B ; C D] = J to 1e-12 in both interfaces, FMI
+/// 3.0's adjoint derivatives Jᵀ (one unit seed per unknown); the stiffness set to 1.5 times its value through FMI
+/// after initialization gives `derive --params`'s matrices there (and they differ from the
+/// first); an FMU state taken after 10 Co-Simulation steps replays the next 20 steps bit
+/// for bit, set directly and after serialization, freeing and deserialization.
+#[test]
+fn fmpy_gets_exact_derivatives_and_round_trips_the_fmu_state() {
+    let python = interpreter();
+    if !fmpy_present(&python) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for model in MODELS {
+        let ss = state_space(model, &ParamValues::new());
+        let base = derive_state_space(dir.path(), model, None);
+        let change = stiffness(model).into_iter().next().unwrap();
+        let changed = derive_state_space(dir.path(), model, Some((&change.0, change.1)));
+        assert!((&changed - &base).amax() > 1e-6 * base.amax(), "{model}: {change:?} changes A");
+        for version in ["2", "3"] {
+            let fmu = dir.path().join(format!("{model}-{version}.fmu"));
+            build_fmu_version(model, &fmu, version);
+            let spec = json!({
+                "fmu": fmu,
+                "states": ss.states,
+                "inputs": ss.inputs,
+                "change": [change.0, change.1],
+            });
+            let spec_path = dir.path().join(format!("{model}-{version}.json"));
+            std::fs::write(&spec_path, spec.to_string()).unwrap();
+            let out = Command::new(&python)
+                .arg("tests/support/fmpy_fmi.py")
+                .arg(&spec_path)
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "FMPy failed on {model} FMI {version}:\n{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+            let what = format!("{model} FMI {version}");
+            assert_eq!(v["problems"], json!([]), "validate_fmu on {what}");
+            assert_eq!(v["version"], if version == "2" { "2.0" } else { "3.0" });
+            for kind in ["ModelExchange", "CoSimulation"] {
+                let run = &v[kind];
+                let err = matrix_error(&run["jacobian"], &base);
+                assert!(err <= 1e-12, "{what} {kind}: directional derivatives {err:e} off");
+                let err = matrix_error(&run["changed"], &changed);
+                assert!(err <= 1e-12, "{what} {kind}: after {change:?}: {err:e} off");
+                if version == "3" {
+                    // Row i is Jᵀ eᵢ: J's row i.
+                    let err = matrix_error(&run["adjoint"], &base);
+                    assert!(err <= 1e-12, "{what} {kind}: adjoint derivatives {err:e} off");
+                }
+                eprintln!("{what} {kind}: directional derivatives exact to 1e-12");
+            }
+            let state = &v["CoSimulation"]["state"];
+            assert_eq!(state["replayed"], state["straight"], "{what}: SetFMUState");
+            assert_eq!(state["deserialized"], state["straight"], "{what}: serialized");
+            assert!(state["bytes"].as_u64().unwrap() > 0);
+        }
+    }
 }
