@@ -49,6 +49,7 @@ pub const FATAL: Status = 4;
 /// A value reference (fmi2ValueReference, fmi3ValueReference: both unsigned int).
 pub type ValueReference = c_uint;
 
+/// First value reference of each kind of variable; `VR_END` is one past the last.
 pub const VR_PARAMETERS: usize = 0;
 /// First input.
 pub const VR_INPUTS: usize = VR_PARAMETERS + model::N_PARAMETERS;
@@ -820,7 +821,7 @@ struct Saved {
 }
 
 /// The first bytes of a serialized FMU state: a tag, and the GUID's length follows.
-const STATE_TAG: &[u8; 16] = b"symdyn FMUstate\0";
+pub const STATE_TAG: &[u8; 16] = b"symdyn FMUstate\0";
 
 impl Instance {
     /// dv_unknown = J dv_known ([`jacobian`]).
@@ -836,7 +837,9 @@ impl Instance {
         for (i, s) in sensitivity.iter_mut().enumerate() {
             *s = (0..n).map(|j| jac[i * n + j] * seed[j]).sum();
         }
-        self.finite(sensitivity, |i| format!("the directional derivative of {}", variable_name(unknowns[i])))
+        self.finite(sensitivity, |i| {
+            format!("the directional derivative of {}", variable_name(unknowns[i]))
+        })
     }
 
     /// sensitivity = Jᵀ seed ([`jacobian`]).
@@ -852,7 +855,9 @@ impl Instance {
         for (j, s) in sensitivity.iter_mut().enumerate() {
             *s = (0..unknowns.len()).map(|i| jac[i * n + j] * seed[i]).sum();
         }
-        self.finite(sensitivity, |j| format!("the adjoint derivative by {}", variable_name(knowns[j])))
+        self.finite(sensitivity, |j| {
+            format!("the adjoint derivative by {}", variable_name(knowns[j]))
+        })
     }
 
     fn save(&self) -> Saved {
@@ -978,7 +983,8 @@ fn deserialize(bytes: &[u8]) -> Result<Saved, Failure> {
 /// `state` is null or a pointer from [`new_state`] not yet freed.
 unsafe fn state_ref<'a>(state: *mut c_void) -> Result<&'a mut Saved, Failure> {
     // SAFETY: the caller's contract.
-    unsafe { state.cast::<Saved>().as_mut() }.ok_or_else(|| error("the FMU state is a null pointer"))
+    unsafe { state.cast::<Saved>().as_mut() }
+        .ok_or_else(|| error("the FMU state is a null pointer"))
 }
 
 /// A new FMU state pointer holding `s`.

@@ -66,8 +66,6 @@ pub struct Fmi2EventInfo {
     pub next_event_time: f64,
 }
 
-/// First value reference of each kind of variable; `VR_END` is one past the last.
-
 // ---------------------------------------------------------------------------------------
 // Common functions
 

@@ -399,6 +399,9 @@ no_clocks! {
     fmi3SetShiftFraction(_counters: *const u64, _resolutions: *const u64);
 }
 
+/// Why the dependency functions are not provided.
+const IN_MODEL_STRUCTURE: &str = "the dependencies are in modelDescription.xml's ModelStructure";
+
 /// fmi3GetNumberOfVariableDependencies: not provided; the dependencies are in
 /// modelDescription.xml's ModelStructure.
 ///
@@ -411,7 +414,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     _n: *mut usize,
 ) -> Status {
     unsafe {
-        unsupported(c, "fmi3GetNumberOfVariableDependencies", "the dependencies are in ModelStructure")
+        unsupported(c, "fmi3GetNumberOfVariableDependencies", IN_MODEL_STRUCTURE)
     }
 }
 
@@ -429,7 +432,7 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
     _kinds: *mut c_int,
     _n: usize,
 ) -> Status {
-    unsafe { unsupported(c, "fmi3GetVariableDependencies", "the dependencies are in ModelStructure") }
+    unsafe { unsupported(c, "fmi3GetVariableDependencies", IN_MODEL_STRUCTURE) }
 }
 
 /// fmi3GetFMUState: the instance's state (its mode, time, parameters, inputs, states).
@@ -510,6 +513,9 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     }
 }
 
+/// The unknowns, knowns, seed and sensitivity of a derivative.
+type DerivativeArrays<'a> = (&'a [ValueReference], &'a [ValueReference], &'a [f64], &'a mut [f64]);
+
 /// The arrays of a directional or adjoint derivative: unknowns, knowns, seed and
 /// sensitivity, their lengths checked (every variable is a scalar).
 ///
@@ -525,7 +531,7 @@ unsafe fn derivative_arrays<'a>(
     n_seed: usize,
     sensitivity: *mut f64,
     n_sensitivity: usize,
-) -> Result<(&'a [ValueReference], &'a [ValueReference], &'a [f64], &'a mut [f64]), Failure> {
+) -> Result<DerivativeArrays<'a>, Failure> {
     unsafe {
         Ok((
             slice(unknowns, n_unknowns, "unknowns")?,
@@ -720,7 +726,11 @@ pub unsafe extern "C" fn fmi3SetTime(c: Fmi3Instance, time: f64) -> Status {
 /// # Safety
 /// FMI 3.0's contract for the arguments.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(c: Fmi3Instance, x: *const f64, nx: usize) -> Status {
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    c: Fmi3Instance,
+    x: *const f64,
+    nx: usize,
+) -> Status {
     unsafe {
         call(
             c,
@@ -772,7 +782,11 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
 /// # Safety
 /// FMI 3.0's contract for the arguments.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(c: Fmi3Instance, x: *mut f64, nx: usize) -> Status {
+pub unsafe extern "C" fn fmi3GetContinuousStates(
+    c: Fmi3Instance,
+    x: *mut f64,
+    nx: usize,
+) -> Status {
     unsafe {
         call(c, "fmi3GetContinuousStates", Interface::ModelExchange, ME_GET, |inst| {
             states_length(nx, "nContinuousStates")?;
@@ -837,7 +851,8 @@ pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: Fmi3Instance, n: *mu
 /// FMI 3.0's contract for the arguments.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterStepMode(c: Fmi3Instance) -> Status {
-    unsafe { unsupported(c, "fmi3EnterStepMode", "hasEventMode=\"false\": step mode follows initialization") }
+    let why = "hasEventMode=\"false\": step mode follows initialization";
+    unsafe { unsupported(c, "fmi3EnterStepMode", why) }
 }
 
 /// fmi3GetOutputDerivatives: not supported (maxOutputDerivativeOrder="0").

@@ -680,7 +680,9 @@ fn directional_derivatives_are_the_state_space_at_the_current_parameters() {
             }
             let want = jacobian_of(&p);
             for j in 0..knowns.len() {
-                let seed: Vec<f64> = (0..knowns.len()).map(|k| f64::from(u8::from(k == j))).collect();
+                let seed: Vec<f64> = (0..knowns.len())
+                    .map(|k| f64::from(u8::from(k == j)))
+                    .collect();
                 let mut got = vec![f64::NAN; unknowns.len()];
                 let status = unsafe {
                     fmi2GetDirectionalDerivative(
@@ -695,7 +697,11 @@ fn directional_derivatives_are_the_state_space_at_the_current_parameters() {
                 };
                 assert_eq!(status, FMI2_OK);
                 for (i, g) in got.iter().enumerate() {
-                    assert_eq!(*g, want[i][j], "∂{}/∂{} at {change:?}", unknowns[i], knowns[j]);
+                    assert_eq!(
+                        *g, want[i][j],
+                        "∂{}/∂{} at {change:?}",
+                        unknowns[i], knowns[j]
+                    );
                 }
             }
         }
@@ -733,7 +739,11 @@ fn the_fmu_state_round_trips_and_bad_bytes_are_refused() {
     let mut bytes = vec![0u8; size];
     let ptr = bytes.as_mut_ptr().cast::<c_char>();
     unsafe {
-        assert_eq!(fmi2SerializeFMUstate(c, state, ptr, size - 1), FMI2_ERROR, "short");
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, ptr, size - 1),
+            FMI2_ERROR,
+            "short"
+        );
         assert_eq!(fmi2SerializeFMUstate(c, state, ptr, size), FMI2_OK);
         assert_eq!(fmi2FreeFMUstate(c, &mut state), FMI2_OK);
     }
@@ -765,13 +775,22 @@ fn the_fmu_state_round_trips_and_bad_bytes_are_refused() {
     unsafe {
         assert_eq!(fmi2SetFMUstate(c, null_mut()), FMI2_ERROR);
         assert_eq!(fmi2FreeFMUstate(c, &mut restored), FMI2_OK);
-        assert_eq!(fmi2FreeFMUstate(c, &mut restored), FMI2_OK, "null is ignored");
+        assert_eq!(
+            fmi2FreeFMUstate(c, &mut restored),
+            FMI2_OK,
+            "null is ignored"
+        );
         fmi2FreeInstance(c);
     }
 }
 
 /// An FMI 3.0 logger (not variadic).
-unsafe extern "C" fn record3(_env: *mut c_void, status: c_int, _cat: *const c_char, text: *const c_char) {
+unsafe extern "C" fn record3(
+    _env: *mut c_void,
+    status: c_int,
+    _cat: *const c_char,
+    text: *const c_char,
+) {
     // SAFETY: the shim passes NUL-terminated strings.
     let text = unsafe { CStr::from_ptr(text) };
     LOG.lock()
@@ -808,13 +827,18 @@ fn fmi3_instances_step_exactly_and_give_adjoint_derivatives() {
             null_mut(),
         );
         assert!(!cs.is_null());
-        assert_eq!(fmi3EnterInitializationMode(cs, false, 0.0, 1.5, false, 0.0), OK);
+        assert_eq!(
+            fmi3EnterInitializationMode(cs, false, 0.0, 1.5, false, 0.0),
+            OK
+        );
         assert_eq!(fmi3ExitInitializationMode(cs), OK);
         let (u, one) = (VR_INPUTS as u32, 0.01);
         assert_eq!(fmi3SetFloat64(cs, &u, 1, &one, 1), OK);
         let (mut event, mut stop, mut early, mut last) = (true, true, true, 0.0);
         assert_eq!(
-            fmi3DoStep(cs, 1.5, 0.01, false, &mut event, &mut stop, &mut early, &mut last),
+            fmi3DoStep(
+                cs, 1.5, 0.01, false, &mut event, &mut stop, &mut early, &mut last
+            ),
             OK
         );
         assert!(!event && !stop && !early);
@@ -825,8 +849,10 @@ fn fmi3_instances_step_exactly_and_give_adjoint_derivatives() {
         assert_eq!(fmi3GetFloat64(cs, &t, 1, &mut time, 2), ERROR, "nValues");
         let (unknowns, knowns) = unknowns_and_knowns();
         let want = jacobian_of(&model::Params::DEFAULT);
-        for i in 0..unknowns.len() {
-            let seed: Vec<f64> = (0..unknowns.len()).map(|k| f64::from(u8::from(k == i))).collect();
+        for (i, row) in want.iter().enumerate() {
+            let seed: Vec<f64> = (0..unknowns.len())
+                .map(|k| f64::from(u8::from(k == i)))
+                .collect();
             let mut got = vec![f64::NAN; knowns.len()];
             let status = fmi3GetAdjointDerivative(
                 cs,
@@ -840,9 +866,13 @@ fn fmi3_instances_step_exactly_and_give_adjoint_derivatives() {
                 got.len(),
             );
             assert_eq!(status, OK);
-            assert_eq!(got, want[i], "row {i}");
+            assert_eq!(&got, row, "row {i}");
         }
-        assert_eq!(fmi3EnterEventMode(cs), ERROR, "no event mode in Co-Simulation");
+        assert_eq!(
+            fmi3EnterEventMode(cs),
+            ERROR,
+            "no event mode in Co-Simulation"
+        );
         assert_eq!(fmi3Terminate(cs), OK);
         fmi3FreeInstance(cs);
     }

@@ -8,10 +8,10 @@
 //! an entry outside it is zero at every parameter value (the directional derivatives of
 //! the FMU only ever see zeros there).
 
+use crate::analysis::sim::Discretization;
 use model_dsl::Derivation;
 use model_dsl::StateSpace;
 use model_dsl::matrices::ExprMatrix;
-use crate::analysis::sim::Discretization;
 
 /// A boolean pattern, row-major.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -200,4 +200,67 @@ pub fn nominals(ss: &StateSpace) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_dsl::ParamValues;
+
+    fn state_space(der: &Derivation) -> StateSpace {
+        der.linear_system(&ParamValues::new())
+            .unwrap()
+            .state_space()
+            .unwrap()
+    }
+
+    /// Every entry that is nonzero at the default values is in the pattern, for the
+    /// bundled models; the pattern is not all ones (it says something).
+    #[test]
+    fn the_pattern_covers_every_nonzero_entry() {
+        for model in ["quarter_car", "shallot_planter"] {
+            let root = env!("CARGO_MANIFEST_DIR");
+            let path = format!("{root}/models/{model}.sdm");
+            let der = model_dsl::derive_file(std::path::Path::new(&path)).unwrap();
+            let ss = state_space(&der);
+            let s = Sparsity::of(&der);
+            let mut zeros = 0;
+            for (name, numbers, pattern) in [
+                ("A", &ss.a, &s.a),
+                ("B", &ss.b, &s.b),
+                ("C", &ss.c, &s.c),
+                ("D", &ss.d, &s.d),
+            ] {
+                assert_eq!(
+                    (numbers.nrows(), numbers.ncols()),
+                    (pattern.rows, pattern.cols)
+                );
+                for i in 0..pattern.rows {
+                    for j in 0..pattern.cols {
+                        if numbers[(i, j)] != 0.0 {
+                            assert!(pattern.get(i, j), "{model}: {name}[{i}, {j}]");
+                        } else if !pattern.get(i, j) {
+                            zeros += 1;
+                        }
+                    }
+                }
+            }
+            assert!(zeros > 0, "{model}: structural zeros");
+        }
+    }
+
+    #[test]
+    fn nominals_are_powers_of_ten_of_the_responses() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let path = format!("{root}/models/quarter_car.sdm");
+        let der = model_dsl::derive_file(std::path::Path::new(&path)).unwrap();
+        let n = nominals(&state_space(&der));
+        // A 0.1 mm road step: the body moves about 0.1 mm (overshoot included), the wheel
+        // too; 1e-4 m rounded down is 1e-4 or 1e-5.
+        assert_eq!(n.len(), 4);
+        for v in &n {
+            assert_eq!(10f64.powf(v.log10().round()), *v, "{n:?}");
+        }
+        assert!(n[0] <= 1e-4 && n[0] >= 1e-5, "{n:?}");
+    }
 }

@@ -395,7 +395,10 @@ fn write_numbers(x: &mut String, v: &Variable, derivative: Option<usize>) {
 /// `vr` depends on, if it is an output or a derivative: the structural nonzeros of its
 /// row of [C D] or [A B].
 fn dependencies(d: &Description, vr: usize) -> Option<Vec<usize>> {
-    let (p, m) = (d.derivation.model.params.len(), d.derivation.model.inputs.len());
+    let (p, m) = (
+        d.derivation.model.params.len(),
+        d.derivation.model.inputs.len(),
+    );
     let l = Layout::new(p, m, d.derivation.model.coords.len() * 2);
     let s = d.sparsity;
     let (states, inputs, row) = if (l.outputs..l.states).contains(&vr) {
@@ -406,7 +409,9 @@ fn dependencies(d: &Description, vr: usize) -> Option<Vec<usize>> {
         return None;
     };
     let on_inputs = (0..m).filter(|&j| inputs.get(row, j)).map(|j| l.inputs + j);
-    let on_states = (0..states.cols).filter(|&j| states.get(row, j)).map(|j| l.states + j);
+    let on_states = (0..states.cols)
+        .filter(|&j| states.get(row, j))
+        .map(|j| l.states + j);
     Some(on_inputs.chain(on_states).collect())
 }
 
@@ -446,7 +451,12 @@ fn write_structure(x: &mut String, d: &Description, vars: &[Variable]) {
             continue;
         }
         let (base, open, element, close) = match d.version {
-            FmiVersion::Fmi2 => (1, format!("    <{tag}>\n"), "      <Unknown index", format!("    </{tag}>\n")),
+            FmiVersion::Fmi2 => (
+                1,
+                format!("    <{tag}>\n"),
+                "      <Unknown index",
+                format!("    </{tag}>\n"),
+            ),
             FmiVersion::Fmi3 => {
                 let element = match tag {
                     "Outputs" => "    <Output valueReference",

@@ -47,11 +47,20 @@ fn build_fmu(model: &str, out: &Path) {
 /// `symdyn fmu models/MODEL.sdm --fmi-version VERSION --out OUT`.
 fn build_fmu_version(model: &str, out: &Path, version: &str) {
     let status = Command::new(env!("CARGO_BIN_EXE_symdyn"))
-        .args(["fmu", &format!("models/{model}.sdm"), "--fmi-version", version, "--out"])
+        .args([
+            "fmu",
+            &format!("models/{model}.sdm"),
+            "--fmi-version",
+            version,
+            "--out",
+        ])
         .arg(out)
         .status()
         .unwrap();
-    assert!(status.success(), "symdyn fmu {model} --fmi-version {version}");
+    assert!(
+        status.success(),
+        "symdyn fmu {model} --fmi-version {version}"
+    );
 }
 
 /// One FMPy run and its reference.
@@ -507,7 +516,10 @@ fn fmpy_gets_exact_derivatives_and_round_trips_the_fmu_state() {
         let base = derive_state_space(dir.path(), model, None);
         let change = stiffness(model).into_iter().next().unwrap();
         let changed = derive_state_space(dir.path(), model, Some((&change.0, change.1)));
-        assert!((&changed - &base).amax() > 1e-6 * base.amax(), "{model}: {change:?} changes A");
+        assert!(
+            (&changed - &base).amax() > 1e-6 * base.amax(),
+            "{model}: {change:?} changes A"
+        );
         for version in ["2", "3"] {
             let fmu = dir.path().join(format!("{model}-{version}.fmu"));
             build_fmu_version(model, &fmu, version);
@@ -536,19 +548,28 @@ fn fmpy_gets_exact_derivatives_and_round_trips_the_fmu_state() {
             for kind in ["ModelExchange", "CoSimulation"] {
                 let run = &v[kind];
                 let err = matrix_error(&run["jacobian"], &base);
-                assert!(err <= 1e-12, "{what} {kind}: directional derivatives {err:e} off");
+                assert!(
+                    err <= 1e-12,
+                    "{what} {kind}: directional derivatives {err:e} off"
+                );
                 let err = matrix_error(&run["changed"], &changed);
                 assert!(err <= 1e-12, "{what} {kind}: after {change:?}: {err:e} off");
                 if version == "3" {
                     // Row i is Jᵀ eᵢ: J's row i.
                     let err = matrix_error(&run["adjoint"], &base);
-                    assert!(err <= 1e-12, "{what} {kind}: adjoint derivatives {err:e} off");
+                    assert!(
+                        err <= 1e-12,
+                        "{what} {kind}: adjoint derivatives {err:e} off"
+                    );
                 }
                 eprintln!("{what} {kind}: directional derivatives exact to 1e-12");
             }
             let state = &v["CoSimulation"]["state"];
             assert_eq!(state["replayed"], state["straight"], "{what}: SetFMUState");
-            assert_eq!(state["deserialized"], state["straight"], "{what}: serialized");
+            assert_eq!(
+                state["deserialized"], state["straight"],
+                "{what}: serialized"
+            );
             assert!(state["bytes"].as_u64().unwrap() > 0);
         }
     }
