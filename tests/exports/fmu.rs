@@ -357,8 +357,9 @@ fn fmpy_sees_parameters_without_a_finite_result_refused_and_named() {
 /// Issue 20, point 3: an FMU built with `--equilibrium` solves q* again when a parameter is
 /// set through FMI (here after initialization, in event mode, a tunable change). FMPy
 /// validates it (the parameters holding q* are calculatedParameters); setting th0 = 0.7
-/// moves q* to `symdyn derive --equilibrium --params`'s there (1e-9) and the derivatives
-/// at a state x are that derive's A·x (1e-9 relative); setting a q* parameter, or values
+/// moves q* to `symdyn derive --equilibrium --params`'s there (1e-9), the derivatives
+/// at a state x are that derive's A·x and the directional derivatives its A (1e-9
+/// relative); setting a q* parameter, or values
 /// that Newton's method cannot start from (k1 = 0: no restoring force on x at q = 0), is fmi2Error with a log line
 /// that says why, and q* stays.
 #[test]
@@ -424,6 +425,14 @@ fn an_equilibrium_fmu_solves_q_star_again_when_a_parameter_is_set() {
     assert!(
         d <= 1e-9 * want.amax(),
         "ẋ = {got} in the FMU, A x = {want}"
+    );
+    // The directional derivatives are that A too: at the q* solved again.
+    let rows: Vec<Vec<f64>> = serde_json::from_value(th0["jacobian"].clone()).unwrap();
+    let jac = DMatrix::from_fn(4, 4, |i, j| rows[i][j]);
+    let off = (&jac - &a).amax();
+    assert!(
+        off <= 1e-9 * a.amax(),
+        "directional derivatives {jac} in the FMU, A = {a}"
     );
     let old = DMatrix::from_fn(4, 4, |i, j| base.state_space.a[i][j]);
     let moved = (&old * DVector::from_column_slice(&x) - &want).amax();

@@ -3,7 +3,8 @@ wrapper, as tests/exports/fmu.rs asks (a JSON spec in argv[1]: the FMU, the name
 parameters holding q*, a state x and runs of [[name, value], ...]), and prints JSON: for
 each run, in a fresh Model Exchange instance set in event mode (after initialization, a
 tunable change), the status of each fmi2SetReal, the messages the FMU logged, q* as the
-FMU reports it, and the derivatives at the state x; then validate_fmu's problems."""
+FMU reports it, the derivatives at the state x, and the directional derivatives of the
+derivatives by the states (column j: seed e_j); then validate_fmu's problems."""
 import json
 import sys
 from ctypes import byref
@@ -70,6 +71,12 @@ for run in spec["runs"]:
     fmu.setContinuousStates((fmi2Real * n)(*spec["x"]), n)
     dx = (fmi2Real * n)()
     got = status_of(lambda: fmu.getDerivatives(dx, n))
+    states = [v.valueReference for v in md.modelVariables if v.name.startswith("x[")]
+    ders = [vr["der(%s)" % v.name] for v in md.modelVariables if v.name.startswith("x[")]
+    columns = [
+        fmu.getDirectionalDerivative(ders, states, [1.0 if k == j else 0.0 for k in range(n)])
+        for j in range(n)
+    ]
     out["runs"].append(
         {
             "statuses": statuses,
@@ -77,6 +84,7 @@ for run in spec["runs"]:
             "before": before,
             "held": fmu.getReal(held),
             "derivatives": list(dx) if got == 0 else None,
+            "jacobian": [[columns[j][i] for j in range(n)] for i in range(n)],
         }
     )
     fmu.terminate()
