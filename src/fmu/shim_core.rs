@@ -409,6 +409,26 @@ fn at(q: &[f64; equilibrium::N]) -> String {
     pairs.join(", ")
 }
 
+/// Why q* could not be solved again: the message the importer's log gets.
+#[derive(Debug)]
+struct NoEquilibrium(String);
+
+impl std::fmt::Display for NoEquilibrium {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// An FMI 2.0 `fmuType` that is neither Model Exchange (0) nor Co-Simulation (1).
+#[derive(Clone, Debug)]
+struct UnknownFmuType(i32);
+
+impl std::fmt::Display for UnknownFmuType {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "unknown fmuType {}", self.0)
+    }
+}
+
 /// Solves q* again at the parameters `p` and sets the parameters holding it; the Newton
 /// steps taken, or why there is no equilibrium. The same method as symdyn's
 /// `--equilibrium` (docs/commands.md): Newton's method on the whole model's static load G
@@ -417,7 +437,7 @@ fn at(q: &[f64; equilibrium::N]) -> String {
 /// 1e-10·‖G(0)‖∞; then one more full step, and more while they shrink ‖Δq‖∞; at most 50
 /// steps. K counts as singular when an elimination pivot is at most 1e-13 of its largest
 /// entry (symdyn: its smallest singular value against its largest).
-fn solve_equilibrium(p: &mut model::Params) -> Result<usize, String> {
+fn solve_equilibrium(p: &mut model::Params) -> Result<usize, NoEquilibrium> {
     const N: usize = equilibrium::N;
     if N == 0 {
         return Ok(0);
@@ -427,7 +447,7 @@ fn solve_equilibrium(p: &mut model::Params) -> Result<usize, String> {
     let (mut g, mut k) = (equilibrium::static_load(p), equilibrium::stiffness(p));
     let g0 = norm(&g);
     if !g0.is_finite() {
-        return Err("the static load G is not finite at q = 0".to_string());
+        return Err(NoEquilibrium("the static load G is not finite at q = 0".to_string()));
     }
     let tol = 1e-10 * g0;
     let (mut converged, mut last, mut steps) = (g0 == 0.0, f64::INFINITY, 0);
@@ -435,12 +455,12 @@ fn solve_equilibrium(p: &mut model::Params) -> Result<usize, String> {
         let r = norm(&g);
         converged = converged || r <= tol;
         let dq = solve_stiffness(&k, &g).map_err(|i| {
-            format!(
+            NoEquilibrium(format!(
                 "no static equilibrium: the stiffness K is singular at {} (after {steps} Newton \
                  steps); coordinate `{}` has no restoring force there",
                 at(&q),
                 equilibrium::COORDINATES[i]
-            )
+            ))
         })?;
         let size = norm(&dq);
         if converged {
@@ -463,12 +483,12 @@ fn solve_equilibrium(p: &mut model::Params) -> Result<usize, String> {
                 }
                 alpha /= 2.0;
                 if alpha < 1.0 / f64::from(1u32 << 30) {
-                    return Err(format!(
+                    return Err(NoEquilibrium(format!(
                         "no static equilibrium found: G cannot be lowered below {r:.6e} (largest \
                          at `{}`) near {}",
                         equilibrium::COORDINATES[largest(&g)],
                         at(&q)
-                    ));
+                    )));
                 }
             }
         }
@@ -477,12 +497,12 @@ fn solve_equilibrium(p: &mut model::Params) -> Result<usize, String> {
         steps += 1;
     }
     if !(converged || norm(&g) <= tol) {
-        return Err(format!(
+        return Err(NoEquilibrium(format!(
             "Newton's method did not converge in 50 steps: ‖G‖∞ = {:.6e} (largest at `{}`), \
              tolerance {tol:.3e}",
             norm(&g),
             equilibrium::COORDINATES[largest(&g)]
-        ));
+        )));
     }
     Ok(steps)
 }
@@ -1018,7 +1038,7 @@ fn state_nominals() -> [f64; NS] {
 unsafe fn instantiate(
     version: Version,
     name: *const c_char,
-    co_simulation: Result<bool, String>,
+    co_simulation: Result<bool, UnknownFmuType>,
     token: *const c_char,
     logger: Option<Logger>,
     logging: bool,

@@ -140,7 +140,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     let kind = match fmu_type {
         0 => Ok(false),
         1 => Ok(true),
-        other => Err(format!("unknown fmuType {other}")),
+        other => Err(UnknownFmuType(other)),
     };
     // SAFETY: the caller's contract for the strings.
     unsafe {
