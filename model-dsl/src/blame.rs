@@ -19,6 +19,10 @@ use crate::linearize::{EntryTooLarge, linearize_within};
 #[cfg(feature = "numeric")]
 use crate::matrices::MatrixKind;
 #[cfg(feature = "numeric")]
+use crate::model::InputKind;
+#[cfg(feature = "numeric")]
+use std::collections::BTreeMap;
+#[cfg(feature = "numeric")]
 use crate::model::ParamValues;
 use crate::model::{Model, StatedTerm, TermOf};
 #[cfg(feature = "numeric")]
@@ -26,6 +30,88 @@ use crate::number_style::Style;
 
 /// At most this many terms are linearized one by one to find the culprit.
 const MAX_TERMS: usize = 2000;
+
+/// At most this many terms are linearized one by one for the review page's provenance
+/// ([`provenance`]); a model with more has the rest unattributed (and the page says so).
+#[cfg(feature = "numeric")]
+pub(crate) const PROVENANCE_TERMS: usize = 20_000;
+
+#[cfg(feature = "numeric")]
+/// What adds to a matrix entry: a stated term of `T`, `V`, `D` or `Q[x]`, or the
+/// declaration `force u [unit] on x;` of a force input (which adds `u` to `Q[x]`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Source {
+    /// `model.terms[k]`.
+    Term(usize),
+    /// The declaration of `model.inputs[k]`.
+    ForceInput(usize),
+}
+
+#[cfg(feature = "numeric")]
+/// The provenance of every nonzero entry: the sources whose own contribution to it is
+/// nonzero (module docs: an entry is the sum of its terms' contributions), in file order.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Provenance {
+    /// By (matrix, row, column).
+    pub(crate) sources: BTreeMap<(MatrixKind, usize, usize), Vec<Source>>,
+    /// Terms past [`PROVENANCE_TERMS`], not attributed.
+    pub(crate) unattributed: usize,
+}
+
+#[cfg(feature = "numeric")]
+/// Every entry's sources: each stated term linearized alone (the linearization is linear
+/// in the energies and forces), then what `Q[x]` holds beyond its stated terms (the
+/// `force … on x` declarations) linearized alone and attributed to those declarations.
+pub(crate) fn provenance(model: &Model) -> Provenance {
+    // The linearization reads no parameter: a blank without them is cheaper to clone.
+    let blank = Model {
+        params: Vec::new(),
+        ..without_energies(model)
+    };
+    let mut out = Provenance {
+        unattributed: model.terms.len().saturating_sub(PROVENANCE_TERMS),
+        ..Provenance::default()
+    };
+    let record = |one: &Model, source: Source, out: &mut Provenance| {
+        let Ok(lin) = linearize(one) else {
+            return;
+        };
+        for kind in MatrixKind::ALL {
+            for (i, j, _) in lin.matrix(kind).nonzeros() {
+                out.sources.entry((kind, i, j)).or_default().push(source);
+            }
+        }
+    };
+    for (k, term) in model.terms.iter().enumerate().take(PROVENANCE_TERMS) {
+        record(&holding(&blank, term), Source::Term(k), &mut out);
+    }
+    if model.terms.is_empty() {
+        return out;
+    }
+    // `force u on x` adds `u` to Q[x] without a stated term: Q[x] less its stated terms.
+    for (i, q) in model.forces.iter().enumerate() {
+        let stated = model.terms.iter().filter(|t| t.of == TermOf::Force(i));
+        let rest = Expr::add(std::iter::once(q.clone()).chain(stated.map(|t| t.expr.neg())));
+        let rest = rest.expand();
+        if rest.is_zero() {
+            continue;
+        }
+        let mut names = Vec::new();
+        rest.for_each_symbol(&mut |s| names.push(s.name.to_string()));
+        for (k, input) in model.inputs.iter().enumerate() {
+            if input.kind == InputKind::Force && names.contains(&input.name) {
+                // The declaration's own contribution: `u` in Q[x].
+                let mut one = blank.clone();
+                one.forces[i] = Expr::var(&input.name);
+                record(&one, Source::ForceInput(k), &mut out);
+            }
+        }
+    }
+    for sources in out.sources.values_mut() {
+        sources.sort();
+    }
+    out
+}
 
 /// The error for entry (`row`, `col`) of `kind`, not finite at `values`: at the term it
 /// comes from, `None` if the model has no stated terms (built without a model file).
@@ -175,7 +261,7 @@ fn readable(x: f64) -> String {
 }
 
 /// `V`, or `Q[x]` with its coordinate.
-fn statement(model: &Model, of: TermOf) -> String {
+pub(crate) fn statement(model: &Model, of: TermOf) -> String {
     match of {
         TermOf::Force(i) => format!("Q[{}]", model.coords[i].name),
         other => other.to_string(),

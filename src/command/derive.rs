@@ -17,6 +17,9 @@ pub enum FormatArg {
     Matlab,
     /// A Python module (NumPy; python-control if installed).
     Python,
+    /// The review page: one self-contained HTML file (MathML, inline SVG) with every
+    /// entry's unit and the model lines it comes from.
+    Html,
 }
 
 /// `derive --eigenvalues[=WHEN]`, as `--color[=WHEN]` of other tools: one option that
@@ -61,6 +64,7 @@ pub fn run(o: DeriveOptions) -> Result<(), CliError> {
         FormatArg::Json => Format::Json,
         FormatArg::Matlab => Format::Matlab,
         FormatArg::Python => Format::Python,
+        FormatArg::Html => Format::Html,
     };
     let eigenvalues = match o.eigenvalues {
         EigenvaluesArg::Auto => Eigenvalues::Auto,

@@ -14,6 +14,9 @@ pub enum DiffFormatArg {
     Text,
     /// Markdown, e.g. for a pull-request comment.
     Markdown,
+    /// The review page: one self-contained HTML file, entries marked appeared,
+    /// disappeared or changed.
+    Html,
 }
 
 /// The exit codes of `symdyn diff`, shown by its `--help`.
@@ -25,7 +28,8 @@ Exit codes (as the `diff` tool's):
 
 Examples:
   symdyn diff models/shallot_planter.sdm tests/fixtures/planter_hitch_offset.sdm
-  symdyn diff --rev HEAD~1 models/shallot_planter.sdm --format markdown";
+  symdyn diff --rev HEAD~1 models/shallot_planter.sdm --format markdown
+  symdyn diff --rev origin/main models/shallot_planter.sdm --format html > review.html";
 
 #[derive(clap::Args, Debug, Clone)]
 /// The arguments of `symdyn diff`.
@@ -89,6 +93,7 @@ pub fn run(args: &DiffArgs) -> Result<Outcome, DiffError> {
     let format = match args.format {
         DiffFormatArg::Text => DiffFormat::Text,
         DiffFormatArg::Markdown => DiffFormat::Markdown,
+        DiffFormatArg::Html => DiffFormat::Html,
     };
     print!("{}", render(&diff, format));
     Ok(if diff.is_equal() {

@@ -15,6 +15,7 @@
 //! `symdyn diff`. Mode shifts follow from entry changes, so they never differ alone.
 
 pub mod cli;
+mod html;
 pub mod render;
 pub mod revision;
 

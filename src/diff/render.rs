@@ -1,5 +1,5 @@
-//! `symdyn diff`'s printers: text for a terminal, Markdown for a pull-request comment.
-//! Both print the same sections in the same order; numbers are written as the derive
+//! `symdyn diff`'s printers: text for a terminal, Markdown for a pull-request comment
+//! (and the review page, [`super::html`]). All print the same sections in the same order; numbers are written as the derive
 //! printers write them — parameter values exact ([`Style::Exact`]), entry values in the
 //! display form ([`Style::Display`]; exact where the display form would hide a change) —
 //! and frequencies and damping ratios with 4 decimals.
@@ -18,6 +18,8 @@ pub enum DiffFormat {
     Text,
     /// Markdown.
     Markdown,
+    /// The review page ([`super::html`]).
+    Html,
 }
 
 /// The diff in `format`.
@@ -25,10 +27,11 @@ pub fn render(d: &ModelDiff, format: DiffFormat) -> String {
     match format {
         DiffFormat::Text => text(d),
         DiffFormat::Markdown => markdown(d),
+        DiffFormat::Html => super::html::render(d),
     }
 }
 
-fn verdict(d: &ModelDiff) -> &'static str {
+pub(super) fn verdict(d: &ModelDiff) -> &'static str {
     if d.is_equal() {
         "The derived equations are equal."
     } else {
@@ -58,7 +61,7 @@ fn declaration_text(d: &Declaration) -> String {
 
 /// The style of an entry's values: the display form, unless it would show a changed value
 /// as unchanged (then exact).
-fn value_style(e: &EntryChange) -> Style {
+pub(super) fn value_style(e: &EntryChange) -> Style {
     match (&e.old, &e.new) {
         (Some(o), Some(n))
             if o.value != n.value && Display.format(o.value) == Display.format(n.value) =>
@@ -76,7 +79,7 @@ fn entry_form_text(f: Option<&EntryForm>, style: Style) -> String {
     }
 }
 
-fn status(e: &EntryChange) -> &'static str {
+pub(super) fn status(e: &EntryChange) -> &'static str {
     match (&e.old, &e.new) {
         (None, _) => "appeared",
         (_, None) => "disappeared",
@@ -84,7 +87,7 @@ fn status(e: &EntryChange) -> &'static str {
     }
 }
 
-fn counts(d: &ModelDiff) -> String {
+pub(super) fn counts(d: &ModelDiff) -> String {
     let n = |s: &str| d.entries.iter().filter(|e| status(e) == s).count();
     format!(
         "{} changed, {} appeared, {} disappeared",
@@ -176,7 +179,7 @@ fn text(d: &ModelDiff) -> String {
 
 /// The cells of a matched mode's row, the same in both formats: f old, f new, its shift,
 /// ζ old, ζ new, its shift, MAC.
-fn matched_cells(p: &ModePair) -> [String; 7] {
+pub(super) fn matched_cells(p: &ModePair) -> [String; 7] {
     [
         Fixed(4).format(p.old.freq_hz),
         Fixed(4).format(p.new.freq_hz),

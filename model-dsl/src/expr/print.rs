@@ -318,6 +318,192 @@ fn write_factor(f: &Expr, style: Style, out: &mut String) {
     }
 }
 
+/// MathML Core presentation markup of `e`, without the `<math>` element: the LaTeX
+/// form's structure (fractions, powers, roots, subscripts, dots over rates) in `<mrow>`,
+/// `<mfrac>`, `<msup>`, `<msqrt>`, `<msub>`, `<mover>`. Names are escaped for XML
+/// ([`crate::embed::xml`]): a model's names are untrusted text.
+pub(crate) fn mathml(e: &Expr) -> String {
+    let mut out = String::new();
+    mathml_write(e, &mut out);
+    out
+}
+
+/// A symbol in MathML: `phi1` → φ with subscript 1, `dot(z1)` → ż₁ (a dot over z).
+pub(crate) fn mathml_symbol(s: &Symbol) -> String {
+    let (head, sub) = split_latex_name(&s.name);
+    let plain = |t: &str| -> String {
+        let t = t.replace("\\_", "_");
+        match t.strip_prefix('\\') {
+            Some(word) => greek_letter(word).map_or_else(|| crate::embed::xml(word), String::from),
+            None => crate::embed::xml(&t),
+        }
+    };
+    let head = format!("<mi>{}</mi>", plain(&head));
+    let head = match s.order {
+        0 => head,
+        1 => format!("<mover accent=\"true\">{head}<mo>˙</mo></mover>"),
+        2 => format!("<mover accent=\"true\">{head}<mo>¨</mo></mover>"),
+        k => format!("<msup>{head}<mrow><mo>(</mo><mn>{k}</mn><mo>)</mo></mrow></msup>"),
+    };
+    match sub {
+        Some(sub) => format!("<msub>{head}<mi>{}</mi></msub>", plain(&sub)),
+        None => head,
+    }
+}
+
+/// The letter of a Greek name (`phi` → φ, `Omega` → Ω), as [`GREEK`] lists them.
+fn greek_letter(word: &str) -> Option<&'static str> {
+    const LOWER: [&str; 24] = [
+        "α", "β", "γ", "δ", "ε", "ζ", "η", "θ", "ι", "κ", "λ", "μ", "ν", "ξ", "π", "ρ", "σ",
+        "τ", "υ", "ϕ", "χ", "ψ", "ω", "φ",
+    ];
+    const UPPER: [&str; 24] = [
+        "Α", "Β", "Γ", "Δ", "Ε", "Ζ", "Η", "Θ", "Ι", "Κ", "Λ", "Μ", "Ν", "Ξ", "Π", "Ρ", "Σ",
+        "Τ", "Υ", "Φ", "Χ", "Ψ", "Ω", "Φ",
+    ];
+    if let Some(k) = GREEK.iter().position(|g| *g == word) {
+        return Some(LOWER[k]);
+    }
+    let lower = word.to_ascii_lowercase();
+    GREEK.iter().position(|g| *g == lower).map(|k| UPPER[k])
+}
+
+fn mathml_parens(e: &Expr, out: &mut String) {
+    out.push_str("<mrow><mo>(</mo>");
+    mathml_write(e, out);
+    out.push_str("<mo>)</mo></mrow>");
+}
+
+fn mathml_wrapped(e: &Expr, parent: u8, out: &mut String) {
+    if precedence(e) < parent {
+        mathml_parens(e, out);
+    } else {
+        mathml_write(e, out);
+    }
+}
+
+fn mathml_num(n: Num, out: &mut String) {
+    if n.is_negative() {
+        out.push_str("<mo>−</mo>");
+    }
+    let n = n.abs();
+    match n.as_rational() {
+        Some((p, q)) if q != 1 => out.push_str(&format!("<mfrac><mn>{p}</mn><mn>{q}</mn></mfrac>")),
+        _ => out.push_str(&format!("<mn>{n}</mn>")),
+    }
+}
+
+fn mathml_write(e: &Expr, out: &mut String) {
+    match e.node() {
+        Node::Num(n) => mathml_num(*n, out),
+        Node::Sym(s) => out.push_str(&mathml_symbol(s)),
+        Node::Add(ts) => {
+            out.push_str("<mrow>");
+            let ordered: Vec<&Expr> = match ts[0].as_num() {
+                Some(_) => ts[1..].iter().chain(std::iter::once(&ts[0])).collect(),
+                None => ts.iter().collect(),
+            };
+            for (i, t) in ordered.into_iter().enumerate() {
+                let (c, _) = t.split_coefficient();
+                if i == 0 {
+                    mathml_wrapped(t, PREC_ADD, out);
+                } else if c.is_negative() {
+                    out.push_str("<mo>−</mo>");
+                    mathml_wrapped(&t.neg(), PREC_MUL, out);
+                } else {
+                    out.push_str("<mo>+</mo>");
+                    mathml_wrapped(t, PREC_ADD, out);
+                }
+            }
+            out.push_str("</mrow>");
+        }
+        Node::Mul(_) | Node::Pow(..) => mathml_product(e, out),
+        Node::Fn(f, a) => {
+            out.push_str(&format!("<mrow><mi>{}</mi><mo>&#x2061;</mo>", f.name()));
+            mathml_parens(a, out);
+            out.push_str("</mrow>");
+        }
+    }
+}
+
+/// A product: sign, then numerator over denominator (`<mfrac>`) as in LaTeX.
+fn mathml_product(e: &Expr, out: &mut String) {
+    let (coeff, rest) = e.split_coefficient();
+    let factors: Vec<Expr> = match rest.node() {
+        Node::Mul(fs) => fs.to_vec(),
+        _ => vec![rest.clone()],
+    };
+    let (mut numer, mut denom): (Vec<Expr>, Vec<Expr>) = (Vec::new(), Vec::new());
+    let magnitude = coeff.abs();
+    let (cn, cd) = match magnitude.as_rational() {
+        Some(pq) => pq,
+        None => {
+            numer.push(Expr::num(magnitude));
+            (1, 1)
+        }
+    };
+    if cn != 1 {
+        numer.insert(0, Expr::int(cn));
+    }
+    if cd != 1 {
+        denom.push(Expr::int(cd));
+    }
+    for f in factors {
+        let (b, x) = f.split_power();
+        match x.as_num() {
+            Some(n) if n.is_negative() => denom.push(Expr::pow(b, Expr::num(n.neg()))),
+            _ => numer.push(f),
+        }
+    }
+    let list = |list: &[Expr], out: &mut String| {
+        out.push_str("<mrow>");
+        if list.is_empty() {
+            out.push_str("<mn>1</mn>");
+        }
+        for (i, f) in list.iter().enumerate() {
+            if i > 0 {
+                out.push_str("<mo>&#x2062;</mo>");
+            }
+            mathml_factor(f, out);
+        }
+        out.push_str("</mrow>");
+    };
+    out.push_str("<mrow>");
+    if coeff.is_negative() {
+        out.push_str("<mo>−</mo>");
+    }
+    if denom.is_empty() {
+        list(&numer, out);
+    } else {
+        out.push_str("<mfrac>");
+        list(&numer, out);
+        list(&denom, out);
+        out.push_str("</mfrac>");
+    }
+    out.push_str("</mrow>");
+}
+
+fn mathml_factor(f: &Expr, out: &mut String) {
+    match f.node() {
+        Node::Pow(b, x) if x.as_num() == Some(Num::rational(1, 2)) => {
+            out.push_str("<msqrt>");
+            mathml_write(b, out);
+            out.push_str("</msqrt>");
+        }
+        Node::Pow(b, x) => {
+            out.push_str("<msup>");
+            match b.node() {
+                Node::Sym(_) | Node::Num(_) if precedence(b) == PREC_ATOM => mathml_write(b, out),
+                _ => mathml_parens(b, out),
+            }
+            out.push_str("<mrow>");
+            mathml_write(x, out);
+            out.push_str("</mrow></msup>");
+        }
+        _ => mathml_wrapped(f, PREC_MUL + 1, out),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::{latex, text};

@@ -4,6 +4,7 @@
 //! deterministic: the same model prints the same bytes.
 
 mod code;
+mod html;
 mod json;
 mod latex;
 mod markdown;
@@ -24,6 +25,7 @@ use nalgebra::Complex;
 pub use json::{
     DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, ModelDeclarations,
 };
+pub use html::{html_page, mathml};
 use sensitivity::SensitivityJson;
 
 /// A printer (the CLI maps its `--format` values onto it).
@@ -41,6 +43,9 @@ pub enum Format {
     Matlab,
     /// A Python module with NumPy arrays, `build(**params)` and `state_space()`.
     Python,
+    /// The review page: one self-contained HTML file (MathML, inline SVG), every entry
+    /// with its unit and the model lines that make it.
+    Html,
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
@@ -223,6 +228,7 @@ pub fn render_with(
         Format::Json => json::render(&report),
         Format::Matlab => matlab::render(&report)?,
         Format::Python => python::render(&report)?,
+        Format::Html => html::render(&report),
     })
 }
 
