@@ -6,6 +6,8 @@
 //! [`DISPLAY_DIGITS`] significant digits; the exact values are checked against
 //! independent derivations elsewhere (`planter_independent.rs`, `scripts/sympy_check.py`).
 
+mod html;
+
 use model_dsl::output::{Format, render};
 use model_dsl::{ParamValues, derive_file};
 use std::path::Path;
@@ -108,6 +110,7 @@ fn output_is_deterministic() {
         Format::Json,
         Format::Matlab,
         Format::Python,
+        Format::Html,
     ] {
         assert_eq!(
             print("models/shallot_planter.sdm", format),

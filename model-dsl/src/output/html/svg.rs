@@ -49,7 +49,7 @@ impl Sparsity<'_> {
         let (left, top) = (label(self.rows), if c > 1 { label(self.cols) } else { 4 });
         let (w, h) = (left + c * cell + 2, top + r * cell + 2);
         let mut o = format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"sparsity\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" role=\"img\" aria-label=\"{0}: {r}×{c}, {1} nonzero\"><title>{0}: {r}×{c}, {1} nonzero</title>",
+            "<svg class=\"sparsity\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" role=\"img\" aria-label=\"{0}: {r}×{c}, {1} nonzero\"><title>{0}: {r}×{c}, {1} nonzero</title>",
             embed::xml(self.name),
             self.cells.len()
         );
@@ -123,7 +123,7 @@ impl Sparsity<'_> {
         let width = 360;
         let height = (width * gr / gc).max(8);
         format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"sparsity\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {gc} {gr}\" preserveAspectRatio=\"none\" shape-rendering=\"crispEdges\" role=\"img\" aria-label=\"{0}: {r}×{c}, {1} nonzero, {br}×{bc} entries a cell\"><title>{0}: {r}×{c}, {1} nonzero, {br}×{bc} entries a cell</title><path d=\"{path}\" fill=\"#1f5fa8\"/></svg>",
+            "<svg class=\"sparsity\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {gc} {gr}\" preserveAspectRatio=\"none\" shape-rendering=\"crispEdges\" role=\"img\" aria-label=\"{0}: {r}×{c}, {1} nonzero, {br}×{bc} entries a cell\"><title>{0}: {r}×{c}, {1} nonzero, {br}×{bc} entries a cell</title><path d=\"{path}\" fill=\"#1f5fa8\"/></svg>",
             embed::xml(self.name),
             self.cells.len()
         )
