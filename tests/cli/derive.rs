@@ -108,3 +108,15 @@ fn a_json_without_the_declarations_is_an_error_that_says_so() {
     assert!(err.contains("missing field `model`"), "{err}");
     assert!(!out.exists());
 }
+
+/// `derive --format html` writes the review page (its contents are checked in
+/// model-dsl's printers tests): one document, every entry anchored.
+#[test]
+fn derive_writes_the_review_page() {
+    let o = symdyn(&["derive", "models/shallot_planter.sdm", "--format", "html"]);
+    assert!(o.status.success());
+    let page = String::from_utf8(o.stdout).unwrap();
+    assert!(page.starts_with("<!DOCTYPE html>\n") && page.ends_with("</html>\n"));
+    assert!(page.contains("<tr id=\"K-z1-phi1\">"));
+    assert!(page.contains("<a href=\"#L163\">models/shallot_planter.sdm:163</a>"));
+}
