@@ -21,12 +21,12 @@ use crate::matrices::MatrixKind;
 #[cfg(feature = "numeric")]
 use crate::model::InputKind;
 #[cfg(feature = "numeric")]
-use std::collections::BTreeMap;
-#[cfg(feature = "numeric")]
 use crate::model::ParamValues;
 use crate::model::{Model, StatedTerm, TermOf};
 #[cfg(feature = "numeric")]
 use crate::number_style::Style;
+#[cfg(feature = "numeric")]
+use std::collections::BTreeMap;
 
 /// At most this many terms are linearized one by one to find the culprit.
 const MAX_TERMS: usize = 2000;

@@ -90,12 +90,12 @@ pub fn run(args: &DiffArgs) -> Result<Outcome, DiffError> {
         }
     }
     let diff = compare(&old, &old_label, &new, &new_label)?;
-    let format = match args.format {
-        DiffFormatArg::Text => DiffFormat::Text,
-        DiffFormatArg::Markdown => DiffFormat::Markdown,
-        DiffFormatArg::Html => DiffFormat::Html,
+    let page = match args.format {
+        DiffFormatArg::Text => render(&diff, DiffFormat::Text),
+        DiffFormatArg::Markdown => render(&diff, DiffFormat::Markdown),
+        DiffFormatArg::Html => super::html::render(&diff),
     };
-    print!("{}", render(&diff, format));
+    print!("{page}");
     Ok(if diff.is_equal() {
         Outcome::Equal
     } else {

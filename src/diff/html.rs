@@ -182,5 +182,8 @@ pub(super) fn render(d: &ModelDiff) -> String {
     entries(&mut o, d);
     modes(&mut o, d);
     let _ = writeln!(o, "</main>");
-    html_page(&format!("symdyn diff: {} → {}", d.old_label, d.new_label), &o)
+    html_page(
+        &format!("symdyn diff: {} → {}", d.old_label, d.new_label),
+        &o,
+    )
 }

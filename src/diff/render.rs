@@ -18,8 +18,6 @@ pub enum DiffFormat {
     Text,
     /// Markdown.
     Markdown,
-    /// The review page ([`super::html`]).
-    Html,
 }
 
 /// The diff in `format`.
@@ -27,7 +25,6 @@ pub fn render(d: &ModelDiff, format: DiffFormat) -> String {
     match format {
         DiffFormat::Text => text(d),
         DiffFormat::Markdown => markdown(d),
-        DiffFormat::Html => super::html::render(d),
     }
 }
 

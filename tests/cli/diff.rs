@@ -224,13 +224,26 @@ fn a_revision_of_the_same_file_is_read_from_git() {
     }
     // The review page of the same change, with the same exit code.
     let o = symdyn(
-        &["diff", "--rev", "HEAD", "models/planter.sdm", "--format", "html"],
+        &[
+            "diff",
+            "--rev",
+            "HEAD",
+            "models/planter.sdm",
+            "--format",
+            "html",
+        ],
         repo.path(),
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let page = stdout(&o);
-    assert!(page.contains("<code>HEAD:models/planter.sdm</code>"), "{page}");
-    assert!(page.contains("<tr class=\"appeared\"><td>added</td><td><code>lh1</code>"), "{page}");
+    assert!(
+        page.contains("<code>HEAD:models/planter.sdm</code>"),
+        "{page}"
+    );
+    assert!(
+        page.contains("<tr class=\"appeared\"><td>added</td><td><code>lh1</code>"),
+        "{page}"
+    );
     // Committed, the file equals its revision.
     git(repo.path(), &["commit", "-q", "-am", "hitch"]);
     let o = symdyn(
@@ -404,7 +417,11 @@ fn tidy_errors(html: &str) -> Option<String> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("diff.html");
     std::fs::write(&path, html).unwrap();
-    let o = Command::new("tidy").args(["-errors", "-q"]).arg(&path).output().unwrap();
+    let o = Command::new("tidy")
+        .args(["-errors", "-q"])
+        .arg(&path)
+        .output()
+        .unwrap();
     let report = stderr(&o);
     Some(if o.status.code() == Some(2) || report.contains("Error") {
         report
@@ -432,24 +449,47 @@ fn the_review_page_of_a_change_marks_every_entry() {
                 (_, None) => "disappeared",
                 _ => "changed",
             };
-            let id = e.label.trim_end_matches(']').replace(", ", "-").replace('[', "-");
+            let id = e
+                .label
+                .trim_end_matches(']')
+                .replace(", ", "-")
+                .replace('[', "-");
             let start = page
                 .find(&format!("<tr id=\"{id}\" class=\"{status}\">"))
                 .unwrap_or_else(|| panic!("{name}: no {status} row {id}"));
             let tr = &page[start..start + page[start..].find("</tr>").unwrap()];
             assert!(tr.contains(&format!("<td>{status}</td>")), "{name}: {tr}");
-            assert_eq!(tr.matches("<math>").count(), 2, "{name}: old and new forms: {tr}");
+            assert_eq!(
+                tr.matches("<math>").count(),
+                2,
+                "{name}: old and new forms: {tr}"
+            );
         }
         assert!(page.contains("<section id=\"modes\">"), "{name}");
-        assert!(page.contains(&format!("MAC ≥ {}", symdyn::analysis::mode_match::MAC_MATCH)));
+        assert!(page.contains(&format!(
+            "MAC ≥ {}",
+            symdyn::analysis::mode_match::MAC_MATCH
+        )));
         if let Some(errors) = tidy_errors(&page) {
             assert_eq!(errors, "", "{name}: tidy");
         }
     }
-    let hitch = stdout(&symdyn(&["diff", PLANTER, HITCH, "--format", "html"], root()));
-    assert!(hitch.contains("<p>12 changed, 12 appeared, 0 disappeared.</p>"), "{hitch}");
-    assert!(hitch.contains("<tr id=\"C-z1-phi2\" class=\"appeared\">"), "{hitch}");
-    let no_head = stdout(&symdyn(&["diff", PLANTER, NO_HEAD, "--format", "html"], root()));
+    let hitch = stdout(&symdyn(
+        &["diff", PLANTER, HITCH, "--format", "html"],
+        root(),
+    ));
+    assert!(
+        hitch.contains("<p>12 changed, 12 appeared, 0 disappeared.</p>"),
+        "{hitch}"
+    );
+    assert!(
+        hitch.contains("<tr id=\"C-z1-phi2\" class=\"appeared\">"),
+        "{hitch}"
+    );
+    let no_head = stdout(&symdyn(
+        &["diff", PLANTER, NO_HEAD, "--format", "html"],
+        root(),
+    ));
     assert!(no_head.contains("class=\"disappeared\"><td>removed</td><td><code>zt</code>"));
     assert!(no_head.contains("<code>zt</code> (vanished)"), "{no_head}");
     // Equal models: exit 0, and the page says so.

@@ -22,10 +22,10 @@ use crate::numeric::sparse::SparseMatrix;
 use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
+pub use html::{html_page, mathml};
 pub use json::{
     DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, ModelDeclarations,
 };
-pub use html::{html_page, mathml};
 use sensitivity::SensitivityJson;
 
 /// A printer (the CLI maps its `--format` values onto it).

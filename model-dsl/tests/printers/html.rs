@@ -100,7 +100,12 @@ fn every_entry_has_its_mathml_unit_and_model_lines() {
     let html = page(&der);
     let model = &der.model;
     let units = model.units.as_ref().unwrap();
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(PLANTER)).unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("..")
+            .join(PLANTER),
+    )
+    .unwrap();
     let lines: Vec<&str> = text.lines().collect();
     let mut checked = 0;
     for spec in &MATRICES {
@@ -114,7 +119,10 @@ fn every_entry_has_its_mathml_unit_and_model_lines() {
             let tr = row(&html, &id).unwrap_or_else(|| panic!("no row {id}"));
             assert!(tr.contains("<math>"), "{id}: no MathML");
             let unit = units.entry(spec, i, j).unwrap().to_string();
-            assert!(tr.contains(&format!("<td>{unit}</td>")), "{id}: unit {unit} missing: {tr}");
+            assert!(
+                tr.contains(&format!("<td>{unit}</td>")),
+                "{id}: unit {unit} missing: {tr}"
+            );
             let cited: Vec<usize> = tr
                 .split("data-lines=\"")
                 .skip(1)
@@ -147,14 +155,26 @@ fn every_entry_has_its_mathml_unit_and_model_lines() {
 #[test]
 fn no_reference_leaves_the_page() {
     let html = page(&derived(PLANTER));
-    for bad in ["http://", "https://", "src=", "url(", "@import", "<script", "<link", "<img"] {
+    for bad in [
+        "http://", "https://", "src=", "url(", "@import", "<script", "<link", "<img",
+    ] {
         assert!(!html.contains(bad), "{bad}");
     }
-    let ids: Vec<&str> = html.split(" id=\"").skip(1).map(|s| &s[..s.find('"').unwrap()]).collect();
-    let hrefs: Vec<&str> = html.split("href=\"").skip(1).map(|s| &s[..s.find('"').unwrap()]).collect();
+    let ids: Vec<&str> = html
+        .split(" id=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    let hrefs: Vec<&str> = html
+        .split("href=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
     assert!(hrefs.len() > 100, "{}", hrefs.len());
     for h in hrefs {
-        let target = h.strip_prefix('#').unwrap_or_else(|| panic!("external href {h}"));
+        let target = h
+            .strip_prefix('#')
+            .unwrap_or_else(|| panic!("external href {h}"));
         assert!(ids.contains(&target), "no id {target}");
     }
 }
@@ -175,16 +195,25 @@ fn hostile_model_text_stays_text() {
         T = 1/2*m*dot(x)^2;\nV = 1/2*k*(x - y)^2;\n";
     let der = derive_source("a\"><img src=x>&.sdm", text).unwrap();
     let html = page(&der);
-    for bad in ["<script", "<img", "<svg onload", "</style><", "<!--", "</math>&"] {
+    for bad in [
+        "<script",
+        "<img",
+        "<svg onload",
+        "</style><",
+        "<!--",
+        "</math>&",
+    ] {
         assert!(!html.contains(bad), "{bad} in the page");
     }
     // Every `&` starts an entity, every tag is one the printer writes.
     for (k, _) in html.match_indices('&') {
         let rest = &html[k..];
         assert!(
-            ["&amp;", "&lt;", "&gt;", "&quot;", "&apos;", "&#x2061;", "&#x2062;"]
-                .iter()
-                .any(|e| rest.starts_with(e)),
+            [
+                "&amp;", "&lt;", "&gt;", "&quot;", "&apos;", "&#x2061;", "&#x2062;"
+            ]
+            .iter()
+            .any(|e| rest.starts_with(e)),
             "bare & at {}",
             &rest[..rest.len().min(20)]
         );
@@ -217,7 +246,13 @@ fn chromium_renders_the_page() {
     let path = written(&page(&der), "chromium");
     let chromium = |extra: &str| {
         Command::new("chromium")
-            .args(["--headless", "--no-sandbox", "--disable-gpu", "--window-size=1400,3000", extra])
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--window-size=1400,3000",
+                extra,
+            ])
             .arg(format!("file://{}", path.display()))
             .output()
             .unwrap()
@@ -228,14 +263,25 @@ fn chromium_renders_the_page() {
         let rows = dom.matches(&format!("<tr id=\"{}-", spec.symbol)).count();
         assert_eq!(rows, n, "{}: rendered rows", spec.symbol);
     }
-    assert!(dom.contains("<math display=\"block\""), "no MathML in the DOM");
-    assert!(dom.contains("<mfrac>") && dom.contains("<msub>"), "MathML elements parsed");
+    assert!(
+        dom.contains("<math display=\"block\""),
+        "no MathML in the DOM"
+    );
+    assert!(
+        dom.contains("<mfrac>") && dom.contains("<msub>"),
+        "MathML elements parsed"
+    );
     assert!(dom.contains("<svg class=\"sparsity\""), "no SVG in the DOM");
     let png = path.with_file_name("page.png");
     let o = chromium(&format!("--screenshot={}", png.display()));
-    let bytes = std::fs::read(&png).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
+    let bytes = std::fs::read(&png)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-    assert!(bytes.len() > 50_000, "a blank screenshot? {} bytes", bytes.len());
+    assert!(
+        bytes.len() > 50_000,
+        "a blank screenshot? {} bytes",
+        bytes.len()
+    );
 }
 
 /// Above 100 coordinates entries are listed compactly: the 1000-mass chain's page holds
@@ -247,7 +293,12 @@ fn a_thousand_mass_chain_page_is_bounded() {
     assert!(html.len() < 5_000_000, "{} bytes", html.len());
     for spec in &MATRICES {
         let rows = html.matches(&format!("<tr id=\"{}-", spec.symbol)).count();
-        assert_eq!(rows, der.lin.matrix(spec.kind).nnz(), "{}: every entry listed", spec.symbol);
+        assert_eq!(
+            rows,
+            der.lin.matrix(spec.kind).nnz(),
+            "{}: every entry listed",
+            spec.symbol
+        );
     }
     assert!(row(&html, "K-x500-x501").unwrap().contains("href=\"#L"));
 }

@@ -85,7 +85,9 @@ fn matrix(
 ) {
     let m = &r.der.model;
     let mat = r.der.lin.matrix(spec.kind);
-    let note = spec.note.map_or_else(String::new, |n| format!(" ({})", embed::xml(n)));
+    let note = spec
+        .note
+        .map_or_else(String::new, |n| format!(" ({})", embed::xml(n)));
     let _ = writeln!(
         o,
         "<section id=\"{0}\">\n<h2>{1} <math>{2}</math></h2>\n<p><code>{3}</code>{note}: {4}×{5}, {6} nonzero.</p>",
@@ -146,7 +148,10 @@ fn matrix(
             fmt_value(r.sys.entry(spec.kind, i, j)),
             embed::xml(&r.unit(spec, i, j))
         );
-        let sources = prov.sources.get(&(spec.kind, i, j)).map_or(&[][..], Vec::as_slice);
+        let sources = prov
+            .sources
+            .get(&(spec.kind, i, j))
+            .map_or(&[][..], Vec::as_slice);
         cite(o, r, sources, full, cited);
         let _ = writeln!(o, "</td></tr>");
     }

@@ -69,7 +69,11 @@ pub fn mathml(e: &Expr) -> String {
 /// A matrix's symbol in MathML from its LaTeX name (`E_0` → E with subscript 0).
 fn matrix_symbol(spec: &MatrixSpec) -> String {
     match spec.latex.split_once('_') {
-        Some((head, sub)) => format!("<msub><mi>{}</mi><mn>{}</mn></msub>", embed::xml(head), embed::xml(sub)),
+        Some((head, sub)) => format!(
+            "<msub><mi>{}</mi><mn>{}</mn></msub>",
+            embed::xml(head),
+            embed::xml(sub)
+        ),
         None => format!("<mi>{}</mi>", embed::xml(spec.latex)),
     }
 }
@@ -194,7 +198,11 @@ fn contents(o: &mut String) {
         ("declarations", "Declarations".to_string()),
         ("equations", "Equations".to_string()),
     ];
-    links.extend(MATRICES.iter().map(|s| (s.symbol, format!("{} {}", s.title, s.symbol))));
+    links.extend(
+        MATRICES
+            .iter()
+            .map(|s| (s.symbol, format!("{} {}", s.title, s.symbol))),
+    );
     links.extend([
         ("state-space", "State space".to_string()),
         ("modes", "Modes".to_string()),
@@ -278,7 +286,11 @@ fn state_space(o: &mut String, r: &Report) {
         ss.d.nnz()
     );
     let _ = write!(o, "<div class=\"wide\">");
-    for (name, mat, cols) in [("A", &ss.a, &ss.states), ("B", &ss.b, &ss.inputs), ("D", &ss.d, &ss.inputs)] {
+    for (name, mat, cols) in [
+        ("A", &ss.a, &ss.states),
+        ("B", &ss.b, &ss.inputs),
+        ("D", &ss.d, &ss.inputs),
+    ] {
         let cells: Vec<(usize, usize)> = mat.entries().iter().map(|(i, j, _)| (*i, *j)).collect();
         let picture = svg::Sparsity {
             name,
@@ -294,11 +306,18 @@ fn state_space(o: &mut String, r: &Report) {
 
 /// The eigenvalue table with the verdict, or the sentence that says why it is omitted.
 fn modes(o: &mut String, spectrum: &Spectrum) {
-    let _ = writeln!(o, "<section id=\"modes\">\n<h2>Modes: eigenvalues of A</h2>");
+    let _ = writeln!(
+        o,
+        "<section id=\"modes\">\n<h2>Modes: eigenvalues of A</h2>"
+    );
     let eigenvalues = match spectrum {
         Spectrum::Computed(l) => l,
         Spectrum::Omitted(reason) => {
-            let _ = writeln!(o, "<p>{}.</p>\n</section>", embed::xml(&capitalized(reason)));
+            let _ = writeln!(
+                o,
+                "<p>{}.</p>\n</section>",
+                embed::xml(&capitalized(reason))
+            );
             return;
         }
     };

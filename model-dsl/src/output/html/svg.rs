@@ -44,7 +44,14 @@ impl Sparsity<'_> {
         let (r, c) = (self.rows.len(), self.cols.len());
         let cell = (240 / r.max(c)).clamp(8, 18);
         let label = |names: &[String]| {
-            names.iter().map(|n| n.chars().count()).max().unwrap_or(0).min(12) * 7 + 6
+            names
+                .iter()
+                .map(|n| n.chars().count())
+                .max()
+                .unwrap_or(0)
+                .min(12)
+                * 7
+                + 6
         };
         let (left, top) = (label(self.rows), if c > 1 { label(self.cols) } else { 4 });
         let (w, h) = (left + c * cell + 2, top + r * cell + 2);
