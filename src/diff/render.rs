@@ -1,5 +1,5 @@
 //! `symdyn diff`'s printers: text for a terminal, Markdown for a pull-request comment
-//! (and the review page, [`super::html`]). All print the same sections in the same order; numbers are written as the derive
+//! (the review page is `html.rs`). All print the same sections in the same order; numbers are written as the derive
 //! printers write them — parameter values exact ([`Style::Exact`]), entry values in the
 //! display form ([`Style::Display`]; exact where the display form would hide a change) —
 //! and frequencies and damping ratios with 4 decimals.

@@ -22,7 +22,6 @@ use crate::numeric::sparse::SparseMatrix;
 use crate::numeric::{LinearSystem, StateSpace};
 use nalgebra::Complex;
 
-pub use html::{html_page, mathml};
 pub use json::{
     DENSE_LIMIT, Declared, DeclaredInput, DeriveJson, DeriveJsonError, ModelDeclarations,
 };
@@ -230,6 +229,18 @@ pub fn render_with(
         Format::Python => python::render(&report)?,
         Format::Html => html::render(&report),
     })
+}
+
+/// A whole HTML page around `body` as the review page writes it (`--format html`):
+/// doctype, `utf-8`, its inline style and no reference out of the file. `title` is model
+/// text (escaped here); `body` is markup its caller escaped ([`crate::embed::xml`]).
+pub fn html_page(title: &str, body: &str) -> String {
+    html::page(title, body)
+}
+
+/// `e` as a MathML Core `<math>` element, as the review page writes entries.
+pub fn mathml(e: &Expr) -> String {
+    html::math(e)
 }
 
 /// A symbolic entry as printed: the factored display form.

@@ -52,7 +52,7 @@ svg.sparsity{border:1px solid #999;background:#fafafa;margin:.3rem 1rem .3rem 0}
 
 /// A whole page around `body`: doctype, `utf-8`, the inline style, no external reference.
 /// `title` is untrusted text (escaped here); `body` is markup the caller escaped.
-pub fn html_page(title: &str, body: &str) -> String {
+pub(crate) fn page(title: &str, body: &str) -> String {
     format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
@@ -62,7 +62,7 @@ pub fn html_page(title: &str, body: &str) -> String {
 }
 
 /// `e` as a MathML Core `<math>` element (inline).
-pub fn mathml(e: &Expr) -> String {
+pub(crate) fn math(e: &Expr) -> String {
     format!("<math>{}</math>", expr_mathml(e))
 }
 
@@ -189,7 +189,7 @@ pub(super) fn render(r: &Report) -> String {
     entries::source_listing(&mut o, r, &sources);
     let _ = writeln!(o, "</main>");
     let title = format!("{}: linearized equations (symdyn)", m.name);
-    html_page(&title, &o)
+    page(&title, &o)
 }
 
 /// The table of contents: `#anchor` links only.
