@@ -302,3 +302,29 @@ fn a_thousand_mass_chain_page_is_bounded() {
     }
     assert!(row(&html, "K-x500-x501").unwrap().contains("href=\"#L"));
 }
+
+/// The MathML of entries: fractions, powers, roots, subscripts, Greek letters, dots.
+#[test]
+fn entries_in_mathml() {
+    let m = |text: &str| model_dsl::output::mathml(&model_dsl::parse_expr_str(text).unwrap());
+    assert_eq!(
+        m("kwf/2"),
+        "<math><mrow><mfrac><mrow><msub><mi>k</mi><mi>wf</mi></msub></mrow><mrow><mn>2</mn></mrow></mfrac></mrow></math>"
+    );
+    assert_eq!(m("phi1"), "<math><msub><mi>ϕ</mi><mi>1</mi></msub></math>");
+    assert_eq!(
+        m("dot(z1)"),
+        "<math><msub><mover accent=\"true\"><mi>z</mi><mo>˙</mo></mover><mi>1</mi></msub></math>"
+    );
+    assert!(
+        m("sqrt(x)").contains("<msqrt><mi>x</mi></msqrt>"),
+        "{}",
+        m("sqrt(x)")
+    );
+    let cube = m("k*(d - L)^3");
+    assert!(
+        cube.contains("<msup><mrow><mo>(</mo>") && cube.contains("<mrow><mn>3</mn></mrow></msup>"),
+        "{cube}"
+    );
+    assert!(m("a - b").contains("<mo>−</mo>"), "{}", m("a - b"));
+}
