@@ -15,7 +15,8 @@
 //! form as text, the provenance as links to the cited lines listed once at the end; and
 //! the entry lists stop at [`ENTRY_BYTES`] bytes (a line says how many are left out,
 //! which `--format json` has). The sparsity pictures are binned to at most
-//! [`svg::MAX_CELLS`] cells a side. Measured: the 1000-mass chain's page is 1.2 MB.
+//! [`svg::MAX_CELLS`] cells a side. Measured: the 1000-mass chain's page is 2.7 MB, all
+//! 6996 entries listed.
 
 mod entries;
 mod svg;
