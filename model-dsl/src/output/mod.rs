@@ -4,6 +4,7 @@
 //! deterministic: the same model prints the same bytes.
 
 mod code;
+mod html;
 mod json;
 mod latex;
 mod markdown;
@@ -41,6 +42,9 @@ pub enum Format {
     Matlab,
     /// A Python module with NumPy arrays, `build(**params)` and `state_space()`.
     Python,
+    /// The review page: one self-contained HTML file (MathML, inline SVG), every entry
+    /// with its unit and the model lines that make it.
+    Html,
 }
 
 /// Everything a printer needs: the symbolic derivation and its numeric evaluation.
@@ -223,7 +227,20 @@ pub fn render_with(
         Format::Json => json::render(&report),
         Format::Matlab => matlab::render(&report)?,
         Format::Python => python::render(&report)?,
+        Format::Html => html::render(&report),
     })
+}
+
+/// A whole HTML page around `body` as the review page writes it (`--format html`):
+/// doctype, `utf-8`, its inline style and no reference out of the file. `title` is model
+/// text (escaped here); `body` is markup its caller escaped ([`crate::embed::xml`]).
+pub fn html_page(title: &str, body: &str) -> String {
+    html::page(title, body)
+}
+
+/// `e` as a MathML Core `<math>` element, as the review page writes entries.
+pub fn mathml(e: &Expr) -> String {
+    html::math(e)
 }
 
 /// A symbolic entry as printed: the factored display form.
