@@ -143,7 +143,7 @@ impl std::fmt::Display for TermOf {
 /// term an error comes from. The terms of a statement add up to what the statement
 /// contributes (a subtracted term is kept negated).
 #[derive(Clone, Debug)]
-pub(crate) struct StatedTerm {
+pub struct StatedTerm {
     /// The statement it belongs to.
     pub of: TermOf,
     /// The term, lowered.
@@ -180,7 +180,7 @@ pub struct Model {
     pub stated: HashMap<&'static str, Span>,
     /// Every additive term of the statements, in file order (empty for a model built
     /// without a model file).
-    pub(crate) terms: Vec<StatedTerm>,
+    pub terms: Vec<StatedTerm>,
     /// The warnings of lowering (unused names), sorted by position.
     pub warnings: Vec<Diagnostic>,
     /// The units' check (`None` for a model built without a model file).
