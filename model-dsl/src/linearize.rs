@@ -1,23 +1,27 @@
 //! Linearization at the operating point q = q̇ = u = u̇ = 0.
 //!
-//! For a model with n coordinates q, m inputs u, energies T(q, q̇), V(q, u), D(q, q̇, u̇)
-//! and generalized forces Q(q, q̇, u, u̇), the Euler–Lagrange equations
+//! For a model with n coordinates q, m inputs u, energies T(q, q̇, u, u̇), V(q, u),
+//! D(q, q̇, u̇) and generalized forces Q(q, q̇, u, u̇), the Euler–Lagrange equations
 //! `d/dt ∂T/∂q̇ − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ = Q`, linearized, read
 //!
 //! ```text
-//! M q̈ + C q̇ + K q + G = E0 u + E1 u̇
+//! M q̈ + C q̇ + K q + G = E0 u + E1 u̇ + E2 ü
 //!
 //! M  = ∂²T/∂q̇∂q̇                      (n×n)
 //! C  = ∂²D/∂q̇∂q̇ − ∂Q/∂q̇              (n×n)
 //! K  = ∂²V/∂q∂q − ∂Q/∂q                (n×n)
 //! E0 = −∂²V/∂q∂u + ∂Q/∂u               (n×m)
 //! E1 = −∂²D/∂q̇∂u̇ + ∂Q/∂u̇              (n×m)
+//! E2 = −∂²T/∂q̇∂u̇                      (n×m, base motion)
 //! G  = ∂V/∂q − Q                       (n, the static load: gravity, preloads)
 //! ```
 //!
 //! all evaluated at the operating point (the [matrix table](crate::matrices) declares
-//! these six, with the same formulas). Because T is a quadratic form in q̇, the terms of
-//! `d/dt ∂T/∂q̇ − ∂T/∂q` beyond `M q̈` are of second order and drop out. Reference:
+//! these seven, with the same formulas). T is a quadratic form in the rates q̇ and u̇
+//! together, `T = ½ q̇ᵀM(q, u)q̇ + q̇ᵀN(q, u)u̇ + ½ u̇ᵀP(q, u)u̇`, so `∂T/∂q` is of second
+//! order, and `d/dt ∂T/∂q̇ = d/dt (M q̇ + N u̇)` is `M q̈ + N ü` plus terms of second order:
+//! N = ∂²T/∂q̇∂u̇ moves to the right-hand side as E2 = −N (a structure on moving ground
+//! written relative to it, a pendulum on a driven base). Reference:
 //! Meirovitch, *Fundamentals of Vibrations*, ch. 6 (Lagrange's equations, linearization).
 //!
 //! The Hessians come from one [`jet`](crate::jet) pass per energy; every entry is then
@@ -33,7 +37,7 @@
 
 use crate::expr::{Budget, Expr};
 use crate::jet::{Jet, VarIndex, Vars};
-use crate::matrices::{Excess, ExprMatrix, MatrixKind};
+use crate::matrices::{Excess, ExprMatrix, MATRICES, MatrixKind, MatrixSpec};
 use crate::model::Model;
 
 /// The linearized symbolic equations of a model: one field per row of the
@@ -50,6 +54,8 @@ pub struct Linearization {
     pub input_stiffness: ExprMatrix,
     /// E1 (n×m).
     pub input_damping: ExprMatrix,
+    /// E2 (n×m), zero without base motion.
+    pub input_mass: ExprMatrix,
     /// G (n×1).
     pub static_load: ExprMatrix,
 }
@@ -63,8 +69,23 @@ impl Linearization {
             MatrixKind::K => &self.stiffness,
             MatrixKind::E0 => &self.input_stiffness,
             MatrixKind::E1 => &self.input_damping,
+            MatrixKind::E2 => &self.input_mass,
             MatrixKind::G => &self.static_load,
         }
+    }
+
+    /// The rows of the matrix table a consumer shows for this linearization, in table
+    /// order: every matrix but an [optional](crate::matrices::MatrixSpec::optional) one
+    /// that is zero (E2 without base motion).
+    pub(crate) fn shown(&self) -> impl Iterator<Item = &'static MatrixSpec> + '_ {
+        MATRICES
+            .iter()
+            .filter(|spec| spec.shown(self.matrix(spec.kind).nnz()))
+    }
+
+    /// Whether the model has base motion: E2 has a nonzero entry.
+    pub(crate) fn base_motion(&self) -> bool {
+        self.input_mass.nnz() > 0
     }
 
     fn matrix_mut(&mut self, kind: MatrixKind) -> &mut ExprMatrix {
@@ -74,6 +95,7 @@ impl Linearization {
             MatrixKind::K => &mut self.stiffness,
             MatrixKind::E0 => &mut self.input_stiffness,
             MatrixKind::E1 => &mut self.input_damping,
+            MatrixKind::E2 => &mut self.input_mass,
             MatrixKind::G => &mut self.static_load,
         }
     }
@@ -90,6 +112,7 @@ impl Linearization {
             stiffness: z(MatrixKind::K),
             input_stiffness: z(MatrixKind::E0),
             input_damping: z(MatrixKind::E1),
+            input_mass: z(MatrixKind::E2),
             static_load: z(MatrixKind::G),
         }
     }
@@ -177,8 +200,10 @@ pub(crate) fn linearize_within(
     // Hessian blocks: (block of the row variable, block of the column variable, target, sign).
     let kinetic = vars.jet(&model.kinetic);
     for ((a, b), e) in &kinetic.hess {
-        if let ((1, i), (1, j)) = (layout.classify(*a), layout.classify(*b)) {
-            put_symmetric(&mut lin.mass, i, j, e);
+        match (layout.classify(*a), layout.classify(*b)) {
+            ((1, i), (1, j)) => put_symmetric(&mut lin.mass, i, j, e),
+            ((1, i), (3, k)) => lin.input_mass.add(i, k, e.neg()),
+            _ => {}
         }
     }
     let potential = vars.jet(&model.potential);

@@ -3,7 +3,7 @@
 //! their rows and columns run over.
 //!
 //! ```text
-//! M q̈ + C q̇ + K q + G = E0 u + E1 u̇
+//! M q̈ + C q̇ + K q + G = E0 u + E1 u̇ + E2 ü
 //! ```
 //!
 //! | kind | defining formula (what [`linearize`](mod@crate::linearize) implements) | rows × columns |
@@ -13,9 +13,13 @@
 //! | K  | ∂²V/∂q∂q − ∂Q/∂q          | coordinates × coordinates |
 //! | E0 | −∂²V/∂q∂u + ∂Q/∂u         | coordinates × inputs      |
 //! | E1 | −∂²D/∂q̇∂u̇ + ∂Q/∂u̇        | coordinates × inputs      |
+//! | E2 | −∂²T/∂q̇∂u̇                | coordinates × inputs      |
 //! | G  | ∂V/∂q − Q                 | coordinates × one column  |
 //!
-//! all at the operating point q = q̇ = u = u̇ = 0. The printers, the error labels of the
+//! all at the operating point q = q̇ = u = u̇ = 0. E2 (base motion: T holds an input's
+//! rate) is [optional](MatrixSpec::optional): a consumer shows it only when it has a
+//! nonzero entry ([`MatrixSpec::shown`]), so that a model without base motion prints and
+//! exports byte for byte as before E2 existed. The printers, the error labels of the
 //! numeric evaluation, the emitter's matrix functions and their docs, and the benchmarks
 //! iterate [`MATRICES`] instead of naming the matrices again. Symbolic entries are an
 //! [`ExprMatrix`] ([`Linearization::matrix`](crate::linearize::Linearization::matrix)); numeric
@@ -40,18 +44,21 @@ pub enum MatrixKind {
     E0,
     /// Input damping matrix (multiplies u̇).
     E1,
+    /// Input mass matrix (multiplies ü: base motion).
+    E2,
     /// Static load (gravity, preloads).
     G,
 }
 
 impl MatrixKind {
     /// Every kind, in equation order (the order of [`MATRICES`]).
-    pub const ALL: [MatrixKind; 6] = [
+    pub const ALL: [MatrixKind; 7] = [
         MatrixKind::M,
         MatrixKind::C,
         MatrixKind::K,
         MatrixKind::E0,
         MatrixKind::E1,
+        MatrixKind::E2,
         MatrixKind::G,
     ];
 
@@ -114,6 +121,8 @@ pub enum Operand {
     Input,
     /// u̇
     InputRate,
+    /// ü
+    InputAcceleration,
     /// Nothing: the matrix is a constant term.
     One,
 }
@@ -129,6 +138,7 @@ impl Operand {
             Operand::Coordinate => "q",
             Operand::Input => "u",
             Operand::InputRate => "u'",
+            Operand::InputAcceleration => "u''",
             Operand::One => "",
         }
     }
@@ -142,6 +152,7 @@ impl Operand {
             Operand::Coordinate => model.coord_symbol(j),
             Operand::Input => model.input_symbol(j),
             Operand::InputRate => model.input_symbol(j).dot(),
+            Operand::InputAcceleration => model.input_symbol(j).dot().dot(),
             Operand::One => return None,
         })
     }
@@ -176,12 +187,21 @@ pub struct MatrixSpec {
     /// The name of the generated function that returns it (`input_stiffness`), which is
     /// also the field of [`Linearization`](crate::linearize::Linearization) that holds it.
     pub function: &'static str,
+    /// Whether the matrix is shown only when it has a nonzero entry (E2): a model without
+    /// it prints, exports and emits exactly as if the table had no such row.
+    pub optional: bool,
 }
 
 impl MatrixSpec {
     /// The definition as one line of plain text: `C = ∂²D/∂q̇∂q̇ − ∂Q/∂q̇`.
     pub(crate) fn definition(&self) -> String {
         format!("{} = {}", self.symbol, self.formula)
+    }
+
+    /// Whether a consumer shows this matrix, which has `nonzeros` nonzero entries: always,
+    /// unless it is [`optional`](Self::optional) and zero.
+    pub fn shown(&self, nonzeros: usize) -> bool {
+        !self.optional || nonzeros > 0
     }
 
     /// Whether the matrix is a single column (G).
@@ -208,7 +228,7 @@ impl MatrixSpec {
 
 /// The matrices of the linearized equations, in equation order (indexed by
 /// [`MatrixKind`]).
-pub const MATRICES: [MatrixSpec; 6] = [
+pub const MATRICES: [MatrixSpec; 7] = [
     MatrixSpec {
         kind: MatrixKind::M,
         symbol: "M",
@@ -221,6 +241,7 @@ pub const MATRICES: [MatrixSpec; 6] = [
         side: Side::Left,
         operand: Operand::Acceleration,
         function: "mass",
+        optional: false,
     },
     MatrixSpec {
         kind: MatrixKind::C,
@@ -234,6 +255,7 @@ pub const MATRICES: [MatrixSpec; 6] = [
         side: Side::Left,
         operand: Operand::Rate,
         function: "damping",
+        optional: false,
     },
     MatrixSpec {
         kind: MatrixKind::K,
@@ -247,6 +269,7 @@ pub const MATRICES: [MatrixSpec; 6] = [
         side: Side::Left,
         operand: Operand::Coordinate,
         function: "stiffness",
+        optional: false,
     },
     MatrixSpec {
         kind: MatrixKind::E0,
@@ -260,6 +283,7 @@ pub const MATRICES: [MatrixSpec; 6] = [
         side: Side::Right,
         operand: Operand::Input,
         function: "input_stiffness",
+        optional: false,
     },
     MatrixSpec {
         kind: MatrixKind::E1,
@@ -273,6 +297,21 @@ pub const MATRICES: [MatrixSpec; 6] = [
         side: Side::Right,
         operand: Operand::InputRate,
         function: "input_damping",
+        optional: false,
+    },
+    MatrixSpec {
+        kind: MatrixKind::E2,
+        symbol: "E2",
+        latex: "E_2",
+        title: "Input mass matrix",
+        note: Some("base motion"),
+        formula: "−∂²T/∂q̇∂u̇",
+        rows: Space::Coordinates,
+        cols: Space::Inputs,
+        side: Side::Right,
+        operand: Operand::InputAcceleration,
+        function: "input_mass",
+        optional: true,
     },
     MatrixSpec {
         kind: MatrixKind::G,
@@ -286,17 +325,18 @@ pub const MATRICES: [MatrixSpec; 6] = [
         side: Side::Left,
         operand: Operand::One,
         function: "static_load",
+        optional: false,
     },
 ];
 
 /// The equations of motion in the printers' ASCII, from the table:
-/// `M q'' + C q' + K q + G = E0 u + E1 u'`.
+/// `M q'' + C q' + K q + G = E0 u + E1 u'`, with `+ E2 u''` when `base_motion` (E2 shown).
 #[cfg(feature = "numeric")]
-pub(crate) fn equation_ascii() -> String {
+pub(crate) fn equation_ascii(base_motion: bool) -> String {
     let side = |s: Side| {
         MATRICES
             .iter()
-            .filter(|m| m.side == s)
+            .filter(|m| m.side == s && (!m.optional || base_motion))
             .map(|m| match m.operand {
                 Operand::One => m.symbol.to_string(),
                 op => format!("{} {}", m.symbol, op.ascii()),
@@ -446,6 +486,9 @@ impl ModelUnits {
             Operand::Coordinate => known(self.coords.get(j))?,
             Operand::Input => known(self.inputs.get(j))?,
             Operand::InputRate => known(self.inputs.get(j))?.div(&s),
+            Operand::InputAcceleration => {
+                known(self.inputs.get(j))?.div(&s.mul(&s)).without_rad()
+            }
             Operand::One => Dim::one(),
         };
         Some(row.div(&column))
@@ -476,7 +519,9 @@ impl ModelUnits {
         let col_class: Vec<usize> = (0..cols)
             .map(|j| {
                 let unit = match spec.operand {
-                    Operand::Input | Operand::InputRate => self.inputs.get(j),
+                    Operand::Input | Operand::InputRate | Operand::InputAcceleration => {
+                        self.inputs.get(j)
+                    }
                     Operand::One => None,
                     _ => self.coords.get(j),
                 };
@@ -524,7 +569,11 @@ mod tests {
     #[test]
     #[cfg(feature = "numeric")]
     fn the_equation_reads_as_in_the_printers() {
-        assert_eq!(equation_ascii(), "M q'' + C q' + K q + G = E0 u + E1 u'");
+        assert_eq!(equation_ascii(false), "M q'' + C q' + K q + G = E0 u + E1 u'");
+        assert_eq!(
+            equation_ascii(true),
+            "M q'' + C q' + K q + G = E0 u + E1 u' + E2 u''"
+        );
     }
 
     #[test]

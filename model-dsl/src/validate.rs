@@ -1,8 +1,8 @@
 //! Physical checks on a lowered model: the energies have the forms that the linearization
 //! assumes.
 //!
-//! - T is a quadratic form in the coordinate rates q̇ (every term of degree exactly 2 in
-//!   q̇) and contains no input;
+//! - T is a quadratic form in the rates, q̇ and u̇ together (every term of degree exactly
+//!   2 in them: a term in u̇ is base motion, E2);
 //! - V contains no rate;
 //! - D is a quadratic form in the rates (q̇ and u̇ together);
 //! - force inputs enter only through `Q[…]`.
@@ -277,22 +277,12 @@ pub fn validate(model: &Model) -> Result<(), Error> {
         }
     }
 
-    // T: quadratic in q̇, no inputs.
-    if let Some(s) = find_symbol(&model.kinetic, &is_input) {
-        errors.push(at.symbol(
-            t,
-            &s,
-            format!(
-                "the kinetic energy depends on the input `{s}`; base motion in `T` is not supported"
-            ),
-        ));
-    } else {
-        let is_rate = |s: &Symbol| s.order == 1 && is_coord(s);
-        let msg = |term: Option<&Expr>, d| {
-            non_quadratic("the kinetic energy `T`", "the coordinate rates", term, d)
-        };
-        errors.extend(at.degree(t, &model.kinetic, 2, &is_rate, msg));
-    }
+    // T: quadratic in the rates, q̇ and u̇ together (base motion gives E2).
+    let is_rate = |s: &Symbol| s.order == 1 && (is_coord(s) || is_input(s));
+    let msg = |term: Option<&Expr>, d| {
+        non_quadratic("the kinetic energy `T`", "the rates", term, d)
+    };
+    errors.extend(at.degree(t, &model.kinetic, 2, &is_rate, msg));
 
     // V: no rates.
     if let Some(s) = find_symbol(&model.potential, &|s: &Symbol| s.order > 0) {

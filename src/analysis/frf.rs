@@ -30,7 +30,9 @@
 //!
 //! Because the state space already contains the input-rate terms (x = [q ; q̇ − M⁻¹E1 u]),
 //! a displacement input u = U e^{jωt} automatically carries u̇ = jωU: no separate rate
-//! input is needed.
+//! input is needed. With base motion (E2, `model_dsl::numeric`'s module docs) the rates'
+//! outputs have the feedthrough D1 of u̇ as well: y = C x + D u + D1 u̇ adds s·D1 w.
+//! Without it nothing is added (the bytes of every report stay).
 
 use super::study::Plan;
 use super::{SMALL_MODEL_STATES, System};
@@ -54,6 +56,21 @@ pub struct HessenbergFrf {
     c: DMatrix<f64>,
     /// D w.
     d: DVector<f64>,
+    /// D1 w, the feedthrough of u̇ (base motion only).
+    d1: Option<DVector<f64>>,
+}
+
+/// D1 w, when D1 has a nonzero entry (base motion).
+fn rate_feedthrough(ss: &StateSpace, weights: &DVector<f64>) -> Option<DVector<f64>> {
+    ss.d1.iter().any(|x| *x != 0.0).then(|| &ss.d1 * weights)
+}
+
+/// `y` plus s·d1 (nothing without base motion).
+fn with_rate(y: Complex<f64>, s: Complex<f64>, d1: Option<&DVector<f64>>, j: usize) -> Complex<f64> {
+    match d1 {
+        Some(d1) => y + s * d1[j],
+        None => y,
+    }
 }
 
 /// The buffers of one solve, reused across frequencies (no allocation per frequency).
@@ -119,6 +136,7 @@ impl HessenbergFrf {
             b: q.transpose() * bw,
             c: output_map(&c, &q),
             d: &ss.d * weights,
+            d1: rate_feedthrough(ss, weights),
         }
     }
 
@@ -207,7 +225,7 @@ impl HessenbergFrf {
         let re = &self.c * &w.re + &self.d;
         let im = &self.c * &w.im;
         Some(DVector::from_fn(self.c.nrows(), |j, _| {
-            Complex::new(re[j], im[j])
+            with_rate(Complex::new(re[j], im[j]), s, self.d1.as_ref(), j)
         }))
     }
 
@@ -230,7 +248,7 @@ impl HessenbergFrf {
                 .enumerate()
                 .map(|(k, x)| x * self.c[(j, k)])
                 .sum();
-        Some(cx + self.d[j])
+        Some(with_rate(cx + self.d[j], s, self.d1.as_ref(), j))
     }
 
     /// The response at every frequency of `freqs_hz` (row f, column output); `None` if
@@ -291,7 +309,10 @@ impl HessenbergFrf {
         Some(
             (0..m)
                 .map(|i| {
-                    DVector::from_fn(p, |j, _| Complex::new(y[(j, i)] + self.d[j], y[(j, m + i)]))
+                    DVector::from_fn(p, |j, _| {
+                        let y = Complex::new(y[(j, i)] + self.d[j], y[(j, m + i)]);
+                        with_rate(y, at(freqs_hz[i]), self.d1.as_ref(), j)
+                    })
                 })
                 .collect(),
         )
@@ -453,6 +474,7 @@ pub fn dense_response(
     let p = ss.c.nrows();
     let bw = (&ss.b * weights).map(|x| Complex::new(x, 0.0));
     let dw = &ss.d * weights;
+    let d1w = rate_feedthrough(ss, weights);
     let cc = ss.c.map(|x| Complex::new(x, 0.0));
     let neg_a = ss.a.map(|x| Complex::new(-x, 0.0));
     let mut out = DMatrix::zeros(freqs_hz.len(), p);
@@ -466,7 +488,7 @@ pub fn dense_response(
         let x = m.clone().lu().solve(&bw)?;
         let y = &cc * x;
         for j in 0..p {
-            out[(row, j)] = y[j] + Complex::new(dw[j], 0.0);
+            out[(row, j)] = with_rate(y[j] + Complex::new(dw[j], 0.0), s, d1w.as_ref(), j);
         }
     }
     Some(out)
@@ -491,7 +513,12 @@ pub fn transfer(ss: &StateSpace, s: Complex<f64>) -> Option<DMatrix<Complex<f64>
         m[(i, i)] += s;
     }
     let x = m.lu().solve(&ss.b.map(|x| Complex::new(x, 0.0)))?;
-    Some(ss.c.map(|x| Complex::new(x, 0.0)) * x + ss.d.map(|x| Complex::new(x, 0.0)))
+    let h = ss.c.map(|x| Complex::new(x, 0.0)) * x + ss.d.map(|x| Complex::new(x, 0.0));
+    Some(if ss.d1.iter().any(|x| *x != 0.0) {
+        h + ss.d1.map(|x| s * x)
+    } else {
+        h
+    })
 }
 
 /// Static gain −C A⁻¹ B + D; `None` if A is singular.
@@ -689,6 +716,7 @@ pub struct ModalFrf {
     /// R, row-major (row j: output j's residues).
     residues: Vec<Complex<f64>>,
     d: DVector<f64>,
+    d1: Option<DVector<f64>>,
 }
 
 impl ModalFrf {
@@ -718,6 +746,7 @@ impl ModalFrf {
             poles: dec.values.clone(),
             residues,
             d: &ss.d * weights,
+            d1: rate_feedthrough(ss, weights),
         })
     }
 
@@ -726,7 +755,7 @@ impl ModalFrf {
         let n = self.poles.len();
         let row = &self.residues[j * n..(j + 1) * n];
         let sum: Complex<f64> = row.iter().zip(&self.poles).map(|(r, l)| r / (s - l)).sum();
-        sum + self.d[j]
+        with_rate(sum + self.d[j], s, self.d1.as_ref(), j)
     }
 }
 

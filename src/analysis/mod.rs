@@ -351,10 +351,12 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         .map(|e| {
             let mut acc = metrics::StatsAccumulator::new(p);
             let mut samples = Samples::new(if keep_all { p } else { 0 });
+            let (d1, mut next) = (sim::rate_feedthrough(ss, Outputs::All), 0);
             disc.simulate_blocks(ss, &x0, Some(&e.u), e.steps, Outputs::All, &mut |b| {
-                acc.add(b);
+                let b = sim::with_rates(d1.as_ref(), &e.udot, &mut next, b);
+                acc.add(&b);
                 if keep_all {
-                    samples.push(b);
+                    samples.push(&b);
                 }
             });
             (acc, samples)
@@ -495,9 +497,14 @@ fn record_shown(model: &System, plan: &Plan, disc: &Propagator, r: &mut Results)
     let ss = &model.ss;
     let shown = Outputs::Rows(&r.shown);
     let width = r.shown.len();
-    let record = |x0: &DVector<f64>, u: Option<&[f64]>, steps: usize| {
+    let d1 = sim::rate_feedthrough(ss, shown);
+    let record = |x0: &DVector<f64>, u: Option<(&[f64], &[f64])>, steps: usize| {
         let mut samples = Samples::new(width);
-        disc.simulate_blocks(ss, x0, u, steps, shown, &mut |b| samples.push(b));
+        let (d1, mut next) = (u.and(d1.as_ref()), 0);
+        let udot = u.map_or(&[][..], |u| u.1);
+        disc.simulate_blocks(ss, x0, u.map(|u| u.0), steps, shown, &mut |b| {
+            samples.push(&sim::with_rates(d1, udot, &mut next, b))
+        });
         samples
     };
     for run in &mut r.free {
@@ -506,6 +513,7 @@ fn record_shown(model: &System, plan: &Plan, disc: &Propagator, r: &mut Results)
     }
     let x0 = DVector::zeros(ss.a.nrows());
     for case in &mut r.cases {
-        case.samples = record(&x0, Some(&case.excitation.u), case.excitation.steps);
+        let e = &case.excitation;
+        case.samples = record(&x0, Some((&e.u, &e.udot)), e.steps);
     }
 }

@@ -198,6 +198,7 @@ mod tests {
             b: DMatrix::zeros(2, 0),
             c: DMatrix::identity(2, 2),
             d: DMatrix::zeros(2, 0),
+            d1: DMatrix::zeros(2, 0),
         };
         let m = modes(&ss, &["x".to_string()], None).unwrap();
         assert_eq!(m.len(), 2);
@@ -240,6 +241,7 @@ mod tests {
             b: DMatrix::zeros(4, 0),
             c: DMatrix::identity(4, 4),
             d: DMatrix::zeros(4, 0),
+            d1: DMatrix::zeros(4, 0),
         };
         let modes = modes(&ss, &["a".to_string(), "b".to_string()], Some(&m)).unwrap();
         for mode in &modes {

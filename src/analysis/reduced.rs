@@ -151,7 +151,10 @@ pub fn compare(
         let e = &case.excitation;
         let mut acc = metrics::StatsAccumulator::new(p);
         let all = sim::Outputs::All;
-        disc.simulate_blocks(ss, &x0, Some(&e.u), e.steps, all, &mut |b| acc.add(b));
+        let (d1, mut next) = (sim::rate_feedthrough(ss, all), 0);
+        disc.simulate_blocks(ss, &x0, Some(&e.u), e.steps, all, &mut |b| {
+            acc.add(&sim::with_rates(d1.as_ref(), &e.udot, &mut next, b))
+        });
         let stats = acc.stats(e.steps);
         if stats
             .iter()

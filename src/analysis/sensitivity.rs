@@ -108,13 +108,21 @@ pub fn frf_and_derivatives(
     // Row j of C R: solve (jωI − A)ᵀ y = c_jᵀ.
     let cj = ss.c.row(j).transpose().map(|v| Complex::new(v, 0.0));
     let y = m_transpose_solve(&ss.a, omega, &cj)?;
-    let h = cj.dot(&x) + Complex::new((ss.d.row(j) * weights)[0], 0.0);
+    // With base motion the rates' outputs also feed u̇ = jω u through: + jω D1 w.
+    let s = Complex::new(0.0, omega);
+    let base_motion = ss.d1.iter().any(|v| *v != 0.0);
+    let rate = |h: Complex<f64>, d1: &DMatrix<f64>| match base_motion {
+        true => h + s * (d1.row(j) * weights)[0],
+        false => h,
+    };
+    let h = rate(cj.dot(&x) + Complex::new((ss.d.row(j) * weights)[0], 0.0), &ss.d1);
     let dh = dss
         .iter()
         .map(|d| {
             let da_x = c(&d.a) * &x;
             let db_w = c(&d.b) * &wc;
-            y.dot(&da_x) + y.dot(&db_w) + Complex::new((d.d.row(j) * weights)[0], 0.0)
+            let dh = y.dot(&da_x) + y.dot(&db_w) + Complex::new((d.d.row(j) * weights)[0], 0.0);
+            rate(dh, &d.d1)
         })
         .collect();
     Some((h, dh))

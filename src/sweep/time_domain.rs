@@ -102,8 +102,9 @@ impl TimeDomain {
         // Only the spec's outputs are computed and their metrics taken as they come.
         let rows = sim::Outputs::Rows(&self.outputs);
         let mut acc = metrics::StatsAccumulator::new(self.outputs.len());
+        let (d1, mut next) = (sim::rate_feedthrough(ss, rows), 0);
         sim::simulate_blocks(ss, &disc, &x0, Some(&e.u), e.steps, rows, &mut |b| {
-            acc.add(b)
+            acc.add(&sim::with_rates(d1.as_ref(), &e.udot, &mut next, b))
         });
         let out: Vec<(f64, f64)> = acc.stats(e.steps).iter().map(|s| (s.rms, s.peak)).collect();
         if out.iter().any(|(r, p)| !r.is_finite() || !p.is_finite()) {

@@ -26,6 +26,7 @@ fn pair(z1: f64, z2: f64) -> Model {
         k: DMatrix::from_row_slice(2, 2, &[k1, 0.0, 0.0, k2]),
         e0: DMatrix::from_row_slice(2, 1, &[k1, 0.0]),
         e1: DMatrix::from_row_slice(2, 1, &[c1, 0.0]),
+        e2: DMatrix::zeros(2, 1),
         g: DVector::zeros(2),
     };
     let declarations = declarations(
@@ -475,6 +476,7 @@ fn chain() -> Model {
         k: DMatrix::from_row_slice(2, 2, &[k1 + k2, -k2, -k2, k2]),
         e0: DMatrix::from_row_slice(2, 1, &[k1, 0.0]),
         e1: DMatrix::from_row_slice(2, 1, &[c, 0.0]),
+        e2: DMatrix::zeros(2, 1),
         g: DVector::zeros(2),
     };
     let declarations = declarations(

@@ -59,6 +59,7 @@ fn base_excited(m: f64, c: f64, k: f64) -> LinearSystem {
         k: DMatrix::from_element(1, 1, k),
         e0: DMatrix::from_element(1, 1, k),
         e1: DMatrix::from_element(1, 1, c),
+        e2: DMatrix::zeros(1, 1),
         g: DVector::zeros(1),
     }
 }

@@ -40,7 +40,7 @@ fn non_quadratic_terms_are_pointed_at() {
                   T = 1/2*m*dot(x)^2 + 1/2*m*dot(y)^2 + w*m*x*dot(y) + 1/2*m*dot(x)*dot(y);\n\
                   D = 1/2*c*dot(x)^2 - c*w*x*dot(y) + 1/2*c*dot(y)^2;\n";
     let err = check("non-quadratic", source);
-    let t = "error: the kinetic energy `T` must be a quadratic form in the coordinate rates; \
+    let t = "error: the kinetic energy `T` must be a quadratic form in the rates; \
              the term `m*w*x*dot(y)` has degree 1 in them\n --> DIR/non-quadratic.sdm:6:39\n  |\n\
              6 | T = 1/2*m*dot(x)^2 + 1/2*m*dot(y)^2 + w*m*x*dot(y) + 1/2*m*dot(x)*dot(y);\n  \
              |                                       ^^^^^^^^^^^^\n";
@@ -126,7 +126,7 @@ fn messages_for_bad_models() {
         (
             "cubic",
             "param m = 1 [kg];\ncoord x [m];\nT = 1/2*m*dot(x)^3;\n",
-            "must be a quadratic form in the coordinate rates; the term `m*dot(x)^3/2` has degree 3",
+            "must be a quadratic form in the rates; the term `m*dot(x)^3/2` has degree 3",
             ":3:5",
         ),
         (

@@ -218,3 +218,66 @@ fn octave_solves_the_static_equilibrium_again_for_an_edited_parameter() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 23: the MATLAB export of a model with base motion, run in Octave, builds E2 and
+/// symdyn's state space (A, B, D and D1, the feedthrough of u̇), equal to symdyn's to
+/// 1e-12 of each matrix's largest entry, on the shear building and the driven pendulum.
+#[test]
+fn octave_runs_the_base_motion_export_and_agrees_with_symdyn() {
+    let dir = crate::support::export::scratch("octave-base-motion", "all");
+    for model in ["shear_relative", "pendulum_cart"] {
+        let path = format!("tests/fixtures/base_motion/{model}.sdm");
+        let der = model_dsl::derive_file(Path::new(&path)).unwrap();
+        let script = dir.join(format!("{model}.m"));
+        let text = model_dsl::output::render(&der, &ParamValues::new(), Format::Matlab).unwrap();
+        std::fs::write(&script, text).unwrap();
+        let driver = format!(
+            "source('{}');\n\
+             m = struct('A', A, 'B', B, 'D', D, 'D1', D1, 'E2', eom.E2);\n\
+             for f = fieldnames(m)'\n  x = m.(f{{1}});\n\
+             \x20 printf('mat %s %d %d%s\\n', f{{1}}, rows(x), columns(x), sprintf(' %.17g', x(:)));\nend\n",
+            script.display()
+        );
+        let out = match Command::new("octave-cli")
+            .args(["--no-gui", "--norc", "--quiet", "--eval", &driver])
+            .output()
+        {
+            Ok(out) => out,
+            Err(e) => return consumer_missing("octave-cli", &e.to_string()),
+        };
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if stderr.contains("package control is not installed") {
+            return consumer_missing("Octave's control package", stderr.trim());
+        }
+        assert!(out.status.success(), "{model}: octave failed:\n{stderr}");
+        let sys = der.linear_system(&ParamValues::new()).unwrap();
+        let ss = sys.state_space().unwrap();
+        let ours = [
+            ("A", &ss.a),
+            ("B", &ss.b),
+            ("D", &ss.d),
+            ("D1", &ss.d1),
+            ("E2", &sys.e2),
+        ];
+        let mut seen = 0;
+        for line in String::from_utf8(out.stdout).unwrap().lines() {
+            let mut words = line.split_whitespace();
+            if words.next() != Some("mat") {
+                continue;
+            }
+            let name = words.next().unwrap();
+            let v = numbers(words);
+            let (_, ours) = ours.iter().find(|(n, _)| *n == name).unwrap();
+            assert_eq!((v[0] as usize, v[1] as usize), ours.shape(), "{model}: {name}");
+            let scale = ours.amax().max(f64::MIN_POSITIVE);
+            for (k, (t, o)) in v[2..].iter().zip(ours.iter()).enumerate() {
+                assert!(
+                    (t - o).abs() <= 1e-12 * scale,
+                    "{model}: {name} entry {k} is {t} in Octave, {o} in symdyn"
+                );
+            }
+            seen += 1;
+        }
+        assert_eq!(seen, ours.len(), "{model}: every matrix printed");
+    }
+}

@@ -350,3 +350,62 @@ fn build_of_a_frozen_module_solves_the_whole_models_equilibrium() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Imports a base-motion module and prints its A, B, C, D, D1 and eom.E2 as JSON.
+const BASE_MOTION_DRIVER: &str = r#"
+import importlib.util, json, sys
+spec = importlib.util.spec_from_file_location("exported", sys.argv[1])
+m = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(m)
+out = {name: getattr(m, name).tolist() for name in ("A", "B", "C", "D", "D1")}
+out["E2"] = m.eom.E2.tolist()
+out["poles"] = [[p.real, p.imag] for p in m.state_space().poles()]
+print(json.dumps(out))
+"#;
+
+/// Issue 23: the Python export of a model with base motion builds E2 and the state space
+/// of symdyn's (x = [q − P u ; q̇ − P u̇ − F u], D, and D1 the feedthrough of u̇), equal to
+/// symdyn's to 1e-12, on the shear building and the driven pendulum.
+#[test]
+fn python_export_of_base_motion_agrees_with_symdyn() {
+    let python = interpreter();
+    if !consumers_present(&python) {
+        return;
+    }
+    let dir = crate::support::export::scratch("python-base-motion", "all");
+    for model in ["shear_relative", "pendulum_cart"] {
+        let der = derive_file(Path::new(&format!(
+            "tests/fixtures/base_motion/{model}.sdm"
+        )))
+        .unwrap();
+        let module = dir.join(format!("{model}.py"));
+        let text = render(&der, &ParamValues::new(), Format::Python).unwrap();
+        std::fs::write(&module, text).unwrap();
+        let out = Command::new(&python)
+            .arg("-c")
+            .arg(BASE_MOTION_DRIVER)
+            .arg(&module)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{model}: python failed:\n{stderr}");
+        let got: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let sys = der.linear_system(&ParamValues::new()).unwrap();
+        let ss = sys.state_space().unwrap();
+        assert!(ss.d1.amax() > 0.0, "{model}: D1 is the feedthrough of u'");
+        for (name, ours) in [
+            ("A", &ss.a),
+            ("B", &ss.b),
+            ("C", &ss.c),
+            ("D", &ss.d),
+            ("D1", &ss.d1),
+            ("E2", &sys.e2),
+        ] {
+            assert_close(&matrix(&got[name]), ours, &format!("{model}: {name}"));
+        }
+        let poles: Vec<Vec<f64>> = serde_json::from_value(got["poles"].clone()).unwrap();
+        let poles: Vec<Complex<f64>> = poles.iter().map(|p| Complex::new(p[0], p[1])).collect();
+        let ours = ss.eigenvalues().unwrap();
+        assert_same_eigenvalues(&ours, &poles, 1e-9, &format!("{model}: poles"));
+    }
+}

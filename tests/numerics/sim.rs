@@ -111,6 +111,7 @@ fn a_defective_matrix_is_refused() {
         b: nalgebra::DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
         c: nalgebra::DMatrix::identity(2, 2),
         d: nalgebra::DMatrix::zeros(2, 1),
+        d1: nalgebra::DMatrix::zeros(2, 1),
     };
     assert!(ModalDiscretization::new(&ss, 1e-3).is_err());
 }

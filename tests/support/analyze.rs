@@ -138,6 +138,7 @@ pub fn planter_system(p: &Planter) -> LinearSystem {
     .into_iter()
     .collect();
     let a = super::planter::assemble(&values);
+    let e2 = DMatrix::zeros(a.e0.nrows(), a.e0.ncols());
     LinearSystem {
         coordinates: PLANTER_COORDS.iter().map(|s| s.to_string()).collect(),
         inputs: (1..=10).map(|i| format!("q{i}")).collect(),
@@ -146,6 +147,7 @@ pub fn planter_system(p: &Planter) -> LinearSystem {
         k: a.k,
         e0: a.e0,
         e1: a.e1,
+        e2,
         g: a.g,
     }
 }
@@ -168,6 +170,7 @@ pub fn quarter_car_with_tyre_damping(ct: f64) -> LinearSystem {
         k: DMatrix::from_row_slice(2, 2, &[ks, -ks, -ks, ks + kt]),
         e0: DMatrix::from_row_slice(2, 1, &[0.0, kt]),
         e1: DMatrix::from_row_slice(2, 1, &[0.0, ct]),
+        e2: DMatrix::zeros(2, 1),
         g: DVector::from_vec(vec![ms * 9.81, mu * 9.81]),
     }
 }

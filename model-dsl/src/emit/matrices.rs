@@ -1,6 +1,6 @@
 //! The matrix functions of the generated module, one per row of the table of the
 //! linearization's matrices ([`MATRICES`]: `mass`, `damping`, `stiffness`,
-//! `input_stiffness`, `input_damping`, `static_load`): each matrix as a fixed-size array
+//! `input_stiffness`, `input_damping`, `input_mass` only with base motion, `static_load`): each matrix as a fixed-size array
 //! at the parameters, its structural nonzeros only, common subexpressions shared. Their
 //! names and the definitions in their docs come from the table, which states the formulas
 //! `linearize.rs` implements.
@@ -10,14 +10,14 @@ use super::doc::doc;
 use super::expr::float_lit;
 use crate::derivation::Derivation;
 use crate::expr::Expr;
-use crate::matrices::{MATRICES, MatrixSpec, Space};
+use crate::matrices::{MatrixSpec, Space};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 /// All matrix functions, in the table's order.
 pub(super) fn matrix_functions<'a>(der: &Derivation, cx: &dyn Fn() -> ExprCx<'a>) -> TokenStream {
-    MATRICES
-        .iter()
+    der.lin
+        .shown()
         .map(|spec| matrix_fn(der, spec, cx()))
         .collect()
 }

@@ -1,7 +1,9 @@
-//! Numeric linear model: the matrices of `M q̈ + C q̇ + K q = E0 u + E1 u̇` evaluated at
-//! parameter values, and the state-space form that removes `u̇` exactly.
+//! Numeric linear model: the matrices of `M q̈ + C q̇ + K q = E0 u + E1 u̇ + E2 ü`
+//! evaluated at parameter values, and the state-space form that removes `u̇` and `ü`
+//! exactly.
 //!
-//! With `x = [q ; q̇ − M⁻¹E1 u]` (n coordinates, m inputs, 2n states):
+//! Without base motion (E2 = 0), with `x = [q ; q̇ − M⁻¹E1 u]` (n coordinates, m inputs,
+//! 2n states):
 //!
 //! ```text
 //! A = [ 0       I     ]     B = [ M⁻¹E1             ]
@@ -10,6 +12,22 @@
 //! ```
 //!
 //! Check: q̇ = x₂ + M⁻¹E1 u, and M ẋ₂ = M q̈ − E1 u̇ = E0 u − C q̇ − K q, so u̇ cancels.
+//!
+//! With base motion, first w = q − P u with P = M⁻¹E2: then M ẅ = M q̈ − E2 ü, and
+//! `M ẅ + C ẇ + K w = (E0 − K P) u + (E1 − C P) u̇` has no ü. The same construction on w
+//! (E0 and E1 replaced by E0' = E0 − K P and E1' = E1 − C P, F = M⁻¹E1'):
+//!
+//! ```text
+//! x = [q − P u ; q̇ − P u̇ − F u],   A as above,   B = [ F ; M⁻¹(E0' − C F) ]
+//! y = [q ; q̇] = C x + D u + D₁ u̇,   C = I₂ₙ,   D = [ P ; F ],   D₁ = [ 0 ; P ]
+//! ```
+//!
+//! The physical rates need u̇ (q̇ = x₂ + F u + P u̇): the outputs have a second
+//! feedthrough, D₁, of the input rates, zero without base motion. Everything that reads
+//! the outputs (the frequency response, `analyze`'s time responses, the generated
+//! `output`) adds D₁ u̇; the state x and its equation ẋ = A x + B u need no input rate.
+//! With E2 = 0 the numbers are those of the first construction bit for bit (P is not
+//! formed).
 
 pub mod eigen;
 pub mod equilibrium;
@@ -45,6 +63,8 @@ pub struct LinearSystem<Mat = DMatrix<f64>> {
     pub e0: Mat,
     /// Input damping E1 (n×m), multiplies u̇.
     pub e1: Mat,
+    /// Input mass E2 (n×m), multiplies ü (base motion); zero without it.
+    pub e2: Mat,
     /// Static generalized load G = ∂V/∂q − Q at the operating point (n).
     pub g: DVector<f64>,
 }
@@ -62,8 +82,11 @@ pub struct StateSpace<Mat = DMatrix<f64>> {
     pub b: Mat,
     /// Output matrix C (2n × 2n): the identity, y = [q ; q̇].
     pub c: Mat,
-    /// Feedthrough D (2n × m): q̇ = x₂ + M⁻¹E1 u.
+    /// Feedthrough D (2n × m): q̇ = x₂ + M⁻¹E1 u (and q = x₁ + P u with base motion).
     pub d: Mat,
+    /// Feedthrough D₁ (2n × m) of the input rates u̇: `[0 ; M⁻¹E2]`, zero without base
+    /// motion (module docs).
+    pub d1: Mat,
 }
 
 /// Why a numeric linear system has no state-space form. Each failure names the
@@ -170,6 +193,7 @@ impl LinearSystem {
             MatrixKind::K => whole(&self.k),
             MatrixKind::E0 => whole(&self.e0),
             MatrixKind::E1 => whole(&self.e1),
+            MatrixKind::E2 => whole(&self.e2),
             MatrixKind::G => self.g.view((0, 0), (self.g.len(), 1)),
         }
     }
@@ -199,8 +223,17 @@ impl LinearSystem {
         minus_minv_k.neg_mut();
         let mut minus_minv_c = chol.solve(&self.c);
         minus_minv_c.neg_mut();
-        let minv_e1 = chol.solve(&self.e1);
-        let minv_e0_eff = chol.solve(&(&self.e0 - &self.c * &minv_e1));
+        // Base motion: E0 and E1 of w = q − P u (module docs); without it, not formed.
+        let shifted = has_entries(&self.e2).then(|| {
+            let p = chol.solve(&self.e2);
+            (&self.e0 - &self.k * &p, &self.e1 - &self.c * &p, p)
+        });
+        let (e0, e1) = match &shifted {
+            Some((e0, e1, _)) => (e0, e1),
+            None => (&self.e0, &self.e1),
+        };
+        let minv_e1 = chol.solve(e1);
+        let minv_e0_eff = chol.solve(&(e0 - &self.c * &minv_e1));
 
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         a.view_mut((0, n), (n, n)).fill_with_identity();
@@ -213,12 +246,18 @@ impl LinearSystem {
         let c = DMatrix::identity(2 * n, 2 * n);
         let mut d = DMatrix::zeros(2 * n, m);
         d.view_mut((n, 0), (n, m)).copy_from(&minv_e1);
+        let mut d1 = DMatrix::zeros(2 * n, m);
+        if let Some((_, _, p)) = &shifted {
+            d.view_mut((0, 0), (n, m)).copy_from(p);
+            d1.view_mut((n, 0), (n, m)).copy_from(p);
+        }
         // Non-finite entries would make the eigenvalue iteration loop forever.
         let states = self.state_names();
         for (matrix, x, cols) in [
             ("A", &a, &states),
             ("B", &b, &self.inputs),
             ("D", &d, &self.inputs),
+            ("D1", &d1, &self.inputs),
         ] {
             if let Some((row, col)) = crate::numeric::sparse::first_not_finite(x) {
                 return Err(NumericError::NotFinite {
@@ -237,8 +276,14 @@ impl LinearSystem {
             b,
             c,
             d,
+            d1,
         })
     }
+}
+
+/// Whether `a` has an entry that is not 0 (E2: whether the model has base motion).
+pub(crate) fn has_entries(a: &DMatrix<f64>) -> bool {
+    a.iter().any(|x| *x != 0.0)
 }
 
 /// Up to this many coordinates M⁻¹ is applied through nalgebra's unblocked dense
@@ -349,6 +394,7 @@ impl LinearSystem {
             k: square(&self.k),
             e0: rows(&self.e0),
             e1: rows(&self.e1),
+            e2: rows(&self.e2),
             g: self.g.select_rows(keep.iter()),
         })
     }
@@ -368,6 +414,7 @@ mod tests {
             k: s(k),
             e0: DMatrix::zeros(1, 0),
             e1: DMatrix::zeros(1, 0),
+            e2: DMatrix::zeros(1, 0),
             g: DVector::zeros(1),
         }
     }

@@ -129,6 +129,7 @@ impl ParametricSystem {
             k: num(MatrixKind::K)?,
             e0: num(MatrixKind::E0)?,
             e1: num(MatrixKind::E1)?,
+            e2: num(MatrixKind::E2)?,
             g: g.to_dense().column(0).into_owned(),
         };
         crate::numeric::mass::check(&self.coordinates, sys.m.entries())?;

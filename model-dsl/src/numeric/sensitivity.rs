@@ -14,6 +14,11 @@
 //! D = [ 0 ; F ],              ∂D = [ 0 ; ∂F ]
 //! ```
 //!
+//! With base motion (E2 ≠ 0; [`crate::numeric`]), P = M⁻¹E2, ∂P = M⁻¹(∂E2 − ∂M P), and the
+//! same formulas with E0 → E0 − K P and E1 → E1 − C P (∂(E0 − K P) = ∂E0 − ∂K P − K ∂P,
+//! likewise for E1); D = [ P ; F ], ∂D = [ ∂P ; ∂F ], and D1 = [ 0 ; P ], ∂D1 = [ 0 ; ∂P ].
+//! A does not hold E2: the eigenvalue sensitivities are those of M, C and K alone.
+//!
 //! First-order perturbation of a simple eigenvalue λ with right eigenvector v (A v = λ v)
 //! and left eigenvector w (wᴴ A = λ wᴴ): differentiating A v = λ v and multiplying by wᴴ
 //! from the left, the terms in ∂v cancel (wᴴ(A − λI) = 0), so
@@ -60,13 +65,14 @@ use nalgebra::{Complex, DMatrix, DVector};
 /// smallest |wᴴ v| / (|w| |v|) of a simple one.
 pub(crate) const REPEATED_TOLERANCE: f64 = 1e-6;
 
-/// The five matrices whose entries A, B and D depend on (G does not enter them).
-const KINDS: [MatrixKind; 5] = [
+/// The six matrices whose entries A, B, D and D1 depend on (G does not enter them).
+const KINDS: [MatrixKind; 6] = [
     MatrixKind::M,
     MatrixKind::C,
     MatrixKind::K,
     MatrixKind::E0,
     MatrixKind::E1,
+    MatrixKind::E2,
 ];
 
 /// Why sensitivities cannot be computed.
@@ -117,8 +123,8 @@ pub struct ParameterDerivatives {
     /// Parameter names, in the order of the defaults (sorted).
     pub parameters: Vec<String>,
     /// Per parameter, per kind of [`KINDS`]: the nonzero `(i, j, ∂entry/∂p)`.
-    entries: Vec<[Vec<(usize, usize, Expr)>; 5]>,
-    shapes: [(usize, usize); 5],
+    entries: Vec<[Vec<(usize, usize, Expr)>; 6]>,
+    shapes: [(usize, usize); 6],
     /// How the entries move with q*, when linearized at one.
     point: Option<PointDerivatives>,
 }
@@ -131,7 +137,7 @@ struct PointDerivatives {
     /// The parameters holding q*, in the coordinates' order.
     names: Vec<String>,
     /// Per q*_i, per kind of [`KINDS`]: the nonzero `(i, j, ∂entry/∂q*_i)`.
-    shifts: Vec<[Vec<(usize, usize, Expr)>; 5]>,
+    shifts: Vec<[Vec<(usize, usize, Expr)>; 6]>,
     /// Per parameter: the nonzero `(i, ∂G_i/∂p)` of the whole model's G at q*.
     load: Vec<Vec<(usize, Expr)>>,
     /// The whole model's K at q*, ∂G/∂q*.
@@ -153,12 +159,14 @@ pub struct SystemDerivative {
     pub e0: DMatrix<f64>,
     /// ∂E1/∂p.
     pub e1: DMatrix<f64>,
+    /// ∂E2/∂p (zero without base motion).
+    pub e2: DMatrix<f64>,
 }
 
 impl SystemDerivative {
     /// Whether every derivative is zero (p does not enter A, B or D).
     pub fn is_zero(&self) -> bool {
-        [&self.m, &self.c, &self.k, &self.e0, &self.e1]
+        [&self.m, &self.c, &self.k, &self.e0, &self.e1, &self.e2]
             .iter()
             .all(|x| x.iter().all(|v| *v == 0.0))
     }
@@ -173,6 +181,8 @@ pub struct StateSpaceDerivative {
     pub b: DMatrix<f64>,
     /// ∂D/∂p.
     pub d: DMatrix<f64>,
+    /// ∂D1/∂p (zero without base motion).
+    pub d1: DMatrix<f64>,
 }
 
 fn entry_list(m: &ExprMatrix, p: &Symbol) -> Vec<(usize, usize, Expr)> {
@@ -317,7 +327,7 @@ impl ParameterDerivatives {
 
     /// The entries `list` (of parameter or shift `parameter`) evaluated at `values`.
     fn evaluate_list(
-        list: &[Vec<(usize, usize, Expr)>; 5],
+        list: &[Vec<(usize, usize, Expr)>; 6],
         parameter: &str,
         values: &ParamValues,
         labels: &dyn Fn(MatrixKind, usize, usize) -> String,
@@ -391,7 +401,7 @@ impl ParameterDerivatives {
         through_point: Option<&ThroughPoint>,
     ) -> Result<SystemDerivative, SensitivityError> {
         let parameter = &self.parameters[index];
-        let mut out: [DMatrix<f64>; 5] = self.shapes.map(|(r, c)| DMatrix::zeros(r, c));
+        let mut out: [DMatrix<f64>; 6] = self.shapes.map(|(r, c)| DMatrix::zeros(r, c));
         let partial = Self::evaluate_list(&self.entries[index], parameter, values, labels)?;
         for (k, list) in partial.iter().enumerate() {
             for (i, j, x) in list {
@@ -409,7 +419,7 @@ impl ParameterDerivatives {
                 }
             }
         }
-        let [m, c, k, e0, e1] = out;
+        let [m, c, k, e0, e1, e2] = out;
         Ok(SystemDerivative {
             parameter: parameter.clone(),
             m,
@@ -417,6 +427,7 @@ impl ParameterDerivatives {
             k,
             e0,
             e1,
+            e2,
         })
     }
 }
@@ -442,16 +453,39 @@ pub fn state_space_derivative(
         .copy_from(&(-d_minv(&sys.k, &d.k)));
     a.view_mut((n, n), (n, n))
         .copy_from(&(-d_minv(&sys.c, &d.c)));
-    let f = chol.solve(&sys.e1);
-    let df = d_minv(&sys.e1, &d.e1);
-    let x = &sys.e0 - &sys.c * &f;
-    let dx = &d.e0 - &d.c * &f - &sys.c * &df;
+    // Base motion: E0 and E1 of w = q − P u, and their derivatives (module docs).
+    let shifted = crate::numeric::has_entries(&sys.e2).then(|| {
+        let (p, dp) = (chol.solve(&sys.e2), d_minv(&sys.e2, &d.e2));
+        let e0 = &sys.e0 - &sys.k * &p;
+        let de0 = &d.e0 - &d.k * &p - &sys.k * &dp;
+        let e1 = &sys.e1 - &sys.c * &p;
+        let de1 = &d.e1 - &d.c * &p - &sys.c * &dp;
+        ([e0, de0, e1, de1], dp)
+    });
+    let [e0, de0, e1, de1] = match &shifted {
+        Some((e, _)) => [&e[0], &e[1], &e[2], &e[3]],
+        None => [&sys.e0, &d.e0, &sys.e1, &d.e1],
+    };
+    let f = chol.solve(e1);
+    let df = d_minv(e1, de1);
+    let x = e0 - &sys.c * &f;
+    let dx = de0 - &d.c * &f - &sys.c * &df;
     let mut b = DMatrix::zeros(2 * n, m);
     b.view_mut((0, 0), (n, m)).copy_from(&df);
     b.view_mut((n, 0), (n, m)).copy_from(&d_minv(&x, &dx));
     let mut dd = DMatrix::zeros(2 * n, m);
     dd.view_mut((n, 0), (n, m)).copy_from(&df);
-    Ok(StateSpaceDerivative { a, b, d: dd })
+    let mut dd1 = DMatrix::zeros(2 * n, m);
+    if let Some((_, dp)) = &shifted {
+        dd.view_mut((0, 0), (n, m)).copy_from(dp);
+        dd1.view_mut((n, 0), (n, m)).copy_from(dp);
+    }
+    Ok(StateSpaceDerivative {
+        a,
+        b,
+        d: dd,
+        d1: dd1,
+    })
 }
 
 /// One eigenvalue with its right eigenvector v and the conjugate w̄ of its left one

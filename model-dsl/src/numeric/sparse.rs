@@ -9,6 +9,9 @@
 //!     [ −M⁻¹K  −M⁻¹C  ]         [ M⁻¹(E0 − C M⁻¹E1) ]
 //! ```
 //!
+//! (with base motion, E0 and E1 of w = q − M⁻¹E2 u and the feedthroughs D and D₁ of
+//! [`crate::numeric`]'s module docs).
+//!
 //! and so are the operations, to give the same numbers bit for bit:
 //! - up to 100 coordinates (`SMALL_MASS` of `numeric.rs`) the dense path itself is run
 //!   (nalgebra's Cholesky, whose rounding the snapshots pin), and its result is stored by
@@ -159,6 +162,7 @@ impl LinearSystem<SparseMatrix> {
             MatrixKind::K => self.k.get(i, j),
             MatrixKind::E0 => self.e0.get(i, j),
             MatrixKind::E1 => self.e1.get(i, j),
+            MatrixKind::E2 => self.e2.get(i, j),
             MatrixKind::G => self.g[i],
         }
     }
@@ -171,6 +175,7 @@ impl LinearSystem<SparseMatrix> {
             MatrixKind::K => Some(&self.k),
             MatrixKind::E0 => Some(&self.e0),
             MatrixKind::E1 => Some(&self.e1),
+            MatrixKind::E2 => Some(&self.e2),
             MatrixKind::G => None,
         }
     }
@@ -185,6 +190,7 @@ impl LinearSystem<SparseMatrix> {
             k: self.k.to_dense(),
             e0: self.e0.to_dense(),
             e1: self.e1.to_dense(),
+            e2: self.e2.to_dense(),
             g: self.g.clone(),
         }
     }
@@ -229,15 +235,26 @@ impl LinearSystem<SparseMatrix> {
                 Ok(())
             })?;
         }
-        let e1 = self.e1.to_dense();
+        // Base motion: E0 and E1 of w = q − P u (`crate::numeric`'s module docs).
+        let (mut e0, mut e1) = (self.e0.to_dense(), self.e1.to_dense());
+        let p = (self.e2.nnz() > 0).then(|| chol.solve(&self.e2.to_dense()));
+        if let Some(p) = &p {
+            e0 -= self.k.mul_dense(p);
+            e1 -= self.c.mul_dense(p);
+        }
         let minv_e1 = chol.solve(&e1);
-        let minv_e0_eff = chol.solve(&(self.e0.to_dense() - self.c.mul_dense(&minv_e1)));
+        let minv_e0_eff = chol.solve(&(e0 - self.c.mul_dense(&minv_e1)));
         let mut b = DMatrix::zeros(2 * n, m);
         b.view_mut((0, 0), (n, m)).copy_from(&minv_e1);
         b.view_mut((n, 0), (n, m)).copy_from(&minv_e0_eff);
         let mut d = DMatrix::zeros(2 * n, m);
         d.view_mut((n, 0), (n, m)).copy_from(&minv_e1);
-        for (matrix, x) in [("B", &b), ("D", &d)] {
+        let mut d1 = DMatrix::zeros(2 * n, m);
+        if let Some(p) = &p {
+            d.view_mut((0, 0), (n, m)).copy_from(p);
+            d1.view_mut((n, 0), (n, m)).copy_from(p);
+        }
+        for (matrix, x) in [("B", &b), ("D", &d), ("D1", &d1)] {
             if let Some(at) = first_not_finite(x) {
                 return Err(not_finite(matrix, at, &self.inputs));
             }
@@ -249,6 +266,7 @@ impl LinearSystem<SparseMatrix> {
             b: SparseMatrix::from_dense(b.as_view()),
             c: SparseMatrix::identity(2 * n),
             d: SparseMatrix::from_dense(d.as_view()),
+            d1: SparseMatrix::from_dense(d1.as_view()),
         })
     }
 }
@@ -296,6 +314,7 @@ impl StateSpace<SparseMatrix> {
             b: self.b.to_dense(),
             c: self.c.to_dense(),
             d: self.d.to_dense(),
+            d1: self.d1.to_dense(),
         }
     }
 }
@@ -311,6 +330,7 @@ impl StateSpace {
             b: sparse(&self.b),
             c: sparse(&self.c),
             d: sparse(&self.d),
+            d1: sparse(&self.d1),
         }
     }
 }
@@ -327,6 +347,7 @@ impl LinearSystem {
             k: sparse(&self.k),
             e0: sparse(&self.e0),
             e1: sparse(&self.e1),
+            e2: sparse(&self.e2),
             g: self.g.clone(),
         }
     }

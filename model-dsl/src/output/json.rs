@@ -13,6 +13,8 @@
 //!   "matrices": {                             the matrix table's symbols
 //!     "C" | "E0" | "E1" | "K" | "M": {"numeric": [[…]], "symbolic": [["…"]],
 //!                                      "units": [["N/m" | null]]},          rows × cols
+//!     "E2": {…},                                  as E0; only with base motion (added in
+//!                                                 issue 23: T holds an input's rate)
 //!     "G": {"numeric": […], "symbolic": ["…"], "units": ["N" | null]}    flat (n)
 //!   },
 //!   "model": {                                what the model declares (added in issue 7)
@@ -23,7 +25,8 @@
 //!   },
 //!   "operating_point": {"z1": -0.12, …},      only with `--equilibrium`: q* (added in issue 9)
 //!   "parameters": {"m1": 1370.0, …},          the values the numbers were computed at
-//!   "state_space": {"A", "B", "C", "D"},      row arrays (x = [q ; q̇ − M⁻¹E1 u])
+//!   "state_space": {"A", "B", "C", "D"},      row arrays (x = [q ; q̇ − M⁻¹E1 u]);
+//!                  {"D1"}                     only with base motion: y = C x + D u + D1 u̇
 //!   "states": ["z1", …, "dot(z1)", …],        names of x and y (2n)
 //!   "sensitivities": [                        only with `--sensitivities` (issue 9)
 //!     {"eigenvalue": {"im", "re"}, "parameter": "kwf",
@@ -31,6 +34,14 @@
 //!   ]                                         null for a repeated eigenvalue
 //! }
 //! ```
+//!
+//! **Base motion (added in issue 23).** A model whose kinetic energy holds an input's
+//! rate has `matrices.E2` (`M q̈ + C q̇ + K q + G = E0 u + E1 u̇ + E2 ü`) and
+//! `state_space.D1`; its state is x = [q − P u ; q̇ − P u̇ − F u] with P = M⁻¹E2 and
+//! F = M⁻¹(E1 − C P), and the outputs y = [q ; q̇] = C x + D u + D1 u̇ with D = [P ; F],
+//! D1 = [0 ; P] (`crate::numeric`'s module docs). Without base motion neither key is
+//! written, and the document is byte for byte what it was before E2 existed; a reader
+//! takes a missing `E2` as zero.
 //!
 //! **Large models (added in issue 11).** The dense keys above are written only for models
 //! of at most [`DENSE_LIMIT`] coordinates. Above it, each of `M`, `C`, `K`, `E0`, `E1`
@@ -168,6 +179,9 @@ pub struct SparseStateSpaceJson {
     /// Feedthrough matrix.
     #[serde(rename = "D")]
     pub d: SparseJson,
+    /// Feedthrough of the input rates: only with base motion.
+    #[serde(rename = "D1", default, skip_serializing_if = "Option::is_none")]
+    pub d1: Option<SparseJson>,
 }
 
 /// A vector (G), written flat.
@@ -195,6 +209,9 @@ pub struct MatricesJson {
     /// Input damping matrix.
     #[serde(rename = "E1")]
     pub e1: MatrixJson,
+    /// Input mass matrix: only with base motion (module docs).
+    #[serde(rename = "E2", default, skip_serializing_if = "Option::is_none")]
+    pub e2: Option<MatrixJson>,
     /// Static load.
     #[serde(rename = "G")]
     pub g: VectorJson,
@@ -221,6 +238,9 @@ pub struct StateSpaceJson {
     /// Feedthrough matrix (2n × m).
     #[serde(rename = "D", default, skip_serializing_if = "Vec::is_empty")]
     pub d: Vec<Vec<f64>>,
+    /// Feedthrough of the input rates (2n × m): only with base motion (module docs).
+    #[serde(rename = "D1", default, skip_serializing_if = "Vec::is_empty")]
+    pub d1: Vec<Vec<f64>>,
     /// The four matrices of a large model, by their nonzero entries (instead of the rows).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sparse: Option<SparseStateSpaceJson>,
@@ -361,12 +381,16 @@ impl MatricesJson {
                 units: None,
             }
         };
+        // E2 only with base motion: otherwise the document is what it was before E2.
+        let base_motion =
+            sys.e2.nnz() > 0 || der.is_some_and(|(l, _)| l.input_mass.nnz() > 0);
         // G is one column: written flat, always dense.
         let g = dense(MatrixKind::G, sys.g.iter().map(|x| vec![num(*x)]).collect());
         MatricesJson {
             c: matrix(MatrixKind::C),
             e0: matrix(MatrixKind::E0),
             e1: matrix(MatrixKind::E1),
+            e2: base_motion.then(|| matrix(MatrixKind::E2)),
             g: VectorJson {
                 numeric: g.numeric.into_iter().flatten().collect(),
                 symbolic: g.symbolic.map(|s| s.into_iter().flatten().collect()),
@@ -385,12 +409,13 @@ impl MatricesJson {
             MatrixKind::K => self.k.sparse.as_ref(),
             MatrixKind::E0 => self.e0.sparse.as_ref(),
             MatrixKind::E1 => self.e1.sparse.as_ref(),
+            MatrixKind::E2 => self.e2.as_ref().and_then(|e2| e2.sparse.as_ref()),
             MatrixKind::G => None,
         }
     }
 
     /// The numeric rows of `kind` (G as one column); empty for a matrix in the sparse
-    /// form (see [`MatricesJson::sparse`]).
+    /// form (see [`MatricesJson::sparse`]) and for E2 when absent.
     pub(crate) fn numeric(&self, kind: MatrixKind) -> Vec<Vec<f64>> {
         match kind {
             MatrixKind::M => self.m.numeric.clone(),
@@ -398,6 +423,7 @@ impl MatricesJson {
             MatrixKind::K => self.k.numeric.clone(),
             MatrixKind::E0 => self.e0.numeric.clone(),
             MatrixKind::E1 => self.e1.numeric.clone(),
+            MatrixKind::E2 => self.e2.as_ref().map_or_else(Vec::new, |e2| e2.numeric.clone()),
             MatrixKind::G => self.g.numeric.iter().map(|x| vec![*x]).collect(),
         }
     }
@@ -455,11 +481,13 @@ fn state_space(ss: &StateSpace<SparseMatrix>) -> StateSpaceJson {
             b: Vec::new(),
             c: Vec::new(),
             d: Vec::new(),
+            d1: Vec::new(),
             sparse: Some(SparseStateSpaceJson {
                 a: sparse(&ss.a),
                 b: sparse(&ss.b),
                 c: sparse(&ss.c),
                 d: sparse(&ss.d),
+                d1: (ss.d1.nnz() > 0).then(|| sparse(&ss.d1)),
             }),
         };
     }
@@ -469,6 +497,11 @@ fn state_space(ss: &StateSpace<SparseMatrix>) -> StateSpaceJson {
         b: rows(&ss.b),
         c: rows(&ss.c),
         d: rows(&ss.d),
+        d1: if ss.d1.nnz() > 0 {
+            rows(&ss.d1)
+        } else {
+            Vec::new()
+        },
         sparse: None,
     }
 }
@@ -485,7 +518,13 @@ impl StateSpaceJson {
             for ((symbol, cols), part) in shapes.into_iter().zip(parts) {
                 part.check_shape(&format!("state_space.sparse.{symbol}"), 2 * n, cols)?;
             }
+            if let Some(d1) = &sparse.d1 {
+                d1.check_shape("state_space.sparse.D1", 2 * n, m)?;
+            }
             return Ok(());
+        }
+        if !self.d1.is_empty() {
+            check_rows(&self.d1, "state_space.D1", 2 * n, m)?;
         }
         let parts = [&self.a, &self.b, &self.c, &self.d];
         for ((symbol, cols), rows) in shapes.into_iter().zip(parts) {
@@ -698,6 +737,9 @@ impl DeriveJson {
         let get = |kind: MatrixKind| {
             let spec = kind.spec();
             let (rows, cols) = (spec.rows.size(n, m), spec.cols.size(n, m));
+            if kind == MatrixKind::E2 && self.matrices.e2.is_none() {
+                return Ok(DMatrix::zeros(rows, cols));
+            }
             if let Some(sparse) = self.matrices.sparse(kind) {
                 return sparse.to_dense(&format!("matrices.{}.sparse", spec.symbol), rows, cols);
             }
@@ -714,6 +756,7 @@ impl DeriveJson {
             k: get(MatrixKind::K)?,
             e0: get(MatrixKind::E0)?,
             e1: get(MatrixKind::E1)?,
+            e2: get(MatrixKind::E2)?,
             g: DVector::from_column_slice(g.as_slice()),
         })
     }

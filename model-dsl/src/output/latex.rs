@@ -5,7 +5,7 @@ use super::text::equation_sides;
 use super::{Report, Spectrum, capitalized, display, modal};
 use crate::expr::print::{latex, latex_symbol};
 use crate::expr::{Expr, Node, Symbol};
-use crate::matrices::{ExprMatrix, MATRICES};
+use crate::matrices::ExprMatrix;
 use crate::number_style::Style::{Fixed, Signed};
 use std::fmt::Write;
 
@@ -92,7 +92,7 @@ pub(super) fn render(r: &Report) -> String {
         vec(q),
         vec(u)
     );
-    for spec in &MATRICES {
+    for spec in r.specs() {
         let _ = write!(o, "\n% {}\n\\[\n{} = ", spec.title, spec.latex);
         bmatrix(&mut o, r.der.lin.matrix(spec.kind));
         o.push_str("\n\\]\n");

@@ -4,7 +4,7 @@
 use super::text::{equation_sides, join_terms};
 use super::{Report, Spectrum, capitalized, count, fmt_parameter, fmt_value, modal, verdict};
 use crate::embed;
-use crate::matrices::{MATRICES, equation_ascii};
+use crate::matrices::equation_ascii;
 use crate::number_style::Style::Fixed;
 use std::fmt::Write;
 
@@ -55,7 +55,7 @@ pub(super) fn render(r: &Report) -> String {
     let _ = writeln!(
         o,
         "\n## Equations of motion\n\n`{}`\n\n```text",
-        equation_ascii()
+        equation_ascii(r.base_motion())
     );
     for i in 0..m.coords.len() {
         let (lhs, rhs) = equation_sides(r, i);
@@ -68,7 +68,7 @@ pub(super) fn render(r: &Report) -> String {
         );
     }
     let _ = writeln!(o, "```");
-    for spec in &MATRICES {
+    for spec in r.specs() {
         let mat = r.der.lin.matrix(spec.kind);
         let _ = if spec.is_vector() {
             writeln!(o, "\n## {} `{}`", spec.title, spec.symbol)

@@ -22,7 +22,7 @@ use super::code::{
 };
 use crate::diagnostic::Error;
 use crate::expr::print::matlab;
-use crate::matrices::{MATRICES, MatrixSpec, equation_ascii};
+use crate::matrices::{MatrixSpec, equation_ascii};
 use crate::number_style::Style;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -132,7 +132,7 @@ fn header(report: &Report) -> String {
          % Edit the parameters and run the script again: every matrix below is built from them.\n\
          % Runs unchanged in MATLAB (Control System Toolbox) and in GNU Octave (package control).\n\
          if exist('OCTAVE_VERSION', 'builtin')\n  pkg load control;\nend\n",
-        equation_ascii()
+        equation_ascii(report.base_motion())
     );
     out
 }
@@ -313,7 +313,7 @@ fn equations_of_motion(report: &Report, vars: &BTreeMap<String, String>, out: &m
         names(model.inputs.iter().map(|u| u.name.as_str()).collect()),
     );
     let (n, m) = (model.coords.len(), model.inputs.len());
-    for spec in &MATRICES {
+    for spec in report.specs() {
         let rows = spec.rows.size(n, m);
         let cols = spec.cols.size(n, m);
         let _ = writeln!(out, "% {}", describe(spec));
@@ -361,6 +361,9 @@ fn state_space(report: &Report, out: &mut String) {
             .collect::<Vec<_>>()
             .join(", ")
     };
+    if report.base_motion() {
+        return base_motion_state_space(report, out, &quoted);
+    }
     let _ = write!(
         out,
         "\n%% State space: x = [q; q' - M\\E1 u], y = [q; q']\n\
@@ -369,6 +372,35 @@ fn state_space(report: &Report, out: &mut String) {
          B = [eom.M \\ eom.E1; eom.M \\ (eom.E0 - eom.C * (eom.M \\ eom.E1))];\n\
          C = eye({n2});\n\
          D = [zeros({n}, {m}); eom.M \\ eom.E1];\n\
+         state_names = {{{states}}};\n\
+         input_names = {{{inputs}}};\n\
+         output_names = state_names;\n\
+         sys = ss(A, B, C, D, 'StateName', state_names, 'InputName', input_names, \
+         'OutputName', output_names);\n",
+        n2 = 2 * n,
+        m = report.der.model.inputs.len(),
+        states = quoted(&report.ss.states),
+        inputs = quoted(&report.ss.inputs),
+    );
+}
+
+/// The state space of a model with base motion (`crate::numeric`'s module docs): x =
+/// [q - P u; q' - P u' - F u], and `sys`'s outputs y - D1 u'.
+fn base_motion_state_space(report: &Report, out: &mut String, quoted: &dyn Fn(&[String]) -> String) {
+    let n = report.der.model.coords.len();
+    let _ = write!(
+        out,
+        "\n%% State space: x = [q - P u; q' - P u' - F u], y = [q; q'] = C x + D u + D1 u'\n\
+         % (the same construction as symdyn's: base motion, P = M\\E2, and F = M\\(E1 - C P);\n\
+         % u' and u'' never enter the state. sys = ss(A, B, C, D) outputs y - D1 u': add D1 u'\n\
+         % for the physical rates q')\n\
+         P = eom.M \\ eom.E2;\n\
+         F = eom.M \\ (eom.E1 - eom.C * P);\n\
+         A = [zeros({n}), eye({n}); -(eom.M \\ eom.K), -(eom.M \\ eom.C)];\n\
+         B = [F; eom.M \\ (eom.E0 - eom.K * P - eom.C * F)];\n\
+         C = eye({n2});\n\
+         D = [P; F];\n\
+         D1 = [zeros({n}, {m}); P];\n\
          state_names = {{{states}}};\n\
          input_names = {{{inputs}}};\n\
          output_names = state_names;\n\

@@ -49,7 +49,7 @@ pub(crate) struct Report<'a> {
     pub der: &'a Derivation,
     /// Every parameter's value (defaults with the overrides applied).
     pub values: ParamValues,
-    /// The numeric M, C, K, E0, E1, G at `values`, by their entries: no printer needs a
+    /// The numeric M, C, K, E0, E1, E2, G at `values`, by their entries: no printer needs a
     /// dense n×n matrix ([`crate::numeric::sparse`]).
     pub sys: LinearSystem<SparseMatrix>,
     /// The state-space form of `sys`, by entries.
@@ -164,6 +164,17 @@ impl<'a> Report<'a> {
             .map_err(|e| Error::message(format!("eigenvalue sensitivities: {e}")))?;
         self.sensitivities = Some(s);
         Ok(self)
+    }
+
+    /// Whether the model has base motion (E2 has a nonzero entry).
+    fn base_motion(&self) -> bool {
+        self.der.lin.base_motion()
+    }
+
+    /// The rows of the matrix table this report shows, in table order: every matrix but
+    /// an [optional](MatrixSpec::optional) one that is zero (E2 without base motion).
+    fn specs(&self) -> impl Iterator<Item = &'static MatrixSpec> + '_ {
+        self.der.lin.shown()
     }
 
     /// The nonzero entries of a matrix as `(label, display form, value)`, e.g.

@@ -21,7 +21,7 @@ use super::code::{Entry, Equilibrium, Language, check, entries, equilibrium, var
 use super::matlab::describe;
 use crate::diagnostic::Error;
 use crate::expr::print::python;
-use crate::matrices::{MATRICES, equation_ascii};
+use crate::matrices::equation_ascii;
 use crate::number_style::Style;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -110,7 +110,7 @@ pub(crate) fn render(report: &Report) -> Result<String, Error> {
     }
     values(eq.is_some(), &mut out);
     build(report, &vars, &mut out);
-    footer(&mut out);
+    footer(&mut out, report.base_motion());
     Ok(out)
 }
 
@@ -136,8 +136,15 @@ fn header(report: &Report, at_equilibrium: bool) -> String {
          y = [q; q']: C is the output matrix, the damping matrix is eom.C. The module's\n\
          `eom`, `A`, `B`, `C`, `D` are `build()`. `state_space(**params)` returns a\n\
          python-control StateSpace (package `control`).\n",
-        equation_ascii()
+        equation_ascii(report.base_motion())
     );
+    if report.base_motion() {
+        out.push_str(
+            "\nBase motion (E2, eom.E2 multiplies u''): the state is x = [q - P u; q' - P u' - F u]\n\
+             with P = M^-1 E2, F = M^-1 (E1 - C P), and y = [q; q'] = C x + D u + D1 u'. The\n\
+             namespace also holds D1; `state_space()` leaves it out (its outputs are y - D1 u').\n",
+        );
+    }
     if at_equilibrium {
         out.push_str(EQUILIBRIUM_DOC);
     }
@@ -398,7 +405,7 @@ fn build(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
     );
     bind_parameters(report, vars, out);
     out.push_str("    eom = SimpleNamespace()\n");
-    for spec in &MATRICES {
+    for spec in report.specs() {
         let shape = if spec.is_vector() {
             format!("{}", spec.rows.size(n, m))
         } else {
@@ -426,6 +433,24 @@ fn build(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
             );
         }
     }
+    if report.base_motion() {
+        base_motion_state_space(n, m, out);
+    } else {
+        state_space(n, m, out);
+    }
+    let d1 = if report.base_motion() { ", D1=D1" } else { "" };
+    let _ = if report.der.operating_point.is_some() {
+        writeln!(
+            out,
+            "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D{d1}, equilibrium={{k: p[k] for k in EQUILIBRIUM}})"
+        )
+    } else {
+        writeln!(out, "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D{d1})")
+    };
+}
+
+/// The state space without base motion, in `build`.
+fn state_space(n: usize, m: usize, out: &mut String) {
     let _ = write!(
         out,
         "    # State space, built as symdyn builds it (the terrain rate enters through E1).\n\
@@ -437,14 +462,28 @@ fn build(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
          \x20   C = np.eye(2 * n)\n\
          \x20   D = np.vstack([np.zeros((n, {m})), minv_e1])\n"
     );
-    out.push_str(if report.der.operating_point.is_some() {
-        "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D, equilibrium={k: p[k] for k in EQUILIBRIUM})\n"
-    } else {
-        "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D)\n"
-    });
 }
 
-fn footer(out: &mut String) {
+/// The state space with base motion (`crate::numeric`'s module docs), in `build`: D1 is
+/// the feedthrough of u', which `state_space()`'s python-control system leaves out.
+fn base_motion_state_space(n: usize, m: usize, out: &mut String) {
+    let _ = write!(
+        out,
+        "    # State space, built as symdyn builds it: base motion, x = [q - P u; q' - P u' - F u]\n\
+         \x20   # with P = M^-1 E2 and F = M^-1 (E1 - C P); y = [q; q'] = C x + D u + D1 u'.\n\
+         \x20   def solve(rhs):\n        return np.linalg.solve(eom.M, rhs)\n\n\
+         \x20   n = {n}\n\
+         \x20   P = solve(eom.E2)\n\
+         \x20   F = solve(eom.E1 - eom.C @ P)\n\
+         \x20   A = np.block([[np.zeros((n, n)), np.eye(n)], [-solve(eom.K), -solve(eom.C)]])\n\
+         \x20   B = np.vstack([F, solve(eom.E0 - eom.K @ P - eom.C @ F)])\n\
+         \x20   C = np.eye(2 * n)\n\
+         \x20   D = np.vstack([P, F])\n\
+         \x20   D1 = np.vstack([np.zeros((n, {m})), P])\n"
+    );
+}
+
+fn footer(out: &mut String, base_motion: bool) {
     out.push_str(
         "\n\ndef state_space(**params):\n\
          \x20   \"\"\"A python-control StateSpace at these parameters (needs the package `control`).\"\"\"\n\
@@ -453,4 +492,7 @@ fn footer(out: &mut String) {
          \x20   return control.ss(s.A, s.B, s.C, s.D, states=list(STATES), inputs=list(INPUTS), outputs=list(OUTPUTS))\n\
          \n\n_default = build()\neom, A, B, C, D = _default.eom, _default.A, _default.B, _default.C, _default.D\n",
     );
+    if base_motion {
+        out.push_str("D1 = _default.D1\n");
+    }
 }

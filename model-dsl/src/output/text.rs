@@ -4,7 +4,7 @@ use super::{
     Report, Spectrum, count, fmt_parameter, fmt_value, modal, needs_parens, row_terms, verdict,
 };
 use crate::expr::{Expr, Symbol};
-use crate::matrices::{MATRICES, Side, equation_ascii};
+use crate::matrices::{Side, equation_ascii};
 use crate::number_style::Style::{Fixed, Signed};
 use std::fmt::Write;
 
@@ -43,12 +43,13 @@ pub(super) fn join_terms(terms: &[(Expr, Option<Symbol>)]) -> String {
 /// `coefficient * variable` terms of one side of an equation (no variable: a constant).
 pub(super) type Terms = Vec<(Expr, Option<Symbol>)>;
 
-/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`, as
+/// The two sides of each coordinate's equation, `M q̈ + C q̇ + K q + G = E0 u + E1 u̇
+/// (+ E2 ü)`, as
 /// terms in the order of the matrix table (G's term has no variable).
 pub(super) fn equation_sides(r: &Report, i: usize) -> (Terms, Terms) {
     let (model, lin) = (&r.der.model, &r.der.lin);
     let (mut lhs, mut rhs) = (Vec::new(), Vec::new());
-    for spec in &MATRICES {
+    for spec in r.specs() {
         let terms = row_terms(lin.matrix(spec.kind), i, |j| spec.operand.symbol(model, j));
         match spec.side {
             Side::Left => lhs.extend(terms),
@@ -110,7 +111,7 @@ pub(super) fn render(r: &Report) -> String {
             crate::embed::one_line(&u.doc)
         );
     }
-    let _ = writeln!(o, "\nEquations of motion  ({})", equation_ascii());
+    let _ = writeln!(o, "\nEquations of motion  ({})", equation_ascii(r.base_motion()));
     for i in 0..m.coords.len() {
         let (lhs, rhs) = equation_sides(r, i);
         let _ = writeln!(
@@ -121,7 +122,7 @@ pub(super) fn render(r: &Report) -> String {
             join_terms(&rhs)
         );
     }
-    for spec in &MATRICES {
+    for spec in r.specs() {
         let mat = r.der.lin.matrix(spec.kind);
         let _ = if spec.is_vector() {
             writeln!(
@@ -150,25 +151,7 @@ pub(super) fn render(r: &Report) -> String {
             let _ = writeln!(o, "  {label} = {e}    (= {}{unit})", fmt_value(value));
         }
     }
-    let _ = writeln!(
-        o,
-        "\nState space  x = [q ; q' - M^-1 E1 u], y = [q ; q'] = C x + D u"
-    );
-    let ss = &r.ss;
-    let _ = writeln!(
-        o,
-        "  A {}x{} ({} nonzero), B {}x{} ({} nonzero), C = I{}, D {}x{} ({} nonzero)",
-        ss.a.nrows(),
-        ss.a.ncols(),
-        ss.a.nnz(),
-        ss.b.nrows(),
-        ss.b.ncols(),
-        ss.b.nnz(),
-        ss.c.nrows(),
-        ss.d.nrows(),
-        ss.d.ncols(),
-        ss.d.nnz()
-    );
+    state_space(&mut o, r);
     eigenvalues(&mut o, &r.spectrum);
     let _ = writeln!(o, "\nParameter values");
     for p in &m.params {
@@ -182,6 +165,49 @@ pub(super) fn render(r: &Report) -> String {
     }
     super::sensitivity::text(&mut o, r);
     o
+}
+
+/// The state space's construction and the sizes of its matrices (with base motion, the
+/// shift w = q − M⁻¹E2 u and the feedthrough D1 of u').
+fn state_space(o: &mut String, r: &Report) {
+    let ss = &r.ss;
+    let base_motion = r.base_motion();
+    let _ = if base_motion {
+        writeln!(
+            o,
+            "\nState space  x = [q - P u ; q' - P u' - F u], P = M^-1 E2, F = M^-1 (E1 - C P), \
+             y = [q ; q'] = C x + D u + D1 u'"
+        )
+    } else {
+        writeln!(
+            o,
+            "\nState space  x = [q ; q' - M^-1 E1 u], y = [q ; q'] = C x + D u"
+        )
+    };
+    let _ = write!(
+        o,
+        "  A {}x{} ({} nonzero), B {}x{} ({} nonzero), C = I{}, D {}x{} ({} nonzero)",
+        ss.a.nrows(),
+        ss.a.ncols(),
+        ss.a.nnz(),
+        ss.b.nrows(),
+        ss.b.ncols(),
+        ss.b.nnz(),
+        ss.c.nrows(),
+        ss.d.nrows(),
+        ss.d.ncols(),
+        ss.d.nnz()
+    );
+    if base_motion {
+        let _ = write!(
+            o,
+            ", D1 {}x{} ({} nonzero)",
+            ss.d1.nrows(),
+            ss.d1.ncols(),
+            ss.d1.nnz()
+        );
+    }
+    let _ = writeln!(o);
 }
 
 /// The eigenvalue table with the verdict, or the line that says they are omitted.

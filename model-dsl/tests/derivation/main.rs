@@ -5,6 +5,7 @@
 #[path = "../../../tests/support/chain.rs"]
 mod chain;
 
+mod base_motion;
 mod eigen;
 mod modal;
 mod planter_entries;

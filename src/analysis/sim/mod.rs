@@ -147,6 +147,43 @@ pub enum Outputs<'a> {
     Rows(&'a [usize]),
 }
 
+/// The feedthrough of the input rates of a model with base motion: the rows of D1 that
+/// `outputs` selects, or `None` when D1 is zero (no model without base motion pays for
+/// it, and its outputs are the same bytes). The simulation's state needs no input rate
+/// (`model_dsl::numeric`); the physical rates q̇ among the outputs do: y = C x + D u + D1 u̇.
+pub fn rate_feedthrough(ss: &StateSpace, outputs: Outputs) -> Option<DMatrix<f64>> {
+    if ss.d1.iter().all(|x| *x == 0.0) {
+        return None;
+    }
+    Some(match outputs {
+        Outputs::All => ss.d1.clone(),
+        Outputs::Rows(rows) => ss.d1.select_rows(rows),
+    })
+}
+
+/// A block of outputs (`len × p`, row-major, from sample `*next` on) with D1 u̇ added
+/// ([`rate_feedthrough`]; `udot` is `steps × m`, row-major); `*next` moves past the block.
+/// Without D1 the block itself.
+pub fn with_rates<'b>(
+    d1: Option<&DMatrix<f64>>,
+    udot: &[f64],
+    next: &mut usize,
+    block: &'b [f64],
+) -> std::borrow::Cow<'b, [f64]> {
+    let Some(d1) = d1 else {
+        return std::borrow::Cow::Borrowed(block);
+    };
+    let (p, m) = (d1.nrows(), d1.ncols());
+    let mut out = block.to_vec();
+    for (row, y) in out.chunks_mut(p.max(1)).enumerate() {
+        let k = *next + row;
+        let rates = DVectorView::from_slice(&udot[k * m..(k + 1) * m], m);
+        DVectorViewMut::from_slice(y, p).gemv(1.0, d1, &rates, 1.0);
+    }
+    *next += block.len() / p.max(1);
+    std::borrow::Cow::Owned(out)
+}
+
 /// The blocks a simulation hands its sink, gathered into one `steps × p` vector.
 fn gathered(steps: usize, p: usize, run: impl FnOnce(&mut dyn FnMut(&[f64]))) -> Vec<f64> {
     let mut y = Vec::with_capacity(steps * p);
@@ -268,6 +305,7 @@ pub(crate) mod tests {
             b: DMatrix::from_row_slice(2, 1, &[0.0, w * w]),
             c: DMatrix::identity(2, 2),
             d: DMatrix::zeros(2, 1),
+            d1: DMatrix::zeros(2, 1),
         }
     }
 
