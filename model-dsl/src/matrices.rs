@@ -486,9 +486,7 @@ impl ModelUnits {
             Operand::Coordinate => known(self.coords.get(j))?,
             Operand::Input => known(self.inputs.get(j))?,
             Operand::InputRate => known(self.inputs.get(j))?.div(&s),
-            Operand::InputAcceleration => {
-                known(self.inputs.get(j))?.div(&s.mul(&s)).without_rad()
-            }
+            Operand::InputAcceleration => known(self.inputs.get(j))?.div(&s.mul(&s)).without_rad(),
             Operand::One => Dim::one(),
         };
         Some(row.div(&column))
@@ -569,7 +567,10 @@ mod tests {
     #[test]
     #[cfg(feature = "numeric")]
     fn the_equation_reads_as_in_the_printers() {
-        assert_eq!(equation_ascii(false), "M q'' + C q' + K q + G = E0 u + E1 u'");
+        assert_eq!(
+            equation_ascii(false),
+            "M q'' + C q' + K q + G = E0 u + E1 u'"
+        );
         assert_eq!(
             equation_ascii(true),
             "M q'' + C q' + K q + G = E0 u + E1 u' + E2 u''"

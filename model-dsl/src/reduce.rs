@@ -7,7 +7,7 @@
 //! on a frozen coordinate then acts on nothing).
 //!
 //! For the linearization at the operating point this is exact and the same as deleting
-//! the frozen rows and columns of M, C, K, E0, E1 and G: every entry is a derivative at
+//! the frozen rows and columns of M, C, K, E0, E1, E2 and G: every entry is a derivative at
 //! q = q̇ = u = u̇ = 0, and setting q_f = 0 before differentiating with respect to the
 //! other variables changes no derivative taken at q_f = 0. The frozen rows, which would
 //! carry the constraint forces that hold q_f, are dropped. (`tests/numerics/freeze.rs` checks the

@@ -279,9 +279,8 @@ pub fn validate(model: &Model) -> Result<(), Error> {
 
     // T: quadratic in the rates, q̇ and u̇ together (base motion gives E2).
     let is_rate = |s: &Symbol| s.order == 1 && (is_coord(s) || is_input(s));
-    let msg = |term: Option<&Expr>, d| {
-        non_quadratic("the kinetic energy `T`", "the rates", term, d)
-    };
+    let msg =
+        |term: Option<&Expr>, d| non_quadratic("the kinetic energy `T`", "the rates", term, d);
     errors.extend(at.degree(t, &model.kinetic, 2, &is_rate, msg));
 
     // V: no rates.

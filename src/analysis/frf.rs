@@ -66,7 +66,12 @@ fn rate_feedthrough(ss: &StateSpace, weights: &DVector<f64>) -> Option<DVector<f
 }
 
 /// `y` plus s·d1 (nothing without base motion).
-fn with_rate(y: Complex<f64>, s: Complex<f64>, d1: Option<&DVector<f64>>, j: usize) -> Complex<f64> {
+fn with_rate(
+    y: Complex<f64>,
+    s: Complex<f64>,
+    d1: Option<&DVector<f64>>,
+    j: usize,
+) -> Complex<f64> {
     match d1 {
         Some(d1) => y + s * d1[j],
         None => y,

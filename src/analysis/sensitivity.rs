@@ -115,7 +115,10 @@ pub fn frf_and_derivatives(
         true => h + s * (d1.row(j) * weights)[0],
         false => h,
     };
-    let h = rate(cj.dot(&x) + Complex::new((ss.d.row(j) * weights)[0], 0.0), &ss.d1);
+    let h = rate(
+        cj.dot(&x) + Complex::new((ss.d.row(j) * weights)[0], 0.0),
+        &ss.d1,
+    );
     let dh = dss
         .iter()
         .map(|d| {

@@ -268,7 +268,11 @@ fn octave_runs_the_base_motion_export_and_agrees_with_symdyn() {
             let name = words.next().unwrap();
             let v = numbers(words);
             let (_, ours) = ours.iter().find(|(n, _)| *n == name).unwrap();
-            assert_eq!((v[0] as usize, v[1] as usize), ours.shape(), "{model}: {name}");
+            assert_eq!(
+                (v[0] as usize, v[1] as usize),
+                ours.shape(),
+                "{model}: {name}"
+            );
             let scale = ours.amax().max(f64::MIN_POSITIVE);
             for (k, (t, o)) in v[2..].iter().zip(ours.iter()).enumerate() {
                 assert!(

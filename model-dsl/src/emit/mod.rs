@@ -306,7 +306,7 @@ mod tests {
             panic!("one module")
         };
         let items = &module.content.as_ref().unwrap().1;
-        for spec in &crate::matrices::MATRICES {
+        for spec in der.lin.shown() {
             let f = items
                 .iter()
                 .find_map(|item| match item {

@@ -486,6 +486,7 @@ mod tests {
             k: s(0.0),
             e0: DMatrix::zeros(2, 0),
             e1: DMatrix::zeros(2, 0),
+            e2: DMatrix::zeros(2, 0),
             g: DVector::zeros(2),
         };
         sys.m[(1, 0)] = 0.5;

@@ -382,8 +382,7 @@ impl MatricesJson {
             }
         };
         // E2 only with base motion: otherwise the document is what it was before E2.
-        let base_motion =
-            sys.e2.nnz() > 0 || der.is_some_and(|(l, _)| l.input_mass.nnz() > 0);
+        let base_motion = sys.e2.nnz() > 0 || der.is_some_and(|(l, _)| l.input_mass.nnz() > 0);
         // G is one column: written flat, always dense.
         let g = dense(MatrixKind::G, sys.g.iter().map(|x| vec![num(*x)]).collect());
         MatricesJson {
@@ -423,7 +422,10 @@ impl MatricesJson {
             MatrixKind::K => self.k.numeric.clone(),
             MatrixKind::E0 => self.e0.numeric.clone(),
             MatrixKind::E1 => self.e1.numeric.clone(),
-            MatrixKind::E2 => self.e2.as_ref().map_or_else(Vec::new, |e2| e2.numeric.clone()),
+            MatrixKind::E2 => self
+                .e2
+                .as_ref()
+                .map_or_else(Vec::new, |e2| e2.numeric.clone()),
             MatrixKind::G => self.g.numeric.iter().map(|x| vec![*x]).collect(),
         }
     }

@@ -386,7 +386,11 @@ fn state_space(report: &Report, out: &mut String) {
 
 /// The state space of a model with base motion (`crate::numeric`'s module docs): x =
 /// [q - P u; q' - P u' - F u], and `sys`'s outputs y - D1 u'.
-fn base_motion_state_space(report: &Report, out: &mut String, quoted: &dyn Fn(&[String]) -> String) {
+fn base_motion_state_space(
+    report: &Report,
+    out: &mut String,
+    quoted: &dyn Fn(&[String]) -> String,
+) {
     let n = report.der.model.coords.len();
     let _ = write!(
         out,

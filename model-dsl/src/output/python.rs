@@ -445,7 +445,10 @@ fn build(report: &Report, vars: &BTreeMap<String, String>, out: &mut String) {
             "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D{d1}, equilibrium={{k: p[k] for k in EQUILIBRIUM}})"
         )
     } else {
-        writeln!(out, "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D{d1})")
+        writeln!(
+            out,
+            "    return SimpleNamespace(eom=eom, A=A, B=B, C=C, D=D{d1})"
+        )
     };
 }
 

@@ -111,7 +111,11 @@ pub(super) fn render(r: &Report) -> String {
             crate::embed::one_line(&u.doc)
         );
     }
-    let _ = writeln!(o, "\nEquations of motion  ({})", equation_ascii(r.base_motion()));
+    let _ = writeln!(
+        o,
+        "\nEquations of motion  ({})",
+        equation_ascii(r.base_motion())
+    );
     for i in 0..m.coords.len() {
         let (lhs, rhs) = equation_sides(r, i);
         let _ = writeln!(

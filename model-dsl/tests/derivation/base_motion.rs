@@ -60,7 +60,7 @@ fn shear_building_relative_is_absolute_minus_one() {
     let (ss_rel, ss_abs) = (state_space(&rel), state_space(&abs));
     assert!(ss_abs.d1.iter().all(|x| *x == 0.0));
     assert!(ss_rel.d1.iter().any(|x| *x != 0.0));
-    // Below, between and above the three modes (about 4.4, 11.8 and 17.6 Hz).
+    // Below, between and above the three modes (17.9, 45.1 and 64.3 rad/s).
     for w in [0.3, 5.0, 27.6, 50.0, 74.0, 110.0, 400.0, 3000.0] {
         let (h_rel, h_abs) = (frf(&ss_rel, w), frf(&ss_abs, w));
         for i in 0..3 {
@@ -189,11 +189,20 @@ fn json_has_e2_and_d1_only_with_base_motion() {
     let abs = fixture("shear_absolute");
     let json = render(&abs, &ParamValues::new(), Format::Json).unwrap();
     assert!(!json.contains("\"E2\"") && !json.contains("\"D1\""));
-    for format in [Format::Text, Format::Markdown, Format::Latex, Format::Matlab, Format::Python] {
+    for format in [
+        Format::Text,
+        Format::Markdown,
+        Format::Latex,
+        Format::Matlab,
+        Format::Python,
+    ] {
         let with = render(&der, &ParamValues::new(), format).unwrap();
         let without = render(&abs, &ParamValues::new(), format).unwrap();
         assert!(with.contains("E2") || with.contains("E_2"), "{format:?}");
-        assert!(!without.contains("E2") && !without.contains("E_2"), "{format:?}");
+        assert!(
+            !without.contains("E2") && !without.contains("E_2"),
+            "{format:?}"
+        );
     }
 }
 
