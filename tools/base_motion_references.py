@@ -9,7 +9,8 @@ are formed in full (nonlinear), and each matrix of
 M q̈ + C q̇ + K q + G = E0 u + E1 u̇ + E2 ü is read off as a derivative of the equations'
 residual at q = q̇ = q̈ = u = u̇ = ü = 0. Then the frequency response from ub to x and th,
 H(jω) = (K + jω C − ω² M)⁻¹ (E0 + jω E1 − ω² E2), at a few ω. Everything is printed to
-17 significant digits, as the constants in model-dsl/tests/derivation/base_motion.rs
+the shortest decimal that reads back to the same f64 (17 significant digits at
+most), as the constants in model-dsl/tests/derivation/base_motion.rs
 (`PENDULUM_MATRICES`, `PENDULUM_FRF`) hold them.
 
     python3 tools/base_motion_references.py
@@ -68,7 +69,7 @@ num = {k: sp.Matrix(v).subs(at) for k, v in mats.items()}
 
 print("// M, C, K, E0, E1, E2, G of pendulum_cart.sdm (row-major)")
 for k in ("M", "C", "K", "E0", "E1", "E2", "G"):
-    entries = ", ".join(sp.N(e, 17).__str__() for e in num[k])
+    entries = ", ".join(repr(float(sp.N(e, 30))) for e in num[k])
     print(f"(\"{k}\", &[{entries}]),")
 print("// H(jω) from ub to [x, th]: (ω, Re x, Im x, Re th, Im th)")
 for w in (R(1), R(7), R(15), R(40)):
@@ -76,5 +77,6 @@ for w in (R(1), R(7), R(15), R(40)):
     Z = num["K"] + s * num["C"] + s**2 * num["M"]
     F = num["E0"] + s * num["E1"] + s**2 * num["E2"]
     H = Z.LUsolve(F)
-    hx, hth = (sp.N(h, 20) for h in H)
-    print(f"({sp.N(w, 17)}, {sp.re(hx)}, {sp.im(hx)}, {sp.re(hth)}, {sp.im(hth)}),")
+    hx, hth = (sp.N(h, 30) for h in H)
+    parts = [float(w), sp.re(hx), sp.im(hx), sp.re(hth), sp.im(hth)]
+    print("[" + ", ".join(repr(float(x)) for x in parts) + "],")

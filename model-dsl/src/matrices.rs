@@ -18,7 +18,7 @@
 //!
 //! all at the operating point q = q̇ = u = u̇ = 0. E2 (base motion: T holds an input's
 //! rate) is [optional](MatrixSpec::optional): a consumer shows it only when it has a
-//! nonzero entry ([`MatrixSpec::shown`]), so that a model without base motion prints and
+//! nonzero entry (`MatrixSpec::shown`), so that a model without base motion prints and
 //! exports byte for byte as before E2 existed. The printers, the error labels of the
 //! numeric evaluation, the emitter's matrix functions and their docs, and the benchmarks
 //! iterate [`MATRICES`] instead of naming the matrices again. Symbolic entries are an
@@ -200,7 +200,7 @@ impl MatrixSpec {
 
     /// Whether a consumer shows this matrix, which has `nonzeros` nonzero entries: always,
     /// unless it is [`optional`](Self::optional) and zero.
-    pub fn shown(&self, nonzeros: usize) -> bool {
+    pub(crate) fn shown(&self, nonzeros: usize) -> bool {
         !self.optional || nonzeros > 0
     }
 
