@@ -282,7 +282,7 @@ impl PointDerivatives {
 }
 
 /// The nonzero `(i, j, ∂entry)` of every kind evaluated at `values`.
-type Evaluated = [Vec<(usize, usize, f64)>; 5];
+type Evaluated = [Vec<(usize, usize, f64)>; KINDS.len()];
 
 /// K(q*) factored, and ∂X/∂q*_i evaluated for every i: what every parameter's total
 /// derivative shares.

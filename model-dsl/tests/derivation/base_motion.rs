@@ -217,3 +217,43 @@ fn a_kinetic_energy_not_quadratic_in_the_input_rate_is_refused() {
         "{e}"
     );
 }
+
+/// `--sensitivities` and the analysis's FRF sensitivities with base motion: ∂B, ∂D and
+/// ∂D1 (through P = M⁻¹E2) equal central finite differences of the state space, for every
+/// parameter of the pendulum (l enters M, K, G and E2), to 1e-6.
+#[test]
+fn state_space_derivatives_hold_e2() {
+    use model_dsl::numeric::sensitivity::state_space_derivative;
+    let der = fixture("pendulum_cart");
+    let ps = der.parametric();
+    assert!(ps.sensitivities(&ParamValues::new()).is_ok());
+    let values = ps.param_values(&ParamValues::new()).unwrap();
+    let labels = |k: MatrixKind, i: usize, j: usize| format!("{k:?}[{i}, {j}]");
+    let derivatives = ps
+        .parameter_derivatives()
+        .evaluate_all(&values, &labels)
+        .unwrap();
+    let sys = der.linear_system(&ParamValues::new()).unwrap();
+    for d in &derivatives {
+        let ds = state_space_derivative(&sys, d).unwrap();
+        let p = values[&d.parameter];
+        let h = 1e-6 * p.abs().max(1e-3);
+        let at = |x: f64| {
+            let over = ParamValues::from([(d.parameter.clone(), x)]);
+            der.linear_system(&over).unwrap().state_space().unwrap()
+        };
+        let (plus, minus) = (at(p + h), at(p - h));
+        for (name, exact, fd) in [
+            ("B", &ds.b, (&plus.b - &minus.b) / (2.0 * h)),
+            ("D", &ds.d, (&plus.d - &minus.d) / (2.0 * h)),
+            ("D1", &ds.d1, (&plus.d1 - &minus.d1) / (2.0 * h)),
+        ] {
+            let err = (exact - &fd).amax();
+            assert!(
+                err <= 1e-6 * fd.amax().max(1.0),
+                "∂{name}/∂{}: {exact} against {fd}",
+                d.parameter
+            );
+        }
+    }
+}
