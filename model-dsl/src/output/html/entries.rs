@@ -7,7 +7,7 @@ use super::{ENTRY_BYTES, anchor, full, matrix_symbol, name_mathml, svg};
 use crate::blame::{Provenance, Source, provenance, statement};
 use crate::embed;
 use crate::expr::print::mathml as expr_mathml;
-use crate::matrices::{ExprMatrix, MATRICES, MatrixSpec};
+use crate::matrices::{ExprMatrix, MatrixSpec};
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
@@ -61,7 +61,7 @@ pub(super) fn matrices(o: &mut String, r: &Report) -> BTreeSet<usize> {
     let prov = provenance(&r.der.model);
     let mut cited = BTreeSet::new();
     let start = o.len();
-    for spec in &MATRICES {
+    for spec in r.der.lin.shown() {
         matrix(o, r, spec, &prov, &mut cited, start);
     }
     if prov.unattributed > 0 {

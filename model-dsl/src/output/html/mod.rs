@@ -2,7 +2,7 @@
 //! script, no style sheet, font or image from elsewhere, no reference out of the file
 //! (only `#anchor` links) — with the header (model, file, SHA-256 of the source, symdyn's
 //! version), the declarations, the equations and every matrix of the table
-//! ([`MATRICES`]) in MathML Core, each nonzero entry with its symbolic form, value, unit
+//! ([`MATRICES`](crate::matrices::MATRICES)) in MathML Core, each nonzero entry with its symbolic form, value, unit
 //! and the model lines whose terms make it ([`crate::blame::provenance`]), a sparsity
 //! picture per matrix (inline SVG), the state space and the modes.
 //!
@@ -25,7 +25,8 @@ use super::{Report, Spectrum, capitalized, count, fmt_parameter, modal, verdict}
 use crate::embed;
 use crate::expr::Expr;
 use crate::expr::print::{mathml as expr_mathml, mathml_symbol};
-use crate::matrices::{MATRICES, MatrixSpec, Side};
+use crate::linearize::Linearization;
+use crate::matrices::{MatrixSpec, Side};
 use crate::number_style::Style::Fixed;
 use crate::output::DENSE_LIMIT;
 use std::fmt::Write;
@@ -96,11 +97,11 @@ fn operand_mathml(spec: &MatrixSpec) -> String {
     }
 }
 
-/// The equations of motion from the table: `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`.
-fn equation_mathml() -> String {
+/// The equations of motion from the table's shown rows: `M q̈ + C q̇ + K q + G = E0 u + E1 u̇`
+/// (`+ E2 ü` with base motion).
+fn equation_mathml(lin: &Linearization) -> String {
     let side = |s: Side| {
-        MATRICES
-            .iter()
+        lin.shown()
             .filter(|m| m.side == s)
             .map(|m| format!("<mrow>{}{}</mrow>", matrix_symbol(m), operand_mathml(m)))
             .collect::<Vec<_>>()
@@ -162,14 +163,14 @@ pub(super) fn render(r: &Report) -> String {
         count(m.inputs.len(), "input"),
         count(2 * m.coords.len(), "state")
     );
-    contents(&mut o);
+    contents(&mut o, &r.der.lin);
     let _ = writeln!(o, "</header>\n<main>");
     declarations(&mut o, r);
     let _ = writeln!(
         o,
         "<section id=\"equations\">\n<h2>Equations of motion</h2>\n{}\n\
          <p>Derived by symdyn at the operating point q = q̇ = u = u̇ = 0{}.</p>",
-        equation_mathml(),
+        equation_mathml(&r.der.lin),
         if r.der.operating_point.is_some() {
             ", q measured from the static equilibrium q* (below)"
         } else {
@@ -194,14 +195,13 @@ pub(super) fn render(r: &Report) -> String {
 }
 
 /// The table of contents: `#anchor` links only.
-fn contents(o: &mut String) {
+fn contents(o: &mut String, lin: &Linearization) {
     let mut links = vec![
         ("declarations", "Declarations".to_string()),
         ("equations", "Equations".to_string()),
     ];
     links.extend(
-        MATRICES
-            .iter()
+        lin.shown()
             .map(|s| (s.symbol, format!("{} {}", s.title, s.symbol))),
     );
     links.extend([
@@ -270,11 +270,29 @@ fn declarations(o: &mut String, r: &Report) {
 /// The state-space form: sizes, states and the sparsity of A, B and D.
 fn state_space(o: &mut String, r: &Report) {
     let ss = &r.ss;
+    // As the text printer states it (base motion: the shift by P u and the feedthrough D1).
+    let (form, d1) = if r.base_motion() {
+        (
+            "<code>x = [q − P u ; q̇ − P u̇ − F u]</code>, P = M⁻¹E2, F = M⁻¹(E1 − C P), \
+             <code>y = [q ; q̇] = C x + D u + D1 u̇</code>",
+            format!(
+                ", D1 {}×{} ({} nonzero)",
+                ss.d1.nrows(),
+                ss.d1.ncols(),
+                ss.d1.nnz()
+            ),
+        )
+    } else {
+        (
+            "<code>x = [q ; q̇ − M⁻¹E1 u]</code>, <code>y = [q ; q̇] = C x + D u</code>",
+            String::new(),
+        )
+    };
     let _ = writeln!(
         o,
         "<section id=\"state-space\">\n<h2>State space</h2>\n\
-         <p><code>x = [q ; q̇ − M⁻¹E1 u]</code>, <code>y = [q ; q̇] = C x + D u</code>: \
-         A {}×{} ({} nonzero), B {}×{} ({} nonzero), C = I{}, D {}×{} ({} nonzero).</p>",
+         <p>{form}: \
+         A {}×{} ({} nonzero), B {}×{} ({} nonzero), C = I{}, D {}×{} ({} nonzero){d1}.</p>",
         ss.a.nrows(),
         ss.a.ncols(),
         ss.a.nnz(),
