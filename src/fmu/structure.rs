@@ -169,7 +169,7 @@ impl Sparsity {
 const NOMINAL_INPUT: f64 = 1e-4;
 
 /// The states' nominal values: each state's largest magnitude in the responses to a step
-/// of [`NOMINAL_INPUT`] in each input (from rest, exact zero-order hold, over 4000 steps
+/// of `NOMINAL_INPUT` in each input (from rest, exact zero-order hold, over 4000 steps
 /// of 0.05/‖A‖∞), rounded down to a power of ten; 1 for a state no input moves. An
 /// importer's absolute tolerance, its relative tolerance times the nominal, then stays
 /// below its relative tolerance for every response to inputs of 0.1 mm and more, instead
