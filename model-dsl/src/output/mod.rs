@@ -175,6 +175,32 @@ impl<'a> Report<'a> {
         self.der.lin.base_motion()
     }
 
+    /// The state-space matrices' sizes, `A 16x16 (40 nonzero), B …, C = I16, D …` (and
+    /// D1 with base motion), `times` the printer's multiplication sign; every printer's
+    /// state-space line.
+    fn state_space_sizes(&self, times: &str) -> String {
+        let ss = &self.ss;
+        let size = |name: &str, m: &SparseMatrix| {
+            format!(
+                "{name} {}{times}{} ({} nonzero)",
+                m.nrows(),
+                m.ncols(),
+                m.nnz()
+            )
+        };
+        let mut line = format!(
+            "{}, {}, C = I{}, {}",
+            size("A", &ss.a),
+            size("B", &ss.b),
+            ss.c.nrows(),
+            size("D", &ss.d)
+        );
+        if self.base_motion() {
+            line = format!("{line}, {}", size("D1", &ss.d1));
+        }
+        line
+    }
+
     /// The rows of the matrix table this report shows, in table order: every matrix but
     /// an [optional](MatrixSpec::optional) one that is zero (E2 without base motion).
     fn specs(&self) -> impl Iterator<Item = &'static MatrixSpec> + '_ {

@@ -174,9 +174,7 @@ pub(super) fn render(r: &Report) -> String {
 /// The state space's construction and the sizes of its matrices (with base motion, the
 /// shift w = q − M⁻¹E2 u and the feedthrough D1 of u').
 fn state_space(o: &mut String, r: &Report) {
-    let ss = &r.ss;
-    let base_motion = r.base_motion();
-    let _ = if base_motion {
+    let _ = if r.base_motion() {
         writeln!(
             o,
             "\nState space  x = [q - P u ; q' - P u' - F u], P = M^-1 E2, F = M^-1 (E1 - C P), \
@@ -188,30 +186,7 @@ fn state_space(o: &mut String, r: &Report) {
             "\nState space  x = [q ; q' - M^-1 E1 u], y = [q ; q'] = C x + D u"
         )
     };
-    let _ = write!(
-        o,
-        "  A {}x{} ({} nonzero), B {}x{} ({} nonzero), C = I{}, D {}x{} ({} nonzero)",
-        ss.a.nrows(),
-        ss.a.ncols(),
-        ss.a.nnz(),
-        ss.b.nrows(),
-        ss.b.ncols(),
-        ss.b.nnz(),
-        ss.c.nrows(),
-        ss.d.nrows(),
-        ss.d.ncols(),
-        ss.d.nnz()
-    );
-    if base_motion {
-        let _ = write!(
-            o,
-            ", D1 {}x{} ({} nonzero)",
-            ss.d1.nrows(),
-            ss.d1.ncols(),
-            ss.d1.nnz()
-        );
-    }
-    let _ = writeln!(o);
+    let _ = writeln!(o, "  {}", r.state_space_sizes("x"));
 }
 
 /// The eigenvalue table with the verdict, or the line that says they are omitted.

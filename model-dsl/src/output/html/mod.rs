@@ -271,38 +271,16 @@ fn declarations(o: &mut String, r: &Report) {
 fn state_space(o: &mut String, r: &Report) {
     let ss = &r.ss;
     // As the text printer states it (base motion: the shift by P u and the feedthrough D1).
-    let (form, d1) = if r.base_motion() {
-        (
-            "<code>x = [q − P u ; q̇ − P u̇ − F u]</code>, P = M⁻¹E2, F = M⁻¹(E1 − C P), \
-             <code>y = [q ; q̇] = C x + D u + D1 u̇</code>",
-            format!(
-                ", D1 {}×{} ({} nonzero)",
-                ss.d1.nrows(),
-                ss.d1.ncols(),
-                ss.d1.nnz()
-            ),
-        )
+    let form = if r.base_motion() {
+        "<code>x = [q − P u ; q̇ − P u̇ − F u]</code>, P = M⁻¹E2, F = M⁻¹(E1 − C P), \
+         <code>y = [q ; q̇] = C x + D u + D1 u̇</code>"
     } else {
-        (
-            "<code>x = [q ; q̇ − M⁻¹E1 u]</code>, <code>y = [q ; q̇] = C x + D u</code>",
-            String::new(),
-        )
+        "<code>x = [q ; q̇ − M⁻¹E1 u]</code>, <code>y = [q ; q̇] = C x + D u</code>"
     };
     let _ = writeln!(
         o,
-        "<section id=\"state-space\">\n<h2>State space</h2>\n\
-         <p>{form}: \
-         A {}×{} ({} nonzero), B {}×{} ({} nonzero), C = I{}, D {}×{} ({} nonzero){d1}.</p>",
-        ss.a.nrows(),
-        ss.a.ncols(),
-        ss.a.nnz(),
-        ss.b.nrows(),
-        ss.b.ncols(),
-        ss.b.nnz(),
-        ss.c.nrows(),
-        ss.d.nrows(),
-        ss.d.ncols(),
-        ss.d.nnz()
+        "<section id=\"state-space\">\n<h2>State space</h2>\n<p>{form}: {}.</p>",
+        r.state_space_sizes("×")
     );
     let _ = write!(o, "<div class=\"wide\">");
     for (name, mat, cols) in [
