@@ -89,15 +89,24 @@ fn rust(der: &Derivation) {
     }
 }
 
-/// modelDescription.xml at the defaults, read by an XML parser.
+/// modelDescription.xml of both FMI versions at the defaults, read by an XML parser.
 fn xml(der: &Derivation) {
+    use symdyn::fmu::{FmiVersion, structure::Sparsity, xml};
     let Ok(values) = der.param_values(&ParamValues::new()) else {
         return;
     };
-    let xml = symdyn::fmu::xml::model_description(&symdyn::fmu::xml::Description {
-        derivation: der,
-        values: &values,
-        guid: "{00000000-0000-0000-0000-000000000000}",
-    });
-    assert_well_formed_xml(&xml);
+    let sparsity = Sparsity::of(der);
+    // The nominals are numbers the description prints, not model text.
+    let nominals = vec![1.0; 2 * der.model.coords.len()];
+    for version in [FmiVersion::Fmi2, FmiVersion::Fmi3] {
+        let xml = xml::model_description(&xml::Description {
+            derivation: der,
+            values: &values,
+            guid: "{00000000-0000-0000-0000-000000000000}",
+            version,
+            sparsity: &sparsity,
+            nominals: &nominals,
+        });
+        assert_well_formed_xml(&xml);
+    }
 }
