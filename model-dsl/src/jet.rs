@@ -25,7 +25,7 @@ pub(crate) type VarIndex = u32;
 
 /// Truncated Taylor polynomial of order 2 at v = 0.
 #[derive(Clone, Debug)]
-pub struct Jet {
+pub(crate) struct Jet {
     /// f(0).
     pub value: Expr,
     /// `(i, ∂f/∂v_i)`, sorted by `i`, no zeros.
@@ -327,20 +327,20 @@ impl Jet {
 }
 
 /// Maps the state symbols to jet variables.
-pub struct Vars {
+pub(crate) struct Vars {
     index: HashMap<(Arc<str>, u8), VarIndex>,
 }
 
 impl Vars {
     /// No variables: every symbol is a constant.
-    pub fn new() -> Vars {
+    pub(crate) fn new() -> Vars {
         Vars {
             index: HashMap::new(),
         }
     }
 
     /// Makes `s` (with its derivative order) the variable `v`.
-    pub fn insert(&mut self, s: &Symbol, v: VarIndex) {
+    pub(crate) fn insert(&mut self, s: &Symbol, v: VarIndex) {
         self.index.insert((s.name.clone(), s.order), v);
     }
 
@@ -349,13 +349,13 @@ impl Vars {
     }
 
     /// The jet of `e` at the operating point (all variables zero).
-    pub fn jet(&self, e: &Expr) -> Jet {
+    pub(crate) fn jet(&self, e: &Expr) -> Jet {
         self.jet_counted(e).0
     }
 
     /// The jet of `e` and the number of nodes whose jet was composed: each node of `e`'s
     /// DAG once, however often the tree repeats it (a `let` used twice is expanded once).
-    pub fn jet_counted(&self, e: &Expr) -> (Jet, usize) {
+    pub(crate) fn jet_counted(&self, e: &Expr) -> (Jet, usize) {
         let mut pass = JetPass {
             vars: self,
             memo: HashMap::new(),

@@ -87,7 +87,7 @@ pub mod names;
 pub mod number_style;
 // sym
 pub mod expr;
-pub mod jet;
+pub(crate) mod jet;
 // lang
 pub(crate) mod builder;
 pub mod canned;
@@ -120,3 +120,6 @@ pub use numeric::params::ParamFile;
 #[cfg(feature = "numeric")]
 pub use numeric::{LinearSystem, NumericError, StateSpace};
 pub use syntax::lex;
+
+#[cfg(test)]
+mod tests;

@@ -25,7 +25,7 @@
 mod diff;
 mod eval;
 mod num;
-pub mod print;
+pub(crate) mod print;
 pub(crate) mod rules;
 mod simplify;
 
@@ -93,7 +93,7 @@ impl fmt::Display for Symbol {
 
 /// Elementary functions. `sqrt` and `pow` are not here: they are `Pow`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Func {
+pub(crate) enum Func {
     /// sin x
     Sin,
     /// cos x
@@ -214,7 +214,7 @@ impl Expr {
     }
 
     /// The integer `n`.
-    pub fn int(n: i64) -> Expr {
+    pub(crate) fn int(n: i64) -> Expr {
         Expr::num(Num::int(n))
     }
 
@@ -224,12 +224,12 @@ impl Expr {
     }
 
     /// A float constant.
-    pub fn float(x: f64) -> Expr {
+    pub(crate) fn float(x: f64) -> Expr {
         Expr::num(Num::float(x))
     }
 
     /// The number 0.
-    pub fn zero() -> Expr {
+    pub(crate) fn zero() -> Expr {
         ZERO.with(Clone::clone)
     }
 
@@ -244,12 +244,12 @@ impl Expr {
     }
 
     /// The order-0 symbol `name`.
-    pub fn var(name: &str) -> Expr {
+    pub(crate) fn var(name: &str) -> Expr {
         Expr::sym(Symbol::new(name))
     }
 
     /// The number, if this expression is one.
-    pub fn as_num(&self) -> Option<Num> {
+    pub(crate) fn as_num(&self) -> Option<Num> {
         match self.node() {
             Node::Num(n) => Some(*n),
             _ => None,
@@ -290,7 +290,7 @@ impl Expr {
     }
 
     /// self^k.
-    pub fn powi(&self, k: i64) -> Expr {
+    pub(crate) fn powi(&self, k: i64) -> Expr {
         Expr::pow(self.clone(), Expr::int(k))
     }
 
@@ -327,7 +327,7 @@ impl Expr {
     }
 
     /// Sum in canonical form (rule table: `add-*`).
-    pub fn add<I: IntoIterator<Item = Expr>>(terms: I) -> Expr {
+    pub(crate) fn add<I: IntoIterator<Item = Expr>>(terms: I) -> Expr {
         let mut constant = Num::ZERO;
         // (coefficient, the term as given); the term's rest is viewed, not rebuilt.
         let mut parts: SmallVec<[(Num, Expr); 8]> = SmallVec::new();
@@ -440,7 +440,7 @@ impl Expr {
     }
 
     /// Product in canonical form (rule table: `mul-*`).
-    pub fn mul<I: IntoIterator<Item = Expr>>(factors: I) -> Expr {
+    pub(crate) fn mul<I: IntoIterator<Item = Expr>>(factors: I) -> Expr {
         let mut coeff = Num::ONE;
         // (base, exponent, the factor as given): an unmerged factor is reused, not rebuilt.
         let mut parts: SmallVec<[(Expr, Expr, Expr); 6]> = SmallVec::new();
@@ -519,7 +519,7 @@ impl Expr {
     }
 
     /// `base^exp` in canonical form (rule table: `pow-*`).
-    pub fn pow(base: Expr, exp: Expr) -> Expr {
+    pub(crate) fn pow(base: Expr, exp: Expr) -> Expr {
         if exp.is_zero() {
             return Expr::one();
         }
@@ -556,7 +556,7 @@ impl Expr {
     }
 
     /// `f(arg)` in canonical form (rule table: `fn-*`).
-    pub fn func(f: Func, arg: Expr) -> Expr {
+    pub(crate) fn func(f: Func, arg: Expr) -> Expr {
         if let Some(x) = arg.as_num() {
             if !x.is_exact() {
                 return Expr::float(f.apply_f64(x.to_f64()));
@@ -672,7 +672,7 @@ impl Expr {
     }
 
     /// Rebuilds the tree bottom-up, replacing symbols by `f(symbol)` where it returns `Some`.
-    pub fn subs(&self, f: &impl Fn(&Symbol) -> Option<Expr>) -> Expr {
+    pub(crate) fn subs(&self, f: &impl Fn(&Symbol) -> Option<Expr>) -> Expr {
         match self.node() {
             Node::Num(_) => self.clone(),
             Node::Sym(s) => f(s).unwrap_or_else(|| self.clone()),

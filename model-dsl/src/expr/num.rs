@@ -130,7 +130,7 @@ impl Num {
     }
 
     /// The value as a float (a rational rounded once).
-    pub fn to_f64(self) -> f64 {
+    pub(crate) fn to_f64(self) -> f64 {
         match self {
             Num(Rat(n, d)) => n as f64 / d as f64,
             Num(Float(x)) => x,

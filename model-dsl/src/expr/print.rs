@@ -57,7 +57,7 @@ fn func_name(f: super::Func, style: Style) -> String {
 }
 
 /// LaTeX math (amsmath): `2 l_{1} \left(k_{wf} - k_{wr}\right)`.
-pub fn latex(e: &Expr) -> String {
+pub(crate) fn latex(e: &Expr) -> String {
     let mut out = String::new();
     write(e, Style::Latex, 0, &mut out);
     out

@@ -1,14 +1,12 @@
-//! The model language: what a model means (`meaning`), its units, parameter files, the
-//! cost of nested `let`s, no panic on any input, the README's model, and
-//! `#[allow(unused)]` (`allow_unused`), names under Unicode normalization (`names`), the stated operating point and the
-//! warning at a point that is not an equilibrium (`operating_point`).
+//! The model language: what a model means (`meaning`), its units, no panic on any input,
+//! the README's model, `#[allow(unused)]` (`allow_unused`), names under Unicode
+//! normalization (`names`), the stated operating point and the warning at a point that is
+//! not an equilibrium (`operating_point`).
 
 mod allow_unused;
 mod meaning;
 mod names;
 mod no_panic;
 mod operating_point;
-mod params;
 mod readme;
-mod shared_lets;
 mod units;

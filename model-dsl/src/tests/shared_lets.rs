@@ -13,9 +13,9 @@
 //! a_n''(0) = 2n/L²); the tests also check them against finite differences of the energy
 //! evaluated by the recursion, and the 3-let model against its hand-expanded polynomial.
 
-use model_dsl::jet::Vars;
-use model_dsl::matrices::MatrixKind;
-use model_dsl::{Derivation, ParamValues, Symbol, derive_source, parse_expr_str};
+use crate::jet::Vars;
+use crate::matrices::MatrixKind;
+use crate::{Derivation, ParamValues, Symbol, derive_source, parse_expr_str};
 
 const K: f64 = 1000.0;
 const M: f64 = 2.0;

@@ -2,10 +2,10 @@
 //! equalities, printing/parsing round trips, and properties (proptest) against plain f64
 //! evaluation of the same tree.
 
-use model_dsl::expr::Func;
-use model_dsl::expr::print::latex;
-use model_dsl::jet::Vars;
-use model_dsl::{Expr, Symbol, parse_expr_str};
+use crate::expr::Func;
+use crate::expr::print::latex;
+use crate::jet::Vars;
+use crate::{Expr, Symbol, parse_expr_str};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 
@@ -342,15 +342,16 @@ proptest! {
 /// carrier's pendulum `mp*((L*cos(th)*dot(th))^2 + (dot(x) - L*sin(th)*dot(th))^2)` at its
 /// equilibrium gives M[th, th] = L^2*mp, not `L^2*mp*(sin(th_eq)^2 + cos(th_eq)^2)`; and
 /// the identity with a common factor inside a longer sum.
+#[cfg(feature = "numeric")]
 #[test]
 fn sin_squared_plus_cos_squared_is_one_in_a_derivation() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../tests/fixtures/operating_point/hanging_carrier.sdm"
     );
-    let der = model_dsl::derive_file(std::path::Path::new(path)).unwrap();
-    let (at, _) = der.at_equilibrium(&model_dsl::ParamValues::new()).unwrap();
-    let m = at.lin.matrix(model_dsl::matrices::MatrixKind::M);
+    let der = crate::derive_file(std::path::Path::new(path)).unwrap();
+    let (at, _) = der.at_equilibrium(&crate::ParamValues::new()).unwrap();
+    let m = at.lin.matrix(crate::matrices::MatrixKind::M);
     assert_eq!(m.get(1, 1).to_string(), "L^2*mp");
     assert_eq!(p("a*sin(x)^2 + a*cos(x)^2 + b").to_string(), "a + b");
     assert_eq!(
