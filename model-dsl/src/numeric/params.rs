@@ -23,11 +23,6 @@ pub struct ParamFile {
     pub file: Arc<SourceFile>,
 }
 
-/// Parses parameter values given as JSON (`{"m1": 1400}`) or TOML (`m1 = 1400`).
-pub(crate) fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error> {
-    Ok(ParamFile::parse(text, origin)?.values)
-}
-
 impl ParamFile {
     /// Reads and parses a parameter file.
     pub fn read(path: &Path) -> Result<ParamFile, Error> {
@@ -193,7 +188,13 @@ fn json_key_place(text: &str, name: &str) -> TextPos {
 mod tests {
     //! `--params FILE`: TOML or JSON, name → number.
 
-    use super::parse_param_values;
+    use super::ParamFile;
+    use crate::diagnostic::Error;
+    use crate::model::ParamValues;
+
+    fn parse_param_values(text: &str, origin: &str) -> Result<ParamValues, Error> {
+        Ok(ParamFile::parse(text, origin)?.values)
+    }
 
     #[test]
     fn toml_and_json_parameter_files() {

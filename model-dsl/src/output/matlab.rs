@@ -354,6 +354,7 @@ pub(super) fn describe(spec: &MatrixSpec) -> String {
 
 fn state_space(report: &Report, out: &mut String) {
     let n = report.der.model.coords.len();
+    let m = report.der.model.inputs.len();
     let quoted = |names: &[String]| {
         names
             .iter()
@@ -361,57 +362,40 @@ fn state_space(report: &Report, out: &mut String) {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    if report.base_motion() {
-        return base_motion_state_space(report, out, &quoted);
-    }
+    // Base motion (`crate::numeric`'s module docs): x = [q - P u; q' - P u' - F u], and
+    // `sys`'s outputs y - D1 u'. Without it P = 0 and F = M\E1.
+    let (heading, transform, b, d) = if report.base_motion() {
+        (
+            "x = [q - P u; q' - P u' - F u], y = [q; q'] = C x + D u + D1 u'\n\
+             % (the same construction as symdyn's: base motion, P = M\\E2, and F = M\\(E1 - C P);\n\
+             % u' and u'' never enter the state. sys = ss(A, B, C, D) outputs y - D1 u': add D1 u'\n\
+             % for the physical rates q')\n",
+            "P = eom.M \\ eom.E2;\nF = eom.M \\ (eom.E1 - eom.C * P);\n",
+            "[F; eom.M \\ (eom.E0 - eom.K * P - eom.C * F)]".to_string(),
+            format!("[P; F];\nD1 = [zeros({n}, {m}); P]"),
+        )
+    } else {
+        (
+            "x = [q; q' - M\\E1 u], y = [q; q']\n\
+             % (the same construction as symdyn's; the terrain rate u' enters exactly through E1)\n",
+            "",
+            "[eom.M \\ eom.E1; eom.M \\ (eom.E0 - eom.C * (eom.M \\ eom.E1))]".to_string(),
+            format!("[zeros({n}, {m}); eom.M \\ eom.E1]"),
+        )
+    };
     let _ = write!(
         out,
-        "\n%% State space: x = [q; q' - M\\E1 u], y = [q; q']\n\
-         % (the same construction as symdyn's; the terrain rate u' enters exactly through E1)\n\
+        "\n%% State space: {heading}{transform}\
          A = [zeros({n}), eye({n}); -(eom.M \\ eom.K), -(eom.M \\ eom.C)];\n\
-         B = [eom.M \\ eom.E1; eom.M \\ (eom.E0 - eom.C * (eom.M \\ eom.E1))];\n\
+         B = {b};\n\
          C = eye({n2});\n\
-         D = [zeros({n}, {m}); eom.M \\ eom.E1];\n\
+         D = {d};\n\
          state_names = {{{states}}};\n\
          input_names = {{{inputs}}};\n\
          output_names = state_names;\n\
          sys = ss(A, B, C, D, 'StateName', state_names, 'InputName', input_names, \
          'OutputName', output_names);\n",
         n2 = 2 * n,
-        m = report.der.model.inputs.len(),
-        states = quoted(&report.ss.states),
-        inputs = quoted(&report.ss.inputs),
-    );
-}
-
-/// The state space of a model with base motion (`crate::numeric`'s module docs): x =
-/// [q - P u; q' - P u' - F u], and `sys`'s outputs y - D1 u'.
-fn base_motion_state_space(
-    report: &Report,
-    out: &mut String,
-    quoted: &dyn Fn(&[String]) -> String,
-) {
-    let n = report.der.model.coords.len();
-    let _ = write!(
-        out,
-        "\n%% State space: x = [q - P u; q' - P u' - F u], y = [q; q'] = C x + D u + D1 u'\n\
-         % (the same construction as symdyn's: base motion, P = M\\E2, and F = M\\(E1 - C P);\n\
-         % u' and u'' never enter the state. sys = ss(A, B, C, D) outputs y - D1 u': add D1 u'\n\
-         % for the physical rates q')\n\
-         P = eom.M \\ eom.E2;\n\
-         F = eom.M \\ (eom.E1 - eom.C * P);\n\
-         A = [zeros({n}), eye({n}); -(eom.M \\ eom.K), -(eom.M \\ eom.C)];\n\
-         B = [F; eom.M \\ (eom.E0 - eom.K * P - eom.C * F)];\n\
-         C = eye({n2});\n\
-         D = [P; F];\n\
-         D1 = [zeros({n}, {m}); P];\n\
-         state_names = {{{states}}};\n\
-         input_names = {{{inputs}}};\n\
-         output_names = state_names;\n\
-         sys = ss(A, B, C, D, 'StateName', state_names, 'InputName', input_names, \
-         'OutputName', output_names);\n",
-        n2 = 2 * n,
-        m = report.der.model.inputs.len(),
         states = quoted(&report.ss.states),
         inputs = quoted(&report.ss.inputs),
     );
