@@ -129,6 +129,12 @@ fn every_entry_has_its_mathml_unit_and_model_lines() {
                 .map(|s| s.split('-').next().unwrap().parse().unwrap())
                 .collect();
             assert!(!cited.is_empty(), "{id}: no model line");
+            let once: std::collections::BTreeSet<&usize> = cited.iter().collect();
+            assert_eq!(
+                once.len(),
+                cited.len(),
+                "{id}: a line cited twice: {cited:?}"
+            );
             for line in cited {
                 let term = model.terms.iter().any(|t| {
                     let words = identifiers(&t.expr.to_string()).join(" ");

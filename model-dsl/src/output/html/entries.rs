@@ -175,8 +175,14 @@ fn cite(o: &mut String, r: &Report, sources: &[Source], full: bool, cited: &mut 
         return;
     }
     let _ = write!(o, "<ul class=\"prov\">");
+    // Two terms of one statement on one line (`T = a*dot(x)^2 + b*dot(x)*dot(ug)`) are one
+    // citation.
+    let mut listed = BTreeSet::new();
     for s in sources {
         let ((first, last), of) = lines_of(r, *s);
+        if !listed.insert((first, last, of.clone())) {
+            continue;
+        }
         cited.extend(first..=last);
         let at = if first == last {
             format!("{}:{first}", path(r))
