@@ -25,6 +25,9 @@ pub struct Derivation {
     /// Where it is linearized, when not at q = 0: the static equilibrium
     /// (`crate::numeric::equilibrium`, feature `numeric`).
     pub operating_point: Option<OperatingPoint>,
+    /// The coordinates `--freeze` held at the operating point (`crate::reduce`), in the
+    /// order given; empty for the whole model.
+    pub frozen: Vec<String>,
 }
 
 /// The rest position found.
@@ -170,6 +173,7 @@ impl Derivation {
             lin,
             file: None,
             operating_point: None,
+            frozen: Vec::new(),
         })
     }
 

@@ -97,6 +97,7 @@ impl Derivation {
             der.lin.static_load = crate::matrices::ExprMatrix::zeros(n, 1);
         }
         der.operating_point = self.operating_point.clone();
+        der.frozen = self.frozen.iter().chain(names).cloned().collect();
         Ok(der)
     }
 }

@@ -99,6 +99,7 @@ fn derive_and_emit_take_freeze() {
         json.coordinates,
         ["z1", "phi1", "theta1", "z2", "phi2", "theta2"]
     );
+    assert_eq!(json.frozen, ["psi3", "zt"]);
     let o = symdyn(&["emit", PLANTER, "--freeze", "zt"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let code = String::from_utf8(o.stdout).unwrap();
@@ -109,6 +110,30 @@ fn derive_and_emit_take_freeze() {
     );
     let o = symdyn(&["derive", PLANTER, "--freeze", "psi4"]);
     assert_eq!(o.status.code(), Some(1));
+}
+
+/// Every review printer says which coordinates are frozen; the whole model's outputs do not
+/// mention freezing.
+#[test]
+fn the_printers_say_what_is_frozen() {
+    let said = "A reduced model: `psi3` and `zt` are frozen at the operating point";
+    for format in ["text", "markdown", "html", "json"] {
+        let o = symdyn(&["derive", PLANTER, "--freeze", "psi3,zt", "--format", format]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8(o.stdout).unwrap();
+        let expected = match format {
+            "html" => said.replace('`', "").replace("psi3", "<code>psi3</code>").replace(
+                "and zt",
+                "and <code>zt</code>",
+            ),
+            "json" => "\"frozen\": [\n    \"psi3\",\n    \"zt\"\n  ]".to_string(),
+            _ => said.to_string(),
+        };
+        assert!(out.contains(&expected), "{format}: no `{expected}`");
+        let whole = symdyn(&["derive", PLANTER, "--format", format]);
+        let whole = String::from_utf8(whole.stdout).unwrap();
+        assert!(!whole.contains("frozen"), "{format}: the whole model says frozen");
+    }
 }
 
 /// `analyze --freeze zu` on the quarter car: the sprung mass alone on its suspension,

@@ -9,6 +9,8 @@
 //!   "eigenvalues": [{"im": …, "re": …}, …],   of A, sorted as `sort_eigenvalues` (2n);
 //!                                             null when omitted (issue 11, below)
 //!   "eigenvalues_omitted": "…",               only when omitted: why, and how to get them
+//!   "frozen": ["psi3", …],                    only with `--freeze`: the coordinates held
+//!                                             at the operating point (left out of the rest)
 //!   "inputs": ["q1", …],                      names, in model order (m)
 //!   "matrices": {                             the matrix table's symbols
 //!     "C" | "E0" | "E1" | "K" | "M": {"numeric": [[…]], "symbolic": [["…"]],
@@ -95,6 +97,9 @@ pub struct DeriveJson {
     /// Why the eigenvalues are omitted and how to get them (written only then).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eigenvalues_omitted: Option<String>,
+    /// The coordinates `--freeze` held at the operating point (absent for the whole model).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub frozen: Vec<String>,
     /// Input names, in model order.
     pub inputs: Vec<String>,
     /// The matrices of the table.
@@ -658,6 +663,7 @@ impl DeriveJson {
                 Spectrum::Computed(_) => None,
                 Spectrum::Omitted(reason) => Some(reason.clone()),
             },
+            frozen: r.der.frozen.clone(),
             inputs: r.sys.inputs.clone(),
             matrices: MatricesJson::new(&r.sys, Some((lin, &r.der.model))),
             model: ModelDeclarations::of(&r.der.model),
@@ -688,6 +694,7 @@ impl DeriveJson {
             coordinates: sys.coordinates.clone(),
             eigenvalues: Some(eigenvalues(&eig)),
             eigenvalues_omitted: None,
+            frozen: Vec::new(),
             inputs: sys.inputs.clone(),
             matrices: MatricesJson::new(&sys.to_sparse(), None),
             model,

@@ -329,6 +329,21 @@ fn operating_point_lines(r: &Report) -> Option<(String, Vec<String>)> {
     Some((head, lines))
 }
 
+/// The line that says which coordinates `--freeze` held at the operating point, each name
+/// as `code` writes it; `None` for the whole model.
+fn frozen_line(r: &Report, code: &dyn Fn(&str) -> String) -> Option<String> {
+    let names: Vec<String> = r.der.frozen.iter().map(|n| code(n)).collect();
+    let (last, rest) = names.split_last()?;
+    let names = if rest.is_empty() {
+        format!("{last} is")
+    } else {
+        format!("{} and {last} are", rest.join(", "))
+    };
+    Some(format!(
+        "A reduced model: {names} frozen at the operating point (held at rest there; their rows and columns are left out)."
+    ))
+}
+
 /// `sentence` with its first letter upper-cased.
 fn capitalized(sentence: &str) -> String {
     let mut chars = sentence.chars();

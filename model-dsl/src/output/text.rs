@@ -100,6 +100,9 @@ pub(super) fn render(r: &Report) -> String {
             let _ = writeln!(o, "  {l}");
         }
     }
+    if let Some(line) = super::frozen_line(r, &|n| format!("`{n}`")) {
+        let _ = writeln!(o, "\n{line}");
+    }
     let _ = writeln!(o, "\nInputs");
     for u in &m.inputs {
         let kind = u.kind.name();

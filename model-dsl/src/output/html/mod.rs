@@ -184,6 +184,10 @@ pub(super) fn render(r: &Report) -> String {
         }
         let _ = writeln!(o, "</ul>");
     }
+    let code = |n: &str| format!("<code>{}</code>", embed::xml(n));
+    if let Some(line) = super::frozen_line(r, &code) {
+        let _ = writeln!(o, "<p>{line}</p>");
+    }
     let _ = writeln!(o, "</section>");
     let sources = entries::matrices(&mut o, r);
     state_space(&mut o, r);
