@@ -245,8 +245,7 @@ pub fn markdown_cell(text: &str) -> String {
 }
 
 /// `text` on one line as LaTeX text: the ten special characters written as text.
-// Not called by the printers yet (they quote their own way); tested below.
-#[cfg_attr(not(test), allow(dead_code))]
+#[cfg_attr(not(feature = "numeric"), allow(dead_code))]
 pub(crate) fn latex_text(text: &str) -> String {
     let mut out = String::new();
     for c in one_line(text).chars() {

@@ -18,17 +18,31 @@ fn latex_fragment_compiles_with_pdflatex() {
     }
     let dir = std::env::temp_dir().join(format!("symdyn-latex-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for model in ["shallot_planter", "quarter_car"] {
+    // The planter, the quarter car, and a model at its static equilibrium with a frozen
+    // coordinate (the operating point's and the reduced model's lines).
+    let carrier = "tests/fixtures/operating_point/hanging_carrier.sdm";
+    let cases: [(&str, &[&str]); 3] = [
+        ("shallot_planter", &["models/shallot_planter.sdm"]),
+        ("quarter_car", &["models/quarter_car.sdm"]),
+        ("carrier", &[carrier, "--equilibrium", "--freeze", "th"]),
+    ];
+    for (model, args) in cases {
         let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
-            .args([
-                "derive",
-                &format!("models/{model}.sdm"),
-                "--format",
-                "latex",
-            ])
+            .arg("derive")
+            .args(args)
+            .args(["--format", "latex"])
             .output()
             .unwrap();
-        assert!(out.status.success());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        if model == "carrier" {
+            let tex = String::from_utf8_lossy(&out.stdout);
+            assert!(tex.contains("x^* &= "), "no operating point:\n{tex}");
+            assert!(tex.contains("$t_{h}$ is frozen"), "no frozen line:\n{tex}");
+        }
         std::fs::write(dir.join(format!("{model}.tex")), &out.stdout).unwrap();
         let doc = format!(
             "\\documentclass{{article}}\n\\usepackage{{amsmath}}\n\\begin{{document}}\n\\tiny\n\\input{{{model}.tex}}\n\\end{{document}}\n"

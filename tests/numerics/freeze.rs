@@ -122,17 +122,20 @@ fn the_printers_say_what_is_frozen() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let out = String::from_utf8(o.stdout).unwrap();
         let expected = match format {
-            "html" => said.replace('`', "").replace("psi3", "<code>psi3</code>").replace(
-                "and zt",
-                "and <code>zt</code>",
-            ),
+            "html" => said
+                .replace('`', "")
+                .replace("psi3", "<code>psi3</code>")
+                .replace("and zt", "and <code>zt</code>"),
             "json" => "\"frozen\": [\n    \"psi3\",\n    \"zt\"\n  ]".to_string(),
             _ => said.to_string(),
         };
         assert!(out.contains(&expected), "{format}: no `{expected}`");
         let whole = symdyn(&["derive", PLANTER, "--format", format]);
         let whole = String::from_utf8(whole.stdout).unwrap();
-        assert!(!whole.contains("frozen"), "{format}: the whole model says frozen");
+        assert!(
+            !whole.contains("frozen"),
+            "{format}: the whole model says frozen"
+        );
     }
 }
 

@@ -2,7 +2,7 @@
 //! A fragment: `\input` it into a document that loads amsmath.
 
 use super::text::equation_sides;
-use super::{Report, Spectrum, capitalized, display, modal};
+use super::{Report, Spectrum, capitalized, display, fmt_parameter, modal};
 use crate::expr::print::{latex, latex_symbol};
 use crate::expr::{Expr, Node, Symbol};
 use crate::matrices::ExprMatrix;
@@ -92,6 +92,7 @@ pub(super) fn render(r: &Report) -> String {
         vec(q),
         vec(u)
     );
+    operating_point(&mut o, r);
     for spec in r.specs() {
         let _ = write!(o, "\n% {}\n\\[\n{} = ", spec.title, spec.latex);
         bmatrix(&mut o, r.der.lin.matrix(spec.kind));
@@ -128,6 +129,46 @@ pub(super) fn render(r: &Report) -> String {
     }
     let _ = writeln!(o, "\\end{{align*}}");
     o
+}
+
+/// The static equilibrium q* the equations are linearized at (`--equilibrium`) and the
+/// coordinates `--freeze` held there, as the other printers state them.
+fn operating_point(o: &mut String, r: &Report) {
+    if let Some(p) = &r.der.operating_point {
+        let style = crate::number_style::Style::Display;
+        let _ = writeln!(
+            o,
+            "\n% Operating point\n\\noindent Linearized at the static equilibrium $q^*$ \
+             ($G(q^*) = 0$, inputs at zero; Newton, {}, $\\lVert G \\rVert_\\infty = {}$ against \
+             ${}$ at $q = 0$); $q$ is measured from $q^*$:\n\\begin{{align*}}",
+            super::count(p.iterations, "step"),
+            style.format(p.residual.0),
+            style.format(p.residual.1),
+        );
+        let unit = |i: usize| {
+            let param = p.parameters.get(i).and_then(|n| r.der.model.param(n));
+            param.map_or("", |q| q.unit.as_str())
+        };
+        for (i, (name, x)) in p.coordinates.iter().enumerate() {
+            let end = if i + 1 < p.coordinates.len() {
+                " \\\\"
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                o,
+                "  {}^* &= {}\\ \\text{{{}}}{end}",
+                latex_symbol(&Symbol::new(name)),
+                fmt_parameter(*x),
+                crate::embed::latex_text(unit(i))
+            );
+        }
+        let _ = writeln!(o, "\\end{{align*}}");
+    }
+    let code = |n: &str| format!("${}$", latex_symbol(&Symbol::new(n)));
+    if let Some(line) = super::frozen_line(r, &code) {
+        let _ = writeln!(o, "\n% Reduced model\n\\noindent {line}");
+    }
 }
 
 /// A sentence of the printers as LaTeX text: `code` in `\texttt` (`--` kept two

@@ -334,13 +334,16 @@ fn operating_point_lines(r: &Report) -> Option<(String, Vec<String>)> {
 fn frozen_line(r: &Report, code: &dyn Fn(&str) -> String) -> Option<String> {
     let names: Vec<String> = r.der.frozen.iter().map(|n| code(n)).collect();
     let (last, rest) = names.split_last()?;
-    let names = if rest.is_empty() {
-        format!("{last} is")
+    let (names, rows) = if rest.is_empty() {
+        (format!("{last} is"), "its row and column are")
     } else {
-        format!("{} and {last} are", rest.join(", "))
+        (
+            format!("{} and {last} are", rest.join(", ")),
+            "their rows and columns are",
+        )
     };
     Some(format!(
-        "A reduced model: {names} frozen at the operating point (held at rest there; their rows and columns are left out)."
+        "A reduced model: {names} frozen at the operating point (held at rest there; {rows} left out)."
     ))
 }
 
