@@ -4,6 +4,7 @@
 //! emulated Cortex-M4F against the host.
 
 mod alloc;
+mod base_motion;
 mod firmware;
 mod matrices;
 mod names;

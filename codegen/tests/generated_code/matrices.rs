@@ -19,7 +19,7 @@ fn assert_close<const R: usize, const C: usize>(
 
 /// `exact_zeros`: runtime zeros must be exact zeros (true where M is diagonal; with a
 /// coupled M the runtime's zeros can come from cancellation).
-fn assert_close_with<const R: usize, const C: usize>(
+pub(super) fn assert_close_with<const R: usize, const C: usize>(
     what: &str,
     got: &[[f64; C]; R],
     want: &DMatrix<f64>,

@@ -32,6 +32,7 @@
 //! `Model`'s API), `expr` (expressions → Rust), and `support.rs`: the model-independent
 //! code (RK4, state packing, probing), written once (see [`Runtime`]).
 
+mod base_motion;
 mod body;
 mod coefficients;
 mod cost;
@@ -203,7 +204,6 @@ pub struct Options {
 
 /// The generated module for a derived model.
 pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
-    refuse_base_motion(der)?;
     size::check(der)?;
     let names = names::ParamNames::new(der)?;
     let params = params::params(der, &names, opts.serde)?;
@@ -224,21 +224,6 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
         try_new: coefficients::try_new_body(&plan, &opts.runtime.support()),
     };
     Ok(shell::module(der, opts, pieces))
-}
-
-/// Base motion (E2 ≠ 0) has no generated code yet: its state is x = [q − P u ; …] with
-/// P = M⁻¹E2 ([`crate::numeric`]), which the hot functions' plan (q = x₁) does not build.
-/// Refused by name rather than emitted wrong.
-fn refuse_base_motion(der: &Derivation) -> Result<(), Error> {
-    let Some((_, k, _)) = der.lin.input_mass.nonzeros().next() else {
-        return Ok(());
-    };
-    Err(Error::message(format!(
-        "`{}` has base motion (its kinetic energy holds the rate of the input `{}`, E2 ≠ 0): \
-         `emit`, the proc-macro and the FMU do not generate code for it yet; `derive` (every \
-         format) and `analyze` handle it",
-        der.model.name, der.model.inputs[k].name
-    )))
 }
 
 #[cfg(test)]

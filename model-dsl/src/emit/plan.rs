@@ -21,7 +21,7 @@ use std::collections::BTreeMap;
 pub(super) enum Var {
     /// Coordinate q_i (= state x₁ᵢ).
     Q(usize),
-    /// Physical rate q̇_i.
+    /// Physical rate q̇_i (with base motion, in `rhs` and `output`: v_i = q̇_i − (P u̇)_i).
     Qd(usize),
     /// State x₂ᵢ = q̇_i − (M⁻¹E1 u)_i.
     V(usize),
@@ -29,6 +29,12 @@ pub(super) enum Var {
     U(usize),
     /// Input rate u̇_k.
     Ud(usize),
+    /// Base motion: state x₁ᵢ = q_i − (P u)_i, P = M⁻¹E2 ([`super::base_motion`]).
+    X1(usize),
+    /// Base motion: (P u)_i.
+    P(usize),
+    /// Base motion: input acceleration ü_k.
+    Udd(usize),
 }
 
 impl Var {
@@ -41,6 +47,9 @@ impl Var {
             Var::V(i) => format_ident!("v_{}", m.coords[i].name),
             Var::U(k) => format_ident!("u_{}", m.inputs[k].name),
             Var::Ud(k) => format_ident!("ud_{}", m.inputs[k].name),
+            Var::X1(i) => format_ident!("xq_{}", m.coords[i].name),
+            Var::P(i) => format_ident!("p_{}", m.coords[i].name),
+            Var::Udd(k) => format_ident!("udd_{}", m.inputs[k].name),
         }
     }
 }
@@ -74,7 +83,7 @@ pub(super) struct Field {
 }
 
 /// A term of a row: `coef * var`, `coef` in normal form and in evaluation form.
-type Term = (Expr, Expr, Var);
+pub(super) type Term = (Expr, Expr, Var);
 
 pub(super) struct Plan<'a> {
     pub der: &'a Derivation,
@@ -155,7 +164,7 @@ impl<'a> Plan<'a> {
     }
 
     /// Groups the terms `coef * var` of row `i`, folding M⁻¹ for uncoupled rows.
-    fn row(&mut self, i: usize, terms: Vec<Term>) -> Vec<Group> {
+    pub(super) fn row(&mut self, i: usize, terms: Vec<Term>) -> Vec<Group> {
         let mass = &self.der.lin.mass;
         let scale_by = if self.coupled[i] {
             None
@@ -200,7 +209,12 @@ impl<'a> Plan<'a> {
         groups
     }
 
-    fn entries(mat: &ExprMatrix, i: usize, var: impl Fn(usize) -> Var, sign: bool) -> Vec<Term> {
+    pub(super) fn entries(
+        mat: &ExprMatrix,
+        i: usize,
+        var: impl Fn(usize) -> Var,
+        sign: bool,
+    ) -> Vec<Term> {
         let signed = |e: Expr| if sign { e.neg() } else { e };
         mat.row(i)
             .map(|(j, e)| (signed(e.clone()), signed(mat.numeric(i, j)), var(j)))

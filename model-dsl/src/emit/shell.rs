@@ -79,7 +79,21 @@ pub(super) fn module(der: &Derivation, opts: &Options, pieces: Pieces) -> TokenS
         matrices,
         ..
     } = &pieces;
-    let model_items = model_items(opts, &pieces);
+    let model_items = model_items(der, opts, &pieces);
+    let state_space_items = if der.lin.base_motion() {
+        super::base_motion::state_space_items()
+    } else {
+        quote! {
+                    /// State space ẋ = A x + B u, y = C x + D u with x = [q ; q̇ − M⁻¹E1 u].
+                    pub type StateSpace = #support::StateSpace<Scalar, N_STATES, N_INPUTS>;
+
+                    /// The state-space matrices at `p` (see [`Model::state_space`]).
+                    #[must_use]
+                    pub fn state_space(p: &Params) -> StateSpace {
+                        Model::new(p).state_space()
+                    }
+        }
+    };
     quote! {
         #model_doc
         ///
@@ -99,14 +113,7 @@ pub(super) fn module(der: &Derivation, opts: &Options, pieces: Pieces) -> TokenS
             #params
             #matrices
 
-            /// State space ẋ = A x + B u, y = C x + D u with x = [q ; q̇ − M⁻¹E1 u].
-            pub type StateSpace = #support::StateSpace<Scalar, N_STATES, N_INPUTS>;
-
-            /// The state-space matrices at `p` (see [`Model::state_space`]).
-            #[must_use]
-            pub fn state_space(p: &Params) -> StateSpace {
-                Model::new(p).state_space()
-            }
+            #state_space_items
 
             /// M is not positive definite at the parameters: the row of `coordinate` fails.
             #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -141,7 +148,7 @@ pub(super) fn module(der: &Derivation, opts: &Options, pieces: Pieces) -> TokenS
 
 /// `Model` and its methods: the hot functions with their costs, the rest delegated to
 /// the support.
-fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
+fn model_items(der: &Derivation, opts: &Options, pieces: &Pieces) -> TokenStream {
     let support = opts.runtime.support();
     let Coefficients {
         fields,
@@ -163,7 +170,14 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
         &pieces.hot.output.body,
         &pieces.hot.accelerations.body,
     );
-    let [rhs_doc, out_doc, acc_doc] = cost_docs(&pieces.costs);
+    let docs = cost_docs(&pieces.costs, der.lin.base_motion());
+    let [rhs_doc, ..] = &docs;
+    let (io_methods, state_space_method) = if der.lin.base_motion() {
+        let methods = super::base_motion::methods(&support, output, acc, &docs);
+        (methods, quote!())
+    } else {
+        methods(&support, output, acc, &docs)
+    };
     quote! {
         /// The linear model at fixed parameters: every quantity that depends on the
         /// parameters only is computed once, in [`Model::new`]. It holds only what the
@@ -200,32 +214,7 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
                 #rhs
             }
 
-            #out_doc
-            #[inline]
-            #[must_use]
-            pub fn output(&self, x: &[Scalar; N_STATES], u: &[Scalar; N_INPUTS]) -> [Scalar; N_STATES] {
-                #output
-            }
-
-            #acc_doc
-            #[inline]
-            #[must_use]
-            pub fn accelerations(
-                &self,
-                q: &[Scalar; N_COORDINATES],
-                qd: &[Scalar; N_COORDINATES],
-                u: &[Scalar; N_INPUTS],
-                ud: &[Scalar; N_INPUTS],
-            ) -> [Scalar; N_COORDINATES] {
-                #acc
-            }
-
-            /// The state x = [q ; q̇ − M⁻¹E1 u] for physical q, q̇ at input u (the inverse
-            /// of [`Model::output`]).
-            #[must_use]
-            pub fn state(&self, q: &[Scalar; N_COORDINATES], qd: &[Scalar; N_COORDINATES], u: &[Scalar; N_INPUTS]) -> [Scalar; N_STATES] {
-                #support::state(|x, u| self.output(x, u), q, qd, u)
-            }
+            #io_methods
 
             /// One classical RK4 step of length `dt` with the input held constant over
             /// the step (zero-order hold, as a fixed-step control loop samples it).
@@ -249,20 +238,74 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
             ) -> [Scalar; N_STATES] {
                 #support::step_rk4(|x, u| self.rhs(x, u), x, u0, u_half, u1, dt)
             }
-
-            /// A, B, C, D at this model's parameters (by probing [`Model::rhs`] and
-            /// [`Model::output`] with unit vectors; exact for these linear maps up to
-            /// rounding).
-            #[must_use]
-            pub fn state_space(&self) -> StateSpace {
-                StateSpace::probe(|x, u| self.rhs(x, u), |x, u| self.output(x, u))
-            }
+            #state_space_method
         }
     }
 }
 
+/// `Model`'s methods `output`, `accelerations` and `state` (after `rhs`), and
+/// `state_space` (last), of a model without base motion.
+fn methods(
+    support: &TokenStream,
+    output: &TokenStream,
+    acc: &TokenStream,
+    docs: &[TokenStream; 3],
+) -> (TokenStream, TokenStream) {
+    let [_, out_doc, acc_doc] = docs;
+    (
+        quote! {
+                #out_doc
+                #[inline]
+                #[must_use]
+                pub fn output(&self, x: &[Scalar; N_STATES], u: &[Scalar; N_INPUTS]) -> [Scalar; N_STATES] {
+                    #output
+                }
+
+                #acc_doc
+                #[inline]
+                #[must_use]
+                pub fn accelerations(
+                    &self,
+                    q: &[Scalar; N_COORDINATES],
+                    qd: &[Scalar; N_COORDINATES],
+                    u: &[Scalar; N_INPUTS],
+                    ud: &[Scalar; N_INPUTS],
+                ) -> [Scalar; N_COORDINATES] {
+                    #acc
+                }
+
+                /// The state x = [q ; q̇ − M⁻¹E1 u] for physical q, q̇ at input u (the inverse
+                /// of [`Model::output`]).
+                #[must_use]
+                pub fn state(&self, q: &[Scalar; N_COORDINATES], qd: &[Scalar; N_COORDINATES], u: &[Scalar; N_INPUTS]) -> [Scalar; N_STATES] {
+                    #support::state(|x, u| self.output(x, u), q, qd, u)
+                }
+        },
+        quote! {
+                /// A, B, C, D at this model's parameters (by probing [`Model::rhs`] and
+                /// [`Model::output`] with unit vectors; exact for these linear maps up to
+                /// rounding).
+                #[must_use]
+                pub fn state_space(&self) -> StateSpace {
+                    StateSpace::probe(|x, u| self.rhs(x, u), |x, u| self.output(x, u))
+                }
+        },
+    )
+}
+
 /// The doc comments of `rhs`, `output` and `accelerations`, stating their costs.
-fn cost_docs(c: &Costs) -> [TokenStream; 3] {
+fn cost_docs(c: &Costs, base_motion: bool) -> [TokenStream; 3] {
+    let (output, accelerations) = if base_motion {
+        (
+            "y = C x + D u + D1 u̇ = [q ; q̇] (base motion: q̇ needs the input rates u̇)",
+            "q̈ = M⁻¹(E0 u + E1 u̇ + E2 ü − C q̇ − K q), for callers who know u̇ and ü",
+        )
+    } else {
+        (
+            "y = C x + D u = [q ; q̇]",
+            "q̈ = M⁻¹(E0 u + E1 u̇ − C q̇ − K q), for callers who know u̇",
+        )
+    };
     [
         doc(&format!(
             "ẋ = A x + B u, exploiting the structure: {} multiplications and {} additions \
@@ -270,12 +313,11 @@ fn cost_docs(c: &Costs) -> [TokenStream; 3] {
             c.rhs.mul, c.rhs.add, c.sparse_floor, c.dense
         )),
         doc(&format!(
-            "y = C x + D u = [q ; q̇] ({} multiplications, {} additions).",
+            "{output} ({} multiplications, {} additions).",
             c.output.mul, c.output.add
         )),
         doc(&format!(
-            "The second-order form q̈ = M⁻¹(E0 u + E1 u̇ − C q̇ − K q), for callers who know u̇ \
-             ({} multiplications, {} additions).",
+            "The second-order form {accelerations} ({} multiplications, {} additions).",
             c.accelerations.mul, c.accelerations.add
         )),
     ]
