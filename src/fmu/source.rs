@@ -25,6 +25,94 @@ mod math {
 }
 ";
 
+/// The module `model` of a base-motion model (E2 ≠ 0): the shim's view of the emitted
+/// `model_base`, whose `output` needs the input rates u̇. Its inputs are the model's
+/// inputs u followed by their rates `der(u)` (value references right after the inputs,
+/// see [`super::xml`]), so the shim, unchanged, sets and reads the rates as inputs:
+/// `rhs` reads u only (the state's equation has no u̇), `output` both, and the state
+/// space's B and D get the columns of the rates, B's zero and D's D1 = [0 ; P].
+const BASE_MOTION: &str = "
+/// The shim's view of `model_base` (base motion): inputs [u ; der(u)].
+mod model {
+    pub use super::model_base::{
+        COORDINATES, MassNotPositiveDefinite, N_COORDINATES, N_PARAMETERS, N_STATES,
+        PARAMETERS, Params, STATES, Scalar,
+    };
+    /// The model's inputs.
+    const NU: usize = super::model_base::N_INPUTS;
+    /// The FMU's inputs: the model's and their rates.
+    pub const N_INPUTS: usize = 2 * NU;
+    /// Names of the FMU's inputs.
+    pub const INPUTS: [&str; N_INPUTS] = [@INPUTS@];
+
+    /// A, B, C, D of the FMU's inputs.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct StateSpace {
+        pub a: [[Scalar; N_STATES]; N_STATES],
+        pub b: [[Scalar; N_INPUTS]; N_STATES],
+        pub c: [[Scalar; N_STATES]; N_STATES],
+        pub d: [[Scalar; N_INPUTS]; N_STATES],
+    }
+
+    /// `model_base::Model` on the FMU's inputs.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Model(super::model_base::Model);
+
+    /// (u, u̇) of the FMU's inputs.
+    fn split(v: &[Scalar; N_INPUTS]) -> ([Scalar; NU], [Scalar; NU]) {
+        let (mut u, mut ud) = ([0.0; NU], [0.0; NU]);
+        u.copy_from_slice(&v[..NU]);
+        ud.copy_from_slice(&v[NU..]);
+        (u, ud)
+    }
+
+    impl Model {
+        pub fn new(p: &Params) -> Model {
+            Model(super::model_base::Model::new(p))
+        }
+
+        pub fn try_new(p: &Params) -> Result<Model, MassNotPositiveDefinite> {
+            super::model_base::Model::try_new(p).map(Model)
+        }
+
+        /// ẋ = A x + B u: the rates are not read.
+        pub fn rhs(&self, x: &[Scalar; N_STATES], v: &[Scalar; N_INPUTS]) -> [Scalar; N_STATES] {
+            self.0.rhs(x, &split(v).0)
+        }
+
+        /// y = C x + D u + D1 u̇.
+        pub fn output(&self, x: &[Scalar; N_STATES], v: &[Scalar; N_INPUTS]) -> [Scalar; N_STATES] {
+            let (u, ud) = split(v);
+            self.0.output(x, &u, &ud)
+        }
+
+        /// [B 0] and [D D1] of the model's state space.
+        pub fn state_space(&self) -> StateSpace {
+            let s = self.0.state_space();
+            let mut b = [[0.0; N_INPUTS]; N_STATES];
+            let mut d = [[0.0; N_INPUTS]; N_STATES];
+            for i in 0..N_STATES {
+                b[i][..NU].copy_from_slice(&s.b[i]);
+                d[i][..NU].copy_from_slice(&s.d[i]);
+                d[i][NU..].copy_from_slice(&s.d1[i]);
+            }
+            StateSpace { a: s.a, b, c: s.c, d }
+        }
+    }
+}
+";
+
+/// [`BASE_MOTION`] for `der`.
+fn base_motion_view(der: &Derivation) -> String {
+    let inputs = &der.model.inputs;
+    let names: Vec<String> = inputs
+        .iter()
+        .map(|u| format!("{:?}", u.name))
+        .chain(inputs.iter().map(|u| format!("{:?}", super::xml::rate_name(&u.name))))
+        .collect();
+    BASE_MOTION.replace("@INPUTS@", &names.join(", "))
+}
+
 /// The library's source without its GUID (which hashes it).
 pub fn library(
     der: &Derivation,
@@ -32,8 +120,11 @@ pub fn library(
     nominals: &[f64],
     version: FmiVersion,
 ) -> Result<String, FmuError> {
+    // Base motion: the emitted module is `model_base`, and `model` the view of it the
+    // shim reads (inputs [u ; der(u)], see BASE_MOTION); otherwise the module is `model`.
+    let base_motion = der.lin.input_mass.nnz() > 0;
     let opts = Options {
-        module: Some("model".to_string()),
+        module: Some(if base_motion { "model_base" } else { "model" }.to_string()),
         runtime: Runtime::Libm(quote!(crate::math)),
         ..Default::default()
     };
@@ -50,7 +141,10 @@ pub fn library(
         }
     };
     let file = syn::parse2::<syn::File>(tokens).map_err(FmuError::EmittedCode)?;
-    let module = prettyplease::unparse(&file);
+    let mut module = prettyplease::unparse(&file);
+    if base_motion {
+        module.push_str(&base_motion_view(der));
+    }
     let starts = der
         .model
         .params

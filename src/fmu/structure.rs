@@ -142,8 +142,12 @@ pub struct Sparsity {
 
 impl Sparsity {
     /// The pattern of the derivation's state space (model-dsl's `LinearSystem::state_space`).
+    /// With base motion, over the FMU's inputs [u ; u̇] ([`Sparsity::of_base_motion`]).
     pub fn of(der: &Derivation) -> Sparsity {
         let lin = &der.lin;
+        if lin.input_mass.nnz() > 0 {
+            return Sparsity::of_base_motion(der);
+        }
         let (n, m) = (lin.mass.rows, lin.input_damping.cols);
         let minv = Pattern::of(&lin.mass).inverse();
         let damping = Pattern::of(&lin.damping);
@@ -161,6 +165,37 @@ impl Sparsity {
             b: Pattern::stack(&minv_e1, &minv.product(&e0_eff)),
             c: Pattern::identity(2 * n),
             d: Pattern::stack(&Pattern::zeros(n, m), &minv_e1),
+        }
+    }
+}
+
+impl Sparsity {
+    /// Base motion: x = [q − P u ; q̇ − P u̇ − F u], P = M⁻¹E2, F = M⁻¹(E1 − C P), and
+    /// the FMU's inputs [u ; u̇]: B = [F ; M⁻¹(E0 − K P − C F)] beside zeros (ẋ reads no
+    /// u̇), D = [P ; F] beside D1 = [0 ; P].
+    fn of_base_motion(der: &Derivation) -> Sparsity {
+        let lin = &der.lin;
+        let (n, m) = (lin.mass.rows, lin.input_damping.cols);
+        let minv = Pattern::of(&lin.mass).inverse();
+        let (damping, stiffness) = (Pattern::of(&lin.damping), Pattern::of(&lin.stiffness));
+        let p = minv.product(&Pattern::of(&lin.input_mass));
+        let f = minv.product(&Pattern::of(&lin.input_damping).union(&damping.product(&p)));
+        let e0_eff = Pattern::of(&lin.input_stiffness)
+            .union(&stiffness.product(&p))
+            .union(&damping.product(&f));
+        let a = Pattern::stack(
+            &Pattern::beside(&Pattern::zeros(n, n), &Pattern::identity(n)),
+            &Pattern::beside(&minv.product(&stiffness), &minv.product(&damping)),
+        );
+        let b = Pattern::stack(&f, &minv.product(&e0_eff));
+        Sparsity {
+            a,
+            b: Pattern::beside(&b, &Pattern::zeros(2 * n, m)),
+            c: Pattern::identity(2 * n),
+            d: Pattern::beside(
+                &Pattern::stack(&p, &f),
+                &Pattern::stack(&Pattern::zeros(n, m), &p),
+            ),
         }
     }
 }

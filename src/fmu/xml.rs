@@ -84,6 +84,18 @@ step; Phi and Gamma are recomputed when h or a parameter changes. Model Exchange
 dx/dt = A x + B u to the importer's integrator. The state is symdyn's, \
 x = [q; dq/dt - inv(M) E1 u], so the rates of the inputs are never needed.";
 
+/// What the description adds for a model with base motion (E2 ≠ 0).
+pub const BASE_MOTION_RATES: &str = "Base motion: the kinetic energy holds the rate of an \
+input, and the state is x = [q - P u; dq/dt - P du/dt - F u] with P = inv(M) E2 and \
+F = inv(M) (E1 - C P); dx/dt needs u only, but the outputs dq/dt need the input rates: \
+each input u has a second input der(u), its rate, which the importer sets like any input \
+(y = C x + D u + D1 du/dt). Co-Simulation reads der(u) when it computes the outputs.";
+
+/// The FMU's name of the rate of input `u` (base motion): `der(u)`.
+pub(crate) fn rate_name(u: &str) -> String {
+    format!("der({u})")
+}
+
 /// The unit of the `k`-th time derivative of a quantity in `unit` (`m` → `m/s`).
 fn rate_unit(unit: &str, k: u32) -> String {
     let per = if k == 1 {
@@ -158,6 +170,22 @@ fn variables(d: &Description) -> Vec<Variable> {
             nominal: None,
         });
     }
+    if d.derivation.lin.input_mass.nnz() > 0 {
+        let first_input = vars.len() - model.inputs.len();
+        for (k, u) in model.inputs.iter().enumerate() {
+            vars.push(Variable {
+                name: rate_name(&u.name),
+                description: format!("rate of {}", one_line(&u.doc, &u.name)),
+                causality: "input",
+                variability: "continuous",
+                initial: None,
+                unit: rate_unit(&u.unit, 1),
+                start: Some(0.0),
+                derivative_of: Some(first_input + k + 1),
+                nominal: None,
+            });
+        }
+    }
     let coords = &model.coords;
     // y = [q ; q̇]: (name, description, the coordinate's unit, order of the derivative).
     let outputs = coords
@@ -190,7 +218,14 @@ fn variables(d: &Description) -> Vec<Variable> {
     }
     let n = coords.len();
     for (i, (name, description, u, order)) in outputs.iter().enumerate() {
-        let description = if i < n {
+        let description = if d.derivation.lin.input_mass.nnz() > 0 {
+            let (c, minus) = if i < n {
+                (i, "(P u)")
+            } else {
+                (i - n, "(P du/dt + F u)")
+            };
+            format!("state: {description} minus {minus}[{}]", coords[c].name)
+        } else if i < n {
             format!("state: {description}")
         } else {
             format!(
@@ -278,6 +313,15 @@ pub fn model_description(d: &Description) -> String {
     x
 }
 
+/// The model's description and how the FMU steps; with base motion, its rate inputs.
+fn step_description(d: &Description, description: &str) -> String {
+    if d.derivation.lin.input_mass.nnz() > 0 {
+        format!("{description} {CO_SIMULATION_STEP} {BASE_MOTION_RATES}")
+    } else {
+        format!("{description} {CO_SIMULATION_STEP}")
+    }
+}
+
 fn fmi2_header(x: &mut String, d: &Description) {
     let id = &d.derivation.model.name;
     let description = one_line(&d.derivation.model.doc.join(" "), id);
@@ -288,7 +332,7 @@ fn fmi2_header(x: &mut String, d: &Description) {
          variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
         attr(id),
         attr(d.guid),
-        attr(&format!("{description} {CO_SIMULATION_STEP}")),
+        attr(&step_description(d, &description)),
         env!("CARGO_PKG_VERSION"),
     );
     let _ = writeln!(
@@ -318,7 +362,7 @@ fn fmi3_header(x: &mut String, d: &Description) {
          description=\"{}\" generationTool=\"symdyn {}\" variableNamingConvention=\"flat\">",
         attr(id),
         attr(d.guid),
-        attr(&format!("{description} {CO_SIMULATION_STEP}")),
+        attr(&step_description(d, &description)),
         env!("CARGO_PKG_VERSION"),
     );
     let capabilities = "canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" \
@@ -395,10 +439,8 @@ fn write_numbers(x: &mut String, v: &Variable, derivative: Option<usize>) {
 /// `vr` depends on, if it is an output or a derivative: the structural nonzeros of its
 /// row of [C D] or [A B].
 fn dependencies(d: &Description, vr: usize) -> Option<Vec<usize>> {
-    let (p, m) = (
-        d.derivation.model.params.len(),
-        d.derivation.model.inputs.len(),
-    );
+    // The FMU's inputs: the model's, and with base motion their rates.
+    let (p, m) = (d.derivation.model.params.len(), d.sparsity.b.cols);
     let l = Layout::new(p, m, d.derivation.model.coords.len() * 2);
     let s = d.sparsity;
     let (states, inputs, row) = if (l.outputs..l.states).contains(&vr) {
@@ -428,7 +470,8 @@ fn write_structure(x: &mut String, d: &Description, vars: &[Variable]) {
             .collect()
     };
     let outputs = indices(&|v| v.causality == "output");
-    let derivatives = indices(&|v| v.derivative_of.is_some());
+    // The states' derivatives (an input's rate, `der(u)`, is an input).
+    let derivatives = indices(&|v| v.derivative_of.is_some() && v.causality != "input");
     let initial = indices(&|v| {
         let kind = v.causality == "output"
             || v.causality == "calculatedParameter"
