@@ -74,27 +74,28 @@ fn default_runtime_calls_the_support_in_symdyn_codegen() {
     assert!(code.contains("::symdyn_codegen::rt::support::step_rk4("));
 }
 
-/// Issue 23: base motion has no generated code yet. `emit` and `fmu` refuse it with exit
-/// code 1 and a message that names the input, rather than emit code whose state is not
-/// the state space's; `derive` handles the same model.
+/// Issue 23: base motion is emitted: `output` takes the input rates `ud`, `accelerations`
+/// the input accelerations `udd`, and `StateSpace` has the feedthrough `d1` of the input
+/// rates; the same building in absolute coordinates (no E2) keeps the plain API. `derive`
+/// shows E2 and D1.
 #[test]
-fn emit_and_fmu_refuse_base_motion_by_name() {
+fn emit_generates_base_motion_with_the_input_rates() {
     let model = "tests/fixtures/base_motion/shear_relative.sdm";
-    let dir = std::env::temp_dir().join(format!("symdyn-emit-base-{}", std::process::id()));
-    let fmu = dir.join("shear.fmu");
-    for args in [
-        vec!["emit", model],
-        vec!["fmu", model, "--out", fmu.to_str().unwrap()],
+    let code = String::from_utf8(symdyn_ok(&["emit", model]).stdout).unwrap();
+    let squeezed = code.split_whitespace().collect::<String>();
+    for needle in [
+        "pubfnoutput(&self,x:&[Scalar;N_STATES],u:&[Scalar;N_INPUTS],ud:&[Scalar;N_INPUTS],)",
+        "udd:&[Scalar;N_INPUTS],)->[Scalar;N_COORDINATES]",
+        "pubd1:[[Scalar;N_INPUTS];N_STATES],",
+        "pubfninput_mass(p:&Params)",
     ] {
-        let out = crate::support::cli::symdyn(&args);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
-        assert!(
-            stderr.contains("has base motion (its kinetic energy holds the rate of the input `xg`"),
-            "{args:?}: {stderr}"
-        );
-        assert!(!fmu.exists(), "no FMU is written");
+        assert!(squeezed.contains(needle), "{needle}: {code}");
     }
+    let plain = String::from_utf8(
+        symdyn_ok(&["emit", "tests/fixtures/base_motion/shear_absolute.sdm"]).stdout,
+    )
+    .unwrap();
+    assert!(!plain.contains("d1") && !plain.contains("input_mass"), "{plain}");
     let text = String::from_utf8(symdyn_ok(&["derive", model]).stdout).unwrap();
     assert!(text.contains("Equations of motion  (M q'' + C q' + K q + G = E0 u + E1 u' + E2 u'')"));
     assert!(text.contains("E2[y1, xg] = -m1"), "{text}");

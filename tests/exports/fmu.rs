@@ -114,11 +114,22 @@ fn rtol(r: &Run) -> f64 {
 /// FMPy's recorded outputs of every run.
 fn fmpy_runs(python: &str, fmu: &Path, model: &str, runs: &[Run]) -> Vec<DMatrix<f64>> {
     let ss = state_space(model, &ParamValues::new());
+    fmpy_runs_of(python, fmu, model, (&ss.inputs, &ss.states), runs)
+}
+
+/// [`fmpy_runs`] with the FMU's (inputs, outputs) named.
+fn fmpy_runs_of(
+    python: &str,
+    fmu: &Path,
+    model: &str,
+    (inputs, outputs): (&[String], &[String]),
+    runs: &[Run],
+) -> Vec<DMatrix<f64>> {
     let time: Vec<f64> = (0..STEPS).map(|k| k as f64 * H).collect();
     let spec = json!({
         "fmu": fmu,
-        "inputs": ss.inputs,
-        "outputs": ss.states,
+        "inputs": inputs,
+        "outputs": outputs,
         "runs": runs.iter().map(|r| json!({
             "type": r.kind,
             "time": time,
@@ -269,6 +280,85 @@ fn fmpy_validates_and_simulates_the_fmus_as_symdyn_does() {
         for model in MODELS {
             check_model(&python, dir.path(), model, version);
         }
+    }
+}
+
+/// Base motion (issue 23): the pendulum on a driven base as FMI 2.0 and 3.0. The FMU's
+/// inputs are the base displacement `ub` and its rate `der(ub)`, both set by FMPy (a sine
+/// and its derivative, sampled and held); the outputs y = C x + D u + D1 u̇ agree with
+/// symdyn's state space under the same hold: Co-Simulation (its exact zero-order hold) to
+/// 1e-9, Model Exchange (CVode, rtol 1e-11) to 1e-9 too. The run without the rate input differs
+/// (the rate reaches the outputs).
+#[test]
+fn a_base_motion_fmu_reads_the_input_rates() {
+    let python = interpreter();
+    if !fmpy_present(&python) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let model = "tests/fixtures/base_motion/pendulum_cart.sdm";
+    let ss = model_dsl::derive_file(Path::new(model))
+        .unwrap()
+        .linear_system(&ParamValues::new())
+        .unwrap()
+        .state_space()
+        .unwrap();
+    assert!(ss.d1.amax() > 0.0, "D1 ≠ 0");
+    let n = ss.a.nrows();
+    let w = 2.0 * std::f64::consts::PI * 3.0;
+    let samples = |f: &dyn Fn(f64) -> f64| -> Vec<f64> {
+        (0..STEPS).map(|k| f(k as f64 * H)).collect()
+    };
+    let (u, ud) = (
+        samples(&|t| 0.01 * (w * t).sin()),
+        samples(&|t| 0.01 * w * (w * t).cos()),
+    );
+    let inputs = vec!["ub".to_string(), "der(ub)".to_string()];
+    let fmu_u: Vec<f64> = u.iter().zip(&ud).flat_map(|(a, b)| [*a, *b]).collect();
+    let without_rate: Vec<f64> = u.iter().flat_map(|a| [*a, 0.0]).collect();
+    // x_{k+1} = Φ x_k + Γ u_k, y_k = C x_k + D u_k + D1 u̇_k (held: Γ = g0 + g1); in
+    // Co-Simulation y_k is recorded with the inputs of step k − 1.
+    let disc = Discretization::new(&ss.a, &ss.b, H);
+    let gamma = &disc.g0 + &disc.g1;
+    let reference = |co_simulation: bool| {
+        let mut x = DVector::zeros(n);
+        let mut y = DMatrix::zeros(STEPS, n);
+        for k in 0..STEPS {
+            let j = if co_simulation { k.saturating_sub(1) } else { k };
+            let yk = &ss.c * &x + &ss.d * u[j] + &ss.d1 * ud[j];
+            y.row_mut(k).copy_from(&yk.transpose());
+            x = &disc.phi * &x + &gamma * u[k];
+        }
+        y
+    };
+    for version in ["2", "3"] {
+        let fmu = dir.path().join(format!("pendulum_cart-{version}.fmu"));
+        let status = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args(["fmu", model, "--fmi-version", version, "--out"])
+            .arg(&fmu)
+            .status()
+            .unwrap();
+        assert!(status.success(), "symdyn fmu {model} --fmi-version {version}");
+        let run = |kind, u: &Vec<f64>| Run {
+            kind,
+            u: u.clone(),
+            overrides: ParamValues::new(),
+        };
+        let runs = [
+            run("ModelExchange", &fmu_u),
+            run("CoSimulation", &fmu_u),
+            run("CoSimulation", &without_rate),
+        ];
+        let results = fmpy_runs_of(&python, &fmu, model, (&inputs, &ss.states), &runs);
+        for (k, (r, theirs)) in runs.iter().zip(&results).take(2).enumerate() {
+            let co = r.kind == "CoSimulation";
+            let what = format!("pendulum_cart FMI {version} run {k} ({})", r.kind);
+            let tol = 1e-9;
+            let worst = assert_agree(theirs, &reference(co), &ss.states, &what, tol);
+            eprintln!("{what}: worst relative error {:.2e} ({})", worst.0, worst.1);
+        }
+        let rate_effect = (&results[2] - &results[1]).amax() / results[1].amax();
+        assert!(rate_effect > 1e-2, "der(ub) changed the outputs by {rate_effect:e}");
     }
 }
 
