@@ -30,6 +30,9 @@ import numpy as np
 
 
 def state_space(s):
+    if "E2" in s:
+        # Base motion (issue 23): B and the outputs' feedthrough D, D1 differ; not built here.
+        sys.exit("numpy_sweep_bench: the samples have E2 (base motion), which this benchmark does not handle")
     m, c, k, e0, e1 = (np.array(s[key]) for key in ("M", "C", "K", "E0", "E1"))
     n = m.shape[0]
     minv_e1 = np.linalg.solve(m, e1)
