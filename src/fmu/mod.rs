@@ -7,7 +7,10 @@
 //! (`binaries/<platform>/<modelIdentifier>.so`); `modelDescription.xml` comes from
 //! [`xml`], its dependencies and the states' nominal values from [`structure`]. The state is symdyn's state space, x = [q ; q̇ − M⁻¹E1 u], so the FMU's
 //! outputs equal `symdyn analyze`'s for the same inputs; how each interface advances it
-//! is [`xml::CO_SIMULATION_STEP`].
+//! is [`xml::CO_SIMULATION_STEP`]. With base motion (E2 ≠ 0) the state is
+//! x = [q − P u ; q̇ − P u̇ − F u] and the outputs need the input rates: the library's
+//! `model` is then a view of the emitted module (`source::BASE_MOTION`) whose inputs are
+//! [u ; der(u)], so the shim, the same text for every model, reads the rates as inputs.
 //!
 //! The GUID is a name-based UUID (v5) of the library's source and the description
 //! without it, so equal models give equal GUIDs; the archive's entries carry a fixed

@@ -15,6 +15,10 @@
 //! ẋ₂ = M⁻¹(E0 u − C q̇ − K q)               (= −M⁻¹K x₁ − M⁻¹C x₂ + M⁻¹(E0 − C M⁻¹E1) u)
 //! ```
 //!
+//! With base motion (E2 ≠ 0) the state is x = [q − P u ; q̇ − P u̇ − F u] instead, and
+//! `output` takes the input rates, `accelerations` the input accelerations
+//! ([`base_motion`]); other models' code does not change.
+//!
 //! Only structurally nonzero entries appear; within a row, entries equal up to sign are
 //! grouped (`kwf/m1 * (q1 + q2)`) and the signed sums shared between rows; coefficients
 //! ±1 multiply nothing; numeric coefficients stay literals; every other coefficient is a
@@ -28,6 +32,7 @@
 //! they are written), `hot` (`rhs`, `output`, `accelerations`), `cost` (the cost model),
 //! `coefficients` (`Model`'s fields and `Model::new`), `matrices` (the matrix functions),
 //! `equilibrium` (the whole model's G and K at q*, for the FMU's Newton; not in the module),
+//! `base_motion` (the hot functions and state-space items of a model with E2 ≠ 0),
 //! `params` (`Params`), `names` (identifiers and constants), `shell` (the module and
 //! `Model`'s API), `expr` (expressions → Rust), and `support.rs`: the model-independent
 //! code (RK4, state packing, probing), written once (see [`Runtime`]).
