@@ -108,7 +108,11 @@ fn base_motion_view(der: &Derivation) -> String {
     let names: Vec<String> = inputs
         .iter()
         .map(|u| format!("{:?}", u.name))
-        .chain(inputs.iter().map(|u| format!("{:?}", super::xml::rate_name(&u.name))))
+        .chain(
+            inputs
+                .iter()
+                .map(|u| format!("{:?}", super::xml::rate_name(&u.name))),
+        )
         .collect();
     BASE_MOTION.replace("@INPUTS@", &names.join(", "))
 }

@@ -95,7 +95,10 @@ fn emit_generates_base_motion_with_the_input_rates() {
         symdyn_ok(&["emit", "tests/fixtures/base_motion/shear_absolute.sdm"]).stdout,
     )
     .unwrap();
-    assert!(!plain.contains("d1") && !plain.contains("input_mass"), "{plain}");
+    assert!(
+        !plain.contains("d1") && !plain.contains("input_mass"),
+        "{plain}"
+    );
     let text = String::from_utf8(symdyn_ok(&["derive", model]).stdout).unwrap();
     assert!(text.contains("Equations of motion  (M q'' + C q' + K q + G = E0 u + E1 u' + E2 u'')"));
     assert!(text.contains("E2[y1, xg] = -m1"), "{text}");

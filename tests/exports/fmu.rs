@@ -306,9 +306,8 @@ fn a_base_motion_fmu_reads_the_input_rates() {
     assert!(ss.d1.amax() > 0.0, "D1 ≠ 0");
     let n = ss.a.nrows();
     let w = 2.0 * std::f64::consts::PI * 3.0;
-    let samples = |f: &dyn Fn(f64) -> f64| -> Vec<f64> {
-        (0..STEPS).map(|k| f(k as f64 * H)).collect()
-    };
+    let samples =
+        |f: &dyn Fn(f64) -> f64| -> Vec<f64> { (0..STEPS).map(|k| f(k as f64 * H)).collect() };
     let (u, ud) = (
         samples(&|t| 0.01 * (w * t).sin()),
         samples(&|t| 0.01 * w * (w * t).cos()),
@@ -324,7 +323,11 @@ fn a_base_motion_fmu_reads_the_input_rates() {
         let mut x = DVector::zeros(n);
         let mut y = DMatrix::zeros(STEPS, n);
         for k in 0..STEPS {
-            let j = if co_simulation { k.saturating_sub(1) } else { k };
+            let j = if co_simulation {
+                k.saturating_sub(1)
+            } else {
+                k
+            };
             let yk = &ss.c * &x + &ss.d * u[j] + &ss.d1 * ud[j];
             y.row_mut(k).copy_from(&yk.transpose());
             x = &disc.phi * &x + &gamma * u[k];
@@ -338,7 +341,10 @@ fn a_base_motion_fmu_reads_the_input_rates() {
             .arg(&fmu)
             .status()
             .unwrap();
-        assert!(status.success(), "symdyn fmu {model} --fmi-version {version}");
+        assert!(
+            status.success(),
+            "symdyn fmu {model} --fmi-version {version}"
+        );
         let run = |kind, u: &Vec<f64>| Run {
             kind,
             u: u.clone(),
@@ -358,7 +364,10 @@ fn a_base_motion_fmu_reads_the_input_rates() {
             eprintln!("{what}: worst relative error {:.2e} ({})", worst.0, worst.1);
         }
         let rate_effect = (&results[2] - &results[1]).amax() / results[1].amax();
-        assert!(rate_effect > 1e-2, "der(ub) changed the outputs by {rate_effect:e}");
+        assert!(
+            rate_effect > 1e-2,
+            "der(ub) changed the outputs by {rate_effect:e}"
+        );
     }
 }
 

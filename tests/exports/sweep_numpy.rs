@@ -67,8 +67,13 @@ fn the_export_carries_e2_only_with_base_motion() {
          f_min = 0.5\nf_max = 20.0\npoints = 50\n",
     )
     .unwrap();
-    for (model, floor3, with_e2) in [("shear_relative", "y3", true), ("shear_absolute", "x3", false)] {
-        let text = std::fs::read_to_string(&spec_path).unwrap().replace("FLOOR3", floor3);
+    for (model, floor3, with_e2) in [
+        ("shear_relative", "y3", true),
+        ("shear_absolute", "x3", false),
+    ] {
+        let text = std::fs::read_to_string(&spec_path)
+            .unwrap()
+            .replace("FLOOR3", floor3);
         let spec_file = dir.path().join(format!("{model}.sweep.toml"));
         std::fs::write(&spec_file, text).unwrap();
         let path = format!("tests/fixtures/base_motion/{model}.sdm");

@@ -95,8 +95,7 @@ macro_rules! check {
         close("output", &y, &(&ss.c * &xv + &ss.d * &uv + &ss.d1 * &udv));
         // q̈ = M⁻¹(E0 u + E1 u̇ + E2 ü − C q̇ − K q) at the physical q, q̇ of y.
         let (q, qd) = (&y[..N], &y[N..]);
-        let rhs_vec = &sys.e0 * &uv + &sys.e1 * &udv
-            + &sys.e2 * DVector::from_column_slice(&udd)
+        let rhs_vec = &sys.e0 * &uv + &sys.e1 * &udv + &sys.e2 * DVector::from_column_slice(&udd)
             - &sys.c * DVector::from_column_slice(qd)
             - &sys.k * DVector::from_column_slice(q);
         let qdd = sys.m.clone().cholesky().unwrap().solve(&rhs_vec);
@@ -119,7 +118,11 @@ fn overrides(pairs: &[(&str, f64)]) -> ParamValues {
 fn shear_relative_matches_the_runtime_state_space() {
     let der = fixture("shear_relative");
     check!(shear_relative, &der, &ParamValues::new());
-    check!(shear_relative, &der, &overrides(&[("m2", 1.6e5), ("c3", 0.9e6)]));
+    check!(
+        shear_relative,
+        &der,
+        &overrides(&[("m2", 1.6e5), ("c3", 0.9e6)])
+    );
 }
 
 #[test]
@@ -127,7 +130,11 @@ fn pendulum_cart_matches_the_runtime_state_space() {
     let der = fixture("pendulum_cart");
     assert!(der.lin.mass.nonzeros().any(|(i, j, _)| i != j), "M coupled");
     check!(pendulum_cart, &der, &ParamValues::new());
-    check!(pendulum_cart, &der, &overrides(&[("th0", 0.6), ("mp", 0.9)]));
+    check!(
+        pendulum_cart,
+        &der,
+        &overrides(&[("th0", 0.6), ("mp", 0.9)])
+    );
 }
 
 #[test]

@@ -18,6 +18,7 @@
 use super::body::Body;
 use super::hot::{Hot, HotFn};
 use super::plan::{Group, Plan, Term, Var};
+use crate::matrices::MatrixKind::{self, C, E0, E1, E2, K};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
@@ -30,12 +31,11 @@ pub(super) fn hot(plan: &mut Plan) -> Hot {
     }
 }
 
+/// A matrix of a right-hand side, the variable its columns multiply, and whether negated.
+type Part = (MatrixKind, fn(usize) -> Var, bool);
+
 /// The terms of row `i` of several matrices, each `(matrix, variable, negated)`.
-fn terms(
-    plan: &Plan,
-    i: usize,
-    parts: &[(crate::matrices::MatrixKind, fn(usize) -> Var, bool)],
-) -> Vec<Term> {
+fn terms(plan: &Plan, i: usize, parts: &[Part]) -> Vec<Term> {
     let mut t = Vec::new();
     for &(kind, var, neg) in parts {
         t.extend(Plan::entries(plan.der.lin.matrix(kind), i, var, neg));
@@ -44,10 +44,7 @@ fn terms(
 }
 
 /// The grouped rows of `M out = Σ ± matrix · variable`.
-fn rows(
-    plan: &mut Plan,
-    parts: &[(crate::matrices::MatrixKind, fn(usize) -> Var, bool)],
-) -> Vec<Vec<Group>> {
+fn rows(plan: &mut Plan, parts: &[Part]) -> Vec<Vec<Group>> {
     (0..plan.n)
         .map(|i| {
             let t = terms(plan, i, parts);
@@ -105,8 +102,6 @@ fn solved(
         body.stmts.push(quote!(let #name = #t;));
     }
 }
-
-use crate::matrices::MatrixKind::{C, E0, E1, E2, K};
 
 /// p = P u (for q and for C p), q = x₁ + p for the coordinates in `need_q`, and
 /// v = x₂ + w (bound as `qd_*`).
