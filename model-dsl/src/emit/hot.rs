@@ -26,9 +26,6 @@ pub(super) struct Hot {
 
 impl Hot {
     pub(super) fn new(plan: &mut Plan) -> Hot {
-        if plan.der.lin.base_motion() {
-            return super::base_motion::hot(plan);
-        }
         Hot {
             rhs: rhs(plan),
             output: output(plan),

@@ -217,7 +217,11 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     let cx = || ExprCx::new(opts.scalar, &libm, &read);
     // The hot functions first: they decide the coefficient fields of `Model`.
     let mut plan = plan::Plan::new(der);
-    let hot = hot::Hot::new(&mut plan);
+    let hot = if der.lin.base_motion() {
+        base_motion::hot(&mut plan)
+    } else {
+        hot::Hot::new(&mut plan)
+    };
     let pieces = shell::Pieces {
         module: names::name_ident(opts.module.as_deref().unwrap_or(&der.model.name))?,
         constants: names::constants(der),
