@@ -579,6 +579,44 @@ mod tests {
         assert_eq!(vars[l.derivatives + 1].derivative_of, Some(l.states + 2));
     }
 
+    /// Base motion (issue 23): each input's rate `der(u)` is an input right after the
+    /// inputs, its `derivative` the input's index (FMI 2.0) or value reference (3.0); it is
+    /// not a state derivative; the outputs dot(q) depend on it (D1 = [0 ; P]).
+    #[test]
+    fn a_base_motion_description_has_the_input_rates() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let path = format!("{root}/tests/fixtures/base_motion/pendulum_cart.sdm");
+        let der = model_dsl::derive_file(std::path::Path::new(&path)).unwrap();
+        let values = der.param_values(&ParamValues::new()).unwrap();
+        let describe = |version| {
+            model_description(&Description {
+                derivation: &der,
+                values: &values,
+                guid: "{x}",
+                version,
+                sparsity: &Sparsity::of(&der),
+                nominals: &[],
+            })
+        };
+        let fmi2 = describe(FmiVersion::Fmi2);
+        // 10 parameters (indices 1..=10), ub at 11, der(ub) at 12.
+        assert!(
+            fmi2.contains(
+                "<ScalarVariable name=\"der(ub)\" valueReference=\"11\" description=\"rate of \
+                 Base displacement (horizontal).\" causality=\"input\" variability=\"continuous\">\n      \
+                 <Real unit=\"m/s\" start=\"0.0\" derivative=\"11\"/>"
+            ),
+            "{fmi2}"
+        );
+        // dot(x) (index 15) depends on der(ub) (12).
+        assert!(fmi2.contains("<Unknown index=\"15\" dependencies=\"11 12 19\"/>"), "{fmi2}");
+        assert!(!fmi2.contains("<Unknown index=\"12\""), "der(ub) is no state derivative");
+        assert!(fmi2.contains("each input u has a second input der(u)"));
+        let fmi3 = describe(FmiVersion::Fmi3);
+        assert!(fmi3.contains("unit=\"m/s\" start=\"0.0\" derivative=\"10\"/>"), "{fmi3}");
+        assert!(!fmi3.contains("<ContinuousStateDerivative valueReference=\"11\""));
+    }
+
     #[test]
     fn text_is_escaped_and_units_are_rates() {
         assert_eq!(attr("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
