@@ -609,11 +609,20 @@ mod tests {
             "{fmi2}"
         );
         // dot(x) (index 15) depends on der(ub) (12).
-        assert!(fmi2.contains("<Unknown index=\"15\" dependencies=\"11 12 19\"/>"), "{fmi2}");
-        assert!(!fmi2.contains("<Unknown index=\"12\""), "der(ub) is no state derivative");
+        assert!(
+            fmi2.contains("<Unknown index=\"15\" dependencies=\"11 12 19\"/>"),
+            "{fmi2}"
+        );
+        assert!(
+            !fmi2.contains("<Unknown index=\"12\""),
+            "der(ub) is no state derivative"
+        );
         assert!(fmi2.contains("each input u has a second input der(u)"));
         let fmi3 = describe(FmiVersion::Fmi3);
-        assert!(fmi3.contains("unit=\"m/s\" start=\"0.0\" derivative=\"10\"/>"), "{fmi3}");
+        assert!(
+            fmi3.contains("unit=\"m/s\" start=\"0.0\" derivative=\"10\"/>"),
+            "{fmi3}"
+        );
         assert!(!fmi3.contains("<ContinuousStateDerivative valueReference=\"11\""));
     }
 

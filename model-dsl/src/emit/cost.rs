@@ -119,6 +119,26 @@ impl Blocks {
     }
 }
 
+/// The rows of E0 and E1; with base motion those of E0 − K P and E1 − C P, P = M⁻¹E2
+/// (the state space's B is that of the shifted inputs, [`crate::numeric`]).
+fn shifted_inputs(der: &Derivation, blocks: &Blocks, damping: &Rows) -> (Rows, Rows) {
+    let l = &der.lin;
+    let (e0, e1) = (rows(&l.input_stiffness), rows(&l.input_damping));
+    if l.input_mass.nnz() == 0 {
+        return (e0, e1);
+    }
+    let p = blocks.times(&rows(&l.input_mass));
+    let shift = |e: &Rows, by: &Rows| -> Rows {
+        e.iter()
+            .zip(by)
+            .map(|(row, ks)| {
+                union(std::iter::once(row).chain(ks.iter().map(|&k| &p[blocks.of[k]])))
+            })
+            .collect()
+    };
+    (shift(&e0, &rows(&l.stiffness)), shift(&e1, damping))
+}
+
 /// Structural nonzeros of A and B, less A's identity block: the multiply-adds of a
 /// sparse A·x + B·u. From the symbolic sparsity alone (no numbers), so that the macro and
 /// `symdyn emit` print the same count: A = [0 I; −M⁻¹K −M⁻¹C],
@@ -127,8 +147,9 @@ fn sparse_floor(der: &Derivation) -> usize {
     let l = &der.lin;
     let blocks = Blocks::of_mass(&l.mass);
     let damping = rows(&l.damping);
-    let minv_e1 = blocks.times(&rows(&l.input_damping));
-    let lower: Rows = rows(&l.input_stiffness)
+    let (e0, e1) = shifted_inputs(der, &blocks, &damping);
+    let minv_e1 = blocks.times(&e1);
+    let lower: Rows = e0
         .iter()
         .zip(&damping)
         .map(|(e0, c)| union(std::iter::once(e0).chain(c.iter().map(|&k| &minv_e1[blocks.of[k]]))))

@@ -281,6 +281,21 @@ mod tests {
         assert!(c.rhs.mul + c.rhs.add < 2 * c.sparse_floor, "{c:?}");
     }
 
+    /// Base motion: the sparse floor counts B of the shifted inputs (E1 − C P, E0 − K P):
+    /// for the relative shear building M⁻¹K and M⁻¹C have 7 nonzeros each, and B's two
+    /// columns of 3 (E0 = E1 = 0, but P = M⁻¹E2 reaches every floor); the generated
+    /// `output` takes `ud`.
+    #[test]
+    fn base_motion_counts_the_shifted_inputs_and_takes_the_rates() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let path = format!("{root}/../tests/fixtures/base_motion/shear_relative.sdm");
+        let der = crate::derive_file(std::path::Path::new(&path)).unwrap();
+        assert_eq!(costs(&der).sparse_floor, 7 + 7 + 3 + 3);
+        let out = emit(&der, &Options::default()).unwrap().to_string();
+        assert!(out.contains("ud : & [Scalar ; N_INPUTS]"), "{out}");
+        assert!(out.contains("let q_y1 = xq_y1 + p_y1 ;"), "{out}");
+    }
+
     #[test]
     fn support_items_are_the_items_of_the_parsed_file() {
         let file = syn::parse_file(include_str!("support.rs")).unwrap();
