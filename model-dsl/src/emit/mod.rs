@@ -15,6 +15,10 @@
 //! ẋ₂ = M⁻¹(E0 u − C q̇ − K q)               (= −M⁻¹K x₁ − M⁻¹C x₂ + M⁻¹(E0 − C M⁻¹E1) u)
 //! ```
 //!
+//! With base motion (E2 ≠ 0) the state is x = [q − P u ; q̇ − P u̇ − F u] instead, and
+//! `output` takes the input rates, `accelerations` the input accelerations
+//! ([`base_motion`]); other models' code does not change.
+//!
 //! Only structurally nonzero entries appear; within a row, entries equal up to sign are
 //! grouped (`kwf/m1 * (q1 + q2)`) and the signed sums shared between rows; coefficients
 //! ±1 multiply nothing; numeric coefficients stay literals; every other coefficient is a
@@ -28,10 +32,12 @@
 //! they are written), `hot` (`rhs`, `output`, `accelerations`), `cost` (the cost model),
 //! `coefficients` (`Model`'s fields and `Model::new`), `matrices` (the matrix functions),
 //! `equilibrium` (the whole model's G and K at q*, for the FMU's Newton; not in the module),
+//! `base_motion` (the hot functions and state-space items of a model with E2 ≠ 0),
 //! `params` (`Params`), `names` (identifiers and constants), `shell` (the module and
 //! `Model`'s API), `expr` (expressions → Rust), and `support.rs`: the model-independent
 //! code (RK4, state packing, probing), written once (see [`Runtime`]).
 
+mod base_motion;
 mod body;
 mod coefficients;
 mod cost;
@@ -203,7 +209,6 @@ pub struct Options {
 
 /// The generated module for a derived model.
 pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
-    refuse_base_motion(der)?;
     size::check(der)?;
     let names = names::ParamNames::new(der)?;
     let params = params::params(der, &names, opts.serde)?;
@@ -212,7 +217,11 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
     let cx = || ExprCx::new(opts.scalar, &libm, &read);
     // The hot functions first: they decide the coefficient fields of `Model`.
     let mut plan = plan::Plan::new(der);
-    let hot = hot::Hot::new(&mut plan);
+    let hot = if der.lin.base_motion() {
+        base_motion::hot(&mut plan)
+    } else {
+        hot::Hot::new(&mut plan)
+    };
     let pieces = shell::Pieces {
         module: names::name_ident(opts.module.as_deref().unwrap_or(&der.model.name))?,
         constants: names::constants(der),
@@ -224,21 +233,6 @@ pub fn emit(der: &Derivation, opts: &Options) -> Result<TokenStream, Error> {
         try_new: coefficients::try_new_body(&plan, &opts.runtime.support()),
     };
     Ok(shell::module(der, opts, pieces))
-}
-
-/// Base motion (E2 ≠ 0) has no generated code yet: its state is x = [q − P u ; …] with
-/// P = M⁻¹E2 ([`crate::numeric`]), which the hot functions' plan (q = x₁) does not build.
-/// Refused by name rather than emitted wrong.
-fn refuse_base_motion(der: &Derivation) -> Result<(), Error> {
-    let Some((_, k, _)) = der.lin.input_mass.nonzeros().next() else {
-        return Ok(());
-    };
-    Err(Error::message(format!(
-        "`{}` has base motion (its kinetic energy holds the rate of the input `{}`, E2 ≠ 0): \
-         `emit`, the proc-macro and the FMU do not generate code for it yet; `derive` (every \
-         format) and `analyze` handle it",
-        der.model.name, der.model.inputs[k].name
-    )))
 }
 
 #[cfg(test)]
@@ -285,6 +279,21 @@ mod tests {
         assert_eq!(c.dense, 416);
         assert!(c.rhs.mul <= 60, "{c:?}");
         assert!(c.rhs.mul + c.rhs.add < 2 * c.sparse_floor, "{c:?}");
+    }
+
+    /// Base motion: the sparse floor counts B of the shifted inputs (E1 − C P, E0 − K P):
+    /// for the relative shear building M⁻¹K and M⁻¹C have 7 nonzeros each, and B's two
+    /// columns of 3 (E0 = E1 = 0, but P = M⁻¹E2 reaches every floor); the generated
+    /// `output` takes `ud`.
+    #[test]
+    fn base_motion_counts_the_shifted_inputs_and_takes_the_rates() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let path = format!("{root}/../tests/fixtures/base_motion/shear_relative.sdm");
+        let der = crate::derive_file(std::path::Path::new(&path)).unwrap();
+        assert_eq!(costs(&der).sparse_floor, 7 + 7 + 3 + 3);
+        let out = emit(&der, &Options::default()).unwrap().to_string();
+        assert!(out.contains("ud : & [Scalar ; N_INPUTS]"), "{out}");
+        assert!(out.contains("let q_y1 = xq_y1 + p_y1 ;"), "{out}");
     }
 
     #[test]
