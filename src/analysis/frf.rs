@@ -61,12 +61,12 @@ pub struct HessenbergFrf {
 }
 
 /// D1 w, when D1 has a nonzero entry (base motion).
-fn rate_feedthrough(ss: &StateSpace, weights: &DVector<f64>) -> Option<DVector<f64>> {
+pub(crate) fn rate_feedthrough(ss: &StateSpace, weights: &DVector<f64>) -> Option<DVector<f64>> {
     ss.d1.iter().any(|x| *x != 0.0).then(|| &ss.d1 * weights)
 }
 
 /// `y` plus s·d1 (nothing without base motion).
-fn with_rate(
+pub(crate) fn with_rate(
     y: Complex<f64>,
     s: Complex<f64>,
     d1: Option<&DVector<f64>>,
@@ -375,7 +375,7 @@ fn output_map(c: &DMatrix<f64>, q: &DMatrix<f64>) -> DMatrix<f64> {
 /// The states reachable from the nonzero entries of `b` through the nonzero pattern of
 /// `a` (x_i is driven by x_j when a_ij ≠ 0), in increasing order. The others are zero in
 /// every solution of (sI − A) x = b.
-fn reachable(a: &DMatrix<f64>, b: &DVector<f64>) -> Vec<usize> {
+pub(crate) fn reachable(a: &DMatrix<f64>, b: &DVector<f64>) -> Vec<usize> {
     let n = a.nrows();
     let mut seen: Vec<bool> = b.iter().map(|x| *x != 0.0).collect();
     let mut stack: Vec<usize> = (0..n).filter(|&i| seen[i]).collect();
@@ -606,7 +606,7 @@ pub fn refine_peaks(frf: &HessenbergFrf, freqs_hz: &[f64], peaks: &mut [Option<(
 }
 
 /// (grid index, output) of every peak inside the grid, sorted (grouped by grid index).
-fn interior_peaks(freqs_hz: &[f64], peaks: &[Option<(f64, f64)>]) -> Vec<(usize, usize)> {
+pub(crate) fn interior_peaks(freqs_hz: &[f64], peaks: &[Option<(f64, f64)>]) -> Vec<(usize, usize)> {
     let mut todo: Vec<(usize, usize)> = peaks
         .iter()
         .enumerate()
@@ -657,7 +657,7 @@ fn refine_by_solves(
 }
 
 /// The refined peak (e^x, m) replaces the grid's if it is at least as high.
-fn keep_if_higher(peak: &mut Option<(f64, f64)>, x: f64, m: f64) {
+pub(crate) fn keep_if_higher(peak: &mut Option<(f64, f64)>, x: f64, m: f64) {
     if let Some((_, grid_max)) = *peak
         && m.is_finite()
         && m >= grid_max
@@ -768,7 +768,7 @@ impl ModalFrf {
 pub const REFINE_CACHE_VALUES: usize = 1 << 20;
 
 /// The maximum of a unimodal `f` on [a, b] by 60 golden-section steps: (argmax, max).
-fn golden_max(mut a: f64, mut b: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
+pub(crate) fn golden_max(mut a: f64, mut b: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
     let r = (5f64.sqrt() - 1.0) / 2.0;
     let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
     let (mut m1, mut m2) = (f(x1), f(x2));

@@ -8,6 +8,8 @@
 //! - [`study`]: the study file (which inputs are terrain and where, speeds, profiles) and its
 //!   resolution against the model into a [`study::Plan`];
 //! - [`modal`]: eigenvalues, frequencies, damping ratios, dominant coordinates, stability;
+//!   [`classical`]: the same, the time-stepping and the FRF from the undamped modes of a
+//!   classically damped large model (the symmetric K φ = ω² M φ);
 //! - [`excitation`]: harmonic, ISO 8608 random and half-sine pulse profiles with delays;
 //! - [`sim`]: exact (matrix-exponential) discretization for piecewise-linear input;
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
@@ -25,6 +27,7 @@
 //! - [`cli`]: the `analyze` subcommand.
 
 pub mod claim_verdicts;
+pub mod classical;
 pub mod cli;
 pub mod decimal;
 pub mod equilibrium;
@@ -306,22 +309,28 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     let p = ss.c.nrows();
 
     stages.start("modal analysis");
-    // Above SMALL_MODEL_STATES, one eigendecomposition serves the modes, the time
-    // responses and the FRF peaks.
-    let decomposition = (ss.a.nrows() > SMALL_MODEL_STATES)
+    // Above SMALL_MODEL_STATES, the undamped modes of a classically damped model, or else
+    // one eigendecomposition of A, serve the modes, the time responses and the FRF.
+    let large = ss.a.nrows() > SMALL_MODEL_STATES;
+    let undamped = large
+        .then(|| classical::ClassicalModes::of(model))
+        .flatten();
+    let decomposition = (large && undamped.is_none())
         .then(|| ss.eigen_decomposition())
         .transpose()
         .map_err(NumericError::Eigenvalues)?;
-    let modes = match &decomposition {
-        Some(d) => modal::modes_of(d, &model.coordinates, model.mass()),
-        None => modal::modes_by_inverse_iteration(ss, &model.coordinates, model.mass())
+    let modes = match (&undamped, &decomposition) {
+        (Some(u), _) => u.modes(&model.coordinates),
+        (None, Some(d)) => modal::modes_of(d, &model.coordinates, model.mass()),
+        (None, None) => modal::modes_by_inverse_iteration(ss, &model.coordinates, model.mass())
             .map_err(NumericError::Eigenvalues)?,
     };
     let eig: Vec<_> = modes.iter().map(|m| m.lambda).collect();
     let (max_re, stab) = modal::stability(&eig);
 
     stages.start("discretization (expm)");
-    let disc = sim::Propagator::with_decomposition(ss, plan.dt(), decomposition.as_ref());
+    let disc =
+        sim::Propagator::for_system(model, plan.dt(), undamped.as_ref(), decomposition.as_ref());
     if !disc.is_finite() {
         let norm =
             ss.a.row_iter()
@@ -389,14 +398,23 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
     for &i in &plan.frf_inputs {
         weights[i] = 1.0;
     }
-    let reduced = frf::HessenbergFrf::new(ss, &weights);
-    let h = reduced
-        .response(&freqs)
-        .ok_or_else(|| frf_singular(ss, &eig, plan.frf_f_min, plan.frf_f_max))?;
-    let mag = h.map(|c| c.norm());
-    let modal = decomposition.and_then(|d| frf::ModalFrf::new(ss, &weights, &d));
-    let all: Vec<usize> = (0..mag.ncols()).collect();
-    let peaks = frf::find_peaks(&reduced, modal.as_ref(), &freqs, &mag, &all);
+    let singular = || frf_singular(ss, &eig, plan.frf_f_min, plan.frf_f_max);
+    let (mag, peaks) = match &undamped {
+        Some(u) => {
+            let frf = classical::frf::ClassicalFrf::new(ss, &weights, u);
+            let mag = frf.response(&freqs).ok_or_else(singular)?.map(|c| c.norm());
+            let peaks = classical::frf::find_peaks(&frf, &freqs, &mag);
+            (mag, peaks)
+        }
+        None => {
+            let reduced = frf::HessenbergFrf::new(ss, &weights);
+            let mag = reduced.response(&freqs).ok_or_else(singular)?.map(|c| c.norm());
+            let modal = decomposition.and_then(|d| frf::ModalFrf::new(ss, &weights, &d));
+            let all: Vec<usize> = (0..mag.ncols()).collect();
+            let peaks = frf::find_peaks(&reduced, modal.as_ref(), &freqs, &mag, &all);
+            (mag, peaks)
+        }
+    };
     let frf = FrfResult {
         freqs_hz: freqs,
         mag,

@@ -159,7 +159,7 @@ fn mass_times(mm: &DMatrix<f64>, vq: &DMatrixView<Complex<f64>>) -> DMatrix<Comp
 }
 
 /// The mode of eigenvalue `lambda` with the unnormalized coordinate shares `shares`.
-fn mode(lambda: Complex<f64>, mut shares: Vec<f64>, coordinates: &[String]) -> Mode {
+pub(crate) fn mode(lambda: Complex<f64>, mut shares: Vec<f64>, coordinates: &[String]) -> Mode {
     let total: f64 = shares.iter().sum();
     if total > 0.0 && total.is_finite() {
         shares.iter_mut().for_each(|s| *s /= total);

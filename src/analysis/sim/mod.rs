@@ -21,6 +21,7 @@
 //! expm of a 2000-state A alone would take tens of seconds). Up to it, and when the basis
 //! is refused, the dense Φ of this module.
 
+pub mod classical;
 pub mod modal;
 
 use model_dsl::{EigenDecomposition, StateSpace};
@@ -73,6 +74,8 @@ pub enum Propagator {
     Dense(Discretization),
     /// The same recurrence mode by mode.
     Modal(modal::ModalDiscretization),
+    /// The same recurrence by the undamped modes of a classically damped model.
+    Classical(classical::ClassicalDiscretization),
 }
 
 impl Propagator {
@@ -97,12 +100,41 @@ impl Propagator {
         Propagator::Dense(Discretization::new(&ss.a, &ss.b, h))
     }
 
+    /// The propagator `analyze` uses for `model`: above [`DENSE_UP_TO`] states the
+    /// recurrence of the undamped modes when `model` is classically damped
+    /// ([`crate::analysis::classical`]), else as [`Propagator::with_decomposition`].
+    pub fn for_system(
+        model: &crate::analysis::System,
+        h: f64,
+        undamped: Option<&crate::analysis::classical::ClassicalModes>,
+        evd: Option<&EigenDecomposition>,
+    ) -> Self {
+        let ss = &model.ss;
+        if ss.a.nrows() > DENSE_UP_TO
+            && let Some(modes) = undamped
+            && let Some(c) = classical::ClassicalDiscretization::new(ss, modes, h)
+        {
+            return Propagator::Classical(c);
+        }
+        Self::with_decomposition(ss, h, evd)
+    }
+
+    /// As [`Propagator::for_system`], finding the modes itself (tests, benches).
+    pub fn of_system(model: &crate::analysis::System, h: f64) -> Self {
+        if model.ss.a.nrows() > DENSE_UP_TO
+            && let Some(modes) = crate::analysis::classical::ClassicalModes::of(model)
+        {
+            return Self::for_system(model, h, Some(&modes), None);
+        }
+        Self::new(&model.ss, h)
+    }
+
     /// Whether the step is finite (a dense Φ can overflow; a modal one that would is
     /// refused in [`modal::ModalDiscretization::new`]).
     pub fn is_finite(&self) -> bool {
         match self {
             Propagator::Dense(d) => d.phi.iter().all(|x| x.is_finite()),
-            Propagator::Modal(_) => true,
+            Propagator::Modal(_) | Propagator::Classical(_) => true,
         }
     }
 
@@ -134,6 +166,7 @@ impl Propagator {
         match self {
             Propagator::Dense(d) => simulate_blocks(ss, d, x0, u, steps, outputs, sink),
             Propagator::Modal(m) => m.simulate_blocks(x0, u, steps, outputs, sink),
+            Propagator::Classical(c) => c.simulate_blocks(x0, u, steps, outputs, sink),
         }
     }
 }
