@@ -1,12 +1,19 @@
 //! `cargo bench --bench analyze`: the numerical stages of `symdyn analyze` on the shallot
 //! planter (derivation excluded; no files written), and the FRF of a 100-mass chain
 //! (200 states, 400 points): the Hessenberg path against a fresh dense solve per
-//! frequency, in the same run (`frf_chain100/hessenberg`, `frf_chain100/dense`).
+//! frequency, in the same run (`frf_chain100/hessenberg`, `frf_chain100/dense`); and the
+//! classically damped path on the same chain (`classical_chain100/…`: its undamped modes
+//! against the general eigendecomposition of A, and its modal FRF).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
+use symdyn::analysis::classical::ClassicalModes;
+use symdyn::analysis::classical::frf::ClassicalFrf;
 use symdyn::analysis::excitation::{self, CaseKind};
 use symdyn::analysis::{Stages, System, frf, sim, study};
+
+#[path = "../tests/support/chain.rs"]
+mod chain;
 
 fn planter() -> (System, study::Plan) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -70,5 +77,29 @@ fn chain_frf(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, chain_frf);
+fn chain_classical(c: &mut Criterion) {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let path = chain::write_chain(dir.path(), 100);
+    let model = symdyn::analysis::cli::load_model(&path, None)
+        .expect("model")
+        .0;
+    let ss = &model.ss;
+    let f = frf::log_space(0.01, 20.0, 400);
+    let w = DVector::from_element(ss.b.ncols(), 1.0);
+    let mut group = c.benchmark_group("classical_chain100");
+    group.sample_size(10);
+    group.bench_function("modes_symmetric", |b| {
+        b.iter(|| ClassicalModes::of(&model).expect("classically damped"))
+    });
+    group.bench_function("modes_general", |b| {
+        b.iter(|| ss.eigen_decomposition().expect("eigen"))
+    });
+    let modes = ClassicalModes::of(&model).expect("classically damped");
+    group.bench_function("frf_modal", |b| {
+        b.iter(|| ClassicalFrf::new(ss, &w, &modes).response(&f).expect("frf"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, chain_frf, chain_classical);
 criterion_main!(benches);

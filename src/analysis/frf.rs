@@ -570,7 +570,9 @@ pub fn peaks(freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
 /// The one peak finder of `analyze`, `sweep` and `calibrate`, so that a model's FRF peak is
 /// the same number in each: outputs left out of `outputs` are not refined, and the others
 /// are refined exactly as if every output were (the searches of one output do not depend
-/// on another's).
+/// on another's). (Above `SMALL_MODEL_STATES`, `analyze` of a classically damped model
+/// refines on its undamped modes instead, [`crate::analysis::classical::frf::find_peaks`]:
+/// the same peaks to about 1e-9 in |H|, `tests/numerics/classical.rs`.)
 pub fn find_peaks(
     frf: &HessenbergFrf,
     modal: Option<&ModalFrf>,
@@ -606,7 +608,10 @@ pub fn refine_peaks(frf: &HessenbergFrf, freqs_hz: &[f64], peaks: &mut [Option<(
 }
 
 /// (grid index, output) of every peak inside the grid, sorted (grouped by grid index).
-pub(crate) fn interior_peaks(freqs_hz: &[f64], peaks: &[Option<(f64, f64)>]) -> Vec<(usize, usize)> {
+pub(crate) fn interior_peaks(
+    freqs_hz: &[f64],
+    peaks: &[Option<(f64, f64)>],
+) -> Vec<(usize, usize)> {
     let mut todo: Vec<(usize, usize)> = peaks
         .iter()
         .enumerate()

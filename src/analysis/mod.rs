@@ -299,8 +299,9 @@ pub(crate) fn sparse_entries(m: &DMatrix<f64>) -> Option<Vec<(usize, usize, f64)
 
 /// Up to this many states every stage keeps its small-model path, whose digits the small
 /// models' reports pin: nalgebra's eigenvalues and one inverse iteration per mode, the dense
-/// Φ = e^{Ah}, Hessenberg solves for the FRF peaks. Above, one eigendecomposition of A
-/// (faer) serves the modes, the modal time stepping and the FRF peaks' refinement.
+/// Φ = e^{Ah}, Hessenberg solves for the FRF peaks. Above, the undamped modes of a
+/// classically damped model ([`classical`]: symmetric, n × n) or else one eigendecomposition
+/// of A (faer, 2n × 2n) serve the modes, the modal time stepping and the FRF.
 pub const SMALL_MODEL_STATES: usize = 64;
 
 /// Runs every numerical stage of the analysis (everything but writing files).
@@ -408,7 +409,10 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
         }
         None => {
             let reduced = frf::HessenbergFrf::new(ss, &weights);
-            let mag = reduced.response(&freqs).ok_or_else(singular)?.map(|c| c.norm());
+            let mag = reduced
+                .response(&freqs)
+                .ok_or_else(singular)?
+                .map(|c| c.norm());
             let modal = decomposition.and_then(|d| frf::ModalFrf::new(ss, &weights, &d));
             let all: Vec<usize> = (0..mag.ncols()).collect();
             let peaks = frf::find_peaks(&reduced, modal.as_ref(), &freqs, &mag, &all);

@@ -2,7 +2,8 @@
 //! keeps only the shown outputs' samples, run again once they are chosen (issue 11:
 //! memory linear in what is written). The kept samples, the metrics and the free runs'
 //! extremes must be exactly those of the whole simulation, on both time-stepping paths:
-//! the dense Φ (a 25-mass chain, 50 states) and the modal recurrence (50 masses, 100).
+//! the dense Φ (a 25-mass chain, 50 states) and the recurrence of the undamped modes (50
+//! masses, 100 states, classically damped).
 
 use nalgebra::DVector;
 use symdyn::analysis::excitation::CaseKind;
@@ -45,7 +46,9 @@ fn streamed_run_equals_the_whole_one(n: usize) {
     let ss = &model.ss;
     let p = ss.c.nrows();
     assert!(r.shown.len() < p, "{} of {p} shown", r.shown.len());
-    let disc = Propagator::new(ss, plan.dt());
+    // The propagator analyze uses: the undamped modes' recurrence for the classically
+    // damped 50-mass chain, the dense Φ for the 25-mass one.
+    let disc = Propagator::of_system(&model, plan.dt());
     for case in &r.cases {
         let e = &case.excitation;
         let y = disc.simulate(ss, &DVector::zeros(ss.a.nrows()), Some(&e.u), e.steps);

@@ -8,6 +8,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod classical;
 mod equilibrium;
 mod freeze;
 mod frf;

@@ -144,7 +144,10 @@ impl ClassicalFrf {
     /// Output `j`'s response at s (`None` at an undamped mode's frequency).
     pub fn output_at(&self, s: Complex<f64>, j: usize) -> Option<Complex<f64>> {
         let n = self.omega2.len();
-        let (alpha, beta) = (&self.alpha[j * n..(j + 1) * n], &self.beta[j * n..(j + 1) * n]);
+        let (alpha, beta) = (
+            &self.alpha[j * n..(j + 1) * n],
+            &self.beta[j * n..(j + 1) * n],
+        );
         let (mut a, mut b) = (Complex::new(0.0, 0.0), Complex::new(0.0, 0.0));
         for k in 0..n {
             let delta = s * s + s * self.damping[k] + self.omega2[k];
@@ -162,7 +165,11 @@ impl ClassicalFrf {
 /// [`crate::analysis::frf::find_peaks`] on [`ClassicalFrf::output_at`]. `None` for an output
 /// whose response is zero. Outputs run in parallel (each output's search alone: the same
 /// numbers on any number of cores).
-pub fn find_peaks(frf: &ClassicalFrf, freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
+pub fn find_peaks(
+    frf: &ClassicalFrf,
+    freqs_hz: &[f64],
+    mag: &DMatrix<f64>,
+) -> Vec<Option<(f64, f64)>> {
     use rayon::prelude::*;
     let mut all = peaks(freqs_hz, mag);
     let todo = interior_peaks(freqs_hz, &all);

@@ -84,9 +84,8 @@ impl ClassicalModes {
         if n == 0 || a.nrows() != 2 * n || a.ncols() != 2 * n || model.coordinates.len() != n {
             return None;
         }
-        let first_rows = (0..2 * n).all(|j| {
-            (0..n).all(|i| a[(i, j)] == if j == i + n { 1.0 } else { 0.0 })
-        });
+        let first_rows =
+            (0..2 * n).all(|j| (0..n).all(|i| a[(i, j)] == if j == i + n { 1.0 } else { 0.0 }));
         if !first_rows || ![&sys.m, &sys.k, &sys.c].iter().all(|x| symmetric(x)) {
             return None;
         }
@@ -221,9 +220,8 @@ fn symmetric(x: &DMatrix<f64>) -> bool {
     let scale = x.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     let n = x.nrows();
     x.ncols() == n
-        && (0..n).all(|j| {
-            (0..j).all(|i| (x[(i, j)] - x[(j, i)]).abs() <= CONSISTENCY_TOLERANCE * scale)
-        })
+        && (0..n)
+            .all(|j| (0..j).all(|i| (x[(i, j)] - x[(j, i)]).abs() <= CONSISTENCY_TOLERANCE * scale))
 }
 
 /// Whether the block of A's second block row at column `at` is −M⁻¹ X (M A₂ₓ + X ≈ 0).

@@ -16,8 +16,9 @@ use nalgebra::{DMatrix, DVector};
 use super::{Discretization, Outputs};
 use crate::analysis::classical::ClassicalModes;
 
-/// Samples per output block.
-const CHUNK: usize = super::BLOCK;
+/// Samples per output block: Φ is packed once per block by the product, so blocks 4 times
+/// the dense path's.
+const CHUNK: usize = 4 * super::BLOCK;
 
 /// The row ranges each block's product Φ·W is cut into ([`OutputMap::outputs`]).
 const PARTS: usize = 4;
@@ -70,7 +71,12 @@ impl ClassicalDiscretization {
                 g1.extend((0..m).map(|j| disc.g1[(i, j)]));
             }
         }
-        let finite = step.iter().flatten().chain(&g0).chain(&g1).all(|x| x.is_finite());
+        let finite = step
+            .iter()
+            .flatten()
+            .chain(&g0)
+            .chain(&g1)
+            .all(|x| x.is_finite());
         finite.then(|| ClassicalDiscretization {
             n,
             inputs: m,
@@ -100,9 +106,10 @@ impl ClassicalDiscretization {
         };
         let map = OutputMap::new(&self.c, &rows, &self.modes.phi, n);
         let d = self.d.select_rows(&rows);
-        let feedthrough = d.iter().any(|x| *x != 0.0).then(|| {
-            Mat::from_fn(d.nrows(), m, |i, j| d[(i, j)])
-        });
+        let feedthrough = d
+            .iter()
+            .any(|x| *x != 0.0)
+            .then(|| Mat::from_fn(d.nrows(), m, |i, j| d[(i, j)]));
         let p = rows.len();
         let mut eta = self.modes.modal_of(&x0.as_slice()[..n]);
         let mut mu = self.modes.modal_of(&x0.as_slice()[n..]);
@@ -121,7 +128,8 @@ impl ClassicalDiscretization {
                 }
             }
             let yk = &mut y[..len * p];
-            map.outputs(&w_eta[..len * n], &w_mu[..len * n], len, &mut x, yk);
+            let w = [&w_eta[..len * n], &w_mu[..len * n]];
+            map.outputs(&self.modes.phi, w, len, &mut x, yk);
             if let (Some(d), Some(u)) = (&feedthrough, u) {
                 let uk = MatRef::from_column_major_slice(&u[k0 * m..(k0 + len) * m], m, len);
                 let yk = MatMut::from_column_major_slice_mut(yk, p, len);
@@ -150,12 +158,29 @@ impl ClassicalDiscretization {
     }
 }
 
+/// Rows of Φ: a range of them, or a copy of the ones read.
+enum PhiRows {
+    /// `len` rows from `first` on.
+    Range(usize, usize),
+    /// The rows read, copied.
+    Copied(Mat<f64>),
+}
+
+impl PhiRows {
+    fn of<'a>(&'a self, phi: &'a Mat<f64>) -> MatRef<'a, f64> {
+        match self {
+            PhiRows::Range(first, len) => phi.as_ref().subrows(*first, *len),
+            PhiRows::Copied(rows) => rows.as_ref(),
+        }
+    }
+}
+
 /// The outputs `rows` of y = C x from the modal coordinates: the rows of Φ that C reads
 /// (for x₁ and for x₂), and C's nonzero entries on them.
 struct OutputMap {
     /// Φ's rows read for x₁ (|read₁| × n) and for x₂.
-    phi_q: Option<Mat<f64>>,
-    phi_v: Option<Mat<f64>>,
+    phi_q: Option<PhiRows>,
+    phi_v: Option<PhiRows>,
     /// (output, position in [x₁ read ; x₂ read], C entry).
     entries: Vec<(usize, usize, f64)>,
     /// |read₁| + |read₂|.
@@ -165,7 +190,8 @@ struct OutputMap {
 impl OutputMap {
     fn new(c: &DMatrix<f64>, rows: &[usize], phi: &Mat<f64>, n: usize) -> Self {
         let read = |part: std::ops::Range<usize>| -> Vec<usize> {
-            part.filter(|&j| rows.iter().any(|&i| c[(i, j)] != 0.0)).collect()
+            part.filter(|&j| rows.iter().any(|&i| c[(i, j)] != 0.0))
+                .collect()
         };
         let (q, v) = (read(0..n), read(n..2 * n));
         let mut position = vec![usize::MAX; 2 * n];
@@ -180,8 +206,14 @@ impl OutputMap {
             .map(|(i, r, j)| (i, position[j], c[(r, j)]))
             .collect();
         let select = |states: &[usize], offset: usize| {
-            (!states.is_empty())
-                .then(|| Mat::from_fn(states.len(), n, |i, k| phi[(states[i] - offset, k)]))
+            let (&first, &last) = (states.first()?, states.last()?);
+            Some(if last - first + 1 == states.len() {
+                PhiRows::Range(first - offset, states.len())
+            } else {
+                PhiRows::Copied(Mat::from_fn(states.len(), n, |i, k| {
+                    phi[(states[i] - offset, k)]
+                }))
+            })
         };
         OutputMap {
             phi_q: select(&q, 0),
@@ -198,23 +230,26 @@ impl OutputMap {
     /// product on rayon's threads: the same numbers on any number of cores, and no
     /// spinning barrier per block (faer's own parallel product spent a fifth of the
     /// simulation's time waiting in one on the shared 2-core machine).
-    fn outputs(&self, w_eta: &[f64], w_mu: &[f64], len: usize, x: &mut Mat<f64>, y: &mut [f64]) {
+    fn outputs(&self, phi: &Mat<f64>, w: [&[f64]; 2], len: usize, x: &mut Mat<f64>, y: &mut [f64]) {
+        let [w_eta, w_mu] = w;
         use rayon::prelude::*;
         let n = w_eta.len() / len.max(1);
         let mut tasks: Vec<(MatRef<'_, f64>, MatRef<'_, f64>, MatMut<'_, f64>)> = Vec::new();
         let mut rest = x.as_mut().subcols_mut(0, len);
-        for (phi, w) in [(&self.phi_q, w_eta), (&self.phi_v, w_mu)] {
-            let Some(phi) = phi else { continue };
+        for (rows, w) in [(&self.phi_q, w_eta), (&self.phi_v, w_mu)] {
+            let Some(rows) = rows else { continue };
+            let phi = rows.of(phi);
             let w = MatRef::from_column_major_slice(w, n, len);
             let rows = phi.nrows();
             let (mut out, tail) = rest.split_at_row_mut(rows);
             rest = tail;
-            let part = rows.div_ceil(PARTS).max(1);
+            // Parts of whole 12-row microkernel tiles.
+            let part = rows.div_ceil(PARTS).next_multiple_of(12);
             let mut at = 0;
             while at < rows {
                 let take = part.min(rows - at);
                 let (head, tail) = out.split_at_row_mut(take);
-                tasks.push((phi.as_ref().subrows(at, take), w, head));
+                tasks.push((phi.subrows(at, take), w, head));
                 out = tail;
                 at += take;
             }

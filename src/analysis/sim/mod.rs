@@ -19,7 +19,9 @@
 //! coordinates ([`modal`]) when A's eigenvector basis is well conditioned: O(n·m) per step
 //! and one blocked matrix product per block of samples for the outputs, and no Φ (the
 //! expm of a 2000-state A alone would take tens of seconds). Up to it, and when the basis
-//! is refused, the dense Φ of this module.
+//! is refused, the dense Φ of this module. For a classically damped model
+//! ([`crate::analysis::classical`]) [`Propagator::for_system`] runs [`classical`]: each
+//! undamped mode's exact 2 × 2 step, and Φ (n × n) to the outputs.
 
 pub mod classical;
 pub mod modal;
