@@ -16,7 +16,9 @@
 //!   pin;
 //! - above ([`modes_by_decomposition`]): faer's eigenvalues and eigenvectors at once
 //!   ([`StateSpace::eigen_decomposition`], O(n³) for all modes), and the shares of every mode
-//!   from one product M · V_q (V_q the coordinate rows of the eigenvectors).
+//!   from one product M · V_q (V_q the coordinate rows of the eigenvectors);
+//! - above, for a classically damped model, from its undamped modes
+//!   ([`crate::analysis::classical::ClassicalModes::modes`], `tests/numerics/classical.rs`).
 
 pub use super::SMALL_MODEL_STATES;
 use model_dsl::numeric::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
@@ -159,7 +161,7 @@ fn mass_times(mm: &DMatrix<f64>, vq: &DMatrixView<Complex<f64>>) -> DMatrix<Comp
 }
 
 /// The mode of eigenvalue `lambda` with the unnormalized coordinate shares `shares`.
-fn mode(lambda: Complex<f64>, mut shares: Vec<f64>, coordinates: &[String]) -> Mode {
+pub(crate) fn mode(lambda: Complex<f64>, mut shares: Vec<f64>, coordinates: &[String]) -> Mode {
     let total: f64 = shares.iter().sum();
     if total > 0.0 && total.is_finite() {
         shares.iter_mut().for_each(|s| *s /= total);
