@@ -3,7 +3,7 @@
 //! read recorded ([`Body::used`]) while it is emitted.
 
 use super::expr::float_lit;
-use super::plan::{Combo, Group, Plan, Scale, Var};
+use super::plan::{Combo, Group, Plan, Scale, Slot, Var};
 use crate::derivation::Derivation;
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
@@ -149,7 +149,12 @@ impl<'a> Body<'a> {
     }
 
     /// `Σ ± scale * combo`, with the variable `base` added first when given.
-    pub(super) fn sum(&mut self, base: Option<Var>, groups: &[Group]) -> TokenStream {
+    pub(super) fn sum(
+        &mut self,
+        plan: &mut Plan,
+        base: Option<Var>,
+        groups: &[Group],
+    ) -> TokenStream {
         // Terms that wait for the rates q̇ (computed in the same function) are summed
         // apart and added last, so that the rest overlaps with computing q̇.
         let mut early: Vec<Part> = Vec::new();
@@ -160,20 +165,21 @@ impl<'a> Body<'a> {
         }
         for g in groups {
             let c = self.combo(&g.combo);
-            let prod = match g.scale {
-                Scale::One => c,
+            let (neg, prod) = match g.scale {
+                Scale::One => (g.neg, c),
                 Scale::Lit(x) => {
                     self.cost.mul += 1;
                     let l = float_lit(x);
-                    quote!(#l * #c)
+                    (g.neg, quote!(#l * #c))
                 }
                 Scale::Field(f) => {
                     self.cost.mul += 1;
-                    let f = format_ident!("c{f}");
-                    quote!(self.#f * #c)
+                    let (k, minus) = plan.slot(f, g.neg);
+                    let f = format_ident!("c{k}");
+                    (minus, quote!(self.#f * #c))
                 }
             };
-            let part = Part::leaf(g.neg, prod);
+            let part = Part::leaf(neg, prod);
             if g.combo.iter().any(|(v, _)| matches!(v, Var::Qd(_))) {
                 late.push(part);
             } else {
@@ -191,6 +197,65 @@ impl<'a> Body<'a> {
             (None, None) => unreachable!("n_parts > 0"),
         };
         sum.signed()
+    }
+
+    /// Two rows computed side by side (rows 2j and 2j + 1 of the result, stored next to
+    /// each other): the terms of `b` are matched to those of `a` (by [`leaf_cost`]), a
+    /// term without a partner is matched with `0 · ` its own combo, every sign is folded
+    /// into the slots, and both rows are summed in the same order, so that the two are
+    /// the same operations on adjacent slots, which the compiler computes as two-lane
+    /// vectors. `adjacent(v, w)`: whether w is stored right after v (a vector load).
+    pub(super) fn sum_pair(
+        &mut self,
+        plan: &mut Plan,
+        rows: [(Option<Var>, &[Group]); 2],
+        adjacent: &dyn Fn(Var, Var) -> bool,
+    ) -> [TokenStream; 2] {
+        let [(base_a, a), (base_b, b)] = rows;
+        let mut early: [Vec<Part>; 2] = [Vec::new(), Vec::new()];
+        let mut late: [Vec<Part>; 2] = [Vec::new(), Vec::new()];
+        for (lane, base) in [base_a, base_b].into_iter().enumerate() {
+            if let Some(v) = base {
+                let v = self.read(v);
+                early[lane].push(Part::leaf(false, quote!(#v)));
+            }
+        }
+        for (ga, gb) in match_terms(a, b, adjacent) {
+            let [ca, cb] = [self.combo(&ga.combo), self.combo(&gb.combo)];
+            let (sa, sb) = (ga.slot(), gb.slot());
+            let [ta, tb] = if sa.is_none() && sb.is_none() {
+                [ca, cb]
+            } else {
+                let one = Slot::Lit(1.0f64.to_bits());
+                let k = plan.slot_pair(sa.unwrap_or(one), sb.unwrap_or(one));
+                let (fa, fb) = (format_ident!("c{k}"), format_ident!("c{}", k + 1));
+                self.cost.mul += 2;
+                [quote!(self.#fa * #ca), quote!(self.#fb * #cb)]
+            };
+            let waits = |c: &Combo| c.iter().any(|(v, _)| matches!(v, Var::Qd(_)));
+            let parts = if waits(ga.combo) || waits(gb.combo) {
+                &mut late
+            } else {
+                &mut early
+            };
+            parts[0].push(Part::leaf(false, ta));
+            parts[1].push(Part::leaf(false, tb));
+        }
+        let [ea, eb] = early;
+        let [la, lb] = late;
+        [(ea, la), (eb, lb)].map(|(e, l)| {
+            let n_parts = e.len() + l.len();
+            if n_parts == 0 {
+                return float_lit(0.0);
+            }
+            self.cost.add += n_parts - 1;
+            let sum = match (Part::tree(e), Part::tree(l)) {
+                (Some(a), Some(b)) => Part::join(a, b),
+                (Some(a), None) | (None, Some(a)) => a,
+                (None, None) => unreachable!("n_parts > 0"),
+            };
+            sum.signed()
+        })
     }
 
     /// Solves `M out = rhs` for the coupled rows with the unrolled LDLᵀ factors (fields
@@ -245,4 +310,86 @@ impl<'a> Body<'a> {
         });
         quote!(let [#(#items),*] = *#array;)
     }
+}
+
+/// One lane's term of a pair: its slot with the sign folded in, its combo.
+struct Lane<'g> {
+    scale: &'g Scale,
+    neg: bool,
+    combo: &'g Combo,
+    /// A padding term (`0 · combo`).
+    zero: bool,
+}
+
+impl Lane<'_> {
+    fn slot(&self) -> Option<Slot> {
+        if self.zero {
+            Some(Slot::Zero)
+        } else {
+            Slot::of(self.scale, self.neg)
+        }
+    }
+}
+
+/// How much it costs to bring the combos of two matched terms into one two-lane vector:
+/// 0 if they are adjacent variables (one load, or a pair already computed), 1 for the same
+/// combo (a broadcast) or adjacent ones swapped (a shuffle), 2 otherwise (two values
+/// gathered).
+fn leaf_cost(a: &Combo, b: &Combo, adjacent: &dyn Fn(Var, Var) -> bool) -> u8 {
+    let single = match (a.as_slice(), b.as_slice()) {
+        ([(v, _)], [(w, _)]) => Some((*v, *w)),
+        _ => None,
+    };
+    match single {
+        Some((v, w)) if adjacent(v, w) => 0,
+        _ if a == b => 1,
+        Some((v, w)) if adjacent(w, v) => 1,
+        _ => 2,
+    }
+}
+
+/// The terms of two rows matched in pairs, cheapest first: for each cost (0, 1, 2), each
+/// unmatched term of `a` in order with the first unmatched term of `b` at that cost;
+/// then the terms left over on either side with a zero partner. The pairs are in the
+/// order of `a`'s terms.
+fn match_terms<'g>(
+    a: &'g [Group],
+    b: &'g [Group],
+    adjacent: &dyn Fn(Var, Var) -> bool,
+) -> Vec<(Lane<'g>, Lane<'g>)> {
+    let lane = |g: &'g Group, zero: bool| Lane {
+        scale: &g.scale,
+        neg: g.neg,
+        combo: &g.combo,
+        zero,
+    };
+    let mut partner: Vec<Option<usize>> = vec![None; a.len()];
+    let mut taken = vec![false; b.len()];
+    for cost in 0..=2 {
+        for (i, ga) in a.iter().enumerate() {
+            if partner[i].is_some() {
+                continue;
+            }
+            let free = |j: &usize| !taken[*j];
+            let hit = (0..b.len())
+                .filter(free)
+                .find(|&j| leaf_cost(&ga.combo, &b[j].combo, adjacent) == cost);
+            if let Some(j) = hit {
+                partner[i] = Some(j);
+                taken[j] = true;
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(a.len().max(b.len()));
+    let mut alone = Vec::new();
+    for (ga, p) in a.iter().zip(&partner) {
+        match p {
+            Some(j) => out.push((lane(ga, false), lane(&b[*j], false))),
+            None => alone.push(ga),
+        }
+    }
+    out.extend(alone.into_iter().map(|g| (lane(g, false), lane(g, true))));
+    let left = b.iter().zip(&taken).filter(|(_, t)| !**t);
+    out.extend(left.map(|(g, _)| (lane(g, true), lane(g, false))));
+    out
 }

@@ -1,5 +1,6 @@
-//! The precomputed part of the generated `Model`: the coefficient fields `c{k}` the hot
-//! functions multiply by, and the LDLᵀ factors of the coupled rows of M,
+//! The precomputed part of the generated `Model`: the coefficient slots `c{k}` the hot
+//! functions multiply by (the plan's fields, signed and laid out in pairs:
+//! [`Slot`]), and the LDLᵀ factors of the coupled rows of M,
 //!
 //! ```text
 //! d_j  = m_jj − Σ_{k<j} l_jk² d_k
@@ -12,10 +13,10 @@
 
 use super::ExprCx;
 use super::doc::doc;
-use super::expr::float_lit;
-use super::plan::Plan;
+use super::expr::{float_lit, signed_lit};
+use super::plan::{Plan, Slot};
 use crate::expr::Expr;
-use proc_macro2::{Ident, Literal, TokenStream};
+use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 /// The fields of `Model` and the body of `Model::new`.
@@ -24,9 +25,9 @@ pub(super) struct Coefficients {
     pub fields: Vec<TokenStream>,
     /// Statements of `Model::new` that bind every field.
     pub stmts: Vec<TokenStream>,
-    /// The field names, to build the struct.
-    pub names: Vec<Ident>,
-    /// How many fields are coefficients `c{k}` (the rest are LDLᵀ factors).
+    /// The fields' initializers, to build the struct (`c0: f3`, `dinv_1`).
+    pub inits: Vec<TokenStream>,
+    /// How many fields are coefficient slots `c{k}` (the rest are LDLᵀ factors).
     pub n_coefficients: usize,
     /// Whether any field reads a parameter (else `Model::new` ignores its argument).
     pub reads_params: bool,
@@ -49,17 +50,36 @@ impl Coefficients {
         let mut out = Coefficients {
             stmts: cx.share(&shared, "t"),
             fields: Vec::new(),
-            names: Vec::new(),
-            n_coefficients: plan.fields.len(),
+            inits: Vec::new(),
+            n_coefficients: plan.slots.len(),
             reads_params,
         };
         for (k, field) in plan.fields.iter().enumerate() {
-            let name = format_ident!("c{k}");
+            let name = format_ident!("f{k}");
             let v = cx.tokens(&field.value);
             out.stmts.push(quote!(let #name = #v;));
-            let d = doc(&format!("`{}`", field.shown));
+        }
+        for (k, slot) in plan.slots.iter().enumerate() {
+            let name = format_ident!("c{k}");
+            let (shown, v) = match *slot {
+                Slot::Zero => ("`0` (a padding term's)".to_owned(), float_lit(0.0)),
+                Slot::Lit(bits) => {
+                    let x = f64::from_bits(bits);
+                    (format!("`{x:?}`"), signed_lit(x))
+                }
+                Slot::Field { field, neg } => {
+                    let f = format_ident!("f{field}");
+                    let shown = &plan.fields[field].shown;
+                    if neg {
+                        (format!("`-({shown})`"), quote!(-#f))
+                    } else {
+                        (format!("`{shown}`"), quote!(#f))
+                    }
+                }
+            };
+            let d = doc(&shown);
             out.fields.push(quote!(#d #name: Scalar,));
-            out.names.push(name);
+            out.inits.push(quote!(#name: #v));
         }
         for &j in &coupled {
             out.ldl_column(plan, &cx, j);
@@ -81,7 +101,7 @@ impl Coefficients {
         let one = float_lit(1.0);
         self.stmts.push(quote!(let #d = #t; let #dinv = #one / #d;));
         self.fields.push(quote!(#dinv: Scalar,));
-        self.names.push(dinv.clone());
+        self.inits.push(quote!(#dinv));
         for &i in coupled.iter().filter(|&&i| i > j && plan.lpat[i][j]) {
             let mij = mass.numeric(i, j);
             let mut t = if mij.is_zero() {
@@ -103,7 +123,7 @@ impl Coefficients {
             let l = format_ident!("l_{i}_{j}");
             self.stmts.push(quote!(let #l = (#t) * #dinv;));
             self.fields.push(quote!(#l: Scalar,));
-            self.names.push(l);
+            self.inits.push(quote!(#l));
         }
     }
 }

@@ -43,7 +43,7 @@ fn stage_rates(plan: &mut Plan, body: &mut Body) {
     let rows = plan.w_rows();
     for (i, row) in rows.iter().enumerate() {
         if plan.coupled[i] {
-            let t = body.sum(None, row);
+            let t = body.sum(plan, None, row);
             let e = format_ident!("e_{i}");
             body.stmts.push(quote!(let #e = #t;));
         }
@@ -56,30 +56,74 @@ fn stage_rates(plan: &mut Plan, body: &mut Body) {
             "w",
         );
     }
-    for (i, row) in rows.iter().enumerate() {
+    let adjacent = adjacent_in_rhs(plan);
+    let mut i = 0;
+    while i < rows.len() {
+        if paired(plan, i) {
+            let rates = [(Some(Var::V(i)), &rows[i][..]), (Some(Var::V(i + 1)), &rows[i + 1][..])];
+            let [ta, tb] = body.sum_pair(plan, rates, &adjacent);
+            let (qa, qb) = (Var::Qd(i).ident(plan.der), Var::Qd(i + 1).ident(plan.der));
+            body.stmts.push(quote!(let #qa = #ta; let #qb = #tb;));
+            i += 2;
+            continue;
+        }
         let t = if plan.coupled[i] {
             let (v, w) = (body.read(Var::V(i)), format_ident!("w_{i}"));
             body.cost.add += 1;
             quote!(#v + #w)
         } else {
-            body.sum(Some(Var::V(i)), row)
+            body.sum(plan, Some(Var::V(i)), &rows[i])
         };
         let qd = Var::Qd(i).ident(plan.der);
         body.stmts.push(quote!(let #qd = #t;));
+        i += 1;
     }
 }
 
-/// The accelerations stage: binds `a_*` for every coordinate.
+/// Whether rows i and i + 1 (i even) are computed as a pair: both uncoupled (a coupled
+/// row waits for the LDLᵀ solve).
+fn paired(plan: &Plan, i: usize) -> bool {
+    i % 2 == 0 && i + 1 < plan.n && !plan.coupled[i] && !plan.coupled[i + 1]
+}
+
+/// Adjacency of `rhs`'s variables (w stored right after v): x = [q ; x₂] and u are
+/// arrays, and the rates of a pair of rows are computed as one vector.
+fn adjacent_in_rhs(plan: &Plan) -> impl Fn(Var, Var) -> bool + use<> {
+    let n = plan.n;
+    let pairs: Vec<bool> = (0..n).map(|i| paired(plan, i)).collect();
+    move |v, w| match (v, w) {
+        (Var::Q(i), Var::Q(j)) | (Var::V(i), Var::V(j)) | (Var::U(i), Var::U(j)) => j == i + 1,
+        (Var::Q(i), Var::V(0)) => i + 1 == n,
+        (Var::Qd(i), Var::Qd(j)) => j == i + 1 && pairs[i],
+        _ => false,
+    }
+}
+
+/// The accelerations stage: binds `a_*` for every coordinate; in pairs of uncoupled rows
+/// for `rhs` (`with_ud` false), row by row for `accelerations`, which reads the slots
+/// `rhs` laid out (its rows have the E1 u̇ terms too, so pairs of their own would add
+/// slots).
 fn stage_accelerations(plan: &mut Plan, body: &mut Body, with_ud: bool) {
     let rows = plan.acc_rows(with_ud);
-    for (i, row) in rows.iter().enumerate() {
-        let t = body.sum(None, row);
+    let adjacent = adjacent_in_rhs(plan);
+    let mut i = 0;
+    while i < rows.len() {
+        if !with_ud && paired(plan, i) {
+            let acc = [(None, &rows[i][..]), (None, &rows[i + 1][..])];
+            let [ta, tb] = body.sum_pair(plan, acc, &adjacent);
+            let (aa, ab) = (acc_ident(plan, i), acc_ident(plan, i + 1));
+            body.stmts.push(quote!(let #aa = #ta; let #ab = #tb;));
+            i += 2;
+            continue;
+        }
+        let t = body.sum(plan, None, &rows[i]);
         let name = if plan.coupled[i] {
             format_ident!("r_{i}")
         } else {
             acc_ident(plan, i)
         };
         body.stmts.push(quote!(let #name = #t;));
+        i += 1;
     }
     if plan.coupled.iter().any(|c| *c) {
         body.solve(

@@ -73,6 +73,35 @@ pub(super) struct Field {
     pub value: Expr,
 }
 
+/// What a coefficient slot `c{k}` of `Model` holds. The hot functions multiply by slots,
+/// not by fields: a field is stored with the sign its use needs (`x − c·y` is `x + (−c)·y`,
+/// the same bits), and the slots of two rows computed side by side sit next to each other
+/// ([`Plan::slot_pair`]), so that the two rows are the same operations on adjacent
+/// numbers, which a compiler computes as one two-lane vector (SSE2's `mulpd`, `addpd`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(super) enum Slot {
+    /// 0: the partner of a term that the other row of its pair does not have.
+    Zero,
+    /// A literal, by its bits.
+    Lit(u64),
+    /// Field `field`, negated when `neg`.
+    Field { field: usize, neg: bool },
+}
+
+impl Slot {
+    /// The slot of a group's scale with the group's sign folded in (`None` for a scale 1
+    /// with a positive sign: no multiplication).
+    pub(super) fn of(scale: &Scale, neg: bool) -> Option<Slot> {
+        let sign: f64 = if neg { -1.0 } else { 1.0 };
+        match *scale {
+            Scale::One if !neg => None,
+            Scale::One => Some(Slot::Lit(sign.to_bits())),
+            Scale::Lit(x) => Some(Slot::Lit((sign * x).to_bits())),
+            Scale::Field(field) => Some(Slot::Field { field, neg }),
+        }
+    }
+}
+
 /// A term of a row: `coef * var`, `coef` in normal form and in evaluation form.
 type Term = (Expr, Expr, Var);
 
@@ -90,6 +119,12 @@ pub(super) struct Plan<'a> {
     /// Coefficient fields of `Model`: expressions in the parameters.
     pub fields: Vec<Field>,
     field_index: BTreeMap<Expr, usize>,
+    /// The coefficient slots of `Model`, in memory order.
+    pub slots: Vec<Slot>,
+    /// The first slot holding each value.
+    slot_index: BTreeMap<Slot, usize>,
+    /// The pairs allocated by [`Plan::slot_pair`].
+    pair_index: BTreeMap<(Slot, Slot), usize>,
 }
 
 impl<'a> Plan<'a> {
@@ -134,7 +169,47 @@ impl<'a> Plan<'a> {
             lpat,
             fields: Vec::new(),
             field_index: BTreeMap::new(),
+            slots: Vec::new(),
+            slot_index: BTreeMap::new(),
+            pair_index: BTreeMap::new(),
         }
+    }
+
+    fn push_slot(&mut self, s: Slot) -> usize {
+        self.slots.push(s);
+        let k = self.slots.len() - 1;
+        self.slot_index.entry(s).or_insert(k);
+        k
+    }
+
+    /// Two adjacent slots holding `a` and `b`, the first at an even index (16-byte aligned
+    /// in f64: `Model` is `align(16)`); the same pair again is the same slots.
+    pub(super) fn slot_pair(&mut self, a: Slot, b: Slot) -> usize {
+        if let Some(&k) = self.pair_index.get(&(a, b)) {
+            return k;
+        }
+        if self.slots.len() % 2 == 1 {
+            self.push_slot(Slot::Zero);
+        }
+        let k = self.push_slot(a);
+        self.push_slot(b);
+        self.pair_index.insert((a, b), k);
+        k
+    }
+
+    /// A slot for field `field`, signed by `neg`, for a row computed alone: a slot holding
+    /// the value or its negation where one exists (then the returned sign is flipped: the
+    /// term is subtracted), else a new one.
+    pub(super) fn slot(&mut self, field: usize, neg: bool) -> (usize, bool) {
+        let want = Slot::Field { field, neg };
+        let other = Slot::Field { field, neg: !neg };
+        if let Some(&k) = self.slot_index.get(&want) {
+            return (k, false);
+        }
+        if let Some(&k) = self.slot_index.get(&other) {
+            return (k, true);
+        }
+        (self.push_slot(want), false)
     }
 
     /// The coupled rows, in order.

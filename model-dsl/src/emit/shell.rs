@@ -146,7 +146,7 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
     let Coefficients {
         fields,
         stmts,
-        names,
+        inits,
         reads_params,
         ..
     } = &pieces.coefficients;
@@ -168,8 +168,10 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
         /// The linear model at fixed parameters: every quantity that depends on the
         /// parameters only is computed once, in [`Model::new`]. It holds only what the
         /// hot functions read (the coefficients and M's factors), not the [`Params`] it
-        /// was built from: keep those where you need them.
+        /// was built from: keep those where you need them. Aligned to 16 bytes: the hot
+        /// functions read the coefficients in adjacent pairs.
         #[derive(Clone, Copy, Debug, PartialEq)]
+        #[repr(C, align(16))]
         pub struct Model {
             #(#fields)*
         }
@@ -185,7 +187,7 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
             pub fn new(p: &Params) -> Model {
                 #ignore_p
                 #(#stmts)*
-                Model { #(#names),* }
+                Model { #(#inits),* }
             }
 
             /// [`Model::new`], checking that M is positive definite.
