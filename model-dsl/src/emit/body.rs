@@ -16,6 +16,9 @@ pub(crate) struct Cost {
     pub mul: usize,
     /// Additions and subtractions.
     pub add: usize,
+    /// Of these, the multiplications by 0 (each with its addition) that pad the shorter
+    /// row of a pair ([`Body::sum_pair`]).
+    pub pad: usize,
 }
 
 /// `± tokens`, a term or a sum of terms.
@@ -230,6 +233,7 @@ impl<'a> Body<'a> {
                 let k = plan.slot_pair(sa.unwrap_or(one), sb.unwrap_or(one));
                 let (fa, fb) = (format_ident!("c{k}"), format_ident!("c{}", k + 1));
                 self.cost.mul += 2;
+                self.cost.pad += usize::from(ga.zero || gb.zero);
                 [quote!(self.#fa * #ca), quote!(self.#fb * #cb)]
             };
             let waits = |c: &Combo| c.iter().any(|(v, _)| matches!(v, Var::Qd(_)));

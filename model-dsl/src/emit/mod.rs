@@ -267,8 +267,10 @@ mod tests {
         assert!(out.contains("let s0 = u_y1 + u_y2 ;"), "{out}");
         let c = costs(&der);
         // w: c/m·y1 (1); a_x1: k/m·(x2 + y1 + y2) — equal coefficients of K and E0 in one
-        // group —, 3k/m·x1, c/m·qd_x1 (3); a_x2: k/m·(x1 − x2) (1).
-        assert_eq!(c.rhs.mul, 1 + 3 + 1, "{c:?}");
+        // group —, 3k/m·x1, c/m·qd_x1 (3); a_x2: k/m·(x1 − x2) (1). The rows are computed
+        // in pairs: x2's w and two terms of a_x2 are padding.
+        assert_eq!(c.rhs.mul - c.rhs.pad, 1 + 3 + 1, "{c:?}");
+        assert_eq!(c.rhs.pad, 1 + 2, "{c:?}");
         assert!(out.contains("u_y1 + u_y2"), "{out}");
         assert_eq!(c.dense, 4 * 4 + 2 * 2 * 2);
     }
@@ -283,8 +285,59 @@ mod tests {
         let c = costs(&der);
         assert_eq!(c.sparse_floor, 116);
         assert_eq!(c.dense, 416);
-        assert!(c.rhs.mul <= 60, "{c:?}");
+        assert!(c.rhs.mul - c.rhs.pad <= 60, "{c:?}");
+        assert_eq!(c.rhs.pad, 5, "{c:?}");
         assert!(c.rhs.mul + c.rhs.add < 2 * c.sparse_floor, "{c:?}");
+    }
+
+    /// The two rows of a pair are the same operations, in the same order, on the adjacent
+    /// slots `c{2j}` and `c{2j+1}` (the variables aside): what lets the compiler compute
+    /// them as one two-lane vector. Checked on every pair of `rhs` of the planter.
+    #[test]
+    fn the_rows_of_a_pair_are_the_same_operations_on_adjacent_slots() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let der = crate::derive_file(std::path::Path::new(&format!(
+            "{root}/../models/shallot_planter.sdm"
+        )))
+        .unwrap();
+        let out = emit(&der, &Options::default()).unwrap().to_string();
+        let rhs = &out[out.find("fn rhs").unwrap()..out.find("fn output").unwrap()];
+        // `self . c13` → slot pair 6 and lane 1; any other identifier → `v`.
+        let shape = |stmt: &str| -> (String, Vec<usize>) {
+            let (mut text, mut lanes) = (String::new(), Vec::new());
+            for tok in stmt.split_whitespace().skip(2) {
+                let t = match tok.strip_prefix('c').and_then(|k| k.parse::<usize>().ok()) {
+                    Some(k) => {
+                        lanes.push(k % 2);
+                        format!("c{}", k / 2)
+                    }
+                    None if tok.starts_with(|c: char| c.is_alphabetic()) && tok != "self" => {
+                        "v".to_owned()
+                    }
+                    None => tok.to_owned(),
+                };
+                text.push_str(&t);
+                text.push(' ');
+            }
+            (text, lanes)
+        };
+        let stmts: Vec<&str> = rhs.split(';').map(str::trim).collect();
+        let mut pairs = 0;
+        for name in ["qd", "a"] {
+            for (a, b) in [("z1", "phi1"), ("theta1", "z2"), ("phi2", "theta2"), ("zt", "psi3")] {
+                let find = |c: &str| {
+                    let head = format!("let {name}_{c} =");
+                    stmts.iter().find(|s| s.starts_with(&head)).copied().unwrap()
+                };
+                let ((sa, la), (sb, lb)) = (shape(find(a)), shape(find(b)));
+                assert_eq!(sa, sb, "{}\n{}", find(a), find(b));
+                assert!(la.iter().all(|&l| l == 0) && lb.iter().all(|&l| l == 1));
+                assert!(!sa.contains(" - "), "signs are folded into the slots: {sa}");
+                pairs += 1;
+            }
+        }
+        assert_eq!(pairs, 8);
+        assert!(out.contains("repr (C , align (16))"), "{out}");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! the generated `Model` API. What does not depend on the model is not here but in
 //! [`support`](super::support); the methods below delegate to it.
 
+use super::body::Cost;
 use super::coefficients::Coefficients;
 use super::cost::Costs;
 use super::doc::doc;
@@ -267,18 +268,32 @@ fn model_items(opts: &Options, pieces: &Pieces) -> TokenStream {
 fn cost_docs(c: &Costs) -> [TokenStream; 3] {
     [
         doc(&format!(
-            "ẋ = A x + B u, exploiting the structure: {} multiplications and {} additions \
-             (a sparse A·x + B·u takes {} multiply-adds, the dense product {}).",
-            c.rhs.mul, c.rhs.add, c.sparse_floor, c.dense
+            "ẋ = A x + B u, exploiting the structure: {} (a sparse A·x + B·u takes {} \
+             multiply-adds, the dense product {}).",
+            ops(c.rhs),
+            c.sparse_floor,
+            c.dense
         )),
         doc(&format!(
-            "y = C x + D u = [q ; q̇] ({} multiplications, {} additions).",
-            c.output.mul, c.output.add
+            "y = C x + D u = [q ; q̇] ({}).",
+            ops(c.output)
         )),
         doc(&format!(
             "The second-order form q̈ = M⁻¹(E0 u + E1 u̇ − C q̇ − K q), for callers who know u̇ \
-             ({} multiplications, {} additions).",
-            c.accelerations.mul, c.accelerations.add
+             ({}).",
+            ops(c.accelerations)
         )),
     ]
+}
+
+/// `57 multiplications, 60 additions`, and how many of them are zero padding.
+fn ops(c: Cost) -> String {
+    let mut s = format!("{} multiplications, {} additions", c.mul, c.add);
+    if c.pad > 0 {
+        s.push_str(&format!(
+            "; {} of each multiply by 0, keeping two rows in step as one two-lane vector",
+            c.pad
+        ));
+    }
+    s
 }
