@@ -62,7 +62,10 @@ impl Coefficients {
         for (k, slot) in plan.slots.iter().enumerate() {
             let name = format_ident!("c{k}");
             let (shown, v) = match *slot {
-                Slot::Zero => ("`0` (a padding term's)".to_owned(), float_lit(0.0)),
+                Slot::Zero => (
+                    "`0`: pads the shorter row of a pair".to_owned(),
+                    float_lit(0.0),
+                ),
                 Slot::Lit(bits) => {
                     let x = f64::from_bits(bits);
                     (format!("`{x:?}`"), signed_lit(x))

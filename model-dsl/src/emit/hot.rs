@@ -60,7 +60,10 @@ fn stage_rates(plan: &mut Plan, body: &mut Body) {
     let mut i = 0;
     while i < rows.len() {
         if paired(plan, i) {
-            let rates = [(Some(Var::V(i)), &rows[i][..]), (Some(Var::V(i + 1)), &rows[i + 1][..])];
+            let rates = [
+                (Some(Var::V(i)), &rows[i][..]),
+                (Some(Var::V(i + 1)), &rows[i + 1][..]),
+            ];
             let [ta, tb] = body.sum_pair(plan, rates, &adjacent);
             let (qa, qb) = (Var::Qd(i).ident(plan.der), Var::Qd(i + 1).ident(plan.der));
             body.stmts.push(quote!(let #qa = #ta; let #qb = #tb;));

@@ -324,10 +324,19 @@ mod tests {
         let stmts: Vec<&str> = rhs.split(';').map(str::trim).collect();
         let mut pairs = 0;
         for name in ["qd", "a"] {
-            for (a, b) in [("z1", "phi1"), ("theta1", "z2"), ("phi2", "theta2"), ("zt", "psi3")] {
+            for (a, b) in [
+                ("z1", "phi1"),
+                ("theta1", "z2"),
+                ("phi2", "theta2"),
+                ("zt", "psi3"),
+            ] {
                 let find = |c: &str| {
                     let head = format!("let {name}_{c} =");
-                    stmts.iter().find(|s| s.starts_with(&head)).copied().unwrap()
+                    stmts
+                        .iter()
+                        .find(|s| s.starts_with(&head))
+                        .copied()
+                        .unwrap()
                 };
                 let ((sa, la), (sb, lb)) = (shape(find(a)), shape(find(b)));
                 assert_eq!(sa, sb, "{}\n{}", find(a), find(b));

@@ -274,10 +274,7 @@ fn cost_docs(c: &Costs) -> [TokenStream; 3] {
             c.sparse_floor,
             c.dense
         )),
-        doc(&format!(
-            "y = C x + D u = [q ; q̇] ({}).",
-            ops(c.output)
-        )),
+        doc(&format!("y = C x + D u = [q ; q̇] ({}).", ops(c.output))),
         doc(&format!(
             "The second-order form q̈ = M⁻¹(E0 u + E1 u̇ − C q̇ − K q), for callers who know u̇ \
              ({}).",
