@@ -224,7 +224,7 @@ impl<'a> Body<'a> {
             }
         }
         for (ga, gb) in match_terms(a, b, adjacent) {
-            let [ca, cb] = [self.combo(&ga.combo), self.combo(&gb.combo)];
+            let [ca, cb] = [self.combo(ga.combo), self.combo(gb.combo)];
             let (sa, sb) = (ga.slot(), gb.slot());
             let [ta, tb] = if sa.is_none() && sb.is_none() {
                 [ca, cb]

@@ -86,7 +86,7 @@ fn stage_rates(plan: &mut Plan, body: &mut Body) {
 /// Whether rows i and i + 1 (i even) are computed as a pair: both uncoupled (a coupled
 /// row waits for the LDLᵀ solve).
 fn paired(plan: &Plan, i: usize) -> bool {
-    i % 2 == 0 && i + 1 < plan.n && !plan.coupled[i] && !plan.coupled[i + 1]
+    i.is_multiple_of(2) && i + 1 < plan.n && !plan.coupled[i] && !plan.coupled[i + 1]
 }
 
 /// Adjacency of `rhs`'s variables (w stored right after v): x = [q ; x₂] and u are
