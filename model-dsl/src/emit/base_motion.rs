@@ -18,6 +18,7 @@
 use super::body::Body;
 use super::hot::{Hot, HotFn};
 use super::plan::{Group, Plan, Term, Var};
+use crate::Derivation;
 use crate::matrices::MatrixKind::{self, C, E0, E1, E2, K};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
@@ -58,7 +59,7 @@ fn rows(plan: &mut Plan, parts: &[Part]) -> Vec<Vec<Group>> {
 /// their coefficients. A coupled row not kept is solved all the same (the others need
 /// it) and its value dropped (`let _ = …;`, no warning).
 fn solved(
-    plan: &Plan,
+    plan: &mut Plan,
     body: &mut Body,
     rows: &[Vec<Group>],
     keep: &[bool],
@@ -73,7 +74,7 @@ fn solved(
     };
     for (i, row) in rows.iter().enumerate() {
         if plan.coupled[i] {
-            let t = body.sum(None, row);
+            let t = body.sum(plan, None, row);
             let name = e(i);
             body.stmts.push(quote!(let #name = #t;));
         }
@@ -97,7 +98,7 @@ fn solved(
                 body.cost.add += 1;
                 quote!(#b + #mi)
             }
-            (false, b) => body.sum(b, row),
+            (false, b) => body.sum(plan, b, row),
         };
         body.stmts.push(quote!(let #name = #t;));
     }
@@ -121,19 +122,20 @@ fn stage_shift(plan: &mut Plan, body: &mut Body, need_q: &[bool]) {
     }
     let w_rows = rows(plan, &[(E1, Var::U, false), (C, Var::P, true)]);
     let all = vec![true; plan.n];
+    let der = plan.der;
     solved(
         plan,
         body,
         &w_rows,
         &all,
         |i| Some(Var::V(i)),
-        |i| Var::Qd(i).ident(plan.der),
+        |i| Var::Qd(i).ident(der),
         "w",
     );
 }
 
-fn acc_ident(plan: &Plan, i: usize) -> Ident {
-    format_ident!("a_{}", plan.der.model.coords[i].name)
+fn acc_ident(der: &Derivation, i: usize) -> Ident {
+    format_ident!("a_{}", der.model.coords[i].name)
 }
 
 /// The state's variables: `[x₁ ; x₂]`.
@@ -142,7 +144,7 @@ fn state_vars(n: usize) -> impl Iterator<Item = Var> {
 }
 
 fn rhs(plan: &mut Plan) -> HotFn {
-    let (n, m) = (plan.n, plan.m);
+    let (n, m, der) = (plan.n, plan.m, plan.der);
     // q is read by K q only: bound where K has a column.
     let mut need_q = vec![false; n];
     for (_, j, _) in plan.der.lin.stiffness.nonzeros() {
@@ -161,11 +163,11 @@ fn rhs(plan: &mut Plan) -> HotFn {
         &acc,
         &all,
         |_| None,
-        |i| acc_ident(plan, i),
+        |i| acc_ident(der, i),
         "a",
     );
     let qd: Vec<Ident> = (0..n).map(|i| body.read(Var::Qd(i))).collect();
-    let a: Vec<Ident> = (0..n).map(|i| acc_ident(plan, i)).collect();
+    let a: Vec<Ident> = (0..n).map(|i| acc_ident(der, i)).collect();
     let px = body.destructure(state_vars(n), format_ident!("x"));
     let pu = body.destructure((0..m).map(Var::U), format_ident!("u"));
     let stmts = &body.stmts;
@@ -185,7 +187,8 @@ fn output(plan: &mut Plan) -> HotFn {
     let mut body = Body::new(plan.der);
     stage_shift(plan, &mut body, &vec![true; n]);
     let pd_rows = rows(plan, &[(E2, Var::Ud, false)]);
-    let rate = |i: usize| format_ident!("y_{}", plan.der.model.coords[i].name);
+    let der = plan.der;
+    let rate = |i: usize| format_ident!("y_{}", der.model.coords[i].name);
     let all = vec![true; n];
     solved(
         plan,
@@ -215,7 +218,7 @@ fn output(plan: &mut Plan) -> HotFn {
 }
 
 fn accelerations(plan: &mut Plan) -> HotFn {
-    let (n, m) = (plan.n, plan.m);
+    let (n, m, der) = (plan.n, plan.m, plan.der);
     let mut body = Body::new(plan.der);
     let acc = rows(
         plan,
@@ -234,10 +237,10 @@ fn accelerations(plan: &mut Plan) -> HotFn {
         &acc,
         &all,
         |_| None,
-        |i| acc_ident(plan, i),
+        |i| acc_ident(der, i),
         "a",
     );
-    let a: Vec<Ident> = (0..n).map(|i| acc_ident(plan, i)).collect();
+    let a: Vec<Ident> = (0..n).map(|i| acc_ident(der, i)).collect();
     let lets = [
         body.destructure((0..n).map(Var::Q), format_ident!("q")),
         body.destructure((0..n).map(Var::Qd), format_ident!("qd")),

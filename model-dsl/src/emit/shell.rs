@@ -2,6 +2,7 @@
 //! the generated `Model` API. What does not depend on the model is not here but in
 //! [`support`](super::support); the methods below delegate to it.
 
+use super::body::Cost;
 use super::coefficients::Coefficients;
 use super::cost::Costs;
 use super::doc::doc;
@@ -153,7 +154,7 @@ fn model_items(der: &Derivation, opts: &Options, pieces: &Pieces) -> TokenStream
     let Coefficients {
         fields,
         stmts,
-        names,
+        inits,
         reads_params,
         ..
     } = &pieces.coefficients;
@@ -182,8 +183,10 @@ fn model_items(der: &Derivation, opts: &Options, pieces: &Pieces) -> TokenStream
         /// The linear model at fixed parameters: every quantity that depends on the
         /// parameters only is computed once, in [`Model::new`]. It holds only what the
         /// hot functions read (the coefficients and M's factors), not the [`Params`] it
-        /// was built from: keep those where you need them.
+        /// was built from: keep those where you need them. Aligned to 16 bytes: the hot
+        /// functions read the coefficients in adjacent pairs.
         #[derive(Clone, Copy, Debug, PartialEq)]
+        #[repr(C, align(16))]
         pub struct Model {
             #(#fields)*
         }
@@ -199,7 +202,7 @@ fn model_items(der: &Derivation, opts: &Options, pieces: &Pieces) -> TokenStream
             pub fn new(p: &Params) -> Model {
                 #ignore_p
                 #(#stmts)*
-                Model { #(#names),* }
+                Model { #(#inits),* }
             }
 
             /// [`Model::new`], checking that M is positive definite.
@@ -308,17 +311,28 @@ fn cost_docs(c: &Costs, base_motion: bool) -> [TokenStream; 3] {
     };
     [
         doc(&format!(
-            "ẋ = A x + B u, exploiting the structure: {} multiplications and {} additions \
-             (a sparse A·x + B·u takes {} multiply-adds, the dense product {}).",
-            c.rhs.mul, c.rhs.add, c.sparse_floor, c.dense
+            "ẋ = A x + B u, exploiting the structure: {} (a sparse A·x + B·u takes {} \
+             multiply-adds, the dense product {}).",
+            ops(c.rhs),
+            c.sparse_floor,
+            c.dense
         )),
+        doc(&format!("{output} ({}).", ops(c.output))),
         doc(&format!(
-            "{output} ({} multiplications, {} additions).",
-            c.output.mul, c.output.add
-        )),
-        doc(&format!(
-            "The second-order form {accelerations} ({} multiplications, {} additions).",
-            c.accelerations.mul, c.accelerations.add
+            "The second-order form {accelerations} ({}).",
+            ops(c.accelerations)
         )),
     ]
+}
+
+/// `57 multiplications, 60 additions`, and how many of them are zero padding.
+fn ops(c: Cost) -> String {
+    let mut s = format!("{} multiplications, {} additions", c.mul, c.add);
+    if c.pad > 0 {
+        s.push_str(&format!(
+            "; {} of each multiply by 0, keeping two rows in step as one two-lane vector",
+            c.pad
+        ));
+    }
+    s
 }
