@@ -1,7 +1,7 @@
 //! A physical dimension: a product of the SI base dimensions and the radian, each to an
 //! exponent that is an expression in the model's parameters (usually a number).
 
-use crate::expr::{Expr, Node};
+use crate::expr::{Expr, Node, Num};
 use std::fmt;
 
 /// The bases, in display order. The radian is last: it is dimensionless for every
@@ -11,33 +11,75 @@ const RAD: usize = 7;
 
 /// Exponents of `BASES`, each in the symbolic engine's normal form (`Expr::expand`),
 /// so that equal dimensions have equal exponents.
-#[derive(Clone, Debug, PartialEq, Eq)]
+///
+/// Nearly every dimension has numeric exponents only: those are kept as numbers (the
+/// value `Expr::num` would hold), so that a product of dimensions adds eight numbers
+/// instead of building eight expressions; an exponent in parameters (`m^(n+1)`) keeps
+/// all eight as expressions. Both forms compare, print and combine alike.
+#[derive(Clone)]
 pub struct Dim {
-    exps: [Expr; 8],
+    exps: Exps,
+}
+
+#[derive(Clone)]
+enum Exps {
+    /// Every exponent a number.
+    Num([Num; 8]),
+    /// Some exponent an expression in parameters.
+    Sym(Box<[Expr; 8]>),
 }
 
 impl Dim {
     /// A dimensionless quantity.
     pub(crate) fn one() -> Dim {
+        Dim::numeric([Num::ZERO; 8])
+    }
+
+    fn numeric(exps: [Num; 8]) -> Dim {
         Dim {
-            exps: std::array::from_fn(|_| Expr::zero()),
+            exps: Exps::Num(exps),
         }
+    }
+
+    /// Exponents as expressions: numeric ones (all of them, usually) as numbers again.
+    fn symbolic(exps: [Expr; 8]) -> Dim {
+        if exps.iter().all(|e| e.as_num().is_some()) {
+            return Dim::numeric(std::array::from_fn(|i| {
+                exps[i].as_num().unwrap_or(Num::ZERO)
+            }));
+        }
+        Dim {
+            exps: Exps::Sym(Box::new(exps)),
+        }
+    }
+
+    /// Exponent `i` as an expression.
+    fn exp(&self, i: usize) -> Expr {
+        match &self.exps {
+            Exps::Num(n) => Expr::num(n[i]),
+            Exps::Sym(e) => e[i].clone(),
+        }
+    }
+
+    /// All exponents as expressions.
+    fn exprs(&self) -> [Expr; 8] {
+        std::array::from_fn(|i| self.exp(i))
     }
 
     /// One base (an index of `BASES`) to the first power.
     pub(crate) fn base(i: usize) -> Dim {
-        let mut d = Dim::one();
-        d.exps[i] = Expr::one();
-        d
+        let mut d = [Num::ZERO; 8];
+        d[i] = Num::ONE;
+        Dim::numeric(d)
     }
 
     /// `kg^a * m^b * s^c` with integer exponents, for the derived units.
     pub(crate) fn mks(kg: i64, m: i64, s: i64) -> Dim {
-        let mut d = Dim::one();
-        d.exps[0] = Expr::int(kg);
-        d.exps[1] = Expr::int(m);
-        d.exps[2] = Expr::int(s);
-        d
+        let mut d = [Num::ZERO; 8];
+        d[0] = Num::int(kg);
+        d[1] = Num::int(m);
+        d[2] = Num::int(s);
+        Dim::numeric(d)
     }
 
     /// The unit of energy, J = kg*m^2/s^2.
@@ -57,18 +99,22 @@ impl Dim {
 
     /// The product's dimension (exponents add).
     pub(crate) fn mul(&self, other: &Dim) -> Dim {
-        Dim {
-            exps: std::array::from_fn(|i| {
-                let (a, b) = (&self.exps[i], &other.exps[i]);
-                // Numeric exponents (nearly all) add directly: the same number as the
-                // normal form gives, without a symbolic sum per base and term.
-                match (a.as_num(), b.as_num()) {
-                    (Some(x), Some(y)) if !x.add(y).is_zero() => Expr::num(x.add(y)),
-                    (Some(_), Some(_)) => Expr::zero(),
-                    _ => Expr::add([a.clone(), b.clone()]).expand(),
-                }
-            }),
+        // Numeric exponents (nearly all) add directly: the same number as the normal
+        // form gives, without a symbolic sum per base and term.
+        let sum = |x: Num, y: Num| {
+            let s = x.add(y);
+            if s.is_zero() { Num::ZERO } else { s }
+        };
+        if let (Exps::Num(a), Exps::Num(b)) = (&self.exps, &other.exps) {
+            return Dim::numeric(std::array::from_fn(|i| sum(a[i], b[i])));
         }
+        Dim::symbolic(std::array::from_fn(|i| {
+            let (a, b) = (self.exp(i), other.exp(i));
+            match (a.as_num(), b.as_num()) {
+                (Some(x), Some(y)) => Expr::num(sum(x, y)),
+                _ => Expr::add([a, b]).expand(),
+            }
+        }))
     }
 
     /// The quotient's dimension (exponents subtract).
@@ -78,29 +124,62 @@ impl Dim {
 
     /// `self^e`: every exponent times `e`.
     pub(crate) fn powe(&self, e: &Expr) -> Dim {
-        Dim {
-            exps: std::array::from_fn(|i| match (self.exps[i].as_num(), e.as_num()) {
-                (Some(x), Some(y)) => Expr::num(x.mul(y)),
-                _ => Expr::mul([self.exps[i].clone(), e.clone()]).expand(),
-            }),
+        if let (Exps::Num(a), Some(y)) = (&self.exps, e.as_num()) {
+            return Dim::numeric(std::array::from_fn(|i| a[i].mul(y)));
         }
+        Dim::symbolic(std::array::from_fn(|i| {
+            let x = self.exp(i);
+            match (x.as_num(), e.as_num()) {
+                (Some(x), Some(y)) => Expr::num(x.mul(y)),
+                _ => Expr::mul([x, e.clone()]).expand(),
+            }
+        }))
     }
 
     /// Equal up to the radian (which is dimensionless).
     pub(crate) fn same(&self, other: &Dim) -> bool {
-        self.exps[..RAD] == other.exps[..RAD]
+        self.equal_below(other, RAD)
+    }
+
+    /// Whether the first `n` exponents are equal.
+    fn equal_below(&self, other: &Dim, n: usize) -> bool {
+        match (&self.exps, &other.exps) {
+            (Exps::Num(a), Exps::Num(b)) => a[..n] == b[..n],
+            _ => (0..n).all(|i| self.exp(i) == other.exp(i)),
+        }
     }
 
     /// Dimensionless, radians allowed.
     pub(crate) fn is_dimensionless(&self) -> bool {
-        self.exps[..RAD].iter().all(Expr::is_zero)
+        match &self.exps {
+            Exps::Num(a) => a[..RAD].iter().all(|n| n.is_zero()),
+            Exps::Sym(e) => e[..RAD].iter().all(Expr::is_zero),
+        }
     }
 
     /// The same dimension without radians, for a generalized force (a moment is `N*m`).
     pub(crate) fn without_rad(&self) -> Dim {
         let mut d = self.clone();
-        d.exps[RAD] = Expr::zero();
+        match &mut d.exps {
+            Exps::Num(a) => a[RAD] = Num::ZERO,
+            Exps::Sym(e) => e[RAD] = Expr::zero(),
+        }
         d
+    }
+}
+
+impl PartialEq for Dim {
+    fn eq(&self, other: &Dim) -> bool {
+        self.equal_below(other, BASES.len())
+    }
+}
+
+impl Eq for Dim {}
+
+/// As the derived `Debug` of the eight expressions read.
+impl fmt::Debug for Dim {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Dim").field("exps", &self.exprs()).finish()
     }
 }
 
@@ -131,7 +210,7 @@ fn factor(name: &str, e: &Expr) -> String {
 impl fmt::Display for Dim {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let mut named: Vec<(&str, Expr)> = Vec::new();
-        let mut exps = self.exps.clone();
+        let mut exps = self.exprs();
         let newtons = exps[0].is_one() && matches!(exps[2].as_num(), Some(n) if n.is_negative());
         if newtons {
             named.push(("N", Expr::one()));
