@@ -78,18 +78,34 @@ pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
 
 /// [`derive_tokens`] for tokens that [`lex`] made, whose nesting its scan has bounded.
 fn derive_lexed(tokens: TokenStream) -> Result<Derivation, Error> {
-    let ast = parse(tokens)?;
-    let mut model = lower(&ast)?;
+    derive_ast(&parse(tokens)?)
+}
+
+/// The syntax tree of a model's text: lexed with its line doc comments stripped and
+/// parsed ([`lex_stripped`](crate::syntax::lex_stripped)), or, where that does not
+/// give it, lexed and parsed as written (which gives every error).
+fn parse_text(text: &str) -> Result<ModelAst, Error> {
+    if let Some((tokens, stripped)) = crate::syntax::lex_stripped(text)
+        && let Some(ast) = crate::syntax::parse_stripped(tokens, stripped)
+    {
+        return Ok(ast);
+    }
+    parse(lex(text)?)
+}
+
+/// Syntax tree → validated symbolic model → linearization.
+fn derive_ast(ast: &ModelAst) -> Result<Derivation, Error> {
+    let mut model = lower(ast)?;
     validate(&model)?;
-    model.units = Some(crate::units::check(&ast)?);
+    model.units = Some(crate::units::check(ast)?);
     Derivation::from_model(model)
 }
 
 /// Derives a model from its text; errors carry `path` and the text for rendering.
 pub fn derive_source(path: &str, text: &str) -> Result<Derivation, Error> {
     let file = Arc::new(SourceFile::new(path, text));
-    let tokens = lex(text).map_err(|e| e.with_file(file.clone()))?;
-    let mut der = derive_lexed(tokens).map_err(|e| e.with_file(file.clone()))?;
+    let ast = parse_text(text).map_err(|e| e.with_file(file.clone()))?;
+    let mut der = derive_ast(&ast).map_err(|e| e.with_file(file.clone()))?;
     der.file = Some(file);
     Ok(der)
 }

@@ -110,3 +110,93 @@ fn span_at(text: &str, at: usize) -> proc_macro2::Span {
         .and_then(|t| t.into_iter().next())
         .map_or_else(proc_macro2::Span::call_site, |t| t.span())
 }
+
+/// Line doc comments (`/// …`, `//! …`) taken out of a model's text before lexing, so
+/// that the lexer does not escape their text into a string literal and the parser does
+/// not unescape it again (half the lexer's work on a documented model): each stays as an
+/// empty `///` or `//!`, and the parser takes its text from here by the comment's line
+/// and column ([`StrippedDocs::take`]). Only comments that start a line are taken, whose
+/// text holds no carriage return and no character `check` warns about (those keep their
+/// token, whose span the warning points at).
+///
+/// A `///` that starts a line inside a block comment or a string is no doc comment: its
+/// entry is never taken, and the caller then lexes and parses the text as written
+/// ([`StrippedDocs::all_taken`]). When every entry is taken, each was lexed as a doc
+/// comment at its place, so the tokens are the text's own but for those comments' texts.
+#[derive(Default)]
+pub(crate) struct StrippedDocs {
+    /// `(line, column, text)` in text order; a taken text is `None`.
+    entries: Vec<(usize, usize, Option<String>)>,
+    taken: usize,
+}
+
+impl StrippedDocs {
+    /// The text of the doc comment lexed as `lit`, if it is one of the stripped ones.
+    pub(crate) fn take(&mut self, lit: &proc_macro2::Literal) -> Option<String> {
+        if self.entries.is_empty() {
+            return None;
+        }
+        let at = lit.span().start();
+        let i = self
+            .entries
+            .binary_search_by(|(line, column, _)| (*line, *column).cmp(&(at.line, at.column)))
+            .ok()?;
+        let text = self.entries[i].2.take()?;
+        self.taken += 1;
+        Some(text)
+    }
+
+    /// Whether every stripped comment was read as a doc comment.
+    pub(crate) fn all_taken(&self) -> bool {
+        self.taken == self.entries.len()
+    }
+}
+
+/// `text` with the line doc comments [`StrippedDocs`] describes emptied, and those
+/// comments; `None` if there is none.
+pub(crate) fn strip_line_docs(text: &str) -> Option<(String, StrippedDocs)> {
+    let mut out = String::with_capacity(text.len());
+    let mut docs = StrippedDocs::default();
+    for (i, line) in text.split('\n').enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        let body = line.trim_start_matches([' ', '\t']);
+        let column = line.len() - body.len();
+        let (line_text, cr) = match line.strip_suffix('\r') {
+            Some(l) => (l, "\r"),
+            None => (line, ""),
+        };
+        let is_doc =
+            body.starts_with("//!") || (body.starts_with("///") && !body.starts_with("////"));
+        let content = line_text.get(column + 3..).unwrap_or("");
+        if !is_doc
+            || content.is_empty()
+            || content.contains('\r')
+            || crate::embed::first_unsafe(content).is_some()
+        {
+            out.push_str(line);
+            continue;
+        }
+        out.push_str(&line[..column + 3]);
+        out.push_str(cr);
+        docs.entries
+            .push((i + 1, column, Some(content.to_string())));
+    }
+    (!docs.entries.is_empty()).then_some((out, docs))
+}
+
+/// [`lex`] of `text` with its line doc comments stripped ([`strip_line_docs`]); `None`
+/// where [`lex`] of the text as written is to be used (nothing to strip, or an error,
+/// which that gives as it is).
+pub(crate) fn lex_stripped(text: &str) -> Option<(TokenStream, StrippedDocs)> {
+    if super::deep_delimiters(text).is_some() {
+        return None;
+    }
+    let (stripped, docs) = strip_line_docs(text)?;
+    let tokens = TokenStream::from_str(&stripped).ok()?;
+    if text.is_ascii() || unicode_normalization::is_nfc(text) {
+        return Some((tokens, docs));
+    }
+    Some((normalize_idents(tokens), docs))
+}

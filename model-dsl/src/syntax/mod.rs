@@ -17,7 +17,7 @@ mod lex;
 mod parse;
 
 pub use lex::lex;
-pub(crate) use lex::normalize_idents;
+pub(crate) use lex::{lex_stripped, normalize_idents};
 pub(crate) use parse::MAX_DEPTH;
-pub(crate) use parse::parse_tokens;
 pub(crate) use parse::{check_group_depth, deep_delimiters, parse_expr};
+pub(crate) use parse::{parse_stripped, parse_tokens};

@@ -25,6 +25,7 @@
 //! `force`, `table`, `let`) only.
 
 use super::ast::*;
+use super::lex::StrippedDocs;
 use crate::expr::Num;
 use proc_macro2::{Delimiter, Ident, Span, TokenStream, TokenTree};
 use syn::parse::{Parse, ParseStream, Parser};
@@ -58,148 +59,164 @@ pub(crate) fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
     Ok(())
 }
 
+/// Parses text lexed by [`lex_stripped`](super::lex::lex_stripped), its doc comments'
+/// texts taken from `stripped`; `None` where the text is to be lexed and parsed as
+/// written (a parse error, or a stripped comment that was not read as a doc comment).
+pub(crate) fn parse_stripped(tokens: TokenStream, mut stripped: StrippedDocs) -> Option<ModelAst> {
+    let ast = Parser::parse2(
+        |input: ParseStream| parse_model(input, &mut stripped),
+        tokens,
+    );
+    ast.ok().filter(|_| stripped.all_taken())
+}
+
 impl Parse for ModelAst {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        let mut unsafe_doc = Vec::new();
-        let doc = checked(docs(input.call(Attribute::parse_inner)?)?, &mut unsafe_doc);
-        let mut name = None;
-        let mut items = Vec::new();
-        while !input.is_empty() {
-            let (doc, allow_unused) = outer_docs(input)?;
-            let doc = checked(doc, &mut unsafe_doc);
-            if input.is_empty() {
-                return Err(input.error("expected an item after the doc comment"));
-            }
-            if input.peek(Token![let]) {
-                items.push(Item {
-                    doc,
-                    allow_unused,
-                    kind: ItemKind::Let(parse_let(input)?),
-                });
-                continue;
-            }
-            let keyword: Ident = input.parse().map_err(|e| {
-                syn::Error::new(
-                    e.span(),
-                    "expected an item: `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`",
-                )
-            })?;
-            let kind = match keyword.to_string().as_str() {
-                "model" => {
-                    not_a_declaration(allow_unused)?;
-                    if name.is_some() {
-                        return Err(syn::Error::new(keyword.span(), "duplicate `model` name"));
-                    }
-                    name = Some(input.parse()?);
-                    input.parse::<Token![;]>()?;
-                    continue;
-                }
-                "param" => {
-                    let name = input.parse()?;
-                    input.parse::<Token![=]>().map_err(|e| {
-                        syn::Error::new(
-                            e.span(),
-                            "expected `=` and a default value: `param NAME = VALUE [UNIT];`",
-                        )
-                    })?;
-                    let value = parse_expr(input)?;
-                    ItemKind::Param {
-                        name,
-                        value,
-                        unit: parse_unit(input)?,
-                    }
-                }
-                "coord" => ItemKind::Coord {
-                    name: input.parse()?,
-                    unit: parse_unit(input)?,
-                },
-                "input" => ItemKind::Input {
-                    name: input.parse()?,
-                    unit: parse_unit(input)?,
-                },
-                "force" => {
-                    let name = input.parse()?;
-                    let unit = parse_unit(input)?;
-                    let on = if input.peek(syn::Ident) && input.fork().parse::<Ident>()? == "on" {
-                        input.parse::<Ident>()?;
-                        Some(input.parse()?)
-                    } else {
-                        None
-                    };
-                    ItemKind::Force { name, unit, on }
-                }
-                "table" => parse_table(input)?,
-                "T" | "V" | "D" => {
-                    let which = match keyword.to_string().as_str() {
-                        "T" => Energy::Kinetic,
-                        "V" => Energy::Potential,
-                        _ => Energy::Dissipation,
-                    };
-                    let accumulate = parse_assign(input)?;
-                    ItemKind::Energy {
-                        which,
-                        keyword,
-                        accumulate,
-                        value: parse_expr(input)?,
-                    }
-                }
-                "Q" => {
-                    let content;
-                    bracketed!(content in input);
-                    let coord = content.parse()?;
-                    if !content.is_empty() {
-                        return Err(content.error("expected one coordinate name: `Q[COORD]`"));
-                    }
-                    let accumulate = parse_assign(input)?;
-                    ItemKind::GeneralizedForce {
-                        keyword,
-                        coord,
-                        accumulate,
-                        value: parse_expr(input)?,
-                    }
-                }
-                "operating_point" => {
-                    not_a_declaration(allow_unused)?;
-                    let point = input.parse().map_err(|e| {
-                        syn::Error::new(
-                            e.span(),
-                            "expected the operating point's name: `operating_point zero;`",
-                        )
-                    })?;
-                    ItemKind::OperatingPoint { keyword, point }
-                }
-                other => {
-                    return Err(syn::Error::new(
-                        keyword.span(),
-                        format!(
-                            "unknown item `{other}`; expected `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`"
-                        ),
-                    ));
-                }
-            };
-            if matches!(
-                kind,
-                ItemKind::Energy { .. } | ItemKind::GeneralizedForce { .. }
-            ) {
-                not_a_declaration(allow_unused)?;
-            }
-            let needs_semicolon = !matches!(kind, ItemKind::Table { .. });
-            if needs_semicolon {
-                expect_semicolon(input)?;
-            }
+        parse_model(input, &mut StrippedDocs::default())
+    }
+}
+
+fn parse_model(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<ModelAst> {
+    let mut unsafe_doc = Vec::new();
+    let inner = input.call(Attribute::parse_inner)?;
+    let doc = checked(docs(inner, stripped)?, &mut unsafe_doc);
+    let mut name = None;
+    let mut items = Vec::new();
+    while !input.is_empty() {
+        let (doc, allow_unused) = outer_docs(input, stripped)?;
+        let doc = checked(doc, &mut unsafe_doc);
+        if input.is_empty() {
+            return Err(input.error("expected an item after the doc comment"));
+        }
+        if input.peek(Token![let]) {
             items.push(Item {
                 doc,
                 allow_unused,
-                kind,
+                kind: ItemKind::Let(parse_let(input)?),
             });
+            continue;
         }
-        Ok(ModelAst {
+        let keyword: Ident = input.parse().map_err(|e| {
+            syn::Error::new(
+                e.span(),
+                "expected an item: `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`",
+            )
+        })?;
+        let kind = match keyword.to_string().as_str() {
+            "model" => {
+                not_a_declaration(allow_unused)?;
+                if name.is_some() {
+                    return Err(syn::Error::new(keyword.span(), "duplicate `model` name"));
+                }
+                name = Some(input.parse()?);
+                input.parse::<Token![;]>()?;
+                continue;
+            }
+            "param" => {
+                let name = input.parse()?;
+                input.parse::<Token![=]>().map_err(|e| {
+                    syn::Error::new(
+                        e.span(),
+                        "expected `=` and a default value: `param NAME = VALUE [UNIT];`",
+                    )
+                })?;
+                let value = parse_expr(input)?;
+                ItemKind::Param {
+                    name,
+                    value,
+                    unit: parse_unit(input)?,
+                }
+            }
+            "coord" => ItemKind::Coord {
+                name: input.parse()?,
+                unit: parse_unit(input)?,
+            },
+            "input" => ItemKind::Input {
+                name: input.parse()?,
+                unit: parse_unit(input)?,
+            },
+            "force" => {
+                let name = input.parse()?;
+                let unit = parse_unit(input)?;
+                let on = if input.peek(syn::Ident) && input.fork().parse::<Ident>()? == "on" {
+                    input.parse::<Ident>()?;
+                    Some(input.parse()?)
+                } else {
+                    None
+                };
+                ItemKind::Force { name, unit, on }
+            }
+            "table" => parse_table(input)?,
+            "T" | "V" | "D" => {
+                let which = match keyword.to_string().as_str() {
+                    "T" => Energy::Kinetic,
+                    "V" => Energy::Potential,
+                    _ => Energy::Dissipation,
+                };
+                let accumulate = parse_assign(input)?;
+                ItemKind::Energy {
+                    which,
+                    keyword,
+                    accumulate,
+                    value: parse_expr(input)?,
+                }
+            }
+            "Q" => {
+                let content;
+                bracketed!(content in input);
+                let coord = content.parse()?;
+                if !content.is_empty() {
+                    return Err(content.error("expected one coordinate name: `Q[COORD]`"));
+                }
+                let accumulate = parse_assign(input)?;
+                ItemKind::GeneralizedForce {
+                    keyword,
+                    coord,
+                    accumulate,
+                    value: parse_expr(input)?,
+                }
+            }
+            "operating_point" => {
+                not_a_declaration(allow_unused)?;
+                let point = input.parse().map_err(|e| {
+                    syn::Error::new(
+                        e.span(),
+                        "expected the operating point's name: `operating_point zero;`",
+                    )
+                })?;
+                ItemKind::OperatingPoint { keyword, point }
+            }
+            other => {
+                return Err(syn::Error::new(
+                    keyword.span(),
+                    format!(
+                        "unknown item `{other}`; expected `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`"
+                    ),
+                ));
+            }
+        };
+        if matches!(
+            kind,
+            ItemKind::Energy { .. } | ItemKind::GeneralizedForce { .. }
+        ) {
+            not_a_declaration(allow_unused)?;
+        }
+        let needs_semicolon = !matches!(kind, ItemKind::Table { .. });
+        if needs_semicolon {
+            expect_semicolon(input)?;
+        }
+        items.push(Item {
             doc,
-            name,
-            items,
-            unsafe_doc,
-        })
+            allow_unused,
+            kind,
+        });
     }
+    Ok(ModelAst {
+        doc,
+        name,
+        items,
+        unsafe_doc,
+    })
 }
 
 /// `#[allow(unused)]` before an item that declares nothing is an error at the attribute.
@@ -576,7 +593,10 @@ type DocLines = Vec<(String, Span)>;
 /// Outer doc comments, read straight off the tokens (`#[doc = "…"]`); anything else that
 /// starts with `#` goes to the general attribute path (`#[allow(unused)]`, whose span is
 /// returned, or the error).
-fn outer_docs(input: ParseStream) -> syn::Result<(DocLines, Option<Span>)> {
+fn outer_docs(
+    input: ParseStream,
+    stripped: &mut StrippedDocs,
+) -> syn::Result<(DocLines, Option<Span>)> {
     let mut lines = Vec::new();
     loop {
         let fast = input.step(|cursor| {
@@ -605,6 +625,10 @@ fn outer_docs(input: ParseStream) -> syn::Result<(DocLines, Option<Span>)> {
         });
         match fast {
             Ok(lit) => {
+                if let Some(text) = stripped.take(&lit) {
+                    lines.push((doc_line(&text), lit.span()));
+                    continue;
+                }
                 let Some(text) = unescape_string(&lit.to_string()) else {
                     return Err(syn::Error::new(lit.span(), "expected a doc comment"));
                 };
@@ -621,7 +645,7 @@ fn outer_docs(input: ParseStream) -> syn::Result<(DocLines, Option<Span>)> {
                         rest.push(attr);
                     }
                 }
-                lines.extend(docs(rest)?);
+                lines.extend(docs(rest, stripped)?);
                 return Ok((lines, allow_unused));
             }
             Err(_) => return Ok((lines, None)),
@@ -779,7 +803,7 @@ fn is_allow_unused(attr: &Attribute) -> bool {
 }
 
 /// Doc comment lines from `#[doc = "…"]` attributes; any other attribute is an error.
-fn docs(attrs: Vec<Attribute>) -> syn::Result<DocLines> {
+fn docs(attrs: Vec<Attribute>, stripped: &mut StrippedDocs) -> syn::Result<DocLines> {
     let mut lines = Vec::new();
     for attr in attrs {
         if let Meta::NameValue(nv) = &attr.meta
@@ -788,7 +812,8 @@ fn docs(attrs: Vec<Attribute>) -> syn::Result<DocLines> {
                 lit: Lit::Str(s), ..
             }) = &nv.value
         {
-            lines.push((doc_line(&s.value()), s.span()));
+            let text = stripped.take(&s.token()).unwrap_or_else(|| s.value());
+            lines.push((doc_line(&text), s.span()));
             continue;
         }
         return Err(syn::Error::new_spanned(
