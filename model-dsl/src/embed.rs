@@ -47,6 +47,11 @@ pub(crate) fn is_unsafe(c: char) -> bool {
 
 /// The first unsafe character of `text` and its byte offset, for a located warning.
 pub fn first_unsafe(text: &str) -> Option<(usize, char)> {
+    // Printable ASCII and TAB (nearly every line) hold no unsafe character: one pass
+    // over the bytes instead of the character tests.
+    if text.bytes().all(|b| matches!(b, b' '..=b'~' | b'\t')) {
+        return None;
+    }
     text.char_indices().find(|&(_, c)| is_unsafe(c))
 }
 

@@ -6,8 +6,8 @@
 use super::lowerer::{Kind, Lowerer, Table};
 use super::{Coord, Input, InputKind, Param, StatedOperatingPoint};
 use crate::diagnostic::Diagnostic;
-use crate::syntax::ast::{ItemKind, ModelAst, Unit};
-use proc_macro2::{Ident, Span};
+use crate::syntax::ast::{ItemKind, ModelAst, Name, Unit};
+use proc_macro2::Span;
 use std::collections::HashMap;
 
 /// The declarations of a model, in file order.
@@ -16,7 +16,7 @@ pub(super) struct Declarations<'a> {
     pub coords: Vec<Coord>,
     pub inputs: Vec<Input>,
     /// `force F on x`: the index of `F` among the inputs, and `x` as written.
-    pub force_targets: Vec<(usize, &'a Ident)>,
+    pub force_targets: Vec<(usize, &'a Name)>,
 }
 
 fn unit_text(u: &Option<Unit>) -> String {
@@ -26,8 +26,8 @@ fn unit_text(u: &Option<Unit>) -> String {
 /// `model NAME;`: the generated module's name, so a name Rust has no identifier for
 /// (`self`) or a raw identifier is refused at its token. Keywords are fine: the module is
 /// `r#gen`.
-pub(super) fn check_model_name(lw: &mut Lowerer<'_>, name: &Ident) {
-    let s = name.to_string();
+pub(super) fn check_model_name(lw: &mut Lowerer<'_>, name: &Name) {
+    let s = name.as_str().to_owned();
     let message = if crate::names::RESERVED_NAMES.contains(&s.as_str()) {
         format!(
             "`{s}` is not an identifier in Rust (not even as `r#{s}`) and cannot name the model; rename it"
@@ -64,7 +64,7 @@ pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declar
                 };
                 lw.declare(name, Kind::Param, decls.params.len());
                 decls.params.push(Param {
-                    name: name.to_string(),
+                    name: name.as_str().to_owned(),
                     value,
                     unit: unit_text(unit),
                     doc,
@@ -73,9 +73,9 @@ pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declar
             }
             ItemKind::Coord { name, unit } => {
                 lw.declare(name, Kind::Coord, decls.coords.len());
-                lw.coords.push(name.to_string());
+                lw.coords.push(name.as_str().to_owned());
                 decls.coords.push(Coord {
-                    name: name.to_string(),
+                    name: name.as_str().to_owned(),
                     unit: unit_text(unit),
                     doc,
                     span: name.span(),
@@ -91,9 +91,9 @@ pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declar
                     decls.force_targets.push((decls.inputs.len(), on));
                 }
                 lw.declare(name, Kind::Input, decls.inputs.len());
-                lw.inputs.push(name.to_string());
+                lw.inputs.push(name.as_str().to_owned());
                 decls.inputs.push(Input {
-                    name: name.to_string(),
+                    name: name.as_str().to_owned(),
                     unit: unit_text(unit),
                     doc,
                     kind,
@@ -127,14 +127,14 @@ fn allow_unused(lw: &mut Lowerer<'_>, kind: &ItemKind) {
         | ItemKind::GeneralizedForce { .. }
         | ItemKind::OperatingPoint { .. } => return,
     };
-    lw.used.insert(name.to_string());
+    lw.used.insert(name.as_str().to_owned());
 }
 
 /// Declares a table, reporting a column (or table `let`) named twice.
 fn declare_table<'a>(
     lw: &mut Lowerer<'a>,
-    name: &Ident,
-    columns: &'a [Ident],
+    name: &Name,
+    columns: &'a [Name],
     rows: &'a [crate::syntax::ast::Row],
     lets: &'a [crate::syntax::ast::Let],
 ) {
@@ -142,7 +142,7 @@ fn declare_table<'a>(
     // Keyed by the NFKC form: `ﬁ` after `fi` is the same column.
     let mut seen: HashMap<String, (String, Span)> = HashMap::new();
     for c in columns.iter().chain(lets.iter().map(|l| &l.name)) {
-        let s = c.to_string();
+        let s = c.as_str().to_owned();
         let key = crate::names::collision_key(&s);
         if let Some((first, span)) = seen.get(&key) {
             let message = if *first == s {
@@ -178,7 +178,7 @@ pub(super) fn check(lw: &mut Lowerer<'_>, decls: &Declarations<'_>) {
     let mut errors = Vec::new();
     for t in &lw.tables {
         for c in t.columns.iter().chain(t.lets.iter().map(|l| &l.name)) {
-            if let Some((declared, d)) = lw.same_name(&c.to_string()) {
+            if let Some((declared, d)) = lw.same_name(c.as_str()) {
                 let same = if *c == declared {
                     String::new()
                 } else {

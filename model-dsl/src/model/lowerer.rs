@@ -5,7 +5,7 @@
 use crate::diagnostic::Diagnostic;
 use crate::expr::{Expr, Func, Symbol};
 use crate::syntax::ast::*;
-use proc_macro2::{Ident, Span};
+use proc_macro2::Span;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 const RESERVED: [&str; 16] = [
@@ -55,7 +55,7 @@ pub(super) struct Decl {
 
 /// A table as written; its rows are lowered at its first `sum`.
 pub(super) struct Table<'a> {
-    pub columns: &'a [Ident],
+    pub columns: &'a [Name],
     pub rows: &'a [Row],
     pub lets: &'a [Let],
     /// Lowered row bindings, computed at first use.
@@ -86,7 +86,7 @@ pub(super) struct Lowerer<'a> {
 }
 
 /// The first name in an expression (function names aside).
-fn first_name(e: &ExprAst) -> Option<&Ident> {
+fn first_name(e: &ExprAst) -> Option<&Name> {
     match e {
         ExprAst::Num { .. } => None,
         ExprAst::Name(id) => Some(id),
@@ -138,8 +138,8 @@ impl<'a> Lowerer<'a> {
     /// earlier one under NFKC) is reported at its token and still declared, when it is not
     /// taken, so that its uses resolve: one error per refused name, never one more at
     /// each use.
-    pub(crate) fn declare(&mut self, name: &Ident, kind: Kind, index: usize) {
-        let s = name.to_string();
+    pub(crate) fn declare(&mut self, name: &Name, kind: Kind, index: usize) {
+        let s = name.as_str().to_owned();
         let refusal = self.refusal(name, &s, kind);
         let refused = refusal.is_some();
         if let Some(d) = refusal {
@@ -177,7 +177,7 @@ impl<'a> Lowerer<'a> {
     }
 
     /// Why `name` (its text `s`) cannot be declared as a `kind`, if it cannot.
-    fn refusal(&self, name: &Ident, s: &str, kind: Kind) -> Option<Diagnostic> {
+    fn refusal(&self, name: &Name, s: &str, kind: Kind) -> Option<Diagnostic> {
         let at = |message: String| Some(Diagnostic::error(name.span(), message));
         if RESERVED.contains(&s) {
             return at(format!(
@@ -220,14 +220,14 @@ impl<'a> Lowerer<'a> {
     /// Records the index constants the generated code will give `name`
     /// ([`names::index_constants`](crate::names::index_constants)); a constant an earlier
     /// name already took is an error here, at the later declaration.
-    fn claim_index_consts(&mut self, name: &Ident, kind: Kind) {
+    fn claim_index_consts(&mut self, name: &Name, kind: Kind) {
         use crate::names::{Indexed, index_constants};
         let indexed = match kind {
             Kind::Coord => Indexed::Coordinate,
             Kind::Input => Indexed::Input,
             _ => return,
         };
-        let s = name.to_string();
+        let s = name.as_str().to_owned();
         for (space, constant) in index_constants(&s, indexed) {
             let key = (space, constant.clone());
             if let Some((first, span)) = self.index_consts.get(&key) {
@@ -246,15 +246,15 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    pub(crate) fn coord_index(&self, id: &Ident) -> Option<usize> {
+    pub(crate) fn coord_index(&self, id: &Name) -> Option<usize> {
         self.decls
-            .get(&id.to_string())
+            .get(id.as_str())
             .filter(|d| d.kind == Kind::Coord)
             .map(|d| d.index)
     }
 
-    pub(crate) fn not_a_coordinate(&self, id: &Ident) -> Diagnostic {
-        match self.decls.get(&id.to_string()) {
+    pub(crate) fn not_a_coordinate(&self, id: &Name) -> Diagnostic {
+        match self.decls.get(id.as_str()) {
             Some(d) => Diagnostic::error(
                 id.span(),
                 format!("`{id}` is a {}, not a coordinate", d.kind.noun()),
@@ -263,8 +263,8 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    fn unknown(&self, id: &Ident, what: &str) -> Diagnostic {
-        let s = id.to_string();
+    fn unknown(&self, id: &Name, what: &str) -> Diagnostic {
+        let s = id.as_str().to_owned();
         let mut d = Diagnostic::error(id.span(), format!("unknown {what} `{s}`"));
         let best = self
             .decls
@@ -344,16 +344,16 @@ impl<'a> Lowerer<'a> {
         })
     }
 
-    fn name(&mut self, id: &Ident, locals: &[(String, Expr)]) -> Result<Expr, Diagnostic> {
-        let s = id.to_string();
-        if let Some((_, e)) = locals.iter().rev().find(|(n, _)| *n == s) {
+    fn name(&mut self, id: &Name, locals: &[(String, Expr)]) -> Result<Expr, Diagnostic> {
+        let s = id.as_str();
+        if let Some((_, e)) = locals.iter().rev().find(|(n, _)| n == s) {
             return Ok(e.clone());
         }
-        let Some(d) = self.decls.get(&s) else {
-            if self.free_names && !RESERVED.contains(&s.as_str()) {
-                return Ok(Expr::var(&s));
+        let Some(d) = self.decls.get(s) else {
+            if self.free_names && !RESERVED.contains(&s) {
+                return Ok(Expr::var(s));
             }
-            if RESERVED.contains(&s.as_str()) {
+            if RESERVED.contains(&s) {
                 return Err(Diagnostic::error(
                     id.span(),
                     format!("`{s}` cannot be used as a value here"),
@@ -362,15 +362,18 @@ impl<'a> Lowerer<'a> {
             return Err(self.unknown(id, "symbol"));
         };
         let (kind, index) = (d.kind, d.index);
-        if !self.used.contains(&s) {
-            self.used.insert(s.clone());
+        if !self.used.contains(s) {
+            self.used.insert(s.to_owned());
         }
         match kind {
-            Kind::Param | Kind::Coord | Kind::Input => Ok(self
-                .symbols
-                .entry(s)
-                .or_insert_with_key(|s| Expr::var(s))
-                .clone()),
+            Kind::Param | Kind::Coord | Kind::Input => {
+                if let Some(e) = self.symbols.get(s) {
+                    return Ok(e.clone());
+                }
+                let e = Expr::var(s);
+                self.symbols.insert(s.to_owned(), e.clone());
+                Ok(e)
+            }
             Kind::Let => self.lets[index].clone().ok_or_else(|| {
                 Diagnostic::error(
                     id.span(),
@@ -386,12 +389,12 @@ impl<'a> Lowerer<'a> {
 
     fn call(
         &mut self,
-        func: &Ident,
+        func: &Name,
         args: &[ExprAst],
         close: Span,
         locals: &[(String, Expr)],
     ) -> Result<Expr, Diagnostic> {
-        let name = func.to_string();
+        let name = func.as_str();
         let arity = |n: usize| -> Result<(), Diagnostic> {
             if args.len() == n {
                 Ok(())
@@ -407,7 +410,7 @@ impl<'a> Lowerer<'a> {
                 .to(close))
             }
         };
-        match name.as_str() {
+        match name {
             "dot" => {
                 arity(1)?;
                 self.dot(func, &args[0], close, locals)
@@ -450,7 +453,7 @@ impl<'a> Lowerer<'a> {
     /// `dot(NAME)`: the rate of a coordinate or input, or of a table column's value.
     fn dot(
         &mut self,
-        func: &Ident,
+        func: &Name,
         arg: &ExprAst,
         close: Span,
         locals: &[(String, Expr)],
@@ -462,7 +465,7 @@ impl<'a> Lowerer<'a> {
             )
             .to(arg.end_span()));
         };
-        let s = id.to_string();
+        let s = id.as_str();
         // A table column (or a table's `let`) holding an expression of the states:
         // `dot(col)` is its rate, as `dt(col)` would give.
         if let Some((_, value)) = locals.iter().rev().find(|(n, _)| *n == s) {
@@ -470,9 +473,9 @@ impl<'a> Lowerer<'a> {
                 .time_derivative(value)
                 .map_err(|rate| acceleration_error(func.span(), &rate).to(close));
         }
-        match self.decls.get(&s).map(|d| d.kind) {
+        match self.decls.get(s).map(|d| d.kind) {
             Some(Kind::Coord) | Some(Kind::Input) => {
-                self.used.insert(s.clone());
+                self.used.insert(s.to_owned());
                 Ok(Expr::sym(Symbol::new(&s).dot()))
             }
             Some(k) => Err(Diagnostic::error(
@@ -500,7 +503,7 @@ impl<'a> Lowerer<'a> {
                 "the first argument of `sum` is a table name",
             ));
         };
-        let index = match self.decls.get(&table.to_string()) {
+        let index = match self.decls.get(table.as_str()) {
             Some(d) if d.kind == Kind::Table => d.index,
             Some(d) => {
                 return Err(Diagnostic::error(
@@ -510,7 +513,7 @@ impl<'a> Lowerer<'a> {
             }
             None => return Err(self.unknown(table, "table")),
         };
-        self.used.insert(table.to_string());
+        self.used.insert(table.as_str().to_owned());
         let rows = self.table_rows(index)?;
         let mut terms = Vec::with_capacity(rows.len());
         for row in &rows {
@@ -571,11 +574,11 @@ impl<'a> Lowerer<'a> {
             }
             let mut bound: Vec<(String, Expr)> = Vec::new();
             for (c, cell) in columns.iter().zip(&row.cells) {
-                bound.push((c.to_string(), self.lower(cell, &[])?));
+                bound.push((c.as_str().to_owned(), self.lower(cell, &[])?));
             }
             for l in lets {
                 let v = self.lower(&l.value, &bound)?;
-                bound.push((l.name.to_string(), v));
+                bound.push((l.name.as_str().to_owned(), v));
             }
             out.push(bound);
         }

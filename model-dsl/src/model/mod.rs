@@ -50,9 +50,9 @@ pub type ParamValues = std::collections::BTreeMap<String, f64>;
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Expr, Symbol};
 pub use crate::syntax::ast::Energy;
-use crate::syntax::ast::{ExprAst, ModelAst};
+use crate::syntax::ast::{ExprAst, ModelAst, Name};
 use lowerer::Lowerer;
-use proc_macro2::{Ident, Span};
+use proc_macro2::Span;
 use std::collections::HashMap;
 
 /// A model parameter with its default value.
@@ -275,7 +275,7 @@ fn assemble(
         name: ast
             .name
             .as_ref()
-            .map_or_else(|| "model".to_string(), Ident::to_string),
+            .map_or_else(|| "model".to_string(), Name::to_string),
         doc: ast.doc.clone(),
         params: decls.params,
         coords: decls.coords,

@@ -7,8 +7,8 @@ use super::lowerer::{Kind, Lowerer};
 use super::{StatedTerm, TermOf};
 use crate::diagnostic::Diagnostic;
 use crate::expr::Expr;
-use crate::syntax::ast::{BinOp, Energy, ExprAst, ItemKind, Let, ModelAst};
-use proc_macro2::{Ident, Span};
+use crate::syntax::ast::{BinOp, Energy, ExprAst, ItemKind, Let, ModelAst, Name};
+use proc_macro2::Span;
 use std::collections::HashMap;
 
 /// The energies and forces being built.
@@ -52,7 +52,7 @@ pub(super) fn force_targets(lw: &mut Lowerer<'_>, decls: &Declarations<'_>, body
                 lw.errors.push(d);
             }
         }
-        lw.used.insert(on.to_string());
+        lw.used.insert(on.as_str().to_owned());
         lw.used.insert(decls.inputs[*k].name.clone());
     }
 }
@@ -91,7 +91,7 @@ fn energy(
     lw: &mut Lowerer<'_>,
     body: &mut Statements,
     which: Energy,
-    keyword: &Ident,
+    keyword: &Name,
     accumulate: bool,
     value: &ExprAst,
 ) {
@@ -118,12 +118,12 @@ fn energy(
 fn generalized_force(
     lw: &mut Lowerer<'_>,
     body: &mut Statements,
-    keyword: &Ident,
-    coord: &Ident,
+    keyword: &Name,
+    coord: &Name,
     accumulate: bool,
     value: &ExprAst,
 ) {
-    lw.used.insert(coord.to_string());
+    lw.used.insert(coord.as_str().to_owned());
     let Some(i) = lw.coord_index(coord) else {
         let d = lw.not_a_coordinate(coord);
         lw.errors.push(d);

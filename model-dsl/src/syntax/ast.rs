@@ -3,6 +3,7 @@
 
 use crate::expr::Num;
 use proc_macro2::{Ident, Span};
+use std::fmt;
 
 /// A whole model file (or `model! { … }` input).
 #[derive(Debug)]
@@ -10,7 +11,7 @@ pub(crate) struct ModelAst {
     /// Inner doc comments (`//! …`) at the top.
     pub doc: Vec<String>,
     /// `model NAME;`, if present.
-    pub name: Option<Ident>,
+    pub name: Option<Name>,
     /// The declarations and statements, in file order.
     pub items: Vec<Item>,
     /// Doc lines holding a character that the outputs drop (a line break inside one
@@ -36,7 +37,7 @@ pub(crate) enum ItemKind {
     /// `param NAME = VALUE [UNIT];`
     Param {
         /// The parameter's name.
-        name: Ident,
+        name: Name,
         /// The default value, a constant expression.
         value: ExprAst,
         /// The unit in brackets, if given.
@@ -45,32 +46,32 @@ pub(crate) enum ItemKind {
     /// `coord NAME [UNIT];`
     Coord {
         /// The declared name.
-        name: Ident,
+        name: Name,
         /// The unit in brackets, if given.
         unit: Option<Unit>,
     },
     /// `input NAME [UNIT];`: a kinematic input (a prescribed displacement).
     Input {
         /// The declared name.
-        name: Ident,
+        name: Name,
         /// The unit in brackets, if given.
         unit: Option<Unit>,
     },
     /// `force NAME [UNIT] on COORD;`: an input that is a generalized force.
     Force {
         /// The input's name.
-        name: Ident,
+        name: Name,
         /// The unit in brackets, if given.
         unit: Option<Unit>,
         /// The coordinate the force acts on (`on COORD`), if given.
-        on: Option<Ident>,
+        on: Option<Name>,
     },
     /// `table NAME(col, …) { (cell, …), … let col = EXPR; … }`
     Table {
         /// The table's name, the prefix of its expanded rows.
-        name: Ident,
+        name: Name,
         /// The column names.
-        columns: Vec<Ident>,
+        columns: Vec<Name>,
         /// The rows of cells, one per instance.
         rows: Vec<Row>,
         /// The computed columns (`let col = EXPR;` inside the braces).
@@ -83,7 +84,7 @@ pub(crate) enum ItemKind {
         /// Which energy.
         which: Energy,
         /// The `T`, `V` or `D` token, for diagnostics.
-        keyword: Ident,
+        keyword: Name,
         /// `+=` (adds to earlier statements) rather than `=`.
         accumulate: bool,
         /// The right-hand side.
@@ -92,9 +93,9 @@ pub(crate) enum ItemKind {
     /// `Q[COORD] = EXPR;` or `+=`.
     GeneralizedForce {
         /// The `Q` token, for diagnostics.
-        keyword: Ident,
+        keyword: Name,
         /// The coordinate in the brackets.
-        coord: Ident,
+        coord: Name,
         /// `+=` rather than `=`.
         accumulate: bool,
         /// The right-hand side.
@@ -104,9 +105,9 @@ pub(crate) enum ItemKind {
     /// purpose (its doc comment says why); `zero` is q = 0.
     OperatingPoint {
         /// The `operating_point` token, for diagnostics.
-        keyword: Ident,
+        keyword: Name,
         /// The point's name (`zero`).
-        point: Ident,
+        point: Name,
     },
 }
 
@@ -114,7 +115,7 @@ pub(crate) enum ItemKind {
 #[derive(Debug)]
 pub(crate) struct Let {
     /// The name.
-    pub name: Ident,
+    pub name: Name,
     /// The expression it stands for.
     pub value: ExprAst,
 }
@@ -186,7 +187,7 @@ pub(crate) enum ExprAst {
         span: Span,
     },
     /// A name: a parameter, coordinate, input, `let` or table column.
-    Name(Ident),
+    Name(Name),
     /// Unary minus: `-operand`.
     Neg {
         /// The `-` token.
@@ -216,7 +217,7 @@ pub(crate) enum ExprAst {
     /// A call: `sin(x)`, `sqrt(x)`, `dot(x)`, `dt(expr)`, …
     Call {
         /// The function's name.
-        func: Ident,
+        func: Name,
         /// The arguments.
         args: Vec<ExprAst>,
         /// The closing parenthesis, the call's last token.
@@ -249,5 +250,51 @@ impl ExprAst {
             ExprAst::Binary { rhs, .. } => rhs.end_span(),
             ExprAst::Call { close, .. } => *close,
         }
+    }
+}
+
+/// A name as written: an identifier's text, read off its token once (every later stage
+/// looks names up by text), and the token's span.
+#[derive(Clone, Debug)]
+pub(crate) struct Name {
+    text: String,
+    span: Span,
+}
+
+impl Name {
+    /// The name of identifier `ident` (`r#x` for a raw one, as it prints).
+    pub(crate) fn new(ident: &Ident) -> Name {
+        Name {
+            text: ident.to_string(),
+            span: ident.span(),
+        }
+    }
+
+    /// The name's text.
+    pub(crate) fn as_str(&self) -> &str {
+        &self.text
+    }
+
+    /// The name's token's span.
+    pub(crate) fn span(&self) -> Span {
+        self.span
+    }
+}
+
+impl fmt::Display for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(&self.text, f)
+    }
+}
+
+impl PartialEq<str> for Name {
+    fn eq(&self, other: &str) -> bool {
+        self.text == other
+    }
+}
+
+impl PartialEq<&str> for Name {
+    fn eq(&self, other: &&str) -> bool {
+        self.text == *other
     }
 }

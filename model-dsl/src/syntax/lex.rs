@@ -195,7 +195,9 @@ pub(crate) fn lex_stripped(text: &str) -> Option<(TokenStream, StrippedDocs)> {
     }
     let (stripped, docs) = strip_line_docs(text)?;
     let tokens = TokenStream::from_str(&stripped).ok()?;
-    if text.is_ascii() || unicode_normalization::is_nfc(text) {
+    // The identifiers are those of the stripped text, which is ASCII when only doc
+    // comments held other characters.
+    if stripped.is_ascii() || unicode_normalization::is_nfc(&stripped) {
         return Some((tokens, docs));
     }
     Some((normalize_idents(tokens), docs))

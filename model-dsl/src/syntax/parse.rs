@@ -36,6 +36,93 @@ pub(crate) fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
     Parser::parse2(ModelAst::parse, tokens)
 }
 
+/// A name (an identifier that is not a Rust keyword), as `syn`'s `Ident` parses it, with
+/// its text read once.
+fn parse_name(input: ParseStream) -> syn::Result<Name> {
+    input.step(|cursor| {
+        let Some((ident, rest)) = cursor.ident() else {
+            return Err(cursor.error("expected identifier"));
+        };
+        let name = Name::new(&ident);
+        if is_keyword(name.as_str()) {
+            return Err(cursor.error(format_args!("expected identifier, found keyword `{ident}`")));
+        }
+        Ok((name, rest))
+    })
+}
+
+/// The name at the cursor, consumed, if one is there (where `input.peek(syn::Ident)`
+/// holds); otherwise nothing is consumed.
+fn try_name(input: ParseStream) -> syn::Result<Option<Name>> {
+    input.step(|cursor| {
+        if let Some((ident, rest)) = cursor.ident() {
+            let name = Name::new(&ident);
+            if !is_keyword(name.as_str()) {
+                return Ok((Some(name), rest));
+            }
+        }
+        Ok((None, *cursor))
+    })
+}
+
+/// The words `syn` refuses as an identifier (Rust's keywords and `_`).
+fn is_keyword(s: &str) -> bool {
+    matches!(
+        s,
+        "_" | "abstract"
+            | "as"
+            | "async"
+            | "await"
+            | "become"
+            | "box"
+            | "break"
+            | "const"
+            | "continue"
+            | "crate"
+            | "do"
+            | "dyn"
+            | "else"
+            | "enum"
+            | "extern"
+            | "false"
+            | "final"
+            | "fn"
+            | "for"
+            | "if"
+            | "impl"
+            | "in"
+            | "let"
+            | "loop"
+            | "macro"
+            | "match"
+            | "mod"
+            | "move"
+            | "mut"
+            | "override"
+            | "priv"
+            | "pub"
+            | "ref"
+            | "return"
+            | "Self"
+            | "self"
+            | "static"
+            | "struct"
+            | "super"
+            | "trait"
+            | "true"
+            | "try"
+            | "type"
+            | "typeof"
+            | "unsafe"
+            | "unsized"
+            | "use"
+            | "virtual"
+            | "where"
+            | "while"
+            | "yield"
+    )
+}
+
 /// Rejects groups nested deeper than `MAX_DEPTH`, before syn (which recurses per group)
 /// sees them, for tokens that were not lexed from text (lexed text is scanned by
 /// `deep_delimiters` first). It walks (and so copies) the whole tree.
@@ -96,24 +183,24 @@ fn parse_model(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<M
             });
             continue;
         }
-        let keyword: Ident = input.parse().map_err(|e| {
+        let keyword = parse_name(input).map_err(|e| {
             syn::Error::new(
                 e.span(),
                 "expected an item: `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`",
             )
         })?;
-        let kind = match keyword.to_string().as_str() {
+        let kind = match keyword.as_str() {
             "model" => {
                 not_a_declaration(allow_unused)?;
                 if name.is_some() {
                     return Err(syn::Error::new(keyword.span(), "duplicate `model` name"));
                 }
-                name = Some(input.parse()?);
+                name = Some(parse_name(input)?);
                 input.parse::<Token![;]>()?;
                 continue;
             }
             "param" => {
-                let name = input.parse()?;
+                let name = parse_name(input)?;
                 input.parse::<Token![=]>().map_err(|e| {
                     syn::Error::new(
                         e.span(),
@@ -128,19 +215,19 @@ fn parse_model(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<M
                 }
             }
             "coord" => ItemKind::Coord {
-                name: input.parse()?,
+                name: parse_name(input)?,
                 unit: parse_unit(input)?,
             },
             "input" => ItemKind::Input {
-                name: input.parse()?,
+                name: parse_name(input)?,
                 unit: parse_unit(input)?,
             },
             "force" => {
-                let name = input.parse()?;
+                let name = parse_name(input)?;
                 let unit = parse_unit(input)?;
                 let on = if input.peek(syn::Ident) && input.fork().parse::<Ident>()? == "on" {
                     input.parse::<Ident>()?;
-                    Some(input.parse()?)
+                    Some(parse_name(input)?)
                 } else {
                     None
                 };
@@ -148,7 +235,7 @@ fn parse_model(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<M
             }
             "table" => parse_table(input)?,
             "T" | "V" | "D" => {
-                let which = match keyword.to_string().as_str() {
+                let which = match keyword.as_str() {
                     "T" => Energy::Kinetic,
                     "V" => Energy::Potential,
                     _ => Energy::Dissipation,
@@ -164,7 +251,7 @@ fn parse_model(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<M
             "Q" => {
                 let content;
                 bracketed!(content in input);
-                let coord = content.parse()?;
+                let coord = parse_name(&content)?;
                 if !content.is_empty() {
                     return Err(content.error("expected one coordinate name: `Q[COORD]`"));
                 }
@@ -178,7 +265,7 @@ fn parse_model(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<M
             }
             "operating_point" => {
                 not_a_declaration(allow_unused)?;
-                let point = input.parse().map_err(|e| {
+                let point = parse_name(input).map_err(|e| {
                     syn::Error::new(
                         e.span(),
                         "expected the operating point's name: `operating_point zero;`",
@@ -255,7 +342,7 @@ fn parse_assign(input: ParseStream) -> syn::Result<bool> {
 
 fn parse_let(input: ParseStream) -> syn::Result<Let> {
     input.parse::<Token![let]>()?;
-    let name = input.parse()?;
+    let name = parse_name(input)?;
     input.parse::<Token![=]>()?;
     let value = parse_expr(input)?;
     expect_semicolon(input)?;
@@ -281,11 +368,11 @@ fn parse_unit(input: ParseStream) -> syn::Result<Option<Unit>> {
 }
 
 fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
-    let name: Ident = input.parse()?;
+    let name = parse_name(input)?;
     let cols;
     parenthesized!(cols in input);
-    let columns: Vec<Ident> = cols
-        .parse_terminated(Ident::parse, Token![,])?
+    let columns: Vec<Name> = cols
+        .parse_terminated(parse_name, Token![,])?
         .into_iter()
         .collect();
     if columns.is_empty() {
@@ -335,56 +422,55 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
 /// deeply nested input is refused in one pass over its bytes, before proc-macro2 builds
 /// a token tree (which costs over a hundred bytes of memory per byte of such input).
 pub(crate) fn deep_delimiters(text: &str) -> Option<usize> {
-    let (mut depth, mut chars) = (0usize, text.char_indices().peekable());
-    while let Some((at, c)) = chars.next() {
-        let next = chars.peek().map(|&(_, c)| c);
-        match c {
-            '(' | '[' | '{' => {
+    // Bytes, not characters: every byte this looks for is ASCII, and no byte of a
+    // multi-byte character is.
+    let b = text.as_bytes();
+    let (mut depth, mut i) = (0usize, 0usize);
+    while i < b.len() {
+        match b[i] {
+            b'(' | b'[' | b'{' => {
                 depth += 1;
                 if depth > MAX_DEPTH {
-                    return Some(at);
+                    return Some(i);
                 }
             }
-            ')' | ']' | '}' => depth = depth.saturating_sub(1),
-            '"' => {
-                while let Some((_, c)) = chars.next() {
-                    match c {
-                        '\\' => {
-                            chars.next();
-                        }
-                        '"' => break,
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            b'"' => {
+                i += 1;
+                while i < b.len() {
+                    match b[i] {
+                        b'\\' => i += 1,
+                        b'"' => break,
                         _ => {}
                     }
+                    i += 1;
                 }
             }
-            '/' if next == Some('/') => {
-                for (_, c) in chars.by_ref() {
-                    if c == '\n' {
-                        break;
-                    }
-                }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                i = text[i..].find('\n').map_or(b.len(), |n| i + n);
             }
-            '/' if next == Some('*') => {
+            b'/' if b.get(i + 1) == Some(&b'*') => {
                 // Block comments nest, as the lexer reads them.
-                chars.next();
+                i += 2;
                 let mut open = 1usize;
-                while open > 0 {
-                    match chars.next() {
-                        Some((_, '*')) if chars.peek().map(|&(_, c)| c) == Some('/') => {
-                            chars.next();
+                while open > 0 && i < b.len() {
+                    match (b[i], b.get(i + 1)) {
+                        (b'*', Some(b'/')) => {
                             open -= 1;
+                            i += 2;
                         }
-                        Some((_, '/')) if chars.peek().map(|&(_, c)| c) == Some('*') => {
-                            chars.next();
+                        (b'/', Some(b'*')) => {
                             open += 1;
+                            i += 2;
                         }
-                        Some(_) => {}
-                        None => break,
+                        _ => i += 1,
                     }
                 }
+                continue;
             }
             _ => {}
         }
+        i += 1;
     }
     None
 }
@@ -520,8 +606,7 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
         }
         return Ok(e);
     }
-    if input.peek(syn::Ident) {
-        let name: Ident = input.parse()?;
+    if let Some(name) = try_name(input)? {
         if input.peek(syn::token::Paren) {
             let content;
             let paren = parenthesized!(content in input);
@@ -719,7 +804,7 @@ fn unit_text(e: &ExprAst, out: &mut String) {
     };
     match e {
         ExprAst::Num { value, .. } => out.push_str(&value.to_string()),
-        ExprAst::Name(id) => out.push_str(&id.to_string()),
+        ExprAst::Name(id) => out.push_str(id.as_str()),
         ExprAst::Neg { operand, .. } => {
             out.push('-');
             wrapped(operand, 3, out);
@@ -755,7 +840,7 @@ fn unit_text(e: &ExprAst, out: &mut String) {
             wrapped(rhs, r, out);
         }
         ExprAst::Call { func, args, .. } => {
-            out.push_str(&func.to_string());
+            out.push_str(func.as_str());
             out.push('(');
             for (i, a) in args.iter().enumerate() {
                 if i > 0 {

@@ -7,8 +7,8 @@ use super::dim::Dim;
 use super::parse::{exponent, unit_dim};
 use crate::diagnostic::Diagnostic;
 use crate::expr::Expr;
-use crate::syntax::ast::{BinOp, ExprAst, ItemKind, Let, ModelAst, Row, Unit};
-use proc_macro2::Ident;
+use crate::syntax::ast::{BinOp, ExprAst, ItemKind, Let, ModelAst, Name, Row, Unit};
+
 use std::collections::{BTreeSet, HashMap};
 
 /// At most this many unit errors are reported per model.
@@ -19,7 +19,7 @@ type Known = Option<Dim>;
 type Locals = Vec<(String, Known)>;
 
 struct TableAst<'a> {
-    columns: &'a [Ident],
+    columns: &'a [Name],
     rows: &'a [Row],
     lets: &'a [Let],
 }
@@ -40,7 +40,7 @@ impl<'a> Checker<'a> {
             .items
             .iter()
             .filter_map(|i| match &i.kind {
-                ItemKind::Param { name, .. } => Some(name.to_string()),
+                ItemKind::Param { name, .. } => Some(name.as_str().to_owned()),
                 _ => None,
             })
             .collect();
@@ -55,7 +55,7 @@ impl<'a> Checker<'a> {
     }
 
     /// The dimension of a declaration's bracket, recording it under `name`.
-    pub(crate) fn declare(&mut self, name: &Ident, unit: &Option<Unit>) -> Known {
+    pub(crate) fn declare(&mut self, name: &Name, unit: &Option<Unit>) -> Known {
         let params = &self.params;
         let d = match unit {
             None => None,
@@ -63,14 +63,14 @@ impl<'a> Checker<'a> {
                 .map_err(|e| self.errors.push(e))
                 .ok(),
         };
-        self.names.insert(name.to_string(), d.clone());
+        self.names.insert(name.as_str().to_owned(), d.clone());
         d
     }
 
     pub(crate) fn declare_table(
         &mut self,
-        name: &Ident,
-        columns: &'a [Ident],
+        name: &Name,
+        columns: &'a [Name],
         rows: &'a [Row],
         lets: &'a [Let],
     ) {
@@ -79,7 +79,7 @@ impl<'a> Checker<'a> {
             rows,
             lets,
         };
-        self.tables.insert(name.to_string(), t);
+        self.tables.insert(name.as_str().to_owned(), t);
     }
 
     /// A top-level `let`: its value's dimension, for the terms that use it.
@@ -89,7 +89,7 @@ impl<'a> Checker<'a> {
             .map_err(|e| self.errors.push(e))
             .ok()
             .flatten();
-        self.names.insert(l.name.to_string(), d);
+        self.names.insert(l.name.as_str().to_owned(), d);
     }
 
     /// The dimension of name `name`, if it has one.
@@ -189,7 +189,7 @@ impl<'a> Checker<'a> {
         let ExprAst::Name(id) = table else {
             return Ok(Vec::new());
         };
-        let Some(t) = self.tables.get(&id.to_string()) else {
+        let Some(t) = self.tables.get(id.as_str()) else {
             return Ok(Vec::new());
         };
         let (columns, rows, lets) = (t.columns, t.rows, t.lets);
@@ -198,11 +198,11 @@ impl<'a> Checker<'a> {
             let mut scope = locals.clone();
             for (c, cell) in columns.iter().zip(&row.cells) {
                 let d = self.dim(cell, locals)?;
-                scope.push((c.to_string(), d));
+                scope.push((c.as_str().to_owned(), d));
             }
             for l in lets {
                 let d = self.dim(&l.value, &scope)?;
-                scope.push((l.name.to_string(), d));
+                scope.push((l.name.as_str().to_owned(), d));
             }
             out.push(scope);
         }
@@ -227,7 +227,7 @@ impl<'a> Checker<'a> {
     ) -> Result<Known, Diagnostic> {
         Ok(match e {
             ExprAst::Num { .. } => Some(Dim::one()),
-            ExprAst::Name(id) => self.lookup(&id.to_string(), locals),
+            ExprAst::Name(id) => self.lookup(id.as_str(), locals),
             ExprAst::Neg { operand, .. } => self.dim_expecting(operand, locals, hint)?,
             ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
                 let terms = std::iter::once(&**first).chain(rest.iter().map(|(_, _, t)| t));
@@ -362,12 +362,12 @@ impl<'a> Checker<'a> {
 
     fn call(
         &mut self,
-        func: &Ident,
+        func: &Name,
         args: &[ExprAst],
         locals: &Locals,
     ) -> Result<Known, Diagnostic> {
-        let name = func.to_string();
-        Ok(match (name.as_str(), args) {
+        let name = func.as_str();
+        Ok(match (name, args) {
             ("dot" | "dt", [a]) => self.dim(a, locals)?.map(|d| d.div(&Dim::second())),
             ("sqrt", [a]) => self.dim(a, locals)?.map(|d| d.powe(&Expr::rational(1, 2))),
             ("pow", [a, b]) => self.power(a, b, locals)?,
@@ -418,7 +418,7 @@ fn names_in(e: &ExprAst, out: &mut Vec<String>) {
     match e {
         ExprAst::Num { .. } => {}
         ExprAst::Name(id) => {
-            let s = id.to_string();
+            let s = id.as_str().to_owned();
             if !out.contains(&s) {
                 out.push(s);
             }

@@ -74,7 +74,7 @@ pub(crate) fn check(ast: &ModelAst) -> Result<ModelUnits, Error> {
         }
     }
     for (name, on) in forces {
-        let expected = c.name_dim(&on.to_string()).map(|d| Dim::energy().div(&d));
+        let expected = c.name_dim(on.as_str()).map(|d| Dim::energy().div(&d));
         let what = format!("Q[{on}]");
         c.terms(&ExprAst::Name(name.clone()), &expected, &what, &Vec::new());
     }
@@ -89,9 +89,7 @@ pub(crate) fn check(ast: &ModelAst) -> Result<ModelUnits, Error> {
                 c.terms(value, &Some(expected), which.symbol(), &Vec::new());
             }
             ItemKind::GeneralizedForce { coord, value, .. } => {
-                let expected = c
-                    .name_dim(&coord.to_string())
-                    .map(|d| Dim::energy().div(&d));
+                let expected = c.name_dim(coord.as_str()).map(|d| Dim::energy().div(&d));
                 c.terms(value, &expected, &format!("Q[{coord}]"), &Vec::new());
             }
             _ => {}

@@ -4,8 +4,7 @@
 use super::dim::{BASES, Dim};
 use crate::diagnostic::Diagnostic;
 use crate::expr::Expr;
-use crate::syntax::ast::{BinOp, ExprAst};
-use proc_macro2::Ident;
+use crate::syntax::ast::{BinOp, ExprAst, Name};
 
 /// The derived units, as `kg^a * m^b * s^c`. No prefixes: the models need none, and a
 /// prefix would change the scale, which a dimension cannot say.
@@ -62,8 +61,8 @@ pub(crate) fn unit_dim(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<D
     }
 }
 
-fn name_dim(id: &Ident, is_param: &dyn Fn(&str) -> bool) -> Result<Dim, Diagnostic> {
-    let name = id.to_string();
+fn name_dim(id: &Name, is_param: &dyn Fn(&str) -> bool) -> Result<Dim, Diagnostic> {
+    let name = id.as_str();
     unit_name(&name).ok_or_else(|| {
         let what = if is_param(&name) {
             format!("`{name}` is a parameter, not a unit")
@@ -84,7 +83,7 @@ pub(crate) fn exponent(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<E
             }
             Expr::num(*value)
         }
-        ExprAst::Name(id) if is_param(&id.to_string()) => Expr::var(&id.to_string()),
+        ExprAst::Name(id) if is_param(id.as_str()) => Expr::var(id.as_str()),
         ExprAst::Name(id) => {
             return Err(Diagnostic::error(
                 id.span(),
