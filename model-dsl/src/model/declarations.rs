@@ -48,6 +48,9 @@ pub(super) fn declare_all<'a>(lw: &mut Lowerer<'a>, ast: &'a ModelAst) -> Declar
         inputs: Vec::new(),
         force_targets: Vec::new(),
     };
+    // About one name per item: grown one insert at a time, the maps rehash every name
+    // at each doubling.
+    lw.reserve(ast.items.len());
     for item in &ast.items {
         if item.allow_unused.is_some() {
             allow_unused(lw, &item.kind);

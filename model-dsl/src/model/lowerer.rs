@@ -59,7 +59,7 @@ pub(super) struct Table<'a> {
     pub rows: &'a [Row],
     pub lets: &'a [Let],
     /// Lowered row bindings, computed at first use.
-    pub lowered: Option<Vec<Vec<(String, Expr)>>>,
+    pub lowered: Option<Vec<Vec<(&'a str, Expr)>>>,
 }
 
 /// The names declared so far and the errors found; lowers expressions.
@@ -132,6 +132,13 @@ impl<'a> Lowerer<'a> {
             symbols: HashMap::new(),
             nfkc: HashMap::new(),
         }
+    }
+
+    /// Room for `n` more declared names.
+    pub(crate) fn reserve(&mut self, n: usize) {
+        self.decls.reserve(n);
+        self.nfkc.reserve(n);
+        self.symbols.reserve(n);
     }
 
     /// Declares `name`. A name refused here (reserved, raw, taken, or one name with an
@@ -301,7 +308,7 @@ impl<'a> Lowerer<'a> {
     pub(crate) fn lower(
         &mut self,
         e: &ExprAst,
-        locals: &[(String, Expr)],
+        locals: &[(&'a str, Expr)],
     ) -> Result<Expr, Diagnostic> {
         Ok(match e {
             ExprAst::Num { value, .. } => Expr::num(*value),
@@ -344,9 +351,9 @@ impl<'a> Lowerer<'a> {
         })
     }
 
-    fn name(&mut self, id: &Name, locals: &[(String, Expr)]) -> Result<Expr, Diagnostic> {
+    fn name(&mut self, id: &Name, locals: &[(&'a str, Expr)]) -> Result<Expr, Diagnostic> {
         let s = id.as_str();
-        if let Some((_, e)) = locals.iter().rev().find(|(n, _)| n == s) {
+        if let Some((_, e)) = locals.iter().rev().find(|(n, _)| *n == s) {
             return Ok(e.clone());
         }
         let Some(d) = self.decls.get(s) else {
@@ -392,7 +399,7 @@ impl<'a> Lowerer<'a> {
         func: &Name,
         args: &[ExprAst],
         close: Span,
-        locals: &[(String, Expr)],
+        locals: &[(&'a str, Expr)],
     ) -> Result<Expr, Diagnostic> {
         let name = func.as_str();
         let arity = |n: usize| -> Result<(), Diagnostic> {
@@ -456,7 +463,7 @@ impl<'a> Lowerer<'a> {
         func: &Name,
         arg: &ExprAst,
         close: Span,
-        locals: &[(String, Expr)],
+        locals: &[(&'a str, Expr)],
     ) -> Result<Expr, Diagnostic> {
         let ExprAst::Name(id) = arg else {
             return Err(Diagnostic::error(
@@ -495,7 +502,7 @@ impl<'a> Lowerer<'a> {
         &mut self,
         table_arg: &ExprAst,
         term: &ExprAst,
-        locals: &[(String, Expr)],
+        locals: &[(&'a str, Expr)],
     ) -> Result<Expr, Diagnostic> {
         let ExprAst::Name(table) = table_arg else {
             return Err(Diagnostic::error(
@@ -551,7 +558,7 @@ impl<'a> Lowerer<'a> {
         Ok(Expr::add(terms))
     }
 
-    fn table_rows(&mut self, index: usize) -> Result<Vec<Vec<(String, Expr)>>, Diagnostic> {
+    fn table_rows(&mut self, index: usize) -> Result<Vec<Vec<(&'a str, Expr)>>, Diagnostic> {
         if let Some(rows) = &self.tables[index].lowered {
             return Ok(rows.clone());
         }
@@ -572,13 +579,13 @@ impl<'a> Lowerer<'a> {
                     ),
                 ));
             }
-            let mut bound: Vec<(String, Expr)> = Vec::new();
+            let mut bound: Vec<(&'a str, Expr)> = Vec::new();
             for (c, cell) in columns.iter().zip(&row.cells) {
-                bound.push((c.as_str().to_owned(), self.lower(cell, &[])?));
+                bound.push((c.as_str(), self.lower(cell, &[])?));
             }
             for l in lets {
                 let v = self.lower(&l.value, &bound)?;
-                bound.push((l.name.as_str().to_owned(), v));
+                bound.push((l.name.as_str(), v));
             }
             out.push(bound);
         }

@@ -27,7 +27,7 @@
 use super::ast::*;
 use super::lex::StrippedDocs;
 use crate::expr::Num;
-use proc_macro2::{Delimiter, Ident, Span, TokenStream, TokenTree};
+use proc_macro2::{Delimiter, Ident, Spacing, Span, TokenStream, TokenTree};
 use syn::parse::{Parse, ParseStream, Parser};
 use syn::{Attribute, Expr as SynExpr, Lit, Meta, Token, bracketed, parenthesized};
 
@@ -514,17 +514,26 @@ pub(crate) fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
     let first = parse_term(input)?;
     let mut rest = Vec::new();
     loop {
-        let op = if input.peek(Token![+]) && !input.peek(Token![+=]) {
-            BinOp::Add
-        } else if input.peek(Token![-]) && !input.peek(Token![-=]) {
-            BinOp::Sub
-        } else {
-            break;
+        let op = match punct_at(input) {
+            Some(('+', next)) if next != Some('=') => BinOp::Add,
+            Some(('-', next)) if next != Some('=') => BinOp::Sub,
+            _ => break,
         };
         let op_span = input.parse::<TokenTree>()?.span();
         rest.push((op, op_span, parse_term(input)?));
     }
     Ok(chain(first, rest))
+}
+
+/// The punctuation at the cursor and, if it is joined to the next one (`+=`), that one's
+/// character: `Some(('+', None))` where `input.peek(Token![+]) && !input.peek(Token![+=])`
+/// holds, in one look at the tokens instead of one per operator tried.
+fn punct_at(input: ParseStream) -> Option<(char, Option<char>)> {
+    let (p, rest) = input.cursor().punct()?;
+    let joined = (p.spacing() == Spacing::Joint)
+        .then(|| rest.punct().map(|(q, _)| q.as_char()))
+        .flatten();
+    Some((p.as_char(), joined))
 }
 
 fn chain(first: ExprAst, mut rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> ExprAst {
@@ -545,15 +554,13 @@ fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
     let first = parse_unary(input)?;
     let mut rest = Vec::new();
     loop {
-        if input.peek(Token![*]) && input.peek2(Token![*]) {
-            return Err(input.error("`**` is not an operator here; write powers as `a^b`"));
-        }
-        let op = if input.peek(Token![*]) && !input.peek(Token![*=]) {
-            BinOp::Mul
-        } else if input.peek(Token![/]) && !input.peek(Token![/=]) {
-            BinOp::Div
-        } else {
-            break;
+        let op = match punct_at(input) {
+            Some(('*', _)) if input.peek2(Token![*]) => {
+                return Err(input.error("`**` is not an operator here; write powers as `a^b`"));
+            }
+            Some(('*', next)) if next != Some('=') => BinOp::Mul,
+            Some(('/', next)) if next != Some('=') => BinOp::Div,
+            _ => break,
         };
         let op_span = input.parse::<TokenTree>()?.span();
         rest.push((op, op_span, parse_unary(input)?));
@@ -563,7 +570,8 @@ fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
 
 fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
     let _depth = DepthGuard::enter(input)?;
-    if input.peek(Token![-]) {
+    let op = punct_at(input).map(|(c, _)| c);
+    if op == Some('-') {
         let op = input.parse::<Token![-]>()?.span;
         let operand = parse_unary(input)?;
         return Ok(ExprAst::Neg {
@@ -571,7 +579,7 @@ fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
             operand: Box::new(operand),
         });
     }
-    if input.peek(Token![+]) {
+    if op == Some('+') {
         input.parse::<Token![+]>()?;
         return parse_unary(input);
     }
@@ -580,7 +588,7 @@ fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
 
 fn parse_power(input: ParseStream) -> syn::Result<ExprAst> {
     let base = parse_atom(input)?;
-    if input.peek(Token![^]) && !input.peek(Token![^=]) {
+    if matches!(punct_at(input), Some(('^', next)) if next != Some('=')) {
         let op_span = input.parse::<Token![^]>()?.span;
         let exp = parse_unary(input)?;
         return Ok(ExprAst::Binary {

@@ -16,7 +16,7 @@ const MAX_UNIT_ERRORS: usize = 20;
 
 /// A name's dimension; `None` when it has no unit (its terms go unchecked).
 type Known = Option<Dim>;
-type Locals = Vec<(String, Known)>;
+type Locals<'a> = Vec<(&'a str, Known)>;
 
 struct TableAst<'a> {
     columns: &'a [Name],
@@ -46,7 +46,7 @@ impl<'a> Checker<'a> {
             .collect();
         Checker {
             params,
-            names: HashMap::new(),
+            names: HashMap::with_capacity(ast.items.len()),
             tables: HashMap::new(),
             errors: Vec::new(),
             checked: 0,
@@ -98,7 +98,7 @@ impl<'a> Checker<'a> {
     }
 
     /// Checks every additive term of `e` against `expected` (`what` names it in messages).
-    pub(crate) fn terms(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+    pub(crate) fn terms(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals<'a>) {
         match e {
             ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
                 self.terms(first, expected, what, locals);
@@ -120,7 +120,7 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn term(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+    fn term(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals<'a>) {
         // Past a few errors the rest add nothing a person reads, and each one renders its
         // source line: a 100 000-term sum of wrong terms would render the line 100 000 times.
         if self.errors.len() >= MAX_UNIT_ERRORS {
@@ -154,7 +154,7 @@ impl<'a> Checker<'a> {
 
     /// `` `m` is in kg, `x` is in m ``: the units of the term's symbols, or which one
     /// alone carries a unit.
-    fn symbol_units(&self, e: &ExprAst, locals: &Locals) -> Option<String> {
+    fn symbol_units(&self, e: &ExprAst, locals: &Locals<'a>) -> Option<String> {
         let mut seen = Vec::new();
         names_in(e, &mut seen);
         let units: Vec<(String, Dim)> = seen
@@ -177,15 +177,15 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn lookup(&self, name: &str, locals: &Locals) -> Known {
-        match locals.iter().rev().find(|(n, _)| n == name) {
+    fn lookup(&self, name: &str, locals: &Locals<'a>) -> Known {
+        match locals.iter().rev().find(|(n, _)| *n == name) {
             Some((_, d)) => d.clone(),
             None => self.name_dim(name),
         }
     }
 
     /// One scope per row of the table named by `table`: its columns' and lets' units.
-    fn rows(&mut self, table: &ExprAst, locals: &Locals) -> Result<Vec<Locals>, Diagnostic> {
+    fn rows(&mut self, table: &ExprAst, locals: &Locals<'a>) -> Result<Vec<Locals<'a>>, Diagnostic> {
         let ExprAst::Name(id) = table else {
             return Ok(Vec::new());
         };
@@ -198,11 +198,11 @@ impl<'a> Checker<'a> {
             let mut scope = locals.clone();
             for (c, cell) in columns.iter().zip(&row.cells) {
                 let d = self.dim(cell, locals)?;
-                scope.push((c.as_str().to_owned(), d));
+                scope.push((c.as_str(), d));
             }
             for l in lets {
                 let d = self.dim(&l.value, &scope)?;
-                scope.push((l.name.as_str().to_owned(), d));
+                scope.push((l.name.as_str(), d));
             }
             out.push(scope);
         }
@@ -212,7 +212,7 @@ impl<'a> Checker<'a> {
     /// The dimension of an expression, `None` if a symbol in it has no unit; an error
     /// where its parts disagree (a sum of different units, a function of a quantity
     /// with a unit).
-    pub(crate) fn dim(&mut self, e: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
+    pub(crate) fn dim(&mut self, e: &ExprAst, locals: &Locals<'a>) -> Result<Known, Diagnostic> {
         self.dim_expecting(e, locals, None)
     }
 
@@ -222,7 +222,7 @@ impl<'a> Checker<'a> {
     fn dim_expecting(
         &mut self,
         e: &ExprAst,
-        locals: &Locals,
+        locals: &Locals<'a>,
         hint: Option<&Dim>,
     ) -> Result<Known, Diagnostic> {
         Ok(match e {
@@ -244,7 +244,7 @@ impl<'a> Checker<'a> {
     fn sum_dim<'e>(
         &mut self,
         terms: impl Iterator<Item = &'e ExprAst>,
-        locals: &Locals,
+        locals: &Locals<'a>,
         hint: Option<&Dim>,
     ) -> Result<Known, Diagnostic> {
         let mut acc: Option<(Dim, &ExprAst)> = None;
@@ -282,7 +282,7 @@ impl<'a> Checker<'a> {
         &mut self,
         first: &ExprAst,
         rest: &[(BinOp, proc_macro2::Span, ExprAst)],
-        locals: &Locals,
+        locals: &Locals<'a>,
         hint: Option<&Dim>,
     ) -> Result<Known, Diagnostic> {
         let factors: Vec<(bool, &ExprAst)> = std::iter::once((false, first))
@@ -326,7 +326,7 @@ impl<'a> Checker<'a> {
         &mut self,
         base: &ExprAst,
         exp: &ExprAst,
-        locals: &Locals,
+        locals: &Locals<'a>,
     ) -> Result<Known, Diagnostic> {
         let b = self.dim(base, locals)?;
         self.dimensionless(exp, locals, "an exponent")?;
@@ -347,7 +347,7 @@ impl<'a> Checker<'a> {
     fn dimensionless(
         &mut self,
         e: &ExprAst,
-        locals: &Locals,
+        locals: &Locals<'a>,
         what: &str,
     ) -> Result<(), Diagnostic> {
         match self.dim(e, locals)? {
@@ -364,7 +364,7 @@ impl<'a> Checker<'a> {
         &mut self,
         func: &Name,
         args: &[ExprAst],
-        locals: &Locals,
+        locals: &Locals<'a>,
     ) -> Result<Known, Diagnostic> {
         let name = func.as_str();
         Ok(match (name, args) {

@@ -12,10 +12,11 @@ const RAD: usize = 7;
 /// Exponents of `BASES`, each in the symbolic engine's normal form (`Expr::expand`),
 /// so that equal dimensions have equal exponents.
 ///
-/// Nearly every dimension has numeric exponents only: those are kept as numbers (the
-/// value `Expr::num` would hold), so that a product of dimensions adds eight numbers
-/// instead of building eight expressions; an exponent in parameters (`m^(n+1)`) keeps
-/// all eight as expressions. Both forms compare, print and combine alike.
+/// Nearly every dimension has integer exponents: those are kept as integers, so that a
+/// product of dimensions adds eight integers instead of building eight expressions; other
+/// numbers (`m^(1/2)`) are kept as the numbers `Expr::num` would hold, and an exponent in
+/// parameters (`m^(n+1)`) keeps all eight as expressions. Every form compares, prints
+/// and combines as the expressions would.
 #[derive(Clone)]
 pub struct Dim {
     exps: Exps,
@@ -23,8 +24,10 @@ pub struct Dim {
 
 #[derive(Clone)]
 enum Exps {
+    /// Every exponent an integer.
+    Int([i32; 8]),
     /// Every exponent a number.
-    Num([Num; 8]),
+    Num(Box<[Num; 8]>),
     /// Some exponent an expression in parameters.
     Sym(Box<[Expr; 8]>),
 }
@@ -32,12 +35,23 @@ enum Exps {
 impl Dim {
     /// A dimensionless quantity.
     pub(crate) fn one() -> Dim {
-        Dim::numeric([Num::ZERO; 8])
+        Dim::int([0; 8])
     }
 
-    fn numeric(exps: [Num; 8]) -> Dim {
+    fn int(exps: [i32; 8]) -> Dim {
         Dim {
-            exps: Exps::Num(exps),
+            exps: Exps::Int(exps),
+        }
+    }
+
+    /// Numeric exponents, as integers where they all are.
+    fn numeric(exps: [Num; 8]) -> Dim {
+        let int = |n: Num| n.as_integer().and_then(|i| i32::try_from(i).ok());
+        if exps.iter().all(|n| int(*n).is_some()) {
+            return Dim::int(std::array::from_fn(|i| int(exps[i]).unwrap_or(0)));
+        }
+        Dim {
+            exps: Exps::Num(Box::new(exps)),
         }
     }
 
@@ -53,9 +67,19 @@ impl Dim {
         }
     }
 
+    /// The exponents as numbers, if they all are.
+    fn nums(&self) -> Option<[Num; 8]> {
+        match &self.exps {
+            Exps::Int(a) => Some(std::array::from_fn(|i| Num::int(i64::from(a[i])))),
+            Exps::Num(n) => Some(**n),
+            Exps::Sym(_) => None,
+        }
+    }
+
     /// Exponent `i` as an expression.
     fn exp(&self, i: usize) -> Expr {
         match &self.exps {
+            Exps::Int(a) => Expr::int(i64::from(a[i])),
             Exps::Num(n) => Expr::num(n[i]),
             Exps::Sym(e) => e[i].clone(),
         }
@@ -68,18 +92,14 @@ impl Dim {
 
     /// One base (an index of `BASES`) to the first power.
     pub(crate) fn base(i: usize) -> Dim {
-        let mut d = [Num::ZERO; 8];
-        d[i] = Num::ONE;
-        Dim::numeric(d)
+        let mut d = [0; 8];
+        d[i] = 1;
+        Dim::int(d)
     }
 
     /// `kg^a * m^b * s^c` with integer exponents, for the derived units.
-    pub(crate) fn mks(kg: i64, m: i64, s: i64) -> Dim {
-        let mut d = [Num::ZERO; 8];
-        d[0] = Num::int(kg);
-        d[1] = Num::int(m);
-        d[2] = Num::int(s);
-        Dim::numeric(d)
+    pub(crate) fn mks(kg: i32, m: i32, s: i32) -> Dim {
+        Dim::int([kg, m, s, 0, 0, 0, 0, 0])
     }
 
     /// The unit of energy, J = kg*m^2/s^2.
@@ -99,13 +119,19 @@ impl Dim {
 
     /// The product's dimension (exponents add).
     pub(crate) fn mul(&self, other: &Dim) -> Dim {
-        // Numeric exponents (nearly all) add directly: the same number as the normal
-        // form gives, without a symbolic sum per base and term.
+        if let (Exps::Int(a), Exps::Int(b)) = (&self.exps, &other.exps) {
+            let mut sum = [0; 8];
+            if (0..8).all(|i| a[i].checked_add(b[i]).map(|s| sum[i] = s).is_some()) {
+                return Dim::int(sum);
+            }
+        }
+        // Numeric exponents add directly: the same number as the normal form gives,
+        // without a symbolic sum per base and term.
         let sum = |x: Num, y: Num| {
             let s = x.add(y);
             if s.is_zero() { Num::ZERO } else { s }
         };
-        if let (Exps::Num(a), Exps::Num(b)) = (&self.exps, &other.exps) {
+        if let (Some(a), Some(b)) = (self.nums(), other.nums()) {
             return Dim::numeric(std::array::from_fn(|i| sum(a[i], b[i])));
         }
         Dim::symbolic(std::array::from_fn(|i| {
@@ -124,12 +150,20 @@ impl Dim {
 
     /// `self^e`: every exponent times `e`.
     pub(crate) fn powe(&self, e: &Expr) -> Dim {
-        if let (Exps::Num(a), Some(y)) = (&self.exps, e.as_num()) {
+        let y = e.as_num();
+        if let (Exps::Int(a), Some(k)) = (&self.exps, y.and_then(Num::as_integer)) {
+            let mut product = [0; 8];
+            let fits = |x: i32| i32::try_from(i64::from(x).checked_mul(k)?).ok();
+            if (0..8).all(|i| fits(a[i]).map(|p| product[i] = p).is_some()) {
+                return Dim::int(product);
+            }
+        }
+        if let (Some(a), Some(y)) = (self.nums(), y) {
             return Dim::numeric(std::array::from_fn(|i| a[i].mul(y)));
         }
         Dim::symbolic(std::array::from_fn(|i| {
             let x = self.exp(i);
-            match (x.as_num(), e.as_num()) {
+            match (x.as_num(), y) {
                 (Some(x), Some(y)) => Expr::num(x.mul(y)),
                 _ => Expr::mul([x, e.clone()]).expand(),
             }
@@ -143,8 +177,11 @@ impl Dim {
 
     /// Whether the first `n` exponents are equal.
     fn equal_below(&self, other: &Dim, n: usize) -> bool {
-        match (&self.exps, &other.exps) {
-            (Exps::Num(a), Exps::Num(b)) => a[..n] == b[..n],
+        if let (Exps::Int(a), Exps::Int(b)) = (&self.exps, &other.exps) {
+            return a[..n] == b[..n];
+        }
+        match (self.nums(), other.nums()) {
+            (Some(a), Some(b)) => a[..n] == b[..n],
             _ => (0..n).all(|i| self.exp(i) == other.exp(i)),
         }
     }
@@ -152,6 +189,7 @@ impl Dim {
     /// Dimensionless, radians allowed.
     pub(crate) fn is_dimensionless(&self) -> bool {
         match &self.exps {
+            Exps::Int(a) => a[..RAD].iter().all(|x| *x == 0),
             Exps::Num(a) => a[..RAD].iter().all(|n| n.is_zero()),
             Exps::Sym(e) => e[..RAD].iter().all(Expr::is_zero),
         }
@@ -161,6 +199,7 @@ impl Dim {
     pub(crate) fn without_rad(&self) -> Dim {
         let mut d = self.clone();
         match &mut d.exps {
+            Exps::Int(a) => a[RAD] = 0,
             Exps::Num(a) => a[RAD] = Num::ZERO,
             Exps::Sym(e) => e[RAD] = Expr::zero(),
         }

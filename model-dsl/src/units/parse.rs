@@ -8,7 +8,7 @@ use crate::syntax::ast::{BinOp, ExprAst, Name};
 
 /// The derived units, as `kg^a * m^b * s^c`. No prefixes: the models need none, and a
 /// prefix would change the scale, which a dimension cannot say.
-const DERIVED: [(&str, [i64; 3]); 5] = [
+const DERIVED: [(&str, [i32; 3]); 5] = [
     ("N", [1, 1, -2]),
     ("J", [1, 2, -2]),
     ("W", [1, 2, -3]),
