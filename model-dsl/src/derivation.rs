@@ -223,3 +223,77 @@ impl Derivation {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`derive_source`] with the text lexed and parsed as written (no doc comment
+    /// stripped), for comparison.
+    fn derive_as_written(text: &str) -> Result<Derivation, Error> {
+        let file = Arc::new(SourceFile::new("m.sdm", text));
+        let with_file = |e: Error| e.with_file(file.clone());
+        let ast = parse(lex(text).map_err(with_file)?).map_err(with_file)?;
+        let mut der = derive_ast(&ast).map_err(with_file)?;
+        der.file = Some(file);
+        Ok(der)
+    }
+
+    /// Everything a derivation says that a doc comment can change, spans rendered.
+    fn outcome(result: Result<Derivation, Error>) -> String {
+        let der = match result {
+            Ok(der) => der,
+            Err(e) => return format!("error: {e}"),
+        };
+        let file = der.file.as_deref();
+        let warnings: Vec<String> = der.model.warnings.iter().map(|w| w.render(file)).collect();
+        let params: Vec<_> = der.model.params.iter().map(|p| (&p.name, &p.doc)).collect();
+        let point = der.model.operating_point.as_ref().map(|p| &p.reason);
+        format!(
+            "{:?}\n{params:?}\n{:?}\n{point:?}\n{}",
+            der.model.doc,
+            der.model.kinetic,
+            warnings.join("\n")
+        )
+    }
+
+    const BODY: &str = "param m = 2 [kg];\nparam k = 8 [N/m];\ncoord x [m];\nT = 1/2*m*dot(x)^2;\nV = 1/2*k*x^2;\n";
+
+    #[test]
+    fn stripped_doc_comments_read_as_written() {
+        let cases = [
+            // Read through the stripped path.
+            format!("//! A model.\n//!\n//! Its second paragraph.\n\n/// the mass\n{BODY}"),
+            format!(
+                "/// the mass, CR LF\r\n  \t/// indented, with a `tab`\t and \"quotes\" \\n\r\n{BODY}"
+            ),
+            // Kept as written: a line break character, a bidi control, a trailing doc.
+            format!("/// a \u{2028} line separator\n/// a \u{202E} bidi control\n{BODY}"),
+            format!("param c = 1 [N/m]; /// trailing\n/// c's doc\n{BODY}"),
+            // Not doc comments: inside a block comment, after `////`.
+            format!("/* a block\n/// not a doc */\n//// not one either\n{BODY}"),
+            format!("/* unclosed\n/// doc */ */\n{BODY}"),
+            // Errors at and after doc comments.
+            format!("/// a doc\n/// before nothing"),
+            format!("/// a doc\n#[inline]\n{BODY}"),
+            format!("{BODY}/// doc\nparam = 3;\n"),
+            format!("//! inner\n{BODY}//! inner again\n"),
+            format!("/// doc \r with a bare CR\n{BODY}"),
+        ];
+        for text in &cases {
+            assert_eq!(
+                outcome(derive_source("m.sdm", text)),
+                outcome(derive_as_written(text)),
+                "{text:?}"
+            );
+        }
+        // The first cases take the stripped path; a `///` in a block comment does not.
+        let taken = |text: &str| {
+            crate::syntax::lex_stripped(text)
+                .and_then(|(tokens, docs)| crate::syntax::parse_stripped(tokens, docs))
+                .is_some()
+        };
+        assert!(taken(&cases[0]) && taken(&cases[1]));
+        assert!(!taken(&cases[4]));
+    }
+}

@@ -11,10 +11,12 @@
 
 use crate::diagnostic::{Diagnostic, Error};
 use crate::expr::{Budget, Expr, Node, Symbol};
+use crate::jet::AddrHasher;
 use crate::model::{InputKind, Model, TermOf};
 use crate::syntax::ast::Energy;
 use proc_macro2::Span;
 use std::collections::{HashMap, HashSet};
+use std::hash::BuildHasherDefault;
 
 /// Degree of a monomial in the symbols selected by `is_var`; `None` if the term is not a
 /// polynomial in them (a variable under a function or a non-integer power). A shared
@@ -23,7 +25,7 @@ fn degree(term: &Expr, is_var: &impl Fn(&Symbol) -> bool) -> Option<u32> {
     Degrees {
         is_var,
         highest: false,
-        memo: HashMap::new(),
+        memo: HashMap::default(),
     }
     .of(term)
 }
@@ -35,7 +37,7 @@ fn highest_degree(e: &Expr, is_var: &impl Fn(&Symbol) -> bool) -> Option<u32> {
     Degrees {
         is_var,
         highest: true,
-        memo: HashMap::new(),
+        memo: HashMap::default(),
     }
     .of(e)
 }
@@ -45,7 +47,9 @@ struct Degrees<'a, F> {
     is_var: &'a F,
     /// A sum's degree is its terms' highest ([`highest_degree`]), not their common one.
     highest: bool,
-    memo: HashMap<usize, Option<u32>>,
+    /// Keyed by node address, which no user chooses: hashed by the jets' cheap
+    /// [`AddrHasher`](crate::jet::AddrHasher), not SipHash.
+    memo: HashMap<usize, Option<u32>, BuildHasherDefault<AddrHasher>>,
 }
 
 impl<F: Fn(&Symbol) -> bool> Degrees<'_, F> {

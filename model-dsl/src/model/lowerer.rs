@@ -51,6 +51,11 @@ pub(super) struct Decl {
     pub kind: Kind,
     pub index: usize,
     pub span: Span,
+    /// The symbol node of a parameter, coordinate or input, shared by its uses (a long
+    /// model allocates a name once, not once per occurrence), made at the first use.
+    symbol: Option<Expr>,
+    /// Whether a use has put the name in `Lowerer::used` (one lookup per use, not two).
+    seen: bool,
 }
 
 /// A table as written; its rows are lowered at its first `sum`.
@@ -77,9 +82,6 @@ pub(super) struct Lowerer<'a> {
     index_consts: BTreeMap<(&'static str, String), (String, Span)>,
     /// Unknown names are free symbols (for expressions outside a model).
     free_names: bool,
-    /// One symbol node per declared name, shared by its uses: a long model allocates a
-    /// name once, not once per occurrence.
-    symbols: HashMap<String, Expr>,
     /// Each declared name's NFKC form ([`names::collision_key`](crate::names::collision_key)),
     /// with the name and where it is declared: `ﬁ` after `fi` is refused.
     nfkc: HashMap<String, (String, Span)>,
@@ -129,7 +131,6 @@ impl<'a> Lowerer<'a> {
             inputs: Vec::new(),
             index_consts: BTreeMap::new(),
             free_names,
-            symbols: HashMap::new(),
             nfkc: HashMap::new(),
         }
     }
@@ -138,7 +139,6 @@ impl<'a> Lowerer<'a> {
     pub(crate) fn reserve(&mut self, n: usize) {
         self.decls.reserve(n);
         self.nfkc.reserve(n);
-        self.symbols.reserve(n);
     }
 
     /// Declares `name`. A name refused here (reserved, raw, taken, or one name with an
@@ -169,6 +169,8 @@ impl<'a> Lowerer<'a> {
                 kind,
                 index,
                 span: name.span(),
+                symbol: None,
+                seen: false,
             },
         );
     }
@@ -356,7 +358,7 @@ impl<'a> Lowerer<'a> {
         if let Some((_, e)) = locals.iter().rev().find(|(n, _)| *n == s) {
             return Ok(e.clone());
         }
-        let Some(d) = self.decls.get(s) else {
+        let Some(d) = self.decls.get_mut(s) else {
             if self.free_names && !RESERVED.contains(&s) {
                 return Ok(Expr::var(s));
             }
@@ -369,17 +371,13 @@ impl<'a> Lowerer<'a> {
             return Err(self.unknown(id, "symbol"));
         };
         let (kind, index) = (d.kind, d.index);
-        if !self.used.contains(s) {
+        if !d.seen {
+            d.seen = true;
             self.used.insert(s.to_owned());
         }
         match kind {
             Kind::Param | Kind::Coord | Kind::Input => {
-                if let Some(e) = self.symbols.get(s) {
-                    return Ok(e.clone());
-                }
-                let e = Expr::var(s);
-                self.symbols.insert(s.to_owned(), e.clone());
-                Ok(e)
+                Ok(d.symbol.get_or_insert_with(|| Expr::var(s)).clone())
             }
             Kind::Let => self.lets[index].clone().ok_or_else(|| {
                 Diagnostic::error(

@@ -185,7 +185,11 @@ impl<'a> Checker<'a> {
     }
 
     /// One scope per row of the table named by `table`: its columns' and lets' units.
-    fn rows(&mut self, table: &ExprAst, locals: &Locals<'a>) -> Result<Vec<Locals<'a>>, Diagnostic> {
+    fn rows(
+        &mut self,
+        table: &ExprAst,
+        locals: &Locals<'a>,
+    ) -> Result<Vec<Locals<'a>>, Diagnostic> {
         let ExprAst::Name(id) = table else {
             return Ok(Vec::new());
         };
