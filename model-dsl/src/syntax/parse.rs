@@ -512,7 +512,7 @@ impl Drop for DepthGuard {
 pub(crate) fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
     let _depth = DepthGuard::enter(input)?;
     let first = parse_term(input)?;
-    let mut rest = Vec::new();
+    let mut rest = Operands::new();
     loop {
         let op = match punct_at(input) {
             Some(('+', next)) if next != Some('=') => BinOp::Add,
@@ -536,12 +536,17 @@ fn punct_at(input: ParseStream) -> Option<(char, Option<char>)> {
     Some((p.as_char(), joined))
 }
 
-fn chain(first: ExprAst, mut rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> ExprAst {
+/// The operators and operands after a chain's first operand, while it is parsed: most
+/// chains have one or two (`k*x^2`), held inline.
+type Operands = smallvec::SmallVec<[(BinOp, Span, ExprAst); 2]>;
+
+fn chain(first: ExprAst, rest: Operands) -> ExprAst {
     if rest.is_empty() {
         first
     } else {
-        // A product `k*x^2` has one or two operands after the first, and a grown Vec
-        // holds four: the spare capacity was a quarter of a long model's memory.
+        // A Vec of exactly its length: a grown Vec of a product `k*x^2` holds four, and
+        // the spare capacity was a quarter of a long model's memory.
+        let mut rest = rest.into_vec();
         rest.shrink_to_fit();
         ExprAst::Chain {
             first: Box::new(first),
@@ -552,7 +557,7 @@ fn chain(first: ExprAst, mut rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> 
 
 fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
     let first = parse_unary(input)?;
-    let mut rest = Vec::new();
+    let mut rest = Operands::new();
     loop {
         let op = match punct_at(input) {
             Some(('*', _)) if input.peek2(Token![*]) => {
@@ -637,10 +642,15 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
         }
         return Ok(ExprAst::Name(name));
     }
-    if let Some((lit, _)) = input.cursor().literal() {
+    let lit = input.step(|cursor| {
+        Ok(match cursor.literal() {
+            Some((lit, rest)) => (Some(lit), rest),
+            None => (None, *cursor),
+        })
+    })?;
+    if let Some(lit) = lit {
         let span = lit.span();
         let repr = lit.to_string();
-        input.step(|cursor| Ok(((), cursor.literal().map_or(*cursor, |(_, next)| next))))?;
         return Ok(ExprAst::Num {
             value: number(&repr, span)?,
             span,
@@ -663,7 +673,11 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
 
 /// The value of a number literal (`1370`, `0.7`, `16.03e3`, `1_000`).
 fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
-    let digits = repr.replace('_', "");
+    let digits: std::borrow::Cow<str> = if repr.contains('_') {
+        repr.replace('_', "").into()
+    } else {
+        repr.into()
+    };
     if digits.starts_with(['"', '\'', 'b', 'c', 'r']) {
         return Err(syn::Error::new(span, "expected a number, a name or `(`"));
     }
@@ -681,7 +695,9 @@ fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
 }
 
 /// Doc comment lines with the span of each (for `check`'s located warnings).
-type DocLines = Vec<(String, Span)>;
+/// Doc comment lines with the span of each, for `check`'s located warnings; `None` for a
+/// stripped comment's line, whose text `strip_line_docs` found safe.
+type DocLines = Vec<(String, Option<Span>)>;
 
 /// Outer doc comments, read straight off the tokens (`#[doc = "…"]`); anything else that
 /// starts with `#` goes to the general attribute path (`#[allow(unused)]`, whose span is
@@ -719,13 +735,13 @@ fn outer_docs(
         match fast {
             Ok(lit) => {
                 if let Some(text) = stripped.take(&lit) {
-                    lines.push((doc_line(&text), lit.span()));
+                    lines.push((doc_line(&text), None));
                     continue;
                 }
                 let Some(text) = unescape_string(&lit.to_string()) else {
                     return Err(syn::Error::new(lit.span(), "expected a doc comment"));
                 };
-                lines.push((doc_line(&text), lit.span()));
+                lines.push((doc_line(&text), Some(lit.span())));
             }
             Err(_) if input.peek(Token![#]) => {
                 let mut allow_unused = None;
@@ -876,7 +892,9 @@ fn checked(lines: DocLines, unsafe_doc: &mut Vec<(Span, char)>) -> Vec<String> {
     lines
         .into_iter()
         .map(|(text, span)| {
-            if let Some((_, c)) = crate::embed::first_unsafe(&text) {
+            if let Some(span) = span
+                && let Some((_, c)) = crate::embed::first_unsafe(&text)
+            {
                 unsafe_doc.push((span, c));
             }
             text
@@ -905,8 +923,10 @@ fn docs(attrs: Vec<Attribute>, stripped: &mut StrippedDocs) -> syn::Result<DocLi
                 lit: Lit::Str(s), ..
             }) = &nv.value
         {
-            let text = stripped.take(&s.token()).unwrap_or_else(|| s.value());
-            lines.push((doc_line(&text), s.span()));
+            lines.push(match stripped.take(&s.token()) {
+                Some(text) => (doc_line(&text), None),
+                None => (doc_line(&s.value()), Some(s.span())),
+            });
             continue;
         }
         return Err(syn::Error::new_spanned(
