@@ -274,7 +274,7 @@ mod tests {
             format!("/* a block\n/// not a doc */\n//// not one either\n{BODY}"),
             format!("/* unclosed\n/// doc */ */\n{BODY}"),
             // Errors at and after doc comments.
-            format!("/// a doc\n/// before nothing"),
+            "/// a doc\n/// before nothing".to_string(),
             format!("/// a doc\n#[inline]\n{BODY}"),
             format!("{BODY}/// doc\nparam = 3;\n"),
             format!("//! inner\n{BODY}//! inner again\n"),

@@ -440,7 +440,7 @@ impl<'a> Lowerer<'a> {
                 let b = self.lower(&args[1], locals)?;
                 Ok(Expr::pow(a, b))
             }
-            _ => match Func::from_name(&name) {
+            _ => match Func::from_name(name) {
                 Some(f) => {
                     arity(1)?;
                     Ok(Expr::func(f, self.lower(&args[0], locals)?))
@@ -481,7 +481,7 @@ impl<'a> Lowerer<'a> {
         match self.decls.get(s).map(|d| d.kind) {
             Some(Kind::Coord) | Some(Kind::Input) => {
                 self.used.insert(s.to_owned());
-                Ok(Expr::sym(Symbol::new(&s).dot()))
+                Ok(Expr::sym(Symbol::new(s).dot()))
             }
             Some(k) => Err(Diagnostic::error(
                 id.span(),
@@ -490,7 +490,7 @@ impl<'a> Lowerer<'a> {
                     k.noun()
                 ),
             )),
-            None if self.free_names => Ok(Expr::sym(Symbol::new(&s).dot())),
+            None if self.free_names => Ok(Expr::sym(Symbol::new(s).dot())),
             None => Err(self.unknown(id, "coordinate or input")),
         }
     }

@@ -63,8 +63,8 @@ pub(crate) fn unit_dim(e: &ExprAst, is_param: &dyn Fn(&str) -> bool) -> Result<D
 
 fn name_dim(id: &Name, is_param: &dyn Fn(&str) -> bool) -> Result<Dim, Diagnostic> {
     let name = id.as_str();
-    unit_name(&name).ok_or_else(|| {
-        let what = if is_param(&name) {
+    unit_name(name).ok_or_else(|| {
+        let what = if is_param(name) {
             format!("`{name}` is a parameter, not a unit")
         } else {
             format!("unknown unit `{name}`")
