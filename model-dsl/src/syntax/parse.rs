@@ -151,7 +151,7 @@ pub(crate) fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
 /// written (a parse error, or a stripped comment that was not read as a doc comment).
 pub(crate) fn parse_stripped(tokens: TokenStream, mut stripped: StrippedDocs) -> Option<ModelAst> {
     let ast = Parser::parse2(
-        |input: ParseStream| parse_model(input, &mut stripped),
+        |input: ParseStream| ModelAst::parse_with(input, &mut stripped),
         tokens,
     );
     ast.ok().filter(|_| stripped.all_taken())
@@ -159,151 +159,154 @@ pub(crate) fn parse_stripped(tokens: TokenStream, mut stripped: StrippedDocs) ->
 
 impl Parse for ModelAst {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        parse_model(input, &mut StrippedDocs::default())
+        ModelAst::parse_with(input, &mut StrippedDocs::default())
     }
 }
 
-fn parse_model(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<ModelAst> {
-    let mut unsafe_doc = Vec::new();
-    let inner = input.call(Attribute::parse_inner)?;
-    let doc = checked(docs(inner, stripped)?, &mut unsafe_doc);
-    let mut name = None;
-    let mut items = Vec::new();
-    while !input.is_empty() {
-        let (doc, allow_unused) = outer_docs(input, stripped)?;
-        let doc = checked(doc, &mut unsafe_doc);
-        if input.is_empty() {
-            return Err(input.error("expected an item after the doc comment"));
-        }
-        if input.peek(Token![let]) {
+impl ModelAst {
+    /// [`Parse::parse`], with the texts of stripped doc comments taken from `stripped`.
+    fn parse_with(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<Self> {
+        let mut unsafe_doc = Vec::new();
+        let inner = input.call(Attribute::parse_inner)?;
+        let doc = checked(docs(inner, stripped)?, &mut unsafe_doc);
+        let mut name = None;
+        let mut items = Vec::new();
+        while !input.is_empty() {
+            let (doc, allow_unused) = outer_docs(input, stripped)?;
+            let doc = checked(doc, &mut unsafe_doc);
+            if input.is_empty() {
+                return Err(input.error("expected an item after the doc comment"));
+            }
+            if input.peek(Token![let]) {
+                items.push(Item {
+                    doc,
+                    allow_unused,
+                    kind: ItemKind::Let(parse_let(input)?),
+                });
+                continue;
+            }
+            let keyword = parse_name(input).map_err(|e| {
+                syn::Error::new(
+                    e.span(),
+                    "expected an item: `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`",
+                )
+            })?;
+            let kind = match keyword.as_str() {
+                "model" => {
+                    not_a_declaration(allow_unused)?;
+                    if name.is_some() {
+                        return Err(syn::Error::new(keyword.span(), "duplicate `model` name"));
+                    }
+                    name = Some(parse_name(input)?);
+                    input.parse::<Token![;]>()?;
+                    continue;
+                }
+                "param" => {
+                    let name = parse_name(input)?;
+                    input.parse::<Token![=]>().map_err(|e| {
+                        syn::Error::new(
+                            e.span(),
+                            "expected `=` and a default value: `param NAME = VALUE [UNIT];`",
+                        )
+                    })?;
+                    let value = parse_expr(input)?;
+                    ItemKind::Param {
+                        name,
+                        value,
+                        unit: parse_unit(input)?,
+                    }
+                }
+                "coord" => ItemKind::Coord {
+                    name: parse_name(input)?,
+                    unit: parse_unit(input)?,
+                },
+                "input" => ItemKind::Input {
+                    name: parse_name(input)?,
+                    unit: parse_unit(input)?,
+                },
+                "force" => {
+                    let name = parse_name(input)?;
+                    let unit = parse_unit(input)?;
+                    let on = if input.peek(syn::Ident) && input.fork().parse::<Ident>()? == "on" {
+                        input.parse::<Ident>()?;
+                        Some(parse_name(input)?)
+                    } else {
+                        None
+                    };
+                    ItemKind::Force { name, unit, on }
+                }
+                "table" => parse_table(input)?,
+                "T" | "V" | "D" => {
+                    let which = match keyword.as_str() {
+                        "T" => Energy::Kinetic,
+                        "V" => Energy::Potential,
+                        _ => Energy::Dissipation,
+                    };
+                    let accumulate = parse_assign(input)?;
+                    ItemKind::Energy {
+                        which,
+                        keyword,
+                        accumulate,
+                        value: parse_expr(input)?,
+                    }
+                }
+                "Q" => {
+                    let content;
+                    bracketed!(content in input);
+                    let coord = parse_name(&content)?;
+                    if !content.is_empty() {
+                        return Err(content.error("expected one coordinate name: `Q[COORD]`"));
+                    }
+                    let accumulate = parse_assign(input)?;
+                    ItemKind::GeneralizedForce {
+                        keyword,
+                        coord,
+                        accumulate,
+                        value: parse_expr(input)?,
+                    }
+                }
+                "operating_point" => {
+                    not_a_declaration(allow_unused)?;
+                    let point = parse_name(input).map_err(|e| {
+                        syn::Error::new(
+                            e.span(),
+                            "expected the operating point's name: `operating_point zero;`",
+                        )
+                    })?;
+                    ItemKind::OperatingPoint { keyword, point }
+                }
+                other => {
+                    return Err(syn::Error::new(
+                        keyword.span(),
+                        format!(
+                            "unknown item `{other}`; expected `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`"
+                        ),
+                    ));
+                }
+            };
+            if matches!(
+                kind,
+                ItemKind::Energy { .. } | ItemKind::GeneralizedForce { .. }
+            ) {
+                not_a_declaration(allow_unused)?;
+            }
+            let needs_semicolon = !matches!(kind, ItemKind::Table { .. });
+            if needs_semicolon {
+                expect_semicolon(input)?;
+            }
             items.push(Item {
                 doc,
                 allow_unused,
-                kind: ItemKind::Let(parse_let(input)?),
+                kind,
             });
-            continue;
         }
-        let keyword = parse_name(input).map_err(|e| {
-            syn::Error::new(
-                e.span(),
-                "expected an item: `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`",
-            )
-        })?;
-        let kind = match keyword.as_str() {
-            "model" => {
-                not_a_declaration(allow_unused)?;
-                if name.is_some() {
-                    return Err(syn::Error::new(keyword.span(), "duplicate `model` name"));
-                }
-                name = Some(parse_name(input)?);
-                input.parse::<Token![;]>()?;
-                continue;
-            }
-            "param" => {
-                let name = parse_name(input)?;
-                input.parse::<Token![=]>().map_err(|e| {
-                    syn::Error::new(
-                        e.span(),
-                        "expected `=` and a default value: `param NAME = VALUE [UNIT];`",
-                    )
-                })?;
-                let value = parse_expr(input)?;
-                ItemKind::Param {
-                    name,
-                    value,
-                    unit: parse_unit(input)?,
-                }
-            }
-            "coord" => ItemKind::Coord {
-                name: parse_name(input)?,
-                unit: parse_unit(input)?,
-            },
-            "input" => ItemKind::Input {
-                name: parse_name(input)?,
-                unit: parse_unit(input)?,
-            },
-            "force" => {
-                let name = parse_name(input)?;
-                let unit = parse_unit(input)?;
-                let on = if input.peek(syn::Ident) && input.fork().parse::<Ident>()? == "on" {
-                    input.parse::<Ident>()?;
-                    Some(parse_name(input)?)
-                } else {
-                    None
-                };
-                ItemKind::Force { name, unit, on }
-            }
-            "table" => parse_table(input)?,
-            "T" | "V" | "D" => {
-                let which = match keyword.as_str() {
-                    "T" => Energy::Kinetic,
-                    "V" => Energy::Potential,
-                    _ => Energy::Dissipation,
-                };
-                let accumulate = parse_assign(input)?;
-                ItemKind::Energy {
-                    which,
-                    keyword,
-                    accumulate,
-                    value: parse_expr(input)?,
-                }
-            }
-            "Q" => {
-                let content;
-                bracketed!(content in input);
-                let coord = parse_name(&content)?;
-                if !content.is_empty() {
-                    return Err(content.error("expected one coordinate name: `Q[COORD]`"));
-                }
-                let accumulate = parse_assign(input)?;
-                ItemKind::GeneralizedForce {
-                    keyword,
-                    coord,
-                    accumulate,
-                    value: parse_expr(input)?,
-                }
-            }
-            "operating_point" => {
-                not_a_declaration(allow_unused)?;
-                let point = parse_name(input).map_err(|e| {
-                    syn::Error::new(
-                        e.span(),
-                        "expected the operating point's name: `operating_point zero;`",
-                    )
-                })?;
-                ItemKind::OperatingPoint { keyword, point }
-            }
-            other => {
-                return Err(syn::Error::new(
-                    keyword.span(),
-                    format!(
-                        "unknown item `{other}`; expected `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`"
-                    ),
-                ));
-            }
-        };
-        if matches!(
-            kind,
-            ItemKind::Energy { .. } | ItemKind::GeneralizedForce { .. }
-        ) {
-            not_a_declaration(allow_unused)?;
-        }
-        let needs_semicolon = !matches!(kind, ItemKind::Table { .. });
-        if needs_semicolon {
-            expect_semicolon(input)?;
-        }
-        items.push(Item {
+        Ok(ModelAst {
             doc,
-            allow_unused,
-            kind,
-        });
+            name,
+            items,
+            unsafe_doc,
+        })
     }
-    Ok(ModelAst {
-        doc,
-        name,
-        items,
-        unsafe_doc,
-    })
 }
 
 /// `#[allow(unused)]` before an item that declares nothing is an error at the attribute.
