@@ -25,14 +25,102 @@
 //! `force`, `table`, `let`) only.
 
 use super::ast::*;
+use super::lex::StrippedDocs;
 use crate::expr::Num;
-use proc_macro2::{Delimiter, Ident, Span, TokenStream, TokenTree};
+use proc_macro2::{Delimiter, Ident, Spacing, Span, TokenStream, TokenTree};
 use syn::parse::{Parse, ParseStream, Parser};
 use syn::{Attribute, Expr as SynExpr, Lit, Meta, Token, bracketed, parenthesized};
 
 /// Parses a token stream into the syntax tree.
 pub(crate) fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelAst> {
     Parser::parse2(ModelAst::parse, tokens)
+}
+
+/// A name (an identifier that is not a Rust keyword), as `syn`'s `Ident` parses it, with
+/// its text read once.
+fn parse_name(input: ParseStream) -> syn::Result<Name> {
+    input.step(|cursor| {
+        let Some((ident, rest)) = cursor.ident() else {
+            return Err(cursor.error("expected identifier"));
+        };
+        let name = Name::new(&ident);
+        if is_keyword(name.as_str()) {
+            return Err(cursor.error(format_args!("expected identifier, found keyword `{ident}`")));
+        }
+        Ok((name, rest))
+    })
+}
+
+/// The name at the cursor, consumed, if one is there (where `input.peek(syn::Ident)`
+/// holds); otherwise nothing is consumed.
+fn try_name(input: ParseStream) -> syn::Result<Option<Name>> {
+    input.step(|cursor| {
+        if let Some((ident, rest)) = cursor.ident() {
+            let name = Name::new(&ident);
+            if !is_keyword(name.as_str()) {
+                return Ok((Some(name), rest));
+            }
+        }
+        Ok((None, *cursor))
+    })
+}
+
+/// The words `syn` refuses as an identifier (Rust's keywords and `_`).
+fn is_keyword(s: &str) -> bool {
+    matches!(
+        s,
+        "_" | "abstract"
+            | "as"
+            | "async"
+            | "await"
+            | "become"
+            | "box"
+            | "break"
+            | "const"
+            | "continue"
+            | "crate"
+            | "do"
+            | "dyn"
+            | "else"
+            | "enum"
+            | "extern"
+            | "false"
+            | "final"
+            | "fn"
+            | "for"
+            | "if"
+            | "impl"
+            | "in"
+            | "let"
+            | "loop"
+            | "macro"
+            | "match"
+            | "mod"
+            | "move"
+            | "mut"
+            | "override"
+            | "priv"
+            | "pub"
+            | "ref"
+            | "return"
+            | "Self"
+            | "self"
+            | "static"
+            | "struct"
+            | "super"
+            | "trait"
+            | "true"
+            | "try"
+            | "type"
+            | "typeof"
+            | "unsafe"
+            | "unsized"
+            | "use"
+            | "virtual"
+            | "where"
+            | "while"
+            | "yield"
+    )
 }
 
 /// Rejects groups nested deeper than `MAX_DEPTH`, before syn (which recurses per group)
@@ -58,14 +146,33 @@ pub(crate) fn check_group_depth(tokens: &TokenStream) -> syn::Result<()> {
     Ok(())
 }
 
+/// Parses text lexed by [`lex_stripped`](super::lex::lex_stripped), its doc comments'
+/// texts taken from `stripped`; `None` where the text is to be lexed and parsed as
+/// written (a parse error, or a stripped comment that was not read as a doc comment).
+pub(crate) fn parse_stripped(tokens: TokenStream, mut stripped: StrippedDocs) -> Option<ModelAst> {
+    let ast = Parser::parse2(
+        |input: ParseStream| ModelAst::parse_with(input, &mut stripped),
+        tokens,
+    );
+    ast.ok().filter(|_| stripped.all_taken())
+}
+
 impl Parse for ModelAst {
     fn parse(input: ParseStream) -> syn::Result<Self> {
+        ModelAst::parse_with(input, &mut StrippedDocs::default())
+    }
+}
+
+impl ModelAst {
+    /// [`Parse::parse`], with the texts of stripped doc comments taken from `stripped`.
+    fn parse_with(input: ParseStream, stripped: &mut StrippedDocs) -> syn::Result<Self> {
         let mut unsafe_doc = Vec::new();
-        let doc = checked(docs(input.call(Attribute::parse_inner)?)?, &mut unsafe_doc);
+        let inner = input.call(Attribute::parse_inner)?;
+        let doc = checked(docs(inner, stripped)?, &mut unsafe_doc);
         let mut name = None;
         let mut items = Vec::new();
         while !input.is_empty() {
-            let (doc, allow_unused) = outer_docs(input)?;
+            let (doc, allow_unused) = outer_docs(input, stripped)?;
             let doc = checked(doc, &mut unsafe_doc);
             if input.is_empty() {
                 return Err(input.error("expected an item after the doc comment"));
@@ -78,24 +185,24 @@ impl Parse for ModelAst {
                 });
                 continue;
             }
-            let keyword: Ident = input.parse().map_err(|e| {
+            let keyword = parse_name(input).map_err(|e| {
                 syn::Error::new(
                     e.span(),
                     "expected an item: `param`, `coord`, `input`, `force`, `table`, `let`, `T`, `V`, `D` or `Q[…]`",
                 )
             })?;
-            let kind = match keyword.to_string().as_str() {
+            let kind = match keyword.as_str() {
                 "model" => {
                     not_a_declaration(allow_unused)?;
                     if name.is_some() {
                         return Err(syn::Error::new(keyword.span(), "duplicate `model` name"));
                     }
-                    name = Some(input.parse()?);
+                    name = Some(parse_name(input)?);
                     input.parse::<Token![;]>()?;
                     continue;
                 }
                 "param" => {
-                    let name = input.parse()?;
+                    let name = parse_name(input)?;
                     input.parse::<Token![=]>().map_err(|e| {
                         syn::Error::new(
                             e.span(),
@@ -110,19 +217,19 @@ impl Parse for ModelAst {
                     }
                 }
                 "coord" => ItemKind::Coord {
-                    name: input.parse()?,
+                    name: parse_name(input)?,
                     unit: parse_unit(input)?,
                 },
                 "input" => ItemKind::Input {
-                    name: input.parse()?,
+                    name: parse_name(input)?,
                     unit: parse_unit(input)?,
                 },
                 "force" => {
-                    let name = input.parse()?;
+                    let name = parse_name(input)?;
                     let unit = parse_unit(input)?;
                     let on = if input.peek(syn::Ident) && input.fork().parse::<Ident>()? == "on" {
                         input.parse::<Ident>()?;
-                        Some(input.parse()?)
+                        Some(parse_name(input)?)
                     } else {
                         None
                     };
@@ -130,7 +237,7 @@ impl Parse for ModelAst {
                 }
                 "table" => parse_table(input)?,
                 "T" | "V" | "D" => {
-                    let which = match keyword.to_string().as_str() {
+                    let which = match keyword.as_str() {
                         "T" => Energy::Kinetic,
                         "V" => Energy::Potential,
                         _ => Energy::Dissipation,
@@ -146,7 +253,7 @@ impl Parse for ModelAst {
                 "Q" => {
                     let content;
                     bracketed!(content in input);
-                    let coord = content.parse()?;
+                    let coord = parse_name(&content)?;
                     if !content.is_empty() {
                         return Err(content.error("expected one coordinate name: `Q[COORD]`"));
                     }
@@ -160,7 +267,7 @@ impl Parse for ModelAst {
                 }
                 "operating_point" => {
                     not_a_declaration(allow_unused)?;
-                    let point = input.parse().map_err(|e| {
+                    let point = parse_name(input).map_err(|e| {
                         syn::Error::new(
                             e.span(),
                             "expected the operating point's name: `operating_point zero;`",
@@ -238,7 +345,7 @@ fn parse_assign(input: ParseStream) -> syn::Result<bool> {
 
 fn parse_let(input: ParseStream) -> syn::Result<Let> {
     input.parse::<Token![let]>()?;
-    let name = input.parse()?;
+    let name = parse_name(input)?;
     input.parse::<Token![=]>()?;
     let value = parse_expr(input)?;
     expect_semicolon(input)?;
@@ -264,11 +371,11 @@ fn parse_unit(input: ParseStream) -> syn::Result<Option<Unit>> {
 }
 
 fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
-    let name: Ident = input.parse()?;
+    let name = parse_name(input)?;
     let cols;
     parenthesized!(cols in input);
-    let columns: Vec<Ident> = cols
-        .parse_terminated(Ident::parse, Token![,])?
+    let columns: Vec<Name> = cols
+        .parse_terminated(parse_name, Token![,])?
         .into_iter()
         .collect();
     if columns.is_empty() {
@@ -318,56 +425,55 @@ fn parse_table(input: ParseStream) -> syn::Result<ItemKind> {
 /// deeply nested input is refused in one pass over its bytes, before proc-macro2 builds
 /// a token tree (which costs over a hundred bytes of memory per byte of such input).
 pub(crate) fn deep_delimiters(text: &str) -> Option<usize> {
-    let (mut depth, mut chars) = (0usize, text.char_indices().peekable());
-    while let Some((at, c)) = chars.next() {
-        let next = chars.peek().map(|&(_, c)| c);
-        match c {
-            '(' | '[' | '{' => {
+    // Bytes, not characters: every byte this looks for is ASCII, and no byte of a
+    // multi-byte character is.
+    let b = text.as_bytes();
+    let (mut depth, mut i) = (0usize, 0usize);
+    while i < b.len() {
+        match b[i] {
+            b'(' | b'[' | b'{' => {
                 depth += 1;
                 if depth > MAX_DEPTH {
-                    return Some(at);
+                    return Some(i);
                 }
             }
-            ')' | ']' | '}' => depth = depth.saturating_sub(1),
-            '"' => {
-                while let Some((_, c)) = chars.next() {
-                    match c {
-                        '\\' => {
-                            chars.next();
-                        }
-                        '"' => break,
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            b'"' => {
+                i += 1;
+                while i < b.len() {
+                    match b[i] {
+                        b'\\' => i += 1,
+                        b'"' => break,
                         _ => {}
                     }
+                    i += 1;
                 }
             }
-            '/' if next == Some('/') => {
-                for (_, c) in chars.by_ref() {
-                    if c == '\n' {
-                        break;
-                    }
-                }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                i = text[i..].find('\n').map_or(b.len(), |n| i + n);
             }
-            '/' if next == Some('*') => {
+            b'/' if b.get(i + 1) == Some(&b'*') => {
                 // Block comments nest, as the lexer reads them.
-                chars.next();
+                i += 2;
                 let mut open = 1usize;
-                while open > 0 {
-                    match chars.next() {
-                        Some((_, '*')) if chars.peek().map(|&(_, c)| c) == Some('/') => {
-                            chars.next();
+                while open > 0 && i < b.len() {
+                    match (b[i], b.get(i + 1)) {
+                        (b'*', Some(b'/')) => {
                             open -= 1;
+                            i += 2;
                         }
-                        Some((_, '/')) if chars.peek().map(|&(_, c)| c) == Some('*') => {
-                            chars.next();
+                        (b'/', Some(b'*')) => {
                             open += 1;
+                            i += 2;
                         }
-                        Some(_) => {}
-                        None => break,
+                        _ => i += 1,
                     }
                 }
+                continue;
             }
             _ => {}
         }
+        i += 1;
     }
     None
 }
@@ -409,14 +515,12 @@ impl Drop for DepthGuard {
 pub(crate) fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
     let _depth = DepthGuard::enter(input)?;
     let first = parse_term(input)?;
-    let mut rest = Vec::new();
+    let mut rest = Operands::new();
     loop {
-        let op = if input.peek(Token![+]) && !input.peek(Token![+=]) {
-            BinOp::Add
-        } else if input.peek(Token![-]) && !input.peek(Token![-=]) {
-            BinOp::Sub
-        } else {
-            break;
+        let op = match punct_at(input) {
+            Some(('+', next)) if next != Some('=') => BinOp::Add,
+            Some(('-', next)) if next != Some('=') => BinOp::Sub,
+            _ => break,
         };
         let op_span = input.parse::<TokenTree>()?.span();
         rest.push((op, op_span, parse_term(input)?));
@@ -424,12 +528,28 @@ pub(crate) fn parse_expr(input: ParseStream) -> syn::Result<ExprAst> {
     Ok(chain(first, rest))
 }
 
-fn chain(first: ExprAst, mut rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> ExprAst {
+/// The punctuation at the cursor and, if it is joined to the next one (`+=`), that one's
+/// character: `Some(('+', None))` where `input.peek(Token![+]) && !input.peek(Token![+=])`
+/// holds, in one look at the tokens instead of one per operator tried.
+fn punct_at(input: ParseStream) -> Option<(char, Option<char>)> {
+    let (p, rest) = input.cursor().punct()?;
+    let joined = (p.spacing() == Spacing::Joint)
+        .then(|| rest.punct().map(|(q, _)| q.as_char()))
+        .flatten();
+    Some((p.as_char(), joined))
+}
+
+/// The operators and operands after a chain's first operand, while it is parsed: most
+/// chains have one or two (`k*x^2`), held inline.
+type Operands = smallvec::SmallVec<[(BinOp, Span, ExprAst); 2]>;
+
+fn chain(first: ExprAst, rest: Operands) -> ExprAst {
     if rest.is_empty() {
         first
     } else {
-        // A product `k*x^2` has one or two operands after the first, and a grown Vec
-        // holds four: the spare capacity was a quarter of a long model's memory.
+        // A Vec of exactly its length: a grown Vec of a product `k*x^2` holds four, and
+        // the spare capacity was a quarter of a long model's memory.
+        let mut rest = rest.into_vec();
         rest.shrink_to_fit();
         ExprAst::Chain {
             first: Box::new(first),
@@ -440,17 +560,15 @@ fn chain(first: ExprAst, mut rest: Vec<(BinOp, proc_macro2::Span, ExprAst)>) -> 
 
 fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
     let first = parse_unary(input)?;
-    let mut rest = Vec::new();
+    let mut rest = Operands::new();
     loop {
-        if input.peek(Token![*]) && input.peek2(Token![*]) {
-            return Err(input.error("`**` is not an operator here; write powers as `a^b`"));
-        }
-        let op = if input.peek(Token![*]) && !input.peek(Token![*=]) {
-            BinOp::Mul
-        } else if input.peek(Token![/]) && !input.peek(Token![/=]) {
-            BinOp::Div
-        } else {
-            break;
+        let op = match punct_at(input) {
+            Some(('*', _)) if input.peek2(Token![*]) => {
+                return Err(input.error("`**` is not an operator here; write powers as `a^b`"));
+            }
+            Some(('*', next)) if next != Some('=') => BinOp::Mul,
+            Some(('/', next)) if next != Some('=') => BinOp::Div,
+            _ => break,
         };
         let op_span = input.parse::<TokenTree>()?.span();
         rest.push((op, op_span, parse_unary(input)?));
@@ -460,7 +578,8 @@ fn parse_term(input: ParseStream) -> syn::Result<ExprAst> {
 
 fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
     let _depth = DepthGuard::enter(input)?;
-    if input.peek(Token![-]) {
+    let op = punct_at(input).map(|(c, _)| c);
+    if op == Some('-') {
         let op = input.parse::<Token![-]>()?.span;
         let operand = parse_unary(input)?;
         return Ok(ExprAst::Neg {
@@ -468,7 +587,7 @@ fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
             operand: Box::new(operand),
         });
     }
-    if input.peek(Token![+]) {
+    if op == Some('+') {
         input.parse::<Token![+]>()?;
         return parse_unary(input);
     }
@@ -477,7 +596,7 @@ fn parse_unary(input: ParseStream) -> syn::Result<ExprAst> {
 
 fn parse_power(input: ParseStream) -> syn::Result<ExprAst> {
     let base = parse_atom(input)?;
-    if input.peek(Token![^]) && !input.peek(Token![^=]) {
+    if matches!(punct_at(input), Some(('^', next)) if next != Some('=')) {
         let op_span = input.parse::<Token![^]>()?.span;
         let exp = parse_unary(input)?;
         return Ok(ExprAst::Binary {
@@ -503,8 +622,7 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
         }
         return Ok(e);
     }
-    if input.peek(syn::Ident) {
-        let name: Ident = input.parse()?;
+    if let Some(name) = try_name(input)? {
         if input.peek(syn::token::Paren) {
             let content;
             let paren = parenthesized!(content in input);
@@ -527,10 +645,15 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
         }
         return Ok(ExprAst::Name(name));
     }
-    if let Some((lit, _)) = input.cursor().literal() {
+    let lit = input.step(|cursor| {
+        Ok(match cursor.literal() {
+            Some((lit, rest)) => (Some(lit), rest),
+            None => (None, *cursor),
+        })
+    })?;
+    if let Some(lit) = lit {
         let span = lit.span();
         let repr = lit.to_string();
-        input.step(|cursor| Ok(((), cursor.literal().map_or(*cursor, |(_, next)| next))))?;
         return Ok(ExprAst::Num {
             value: number(&repr, span)?,
             span,
@@ -553,7 +676,11 @@ fn parse_atom(input: ParseStream) -> syn::Result<ExprAst> {
 
 /// The value of a number literal (`1370`, `0.7`, `16.03e3`, `1_000`).
 fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
-    let digits = repr.replace('_', "");
+    let digits: std::borrow::Cow<str> = if repr.contains('_') {
+        repr.replace('_', "").into()
+    } else {
+        repr.into()
+    };
     if digits.starts_with(['"', '\'', 'b', 'c', 'r']) {
         return Err(syn::Error::new(span, "expected a number, a name or `(`"));
     }
@@ -571,12 +698,17 @@ fn number(repr: &str, span: proc_macro2::Span) -> syn::Result<Num> {
 }
 
 /// Doc comment lines with the span of each (for `check`'s located warnings).
-type DocLines = Vec<(String, Span)>;
+/// Doc comment lines with the span of each, for `check`'s located warnings; `None` for a
+/// stripped comment's line, whose text `strip_line_docs` found safe.
+type DocLines = Vec<(String, Option<Span>)>;
 
 /// Outer doc comments, read straight off the tokens (`#[doc = "…"]`); anything else that
 /// starts with `#` goes to the general attribute path (`#[allow(unused)]`, whose span is
 /// returned, or the error).
-fn outer_docs(input: ParseStream) -> syn::Result<(DocLines, Option<Span>)> {
+fn outer_docs(
+    input: ParseStream,
+    stripped: &mut StrippedDocs,
+) -> syn::Result<(DocLines, Option<Span>)> {
     let mut lines = Vec::new();
     loop {
         let fast = input.step(|cursor| {
@@ -605,10 +737,14 @@ fn outer_docs(input: ParseStream) -> syn::Result<(DocLines, Option<Span>)> {
         });
         match fast {
             Ok(lit) => {
+                if let Some(text) = stripped.take(&lit) {
+                    lines.push((doc_line(&text), None));
+                    continue;
+                }
                 let Some(text) = unescape_string(&lit.to_string()) else {
                     return Err(syn::Error::new(lit.span(), "expected a doc comment"));
                 };
-                lines.push((doc_line(&text), lit.span()));
+                lines.push((doc_line(&text), Some(lit.span())));
             }
             Err(_) if input.peek(Token![#]) => {
                 let mut allow_unused = None;
@@ -621,7 +757,7 @@ fn outer_docs(input: ParseStream) -> syn::Result<(DocLines, Option<Span>)> {
                         rest.push(attr);
                     }
                 }
-                lines.extend(docs(rest)?);
+                lines.extend(docs(rest, stripped)?);
                 return Ok((lines, allow_unused));
             }
             Err(_) => return Ok((lines, None)),
@@ -695,7 +831,7 @@ fn unit_text(e: &ExprAst, out: &mut String) {
     };
     match e {
         ExprAst::Num { value, .. } => out.push_str(&value.to_string()),
-        ExprAst::Name(id) => out.push_str(&id.to_string()),
+        ExprAst::Name(id) => out.push_str(id.as_str()),
         ExprAst::Neg { operand, .. } => {
             out.push('-');
             wrapped(operand, 3, out);
@@ -731,7 +867,7 @@ fn unit_text(e: &ExprAst, out: &mut String) {
             wrapped(rhs, r, out);
         }
         ExprAst::Call { func, args, .. } => {
-            out.push_str(&func.to_string());
+            out.push_str(func.as_str());
             out.push('(');
             for (i, a) in args.iter().enumerate() {
                 if i > 0 {
@@ -759,7 +895,9 @@ fn checked(lines: DocLines, unsafe_doc: &mut Vec<(Span, char)>) -> Vec<String> {
     lines
         .into_iter()
         .map(|(text, span)| {
-            if let Some((_, c)) = crate::embed::first_unsafe(&text) {
+            if let Some(span) = span
+                && let Some((_, c)) = crate::embed::first_unsafe(&text)
+            {
                 unsafe_doc.push((span, c));
             }
             text
@@ -779,7 +917,7 @@ fn is_allow_unused(attr: &Attribute) -> bool {
 }
 
 /// Doc comment lines from `#[doc = "…"]` attributes; any other attribute is an error.
-fn docs(attrs: Vec<Attribute>) -> syn::Result<DocLines> {
+fn docs(attrs: Vec<Attribute>, stripped: &mut StrippedDocs) -> syn::Result<DocLines> {
     let mut lines = Vec::new();
     for attr in attrs {
         if let Meta::NameValue(nv) = &attr.meta
@@ -788,7 +926,10 @@ fn docs(attrs: Vec<Attribute>) -> syn::Result<DocLines> {
                 lit: Lit::Str(s), ..
             }) = &nv.value
         {
-            lines.push((doc_line(&s.value()), s.span()));
+            lines.push(match stripped.take(&s.token()) {
+                Some(text) => (doc_line(&text), None),
+                None => (doc_line(&s.value()), Some(s.span())),
+            });
             continue;
         }
         return Err(syn::Error::new_spanned(

@@ -7,8 +7,8 @@ use super::dim::Dim;
 use super::parse::{exponent, unit_dim};
 use crate::diagnostic::Diagnostic;
 use crate::expr::Expr;
-use crate::syntax::ast::{BinOp, ExprAst, ItemKind, Let, ModelAst, Row, Unit};
-use proc_macro2::Ident;
+use crate::syntax::ast::{BinOp, ExprAst, ItemKind, Let, ModelAst, Name, Row, Unit};
+
 use std::collections::{BTreeSet, HashMap};
 
 /// At most this many unit errors are reported per model.
@@ -16,10 +16,10 @@ const MAX_UNIT_ERRORS: usize = 20;
 
 /// A name's dimension; `None` when it has no unit (its terms go unchecked).
 type Known = Option<Dim>;
-type Locals = Vec<(String, Known)>;
+type Locals<'a> = Vec<(&'a str, Known)>;
 
 struct TableAst<'a> {
-    columns: &'a [Ident],
+    columns: &'a [Name],
     rows: &'a [Row],
     lets: &'a [Let],
 }
@@ -40,13 +40,13 @@ impl<'a> Checker<'a> {
             .items
             .iter()
             .filter_map(|i| match &i.kind {
-                ItemKind::Param { name, .. } => Some(name.to_string()),
+                ItemKind::Param { name, .. } => Some(name.as_str().to_owned()),
                 _ => None,
             })
             .collect();
         Checker {
             params,
-            names: HashMap::new(),
+            names: HashMap::with_capacity(ast.items.len()),
             tables: HashMap::new(),
             errors: Vec::new(),
             checked: 0,
@@ -55,7 +55,7 @@ impl<'a> Checker<'a> {
     }
 
     /// The dimension of a declaration's bracket, recording it under `name`.
-    pub(crate) fn declare(&mut self, name: &Ident, unit: &Option<Unit>) -> Known {
+    pub(crate) fn declare(&mut self, name: &Name, unit: &Option<Unit>) -> Known {
         let params = &self.params;
         let d = match unit {
             None => None,
@@ -63,14 +63,14 @@ impl<'a> Checker<'a> {
                 .map_err(|e| self.errors.push(e))
                 .ok(),
         };
-        self.names.insert(name.to_string(), d.clone());
+        self.names.insert(name.as_str().to_owned(), d.clone());
         d
     }
 
     pub(crate) fn declare_table(
         &mut self,
-        name: &Ident,
-        columns: &'a [Ident],
+        name: &Name,
+        columns: &'a [Name],
         rows: &'a [Row],
         lets: &'a [Let],
     ) {
@@ -79,7 +79,7 @@ impl<'a> Checker<'a> {
             rows,
             lets,
         };
-        self.tables.insert(name.to_string(), t);
+        self.tables.insert(name.as_str().to_owned(), t);
     }
 
     /// A top-level `let`: its value's dimension, for the terms that use it.
@@ -89,7 +89,7 @@ impl<'a> Checker<'a> {
             .map_err(|e| self.errors.push(e))
             .ok()
             .flatten();
-        self.names.insert(l.name.to_string(), d);
+        self.names.insert(l.name.as_str().to_owned(), d);
     }
 
     /// The dimension of name `name`, if it has one.
@@ -98,7 +98,7 @@ impl<'a> Checker<'a> {
     }
 
     /// Checks every additive term of `e` against `expected` (`what` names it in messages).
-    pub(crate) fn terms(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+    pub(crate) fn terms(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals<'a>) {
         match e {
             ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
                 self.terms(first, expected, what, locals);
@@ -120,7 +120,7 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn term(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals) {
+    fn term(&mut self, e: &ExprAst, expected: &Known, what: &str, locals: &Locals<'a>) {
         // Past a few errors the rest add nothing a person reads, and each one renders its
         // source line: a 100 000-term sum of wrong terms would render the line 100 000 times.
         if self.errors.len() >= MAX_UNIT_ERRORS {
@@ -154,7 +154,7 @@ impl<'a> Checker<'a> {
 
     /// `` `m` is in kg, `x` is in m ``: the units of the term's symbols, or which one
     /// alone carries a unit.
-    fn symbol_units(&self, e: &ExprAst, locals: &Locals) -> Option<String> {
+    fn symbol_units(&self, e: &ExprAst, locals: &Locals<'a>) -> Option<String> {
         let mut seen = Vec::new();
         names_in(e, &mut seen);
         let units: Vec<(String, Dim)> = seen
@@ -177,19 +177,23 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn lookup(&self, name: &str, locals: &Locals) -> Known {
-        match locals.iter().rev().find(|(n, _)| n == name) {
+    fn lookup(&self, name: &str, locals: &Locals<'a>) -> Known {
+        match locals.iter().rev().find(|(n, _)| *n == name) {
             Some((_, d)) => d.clone(),
             None => self.name_dim(name),
         }
     }
 
     /// One scope per row of the table named by `table`: its columns' and lets' units.
-    fn rows(&mut self, table: &ExprAst, locals: &Locals) -> Result<Vec<Locals>, Diagnostic> {
+    fn rows(
+        &mut self,
+        table: &ExprAst,
+        locals: &Locals<'a>,
+    ) -> Result<Vec<Locals<'a>>, Diagnostic> {
         let ExprAst::Name(id) = table else {
             return Ok(Vec::new());
         };
-        let Some(t) = self.tables.get(&id.to_string()) else {
+        let Some(t) = self.tables.get(id.as_str()) else {
             return Ok(Vec::new());
         };
         let (columns, rows, lets) = (t.columns, t.rows, t.lets);
@@ -198,11 +202,11 @@ impl<'a> Checker<'a> {
             let mut scope = locals.clone();
             for (c, cell) in columns.iter().zip(&row.cells) {
                 let d = self.dim(cell, locals)?;
-                scope.push((c.to_string(), d));
+                scope.push((c.as_str(), d));
             }
             for l in lets {
                 let d = self.dim(&l.value, &scope)?;
-                scope.push((l.name.to_string(), d));
+                scope.push((l.name.as_str(), d));
             }
             out.push(scope);
         }
@@ -212,7 +216,7 @@ impl<'a> Checker<'a> {
     /// The dimension of an expression, `None` if a symbol in it has no unit; an error
     /// where its parts disagree (a sum of different units, a function of a quantity
     /// with a unit).
-    pub(crate) fn dim(&mut self, e: &ExprAst, locals: &Locals) -> Result<Known, Diagnostic> {
+    pub(crate) fn dim(&mut self, e: &ExprAst, locals: &Locals<'a>) -> Result<Known, Diagnostic> {
         self.dim_expecting(e, locals, None)
     }
 
@@ -222,12 +226,12 @@ impl<'a> Checker<'a> {
     fn dim_expecting(
         &mut self,
         e: &ExprAst,
-        locals: &Locals,
+        locals: &Locals<'a>,
         hint: Option<&Dim>,
     ) -> Result<Known, Diagnostic> {
         Ok(match e {
             ExprAst::Num { .. } => Some(Dim::one()),
-            ExprAst::Name(id) => self.lookup(&id.to_string(), locals),
+            ExprAst::Name(id) => self.lookup(id.as_str(), locals),
             ExprAst::Neg { operand, .. } => self.dim_expecting(operand, locals, hint)?,
             ExprAst::Chain { first, rest } if matches!(rest[0].0, BinOp::Add | BinOp::Sub) => {
                 let terms = std::iter::once(&**first).chain(rest.iter().map(|(_, _, t)| t));
@@ -244,7 +248,7 @@ impl<'a> Checker<'a> {
     fn sum_dim<'e>(
         &mut self,
         terms: impl Iterator<Item = &'e ExprAst>,
-        locals: &Locals,
+        locals: &Locals<'a>,
         hint: Option<&Dim>,
     ) -> Result<Known, Diagnostic> {
         let mut acc: Option<(Dim, &ExprAst)> = None;
@@ -282,7 +286,7 @@ impl<'a> Checker<'a> {
         &mut self,
         first: &ExprAst,
         rest: &[(BinOp, proc_macro2::Span, ExprAst)],
-        locals: &Locals,
+        locals: &Locals<'a>,
         hint: Option<&Dim>,
     ) -> Result<Known, Diagnostic> {
         let factors: Vec<(bool, &ExprAst)> = std::iter::once((false, first))
@@ -326,7 +330,7 @@ impl<'a> Checker<'a> {
         &mut self,
         base: &ExprAst,
         exp: &ExprAst,
-        locals: &Locals,
+        locals: &Locals<'a>,
     ) -> Result<Known, Diagnostic> {
         let b = self.dim(base, locals)?;
         self.dimensionless(exp, locals, "an exponent")?;
@@ -347,7 +351,7 @@ impl<'a> Checker<'a> {
     fn dimensionless(
         &mut self,
         e: &ExprAst,
-        locals: &Locals,
+        locals: &Locals<'a>,
         what: &str,
     ) -> Result<(), Diagnostic> {
         match self.dim(e, locals)? {
@@ -362,12 +366,12 @@ impl<'a> Checker<'a> {
 
     fn call(
         &mut self,
-        func: &Ident,
+        func: &Name,
         args: &[ExprAst],
-        locals: &Locals,
+        locals: &Locals<'a>,
     ) -> Result<Known, Diagnostic> {
-        let name = func.to_string();
-        Ok(match (name.as_str(), args) {
+        let name = func.as_str();
+        Ok(match (name, args) {
             ("dot" | "dt", [a]) => self.dim(a, locals)?.map(|d| d.div(&Dim::second())),
             ("sqrt", [a]) => self.dim(a, locals)?.map(|d| d.powe(&Expr::rational(1, 2))),
             ("pow", [a, b]) => self.power(a, b, locals)?,
@@ -418,7 +422,7 @@ fn names_in(e: &ExprAst, out: &mut Vec<String>) {
     match e {
         ExprAst::Num { .. } => {}
         ExprAst::Name(id) => {
-            let s = id.to_string();
+            let s = id.as_str().to_owned();
             if !out.contains(&s) {
                 out.push(s);
             }
