@@ -1,7 +1,7 @@
 //! symdyn's model language, symbolic engine, derivation and printers.
 //!
 //! Data flow: text → tokens (`proc_macro2`) → AST (`syntax`) → symbolic model
-//! ([`model`], checked by `validate`) → linearized matrices (`linearize`, via [`jet`])
+//! ([`model`], checked by `validate`) → linearized matrices (`linearize`, via `jet`)
 //! → numeric matrices and state space ([`numeric`]) → printers ([`output`]).
 //!
 //! Architecture invariant: this crate never depends on `proc_macro`; it works on

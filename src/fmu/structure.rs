@@ -142,7 +142,7 @@ pub struct Sparsity {
 
 impl Sparsity {
     /// The pattern of the derivation's state space (model-dsl's `LinearSystem::state_space`).
-    /// With base motion, over the FMU's inputs [u ; u̇] ([`Sparsity::of_base_motion`]).
+    /// With base motion, over the FMU's inputs [u ; u̇] (`Sparsity::of_base_motion`).
     pub fn of(der: &Derivation) -> Sparsity {
         let lin = &der.lin;
         if lin.input_mass.nnz() > 0 {

@@ -17,7 +17,7 @@
 //!
 //! With base motion (E2 ≠ 0) the state is x = [q − P u ; q̇ − P u̇ − F u] instead, and
 //! `output` takes the input rates, `accelerations` the input accelerations
-//! ([`base_motion`]); other models' code does not change.
+//! (`base_motion`); other models' code does not change.
 //!
 //! Only structurally nonzero entries appear; within a row, entries equal up to sign are
 //! grouped (`kwf/m1 * (q1 + q2)`) and the signed sums shared between rows; coefficients

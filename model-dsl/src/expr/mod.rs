@@ -2,8 +2,8 @@
 //!
 //! An [`Expr`] is an immutable, atomically reference-counted (`Arc`) tree of `Node`s, so
 //! expressions are `Send + Sync` (see [`parametric`](crate::numeric::parametric) for why). Every `Expr` is built
-//! through the smart constructors ([`Expr::add`], [`Expr::mul`], [`Expr::pow`],
-//! [`Expr::func`]), which keep it in *canonical form*. The invariants:
+//! through the smart constructors (`Expr::add`, `Expr::mul`, `Expr::pow`,
+//! `Expr::func`), which keep it in *canonical form*. The invariants:
 //!
 //! 1. `Add` has ≥ 2 terms, none of them an `Add`; at most one number, first, never 0;
 //!    like terms (equal up to a numeric coefficient) are merged; the other terms are
