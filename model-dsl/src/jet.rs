@@ -173,11 +173,14 @@ impl Jet {
         // The keys stay sorted and distinct: only zeros are dropped (what `collect` of
         // the scaled entries leaves).
         fn scaled<K>(entries: Vec<(K, Expr)>, s: &Expr, p: &mut Products) -> Vec<(K, Expr)> {
-            entries
-                .into_iter()
-                .map(|(k, e)| (k, p.mul2(s, &e)))
-                .filter(|(_, e)| !e.is_zero())
-                .collect()
+            let mut out = Vec::with_capacity(entries.len());
+            for (k, e) in entries {
+                let e = p.mul2(s, &e);
+                if !e.is_zero() {
+                    out.push((k, e));
+                }
+            }
+            out
         }
         Jet {
             value: p.mul2(s, &self.value),
