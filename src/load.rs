@@ -11,8 +11,8 @@
 
 use std::path::Path;
 
-use model_dsl::numeric::equilibrium::NewtonError;
-use model_dsl::numeric::parametric::ParametricSystem;
+use model_dsl::numeric::NewtonError;
+use model_dsl::numeric::ParametricSystem;
 use model_dsl::{Derivation, Diagnostic, ParamValues};
 
 /// A derived model, the parameter values overriding its defaults, its warnings, and where
@@ -41,10 +41,8 @@ pub struct At {
 
 impl Loaded {
     /// The same model linearized at its static equilibrium q* at these parameter values
-    /// ([`model_dsl::numeric::equilibrium`]).
-    pub fn at_equilibrium(
-        mut self,
-    ) -> Result<Loaded, model_dsl::numeric::equilibrium::EquilibriumError> {
+    /// ([`model_dsl::numeric`]).
+    pub fn at_equilibrium(mut self) -> Result<Loaded, model_dsl::numeric::EquilibriumError> {
         self.derivation = self.derivation.at_equilibrium(&self.values)?.0;
         self.at.equilibrium = true;
         Ok(self)
@@ -59,7 +57,7 @@ impl Loaded {
     }
 
     /// The operating point, when linearized at q* (`--equilibrium`).
-    pub fn operating_point(&self) -> Option<&model_dsl::derivation::OperatingPoint> {
+    pub fn operating_point(&self) -> Option<&model_dsl::OperatingPoint> {
         self.derivation.operating_point.as_ref()
     }
 
@@ -101,7 +99,7 @@ pub fn load_source(
 fn with_params(derivation: Derivation, params: Option<&Path>) -> Result<Loaded, model_dsl::Error> {
     let values = match params {
         Some(p) => {
-            let file = model_dsl::ParamFile::read(p)?;
+            let file = model_dsl::numeric::ParamFile::read(p)?;
             file.check_names(&derivation.model)?;
             file.values
         }

@@ -5,7 +5,7 @@
 
 fn main() {
     let text = include_str!("../../models/shallot_planter.sdm");
-    let stages = model_dsl::derivation::stage_timings(text, 500).expect("the planter derives");
+    let stages = model_dsl::stage_timings(text, 500).expect("the planter derives");
     for (name, seconds) in stages {
         println!("{name:10} {:8.1} us", seconds * 1e6);
     }

@@ -72,8 +72,8 @@ pub(crate) fn parse(tokens: TokenStream) -> Result<ModelAst, Error> {
 
 /// Tokens → validated symbolic model → linearization. The tokens' nesting is checked
 /// first (syn builds its token buffer recursively, one stack frame per group): tokens from
-/// the `model!` macro were never scanned as text by [`lex`]. Identifiers are read in NFC,
-/// as [`lex`] reads them.
+/// the `model!` macro were never scanned as text by `lex`. Identifiers are read in NFC,
+/// as `lex` reads them.
 pub fn derive_tokens(tokens: TokenStream) -> Result<Derivation, Error> {
     crate::syntax::check_group_depth(&tokens)?;
     derive_lexed(crate::syntax::normalize_idents(tokens))

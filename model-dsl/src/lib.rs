@@ -1,7 +1,7 @@
 //! symdyn's model language, symbolic engine, derivation and printers.
 //!
 //! Data flow: text → tokens (`proc_macro2`) → AST (`syntax`) → symbolic model
-//! ([`model`], checked by `validate`) → linearized matrices (`linearize`, via `jet`)
+//! ([`Model`], checked by `validate`) → linearized matrices (`linearize`, via `jet`)
 //! → numeric matrices and state space ([`numeric`]) → printers ([`output`]).
 //!
 //! Architecture invariant: this crate never depends on `proc_macro`; it works on
@@ -15,7 +15,7 @@
 //!
 //! ```
 //! use model_dsl::output::{Format, render};
-//! use model_dsl::numeric::modal;
+//! use model_dsl::numeric::{Stability, damping_ratio, natural_frequency_hz, stability};
 //! use model_dsl::{ParamValues, derive_source, emit};
 //!
 //! let source = "
@@ -51,11 +51,11 @@
 //!
 //! // Modal quantities and the stability verdict.
 //! let two_pi = 2.0 * std::f64::consts::PI;
-//! assert!((modal::natural_frequency_hz(eig[0]) - omega / two_pi).abs() < 1e-12);
-//! assert!((modal::damping_ratio(eig[0]).unwrap() - zeta).abs() < 1e-12);
-//! let (max_re, verdict) = modal::stability(&eig);
+//! assert!((natural_frequency_hz(eig[0]) - omega / two_pi).abs() < 1e-12);
+//! assert!((damping_ratio(eig[0]).unwrap() - zeta).abs() < 1e-12);
+//! let (max_re, verdict) = stability(&eig);
 //! assert!((max_re - re).abs() < 1e-12);
-//! assert_eq!(verdict, modal::Stability::AsymptoticallyStable);
+//! assert_eq!(verdict, Stability::AsymptoticallyStable);
 //!
 //! // A printer: the text report.
 //! let text = render(&der, &overrides, Format::Text)?;
@@ -80,24 +80,24 @@
 // Layers, lowest first (`.ci/layers` checks that a module imports only from its own
 // layer or lower ones): base → sym → lang → linear → numeric → print / emit.
 // base
-pub mod diagnostic;
+mod diagnostic;
 pub mod embed;
 pub mod input;
 pub mod names;
 pub mod number_style;
 // sym
-pub mod expr;
+mod expr;
 pub(crate) mod jet;
 // lang
 pub(crate) mod builder;
 pub mod canned;
-pub mod model;
+mod model;
 mod syntax;
 pub(crate) mod units;
 pub(crate) mod validate;
 // linear
 mod blame;
-pub mod derivation;
+mod derivation;
 pub(crate) mod linearize;
 pub mod matrices;
 pub mod reduce;
@@ -109,17 +109,14 @@ pub mod emit;
 #[cfg(feature = "numeric")]
 pub mod output;
 
-pub use derivation::{Derivation, derive_file, derive_source, derive_tokens, parse_expr_str};
-pub use diagnostic::{Diagnostic, Error, SourceFile};
-pub use expr::{Expr, Symbol};
-pub use model::ParamValues;
-#[cfg(feature = "numeric")]
-pub use numeric::eigen::EigenDecomposition;
-#[cfg(feature = "numeric")]
-pub use numeric::params::ParamFile;
-#[cfg(feature = "numeric")]
-pub use numeric::{LinearSystem, NumericError, StateSpace};
-pub use syntax::lex;
+// The front door and the language's types, each by one path: the crate root.
+pub use derivation::{
+    Derivation, OperatingPoint, derive_file, derive_source, derive_tokens, parse_expr_str,
+    stage_timings,
+};
+pub use diagnostic::{Diagnostic, Error, SourceFile, TextPos};
+pub use expr::{EvalError, Expr, Symbol};
+pub use model::{Energy, InputKind, Model, ParamValues, TermOf};
 
 #[cfg(test)]
 mod tests;

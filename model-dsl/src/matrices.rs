@@ -451,11 +451,6 @@ impl ExprMatrix {
         self.entries.retain(|_, e| !e.is_zero());
         Ok(())
     }
-
-    /// Whether the entry pattern and values are symmetric.
-    pub fn is_symmetric(&self) -> bool {
-        self.nonzeros().all(|(i, j, e)| self.get(j, i) == *e)
-    }
 }
 
 /// Why an entry was refused: its expansion exhausted the budget of created terms, or its

@@ -1,11 +1,11 @@
 //! The report's section on the static equilibrium (`analyze --equilibrium`): the rest
 //! position q* (the static deflections from q = 0), how Newton's method found it
-//! (`model_dsl::numeric::equilibrium`), and the study's `[[equilibrium]]` quantities evaluated at
+//! (`model_dsl::numeric`), and the study's `[[equilibrium]]` quantities evaluated at
 //! q* with the inputs at zero (for the planter: the head's sinkage against `s0`).
 
 use std::fmt::Write;
 
-use model_dsl::derivation::OperatingPoint;
+use model_dsl::OperatingPoint;
 use model_dsl::number_style::Style::Display;
 
 use super::System;
@@ -19,7 +19,7 @@ enum QuantityError {
     Parse(String),
     /// A name without a value, or a value that is not finite.
     #[error(transparent)]
-    Eval(#[from] model_dsl::expr::EvalError),
+    Eval(#[from] model_dsl::EvalError),
 }
 
 /// An expression of the model's names at q* (parameters at their values, coordinates at
@@ -81,7 +81,7 @@ pub fn section(w: &mut String, n: usize, model: &System, plan: &Plan, point: &Op
         point.iterations,
         Display.format(point.residual.0),
         Display.format(point.residual.1),
-        Display.format(model_dsl::numeric::equilibrium::TOLERANCE)
+        Display.format(model_dsl::numeric::EQUILIBRIUM_TOLERANCE)
     );
     let _ = writeln!(
         w,

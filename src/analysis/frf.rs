@@ -4,7 +4,7 @@
 //! A is reduced once to upper Hessenberg form by an orthogonal similarity, A = Q H Qᵀ
 //! (Householder reflections: nalgebra's `Hessenberg` up to [`NALGEBRA_UP_TO`] states, the
 //! digits small models' reports pin; faer's blocked reduction above,
-//! [`model_dsl::numeric::eigen::hessenberg`]), and B and C follow it:
+//! [`model_dsl::numeric::hessenberg`]), and B and C follow it:
 //! b̃ = Qᵀ B w, C̃ = C Q. Then for every frequency
 //!
 //! ```text
@@ -38,8 +38,8 @@ use super::study::Plan;
 use super::{SMALL_MODEL_STATES, System};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
-use model_dsl::StateSpace;
-use model_dsl::numeric::eigen::{EigenDecomposition, NALGEBRA_UP_TO};
+use model_dsl::numeric::StateSpace;
+use model_dsl::numeric::{EigenDecomposition, NALGEBRA_UP_TO};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::collections::BTreeMap;
 
@@ -126,7 +126,7 @@ impl HessenbergFrf {
         let (q, h) = if n == 0 {
             (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
         } else if n > NALGEBRA_UP_TO {
-            model_dsl::numeric::eigen::hessenberg(&a)
+            model_dsl::numeric::hessenberg(&a)
         } else {
             a.hessenberg().unpack()
         };
@@ -339,7 +339,7 @@ const TASKS: usize = 4;
 const BLOCK: usize = 32;
 
 /// faer's task count for C Q, fixed so that the sums' order, and so the bytes, do not
-/// depend on the number of cores (as `model_dsl::numeric::eigen` does).
+/// depend on the number of cores (as `model_dsl::numeric` does).
 const PAR: Par = Par::Rayon(match std::num::NonZeroUsize::new(4) {
     Some(n) => n,
     None => unreachable!(),

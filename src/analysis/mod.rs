@@ -262,7 +262,7 @@ impl Drop for Stages<'_> {
 /// Why jωI − A is singular: an undamped mode (|Re λ| ≤ 1e-9·|λ|) within the grid's range,
 /// or entries of A so far apart that the LU factorization loses every digit.
 fn frf_singular(
-    ss: &model_dsl::StateSpace,
+    ss: &model_dsl::numeric::StateSpace,
     eig: &[nalgebra::Complex<f64>],
     f_min: f64,
     f_max: f64,

@@ -3,7 +3,7 @@
 //!
 //! Natural frequency f_n = |λ| / 2π, damped frequency f_d = |ω_d| / 2π, damping ratio
 //! ζ = −σ / |λ| (λ = σ + jω_d) and the stability verdict (one tolerance) come from
-//! [`model_dsl::numeric::modal`], shared with `symdyn derive`'s printers. The dominant coordinate is
+//! [`model_dsl::numeric`], shared with `symdyn derive`'s printers. The dominant coordinate is
 //! the one with the largest share of the mode's kinetic energy, share_i ∝ |v̄_i (M v)_i|
 //! over the coordinate part v of the eigenvector, when the mass matrix is known; otherwise
 //! the largest |v_i| (then units of different coordinates are compared as they are).
@@ -21,8 +21,8 @@
 //!   ([`crate::analysis::classical::ClassicalModes::modes`], `tests/numerics/classical.rs`).
 
 pub use super::SMALL_MODEL_STATES;
-use model_dsl::numeric::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
-use model_dsl::{EigenDecomposition, NumericError, StateSpace};
+use model_dsl::numeric::{EigenDecomposition, NumericError, StateSpace};
+use model_dsl::numeric::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 #[derive(Clone, Debug)]
@@ -44,13 +44,13 @@ pub struct Mode {
     pub shares: Vec<f64>,
 }
 
-pub use model_dsl::numeric::modal::{Stability, stability};
+pub use model_dsl::numeric::{Stability, stability};
 
 /// Right eigenvector of `a` for eigenvalue `lambda` by inverse iteration
-/// ([`model_dsl::numeric::sensitivity::inverse_iteration`], the sensitivities' implementation) with a
+/// ([`model_dsl::numeric::inverse_iteration`], the sensitivities' implementation) with a
 /// relative shift of 1e-9.
 pub fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
-    model_dsl::numeric::sensitivity::inverse_iteration(a, lambda, 1e-9)
+    model_dsl::numeric::inverse_iteration(a, lambda, 1e-9)
 }
 
 /// Modes in the order of `ss.eigenvalues()`. `coordinates` are the first

@@ -16,8 +16,8 @@
 //! (new). Matching by shape, not by order, is what keeps two modes whose frequencies cross
 //! paired with themselves.
 
-use model_dsl::StateSpace;
-use model_dsl::numeric::modal::{damping_ratio, natural_frequency_hz};
+use model_dsl::numeric::StateSpace;
+use model_dsl::numeric::{damping_ratio, natural_frequency_hz};
 use nalgebra::{Complex, DMatrix};
 
 use super::modal::{eigenvector, modes};
@@ -137,7 +137,7 @@ pub struct ModalSide<'a> {
 fn side_modes(
     side: ModalSide,
     shared: &[String],
-) -> Result<(Vec<ModeSummary>, Vec<Shape>), model_dsl::NumericError> {
+) -> Result<(Vec<ModeSummary>, Vec<Shape>), model_dsl::numeric::NumericError> {
     let coords = side.coordinates;
     let all = modes(side.ss, coords, Some(side.mass))?;
     let a: DMatrix<Complex<f64>> = side.ss.a.map(|x| Complex::new(x, 0.0));
@@ -165,7 +165,7 @@ fn side_modes(
 pub fn compare(
     a: ModalSide,
     b: ModalSide,
-) -> Result<ModeComparison, (usize, model_dsl::NumericError)> {
+) -> Result<ModeComparison, (usize, model_dsl::numeric::NumericError)> {
     let shared: Vec<String> = b
         .coordinates
         .iter()

@@ -13,13 +13,13 @@ pub enum NumericError {
     /// The linear system has no state-space form (from `model-dsl`, which names the
     /// coordinates and states the error refers to).
     #[error("{0}")]
-    StateSpace(model_dsl::NumericError),
+    StateSpace(model_dsl::numeric::NumericError),
     /// `--sensitivities`: dλ/dp or the FRF derivatives cannot be computed.
     #[error("the sensitivities cannot be computed")]
-    Sensitivities(#[source] model_dsl::numeric::sensitivity::SensitivityError),
+    Sensitivities(#[source] model_dsl::numeric::SensitivityError),
     /// The eigenvalues of A cannot be computed (the iteration failed).
     #[error("the eigenvalues of A cannot be computed: check the model's parameters")]
-    Eigenvalues(#[source] model_dsl::NumericError),
+    Eigenvalues(#[source] model_dsl::numeric::NumericError),
     /// exp(A·h) overflowed.
     #[error("the matrix exponential of A·h is not finite{}", exponential_hint(*.norm_h))]
     ExponentialNotFinite {

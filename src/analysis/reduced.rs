@@ -94,7 +94,7 @@ pub enum ReductionError {
         frozen: Vec<String>,
         /// Why.
         #[source]
-        source: model_dsl::NumericError,
+        source: model_dsl::numeric::NumericError,
     },
     /// Its response overflowed.
     #[error("the response of the model with {} frozen is not finite in the {case} case", .frozen.join(", "))]
@@ -137,7 +137,7 @@ pub fn compare(
             frozen: frozen.to_vec(),
             source,
         })?;
-    let (max_re_reduced, _) = model_dsl::numeric::modal::stability(&eig);
+    let (max_re_reduced, _) = model_dsl::numeric::stability(&eig);
 
     let ss = &reduced.ss;
     // As the full model's: the modal recurrence above SMALL_MODEL_STATES, and the

@@ -1,7 +1,7 @@
 //! `analyze --sensitivities`: which parameters move the slowest mode, the mode each
 //! coordinate dominates, and each coordinate's FRF peak.
 //!
-//! Eigenvalues: dλ/dp from [`model_dsl::numeric::sensitivity`] (left and right eigenvectors and
+//! Eigenvalues: dλ/dp from [`model_dsl::numeric`] (left and right eigenvectors and
 //! ∂A/∂p from the symbolic derivatives of the entries), ranked by the normalized size
 //! |(p/|λ|)·dλ/dp|. "The slowest mode" is the one with the largest Re λ: it sets the decay
 //! rate max Re λ.
@@ -19,11 +19,12 @@
 //! dω*/dp = −(∂²|H|/∂ω∂p) / (∂²|H|/∂ω²); these two ω-derivatives are central differences
 //! in ω (step δ = 10⁻³ ω*) of the exact ∂|H|/∂p and of |H|.
 
-use model_dsl::numeric::parametric::ParametricSystem;
-use model_dsl::numeric::sensitivity::{
+use model_dsl::ParamValues;
+use model_dsl::numeric::ParametricSystem;
+use model_dsl::numeric::{LinearSystem, StateSpace};
+use model_dsl::numeric::{
     ParameterDerivatives, SensitivityError, StateSpaceDerivative, state_space_derivative,
 };
-use model_dsl::{LinearSystem, ParamValues, StateSpace};
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::{Results, System};

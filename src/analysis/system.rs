@@ -15,20 +15,20 @@ use std::path::{Path, PathBuf};
 
 use model_dsl::matrices::{MATRICES, Space};
 use model_dsl::number_style::Style;
+use model_dsl::numeric::{LinearSystem, StateSpace};
 use model_dsl::output::{DeriveJson, DeriveJsonError, ModelDeclarations};
-use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::DMatrix;
 use thiserror::Error;
 
 use super::numeric_error::NumericError;
 use crate::Loaded;
 
-pub use model_dsl::model::InputKind;
+pub use model_dsl::InputKind;
 
 /// What the analysis works on: a numeric linear model in state-space form, with the
 /// names and units of its coordinates and inputs, each input's kind, and (when known) the
 /// second-order matrices and the parameter values it was evaluated at. (Not the
-/// symbolic `model_dsl::model::Model`, nor the generated code's `Model`.)
+/// symbolic `model_dsl::Model`, nor the generated code's `Model`.)
 #[derive(Clone, Debug)]
 pub struct System {
     /// The model's name.
@@ -50,13 +50,13 @@ pub struct System {
     /// Notes for the report on how the system was obtained (assumptions, overrides).
     pub notes: Vec<String>,
     /// The static equilibrium it is linearized at (`--equilibrium`); `None` at q = 0.
-    pub operating_point: Option<model_dsl::derivation::OperatingPoint>,
+    pub operating_point: Option<model_dsl::OperatingPoint>,
     /// The symbolic form it was evaluated from (a `.sdm` model), at the same operating
     /// point: what the sensitivities differentiate.
     pub symbolic: Option<std::sync::Arc<Symbolic>>,
     /// Linearized at q = 0, which is not a static equilibrium, with matrices that depend
     /// on q (`.sdm` models only; the report's header says so).
-    pub unbalanced: Option<model_dsl::numeric::unbalanced::Unbalanced>,
+    pub unbalanced: Option<model_dsl::numeric::Unbalanced>,
 }
 
 /// A [`System`]'s symbolic form: the parametric system (with its operating point) and
@@ -64,7 +64,7 @@ pub struct System {
 #[derive(Clone, Debug)]
 pub struct Symbolic {
     /// The symbolic matrices and the operating point.
-    pub system: model_dsl::numeric::parametric::ParametricSystem,
+    pub system: model_dsl::numeric::ParametricSystem,
     /// The values from the parameter file (without q*).
     pub values: model_dsl::ParamValues,
 }
@@ -167,7 +167,7 @@ pub enum SystemError {
     Freeze(#[from] model_dsl::reduce::FreezeError),
     /// `--equilibrium` found no rest position.
     #[error(transparent)]
-    Equilibrium(#[from] model_dsl::numeric::equilibrium::EquilibriumError),
+    Equilibrium(#[from] model_dsl::numeric::EquilibriumError),
     /// `--equilibrium` with a derived JSON file.
     #[error("--equilibrium needs a `.sdm` model: a derived JSON file has numeric matrices only")]
     EquilibriumNeedsSdm,
@@ -340,8 +340,8 @@ pub fn from_loaded(loaded: &Loaded, params: Option<&Path>) -> Result<System, Sys
         .inputs
         .iter()
         .map(|i| match i.kind {
-            model_dsl::model::InputKind::Displacement => InputKind::Displacement,
-            model_dsl::model::InputKind::Force => InputKind::Force,
+            model_dsl::InputKind::Displacement => InputKind::Displacement,
+            model_dsl::InputKind::Force => InputKind::Force,
         })
         .collect();
     let all = der.param_values(values)?;

@@ -4,7 +4,7 @@
 //! Unknowns x_j = ln p_j (so every p_j stays positive; a step is projected back into
 //! [ln min_j, ln max_j]). Residuals r_k = (y_k(p) − t_k)/s_k with s_k = max(|t_k|, 1e-12).
 //! The Jacobian is exact to first order: ∂y_k/∂x_j = p_j ∂y_k/∂p_j, with ∂y/∂p from dλ/dp
-//! ([`model_dsl::numeric::sensitivity`]):
+//! ([`model_dsl::numeric`]):
 //!
 //! ```text
 //! max Re λ:        ∂/∂p = Re dλ/dp                     (λ the eigenvalue with largest Re)
@@ -39,8 +39,8 @@ pub mod targets;
 use std::path::PathBuf;
 
 use model_dsl::ParamValues;
-use model_dsl::numeric::parametric::ParametricSystem;
-use model_dsl::numeric::sensitivity::{ParameterDerivatives, SensitivityError};
+use model_dsl::numeric::ParametricSystem;
+use model_dsl::numeric::{ParameterDerivatives, SensitivityError};
 use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
@@ -74,7 +74,7 @@ pub enum EvaluationError {
     Analysis(#[from] AnalysisError),
     /// The static equilibrium q* at these values (`--equilibrium`).
     #[error("the static equilibrium at these parameter values")]
-    Equilibrium(#[from] model_dsl::numeric::equilibrium::NewtonError),
+    Equilibrium(#[from] model_dsl::numeric::NewtonError),
     /// jωI − A is singular on an FRF-peak target's grid.
     #[error("the FRF of `{0}` is singular on its grid")]
     FrfSingular(String),
@@ -102,7 +102,7 @@ pub enum CalibrateError {
     Start(#[source] EvaluationError),
     /// No static equilibrium at the starting values (`--equilibrium`).
     #[error(transparent)]
-    Equilibrium(#[from] model_dsl::numeric::equilibrium::EquilibriumError),
+    Equilibrium(#[from] model_dsl::numeric::EquilibriumError),
     /// A claim-margin target without a study file.
     #[error(
         "a claim_margin target needs a study file (--study, or STEM.study.toml beside the model)"
@@ -387,7 +387,7 @@ fn find_claim<'p>(plan: &'p Plan, name: &str) -> Option<&'p ClaimSpec> {
 /// An eigenvalue target's value and ∂/∂ln p (the mode as the module docs say).
 fn eigen_row(
     q: &Quantity,
-    s: &model_dsl::numeric::sensitivity::Sensitivities,
+    s: &model_dsl::numeric::Sensitivities,
     modes: &[crate::analysis::modal::Mode],
     coordinates: &[String],
 ) -> Row {
@@ -423,8 +423,8 @@ fn eigen_row(
 /// An FRF-peak target's peak frequency [Hz] and ∂/∂ln p (module docs).
 fn frf_peak_row(
     q: &Quantity,
-    ss: &model_dsl::StateSpace,
-    dss: &[model_dsl::numeric::sensitivity::StateSpaceDerivative],
+    ss: &model_dsl::numeric::StateSpace,
+    dss: &[model_dsl::numeric::StateSpaceDerivative],
     inputs: &[String],
     values: &[f64],
 ) -> Result<Row, EvaluationError> {

@@ -15,7 +15,7 @@ pub enum CliError {
     Freeze(#[from] model_dsl::reduce::FreezeError),
     /// `--equilibrium` found no rest position.
     #[error(transparent)]
-    Equilibrium(#[from] model_dsl::numeric::equilibrium::EquilibriumError),
+    Equilibrium(#[from] model_dsl::numeric::EquilibriumError),
     /// `symdyn diff` failed (exit code 2, as the `diff` tool's).
     #[error(transparent)]
     Diff(#[from] symdyn::diff::DiffError),

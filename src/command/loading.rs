@@ -43,7 +43,7 @@ impl OperatingPoint {
 
 /// Prints on stderr the warning that the model is linearized at q = 0, which is not a
 /// static equilibrium, when its matrices depend on q
-/// ([`model_dsl::numeric::unbalanced`]).
+/// ([`model_dsl::numeric`]).
 pub fn warn_unbalanced(loaded: &Loaded) {
     if let Some(w) = loaded.derivation.unbalanced_warning(&loaded.values) {
         eprintln!("{}", w.render(loaded.derivation.file.as_deref()));

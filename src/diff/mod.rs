@@ -22,8 +22,9 @@ pub mod revision;
 use std::collections::BTreeMap;
 
 use model_dsl::matrices::{MATRICES, MatrixSpec, Space};
+use model_dsl::numeric::{LinearSystem, StateSpace};
 use model_dsl::output::display;
-use model_dsl::{Derivation, LinearSystem, ParamValues, StateSpace};
+use model_dsl::{Derivation, ParamValues};
 
 use crate::Loaded;
 use crate::analysis::mode_match::{self, ModalSide};
@@ -49,7 +50,7 @@ pub enum DiffError {
         model: String,
         /// Why.
         #[source]
-        source: model_dsl::NumericError,
+        source: model_dsl::numeric::NumericError,
     },
 }
 
@@ -203,19 +204,19 @@ pub fn compare(
     let a = Side::new(old)?;
     let b = Side::new(new)?;
     let (ma, mb) = (&a.der.model, &b.der.model);
-    let coords = |m: &model_dsl::model::Model| {
+    let coords = |m: &model_dsl::Model| {
         m.coords
             .iter()
             .map(|c| declared(&c.name, &c.unit, &c.doc, "", None))
             .collect::<Vec<_>>()
     };
-    let inputs = |m: &model_dsl::model::Model| {
+    let inputs = |m: &model_dsl::Model| {
         m.inputs
             .iter()
             .map(|u| declared(&u.name, &u.unit, &u.doc, u.kind.name(), None))
             .collect::<Vec<_>>()
     };
-    let params = |m: &model_dsl::model::Model, values: &model_dsl::ParamValues| {
+    let params = |m: &model_dsl::Model, values: &model_dsl::ParamValues| {
         m.params
             .iter()
             .map(|p| declared(&p.name, &p.unit, &p.doc, "", values.get(&p.name).copied()))

@@ -10,8 +10,8 @@
 
 use crate::analysis::sim::Discretization;
 use model_dsl::Derivation;
-use model_dsl::StateSpace;
 use model_dsl::matrices::ExprMatrix;
+use model_dsl::numeric::StateSpace;
 
 /// A boolean pattern, row-major.
 #[derive(Clone, Debug, PartialEq, Eq)]

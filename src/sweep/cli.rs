@@ -73,7 +73,7 @@ pub enum SweepError {
     Spec(#[from] SpecError),
     /// No static equilibrium at the defaults (`--equilibrium`).
     #[error(transparent)]
-    Equilibrium(#[from] model_dsl::numeric::equilibrium::EquilibriumError),
+    Equilibrium(#[from] model_dsl::numeric::EquilibriumError),
     /// The output directory.
     #[error(transparent)]
     Out(#[from] OutputError),

@@ -15,7 +15,7 @@
 //! those and refuses such a file by name.
 
 use model_dsl::numeric::LinearSystem;
-use model_dsl::numeric::parametric::{EvaluationError, ParametricSystem};
+use model_dsl::numeric::{EvaluationError, ParametricSystem};
 use nalgebra::DMatrix;
 use serde_json::{Value, json};
 

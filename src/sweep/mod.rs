@@ -31,11 +31,11 @@ pub mod time_domain;
 use std::collections::BTreeMap;
 
 use model_dsl::ParamValues;
-use model_dsl::numeric::parametric::ParametricSystem;
+use model_dsl::numeric::ParametricSystem;
 use nalgebra::DVector;
 use rayon::prelude::*;
 
-use model_dsl::numeric::parametric::EvaluationError;
+use model_dsl::numeric::EvaluationError;
 use thiserror::Error;
 
 use crate::analysis::frf;
@@ -235,7 +235,7 @@ pub enum SampleError {
     Matrices(#[from] EvaluationError),
     /// The state-space form or the eigenvalues cannot be computed.
     #[error("{0}")]
-    Numeric(#[from] model_dsl::NumericError),
+    Numeric(#[from] model_dsl::numeric::NumericError),
     /// jωI − A is singular at a frequency of the FRF grid.
     #[error("jωI − A is singular on the FRF grid")]
     FrfSingular,
@@ -244,7 +244,7 @@ pub enum SampleError {
     TimeDomain(#[from] time_domain::ResponseNotFinite),
     /// No static equilibrium at the sample's values (`--equilibrium`).
     #[error("{0}")]
-    Equilibrium(#[from] model_dsl::numeric::equilibrium::NewtonError),
+    Equilibrium(#[from] model_dsl::numeric::NewtonError),
 }
 
 /// The metrics of one sample (module docs), or why it has none.
@@ -257,14 +257,14 @@ pub fn evaluate(
     let sys = ps.linear_system(&ps.operating_values(values)?)?;
     let ss = sys.state_space()?;
     let eig = ss.eigenvalues()?;
-    let (max_re, _) = model_dsl::numeric::modal::stability(&eig);
+    let (max_re, _) = model_dsl::numeric::stability(&eig);
     let nonzero = eig.iter().filter(|l| l.norm() > 0.0);
     let min_zeta = nonzero
         .clone()
-        .filter_map(|l| model_dsl::numeric::modal::damping_ratio(*l))
+        .filter_map(|l| model_dsl::numeric::damping_ratio(*l))
         .fold(f64::INFINITY, f64::min);
     let f1_hz = nonzero
-        .map(|l| model_dsl::numeric::modal::natural_frequency_hz(*l))
+        .map(|l| model_dsl::numeric::natural_frequency_hz(*l))
         .fold(f64::INFINITY, f64::min);
     let mut peaks = Vec::new();
     if !plan.outputs.is_empty() {

@@ -15,7 +15,7 @@
 
 use std::path::{Path, PathBuf};
 
-use model_dsl::StateSpace;
+use model_dsl::numeric::StateSpace;
 use nalgebra::DVector;
 use thiserror::Error;
 

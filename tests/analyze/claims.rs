@@ -3,8 +3,8 @@
 //! both holding and not; located errors for bad claims; the planter's ten verdicts.
 
 use crate::support::analyze::*;
-use model_dsl::LinearSystem;
-use model_dsl::model::InputKind;
+use model_dsl::InputKind;
+use model_dsl::numeric::LinearSystem;
 use nalgebra::{DMatrix, DVector};
 use symdyn::analysis::claim_verdicts::Claim;
 use symdyn::analysis::study::{self, Plan};

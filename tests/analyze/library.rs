@@ -3,7 +3,7 @@
 //! input rates.
 
 use crate::support::analyze::*;
-use model_dsl::LinearSystem;
+use model_dsl::numeric::LinearSystem;
 use nalgebra::{Complex, DMatrix, DVector};
 use symdyn::analysis::excitation::{self, CaseKind, RandomProfile, iso_band_power};
 use symdyn::analysis::rng::Rng;

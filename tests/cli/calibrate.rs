@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use model_dsl::{ParamFile, ParamValues, derive_file};
+use model_dsl::numeric::ParamFile;
+use model_dsl::{ParamValues, derive_file};
 use symdyn::calibrate::{calibrate, targets::read_targets};
 
 fn symdyn(args: &[&str]) -> std::process::Output {
@@ -127,7 +128,7 @@ fn the_paper_parameter_file_reaches_the_papers_max_re() {
         .unwrap()
         .state_space()
         .unwrap();
-    let (max_re, _) = model_dsl::numeric::modal::stability(&ss.eigenvalues().unwrap());
+    let (max_re, _) = model_dsl::numeric::stability(&ss.eigenvalues().unwrap());
     assert_eq!(format!("{max_re:.4}"), "-2.8782");
     let table1 = [
         "m1", "m2", "mt", "Ix1", "Iy1", "Ix2", "Iy2", "Iz3", "h1", "h2", "l1", "l2",

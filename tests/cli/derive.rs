@@ -2,7 +2,7 @@
 //! --format json` writes is what `symdyn analyze` reads, and the analysis of the JSON is
 //! the analysis of the model file.
 
-use model_dsl::model::InputKind;
+use model_dsl::InputKind;
 use model_dsl::output::DeriveJson;
 use serde_json::Value;
 use std::path::{Path, PathBuf};

@@ -8,7 +8,7 @@ use model_dsl::ParamValues;
 use symdyn::sweep::spec::{Spec, read_spec};
 use symdyn::sweep::{SweepPlan as Plan, evaluate, run, samples};
 
-fn oscillator() -> model_dsl::numeric::parametric::ParametricSystem {
+fn oscillator() -> model_dsl::numeric::ParametricSystem {
     model_dsl::derive_file(Path::new("tests/fixtures/sweep_oscillator.sdm"))
         .unwrap()
         .parametric()

@@ -12,7 +12,7 @@
 //! and the same with a rigid-body mode (K singular, λ = 0 twice: A is defective) and
 //! overdamped modes. A non-proportional C keeps the general path.
 
-use model_dsl::LinearSystem;
+use model_dsl::numeric::LinearSystem;
 use nalgebra::{DMatrix, DVector};
 use symdyn::analysis::InputKind;
 use symdyn::analysis::System;

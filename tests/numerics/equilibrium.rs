@@ -6,7 +6,7 @@
 use crate::support::cli::symdyn;
 use std::path::Path;
 
-use model_dsl::numeric::equilibrium::{EquilibriumError, NewtonError};
+use model_dsl::numeric::{EquilibriumError, NewtonError};
 use model_dsl::{Derivation, ParamValues, Symbol, derive_file, derive_source};
 
 const PLANTER: &str = "models/shallot_planter.sdm";

@@ -3,7 +3,8 @@
 //! replaced): the planter, the quarter car and chains of 10 and 30 masses, to 1e-10
 //! relative, over a grid that crosses every resonance.
 
-use model_dsl::{Derivation, ParamValues, StateSpace, canned};
+use model_dsl::numeric::StateSpace;
+use model_dsl::{Derivation, ParamValues, canned};
 use nalgebra::{Complex, DVector};
 use symdyn::analysis::frf;
 
@@ -152,7 +153,7 @@ fn refined_peaks_match_a_search_per_output() {
 #[test]
 fn a_chain_above_nalgebra_up_to_matches_the_dense_solve() {
     let ss = chain(101);
-    assert!(ss.a.nrows() > model_dsl::numeric::eigen::NALGEBRA_UP_TO);
+    assert!(ss.a.nrows() > model_dsl::numeric::NALGEBRA_UP_TO);
     let freqs = frf::log_space(0.01, 20.0, 40);
     let worst = worst_relative_difference(&ss, &all_inputs(&ss), &freqs);
     assert!(worst < 1e-10, "relative difference {worst:e}");

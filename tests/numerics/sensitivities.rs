@@ -3,21 +3,18 @@
 //! (λ(p + h) − λ(p − h)) / 2h agree to 1e-6 relative.
 
 use crate::support::cli::symdyn;
-use model_dsl::numeric::sensitivity::state_space_derivative;
+use model_dsl::numeric::state_space_derivative;
 use model_dsl::{Derivation, ParamValues, derive_file};
 use nalgebra::Complex;
 use std::path::Path;
 
-fn planter() -> model_dsl::numeric::parametric::ParametricSystem {
+fn planter() -> model_dsl::numeric::ParametricSystem {
     derive_file(Path::new("models/shallot_planter.sdm"))
         .unwrap()
         .parametric()
 }
 
-fn eigenvalues(
-    ps: &model_dsl::numeric::parametric::ParametricSystem,
-    v: &ParamValues,
-) -> Vec<Complex<f64>> {
+fn eigenvalues(ps: &model_dsl::numeric::ParametricSystem, v: &ParamValues) -> Vec<Complex<f64>> {
     let sys = ps.linear_system(v).unwrap();
     sys.state_space().unwrap().eigenvalues().unwrap()
 }
@@ -128,7 +125,7 @@ fn frf_peak_derivatives_match_central_differences_of_the_peak() {
     for i in 0..4 {
         w[i] = 1.0;
     }
-    let peak = |ss: &model_dsl::StateSpace| {
+    let peak = |ss: &model_dsl::numeric::StateSpace| {
         let mag = |f: f64| response(ss, &w, &[f]).unwrap()[(0, j)].norm();
         let (mut a, mut b) = (1.0, 2.5);
         let r = (5f64.sqrt() - 1.0) / 2.0;
@@ -288,7 +285,7 @@ fn re_solved(der: &Derivation, freeze: &[String], p: &str, x: f64) -> Vec<Comple
 /// dλ/dp at q* against central differences of re-solved equilibria, Richardson-extrapolated
 /// (h = 1e-3·p and h/2: truncation O(h⁴) ≈ 1e-12 relative), to 1e-7 of
 /// max(|dλ/dp|, |λ|/p) (the scale on which a parameter moves λ). Returns the symbolic ones.
-fn check_total(path: &str, freeze: &[&str]) -> model_dsl::numeric::sensitivity::Sensitivities {
+fn check_total(path: &str, freeze: &[&str]) -> model_dsl::numeric::Sensitivities {
     let der = derive_file(Path::new(path)).unwrap();
     let freeze: Vec<String> = freeze.iter().map(|s| s.to_string()).collect();
     let (eq, point) = der.at_equilibrium(&ParamValues::new()).unwrap();
@@ -330,7 +327,7 @@ fn check_total(path: &str, freeze: &[&str]) -> model_dsl::numeric::sensitivity::
 }
 
 /// The derivative of the mode nearest `hz` (Im λ > 0) with respect to `p`.
-fn of_mode(s: &model_dsl::numeric::sensitivity::Sensitivities, hz: f64, p: &str) -> Complex<f64> {
+fn of_mode(s: &model_dsl::numeric::Sensitivities, hz: f64, p: &str) -> Complex<f64> {
     let i = (0..s.eigenvalues.len())
         .filter(|&i| s.eigenvalues[i].im > 0.0)
         .min_by(|&a, &b| {

@@ -104,7 +104,7 @@ fn the_propagator_is_dense_up_to_its_limit_and_modal_above() {
 #[test]
 fn a_defective_matrix_is_refused() {
     // ẍ = u: the double eigenvalue 0 has one eigenvector, so no modal basis exists.
-    let ss = model_dsl::StateSpace {
+    let ss = model_dsl::numeric::StateSpace {
         states: vec!["x".into(), "dot(x)".into()],
         inputs: vec!["u".into()],
         a: nalgebra::DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),

@@ -4,8 +4,8 @@
 
 #![allow(dead_code)]
 
-use model_dsl::LinearSystem;
-use model_dsl::model::InputKind;
+use model_dsl::InputKind;
+use model_dsl::numeric::LinearSystem;
 use model_dsl::output::{Declared, DeclaredInput, DeriveJson, ModelDeclarations};
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;

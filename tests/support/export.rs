@@ -25,13 +25,13 @@ pub fn write_export(dir: &Path, model: &str, format: Format, ext: &str) -> PathB
 }
 
 /// symdyn's state space at `overrides`.
-pub fn state_space(model: &str, overrides: &ParamValues) -> model_dsl::StateSpace {
+pub fn state_space(model: &str, overrides: &ParamValues) -> model_dsl::numeric::StateSpace {
     let sys = derivation(model).linear_system(overrides).unwrap();
     sys.state_space().unwrap()
 }
 
 /// `|H(jω)|` for every output i and input j: H = C (jωI − A)⁻¹ B + D.
-pub fn frf_magnitudes(ss: &model_dsl::StateSpace, w: f64) -> DMatrix<f64> {
+pub fn frf_magnitudes(ss: &model_dsl::numeric::StateSpace, w: f64) -> DMatrix<f64> {
     let c = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
     let n = ss.a.nrows();
     let lhs = DMatrix::from_diagonal_element(n, n, Complex::new(0.0, w)) - c(&ss.a);

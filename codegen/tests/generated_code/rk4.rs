@@ -14,7 +14,7 @@ fn amplitudes() -> [f64; N_INPUTS] {
 
 const OMEGA: f64 = 2.0 * std::f64::consts::PI * 1.7; // 1.7 Hz, near the pitch modes
 
-fn runtime_state_space() -> model_dsl::StateSpace {
+fn runtime_state_space() -> model_dsl::numeric::StateSpace {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     let der = model_dsl::derive_file(std::path::Path::new(&format!(
         "{root}/models/shallot_planter.sdm"

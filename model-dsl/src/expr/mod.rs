@@ -30,7 +30,7 @@ pub(crate) mod rules;
 mod simplify;
 
 pub use eval::EvalError;
-pub use num::Num;
+pub(crate) use num::Num;
 pub(crate) use simplify::{Budget, TooLarge};
 
 use smallvec::SmallVec;
@@ -265,7 +265,7 @@ impl Expr {
     }
 
     /// Whether this is the number 0 (exact or float).
-    pub fn is_zero(&self) -> bool {
+    pub(crate) fn is_zero(&self) -> bool {
         self.as_num().is_some_and(Num::is_zero)
     }
 

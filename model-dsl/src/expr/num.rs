@@ -21,11 +21,11 @@ use std::fmt;
 /// read it with `Num::as_rational` or `Num::as_float`.
 ///
 /// ```compile_fail
-/// // The variants are not reachable: a non-reduced `2/4` cannot be built.
-/// let half = model_dsl::expr::Num::Rat(2, 4);
+/// // Neither the type nor its variants are reachable: a non-reduced `2/4` cannot be built.
+/// let half = model_dsl::Num::Rat(2, 4);
 /// ```
 #[derive(Clone, Copy)]
-pub struct Num(Repr);
+pub(crate) struct Num(Repr);
 
 /// The two kinds of number; only this module constructs them.
 #[derive(Clone, Copy, Debug)]

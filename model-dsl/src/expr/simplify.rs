@@ -130,7 +130,7 @@ impl Expr {
     /// atoms with expanded insides. Equal polynomials over these atoms expand to equal trees.
     ///
     /// Unbounded: for expressions the user wrote, use `Expr::try_expand`.
-    pub fn expand(&self) -> Expr {
+    pub(crate) fn expand(&self) -> Expr {
         let mut unlimited = Budget::new(u64::MAX);
         self.try_expand(&mut unlimited)
             .expect("an unlimited budget is never exhausted")

@@ -155,7 +155,7 @@ pub struct StatedTerm {
 }
 
 /// A lowered symbolic model: declarations in model order and the energies (the
-/// guarantees are in the [module docs](self)).
+/// guarantees are in the `model` module's docs).
 #[derive(Clone, Debug)]
 pub struct Model {
     /// `model NAME;`, or `model` if the file does not name it.

@@ -309,7 +309,7 @@ pub(crate) fn decomposition(a: &DMatrix<f64>) -> Result<EigenDecomposition, Nume
 
 /// The orthogonal reduction of the square matrix `a` (at least 2 × 2) to upper Hessenberg
 /// form, a = Q H Qᵀ, by faer's blocked Householder reduction (the first step of
-/// [`StateSpace::eigen_decomposition`](crate::StateSpace::eigen_decomposition)): returns
+/// [`StateSpace::eigen_decomposition`](crate::numeric::StateSpace::eigen_decomposition)): returns
 /// (Q, H), H with exact zeros below the subdiagonal. Parallel with faer's fixed task
 /// count, so the same bytes on every machine.
 pub fn hessenberg(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {

@@ -11,7 +11,7 @@
 //! ```
 //!
 //! with α = 1, halved (down to 2⁻³⁰) until ‖G‖∞ decreases. It starts at q = 0 and
-//! converges when ‖G(q)‖∞ ≤ [`TOLERANCE`]·‖G(0)‖∞ (the static load at the operating point
+//! converges when ‖G(q)‖∞ ≤ [`EQUILIBRIUM_TOLERANCE`]·‖G(0)‖∞ (the static load at the operating point
 //! sets the scale). Then it goes on to the rounding floor: one more full step, and further
 //! full steps while the correction shrinks (‖Δq_{k+1}‖∞ < ‖Δq_k‖∞); it stops at the first
 //! correction that does not (not taken), or that is exactly 0. At most
@@ -36,7 +36,7 @@ use crate::numeric::parametric::{EvaluationError, ParametricSystem};
 use nalgebra::{DMatrix, DVector};
 
 /// The relative residual at which Newton's method stops (module docs).
-pub const TOLERANCE: f64 = 1e-10;
+pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-10;
 /// The most Newton steps taken.
 pub(crate) const MAX_ITERATIONS: usize = 50;
 
@@ -316,7 +316,7 @@ impl Statics<'_> {
             .eval(values, &DVector::zeros(n))
             .map_err(NewtonError::Evaluation)?;
         let g0 = norm(&g_zero);
-        let tol = TOLERANCE * g0;
+        let tol = EQUILIBRIUM_TOLERANCE * g0;
         let mut q = start;
         let (mut g, mut k) = self.eval(values, &q).map_err(NewtonError::Evaluation)?;
         // ‖Δq‖∞ of the last step taken once the tolerance was met.

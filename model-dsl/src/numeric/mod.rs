@@ -29,24 +29,36 @@
 //! With E2 = 0 the numbers are those of the first construction bit for bit (P is not
 //! formed).
 
-pub mod eigen;
-pub mod equilibrium;
+pub(crate) mod eigen;
+pub(crate) mod equilibrium;
 mod mass;
-pub mod modal;
-pub mod parametric;
-pub mod params;
-pub mod sensitivity;
-pub mod sparse;
-pub mod unbalanced;
+pub(crate) mod modal;
+pub(crate) mod parametric;
+pub(crate) mod params;
+pub(crate) mod sensitivity;
+pub(crate) mod sparse;
+mod unbalanced;
+
+// The numeric layer's surface, each item by one path: `numeric::X`.
+pub use eigen::{EigenDecomposition, NALGEBRA_UP_TO, hessenberg, sort_eigenvalues};
+pub use equilibrium::{EQUILIBRIUM_TOLERANCE, EquilibriumError, NewtonError};
+pub use modal::{Stability, damped_frequency_hz, damping_ratio, natural_frequency_hz, stability};
+pub use parametric::{EvaluationError, ParametricSystem};
+pub use params::ParamFile;
+pub use sensitivity::{
+    EigenSensitivity, ParameterDerivatives, Sensitivities, SensitivityError, StateSpaceDerivative,
+    SystemDerivative, inverse_iteration, state_space_derivative,
+};
+pub use sparse::SparseMatrix;
+pub use unbalanced::Unbalanced;
 
 use crate::matrices::MatrixKind;
-use crate::numeric::eigen::EigenDecomposition;
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
 
 /// Numeric matrices of a linearized model, rows in coordinate order, columns in
 /// coordinate or input order. `Mat` is how a matrix is stored: dense (the default, what
-/// the analysis computes with) or by its entries ([`SparseMatrix`](crate::numeric::sparse::SparseMatrix),
-/// what `derive` and `check` use, [`crate::numeric::sparse`]).
+/// the analysis computes with) or by its entries ([`SparseMatrix`], what `derive` and
+/// `check` use).
 #[derive(Clone, Debug)]
 pub struct LinearSystem<Mat = DMatrix<f64>> {
     /// Coordinate names q, in row order.
@@ -349,15 +361,14 @@ impl MassFactor {
 }
 
 impl StateSpace {
-    /// Eigenvalues of A in the order of [`sort_eigenvalues`](eigen::sort_eigenvalues), computed with faer
-    /// ([`crate::numeric::eigen`]); an iteration that does not converge (or a non-finite A) is an
+    /// Eigenvalues of A in the order of [`sort_eigenvalues`], computed with faer; an iteration that does not converge (or a non-finite A) is an
     /// error, never a hang and never NaN.
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, NumericError> {
         crate::numeric::eigen::eigenvalues(&self.a)
     }
 
     /// Eigenvalues of A (as `StateSpace::eigenvalues`, same order) with a right
-    /// eigenvector each, normalized as [`crate::numeric::eigen`] says.
+    /// eigenvector each, normalized as [`EigenDecomposition`] says.
     pub fn eigen_decomposition(&self) -> Result<EigenDecomposition, NumericError> {
         crate::numeric::eigen::decomposition(&self.a)
     }

@@ -32,7 +32,7 @@ pub struct ParametricSystem {
     pub lin: Linearization,
     /// Where it is linearized, when not at q = 0 (the derivation's): with it, q* follows
     /// the parameters ([`ParametricSystem::operating_values`]) and the sensitivities are
-    /// total derivatives ([`crate::numeric::sensitivity`]).
+    /// total derivatives ([`Sensitivities`](crate::numeric::Sensitivities)).
     pub operating_point: Option<crate::derivation::OperatingPoint>,
 }
 
@@ -190,7 +190,7 @@ impl Derivation {
         }
     }
 
-    /// The `Send + Sync` form for parameter sweeps ([`crate::numeric::parametric`]): the matrices,
+    /// The `Send + Sync` form for parameter sweeps ([`ParametricSystem`](crate::numeric::ParametricSystem)): the matrices,
     /// the names and the defaults, without the source positions.
     pub fn parametric(&self) -> ParametricSystem {
         ParametricSystem {

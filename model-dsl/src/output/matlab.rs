@@ -167,7 +167,7 @@ fn parameters(report: &Report, vars: &BTreeMap<String, String>, out: &mut String
 }
 
 /// The script's Newton's method (the same steps as symdyn's,
-/// `model_dsl::numeric::equilibrium`), on `equilibrium.load(q{:})` and
+/// `model_dsl::numeric`'s equilibrium), on `equilibrium.load(q{:})` and
 /// `equilibrium.stiffness(q{:})`; `{n}` is the number of coordinates.
 const NEWTON: &str = "\
 equilibrium.q = zeros({n}, 1);

@@ -68,7 +68,7 @@ pub(crate) struct Report<'a> {
 /// What the printers add to the derivation on request.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RenderOptions {
-    /// Eigenvalue sensitivities ([`crate::numeric::sensitivity`]): the JSON key `sensitivities`, and
+    /// Eigenvalue sensitivities ([`Sensitivities`](crate::numeric::Sensitivities)): the JSON key `sensitivities`, and
     /// per mode the parameters with the largest normalized sensitivity in text and
     /// Markdown. They need the eigenvalues: with them, [`Eigenvalues::Auto`] computes
     /// the eigenvalues at any size.

@@ -280,7 +280,7 @@ fn equilibrium_items(
 }
 
 /// Newton's method of [`EQUILIBRIUM_DOC`] in NumPy: the same steps as symdyn's
-/// (`model_dsl::numeric::equilibrium`).
+/// (`model_dsl::numeric`'s equilibrium).
 const NEWTON: &str = r#"
 
 def _equilibrium(p):

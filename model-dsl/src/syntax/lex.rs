@@ -7,7 +7,7 @@ use std::str::FromStr;
 
 /// Lexes a model's text with `proc_macro2`'s lexer (spans carry line and column), its
 /// identifiers in NFC (`normalize_idents`).
-pub fn lex(text: &str) -> Result<TokenStream, Error> {
+pub(crate) fn lex(text: &str) -> Result<TokenStream, Error> {
     // Too deep nesting is refused before lexing: memory stays proportional to the text.
     if let Some(at) = super::deep_delimiters(text) {
         return Err(Error::single(Diagnostic::error(

@@ -16,7 +16,7 @@ pub(crate) mod ast;
 mod lex;
 mod parse;
 
-pub use lex::lex;
+pub(crate) use lex::lex;
 pub(crate) use lex::{lex_stripped, normalize_idents};
 pub(crate) use parse::MAX_DEPTH;
 pub(crate) use parse::{check_group_depth, deep_delimiters, parse_expr};

@@ -13,8 +13,9 @@
 //! y = C (jωI − A)⁻¹ B + D + jω D1 (D1 the feedthrough of u̇).
 
 use model_dsl::matrices::MatrixKind;
+use model_dsl::numeric::StateSpace;
 use model_dsl::output::{DeriveJson, Format, render};
-use model_dsl::{Derivation, ParamValues, StateSpace, derive_file, derive_source};
+use model_dsl::{Derivation, ParamValues, derive_file, derive_source};
 use nalgebra::{Complex, DMatrix};
 use std::path::Path;
 
@@ -223,7 +224,7 @@ fn a_kinetic_energy_not_quadratic_in_the_input_rate_is_refused() {
 /// parameter of the pendulum (l enters M, K, G and E2), to 1e-6.
 #[test]
 fn state_space_derivatives_hold_e2() {
-    use model_dsl::numeric::sensitivity::state_space_derivative;
+    use model_dsl::numeric::state_space_derivative;
     let der = fixture("pendulum_cart");
     let ps = der.parametric();
     assert!(ps.sensitivities(&ParamValues::new()).is_ok());

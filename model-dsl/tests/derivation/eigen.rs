@@ -3,8 +3,9 @@
 //! and 50 masses both give the same spectrum to 1e-10 relative, matched as sets, and faer's
 //! eigenvectors satisfy A v = λ v.
 
-use model_dsl::numeric::eigen::sort_eigenvalues;
-use model_dsl::{Derivation, ParamValues, StateSpace, canned, derive_file};
+use model_dsl::numeric::StateSpace;
+use model_dsl::numeric::sort_eigenvalues;
+use model_dsl::{Derivation, ParamValues, canned, derive_file};
 use nalgebra::{Complex, DMatrix};
 use std::path::Path;
 

@@ -8,5 +8,4 @@ mod chain;
 mod base_motion;
 mod eigen;
 mod modal;
-mod planter_entries;
 mod sparse;

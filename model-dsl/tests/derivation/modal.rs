@@ -2,7 +2,7 @@
 //! whose eigenvalues come out of the iteration with Re λ of either sign at rounding level,
 //! is not called asymptotically stable by `derive` and is marginal for the analysis.
 
-use model_dsl::numeric::modal::{Stability, stability};
+use model_dsl::numeric::{Stability, stability};
 use model_dsl::output::{Format, render};
 use model_dsl::{Derivation, ParamValues, canned};
 

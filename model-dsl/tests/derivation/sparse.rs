@@ -1,4 +1,4 @@
-//! The state space by entries (`model_dsl::numeric::sparse`, what `derive` prints) against the dense
+//! The state space by entries (`model_dsl::numeric`, what `derive` prints) against the dense
 //! one (`LinearSystem::state_space`, what `analyze` computes with): every entry of M, C, K,
 //! E0, E1, G and of A, B, C, D, bit for bit. The chains of 50 and 150 masses take the
 //! dense path below 100 coordinates and the blocked sparse solves above it; the coupled
@@ -6,8 +6,9 @@
 //! (so C M⁻¹E1 takes the blocked matrix product of more than 5 columns).
 
 use crate::chain::chain_text;
-use model_dsl::numeric::sparse::SparseMatrix;
-use model_dsl::{LinearSystem, NumericError, ParamValues, StateSpace, derive_source};
+use model_dsl::numeric::SparseMatrix;
+use model_dsl::numeric::{LinearSystem, NumericError, StateSpace};
+use model_dsl::{ParamValues, derive_source};
 use nalgebra::DMatrix;
 
 /// `n` masses on springs and dampers in a chain, all riding on one carrier of mass `M0`

@@ -3,9 +3,9 @@
 //! whose static load G at q = 0 is not zero and whose matrices depend on q is warned
 //! (`Derivation::unbalanced_warning`), with G's entries and units.
 
+use model_dsl::Energy;
+use model_dsl::TermOf;
 use model_dsl::matrices::MatrixKind;
-use model_dsl::model::Energy;
-use model_dsl::model::TermOf;
 use model_dsl::{Derivation, ParamValues, derive_source};
 
 const CARRIER: &str = include_str!("../../../tests/fixtures/operating_point/hanging_carrier.sdm");

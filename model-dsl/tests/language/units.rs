@@ -1,7 +1,7 @@
 //! Dimensional analysis (issue 8.3): a wrong model per check kind, located at its term;
 //! symbolic exponents (Bekker) compared exactly; unit brackets hold only units (8.2).
 
-use model_dsl::derivation::derive_source;
+use model_dsl::derive_source;
 
 /// The rendered error of a model that must fail.
 fn error(text: &str) -> String {

@@ -15,7 +15,7 @@
 //! them is exactly D w. `tests/numerics/classical.rs` checks it against the dense solve.
 
 use faer::Mat;
-use model_dsl::StateSpace;
+use model_dsl::numeric::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::ClassicalModes;

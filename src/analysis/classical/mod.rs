@@ -55,7 +55,7 @@ pub const COUPLING_TOLERANCE: f64 = 1e-11;
 const CONSISTENCY_TOLERANCE: f64 = 1e-10;
 
 /// faer's task count, fixed so that the bytes do not depend on the number of cores (as
-/// `model_dsl::numeric::eigen` does).
+/// `model_dsl::numeric` does).
 pub(crate) const PAR: Par = Par::Rayon(match std::num::NonZeroUsize::new(4) {
     Some(n) => n,
     None => unreachable!(),
@@ -142,7 +142,7 @@ impl ClassicalModes {
     }
 
     /// The modes as the general path gives them ([`modal::modes_of`]): every eigenvalue in
-    /// the order of `model_dsl::numeric::eigen` (by |λ|, Re λ, Im λ descending), each with
+    /// the order of `model_dsl::numeric` (by |λ|, Re λ, Im λ descending), each with
     /// its coordinates' shares of the kinetic energy, |φᵢ (M φ)ᵢ| normalized (the same for
     /// both eigenvalues of a mode: the eigenvector's coordinate part is a multiple of φ).
     pub fn modes(&self, coordinates: &[String]) -> Vec<Mode> {
@@ -160,7 +160,7 @@ impl ClassicalModes {
         }
         let sorted = {
             let mut v = values.clone();
-            model_dsl::numeric::eigen::sort_eigenvalues(&mut v);
+            model_dsl::numeric::sort_eigenvalues(&mut v);
             v
         };
         // Equal eigenvalues (of different modes) take their modes in mode order.

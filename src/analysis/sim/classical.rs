@@ -10,7 +10,7 @@
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
-use model_dsl::StateSpace;
+use model_dsl::numeric::StateSpace;
 use nalgebra::{DMatrix, DVector};
 
 use super::{Discretization, Outputs};

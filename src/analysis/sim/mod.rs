@@ -26,7 +26,7 @@
 pub mod classical;
 pub mod modal;
 
-use model_dsl::{EigenDecomposition, StateSpace};
+use model_dsl::numeric::{EigenDecomposition, StateSpace};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// Φ and the input matrices of one step size.

@@ -26,7 +26,7 @@
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{DenseSolveCore, PartialPivLu};
 use faer::{Accum, Mat, MatMut, MatRef, Par};
-use model_dsl::{EigenDecomposition, StateSpace};
+use model_dsl::numeric::{EigenDecomposition, StateSpace};
 use nalgebra::{Complex, DVector};
 
 use super::Outputs;
@@ -38,7 +38,7 @@ pub const MAX_CONDITION: f64 = 1e8;
 const CHUNK: usize = super::BLOCK;
 
 /// faer's task count for the output products, fixed so that the sums' order, and so the
-/// bytes written, do not depend on the number of cores (as `model_dsl::numeric::eigen` does).
+/// bytes written, do not depend on the number of cores (as `model_dsl::numeric` does).
 const PAR: Par = Par::Rayon(match std::num::NonZeroUsize::new(4) {
     Some(n) => n,
     None => unreachable!(),
@@ -49,7 +49,7 @@ const PAR: Par = Par::Rayon(match std::num::NonZeroUsize::new(4) {
 pub enum NotModal {
     /// The eigen-decomposition failed.
     #[error("eigen-decomposition failed")]
-    Eigen(#[source] model_dsl::NumericError),
+    Eigen(#[source] model_dsl::numeric::NumericError),
     /// The eigenvalues do not come as real ones and conjugate pairs with real vectors.
     #[error("the eigenvalues are not real or conjugate pairs")]
     Unpaired,
@@ -257,7 +257,7 @@ impl ModalDiscretization {
 
 /// The modes (real λ, and +Im λ of each pair) and the real basis T of the module docs.
 fn real_basis(
-    evd: &model_dsl::EigenDecomposition,
+    evd: &model_dsl::numeric::EigenDecomposition,
 ) -> Result<(Vec<ModalBlock>, Mat<f64>), NotModal> {
     let n = evd.values.len();
     let above = evd.values.iter().filter(|l| l.im > 0.0).count();

@@ -148,7 +148,7 @@ pub fn rendered_at(
     path: &std::path::Path,
     text: &str,
 ) -> String {
-    let pos = model_dsl::diagnostic::TextPos::of_range(text, span);
+    let pos = model_dsl::TextPos::of_range(text, span);
     let file = Arc::new(model_dsl::SourceFile::new(path.display().to_string(), text));
     model_dsl::Error::single(model_dsl::Diagnostic::error_at(pos, message))
         .with_file(file)

@@ -1,6 +1,6 @@
 //! Hand-checked entries of the shallot planter's derivation, by their printed form.
 
-use model_dsl::{Derivation, derive_file, derive_source, parse_expr_str};
+use crate::{Derivation, derive_file, derive_source, parse_expr_str};
 use std::path::Path;
 
 fn planter() -> Derivation {
@@ -19,8 +19,13 @@ fn input(d: &Derivation, name: &str) -> usize {
     d.model.inputs.iter().position(|c| c.name == name).unwrap()
 }
 
+/// Whether the entry pattern and values are symmetric.
+fn is_symmetric(m: &crate::matrices::ExprMatrix) -> bool {
+    m.nonzeros().all(|(i, j, e)| m.get(j, i) == *e)
+}
+
 /// The entry equals `expected` (parsed), and prints as `expected` when given exactly.
-fn check(entry: &model_dsl::Expr, expected: &str) {
+fn check(entry: &crate::Expr, expected: &str) {
     assert_eq!(
         *entry,
         parse_expr_str(expected).unwrap().expand(),
@@ -46,7 +51,7 @@ fn stiffness_entries() {
         k("zt", "zt").factor().to_string(),
         "klink + A*n*s0^(n - 1)*(kphi + kc/b)"
     );
-    assert!(d.lin.stiffness.is_symmetric());
+    assert!(is_symmetric(&d.lin.stiffness));
 }
 
 #[test]
@@ -79,7 +84,7 @@ fn mass_and_damping_entries() {
     check(&c("zt", "zt"), "clink + csoil");
     check(&c("z1", "phi1"), "2*l1*(cwf - cwr)");
     check(&c("z2", "zt"), "-clink");
-    assert!(d.lin.damping.is_symmetric());
+    assert!(is_symmetric(&d.lin.damping));
 }
 
 /// `h1` and `h2` (the centres of gravity's heights) are parameters the energies do not
