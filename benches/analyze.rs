@@ -7,10 +7,10 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
-use symdyn::analysis::classical::ClassicalModes;
-use symdyn::analysis::classical::frf::ClassicalFrf;
-use symdyn::analysis::excitation::{self, CaseKind};
-use symdyn::analysis::{Stages, System, frf, sim, study};
+use symdyn::analysis::compute::classical::ClassicalModes;
+use symdyn::analysis::compute::classical::frf::ClassicalFrf;
+use symdyn::analysis::compute::excitation::{self, CaseKind};
+use symdyn::analysis::{compute::Stages, compute::frf, compute::sim, study, study::system::System};
 
 #[path = "../tests/support/chain.rs"]
 mod chain;
@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let mut quiet = |_: &str| {};
             let mut st = Stages::new(&mut quiet);
-            symdyn::analysis::analyze(&model, &plan, &mut st).expect("analyze")
+            symdyn::analysis::compute::analyze(&model, &plan, &mut st).expect("analyze")
         })
     });
     c.bench_function("analyze/expm_discretization", |b| {

@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use symdyn::analysis::System;
+use symdyn::analysis::study::system::System;
 use symdyn_fuzz::{message, scratch, text};
 
 fuzz_target!(|data: &[u8]| {

@@ -8,7 +8,7 @@ pub mod printers;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use symdyn::analysis::System;
+use symdyn::analysis::study::system::System;
 
 /// `data` as text if it is UTF-8 of at most `max` bytes: larger inputs are skipped, so
 /// that each execution stays fast (the readers' own size limits are not what is fuzzed).
@@ -51,7 +51,7 @@ pub fn planter() -> &'static Planter {
             symdyn::load::load_source("shallot_planter.sdm", text, None).expect("the planter");
         let ps = loaded.derivation.parametric();
         Planter {
-            system: symdyn::analysis::system::from_loaded(&loaded, None).expect("its system"),
+            system: symdyn::analysis::study::system::from_loaded(&loaded, None).expect("its system"),
             params: ps.defaults.keys().cloned().collect(),
             coordinates: ps.coordinates.clone(),
             inputs: ps.inputs.clone(),

@@ -10,10 +10,14 @@ use model_dsl::number_style::Style;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::error::{AnalysisError, OutputError, StudyError, SystemError};
+use super::compute::Stages;
+use super::compute::analyze;
+use super::error::{AnalysisError, OutputError};
 use super::report;
+use super::study::StudyError;
+use super::study::system::System;
+use super::study::system::SystemError;
 use super::study::{self, StudyFile};
-use super::{Stages, System, analyze};
 use crate::output_files::{self, DirKind, OutDir};
 
 #[derive(clap::Args, Debug, Clone)]
@@ -126,7 +130,7 @@ pub fn load_model_checked<E: From<SystemError>>(
             if equilibrium {
                 loaded = loaded.at_equilibrium().map_err(SystemError::from)?;
             }
-            let model = super::system::from_loaded(&loaded, params)?;
+            let model = super::study::system::from_loaded(&loaded, params)?;
             let mut warnings = loaded.rendered_warnings();
             let file = loaded.derivation.file.as_deref();
             warnings.extend(
@@ -162,10 +166,10 @@ fn load_within_limits(
                 Some(t) => study::locate::locate(e, &t.0, &t.1),
                 None => e,
             }),
-            model => AnalysisError::from(SystemError::TooLarge {
+            model => AnalysisError::ModelTooLarge {
                 path: args.model.clone(),
                 source: Box::new(model),
-            }),
+            },
         })
     };
     load_model_checked(&args.model, args.params.as_deref(), args.equilibrium, check)
@@ -175,13 +179,13 @@ fn load_within_limits(
 /// the operating point the model was analysed at (the same [`System`], never reloaded).
 fn sensitivities(
     model: &System,
-    results: &super::Results,
-) -> Result<super::sensitivity::SensitivityReport, AnalysisError> {
+    results: &super::compute::Results,
+) -> Result<super::compute::sensitivity::SensitivityReport, AnalysisError> {
     let Some(symbolic) = &model.symbolic else {
         return Err(SystemError::SensitivitiesNeedSdm.into());
     };
-    super::sensitivity::compute(&symbolic.system, &symbolic.values, model, results)
-        .map_err(|e| super::NumericError::Sensitivities(e).into())
+    super::compute::sensitivity::compute(&symbolic.system, &symbolic.values, model, results)
+        .map_err(|e| super::compute::numeric_error::NumericError::Sensitivities(e).into())
 }
 
 /// Runs the whole analysis and writes the report; progress goes to stderr.
@@ -225,7 +229,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
     let mut results = analyze(&model, &plan, &mut stages)?;
     if !args.freeze.is_empty() {
         stages.start("reduced model (--freeze)");
-        results.reduction = Some(super::reduced::compare(
+        results.reduction = Some(super::compute::reduced::compare(
             &model,
             &plan,
             &results,
@@ -245,7 +249,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
         ("  of which CSV files", csv_ms),
     ] {
         stages.say(&format!("  {stage:<28} {:>9} ms", Style::Fixed(1).of(ms)));
-        stages.timings.push(super::Timing {
+        stages.timings.push(super::compute::Timing {
             stage: stage.trim().to_string(),
             ms,
         });
@@ -270,7 +274,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), AnalysisError> {
 }
 
 /// `, 4 of 9 claims hold` for the last line; nothing for a study without claims.
-fn claims_tally(claims: &[super::claim_verdicts::Claim]) -> String {
+fn claims_tally(claims: &[super::compute::claim_verdicts::Claim]) -> String {
     if claims.is_empty() {
         return String::new();
     }

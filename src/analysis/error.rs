@@ -8,9 +8,11 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
-pub use super::numeric_error::NumericError;
-pub use super::study::StudyError;
-pub use super::system::SystemError;
+use super::compute::numeric_error::NumericError;
+use super::compute::reduced::ReductionError;
+use super::study::StudyError;
+use super::study::cost::TooLarge;
+use super::study::system::SystemError;
 
 /// Any failure of `symdyn analyze`.
 #[derive(Debug, Error)]
@@ -18,6 +20,15 @@ pub enum AnalysisError {
     /// Loading or checking the model.
     #[error(transparent)]
     System(#[from] SystemError),
+    /// The model is too large for the analysis (its estimate is over a limit).
+    #[error("{}", path.display())]
+    ModelTooLarge {
+        /// The model file.
+        path: PathBuf,
+        /// The estimate and the limit.
+        #[source]
+        source: Box<TooLarge>,
+    },
     /// Reading or resolving the study file.
     #[error(transparent)]
     Study(#[from] StudyError),
@@ -29,7 +40,7 @@ pub enum AnalysisError {
     Output(#[from] OutputError),
     /// Comparing the reduced model (`--freeze`).
     #[error(transparent)]
-    Reduction(#[from] super::reduced::ReductionError),
+    Reduction(#[from] ReductionError),
 }
 
 /// Writing the report's files.

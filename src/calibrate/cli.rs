@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::{CalibrateError, ClaimStudy, calibrate_with, note, targets};
-use crate::analysis::{AnalysisError, study};
+use crate::analysis::{error::AnalysisError, study};
 use crate::output_files::{self, FileKind, OutFile};
 
 #[derive(clap::Args, Debug, Clone)]
@@ -121,7 +121,7 @@ fn claim_study(
         .ok_or(CalibrateError::NoStudy)?;
     let analysis = |e: AnalysisError| CalibrateError::Start(e.into());
     let file = study::read_study(&source).map_err(|e| analysis(e.into()))?;
-    let model = crate::analysis::system::from_loaded(loaded, args.params.as_deref())
+    let model = crate::analysis::study::system::from_loaded(loaded, args.params.as_deref())
         .map_err(|e| analysis(e.into()))?;
     Ok(Some(ClaimStudy {
         model,

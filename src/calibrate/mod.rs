@@ -15,13 +15,13 @@
 //!
 //! Two more kinds of target:
 //! - `frf_peak`: the frequency f* of the largest |H| from one input to one output, found on
-//!   a log grid and refined by golden-section search ([`crate::analysis::frf`]); its
+//!   a log grid and refined by golden-section search ([`crate::analysis::compute::frf`]); its
 //!   derivative is exact to first order by the implicit-function rule on ∂|H|/∂ω = 0,
 //!   df*/dp = −(∂²|H|/∂ω∂p)/(∂²|H|/∂ω²)/2π, as `analyze --sensitivities` computes it
-//!   ([`crate::analysis::sensitivity::peak_derivatives`]: ∂|H|/∂p from the symbolic ∂A, ∂B,
+//!   ([`crate::analysis::compute::sensitivity::peak_derivatives`]: ∂|H|/∂p from the symbolic ∂A, ∂B,
 //!   ∂D; the two ω-derivatives by central differences in ω);
 //! - `claim_margin`: a claim of the study file holds with a margin ≥ m
-//!   ([`crate::analysis::margins`]). The margin comes from the whole time-domain analysis
+//!   ([`crate::analysis::compute::margins`]). The margin comes from the whole time-domain analysis
 //!   (`symdyn analyze`'s simulation of every case), which has no symbolic derivative: its
 //!   Jacobian is **central differences** in ln p (step [`MARGIN_STEP`]), 2 analyses per
 //!   adjusted parameter. The target is an inequality: its residual is min(0, margin − m),
@@ -29,7 +29,7 @@
 //!
 //! A step solves (JᵀJ + μ·diag(JᵀJ)) δ = −Jᵀr; it is accepted if ½|r|² decreases (μ/3),
 //! else retried with 4μ. The mode of a frequency or damping target is the one in which its
-//! coordinate has its largest share of kinetic energy ([`crate::analysis::modal`]); for a
+//! coordinate has its largest share of kinetic energy ([`crate::analysis::compute::modal`]); for a
 //! coordinate that dominates a mode, that mode.
 
 pub mod cli;
@@ -45,7 +45,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
 use crate::analysis::study::{Plan, StudyFile, claim_specs::ClaimSpec};
-use crate::analysis::{AnalysisError, Stages, System};
+use crate::analysis::{compute::Stages, error::AnalysisError, study::system::System};
 use targets::{Quantity, Targets};
 
 /// The step in ln p of the central differences of claim margins.
@@ -233,11 +233,11 @@ impl Problem<'_> {
             .linear_system(&over)
             .map_err(SensitivityError::from)?;
         let ss = sys.state_space().map_err(SensitivityError::from)?;
-        let modes = crate::analysis::modal::modes(&ss, &self.ps.coordinates, Some(&sys.m))
+        let modes = crate::analysis::compute::modal::modes(&ss, &self.ps.coordinates, Some(&sys.m))
             .map_err(SensitivityError::from)?;
         let has = |f: fn(&Quantity) -> bool| self.targets.target.iter().any(f);
         let dss = if has(|q| matches!(q, Quantity::FrfPeak { .. })) {
-            crate::analysis::sensitivity::state_space_derivatives(
+            crate::analysis::compute::sensitivity::state_space_derivatives(
                 self.ps,
                 &self.derivs,
                 &sys,
@@ -324,7 +324,7 @@ impl Problem<'_> {
         let plan = crate::analysis::study::resolve(&study.file, study.source.clone(), &model)
             .map_err(AnalysisError::from)?;
         let mut quiet = |_: &str| {};
-        let r = crate::analysis::analyze(&model, &plan, &mut Stages::new(&mut quiet))
+        let r = crate::analysis::compute::analyze(&model, &plan, &mut Stages::new(&mut quiet))
             .map_err(AnalysisError::from)?;
         let mut out = Vec::new();
         for q in &self.targets.target {
@@ -332,7 +332,7 @@ impl Problem<'_> {
                 continue;
             };
             let spec = find_claim(&plan, claim).expect("claims are checked before");
-            let m = crate::analysis::margins::margin(&model, &plan, &r, spec);
+            let m = crate::analysis::compute::margins::margin(&model, &plan, &r, spec);
             match m {
                 Some(v) if v.is_finite() => out.push(v),
                 other => {
@@ -388,7 +388,7 @@ fn find_claim<'p>(plan: &'p Plan, name: &str) -> Option<&'p ClaimSpec> {
 fn eigen_row(
     q: &Quantity,
     s: &model_dsl::numeric::sensitivity::Sensitivities,
-    modes: &[crate::analysis::modal::Mode],
+    modes: &[crate::analysis::compute::modal::Mode],
     coordinates: &[String],
 ) -> Row {
     let index = match q {
@@ -438,7 +438,7 @@ fn frf_peak_row(
     else {
         unreachable!("frf_peak_row is called on FRF-peak targets");
     };
-    use crate::analysis::frf;
+    use crate::analysis::compute::frf;
     let singular = || EvaluationError::FrfSingular(output.clone());
     let (j, i) = (
         ss.states
@@ -460,8 +460,9 @@ fn frf_peak_row(
         .map(|c| c.norm());
     let (f, _) = frf::find_peaks(&reduced, None, &freqs, &mag, &[j])[0].ok_or_else(singular)?;
     let omega = std::f64::consts::TAU * f;
-    let (_, d_omega) = crate::analysis::sensitivity::peak_derivatives(ss, dss, &weights, j, omega)
-        .ok_or_else(singular)?;
+    let (_, d_omega) =
+        crate::analysis::compute::sensitivity::peak_derivatives(ss, dss, &weights, j, omega)
+            .ok_or_else(singular)?;
     let row = d_omega
         .iter()
         .zip(values)

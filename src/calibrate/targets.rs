@@ -35,7 +35,7 @@
 //! [[target]]
 //! kind = "claim_margin"      # a claim of the study file (`--study`), named by its id or
 //! claim = "z2_exceeds_z1_pulse"  # its text, holds with a margin ≥ `margin`
-//! margin = 0.02              #   (`analysis::margins`: ln-ratios, e.g. 0.02 ≈ 2 % to spare)
+//! margin = 0.02              #   (`analysis::compute::margins`: ln-ratios, e.g. 0.02 ≈ 2 % to spare)
 //!
 //! [options]                  # optional
 //! max_iterations = 100
@@ -111,7 +111,7 @@ pub enum Quantity {
         points: usize,
     },
     /// A study claim (by id or text) holds with at least this margin
-    /// ([`crate::analysis::margins`]); an inequality: met once margin ≥ `margin`.
+    /// ([`crate::analysis::compute::margins`]); an inequality: met once margin ≥ `margin`.
     ClaimMargin {
         /// The claim's id or its `says` text.
         claim: String,

@@ -1,6 +1,6 @@
 //! The binary's error type: why a command failed, and its exit code.
 
-use symdyn::analysis::AnalysisError;
+use symdyn::analysis::error::AnalysisError;
 
 /// Why a command failed; printed with its causes by [`symdyn::error_chain`].
 #[derive(Debug, thiserror::Error)]

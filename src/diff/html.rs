@@ -13,7 +13,7 @@ use model_dsl::output::{display, html_page, mathml};
 
 use super::render::{counts, matched_cells, status, value_style, verdict};
 use super::{Declaration, Declarations, EntryChange, EntryForm, ModelDiff};
-use crate::analysis::mode_match::MAC_MATCH;
+use crate::analysis::compute::mode_match::MAC_MATCH;
 
 /// The anchor of an entry from its label: `K[z1, phi1]` → `K-z1-phi1`, as `derive`'s page
 /// names it (names are identifiers: no `-`, `,` or bracket).

@@ -9,7 +9,7 @@
 //!   names of its row and column (`K[z1, phi1]`). An entry *appeared* (zero before),
 //!   *disappeared* (zero after) or *changed*: its normal form differs (the engine's
 //!   canonical form, so equal expressions are equal trees) or its value does;
-//! - modes: matched by the modal assurance criterion ([`crate::analysis::mode_match`]).
+//! - modes: matched by the modal assurance criterion ([`crate::analysis::compute::mode_match`]).
 //!
 //! The derived equations are *equal* when nothing of the above differs: the exit code 0 of
 //! `symdyn diff`. Mode shifts follow from entry changes, so they never differ alone.
@@ -26,8 +26,8 @@ use model_dsl::output::display;
 use model_dsl::{Derivation, LinearSystem, ParamValues, StateSpace};
 
 use crate::Loaded;
-use crate::analysis::mode_match::{self, ModalSide};
-pub use crate::analysis::mode_match::{ModeComparison, ModeSummary};
+use crate::analysis::compute::mode_match::{self, ModalSide};
+pub use crate::analysis::compute::mode_match::{ModeComparison, ModeSummary};
 pub use revision::RevisionError;
 
 /// Why `symdyn diff` could not compare (exit code 2).

@@ -9,7 +9,7 @@ use std::fmt::Write;
 use model_dsl::number_style::Style::{self, Display, Exact, Fixed, Signed};
 
 use super::{Declaration, Declarations, EntryChange, EntryForm, ModelDiff};
-use crate::analysis::mode_match::{MAC_MATCH, ModePair, ModeSummary};
+use crate::analysis::compute::mode_match::{MAC_MATCH, ModePair, ModeSummary};
 
 /// The output formats of `symdyn diff`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

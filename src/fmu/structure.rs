@@ -8,7 +8,7 @@
 //! an entry outside it is zero at every parameter value (the directional derivatives of
 //! the FMU only ever see zeros there).
 
-use crate::analysis::sim::Discretization;
+use crate::analysis::compute::sim::Discretization;
 use model_dsl::Derivation;
 use model_dsl::StateSpace;
 use model_dsl::matrices::ExprMatrix;

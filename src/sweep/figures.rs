@@ -24,7 +24,7 @@ type Failure = Box<dyn std::error::Error + Send + Sync>;
 
 /// Histogram of `values` (30 bins) into `path`.
 pub fn histogram(path: &Path, label: &str, values: &[f64]) -> Result<(), Failure> {
-    crate::analysis::figures::register_fonts();
+    crate::analysis::report::figures::register_fonts();
     let (lo, hi) = range(values);
     let bins = 30;
     let mut counts = vec![0u32; bins];
@@ -66,7 +66,7 @@ pub fn scatter(
     x: &[f64],
     y: &[f64],
 ) -> Result<(), Failure> {
-    crate::analysis::figures::register_fonts();
+    crate::analysis::report::figures::register_fonts();
     let ((x0, x1), (y0, y1)) = (range(x), range(y));
     let root = BitMapBackend::new(path, (800, 500)).into_drawing_area();
     root.fill(&WHITE)?;

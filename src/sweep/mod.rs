@@ -38,8 +38,8 @@ use rayon::prelude::*;
 use model_dsl::numeric::parametric::EvaluationError;
 use thiserror::Error;
 
-use crate::analysis::frf;
-use crate::analysis::rng::Rng;
+use crate::analysis::compute::frf;
+use crate::analysis::compute::rng::Rng;
 use spec::{Design, Distribution, Spec};
 
 /// One sample's parameter values and which option of each set it took.

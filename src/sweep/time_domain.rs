@@ -10,7 +10,7 @@
 //! RMS_j  = √( Σ_k y_j(t_k)² / steps ),    peak_j = max_k |y_j(t_k)|
 //! ```
 //!
-//! (`analysis::metrics`), so a sample's numbers equal `analyze --params`' for the same
+//! (`analysis::compute::metrics`), so a sample's numbers equal `analyze --params`' for the same
 //! values. Only the spec's outputs are computed (`sim::Outputs::Rows`).
 
 use std::path::{Path, PathBuf};
@@ -21,10 +21,10 @@ use thiserror::Error;
 
 use super::spec::TimeDomainSpec;
 use crate::Loaded;
-use crate::analysis::excitation::{self, CaseKind, Excitation};
+use crate::analysis::compute::excitation::{self, CaseKind, Excitation};
+use crate::analysis::study::system::{SystemError, from_loaded};
 use crate::analysis::study::{self, StudyError, StudyFile};
-use crate::analysis::system::{SystemError, from_loaded};
-use crate::analysis::{metrics, sim};
+use crate::analysis::{compute::metrics, compute::sim};
 
 /// Why the time-domain metrics cannot be set up.
 #[derive(Debug, Error)]

@@ -6,9 +6,11 @@ use crate::support::analyze::*;
 use model_dsl::LinearSystem;
 use model_dsl::model::InputKind;
 use nalgebra::{DMatrix, DVector};
-use symdyn::analysis::claim_verdicts::Claim;
+use symdyn::analysis::compute::claim_verdicts::Claim;
 use symdyn::analysis::study::{self, Plan};
-use symdyn::analysis::{Results, Stages, System as Model, analyze, report};
+use symdyn::analysis::{
+    compute::Results, compute::Stages, compute::analyze, report, study::system::System as Model,
+};
 
 use std::f64::consts::PI;
 
@@ -514,7 +516,8 @@ fn frozen_underestimates_against_the_quasi_static_ratio() {
     );
     assert!(r.claims[2].evidence.contains("no coordinate named x3"));
     assert!(r.claims[3].evidence.contains("output x2 is frozen"));
-    let red = symdyn::analysis::reduced::compare(&model, &plan, &r, &["x2".to_string()]).unwrap();
+    let red = symdyn::analysis::compute::reduced::compare(&model, &plan, &r, &["x2".to_string()])
+        .unwrap();
     let harmonic = red
         .cases
         .iter()

@@ -7,7 +7,7 @@ use std::ffi::OsStr;
 use std::path::Path;
 use symdyn::analysis::study::{self, StudyFile, cost};
 
-fn load(path: &Path) -> symdyn::analysis::System {
+fn load(path: &Path) -> symdyn::analysis::study::system::System {
     symdyn::analysis::cli::load_model(path, None)
         .expect("chain model")
         .0
@@ -198,5 +198,5 @@ fn a_derive_json_state_space_of_the_wrong_shape_is_refused() {
     doc["state_space"]["B"][0][0] = serde_json::Value::from(0.0);
     let path = dir.path().join("good.json");
     std::fs::write(&path, serde_json::to_string(&doc).unwrap()).unwrap();
-    assert!(symdyn::analysis::System::from_json_file(&path).is_ok());
+    assert!(symdyn::analysis::study::system::System::from_json_file(&path).is_ok());
 }

@@ -10,7 +10,7 @@ fn derive_json_round_trips() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("planter.json");
     std::fs::write(&path, derive_json(&sys, planter_declarations())).unwrap();
-    let model = symdyn::analysis::System::from_json_file(&path).unwrap();
+    let model = symdyn::analysis::study::system::System::from_json_file(&path).unwrap();
     let ss = sys.state_space().unwrap();
     assert_eq!(model.ss.a, ss.a);
     assert_eq!(model.ss.b, ss.b);

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::support::analyze::*;
 use nalgebra::{Complex, DVector};
 use serde_json::Value;
-use symdyn::analysis::{System, frf};
+use symdyn::analysis::{compute::frf, study::system::System};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -252,7 +252,10 @@ fn shallot_planter_end_to_end() {
     ] {
         assert!(md.contains(section), "{section}");
     }
-    for stem in symdyn::analysis::figures::FIGURES.iter().map(|f| f.stem) {
+    for stem in symdyn::analysis::report::figures::FIGURES
+        .iter()
+        .map(|f| f.stem)
+    {
         let rel_png = format!("figures/{stem}.png");
         assert!(md.contains(&format!("]({rel_png})")), "{stem} not embedded");
         let (w, h) = png_size(&out.join(&rel_png));

@@ -5,10 +5,10 @@
 use crate::support::analyze::*;
 use model_dsl::LinearSystem;
 use nalgebra::{Complex, DMatrix, DVector};
-use symdyn::analysis::excitation::{self, CaseKind, RandomProfile, iso_band_power};
-use symdyn::analysis::rng::Rng;
+use symdyn::analysis::compute::excitation::{self, CaseKind, RandomProfile, iso_band_power};
+use symdyn::analysis::compute::rng::Rng;
 use symdyn::analysis::study::{self, StudyFile, iso8608_gd0};
-use symdyn::analysis::{System, frf, modal, sim};
+use symdyn::analysis::{compute::frf, compute::modal, compute::sim, study::system::System};
 
 fn planter_model() -> System {
     System::from_linear_system(planter_system(&PLANTER), &planter_declarations()).unwrap()

@@ -1,4 +1,4 @@
-//! The report's section numbers: one ordered list (`analysis::sections::ORDER`), numbered
+//! The report's section numbers: one ordered list (`analysis::report::sections::ORDER`), numbered
 //! 1, 2, … over the sections a report has, "Run time" the last numbered one. Checked on the
 //! headings `report.md` actually has, for the default report and with every optional
 //! section.

@@ -6,11 +6,11 @@
 //! masses, 100 states, classically damped).
 
 use nalgebra::DVector;
-use symdyn::analysis::excitation::CaseKind;
-use symdyn::analysis::metrics;
-use symdyn::analysis::sim::Propagator;
+use symdyn::analysis::compute::excitation::CaseKind;
+use symdyn::analysis::compute::metrics;
+use symdyn::analysis::compute::sim::Propagator;
 use symdyn::analysis::study::{self, StudyFile};
-use symdyn::analysis::{Results, Stages, System, cli};
+use symdyn::analysis::{cli, compute::Results, compute::Stages, study::system::System};
 
 /// Short runs: the debug build steps every sample.
 const STUDY: &str = "duration = 2.0\n[free]\nduration = 1.0\n";
@@ -29,12 +29,13 @@ fn analyze(n: usize) -> (System, study::Plan, Results) {
     let file: StudyFile = study::parse_study(STUDY).unwrap();
     let plan = study::resolve(&file, None, &model).expect("plan");
     let mut quiet = |_: &str| {};
-    let r = symdyn::analysis::analyze(&model, &plan, &mut Stages::new(&mut quiet)).unwrap();
+    let r =
+        symdyn::analysis::compute::analyze(&model, &plan, &mut Stages::new(&mut quiet)).unwrap();
     (model, plan, r)
 }
 
 /// The whole simulation's outputs (`steps × p`) against a run's kept samples and metrics.
-fn check_run(y: &[f64], p: usize, r: &Results, samples: &symdyn::analysis::Samples) {
+fn check_run(y: &[f64], p: usize, r: &Results, samples: &symdyn::analysis::compute::Samples) {
     for (k, row) in y.chunks_exact(p).enumerate() {
         let kept: Vec<f64> = r.shown.iter().map(|&j| row[j]).collect();
         assert_eq!(samples.row(k), &kept[..], "sample {k}");
@@ -61,7 +62,7 @@ fn streamed_run_equals_the_whole_one(n: usize) {
         );
     }
     let nq = model.coordinates.len();
-    let tail = symdyn::analysis::free_tail(&plan);
+    let tail = symdyn::analysis::compute::free_tail(&plan);
     for run in &r.free {
         let mut x0 = DVector::zeros(ss.a.nrows());
         x0[run.coordinate] = run.size;

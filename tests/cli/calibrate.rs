@@ -240,7 +240,9 @@ fn a_claim_margin_target_is_met() {
 /// claim holds, negative where it does not (the planter's own study).
 #[test]
 fn margins_have_the_sign_of_the_verdicts() {
-    use symdyn::analysis::{Stages, analyze, cli::load_model, margins::margin, study};
+    use symdyn::analysis::{
+        cli::load_model, compute::Stages, compute::analyze, compute::margins::margin, study,
+    };
     let sdm = Path::new("models/shallot_planter.sdm");
     let (model, _) = load_model(sdm, None).unwrap();
     let file = study::read_study(Path::new("models/shallot_planter.study.toml")).unwrap();
@@ -266,7 +268,10 @@ fn margins_have_the_sign_of_the_verdicts() {
 /// the model's left–right symmetry), so "lower" cannot hold for theta1 and theta2.
 #[test]
 fn the_paper_files_make_nine_of_ten_claims_hold() {
-    use symdyn::analysis::{Stages, analyze, cli::load_model, margins::margin, reduced, study};
+    use symdyn::analysis::{
+        cli::load_model, compute::Stages, compute::analyze, compute::margins::margin,
+        compute::reduced, study,
+    };
     use symdyn::calibrate::targets::Quantity;
     let (model, _) = load_model(
         Path::new("models/shallot_planter.sdm"),

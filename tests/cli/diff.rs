@@ -468,7 +468,7 @@ fn the_review_page_of_a_change_marks_every_entry() {
         assert!(page.contains("<section id=\"modes\">"), "{name}");
         assert!(page.contains(&format!(
             "MAC ≥ {}",
-            symdyn::analysis::mode_match::MAC_MATCH
+            symdyn::analysis::compute::mode_match::MAC_MATCH
         )));
         if let Some(errors) = tidy_errors(&page) {
             assert_eq!(errors, "", "{name}: tidy");

@@ -537,7 +537,7 @@ fn derive_json_with_a_bad_g_is_an_error_naming_the_key() {
         let mut d = doc.clone();
         edit(&mut d);
         std::fs::write(&path, serde_json::to_string(&d).unwrap()).unwrap();
-        let e = symdyn::analysis::System::from_json_file(&path).unwrap_err();
+        let e = symdyn::analysis::study::system::System::from_json_file(&path).unwrap_err();
         let shown = symdyn::error_chain(&e);
         assert!(
             shown.contains(expected) && shown.contains("planter.json"),

@@ -45,7 +45,7 @@ fn grid_samples_match_the_closed_form() {
         assert!((f - fp).abs() < 1e-7 * fp, "{f} vs {fp}");
         assert!((h - hp).abs() < 1e-12 * hp, "{h} vs {hp}");
         // Between grid points: the grid's largest value is lower.
-        let grid = symdyn::analysis::frf::log_space(0.1, 10.0, 300);
+        let grid = symdyn::analysis::compute::frf::log_space(0.1, 10.0, 300);
         let on_grid = grid.iter().map(|&f| mag(f)).fold(0.0, f64::max);
         assert!(on_grid < hp * (1.0 - 1e-9), "{on_grid} vs {hp}");
     }

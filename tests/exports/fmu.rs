@@ -3,7 +3,7 @@
 //! `python3`. For the quarter car and the planter, as FMI 2.0 and as FMI 3.0 FMUs:
 //! `validate_fmu` reports nothing, and FMPy's simulations of a step and of a sine on the
 //! terrain input with the largest E1 column agree with symdyn's exact discretization
-//! (`symdyn::analysis::sim`) relative to each output's largest value (floored at 1e-3 of
+//! (`symdyn::analysis::compute::sim`) relative to each output's largest value (floored at 1e-3 of
 //! the run's largest): Co-Simulation to 1e-9, Model Exchange with CVode to 1e-8 (rtol
 //! 1e-10 for the step, 1e-11 for the sine, see [`rtol`]; the states' nominal values scale
 //! CVode's absolute tolerance). FMPy sets inputs
@@ -20,7 +20,7 @@ use nalgebra::{DMatrix, DVector};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use symdyn::analysis::sim::{Discretization, simulate};
+use symdyn::analysis::compute::sim::{Discretization, simulate};
 
 const DRIVER: &str = "tests/support/fmpy_driver.py";
 /// Communication and output interval [s], and number of samples (1 s).

@@ -1,4 +1,4 @@
-//! The classically damped path (`analysis::classical`, issue 24) against the general
+//! The classically damped path (`analysis::compute::classical`, issue 24) against the general
 //! ones, on random systems with full (not diagonal) M and K and Rayleigh damping
 //! C = αM + βK, 45 coordinates (90 states, above `SMALL_MODEL_STATES`), two inputs (a
 //! force and a displacement, so B, D and E1 are full):
@@ -14,13 +14,13 @@
 
 use model_dsl::LinearSystem;
 use nalgebra::{DMatrix, DVector};
-use symdyn::analysis::InputKind;
-use symdyn::analysis::System;
-use symdyn::analysis::classical::ClassicalModes;
-use symdyn::analysis::classical::frf::{self as classical_frf, ClassicalFrf};
-use symdyn::analysis::frf;
-use symdyn::analysis::modal;
-use symdyn::analysis::sim::{self, Discretization, Propagator};
+use symdyn::analysis::compute::classical::ClassicalModes;
+use symdyn::analysis::compute::classical::frf::{self as classical_frf, ClassicalFrf};
+use symdyn::analysis::compute::frf;
+use symdyn::analysis::compute::modal;
+use symdyn::analysis::compute::sim::{self, Discretization, Propagator};
+use symdyn::analysis::study::system::InputKind;
+use symdyn::analysis::study::system::System;
 
 use crate::support::analyze::declarations;
 

@@ -5,7 +5,7 @@
 
 use model_dsl::{Derivation, ParamValues, StateSpace, canned};
 use nalgebra::{Complex, DVector};
-use symdyn::analysis::frf;
+use symdyn::analysis::compute::frf;
 
 fn sdm(name: &str) -> StateSpace {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -202,7 +202,7 @@ fn peaks_refined_on_the_modal_form_match_the_hessenberg_ones() {
 fn a_dense_output_matrix_above_the_small_models_matches_the_dense_solve() {
     let mut ss = chain(41);
     let n = ss.a.nrows();
-    assert!(n > symdyn::analysis::SMALL_MODEL_STATES);
+    assert!(n > symdyn::analysis::compute::SMALL_MODEL_STATES);
     ss.c = nalgebra::DMatrix::from_fn(7, n, |i, j| ((i * n + j) as f64 * 0.37).sin());
     ss.d = nalgebra::DMatrix::from_fn(7, ss.b.ncols(), |i, _| i as f64 * 0.1);
     let freqs = frf::log_space(0.01, 20.0, 70);

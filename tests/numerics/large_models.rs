@@ -9,7 +9,7 @@ use model_dsl::matrices::MatrixKind;
 use model_dsl::output::{DENSE_LIMIT, DeriveJson, Format, render};
 use model_dsl::{Derivation, ParamValues, canned};
 use nalgebra::DMatrix;
-use symdyn::analysis::System;
+use symdyn::analysis::study::system::System;
 
 fn chain(n: usize) -> Derivation {
     Derivation::from_model(canned::mass_spring_damper(n)).unwrap()

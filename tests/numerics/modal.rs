@@ -1,4 +1,4 @@
-//! The two ways of `analysis::modal` to the modes (issue 11): inverse iteration per mode
+//! The two ways of `analysis::compute::modal` to the modes (issue 11): inverse iteration per mode
 //! (up to `NALGEBRA_UP_TO` states) and faer's eigendecomposition with the shares of every
 //! mode from one product M · V (above). On chains of 10 to 100 masses both give the same
 //! modes: eigenvalues and frequencies to 1e-10 relative, damping ratios to 1e-10, the same
@@ -7,7 +7,7 @@
 
 use model_dsl::{Derivation, ParamValues, canned};
 use nalgebra::Complex;
-use symdyn::analysis::modal::{self, Mode};
+use symdyn::analysis::compute::modal::{self, Mode};
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)

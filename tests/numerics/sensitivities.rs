@@ -115,8 +115,8 @@ fn input_matrix_derivatives_match_central_differences() {
 fn frf_peak_derivatives_match_central_differences_of_the_peak() {
     // The dense solve: its round-off is smooth in the parameters, which the central
     // differences of a flat maximum need (the Hessenberg reduction's is not, to ~1e-8).
-    use symdyn::analysis::frf::dense_response as response;
-    use symdyn::analysis::sensitivity::{peak_derivatives, state_space_derivatives};
+    use symdyn::analysis::compute::frf::dense_response as response;
+    use symdyn::analysis::compute::sensitivity::{peak_derivatives, state_space_derivatives};
     let ps = planter();
     let derivs = ps.parameter_derivatives();
     let none = ParamValues::new();

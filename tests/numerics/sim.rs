@@ -4,11 +4,11 @@
 //! relative to each output's largest value.
 
 use nalgebra::DVector;
-use symdyn::analysis::excitation::{self, CaseKind};
-use symdyn::analysis::sim::modal::ModalDiscretization;
-use symdyn::analysis::sim::{self, Discretization, Propagator};
+use symdyn::analysis::compute::excitation::{self, CaseKind};
+use symdyn::analysis::compute::sim::modal::ModalDiscretization;
+use symdyn::analysis::compute::sim::{self, Discretization, Propagator};
 use symdyn::analysis::study::{self, StudyFile};
-use symdyn::analysis::{System, cli};
+use symdyn::analysis::{cli, study::system::System};
 
 /// Samples per run: several periods of every chain's slowest mode at 1 kHz.
 const STEPS: usize = 4001;

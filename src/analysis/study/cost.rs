@@ -26,7 +26,8 @@
 //! its size, a study too long for the model at the key that sets it.
 
 use super::{StudyError, StudyFile};
-use crate::analysis::{System, selection};
+use crate::analysis::study::selection;
+use crate::analysis::study::system::System;
 use crate::limits;
 use model_dsl::number_style::Style;
 
@@ -209,7 +210,7 @@ pub fn run_estimate(study: &StudyFile, sizes: Sizes, sensitivities: bool) -> Run
 /// model's dense matrices are built. The refusal names what set the cost: the model's size
 /// ([`TooLarge::Model`]) or a study key ([`TooLarge::Study`], located by the caller).
 pub fn check_sizes(study: &StudyFile, sizes: Sizes, sensitivities: bool) -> Result<(), TooLarge> {
-    super::check_numbers(study).map_err(TooLarge::Study)?;
+    super::numbers::check_numbers(study).map_err(TooLarge::Study)?;
     let e = run_estimate(study, sizes, sensitivities);
     let states = 2 * sizes.coordinates;
     let model = |what: String, limit: String| TooLarge::Model {

@@ -13,12 +13,14 @@ use std::fmt::Write;
 
 use model_dsl::number_style::Style::{Display, Fixed};
 
+use super::Results;
 use super::excitation::CaseKind;
 use super::metrics::{self, OutputStats};
 use super::mode_match::{self, ModalSide, ModeComparison};
-use super::numeric_error::NumericError;
-use super::system::SystemError;
-use super::{Results, System, sim, study::Plan};
+use super::sim;
+use crate::analysis::study::Plan;
+use crate::analysis::study::system::System;
+use crate::analysis::study::system::SystemError;
 
 /// One output of both models in one case.
 #[derive(Clone, Debug)]
@@ -66,9 +68,7 @@ impl System {
         let keep: Vec<usize> = (0..self.coordinates.len())
             .filter(|&i| !names.contains(&self.coordinates[i]))
             .collect();
-        let ss = reduced
-            .state_space()
-            .map_err(|error| SystemError::Numeric(NumericError::StateSpace(error)))?;
+        let ss = reduced.state_space().map_err(SystemError::StateSpace)?;
         let mut out = self.clone();
         out.coordinates = reduced.coordinates.clone();
         out.coordinate_units = keep

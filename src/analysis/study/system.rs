@@ -20,7 +20,6 @@ use model_dsl::{LinearSystem, StateSpace};
 use nalgebra::DMatrix;
 use thiserror::Error;
 
-use super::numeric_error::NumericError;
 use crate::Loaded;
 
 pub use model_dsl::model::InputKind;
@@ -129,15 +128,6 @@ pub enum SystemError {
         /// The system's inputs.
         inputs: Vec<String>,
     },
-    /// The model is too large for the analysis (its estimate is over a limit).
-    #[error("{}", path.display())]
-    TooLarge {
-        /// The model file.
-        path: PathBuf,
-        /// The estimate and the limit.
-        #[source]
-        source: Box<super::study::cost::TooLarge>,
-    },
     /// The model has no coordinates.
     #[error("the model has no coordinates")]
     NoCoordinates,
@@ -159,9 +149,10 @@ pub enum SystemError {
     /// (`K[z1, phi1]`).
     #[error("{0} is not a finite number")]
     NonFinite(String),
-    /// The state-space form failed.
-    #[error(transparent)]
-    Numeric(#[from] NumericError),
+    /// The linear system has no state-space form (from `model-dsl`, which names the
+    /// coordinates and states the error refers to).
+    #[error("{0}")]
+    StateSpace(model_dsl::NumericError),
     /// `--freeze` names something that cannot be frozen.
     #[error(transparent)]
     Freeze(#[from] model_dsl::reduce::FreezeError),
@@ -177,8 +168,7 @@ pub enum SystemError {
 }
 
 fn state_space(sys: &LinearSystem) -> Result<StateSpace, SystemError> {
-    sys.state_space()
-        .map_err(|error| SystemError::Numeric(NumericError::StateSpace(error)))
+    sys.state_space().map_err(SystemError::StateSpace)
 }
 
 impl System {

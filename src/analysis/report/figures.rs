@@ -20,11 +20,12 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
-use super::error::OutputError;
-use super::excitation::CaseKind;
-use super::metrics::OutputStats;
-use super::study::InputRole;
-use super::{Results, System};
+use crate::analysis::compute::Results;
+use crate::analysis::compute::excitation::CaseKind;
+use crate::analysis::compute::metrics::OutputStats;
+use crate::analysis::error::OutputError;
+use crate::analysis::study::InputRole;
+use crate::analysis::study::system::System;
 
 static FONT: Once = Once::new();
 

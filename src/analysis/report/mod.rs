@@ -13,6 +13,14 @@
 //! | `rms_peak.csv` | case, output, rms, peak, crest_factor |
 //! | `frf.csv` | `freq_hz`, then \|H\| per output named as in `states` |
 //! | `figures/*.png`, `figures/*.svg` | the figures |
+//!
+//! [`sections`] declares the report's numbered sections in one ordered list; [`figures`]
+//! draws the PNG/SVG figures; [`decimal`] writes the time-series CSV numbers fast.
+
+pub mod decimal;
+pub mod figures;
+pub mod sections;
+mod sensitivity_report;
 
 use std::fmt::Write as _;
 use std::fs::File;
@@ -21,17 +29,17 @@ use std::path::Path;
 
 use serde_json::{Map, Value, json};
 
-use super::claim_verdicts::Claim;
-use super::decimal::DisplayBuffer;
-use super::error::OutputError;
-use super::excitation::iso_band_power;
-use super::figures;
-use super::sections::{Numbering, Section};
-use super::selection;
-use super::study::claim_specs::capitalized;
-use super::study::{InputRole, Plan, Track};
-use super::{Results, System};
+use crate::analysis::compute::Results;
+use crate::analysis::compute::claim_verdicts::Claim;
+use crate::analysis::compute::excitation::iso_band_power;
+use crate::analysis::error::OutputError;
+use crate::analysis::study::claim_specs::capitalized;
+use crate::analysis::study::selection;
+use crate::analysis::study::system::System;
+use crate::analysis::study::{InputRole, Plan, Track};
+use decimal::DisplayBuffer;
 use model_dsl::number_style::{CompactBuffer, Style};
+use sections::{Numbering, Section};
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Write {
@@ -193,7 +201,7 @@ pub fn write_csvs(dir: &Path, model: &System, plan: &Plan, r: &Results) -> Resul
 /// summary.json.
 pub fn summary(model: &System, plan: &Plan, r: &Results) -> Value {
     let ss = &model.ss;
-    let per_case = |f: &dyn Fn(&super::metrics::OutputStats) -> f64| -> Value {
+    let per_case = |f: &dyn Fn(&crate::analysis::compute::metrics::OutputStats) -> f64| -> Value {
         let mut cases = Map::new();
         for c in &r.cases {
             let mut o = Map::new();
@@ -230,7 +238,7 @@ pub fn summary(model: &System, plan: &Plan, r: &Results) -> Value {
         "rms": per_case(&|s| s.rms),
         "peak": per_case(&|s| s.peak),
         "crest": per_case(&|s| s.crest),
-        "frf_input": super::frf::input_description(model, plan),
+        "frf_input": crate::analysis::compute::frf::input_description(model, plan),
         "frf_peak_hz": Value::Object(peaks),
         "claims": r.claims.iter().map(claim_json).collect::<Vec<_>>(),
         "study": {
@@ -286,7 +294,8 @@ fn key_findings(w: &mut String, model: &System, r: &Results) {
             num(m.lambda.re)
         );
     }
-    let osc: Vec<&super::modal::Mode> = r.modes.iter().filter(|m| m.lambda.im > 0.0).collect();
+    let osc: Vec<&crate::analysis::compute::modal::Mode> =
+        r.modes.iter().filter(|m| m.lambda.im > 0.0).collect();
     if let (Some(lo), Some(hi)) = (
         osc.iter().map(|m| m.freq_hz).reduce(f64::min),
         osc.iter().map(|m| m.freq_hz).reduce(f64::max),
@@ -404,7 +413,7 @@ fn claims_finding(w: &mut String, plan: &Plan, r: &Results, section: Option<usiz
 }
 
 /// report.md: the header, the key findings, then the numbered sections in the order of
-/// [`ORDER`](super::sections::ORDER), then the list of files.
+/// [`ORDER`](sections::ORDER), then the list of files.
 pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
     let mut s = String::new();
     let w = &mut s;
@@ -416,7 +425,7 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
         match section {
             Section::Equilibrium => {
                 if let Some(point) = &model.operating_point {
-                    super::equilibrium::section(w, n, model, plan, point);
+                    crate::analysis::compute::equilibrium::section(w, n, model, plan, point);
                 }
             }
             Section::Stability => stability_section(w, n, r),
@@ -428,12 +437,12 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
             Section::Claims => claims_section(w, n, plan, r),
             Section::Reduced => {
                 if let Some(reduction) = &r.reduction {
-                    super::reduced::section(w, n, model, reduction);
+                    crate::analysis::compute::reduced::section(w, n, model, reduction);
                 }
             }
             Section::Sensitivities => {
                 if let Some(s) = &r.sensitivities {
-                    super::sensitivity_report::section(w, n, s, numbering.number(Section::Frf));
+                    sensitivity_report::section(w, n, s, numbering.number(Section::Frf));
                 }
             }
             Section::RunTime => timings_section(w, n, r),
@@ -739,7 +748,7 @@ fn force_excitation_section(w: &mut String, n: usize, model: &System, plan: &Pla
 }
 
 /// The bullet list of the force signals s(t) of the three cases, in time
-/// ([`super::excitation`]'s force signals, x = v·t).
+/// ([`crate::analysis::compute::excitation`]'s force signals, x = v·t).
 fn force_signals(plan: &Plan) -> String {
     let v = plan.speed;
     let faded = |x: f64| {
@@ -910,7 +919,7 @@ fn rms_peak_section(w: &mut String, n: usize, model: &System, r: &Results) {
         }
         let _ = writeln!(w);
     }
-    if let Some(note) = super::selection::note(r.shown.len(), ss.c.nrows()) {
+    if let Some(note) = crate::analysis::study::selection::note(r.shown.len(), ss.c.nrows()) {
         let _ = writeln!(w, "\n{note}");
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("rms_peak"));
@@ -926,7 +935,7 @@ fn frf_section(w: &mut String, n: usize, model: &System, plan: &Plan, r: &Result
          other inputs zero; the rates u̇ = jωu are contained in the state-space form), on {} \
          log-spaced points from {} to {} Hz (grid step {} %). Peak frequencies are refined \
          between the grid points to the true maximum of |H| (golden-section search).\n",
-        super::frf::input_description(model, plan),
+        crate::analysis::compute::frf::input_description(model, plan),
         r.frf.freqs_hz.len(),
         num(plan.frf_f_min),
         num(plan.frf_f_max),
@@ -947,7 +956,7 @@ fn frf_section(w: &mut String, n: usize, model: &System, plan: &Plan, r: &Result
             }
         }
     }
-    if let Some(note) = super::selection::note(r.shown.len(), ss.c.nrows()) {
+    if let Some(note) = crate::analysis::study::selection::note(r.shown.len(), ss.c.nrows()) {
         let _ = writeln!(w, "\n{note}");
     }
     let _ = writeln!(w, "\n{}\n", figures::embed("frf"));
@@ -1040,7 +1049,7 @@ pub fn write_figures_and_csvs(
     r: &Results,
 ) -> Result<(f64, f64), OutputError> {
     let figs = dir.join("figures");
-    let desc = super::frf::input_description(model, plan);
+    let desc = crate::analysis::compute::frf::input_description(model, plan);
     let timed = |f: &dyn Fn() -> Result<(), OutputError>| -> Result<f64, OutputError> {
         let t0 = std::time::Instant::now();
         f()?;

@@ -1,10 +1,12 @@
-//! The report section of `analyze --sensitivities` (numbers from [`super::sensitivity`]).
+//! The report section of `analyze --sensitivities` (numbers from [`crate::analysis::compute::sensitivity`]).
 
 use std::fmt::Write;
 
 use model_dsl::number_style::Style::{Display, Signed};
 
-use super::sensitivity::{ModeSensitivity, PeakSensitivity, SensitivityReport, TOP};
+use crate::analysis::compute::sensitivity::{
+    ModeSensitivity, PeakSensitivity, SensitivityReport, TOP,
+};
 
 fn mode_row(w: &mut String, m: &ModeSensitivity) {
     let params = if m.repeated {

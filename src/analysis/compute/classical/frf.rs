@@ -10,7 +10,7 @@
 //!
 //! Q = C₁ Φ and V = C₂ Φ (C = [C₁ C₂] by the state's halves). O(n) per output and
 //! frequency; the grid is one real product [α | β] (p × 2n) by the modal factors
-//! (2n × 2 per frequency). As [`crate::analysis::frf::HessenbergFrf`], the states the input
+//! (2n × 2 per frequency). As [`crate::analysis::compute::frf::HessenbergFrf`], the states the input
 //! cannot reach through A's pattern are left out of C, so that an output that sees only
 //! them is exactly D w. `tests/numerics/classical.rs` checks it against the dense solve.
 
@@ -19,7 +19,7 @@ use model_dsl::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::ClassicalModes;
-use crate::analysis::frf::{
+use crate::analysis::compute::frf::{
     golden_max, interior_peaks, keep_if_higher, peaks, rate_feedthrough, reachable, with_rate,
 };
 
@@ -162,7 +162,7 @@ impl ClassicalFrf {
 
 /// The FRF peak (frequency, |H|) of every output: the grid's largest magnitude
 /// ([`peaks`]), refined between its grid neighbours by the golden-section search of
-/// [`crate::analysis::frf::find_peaks`] on [`ClassicalFrf::output_at`]. `None` for an output
+/// [`crate::analysis::compute::frf::find_peaks`] on [`ClassicalFrf::output_at`]. `None` for an output
 /// whose response is zero. Outputs run in parallel (each output's search alone: the same
 /// numbers on any number of cores).
 pub fn find_peaks(

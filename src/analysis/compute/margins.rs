@@ -21,10 +21,11 @@
 //! A claim that is not applicable (its verdict `None`) has no margin; a margin can be
 //! −∞ (a required response is zero) or +∞ (nothing to compare against).
 
+use super::Results;
 use super::metrics::OutputStats;
-use super::study::Plan;
-use super::study::claim_specs::{ClaimKind, ClaimSpec, Measure, Top};
-use super::{Results, System};
+use crate::analysis::study::Plan;
+use crate::analysis::study::claim_specs::{ClaimKind, ClaimSpec, Measure, Top};
+use crate::analysis::study::system::System;
 
 /// The margin of `spec` on `model` analysed into `r` under `plan` (module docs); `None`
 /// when the claim does not apply (a name the model or the analysis lacks).

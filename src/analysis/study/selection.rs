@@ -12,48 +12,16 @@
 //! `analyze --all-outputs` shows and writes every output. What is computed does not
 //! change: RMS, peaks and claims use every output, and `rms_peak.csv` and `summary.json`
 //! hold every output's metrics.
+//!
+//! The choice itself reads the run's peaks, so it is made after the run:
+//! [`compute::shown_outputs`](crate::analysis::compute::shown_outputs).
 
-use super::Results;
-use super::System;
+use super::system::System;
 
 /// Up to this many outputs, every output is shown.
 pub const ALL_OUTPUTS_UP_TO: usize = 40;
 /// Above it, how many outputs of each unit are shown (the largest peaks).
 pub const LARGEST: usize = 10;
-
-/// The outputs to show, ascending: every output for a small model or with `all`
-/// (the study plan's `all_outputs`), otherwise the selection of the module docs, with
-/// `free_coordinates` the plan's free-response coordinates.
-pub fn choose(model: &System, free_coordinates: &[usize], all: bool, r: &Results) -> Vec<usize> {
-    let p = model.ss.c.nrows();
-    if shows_every_output(p, all) {
-        return (0..p).collect();
-    }
-    let peak = |j: usize| {
-        r.cases
-            .iter()
-            .map(|c| c.stats[j].peak)
-            .fold(0.0_f64, f64::max)
-    };
-    let frf = |j: usize| r.frf.peaks[j].map_or(0.0, |(_, m)| m);
-    let mut keep = vec![false; p];
-    for &c in free_coordinates {
-        keep[c] = true;
-    }
-    for u in &units(model) {
-        let mut of_unit: Vec<usize> = (0..p).filter(|&j| output_unit(model, j) == *u).collect();
-        of_unit.sort_by(|&a, &b| {
-            peak(b)
-                .total_cmp(&peak(a))
-                .then(frf(b).total_cmp(&frf(a)))
-                .then(a.cmp(&b))
-        });
-        for &j in of_unit.iter().take(LARGEST) {
-            keep[j] = true;
-        }
-    }
-    (0..p).filter(|&j| keep[j]).collect()
-}
 
 /// Whether a model of `p` outputs shows every one: at most [`ALL_OUTPUTS_UP_TO`], or
 /// `all` (`analyze --all-outputs`).
@@ -61,7 +29,7 @@ pub fn shows_every_output(p: usize, all: bool) -> bool {
     all || p <= ALL_OUTPUTS_UP_TO
 }
 
-/// The most outputs [`choose`] can show, known before the run (the study's cost estimate,
+/// The most outputs [`shown_outputs`](crate::analysis::compute::shown_outputs) can show, known before the run (the study's cost estimate,
 /// `study::cost`): every output for a small model or with `all`, otherwise `free_runs`
 /// (the study's free-response coordinates) plus [`LARGEST`] of each unit.
 pub fn shown_at_most(model: &System, free_runs: usize, all: bool) -> usize {
@@ -73,7 +41,7 @@ pub fn shown_at_most(model: &System, free_runs: usize, all: bool) -> usize {
 }
 
 /// The distinct units of the outputs, in order of first appearance.
-fn units(model: &System) -> Vec<String> {
+pub(crate) fn units(model: &System) -> Vec<String> {
     let mut units: Vec<String> = Vec::new();
     for j in 0..model.ss.c.nrows() {
         let u = output_unit(model, j);
@@ -85,7 +53,7 @@ fn units(model: &System) -> Vec<String> {
 }
 
 /// The unit of output j: a coordinate's, or its rate's (`m/s` for `m`).
-fn output_unit(model: &System, j: usize) -> String {
+pub(crate) fn output_unit(model: &System, j: usize) -> String {
     let nq = model.coordinates.len();
     if j < nq {
         model.unit(j)

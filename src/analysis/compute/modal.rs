@@ -18,7 +18,7 @@
 //!   ([`StateSpace::eigen_decomposition`], O(n³) for all modes), and the shares of every mode
 //!   from one product M · V_q (V_q the coordinate rows of the eigenvectors);
 //! - above, for a classically damped model, from its undamped modes
-//!   ([`crate::analysis::classical::ClassicalModes::modes`], `tests/numerics/classical.rs`).
+//!   ([`crate::analysis::compute::classical::ClassicalModes::modes`], `tests/numerics/classical.rs`).
 
 pub use super::SMALL_MODEL_STATES;
 use model_dsl::numeric::modal::{damped_frequency_hz, damping_ratio, natural_frequency_hz};

@@ -1,5 +1,5 @@
 //! The exact first-order-hold recurrence of [`super`] for a classically damped model
-//! ([`crate::analysis::classical`]): mode by mode in z = [η ; μ] = [Φᵀ M x₁ ; Φᵀ M x₂],
+//! ([`crate::analysis::compute::classical`]): mode by mode in z = [η ; μ] = [Φᵀ M x₁ ; Φᵀ M x₂],
 //! each mode's 2 × 2 system discretized exactly by the block exponential of [`super`]
 //! ([`Discretization::new`] of the 2 × 2 A and its 2 × m B: a rigid mode, a critically
 //! damped one and a huge damper need no special case), then the outputs from x₁ = Φ η and
@@ -14,7 +14,7 @@ use model_dsl::StateSpace;
 use nalgebra::{DMatrix, DVector};
 
 use super::{Discretization, Outputs};
-use crate::analysis::classical::ClassicalModes;
+use crate::analysis::compute::classical::ClassicalModes;
 
 /// Samples per output block: Φ is packed once per block by the product, so blocks 4 times
 /// the dense path's.

@@ -8,8 +8,8 @@ use std::fmt::Write;
 use model_dsl::derivation::OperatingPoint;
 use model_dsl::number_style::Style::Display;
 
-use super::System;
-use super::study::{EquilibriumQuantity, Plan};
+use crate::analysis::study::system::System;
+use crate::analysis::study::{EquilibriumQuantity, Plan};
 
 /// Why a study's `[[equilibrium]]` expression has no value (the report says so in its row).
 #[derive(Debug, thiserror::Error)]

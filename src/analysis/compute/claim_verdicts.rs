@@ -22,12 +22,13 @@
 //! A claim that names an output, a coordinate or a case the analysis does not have is "not
 //! applicable" (`holds: None`), with the reason as its evidence.
 
+use super::Results;
 use super::excitation::CaseKind;
 use super::metrics::OutputStats;
 use super::modal::Stability;
-use super::study::Plan;
-use super::study::claim_specs::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
-use super::{Results, System};
+use crate::analysis::study::Plan;
+use crate::analysis::study::claim_specs::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
+use crate::analysis::study::system::System;
 use model_dsl::number_style::Style;
 
 /// One claim with its verdict.

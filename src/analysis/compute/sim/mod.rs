@@ -20,7 +20,7 @@
 //! and one blocked matrix product per block of samples for the outputs, and no Φ (the
 //! expm of a 2000-state A alone would take tens of seconds). Up to it, and when the basis
 //! is refused, the dense Φ of this module. For a classically damped model
-//! ([`crate::analysis::classical`]) [`Propagator::for_system`] runs [`classical`]: each
+//! ([`crate::analysis::compute::classical`]) [`Propagator::for_system`] runs [`classical`]: each
 //! undamped mode's exact 2 × 2 step, and Φ (n × n) to the outputs.
 
 pub mod classical;
@@ -67,7 +67,7 @@ impl Discretization {
 
 /// Up to this many states, [`Propagator`] uses the dense Φ (the planter's 16 and the
 /// quarter car's 4 keep their exact digits); above, the modal recurrence when it applies.
-pub const DENSE_UP_TO: usize = super::SMALL_MODEL_STATES;
+pub const DENSE_UP_TO: usize = crate::analysis::compute::SMALL_MODEL_STATES;
 
 /// The time-stepping of one step size: dense Φ or modal (module docs).
 #[derive(Clone, Debug)]
@@ -104,11 +104,11 @@ impl Propagator {
 
     /// The propagator `analyze` uses for `model`: above [`DENSE_UP_TO`] states the
     /// recurrence of the undamped modes when `model` is classically damped
-    /// ([`crate::analysis::classical`]), else as [`Propagator::with_decomposition`].
+    /// ([`crate::analysis::compute::classical`]), else as [`Propagator::with_decomposition`].
     pub fn for_system(
-        model: &crate::analysis::System,
+        model: &crate::analysis::study::system::System,
         h: f64,
-        undamped: Option<&crate::analysis::classical::ClassicalModes>,
+        undamped: Option<&crate::analysis::compute::classical::ClassicalModes>,
         evd: Option<&EigenDecomposition>,
     ) -> Self {
         let ss = &model.ss;
@@ -122,9 +122,9 @@ impl Propagator {
     }
 
     /// As [`Propagator::for_system`], finding the modes itself (tests, benches).
-    pub fn of_system(model: &crate::analysis::System, h: f64) -> Self {
+    pub fn of_system(model: &crate::analysis::study::system::System, h: f64) -> Self {
         if model.ss.a.nrows() > DENSE_UP_TO
-            && let Some(modes) = crate::analysis::classical::ClassicalModes::of(model)
+            && let Some(modes) = crate::analysis::compute::classical::ClassicalModes::of(model)
         {
             return Self::for_system(model, h, Some(&modes), None);
         }

@@ -3,8 +3,8 @@
 //! gaps in the order of the list, and "Run time" is always the last numbered section (the
 //! unnumbered "Files" list follows it).
 
-use super::Results;
-use super::System;
+use crate::analysis::compute::Results;
+use crate::analysis::study::system::System;
 
 /// A numbered section of `report.md`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

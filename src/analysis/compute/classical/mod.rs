@@ -23,7 +23,7 @@
 //! product, so as accurate as the symmetric solver (`tests/numerics/classical.rs` checks the
 //! modes against the general path, the FRF against the dense solve and the time responses
 //! against the dense Φ to 1e-9). The time responses step each mode's 2 × 2 exact
-//! first-order-hold recurrence ([`crate::analysis::sim::classical`]) and the frequency
+//! first-order-hold recurrence ([`crate::analysis::compute::sim::classical`]) and the frequency
 //! response is each mode's 2 × 2 solve in closed form ([`frf`]): O(n) per sample or
 //! frequency, then Φ (n × n) to the outputs — half the product of the general modal basis
 //! (2n × 2n), and real.
@@ -41,8 +41,8 @@ use faer::{Accum, Mat, MatRef, Par, Side};
 use nalgebra::{Complex, DMatrix};
 use std::collections::HashMap;
 
-use super::System;
-use super::modal::{self, Mode};
+use crate::analysis::compute::modal::{self, Mode};
+use crate::analysis::study::system::System;
 
 /// The largest off-diagonal |C̃ᵢⱼ| accepted, relative to the largest |C̃ₖₖ| (module docs).
 /// The neglected coupling is a relative change of C below it, so the responses move by

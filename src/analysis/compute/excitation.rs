@@ -20,8 +20,8 @@
 use std::f64::consts::PI;
 
 use super::rng::Rng;
-pub use super::study::CaseKind;
-use super::study::{ISO_N0, InputRole, Plan, Track};
+pub use crate::analysis::study::CaseKind;
+use crate::analysis::study::{ISO_N0, InputRole, Plan, Track};
 
 /// Sampled inputs of one case: `u[k*m + i]` is input i at t_k = k·Δt, `udot` its rate.
 #[derive(Clone, Debug)]

@@ -26,7 +26,9 @@ use model_dsl::numeric::sensitivity::{
 use model_dsl::{LinearSystem, ParamValues, StateSpace};
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::{Results, System};
+use super::Results;
+
+use crate::analysis::study::system::System;
 
 /// How many parameters the report lists per mode and per peak.
 pub const TOP: usize = 3;

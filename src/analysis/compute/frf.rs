@@ -34,8 +34,9 @@
 //! outputs have the feedthrough D1 of u̇ as well: y = C x + D u + D1 u̇ adds s·D1 w.
 //! Without it nothing is added (the bytes of every report stay).
 
-use super::study::Plan;
-use super::{SMALL_MODEL_STATES, System};
+use super::SMALL_MODEL_STATES;
+use crate::analysis::study::Plan;
+use crate::analysis::study::system::System;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use model_dsl::StateSpace;
@@ -571,7 +572,7 @@ pub fn peaks(freqs_hz: &[f64], mag: &DMatrix<f64>) -> Vec<Option<(f64, f64)>> {
 /// the same number in each: outputs left out of `outputs` are not refined, and the others
 /// are refined exactly as if every output were (the searches of one output do not depend
 /// on another's). (Above `SMALL_MODEL_STATES`, `analyze` of a classically damped model
-/// refines on its undamped modes instead, [`crate::analysis::classical::frf::find_peaks`]:
+/// refines on its undamped modes instead, [`crate::analysis::compute::classical::frf::find_peaks`]:
 /// the same peaks to about 1e-9 in |H|, `tests/numerics/classical.rs`.)
 pub fn find_peaks(
     frf: &HessenbergFrf,
@@ -816,7 +817,7 @@ mod tests {
     #[test]
     fn oscillator_resonance() {
         let (w, z) = (2.0 * std::f64::consts::PI, 0.05);
-        let ss = crate::analysis::sim::tests::oscillator(w, z);
+        let ss = crate::analysis::compute::sim::tests::oscillator(w, z);
         let f = log_space(0.1, 10.0, 2001);
         let r = response(&ss, &DVector::from_element(1, 1.0), &f).unwrap();
         let mag = r.map(|c| c.norm());
