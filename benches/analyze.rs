@@ -10,7 +10,11 @@ use nalgebra::DVector;
 use symdyn::analysis::compute::classical::ClassicalModes;
 use symdyn::analysis::compute::classical::frf::ClassicalFrf;
 use symdyn::analysis::compute::excitation::{self, CaseKind};
-use symdyn::analysis::{compute::Stages, compute::frf, compute::sim, study, study::system::System};
+use symdyn::analysis::{
+    compute::{Stages, frf, sim},
+    study,
+    study::system::System,
+};
 
 #[path = "../tests/support/chain.rs"]
 mod chain;

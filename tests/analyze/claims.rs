@@ -9,7 +9,9 @@ use nalgebra::{DMatrix, DVector};
 use symdyn::analysis::compute::claim_verdicts::Claim;
 use symdyn::analysis::study::{self, Plan};
 use symdyn::analysis::{
-    compute::Results, compute::Stages, compute::analyze, report, study::system::System as Model,
+    compute::{Results, Stages, analyze},
+    report,
+    study::system::System as Model,
 };
 
 use std::f64::consts::PI;

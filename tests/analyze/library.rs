@@ -8,7 +8,10 @@ use nalgebra::{Complex, DMatrix, DVector};
 use symdyn::analysis::compute::excitation::{self, CaseKind, RandomProfile, iso_band_power};
 use symdyn::analysis::compute::rng::Rng;
 use symdyn::analysis::study::{self, StudyFile, iso8608_gd0};
-use symdyn::analysis::{compute::frf, compute::modal, compute::sim, study::system::System};
+use symdyn::analysis::{
+    compute::{frf, modal, sim},
+    study::system::System,
+};
 
 fn planter_model() -> System {
     System::from_linear_system(planter_system(&PLANTER), &planter_declarations()).unwrap()

@@ -10,7 +10,11 @@ use symdyn::analysis::compute::excitation::CaseKind;
 use symdyn::analysis::compute::metrics;
 use symdyn::analysis::compute::sim::Propagator;
 use symdyn::analysis::study::{self, StudyFile};
-use symdyn::analysis::{cli, compute::Results, compute::Stages, study::system::System};
+use symdyn::analysis::{
+    cli,
+    compute::{Results, Stages},
+    study::system::System,
+};
 
 /// Short runs: the debug build steps every sample.
 const STUDY: &str = "duration = 2.0\n[free]\nduration = 1.0\n";

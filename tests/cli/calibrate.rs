@@ -241,7 +241,9 @@ fn a_claim_margin_target_is_met() {
 #[test]
 fn margins_have_the_sign_of_the_verdicts() {
     use symdyn::analysis::{
-        cli::load_model, compute::Stages, compute::analyze, compute::margins::margin, study,
+        cli::load_model,
+        compute::{Stages, analyze, margins::margin},
+        study,
     };
     let sdm = Path::new("models/shallot_planter.sdm");
     let (model, _) = load_model(sdm, None).unwrap();
@@ -269,8 +271,9 @@ fn margins_have_the_sign_of_the_verdicts() {
 #[test]
 fn the_paper_files_make_nine_of_ten_claims_hold() {
     use symdyn::analysis::{
-        cli::load_model, compute::Stages, compute::analyze, compute::margins::margin,
-        compute::reduced, study,
+        cli::load_model,
+        compute::{Stages, analyze, margins::margin, reduced},
+        study,
     };
     use symdyn::calibrate::targets::Quantity;
     let (model, _) = load_model(

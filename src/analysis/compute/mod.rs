@@ -5,7 +5,7 @@
 //!   [`classical`]: the same, the time-stepping and the FRF from the undamped modes of a
 //!   classically damped large model (the symmetric K φ = ω² M φ);
 //! - [`excitation`]: harmonic, ISO 8608 random and half-sine pulse profiles with delays
-//!   ([`rng`]: the random phases);
+//!   ([`rng`]: reproducible random numbers);
 //! - [`sim`]: exact (matrix-exponential) discretization for piecewise-linear input;
 //! - [`frf`]: C (jωI − A)⁻¹ B + D;
 //! - [`metrics`]: RMS, peak, crest factor;
