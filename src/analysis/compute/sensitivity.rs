@@ -27,7 +27,9 @@ use model_dsl::numeric::{
 };
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::{Results, System};
+use super::Results;
+
+use crate::analysis::study::system::System;
 
 /// How many parameters the report lists per mode and per peak.
 pub const TOP: usize = 3;
