@@ -9,7 +9,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use symdyn::analysis::compute::classical::ClassicalModes;
 use symdyn::analysis::compute::classical::frf::ClassicalFrf;
-use symdyn::analysis::compute::excitation::{self, CaseKind};
+use symdyn::analysis::compute::excitation;
+use symdyn::analysis::study::CaseKind;
 use symdyn::analysis::{
     compute::{Stages, frf, sim},
     study,

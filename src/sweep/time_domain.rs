@@ -21,8 +21,9 @@ use thiserror::Error;
 
 use super::spec::TimeDomainSpec;
 use crate::Loaded;
-use crate::analysis::compute::excitation::{self, CaseKind, Excitation};
+use crate::analysis::compute::excitation::{self, Excitation};
 use crate::analysis::compute::{metrics, sim};
+use crate::analysis::study::CaseKind;
 use crate::analysis::study::system::{SystemError, from_loaded};
 use crate::analysis::study::{self, StudyError, StudyFile};
 

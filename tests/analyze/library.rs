@@ -5,8 +5,9 @@
 use crate::support::analyze::*;
 use model_dsl::numeric::LinearSystem;
 use nalgebra::{Complex, DMatrix, DVector};
-use symdyn::analysis::compute::excitation::{self, CaseKind, RandomProfile, iso_band_power};
+use symdyn::analysis::compute::excitation::{self, RandomProfile, iso_band_power};
 use symdyn::analysis::compute::rng::Rng;
+use symdyn::analysis::study::CaseKind;
 use symdyn::analysis::study::{self, StudyFile, iso8608_gd0};
 use symdyn::analysis::{
     compute::{frf, modal, sim},
@@ -142,9 +143,10 @@ fn modal_frequencies_match_the_spec() {
     // The spec: max Re(λ) ≈ −1.13, modes between about 1.1 and 3.5 Hz, head mode near 9.9 Hz.
     let model = planter_model();
     let modes = modal::modes(&model.ss, &model.coordinates, model.mass()).unwrap();
-    let (max_re, verdict) = modal::stability(&modes.iter().map(|m| m.lambda).collect::<Vec<_>>());
+    let (max_re, verdict) =
+        model_dsl::numeric::stability(&modes.iter().map(|m| m.lambda).collect::<Vec<_>>());
     assert!((max_re + 1.13).abs() < 0.01, "{max_re}");
-    assert_eq!(verdict, modal::Stability::AsymptoticallyStable);
+    assert_eq!(verdict, model_dsl::numeric::Stability::AsymptoticallyStable);
     let f: Vec<f64> = modes.iter().map(|m| m.freq_hz).collect();
     assert!(f.iter().all(|&f| (1.0..10.0).contains(&f)), "{f:?}");
     let head = modes

@@ -6,9 +6,9 @@
 //! masses, 100 states, classically damped).
 
 use nalgebra::DVector;
-use symdyn::analysis::compute::excitation::CaseKind;
 use symdyn::analysis::compute::metrics;
 use symdyn::analysis::compute::sim::Propagator;
+use symdyn::analysis::study::CaseKind;
 use symdyn::analysis::study::{self, StudyFile};
 use symdyn::analysis::{
     cli,

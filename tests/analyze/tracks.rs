@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use symdyn::analysis::cli::load_model;
-use symdyn::analysis::compute::excitation::{CaseKind, Excitation, generate};
+use symdyn::analysis::compute::excitation::{Excitation, generate};
+use symdyn::analysis::study::CaseKind;
 use symdyn::analysis::study::{parse_study, resolve};
 
 const TRACKS: &str = r#"

@@ -12,6 +12,7 @@
 //! and the same with a rigid-body mode (K singular, λ = 0 twice: A is defective) and
 //! overdamped modes. A non-proportional C keeps the general path.
 
+use model_dsl::InputKind;
 use model_dsl::numeric::LinearSystem;
 use nalgebra::{DMatrix, DVector};
 use symdyn::analysis::compute::classical::ClassicalModes;
@@ -19,7 +20,6 @@ use symdyn::analysis::compute::classical::frf::{self as classical_frf, Classical
 use symdyn::analysis::compute::frf;
 use symdyn::analysis::compute::modal;
 use symdyn::analysis::compute::sim::{self, Discretization, Propagator};
-use symdyn::analysis::study::system::InputKind;
 use symdyn::analysis::study::system::System;
 
 use crate::support::analyze::declarations;

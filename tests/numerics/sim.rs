@@ -4,9 +4,10 @@
 //! relative to each output's largest value.
 
 use nalgebra::DVector;
-use symdyn::analysis::compute::excitation::{self, CaseKind};
+use symdyn::analysis::compute::excitation;
 use symdyn::analysis::compute::sim::modal::ModalDiscretization;
 use symdyn::analysis::compute::sim::{self, Discretization, Propagator};
+use symdyn::analysis::study::CaseKind;
 use symdyn::analysis::study::{self, StudyFile};
 use symdyn::analysis::{cli, study::system::System};
 

@@ -23,13 +23,13 @@
 //! applicable" (`holds: None`), with the reason as its evidence.
 
 use super::Results;
-use super::excitation::CaseKind;
 use super::metrics::OutputStats;
-use super::modal::Stability;
+use crate::analysis::study::CaseKind;
 use crate::analysis::study::Plan;
 use crate::analysis::study::claim_specs::{Case, CaseChoice, ClaimKind, ClaimSpec, Measure, Top};
 use crate::analysis::study::system::System;
 use model_dsl::number_style::Style;
+use model_dsl::numeric::Stability;
 
 /// One claim with its verdict.
 #[derive(Clone, Debug)]

@@ -20,7 +20,7 @@
 use std::f64::consts::PI;
 
 use super::rng::Rng;
-pub use crate::analysis::study::CaseKind;
+use crate::analysis::study::CaseKind;
 use crate::analysis::study::{ISO_N0, InputRole, Plan, Track};
 
 /// Sampled inputs of one case: `u[k*m + i]` is input i at t_k = k·Δt, `udot` its rate.

@@ -30,7 +30,7 @@ use crate::analysis::study::system::System;
 /// The margin of `spec` on `model` analysed into `r` under `plan` (module docs); `None`
 /// when the claim does not apply (a name the model or the analysis lacks).
 pub fn margin(model: &System, plan: &Plan, r: &Results, spec: &ClaimSpec) -> Option<f64> {
-    let stats = |k: super::excitation::CaseKind| r.case(k).map(|c| c.stats.as_slice());
+    let stats = |k: crate::analysis::study::CaseKind| r.case(k).map(|c| c.stats.as_slice());
     let coord = |n: &String| model.coordinates.iter().position(|c| c == n);
     if spec
         .requires
@@ -50,7 +50,7 @@ pub fn margin(model: &System, plan: &Plan, r: &Results, spec: &ClaimSpec) -> Opt
         } => free_decay(r, *peak_factor, *final_factor),
         ClaimKind::LargestPeaks { case, coordinates } => {
             let ours = stats(case.kind())?;
-            let others: Vec<&[OutputStats]> = super::excitation::CaseKind::ALL
+            let others: Vec<&[OutputStats]> = crate::analysis::study::CaseKind::ALL
                 .iter()
                 .filter(|&&k| k != case.kind())
                 .map(|&k| stats(k))

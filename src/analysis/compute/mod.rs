@@ -14,12 +14,10 @@
 //!   by how much each holds or fails (the targets of `symdyn calibrate`);
 //! - [`reduced`]: a reduced model (coordinates frozen) against the full one, its modes
 //!   matched by [`mode_match`] (the MAC matching `symdyn diff` uses too);
-//! - [`equilibrium`]: the quantities of the static equilibrium (`[[equilibrium]]`);
 //! - [`numeric_error`]: every numeric failure of these stages.
 
 pub mod claim_verdicts;
 pub mod classical;
-pub mod equilibrium;
 pub mod excitation;
 pub mod frf;
 pub mod margins;
@@ -37,12 +35,14 @@ use std::time::Instant;
 use model_dsl::number_style::Style;
 use nalgebra::{DMatrix, DVector};
 
+use crate::analysis::study::CaseKind;
 use crate::analysis::study::Plan;
 use crate::analysis::study::selection;
 use crate::analysis::study::system::System;
-use excitation::{CaseKind, Excitation};
+use excitation::Excitation;
 use metrics::OutputStats;
-use modal::{Mode, Stability};
+use modal::Mode;
+use model_dsl::numeric::Stability;
 use numeric_error::NumericError;
 use sim::{Outputs, Propagator};
 
@@ -308,7 +308,7 @@ pub fn analyze(model: &System, plan: &Plan, stages: &mut Stages) -> Result<Resul
             .map_err(NumericError::Eigenvalues)?,
     };
     let eig: Vec<_> = modes.iter().map(|m| m.lambda).collect();
-    let (max_re, stab) = modal::stability(&eig);
+    let (max_re, stab) = model_dsl::numeric::stability(&eig);
 
     stages.start("discretization (expm)");
     let disc =

@@ -20,7 +20,7 @@
 //! - above, for a classically damped model, from its undamped modes
 //!   ([`crate::analysis::compute::classical::ClassicalModes::modes`], `tests/numerics/classical.rs`).
 
-pub use super::SMALL_MODEL_STATES;
+use super::SMALL_MODEL_STATES;
 use model_dsl::numeric::{EigenDecomposition, NumericError, StateSpace};
 use model_dsl::numeric::{damped_frequency_hz, damping_ratio, natural_frequency_hz};
 use nalgebra::{Complex, DMatrix, DMatrixView, DVector};
@@ -43,8 +43,6 @@ pub struct Mode {
     /// Share of each coordinate (sums to 1).
     pub shares: Vec<f64>,
 }
-
-pub use model_dsl::numeric::{Stability, stability};
 
 /// Right eigenvector of `a` for eigenvalue `lambda` by inverse iteration
 /// ([`model_dsl::numeric::inverse_iteration`], the sensitivities' implementation) with a
@@ -209,9 +207,9 @@ mod tests {
             assert!((mode.damping_ratio - 0.1).abs() < 1e-9);
             assert_eq!(mode.dominant, "x");
         }
-        let (max_re, v) = stability(&ss.eigenvalues().unwrap());
+        let (max_re, v) = model_dsl::numeric::stability(&ss.eigenvalues().unwrap());
         assert!((max_re + z * w).abs() < 1e-9);
-        assert_eq!(v, Stability::AsymptoticallyStable);
+        assert_eq!(v, model_dsl::numeric::Stability::AsymptoticallyStable);
     }
 
     #[test]

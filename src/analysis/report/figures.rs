@@ -21,9 +21,9 @@ use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
 use crate::analysis::compute::Results;
-use crate::analysis::compute::excitation::CaseKind;
 use crate::analysis::compute::metrics::OutputStats;
 use crate::analysis::error::OutputError;
+use crate::analysis::study::CaseKind;
 use crate::analysis::study::InputRole;
 use crate::analysis::study::system::System;
 

@@ -23,9 +23,11 @@
 
 mod csv;
 pub mod decimal;
+mod equilibrium;
 mod excitation;
 pub mod figures;
 mod header;
+mod reduced;
 mod results;
 pub mod sections;
 mod sensitivity_report;
@@ -81,7 +83,7 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
         match section {
             Section::Equilibrium => {
                 if let Some(point) = &model.operating_point {
-                    crate::analysis::compute::equilibrium::section(w, n, model, plan, point);
+                    equilibrium::section(w, n, model, plan, point);
                 }
             }
             Section::Stability => stability_section(w, n, r),
@@ -93,7 +95,7 @@ pub fn report_markdown(model: &System, plan: &Plan, r: &Results) -> String {
             Section::Claims => claims_section(w, n, plan, r),
             Section::Reduced => {
                 if let Some(reduction) = &r.reduction {
-                    crate::analysis::compute::reduced::section(w, n, model, reduction);
+                    reduced::section(w, n, model, reduction);
                 }
             }
             Section::Sensitivities => {

@@ -4,12 +4,13 @@
 use std::path::PathBuf;
 
 use super::numbers::{check_numbers, finite};
-use super::system::{InputKind, System};
+use super::system::System;
 use super::{
     EquilibriumQuantity, ForceEntry, Harmonic, Pulse, Random, StudyError, StudyFile, TerrainEntry,
     Track,
 };
 use super::{claim_specs, cost, locate};
+use model_dsl::InputKind;
 
 /// What drives one model input in the excitation cases.
 #[derive(Clone, Debug, PartialEq)]

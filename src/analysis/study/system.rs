@@ -22,7 +22,7 @@ use thiserror::Error;
 
 use crate::Loaded;
 
-pub use model_dsl::InputKind;
+use model_dsl::InputKind;
 
 /// What the analysis works on: a numeric linear model in state-space form, with the
 /// names and units of its coordinates and inputs, each input's kind, and (when known) the
