@@ -1,5 +1,5 @@
 //! The claims section of the study file: what a source (a paper, a spec) says about the
-//! model, in a small vocabulary that `analysis::claim_verdicts` checks against our numbers.
+//! model, in a small vocabulary that `analysis::compute::claim_verdicts` checks against our numbers.
 //!
 //! ```toml
 //! [source]                       # optional: the report's wording

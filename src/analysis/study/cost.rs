@@ -10,7 +10,7 @@
 //!   estimated at [`BYTES_PER_CSV_VALUE`] bytes each;
 //! - memory ≤ [`MAX_MEMORY_BYTES`] (2 GiB): the time series held as f64 (8 bytes each),
 //!   where only the s shown outputs are kept (the metrics and claims of all p outputs are
-//!   taken as they are computed, `analysis::metrics`' accumulators): `steps × (1 + 2m + s)`
+//!   taken as they are computed, `analysis::compute::metrics`' accumulators): `steps × (1 + 2m + s)`
 //!   per case and `free_steps × (1 + s)` per free run;
 //! - at least [`MIN_STEPS`] samples per case and free run;
 //! - the excitation resolved by the sampling: `speed × random.n_max` and
