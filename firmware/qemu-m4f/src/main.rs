@@ -3,7 +3,7 @@
 //! patterns (so the host can compare f64 bit for bit), `size_of::<Model>()`, the stack
 //! one RK4 step uses (measured by painting the stack), and SysTick ticks for the runs
 //! (instructions, under `-icount shift=0`). Then it exits QEMU. Run and compared with
-//! the host by `codegen/tests/generated_code/firmware.rs`; the line format is stated there.
+//! the host by `generated/tests/generated_code/firmware.rs`; the line format is stated there.
 
 #![no_std]
 #![no_main]
