@@ -269,18 +269,27 @@ fn check_model(python: &str, dir: &Path, model: &str, version: &str) {
     );
 }
 
-#[test]
-fn fmpy_validates_and_simulates_the_fmus_as_symdyn_does() {
+/// FMPy validates and simulates each model's FMU of `version` as symdyn does.
+fn fmpy_checks_the_fmus(version: &str) {
     let python = interpreter();
     if !fmpy_present(&python) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    for version in ["2", "3"] {
-        for model in MODELS {
-            check_model(&python, dir.path(), model, version);
-        }
+    for model in MODELS {
+        check_model(&python, dir.path(), model, version);
     }
+}
+
+// One test per FMI version, so that the two, the longest of the exports, run side by side.
+#[test]
+fn fmpy_validates_and_simulates_the_fmi2_fmus_as_symdyn_does() {
+    fmpy_checks_the_fmus("2");
+}
+
+#[test]
+fn fmpy_validates_and_simulates_the_fmi3_fmus_as_symdyn_does() {
+    fmpy_checks_the_fmus("3");
 }
 
 /// Base motion (issue 23): the pendulum on a driven base as FMI 2.0 and 3.0. The FMU's
