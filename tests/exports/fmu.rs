@@ -18,8 +18,10 @@ use crate::support::export::{MODELS, consumer_missing, derivation, equilibrium_j
 use model_dsl::ParamValues;
 use nalgebra::{DMatrix, DVector};
 use serde_json::{Value, json};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::{Arc, Mutex, OnceLock};
 use symdyn::analysis::compute::sim::{Discretization, simulate};
 
 const DRIVER: &str = "tests/support/fmpy_driver.py";
@@ -42,6 +44,50 @@ fn fmpy_present(python: &str) -> bool {
 
 fn build_fmu(model: &str, out: &Path) {
     build_fmu_version(model, out, "2");
+}
+
+/// `models/MODEL.sdm` as an FMI `version` FMU, built once per test process and shared by
+/// the tests that only read it (each build is a `rustc` run of about 3 s). The files live
+/// in this process's own folder under cargo's test scratch directory; the folders of
+/// processes that have ended are removed.
+fn shared_fmu(model: &str, version: &str) -> PathBuf {
+    type Builds = Mutex<BTreeMap<(String, String), Arc<OnceLock<PathBuf>>>>;
+    static BUILDS: OnceLock<Builds> = OnceLock::new();
+    let slot = BUILDS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry((model.to_string(), version.to_string()))
+        .or_default()
+        .clone();
+    slot.get_or_init(|| {
+        let scratch = Path::new(env!("CARGO_TARGET_TMPDIR"));
+        remove_ended_processes_fmus(scratch);
+        let dir = scratch.join(format!("shared-fmus-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fmu = dir.join(format!("{model}-{version}.fmu"));
+        let _ = std::fs::remove_file(&fmu);
+        build_fmu_version(model, &fmu, version);
+        fmu
+    })
+    .clone()
+}
+
+/// `shared-fmus-PID` folders in `scratch` whose process has ended (Linux's /proc tells).
+fn remove_ended_processes_fmus(scratch: &Path) {
+    let Ok(entries) = std::fs::read_dir(scratch) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(|n| n.strip_prefix("shared-fmus-")) else {
+            continue;
+        };
+        let ended = Path::new("/proc/self").exists() && !Path::new("/proc").join(pid).exists();
+        if ended && pid.bytes().all(|b| b.is_ascii_digit()) {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
 }
 
 /// `symdyn fmu models/MODEL.sdm --fmi-version VERSION --out OUT`.
@@ -217,9 +263,8 @@ fn stiffness(model: &str) -> ParamValues {
     ParamValues::from([(p.name.clone(), 1.5 * p.value)])
 }
 
-fn check_model(python: &str, dir: &Path, model: &str, version: &str) {
-    let fmu: PathBuf = dir.join(format!("{model}-{version}.fmu"));
-    build_fmu_version(model, &fmu, version);
+fn check_model(python: &str, model: &str, version: &str) {
+    let fmu = shared_fmu(model, version);
     let ss = state_space(model, &ParamValues::new());
     let m = ss.b.ncols();
     let j = terrain_input(model);
@@ -275,9 +320,8 @@ fn fmpy_checks_the_fmus(version: &str) {
     if !fmpy_present(&python) {
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
     for model in MODELS {
-        check_model(&python, dir.path(), model, version);
+        check_model(&python, model, version);
     }
 }
 
@@ -383,8 +427,8 @@ fn a_base_motion_fmu_reads_the_input_rates() {
 #[test]
 fn the_fmu_is_the_same_bytes_each_time() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b) = (dir.path().join("a.fmu"), dir.path().join("b.fmu"));
-    build_fmu("quarter_car", &a);
+    // Two builds: the shared one (its own process, its own scratch folder) and this one.
+    let (a, b) = (shared_fmu("quarter_car", "2"), dir.path().join("b.fmu"));
     build_fmu("quarter_car", &b);
     assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap());
 }
@@ -419,8 +463,7 @@ fn fmpy_sees_parameters_without_a_finite_result_refused_and_named() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let fmu = dir.path().join("shallot_planter.fmu");
-    build_fmu("shallot_planter", &fmu);
+    let fmu = shared_fmu("shallot_planter", "2");
     let values = [("m1", 1e-320), ("kwf", 1e308), ("kwf", 36e3)];
     let spec = json!({ "fmu": fmu, "values": values });
     let spec_path = dir.path().join("refusals.json");
@@ -638,8 +681,7 @@ fn fmpy_gets_exact_derivatives_and_round_trips_the_fmu_state() {
             "{model}: {change:?} changes A"
         );
         for version in ["2", "3"] {
-            let fmu = dir.path().join(format!("{model}-{version}.fmu"));
-            build_fmu_version(model, &fmu, version);
+            let fmu = shared_fmu(model, version);
             let spec = json!({
                 "fmu": fmu,
                 "states": ss.states,
