@@ -42,10 +42,6 @@ fn fmpy_present(python: &str) -> bool {
     false
 }
 
-fn build_fmu(model: &str, out: &Path) {
-    build_fmu_version(model, out, "2");
-}
-
 /// `models/MODEL.sdm` as an FMI `version` FMU, built once per test process and shared by
 /// the tests that only read it (each build is a `rustc` run of about 3 s). The files live
 /// in this process's own folder under cargo's test scratch directory; the folders of
@@ -429,7 +425,7 @@ fn the_fmu_is_the_same_bytes_each_time() {
     let dir = tempfile::tempdir().unwrap();
     // Two builds: the shared one (its own process, its own scratch folder) and this one.
     let (a, b) = (shared_fmu("quarter_car", "2"), dir.path().join("b.fmu"));
-    build_fmu("quarter_car", &b);
+    build_fmu_version("quarter_car", &b, "2");
     assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap());
 }
 
